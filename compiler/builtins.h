@@ -1,0 +1,77 @@
+// Built-in functions: one declaration each, read by the checker (arity, names,
+// defaults, types, ranges), the diagnostics and the docs (`sdfc builtins`).
+//
+// A built-in lowers a call to core ops through the Lowering interface the
+// checker provides: arguments come checked and converted to the declared type
+// (a float is broadcast where a vector is declared). Shape parameters are
+// lazy: the built-in may evaluate them at a transformed point, which is how
+// translate, rotate, repeat, twist and the rest inverse-transform the domain.
+#pragma once
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "diagnostics.h"
+#include "lower_math.h"
+
+namespace sdf {
+
+enum class PType : uint8_t {
+  Float,
+  Vec2,
+  Vec3,
+  Any,    // float, vec2 or vec3; componentwise built-ins broadcast a float
+  Shape,  // a float field, lazy: evaluated wherever the built-in asks
+  Lazy,   // a field of any type, lazy (rotate: a shape or a vec3)
+};
+
+enum class Check : uint8_t {
+  None,
+  NonNeg,    // every component >= 0
+  Positive,  // every component > 0
+  NonZero,   // not the zero vector
+  Count,     // a compile-time integer in [1, hi]
+  Counts,    // compile-time integers in [0, hi] per component (0: unlimited)
+  Const,     // known at compile time
+};
+
+struct ParamDecl {
+  const char* name;
+  PType type;
+  Check check = Check::None;
+  std::vector<double> def = {};  // empty: required; one value or one per component
+  double hi = 0;                 // upper bound for Count/Counts
+};
+
+// What the checker offers a built-in while it lowers one call.
+class Lowering {
+ public:
+  virtual ~Lowering() = default;
+  virtual Ir& ir() = 0;
+  virtual Value point() = 0;                       // the current point p
+  virtual Value arg(size_t i) = 0;                 // parameter i at the current point
+  virtual Value arg_at(size_t i, const Value& p) = 0;  // a lazy parameter at point p
+  virtual size_t rest_count() = 0;                 // variadic: how many values param 0 got
+  virtual Value rest(size_t j) = 0;                // variadic: value j of param 0
+  virtual Span call_span() = 0;
+  virtual void error(DiagId id, Span span, std::string message) = 0;
+};
+
+using LowerFn = Value (*)(Lowering&);
+
+struct BuiltinDecl {
+  const char* name;
+  const char* group;  // for the docs: "math", "shape", "combine", ...
+  std::vector<ParamDecl> params;
+  const char* doc;
+  LowerFn lower;
+  bool variadic = false;       // params[0] takes one or more values (and for loops)
+  bool componentwise = false;  // Any parameters must agree in size (floats broadcast)
+};
+
+const std::vector<BuiltinDecl>& builtins();
+const BuiltinDecl* find_builtin(std::string_view name);
+std::string signature(const BuiltinDecl& decl);  // "sphere(r: float >= 0)"
+const char* ptype_name(PType t);
+
+}  // namespace sdf

@@ -1,0 +1,818 @@
+#include "checker.h"
+
+#include <charconv>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+#include "builtins.h"
+#include "lower_math.h"
+
+namespace sdf {
+
+std::vector<std::string> Scene::param_names() const {
+  std::vector<std::string> names;
+  for (const ParamInfo& p : params) names.push_back(p.name);
+  return names;
+}
+
+bool Scene::uses_time() const {
+  for (const Node& n : ir.nodes())
+    if (n.op == Op::Time) return true;
+  return false;
+}
+
+namespace {
+
+using ast::Expr;
+using ast::ExprKind;
+
+struct Abort {};  // a limit was hit: stop lowering, the error is reported
+
+std::string num_text(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// A definition the user wrote, for "unused" warnings.
+struct Def {
+  std::string_view name;
+  Span span;
+  const char* kind;  // "let", "fn", "param"
+  bool used = false;
+};
+
+struct Env;
+
+// An unevaluated expression with its environment, or a ready value.
+struct Thunk {
+  const Expr* expr = nullptr;
+  const Env* env = nullptr;
+  bool is_value = false;
+  Value value;
+};
+
+struct Binding {
+  enum class Kind { Lazy, Val, Fn, Param } kind = Kind::Val;
+  Thunk* thunk = nullptr;
+  Value value;
+  const ast::Stmt* fn = nullptr;
+  const Env* fn_env = nullptr;
+  uint32_t param = 0;
+  Def* def = nullptr;
+};
+
+// One binding per frame; frames link outwards. Definitions are visible after
+// the point where they are made, so each one adds a frame.
+struct Env {
+  const Env* parent;
+  std::string_view name;
+  Binding b;
+};
+
+struct MemoKey {
+  const Thunk* thunk;
+  NodeId x, y, z;
+  bool operator==(const MemoKey&) const = default;
+};
+struct MemoHash {
+  size_t operator()(const MemoKey& k) const {
+    size_t h = std::hash<const void*>()(k.thunk);
+    for (NodeId v : {k.x, k.y, k.z}) h = h * 1000003u ^ v;
+    return h;
+  }
+};
+
+// The arguments of one call after binding: per parameter, the thunks given
+// (several for a variadic parameter), or none (use the default).
+struct Slot {
+  std::vector<Thunk*> values;
+  Span span;
+};
+
+constexpr std::string_view kInputs[] = {"p", "t", "PI", "TAU"};
+
+class Checker {
+ public:
+  Checker(const Source& src, DiagSink& sink, CheckLimits limits, IrLimits ir_limits)
+      : src_(src), sink_(sink), limits_(limits), ir_(ir_limits) {
+    ir_.constant(0);  // node 0 exists, so no id is ever out of range
+  }
+
+  std::optional<Scene> run(const ast::Program& prog);
+
+  // ---- services for CallLowering ----
+  Ir& ir() { return ir_; }
+  Value point() const { return p_; }
+  Value force(Thunk* t);
+  Value force_at(Thunk* t, const Value& p) {
+    Value saved = p_;
+    p_ = p;
+    Value v = force(t);
+    p_ = saved;
+    return v;
+  }
+  Value convert(const BuiltinDecl& d, size_t i, const Value& v, Span span);
+  void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
+  Thunk* value_thunk(const Value& v) {
+    thunks_.push_back({nullptr, nullptr, true, v});
+    return &thunks_.back();
+  }
+
+ private:
+  Value eval(const Expr& e, const Env* env);
+  Value eval_node(const Expr& e, const Env* env);
+  Value eval_name(const Expr& e, const Env* env);
+  Value eval_binary(const Expr& e, const Env* env);
+  Value eval_swizzle(const Expr& e, const Env* env);
+  Value eval_block(const Expr& e, const Env* env);
+  Value eval_call(const Expr& e, const Env* env);
+  Value call_user(const Expr& e, const Env* env, const Binding& fn);
+  Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
+  bool bind_args(const Expr& call, const Env* env, const std::vector<std::string_view>& names, bool variadic,
+                 const std::string& callee, std::vector<Slot>& slots);
+  bool expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out);
+
+  const Binding* lookup(const Env* env, std::string_view name) const;
+  std::vector<std::string_view> visible_names(const Env* env, bool fns) const;
+  void unknown(const Expr& e, const Env* env, bool call);
+  bool reserved(std::string_view name, Span span);
+  const Env* bind(const Env* parent, std::string_view name, Binding b) {
+    envs_.push_back({parent, name, b});
+    return &envs_.back();
+  }
+  Def* define(std::string_view name, Span span, const char* kind) {
+    defs_.push_back({name, span, kind, false});
+    return &defs_.back();
+  }
+  std::optional<double> const_number(const Expr& e, const Env* env, const char* what);
+  Def* add_param(const ast::Stmt& s, const Env*& env);
+  void check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
+                    const std::vector<std::pair<Def*, Thunk*>>& lets);
+
+  const Source& src_;
+  DiagSink& sink_;
+  CheckLimits limits_;
+  Ir ir_;
+  Value p_;
+  int depth_ = 0;
+  std::deque<Thunk> thunks_;
+  std::deque<Env> envs_;
+  std::deque<Def> defs_;
+  std::unordered_map<MemoKey, Value, MemoHash> memo_;
+  std::vector<ParamInfo> params_;
+  std::vector<const ast::Stmt*> active_fns_;
+  std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
+};
+
+// ---- the Lowering a built-in sees ----
+class CallLowering final : public Lowering {
+ public:
+  CallLowering(Checker& c, const BuiltinDecl& d, const Expr& call, std::vector<Slot>& slots)
+      : c_(c), d_(d), call_(call), slots_(slots) {}
+
+  Ir& ir() override { return c_.ir(); }
+  Value point() override { return c_.point(); }
+  Value arg(size_t i) override { return note(c_.convert(d_, i, c_.force(thunk(i)), slots_[i].span)); }
+  Value arg_at(size_t i, const Value& p) override {
+    return note(c_.convert(d_, i, c_.force_at(thunk(i), p), slots_[i].span));
+  }
+  size_t rest_count() override { return slots_[0].values.size(); }
+  Value rest(size_t j) override { return note(c_.convert(d_, 0, c_.force(slots_[0].values[j]), slots_[0].span)); }
+  Span call_span() override { return call_.span; }
+  void error(DiagId id, Span span, std::string message) override { c_.error(id, span, std::move(message)); }
+  bool poisoned() const { return poisoned_; }
+
+ private:
+  Thunk* thunk(size_t i) { return slots_[i].values.empty() ? default_thunk(i) : slots_[i].values[0]; }
+  Thunk* default_thunk(size_t i) {
+    const ParamDecl& p = d_.params[i];
+    Ir& ir = c_.ir();
+    std::array<NodeId, 3> comps{};
+    for (size_t k = 0; k < 3; ++k) comps[k] = ir.constant(p.def[k < p.def.size() ? k : 0]);
+    Type t = p.def.size() == 1 ? Type::Float : static_cast<Type>(p.def.size());
+    return c_.value_thunk({t, comps});
+  }
+  Value note(const Value& v) {
+    if (!v.ok()) poisoned_ = true;
+    return v;
+  }
+
+  Checker& c_;
+  const BuiltinDecl& d_;
+  const Expr& call_;
+  std::vector<Slot>& slots_;
+  bool poisoned_ = false;
+};
+
+// ---- evaluation ----
+
+Value Checker::force(Thunk* t) {
+  if (t->is_value) return t->value;
+  MemoKey key{t, p_[0], p_[1], p_[2]};
+  if (auto it = memo_.find(key); it != memo_.end()) return it->second;
+  Value v = eval(*t->expr, t->env);
+  memo_.emplace(key, v);
+  return v;
+}
+
+Value Checker::eval(const Expr& e, const Env* env) {
+  if (depth_ >= limits_.max_eval_depth) {
+    error(DiagId::E0506, e.span,
+          "definitions nest too deeply here (the evaluation depth limit is " + std::to_string(limits_.max_eval_depth) + ")");
+    throw Abort{};
+  }
+  ++depth_;
+  Value v = eval_node(e, env);
+  --depth_;
+  if (ir_.overflowed()) {
+    error(DiagId::E0503, e.span,
+          "the scene is too large: its IR passed the limit of " + std::to_string(ir_.limits().max_nodes) +
+              " nodes here (loops unroll; lower their counts)");
+    throw Abort{};
+  }
+  if (lm::is_const(ir_, v)) {
+    for (int i = 0; i < v.size(); ++i) {
+      double x = ir_.const_value(v[i]);
+      if (!std::isfinite(x)) {
+        error(DiagId::E0504, e.span, std::string("this expression is ") + (std::isnan(x) ? "NaN" : "infinite") +
+                                         " (computed at compile time)");
+        return Value::error();
+      }
+    }
+  }
+  return v;
+}
+
+Value Checker::eval_node(const Expr& e, const Env* env) {
+  switch (e.kind) {
+    case ExprKind::Number: return lm::num(ir_, e.number);
+    case ExprKind::Name: return eval_name(e, env);
+    case ExprKind::Unary: {
+      Value v = eval(*e.args[0].value, env);
+      if (!v.ok() || e.op == '+') return v;
+      return lm::neg(ir_, v);
+    }
+    case ExprKind::Binary: return eval_binary(e, env);
+    case ExprKind::Swizzle: return eval_swizzle(e, env);
+    case ExprKind::Block: return eval_block(e, env);
+    case ExprKind::Call: return eval_call(e, env);
+    case ExprKind::For:
+      error(DiagId::E0203, e.span, "a for loop can only stand among the arguments of a combining call");
+      return Value::error();
+  }
+  return Value::error();
+}
+
+const Binding* Checker::lookup(const Env* env, std::string_view name) const {
+  for (; env; env = env->parent)
+    if (env->name == name) return &env->b;
+  return nullptr;
+}
+
+std::vector<std::string_view> Checker::visible_names(const Env* env, bool fns) const {
+  std::vector<std::string_view> names;
+  for (; env; env = env->parent)
+    if ((env->b.kind == Binding::Kind::Fn) == fns) names.push_back(env->name);
+  if (fns) {
+    for (const BuiltinDecl& d : builtins()) names.push_back(d.name);
+  } else {
+    for (std::string_view n : kInputs) names.push_back(n);
+  }
+  return names;
+}
+
+void Checker::unknown(const Expr& e, const Env* env, bool call) {
+  Span span = call ? e.name_span : e.span;
+  std::string msg = std::string(call ? "unknown function '" : "unknown name '") + e.name + "'";
+  std::string_view guess = closest_name(e.name, visible_names(env, call));
+  if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
+  Diagnostic* d = sink_.report(call ? DiagId::E0302 : DiagId::E0301, span, msg);
+  auto later = top_level_.find(e.name);
+  if (d && later != top_level_.end() && later->second.begin > span.begin)
+    d->notes.push_back({later->second, "'" + e.name + "' is defined later, here; a definition must come before its use"});
+}
+
+Value Checker::eval_name(const Expr& e, const Env* env) {
+  if (e.name == "p") return p_;
+  if (e.name == "t") return Value::scalar(ir_.input(Op::Time));
+  if (e.name == "PI") return lm::num(ir_, 3.141592653589793);
+  if (e.name == "TAU") return lm::num(ir_, 6.283185307179586);
+  const Binding* b = lookup(env, e.name);
+  if (!b) {
+    if (find_builtin(e.name)) {
+      error(DiagId::E0309, e.span, "'" + e.name + "' is a built-in function; call it, as in " + e.name + "(...)");
+      return Value::error();
+    }
+    unknown(e, env, false);
+    return Value::error();
+  }
+  if (b->def) b->def->used = true;
+  switch (b->kind) {
+    case Binding::Kind::Lazy: return force(b->thunk);
+    case Binding::Kind::Val: return b->value;
+    case Binding::Kind::Param: return Value::scalar(ir_.param(b->param));
+    case Binding::Kind::Fn:
+      error(DiagId::E0309, e.span, "'" + e.name + "' is a function; call it, as in " + e.name + "(...)");
+      return Value::error();
+  }
+  return Value::error();
+}
+
+Value Checker::eval_binary(const Expr& e, const Env* env) {
+  Value a = eval(*e.args[0].value, env);
+  Value b = eval(*e.args[1].value, env);
+  if (!a.ok() || !b.ok()) return Value::error();
+  if (a.type != b.type && a.type != Type::Float && b.type != Type::Float) {
+    error(DiagId::E0405, e.span, "cannot apply '" + std::string(1, e.op) + "' to " + type_name(a.type) + " and " +
+                                     type_name(b.type) + " (sizes must match, or one side must be a float)");
+    return Value::error();
+  }
+  switch (e.op) {
+    case '+': return lm::add(ir_, a, b);
+    case '-': return lm::sub(ir_, a, b);
+    case '*': return lm::mul(ir_, a, b);
+    default:
+      for (int i = 0; i < b.size(); ++i)
+        if (ir_.is_const(b[i], 0.0) || ir_.is_const(b[i], -0.0)) {
+          error(DiagId::E0504, e.args[1].value->span, "division by zero");
+          return Value::error();
+        }
+      return lm::div(ir_, a, b);
+  }
+}
+
+Value Checker::eval_swizzle(const Expr& e, const Env* env) {
+  Value v = eval(*e.args[0].value, env);
+  if (!v.ok()) return v;
+  int idx[3];
+  int n = static_cast<int>(e.name.size());
+  bool ok = n >= 1 && n <= 3;
+  for (int i = 0; ok && i < n; ++i) {
+    char c = e.name[static_cast<size_t>(i)];
+    idx[i] = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
+    ok = idx[i] >= 0 && idx[i] < v.size();
+  }
+  if (!ok || v.type == Type::Float) {
+    std::string comps = v.type == Type::Vec2 ? "x and y" : "x, y and z";
+    error(DiagId::E0406, e.name_span,
+          v.type == Type::Float ? "cannot swizzle a float: '." + e.name + "' needs a vector"
+                                : "bad swizzle '." + e.name + "' on a " + type_name(v.type) + ": use 1 to 3 of " + comps);
+    return Value::error();
+  }
+  return lm::swizzle(v, idx, n);
+}
+
+bool Checker::reserved(std::string_view name, Span span) {
+  bool input = false;
+  for (std::string_view n : kInputs) input |= n == name;
+  if (!input && !find_builtin(name)) return false;
+  std::string msg = "'" + std::string(name) + "' is ";
+  msg += input ? "an input of every scene" : "a built-in function";
+  msg += " and cannot be redefined; choose another name";
+  error(DiagId::E0307, span, std::move(msg));
+  return true;
+}
+
+Value Checker::eval_block(const Expr& e, const Env* env) {
+  std::vector<std::pair<Def*, Thunk*>> local;
+  for (const ast::Let& l : e.lets) {
+    if (reserved(l.name, l.name_span)) continue;
+    bool dup = false;
+    for (const auto& [d, th] : local) dup |= d->name == l.name;
+    if (dup) {
+      error(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this block");
+      continue;
+    }
+    Def* def = define(l.name, l.name_span, "let");
+    thunks_.push_back({l.value.get(), env, false, {}});
+    local.push_back({def, &thunks_.back()});
+    Binding b;
+    b.kind = Binding::Kind::Lazy;
+    b.thunk = &thunks_.back();
+    b.def = def;
+    env = bind(env, l.name, b);
+  }
+  Value v = eval(*e.body, env);
+  // Unused lets are still checked, at this point, and warned about.
+  for (const auto& [def, th] : local)
+    if (!def->used) {
+      sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
+      force(th);
+    }
+  return v;
+}
+
+// ---- calls ----
+
+bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out) {
+  auto from = const_number(*loop.args[0].value, env, "the start of a loop");
+  auto to = const_number(*loop.args[1].value, env, "the end of a loop");
+  if (!from || !to) return false;
+  Span range = Span::cover(loop.args[0].value->span, loop.args[1].value->span);
+  if (*from != std::floor(*from) || *to != std::floor(*to)) {
+    error(DiagId::E0501, range, "loop bounds must be whole numbers, got " + num_text(*from) + ".." + num_text(*to));
+    return false;
+  }
+  double trips = *to - *from;
+  if (trips > limits_.max_loop_trips) {
+    error(DiagId::E0502, range,
+          "this loop runs " + num_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
+    return false;
+  }
+  if (reserved(loop.name, loop.name_span)) return false;
+  for (double i = *from; i < *to; ++i) {
+    Binding b;
+    b.kind = Binding::Kind::Val;
+    b.value = lm::num(ir_, i);
+    thunks_.push_back({loop.body.get(), bind(env, loop.name, b), false, {}});
+    out.push_back(&thunks_.back());
+  }
+  return true;
+}
+
+bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std::string_view>& names, bool variadic,
+                        const std::string& callee, std::vector<Slot>& slots) {
+  slots.assign(names.size(), {});
+  bool ok = true, named_seen = false;
+  size_t positional = 0;
+  auto extend = [](Slot& slot, Span span) {
+    slot.span = slot.values.empty() && slot.span.end == 0 ? span : Span::cover(slot.span, span);
+  };
+  auto describe = [&] {
+    return callee + " takes " + std::to_string(names.size()) + " argument" + (names.size() == 1 ? "" : "s");
+  };
+  for (const ast::Arg& a : call.args) {
+    if (a.is_for) {
+      if (!variadic) {
+        error(DiagId::E0203, a.value->span, "a for loop can only stand among the arguments of a combining call; " +
+                                                callee + " takes fixed arguments");
+        ok = false;
+        continue;
+      }
+      extend(slots[0], a.value->span);
+      ok &= expand_for(*a.value, env, slots[0].values);
+      continue;
+    }
+    thunks_.push_back({a.value.get(), env, false, {}});
+    Thunk* th = &thunks_.back();
+    if (a.name.empty()) {
+      if (named_seen) {
+        error(DiagId::E0408, a.value->span, "a positional argument cannot follow a named one");
+        ok = false;
+        continue;
+      }
+      size_t i = variadic ? 0 : positional++;
+      if (i >= names.size()) {
+        error(DiagId::E0401, a.value->span, describe() + ", but more were given");
+        ok = false;
+        continue;
+      }
+      extend(slots[i], a.value->span);
+      slots[i].values.push_back(th);
+      continue;
+    }
+    named_seen = true;
+    size_t i = 0;
+    while (i < names.size() && names[i] != a.name) ++i;
+    if (i == names.size() || (variadic && i == 0)) {
+      std::string msg = callee + " has no parameter '" + a.name + "'";
+      std::string_view guess = closest_name(a.name, names);
+      if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
+      error(DiagId::E0402, a.name_span, msg);
+      ok = false;
+      continue;
+    }
+    if (!slots[i].values.empty()) {
+      error(DiagId::E0403, a.name_span, "argument '" + a.name + "' of " + callee + " is given twice");
+      ok = false;
+      continue;
+    }
+    slots[i].values.push_back(th);
+    slots[i].span = a.value->span;
+  }
+  return ok;
+}
+
+Value Checker::eval_call(const Expr& e, const Env* env) {
+  const Binding* b = lookup(env, e.name);
+  if (b) {
+    if (b->def) b->def->used = true;
+    if (b->kind == Binding::Kind::Fn) return call_user(e, env, *b);
+    error(DiagId::E0308, e.name_span, "'" + e.name + "' is a value, not a function");
+    return Value::error();
+  }
+  if (const BuiltinDecl* d = find_builtin(e.name)) return call_builtin(e, env, *d);
+  for (const ast::Stmt* f : active_fns_)
+    if (f->name == e.name) {
+      error(DiagId::E0306, e.name_span, "function '" + e.name + "' calls itself; recursion is not allowed");
+      return Value::error();
+    }
+  unknown(e, env, true);
+  return Value::error();
+}
+
+Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
+  const ast::Stmt& f = *fn.fn;
+  std::vector<std::string_view> names;
+  for (const ast::FnParam& p : f.params) names.push_back(p.name);
+  std::vector<Slot> slots;
+  if (!bind_args(e, env, names, false, "'" + f.name + "'", slots)) return Value::error();
+  const Env* fenv = fn.fn_env;
+  bool ok = true;
+  for (size_t i = 0; i < f.params.size(); ++i) {
+    Thunk* th;
+    if (!slots[i].values.empty()) {
+      th = slots[i].values[0];
+    } else if (f.params[i].default_value) {
+      thunks_.push_back({f.params[i].default_value.get(), fn.fn_env, false, {}});
+      th = &thunks_.back();
+    } else {
+      error(DiagId::E0404, e.span, "missing argument '" + f.params[i].name + "' of '" + f.name + "'");
+      ok = false;
+      continue;
+    }
+    Binding b;
+    b.kind = Binding::Kind::Lazy;
+    b.thunk = th;
+    fenv = bind(fenv, f.params[i].name, b);
+  }
+  if (!ok) return Value::error();
+  active_fns_.push_back(&f);
+  Value v = eval(*f.value, fenv);
+  active_fns_.pop_back();
+  return v;
+}
+
+Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d) {
+  std::vector<std::string_view> names;
+  for (const ParamDecl& p : d.params) names.push_back(p.name);
+  std::vector<Slot> slots;
+  if (!bind_args(e, env, names, d.variadic, "'" + std::string(d.name) + "'", slots)) return Value::error();
+  bool ok = true;
+  for (size_t i = 0; i < d.params.size(); ++i) {
+    if (!slots[i].values.empty() || !d.params[i].def.empty()) continue;
+    if (d.variadic && i == 0)
+      error(DiagId::E0404, e.span, std::string(d.name) + " needs at least one value: " + signature(d));
+    else
+      error(DiagId::E0404, e.span, "missing argument '" + std::string(d.params[i].name) + "' of " + signature(d));
+    ok = false;
+  }
+  if (!ok) return Value::error();
+  CallLowering L(*this, d, e, slots);
+  // Everything but lazy fixed parameters is evaluated here, at the call's
+  // point, so that a bad argument stops the call before it lowers.
+  std::vector<Value> vals;
+  for (size_t i = 0; i < d.params.size(); ++i) {
+    bool lazy = d.params[i].type == PType::Shape || d.params[i].type == PType::Lazy;
+    if (d.variadic && i == 0) {
+      for (size_t j = 0; j < L.rest_count(); ++j) vals.push_back(L.rest(j));
+    } else if (!lazy) {
+      vals.push_back(L.arg(i));
+    }
+  }
+  if (L.poisoned()) return Value::error();
+  if (d.componentwise) {
+    Type vec = Type::Float;
+    for (const Value& v : vals) {
+      if (v.type == Type::Float) continue;
+      if (vec != Type::Float && v.type != vec) {
+        error(DiagId::E0405, e.span, std::string(d.name) + ": the arguments mix " + type_name(vec) + " and " +
+                                         type_name(v.type) + " (sizes must match, or be a float)");
+        return Value::error();
+      }
+      vec = v.type;
+    }
+  }
+  Value r = d.lower(L);
+  return L.poisoned() ? Value::error() : r;
+}
+
+// Converts an argument to its declared type and checks its declared range.
+Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span) {
+  if (!v.ok()) return v;
+  const ParamDecl& p = d.params[i];
+  std::string who = "argument '" + std::string(p.name) + "' of " + d.name;
+  auto mismatch = [&](const char* want) {
+    error(DiagId::E0405, span, who + " must be " + want + ", got " + type_name(v.type));
+    return Value::error();
+  };
+  Value r = v;
+  switch (p.type) {
+    case PType::Float: if (v.type != Type::Float) return mismatch("a float"); break;
+    case PType::Shape: if (v.type != Type::Float) return mismatch("a shape (a float distance)"); break;
+    case PType::Vec2:
+    case PType::Vec3: {
+      Type want = p.type == PType::Vec2 ? Type::Vec2 : Type::Vec3;
+      if (v.type == Type::Float) r = {want, {v[0], v[0], v[0]}};
+      else if (v.type != want) return mismatch(p.type == PType::Vec2 ? "a vec2" : "a vec3");
+      break;
+    }
+    case PType::Any:
+    case PType::Lazy: break;
+  }
+  if (p.check == Check::None) return r;
+  bool all_const = lm::is_const(ir_, r);
+  if ((p.check == Check::Count || p.check == Check::Counts || p.check == Check::Const) && !all_const) {
+    error(DiagId::E0407, span, who + " must be known at compile time (a number, not a param or an expression of p)");
+    return Value::error();
+  }
+  auto bad = [&](const std::string& what) {
+    error(DiagId::E0501, span, who + " " + what);
+    return Value::error();
+  };
+  if (p.check == Check::NonZero) {
+    bool zero = all_const;
+    for (int k = 0; zero && k < r.size(); ++k) zero = ir_.const_value(r[k]) == 0;
+    return zero ? bad("must not be zero") : r;
+  }
+  for (int k = 0; k < r.size(); ++k) {
+    const Node& n = ir_.node(r[k]);
+    std::string comp;
+    if (r.size() > 1) comp.append(" (component ").append(1, "xyz"[k]).append(")");
+    if (n.op == Op::Param) {
+      const ParamInfo& pi = params_[static_cast<size_t>(n.value)];
+      std::string range = "param '" + pi.name + "' ranges over [" + num_text(pi.lo) + ", " + num_text(pi.hi) + "]";
+      if (p.check == Check::NonNeg && pi.lo < 0) return bad("must be >= 0, but " + range + comp);
+      if (p.check == Check::Positive && pi.lo <= 0) return bad("must be > 0, but " + range + comp);
+      continue;
+    }
+    if (n.op != Op::Const) continue;
+    double x = n.value;
+    switch (p.check) {
+      case Check::NonNeg: if (x < 0) return bad("must be >= 0, got " + num_text(x) + comp); break;
+      case Check::Positive: if (x <= 0) return bad("must be > 0, got " + num_text(x) + comp); break;
+      case Check::Count:
+        if (x != std::floor(x) || x < 1 || x > p.hi)
+          return bad("must be a whole number from 1 to " + num_text(p.hi) + ", got " + num_text(x));
+        break;
+      case Check::Counts:
+        if (x != std::floor(x) || x < 0 || x > p.hi)
+          return bad("must be whole numbers from 0 to " + num_text(p.hi) + ", got " + num_text(x) + comp);
+        break;
+      default: break;
+    }
+  }
+  return r;
+}
+
+std::optional<double> Checker::const_number(const Expr& e, const Env* env, const char* what) {
+  Value v = eval(e, env);
+  if (!v.ok()) return std::nullopt;
+  if (v.type != Type::Float) {
+    error(DiagId::E0405, e.span, std::string(what) + " must be a float, got " + type_name(v.type));
+    return std::nullopt;
+  }
+  if (!ir_.is_const(v[0])) {
+    error(DiagId::E0407, e.span, std::string(what) + " must be known at compile time (a number or constant expression)");
+    return std::nullopt;
+  }
+  return ir_.const_value(v[0]);
+}
+
+Def* Checker::add_param(const ast::Stmt& s, const Env*& env) {
+  auto value = const_number(*s.value, env, "a param's default");
+  auto lo = const_number(*s.lo, env, "a param's lower bound");
+  auto hi = const_number(*s.hi, env, "a param's upper bound");
+  if (!value || !lo || !hi) return nullptr;
+  if (*lo > *hi) {
+    error(DiagId::E0505, Span::cover(s.lo->span, s.hi->span),
+          "the range of param '" + s.name + "' is empty: " + num_text(*lo) + " > " + num_text(*hi));
+    return nullptr;
+  }
+  if (*value < *lo || *value > *hi) {
+    error(DiagId::E0505, s.value->span,
+          "the default of param '" + s.name + "', " + num_text(*value) + ", is outside its range [" + num_text(*lo) +
+              ", " + num_text(*hi) + "]");
+    return nullptr;
+  }
+  Binding b;
+  b.kind = Binding::Kind::Param;
+  b.param = static_cast<uint32_t>(params_.size());
+  b.def = define(s.name, s.name_span, "param");
+  params_.push_back({s.name, *value, *lo, *hi, s.name_span});
+  env = bind(env, s.name, b);
+  return b.def;
+}
+
+std::optional<Scene> Checker::run(const ast::Program& prog) {
+  try {
+    for (const ast::Stmt& s : prog.stmts)
+      if (s.kind != ast::StmtKind::Scene && s.kind != ast::StmtKind::Reserved) top_level_.emplace(s.name, s.name_span);
+    const Env* env = nullptr;
+    const ast::Stmt* scene = nullptr;
+    const Env* scene_env = nullptr;
+    std::vector<std::pair<Def*, const Env*>> fns;  // def, the env holding the fn
+    std::vector<std::pair<Def*, Thunk*>> lets;
+    std::unordered_map<std::string_view, Span> seen;
+    std::vector<Def*> top_defs;
+    p_ = Value::vec3(ir_.input(Op::X), ir_.input(Op::Y), ir_.input(Op::Z));
+    for (const ast::Stmt& s : prog.stmts) {
+      if (s.kind == ast::StmtKind::Scene) {
+        if (scene) {
+          Diagnostic* d = sink_.report(DiagId::E0305, s.name_span, "a second 'scene = ...'; a file has exactly one scene");
+          if (d) d->notes.push_back({scene->name_span, "the first one is here"});
+        } else {
+          scene = &s;
+          scene_env = env;
+        }
+        continue;
+      }
+      if (s.kind == ast::StmtKind::Reserved) {
+        sink_.report(DiagId::W0001, s.name_span,
+                     "'" + s.name + "' blocks are reserved for the raymarcher and not used yet; this one is ignored");
+        continue;
+      }
+      if (reserved(s.name, s.name_span)) continue;
+      if (auto it = seen.find(s.name); it != seen.end()) {
+        Diagnostic* d = sink_.report(DiagId::E0303, s.name_span, "'" + s.name + "' is already defined");
+        if (d) d->notes.push_back({it->second, "the first definition is here"});
+        continue;
+      }
+      seen.emplace(s.name, s.name_span);
+      if (s.kind == ast::StmtKind::Param) {
+        if (Def* d = add_param(s, env)) top_defs.push_back(d);
+        continue;
+      }
+      Binding b;
+      if (s.kind == ast::StmtKind::Fn) {
+        std::vector<std::string_view> pnames;
+        for (const ast::FnParam& fp : s.params) {
+          bool dup = false;
+          for (std::string_view n : pnames) dup |= n == fp.name;
+          if (dup) error(DiagId::E0303, fp.span, "parameter '" + fp.name + "' is already defined");
+          reserved(fp.name, fp.span);
+          pnames.push_back(fp.name);
+        }
+        b.kind = Binding::Kind::Fn;
+        b.fn = &s;
+        b.fn_env = env;
+        b.def = define(s.name, s.name_span, "fn");
+        env = bind(env, s.name, b);
+        fns.push_back({b.def, env});
+        top_defs.push_back(b.def);
+      } else {
+        thunks_.push_back({s.value.get(), env, false, {}});
+        b.kind = Binding::Kind::Lazy;
+        b.thunk = &thunks_.back();
+        b.def = define(s.name, s.name_span, "let");
+        env = bind(env, s.name, b);
+        lets.push_back({b.def, b.thunk});
+        top_defs.push_back(b.def);
+      }
+    }
+    if (!scene) {
+      auto end = static_cast<uint32_t>(src_.text().size());
+      error(DiagId::E0304, {end, end}, "no scene: add a line 'scene = ...' with the field to render");
+      return std::nullopt;
+    }
+    Value root = eval(*scene->value, scene_env);
+    if (root.ok() && root.type != Type::Float)
+      error(DiagId::E0405, scene->value->span,
+            std::string("the scene must be a float distance, got ") + type_name(root.type));
+    check_unused(top_defs, fns, lets);
+    if (sink_.has_errors() || !root.ok()) return std::nullopt;
+    std::vector<NodeId> roots{root[0]};
+    Scene out{ir_.compact(roots), roots[0], params_};
+    return out;
+  } catch (Abort&) {
+    return std::nullopt;
+  }
+}
+
+// Top-level definitions the scene never used are warned about and still
+// checked: lets at the point p, fns with every parameter poisoned so that only
+// errors independent of the arguments (names, arity) are reported.
+void Checker::check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
+                           const std::vector<std::pair<Def*, Thunk*>>& lets) {
+  for (Def* d : defs)
+    if (!d->used)
+      sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
+  for (auto& [def, th] : lets)
+    if (!def->used) force(th);
+  for (auto& [def, fenv] : fns) {
+    if (def->used) continue;
+    const ast::Stmt& f = *fenv->b.fn;
+    const Env* env = fenv->b.fn_env;
+    for (const ast::FnParam& fp : f.params) {
+      Binding b;
+      b.kind = Binding::Kind::Val;
+      b.value = Value::error();
+      env = bind(env, fp.name, b);
+    }
+    active_fns_.push_back(&f);
+    eval(*f.value, env);
+    active_fns_.pop_back();
+  }
+}
+
+}  // namespace
+
+std::optional<Scene> check(const ast::Program& prog, const Source& src, DiagSink& sink, CheckLimits limits,
+                           IrLimits ir_limits) {
+  Checker c(src, sink, limits, ir_limits);
+  return c.run(prog);
+}
+
+}  // namespace sdf

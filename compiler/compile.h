@@ -1,0 +1,36 @@
+// The front end in one call: bytes -> diagnostics and, when clean, a Scene.
+//
+// Checks the source limits and UTF-8, then lexes, parses and checks. Keeps the
+// Source and the syntax tree so the driver can render diagnostics and dumps.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "ast.h"
+#include "checker.h"
+#include "diagnostics.h"
+#include "lexer.h"
+#include "parser.h"
+
+namespace sdf {
+
+struct CompileOptions {
+  size_t max_source_bytes = 4u << 20;  // 4 MiB
+  LexLimits lex;
+  ParseLimits parse;
+  CheckLimits check;
+  IrLimits ir;
+};
+
+struct Compilation {
+  std::unique_ptr<Source> source;
+  DiagSink diags;
+  ast::Program program;
+  bool parsed = false;  // the syntax tree is complete (no lexical or syntax errors)
+  std::optional<Scene> scene;
+};
+
+Compilation compile(std::string name, std::string text, const CompileOptions& options = {});
+
+}  // namespace sdf

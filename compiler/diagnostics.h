@@ -1,0 +1,73 @@
+// Diagnostics as data.
+//
+// Stages push diagnostics into a DiagSink and never print or exit; the driver
+// renders them. Every diagnostic has an id from diagnostics.def, a severity, a
+// primary span and a message, and may carry notes with spans of their own.
+#pragma once
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "source.h"
+
+namespace sdf {
+
+enum class Severity { Error, Warning, Note };
+
+enum class DiagId {
+#define DIAG(id, sev, slug, summary) id,
+#include "diagnostics.def"
+#undef DIAG
+};
+
+struct DiagInfo {
+  const char* code;  // "E0301"
+  Severity severity;
+  const char* slug;
+  const char* summary;
+};
+const DiagInfo& diag_info(DiagId id);
+// All ids in table order (for docs and tests).
+std::vector<DiagId> all_diag_ids();
+
+struct Note {
+  Span span;
+  std::string message;
+  bool has_span = true;
+};
+
+struct Diagnostic {
+  DiagId id;
+  Span span;
+  std::string message;
+  std::vector<Note> notes;
+  Severity severity() const { return diag_info(id).severity; }
+};
+
+class DiagSink {
+ public:
+  static constexpr int max_errors = 50;
+
+  // Reports a diagnostic. The same id at the same span is reported once; past
+  // max_errors errors the sink records one E0204 and drops the rest.
+  Diagnostic* report(DiagId id, Span span, std::string message);
+  bool has_errors() const { return errors_ > 0; }
+  int error_count() const { return errors_; }
+  bool full() const { return errors_ >= max_errors; }
+  const std::vector<Diagnostic>& all() const { return diags_; }
+
+ private:
+  std::vector<Diagnostic> diags_;
+  int errors_ = 0;
+  bool stopped_ = false;
+};
+
+// Renders one diagnostic like a compiler: FILE:LINE:COL: error[ID]: MESSAGE,
+// then the source line and a caret underline. Colour only when asked.
+std::string render(const Source& src, const Diagnostic& d, bool colour);
+
+// "did you mean" support: the closest candidate within a small edit distance,
+// or an empty view.
+std::string_view closest_name(std::string_view name, const std::vector<std::string_view>& candidates);
+
+}  // namespace sdf

@@ -1,0 +1,90 @@
+#include "ir.h"
+
+#include <bit>
+#include <utility>
+
+namespace sdf {
+
+size_t Ir::KeyHash::operator()(const Key& k) const {
+  uint64_t h = static_cast<uint64_t>(k.op) * 0x9E3779B97F4A7C15ull;
+  for (uint64_t v : {uint64_t(k.a), uint64_t(k.b), uint64_t(k.c), k.bits}) {
+    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+  }
+  return static_cast<size_t>(h);
+}
+
+NodeId Ir::intern(const Node& n) {
+  // Every NaN is one constant; -0 and +0 stay distinct (they differ in 1/x).
+  Key key{n.op, n.a, n.b, n.c, n.value != n.value ? 0x7FF8000000000000ull : std::bit_cast<uint64_t>(n.value)};
+  auto it = index_.find(key);
+  if (it != index_.end()) return it->second;
+  if (nodes_.size() >= limits_.max_nodes) {
+    overflowed_ = true;
+    return nodes_.empty() ? 0 : static_cast<NodeId>(nodes_.size() - 1);
+  }
+  auto id = static_cast<NodeId>(nodes_.size());
+  nodes_.push_back(n);
+  index_.emplace(key, id);
+  return id;
+}
+
+NodeId Ir::constant(double v) { return intern({Op::Const, 0, 0, 0, v}); }
+NodeId Ir::input(Op leaf) { return intern({leaf, 0, 0, 0, 0}); }
+NodeId Ir::param(uint32_t index) { return intern({Op::Param, 0, 0, 0, static_cast<double>(index)}); }
+
+// Identities that hold for every input, NaN and infinities included (x + 0
+// keeps x = -0 as -0 where IEEE addition would give +0).
+bool Ir::identity(Op op, NodeId a, NodeId b, NodeId& out) const {
+  switch (op) {
+    case Op::Add: if (is_const(b, 0.0)) { out = a; return true; } break;
+    case Op::Sub: if (is_const(b, 0.0)) { out = a; return true; } break;
+    case Op::Mul: if (is_const(b, 1.0)) { out = a; return true; } break;
+    case Op::Div: if (is_const(b, 1.0)) { out = a; return true; } break;
+    case Op::Min: case Op::Max: if (a == b) { out = a; return true; } break;
+    case Op::Neg: if (nodes_[a].op == Op::Neg) { out = nodes_[a].a; return true; } break;
+    case Op::Abs: if (nodes_[a].op == Op::Abs) { out = a; return true; } break;
+    default: break;
+  }
+  return false;
+}
+
+NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
+  const OpInfo& info = op_info(op);
+  if (info.arity < 2) b = 0;
+  if (info.arity < 3) c = 0;
+  bool all_const = is_const(a) && (info.arity < 2 || is_const(b)) && (info.arity < 3 || is_const(c));
+  if (all_const) return constant(apply_op<double>(op, nodes_[a].value, nodes_[b].value, nodes_[c].value));
+  if (info.commutative && (is_const(a) || (!is_const(b) && b < a))) std::swap(a, b);  // constants last
+  if (op == Op::Abs && nodes_[a].op == Op::Neg) a = nodes_[a].a;
+  NodeId out;
+  if (identity(op, a, b, out)) return out;
+  return intern({op, a, b, c, 0});
+}
+
+Ir Ir::compact(std::vector<NodeId>& roots) const {
+  std::vector<char> live(nodes_.size(), 0);
+  for (NodeId r : roots) live[r] = 1;
+  for (size_t i = nodes_.size(); i-- > 0;) {
+    if (!live[i]) continue;
+    const Node& n = nodes_[i];
+    int arity = op_info(n.op).arity;
+    if (arity > 0) live[n.a] = 1;
+    if (arity > 1) live[n.b] = 1;
+    if (arity > 2) live[n.c] = 1;
+  }
+  Ir out(limits_);
+  std::vector<NodeId> remap(nodes_.size(), 0);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (!live[i]) continue;
+    Node n = nodes_[i];
+    int arity = op_info(n.op).arity;
+    n.a = arity > 0 ? remap[n.a] : 0;
+    n.b = arity > 1 ? remap[n.b] : 0;
+    n.c = arity > 2 ? remap[n.c] : 0;
+    remap[i] = out.intern(n);
+  }
+  for (NodeId& r : roots) r = remap[r];
+  return out;
+}
+
+}  // namespace sdf

@@ -1,0 +1,78 @@
+// IR: a hash-consed arena of scalar nodes over the inputs (x, y, z, t, params).
+//
+// Made by the checker through Ir::make, which folds constants (through
+// apply_op, the interpreter's own semantics, in double), sorts the operands of
+// commutative ops, applies local identities (x+0, x*1, min(a,a), --x) and
+// shares equal nodes. Node ids index the arena; a node's operands always have
+// smaller ids, so the arena is in topological order. compact() keeps only the
+// nodes a set of roots reaches: only what the scene uses survives.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "ops.h"
+#include "source.h"
+
+namespace sdf {
+
+using NodeId = uint32_t;
+
+struct Node {
+  Op op;
+  NodeId a = 0, b = 0, c = 0;
+  double value = 0;  // Const: the value; Param: the param's index
+};
+
+struct IrLimits {
+  size_t max_nodes = 250000;
+};
+
+class Ir {
+ public:
+  explicit Ir(IrLimits limits = {}) : limits_(limits) {}
+
+  NodeId constant(double v);
+  NodeId input(Op leaf);  // X, Y, Z or Time
+  NodeId param(uint32_t index);
+  NodeId make(Op op, NodeId a, NodeId b = 0, NodeId c = 0);
+
+  const Node& node(NodeId id) const { return nodes_[id]; }
+  const std::vector<Node>& nodes() const { return nodes_; }
+  size_t size() const { return nodes_.size(); }
+  bool is_const(NodeId id) const { return nodes_[id].op == Op::Const; }
+  bool is_const(NodeId id, double v) const { return is_const(id) && nodes_[id].value == v; }
+  double const_value(NodeId id) const { return nodes_[id].value; }
+  // True once make() was refused for the node limit; ids made since are junk.
+  bool overflowed() const { return overflowed_; }
+  const IrLimits& limits() const { return limits_; }
+
+  // A new arena holding only the nodes reachable from roots, in the same
+  // relative order; roots are rewritten to the new ids.
+  Ir compact(std::vector<NodeId>& roots) const;
+
+ private:
+  struct Key {
+    Op op;
+    NodeId a, b, c;
+    uint64_t bits;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const;
+  };
+  NodeId intern(const Node& n);
+  bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
+
+  IrLimits limits_;
+  std::vector<Node> nodes_;
+  std::unordered_map<Key, NodeId, KeyHash> index_;
+  bool overflowed_ = false;
+};
+
+// The IR as text: one node per line, "%7 = add %3 %6", constants with the
+// shortest round-trip spelling of their double value. Deterministic.
+std::string dump_ir(const Ir& ir, NodeId root, const std::vector<std::string>& param_names);
+
+}  // namespace sdf

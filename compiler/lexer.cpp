@@ -1,0 +1,255 @@
+#include "lexer.h"
+
+#include <cfloat>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace sdf {
+
+const char* tok_name(Tok t) {
+  switch (t) {
+    case Tok::Eof: return "the end of the file";
+    case Tok::Newline: return "a line break";
+    case Tok::Number: return "a number";
+    case Tok::Ident: return "a name";
+    case Tok::LParen: return "'('";
+    case Tok::RParen: return "')'";
+    case Tok::LBrace: return "'{'";
+    case Tok::RBrace: return "'}'";
+    case Tok::LBracket: return "'['";
+    case Tok::RBracket: return "']'";
+    case Tok::Comma: return "','";
+    case Tok::Colon: return "':'";
+    case Tok::Semicolon: return "';'";
+    case Tok::Assign: return "'='";
+    case Tok::Plus: return "'+'";
+    case Tok::Minus: return "'-'";
+    case Tok::Star: return "'*'";
+    case Tok::Slash: return "'/'";
+    case Tok::Dot: return "'.'";
+    case Tok::DotDot: return "'..'";
+    case Tok::KwLet: return "'let'";
+    case Tok::KwFn: return "'fn'";
+    case Tok::KwParam: return "'param'";
+    case Tok::KwIn: return "'in'";
+    case Tok::KwFor: return "'for'";
+    case Tok::KwScene: return "'scene'";
+    case Tok::KwCamera: return "'camera'";
+    case Tok::KwLight: return "'light'";
+    case Tok::KwMaterial: return "'material'";
+    case Tok::KwRender: return "'render'";
+  }
+  return "?";
+}
+
+namespace {
+
+struct Keyword { std::string_view text; Tok tok; };
+constexpr Keyword kKeywords[] = {
+    {"let", Tok::KwLet}, {"fn", Tok::KwFn}, {"param", Tok::KwParam}, {"in", Tok::KwIn},
+    {"for", Tok::KwFor}, {"scene", Tok::KwScene}, {"camera", Tok::KwCamera}, {"light", Tok::KwLight},
+    {"material", Tok::KwMaterial}, {"render", Tok::KwRender},
+};
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
+bool is_ident(char c) { return is_ident_start(c) || is_digit(c); }
+
+bool ends_expression(Tok t) {
+  return t == Tok::Number || t == Tok::Ident || t == Tok::RParen || t == Tok::RBracket || t == Tok::RBrace;
+}
+
+class Lexer {
+ public:
+  Lexer(const Source& src, DiagSink& sink, LexLimits limits)
+      : text_(src.text()), sink_(sink), limits_(limits) {}
+
+  std::vector<Token> run() {
+    while (true) {
+      skip_space_and_comments();
+      if (pos_ >= text_.size()) break;
+      if (text_[pos_] == '\n') { newline(); continue; }
+      lex_token();
+    }
+    push(Tok::Eof, static_cast<uint32_t>(text_.size()), static_cast<uint32_t>(text_.size()));
+    return std::move(tokens_);
+  }
+
+ private:
+  uint32_t at() const { return static_cast<uint32_t>(pos_); }
+
+  void push(Tok kind, uint32_t begin, uint32_t end, double number = 0) {
+    tokens_.push_back({kind, {begin, end}, text_.substr(begin, end - begin), number});
+    switch (kind) {
+      case Tok::LParen: case Tok::LBracket: case Tok::LBrace: brackets_.push_back(kind); break;
+      case Tok::RParen: case Tok::RBracket: case Tok::RBrace: if (!brackets_.empty()) brackets_.pop_back(); break;
+      default: break;
+    }
+  }
+
+  // A line break is a separator after a token that can end an expression,
+  // at the top level or directly inside braces.
+  void newline() {
+    bool significant = !tokens_.empty() && ends_expression(tokens_.back().kind) &&
+                       (brackets_.empty() || brackets_.back() == Tok::LBrace);
+    if (significant) push(Tok::Newline, at(), at() + 1);
+    ++pos_;
+  }
+
+  void skip_space_and_comments() {
+    while (pos_ < text_.size()) {
+      char c = text_[pos_];
+      if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') { ++pos_; continue; }
+      if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '/') {
+        while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+        continue;
+      }
+      if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '*') {
+        uint32_t start = at();
+        size_t close = text_.find("*/", pos_ + 2);
+        if (close == std::string_view::npos) {
+          sink_.report(DiagId::E0102, {start, start + 2}, "unterminated comment: '/*' has no closing '*/'");
+          pos_ = text_.size();
+          return;
+        }
+        // A block comment that spans lines still separates statements.
+        bool had_newline = text_.substr(pos_, close - pos_).find('\n') != std::string_view::npos;
+        pos_ = close + 2;
+        if (had_newline) { --pos_; newline(); }
+        continue;
+      }
+      return;
+    }
+  }
+
+  void lex_token() {
+    uint32_t start = at();
+    char c = text_[pos_];
+    if (is_digit(c) || (c == '.' && pos_ + 1 < text_.size() && is_digit(text_[pos_ + 1]))) return lex_number();
+    if (is_ident_start(c)) return lex_ident();
+    auto single = [&](Tok t) { ++pos_; push(t, start, at()); };
+    switch (c) {
+      case '(': return single(Tok::LParen);
+      case ')': return single(Tok::RParen);
+      case '{': return single(Tok::LBrace);
+      case '}': return single(Tok::RBrace);
+      case '[': return single(Tok::LBracket);
+      case ']': return single(Tok::RBracket);
+      case ',': return single(Tok::Comma);
+      case ':': return single(Tok::Colon);
+      case ';': return single(Tok::Semicolon);
+      case '=': return single(Tok::Assign);
+      case '+': return single(Tok::Plus);
+      case '-': return single(Tok::Minus);
+      case '*': return single(Tok::Star);
+      case '/': return single(Tok::Slash);
+      case '.':
+        if (pos_ + 1 < text_.size() && text_[pos_ + 1] == '.') { pos_ += 2; push(Tok::DotDot, start, at()); return; }
+        return single(Tok::Dot);
+      default: break;
+    }
+    unexpected_char();
+  }
+
+  void unexpected_char() {
+    uint32_t start = at();
+    auto c = static_cast<unsigned char>(text_[pos_]);
+    size_t len = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : 4;
+    if (pos_ + len > text_.size()) len = text_.size() - pos_;
+    std::string what;
+    if (c >= 0x80) {
+      uint32_t cp = len == 2 ? c & 0x1Fu : len == 3 ? c & 0x0Fu : c & 0x07u;
+      for (size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text_[pos_ + k]) & 0x3Fu);
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "U+%04X", cp);
+      what = std::string("'") + std::string(text_.substr(pos_, len)) + "' (" + buf + ")";
+    } else if (c >= 0x20 && c < 0x7F) {
+      what = std::string("'") + static_cast<char>(c) + "'";
+    } else {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "0x%02X", c);
+      what = std::string("control character ") + buf;
+    }
+    pos_ += len;
+    sink_.report(DiagId::E0101, {start, at()}, "unexpected character " + what);
+  }
+
+  bool too_long(uint32_t start, const char* what) {
+    if (pos_ - start <= limits_.max_token_length) return false;
+    sink_.report(DiagId::E0105, {start, at()},
+                 std::string(what) + " is " + std::to_string(pos_ - start) + " characters long; the token length limit is " +
+                     std::to_string(limits_.max_token_length));
+    return true;
+  }
+
+  void lex_number() {
+    uint32_t start = at();
+    while (pos_ < text_.size() && is_digit(text_[pos_])) ++pos_;
+    // "0..6" is a range: the '.' belongs to '..', not to the number.
+    if (pos_ < text_.size() && text_[pos_] == '.' && !(pos_ + 1 < text_.size() && text_[pos_ + 1] == '.')) {
+      ++pos_;
+      while (pos_ < text_.size() && is_digit(text_[pos_])) ++pos_;
+    }
+    if (pos_ < text_.size() && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
+      size_t save = pos_;
+      ++pos_;
+      if (pos_ < text_.size() && (text_[pos_] == '+' || text_[pos_] == '-')) ++pos_;
+      if (pos_ < text_.size() && is_digit(text_[pos_])) {
+        while (pos_ < text_.size() && is_digit(text_[pos_])) ++pos_;
+      } else {
+        pos_ = save + 1;
+        while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
+        sink_.report(DiagId::E0103, {start, at()}, "malformed number: the exponent has no digits");
+        return;
+      }
+    }
+    if (pos_ < text_.size() && is_ident(text_[pos_])) {
+      while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
+      sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(text_.substr(start, pos_ - start)) + "'");
+      return;
+    }
+    if (too_long(start, "this number")) return;
+    std::string_view s = text_.substr(start, pos_ - start);
+    double v = 0;
+    std::string buf(s);
+    if (buf[0] == '.') buf.insert(buf.begin(), '0');
+    if (buf.back() == '.') buf.push_back('0');
+    auto [ptr, ec] = std::from_chars(buf.data(), buf.data() + buf.size(), v);
+    if (ec == std::errc::result_out_of_range || (ec == std::errc() && std::fabs(v) > FLT_MAX)) {
+      sink_.report(DiagId::E0104, {start, at()},
+                   "number '" + std::string(s) + "' is out of range: the largest float is about 3.4e38");
+      v = 0;
+    } else if (ec != std::errc() || ptr != buf.data() + buf.size()) {
+      sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(s) + "'");
+      v = 0;
+    }
+    push(Tok::Number, start, at(), v);
+  }
+
+  void lex_ident() {
+    uint32_t start = at();
+    while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
+    if (too_long(start, "this name")) return;
+    std::string_view s = text_.substr(start, pos_ - start);
+    for (const Keyword& k : kKeywords)
+      if (k.text == s) { push(k.tok, start, at()); return; }
+    push(Tok::Ident, start, at());
+  }
+
+  std::string_view text_;
+  DiagSink& sink_;
+  LexLimits limits_;
+  size_t pos_ = 0;
+  std::vector<Token> tokens_;
+  std::vector<Tok> brackets_;
+};
+
+}  // namespace
+
+std::vector<Token> lex(const Source& src, DiagSink& sink, LexLimits limits) {
+  return Lexer(src, sink, limits).run();
+}
+
+}  // namespace sdf

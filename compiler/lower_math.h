@@ -1,0 +1,73 @@
+// Vector maths over the scalar IR, for the checker and the built-ins.
+//
+// A Value is what a language expression lowers to: a float, vec2 or vec3 as
+// one to three IR nodes, or Error (poison: an error was already reported, and
+// whatever consumes it stays quiet). Every helper here builds core ops only,
+// so the backends can differ only on the ops of ops.def.
+#pragma once
+#include <array>
+#include <string>
+
+#include "ir.h"
+
+namespace sdf {
+
+enum class Type : uint8_t { Error = 0, Float = 1, Vec2 = 2, Vec3 = 3 };
+const char* type_name(Type t);
+
+struct Value {
+  Type type = Type::Error;
+  std::array<NodeId, 3> c{};
+  int size() const { return static_cast<int>(type); }
+  bool ok() const { return type != Type::Error; }
+  NodeId operator[](int i) const { return c[static_cast<size_t>(i)]; }
+  static Value scalar(NodeId n) { return {Type::Float, {n, 0, 0}}; }
+  static Value vec2(NodeId x, NodeId y) { return {Type::Vec2, {x, y, 0}}; }
+  static Value vec3(NodeId x, NodeId y, NodeId z) { return {Type::Vec3, {x, y, z}}; }
+  static Value error() { return {}; }
+};
+
+namespace lm {
+
+Value num(Ir& ir, double v);
+Value vec3(Ir& ir, double x, double y, double z);
+bool is_const(const Ir& ir, const Value& v);
+
+// Componentwise op; a float operand is broadcast against a vector one. The
+// operands' sizes must agree otherwise (the checker checks before calling).
+Value map(Ir& ir, Op op, const Value& a);
+Value map(Ir& ir, Op op, const Value& a, const Value& b);
+Value map(Ir& ir, Op op, const Value& a, const Value& b, const Value& c);
+
+Value add(Ir& ir, const Value& a, const Value& b);
+Value sub(Ir& ir, const Value& a, const Value& b);
+Value mul(Ir& ir, const Value& a, const Value& b);
+Value div(Ir& ir, const Value& a, const Value& b);
+Value neg(Ir& ir, const Value& a);
+
+Value dot(Ir& ir, const Value& a, const Value& b);
+Value length(Ir& ir, const Value& a);
+Value normalize(Ir& ir, const Value& a);
+Value cross(Ir& ir, const Value& a, const Value& b);
+Value max_component(Ir& ir, const Value& a);
+Value min_component(Ir& ir, const Value& a);
+
+Value clamp(Ir& ir, const Value& x, const Value& lo, const Value& hi);
+Value mix(Ir& ir, const Value& a, const Value& b, const Value& f);
+Value smoothstep(Ir& ir, const Value& e0, const Value& e1, const Value& x);
+Value round(Ir& ir, const Value& x);  // floor(x + 0.5)
+
+// Rotations of a vector by an angle (radians, right-handed, counter-clockwise
+// looking down the axis towards the origin).
+Value rotate_x(Ir& ir, const Value& v, const Value& angle);
+Value rotate_y(Ir& ir, const Value& v, const Value& angle);
+Value rotate_z(Ir& ir, const Value& v, const Value& angle);
+// Rodrigues' rotation about a unit axis.
+Value rotate_axis(Ir& ir, const Value& v, const Value& axis, const Value& angle);
+
+// Component access and construction.
+Value component(const Value& v, int i);
+Value swizzle(const Value& v, const int* idx, int n);
+
+}  // namespace lm
+}  // namespace sdf

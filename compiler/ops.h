@@ -1,0 +1,116 @@
+// Core operations: the enum and properties expanded from ops.def, and the C++
+// semantics of every operation, shared by the interpreter and the constant
+// folder so that folding, evaluation and tests use one definition of each op.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace sdf {
+
+enum class Op : uint8_t {
+#define LEAF(name, str) name,
+#define OP(name, str, arity, comm, glsl, expr) name,
+#include "ops.def"
+#undef LEAF
+#undef OP
+};
+
+struct OpInfo {
+  const char* name;
+  int arity;
+  bool commutative;
+  const char* glsl;  // nullptr for leaves
+  bool leaf;
+};
+
+inline constexpr OpInfo kOpInfo[] = {
+#define LEAF(name, str) {str, 0, false, nullptr, true},
+#define OP(name, str, arity, comm, glsl, expr) {str, arity, comm, glsl, false},
+#include "ops.def"
+#undef LEAF
+#undef OP
+};
+inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
+static_assert(kOpCount == static_cast<int>(Op::Noise) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount <= 256, "Op is stored in a byte");
+
+inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
+
+namespace cpu {
+
+template <class T> inline T min(T a, T b) {
+  T r = b < a ? b : a;
+  return a != a ? b : r;
+}
+template <class T> inline T max(T a, T b) {
+  T r = b > a ? b : a;
+  return a != a ? b : r;
+}
+template <class T> inline T sign(T a) { return a > T(0) ? T(1) : (a < T(0) ? T(-1) : T(0)); }
+template <class T> inline T fract(T a) { return a - std::floor(a); }
+template <class T> inline T mod(T a, T b) { return a - b * std::floor(a / b); }
+template <class T> inline T pow(T a, T b) { return a < T(0) ? std::numeric_limits<T>::quiet_NaN() : std::pow(a, b); }
+template <class T> inline T atan2(T y, T x) { return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x); }
+template <class T> inline T step(T edge, T x) { return x < edge ? T(0) : T(1); }
+
+// The lattice hash of noise: the float bits of a lattice coordinate (with -0
+// taken as +0), mixed with integer multiplies, xors and shifts (lowbias32).
+inline uint32_t lattice_bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u == 0x80000000u ? 0u : u;
+}
+inline uint32_t hash3(uint32_t x, uint32_t y, uint32_t z) {
+  uint32_t h = (x * 0x8da6b343u) ^ (y * 0xd8163841u) ^ (z * 0xcb1ab31fu);
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+// A corner value in [-1, 1): exact in float and double alike.
+template <class T> inline T corner(uint32_t bx, uint32_t by, uint32_t bz) {
+  return T(hash3(bx, by, bz) >> 8) * T(1.0 / 16777216.0) * T(2) - T(1);
+}
+
+// Value noise: trilinear interpolation of hashed corner values with a cubic
+// fade, in [-1, 1]. Lattice coordinates are hashed as floats, so the hash is
+// the same for T = float and T = double wherever |x| < 2^24.
+template <class T> inline T noise(T x, T y, T z) {
+  T fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
+  T ux = x - fx, uy = y - fy, uz = z - fz;
+  T sx = ux * ux * (T(3) - T(2) * ux);
+  T sy = uy * uy * (T(3) - T(2) * uy);
+  T sz = uz * uz * (T(3) - T(2) * uz);
+  uint32_t x0 = lattice_bits(static_cast<float>(fx)), x1 = lattice_bits(static_cast<float>(fx + T(1)));
+  uint32_t y0 = lattice_bits(static_cast<float>(fy)), y1 = lattice_bits(static_cast<float>(fy + T(1)));
+  uint32_t z0 = lattice_bits(static_cast<float>(fz)), z1 = lattice_bits(static_cast<float>(fz + T(1)));
+  auto lerp = [](T a, T b, T s) { return a + (b - a) * s; };
+  T a = lerp(corner<T>(x0, y0, z0), corner<T>(x1, y0, z0), sx);
+  T b = lerp(corner<T>(x0, y1, z0), corner<T>(x1, y1, z0), sx);
+  T c = lerp(corner<T>(x0, y0, z1), corner<T>(x1, y0, z1), sx);
+  T d = lerp(corner<T>(x0, y1, z1), corner<T>(x1, y1, z1), sx);
+  return lerp(lerp(a, b, sy), lerp(c, d, sy), sz);
+}
+
+}  // namespace cpu
+
+// Applies one non-leaf op to scalar operands. Used by the constant folder;
+// the interpreter expands the same expressions in its batch loops.
+template <class T> T apply_op(Op op, T a, T b, T c) {
+  (void)b;
+  (void)c;
+  switch (op) {
+#define LEAF(name, str) case Op::name: return std::numeric_limits<T>::quiet_NaN();
+#define OP(name, str, arity, comm, glsl, expr) case Op::name: return static_cast<T>(expr);
+#include "ops.def"
+#undef LEAF
+#undef OP
+  }
+  return std::numeric_limits<T>::quiet_NaN();
+}
+
+}  // namespace sdf

@@ -1,0 +1,417 @@
+#include "parser.h"
+
+#include <string>
+
+namespace sdf {
+namespace {
+
+using ast::Expr;
+using ast::ExprKind;
+using ast::ExprPtr;
+
+struct ParseError {};  // unwinds to the statement loop, which resynchronises
+
+class Parser {
+ public:
+  Parser(const std::vector<Token>& toks, DiagSink& sink, ParseLimits limits)
+      : toks_(toks), sink_(sink), limits_(limits) {}
+
+  // program = { separator } { statement { separator } } EOF ;
+  ast::Program program() {
+    ast::Program prog;
+    skip_separators();
+    while (!at(Tok::Eof) && !sink_.full()) {
+      try {
+        prog.stmts.push_back(statement());
+        if (!at(Tok::Eof) && !at(Tok::Newline) && !at(Tok::Semicolon))
+          error_here("expected a line break or ';' after the statement, found " + std::string(tok_name(peek().kind)));
+      } catch (ParseError&) {
+        synchronize();
+      }
+      skip_separators();
+    }
+    return prog;
+  }
+
+ private:
+  // ---- token helpers ----
+  const Token& peek(size_t ahead = 0) const {
+    size_t i = pos_ + ahead;
+    return i < toks_.size() ? toks_[i] : toks_.back();
+  }
+  bool at(Tok k) const { return peek().kind == k; }
+  const Token& advance() {
+    const Token& t = peek();
+    if (pos_ + 1 < toks_.size()) ++pos_;
+    return t;
+  }
+  bool accept(Tok k) {
+    if (!at(k)) return false;
+    advance();
+    return true;
+  }
+  [[noreturn]] void error_here(const std::string& msg) {
+    sink_.report(DiagId::E0201, peek().span, msg);
+    throw ParseError{};
+  }
+  const Token& expect(Tok k, const char* context) {
+    if (!at(k))
+      error_here(std::string("expected ") + tok_name(k) + " " + context + ", found " + tok_name(peek().kind));
+    return advance();
+  }
+
+  // separator = NEWLINE | ";" ;
+  void skip_separators() {
+    while (at(Tok::Newline) || at(Tok::Semicolon)) advance();
+  }
+
+  // Skips to the next statement: past a separator outside any bracket opened
+  // since the error, or to a keyword that only starts statements.
+  void synchronize() {
+    int depth = 0;
+    while (!at(Tok::Eof)) {
+      Tok k = peek().kind;
+      if (k == Tok::KwParam || k == Tok::KwFn || k == Tok::KwScene || k == Tok::KwCamera || k == Tok::KwLight ||
+          k == Tok::KwMaterial || k == Tok::KwRender)
+        return;
+      if ((k == Tok::Newline || k == Tok::Semicolon) && depth <= 0) return;
+      if (k == Tok::LParen || k == Tok::LBrace || k == Tok::LBracket) ++depth;
+      if (k == Tok::RParen || k == Tok::RBrace || k == Tok::RBracket) --depth;
+      advance();
+    }
+  }
+
+  struct DepthGuard {
+    Parser& p;
+    explicit DepthGuard(Parser& parser) : p(parser) {
+      if (++p.depth_ > p.limits_.max_depth) {
+        p.sink_.report(DiagId::E0202, p.peek().span,
+                       "expression nested too deeply: the nesting limit is " + std::to_string(p.limits_.max_depth));
+        p.depth_ = 0;  // let the unwinding statement loop continue cleanly
+        throw ParseError{};
+      }
+    }
+    ~DepthGuard() { if (p.depth_ > 0) --p.depth_; }
+  };
+
+  ExprPtr node(ExprKind kind, Span span) {
+    auto e = std::make_unique<Expr>();
+    e->kind = kind;
+    e->span = span;
+    return e;
+  }
+  // Records a child's height and enforces the nesting limit on the tree
+  // itself, so long left-leaning chains (1+1+1+...) are bounded too.
+  void adopt_depth(Expr& parent, const Expr& child) {
+    if (child.depth + 1 > parent.depth) parent.depth = child.depth + 1;
+    if (parent.depth > limits_.max_depth) {
+      sink_.report(DiagId::E0202, parent.span,
+                   "expression nested too deeply: the nesting limit is " + std::to_string(limits_.max_depth));
+      throw ParseError{};
+    }
+  }
+
+  // statement = param_decl | fn_decl | let_decl | scene_decl | reserved_block ;
+  ast::Stmt statement() {
+    switch (peek().kind) {
+      case Tok::KwParam: return param_decl();
+      case Tok::KwFn: return fn_decl();
+      case Tok::KwLet: {
+        ast::Let let = let_decl();
+        ast::Stmt s{ast::StmtKind::Let, let.name_span, let.name, let.name_span, std::move(let.value), {}, {}, {}, {}, {}};
+        s.span = Span::cover(s.name_span, s.value->span);
+        return s;
+      }
+      case Tok::KwScene: return scene_decl();
+      case Tok::KwCamera: case Tok::KwLight: case Tok::KwMaterial: case Tok::KwRender: return reserved_block();
+      case Tok::Plus: case Tok::Minus: case Tok::Star: case Tok::Slash:
+        error_here(std::string("a line cannot start with ") + tok_name(peek().kind) +
+                   "; to continue an expression, end the previous line with the operator or wrap it in parentheses");
+      case Tok::Ident:
+        if (peek(1).kind == Tok::Assign)
+          error_here("expected a statement; to define '" + std::string(peek().text) + "', write 'let " +
+                     std::string(peek().text) + " = ...'");
+        [[fallthrough]];
+      default:
+        error_here(std::string("expected a statement (param, fn, let, scene), found ") + tok_name(peek().kind));
+    }
+  }
+
+  // param_decl = "param" IDENT "=" expr "in" "[" expr "," expr "]" ;
+  ast::Stmt param_decl() {
+    ast::Stmt s{ast::StmtKind::Param, advance().span, {}, {}, {}, {}, {}, {}, {}, {}};
+    const Token& name = expect(Tok::Ident, "after 'param'");
+    s.name = std::string(name.text);
+    s.name_span = name.span;
+    expect(Tok::Assign, "after the param's name");
+    s.value = expr();
+    expect(Tok::KwIn, "before the param's range, as in 'param r = 1 in [0, 2]'");
+    expect(Tok::LBracket, "to open the param's range");
+    s.lo = expr();
+    expect(Tok::Comma, "between the bounds of the range");
+    s.hi = expr();
+    s.span = Span::cover(s.span, expect(Tok::RBracket, "to close the param's range").span);
+    return s;
+  }
+
+  // fn_decl = "fn" IDENT "(" [ fn_param { "," fn_param } ] ")" "=" expr ;
+  ast::Stmt fn_decl() {
+    ast::Stmt s{ast::StmtKind::Fn, advance().span, {}, {}, {}, {}, {}, {}, {}, {}};
+    const Token& name = expect(Tok::Ident, "after 'fn'");
+    s.name = std::string(name.text);
+    s.name_span = name.span;
+    expect(Tok::LParen, "after the function's name");
+    if (!at(Tok::RParen)) {
+      s.params.push_back(fn_param());
+      while (accept(Tok::Comma)) s.params.push_back(fn_param());
+    }
+    expect(Tok::RParen, "to close the parameter list");
+    expect(Tok::Assign, "before the function's body, as in 'fn f(x) = x * 2'");
+    s.value = expr();
+    s.span = Span::cover(s.span, s.value->span);
+    return s;
+  }
+
+  // fn_param = IDENT [ "=" expr ] ;
+  ast::FnParam fn_param() {
+    const Token& name = expect(Tok::Ident, "as a parameter name");
+    ast::FnParam p{std::string(name.text), name.span, nullptr};
+    if (accept(Tok::Assign)) p.default_value = expr();
+    return p;
+  }
+
+  // let_decl = "let" IDENT "=" expr ;
+  ast::Let let_decl() {
+    advance();
+    const Token& name = expect(Tok::Ident, "after 'let'");
+    ast::Let let{std::string(name.text), name.span, nullptr};
+    expect(Tok::Assign, "after the name in 'let'");
+    let.value = expr();
+    return let;
+  }
+
+  // scene_decl = "scene" "=" expr ;
+  ast::Stmt scene_decl() {
+    ast::Stmt s{ast::StmtKind::Scene, advance().span, "scene", {}, {}, {}, {}, {}, {}, {}};
+    s.name_span = s.span;
+    expect(Tok::Assign, "after 'scene'");
+    s.value = expr();
+    s.span = Span::cover(s.span, s.value->span);
+    return s;
+  }
+
+  // reserved_block = ( "camera" | "light" | "material" | "render" ) [ IDENT ] "{" { separator } { entry { separator } } "}" ;
+  ast::Stmt reserved_block() {
+    const Token& kw = advance();
+    ast::Stmt s{ast::StmtKind::Reserved, kw.span, std::string(kw.text), kw.span, {}, {}, {}, {}, {}, {}};
+    if (at(Tok::Ident)) s.label = std::string(advance().text);
+    expect(Tok::LBrace, "to open the block");
+    DepthGuard guard(*this);
+    skip_separators();
+    while (!at(Tok::RBrace) && !at(Tok::Eof)) {
+      s.entries.push_back(entry());
+      if (!at(Tok::RBrace)) {
+        if (!at(Tok::Newline) && !at(Tok::Semicolon))
+          error_here(std::string("expected a line break or '}' after the entry, found ") + tok_name(peek().kind));
+        skip_separators();
+      }
+    }
+    s.span = Span::cover(s.span, expect(Tok::RBrace, "to close the block").span);
+    return s;
+  }
+
+  // entry = IDENT "=" expr ;
+  ast::Let entry() {
+    const Token& name = expect(Tok::Ident, "as the entry's name");
+    ast::Let e{std::string(name.text), name.span, nullptr};
+    expect(Tok::Assign, "after the entry's name");
+    e.value = expr();
+    return e;
+  }
+
+  // expr = additive ;
+  ExprPtr expr() { return additive(); }
+
+  ExprPtr binary(char op, ExprPtr lhs, ExprPtr rhs) {
+    auto e = node(ExprKind::Binary, Span::cover(lhs->span, rhs->span));
+    e->op = op;
+    adopt_depth(*e, *lhs);
+    adopt_depth(*e, *rhs);
+    e->args.push_back({{}, {}, std::move(lhs), false});
+    e->args.push_back({{}, {}, std::move(rhs), false});
+    return e;
+  }
+
+  // additive = multiplicative { ( "+" | "-" ) multiplicative } ;
+  ExprPtr additive() {
+    ExprPtr lhs = multiplicative();
+    while (at(Tok::Plus) || at(Tok::Minus)) {
+      char op = advance().kind == Tok::Plus ? '+' : '-';
+      lhs = binary(op, std::move(lhs), multiplicative());
+    }
+    return lhs;
+  }
+
+  // multiplicative = unary { ( "*" | "/" ) unary } ;
+  ExprPtr multiplicative() {
+    ExprPtr lhs = unary();
+    while (at(Tok::Star) || at(Tok::Slash)) {
+      char op = advance().kind == Tok::Star ? '*' : '/';
+      lhs = binary(op, std::move(lhs), unary());
+    }
+    return lhs;
+  }
+
+  // unary = ( "-" | "+" ) unary | postfix ;
+  ExprPtr unary() {
+    DepthGuard guard(*this);
+    if (at(Tok::Minus) || at(Tok::Plus)) {
+      const Token& t = advance();
+      ExprPtr operand = unary();
+      auto e = node(ExprKind::Unary, Span::cover(t.span, operand->span));
+      e->op = t.kind == Tok::Minus ? '-' : '+';
+      adopt_depth(*e, *operand);
+      e->args.push_back({{}, {}, std::move(operand), false});
+      return e;
+    }
+    return postfix();
+  }
+
+  // postfix = primary { "." IDENT } ;
+  ExprPtr postfix() {
+    ExprPtr e = primary();
+    while (accept(Tok::Dot)) {
+      const Token& comp = expect(Tok::Ident, "after '.', as in 'p.xz'");
+      auto s = node(ExprKind::Swizzle, Span::cover(e->span, comp.span));
+      s->name = std::string(comp.text);
+      s->name_span = comp.span;
+      adopt_depth(*s, *e);
+      s->args.push_back({{}, {}, std::move(e), false});
+      e = std::move(s);
+    }
+    return e;
+  }
+
+  // primary = NUMBER | call_or_name | "(" expr ")" | block ;
+  ExprPtr primary() {
+    switch (peek().kind) {
+      case Tok::Number: {
+        const Token& t = advance();
+        auto e = node(ExprKind::Number, t.span);
+        e->number = t.number;
+        return e;
+      }
+      case Tok::Ident: return call_or_name();
+      case Tok::LParen: {
+        Span open = advance().span;
+        ExprPtr e = expr();
+        Span close = expect(Tok::RParen, "to close the parenthesis").span;
+        e->span = Span::cover(open, close);
+        return e;
+      }
+      case Tok::LBrace: return block();
+      case Tok::KwFor:
+        sink_.report(DiagId::E0203, peek().span,
+                     "a for loop can only stand among the arguments of a combining call, as in 'union(for i in 0..6 { ... })'");
+        throw ParseError{};
+      default:
+        error_here(std::string("expected an expression, found ") + tok_name(peek().kind));
+    }
+  }
+
+  // call_or_name = IDENT [ "(" [ arguments ] ")" ] ;
+  ExprPtr call_or_name() {
+    const Token& name = advance();
+    if (!at(Tok::LParen)) {
+      auto e = node(ExprKind::Name, name.span);
+      e->name = std::string(name.text);
+      return e;
+    }
+    advance();
+    auto e = node(ExprKind::Call, name.span);
+    e->name = std::string(name.text);
+    e->name_span = name.span;
+    if (!at(Tok::RParen)) arguments(*e);
+    e->span = Span::cover(name.span, expect(Tok::RParen, "to close the argument list").span);
+    for (const ast::Arg& a : e->args) adopt_depth(*e, *a.value);
+    return e;
+  }
+
+  // arguments = argument { "," argument } [ "," ] ;
+  void arguments(Expr& call) {
+    call.args.push_back(argument());
+    while (accept(Tok::Comma)) {
+      if (at(Tok::RParen)) break;
+      call.args.push_back(argument());
+    }
+  }
+
+  // argument = for_loop | IDENT ":" expr | expr ;
+  ast::Arg argument() {
+    if (at(Tok::KwFor)) return {{}, peek().span, for_loop(), true};
+    if (at(Tok::Ident) && peek(1).kind == Tok::Colon) {
+      const Token& name = advance();
+      advance();
+      return {std::string(name.text), name.span, expr(), false};
+    }
+    return {{}, {}, expr(), false};
+  }
+
+  // for_loop = "for" IDENT "in" expr ".." expr block ;
+  ExprPtr for_loop() {
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    const Token& var = expect(Tok::Ident, "as the loop variable, as in 'for i in 0..6 { ... }'");
+    auto e = node(ExprKind::For, kw);
+    e->name = std::string(var.text);
+    e->name_span = var.span;
+    expect(Tok::KwIn, "after the loop variable");
+    ExprPtr from = expr();
+    expect(Tok::DotDot, "between the bounds of the loop, as in '0..6'");
+    ExprPtr to = expr();
+    if (!at(Tok::LBrace)) error_here(std::string("expected '{' to open the loop's body, found ") + tok_name(peek().kind));
+    e->body = block();
+    e->span = Span::cover(kw, e->body->span);
+    adopt_depth(*e, *from);
+    adopt_depth(*e, *to);
+    adopt_depth(*e, *e->body);
+    e->args.push_back({{}, {}, std::move(from), false});
+    e->args.push_back({{}, {}, std::move(to), false});
+    return e;
+  }
+
+  // block = "{" { separator } { let_decl separator { separator } } expr { separator } "}" ;
+  ExprPtr block() {
+    DepthGuard guard(*this);
+    Span open = expect(Tok::LBrace, "to open a block").span;
+    auto e = node(ExprKind::Block, open);
+    skip_separators();
+    while (at(Tok::KwLet)) {
+      e->lets.push_back(let_decl());
+      adopt_depth(*e, *e->lets.back().value);
+      if (!at(Tok::Newline) && !at(Tok::Semicolon))
+        error_here(std::string("expected a line break or ';' after the let, found ") + tok_name(peek().kind));
+      skip_separators();
+    }
+    if (at(Tok::RBrace)) error_here("a block must end with an expression: the value of the block");
+    e->body = expr();
+    adopt_depth(*e, *e->body);
+    skip_separators();
+    e->span = Span::cover(open, expect(Tok::RBrace, "to close the block").span);
+    return e;
+  }
+
+  const std::vector<Token>& toks_;
+  DiagSink& sink_;
+  ParseLimits limits_;
+  size_t pos_ = 0;
+  int depth_ = 0;
+};
+
+}  // namespace
+
+ast::Program parse(const std::vector<Token>& tokens, DiagSink& sink, ParseLimits limits) {
+  return Parser(tokens, sink, limits).program();
+}
+
+}  // namespace sdf

@@ -1,0 +1,46 @@
+// Source files and spans.
+//
+// Takes the bytes of a scene file; gives byte-offset spans and, only when a
+// diagnostic is printed, the line and column of an offset. A source is read as
+// bytes: it is checked for UTF-8 validity and NUL bytes before lexing.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sdf {
+
+// A half-open byte range [begin, end) in one source.
+struct Span {
+  uint32_t begin = 0;
+  uint32_t end = 0;
+  static Span cover(Span a, Span b) { return {a.begin < b.begin ? a.begin : b.begin, a.end > b.end ? a.end : b.end}; }
+};
+
+struct LineCol {
+  uint32_t line = 1;  // 1-based
+  uint32_t col = 1;   // 1-based, in bytes
+};
+
+class Source {
+ public:
+  Source(std::string name, std::string text);
+
+  const std::string& name() const { return name_; }
+  std::string_view text() const { return text_; }
+  LineCol line_col(uint32_t offset) const;
+  // The text of the 1-based line, without its newline.
+  std::string_view line_text(uint32_t line) const;
+
+ private:
+  std::string name_;
+  std::string text_;
+  std::vector<uint32_t> line_starts_;
+};
+
+// The offset of the first byte that is not part of valid UTF-8 (or is NUL),
+// or text.size() when all of it is valid.
+size_t first_invalid_utf8(std::string_view text);
+
+}  // namespace sdf

@@ -1,0 +1,37 @@
+// Tape: IR -> a flat list of register instructions for the interpreter.
+//
+// Takes a compacted IR and its root; gives instructions in topological order
+// over a small register file. Registers 0..(leaves) hold the inputs, params and
+// constants, filled once per evaluation; temporaries are reused after their
+// last use (an instruction may write over one of its own operands, since the
+// interpreter works element by element). Register 0 is a dummy operand for
+// unused slots.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ir.h"
+
+namespace sdf {
+
+struct Instr {
+  Op op;
+  uint32_t out, a, b, c;
+};
+
+struct Tape {
+  std::vector<Instr> code;
+  uint32_t num_regs = 1;
+  uint32_t reg_x = 0, reg_y = 0, reg_z = 0, reg_t = 0;  // 0 when the scene does not read it
+  std::vector<std::pair<uint32_t, double>> constants;   // register, value
+  std::vector<std::pair<uint32_t, uint32_t>> params;    // register, param index
+  uint32_t result = 0;
+};
+
+Tape make_tape(const Ir& ir, NodeId root);
+
+// One instruction per line: "r5 = mul r3 r4"; leaves first as "r1 = x".
+std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_names);
+
+}  // namespace sdf
