@@ -8,12 +8,6 @@
 namespace sdf::ast {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 class Dumper {
  public:
   explicit Dumper(const Source& src) : src_(src) {}
@@ -26,7 +20,7 @@ class Dumper {
 
   void expr(const Expr& e, int indent) {
     switch (e.kind) {
-      case ExprKind::Number: line(indent, "number " + num(e.number), e.span); break;
+      case ExprKind::Number: line(indent, "number " + number_text(e.number), e.span); break;
       case ExprKind::Name: line(indent, "name " + e.name, e.span); break;
       case ExprKind::Unary: line(indent, std::string("unary ") + e.op, e.span); break;
       case ExprKind::Binary: line(indent, std::string("binary ") + e.op, e.span); break;

@@ -436,12 +436,6 @@ const char* ptype_name(PType t) {
   return "?";
 }
 
-static std::string num_text(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 std::string signature(const BuiltinDecl& d) {
   std::string s = std::string(d.name) + "(";
   for (size_t i = 0; i < d.params.size(); ++i) {
@@ -454,16 +448,16 @@ std::string signature(const BuiltinDecl& d) {
       case Check::NonNeg: s += " >= 0"; break;
       case Check::Positive: s += " > 0"; break;
       case Check::NonZero: s += " != 0"; break;
-      case Check::Count: s += " in 1.." + num_text(p.hi); break;
-      case Check::Counts: s += " in 0.." + num_text(p.hi); break;
+      case Check::Count: s += " in 1.." + number_text(p.hi); break;
+      case Check::Counts: s += " in 0.." + number_text(p.hi); break;
       case Check::Const: s += " (constant)"; break;
     }
     if (!p.def.empty()) {
       s += " = ";
-      if (p.def.size() == 1) s += num_text(p.def[0]);
+      if (p.def.size() == 1) s += number_text(p.def[0]);
       else {
         s += "vec" + std::to_string(p.def.size()) + "(";
-        for (size_t k = 0; k < p.def.size(); ++k) s += (k ? ", " : "") + num_text(p.def[k]);
+        for (size_t k = 0; k < p.def.size(); ++k) s += (k ? ", " : "") + number_text(p.def[k]);
         s += ")";
       }
     }

@@ -29,12 +29,6 @@ using ast::ExprKind;
 
 struct Abort {};  // a limit was hit: stop lowering, the error is reported
 
-std::string num_text(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // A definition the user wrote, for "unused" warnings.
 struct Def {
   std::string_view name;
@@ -412,13 +406,13 @@ bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& 
   if (!from || !to) return false;
   Span range = Span::cover(loop.args[0].value->span, loop.args[1].value->span);
   if (*from != std::floor(*from) || *to != std::floor(*to)) {
-    error(DiagId::E0501, range, "loop bounds must be whole numbers, got " + num_text(*from) + ".." + num_text(*to));
+    error(DiagId::E0501, range, "loop bounds must be whole numbers, got " + number_text(*from) + ".." + number_text(*to));
     return false;
   }
   double trips = *to - *from;
   if (trips > limits_.max_loop_trips) {
     error(DiagId::E0502, range,
-          "this loop runs " + num_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
+          "this loop runs " + number_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
     return false;
   }
   if (reserved(loop.name, loop.name_span)) return false;
@@ -633,7 +627,7 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     if (r.size() > 1) comp.append(" (component ").append(1, "xyz"[k]).append(")");
     if (n.op == Op::Param) {
       const ParamInfo& pi = params_[static_cast<size_t>(n.value)];
-      std::string range = "param '" + pi.name + "' ranges over [" + num_text(pi.lo) + ", " + num_text(pi.hi) + "]";
+      std::string range = "param '" + pi.name + "' ranges over [" + number_text(pi.lo) + ", " + number_text(pi.hi) + "]";
       if (p.check == Check::NonNeg && pi.lo < 0) return bad("must be >= 0, but " + range + comp);
       if (p.check == Check::Positive && pi.lo <= 0) return bad("must be > 0, but " + range + comp);
       continue;
@@ -641,15 +635,15 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     if (n.op != Op::Const) continue;
     double x = n.value;
     switch (p.check) {
-      case Check::NonNeg: if (x < 0) return bad("must be >= 0, got " + num_text(x) + comp); break;
-      case Check::Positive: if (x <= 0) return bad("must be > 0, got " + num_text(x) + comp); break;
+      case Check::NonNeg: if (x < 0) return bad("must be >= 0, got " + number_text(x) + comp); break;
+      case Check::Positive: if (x <= 0) return bad("must be > 0, got " + number_text(x) + comp); break;
       case Check::Count:
         if (x != std::floor(x) || x < 1 || x > p.hi)
-          return bad("must be a whole number from 1 to " + num_text(p.hi) + ", got " + num_text(x));
+          return bad("must be a whole number from 1 to " + number_text(p.hi) + ", got " + number_text(x));
         break;
       case Check::Counts:
         if (x != std::floor(x) || x < 0 || x > p.hi)
-          return bad("must be whole numbers from 0 to " + num_text(p.hi) + ", got " + num_text(x) + comp);
+          return bad("must be whole numbers from 0 to " + number_text(p.hi) + ", got " + number_text(x) + comp);
         break;
       default: break;
     }
@@ -678,13 +672,13 @@ Def* Checker::add_param(const ast::Stmt& s, const Env*& env) {
   if (!value || !lo || !hi) return nullptr;
   if (*lo > *hi) {
     error(DiagId::E0505, Span::cover(s.lo->span, s.hi->span),
-          "the range of param '" + s.name + "' is empty: " + num_text(*lo) + " > " + num_text(*hi));
+          "the range of param '" + s.name + "' is empty: " + number_text(*lo) + " > " + number_text(*hi));
     return nullptr;
   }
   if (*value < *lo || *value > *hi) {
     error(DiagId::E0505, s.value->span,
-          "the default of param '" + s.name + "', " + num_text(*value) + ", is outside its range [" + num_text(*lo) +
-              ", " + num_text(*hi) + "]");
+          "the default of param '" + s.name + "', " + number_text(*value) + ", is outside its range [" + number_text(*lo) +
+              ", " + number_text(*hi) + "]");
     return nullptr;
   }
   Binding b;

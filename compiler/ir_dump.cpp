@@ -13,9 +13,7 @@ std::string dump_ir(const Ir& ir, NodeId root, const std::vector<std::string>& p
     const OpInfo& info = op_info(n.op);
     out += "%" + std::to_string(i) + " = " + info.name;
     if (n.op == Op::Const) {
-      char buf[32];
-      auto r = std::to_chars(buf, buf + sizeof buf, n.value);
-      out += " " + std::string(buf, r.ptr);
+      out += " " + number_text(n.value);
     } else if (n.op == Op::Param) {
       auto index = static_cast<size_t>(n.value);
       out += " " + (index < param_names.size() ? param_names[index] : std::to_string(index));

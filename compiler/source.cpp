@@ -1,6 +1,8 @@
 #include "source.h"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 
 namespace sdf {
 
@@ -24,6 +26,13 @@ std::string_view Source::line_text(uint32_t line) const {
   s = s.substr(begin, end - begin);
   if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
   return s;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  auto fmt = std::fabs(v) < 1e15 && v == std::floor(v) ? std::chars_format::fixed : std::chars_format::general;
+  auto r = std::to_chars(buf, buf + sizeof buf, v, fmt);
+  return std::string(buf, r.ptr);
 }
 
 size_t first_invalid_utf8(std::string_view s) {

@@ -39,6 +39,10 @@ class Source {
   std::vector<uint32_t> line_starts_;
 };
 
+// The shortest text that reads back as v ("0.5", "1e-07"); whole numbers
+// below 1e15 are written out ("2000000", not "2e+06").
+std::string number_text(double v);
+
 // The offset of the first byte that is not part of valid UTF-8 (or is NUL),
 // or text.size() when all of it is valid.
 size_t first_invalid_utf8(std::string_view text);

@@ -59,12 +59,6 @@ Tape make_tape(const Ir& ir, NodeId root) {
   return tape;
 }
 
-static std::string num(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_names) {
   std::string out;
   auto r = [](uint32_t i) { return "r" + std::to_string(i); };
@@ -74,7 +68,7 @@ std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_na
   if (tape.reg_t) out += r(tape.reg_t) + " = t\n";
   for (auto [reg, index] : tape.params)
     out += r(reg) + " = param " + (index < param_names.size() ? param_names[index] : std::to_string(index)) + "\n";
-  for (auto [reg, value] : tape.constants) out += r(reg) + " = const " + num(value) + "\n";
+  for (auto [reg, value] : tape.constants) out += r(reg) + " = const " + number_text(value) + "\n";
   for (const Instr& in : tape.code) {
     const OpInfo& info = op_info(in.op);
     out += r(in.out) + " = " + info.name;
