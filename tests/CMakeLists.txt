@@ -1,1 +1,29 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(sdfc_tests
+  unit/test_util.cpp
+  unit/lexer_test.cpp
+  unit/parser_test.cpp
+  unit/grammar_test.cpp
+  unit/ir_test.cpp
+  unit/ops_conformance_test.cpp
+  unit/primitives_test.cpp
+  unit/lang_test.cpp
+  unit/examples_test.cpp
+  unit/bad_input_test.cpp
+  unit/cli_test.cpp
+)
+target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_tests PRIVATE sdfc_compiler GTest::gtest_main)
+target_compile_definitions(sdfc_tests PRIVATE
+  SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SDFC_BINARY="$<TARGET_FILE:sdfc>")
+add_dependencies(sdfc_tests sdfc)
+gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120)
+
+# The throughput benchmark: a program, not a test (see BENCHMARKS.md).
+add_executable(sdfc_bench bench/eval_bench.cpp)
+target_compile_options(sdfc_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_bench PRIVATE sdfc_compiler)
+target_compile_definitions(sdfc_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")

@@ -1,0 +1,106 @@
+// The command line is a contract: exit statuses, output formats and flags.
+#include <gtest/gtest.h>
+
+#include "builtins.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+std::string example(const char* name) { return source_dir() + "/examples/" + name; }
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  auto path = std::filesystem::temp_directory_path() / ("sdfc_cli_" + std::to_string(::getpid()) + "_" + name);
+  write_file(path, text);
+  return path.string();
+}
+
+TEST(Cli, ExitStatuses) {
+  EXPECT_EQ(run_sdfc("check " + example("arms.sdf")), 0);
+  EXPECT_EQ(run_sdfc("check " + temp_file("bad.sdf", "scene = spehre(1)\n")), 1);
+  EXPECT_EQ(run_sdfc("check /nonexistent/file.sdf"), 1);
+  EXPECT_EQ(run_sdfc("check"), 2);
+  EXPECT_EQ(run_sdfc("frobnicate"), 2);
+  EXPECT_EQ(run_sdfc("eval " + example("arms.sdf")), 2);  // neither --at nor --points
+  EXPECT_EQ(run_sdfc("dump --stage bogus " + example("arms.sdf")), 2);
+  std::string out;
+  EXPECT_EQ(run_sdfc("--version", &out), 0);
+  EXPECT_NE(out.find("sdfc "), std::string::npos);
+  EXPECT_EQ(run_sdfc("--help", &out), 0);
+  for (const char* sub : {"check", "dump", "eval", "builtins"}) {
+    EXPECT_EQ(run_sdfc(std::string(sub) + " --help"), 0);
+  }
+}
+
+TEST(Cli, DiagnosticsGoToStderrWithLocation) {
+  std::string out, err;
+  std::string path = temp_file("typo.sdf", "let r = 1\nscene = sphere(rr)\n");
+  EXPECT_EQ(run_sdfc("check " + path, &out, &err), 1);
+  EXPECT_TRUE(out.empty());
+  EXPECT_NE(err.find(":2:16: error[E0301]: unknown name 'rr' (did you mean 'r'?)"), std::string::npos) << err;
+  EXPECT_NE(err.find("^^"), std::string::npos);
+}
+
+TEST(Cli, EvalFormatsAndOrder) {
+  std::string scene = temp_file("s.sdf", "scene = sphere(1)\n");
+  std::string out;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --at 2,0,0 0,0,0 0.1,0.2,0.3", &out), 0);
+  EXPECT_EQ(out, "1\n-1\n-0.625833213\n");
+  ASSERT_EQ(run_sdfc("eval --double " + scene + " --at 0.1,0.2,0.3", &out), 0);
+  EXPECT_EQ(out, "-0.62583321099771806\n");
+}
+
+TEST(Cli, EvalPointsFileAndStdin) {
+  std::string scene = temp_file("s2.sdf", "scene = sphere(1)\n");
+  std::string pts = temp_file("pts.txt", "# a comment\n2 0 0\n\n0,0,0  # trailing\n 3 , 0 , 0\n");
+  std::string out;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --points " + pts, &out), 0);
+  EXPECT_EQ(out, "1\n-1\n2\n");
+  ASSERT_EQ(run_sdfc("eval " + scene + " --points - < " + pts, &out), 0);
+  EXPECT_EQ(out, "1\n-1\n2\n");
+  std::string bad = temp_file("badpts.txt", "1 2 3\n1 2\n");
+  std::string err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --points " + bad, &out, &err), 1);
+  EXPECT_NE(err.find("line 2"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 1,2"), 2);
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 1,2,3 --points " + pts), 2);
+}
+
+TEST(Cli, EvalSetAndTime) {
+  std::string scene = temp_file("s3.sdf", "param r = 1 in [0, 3]\nscene = sphere(r + t)\n");
+  std::string out, err;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --set r=2 --time 0.5 --at 5,0,0", &out), 0);
+  EXPECT_EQ(out, "2.5\n");
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=9 --at 0,0,0", &out, &err), 2);
+  EXPECT_NE(err.find("range"), std::string::npos);
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set rr=1 --at 0,0,0", &out, &err), 2);
+  EXPECT_NE(err.find("did you mean 'r'"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=abc --at 0,0,0"), 2);
+}
+
+TEST(Cli, DumpStages) {
+  std::string out;
+  for (const char* stage : {"ast", "ir", "tape"}) {
+    ASSERT_EQ(run_sdfc(std::string("dump --stage ") + stage + " " + example("arms_bulge.sdf"), &out), 0) << stage;
+    EXPECT_GT(std::count(out.begin(), out.end(), '\n'), 10) << stage;
+  }
+  ASSERT_EQ(run_sdfc("dump " + example("arms_bulge.sdf"), &out), 0);
+  EXPECT_NE(out.find("= param bulge"), std::string::npos);
+}
+
+TEST(Cli, BuiltinsListsEveryDeclaration) {
+  std::string out;
+  ASSERT_EQ(run_sdfc("builtins", &out), 0);
+  for (const BuiltinDecl& d : builtins()) {
+    EXPECT_NE(out.find(signature(d)), std::string::npos) << d.name;
+  }
+}
+
+TEST(Cli, ReadmeDocumentsEveryBuiltin) {
+  std::string readme = read_file(source_dir() + "/README.md");
+  for (const BuiltinDecl& d : builtins())
+    EXPECT_NE(readme.find("`" + std::string(d.name) + "`"), std::string::npos) << d.name << " is not in the README";
+}
+
+}  // namespace
+}  // namespace sdf::test

@@ -1,0 +1,79 @@
+// Every example checks cleanly, evaluates to finite distances in float and
+// double that agree, and matches its golden IR dump (tests/golden/NAME.ir).
+// Regenerate the goldens after an intended change with SDFC_UPDATE_GOLDEN=1.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+class ExampleTest : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(ExampleTest, ChecksCleanly) {
+  Compilation c = compile(GetParam().filename().string(), read_file(GetParam()));
+  EXPECT_TRUE(c.diags.all().empty()) << (c.diags.all().empty() ? "" : render(*c.source, c.diags.all()[0], false));
+  EXPECT_TRUE(c.scene);
+}
+
+TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
+  Compilation c = compile_ok(read_file(GetParam()));
+  ASSERT_TRUE(c.scene);
+  Tape tape = make_tape(c.scene->ir, c.scene->root);
+  Evaluator<float> ef(tape);
+  Evaluator<double> ed(tape);
+  for (size_t i = 0; i < c.scene->params.size(); ++i) {
+    ef.set_param(i, c.scene->params[i].value);
+    ed.set_param(i, c.scene->params[i].value);
+  }
+  double worst = 0;
+  for (double x = -2; x <= 2; x += 0.23)
+    for (double y = -2; y <= 2; y += 0.29)
+      for (double z = -2; z <= 2; z += 0.31) {
+        double d = ed.eval_one(x, y, z);
+        float f = ef.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+        ASSERT_TRUE(std::isfinite(d) && std::isfinite(f)) << x << " " << y << " " << z;
+        worst = std::max(worst, std::fabs(f - d) / std::max(1.0, std::fabs(d)));
+      }
+  EXPECT_LT(worst, 1e-5);
+  std::printf("[ largest float-double difference ] %s: %.3g\n", GetParam().filename().c_str(), worst);
+}
+
+TEST_P(ExampleTest, MatchesItsGoldenIr) {
+  Compilation c = compile_ok(read_file(GetParam()));
+  ASSERT_TRUE(c.scene);
+  std::string ir = dump_ir(c.scene->ir, c.scene->root, c.scene->param_names());
+  auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".ir");
+  if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, ir);
+  ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
+  EXPECT_EQ(read_file(golden), ir) << "the IR of " << GetParam() << " changed; if intended, regenerate the goldens";
+}
+
+TEST_P(ExampleTest, DumpsAreDeterministic) {
+  std::string text = read_file(GetParam());
+  Compilation a = compile_ok(text), b = compile_ok(text);
+  ASSERT_TRUE(a.scene && b.scene);
+  EXPECT_EQ(dump_ir(a.scene->ir, a.scene->root, {}), dump_ir(b.scene->ir, b.scene->root, {}));
+  EXPECT_EQ(dump_tape(make_tape(a.scene->ir, a.scene->root), {}), dump_tape(make_tape(b.scene->ir, b.scene->root), {}));
+  EXPECT_EQ(ast::dump(a.program, *a.source), ast::dump(b.program, *b.source));
+}
+
+std::string name_of(const testing::TestParamInfo<std::filesystem::path>& info) {
+  return info.param.stem().string();
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ExampleTest, testing::ValuesIn(files_under(source_dir() + "/examples", ".sdf")),
+                         name_of);
+
+TEST(Examples, EveryGoldenHasItsExample) {
+  for (const auto& g : files_under(source_dir() + "/tests/golden", ".ir"))
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(source_dir()) / "examples" /
+                                        g.filename().replace_extension(".sdf")))
+        << g;
+}
+
+}  // namespace
+}  // namespace sdf::test

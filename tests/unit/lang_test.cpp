@@ -1,0 +1,126 @@
+// The annotated scene suite: every tests/lang/**/*.sdf states what it expects
+// in comments, and this one runner checks it.
+//
+//   // expect: X, Y, Z -> D [~ TOL]   distance at a point, float and double
+//   ... // error: E0301 [E0405...]  the diagnostics reported on this line
+//   ... // warning: W0002
+//   // set: NAME=VALUE              a param value for the expectations
+//   // time: T                      the time t for the expectations
+//
+// A file's diagnostics must be exactly the ones it annotates (by id and
+// line), and a file that expects distances must compile cleanly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+struct PointExpect {
+  int line;
+  double x, y, z, d, tol;
+};
+
+struct Expectations {
+  std::vector<PointExpect> points;
+  std::multiset<std::pair<int, std::string>> diags;  // (line, id)
+  std::vector<std::pair<std::string, double>> sets;
+  double time = 0;
+};
+
+Expectations parse_expectations(const std::string& text) {
+  Expectations e;
+  static const std::regex expect_re(
+      R"(//\s*expect:\s*([-+.\deE]+|[-+]?inf)\s*,\s*([-+.\deE]+)\s*,\s*([-+.\deE]+)\s*->\s*([-+.\deEinfa]+)(\s*~\s*([-+.\deE]+))?)");
+  static const std::regex diag_re(R"(//\s*(error|warning):\s*((?:[EW]\d{4}\s*)+))");
+  static const std::regex set_re(R"(//\s*set:\s*(\w+)\s*=\s*([-+.\deE]+))");
+  static const std::regex time_re(R"(//\s*time:\s*([-+.\deE]+))");
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::smatch m;
+    if (std::regex_search(line, m, expect_re))
+      e.points.push_back({n, std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4]),
+                          m[6].matched ? std::stod(m[6]) : 1e-5});
+    for (std::sregex_iterator it(line.begin(), line.end(), diag_re), end; it != end; ++it) {
+      std::istringstream ids((*it)[2]);
+      std::string id;
+      while (ids >> id) e.diags.insert({n, id});
+    }
+    if (std::regex_search(line, m, set_re)) e.sets.push_back({m[1], std::stod(m[2])});
+    if (std::regex_search(line, m, time_re)) e.time = std::stod(m[1]);
+  }
+  return e;
+}
+
+class LangTest : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(LangTest, MeetsItsAnnotations) {
+  const auto& path = GetParam();
+  std::string text = read_file(path);
+  Expectations want = parse_expectations(text);
+  Compilation c = compile(path.filename().string(), text);
+
+  std::multiset<std::pair<int, std::string>> got;
+  std::string rendered;
+  for (const Diagnostic& d : c.diags.all()) {
+    got.insert({static_cast<int>(c.source->line_col(d.span.begin).line), diag_info(d.id).code});
+    rendered += render(*c.source, d, false);
+  }
+  EXPECT_EQ(got, want.diags) << "diagnostics of " << path << ":\n" << rendered;
+  if (want.points.empty()) return;
+  ASSERT_TRUE(c.scene) << path << " expects distances but does not compile:\n" << rendered;
+
+  const Scene& s = *c.scene;
+  Tape tape = make_tape(s.ir, s.root);
+  Evaluator<float> ef(tape);
+  Evaluator<double> ed(tape);
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    double v = s.params[i].value;
+    for (auto& [name, value] : want.sets)
+      if (name == s.params[i].name) v = value;
+    ef.set_param(i, v);
+    ed.set_param(i, v);
+  }
+  ef.set_time(want.time);
+  ed.set_time(want.time);
+  for (const PointExpect& pe : want.points) {
+    double df = ef.eval_one(static_cast<float>(pe.x), static_cast<float>(pe.y), static_cast<float>(pe.z));
+    double dd = ed.eval_one(pe.x, pe.y, pe.z);
+    double tol = pe.tol + 1e-6 * std::fabs(pe.d);
+    if (std::isinf(pe.d)) {
+      EXPECT_EQ(df, pe.d) << path << ":" << pe.line;
+      EXPECT_EQ(dd, pe.d) << path << ":" << pe.line;
+      continue;
+    }
+    EXPECT_NEAR(df, pe.d, tol) << path << ":" << pe.line << " (float)";
+    EXPECT_NEAR(dd, pe.d, tol) << path << ":" << pe.line << " (double)";
+  }
+}
+
+std::vector<std::filesystem::path> lang_files() { return files_under(source_dir() + "/tests/lang", ".sdf"); }
+
+std::string test_name(const testing::TestParamInfo<std::filesystem::path>& info) {
+  std::string rel = std::filesystem::relative(info.param, source_dir() + "/tests/lang").replace_extension().string();
+  for (char& ch : rel)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return rel;
+}
+
+INSTANTIATE_TEST_SUITE_P(Lang, LangTest, testing::ValuesIn(lang_files()), test_name);
+
+TEST(LangSuite, HasFilesForEveryFeatureFolder) {
+  // tests/README.md lists the folders; each must hold at least one case.
+  for (const char* dir : {"syntax", "names", "types", "values", "shapes", "combine", "instance", "repeat",
+                          "distort", "detail", "functions", "loops", "params", "errors"})
+    EXPECT_FALSE(files_under(source_dir() + "/tests/lang/" + dir, ".sdf").empty()) << dir;
+}
+
+}  // namespace
+}  // namespace sdf::test

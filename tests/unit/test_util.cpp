@@ -1,0 +1,81 @@
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "tape.h"
+
+namespace sdf::test {
+
+std::string source_dir() { return SDFC_SOURCE_DIR; }
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void write_file(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+}
+
+std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ext) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Compilation compile_ok(const std::string& text, const std::string& name) {
+  Compilation c = compile(name, text);
+  for (const Diagnostic& d : c.diags.all())
+    if (d.severity() == Severity::Error) ADD_FAILURE() << render(*c.source, d, false);
+  EXPECT_TRUE(c.scene.has_value()) << text;
+  return c;
+}
+
+std::vector<std::string> diag_codes(const Compilation& c) {
+  std::vector<std::string> out;
+  for (const Diagnostic& d : c.diags.all()) out.push_back(diag_info(d.id).code);
+  return out;
+}
+
+double eval_at(const Scene& s, double x, double y, double z, bool use_double, double time) {
+  Tape tape = make_tape(s.ir, s.root);
+  if (use_double) {
+    Evaluator<double> ev(tape);
+    ev.set_time(time);
+    for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+    return ev.eval_one(x, y, z);
+  }
+  Evaluator<float> ev(tape);
+  ev.set_time(time);
+  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  return ev.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+}
+
+int run_sdfc(const std::string& args, std::string* out, std::string* err) {
+  std::string err_path = std::filesystem::temp_directory_path() / ("sdfc_err_" + std::to_string(::getpid()));
+  std::string cmd = std::string(SDFC_BINARY) + " " + args + " 2>" + err_path;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) text.append(buf, n);
+  int status = ::pclose(pipe);
+  if (out) *out = text;
+  if (err) *err = read_file(err_path);
+  std::filesystem::remove(err_path);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace sdf::test

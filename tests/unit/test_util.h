@@ -1,0 +1,30 @@
+// Helpers shared by the tests: reading files, compiling scenes, evaluating.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "compile.h"
+#include "interp.h"
+
+namespace sdf::test {
+
+std::string source_dir();
+std::string read_file(const std::filesystem::path& p);
+void write_file(const std::filesystem::path& p, const std::string& text);
+// All files under dir (recursively) with the extension, sorted.
+std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext);
+
+// Compiles text; the test fails (and returns an empty scene) on any error.
+Compilation compile_ok(const std::string& text, const std::string& name = "test.sdf");
+// The ids of all diagnostics, e.g. {"E0301", "W0002"}.
+std::vector<std::string> diag_codes(const Compilation& c);
+
+// Distance at one point, in float or double, with params at their defaults.
+double eval_at(const Scene& s, double x, double y, double z, bool use_double, double time = 0);
+
+// Runs the sdfc binary with arguments (shell-quoted by the caller) and
+// captures stdout; returns the exit status.
+int run_sdfc(const std::string& args, std::string* out = nullptr, std::string* err = nullptr);
+
+}  // namespace sdf::test
