@@ -182,24 +182,24 @@ Value translate(Lowering& L) { return L.arg_at(0, sub(L.ir(), L.point(), L.arg(1
 
 // rotate_*(shape, a) is the shape turned by a: evaluated at p turned by -a.
 // rotate_*(v, a) with a vec3 v turns the vector itself.
+bool shape_or_vec3(Lowering& L, Type t) {
+  if (t == Type::Float || t == Type::Vec3 || t == Type::Error) return true;
+  L.error(DiagId::E0405, L.call_span(), std::string("expected a shape (float) or a vec3 to rotate, got ") + type_name(t));
+  return false;
+}
 template <Value (*rot)(Ir&, const Value&, const Value&)>
 Value rotate_about(Lowering& L) {
-  Value v = L.arg(0);
-  if (v.type == Type::Vec3) return rot(L.ir(), v, L.arg(1));
-  if (v.type != Type::Float) {
-    L.error(DiagId::E0405, L.call_span(), std::string("expected a shape (float) or a vec3 to rotate, got ") + type_name(v.type));
-    return Value::error();
-  }
+  Type t = L.arg_type(0);
+  if (!shape_or_vec3(L, t)) return Value::error();
+  if (t == Type::Vec3) return rot(L.ir(), L.arg(0), L.arg(1));
   return L.arg_at(0, rot(L.ir(), L.point(), neg(L.ir(), L.arg(1))));
 }
 Value rotate(Lowering& L) {
   Ir& ir = L.ir();
-  Value v = L.arg(0), k = normalize(ir, L.arg(1));
-  if (v.type == Type::Vec3) return rotate_axis(ir, v, k, L.arg(2));
-  if (v.type != Type::Float) {
-    L.error(DiagId::E0405, L.call_span(), std::string("expected a shape (float) or a vec3 to rotate, got ") + type_name(v.type));
-    return Value::error();
-  }
+  Type t = L.arg_type(0);
+  if (!shape_or_vec3(L, t)) return Value::error();
+  Value k = normalize(ir, L.arg(1));
+  if (t == Type::Vec3) return rotate_axis(ir, L.arg(0), k, L.arg(2));
   return L.arg_at(0, rotate_axis(ir, L.point(), k, neg(ir, L.arg(2))));
 }
 Value scale(Lowering& L) {

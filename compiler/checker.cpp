@@ -1,5 +1,6 @@
 #include "checker.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <deque>
@@ -108,6 +109,16 @@ class Checker {
     return v;
   }
   Value convert(const BuiltinDecl& d, size_t i, const Value& v, Span span);
+  // A value of the thunk's type (at the point of its first request): types do
+  // not depend on p, so asking for one never re-evaluates a whole subtree.
+  Value type_of(Thunk* t) {
+    if (t->is_value) return t->value;
+    auto it = types_.find(t);
+    if (it != types_.end()) return it->second;
+    Value v = force(t);
+    types_.emplace(t, v);
+    return v;
+  }
   void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
@@ -132,9 +143,24 @@ class Checker {
   std::vector<std::string_view> visible_names(const Env* env, bool fns) const;
   void unknown(const Expr& e, const Env* env, bool call);
   bool reserved(std::string_view name, Span span);
+  // Frames and thunks are interned: evaluating the same call or block again
+  // (at another point) reuses them, so the per-point memo and the type cache
+  // see the same thunk, and nested domain operations stay linear.
   const Env* bind(const Env* parent, std::string_view name, Binding b) {
+    EnvKey key{parent, name.data(), b.thunk, b.fn, b.value[0], static_cast<int>(b.kind)};
+    auto it = env_index_.find(key);
+    if (it != env_index_.end()) return it->second;
     envs_.push_back({parent, name, b});
+    env_index_.emplace(key, &envs_.back());
     return &envs_.back();
+  }
+  Thunk* thunk_for(const Expr* e, const Env* env) {
+    auto [it, fresh] = thunk_index_.try_emplace({e, env}, nullptr);
+    if (fresh) {
+      thunks_.push_back({e, env, false, {}});
+      it->second = &thunks_.back();
+    }
+    return it->second;
   }
   Def* define(std::string_view name, Span span, const char* kind) {
     defs_.push_back({name, span, kind, false});
@@ -155,6 +181,31 @@ class Checker {
   std::deque<Env> envs_;
   std::deque<Def> defs_;
   std::unordered_map<MemoKey, Value, MemoHash> memo_;
+  std::unordered_map<const Thunk*, Value> types_;
+  struct EnvKey {
+    const Env* parent;
+    const char* name;
+    const Thunk* thunk;
+    const ast::Stmt* fn;
+    NodeId value;
+    int kind;
+    bool operator==(const EnvKey&) const = default;
+  };
+  struct EnvKeyHash {
+    size_t operator()(const EnvKey& k) const {
+      size_t h = std::hash<const void*>()(k.parent);
+      for (const void* q : {static_cast<const void*>(k.name), static_cast<const void*>(k.thunk), static_cast<const void*>(k.fn)})
+        h = h * 1000003u ^ std::hash<const void*>()(q);
+      return (h * 1000003u ^ k.value) * 31u + static_cast<size_t>(k.kind);
+    }
+  };
+  struct PairHash {
+    size_t operator()(const std::pair<const Expr*, const Env*>& k) const {
+      return std::hash<const void*>()(k.first) * 1000003u ^ std::hash<const void*>()(k.second);
+    }
+  };
+  std::unordered_map<EnvKey, const Env*, EnvKeyHash> env_index_;
+  std::unordered_map<std::pair<const Expr*, const Env*>, Thunk*, PairHash> thunk_index_;
   std::vector<ParamInfo> params_;
   std::vector<const ast::Stmt*> active_fns_;
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
@@ -172,6 +223,7 @@ class CallLowering final : public Lowering {
   Value arg_at(size_t i, const Value& p) override {
     return note(c_.convert(d_, i, c_.force_at(thunk(i), p), slots_[i].span));
   }
+  Type arg_type(size_t i) override { return note(c_.type_of(thunk(i))).type; }
   size_t rest_count() override { return slots_[0].values.size(); }
   Value rest(size_t j) override { return note(c_.convert(d_, 0, c_.force(slots_[0].values[j]), slots_[0].span)); }
   Span call_span() override { return call_.span; }
@@ -380,11 +432,11 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
       continue;
     }
     Def* def = define(l.name, l.name_span, "let");
-    thunks_.push_back({l.value.get(), env, false, {}});
-    local.push_back({def, &thunks_.back()});
+    Thunk* th = thunk_for(l.value.get(), env);
+    local.push_back({def, th});
     Binding b;
     b.kind = Binding::Kind::Lazy;
-    b.thunk = &thunks_.back();
+    b.thunk = th;
     b.def = def;
     env = bind(env, l.name, b);
   }
@@ -392,7 +444,7 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
   // Unused lets are still checked, at this point, and warned about.
   for (const auto& [def, th] : local)
     if (!def->used) {
-      sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
+      if (!sink_.has_errors()) sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
       force(th);
     }
   return v;
@@ -420,8 +472,7 @@ bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& 
     Binding b;
     b.kind = Binding::Kind::Val;
     b.value = lm::num(ir_, i);
-    thunks_.push_back({loop.body.get(), bind(env, loop.name, b), false, {}});
-    out.push_back(&thunks_.back());
+    out.push_back(thunk_for(loop.body.get(), bind(env, loop.name, b)));
   }
   return true;
 }
@@ -449,8 +500,7 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
       ok &= expand_for(*a.value, env, slots[0].values);
       continue;
     }
-    thunks_.push_back({a.value.get(), env, false, {}});
-    Thunk* th = &thunks_.back();
+    Thunk* th = thunk_for(a.value.get(), env);
     if (a.name.empty()) {
       if (named_seen) {
         error(DiagId::E0408, a.value->span, "a positional argument cannot follow a named one");
@@ -504,6 +554,8 @@ Value Checker::eval_call(const Expr& e, const Env* env) {
       return Value::error();
     }
   unknown(e, env, true);
+  for (const ast::Arg& a : e.args)  // still check the arguments, and count their uses
+    if (!a.is_for) eval(*a.value, env);
   return Value::error();
 }
 
@@ -520,8 +572,7 @@ Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
     if (!slots[i].values.empty()) {
       th = slots[i].values[0];
     } else if (f.params[i].default_value) {
-      thunks_.push_back({f.params[i].default_value.get(), fn.fn_env, false, {}});
-      th = &thunks_.back();
+      th = thunk_for(f.params[i].default_value.get(), fn.fn_env);
     } else {
       error(DiagId::E0404, e.span, "missing argument '" + f.params[i].name + "' of '" + f.name + "'");
       ok = false;
@@ -747,9 +798,8 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
         fns.push_back({b.def, env});
         top_defs.push_back(b.def);
       } else {
-        thunks_.push_back({s.value.get(), env, false, {}});
         b.kind = Binding::Kind::Lazy;
-        b.thunk = &thunks_.back();
+        b.thunk = thunk_for(s.value.get(), env);
         b.def = define(s.name, s.name_span, "let");
         env = bind(env, s.name, b);
         lets.push_back({b.def, b.thunk});
@@ -757,7 +807,10 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
       }
     }
     if (!scene) {
-      auto end = static_cast<uint32_t>(src_.text().size());
+      std::string_view text = src_.text();
+      size_t n = text.size();
+      while (n > 0 && std::isspace(static_cast<unsigned char>(text[n - 1]))) --n;
+      auto end = static_cast<uint32_t>(n);
       error(DiagId::E0304, {end, end}, "no scene: add a line 'scene = ...' with the field to render");
       return std::nullopt;
     }
@@ -780,9 +833,9 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
 // errors independent of the arguments (names, arity) are reported.
 void Checker::check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
                            const std::vector<std::pair<Def*, Thunk*>>& lets) {
+  std::vector<Def*> unused;
   for (Def* d : defs)
-    if (!d->used)
-      sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
+    if (!d->used) unused.push_back(d);
   for (auto& [def, th] : lets)
     if (!def->used) force(th);
   for (auto& [def, fenv] : fns) {
@@ -799,6 +852,9 @@ void Checker::check_unused(const std::vector<Def*>& defs, const std::vector<std:
     eval(*f.value, env);
     active_fns_.pop_back();
   }
+  if (sink_.has_errors()) return;  // after an error, "unused" is mostly its echo
+  for (Def* d : unused)
+    sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
 }
 
 }  // namespace

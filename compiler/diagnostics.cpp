@@ -119,7 +119,7 @@ std::string_view closest_name(std::string_view name, const std::vector<std::stri
   for (std::string_view c : candidates) {
     if (c == name) continue;
     size_t d = edit_distance(name, c);
-    if (d > limit) continue;
+    if (d > limit || d >= std::max(name.size(), c.size())) continue;  // nothing in common
     if (best.empty() || d < best_d || (d == best_d && c < best)) { best = c; best_d = d; }
   }
   return best;

@@ -53,7 +53,7 @@ class DiagSink {
   Diagnostic* report(DiagId id, Span span, std::string message);
   bool has_errors() const { return errors_ > 0; }
   int error_count() const { return errors_; }
-  bool full() const { return errors_ >= max_errors; }
+  bool stopped() const { return stopped_; }
   const std::vector<Diagnostic>& all() const { return diags_; }
 
  private:

@@ -72,8 +72,13 @@ class Lexer {
       if (pos_ >= text_.size()) break;
       if (text_[pos_] == '\n') { newline(); continue; }
       lex_token();
+      line_start_ = false;
     }
-    push(Tok::Eof, static_cast<uint32_t>(text_.size()), static_cast<uint32_t>(text_.size()));
+    // "found the end of the file" points just past the last token
+    uint32_t end = 0;
+    for (auto it = tokens_.rbegin(); it != tokens_.rend(); ++it)
+      if (it->kind != Tok::Newline) { end = it->span.end; break; }
+    tokens_.push_back({Tok::Eof, {end, end}, text_.substr(end, 0), 0});
     return std::move(tokens_);
   }
 
@@ -96,6 +101,7 @@ class Lexer {
                        (brackets_.empty() || brackets_.back() == Tok::LBrace);
     if (significant) push(Tok::Newline, at(), at() + 1);
     ++pos_;
+    line_start_ = true;
   }
 
   void skip_space_and_comments() {
@@ -122,6 +128,23 @@ class Lexer {
       }
       return;
     }
+  }
+
+  static bool starts_statement(Tok t) {
+    return t == Tok::KwLet || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
+           t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwRender;
+  }
+
+  // A statement keyword first on its line never continues an expression:
+  // the line before is over, and a '(' or '[' left open there is abandoned,
+  // so one missing ')' gives one error instead of swallowing the file.
+  void statement_at_line_start() {
+    if (!line_start_ || tokens_.empty()) return;
+    Tok last = tokens_.back().kind;
+    if (last == Tok::Newline || last == Tok::Semicolon) return;
+    while (!brackets_.empty() && brackets_.back() != Tok::LBrace) brackets_.pop_back();
+    uint32_t end = tokens_.back().span.end;
+    tokens_.push_back({Tok::Newline, {end, end}, text_.substr(end, 0), 0});
   }
 
   void lex_token() {
@@ -202,15 +225,20 @@ class Lexer {
         pos_ = save + 1;
         while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
         sink_.report(DiagId::E0103, {start, at()}, "malformed number: the exponent has no digits");
+        push(Tok::Number, start, at());  // a stand-in, so the parser sees no gap
         return;
       }
     }
     if (pos_ < text_.size() && is_ident(text_[pos_])) {
       while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
       sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(text_.substr(start, pos_ - start)) + "'");
+      push(Tok::Number, start, at());
       return;
     }
-    if (too_long(start, "this number")) return;
+    if (too_long(start, "this number")) {
+      push(Tok::Number, start, at());
+      return;
+    }
     std::string_view s = text_.substr(start, pos_ - start);
     double v = 0;
     std::string buf(s);
@@ -231,10 +259,17 @@ class Lexer {
   void lex_ident() {
     uint32_t start = at();
     while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
-    if (too_long(start, "this name")) return;
+    if (too_long(start, "this name")) {
+      push(Tok::Ident, start, at());
+      return;
+    }
     std::string_view s = text_.substr(start, pos_ - start);
     for (const Keyword& k : kKeywords)
-      if (k.text == s) { push(k.tok, start, at()); return; }
+      if (k.text == s) {
+        if (starts_statement(k.tok)) statement_at_line_start();
+        push(k.tok, start, at());
+        return;
+      }
     push(Tok::Ident, start, at());
   }
 
@@ -242,6 +277,7 @@ class Lexer {
   DiagSink& sink_;
   LexLimits limits_;
   size_t pos_ = 0;
+  bool line_start_ = true;
   std::vector<Token> tokens_;
   std::vector<Tok> brackets_;
 };

@@ -20,13 +20,15 @@ class Parser {
   ast::Program program() {
     ast::Program prog;
     skip_separators();
-    while (!at(Tok::Eof) && !sink_.full()) {
+    while (!at(Tok::Eof) && !sink_.stopped()) {
+      size_t start = pos_;
       try {
         prog.stmts.push_back(statement());
         if (!at(Tok::Eof) && !at(Tok::Newline) && !at(Tok::Semicolon))
           error_here("expected a line break or ';' after the statement, found " + std::string(tok_name(peek().kind)));
       } catch (ParseError&) {
         synchronize();
+        if (pos_ == start) advance();  // always make progress
       }
       skip_separators();
     }

@@ -1,23 +1,66 @@
 #include "tape.h"
 
+#include <algorithm>
 #include <charconv>
 
 namespace sdf {
 
+// The order instructions run in: a depth-first post-order from the root that
+// visits the operand needing more registers first (Sethi-Ullman labels, a
+// heuristic on a DAG), so each operation runs soon after its operands and few
+// temporaries are live at once: a union of n shapes needs two, not n.
+// Iterative: IR chains can be far deeper than the C++ stack.
+static std::vector<NodeId> schedule(const Ir& ir, NodeId root) {
+  const auto& nodes = ir.nodes();
+  std::vector<uint32_t> need(nodes.size(), 0);
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = nodes[i];
+    int arity = op_info(n.op).arity;
+    if (arity == 0) continue;
+    uint32_t hi = need[n.a], lo = arity > 1 ? need[n.b] : 0;
+    if (arity > 2) hi = std::max(hi, need[n.c]);
+    if (lo > hi) std::swap(lo, hi);
+    need[i] = std::max<uint32_t>(1, hi == lo ? hi + 1 : hi);
+  }
+  std::vector<char> seen(nodes.size(), 0);
+  std::vector<NodeId> order;
+  std::vector<std::pair<NodeId, int>> stack{{root, 0}};
+  seen[root] = 1;
+  while (!stack.empty()) {
+    auto& [id, next] = stack.back();
+    const Node& n = nodes[id];
+    int arity = op_info(n.op).arity;
+    if (next < arity) {
+      NodeId ops[3] = {n.a, n.b, n.c};
+      if (arity == 2 && need[n.b] > need[n.a]) std::swap(ops[0], ops[1]);
+      NodeId child = ops[next++];
+      if (!seen[child]) {
+        seen[child] = 1;
+        stack.push_back({child, 0});
+      }
+      continue;
+    }
+    order.push_back(id);
+    stack.pop_back();
+  }
+  return order;
+}
+
 Tape make_tape(const Ir& ir, NodeId root) {
   Tape tape;
   const auto& nodes = ir.nodes();
+  std::vector<NodeId> order = schedule(ir, root);
   std::vector<uint32_t> reg(nodes.size(), 0);
   std::vector<size_t> last_use(nodes.size(), 0);
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    int arity = op_info(nodes[i].op).arity;
-    const NodeId ops[3] = {nodes[i].a, nodes[i].b, nodes[i].c};
-    for (int k = 0; k < arity; ++k) last_use[ops[k]] = i;
+  for (size_t step = 0; step < order.size(); ++step) {
+    const Node& n = nodes[order[step]];
+    const NodeId ops[3] = {n.a, n.b, n.c};
+    for (int k = 0; k < op_info(n.op).arity; ++k) last_use[ops[k]] = step;
   }
-  last_use[root] = nodes.size();  // the result lives to the end
+  last_use[root] = order.size();  // the result lives to the end
 
   // Leaves get fixed registers, filled once per evaluation.
-  for (size_t i = 0; i < nodes.size(); ++i) {
+  for (NodeId i : order) {
     const Node& n = nodes[i];
     if (!op_info(n.op).leaf) continue;
     uint32_t r = tape.num_regs++;
@@ -33,7 +76,8 @@ Tape make_tape(const Ir& ir, NodeId root) {
   }
   // Temporaries: linear scan in topological order.
   std::vector<uint32_t> free_regs;
-  for (size_t i = 0; i < nodes.size(); ++i) {
+  for (size_t step = 0; step < order.size(); ++step) {
+    NodeId i = order[step];
     const Node& n = nodes[i];
     const OpInfo& info = op_info(n.op);
     if (info.leaf) continue;
@@ -43,7 +87,7 @@ Tape make_tape(const Ir& ir, NodeId root) {
     for (int k = 0; k < info.arity; ++k) {
       bool dup = false;
       for (int j = 0; j < k; ++j) dup |= ops[j] == ops[k];
-      if (!dup && last_use[ops[k]] == i && !op_info(nodes[ops[k]].op).leaf) free_regs.push_back(reg[ops[k]]);
+      if (!dup && last_use[ops[k]] == step && !op_info(nodes[ops[k]].op).leaf) free_regs.push_back(reg[ops[k]]);
     }
     uint32_t out;
     if (!free_regs.empty()) {

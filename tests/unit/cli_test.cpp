@@ -45,9 +45,9 @@ TEST(Cli, EvalFormatsAndOrder) {
   std::string scene = temp_file("s.sdf", "scene = sphere(1)\n");
   std::string out;
   ASSERT_EQ(run_sdfc("eval " + scene + " --at 2,0,0 0,0,0 0.1,0.2,0.3", &out), 0);
-  EXPECT_EQ(out, "1\n-1\n-0.625833213\n");
+  EXPECT_EQ(out, "1\n-1\n-0.625834227\n");
   ASSERT_EQ(run_sdfc("eval --double " + scene + " --at 0.1,0.2,0.3", &out), 0);
-  EXPECT_EQ(out, "-0.62583321099771806\n");
+  EXPECT_EQ(out, "-0.62583426132260578\n");  // 1 - sqrt(0.14)
 }
 
 TEST(Cli, EvalPointsFileAndStdin) {
@@ -98,8 +98,11 @@ TEST(Cli, BuiltinsListsEveryDeclaration) {
 
 TEST(Cli, ReadmeDocumentsEveryBuiltin) {
   std::string readme = read_file(source_dir() + "/README.md");
-  for (const BuiltinDecl& d : builtins())
-    EXPECT_NE(readme.find("`" + std::string(d.name) + "`"), std::string::npos) << d.name << " is not in the README";
+  for (const BuiltinDecl& d : builtins()) {
+    std::string name = std::string("`") + d.name;
+    bool listed = readme.find(name + "`") != std::string::npos || readme.find(name + "(") != std::string::npos;
+    EXPECT_TRUE(listed) << d.name << " is not in the README";
+  }
 }
 
 }  // namespace

@@ -69,7 +69,9 @@ TEST(Ir, NodeLimitIsAnErrorNotAnExhaustion) {
 TEST(Tape, ReusesRegistersAndMatchesTheIr) {
   Compilation c = compile_ok("scene = union(for i in 0..20 { translate(sphere(0.1), vec3(i, 0, 0)) })\n");
   Tape tape = make_tape(c.scene->ir, c.scene->root);
-  EXPECT_LT(tape.num_regs, 40u);
+  // constants and inputs hold one register each; temporaries are reused
+  size_t fixed = 1 + tape.constants.size() + tape.params.size() + 3;
+  EXPECT_LE(tape.num_regs - fixed, 8u) << dump_tape(tape, {});
   EXPECT_GT(tape.code.size(), 100u);
   Evaluator<double> ev(tape);
   EXPECT_NEAR(ev.eval_one(7, 0, 0), -0.1, 1e-12);

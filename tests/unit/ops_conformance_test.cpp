@@ -6,8 +6,7 @@
 
 #include <bit>
 #include <cmath>
-#include <functional>
-#include <map>
+#include <set>
 
 #include "interp.h"
 #include "ir.h"
@@ -16,37 +15,38 @@
 namespace sdf {
 namespace {
 
-using Ref = std::function<double(double, double, double)>;
-
 // An independent statement of each op's semantics (see ops.def for why each
-// choice is the one GLSL makes or the one pinned).
-const std::map<std::string, Ref>& references() {
-  static const std::map<std::string, Ref> refs = {
-      {"neg", [](double a, double, double) { return -a; }},
-      {"abs", [](double a, double, double) { return a < 0 || (a == 0 && std::signbit(a)) ? -a : a; }},
-      {"sign", [](double a, double, double) { return std::isnan(a) ? 0.0 : a > 0 ? 1.0 : a < 0 ? -1.0 : 0.0; }},
-      {"floor", [](double a, double, double) { return std::floor(a); }},
-      {"fract", [](double a, double, double) { return a - std::floor(a); }},
-      {"sqrt", [](double a, double, double) { return std::sqrt(a); }},
-      {"sin", [](double a, double, double) { return std::sin(a); }},
-      {"cos", [](double a, double, double) { return std::cos(a); }},
-      {"exp", [](double a, double, double) { return std::exp(a); }},
-      {"exp2", [](double a, double, double) { return std::exp2(a); }},
-      {"log", [](double a, double, double) { return std::log(a); }},
-      {"log2", [](double a, double, double) { return std::log2(a); }},
-      {"add", [](double a, double b, double) { return a + b; }},
-      {"sub", [](double a, double b, double) { return a - b; }},
-      {"mul", [](double a, double b, double) { return a * b; }},
-      {"div", [](double a, double b, double) { return a / b; }},
-      {"min", [](double a, double b, double) { return std::isnan(a) ? b : std::isnan(b) ? a : (b < a ? b : a); }},
-      {"max", [](double a, double b, double) { return std::isnan(a) ? b : std::isnan(b) ? a : (b > a ? b : a); }},
-      {"mod", [](double a, double b, double) { return a - b * std::floor(a / b); }},
-      {"pow", [](double a, double b, double) { return a < 0 ? NAN : std::pow(a, b); }},
-      {"atan2", [](double y, double x, double) { return x == 0 && y == 0 ? 0.0 : std::atan2(y, x); }},
-      {"step", [](double e, double x, double) { return x < e ? 0.0 : 1.0; }},
-  };
-  return refs;
+// choice is the one GLSL makes or the one pinned), computed in T.
+template <class T>
+T reference(const std::string& op, T a, T b) {
+  if (op == "neg") return -a;
+  if (op == "abs") return std::signbit(a) ? -a : a;
+  if (op == "sign") return std::isnan(a) ? T(0) : a > 0 ? T(1) : a < 0 ? T(-1) : T(0);
+  if (op == "floor") return std::floor(a);
+  if (op == "fract") return a - std::floor(a);
+  if (op == "sqrt") return std::sqrt(a);
+  if (op == "sin") return std::sin(a);
+  if (op == "cos") return std::cos(a);
+  if (op == "exp") return std::exp(a);
+  if (op == "exp2") return std::exp2(a);
+  if (op == "log") return std::log(a);
+  if (op == "log2") return std::log2(a);
+  if (op == "add") return a + b;
+  if (op == "sub") return a - b;
+  if (op == "mul") return a * b;
+  if (op == "div") return a / b;
+  if (op == "min") return std::isnan(a) ? b : std::isnan(b) ? a : (b < a ? b : a);
+  if (op == "max") return std::isnan(a) ? b : std::isnan(b) ? a : (b > a ? b : a);
+  if (op == "mod") return a - b * std::floor(a / b);
+  if (op == "pow") return a < 0 ? T(NAN) : std::pow(a, b);
+  if (op == "atan2") return a == 0 && b == 0 ? T(0) : std::atan2(a, b);
+  if (op == "step") return b < a ? T(0) : T(1);
+  ADD_FAILURE() << "no reference for op " << op;
+  return T(NAN);
 }
+const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
+                                           "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
+                                           "min", "max", "mod", "pow", "atan2", "step"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
@@ -97,7 +97,7 @@ TEST(OpsConformance, EveryOpHasAReferenceAndAGlslSpelling) {
     if (info.leaf) continue;
     std::string name = info.name;
     if (name != "noise") {
-      EXPECT_TRUE(references().count(name)) << "no reference for op " << name;
+      EXPECT_TRUE(kReferenced.count(name)) << "no reference for op " << name;
     }
     ASSERT_NE(info.glsl, nullptr) << name;
     std::string glsl = info.glsl;
@@ -106,35 +106,45 @@ TEST(OpsConformance, EveryOpHasAReferenceAndAGlslSpelling) {
   }
 }
 
+// Denormals: GLSL lets an implementation flush them, and the float
+// interpreter runs with FTZ/DAZ, which flushes arithmetic but not sign and
+// bit operations (abs, neg, min) nor libm's special paths. So for float, a
+// result is right when it matches the reference on the raw operands or on the
+// flushed ones, with the result flushed or not.
+bool float_matches(const std::string& op, float got, float a, float b) {
+  unsigned saved = _mm_getcsr();
+  std::vector<float> candidates;
+  for (bool ftz : {false, true}) {
+    _mm_setcsr(ftz ? (saved | 0x8040u) : (saved & ~0x8040u));
+    candidates.push_back(reference<float>(op, a, b));
+    candidates.push_back(reference<float>(op, flush(a), flush(b)));
+  }
+  _mm_setcsr(saved);
+  for (float c : candidates)
+    if (same(got, c) || same(got, flush(c))) return true;
+  // libm transcendentals may differ by one rounding from float-in-float
+  bool libm = op == "sin" || op == "cos" || op == "exp" || op == "exp2" || op == "log" || op == "log2" ||
+              op == "pow" || op == "atan2";
+  float c = candidates[0];
+  return libm && std::isfinite(c) && std::fabs(got - c) <= std::fabs(std::nextafter(c, INFINITY) - c);
+}
+
 TEST(OpsConformance, InterpreterAndFolderMatchTheReference) {
   for (int i = 0; i < kOpCount; ++i) {
     const OpInfo& info = kOpInfo[i];
-    if (info.leaf || std::string(info.name) == "noise") continue;
+    std::string name = info.name;
+    if (info.leaf || name == "noise") continue;
     auto op = static_cast<Op>(i);
-    const Ref& ref = references().at(info.name);
     for (auto [a, b, c] : operand_sets(info.arity)) {
-      double want = ref(a, b, c);
+      double want = reference<double>(name, a, b);
       double got = interpret<double>(op, a, b, c);
-      EXPECT_TRUE(same(got, want)) << info.name << "(" << a << ", " << b << ") double: " << got << " want " << want;
+      EXPECT_TRUE(same(got, want)) << name << "(" << a << ", " << b << ") double: " << got << " want " << want;
       double folded = fold(op, a, b, c);
-      EXPECT_TRUE(same(folded, want)) << info.name << "(" << a << ", " << b << ") folded: " << folded;
+      EXPECT_TRUE(same(folded, want)) << name << "(" << a << ", " << b << ") folded: " << folded;
       auto fa = static_cast<float>(a), fb = static_cast<float>(b), fc = static_cast<float>(c);
-      unsigned saved = _mm_getcsr();
-      _mm_setcsr(saved | 0x8040u);
-      auto fwant = flush(static_cast<float>(ref(flush(fa), flush(fb), flush(fc))));
-      _mm_setcsr(saved);
-      // the float reference goes through double, so allow the one rounding
-      // of a transcendental that double-then-float can differ by
       float fgot = interpret<float>(op, fa, fb, fc);
-      bool exact = info.arity == 2 || std::string(info.name) == "neg" || std::string(info.name) == "abs" ||
-                   std::string(info.name) == "floor" || std::string(info.name) == "fract" ||
-                   std::string(info.name) == "sign" || std::string(info.name) == "sqrt";
-      if (std::string(info.name) == "pow" || std::string(info.name) == "atan2") exact = false;
-      if (exact || std::isnan(fwant) || std::isinf(fwant))
-        EXPECT_TRUE(same(fgot, fwant)) << info.name << "(" << fa << ", " << fb << ") float: " << fgot << " want " << fwant;
-      else
-        EXPECT_LE(std::fabs(fgot - fwant), 2 * std::fabs(std::nextafter(fwant, INFINITY) - fwant))
-            << info.name << "(" << fa << ", " << fb << ") float: " << fgot << " want " << fwant;
+      EXPECT_TRUE(float_matches(name, fgot, fa, fb))
+          << name << "(" << fa << ", " << fb << ") float: " << fgot << " want " << reference<float>(name, fa, fb);
     }
   }
 }
@@ -154,7 +164,9 @@ TEST(OpsConformance, NoiseIsBoundedContinuousAndHashedExactly) {
   for (double x : {-2.0, -1.0, 0.0, 1.0, 5.0}) {
     double at = interpret<double>(Op::Noise, x, 0.5, 0.5);
     EXPECT_NEAR(interpret<double>(Op::Noise, x - 1e-9, 0.5, 0.5), at, 1e-6);
-    EXPECT_EQ(static_cast<double>(interpret<float>(Op::Noise, static_cast<float>(x), 0.5f, 0.5f)), at);
+    // at a lattice corner the value is the hashed corner value: same bits in float
+    double corner = interpret<double>(Op::Noise, x, 1, 2);
+    EXPECT_EQ(static_cast<double>(interpret<float>(Op::Noise, static_cast<float>(x), 1.0f, 2.0f)), corner);
   }
   EXPECT_EQ(interpret<double>(Op::Noise, -0.0, 0.25, 0.25), interpret<double>(Op::Noise, 0.0, 0.25, 0.25));
   for (double v : {double(NAN), double(INFINITY), 1e30}) {

@@ -45,7 +45,7 @@ double segment2(dvec2 p, dvec2 a, dvec2 b) {
 double cone_closed(dvec3 p, double r, double h) {
   dvec2 w(glm::length(dvec2(p.x, p.z)), p.y);
   dvec2 v0(0, 0), v1(r, 0), v2(0, h);
-  double d = std::min({segment2(w, v0, v1), segment2(w, v1, v2), segment2(w, v2, v0)});
+  double d = std::min(segment2(w, v0, v1), segment2(w, v1, v2));  // the axis is not a surface
   bool inside = w.y >= 0 && w.y <= h && w.x <= r * (1 - w.y / h);
   return inside ? -d : d;
 }
