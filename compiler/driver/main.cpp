@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -37,19 +38,25 @@ bool read_file(const std::string& path, std::string& out, std::string& why) {
     out = ss.str();
     return true;
   }
-  std::ifstream f(path, std::ios::binary);
+  FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {
     why = std::strerror(errno);
     return false;
   }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad()) {
-    why = "read error";
-    return false;
-  }
-  out = ss.str();
-  return true;
+  // Read straight into the string: the size is a hint (the file may change
+  // under us, or be a pipe), so keep reading until the end either way.
+  std::error_code ec;
+  auto hint = std::filesystem::file_size(path, ec);
+  out.assign(ec ? 0 : static_cast<size_t>(hint), '\0');
+  size_t got = std::fread(out.data(), 1, out.size(), f);
+  out.resize(got);
+  char buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
+  bool failed = std::ferror(f);
+  if (failed) why = std::strerror(errno);
+  std::fclose(f);
+  return !failed;
 }
 
 // Compiles a scene file and prints its diagnostics; nullopt on any error.

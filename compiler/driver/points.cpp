@@ -1,5 +1,6 @@
 #include "points.h"
 
+#include <algorithm>
 #include <charconv>
 #include <limits>
 
@@ -45,6 +46,10 @@ bool parse_point(std::string_view text, T& x, T& y, T& z) {
 template <class T>
 std::optional<Points<T>> parse_points(std::string_view text, std::string& error) {
   Points<T> pts;
+  size_t lines = static_cast<size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  pts.x.reserve(lines);
+  pts.y.reserve(lines);
+  pts.z.reserve(lines);
   size_t line_no = 0, pos = 0;
   while (pos < text.size()) {
     size_t end = text.find('\n', pos);
