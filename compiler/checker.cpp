@@ -752,7 +752,8 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
     std::vector<std::pair<Def*, Thunk*>> lets;
     std::unordered_map<std::string_view, Span> seen;
     std::vector<Def*> top_defs;
-    p_ = Value::vec3(ir_.input(Op::X), ir_.input(Op::Y), ir_.input(Op::Z));
+    NodeId x = ir_.input(Op::X), y = ir_.input(Op::Y), z = ir_.input(Op::Z);  // in this order, for stable dumps
+    p_ = Value::vec3(x, y, z);
     for (const ast::Stmt& s : prog.stmts) {
       if (s.kind == ast::StmtKind::Scene) {
         if (scene) {

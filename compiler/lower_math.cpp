@@ -15,7 +15,10 @@ const char* type_name(Type t) {
 namespace lm {
 
 Value num(Ir& ir, double v) { return Value::scalar(ir.constant(v)); }
-Value vec3(Ir& ir, double x, double y, double z) { return Value::vec3(ir.constant(x), ir.constant(y), ir.constant(z)); }
+Value vec3(Ir& ir, double x, double y, double z) {
+  NodeId a = ir.constant(x), b = ir.constant(y), c = ir.constant(z);
+  return Value::vec3(a, b, c);
+}
 
 bool is_const(const Ir& ir, const Value& v) {
   if (!v.ok()) return false;
@@ -100,30 +103,41 @@ namespace {
 struct SinCos {
   NodeId s, c;
 };
-SinCos sincos(Ir& ir, const Value& angle) { return {ir.make(Op::Sin, angle[0]), ir.make(Op::Cos, angle[0])}; }
+SinCos sincos(Ir& ir, const Value& angle) {
+  NodeId s = ir.make(Op::Sin, angle[0]);
+  return {s, ir.make(Op::Cos, angle[0])};
+}
 // (u, v) -> (c*u - s*v, s*u + c*v)
 std::pair<NodeId, NodeId> rot2(Ir& ir, SinCos k, NodeId u, NodeId v) {
-  NodeId u2 = ir.make(Op::Sub, ir.make(Op::Mul, k.c, u), ir.make(Op::Mul, k.s, v));
-  NodeId v2 = ir.make(Op::Add, ir.make(Op::Mul, k.s, u), ir.make(Op::Mul, k.c, v));
-  return {u2, v2};
+  NodeId cu = ir.make(Op::Mul, k.c, u), sv = ir.make(Op::Mul, k.s, v);
+  NodeId su = ir.make(Op::Mul, k.s, u), cv = ir.make(Op::Mul, k.c, v);
+  return {ir.make(Op::Sub, cu, sv), ir.make(Op::Add, su, cv)};
 }
 }  // namespace
 
+// A rotation by the constant angle 0 is the identity (and not x*0 + ...,
+// which the IR may not fold since inf*0 is NaN).
+static bool no_turn(const Ir& ir, const Value& angle) { return ir.is_const(angle[0], 0.0) || ir.is_const(angle[0], -0.0); }
+
 Value rotate_x(Ir& ir, const Value& v, const Value& angle) {
+  if (no_turn(ir, angle)) return v;
   auto [y, z] = rot2(ir, sincos(ir, angle), v[1], v[2]);
   return Value::vec3(v[0], y, z);
 }
 Value rotate_y(Ir& ir, const Value& v, const Value& angle) {
+  if (no_turn(ir, angle)) return v;
   auto [z, x] = rot2(ir, sincos(ir, angle), v[2], v[0]);
   return Value::vec3(x, v[1], z);
 }
 Value rotate_z(Ir& ir, const Value& v, const Value& angle) {
+  if (no_turn(ir, angle)) return v;
   auto [x, y] = rot2(ir, sincos(ir, angle), v[0], v[1]);
   return Value::vec3(x, y, v[2]);
 }
 
 // v cos + (k x v) sin + k (k . v)(1 - cos)
 Value rotate_axis(Ir& ir, const Value& v, const Value& axis, const Value& angle) {
+  if (no_turn(ir, angle)) return v;
   Value s = map(ir, Op::Sin, angle), c = map(ir, Op::Cos, angle);
   Value kv = dot(ir, axis, v);
   Value t1 = mul(ir, v, c);

@@ -88,6 +88,21 @@ TEST(Cli, DumpStages) {
   EXPECT_NE(out.find("= param bulge"), std::string::npos);
 }
 
+// The corpus of broken files: every annotated scene with an expected error
+// makes `sdfc check` exit 1 with that id on stderr; the others exit 0.
+TEST(Cli, CheckExitStatusOverTheLangCorpus) {
+  for (const auto& path : files_under(source_dir() + "/tests/lang", ".sdf")) {
+    std::string text = read_file(path), err;
+    size_t at = text.find("// error: ");
+    int want = at == std::string::npos ? 0 : 1;
+    EXPECT_EQ(run_sdfc("check '" + path.string() + "'", nullptr, &err), want) << path << "\n" << err;
+    if (want == 1) {
+      std::string id = text.substr(at + 10, 5);
+      EXPECT_NE(err.find("error[" + id + "]"), std::string::npos) << path << ": no " << id << " in\n" << err;
+    }
+  }
+}
+
 TEST(Cli, BuiltinsListsEveryDeclaration) {
   std::string out;
   ASSERT_EQ(run_sdfc("builtins", &out), 0);

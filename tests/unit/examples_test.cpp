@@ -3,6 +3,7 @@
 // Regenerate the goldens after an intended change with SDFC_UPDATE_GOLDEN=1.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
 
 #include "tape.h"
@@ -28,6 +29,11 @@ TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
   for (size_t i = 0; i < c.scene->params.size(); ++i) {
     ef.set_param(i, c.scene->params[i].value);
     ed.set_param(i, c.scene->params[i].value);
+  }
+  // the origin and the axes, where lengths vanish and atan2 meets (0, 0)
+  for (auto [x, y, z] : {std::array<double, 3>{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}}) {
+    ASSERT_TRUE(std::isfinite(ed.eval_one(x, y, z))) << x << " " << y << " " << z;
+    ASSERT_TRUE(std::isfinite(ef.eval_one(float(x), float(y), float(z)))) << x << " " << y << " " << z;
   }
   double worst = 0;
   for (double x = -2; x <= 2; x += 0.23)
