@@ -207,6 +207,7 @@ class Checker {
   std::unordered_map<EnvKey, const Env*, EnvKeyHash> env_index_;
   std::unordered_map<std::pair<const Expr*, const Env*>, Thunk*, PairHash> thunk_index_;
   std::vector<ParamInfo> params_;
+  std::vector<Span> node_span_;
   std::vector<const ast::Stmt*> active_fns_;
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
 };
@@ -272,6 +273,11 @@ Value Checker::eval(const Expr& e, const Env* env) {
   ++depth_;
   Value v = eval_node(e, env);
   --depth_;
+  for (int i = 0; i < v.size(); ++i) {
+    if (v[i] >= node_span_.size()) node_span_.resize(v[i] + 1, Span{0, 0});
+    Span& s = node_span_[v[i]];
+    if (s.end == 0) s = e.span;
+  }
   if (ir_.overflowed()) {
     error(DiagId::E0503, e.span,
           "the scene is too large: its IR passed the limit of " + std::to_string(ir_.limits().max_nodes) +
@@ -821,8 +827,11 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
             std::string("the scene must be a float distance, got ") + type_name(root.type));
     check_unused(top_defs, fns, lets);
     if (sink_.has_errors() || !root.ok()) return std::nullopt;
-    std::vector<NodeId> roots{root[0]};
-    Scene out{ir_.compact(roots), roots[0], params_};
+    std::vector<NodeId> roots{root[0]}, remap;
+    Scene out{ir_.compact(roots, &remap), roots[0], params_, {}};
+    out.node_span.assign(out.ir.size(), Span{0, 0});
+    for (size_t old = 0; old < remap.size(); ++old)
+      if (remap[old] != Ir::kNoNode && old < node_span_.size()) out.node_span[remap[old]] = node_span_[old];
     return out;
   } catch (Abort&) {
     return std::nullopt;

@@ -31,6 +31,9 @@ struct Scene {
   Ir ir;
   NodeId root = 0;
   std::vector<ParamInfo> params;
+  // node_span[id]: the innermost expression whose value first made node id,
+  // so a backend can point a problem in its output back at the scene.
+  std::vector<Span> node_span;
   std::vector<std::string> param_names() const;
   bool uses_time() const;
 };

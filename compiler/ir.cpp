@@ -61,7 +61,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   return intern({op, a, b, c, 0});
 }
 
-Ir Ir::compact(std::vector<NodeId>& roots) const {
+Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const {
   std::vector<char> live(nodes_.size(), 0);
   for (NodeId r : roots) live[r] = 1;
   for (size_t i = nodes_.size(); i-- > 0;) {
@@ -73,7 +73,7 @@ Ir Ir::compact(std::vector<NodeId>& roots) const {
     if (arity > 2) live[n.c] = 1;
   }
   Ir out(limits_);
-  std::vector<NodeId> remap(nodes_.size(), 0);
+  std::vector<NodeId> remap(nodes_.size(), kNoNode);
   for (size_t i = 0; i < nodes_.size(); ++i) {
     if (!live[i]) continue;
     Node n = nodes_[i];
@@ -84,6 +84,7 @@ Ir Ir::compact(std::vector<NodeId>& roots) const {
     remap[i] = out.intern(n);
   }
   for (NodeId& r : roots) r = remap[r];
+  if (remap_out) *remap_out = std::move(remap);
   return out;
 }
 

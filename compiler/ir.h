@@ -50,7 +50,9 @@ class Ir {
 
   // A new arena holding only the nodes reachable from roots, in the same
   // relative order; roots are rewritten to the new ids.
-  Ir compact(std::vector<NodeId>& roots) const;
+  // remap, when given, receives the new id of every old node (or kNoNode).
+  Ir compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap = nullptr) const;
+  static constexpr NodeId kNoNode = 0xFFFFFFFFu;
 
  private:
   struct Key {

@@ -13,9 +13,11 @@ add_executable(sdfc_tests
   unit/examples_test.cpp
   unit/bad_input_test.cpp
   unit/cli_test.cpp
+  unit/glsl_test.cpp
+  unit/gl_test.cpp
 )
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_tests PRIVATE sdfc_compiler GTest::gtest_main)
+target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -15,7 +16,12 @@
 
 #include "builtins.h"
 #include "compile.h"
+#include "glsl.h"
+#include "glsl_validate.h"
+#include "gl_context.h"
 #include "interp.h"
+#include "png_writer.h"
+#include "renderer.h"
 #include "points.h"
 #include "tape.h"
 
@@ -23,7 +29,7 @@ namespace {
 
 using namespace sdf;
 
-constexpr int kOk = 0, kInputError = 1, kUsage = 2;
+constexpr int kOk = 0, kInputError = 1, kUsage = 2, kNoGl = 3, kInternal = 70;
 
 struct UsageError {
   std::string message;
@@ -121,9 +127,10 @@ std::vector<double> param_values(const Scene& scene, const std::vector<std::stri
   return values;
 }
 
+// The points of --at or --points; nullopt (after a message) for a bad file.
 template <class T>
-int eval_points(const Scene& scene, const EvalArgs& args) {
-  std::vector<double> params = param_values(scene, args.sets);
+std::optional<Points<T>> gather_points(const EvalArgs& args) {
+  if (args.at.empty() == args.points.empty()) throw UsageError{"give exactly one of --at X,Y,Z... or --points FILE"};
   Points<T> pts;
   if (!args.at.empty()) {
     for (const std::string& a : args.at) {
@@ -133,19 +140,25 @@ int eval_points(const Scene& scene, const EvalArgs& args) {
       pts.y.push_back(y);
       pts.z.push_back(z);
     }
-  } else {
-    std::string text, why, err;
-    if (!read_file(args.points, text, why)) {
-      std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
-      return kInputError;
-    }
-    auto parsed = parse_points<T>(text, err);
-    if (!parsed) {
-      std::fprintf(stderr, "%s:%s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), (" error: line " + err).c_str());
-      return kInputError;
-    }
-    pts = std::move(*parsed);
+    return pts;
   }
+  std::string text, why, err;
+  if (!read_file(args.points, text, why)) {
+    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
+    return std::nullopt;
+  }
+  auto parsed = parse_points<T>(text, err);
+  if (!parsed)
+    std::fprintf(stderr, "%s: error: line %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.c_str());
+  return parsed;
+}
+
+template <class T>
+int eval_points(const Scene& scene, const EvalArgs& args) {
+  std::vector<double> params = param_values(scene, args.sets);
+  auto gathered = gather_points<T>(args);
+  if (!gathered) return kInputError;
+  Points<T>& pts = *gathered;
   Tape tape = make_tape(scene.ir, scene.root);
   Evaluator<T> ev(tape);
   ev.set_time(args.time);
@@ -182,6 +195,189 @@ int cmd_eval(const EvalArgs& args) {
   auto c = load(args.scene);
   if (!c) return kInputError;
   return args.use_double ? eval_points<double>(*c->scene, args) : eval_points<float>(*c->scene, args);
+}
+
+// Writes text to path through a temporary file in the same folder and a
+// rename, so an interrupted write never leaves a half-written file; "-" or ""
+// is standard output.
+bool write_output(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return true;
+  }
+  std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  bool ok = f && std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (f) ok = (std::fclose(f) == 0) && ok;
+  if (ok) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
+  if (!ok) {
+    std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", path.c_str(), std::strerror(errno));
+    std::remove(tmp.c_str());
+  }
+  return ok;
+}
+
+std::string base_name(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
+  std::string text;
+  ShaderStage stage = vertex ? ShaderStage::Vertex : ShaderStage::Fragment;
+  if (vertex) {
+    text = emit_vertex();
+  } else {
+    auto c = load(path);
+    if (!c) return kInputError;
+    text = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)}).source;
+  }
+  GlslCheck check = validate_glsl(text, stage);
+  if (!check.ok) {
+    std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
+    return kInternal;
+  }
+  return write_output(out, text) ? kOk : kInputError;
+}
+
+gl::Uniforms uniforms(const Scene& scene, const std::vector<double>& values, double time) {
+  gl::Uniforms u;
+  u.time = time;
+  for (size_t i = 0; i < scene.params.size(); ++i) u.params.push_back({"u_" + scene.params[i].name, values[i]});
+  return u;
+}
+
+gl::Backend parse_backend(const std::string& name) {
+  if (name == "auto") return gl::Backend::Auto;
+  if (name == "egl-device") return gl::Backend::EglDevice;
+  if (name == "egl-surfaceless") return gl::Backend::EglSurfaceless;
+  if (name == "osmesa") return gl::Backend::OsMesa;
+  throw UsageError{"--backend must be auto, egl-device, egl-surfaceless or osmesa, got '" + name + "'"};
+}
+
+// A shader the driver rejects, in the scene's terms where the line table can
+// tell: "0:LINE(COL): ..." names a line of map(), whose IR node has a span.
+void report_driver_log(const Compilation& c, const GlslShader& shader, const std::string& log) {
+  std::fprintf(stderr, "sdfc: internal compiler error: the GL driver rejected the generated shader:\n%s\n", log.c_str());
+  size_t at = log.find("0:");
+  if (at == std::string::npos) return;
+  size_t line = std::strtoul(log.c_str() + at + 2, nullptr, 10);
+  if (line == 0 || line > shader.line_node.size() || shader.line_node[line - 1] < 0) return;
+  const Scene& s = *c.scene;
+  Span span = s.node_span[static_cast<size_t>(shader.line_node[line - 1])];
+  Diagnostic d{DiagId::E0201, span, "the GLSL for this expression failed to compile in the driver", {}};
+  std::string text = render(*c.source, d, colour_stderr());
+  std::fputs(text.substr(text.find('\n') + 1).insert(0, "the shader line comes from:\n").c_str(), stderr);
+}
+
+std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
+  std::string why;
+  auto ctx = gl::make_context(backend, why);
+  if (!ctx) {
+    std::fprintf(stderr, "sdfc: error: no GL context could be made (%s)\n", why.c_str());
+    return nullptr;
+  }
+  if (verbose) std::fprintf(stderr, "sdfc: %s\n", ctx->describe().c_str());
+  return ctx;
+}
+
+struct RenderArgs {
+  std::string scene, out, size = "1280x720", backend = "auto";
+  double time = 0;
+  std::vector<std::string> sets;
+  bool verbose = false;
+};
+
+// --size WxH; each side 1..16384 and at most 64 Mpixels, checked before any
+// allocation.
+std::pair<int, int> parse_size(const std::string& s) {
+  unsigned long w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(s.c_str(), "%lu%c%lu%c", &w, &x, &h, &rest) != 3 || x != 'x')
+    throw UsageError{"--size expects WIDTHxHEIGHT, as in 1280x720, got '" + s + "'"};
+  if (w < 1 || h < 1 || w > 16384 || h > 16384 || w * h > (64ul << 20))
+    throw UsageError{"--size " + s + " is out of range: each side from 1 to 16384, at most 64 Mpixels in all"};
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+int cmd_render(const RenderArgs& a) {
+  auto [w, h] = parse_size(a.size);
+  gl::Backend backend = parse_backend(a.backend);
+  auto c = load(a.scene);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  std::vector<double> values = param_values(s, a.sets);
+  GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
+  std::string vert = emit_vertex();
+  for (auto [text, stage] : {std::pair{&frag.source, ShaderStage::Fragment}, std::pair{&vert, ShaderStage::Vertex}}) {
+    GlslCheck check = validate_glsl(*text, stage);
+    if (!check.ok) {
+      std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
+      return kInternal;
+    }
+  }
+  auto ctx = open_gl(backend, a.verbose);
+  if (!ctx) return kNoGl;
+  std::string log;
+  auto t0 = std::chrono::steady_clock::now();
+  auto img = gl::render(*ctx, vert, frag.source, {.width = w, .height = h, .tile = 256, .uniforms = uniforms(s, values, a.time)}, log);
+  if (!img) {
+    report_driver_log(*c, frag, log);
+    return kInternal;
+  }
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (a.verbose) std::fprintf(stderr, "sdfc: rendered %dx%d in %.1f ms\n", w, h, ms);
+  std::string why;
+  if (!gl::write_png(a.out, *img, why)) {
+    std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", a.out.c_str(), why.c_str());
+    return kInputError;
+  }
+  return kOk;
+}
+
+struct ProbeArgs {
+  EvalArgs points;
+  bool gradient = false, verbose = false;
+  std::string backend = "auto";
+};
+
+int cmd_probe(const ProbeArgs& a) {
+  gl::Backend backend = parse_backend(a.backend);
+  auto c = load(a.points.scene);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  std::vector<double> values = param_values(s, a.points.sets);
+  auto pts = gather_points<float>(a.points);
+  if (!pts) return kInputError;
+  ShaderKind kind = a.gradient ? ShaderKind::ProbeGradient : ShaderKind::Probe;
+  GlslShader frag = emit_fragment(s, {.kind = kind, .scene_name = base_name(a.points.scene)});
+  GlslCheck check = validate_glsl(frag.source, ShaderStage::Fragment);
+  if (!check.ok) {
+    std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
+    return kInternal;
+  }
+  auto ctx = open_gl(backend, a.verbose);
+  if (!ctx) return kNoGl;
+  std::vector<float> xyz;
+  xyz.reserve(pts->size() * 3);
+  for (size_t i = 0; i < pts->size(); ++i) xyz.insert(xyz.end(), {pts->x[i], pts->y[i], pts->z[i]});
+  std::string log;
+  int channels = a.gradient ? 4 : 1;
+  auto d = gl::probe(*ctx, emit_vertex(), frag.source, xyz, channels, uniforms(s, values, a.points.time), log);
+  if (!d) {
+    report_driver_log(*c, frag, log);
+    return kInternal;
+  }
+  std::string out;
+  out.reserve(d->size() * 16);
+  for (size_t i = 0; i < d->size(); i += static_cast<size_t>(channels)) {
+    for (int k = 0; k < channels; ++k) {
+      format_distance((*d)[i + static_cast<size_t>(k)], out);
+      if (k + 1 < channels) out.back() = ' ';
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  return kOk;
 }
 
 int cmd_builtins() {
@@ -221,6 +417,34 @@ int run(int argc, char** argv) {
 
   auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters");
 
+  RenderArgs ra;
+  auto* rend = app.add_subcommand("render", "Render the scene to a PNG with the headless GL runtime");
+  rend->add_option("SCENE", ra.scene, "the .sdf file ('-' for standard input)")->required();
+  rend->add_option("-o,--output", ra.out, "the PNG to write")->required();
+  rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
+  rend->add_option("--time", ra.time, "the time t")->capture_default_str();
+  rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
+  rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
+  rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");
+
+  ProbeArgs pa;
+  auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
+  prob->add_option("SCENE", pa.points.scene, "the .sdf file ('-' for standard input)")->required();
+  prob->add_option("--time", pa.points.time, "the time t")->capture_default_str();
+  prob->add_option("--set", pa.points.sets, "set a param: NAME=VALUE (repeatable)");
+  prob->add_option("--at", pa.points.at, "points X,Y,Z (one or more)")->expected(1, -1);
+  prob->add_option("--points", pa.points.points, "a file of points, three numbers per line ('-' for standard input)");
+  prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
+  prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
+  prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
+
+  std::string glsl_path, glsl_out;
+  bool glsl_vertex = false;
+  auto* glsl = app.add_subcommand("glsl", "Write the scene's GLSL fragment shader (validated by glslang)");
+  glsl->add_option("SCENE", glsl_path, "the .sdf file ('-' for standard input)");
+  glsl->add_option("-o,--output", glsl_out, "the output file (default: standard output)");
+  glsl->add_flag("--vertex", glsl_vertex, "write the fullscreen-triangle vertex shader instead");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -232,6 +456,12 @@ int run(int argc, char** argv) {
     if (*dump) return cmd_dump(dump_path, stage);
     if (*eval) return cmd_eval(ea);
     if (*list) return cmd_builtins();
+    if (*rend) return cmd_render(ra);
+    if (*prob) return cmd_probe(pa);
+    if (*glsl) {
+      if (glsl_path.empty() && !glsl_vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
+      return cmd_glsl(glsl_path, glsl_out, glsl_vertex);
+    }
   } catch (const UsageError& e) {
     std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
     return kUsage;

@@ -1,0 +1,41 @@
+// GLSL helpers for the core ops whose GLSL built-in is not pinned down the
+// way ops.def pins it. Each one is the very formula of the C++ helper of the
+// same name in compiler/ops.h. The emitter copies only those a scene uses.
+//@helper sdf_mod
+float sdf_mod(float x, float y) { return x - y * floor(x / y); }
+//@helper sdf_pow
+float sdf_pow(float x, float y) { return x < 0.0 ? uintBitsToFloat(0x7fc00000u) : pow(x, y); }
+//@helper sdf_atan2
+float sdf_atan2(float y, float x) { return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x); }
+//@helper sdf_noise
+uint sdf_lattice(float f) {
+  uint u = floatBitsToUint(f);
+  return u == 0x80000000u ? 0u : u;
+}
+uint sdf_hash3(uint x, uint y, uint z) {
+  uint h = (x * 0x8da6b343u) ^ (y * 0xd8163841u) ^ (z * 0xcb1ab31fu);
+  h ^= h >> 16u;
+  h *= 0x7feb352du;
+  h ^= h >> 15u;
+  h *= 0x846ca68bu;
+  h ^= h >> 16u;
+  return h;
+}
+float sdf_corner(uint x, uint y, uint z) { return float(sdf_hash3(x, y, z) >> 8u) * (1.0 / 16777216.0) * 2.0 - 1.0; }
+float sdf_lerp(float a, float b, float s) { return a + (b - a) * s; }
+float sdf_noise(float x, float y, float z) {
+  float fx = floor(x), fy = floor(y), fz = floor(z);
+  float ux = x - fx, uy = y - fy, uz = z - fz;
+  float sx = ux * ux * (3.0 - 2.0 * ux);
+  float sy = uy * uy * (3.0 - 2.0 * uy);
+  float sz = uz * uz * (3.0 - 2.0 * uz);
+  uint x0 = sdf_lattice(fx), x1 = sdf_lattice(fx + 1.0);
+  uint y0 = sdf_lattice(fy), y1 = sdf_lattice(fy + 1.0);
+  uint z0 = sdf_lattice(fz), z1 = sdf_lattice(fz + 1.0);
+  float a = sdf_lerp(sdf_corner(x0, y0, z0), sdf_corner(x1, y0, z0), sx);
+  float b = sdf_lerp(sdf_corner(x0, y1, z0), sdf_corner(x1, y1, z0), sx);
+  float c = sdf_lerp(sdf_corner(x0, y0, z1), sdf_corner(x1, y0, z1), sx);
+  float d = sdf_lerp(sdf_corner(x0, y1, z1), sdf_corner(x1, y1, z1), sx);
+  return sdf_lerp(sdf_lerp(a, b, sy), sdf_lerp(c, d, sy), sz);
+}
+//@end

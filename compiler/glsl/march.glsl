@@ -1,0 +1,43 @@
+// The preview raymarcher: sphere tracing of map() from a camera looking at
+// the origin, a Lambert light and a sky. Lighting proper (AO, soft shadows,
+// materials) comes with the renderer. Every loop is bounded statically:
+// llvmpipe silently stops a shader after 65,535 loop iterations in total.
+const int SDF_MAX_STEPS = 192;
+const float SDF_FAR = 40.0;
+
+vec3 sdf_normal(vec3 q) {
+  const vec2 e = vec2(0.0005, 0.0);
+  return normalize(vec3(map(q + e.xyy) - map(q - e.xyy), map(q + e.yxy) - map(q - e.yxy),
+                        map(q + e.yyx) - map(q - e.yyx)));
+}
+
+void main() {
+  vec2 uv = (2.0 * gl_FragCoord.xy - iResolution.xy) / iResolution.y;
+  vec3 ro = vec3(3.0, 2.2, 4.0);
+  vec3 ww = normalize(-ro);
+  vec3 uu = normalize(cross(ww, vec3(0.0, 1.0, 0.0)));
+  vec3 vv = cross(uu, ww);
+  vec3 rd = normalize(uv.x * uu + uv.y * vv + 1.8 * ww);
+  float dist = 0.0;
+  bool hit = false;
+  for (int i = 0; i < SDF_MAX_STEPS; i++) {
+    float h = map(ro + rd * dist);
+    if (h < 0.0004 * max(dist, 1.0)) {  // also when the camera starts inside
+      hit = true;
+      break;
+    }
+    dist += h;
+    if (dist > SDF_FAR) break;
+  }
+  vec3 sky = mix(vec3(0.80, 0.87, 1.0), vec3(0.35, 0.50, 0.80), clamp(rd.y * 0.5 + 0.5, 0.0, 1.0));
+  vec3 col = sky;
+  if (hit) {
+    vec3 n = sdf_normal(ro + rd * dist);
+    float dif = clamp(dot(n, normalize(vec3(0.6, 0.8, 0.4))), 0.0, 1.0);
+    col = vec3(0.85, 0.75, 0.60) * (0.12 + 0.88 * dif) + 0.15 * sky * (0.5 + 0.5 * n.y);
+    col = mix(col, sky, 1.0 - exp(-0.002 * dist * dist));
+  }
+  // No NaN or infinity ever reaches a pixel: it shows as magenta.
+  if (any(isnan(col)) || any(isinf(col))) col = vec3(1.0, 0.0, 1.0);
+  fragColor = vec4(pow(col, vec3(0.4545)), 1.0);
+}

@@ -1,0 +1,44 @@
+// Rendering and probing with a GL context.
+//
+// render() draws a fragment shader over a width x height framebuffer object
+// in tiles (one draw per tile, finished before the next, so no draw runs long
+// enough for a driver watchdog) and reads back RGBA8, top row first. probe()
+// draws the probe shader over a float texture of points and reads back one
+// float per point (four with the gradient). Shader compile and link failures
+// return the driver's log.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gl_context.h"
+
+namespace sdf::gl {
+
+struct Uniforms {
+  double time = 0;
+  std::vector<std::pair<std::string, double>> params;  // uniform name, value
+};
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;  // top row first
+};
+
+struct RenderOptions {
+  int width = 1280, height = 720;
+  int tile = 256;
+  Uniforms uniforms;
+};
+
+std::optional<Image> render(const Context& ctx, const std::string& vertex, const std::string& fragment,
+                            const RenderOptions& options, std::string& log);
+
+// xyz holds 3 floats per point; returns channels floats per point.
+std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const std::string& fragment,
+                                        const std::vector<float>& xyz, int channels, const Uniforms& uniforms,
+                                        std::string& log);
+
+}  // namespace sdf::gl

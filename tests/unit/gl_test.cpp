@@ -1,0 +1,221 @@
+// The GPU side, on whatever GL context can be made (llvmpipe here and in CI):
+// the probe shader's distances against the float interpreter on every example
+// and every op, and rendered PNGs. Skipped, with a message, only where no GL
+// context can be made at all.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "gl_context.h"
+#include "glsl.h"
+#include "png_writer.h"
+#include "renderer.h"
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+gl::Context* context() {
+  static std::string why;
+  static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
+  if (ctx) {
+    static bool said = false;
+    if (!said) std::printf("[ GL ] %s\n", ctx->describe().c_str());
+    said = true;
+  }
+  return ctx.get();
+}
+
+#define REQUIRE_GL()                                                              \
+  if (!context()) GTEST_SKIP() << "no GL context can be made on this machine"
+
+gl::Uniforms defaults(const Scene& s) {
+  gl::Uniforms u;
+  for (const ParamInfo& p : s.params) u.params.push_back({"u_" + p.name, p.value});
+  return u;
+}
+
+std::vector<float> gpu_distances(const Scene& s, const std::vector<float>& xyz) {
+  std::string log;
+  GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Probe});
+  auto d = gl::probe(*context(), emit_vertex(), frag.source, xyz, 1, defaults(s), log);
+  EXPECT_TRUE(d) << log;
+  return d ? *d : std::vector<float>();
+}
+
+std::vector<float> cpu_distances(const Scene& s, const std::vector<float>& xyz) {
+  Tape tape = make_tape(s.ir, s.root);
+  Evaluator<float> ev(tape);
+  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  size_t n = xyz.size() / 3;
+  std::vector<float> x(n), y(n), z(n), out(n);
+  for (size_t i = 0; i < n; ++i) x[i] = xyz[3 * i], y[i] = xyz[3 * i + 1], z[i] = xyz[3 * i + 2];
+  ev.eval(x.data(), y.data(), z.data(), n, out.data());
+  return out;
+}
+
+float ulp(float v) {
+  v = std::fabs(v);
+  return std::nextafter(v, INFINITY) - v;
+}
+
+// Random points in the scene's bounds, points pulled onto its surface by a
+// few Newton steps on the CPU field, the same a hair either side, and the
+// awkward ones: the origin, the axes, far away.
+std::vector<float> test_points(const Scene& s, size_t n) {
+  Tape tape = make_tape(s.ir, s.root);
+  Evaluator<double> ev(tape);
+  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  std::vector<float> xyz;
+  auto push = [&](double x, double y, double z) { xyz.insert(xyz.end(), {float(x), float(y), float(z)}); };
+  for (double a : {0.0, 1.0, -1.0, 100.0, -1e4})
+    for (int axis = 0; axis < 3; ++axis) push(axis == 0 ? a : 0, axis == 1 ? a : 0, axis == 2 ? a : 0);
+  while (xyz.size() / 3 < n) {
+    double p[3] = {u(rng), u(rng), u(rng)};
+    push(p[0], p[1], p[2]);
+    for (int step = 0; step < 4; ++step) {
+      double d = ev.eval_one(p[0], p[1], p[2]), g[3], h = 1e-4, gg = 0;
+      for (int k = 0; k < 3; ++k) {
+        double q[3] = {p[0], p[1], p[2]};
+        q[k] += h;
+        double up = ev.eval_one(q[0], q[1], q[2]);
+        q[k] -= 2 * h;
+        g[k] = (up - ev.eval_one(q[0], q[1], q[2])) / (2 * h);
+        gg += g[k] * g[k];
+      }
+      if (!(gg > 1e-12) || !std::isfinite(d)) break;
+      for (int k = 0; k < 3; ++k) p[k] -= d * g[k] / gg;
+    }
+    push(p[0], p[1], p[2]);
+    push(p[0] + 1e-3, p[1], p[2]);
+    push(p[0], p[1] - 1e-3, p[2]);
+  }
+  return xyz;
+}
+
+struct Agreement {
+  double max_abs = 0, max_ulps = 0;
+  size_t n = 0, over = 0;
+};
+
+// |gpu - cpu| <= max(abs_tol, k ulp(cpu)) point by point.
+Agreement agree(const std::vector<float>& gpu, const std::vector<float>& cpu, double abs_tol, double k) {
+  Agreement a;
+  a.n = cpu.size();
+  for (size_t i = 0; i < cpu.size() && i < gpu.size(); ++i) {
+    double e = std::fabs(double(gpu[i]) - double(cpu[i]));
+    if (std::isnan(gpu[i]) != std::isnan(cpu[i])) e = INFINITY;
+    if (std::isnan(gpu[i]) && std::isnan(cpu[i])) e = 0;
+    a.max_abs = std::max(a.max_abs, e);
+    // ULPs mean little next to a zero: count them where the absolute bound does not already hold
+    if (e > abs_tol) a.max_ulps = std::max(a.max_ulps, e / ulp(cpu[i]));
+    if (e > std::max(abs_tol, k * ulp(cpu[i]))) ++a.over;
+  }
+  return a;
+}
+
+class GpuExample : public testing::TestWithParam<std::filesystem::path> {};
+
+// Tolerance: + - * are correctly rounded in GLSL and on the CPU alike; the
+// rest (sin, cos, exp, atan, pow on llvmpipe: 1 to 347 ULP) enter through
+// intermediate values, so the bound is on the result: 4e-6 absolute (a
+// hundred-thousandth of the scenes' unit size, far below a raymarcher's hit
+// threshold) or 64 ULP of the distance.
+TEST_P(GpuExample, ProbeAgreesWithTheInterpreter) {
+  REQUIRE_GL();
+  Compilation c = compile_ok(read_file(GetParam()));
+  ASSERT_TRUE(c.scene);
+  std::vector<float> xyz = test_points(*c.scene, 10000);
+  std::vector<float> gpu = gpu_distances(*c.scene, xyz), cpu = cpu_distances(*c.scene, xyz);
+  ASSERT_EQ(gpu.size(), cpu.size());
+  Agreement a = agree(gpu, cpu, 4e-6, 64);
+  std::printf("[ largest GPU-CPU error ] %s: %zu points, %.3g absolute, %.3g ULP, %zu over\n",
+              GetParam().filename().c_str(), a.n, a.max_abs, a.max_ulps, a.over);
+  EXPECT_EQ(a.over, 0u);
+}
+
+TEST_P(GpuExample, RendersANonTrivialImageTheSameTwice) {
+  REQUIRE_GL();
+  Compilation c = compile_ok(read_file(GetParam()));
+  ASSERT_TRUE(c.scene);
+  std::string frag = emit_fragment(*c.scene).source, log;
+  gl::RenderOptions o{.width = 160, .height = 90, .tile = 64, .uniforms = defaults(*c.scene)};
+  auto a = gl::render(*context(), emit_vertex(), frag, o, log);
+  auto b = gl::render(*context(), emit_vertex(), frag, o, log);
+  ASSERT_TRUE(a && b) << log;
+  EXPECT_EQ(a->rgba, b->rgba);
+  std::set<uint32_t> colours;
+  size_t magenta = 0;
+  for (size_t i = 0; i < a->rgba.size(); i += 4) {
+    colours.insert(uint32_t(a->rgba[i]) << 16 | uint32_t(a->rgba[i + 1]) << 8 | a->rgba[i + 2]);
+    magenta += a->rgba[i] == 255 && a->rgba[i + 1] == 0 && a->rgba[i + 2] == 255;
+  }
+  EXPECT_GT(colours.size(), 50u);
+  EXPECT_EQ(magenta, 0u) << "non-finite pixels";
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GpuExample, testing::ValuesIn(files_under(source_dir() + "/examples", ".sdf")),
+                         [](const auto& p) { return p.param.stem().string(); });
+
+// Every op of the table on the GPU against the float interpreter, on ordinary
+// and awkward inputs where GLSL defines the op (NaN and infinities are
+// undefined in GLSL, so they are left out; denormals may be flushed).
+TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
+  REQUIRE_GL();
+  const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -2.5f, 3.0f, 100.0f, 1e20f, -1e20f, 0.1f, 7.25f, -0.75f, 1e-3f};
+  std::vector<float> xyz;
+  for (float a : special)
+    for (float b : special) xyz.insert(xyz.end(), {a, b, 0.3f});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-10, 10);
+  for (int i = 0; i < 10000; ++i) xyz.insert(xyz.end(), {u(rng), u(rng), u(rng)});
+  for (int i = 0; i < kOpCount; ++i) {
+    const OpInfo& info = kOpInfo[i];
+    if (info.leaf) continue;
+    std::string name = info.name;
+    Scene s{Ir{}, 0, {}, {}};
+    NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
+    s.root = s.ir.make(static_cast<Op>(i), x, y, z);
+    // keep to each op's domain: the CPU pins NaN outside it, GLSL leaves it undefined
+    std::vector<float> pts;
+    for (size_t k = 0; k < xyz.size(); k += 3) {
+      float a = xyz[k], b = xyz[k + 1];
+      bool defined = true;
+      if (name == "sqrt" || name == "log" || name == "log2") defined = a > 0;
+      if (name == "pow") defined = a > 0 && std::fabs(b * std::log2(a)) < 100;
+      if (name == "exp" || name == "exp2") defined = std::fabs(a) < 80;
+      if (name == "div" || name == "mod") defined = b != 0 && std::fabs(a / b) < 1e6;
+      if (name == "sin" || name == "cos") defined = std::fabs(a) < 1e4;
+      if (defined) pts.insert(pts.end(), {xyz[k], xyz[k + 1], xyz[k + 2]});
+    }
+    std::vector<float> gpu = gpu_distances(s, pts), cpu = cpu_distances(s, pts);
+    // exact ops must match to the bit (up to flushed denormals); the others
+    // within llvmpipe's measured error: 1 ULP sin/cos, 64 exp, 64 pow, 347 atan
+    double k = name == "atan2" ? 512 : (name == "exp" || name == "exp2" || name == "pow" || name == "log" || name == "log2") ? 64
+             : (name == "sin" || name == "cos") ? 4 : 0;
+    double abs_tol = name == "sin" || name == "cos" || name == "atan2" || name == "log" || name == "log2" ? 1e-6 : 1e-37;
+    Agreement a = agree(gpu, cpu, abs_tol, k);
+    std::printf("[ op %-6s ] %zu points: largest error %.3g absolute, %.3g ULP\n", name.c_str(), a.n, a.max_abs, a.max_ulps);
+    EXPECT_EQ(a.over, 0u) << name;
+  }
+}
+
+TEST(GpuOutput, PngIsWrittenWholeOrNotAtAll) {
+  REQUIRE_GL();
+  auto path = std::filesystem::temp_directory_path() / ("sdfc_png_" + std::to_string(::getpid()) + ".png");
+  gl::Image img{4, 3, std::vector<uint8_t>(4 * 3 * 4, 200)};
+  std::string why;
+  ASSERT_TRUE(gl::write_png(path.string(), img, why)) << why;
+  std::string bytes = read_file(path);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  EXPECT_FALSE(gl::write_png("/nonexistent/dir/x.png", img, why));
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace sdf::test

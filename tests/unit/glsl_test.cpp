@@ -1,0 +1,132 @@
+// The GLSL emitter, without a GPU: every example's shader passes glslang (the
+// library, and the standalone glslangValidator as an independent check),
+// matches its golden (tests/golden/NAME.frag), holds only what its scene
+// needs, and every op of the table has a spelling that compiles.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "glsl.h"
+#include "glsl_validate.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+GlslShader shader_of(const std::filesystem::path& path, ShaderKind kind = ShaderKind::Render) {
+  Compilation c = compile_ok(read_file(path));
+  if (!c.scene) return {};
+  return emit_fragment(*c.scene, {.kind = kind, .scene_name = path.filename().string()});
+}
+
+bool validator_accepts(const std::string& source, const char* stage, std::string& out) {
+  auto path = std::filesystem::temp_directory_path() / ("sdfc_glsl_" + std::to_string(::getpid()) + "." + stage);
+  write_file(path, source);
+  std::string cmd = "glslangValidator -S " + std::string(stage) + " " + path.string() + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while (p && (n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  int status = p ? ::pclose(p) : -1;
+  std::filesystem::remove(path);
+  return status == 0;
+}
+
+class GlslExample : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GlslExample, PassesGlslangAndTheStandaloneValidator) {
+  for (ShaderKind kind : {ShaderKind::Render, ShaderKind::Probe, ShaderKind::ProbeGradient}) {
+    GlslShader s = shader_of(GetParam(), kind);
+    GlslCheck check = validate_glsl(s.source, ShaderStage::Fragment);
+    EXPECT_TRUE(check.ok) << check.log;
+    std::string out;
+    EXPECT_TRUE(validator_accepts(s.source, "frag", out)) << out;
+  }
+}
+
+TEST_P(GlslExample, MatchesItsGolden) {
+  std::string frag = shader_of(GetParam()).source;
+  auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
+  if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, frag);
+  ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
+  EXPECT_EQ(read_file(golden), frag) << "the GLSL of " << GetParam() << " changed; if intended, regenerate the goldens";
+}
+
+TEST_P(GlslExample, IsDeterministicAndMapsLinesToNodes) {
+  GlslShader a = shader_of(GetParam()), b = shader_of(GetParam());
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(static_cast<size_t>(std::count(a.source.begin(), a.source.end(), '\n')), a.line_node.size());
+  EXPECT_GT(std::count_if(a.line_node.begin(), a.line_node.end(), [](int n) { return n >= 0; }), 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GlslExample, testing::ValuesIn(files_under(source_dir() + "/examples", ".sdf")),
+                         [](const auto& p) { return p.param.stem().string(); });
+
+std::string map_body(const std::string& src) {
+  size_t a = src.find("float map(vec3 p) {");
+  size_t b = src.find("\n}\n", a);
+  return src.substr(a, b - a);
+}
+
+TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
+  Compilation plain = compile_ok("scene = sphere(1)\n");
+  std::string s = emit_fragment(*plain.scene).source;
+  EXPECT_EQ(s.find("sdf_noise"), std::string::npos);
+  EXPECT_EQ(s.find("sdf_mod"), std::string::npos);
+  EXPECT_EQ(map_body(s).find("iTime"), std::string::npos);
+  EXPECT_EQ(s.find("uniform float u_"), std::string::npos);
+
+  Compilation rich = compile_ok("param r = 1 in [0, 2]\nscene = repeat(sphere(r + 0.1 * sin(t)), vec3(2)) + 0.1 * noise(p)\n");
+  std::string r = emit_fragment(*rich.scene).source;
+  EXPECT_NE(r.find("float sdf_noise("), std::string::npos);
+  EXPECT_NE(r.find("float sdf_mod("), std::string::npos);
+  EXPECT_NE(map_body(r).find("iTime"), std::string::npos);
+  EXPECT_NE(r.find("uniform float u_r;"), std::string::npos);
+  EXPECT_EQ(r.find("sdf_atan2"), std::string::npos);
+}
+
+TEST(Glsl, FloatLiteralsRoundTrip) {
+  EXPECT_EQ(glsl_float(1), "1.0");
+  EXPECT_EQ(glsl_float(-0.5), "(-0.5)");
+  EXPECT_EQ(glsl_float(0.1), "0.100000001");
+  EXPECT_EQ(glsl_float(1e-7), "1.00000001e-07");
+  EXPECT_EQ(glsl_float(3e38), "3.00000001e+38");
+  for (double v : {0.1, 1.0 / 3, 6.283185307179586, 1e-20, 12345.678})
+    EXPECT_EQ(std::stof(glsl_float(v)), static_cast<float>(v));
+}
+
+// Every op of the table, in one scene built straight in the IR, compiles.
+TEST(Glsl, EveryOpHasASpellingThatCompiles) {
+  Scene s{Ir{}, 0, {}, {}};
+  NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
+  NodeId acc = s.ir.input(Op::Time);
+  int ops = 0;
+  for (int i = 0; i < kOpCount; ++i) {
+    if (kOpInfo[i].leaf) continue;
+    NodeId v = s.ir.make(static_cast<Op>(i), x, y, z);
+    acc = s.ir.make(Op::Add, acc, v);
+    ++ops;
+  }
+  s.root = acc;
+  std::string src = emit_fragment(s).source;
+  GlslCheck check = validate_glsl(src, ShaderStage::Fragment);
+  EXPECT_TRUE(check.ok) << check.log << src;
+  EXPECT_GE(ops, 20);
+  for (int i = 0; i < kOpCount; ++i) {
+    if (kOpInfo[i].leaf) continue;
+    std::string g = kOpInfo[i].glsl;
+    std::string head = g.substr(0, g.find('$'));
+    EXPECT_NE(src.find(head), std::string::npos) << kOpInfo[i].name << ": " << head;
+  }
+}
+
+TEST(Glsl, VertexShaderPassesBoth) {
+  std::string v = emit_vertex();
+  EXPECT_TRUE(validate_glsl(v, ShaderStage::Vertex).ok);
+  std::string out;
+  EXPECT_TRUE(validator_accepts(v, "vert", out)) << out;
+  EXPECT_FALSE(validate_glsl("#version 330 core\nvoid main() { undefined(); }\n", ShaderStage::Fragment).ok);
+}
+
+}  // namespace
+}  // namespace sdf::test
