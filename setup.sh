@@ -5,7 +5,12 @@
 set -eu
 cd "$(dirname "$0")"
 
-PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev"
+# build tools and libraries; glslang for shader validation (and the standalone
+# glslangValidator the tests cross-check with); Mesa's EGL, llvmpipe and OSMesa
+# for headless rendering without a GPU; libpng for the images.
+PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev
+  glslang-dev glslang-tools
+  libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev"
 
 missing=""
 for p in $PACKAGES; do
