@@ -1,6 +1,8 @@
 #include "glsl.h"
 
+#include <cctype>
 #include <charconv>
+#include <cstdlib>
 #include <cmath>
 #include <string_view>
 
@@ -129,6 +131,22 @@ class Emitter {
 };
 
 }  // namespace
+
+std::optional<Span> span_of_driver_log(const Scene& scene, const GlslShader& shader, const std::string& log) {
+  // Mesa writes "0:12(34): error: ...", NVIDIA "0(12) : error ...".
+  for (size_t at = 0; (at = log.find('0', at)) != std::string::npos; ++at) {
+    if (at + 2 >= log.size() || (log[at + 1] != ':' && log[at + 1] != '(')) continue;
+    if (at > 0 && std::isalnum(static_cast<unsigned char>(log[at - 1]))) continue;
+    size_t line = std::strtoul(log.c_str() + at + 2, nullptr, 10);
+    if (line == 0 || line > shader.line_node.size()) continue;
+    int node = shader.line_node[line - 1];
+    if (node < 0 || static_cast<size_t>(node) >= scene.node_span.size()) return std::nullopt;
+    Span s = scene.node_span[static_cast<size_t>(node)];
+    if (s.end == 0) return std::nullopt;
+    return s;
+  }
+  return std::nullopt;
+}
 
 std::string glsl_float(double v) {
   auto f = static_cast<float>(v);

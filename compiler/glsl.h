@@ -8,6 +8,7 @@
 // the IR and the op table with the interpreter. The line table maps each SSA
 // line of map() back to its IR node (and so to the scene's source).
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct GlslShader {
 
 GlslShader emit_fragment(const Scene& scene, const GlslOptions& options = {});
 std::string emit_vertex();
+
+// The scene span behind a driver's compile log: the first "0:LINE" it names,
+// when that line of the shader defines an IR node that has a span.
+std::optional<Span> span_of_driver_log(const Scene& scene, const GlslShader& shader, const std::string& log);
 
 // The GLSL spelling of a float constant: 9 significant digits, always with a
 // '.' or an exponent, negative values in parentheses.

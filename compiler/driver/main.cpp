@@ -259,15 +259,11 @@ gl::Backend parse_backend(const std::string& name) {
 // tell: "0:LINE(COL): ..." names a line of map(), whose IR node has a span.
 void report_driver_log(const Compilation& c, const GlslShader& shader, const std::string& log) {
   std::fprintf(stderr, "sdfc: internal compiler error: the GL driver rejected the generated shader:\n%s\n", log.c_str());
-  size_t at = log.find("0:");
-  if (at == std::string::npos) return;
-  size_t line = std::strtoul(log.c_str() + at + 2, nullptr, 10);
-  if (line == 0 || line > shader.line_node.size() || shader.line_node[line - 1] < 0) return;
-  const Scene& s = *c.scene;
-  Span span = s.node_span[static_cast<size_t>(shader.line_node[line - 1])];
-  Diagnostic d{DiagId::E0201, span, "the GLSL for this expression failed to compile in the driver", {}};
-  std::string text = render(*c.source, d, colour_stderr());
-  std::fputs(text.substr(text.find('\n') + 1).insert(0, "the shader line comes from:\n").c_str(), stderr);
+  std::optional<Span> span = span_of_driver_log(*c.scene, shader, log);
+  if (!span) return;
+  LineCol lc = c.source->line_col(span->begin);
+  std::string where = c.source->name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
+  std::fprintf(stderr, "%s: note: the failing GLSL line comes from this expression\n", where.c_str());
 }
 
 std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {

@@ -103,6 +103,66 @@ TEST(Cli, CheckExitStatusOverTheLangCorpus) {
   }
 }
 
+TEST(Cli, GlslWritesValidatedShaders) {
+  std::string out;
+  ASSERT_EQ(run_sdfc("glsl " + example("arms.sdf"), &out), 0);
+  EXPECT_EQ(out.rfind("#version 330 core\n", 0), 0u);
+  EXPECT_NE(out.find("float map(vec3 p)"), std::string::npos);
+  ASSERT_EQ(run_sdfc("glsl --vertex", &out), 0);
+  EXPECT_NE(out.find("gl_VertexID"), std::string::npos);
+  auto path = std::filesystem::temp_directory_path() / ("sdfc_cli_" + std::to_string(::getpid()) + ".frag");
+  ASSERT_EQ(run_sdfc("glsl " + example("arms.sdf") + " -o " + path.string(), &out), 0);
+  EXPECT_TRUE(out.empty());
+  EXPECT_NE(read_file(path).find("float map(vec3 p)"), std::string::npos);
+  EXPECT_EQ(run_sdfc("glsl " + temp_file("typo2.sdf", "scene = spehre(1)\n") + " -o " + path.string()), 1);
+  EXPECT_NE(read_file(path).find("float map(vec3 p)"), std::string::npos) << "a failed run must leave the old file";
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, RenderWritesAPngOrFailsCleanly) {
+  auto path = std::filesystem::temp_directory_path() / ("sdfc_cli_" + std::to_string(::getpid()) + ".png");
+  std::string out, err;
+  int rc = run_sdfc("render " + example("arms.sdf") + " -o " + path.string() + " --size 64x36 --verbose", &out, &err);
+  if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_NE(err.find("sdfc: "), std::string::npos) << "--verbose names the backend";
+  std::string png = read_file(path);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(run_sdfc("render " + temp_file("typo3.sdf", "scene = spehre(1)\n") + " -o " + path.string()), 1);
+  EXPECT_EQ(read_file(path), png) << "a failed render must leave the old PNG intact";
+  EXPECT_EQ(run_sdfc("render " + example("arms.sdf") + " -o " + path.string() + " --size 100000x100000", nullptr, &err), 2);
+  EXPECT_NE(err.find("out of range"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("render " + example("arms.sdf") + " -o " + path.string() + " --size 12x"), 2);
+  EXPECT_EQ(run_sdfc("render " + example("arms.sdf") + " -o " + path.string() + " --backend vulkan"), 2);
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, RenderExitsWith3WithoutAGlContext) {
+  std::string err;
+  // glvnd with no vendor library: EGL has no platform to offer
+  EXPECT_EQ(run_sdfc("render " + example("arms.sdf") + " -o /tmp/sdfc_never.png --backend egl-surfaceless", nullptr, &err,
+                     "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent"),
+            3);
+  EXPECT_NE(err.find("no GL context could be made"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/sdfc_never.png"));
+}
+
+TEST(Cli, ProbePrintsWhatEvalPrints) {
+  std::string scene = temp_file("probe.sdf", "scene = sphere(1)\n"), a, b, err;
+  int rc = run_sdfc("probe " + scene + " --at 2,0,0 0,0,0 0.5,0.5,0.5", &a, &err);
+  if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
+  ASSERT_EQ(rc, 0) << err;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --at 2,0,0 0,0,0 0.5,0.5,0.5", &b), 0);
+  EXPECT_EQ(a, b);
+  ASSERT_EQ(run_sdfc("probe --gradient " + scene + " --at 2,0,0", &a), 0);
+  float d, gx, gy, gz;
+  ASSERT_EQ(std::sscanf(a.c_str(), "%f %f %f %f", &d, &gx, &gy, &gz), 4) << a;
+  EXPECT_FLOAT_EQ(d, 1);
+  EXPECT_NEAR(gx, 1, 1e-3);
+  EXPECT_NEAR(gy, 0, 1e-3);
+  EXPECT_NEAR(gz, 0, 1e-3);
+}
+
 TEST(Cli, BuiltinsListsEveryDeclaration) {
   std::string out;
   ASSERT_EQ(run_sdfc("builtins", &out), 0);

@@ -120,6 +120,23 @@ TEST(Glsl, EveryOpHasASpellingThatCompiles) {
   }
 }
 
+TEST(Glsl, DriverLogsMapBackToTheScene) {
+  Compilation c = compile_ok("let a = 1\nscene = sphere(a) + sin(p.x)\n");
+  GlslShader s = emit_fragment(*c.scene);
+  size_t line = 0;
+  for (size_t i = 0; i < s.line_node.size(); ++i) {
+    int n = s.line_node[i];
+    if (n >= 0 && c.scene->ir.node(static_cast<NodeId>(n)).op == Op::Sin) line = i + 1;
+  }
+  ASSERT_GT(line, 0u);
+  auto mesa = span_of_driver_log(*c.scene, s, "0:" + std::to_string(line) + "(12): error: something\n");
+  auto nvidia = span_of_driver_log(*c.scene, s, "0(" + std::to_string(line) + ") : error C1008: something\n");
+  ASSERT_TRUE(mesa && nvidia);
+  EXPECT_EQ(c.source->text().substr(mesa->begin, mesa->end - mesa->begin), "sin(p.x)");
+  EXPECT_EQ(mesa->begin, nvidia->begin);
+  EXPECT_FALSE(span_of_driver_log(*c.scene, s, "0:1(1): error in the header\n"));
+}
+
 TEST(Glsl, VertexShaderPassesBoth) {
   std::string v = emit_vertex();
   EXPECT_TRUE(validate_glsl(v, ShaderStage::Vertex).ok);

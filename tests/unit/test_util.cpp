@@ -62,9 +62,9 @@ double eval_at(const Scene& s, double x, double y, double z, bool use_double, do
   return ev.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
 }
 
-int run_sdfc(const std::string& args, std::string* out, std::string* err) {
+int run_sdfc(const std::string& args, std::string* out, std::string* err, const std::string& env) {
   std::string err_path = std::filesystem::temp_directory_path() / ("sdfc_err_" + std::to_string(::getpid()));
-  std::string cmd = std::string(SDFC_BINARY) + " " + args + " 2>" + err_path;
+  std::string cmd = (env.empty() ? "" : env + " ") + std::string(SDFC_BINARY) + " " + args + " 2>" + err_path;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) return -1;
   std::string text;

@@ -25,6 +25,7 @@ double eval_at(const Scene& s, double x, double y, double z, bool use_double, do
 
 // Runs the sdfc binary with arguments (shell-quoted by the caller) and
 // captures stdout; returns the exit status.
-int run_sdfc(const std::string& args, std::string* out = nullptr, std::string* err = nullptr);
+// env, when given, is prefixed to the command: "NAME=value ...".
+int run_sdfc(const std::string& args, std::string* out = nullptr, std::string* err = nullptr, const std::string& env = "");
 
 }  // namespace sdf::test
