@@ -86,13 +86,15 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 
 # The headless runtime: GL contexts (EGL, OSMesa when found, null), tiled
 # rendering into framebuffer objects, the point probe, PNG output.
-find_package(OpenGL REQUIRED COMPONENTS EGL)
+# EGL directly: FindOpenGL insists on libOpenGL too, which EGL-only use lacks.
+find_path(SDFC_EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
+find_library(SDFC_EGL_LIBRARY EGL REQUIRED)
 find_package(PNG REQUIRED)
 find_library(SDFC_OSMESA_LIBRARY OSMesa)
 add_library(sdfc_runtime STATIC runtime/gl_context.cpp runtime/renderer.cpp runtime/png_writer.cpp)
-target_include_directories(sdfc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_include_directories(sdfc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${SDFC_EGL_INCLUDE_DIR})
 target_compile_options(sdfc_runtime PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_runtime PUBLIC OpenGL::EGL PNG::PNG)
+target_link_libraries(sdfc_runtime PUBLIC ${SDFC_EGL_LIBRARY} PNG::PNG)
 if(SDFC_OSMESA_LIBRARY)
   target_compile_definitions(sdfc_runtime PRIVATE SDFC_HAVE_OSMESA)
   target_link_libraries(sdfc_runtime PRIVATE ${SDFC_OSMESA_LIBRARY})

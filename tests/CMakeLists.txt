@@ -29,3 +29,9 @@ add_executable(sdfc_bench bench/eval_bench.cpp)
 target_compile_options(sdfc_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_bench PRIVATE sdfc_compiler)
 target_compile_definitions(sdfc_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
+
+# The backend and runtime benchmark: a program, not a test (see BENCHMARKS.md).
+add_executable(sdfc_render_bench bench/render_bench.cpp)
+target_compile_options(sdfc_render_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_render_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime)
+target_compile_definitions(sdfc_render_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
