@@ -129,18 +129,20 @@ float map(vec3 p) {
   float v108 = (v6 + v107);
   float v109 = (v7 + v108);
   float v110 = sqrt(v109);
-  float v111 = (v110 - 0.300000012);
-  float v113 = (v105 - v111);
-  float v114 = abs(v113);
-  float v115 = (0.150000006 - v114);
-  float v116 = max(v115, 0.0);
-  float v117 = (v116 / 0.150000006);
-  float v119 = (v117 * v117);
-  float v120 = (v119 * 0.150000006);
-  float v121 = (v120 * 0.25);
-  float v122 = min(v105, v111);
-  float v123 = (v122 - v121);
-  return v123;
+  float v111 = (v110 - 1.10000002);
+  float v112 = max(v105, v111);
+  float v114 = (v110 - 0.300000012);
+  float v116 = (v112 - v114);
+  float v117 = abs(v116);
+  float v118 = (0.150000006 - v117);
+  float v119 = max(v118, 0.0);
+  float v120 = (v119 / 0.150000006);
+  float v122 = (v120 * v120);
+  float v123 = (v122 * 0.150000006);
+  float v124 = (v123 * 0.25);
+  float v125 = min(v112, v114);
+  float v126 = (v125 - v124);
+  return v126;
 }
 
 // The preview raymarcher: sphere tracing of map() from a camera looking at
