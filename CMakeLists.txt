@@ -90,14 +90,14 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 find_path(SDFC_EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
 find_library(SDFC_EGL_LIBRARY EGL REQUIRED)
 find_package(PNG REQUIRED)
-find_library(SDFC_OSMESA_LIBRARY OSMesa)
+find_path(SDFC_OSMESA_INCLUDE_DIR GL/osmesa.h)  # optional: OSMesa is opened at run time
 add_library(sdfc_runtime STATIC runtime/gl_context.cpp runtime/renderer.cpp runtime/png_writer.cpp)
 target_include_directories(sdfc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${SDFC_EGL_INCLUDE_DIR})
 target_compile_options(sdfc_runtime PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_runtime PUBLIC ${SDFC_EGL_LIBRARY} PNG::PNG)
-if(SDFC_OSMESA_LIBRARY)
+if(SDFC_OSMESA_INCLUDE_DIR)
   target_compile_definitions(sdfc_runtime PRIVATE SDFC_HAVE_OSMESA)
-  target_link_libraries(sdfc_runtime PRIVATE ${SDFC_OSMESA_LIBRARY})
+  target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
 add_executable(sdfc compiler/driver/main.cpp compiler/driver/points.cpp)

@@ -8,6 +8,7 @@
 
 #if defined(SDFC_HAVE_OSMESA)
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 #endif
 
 namespace sdf::gl {
@@ -58,10 +59,13 @@ class EglContext final : public Context {
  public:
   ~EglContext() override {
     if (display_ == EGL_NO_DISPLAY) return;
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
-    eglTerminate(display_);
+    // No eglTerminate: a platform display is one per process, shared by every
+    // context made on it, and terminating it would take the others down.
   }
+
+  bool make_current() override { return eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_); }
 
   // A GL 3.3 core context with no surface, current on this thread.
   bool init(Backend b, EGLDisplay display, std::string& why) {
@@ -132,20 +136,54 @@ EGLDisplay surfaceless_display(std::string& why) {
 }
 
 #if defined(SDFC_HAVE_OSMESA)
-void* osmesa_proc(const char* name) { return reinterpret_cast<void*>(OSMesaGetProcAddress(name)); }
+// OSMesa is opened at run time, and only when it is tried: linking it would
+// load all of LLVM into every sdfc process at start-up (tens of ms).
+struct OsMesaLib {
+  decltype(&OSMesaCreateContextAttribs) create = nullptr;
+  decltype(&OSMesaMakeCurrent) make_current = nullptr;
+  decltype(&OSMesaDestroyContext) destroy = nullptr;
+  decltype(&OSMesaGetProcAddress) proc = nullptr;
+
+  static const OsMesaLib* get() {
+    static OsMesaLib lib;
+    static bool tried = false;
+    if (!tried) {
+      tried = true;
+      void* h = dlopen("libOSMesa.so.8", RTLD_NOW | RTLD_LOCAL);
+      if (!h) h = dlopen("libOSMesa.so", RTLD_NOW | RTLD_LOCAL);
+      if (h) {
+        lib.create = reinterpret_cast<decltype(lib.create)>(dlsym(h, "OSMesaCreateContextAttribs"));
+        lib.make_current = reinterpret_cast<decltype(lib.make_current)>(dlsym(h, "OSMesaMakeCurrent"));
+        lib.destroy = reinterpret_cast<decltype(lib.destroy)>(dlsym(h, "OSMesaDestroyContext"));
+        lib.proc = reinterpret_cast<decltype(lib.proc)>(dlsym(h, "OSMesaGetProcAddress"));
+      }
+    }
+    return lib.create && lib.make_current && lib.destroy && lib.proc ? &lib : nullptr;
+  }
+};
+
+void* osmesa_proc(const char* name) { return reinterpret_cast<void*>(OsMesaLib::get()->proc(name)); }
 
 class OsMesaContext final : public Context {
  public:
   ~OsMesaContext() override {
-    if (context_) OSMesaDestroyContext(context_);
+    if (context_) OsMesaLib::get()->destroy(context_);
+  }
+  bool make_current() override {
+    return OsMesaLib::get()->make_current(context_, pixel_, GL_UNSIGNED_BYTE, 1, 1);
   }
   bool init(std::string& why) {
     backend_ = Backend::OsMesa;
+    const OsMesaLib* lib = OsMesaLib::get();
+    if (!lib) {
+      why = "libOSMesa.so.8 cannot be loaded";
+      return false;
+    }
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                            OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    context_ = lib->create(attribs, nullptr);
     // OSMesa wants a buffer to be current; rendering goes to framebuffer objects.
-    if (!context_ || !OSMesaMakeCurrent(context_, pixel_, GL_UNSIGNED_BYTE, 1, 1)) {
+    if (!context_ || !lib->make_current(context_, pixel_, GL_UNSIGNED_BYTE, 1, 1)) {
       why = "no OSMesa 3.3 core context";
       return false;
     }

@@ -50,6 +50,9 @@ class Context {
   const Api& api() const { return api_; }
   // "EGL surfaceless: llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6"
   std::string describe() const;
+  // Makes this context current on the calling thread again (after another
+  // context was made current there).
+  virtual bool make_current() { return true; }
 
  protected:
   using Loader = void* (*)(const char*);

@@ -205,6 +205,31 @@ TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
   }
 }
 
+// Each backend that can be made here computes the same distances.
+TEST(GpuBackends, EveryAvailableBackendAgreesWithTheInterpreter) {
+  REQUIRE_GL();
+  Compilation c = compile_ok("scene = smooth_union(box(vec3(0.5)), sphere(0.7), k: 0.2) + 0.05 * noise(3 * p)\n");
+  std::vector<float> xyz = test_points(*c.scene, 2000), cpu = cpu_distances(*c.scene, xyz);
+  GlslShader frag = emit_fragment(*c.scene, {.kind = ShaderKind::Probe});
+  int made = 0;
+  for (gl::Backend b : {gl::Backend::EglDevice, gl::Backend::EglSurfaceless, gl::Backend::OsMesa}) {
+    std::string why, log;
+    auto ctx = gl::make_context(b, why);
+    if (!ctx) {
+      std::printf("[ backend ] %s: not here (%s)\n", gl::backend_name(b), why.c_str());
+      continue;
+    }
+    ++made;
+    auto d = gl::probe(*ctx, emit_vertex(), frag.source, xyz, 1, {}, log);
+    ASSERT_TRUE(d) << gl::backend_name(b) << ": " << log;
+    Agreement a = agree(*d, cpu, 4e-6, 64);
+    std::printf("[ backend ] %s: %s, largest error %.3g\n", gl::backend_name(b), ctx->describe().c_str(), a.max_abs);
+    EXPECT_EQ(a.over, 0u) << gl::backend_name(b);
+  }
+  EXPECT_GE(made, 1);
+  ASSERT_TRUE(context()->make_current());  // give the shared context back to the other tests
+}
+
 TEST(GpuOutput, PngIsWrittenWholeOrNotAtAll) {
   REQUIRE_GL();
   auto path = std::filesystem::temp_directory_path() / ("sdfc_png_" + std::to_string(::getpid()) + ".png");
