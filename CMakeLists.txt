@@ -53,8 +53,10 @@ file(CONFIGURE OUTPUT ${SDFC_GEN}/glsl_templates.h CONTENT "${templates}" @ONLY)
 # Strict warnings everywhere; the interpreter must agree with shaders bit for bit
 # where it can, so no FMA contraction and never -ffast-math.
 set(SDFC_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-    -Werror=switch -Werror=return-type
-    -Wno-restrict)  # GCC 12 false positive on "literal" + std::string (GCC PR 105329)
+    -Werror=switch -Werror=return-type)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND SDFC_WARNINGS -Wno-restrict)  # GCC 12 false positive on "literal" + std::string (GCC PR 105329)
+endif()
 set(SDFC_FP_FLAGS -ffp-contract=off -fno-fast-math)
 
 add_library(sdfc_compiler STATIC
@@ -72,6 +74,7 @@ add_library(sdfc_compiler STATIC
   compiler/ir_dump.cpp
   compiler/compile.cpp
   compiler/glsl.cpp
+  compiler/error_bound.cpp
 )
 target_include_directories(sdfc_compiler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compiler PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_compiler PRIVATE ${SDFC_WARNINGS} ${SDFC_FP_FLAGS})
@@ -104,6 +107,11 @@ add_executable(sdfc compiler/driver/main.cpp compiler/driver/points.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime CLI11::CLI11)
+
+option(SDFC_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(SDFC_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(SDFC_BUILD_TESTS)
   enable_testing()

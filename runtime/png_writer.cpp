@@ -33,8 +33,14 @@ bool encode(FILE* f, const Image& image) {
 
 }  // namespace
 
+std::string temp_path_beside(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  size_t name = slash == std::string::npos ? 0 : slash + 1;
+  return path.substr(0, name) + "." + path.substr(name) + ".sdfc-" + std::to_string(::getpid()) + ".tmp";
+}
+
 bool write_png(const std::string& path, const Image& image, std::string& why) {
-  std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  std::string tmp = temp_path_beside(path);  // same folder: the rename is atomic
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) {
     why = std::strerror(errno);

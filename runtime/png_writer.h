@@ -10,4 +10,8 @@ namespace sdf::gl {
 
 bool write_png(const std::string& path, const Image& image, std::string& why);
 
+// A hidden temporary name in the folder of path ("dir/.name.sdfc-PID.tmp"),
+// for writes that finish with a rename over path.
+std::string temp_path_beside(const std::string& path);
+
 }  // namespace sdf::gl

@@ -15,6 +15,7 @@ add_executable(sdfc_tests
   unit/cli_test.cpp
   unit/glsl_test.cpp
   unit/gl_test.cpp
+  unit/limits_test.cpp
 )
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime GTest::gtest_main)

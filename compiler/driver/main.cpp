@@ -205,7 +205,7 @@ bool write_output(const std::string& path, const std::string& text) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     return true;
   }
-  std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  std::string tmp = gl::temp_path_beside(path);
   FILE* f = std::fopen(tmp.c_str(), "wb");
   bool ok = f && std::fwrite(text.data(), 1, text.size(), f) == text.size();
   if (f) ok = (std::fclose(f) == 0) && ok;
@@ -217,12 +217,20 @@ bool write_output(const std::string& path, const std::string& text) {
   return ok;
 }
 
+// sdfc never writes over its input scene.
+void refuse_input_as_output(const std::string& scene, const std::string& out) {
+  std::error_code ec;
+  if (!out.empty() && out != "-" && scene != "-" && std::filesystem::equivalent(scene, out, ec))
+    throw UsageError{"refusing to write the output over the input scene '" + scene + "'"};
+}
+
 std::string base_name(const std::string& path) {
   size_t slash = path.find_last_of('/');
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
 int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
+  refuse_input_as_output(path, out);
   std::string text;
   ShaderStage stage = vertex ? ShaderStage::Vertex : ShaderStage::Fragment;
   if (vertex) {
@@ -297,6 +305,7 @@ std::pair<int, int> parse_size(const std::string& s) {
 }
 
 int cmd_render(const RenderArgs& a) {
+  refuse_input_as_output(a.scene, a.out);
   auto [w, h] = parse_size(a.size);
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.scene);
@@ -322,7 +331,12 @@ int cmd_render(const RenderArgs& a) {
     return kInternal;
   }
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (a.verbose) std::fprintf(stderr, "sdfc: rendered %dx%d in %.1f ms\n", w, h, ms);
+  if (a.verbose) {
+    size_t magenta = 0;  // the shader's mark for a NaN or an infinity
+    for (size_t i = 0; i < img->rgba.size(); i += 4)
+      magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
+    std::fprintf(stderr, "sdfc: rendered %dx%d in %.1f ms, %zu non-finite (magenta) pixels\n", w, h, ms, magenta);
+  }
   std::string why;
   if (!gl::write_png(a.out, *img, why)) {
     std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", a.out.c_str(), why.c_str());

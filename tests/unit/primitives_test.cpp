@@ -7,6 +7,7 @@
 #include <glm/glm.hpp>
 #include <random>
 
+#include "error_bound.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -192,6 +193,44 @@ TEST(Identities, DomainOpsAreSubstitutions) {
   compare("translate(sphere(1), vec3(1, 2, 3))", "length(p - vec3(1, 2, 3)) - 1", 0);
   compare("mirror(translate(sphere(0.5), vec3(1, 0, 0)))", "warp(translate(sphere(0.5), vec3(1, 0, 0)), abs(p.x) * vec3(1, 0, 0) + vec3(0, p.y, p.z))", 1e-12);
   compare("polar(translate(sphere(0.2), vec3(1, 0, 0)), 6)", "union(for i in 0..6 { rotate_y(translate(sphere(0.2), vec3(1, 0, 0)), TAU * i / 6) })", 1e-5, 2, false);
+}
+
+}  // namespace
+}  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// The float interpreter stays within the forward error bound of the double
+// one on every example, at random points and on the axes.
+TEST(ErrorBound, FloatStaysWithinTheBoundOnEveryExample) {
+  for (const auto& path : files_under(source_dir() + "/examples", ".sdf")) {
+    Compilation c = compile_ok(read_file(path));
+    ASSERT_TRUE(c.scene);
+    const Scene& s = *c.scene;
+    Tape tape = make_tape(s.ir, s.root);
+    Evaluator<float> ef(tape);
+    Evaluator<double> ed(tape);
+    std::vector<double> params;
+    for (size_t i = 0; i < s.params.size(); ++i) {
+      params.push_back(s.params[i].value);
+      ef.set_param(i, params.back());
+      ed.set_param(i, params.back());
+    }
+    double worst = 0, mean_bound = 0;
+    int n = 0;
+    for (dvec3 p : random_points(2000, 3, 9)) {
+      double d = ed.eval_one(p.x, p.y, p.z);
+      float f = ef.eval_one(float(p.x), float(p.y), float(p.z));
+      ErrorBound b = float_error_bound(s.ir, s.root, params, p.x, p.y, p.z, 0);
+      ASSERT_NEAR(b.value, d, 1e-12 * std::max(1.0, std::fabs(d))) << path;
+      ASSERT_LE(std::fabs(f - d), b.error) << path << " at " << p.x << " " << p.y << " " << p.z;
+      worst = std::max(worst, std::fabs(f - d) / b.error);
+      if (std::isfinite(b.error)) mean_bound += b.error, ++n;
+    }
+    std::printf("[ error bound ] %s: mean bound %.3g, largest |f - d| / bound %.3f\n", path.filename().c_str(),
+                mean_bound / std::max(n, 1), worst);
+  }
 }
 
 }  // namespace

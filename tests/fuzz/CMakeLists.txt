@@ -1,0 +1,11 @@
+# Fuzz targets (libFuzzer, clang only): configure a separate build with
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DSDFC_FUZZ=ON
+# and see tests/README.md for how to run them. Every target is built with
+# AddressSanitizer and UndefinedBehaviorSanitizer.
+foreach(target fuzz_frontend fuzz_glsl fuzz_differential)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${target} PRIVATE sdfc_compiler)
+endforeach()
+target_link_libraries(fuzz_glsl PRIVATE sdfc_glslang)

@@ -1,0 +1,141 @@
+// Every limit, each with an input just under it (accepted) and one just over
+// it (its own error, naming the limit), never a crash or an exhaustion.
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+std::vector<std::string> codes_of(const std::string& text, const CompileOptions& o = {}) {
+  return diag_codes(compile("limit.sdf", text, o));
+}
+
+TEST(Limits, SourceSize) {
+  std::string ok = "scene = sphere(1)\n";
+  ok.resize(4u << 20, ' ');
+  EXPECT_TRUE(codes_of(ok).empty());
+  std::string over = ok + " ";
+  std::vector<std::string> want{"E0002"};
+  EXPECT_EQ(codes_of(over), want);
+  Compilation c = compile("limit.sdf", over);
+  EXPECT_NE(c.diags.all()[0].message.find("source size limit is 4194304 bytes"), std::string::npos);
+}
+
+TEST(Limits, TokenLength) {
+  auto scene = [](size_t n) { return "let " + std::string(n, 'a') + " = 1\nscene = sphere(" + std::string(n, 'a') + ")\n"; };
+  EXPECT_TRUE(codes_of(scene(256)).empty());
+  Compilation c = compile("limit.sdf", scene(257));
+  ASSERT_FALSE(c.diags.all().empty());
+  EXPECT_EQ(c.diags.all()[0].id, DiagId::E0105);
+  EXPECT_NE(c.diags.all()[0].message.find("token length limit is 256"), std::string::npos);
+  std::string number = "scene = sphere(1." + std::string(300, '0') + ")\n";
+  EXPECT_EQ(codes_of(number), std::vector<std::string>{"E0105"});
+}
+
+TEST(Limits, NestingDepth) {
+  auto nest = [](int n) { return "scene = sphere(" + std::string(size_t(n), '(') + "1" + std::string(size_t(n), ')') + ")\n"; };
+  EXPECT_TRUE(codes_of(nest(200)).empty());
+  std::vector<std::string> over = codes_of(nest(256));
+  ASSERT_FALSE(over.empty());
+  EXPECT_EQ(over[0], "E0202");
+  auto blocks = [](int n) {
+    std::string s = "scene = sphere(";
+    for (int i = 0; i < n; ++i) s += "{ ";
+    s += "1";
+    for (int i = 0; i < n; ++i) s += " }";
+    return s + ")\n";
+  };
+  EXPECT_TRUE(codes_of(blocks(100)).empty());
+  EXPECT_EQ(codes_of(blocks(300))[0], "E0202");
+}
+
+TEST(Limits, DefinitionDepth) {
+  auto chain = [](int n) {
+    std::string s = "let a0 = p.x\n";
+    for (int i = 1; i < n; ++i) s += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + " + 1\n";
+    return s + "scene = a" + std::to_string(n - 1) + "\n";
+  };
+  EXPECT_TRUE(codes_of(chain(200)).empty());
+  EXPECT_EQ(codes_of(chain(600)), std::vector<std::string>{"E0506"});
+}
+
+TEST(Limits, LoopTrips) {
+  auto loop = [](int n) { return "scene = union(for i in 0.." + std::to_string(n) + " { sphere(0.1 + i * 0.001) })\n"; };
+  EXPECT_TRUE(codes_of(loop(1024)).empty());
+  Compilation c = compile("limit.sdf", loop(1025));
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0502"});
+  EXPECT_NE(c.diags.all()[0].message.find("the loop limit is 1024"), std::string::npos);
+}
+
+TEST(Limits, IrNodes) {
+  // 1000 trips of a few nodes each; a limit just under and just over what it needs
+  std::string scene = "scene = union(for i in 0..1000 { sphere(1 + i * 0.001) + sin(p.x * (i + 1)) })\n";
+  Compilation full = compile_ok(scene);
+  ASSERT_TRUE(full.scene);
+  CompileOptions roomy, tight;
+  roomy.ir.max_nodes = 20000;
+  tight.ir.max_nodes = 4000;
+  EXPECT_TRUE(codes_of(scene, roomy).empty());
+  Compilation c = compile("limit.sdf", scene, tight);
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0503"});
+  EXPECT_NE(c.diags.all()[0].message.find("limit of 4000 nodes"), std::string::npos);
+}
+
+TEST(Limits, ErrorCount) {
+  std::string text;
+  for (int i = 0; i < 50; ++i) text += "let a" + std::to_string(i) + " = )\n";
+  EXPECT_EQ(compile("limit.sdf", text).diags.error_count(), 50);
+  text += "let b = )\n";
+  Compilation c = compile("limit.sdf", text);
+  EXPECT_EQ(c.diags.error_count(), 51);
+  EXPECT_EQ(c.diags.all().back().id, DiagId::E0204);
+}
+
+TEST(Limits, ImageSizeIsCheckedBeforeAnyAllocation) {
+  std::string scene = source_dir() + "/examples/arms.sdf", err;
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_limit.png --size 16385x1", nullptr, &err), 2);
+  EXPECT_NE(err.find("each side from 1 to 16384"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_limit.png --size 100000x100000", nullptr, &err), 2);
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_limit.png --size 0x10", nullptr, &err), 2);
+  EXPECT_FALSE(std::filesystem::exists("/tmp/sdfc_limit.png"));
+}
+
+TEST(SafeOutput, NeverWritesOverTheInputScene) {
+  auto dir = std::filesystem::temp_directory_path();
+  auto scene = dir / ("sdfc_self_" + std::to_string(::getpid()) + ".sdf");
+  write_file(scene, "scene = sphere(1)\n");
+  EXPECT_EQ(run_sdfc("glsl " + scene.string() + " -o " + scene.string()), 2);
+  EXPECT_EQ(run_sdfc("render " + scene.string() + " -o " + scene.string()), 2);
+  EXPECT_EQ(read_file(scene), "scene = sphere(1)\n");
+  std::filesystem::remove(scene);
+}
+
+// A render killed half way leaves the previous image exactly as it was.
+TEST(SafeOutput, AnInterruptedRenderLeavesTheOldPngIntact) {
+  auto dir = std::filesystem::temp_directory_path() / ("sdfc_kill_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string png = (dir / "out.png").string(), err;
+  std::string scene = source_dir() + "/examples/columns_detail.sdf";
+  int rc = run_sdfc("render " + scene + " -o " + png + " --size 64x36", nullptr, &err);
+  if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
+  ASSERT_EQ(rc, 0) << err;
+  std::string before = read_file(png);
+  // a long render, killed after a moment
+  std::string cmd = std::string(SDFC_BINARY) + " render " + scene + " -o " + png +
+                    " --size 4096x4096 & pid=$!; sleep 1; kill -9 $pid; wait $pid 2>/dev/null; true";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  // the old image, or (on a machine fast enough to finish in a second) the
+  // whole new one: never a part of either
+  std::string after = read_file(png);
+  bool whole_new = after.size() > 33 && after.compare(after.size() - 8, 4, "IEND") == 0 &&
+                   after.compare(16, 4, std::string("\0\0\x10\0", 4)) == 0;
+  EXPECT_TRUE(after == before || whole_new);
+  size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1u) << "only the old PNG: the image is written to a temporary file only once it is drawn";
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sdf::test
