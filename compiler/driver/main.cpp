@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <cctype>
+#include <csignal>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -287,10 +289,34 @@ std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
 
 struct RenderArgs {
   std::string scene, out, size = "1280x720", backend = "auto";
-  double time = 0;
+  double time = 0, fps = 30;
+  int frames = 1;
   std::vector<std::string> sets;
   bool verbose = false;
 };
+
+constexpr int kMaxFrames = 100000;
+
+// Ctrl-C (or SIGTERM) during an animation: finish the frame, then stop.
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+
+// The file name of frame i: OUT with its one %d (as in %04d) filled in.
+std::string frame_path(const std::string& pattern, int frame) {
+  char buf[4096];
+  std::snprintf(buf, sizeof buf, pattern.c_str(), frame);
+  return buf;
+}
+
+// An animation's -o must hold exactly one integer conversion, %d or %0Nd,
+// and no other '%' (so snprintf reads nothing else).
+bool valid_frame_pattern(const std::string& p) {
+  size_t at = p.find('%');
+  if (at == std::string::npos) return false;
+  size_t i = at + 1;
+  while (i < p.size() && std::isdigit(static_cast<unsigned char>(p[i]))) ++i;
+  return i < p.size() && p[i] == 'd' && i - at <= 4 && p.find('%', i) == std::string::npos;
+}
 
 // --size WxH; each side 1..16384 and at most 64 Mpixels, checked before any
 // allocation.
@@ -307,6 +333,11 @@ std::pair<int, int> parse_size(const std::string& s) {
 int cmd_render(const RenderArgs& a) {
   refuse_input_as_output(a.scene, a.out);
   auto [w, h] = parse_size(a.size);
+  if (a.frames < 1 || a.frames > kMaxFrames)
+    throw UsageError{"--frames must be from 1 to " + std::to_string(kMaxFrames) + ", got " + std::to_string(a.frames)};
+  if (a.frames > 1 && !valid_frame_pattern(a.out))
+    throw UsageError{"an animation's -o needs one %d (or %04d) for the frame number, as in frame_%04d.png"};
+  if (!(a.fps > 0) || !std::isfinite(a.fps)) throw UsageError{"--fps must be a positive number"};
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.scene);
   if (!c) return kInputError;
@@ -323,24 +354,34 @@ int cmd_render(const RenderArgs& a) {
   }
   auto ctx = open_gl(backend, a.verbose);
   if (!ctx) return kNoGl;
-  std::string log;
-  auto t0 = std::chrono::steady_clock::now();
-  auto img = gl::render(*ctx, vert, frag.source, {.width = w, .height = h, .tile = 256, .uniforms = uniforms(s, values, a.time)}, log);
-  if (!img) {
-    report_driver_log(*c, frag, log);
-    return kInternal;
-  }
-  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (a.verbose) {
-    size_t magenta = 0;  // the shader's mark for a NaN or an infinity
-    for (size_t i = 0; i < img->rgba.size(); i += 4)
-      magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
-    std::fprintf(stderr, "sdfc: rendered %dx%d in %.1f ms, %zu non-finite (magenta) pixels\n", w, h, ms, magenta);
-  }
-  std::string why;
-  if (!gl::write_png(a.out, *img, why)) {
-    std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", a.out.c_str(), why.c_str());
-    return kInputError;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  for (int frame = 0; frame < a.frames; ++frame) {
+    if (g_interrupted) {
+      std::fprintf(stderr, "sdfc: interrupted: stopped after %d of %d frames\n", frame, a.frames);
+      return 130;
+    }
+    std::string log, out = a.frames > 1 ? frame_path(a.out, frame) : a.out;
+    double time = a.time + frame / a.fps;
+    auto t0 = std::chrono::steady_clock::now();
+    auto img = gl::render(*ctx, vert, frag.source, {.width = w, .height = h, .tile = 256, .uniforms = uniforms(s, values, time)}, log);
+    if (!img) {
+      report_driver_log(*c, frag, log);
+      return kInternal;
+    }
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (a.verbose) {
+      size_t magenta = 0;  // the shader's mark for a NaN or an infinity
+      for (size_t i = 0; i < img->rgba.size(); i += 4)
+        magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
+      std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", out.c_str(), w,
+                   h, time, ms, magenta);
+    }
+    std::string why;
+    if (!gl::write_png(out, *img, why)) {
+      std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", out.c_str(), why.c_str());
+      return kInputError;
+    }
   }
   return kOk;
 }
@@ -432,7 +473,9 @@ int run(int argc, char** argv) {
   rend->add_option("SCENE", ra.scene, "the .sdf file ('-' for standard input)")->required();
   rend->add_option("-o,--output", ra.out, "the PNG to write")->required();
   rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
-  rend->add_option("--time", ra.time, "the time t")->capture_default_str();
+  rend->add_option("--time", ra.time, "the time t (of the first frame)")->capture_default_str();
+  rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")->capture_default_str();
+  rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")->capture_default_str();
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");

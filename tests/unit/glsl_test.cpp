@@ -137,6 +137,22 @@ TEST(Glsl, DriverLogsMapBackToTheScene) {
   EXPECT_FALSE(span_of_driver_log(*c.scene, s, "0:1(1): error in the header\n"));
 }
 
+// llvmpipe silently stops a shader after 65,535 loop iterations in total:
+// the raymarcher's loops are bounded statically, far below that.
+TEST(Glsl, LoopsPerPixelStayUnderLlvmpipesLimit) {
+  Compilation c = compile_ok("scene = sphere(1)\n");
+  std::string s = emit_fragment(*c.scene).source;
+  size_t at = s.find("const int SDF_MAX_STEPS = ");
+  ASSERT_NE(at, std::string::npos);
+  int steps = std::atoi(s.c_str() + at + 26);
+  EXPECT_GT(steps, 0);
+  EXPECT_LE(steps, 65535);
+  // one loop in the whole shader: map() is straight-line code
+  size_t loops = 0;
+  for (size_t i = s.find("for ("); i != std::string::npos; i = s.find("for (", i + 1)) ++loops;
+  EXPECT_EQ(loops, 1u);
+}
+
 TEST(Glsl, VertexShaderPassesBoth) {
   std::string v = emit_vertex();
   EXPECT_TRUE(validate_glsl(v, ShaderStage::Vertex).ok);

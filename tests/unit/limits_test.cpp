@@ -137,5 +137,41 @@ TEST(SafeOutput, AnInterruptedRenderLeavesTheOldPngIntact) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Limits, FrameCount) {
+  std::string scene = source_dir() + "/examples/arms.sdf", err;
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_f_%04d.png --frames 100001", nullptr, &err), 2);
+  EXPECT_NE(err.find("--frames must be from 1 to 100000"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_f.png --frames 2", nullptr, &err), 2);
+  EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_f_%s.png --frames 2", nullptr, &err), 2);
+}
+
+// Ctrl-C during an animation stops after the current frame, with exit 130;
+// every frame on disk is whole.
+TEST(SafeOutput, CtrlCStopsAnAnimationAfterTheCurrentFrame) {
+  auto dir = std::filesystem::temp_directory_path() / ("sdfc_int_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string scene = source_dir() + "/examples/columns_detail.sdf";
+  std::string cmd = std::string(SDFC_BINARY) + " render " + scene + " -o " + (dir / "f_%04d.png").string() +
+                    " --frames 5000 --size 320x180 2>" + (dir / "err.txt").string() +
+                    " & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo $? > " + (dir / "rc.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::string rc = read_file(dir / "rc.txt"), err = read_file(dir / "err.txt");
+  if (rc == "3\n") GTEST_SKIP() << "no GL context here: " << err;
+  EXPECT_EQ(rc, "130\n") << err;
+  EXPECT_NE(err.find("interrupted: stopped after"), std::string::npos) << err;
+  size_t frames = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    std::string name = e.path().filename().string();
+    if (name == "err.txt" || name == "rc.txt") continue;
+    ASSERT_EQ(name.rfind("f_", 0), 0u) << "a stray file: " << name;
+    std::string png = read_file(e.path());
+    EXPECT_EQ(png.compare(png.size() - 8, 4, "IEND"), 0) << name << " is not a whole PNG";
+    ++frames;
+  }
+  EXPECT_GE(frames, 1u);
+  EXPECT_LT(frames, 5000u);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sdf::test
