@@ -2,6 +2,10 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
+
+#include "interp.h"
+#include "tape.h"
 
 namespace sdf {
 namespace {
@@ -109,6 +113,32 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
     if (std::isnan(b[i].error) || std::isnan(r)) b[i].error = kInf;
   }
   return b[root];
+}
+
+std::string float_bound_violation(const Scene& s, const std::vector<std::array<double, 3>>& points) {
+  Tape tape = make_tape(s.ir, s.root);
+  Evaluator<float> ef(tape);
+  Evaluator<double> ed(tape);
+  std::vector<double> params;
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    params.push_back(s.params[i].value);
+    ef.set_param(i, params.back());
+    ed.set_param(i, params.back());
+  }
+  for (auto [x, y, z] : points) {
+    double d = ed.eval_one(x, y, z);
+    float f = ef.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    ErrorBound b = float_error_bound(s.ir, s.root, params, x, y, z, 0);
+    if (std::isnan(d) || std::isinf(b.error)) continue;
+    double diff = std::isnan(f) ? kInf : std::fabs(static_cast<double>(f) - d);
+    if (diff > b.error * 1.0001 + 1e-30) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "float %.9g vs double %.17g at (%g, %g, %g): |diff| %.3g > bound %.3g", f, d, x, y,
+                    z, diff, b.error);
+      return buf;
+    }
+  }
+  return "";
 }
 
 }  // namespace sdf

@@ -10,8 +10,11 @@
 // FLT_MIN for a flushed denormal). The fuzzers and tests check the float
 // interpreter against the double one with it.
 #pragma once
+#include <array>
+#include <string>
 #include <vector>
 
+#include "checker.h"
 #include "ir.h"
 
 namespace sdf {
@@ -25,5 +28,10 @@ struct ErrorBound {
 // float evaluation sees them rounded to float).
 ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double>& params, double x, double y,
                              double z, double t);
+
+// Evaluates the scene (params at their defaults, t = 0) with the float and the
+// double interpreter at each of the points and returns a description of the
+// first point where they differ by more than the bound, or "" when none does.
+std::string float_bound_violation(const Scene& scene, const std::vector<std::array<double, 3>>& points);
 
 }  // namespace sdf

@@ -5,6 +5,9 @@
 
 #include <random>
 
+#include "error_bound.h"
+#include "glsl.h"
+#include "glsl_validate.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -92,6 +95,26 @@ TEST(BadInput, DeepDefinitionChainsAreAnErrorNotAStackOverflow) {
   for (int i = 0; i < 40; ++i) nest += ", vec3(0.1, 0, 0)), 0.1)";
   Compilation n = compile_ok(nest + "\n");
   EXPECT_TRUE(n.scene);
+}
+
+// Inputs the fuzzers found (tests/fuzz/regressions): through the front end,
+// the GLSL backend and the float/double differential, as the targets run them.
+TEST(FuzzRegressions, StayFixed) {
+  auto dir = std::filesystem::path(source_dir()) / "tests/fuzz/regressions";
+  size_t n = 0;
+  for (const auto& path : files_under(dir, ".sdf")) {
+    ++n;
+    Compilation c = compile(path.filename().string(), read_file(path));
+    for (const Diagnostic& d : c.diags.all()) (void)render(*c.source, d, false);
+    if (!c.scene) continue;
+    for (ShaderKind kind : {ShaderKind::Render, ShaderKind::Probe, ShaderKind::ProbeGradient}) {
+      GlslCheck check = validate_glsl(emit_fragment(*c.scene, {.kind = kind}).source, ShaderStage::Fragment);
+      EXPECT_TRUE(check.ok) << path << ": " << check.log;
+    }
+    std::vector<std::array<double, 3>> points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.3, -1.7, 2.2}};
+    EXPECT_EQ(float_bound_violation(*c.scene, points), "") << path;
+  }
+  std::printf("[ fuzz regressions ] %zu inputs\n", n);
 }
 
 }  // namespace
