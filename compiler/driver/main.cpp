@@ -133,6 +133,7 @@ std::vector<double> param_values(const Scene& scene, const std::vector<std::stri
 template <class T>
 std::optional<Points<T>> gather_points(const EvalArgs& args) {
   if (args.at.empty() == args.points.empty()) throw UsageError{"give exactly one of --at X,Y,Z... or --points FILE"};
+  if (args.points == "-" && args.scene == "-") throw UsageError{"the scene and the points cannot both come from standard input"};
   Points<T> pts;
   if (!args.at.empty()) {
     for (const std::string& a : args.at) {
@@ -231,6 +232,15 @@ std::string base_name(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// Every shader sdfc writes or draws has passed glslang first; one it rejects
+// is an internal compiler error.
+bool validated(const std::string& text, ShaderStage stage) {
+  GlslCheck check = validate_glsl(text, stage);
+  if (!check.ok)
+    std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
+  return check.ok;
+}
+
 int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
   refuse_input_as_output(path, out);
   std::string text;
@@ -242,11 +252,7 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
     if (!c) return kInputError;
     text = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)}).source;
   }
-  GlslCheck check = validate_glsl(text, stage);
-  if (!check.ok) {
-    std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
-    return kInternal;
-  }
+  if (!validated(text, stage)) return kInternal;
   return write_output(out, text) ? kOk : kInputError;
 }
 
@@ -345,13 +351,7 @@ int cmd_render(const RenderArgs& a) {
   std::vector<double> values = param_values(s, a.sets);
   GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
   std::string vert = emit_vertex();
-  for (auto [text, stage] : {std::pair{&frag.source, ShaderStage::Fragment}, std::pair{&vert, ShaderStage::Vertex}}) {
-    GlslCheck check = validate_glsl(*text, stage);
-    if (!check.ok) {
-      std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
-      return kInternal;
-    }
-  }
+  if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
   if (!ctx) return kNoGl;
   std::signal(SIGINT, on_interrupt);
@@ -402,11 +402,8 @@ int cmd_probe(const ProbeArgs& a) {
   if (!pts) return kInputError;
   ShaderKind kind = a.gradient ? ShaderKind::ProbeGradient : ShaderKind::Probe;
   GlslShader frag = emit_fragment(s, {.kind = kind, .scene_name = base_name(a.points.scene)});
-  GlslCheck check = validate_glsl(frag.source, ShaderStage::Fragment);
-  if (!check.ok) {
-    std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated shader:\n%s", check.log.c_str());
-    return kInternal;
-  }
+  std::string vert = emit_vertex();
+  if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
   if (!ctx) return kNoGl;
   std::vector<float> xyz;
@@ -414,7 +411,7 @@ int cmd_probe(const ProbeArgs& a) {
   for (size_t i = 0; i < pts->size(); ++i) xyz.insert(xyz.end(), {pts->x[i], pts->y[i], pts->z[i]});
   std::string log;
   int channels = a.gradient ? 4 : 1;
-  auto d = gl::probe(*ctx, emit_vertex(), frag.source, xyz, channels, uniforms(s, values, a.points.time), log);
+  auto d = gl::probe(*ctx, vert, frag.source, xyz, channels, uniforms(s, values, a.points.time), log);
   if (!d) {
     report_driver_log(*c, frag, log);
     return kInternal;
