@@ -1,5 +1,6 @@
 #include "error_bound.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -115,7 +116,7 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
   return b[root];
 }
 
-std::string float_bound_violation(const Scene& s, const std::vector<std::array<double, 3>>& points) {
+BoundCheck check_float_bound(const Scene& s, const std::vector<std::array<double, 3>>& points) {
   Tape tape = make_tape(s.ir, s.root);
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
@@ -125,20 +126,26 @@ std::string float_bound_violation(const Scene& s, const std::vector<std::array<d
     ef.set_param(i, params.back());
     ed.set_param(i, params.back());
   }
+  BoundCheck out;
+  size_t bounded = 0;
   for (auto [x, y, z] : points) {
     double d = ed.eval_one(x, y, z);
     float f = ef.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
     ErrorBound b = float_error_bound(s.ir, s.root, params, x, y, z, 0);
     if (std::isnan(d) || std::isinf(b.error)) continue;
     double diff = std::isnan(f) ? kInf : std::fabs(static_cast<double>(f) - d);
-    if (diff > b.error * 1.0001 + 1e-30) {
+    out.worst_ratio = std::max(out.worst_ratio, diff / b.error);
+    out.mean_bound += b.error;
+    ++bounded;
+    if (diff > b.error * 1.0001 + 1e-30 && out.violation.empty()) {
       char buf[256];
       std::snprintf(buf, sizeof buf, "float %.9g vs double %.17g at (%g, %g, %g): |diff| %.3g > bound %.3g", f, d, x, y,
                     z, diff, b.error);
-      return buf;
+      out.violation = buf;
     }
   }
-  return "";
+  if (bounded) out.mean_bound /= static_cast<double>(bounded);
+  return out;
 }
 
 }  // namespace sdf

@@ -30,8 +30,12 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
                              double z, double t);
 
 // Evaluates the scene (params at their defaults, t = 0) with the float and the
-// double interpreter at each of the points and returns a description of the
-// first point where they differ by more than the bound, or "" when none does.
-std::string float_bound_violation(const Scene& scene, const std::vector<std::array<double, 3>>& points);
+// double interpreter at each of the points and compares them with the bound.
+struct BoundCheck {
+  std::string violation;   // the first point beyond the bound, described; "" if none
+  double worst_ratio = 0;  // the largest |float - double| / bound seen
+  double mean_bound = 0;   // over the points with a finite bound
+};
+BoundCheck check_float_bound(const Scene& scene, const std::vector<std::array<double, 3>>& points);
 
 }  // namespace sdf

@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::mt19937 rng(static_cast<unsigned>(size));
   std::uniform_real_distribution<double> u(-3, 3);
   while (points.size() < 24) points.push_back({u(rng), u(rng), u(rng)});
-  std::string bad = sdf::float_bound_violation(*c.scene, points);
+  std::string bad = sdf::check_float_bound(*c.scene, points).violation;
   if (!bad.empty()) {
     std::fprintf(stderr, "%s\n%s\n", bad.c_str(), text.c_str());
     std::abort();

@@ -112,7 +112,7 @@ TEST(FuzzRegressions, StayFixed) {
       EXPECT_TRUE(check.ok) << path << ": " << check.log;
     }
     std::vector<std::array<double, 3>> points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.3, -1.7, 2.2}};
-    EXPECT_EQ(float_bound_violation(*c.scene, points), "") << path;
+    EXPECT_EQ(check_float_bound(*c.scene, points).violation, "") << path;
   }
   std::printf("[ fuzz regressions ] %zu inputs\n", n);
 }

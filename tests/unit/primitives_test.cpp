@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <glm/glm.hpp>
+#include <array>
 #include <random>
 
 #include "error_bound.h"
@@ -204,32 +205,21 @@ namespace {
 // The float interpreter stays within the forward error bound of the double
 // one on every example, at random points and on the axes.
 TEST(ErrorBound, FloatStaysWithinTheBoundOnEveryExample) {
+  std::vector<std::array<double, 3>> points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (dvec3 p : random_points(2000, 3, 9)) points.push_back({p.x, p.y, p.z});
   for (const auto& path : files_under(source_dir() + "/examples", ".sdf")) {
     Compilation c = compile_ok(read_file(path));
     ASSERT_TRUE(c.scene);
     const Scene& s = *c.scene;
-    Tape tape = make_tape(s.ir, s.root);
-    Evaluator<float> ef(tape);
-    Evaluator<double> ed(tape);
     std::vector<double> params;
-    for (size_t i = 0; i < s.params.size(); ++i) {
-      params.push_back(s.params[i].value);
-      ef.set_param(i, params.back());
-      ed.set_param(i, params.back());
-    }
-    double worst = 0, mean_bound = 0;
-    int n = 0;
-    for (dvec3 p : random_points(2000, 3, 9)) {
-      double d = ed.eval_one(p.x, p.y, p.z);
-      float f = ef.eval_one(float(p.x), float(p.y), float(p.z));
-      ErrorBound b = float_error_bound(s.ir, s.root, params, p.x, p.y, p.z, 0);
-      ASSERT_NEAR(b.value, d, 1e-12 * std::max(1.0, std::fabs(d))) << path;
-      ASSERT_LE(std::fabs(f - d), b.error) << path << " at " << p.x << " " << p.y << " " << p.z;
-      worst = std::max(worst, std::fabs(f - d) / b.error);
-      if (std::isfinite(b.error)) mean_bound += b.error, ++n;
-    }
+    for (const ParamInfo& pi : s.params) params.push_back(pi.value);
+    ErrorBound b = float_error_bound(s.ir, s.root, params, 0.3, -0.2, 0.1, 0);
+    EXPECT_NEAR(b.value, eval_at(s, 0.3, -0.2, 0.1, true), 1e-12) << path;  // the bound walks the same field
+    BoundCheck check = check_float_bound(s, points);
+    EXPECT_EQ(check.violation, "") << path;
+    EXPECT_GT(check.worst_ratio, 0.0) << path;  // the check compared something
     std::printf("[ error bound ] %s: mean bound %.3g, largest |f - d| / bound %.3f\n", path.filename().c_str(),
-                mean_bound / std::max(n, 1), worst);
+                check.mean_bound, check.worst_ratio);
   }
 }
 
