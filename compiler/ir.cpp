@@ -13,6 +13,17 @@ size_t Ir::KeyHash::operator()(const Key& k) const {
   return static_cast<size_t>(h);
 }
 
+uint64_t Ir::structure(const Node& n) const {
+  uint64_t h = (static_cast<uint64_t>(n.op) + 1) * 0x9E3779B97F4A7C15ull ^ std::bit_cast<uint64_t>(n.value);
+  int arity = op_info(n.op).arity;
+  const NodeId ops[3] = {n.a, n.b, n.c};
+  for (int k = 0; k < arity; ++k) {
+    h ^= shape_[ops[k]] + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h *= 0xBF58476D1CE4E5B9ull;
+  }
+  return h ^ (h >> 31);
+}
+
 NodeId Ir::intern(const Node& n) {
   // Every NaN is one constant; -0 and +0 stay distinct (they differ in 1/x).
   Key key{n.op, n.a, n.b, n.c, n.value != n.value ? 0x7FF8000000000000ull : std::bit_cast<uint64_t>(n.value)};
@@ -23,6 +34,7 @@ NodeId Ir::intern(const Node& n) {
     return nodes_.empty() ? 0 : static_cast<NodeId>(nodes_.size() - 1);
   }
   auto id = static_cast<NodeId>(nodes_.size());
+  shape_.push_back(structure(n));
   nodes_.push_back(n);
   index_.emplace(key, id);
   return id;
@@ -54,7 +66,9 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   if (info.arity < 3) c = 0;
   bool all_const = is_const(a) && (info.arity < 2 || is_const(b)) && (info.arity < 3 || is_const(c));
   if (all_const) return constant(apply_op<double>(op, nodes_[a].value, nodes_[b].value, nodes_[c].value));
-  if (info.commutative && (is_const(a) || (!is_const(b) && b < a))) std::swap(a, b);  // constants last
+  // constants last; otherwise by structure, so the order does not depend on ids
+  auto before = [&](NodeId x, NodeId y) { return shape_[x] < shape_[y] || (shape_[x] == shape_[y] && x < y); };
+  if (info.commutative && (is_const(a) || (!is_const(b) && before(b, a)))) std::swap(a, b);
   if (op == Op::Abs && nodes_[a].op == Op::Neg) a = nodes_[a].a;
   NodeId out;
   if (identity(op, a, b, out)) return out;
@@ -62,26 +76,32 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
 }
 
 Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const {
-  std::vector<char> live(nodes_.size(), 0);
-  for (NodeId r : roots) live[r] = 1;
-  for (size_t i = nodes_.size(); i-- > 0;) {
-    if (!live[i]) continue;
-    const Node& n = nodes_[i];
-    int arity = op_info(n.op).arity;
-    if (arity > 0) live[n.a] = 1;
-    if (arity > 1) live[n.b] = 1;
-    if (arity > 2) live[n.c] = 1;
-  }
-  Ir out(limits_);
+  // Depth-first post-order from the roots, operands in order: a canonical
+  // numbering, still topological. Iterative: chains can be deep.
   std::vector<NodeId> remap(nodes_.size(), kNoNode);
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    if (!live[i]) continue;
-    Node n = nodes_[i];
-    int arity = op_info(n.op).arity;
-    n.a = arity > 0 ? remap[n.a] : 0;
-    n.b = arity > 1 ? remap[n.b] : 0;
-    n.c = arity > 2 ? remap[n.c] : 0;
-    remap[i] = out.intern(n);
+  Ir out(limits_);
+  std::vector<std::pair<NodeId, int>> stack;
+  for (NodeId root : roots) {
+    if (remap[root] != kNoNode) continue;
+    stack.push_back({root, 0});
+    while (!stack.empty()) {
+      auto [id, next] = stack.back();
+      const Node& n = nodes_[id];
+      int arity = op_info(n.op).arity;
+      const NodeId ops[3] = {n.a, n.b, n.c};
+      if (next < arity) {
+        stack.back().second = next + 1;
+        if (remap[ops[next]] == kNoNode) stack.push_back({ops[next], 0});
+        continue;
+      }
+      stack.pop_back();
+      if (remap[id] != kNoNode) continue;  // reached twice through a shared operand
+      Node copy = n;
+      copy.a = arity > 0 ? remap[n.a] : 0;
+      copy.b = arity > 1 ? remap[n.b] : 0;
+      copy.c = arity > 2 ? remap[n.c] : 0;
+      remap[id] = out.intern(copy);
+    }
   }
   for (NodeId& r : roots) r = remap[r];
   if (remap_out) *remap_out = std::move(remap);

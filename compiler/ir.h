@@ -5,7 +5,10 @@
 // commutative ops, applies local identities (x+0, x*1, min(a,a), --x) and
 // shares equal nodes. Node ids index the arena; a node's operands always have
 // smaller ids, so the arena is in topological order. compact() keeps only the
-// nodes a set of roots reaches: only what the scene uses survives.
+// nodes a set of roots reaches (only what the scene uses survives) and numbers
+// them in a canonical order: commutative operands are sorted by a structural
+// hash, not by id, and the survivors are numbered depth first from the roots,
+// so dumps and shaders do not depend on the order the checker made nodes in.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -65,10 +68,12 @@ class Ir {
     size_t operator()(const Key& k) const;
   };
   NodeId intern(const Node& n);
+  uint64_t structure(const Node& n) const;
   bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
 
   IrLimits limits_;
   std::vector<Node> nodes_;
+  std::vector<uint64_t> shape_;  // structural hash of each node, independent of ids
   std::unordered_map<Key, NodeId, KeyHash> index_;
   bool overflowed_ = false;
 };

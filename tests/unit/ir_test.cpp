@@ -58,6 +58,22 @@ TEST(Ir, CommonSubexpressionsAreShared) {
   EXPECT_EQ(a.scene->ir.size(), b.scene->ir.size());
 }
 
+// The numbering is canonical: the same expression (up to the order of a
+// commutative op's operands) dumps the same, whatever order the checker made
+// its nodes in. (An n-ary union folds left, so reordering three shapes
+// changes the expression itself: min(min(a, b), c) is not min(min(c, a), b).)
+TEST(Ir, NumberingDoesNotDependOnCreationOrder) {
+  auto ir_of = [](const std::string& text) {
+    Compilation c = compile_ok(text);
+    return c.scene ? dump_ir(c.scene->ir, c.scene->root, {}) : std::string();
+  };
+  EXPECT_EQ(ir_of("scene = union(torus(1, 0.2), box(vec3(0.5)))\n"), ir_of("scene = union(box(vec3(0.5)), torus(1, 0.2))\n"));
+  EXPECT_EQ(ir_of("scene = smooth_union(sphere(1), box(vec3(0.5)), k: 0.1) * (p.x + p.y)\n"),
+            ir_of("scene = (p.y + p.x) * smooth_union(sphere(1), box(vec3(0.5)), k: 0.1)\n"));
+  EXPECT_EQ(ir_of("let a = sin(p.x) * cos(p.y)\nlet b = length(p)\nscene = a + b\n"),
+            ir_of("let b = length(p)\nlet a = cos(p.y) * sin(p.x)\nscene = b + a\n"));
+}
+
 TEST(Ir, NodeLimitIsAnErrorNotAnExhaustion) {
   CompileOptions opt;
   opt.ir.max_nodes = 2000;
