@@ -232,7 +232,11 @@ class CallLowering final : public Lowering {
   bool poisoned() const { return poisoned_; }
 
  private:
-  Thunk* thunk(size_t i) { return slots_[i].values.empty() ? default_thunk(i) : slots_[i].values[0]; }
+  // A parameter left out gets its declared default, made once per call.
+  Thunk* thunk(size_t i) {
+    if (slots_[i].values.empty()) slots_[i].values.push_back(default_thunk(i));
+    return slots_[i].values[0];
+  }
   Thunk* default_thunk(size_t i) {
     const ParamDecl& p = d_.params[i];
     Ir& ir = c_.ir();

@@ -129,11 +129,16 @@ std::vector<double> param_values(const Scene& scene, const std::vector<std::stri
   return values;
 }
 
+// eval and probe take their points from exactly one place; checked before
+// any input is read.
+void check_point_source(const EvalArgs& args) {
+  if (args.at.empty() == args.points.empty()) throw UsageError{"give exactly one of --at X,Y,Z... or --points FILE"};
+  if (args.points == "-" && args.scene == "-") throw UsageError{"the scene and the points cannot both come from standard input"};
+}
+
 // The points of --at or --points; nullopt (after a message) for a bad file.
 template <class T>
 std::optional<Points<T>> gather_points(const EvalArgs& args) {
-  if (args.at.empty() == args.points.empty()) throw UsageError{"give exactly one of --at X,Y,Z... or --points FILE"};
-  if (args.points == "-" && args.scene == "-") throw UsageError{"the scene and the points cannot both come from standard input"};
   Points<T> pts;
   if (!args.at.empty()) {
     for (const std::string& a : args.at) {
@@ -194,7 +199,7 @@ int cmd_dump(const std::string& path, const std::string& stage) {
 }
 
 int cmd_eval(const EvalArgs& args) {
-  if (args.at.empty() == args.points.empty()) throw UsageError{"eval needs exactly one of --at X,Y,Z... or --points FILE"};
+  check_point_source(args);
   auto c = load(args.scene);
   if (!c) return kInputError;
   return args.use_double ? eval_points<double>(*c->scene, args) : eval_points<float>(*c->scene, args);
@@ -393,6 +398,7 @@ struct ProbeArgs {
 };
 
 int cmd_probe(const ProbeArgs& a) {
+  check_point_source(a.points);
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.points.scene);
   if (!c) return kInputError;
