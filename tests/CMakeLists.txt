@@ -16,6 +16,11 @@ add_executable(sdfc_tests
   unit/glsl_test.cpp
   unit/gl_test.cpp
   unit/limits_test.cpp
+  unit/output_test.cpp
+  unit/bounded_work_test.cpp
+  unit/messages_test.cpp
+  unit/shader_budget_test.cpp
+  unit/nan_test.cpp
 )
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime GTest::gtest_main)
@@ -36,3 +41,9 @@ add_executable(sdfc_render_bench bench/render_bench.cpp)
 target_compile_options(sdfc_render_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime)
 target_compile_definitions(sdfc_render_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The shader compile benchmark: a program, not a test (see BENCHMARKS.md).
+add_executable(sdfc_compile_bench bench/compile_bench.cpp)
+target_compile_options(sdfc_compile_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_compile_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime)
+target_compile_definitions(sdfc_compile_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")

@@ -1,0 +1,2 @@
+// Placeholder: filled in by the commit that adds the shader compile benchmark.
+int main() { return 0; }
