@@ -60,6 +60,39 @@ bool Ir::identity(Op op, NodeId a, NodeId b, NodeId& out) const {
   return false;
 }
 
+// The identities of real arithmetic that GLSL drivers apply to every value
+// not marked precise (GLSL does not require NaN or infinity to propagate), so
+// that a NaN or an infinity in an operand can vanish on the GPU: Mesa folds
+// x*0, 0/x (as 0 * rcp(x)), x - x, x + -x, (a + b) - a and (a - b) + b. The
+// IR applies them first, so both backends compute the same thing: the driver
+// finds nothing left to fold, and the interpreter sees the folded form.
+// (sdfc's NaN rule, README: a NaN is never made by folding away; one that the
+// scene computes at run time is a NaN on both sides.)
+bool Ir::absorbs(Op op, NodeId a, NodeId b, NodeId& out) {
+  const Node& na = nodes_[a];
+  const Node& nb = nodes_[b];
+  switch (op) {
+    case Op::Mul:
+      if (is_const(b, 0.0)) { out = constant(0.0); return true; }  // -0 too: == compares equal
+      break;
+    case Op::Div:
+      if (is_const(a, 0.0)) { out = constant(0.0); return true; }
+      break;
+    case Op::Sub:
+      if (a == b) { out = constant(0.0); return true; }
+      if (na.op == Op::Add && na.a == b) { out = na.b; return true; }  // (b + x) - b
+      if (na.op == Op::Add && na.b == b) { out = na.a; return true; }  // (x + b) - b
+      break;
+    case Op::Add:
+      if ((na.op == Op::Neg && na.a == b) || (nb.op == Op::Neg && nb.a == a)) { out = constant(0.0); return true; }
+      if (na.op == Op::Sub && na.b == b) { out = na.a; return true; }  // (x - b) + b
+      if (nb.op == Op::Sub && nb.b == a) { out = nb.a; return true; }  // a + (x - a)
+      break;
+    default: break;
+  }
+  return false;
+}
+
 NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   const OpInfo& info = op_info(op);
   if (info.arity < 2) b = 0;
@@ -71,7 +104,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   if (info.commutative && (is_const(a) || (!is_const(b) && before(b, a)))) std::swap(a, b);
   if (op == Op::Abs && nodes_[a].op == Op::Neg) a = nodes_[a].a;
   NodeId out;
-  if (identity(op, a, b, out)) return out;
+  if (identity(op, a, b, out) || absorbs(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});
 }
 

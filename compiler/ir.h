@@ -2,8 +2,9 @@
 //
 // Made by the checker through Ir::make, which folds constants (through
 // apply_op, the interpreter's own semantics, in double), sorts the operands of
-// commutative ops, applies local identities (x+0, x*1, min(a,a), --x) and
-// shares equal nodes. Node ids index the arena; a node's operands always have
+// commutative ops, applies local identities (x+0, x*1, min(a,a), --x), the
+// identities GLSL drivers apply whatever the operands (x*0, x-x: see
+// Ir::absorbs) and shares equal nodes. Node ids index the arena; a node's operands always have
 // smaller ids, so the arena is in topological order. compact() keeps only the
 // nodes a set of roots reaches (only what the scene uses survives) and numbers
 // them in a canonical order: commutative operands are sorted by a structural
@@ -70,6 +71,7 @@ class Ir {
   NodeId intern(const Node& n);
   uint64_t structure(const Node& n) const;
   bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
+  bool absorbs(Op op, NodeId a, NodeId b, NodeId& out);
 
   IrLimits limits_;
   std::vector<Node> nodes_;

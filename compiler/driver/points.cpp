@@ -74,6 +74,10 @@ std::optional<Points<T>> parse_points(std::string_view text, std::string& error)
 
 template <class T>
 void format_distance(T v, std::string& out) {
+  if (v != v) {  // one spelling for every NaN, whatever its sign bit
+    out.append("nan\n");
+    return;
+  }
   char buf[40];
   constexpr int precision = sizeof(T) == 4 ? 9 : 17;
   auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);

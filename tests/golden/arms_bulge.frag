@@ -133,8 +133,14 @@ float map(vec3 p) {
 // the origin, a Lambert light and a sky. Lighting proper (AO, soft shadows,
 // materials) comes with the renderer. Every loop is bounded statically:
 // llvmpipe silently stops a shader after 65,535 loop iterations in total.
+// A NaN distance anywhere on the ray (sdfc's NaN rule, README) marks the pixel
+// magenta, as does a NaN or an infinity in the colour; the test is on the
+// bits, which no driver may fold away as it may fold isnan().
 const int SDF_MAX_STEPS = 192;
 const float SDF_FAR = 40.0;
+
+bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
+bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
 vec3 sdf_normal(vec3 q) {
   const vec2 e = vec2(0.0005, 0.0);
@@ -150,9 +156,13 @@ void main() {
   vec3 vv = cross(uu, ww);
   vec3 rd = normalize(uv.x * uu + uv.y * vv + 1.8 * ww);
   float dist = 0.0;
-  bool hit = false;
+  bool hit = false, nan_seen = false;
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
     float h = map(ro + rd * dist);
+    if (sdf_is_nan(h)) {
+      nan_seen = true;
+      break;
+    }
     if (h < 0.0004 * max(dist, 1.0)) {  // also when the camera starts inside
       hit = true;
       break;
@@ -169,6 +179,6 @@ void main() {
     col = mix(col, sky, 1.0 - exp(-0.002 * dist * dist));
   }
   // No NaN or infinity ever reaches a pixel: it shows as magenta.
-  if (any(isnan(col)) || any(isinf(col))) col = vec3(1.0, 0.0, 1.0);
+  if (nan_seen || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = vec3(1.0, 0.0, 1.0);
   fragColor = vec4(pow(col, vec3(0.4545)), 1.0);
 }

@@ -39,112 +39,114 @@ float sdf_noise(float x, float y, float z) {
 }
 
 float map(vec3 p) {
-  float v2 = (p.z + 0.5);
-  float v4 = sdf_mod(v2, 1.0);
-  float v5 = (v4 - 0.5);
-  float v7 = (v5 - (-0.25));
-  float v8 = (v7 * v7);
-  float v10 = (p.x + 0.5);
-  float v11 = sdf_mod(v10, 1.0);
-  float v12 = (v11 - 0.5);
-  float v13 = (v12 - (-0.25));
-  float v14 = (v13 * v13);
-  float v15 = (v8 + v14);
-  float v16 = sqrt(v15);
-  float v17 = abs(v16);
-  float v19 = (v17 - 0.100000001);
-  float v21 = abs(p.y);
-  float v22 = (v21 - 1.0);
-  float v23 = max(v19, v22);
-  float v25 = min(v23, 0.0);
-  float v26 = max(v19, 0.0);
-  float v27 = (v26 * v26);
-  float v28 = max(v22, 0.0);
-  float v29 = (v28 * v28);
-  float v30 = (v27 + v29);
-  float v31 = sqrt(v30);
-  float v32 = (v25 + v31);
-  float v34 = (v5 - 0.25);
-  float v35 = (v34 * v34);
-  float v36 = (v14 + v35);
-  float v37 = sqrt(v36);
-  float v38 = abs(v37);
-  float v39 = (v38 - 0.100000001);
-  float v40 = max(v39, 0.0);
-  float v41 = (v40 * v40);
-  float v42 = (v41 + v29);
-  float v43 = sqrt(v42);
-  float v44 = max(v22, v39);
-  float v45 = min(v44, 0.0);
-  float v46 = (v43 + v45);
-  float v47 = (v12 - 0.25);
-  float v48 = (v47 * v47);
-  float v49 = (v48 + v35);
-  float v50 = sqrt(v49);
-  float v51 = abs(v50);
-  float v52 = (v51 - 0.100000001);
-  float v53 = max(v52, v22);
-  float v54 = min(v53, 0.0);
-  float v55 = max(v52, 0.0);
-  float v56 = (v55 * v55);
-  float v57 = (v56 + v29);
-  float v58 = sqrt(v57);
-  float v59 = (v54 + v58);
-  float v60 = min(v46, v59);
-  float v61 = (v8 + v48);
+  float v2 = (p.x * 8.0);
+  float v4 = (v2 * 4.0);
+  float v6 = (p.y * 8.0);
+  float v7 = (v6 * 4.0);
+  float v9 = (p.z * 8.0);
+  float v10 = (v9 * 4.0);
+  float v11 = sdf_noise(v4, v7, v10);
+  float v13 = (v11 * 0.25);
+  float v15 = (v2 * 2.0);
+  float v16 = (v6 * 2.0);
+  float v17 = (v9 * 2.0);
+  float v18 = sdf_noise(v15, v16, v17);
+  float v20 = (v18 * 0.5);
+  float v21 = sdf_noise(v2, v6, v9);
+  float v22 = (v20 + v21);
+  float v23 = (v13 + v22);
+  float v24 = (v2 * 8.0);
+  float v25 = (v6 * 8.0);
+  float v26 = (v9 * 8.0);
+  float v27 = sdf_noise(v24, v25, v26);
+  float v29 = (v27 * 0.125);
+  float v30 = (v23 + v29);
+  float v32 = max(v30, 0.0);
+  float v34 = min(v32, 1.0);
+  float v36 = (v34 * u_detail);
+  float v37 = (p.z + 0.5);
+  float v38 = sdf_mod(v37, 1.0);
+  float v39 = (v38 - 0.5);
+  float v41 = (v39 - (-0.25));
+  float v42 = (v41 * v41);
+  float v43 = (p.x + 0.5);
+  float v44 = sdf_mod(v43, 1.0);
+  float v45 = (v44 - 0.5);
+  float v46 = (v45 - (-0.25));
+  float v47 = (v46 * v46);
+  float v48 = (v42 + v47);
+  float v49 = sqrt(v48);
+  float v50 = abs(v49);
+  float v52 = (v50 - 0.100000001);
+  float v53 = abs(p.y);
+  float v54 = (v53 - 1.0);
+  float v55 = max(v52, v54);
+  float v56 = min(v55, 0.0);
+  float v57 = max(v52, 0.0);
+  float v58 = (v57 * v57);
+  float v59 = max(v54, 0.0);
+  float v60 = (v59 * v59);
+  float v61 = (v58 + v60);
   float v62 = sqrt(v61);
-  float v63 = abs(v62);
-  float v64 = (v63 - 0.100000001);
-  float v65 = max(v64, v22);
-  float v66 = min(v65, 0.0);
-  float v67 = max(v64, 0.0);
-  float v68 = (v67 * v67);
-  float v69 = (v68 + v29);
-  float v70 = sqrt(v69);
-  float v71 = (v66 + v70);
-  float v72 = min(v60, v71);
-  float v73 = min(v32, v72);
-  float v74 = (p.z * 0.0);
-  float v75 = (p.x * 0.0);
-  float v76 = (v75 + p.y);
-  float v77 = (v74 + v76);
-  float v78 = (v77 + 1.0);
-  float v79 = min(v73, v78);
-  float v81 = (p.x * 8.0);
-  float v83 = (v81 * 4.0);
-  float v84 = (p.y * 8.0);
-  float v85 = (v84 * 4.0);
-  float v86 = (p.z * 8.0);
-  float v87 = (v86 * 4.0);
-  float v88 = sdf_noise(v83, v85, v87);
-  float v89 = (v88 * 0.25);
-  float v91 = (v81 * 2.0);
-  float v92 = (v84 * 2.0);
-  float v93 = (v86 * 2.0);
-  float v94 = sdf_noise(v91, v92, v93);
-  float v95 = (v94 * 0.5);
-  float v96 = sdf_noise(v81, v84, v86);
-  float v97 = (v95 + v96);
-  float v98 = (v89 + v97);
-  float v99 = (v81 * 8.0);
-  float v100 = (v84 * 8.0);
-  float v101 = (v86 * 8.0);
-  float v102 = sdf_noise(v99, v100, v101);
-  float v104 = (v102 * 0.125);
-  float v105 = (v98 + v104);
-  float v106 = max(v105, 0.0);
-  float v107 = min(v106, 1.0);
-  float v109 = (v107 * u_detail);
-  float v110 = (v79 + v109);
-  return v110;
+  float v63 = (v56 + v62);
+  float v64 = (v39 - 0.25);
+  float v65 = (v64 * v64);
+  float v66 = (v47 + v65);
+  float v67 = sqrt(v66);
+  float v68 = abs(v67);
+  float v69 = (v68 - 0.100000001);
+  float v70 = max(v69, 0.0);
+  float v71 = (v70 * v70);
+  float v72 = (v71 + v60);
+  float v73 = sqrt(v72);
+  float v74 = max(v54, v69);
+  float v75 = min(v74, 0.0);
+  float v76 = (v73 + v75);
+  float v77 = (v45 - 0.25);
+  float v78 = (v77 * v77);
+  float v79 = (v78 + v65);
+  float v80 = sqrt(v79);
+  float v81 = abs(v80);
+  float v82 = (v81 - 0.100000001);
+  float v83 = max(v82, v54);
+  float v84 = min(v83, 0.0);
+  float v85 = max(v82, 0.0);
+  float v86 = (v85 * v85);
+  float v87 = (v86 + v60);
+  float v88 = sqrt(v87);
+  float v89 = (v84 + v88);
+  float v90 = min(v76, v89);
+  float v91 = (v42 + v78);
+  float v92 = sqrt(v91);
+  float v93 = abs(v92);
+  float v94 = (v93 - 0.100000001);
+  float v95 = max(v94, v54);
+  float v96 = min(v95, 0.0);
+  float v97 = max(v94, 0.0);
+  float v98 = (v97 * v97);
+  float v99 = (v98 + v60);
+  float v100 = sqrt(v99);
+  float v101 = (v96 + v100);
+  float v102 = min(v90, v101);
+  float v103 = min(v63, v102);
+  float v104 = (p.y + 1.0);
+  float v105 = min(v103, v104);
+  float v106 = (v36 + v105);
+  return v106;
 }
 
 // The preview raymarcher: sphere tracing of map() from a camera looking at
 // the origin, a Lambert light and a sky. Lighting proper (AO, soft shadows,
 // materials) comes with the renderer. Every loop is bounded statically:
 // llvmpipe silently stops a shader after 65,535 loop iterations in total.
+// A NaN distance anywhere on the ray (sdfc's NaN rule, README) marks the pixel
+// magenta, as does a NaN or an infinity in the colour; the test is on the
+// bits, which no driver may fold away as it may fold isnan().
 const int SDF_MAX_STEPS = 192;
 const float SDF_FAR = 40.0;
+
+bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
+bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
 vec3 sdf_normal(vec3 q) {
   const vec2 e = vec2(0.0005, 0.0);
@@ -160,9 +162,13 @@ void main() {
   vec3 vv = cross(uu, ww);
   vec3 rd = normalize(uv.x * uu + uv.y * vv + 1.8 * ww);
   float dist = 0.0;
-  bool hit = false;
+  bool hit = false, nan_seen = false;
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
     float h = map(ro + rd * dist);
+    if (sdf_is_nan(h)) {
+      nan_seen = true;
+      break;
+    }
     if (h < 0.0004 * max(dist, 1.0)) {  // also when the camera starts inside
       hit = true;
       break;
@@ -179,6 +185,6 @@ void main() {
     col = mix(col, sky, 1.0 - exp(-0.002 * dist * dist));
   }
   // No NaN or infinity ever reaches a pixel: it shows as magenta.
-  if (any(isnan(col)) || any(isinf(col))) col = vec3(1.0, 0.0, 1.0);
+  if (nan_seen || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = vec3(1.0, 0.0, 1.0);
   fragColor = vec4(pow(col, vec3(0.4545)), 1.0);
 }

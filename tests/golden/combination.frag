@@ -5,104 +5,106 @@ uniform float iTime;
 out vec4 fragColor;
 
 float map(vec3 p) {
-  float v2 = (p.z * 0.0);
-  float v4 = (p.x * 0.0);
-  float v6 = (v4 + p.y);
-  float v7 = (v2 + v6);
-  float v9 = (p.z - (-0.600000024));
-  float v10 = abs(v9);
-  float v12 = (v10 - 0.25);
-  float v14 = (v12 + 0.0500000007);
-  float v16 = (p.x - 0.5);
-  float v18 = (v16 * 0.921060979);
-  float v20 = (p.y - 0.300000012);
-  float v22 = (v20 * 0.389418334);
-  float v23 = (v18 - v22);
-  float v24 = abs(v23);
-  float v26 = (v24 - 0.349999994);
-  float v27 = (v26 + 0.0500000007);
-  float v28 = (v20 * 0.921060979);
-  float v29 = (v16 * 0.389418334);
-  float v30 = (v28 + v29);
-  float v31 = abs(v30);
-  float v33 = (v31 - 0.200000003);
-  float v34 = (v33 + 0.0500000007);
-  float v35 = max(v27, v34);
-  float v36 = max(v14, v35);
-  float v37 = min(v36, 0.0);
-  float v38 = max(v14, 0.0);
+  float v2 = (p.z - (-0.600000024));
+  float v3 = abs(v2);
+  float v5 = (v3 - 0.25);
+  float v7 = (v5 + 0.0500000007);
+  float v10 = (p.x - 0.5);
+  float v12 = (v10 * 0.921060979);
+  float v15 = (p.y - 0.300000012);
+  float v17 = (v15 * 0.389418334);
+  float v18 = (v12 - v17);
+  float v19 = abs(v18);
+  float v21 = (v19 - 0.349999994);
+  float v22 = (v21 + 0.0500000007);
+  float v23 = (v15 * 0.921060979);
+  float v24 = (v10 * 0.389418334);
+  float v25 = (v23 + v24);
+  float v26 = abs(v25);
+  float v28 = (v26 - 0.200000003);
+  float v29 = (v28 + 0.0500000007);
+  float v30 = max(v22, v29);
+  float v31 = max(v7, v30);
+  float v33 = min(v31, 0.0);
+  float v34 = max(v7, 0.0);
+  float v35 = (v34 * v34);
+  float v36 = max(v22, 0.0);
+  float v37 = (v36 * v36);
+  float v38 = max(v29, 0.0);
   float v39 = (v38 * v38);
-  float v40 = max(v27, 0.0);
-  float v41 = (v40 * v40);
-  float v42 = max(v34, 0.0);
-  float v43 = (v42 * v42);
-  float v44 = (v41 + v43);
-  float v45 = (v39 + v44);
-  float v46 = sqrt(v45);
-  float v47 = (v37 + v46);
-  float v48 = (v47 - 0.0500000007);
-  float v50 = (p.x - (-0.800000012));
-  float v52 = (v50 * 0.825335622);
-  float v54 = (p.z * (-0.564642489));
-  float v55 = (v52 + v54);
+  float v40 = (v37 + v39);
+  float v41 = (v35 + v40);
+  float v42 = sqrt(v41);
+  float v43 = (v33 + v42);
+  float v44 = (v43 - 0.0500000007);
+  float v46 = (p.x - (-0.800000012));
+  float v48 = (v46 * 0.825335622);
+  float v50 = (p.z * (-0.564642489));
+  float v51 = (v48 + v50);
+  float v52 = abs(v51);
+  float v53 = (v52 - 0.349999994);
+  float v54 = (v53 + 0.0500000007);
+  float v55 = (p.y - 0.25);
   float v56 = abs(v55);
-  float v57 = (v56 - 0.349999994);
+  float v57 = (v56 - 0.200000003);
   float v58 = (v57 + 0.0500000007);
-  float v59 = (p.y - 0.25);
-  float v60 = abs(v59);
-  float v61 = (v60 - 0.200000003);
-  float v62 = (v61 + 0.0500000007);
-  float v63 = max(v58, v62);
-  float v64 = (p.z * 0.825335622);
-  float v65 = (v50 * (-0.564642489));
-  float v66 = (v64 - v65);
-  float v67 = abs(v66);
-  float v68 = (v67 - 0.25);
-  float v69 = (v68 + 0.0500000007);
-  float v70 = max(v63, v69);
-  float v71 = min(v70, 0.0);
-  float v72 = max(v58, 0.0);
-  float v73 = (v72 * v72);
-  float v74 = max(v62, 0.0);
-  float v75 = (v74 * v74);
-  float v76 = (v73 + v75);
-  float v77 = max(v69, 0.0);
-  float v78 = (v77 * v77);
-  float v79 = (v76 + v78);
-  float v80 = sqrt(v79);
-  float v81 = (v71 + v80);
-  float v82 = (v81 - 0.0500000007);
-  float v83 = min(v48, v82);
-  float v85 = (p.z - 0.699999988);
-  float v87 = (v85 * 0.362357765);
-  float v88 = (p.y - 0.349999994);
-  float v90 = (v88 * (-0.932039082));
-  float v91 = (v87 + v90);
-  float v92 = (v91 * v91);
-  float v94 = (p.x - 0.400000006);
+  float v59 = max(v54, v58);
+  float v60 = (p.z * 0.825335622);
+  float v61 = (v46 * (-0.564642489));
+  float v62 = (v60 - v61);
+  float v63 = abs(v62);
+  float v64 = (v63 - 0.25);
+  float v65 = (v64 + 0.0500000007);
+  float v66 = max(v59, v65);
+  float v67 = min(v66, 0.0);
+  float v68 = max(v54, 0.0);
+  float v69 = (v68 * v68);
+  float v70 = max(v58, 0.0);
+  float v71 = (v70 * v70);
+  float v72 = (v69 + v71);
+  float v73 = max(v65, 0.0);
+  float v74 = (v73 * v73);
+  float v75 = (v72 + v74);
+  float v76 = sqrt(v75);
+  float v77 = (v67 + v76);
+  float v78 = (v77 - 0.0500000007);
+  float v79 = min(v44, v78);
+  float v81 = (p.z - 0.699999988);
+  float v83 = (v81 * 0.362357765);
+  float v84 = (p.y - 0.349999994);
+  float v86 = (v84 * (-0.932039082));
+  float v87 = (v83 + v86);
+  float v88 = (v87 * v87);
+  float v90 = (p.x - 0.400000006);
+  float v91 = (v90 * v90);
+  float v92 = (v88 + v91);
+  float v93 = sqrt(v92);
+  float v94 = (v93 - 0.300000012);
   float v95 = (v94 * v94);
-  float v96 = (v92 + v95);
-  float v97 = sqrt(v96);
-  float v98 = (v97 - 0.300000012);
+  float v96 = (v84 * 0.362357765);
+  float v97 = (v81 * (-0.932039082));
+  float v98 = (v96 - v97);
   float v99 = (v98 * v98);
-  float v100 = (v88 * 0.362357765);
-  float v101 = (v85 * (-0.932039082));
-  float v102 = (v100 - v101);
-  float v103 = (v102 * v102);
-  float v104 = (v99 + v103);
-  float v105 = sqrt(v104);
-  float v107 = (v105 - 0.0799999982);
-  float v108 = min(v83, v107);
-  float v109 = min(v7, v108);
-  return v109;
+  float v100 = (v95 + v99);
+  float v101 = sqrt(v100);
+  float v103 = (v101 - 0.0799999982);
+  float v104 = min(v79, v103);
+  float v105 = min(v104, p.y);
+  return v105;
 }
 
 // The preview raymarcher: sphere tracing of map() from a camera looking at
 // the origin, a Lambert light and a sky. Lighting proper (AO, soft shadows,
 // materials) comes with the renderer. Every loop is bounded statically:
 // llvmpipe silently stops a shader after 65,535 loop iterations in total.
+// A NaN distance anywhere on the ray (sdfc's NaN rule, README) marks the pixel
+// magenta, as does a NaN or an infinity in the colour; the test is on the
+// bits, which no driver may fold away as it may fold isnan().
 const int SDF_MAX_STEPS = 192;
 const float SDF_FAR = 40.0;
+
+bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
+bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
 vec3 sdf_normal(vec3 q) {
   const vec2 e = vec2(0.0005, 0.0);
@@ -118,9 +120,13 @@ void main() {
   vec3 vv = cross(uu, ww);
   vec3 rd = normalize(uv.x * uu + uv.y * vv + 1.8 * ww);
   float dist = 0.0;
-  bool hit = false;
+  bool hit = false, nan_seen = false;
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
     float h = map(ro + rd * dist);
+    if (sdf_is_nan(h)) {
+      nan_seen = true;
+      break;
+    }
     if (h < 0.0004 * max(dist, 1.0)) {  // also when the camera starts inside
       hit = true;
       break;
@@ -137,6 +143,6 @@ void main() {
     col = mix(col, sky, 1.0 - exp(-0.002 * dist * dist));
   }
   // No NaN or infinity ever reaches a pixel: it shows as magenta.
-  if (any(isnan(col)) || any(isinf(col))) col = vec3(1.0, 0.0, 1.0);
+  if (nan_seen || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = vec3(1.0, 0.0, 1.0);
   fragColor = vec4(pow(col, vec3(0.4545)), 1.0);
 }

@@ -27,8 +27,29 @@ TEST(Ir, FoldsConstantsAndAppliesIdentities) {
   EXPECT_EQ(ir.make(Op::Min, x, x), x);
   EXPECT_EQ(ir.make(Op::Neg, ir.make(Op::Neg, x)), x);
   EXPECT_EQ(ir.make(Op::Abs, ir.make(Op::Neg, x)), ir.make(Op::Abs, x));
-  // x * 0 is not 0 for x = inf: it stays
-  EXPECT_FALSE(ir.is_const(ir.make(Op::Mul, x, ir.constant(0))));
+}
+
+// The identities GLSL drivers apply whatever the operands (NaN rule): folded
+// in the IR, so no backend keeps a NaN that another folds away.
+TEST(Ir, AppliesTheIdentitiesDriversApplyToNaN) {
+  Ir ir;
+  NodeId x = ir.input(Op::X), y = ir.input(Op::Y);
+  NodeId a = ir.make(Op::Log, ir.make(Op::Sub, x, ir.constant(100)));  // NaN for x < 100
+  auto is_zero = [&](NodeId n) { return ir.is_const(n, 0.0); };
+  EXPECT_TRUE(is_zero(ir.make(Op::Mul, a, ir.constant(0))));
+  EXPECT_TRUE(is_zero(ir.make(Op::Mul, ir.constant(-0.0), a)));
+  EXPECT_TRUE(is_zero(ir.make(Op::Div, ir.constant(0), a)));
+  EXPECT_TRUE(is_zero(ir.make(Op::Sub, a, a)));
+  EXPECT_TRUE(is_zero(ir.make(Op::Add, a, ir.make(Op::Neg, a))));
+  EXPECT_TRUE(is_zero(ir.make(Op::Add, ir.make(Op::Neg, a), a)));
+  EXPECT_EQ(ir.make(Op::Sub, ir.make(Op::Add, a, y), a), y);
+  EXPECT_EQ(ir.make(Op::Sub, ir.make(Op::Add, y, a), a), y);
+  EXPECT_EQ(ir.make(Op::Add, ir.make(Op::Sub, y, a), a), y);
+  EXPECT_EQ(ir.make(Op::Add, a, ir.make(Op::Sub, y, a)), y);
+  // Mesa keeps these, so the IR does too.
+  EXPECT_FALSE(ir.is_const(ir.make(Op::Div, a, a)));
+  EXPECT_NE(ir.make(Op::Sub, a, ir.make(Op::Sub, a, y)), y);
+  EXPECT_FALSE(ir.is_const(ir.make(Op::Div, a, ir.constant(0))));
 }
 
 TEST(Ir, CompactKeepsOnlyWhatTheRootUses) {
