@@ -19,9 +19,7 @@ std::vector<DiagId> all_diag_ids() {
 }
 
 Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
-  if (stopped_) return nullptr;
-  for (auto& d : diags_)
-    if (d.id == id && d.span.begin == span.begin && d.span.end == span.end) return nullptr;
+  if (stopped_ || !seen_.insert({id, span.begin, span.end}).second) return nullptr;
   bool error = diag_info(id).severity == Severity::Error;
   if (error && errors_ >= max_errors) {
     stopped_ = true;
@@ -29,7 +27,11 @@ Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
     ++errors_;
     return nullptr;
   }
-  if (error) ++errors_;
+  if (!error && warnings_ >= max_warnings) {
+    ++dropped_warnings_;
+    return nullptr;
+  }
+  ++(error ? errors_ : warnings_);
   diags_.push_back({id, span, std::move(message), {}});
   return &diags_.back();
 }
@@ -39,37 +41,35 @@ static std::string location(const Source& src, uint32_t offset) {
   return src.name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
 }
 
-// Bytes that are not printable text (control characters, and every non-ASCII
-// byte of a line that is not valid UTF-8) are shown as '?'.
-static std::string printable(std::string_view line) {
-  bool utf8 = first_invalid_utf8(line) == line.size();
-  std::string out(line);
-  for (char& c : out) {
-    auto u = static_cast<unsigned char>(c);
-    if ((u < 0x20 && c != '\t') || u == 0x7F || (u >= 0x80 && !utf8)) c = '?';
-  }
-  return out;
+// How one character of a source line is shown: '?' for a control character
+// or a byte that is not valid UTF-8, anything else (a tab too) as itself.
+static std::string_view shown(std::string_view line, size_t i, size_t n) {
+  auto u = static_cast<unsigned char>(line[i]);
+  if (n == 1 && ((u < 0x20 && u != '\t') || u == 0x7F || u >= 0x80)) return "?";
+  return line.substr(i, n);
 }
 
-// The source line with a caret underline. The prefix keeps the line's tabs and
-// counts UTF-8 characters, not bytes, so the carets line up in a terminal.
+// The source line with a caret underline. The padding copies the line's tabs
+// and gives each character the width a terminal shows it with, so the carets
+// stand under the span after any non-ASCII text.
 static void render_excerpt(const Source& src, Span span, bool colour, std::string& out) {
   LineCol lc = src.line_col(span.begin);
-  std::string line = printable(src.line_text(lc.line));
-  std::string num = std::to_string(lc.line);
-  std::string pad(num.size(), ' ');
-  out += " " + num + " | " + line + "\n";
-  out += " " + pad + " | ";
-  size_t start = lc.col - 1;
-  for (size_t i = 0; i < start && i < line.size(); ++i) {
-    auto u = static_cast<unsigned char>(line[i]);
-    if ((u & 0xC0) == 0x80) continue;  // a UTF-8 continuation byte
-    out += line[i] == '\t' ? '\t' : ' ';
+  std::string_view line = src.line_text(lc.line);
+  size_t begin = span.begin - src.line_start(lc.line);
+  size_t end = span.end - src.line_start(lc.line);
+  std::string text, pad;
+  size_t carets = 0;
+  for (size_t i = 0; i < line.size(); i += char_length(line, i)) {
+    text += shown(line, i, char_length(line, i));
+    size_t width = line[i] == '\t' ? 1 : static_cast<size_t>(char_width(line, i));
+    if (i < begin) pad += line[i] == '\t' ? "\t" : std::string(width, ' ');
+    else if (i < end) carets += width;
   }
-  size_t len = span.end > span.begin ? span.end - span.begin : 1;
-  if (start + len > line.size()) len = line.size() > start ? line.size() - start : 1;
+  std::string num = std::to_string(lc.line);
+  out += " " + num + " | " + text + "\n";
+  out += " " + std::string(num.size(), ' ') + " | " + pad;
   if (colour) out += "\x1b[1;32m";
-  out += std::string(len, '^');
+  out += std::string(std::max<size_t>(carets, 1), '^');
   if (colour) out += "\x1b[0m";
   out += "\n";
 }
@@ -94,6 +94,14 @@ std::string render(const Source& src, const Diagnostic& d, bool colour) {
       out += "  note: " + n.message + "\n";
     }
   }
+  return out;
+}
+
+std::string render_all(const Source& src, const DiagSink& sink, bool colour) {
+  std::string out;
+  for (const Diagnostic& d : sink.all()) out += render(src, d, colour);
+  if (int n = sink.dropped_warnings(); n > 0)
+    out += "... and " + std::to_string(n) + " more warning" + (n == 1 ? "" : "s") + "\n";
   return out;
 }
 

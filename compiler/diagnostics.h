@@ -4,8 +4,11 @@
 // renders them. Every diagnostic has an id from diagnostics.def, a severity, a
 // primary span and a message, and may carry notes with spans of their own.
 #pragma once
+#include <cstdint>
+#include <set>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include "source.h"
@@ -47,24 +50,36 @@ struct Diagnostic {
 class DiagSink {
  public:
   static constexpr int max_errors = 50;
+  static constexpr int max_warnings = 50;
 
-  // Reports a diagnostic. The same id at the same span is reported once; past
-  // max_errors errors the sink records one E0204 and drops the rest.
+  // Reports a diagnostic and gives it for notes to be added, or nullptr when
+  // it is not kept. The same id at the same span is reported once; past
+  // max_errors errors the sink records one E0204 and drops the rest; past
+  // max_warnings warnings it only counts the rest (dropped_warnings).
   Diagnostic* report(DiagId id, Span span, std::string message);
   bool has_errors() const { return errors_ > 0; }
   int error_count() const { return errors_; }
+  int dropped_warnings() const { return dropped_warnings_; }
   bool stopped() const { return stopped_; }
   const std::vector<Diagnostic>& all() const { return diags_; }
 
  private:
   std::vector<Diagnostic> diags_;
+  std::set<std::tuple<DiagId, uint32_t, uint32_t>> seen_;  // (id, begin, end) of each report
   int errors_ = 0;
+  int warnings_ = 0;
+  int dropped_warnings_ = 0;
   bool stopped_ = false;
 };
 
 // Renders one diagnostic like a compiler: FILE:LINE:COL: error[ID]: MESSAGE,
 // then the source line and a caret underline. Colour only when asked.
+// The column is in characters; the caret line copies the source line's tabs
+// and allows for characters that a terminal shows zero or two columns wide.
 std::string render(const Source& src, const Diagnostic& d, bool colour);
+// Renders every diagnostic of the sink, then "... and N more warnings" when
+// some were dropped.
+std::string render_all(const Source& src, const DiagSink& sink, bool colour);
 
 // "did you mean" support: the closest candidate within a small edit distance,
 // or an empty view.

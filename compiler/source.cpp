@@ -1,21 +1,39 @@
 #include "source.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 
 namespace sdf {
 
+static bool is_continuation(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
+
 Source::Source(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
+  if (text_.starts_with("\xEF\xBB\xBF")) text_.erase(0, 3);
   line_starts_.push_back(0);
-  for (size_t i = 0; i < text_.size(); ++i)
+  for (size_t i = 0; i < text_.size(); ++i) {
     if (text_[i] == '\n') line_starts_.push_back(static_cast<uint32_t>(i + 1));
+    if (is_continuation(text_[i])) continuations_.push_back(static_cast<uint32_t>(i));
+  }
 }
 
+// A column counts the bytes since the line's start, less the UTF-8
+// continuation bytes among them: every character before the offset is valid
+// UTF-8 (the first invalid byte stops the compilation, and is counted itself).
 LineCol Source::line_col(uint32_t offset) const {
   auto it = std::upper_bound(line_starts_.begin(), line_starts_.end(), offset);
   auto line = static_cast<uint32_t>(it - line_starts_.begin());
-  return {line, offset - line_starts_[line - 1] + 1};
+  uint32_t start = line_starts_[line - 1];
+  auto from = std::lower_bound(continuations_.begin(), continuations_.end(), start);
+  auto to = std::lower_bound(from, continuations_.end(), offset);
+  return {line, offset - start - static_cast<uint32_t>(to - from) + 1};
+}
+
+uint32_t Source::line_start(uint32_t line) const {
+  if (line == 0 || line > line_starts_.size()) return static_cast<uint32_t>(text_.size());
+  return line_starts_[line - 1];
 }
 
 std::string_view Source::line_text(uint32_t line) const {
@@ -35,28 +53,63 @@ std::string number_text(double v) {
   return std::string(buf, r.ptr);
 }
 
+// strtod, unlike from_chars, gives a value on ERANGE: about 0 for an
+// underflow, HUGE_VAL for an overflow. sdfc never sets a locale, so '.' is
+// the decimal point.
+bool underflows(std::string_view number) {
+  std::string s(number);
+  errno = 0;
+  double v = std::strtod(s.c_str(), nullptr);
+  return std::fabs(v) < 1;
+}
+
+// Decodes the UTF-8 sequence at s[i] into cp; gives its length, or 0 when it
+// is not valid (truncated, overlong, a surrogate or past U+10FFFF).
+static size_t decode(std::string_view s, size_t i, uint32_t& cp) {
+  auto c = static_cast<unsigned char>(s[i]);
+  if (c < 0x80) { cp = c; return 1; }
+  size_t n;
+  if ((c & 0xE0) == 0xC0) { n = 1; cp = c & 0x1Fu; }
+  else if ((c & 0xF0) == 0xE0) { n = 2; cp = c & 0x0Fu; }
+  else if ((c & 0xF8) == 0xF0) { n = 3; cp = c & 0x07u; }
+  else return 0;
+  for (size_t k = 1; k <= n; ++k) {
+    if (i + k >= s.size() || !is_continuation(s[i + k])) return 0;
+    cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3Fu);
+  }
+  static constexpr uint32_t min_cp[4] = {0, 0x80, 0x800, 0x10000};
+  if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  return n + 1;
+}
+
+size_t char_length(std::string_view s, size_t i) {
+  uint32_t cp;
+  size_t n = decode(s, i, cp);
+  return n ? n : 1;
+}
+
+int char_width(std::string_view s, size_t i) {
+  struct Range { uint32_t lo, hi; };
+  static constexpr Range zero[] = {{0x0300, 0x036F}, {0x200B, 0x200F}, {0x2060, 0x2064}, {0x20D0, 0x20FF},
+                                   {0xFE00, 0xFE0F}, {0xFEFF, 0xFEFF}};
+  static constexpr Range wide[] = {{0x1100, 0x115F}, {0x2E80, 0x303E}, {0x3041, 0x33FF}, {0x3400, 0x4DBF},
+                                   {0x4E00, 0x9FFF}, {0xA000, 0xA4CF}, {0xAC00, 0xD7A3}, {0xF900, 0xFAFF},
+                                   {0xFE30, 0xFE4F}, {0xFF00, 0xFF60}, {0xFFE0, 0xFFE6}, {0x1F300, 0x1F64F},
+                                   {0x1F900, 0x1F9FF}, {0x20000, 0x3FFFD}};
+  uint32_t cp;
+  if (decode(s, i, cp) == 0) return 1;
+  auto in = [cp](const auto& ranges) {
+    return std::any_of(std::begin(ranges), std::end(ranges), [cp](Range r) { return cp >= r.lo && cp <= r.hi; });
+  };
+  return in(zero) ? 0 : in(wide) ? 2 : 1;
+}
+
 size_t first_invalid_utf8(std::string_view s) {
-  size_t i = 0;
-  while (i < s.size()) {
-    auto c = static_cast<unsigned char>(s[i]);
-    if (c == 0) return i;
-    if (c < 0x80) { ++i; continue; }
-    size_t n;
-    uint32_t cp;
-    if ((c & 0xE0) == 0xC0) { n = 1; cp = c & 0x1Fu; }
-    else if ((c & 0xF0) == 0xE0) { n = 2; cp = c & 0x0Fu; }
-    else if ((c & 0xF8) == 0xF0) { n = 3; cp = c & 0x07u; }
-    else return i;
-    for (size_t k = 1; k <= n; ++k) {
-      if (i + k >= s.size()) return i;
-      auto d = static_cast<unsigned char>(s[i + k]);
-      if ((d & 0xC0) != 0x80) return i;
-      cp = (cp << 6) | (d & 0x3Fu);
-    }
-    // Overlong forms, surrogates and values past U+10FFFF are invalid.
-    static constexpr uint32_t min_cp[4] = {0, 0x80, 0x800, 0x10000};
-    if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i;
-    i += n + 1;
+  uint32_t cp;
+  for (size_t i = 0; i < s.size();) {
+    size_t n = s[i] == '\0' ? 0 : decode(s, i, cp);
+    if (n == 0) return i;
+    i += n;
   }
   return s.size();
 }

@@ -2,7 +2,9 @@
 //
 // Takes the bytes of a scene file; gives byte-offset spans and, only when a
 // diagnostic is printed, the line and column of an offset. A source is read as
-// bytes: it is checked for UTF-8 validity and NUL bytes before lexing.
+// bytes: it is checked for UTF-8 validity and NUL bytes before lexing. A UTF-8
+// byte order mark at the very start (as some Windows editors write) is not
+// part of the text: Source drops it, so spans and columns count from after it.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -20,7 +22,7 @@ struct Span {
 
 struct LineCol {
   uint32_t line = 1;  // 1-based
-  uint32_t col = 1;   // 1-based, in bytes
+  uint32_t col = 1;   // 1-based, in characters (code points; a tab is one)
 };
 
 class Source {
@@ -30,6 +32,8 @@ class Source {
   const std::string& name() const { return name_; }
   std::string_view text() const { return text_; }
   LineCol line_col(uint32_t offset) const;
+  // The byte offset where the 1-based line starts.
+  uint32_t line_start(uint32_t line) const;
   // The text of the 1-based line, without its newline.
   std::string_view line_text(uint32_t line) const;
 
@@ -37,11 +41,25 @@ class Source {
   std::string name_;
   std::string text_;
   std::vector<uint32_t> line_starts_;
+  std::vector<uint32_t> continuations_;  // offsets of UTF-8 continuation bytes, for columns
 };
 
 // The shortest text that reads back as v ("0.5", "1e-07"); whole numbers
 // below 1e15 are written out ("2000000", not "2e+06").
 std::string number_text(double v);
+
+// The length in bytes of the character at text[i]: of its UTF-8 sequence when
+// that is valid, else 1 (a stray byte counts as one character).
+size_t char_length(std::string_view text, size_t i);
+
+// The width of the code point at text[i] in a terminal: 0 for combining marks
+// and invisible format characters, 2 for East Asian wide characters and most
+// emoji, else 1.
+int char_width(std::string_view text, size_t i);
+
+// For a decimal number that std::from_chars finds out of range: true when it
+// is too small (it underflows to 0), false when it is too large.
+bool underflows(std::string_view number);
 
 // The offset of the first byte that is not part of valid UTF-8 (or is NUL),
 // or text.size() when all of it is valid.

@@ -76,7 +76,7 @@ std::optional<Compilation> load(const std::string& path, bool need_scene = true)
   }
   Compilation c = compile(path == "-" ? "<stdin>" : path, std::move(text));
   bool colour = colour_stderr();
-  for (const Diagnostic& d : c.diags.all()) std::fputs(render(*c.source, d, colour).c_str(), stderr);
+  std::fputs(render_all(*c.source, c.diags, colour).c_str(), stderr);
   if (c.diags.has_errors()) {
     int n = c.diags.error_count();
     std::fprintf(stderr, "%d error%s\n", n, n == 1 ? "" : "s");
