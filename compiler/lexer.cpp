@@ -61,6 +61,61 @@ bool ends_expression(Tok t) {
   return t == Tok::Number || t == Tok::Ident || t == Tok::RParen || t == Tok::RBracket || t == Tok::RBrace;
 }
 
+// Characters that look like something the language has, or show as nothing.
+struct Lookalike { uint32_t cp; const char* name; const char* hint; };
+constexpr Lookalike kLookalikes[] = {
+    {0x00A0, "a no-break space", "use a plain space"},
+    {0x200B, "an invisible zero width space", "delete it"},
+    {0x200C, "an invisible zero width non-joiner", "delete it"},
+    {0x200D, "an invisible zero width joiner", "delete it"},
+    {0x2060, "an invisible word joiner", "delete it"},
+    {0xFEFF, "a byte order mark", "one is allowed only at the very start of the file"},
+    {0x2212, "a minus sign", "write '-'"},
+    {0x2013, "an en dash", "write '-'"},
+    {0x2014, "an em dash", "write '-'"},
+    {0x00D7, "a multiplication sign", "write '*'"},
+    {0x00F7, "a division sign", "write '/'"},
+    {0x2215, "a division slash", "write '/'"},
+};
+
+// Hints for ASCII characters the language does not use.
+struct AsciiHint { char c; const char* hint; };
+constexpr AsciiHint kAsciiHints[] = {
+    {'#', "comments start with '//'"},
+    {'^', "there is no power operator: use pow(x, y)"},
+    {'%', "there is no '%' operator: use mod(x, y)"},
+};
+
+uint32_t code_point(std::string_view text, size_t i) {
+  size_t n = char_length(text, i);
+  auto c = static_cast<unsigned char>(text[i]);
+  uint32_t cp = n == 1 ? c : n == 2 ? c & 0x1Fu : n == 3 ? c & 0x0Fu : c & 0x07u;
+  for (size_t k = 1; k < n; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3Fu);
+  return cp;
+}
+
+// "'λ' (U+03BB): only ASCII ...", "'#': comments start with '//'",
+// "control character 0x07".
+std::string describe_char(std::string_view text, size_t i) {
+  uint32_t cp = code_point(text, i);
+  char buf[16];
+  if (cp < 0x20 || cp == 0x7F) {
+    std::snprintf(buf, sizeof buf, "0x%02X", static_cast<unsigned>(cp));
+    return std::string("control character ") + buf;
+  }
+  if (cp < 0x80) {
+    std::string what = std::string("'") + text[i] + "'";
+    for (const AsciiHint& h : kAsciiHints)
+      if (h.c == text[i]) what += std::string(": ") + h.hint;
+    return what;
+  }
+  std::snprintf(buf, sizeof buf, "U+%04X", static_cast<unsigned>(cp));
+  for (const Lookalike& l : kLookalikes)
+    if (l.cp == cp) return std::string(buf) + " (" + l.name + "): " + l.hint;
+  return "'" + std::string(text.substr(i, char_length(text, i))) + "' (" + buf +
+         "): outside comments a scene is ASCII (names are letters, digits and '_')";
+}
+
 class Lexer {
  public:
   Lexer(const Source& src, DiagSink& sink, LexLimits limits)
@@ -176,27 +231,18 @@ class Lexer {
     unexpected_char();
   }
 
+  // One E0101 for a run of characters that cannot start a token: what the
+  // first one is, and what to write instead where that is clear.
   void unexpected_char() {
     uint32_t start = at();
-    auto c = static_cast<unsigned char>(text_[pos_]);
-    size_t len = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : 4;
-    if (pos_ + len > text_.size()) len = text_.size() - pos_;
-    std::string what;
-    if (c >= 0x80) {
-      uint32_t cp = len == 2 ? c & 0x1Fu : len == 3 ? c & 0x0Fu : c & 0x07u;
-      for (size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text_[pos_ + k]) & 0x3Fu);
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "U+%04X", cp);
-      what = std::string("'") + std::string(text_.substr(pos_, len)) + "' (" + buf + ")";
-    } else if (c >= 0x20 && c < 0x7F) {
-      what = std::string("'") + static_cast<char>(c) + "'";
-    } else {
-      char buf[16];
-      std::snprintf(buf, sizeof buf, "0x%02X", c);
-      what = std::string("control character ") + buf;
-    }
-    pos_ += len;
+    std::string what = describe_char(text_, pos_);
+    pos_ += char_length(text_, pos_);
+    while (pos_ < text_.size() && !starts_token_or_space(text_[pos_])) pos_ += char_length(text_, pos_);
     sink_.report(DiagId::E0101, {start, at()}, "unexpected character " + what);
+  }
+
+  static bool starts_token_or_space(char c) {
+    return is_ident(c) || std::string_view(" \t\r\n\f\v(){}[],:;=+-*/.").find(c) != std::string_view::npos;
   }
 
   bool too_long(uint32_t start, const char* what) {
@@ -245,15 +291,31 @@ class Lexer {
     if (buf[0] == '.') buf.insert(buf.begin(), '0');
     if (buf.back() == '.') buf.push_back('0');
     auto [ptr, ec] = std::from_chars(buf.data(), buf.data() + buf.size(), v);
-    if (ec == std::errc::result_out_of_range || (ec == std::errc() && std::fabs(v) > FLT_MAX)) {
-      sink_.report(DiagId::E0104, {start, at()},
-                   "number '" + std::string(s) + "' is out of range: the largest float is about 3.4e38");
-      v = 0;
-    } else if (ec != std::errc() || ptr != buf.data() + buf.size()) {
+    if (ec == std::errc::invalid_argument || ptr != buf.data() + buf.size()) {
       sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(s) + "'");
+      v = 0;
+    } else if (!fits_float(s, ec, v)) {
       v = 0;
     }
     push(Tok::Number, start, at(), v);
+  }
+
+  // Scenes are evaluated in float: a number past the largest float is an
+  // error, and so is one so small that it would read as 0 though it is not
+  // (below half the smallest denormal, about 1.4e-45). Denormals are kept.
+  bool fits_float(std::string_view s, std::errc ec, double v) {
+    Span span{static_cast<uint32_t>(pos_ - s.size()), at()};
+    bool tiny = ec == std::errc::result_out_of_range ? underflows(s) : v != 0 && static_cast<float>(v) == 0;
+    if (tiny) {
+      sink_.report(DiagId::E0104, span,
+                   "number '" + std::string(s) + "' is too small for a float: the smallest is about 1.4e-45 (write 0 for zero)");
+      return false;
+    }
+    if (ec == std::errc::result_out_of_range || std::fabs(v) > FLT_MAX) {
+      sink_.report(DiagId::E0104, span, "number '" + std::string(s) + "' is too large for a float: the largest is about 3.4e38");
+      return false;
+    }
+    return true;
   }
 
   void lex_ident() {

@@ -1,5 +1,6 @@
 #include "parser.h"
 
+#include <cstdio>
 #include <string>
 
 namespace sdf {
@@ -27,6 +28,7 @@ class Parser {
         if (!at(Tok::Eof) && !at(Tok::Newline) && !at(Tok::Semicolon))
           error_here("expected a line break or ';' after the statement, found " + std::string(tok_name(peek().kind)));
       } catch (ParseError&) {
+        in_signs_ = false;
         synchronize();
         if (pos_ == start) advance();  // always make progress
       }
@@ -108,9 +110,29 @@ class Parser {
     if (child.depth + 1 > parent.depth) parent.depth = child.depth + 1;
     if (parent.depth > limits_.max_depth) {
       sink_.report(DiagId::E0202, parent.span,
-                   "expression nested too deeply: the nesting limit is " + std::to_string(limits_.max_depth));
+                   "expression nested too deeply: the nesting limit is " + std::to_string(limits_.max_depth) +
+                       " levels, and each operator of a chain such as 'a + b + c' adds one");
       throw ParseError{};
     }
+  }
+
+  // A chain of one operator class (a sum, a product, a run of '.' or of
+  // signs) is one level of the tree per operator, so the chain alone may hold
+  // at most max_depth - 1 operators. Said as what it is, not as nesting.
+  int max_chain() const { return limits_.max_depth - 1; }
+  // what holds one %d, the count in the message ("a sum of more than %d terms").
+  void count_link(int& ops, const char* what, int count, Span first, const Token& op) {
+    if (++ops <= max_chain()) return;
+    chain_too_long(what, count, first, op.span);
+  }
+  [[noreturn]] void chain_too_long(const char* what, int count, Span first, Span at) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, what, count);
+    Diagnostic* d = sink_.report(DiagId::E0202, at,
+                                 std::string(buf) + ": the limit on operator chains is " + std::to_string(max_chain()) +
+                                     " operators");
+    if (d) d->notes.push_back({first, "the chain starts here"});
+    throw ParseError{};
   }
 
   // statement = param_decl | fn_decl | let_decl | scene_decl | reserved_block ;
@@ -247,7 +269,10 @@ class Parser {
   // additive = multiplicative { ( "+" | "-" ) multiplicative } ;
   ExprPtr additive() {
     ExprPtr lhs = multiplicative();
+    Span first = lhs->span;
+    int ops = 0;
     while (at(Tok::Plus) || at(Tok::Minus)) {
+      count_link(ops, "a sum of more than %d terms", max_chain() + 1, first, peek());
       char op = advance().kind == Tok::Plus ? '+' : '-';
       lhs = binary(op, std::move(lhs), multiplicative());
     }
@@ -257,7 +282,10 @@ class Parser {
   // multiplicative = unary { ( "*" | "/" ) unary } ;
   ExprPtr multiplicative() {
     ExprPtr lhs = unary();
+    Span first = lhs->span;
+    int ops = 0;
     while (at(Tok::Star) || at(Tok::Slash)) {
+      count_link(ops, "a product of more than %d factors", max_chain() + 1, first, peek());
       char op = advance().kind == Tok::Star ? '*' : '/';
       lhs = binary(op, std::move(lhs), unary());
     }
@@ -268,6 +296,8 @@ class Parser {
   ExprPtr unary() {
     DepthGuard guard(*this);
     if (at(Tok::Minus) || at(Tok::Plus)) {
+      if (!in_signs_) check_sign_run();
+      in_signs_ = true;
       const Token& t = advance();
       ExprPtr operand = unary();
       auto e = node(ExprKind::Unary, Span::cover(t.span, operand->span));
@@ -276,13 +306,26 @@ class Parser {
       e->args.push_back({{}, {}, std::move(operand), false});
       return e;
     }
+    in_signs_ = false;
     return postfix();
+  }
+
+  // Looks ahead over a run of signs ('- - -x'), once at its first sign.
+  void check_sign_run() {
+    auto sign = [](Tok k) { return k == Tok::Minus || k == Tok::Plus; };
+    size_t n = 0;
+    while (n <= static_cast<size_t>(max_chain()) && sign(peek(n).kind)) ++n;
+    if (n > static_cast<size_t>(max_chain()))
+      chain_too_long("more than %d signs in a row", max_chain(), peek().span, peek(n - 1).span);
   }
 
   // postfix = primary { "." IDENT } ;
   ExprPtr postfix() {
     ExprPtr e = primary();
-    while (accept(Tok::Dot)) {
+    Span first = e->span;
+    int ops = 0;
+    while (at(Tok::Dot)) {
+      count_link(ops, "more than %d '.' in one chain", max_chain(), first, advance());
       const Token& comp = expect(Tok::Ident, "after '.', as in 'p.xz'");
       auto s = node(ExprKind::Swizzle, Span::cover(e->span, comp.span));
       s->name = std::string(comp.text);
@@ -408,6 +451,7 @@ class Parser {
   ParseLimits limits_;
   size_t pos_ = 0;
   int depth_ = 0;
+  bool in_signs_ = false;  // inside a run of signs already checked
 };
 
 }  // namespace
