@@ -150,14 +150,16 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
     }
     return pts;
   }
-  std::string text, why, err;
+  std::string text, why;
   if (!read_file(args.points, text, why)) {
     std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
     return std::nullopt;
   }
+  PointsError err;
   auto parsed = parse_points<T>(text, err);
   if (!parsed)
-    std::fprintf(stderr, "%s: error: line %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.c_str());
+    std::fprintf(stderr, "%s:%zu:%zu: error: %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.line,
+                 err.col, err.message.c_str());
   return parsed;
 }
 

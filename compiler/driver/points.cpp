@@ -4,47 +4,80 @@
 #include <charconv>
 #include <limits>
 
+#include "source.h"
+
 namespace sdf {
 namespace {
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
-// Reads up to three numbers from a line; returns how many, or -1 on junk.
+// A number std::from_chars finds out of range: an infinity or a zero of its
+// sign, whichever it is nearest.
 template <class T>
-int read_numbers(std::string_view line, T out[3]) {
+T out_of_range(const char* begin, const char* end) {
+  T big = *begin == '-' ? -std::numeric_limits<T>::infinity() : std::numeric_limits<T>::infinity();
+  return underflows(std::string_view(begin, static_cast<size_t>(end - begin))) ? 1 / big : big;
+}
+
+// The numbers of one line, or where it goes wrong (bad = byte offset).
+template <class T>
+struct LineNumbers {
+  T v[3];
+  int count = 0;
+  size_t bad = std::string_view::npos;
+  std::string why;
+};
+
+// The text of the word at i, up to the next space or comma.
+std::string word_at(std::string_view line, size_t i) {
+  size_t end = i;
+  while (end < line.size() && !is_space(line[end]) && line[end] != ',') ++end;
+  return std::string(line.substr(i, end - i));
+}
+
+template <class T>
+LineNumbers<T> read_numbers(std::string_view line) {
+  LineNumbers<T> r;
   size_t i = 0;
-  int n = 0;
   while (true) {
-    while (i < line.size() && (is_space(line[i]) || (n > 0 && line[i] == ','))) ++i;
-    if (i >= line.size()) return n;
-    if (n == 3) return -1;
+    while (i < line.size() && (is_space(line[i]) || (r.count > 0 && line[i] == ','))) ++i;
+    if (i >= line.size()) return r;
+    size_t start = i;
+    if (r.count == 3) { r.bad = start; r.why = "a fourth number '" + word_at(line, i) + "': a point is three numbers (x y z)"; return r; }
     if (line[i] == '+' && i + 1 < line.size() && line[i + 1] != '-') ++i;  // from_chars takes no '+'
     const char* begin = line.data() + i;
-    auto [ptr, ec] = std::from_chars(begin, line.data() + line.size(), out[n]);
-    if (ec == std::errc::result_out_of_range) {
-      out[n] = *begin == '-' ? -std::numeric_limits<T>::infinity() : std::numeric_limits<T>::infinity();
-      // from_chars leaves ptr past the number even when it is out of range
-    } else if (ec != std::errc()) {
-      return -1;
-    }
+    auto [ptr, ec] = std::from_chars(begin, line.data() + line.size(), r.v[r.count]);
+    if (ec == std::errc::result_out_of_range) r.v[r.count] = out_of_range<T>(begin, ptr);  // ptr is past the number
     i = static_cast<size_t>(ptr - line.data());
-    ++n;
-    if (i < line.size() && !is_space(line[i]) && line[i] != ',') return -1;
+    if (ec == std::errc::invalid_argument || (i < line.size() && !is_space(line[i]) && line[i] != ',')) {
+      r.bad = start;
+      r.why = "'" + word_at(line, start) + "' is not a number";
+      return r;
+    }
+    ++r.count;
   }
+}
+
+// The 1-based column, in characters, of byte i of line.
+size_t column(std::string_view line, size_t i) {
+  size_t col = 1;
+  for (size_t k = 0; k < i && k < line.size(); k += char_length(line, k)) ++col;
+  return col;
 }
 
 }  // namespace
 
 template <class T>
 bool parse_point(std::string_view text, T& x, T& y, T& z) {
-  T v[3];
-  if (read_numbers(text, v) != 3) return false;
-  x = v[0], y = v[1], z = v[2];
+  LineNumbers<T> r = read_numbers<T>(text);
+  if (r.count != 3 || r.bad != std::string_view::npos) return false;
+  x = r.v[0], y = r.v[1], z = r.v[2];
   return true;
 }
 
 template <class T>
-std::optional<Points<T>> parse_points(std::string_view text, std::string& error) {
+std::optional<Points<T>> parse_points(std::string_view text, PointsError& error) {
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
   Points<T> pts;
   size_t lines = static_cast<size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
   pts.x.reserve(lines);
@@ -57,17 +90,21 @@ std::optional<Points<T>> parse_points(std::string_view text, std::string& error)
     std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     ++line_no;
-    if (size_t hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
-    T v[3];
-    int n = read_numbers(line, v);
-    if (n == 0) continue;
-    if (n != 3) {
-      error = std::to_string(line_no) + ": expected three numbers (x y z, separated by spaces or commas)";
+    std::string_view data = line.substr(0, line.find('#'));
+    LineNumbers<T> r = read_numbers<T>(data);
+    if (r.count == 0 && r.bad == std::string_view::npos) continue;
+    if (r.bad == std::string_view::npos && r.count != 3) {
+      size_t last = data.find_last_not_of(" \t\r");
+      r.bad = last + 1;
+      r.why = "expected three numbers (x y z, separated by spaces or commas), found " + std::to_string(r.count);
+    }
+    if (r.bad != std::string_view::npos) {
+      error = {line_no, column(line, r.bad), r.why};
       return std::nullopt;
     }
-    pts.x.push_back(v[0]);
-    pts.y.push_back(v[1]);
-    pts.z.push_back(v[2]);
+    pts.x.push_back(r.v[0]);
+    pts.y.push_back(r.v[1]);
+    pts.z.push_back(r.v[2]);
   }
   return pts;
 }
@@ -81,8 +118,8 @@ void format_distance(T v, std::string& out) {
   out.push_back('\n');
 }
 
-template std::optional<Points<float>> parse_points<float>(std::string_view, std::string&);
-template std::optional<Points<double>> parse_points<double>(std::string_view, std::string&);
+template std::optional<Points<float>> parse_points<float>(std::string_view, PointsError&);
+template std::optional<Points<double>> parse_points<double>(std::string_view, PointsError&);
 template bool parse_point<float>(std::string_view, float&, float&, float&);
 template bool parse_point<double>(std::string_view, double&, double&, double&);
 template void format_distance<float>(float, std::string&);

@@ -1,8 +1,10 @@
 // Points files and distance output for `sdfc eval` (and, later, `sdfc probe`).
 //
 // A points file holds three numbers per line separated by spaces or commas;
-// '#' starts a comment; blank lines are skipped. Output is one distance per
-// line in input order, %.9g for float and %.17g for double.
+// '#' starts a comment; blank lines are skipped; a UTF-8 byte order mark at
+// the start is skipped. A number too large for T reads as an infinity of its
+// sign, one too small as a zero of its sign. Output is one distance per line
+// in input order, %.9g for float and %.17g for double.
 #pragma once
 #include <optional>
 #include <string>
@@ -17,10 +19,15 @@ struct Points {
   size_t size() const { return x.size(); }
 };
 
-// Parses text; on the first bad line returns nullopt and sets error to
-// "LINE: message".
+// Where a points file is wrong: 1-based line and column (in characters).
+struct PointsError {
+  size_t line = 0, col = 0;
+  std::string message;
+};
+
+// Parses text; on the first bad line returns nullopt and fills error.
 template <class T>
-std::optional<Points<T>> parse_points(std::string_view text, std::string& error);
+std::optional<Points<T>> parse_points(std::string_view text, PointsError& error);
 
 // Parses one "X,Y,Z" (commas or spaces); false when malformed.
 template <class T>

@@ -61,7 +61,7 @@ TEST(Cli, EvalPointsFileAndStdin) {
   std::string bad = temp_file("badpts.txt", "1 2 3\n1 2\n");
   std::string err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --points " + bad, &out, &err), 1);
-  EXPECT_NE(err.find("line 2"), std::string::npos) << err;
+  EXPECT_NE(err.find(bad + ":2:4: error: "), std::string::npos) << err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 1,2"), 2);
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 1,2,3 --points " + pts), 2);
 }
