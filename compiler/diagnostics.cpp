@@ -49,6 +49,23 @@ static std::string_view shown(std::string_view line, size_t i, size_t n) {
   return line.substr(i, n);
 }
 
+// The characters of a long line that are shown: a window that starts a
+// little before the span, so that one line of a 4 MiB file is not printed
+// whole for each of its diagnostics.
+struct Window {
+  size_t first = 0, last = 0;  // character indices, [first, last)
+  bool cut_before() const { return first > 0; }
+};
+static Window window(std::string_view line, size_t begin) {
+  constexpr size_t max_shown = 120, before = 40;
+  size_t chars = 0, begin_char = 0;
+  for (size_t i = 0; i < line.size(); i += char_length(line, i), ++chars)
+    if (i < begin) begin_char = chars + 1;
+  if (chars <= max_shown) return {0, chars};
+  size_t first = begin_char > before ? begin_char - before : 0;
+  return {first, std::min(chars, first + max_shown - 20)};
+}
+
 // The source line with a caret underline. The padding copies the line's tabs
 // and gives each character the width a terminal shows it with, so the carets
 // stand under the span after any non-ASCII text.
@@ -57,14 +74,17 @@ static void render_excerpt(const Source& src, Span span, bool colour, std::strin
   std::string_view line = src.line_text(lc.line);
   size_t begin = span.begin - src.line_start(lc.line);
   size_t end = span.end - src.line_start(lc.line);
-  std::string text, pad;
-  size_t carets = 0;
-  for (size_t i = 0; i < line.size(); i += char_length(line, i)) {
+  Window w = window(line, begin);
+  std::string text = w.cut_before() ? "..." : "", pad = w.cut_before() ? "   " : "";
+  size_t carets = 0, c = 0, i = 0;
+  for (; i < line.size() && c < w.last; i += char_length(line, i), ++c) {
+    if (c < w.first) continue;
     text += shown(line, i, char_length(line, i));
     size_t width = line[i] == '\t' ? 1 : static_cast<size_t>(char_width(line, i));
     if (i < begin) pad += line[i] == '\t' ? "\t" : std::string(width, ' ');
     else if (i < end) carets += width;
   }
+  if (i < line.size()) text += "...";
   std::string num = std::to_string(lc.line);
   out += " " + num + " | " + text + "\n";
   out += " " + std::string(num.size(), ' ') + " | " + pad;

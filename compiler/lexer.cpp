@@ -62,21 +62,29 @@ bool ends_expression(Tok t) {
 }
 
 // Characters that look like something the language has, or show as nothing.
-struct Lookalike { uint32_t cp; const char* name; const char* hint; };
+// An operator lookalike stands in for the operator it looks like (Eof: for
+// none), so the parser reads on as meant and one mistake is one error.
+struct Lookalike { uint32_t cp; const char* name; const char* hint; Tok stand_in; };
 constexpr Lookalike kLookalikes[] = {
-    {0x00A0, "a no-break space", "use a plain space"},
-    {0x200B, "an invisible zero width space", "delete it"},
-    {0x200C, "an invisible zero width non-joiner", "delete it"},
-    {0x200D, "an invisible zero width joiner", "delete it"},
-    {0x2060, "an invisible word joiner", "delete it"},
-    {0xFEFF, "a byte order mark", "one is allowed only at the very start of the file"},
-    {0x2212, "a minus sign", "write '-'"},
-    {0x2013, "an en dash", "write '-'"},
-    {0x2014, "an em dash", "write '-'"},
-    {0x00D7, "a multiplication sign", "write '*'"},
-    {0x00F7, "a division sign", "write '/'"},
-    {0x2215, "a division slash", "write '/'"},
+    {0x00A0, "a no-break space", "use a plain space", Tok::Eof},
+    {0x200B, "an invisible zero width space", "delete it", Tok::Eof},
+    {0x200C, "an invisible zero width non-joiner", "delete it", Tok::Eof},
+    {0x200D, "an invisible zero width joiner", "delete it", Tok::Eof},
+    {0x2060, "an invisible word joiner", "delete it", Tok::Eof},
+    {0xFEFF, "a byte order mark", "one is allowed only at the very start of the file", Tok::Eof},
+    {0x2212, "a minus sign", "write '-'", Tok::Minus},
+    {0x2013, "an en dash", "write '-'", Tok::Minus},
+    {0x2014, "an em dash", "write '-'", Tok::Minus},
+    {0x00D7, "a multiplication sign", "write '*'", Tok::Star},
+    {0x00F7, "a division sign", "write '/'", Tok::Slash},
+    {0x2215, "a division slash", "write '/'", Tok::Slash},
 };
+
+const Lookalike* lookalike(uint32_t cp) {
+  for (const Lookalike& l : kLookalikes)
+    if (l.cp == cp) return &l;
+  return nullptr;
+}
 
 // Hints for ASCII characters the language does not use.
 struct AsciiHint { char c; const char* hint; };
@@ -110,8 +118,7 @@ std::string describe_char(std::string_view text, size_t i) {
     return what;
   }
   std::snprintf(buf, sizeof buf, "U+%04X", static_cast<unsigned>(cp));
-  for (const Lookalike& l : kLookalikes)
-    if (l.cp == cp) return std::string(buf) + " (" + l.name + "): " + l.hint;
+  if (const Lookalike* l = lookalike(cp)) return std::string(buf) + " (" + l->name + "): " + l->hint;
   return "'" + std::string(text.substr(i, char_length(text, i))) + "' (" + buf +
          "): outside comments a scene is ASCII (names are letters, digits and '_')";
 }
@@ -236,7 +243,13 @@ class Lexer {
   void unexpected_char() {
     uint32_t start = at();
     std::string what = describe_char(text_, pos_);
+    const Lookalike* like = lookalike(code_point(text_, pos_));
     pos_ += char_length(text_, pos_);
+    if (like && like->stand_in != Tok::Eof) {
+      sink_.report(DiagId::E0101, {start, at()}, "unexpected character " + what);
+      push(like->stand_in, start, at());
+      return;
+    }
     while (pos_ < text_.size() && !starts_token_or_space(text_[pos_])) pos_ += char_length(text_, pos_);
     sink_.report(DiagId::E0101, {start, at()}, "unexpected character " + what);
   }

@@ -209,6 +209,23 @@ TEST(Messages, InvalidUtf8IsLocatedInCharacters) {
             "   |     ^\n");
 }
 
+TEST(Messages, ALongLineShowsAWindowAroundTheSpan) {
+  std::string pad(5000, ' ');
+  Compilation c = compile("t.sdf", "scene = sphere(1)" + pad + "+ qq" + pad + "\n");
+  auto d = only(c, DiagId::E0301);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(where(c, *d).col, 17u + 5000 + 3);
+  std::string text = render(*c.source, *d, false);
+  EXPECT_LT(text.size(), 400u) << text;
+  // The caret line ends with the carets, right under 'qq'.
+  size_t caret_line = text.rfind("   | ");
+  size_t carets = text.find("^^", caret_line);
+  ASSERT_NE(carets, std::string::npos) << text;
+  size_t source_line = text.find(" 1 | ");
+  EXPECT_EQ(text.substr(source_line + (carets - caret_line), 2), "qq") << text;
+  EXPECT_NE(text.find(" 1 | ..."), std::string::npos) << text;
+}
+
 // ---- characters that cannot start a token ----
 
 TEST(Messages, UnexpectedCharactersSayWhatToWrite) {
@@ -228,6 +245,8 @@ TEST(Messages, UnexpectedCharactersSayWhatToWrite) {
     EXPECT_EQ(where(c, *d).col, k.col) << k.text;
     EXPECT_EQ(d->span.end - d->span.begin, k.len) << k.text;
   }
+  // An operator lookalike reads as the operator: one mistake, one error.
+  EXPECT_EQ(diag_codes(compile("t.sdf", "scene = sphere(2 \xE2\x88\x92 1)\n")), std::vector<std::string>{"E0101"});
 }
 
 // ---- points files ----
