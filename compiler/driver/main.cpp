@@ -76,7 +76,7 @@ std::optional<Compilation> load(const std::string& path, bool need_scene = true)
   }
   Compilation c = compile(path == "-" ? "<stdin>" : path, std::move(text));
   bool colour = colour_stderr();
-  for (const Diagnostic& d : c.diags.all()) std::fputs(render(*c.source, d, colour).c_str(), stderr);
+  std::fputs(render_all(*c.source, c.diags, colour).c_str(), stderr);
   if (c.diags.has_errors()) {
     int n = c.diags.error_count();
     std::fprintf(stderr, "%d error%s\n", n, n == 1 ? "" : "s");
@@ -150,14 +150,16 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
     }
     return pts;
   }
-  std::string text, why, err;
+  std::string text, why;
   if (!read_file(args.points, text, why)) {
     std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
     return std::nullopt;
   }
+  PointsError err;
   auto parsed = parse_points<T>(text, err);
   if (!parsed)
-    std::fprintf(stderr, "%s: error: line %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.c_str());
+    std::fprintf(stderr, "%s:%zu:%zu: error: %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.line,
+                 err.col, err.message.c_str());
   return parsed;
 }
 
