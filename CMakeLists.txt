@@ -74,6 +74,7 @@ add_library(sdfc_compiler STATIC
   compiler/ir_dump.cpp
   compiler/compile.cpp
   compiler/glsl.cpp
+  compiler/shader_budget.cpp
   compiler/error_bound.cpp
 )
 target_include_directories(sdfc_compiler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compiler PRIVATE ${SDFC_GEN})
