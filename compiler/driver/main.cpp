@@ -24,6 +24,7 @@
 #include "interp.h"
 #include "png_writer.h"
 #include "renderer.h"
+#include "shader_budget.h"
 #include "points.h"
 #include "tape.h"
 
@@ -246,7 +247,26 @@ bool validated(const std::string& text, ShaderStage stage) {
   return check.ok;
 }
 
-int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
+// The shader budget (compiler/shader_budget.h), before any GL work: over the
+// hard limit render and probe refuse the scene (false); glsl, which compiles
+// nothing, only warns. Above the soft limit a warning; when the compile is
+// expected to take more than a second, a progress line.
+bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles) {
+  BudgetCheck b = check_shader_budget(measure_shader(s, frag), budget);
+  if (b.verdict == BudgetVerdict::OverHard && compiles) {
+    std::fprintf(stderr, "sdfc: error: %s\n", budget_error(b).c_str());
+    return false;
+  }
+  if (b.verdict == BudgetVerdict::OverHard)
+    std::fprintf(stderr, "sdfc: warning: %s; render and probe refuse shaders over %zu lines (--shader-budget)\n",
+                 budget_warning(b).c_str(), budget);
+  else if (b.verdict == BudgetVerdict::OverSoft)
+    std::fprintf(stderr, "sdfc: warning: %s\n", budget_warning(b).c_str());
+  if (compiles && b.estimate_s > kProgressSeconds) std::fprintf(stderr, "sdfc: %s\n", compile_progress(b).c_str());
+  return true;
+}
+
+int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_t budget) {
   refuse_input_as_output(path, out);
   std::string text;
   ShaderStage stage = vertex ? ShaderStage::Vertex : ShaderStage::Fragment;
@@ -255,7 +275,9 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex) {
   } else {
     auto c = load(path);
     if (!c) return kInputError;
-    text = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)}).source;
+    GlslShader frag = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)});
+    within_budget(*c->scene, frag, budget, false);
+    text = std::move(frag.source);
   }
   if (!validated(text, stage)) return kInternal;
   return write_output(out, text) ? kOk : kInputError;
@@ -304,6 +326,7 @@ struct RenderArgs {
   int frames = 1;
   std::vector<std::string> sets;
   bool verbose = false;
+  size_t shader_budget = kHardInlinedLines;
 };
 
 constexpr int kMaxFrames = 100000;
@@ -355,6 +378,7 @@ int cmd_render(const RenderArgs& a) {
   const Scene& s = *c->scene;
   std::vector<double> values = param_values(s, a.sets);
   GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
+  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
@@ -395,6 +419,7 @@ struct ProbeArgs {
   EvalArgs points;
   bool gradient = false, verbose = false;
   std::string backend = "auto";
+  size_t shader_budget = kHardInlinedLines;
 };
 
 int cmd_probe(const ProbeArgs& a) {
@@ -408,6 +433,7 @@ int cmd_probe(const ProbeArgs& a) {
   if (!pts) return kInputError;
   ShaderKind kind = a.gradient ? ShaderKind::ProbeGradient : ShaderKind::Probe;
   GlslShader frag = emit_fragment(s, {.kind = kind, .scene_name = base_name(a.points.scene)});
+  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
@@ -482,6 +508,7 @@ int run(int argc, char** argv) {
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");
+  rend->add_option("--shader-budget", ra.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->capture_default_str();
 
   ProbeArgs pa;
   auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
@@ -493,13 +520,17 @@ int run(int argc, char** argv) {
   prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
   prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
+  prob->add_option("--shader-budget", pa.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->capture_default_str();
 
   std::string glsl_path, glsl_out;
   bool glsl_vertex = false;
+  size_t glsl_budget = kHardInlinedLines;
   auto* glsl = app.add_subcommand("glsl", "Write the scene's GLSL fragment shader (validated by glslang)");
   glsl->add_option("SCENE", glsl_path, "the .sdf file ('-' for standard input)");
   glsl->add_option("-o,--output", glsl_out, "the output file (default: standard output)");
   glsl->add_flag("--vertex", glsl_vertex, "write the fullscreen-triangle vertex shader instead");
+  glsl->add_option("--shader-budget", glsl_budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -516,7 +547,7 @@ int run(int argc, char** argv) {
     if (*prob) return cmd_probe(pa);
     if (*glsl) {
       if (glsl_path.empty() && !glsl_vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
-      return cmd_glsl(glsl_path, glsl_out, glsl_vertex);
+      return cmd_glsl(glsl_path, glsl_out, glsl_vertex, glsl_budget);
     }
   } catch (const UsageError& e) {
     std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());

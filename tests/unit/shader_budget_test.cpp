@@ -1,2 +1,174 @@
-// Placeholder: filled in by the commit that adds these tests.
+// The shader budget (compiler/shader_budget.h): its measure of a shader, its
+// verdicts just under and just over each limit, and the command line's use of
+// it: render and probe refuse a shader over the hard limit before any GL work,
+// warn above the soft one, and glsl only warns.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "glsl.h"
+#include "shader_budget.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+ShaderSize of_lines(size_t inlined) { return {.map_lines = inlined, .inlined_lines = inlined}; }
+
+std::string spheres(int n) {
+  return "scene = union(for i in 0.." + std::to_string(n) +
+         " { translate(sphere(0.05 + 0.0001 * i), vec3(sin(i * 1.3) * 2, cos(i * 0.7) * 2, sin(i * 0.37) * 2)) })\n";
+}
+
+ShaderSize size_of(const std::string& text) {
+  Compilation c = compile_ok(text);
+  return measure_shader(*c.scene, emit_fragment(*c.scene, {.kind = ShaderKind::Render}));
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("sdfc_budget_" + std::to_string(::getpid()) + "_" + name);
+}
+
+std::string temp_scene(const std::string& name, const std::string& text) {
+  write_file(temp_path(name), text);
+  return temp_path(name).string();
+}
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(ShaderBudget, VerdictsJustUnderAndOverEachLimit) {
+  EXPECT_EQ(check_shader_budget(of_lines(kSoftInlinedLines)).verdict, BudgetVerdict::Within);
+  EXPECT_EQ(check_shader_budget(of_lines(kSoftInlinedLines + 1)).verdict, BudgetVerdict::OverSoft);
+  EXPECT_EQ(check_shader_budget(of_lines(kHardInlinedLines)).verdict, BudgetVerdict::OverSoft);
+  EXPECT_EQ(check_shader_budget(of_lines(kHardInlinedLines + 1)).verdict, BudgetVerdict::OverHard);
+  // A raised budget moves the hard limit; 0 removes it; the soft one stays.
+  EXPECT_EQ(check_shader_budget(of_lines(kHardInlinedLines + 1), kHardInlinedLines + 1).verdict, BudgetVerdict::OverSoft);
+  EXPECT_EQ(check_shader_budget(of_lines(kHardInlinedLines + 2), kHardInlinedLines + 1).verdict, BudgetVerdict::OverHard);
+  EXPECT_EQ(check_shader_budget(of_lines(100 * kHardInlinedLines), 0).verdict, BudgetVerdict::OverSoft);
+  // A lowered budget below the soft limit: over it is an error.
+  EXPECT_EQ(check_shader_budget(of_lines(10), 10).verdict, BudgetVerdict::Within);
+  EXPECT_EQ(check_shader_budget(of_lines(11), 10).verdict, BudgetVerdict::OverHard);
+}
+
+// The limits sit where the fitted curve passes about 2 s and about a minute.
+TEST(ShaderBudget, LimitsMatchTheMeasuredCurve) {
+  double soft = estimated_compile_seconds(of_lines(kSoftInlinedLines));
+  double hard = estimated_compile_seconds(of_lines(kHardInlinedLines));
+  EXPECT_GT(soft, 1.5);
+  EXPECT_LT(soft, 3.0);
+  EXPECT_GT(hard, 45.0);
+  EXPECT_LT(hard, 90.0);
+  EXPECT_LT(estimated_compile_seconds(of_lines(kSoftInlinedLines / 2)), soft);
+}
+
+TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
+  Compilation c = compile_ok(spheres(3));
+  GlslShader frag = emit_fragment(*c.scene, {.kind = ShaderKind::Render});
+  ShaderSize s = measure_shader(*c.scene, frag);
+  EXPECT_EQ(s.map_lines, static_cast<size_t>(std::count_if(frag.line_node.begin(), frag.line_node.end(),
+                                                           [](int n) { return n >= 0; })));
+  EXPECT_EQ(s.inlined_lines, s.map_lines);  // no helpers
+  EXPECT_EQ(s.bytes, frag.source.size());
+  EXPECT_EQ(s.lines, frag.line_node.size());
+  EXPECT_EQ(s.nodes, c.scene->ir.size());
+  EXPECT_GT(size_of(spheres(6)).map_lines, s.map_lines);
+  // Each noise call is the noise helper inlined: far more than its one line.
+  ShaderSize noisy = size_of("scene = sphere(1) + 0.1 * noise(p) + 0.1 * noise(2 * p)\n");
+  EXPECT_GT(noisy.inlined_lines, noisy.map_lines + 2 * 20);
+  ShaderSize noisier = size_of("scene = sphere(1) + 0.1 * noise(p) + 0.1 * noise(2 * p) + 0.1 * noise(3 * p)\n");
+  EXPECT_GT(noisier.inlined_lines - noisier.map_lines, noisy.inlined_lines - noisy.map_lines);
+}
+
+TEST(ShaderBudget, MessagesNameTheSizeTheEstimateAndTheBudget) {
+  BudgetCheck c = check_shader_budget(of_lines(kHardInlinedLines + 1));
+  std::string n = std::to_string(kHardInlinedLines + 1);
+  EXPECT_TRUE(has(budget_error(c), n + " lines")) << budget_error(c);
+  EXPECT_TRUE(has(budget_error(c), "the budget is " + std::to_string(kHardInlinedLines) + " lines")) << budget_error(c);
+  EXPECT_TRUE(has(budget_error(c), "--shader-budget")) << budget_error(c);
+  EXPECT_TRUE(has(budget_error(c), describe_seconds(c.estimate_s))) << budget_error(c);
+  EXPECT_TRUE(has(budget_warning(c), n + " lines")) << budget_warning(c);
+  EXPECT_TRUE(has(compile_progress(c), n + " lines")) << compile_progress(c);
+  EXPECT_EQ(describe_seconds(12), "12 s");
+  EXPECT_EQ(describe_seconds(150), "2.5 minutes");
+  EXPECT_EQ(describe_seconds(2 * 3600), "2 hours");
+}
+
+// Over the hard budget, render and probe stop before any GL work (-v would
+// name the context) and write nothing; a raised budget lets the scene through.
+TEST(ShaderBudget, RenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
+  std::string scene = temp_scene("three.sdf", spheres(3));
+  size_t lines = size_of(spheres(3)).inlined_lines, budget = lines - 1;
+  std::filesystem::path png = temp_path("three.png");
+  std::filesystem::remove(png);
+  std::string out, err, flag = " --shader-budget " + std::to_string(budget);
+  EXPECT_EQ(run_sdfc("render -v " + scene + " --size 8x8 -o " + png.string() + flag, &out, &err), 1);
+  EXPECT_TRUE(has(err, std::to_string(lines) + " lines")) << err;
+  EXPECT_TRUE(has(err, "the budget is " + std::to_string(budget) + " lines")) << err;
+  EXPECT_FALSE(has(err, "Core Profile")) << err;
+  EXPECT_FALSE(std::filesystem::exists(png));
+  EXPECT_EQ(run_sdfc("probe -v " + scene + " --at 0,0,0" + flag, &out, &err), 1);
+  EXPECT_TRUE(has(err, "the budget is " + std::to_string(budget) + " lines")) << err;
+  EXPECT_TRUE(out.empty());
+
+  int rc = run_sdfc("render " + scene + " --size 8x8 -o " + png.string() + " --shader-budget " + std::to_string(lines), &out, &err);
+  if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
+  EXPECT_EQ(rc, 0) << err;
+  EXPECT_TRUE(std::filesystem::exists(png));
+  EXPECT_FALSE(has(err, "warning")) << err;
+  EXPECT_EQ(run_sdfc("probe " + scene + " --at 0,0,0 --shader-budget 0", &out, &err), 0) << err;
+  std::filesystem::remove(png);
+}
+
+// glsl compiles nothing with GL: over either limit it warns and writes the
+// shader all the same.
+TEST(ShaderBudget, GlslOnlyWarns) {
+  std::string scene = temp_scene("three_glsl.sdf", spheres(3));
+  size_t lines = size_of(spheres(3)).inlined_lines;
+  std::filesystem::path frag = temp_path("three.frag");
+  std::string out, err;
+  EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string() + " --shader-budget " + std::to_string(lines - 1), &out, &err), 0);
+  EXPECT_TRUE(has(err, "warning")) << err;
+  EXPECT_TRUE(has(err, "render and probe refuse shaders over " + std::to_string(lines - 1) + " lines")) << err;
+  EXPECT_TRUE(std::filesystem::exists(frag));
+  EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string(), &out, &err), 0);
+  EXPECT_TRUE(err.empty()) << err;
+  std::filesystem::remove(frag);
+}
+
+// Just over the soft limit: glsl warns with the estimate; just under, no word.
+TEST(ShaderBudget, WarnsJustOverTheSoftLimit) {
+  int n = static_cast<int>(kSoftInlinedLines / 12);  // about 11 lines a sphere
+  while (size_of(spheres(n + 1)).inlined_lines <= kSoftInlinedLines) ++n;
+  ASSERT_GT(size_of(spheres(n + 1)).inlined_lines, kSoftInlinedLines);
+  std::filesystem::path frag = temp_path("soft.frag");
+  std::string out, err;
+  EXPECT_EQ(run_sdfc("glsl " + temp_scene("under.sdf", spheres(n)) + " -o " + frag.string(), &out, &err), 0);
+  EXPECT_FALSE(has(err, "warning")) << err;
+  EXPECT_EQ(run_sdfc("glsl " + temp_scene("over.sdf", spheres(n + 1)) + " -o " + frag.string(), &out, &err), 0);
+  ShaderSize over = size_of(spheres(n + 1));
+  EXPECT_TRUE(has(err, "warning: this shader has " + std::to_string(over.inlined_lines) + " lines")) << err;
+  EXPECT_TRUE(has(err, describe_seconds(estimated_compile_seconds(over)))) << err;
+  std::filesystem::remove(frag);
+}
+
+// A probe whose compile is expected to pass a second says so while it runs,
+// and still answers as the interpreter does.
+TEST(ShaderBudget, ProbeShowsProgressForASlowCompile) {
+  int n = 50;
+  while (estimated_compile_seconds(size_of(spheres(n))) <= kProgressSeconds) n += 5;
+  std::string scene = temp_scene("slow.sdf", spheres(n)), out, err, cpu;
+  int rc = run_sdfc("probe " + scene + " --at 5,5,5", &out, &err);
+  if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_TRUE(has(err, "sdfc: compiling the shader: " + std::to_string(size_of(spheres(n)).inlined_lines) + " lines"))
+      << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 5,5,5", &cpu), 0);
+  EXPECT_NEAR(std::stod(out), std::stod(cpu), 1e-4);
+  ASSERT_EQ(run_sdfc("probe " + temp_scene("quick.sdf", spheres(3)) + " --at 5,5,5", &out, &err), 0);
+  EXPECT_FALSE(has(err, "compiling the shader")) << err;
+}
+
+}  // namespace
+}  // namespace sdf::test
