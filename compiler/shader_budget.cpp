@@ -59,9 +59,19 @@ size_t inlined_cost(const std::string& name, const std::map<std::string, std::st
 
 }  // namespace
 
-ShaderSize measure_shader(const Scene& scene, const GlslShader& shader) {
+size_t map_calls(ShaderKind kind) {
+  switch (kind) {
+    case ShaderKind::Render: return kRenderMapCalls;
+    case ShaderKind::Probe: return 1;
+    case ShaderKind::ProbeGradient: return 7;
+  }
+  return kRenderMapCalls;
+}
+
+ShaderSize measure_shader(const Scene& scene, const GlslShader& shader, ShaderKind kind) {
   ShaderSize s{.nodes = scene.ir.size(), .bytes = shader.source.size()};
   s.lines = static_cast<size_t>(std::count(shader.source.begin(), shader.source.end(), '\n'));
+  s.map_calls = map_calls(kind);
   auto bodies = helper_bodies(shader.source);
   std::map<std::string, size_t> memo;
   size_t at = 0;
@@ -79,13 +89,18 @@ ShaderSize measure_shader(const Scene& scene, const GlslShader& shader) {
 }
 
 double estimated_compile_seconds(const ShaderSize& size) {
-  return kBaseSeconds + kCoefficient * std::pow(static_cast<double>(size.inlined_lines), kExponent);
+  return kBaseSeconds + kCoefficient * static_cast<double>(std::max<size_t>(1, size.map_calls)) *
+                            std::pow(static_cast<double>(size.inlined_lines), kExponent);
+}
+
+double render_seconds_at(size_t inlined_lines) {
+  return estimated_compile_seconds({.inlined_lines = inlined_lines, .map_calls = kRenderMapCalls});
 }
 
 BudgetCheck check_shader_budget(const ShaderSize& size, size_t hard_limit) {
   BudgetCheck c{.size = size, .estimate_s = estimated_compile_seconds(size), .hard_limit = hard_limit};
-  if (hard_limit != 0 && size.inlined_lines > hard_limit) c.verdict = BudgetVerdict::OverHard;
-  else if (size.inlined_lines > kSoftInlinedLines) c.verdict = BudgetVerdict::OverSoft;
+  if (hard_limit != 0 && c.estimate_s > render_seconds_at(hard_limit)) c.verdict = BudgetVerdict::OverHard;
+  else if (c.estimate_s > render_seconds_at(kSoftInlinedLines)) c.verdict = BudgetVerdict::OverSoft;
   return c;
 }
 
@@ -105,7 +120,8 @@ std::string budget_warning(const BudgetCheck& c) {
 std::string budget_error(const BudgetCheck& c) {
   return "the scene's shader is too large to compile in reasonable time: " + std::to_string(c.size.inlined_lines) +
          " lines (map() with its helpers inlined), estimated " + describe_seconds(c.estimate_s) + " on llvmpipe; the budget is " +
-         std::to_string(c.hard_limit) + " lines (--shader-budget to raise it, 0 for no limit)";
+         std::to_string(c.hard_limit) + " lines, about " + describe_seconds(render_seconds_at(c.hard_limit)) +
+         " in a render (--shader-budget to raise it, 0 for no limit)";
 }
 
 std::string compile_progress(const BudgetCheck& c) {

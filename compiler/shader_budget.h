@@ -8,7 +8,9 @@
 // of map() in the template is a full copy, and its cold compile (the GLSL
 // front end at link, LLVM's JIT at the first draw) grows faster than
 // linearly with the inlined map(): tests/bench/compile_bench.cpp measures it and fits
-// the curve below, t = kBaseSeconds + kCoefficient * inlined_lines^kExponent.
+// the curve below, t = kBaseSeconds + kCoefficient * map_calls * inlined_lines^kExponent
+// (linear in the copies: a probe, one call, took 0.71 s where the render, 7,
+// took 5.7 s, and the gradient probe, 7, 5.1 s).
 // The budget is policy on that curve: above kSoftInlinedLines (about 2 s) sdfc
 // warns; above kHardInlinedLines (about a minute) render and probe refuse the
 // scene before making a GL context. The limits are on inlined lines because
@@ -30,15 +32,22 @@
 
 namespace sdf {
 
+// The render template's call sites of map(): the march and six normal taps.
+inline constexpr size_t kRenderMapCalls = 7;
+
 struct ShaderSize {
   size_t nodes = 0;           // IR nodes of the scene (after compaction)
   size_t map_lines = 0;       // SSA lines of map(): one per non-leaf IR node
   size_t inlined_lines = 0;  // lines of map() with each helper call counted as its inlined statements
+  size_t map_calls = kRenderMapCalls;  // call sites of map() in the shader, each a full copy once inlined
   size_t lines = 0;           // lines of the whole shader
   size_t bytes = 0;
 };
 
-ShaderSize measure_shader(const Scene& scene, const GlslShader& shader);
+// The call sites of map() in each template (compiler/glsl/*.glsl): a test
+// checks them against the emitted text.
+size_t map_calls(ShaderKind kind);
+ShaderSize measure_shader(const Scene& scene, const GlslShader& shader, ShaderKind kind);
 
 // The fitted curve, from tests/bench/compile_bench.cpp on llvmpipe (LLVM 15,
 // 2 cores), process CPU seconds for a cold compile and first draw.
@@ -48,9 +57,13 @@ ShaderSize measure_shader(const Scene& scene, const GlslShader& shader);
 // (typically within a factor of 1.6; smooth-union chains compile up to 2x
 // faster than it says, which errs on the side of warning).
 inline constexpr double kBaseSeconds = 0.1;
-inline constexpr double kCoefficient = 2.7e-6;
+inline constexpr double kCoefficient = 2.7e-6 / kRenderMapCalls;
 inline constexpr double kExponent = 1.8;
 double estimated_compile_seconds(const ShaderSize& size);
+// The estimate for a render shader whose map() has this many inlined lines:
+// the limits below are in these terms, so a shader with fewer copies of
+// map() (a probe) may have more lines for the same time.
+double render_seconds_at(size_t inlined_lines);
 
 // The budget on inlined lines of map(): the soft limit is fixed (it says how long
 // the compile will take, whatever the policy); the hard one is the

@@ -251,8 +251,8 @@ bool validated(const std::string& text, ShaderStage stage) {
 // hard limit render and probe refuse the scene (false); glsl, which compiles
 // nothing, only warns. Above the soft limit a warning; when the compile is
 // expected to take more than a second, a progress line.
-bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles) {
-  BudgetCheck b = check_shader_budget(measure_shader(s, frag), budget);
+bool within_budget(const Scene& s, const GlslShader& frag, ShaderKind kind, size_t budget, bool compiles) {
+  BudgetCheck b = check_shader_budget(measure_shader(s, frag, kind), budget);
   if (b.verdict == BudgetVerdict::OverHard && compiles) {
     std::fprintf(stderr, "sdfc: error: %s\n", budget_error(b).c_str());
     return false;
@@ -276,7 +276,7 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
     auto c = load(path);
     if (!c) return kInputError;
     GlslShader frag = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)});
-    within_budget(*c->scene, frag, budget, false);
+    within_budget(*c->scene, frag, ShaderKind::Render, budget, false);
     text = std::move(frag.source);
   }
   if (!validated(text, stage)) return kInternal;
@@ -378,7 +378,7 @@ int cmd_render(const RenderArgs& a) {
   const Scene& s = *c->scene;
   std::vector<double> values = param_values(s, a.sets);
   GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
-  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
+  if (!within_budget(s, frag, ShaderKind::Render, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
@@ -433,7 +433,7 @@ int cmd_probe(const ProbeArgs& a) {
   if (!pts) return kInputError;
   ShaderKind kind = a.gradient ? ShaderKind::ProbeGradient : ShaderKind::Probe;
   GlslShader frag = emit_fragment(s, {.kind = kind, .scene_name = base_name(a.points.scene)});
-  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
+  if (!within_budget(s, frag, kind, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);

@@ -99,7 +99,7 @@ Row measure(const sdf::gl::Context& ctx, const std::string& family, int n) {
   }
   sdf::GlslShader frag = sdf::emit_fragment(*c.scene, {.kind = sdf::ShaderKind::Render, .scene_name = family});
   std::string vert = sdf::emit_vertex(), log;
-  Row r{family, n, sdf::measure_shader(*c.scene, frag), {}, {}};
+  Row r{family, n, sdf::measure_shader(*c.scene, frag, sdf::ShaderKind::Render), {}, {}};
   bool linked = false, drawn = false;
   r.link = timed([&] { linked = compile_and_link(ctx.api(), vert, frag.source); });
   r.render = timed([&] { drawn = sdf::gl::render(ctx, vert, frag.source, {.width = 16, .height = 16, .tile = 256, .uniforms = {}}, log).has_value(); });
@@ -191,13 +191,14 @@ void print_budget_fit(const std::vector<Row>& rows) {
   double sum = 0, sum2 = 0, n = 0;
   for (const Row& r : rows) {
     if (r.render.cpu < 0.5) continue;
-    double lc = std::log(r.render.cpu - sdf::kBaseSeconds) - sdf::kExponent * std::log(double(r.size.inlined_lines));
+    double lc = std::log((r.render.cpu - sdf::kBaseSeconds) / double(r.size.map_calls)) -
+                sdf::kExponent * std::log(double(r.size.inlined_lines));
     sum += lc, sum2 += lc * lc, n += 1;
   }
   if (n < 1) return;
   double c = std::exp(sum / n), err = std::exp(std::sqrt(std::max(0.0, sum2 / n - (sum / n) * (sum / n))));
-  auto lines_at = [&](double s) { return std::pow((s - sdf::kBaseSeconds) / c, 1 / sdf::kExponent); };
-  std::printf("\nAt the budget's exponent %.2f: t = %.2f + %.3g * inlined_lines^%.2f (typically within a factor of %.2f); "
+  auto lines_at = [&](double s) { return std::pow((s - sdf::kBaseSeconds) / (c * sdf::kRenderMapCalls), 1 / sdf::kExponent); };
+  std::printf("\nAt the budget's exponent %.2f: t = %.2f + %.3g * map_calls * inlined_lines^%.2f (typically within a factor of %.2f); "
               "2 s at %.0f lines, 60 s at %.0f lines. compiler/shader_budget.h has C = %.3g, soft %zu, hard %zu.\n",
               sdf::kExponent, sdf::kBaseSeconds, c, sdf::kExponent, err, lines_at(2), lines_at(60), sdf::kCoefficient,
               sdf::kSoftInlinedLines, sdf::kHardInlinedLines);

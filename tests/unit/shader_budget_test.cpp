@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 #include "glsl.h"
@@ -22,9 +23,9 @@ std::string spheres(int n) {
          " { translate(sphere(0.05 + 0.0001 * i), vec3(sin(i * 1.3) * 2, cos(i * 0.7) * 2, sin(i * 0.37) * 2)) })\n";
 }
 
-ShaderSize size_of(const std::string& text) {
+ShaderSize size_of(const std::string& text, ShaderKind kind = ShaderKind::Render) {
   Compilation c = compile_ok(text);
-  return measure_shader(*c.scene, emit_fragment(*c.scene, {.kind = ShaderKind::Render}));
+  return measure_shader(*c.scene, emit_fragment(*c.scene, {.kind = kind}), kind);
 }
 
 std::filesystem::path temp_path(const std::string& name) {
@@ -66,19 +67,47 @@ TEST(ShaderBudget, LimitsMatchTheMeasuredCurve) {
 TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
   Compilation c = compile_ok(spheres(3));
   GlslShader frag = emit_fragment(*c.scene, {.kind = ShaderKind::Render});
-  ShaderSize s = measure_shader(*c.scene, frag);
+  ShaderSize s = measure_shader(*c.scene, frag, ShaderKind::Render);
   EXPECT_EQ(s.map_lines, static_cast<size_t>(std::count_if(frag.line_node.begin(), frag.line_node.end(),
                                                            [](int n) { return n >= 0; })));
   EXPECT_EQ(s.inlined_lines, s.map_lines);  // no helpers
   EXPECT_EQ(s.bytes, frag.source.size());
   EXPECT_EQ(s.lines, frag.line_node.size());
   EXPECT_EQ(s.nodes, c.scene->ir.size());
+  EXPECT_EQ(s.map_calls, kRenderMapCalls);
+  // One copy of map() compiles faster than seven: the probe may be larger.
+  ShaderSize probe = size_of(spheres(3), ShaderKind::Probe);
+  probe.inlined_lines = kHardInlinedLines + 1;
+  EXPECT_EQ(check_shader_budget(probe).verdict, BudgetVerdict::OverSoft);
   EXPECT_GT(size_of(spheres(6)).map_lines, s.map_lines);
   // Each noise call is the noise helper inlined: far more than its one line.
   ShaderSize noisy = size_of("scene = sphere(1) + 0.1 * noise(p) + 0.1 * noise(2 * p)\n");
   EXPECT_GT(noisy.inlined_lines, noisy.map_lines + 2 * 20);
   ShaderSize noisier = size_of("scene = sphere(1) + 0.1 * noise(p) + 0.1 * noise(2 * p) + 0.1 * noise(3 * p)\n");
   EXPECT_GT(noisier.inlined_lines - noisier.map_lines, noisy.inlined_lines - noisy.map_lines);
+}
+
+// map_calls() against the templates: "map(" outside comments, less the
+// definition (the probe's two branches are #ifdef SDF_GRADIENT ... #else).
+size_t map_call_sites(const std::string& src) {
+  size_t n = 0, at = 0;
+  while (at < src.size()) {
+    size_t eol = std::min(src.find('\n', at), src.size());
+    std::string line = src.substr(at, eol - at);
+    line = line.substr(0, line.find("//"));
+    for (size_t k = line.find("map("); k != std::string::npos; k = line.find("map(", k + 1))
+      n += (k == 0 || !(std::isalnum(static_cast<unsigned char>(line[k - 1])) || line[k - 1] == '_'));
+    at = eol + 1;
+  }
+  return n - 1;
+}
+
+TEST(ShaderBudget, MapCallsMatchTheTemplates) {
+  Compilation c = compile_ok(spheres(2));
+  EXPECT_EQ(map_call_sites(emit_fragment(*c.scene, {.kind = ShaderKind::Render}).source), map_calls(ShaderKind::Render));
+  size_t probe_both = map_call_sites(emit_fragment(*c.scene, {.kind = ShaderKind::Probe}).source);
+  EXPECT_EQ(probe_both, map_calls(ShaderKind::Probe) + map_calls(ShaderKind::ProbeGradient));
+  EXPECT_EQ(map_calls(ShaderKind::Render), kRenderMapCalls);
 }
 
 TEST(ShaderBudget, MessagesNameTheSizeTheEstimateAndTheBudget) {
@@ -108,7 +137,8 @@ TEST(ShaderBudget, RenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
   EXPECT_TRUE(has(err, "the budget is " + std::to_string(budget) + " lines")) << err;
   EXPECT_FALSE(has(err, "Core Profile")) << err;
   EXPECT_FALSE(std::filesystem::exists(png));
-  EXPECT_EQ(run_sdfc("probe -v " + scene + " --at 0,0,0" + flag, &out, &err), 1);
+  // The gradient probe compiles map() as often as a render does.
+  EXPECT_EQ(run_sdfc("probe -v --gradient " + scene + " --at 0,0,0" + flag, &out, &err), 1);
   EXPECT_TRUE(has(err, "the budget is " + std::to_string(budget) + " lines")) << err;
   EXPECT_TRUE(out.empty());
 
@@ -157,12 +187,12 @@ TEST(ShaderBudget, WarnsJustOverTheSoftLimit) {
 // and still answers as the interpreter does.
 TEST(ShaderBudget, ProbeShowsProgressForASlowCompile) {
   int n = 50;
-  while (estimated_compile_seconds(size_of(spheres(n))) <= kProgressSeconds) n += 5;
+  while (estimated_compile_seconds(size_of(spheres(n), ShaderKind::Probe)) <= kProgressSeconds) n += 50;
   std::string scene = temp_scene("slow.sdf", spheres(n)), out, err, cpu;
   int rc = run_sdfc("probe " + scene + " --at 5,5,5", &out, &err);
   if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
   ASSERT_EQ(rc, 0) << err;
-  EXPECT_TRUE(has(err, "sdfc: compiling the shader: " + std::to_string(size_of(spheres(n)).inlined_lines) + " lines"))
+  EXPECT_TRUE(has(err, "sdfc: compiling the shader: " + std::to_string(size_of(spheres(n), ShaderKind::Probe).inlined_lines) + " lines"))
       << err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 5,5,5", &cpu), 0);
   EXPECT_NEAR(std::stod(out), std::stod(cpu), 1e-4);
