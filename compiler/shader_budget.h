@@ -9,8 +9,9 @@
 // front end at link, LLVM's JIT at the first draw) grows faster than
 // linearly with the inlined map(): tests/bench/compile_bench.cpp measures it and fits
 // the curve below, t = kBaseSeconds + kCoefficient * map_calls * inlined_lines^kExponent
-// (linear in the copies: a probe, one call, took 0.71 s where the render, 7,
-// took 5.7 s, and the gradient probe, 7, 5.1 s).
+// (linear in the copies: with six normal taps inlined, a probe, one call,
+// took 0.71 s where the render, 7, took 5.7 s, and the gradient probe, 7,
+// 5.1 s; the render now calls map() twice, the march and the normal's loop).
 // The budget is policy on that curve: above kSoftInlinedLines (about 2 s) sdfc
 // warns; above kHardInlinedLines (about a minute) render and probe refuse the
 // scene before making a GL context. The limits are on inlined lines because
@@ -32,8 +33,9 @@
 
 namespace sdf {
 
-// The render template's call sites of map(): the march and six normal taps.
-inline constexpr size_t kRenderMapCalls = 7;
+// The render template's call sites of map(): the march and the normal's loop
+// of six taps (one call site: a loop the driver cannot unroll).
+inline constexpr size_t kRenderMapCalls = 2;
 
 struct ShaderSize {
   size_t nodes = 0;           // IR nodes of the scene (after compaction)
@@ -51,13 +53,14 @@ ShaderSize measure_shader(const Scene& scene, const GlslShader& shader, ShaderKi
 
 // The fitted curve, from tests/bench/compile_bench.cpp on llvmpipe (LLVM 15,
 // 2 cores), process CPU seconds for a cold compile and first draw.
-// The exponent is the slope of the largest sizes (unions of spheres 1.78,
-// fbm-heavy scenes 1.97 from 4,102 to 12,302 lines); the coefficient is the
-// least-squares fit at that slope over every row that took 0.5 s or more
-// (typically within a factor of 1.6; smooth-union chains compile up to 2x
-// faster than it says, which errs on the side of warning).
+// The exponent is the slope of the largest sizes (unions of spheres 1.8-1.9,
+// fbm-heavy scenes 1.2-2.0); the coefficient matches the steepest shape, a
+// union of 1,000 spheres (10,997 lines, 12 s in a render), so the estimate
+// errs towards warning for the others (smooth-union chains and fbm compile
+// 2-4x faster than it says). A least-squares fit over every shape gives
+// 1.58e-7, which under-estimates the large unions by 2x.
 inline constexpr double kBaseSeconds = 0.1;
-inline constexpr double kCoefficient = 2.7e-6 / kRenderMapCalls;
+inline constexpr double kCoefficient = 3.3e-7;  // per copy of map()
 inline constexpr double kExponent = 1.8;
 double estimated_compile_seconds(const ShaderSize& size);
 // The estimate for a render shader whose map() has this many inlined lines:
@@ -68,10 +71,11 @@ double render_seconds_at(size_t inlined_lines);
 // The budget on inlined lines of map(): the soft limit is fixed (it says how long
 // the compile will take, whatever the policy); the hard one is the
 // --shader-budget flag, 0 for no limit.
-// 1,800 lines: about 2 s; 12,000: about 60 s (a measured 30-call fbm scene,
-// 12,302 lines, took 68 s).
-inline constexpr size_t kSoftInlinedLines = 1800;
-inline constexpr size_t kHardInlinedLines = 12000;
+// 3,900 lines: about 2 s; 26,000: about 60 s in a render (a measured union
+// of 1,000 spheres, 10,997 lines, took 12 s; the slope of that shape puts
+// 26,000 lines at about 65 s).
+inline constexpr size_t kSoftInlinedLines = 3900;
+inline constexpr size_t kHardInlinedLines = 26000;
 
 enum class BudgetVerdict { Within, OverSoft, OverHard };
 

@@ -142,10 +142,19 @@ const float SDF_FAR = 40.0;
 bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
 bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
+// The six taps of the central difference as one call of map() in a loop
+// whose start the driver cannot know (iResolution.z is 1 at run time), so it
+// is not unrolled: Mesa inlines every call, and one copy instead of six
+// halves llvmpipe's compile. Tap i moves along axis i/2, + then -; the sums
+// are exactly the differences map(q + e) - map(q - e).
 vec3 sdf_normal(vec3 q) {
-  const vec2 e = vec2(0.0005, 0.0);
-  return normalize(vec3(map(q + e.xyy) - map(q - e.xyy), map(q + e.yxy) - map(q - e.yxy),
-                        map(q + e.yyx) - map(q - e.yyx)));
+  vec3 n = vec3(0.0);
+  for (int i = min(int(iResolution.z), 0); i < 6; i++) {
+    vec3 e = vec3(0.0);
+    e[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
+    n += e * map(q + 0.0005 * e);
+  }
+  return normalize(n);
 }
 
 void main() {
