@@ -147,10 +147,13 @@ TEST(Glsl, LoopsPerPixelStayUnderLlvmpipesLimit) {
   int steps = std::atoi(s.c_str() + at + 26);
   EXPECT_GT(steps, 0);
   EXPECT_LE(steps, 65535);
-  // one loop in the whole shader: map() is straight-line code
+  // two loops in the whole shader, one after the other: the march and the
+  // normal's six taps; map() is straight-line code
   size_t loops = 0;
   for (size_t i = s.find("for ("); i != std::string::npos; i = s.find("for (", i + 1)) ++loops;
-  EXPECT_EQ(loops, 1u);
+  EXPECT_EQ(loops, 2u);
+  EXPECT_NE(s.find("i < 6; i++"), std::string::npos);
+  EXPECT_LE(steps + 6, 65535);
 }
 
 TEST(Glsl, VertexShaderPassesBoth) {
