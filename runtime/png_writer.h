@@ -1,17 +1,22 @@
-// PNG output with libpng, written safely: to a temporary file in the same
-// folder, then renamed over the target, so an interrupted write leaves any
-// previous file intact.
+// PNG encoding with libpng. Takes an RGBA8 image; gives its PNG bytes, handed
+// in order to a sink as they are made (so a large image is never held twice in
+// memory). Where the bytes go, and how a file is replaced safely, is the
+// driver's output module's business (compiler/driver/output.h).
 #pragma once
+#include <cstddef>
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "renderer.h"
 
 namespace sdf::gl {
 
-bool write_png(const std::string& path, const Image& image, std::string& why);
+// Called with each run of bytes; returns false to stop (the error is the sink's).
+using ByteSink = std::function<bool(std::string_view bytes)>;
 
-// A hidden temporary name in the folder of path ("dir/.name.sdfc-PID.tmp"),
-// for writes that finish with a rename over path.
-std::string temp_path_beside(const std::string& path);
+// False when libpng fails (why says so) or the sink refused bytes (why is
+// left empty: the sink knows its own error).
+bool write_png(const Image& image, const ByteSink& sink, std::string& why);
 
 }  // namespace sdf::gl

@@ -113,16 +113,22 @@ class Target {
   bool ok_ = false;
 };
 
-// One draw per tile of the rectangle, each finished before the next.
-void draw_tiles(const Api& gl, int width, int height, int tile) {
+// One draw per tile of the rectangle, each finished before the next; false
+// when cancel asked to stop after a tile.
+bool draw_tiles(const Api& gl, int width, int height, int tile, Cancel* cancel = nullptr) {
+  if (cancel) cancel->armed.store(1);
+  bool stopped = false;
   gl.Enable(GL_SCISSOR_TEST);
-  for (int y = 0; y < height; y += tile)
-    for (int x = 0; x < width; x += tile) {
+  for (int y = 0; y < height && !stopped; y += tile)
+    for (int x = 0; x < width && !stopped; x += tile) {
       gl.Scissor(x, y, std::min(tile, width - x), std::min(tile, height - y));
       gl.DrawArrays(GL_TRIANGLES, 0, 3);
       gl.Finish();
+      stopped = cancel && cancel->requested.load() != 0;
     }
   gl.Disable(GL_SCISSOR_TEST);
+  if (cancel) cancel->armed.store(0);
+  return !stopped;
 }
 
 }  // namespace
@@ -142,7 +148,10 @@ std::optional<Image> render(const Context& ctx, const std::string& vertex, const
     return std::nullopt;
   }
   prog.use(o.uniforms, o.width, o.height);
-  draw_tiles(gl, o.width, o.height, std::max(16, o.tile));
+  if (!draw_tiles(gl, o.width, o.height, std::max(16, o.tile), o.cancel)) {
+    log = "cancelled";
+    return std::nullopt;
+  }
   Image img{o.width, o.height, std::vector<uint8_t>(static_cast<size_t>(o.width) * static_cast<size_t>(o.height) * 4)};
   gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
   gl.ReadPixels(0, 0, o.width, o.height, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());

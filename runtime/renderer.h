@@ -6,7 +6,15 @@
 // draws the probe shader over a float texture of points and reads back one
 // float per point (four with the gradient). Shader compile and link failures
 // return the driver's log.
+//
+// A render can be stopped between tiles: while it draws, render() sets
+// cancel->armed, and after each tile's glFinish it stops when
+// cancel->requested is nonzero, returning nullopt with the log "cancelled"
+// (the caller tells this from a failure by cancel->requested). Outside the
+// tile loop (the shader compile, the read-back) armed is 0, so a signal
+// handler knows the render cannot stop soon and may exit at once.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -27,10 +35,17 @@ struct Image {
   std::vector<uint8_t> rgba;  // top row first
 };
 
+// Written by a signal handler, read by render(): lock-free atomics only.
+struct Cancel {
+  std::atomic<int> requested{0};  // nonzero (a signal number, say): stop
+  std::atomic<int> armed{0};      // set by render() while it can stop soon
+};
+
 struct RenderOptions {
   int width = 1280, height = 720;
   int tile = 256;
   Uniforms uniforms;
+  Cancel* cancel = nullptr;  // none: the render runs to its end
 };
 
 std::optional<Image> render(const Context& ctx, const std::string& vertex, const std::string& fragment,

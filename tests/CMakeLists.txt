@@ -22,6 +22,9 @@ add_executable(sdfc_tests
   unit/shader_budget_test.cpp
   unit/nan_test.cpp
 )
+# The driver's output module is tested as a unit too (an injected name source).
+target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
+target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE

@@ -1,6 +1,9 @@
 // sdfc: the command line. Parses arguments, reads files, renders diagnostics
 // and chooses the exit status: 0 success, 1 errors in the inputs (the scene
-// or a points file), 2 usage errors.
+// or a points file) or an output that cannot be written, 2 usage errors, 3 no
+// GL context, 70 a generated shader that glslang or the driver rejects, and
+// 128 + N after signal N (SIGINT, SIGTERM, SIGHUP). Outputs go through
+// output.h.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +25,7 @@
 #include "glsl_validate.h"
 #include "gl_context.h"
 #include "interp.h"
+#include "output.h"
 #include "png_writer.h"
 #include "renderer.h"
 #include "points.h"
@@ -161,6 +165,26 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
   return parsed;
 }
 
+std::string shown(const std::string& path) { return path == "-" ? "standard output" : "'" + path + "'"; }
+
+// The output at path, opened by output.h's rules; nullptr after a message.
+std::unique_ptr<Output> open_or_say(const std::string& path) {
+  std::string why;
+  auto out = open_output(path, why);
+  if (!out) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(path).c_str(), why.c_str());
+  return out;
+}
+
+// Writes text to path ("-" or "" is standard output) by output.h's rules.
+bool write_output(const std::string& path, std::string_view text) {
+  std::string p = path.empty() ? "-" : path;
+  auto out = open_or_say(p);
+  if (!out) return false;
+  bool ok = out->write(text) && out->commit();
+  if (!ok) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(p).c_str(), out->why().c_str());
+  return ok;
+}
+
 template <class T>
 int eval_points(const Scene& scene, const EvalArgs& args) {
   std::vector<double> params = param_values(scene, args.sets);
@@ -176,8 +200,7 @@ int eval_points(const Scene& scene, const EvalArgs& args) {
   std::string out;
   out.reserve(d.size() * 16);
   for (T v : d) format_distance(v, out);
-  std::fwrite(out.data(), 1, out.size(), stdout);
-  return kOk;
+  return write_output("-", out) ? kOk : kInputError;
 }
 
 int cmd_check(const std::string& path) {
@@ -198,38 +221,23 @@ int cmd_dump(const std::string& path, const std::string& stage) {
   return kOk;
 }
 
+// --time, like --set, is a finite number.
+void check_time(double time) {
+  if (!std::isfinite(time)) throw UsageError{"--time must be a finite number, got '" + std::to_string(time) + "'"};
+}
+
 int cmd_eval(const EvalArgs& args) {
   check_point_source(args);
+  check_time(args.time);
   auto c = load(args.scene);
   if (!c) return kInputError;
   return args.use_double ? eval_points<double>(*c->scene, args) : eval_points<float>(*c->scene, args);
 }
 
-// Writes text to path through a temporary file in the same folder and a
-// rename, so an interrupted write never leaves a half-written file; "-" or ""
-// is standard output.
-bool write_output(const std::string& path, const std::string& text) {
-  if (path.empty() || path == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    return true;
-  }
-  std::string tmp = gl::temp_path_beside(path);
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  bool ok = f && std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (f) ok = (std::fclose(f) == 0) && ok;
-  if (ok) ok = std::rename(tmp.c_str(), path.c_str()) == 0;
-  if (!ok) {
-    std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", path.c_str(), std::strerror(errno));
-    std::remove(tmp.c_str());
-  }
-  return ok;
-}
-
 // sdfc never writes over its input scene.
 void refuse_input_as_output(const std::string& scene, const std::string& out) {
-  std::error_code ec;
-  if (!out.empty() && out != "-" && scene != "-" && std::filesystem::equivalent(scene, out, ec))
-    throw UsageError{"refusing to write the output over the input scene '" + scene + "'"};
+  if (names_same_file(scene, out))
+    throw UsageError{"refusing to write the output '" + out + "' over the input scene '" + scene + "'"};
 }
 
 std::string base_name(const std::string& path) {
@@ -308,15 +316,48 @@ struct RenderArgs {
 
 constexpr int kMaxFrames = 100000;
 
-// Ctrl-C (or SIGTERM) during an animation: finish the frame, then stop.
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_interrupt(int) { g_interrupted = 1; }
+// SIGINT, SIGTERM and SIGHUP. While a render draws its tiles, the first one
+// asks it to stop after the tile (cmd_render then removes its temporary file
+// and returns 128 + N); at any other time, or at a second signal, the handler
+// removes the temporary files and exits 128 + N at once.
+gl::Cancel g_cancel;
+
+const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP"; }
+
+void say_async(const char* text) {
+  ssize_t n = ::write(2, text, std::strlen(text));
+  (void)n;
+}
+
+extern "C" void on_signal(int sig) {
+  int none = 0;
+  if (g_cancel.armed.load() && g_cancel.requested.compare_exchange_strong(none, sig)) return;
+  remove_temp_files_now();
+  say_async("sdfc: interrupted by ");
+  say_async(signal_name(sig));
+  say_async("\n");
+  ::_exit(128 + sig);
+}
+
+// An ignored SIGHUP (nohup) stays ignored. SIGINT is caught even where a
+// shell started sdfc in the background with it ignored: `kill -INT` from a
+// script or a CI runner must still stop the render cleanly.
+void catch_signals() {
+  struct sigaction sa{}, old{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP})
+    if (sig != SIGHUP || (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler != SIG_IGN)) ::sigaction(sig, &sa, nullptr);
+}
 
 // The file name of frame i: OUT with its one %d (as in %04d) filled in.
 std::string frame_path(const std::string& pattern, int frame) {
-  char buf[4096];
-  std::snprintf(buf, sizeof buf, pattern.c_str(), frame);
-  return buf;
+  int n = std::snprintf(nullptr, 0, pattern.c_str(), frame);
+  std::string out(static_cast<size_t>(n) + 1, '\0');
+  std::snprintf(out.data(), out.size(), pattern.c_str(), frame);
+  out.pop_back();
+  return out;
 }
 
 // An animation's -o must hold exactly one integer conversion, %d or %0Nd,
@@ -341,14 +382,70 @@ std::pair<int, int> parse_size(const std::string& s) {
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
-int cmd_render(const RenderArgs& a) {
-  refuse_input_as_output(a.scene, a.out);
+// Every path the render writes, each checked against the input scene
+// before any work.
+std::vector<std::string> output_paths(const RenderArgs& a) {
+  std::vector<std::string> paths;
+  for (int frame = 0; frame < a.frames; ++frame) {
+    paths.push_back(a.frames > 1 ? frame_path(a.out, frame) : a.out);
+    refuse_input_as_output(a.scene, paths.back());
+  }
+  return paths;
+}
+
+int interrupted(int sig, size_t frame, size_t frames, const std::string& path) {
+  std::fprintf(stderr, "sdfc: interrupted by %s: stopped after %zu of %zu frames, before writing %s\n",
+               signal_name(sig), frame, frames, shown(path).c_str());
+  return 128 + sig;
+}
+
+bool write_png_to(Output& out, const std::string& path, const gl::Image& img) {
+  std::string why;
+  bool ok = gl::write_png(img, [&](std::string_view bytes) { return out.write(bytes); }, why) && out.commit();
+  if (!ok) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(path).c_str(), (why.empty() ? out.why() : why).c_str());
+  return ok;
+}
+
+struct Frame {
+  const Compilation& c;
+  const GlslShader& frag;
+  const std::string& vert;
+  const std::vector<double>& values;
+};
+
+int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, int frame, const std::string& path,
+                 Output& out) {
   auto [w, h] = parse_size(a.size);
+  std::string log;
+  double time = a.time + frame / a.fps;
+  auto t0 = std::chrono::steady_clock::now();
+  gl::RenderOptions o{.width = w, .height = h, .tile = 256, .uniforms = uniforms(*f.c.scene, f.values, time), .cancel = &g_cancel};
+  auto img = gl::render(ctx, f.vert, f.frag.source, o, log);
+  if (int sig = g_cancel.requested.load()) return interrupted(sig, static_cast<size_t>(frame), static_cast<size_t>(a.frames), path);
+  if (!img) {
+    report_driver_log(f.c, f.frag, log);
+    return kInternal;
+  }
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (a.verbose) {
+    size_t magenta = 0;  // the shader's mark for a NaN or an infinity
+    for (size_t i = 0; i < img->rgba.size(); i += 4)
+      magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
+    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), w,
+                 h, time, ms, magenta);
+  }
+  return write_png_to(out, path, *img) ? kOk : kInputError;
+}
+
+int cmd_render(const RenderArgs& a) {
+  parse_size(a.size);
   if (a.frames < 1 || a.frames > kMaxFrames)
     throw UsageError{"--frames must be from 1 to " + std::to_string(kMaxFrames) + ", got " + std::to_string(a.frames)};
   if (a.frames > 1 && !valid_frame_pattern(a.out))
     throw UsageError{"an animation's -o needs one %d (or %04d) for the frame number, as in frame_%04d.png"};
   if (!(a.fps > 0) || !std::isfinite(a.fps)) throw UsageError{"--fps must be a positive number"};
+  check_time(a.time);
+  std::vector<std::string> paths = output_paths(a);
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.scene);
   if (!c) return kInputError;
@@ -357,36 +454,14 @@ int cmd_render(const RenderArgs& a) {
   GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
+  auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
+  if (!first) return kInputError;
   auto ctx = open_gl(backend, a.verbose);
   if (!ctx) return kNoGl;
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
-  for (int frame = 0; frame < a.frames; ++frame) {
-    if (g_interrupted) {
-      std::fprintf(stderr, "sdfc: interrupted: stopped after %d of %d frames\n", frame, a.frames);
-      return 130;
-    }
-    std::string log, out = a.frames > 1 ? frame_path(a.out, frame) : a.out;
-    double time = a.time + frame / a.fps;
-    auto t0 = std::chrono::steady_clock::now();
-    auto img = gl::render(*ctx, vert, frag.source, {.width = w, .height = h, .tile = 256, .uniforms = uniforms(s, values, time)}, log);
-    if (!img) {
-      report_driver_log(*c, frag, log);
-      return kInternal;
-    }
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (a.verbose) {
-      size_t magenta = 0;  // the shader's mark for a NaN or an infinity
-      for (size_t i = 0; i < img->rgba.size(); i += 4)
-        magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
-      std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", out.c_str(), w,
-                   h, time, ms, magenta);
-    }
-    std::string why;
-    if (!gl::write_png(out, *img, why)) {
-      std::fprintf(stderr, "sdfc: error: cannot write '%s': %s\n", out.c_str(), why.c_str());
-      return kInputError;
-    }
+  for (size_t frame = 0; frame < paths.size(); ++frame) {
+    auto out = frame == 0 ? std::move(first) : open_or_say(paths[frame]);
+    if (!out) return kInputError;
+    if (int rc = render_frame(*ctx, {*c, frag, vert, values}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
   }
   return kOk;
 }
@@ -399,6 +474,7 @@ struct ProbeArgs {
 
 int cmd_probe(const ProbeArgs& a) {
   check_point_source(a.points);
+  check_time(a.points.time);
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.points.scene);
   if (!c) return kInputError;
@@ -430,8 +506,7 @@ int cmd_probe(const ProbeArgs& a) {
       if (k + 1 < channels) out.back() = ' ';
     }
   }
-  std::fwrite(out.data(), 1, out.size(), stdout);
-  return kOk;
+  return write_output("-", out) ? kOk : kInputError;
 }
 
 int cmd_builtins() {
@@ -447,6 +522,7 @@ int cmd_builtins() {
 }
 
 int run(int argc, char** argv) {
+  catch_signals();
   CLI::App app{"sdfc: a compiler for signed distance field scenes"};
   app.set_version_flag("--version", std::string("sdfc ") + SDFC_VERSION);
   app.require_subcommand(1);
@@ -474,7 +550,7 @@ int run(int argc, char** argv) {
   RenderArgs ra;
   auto* rend = app.add_subcommand("render", "Render the scene to a PNG with the headless GL runtime");
   rend->add_option("SCENE", ra.scene, "the .sdf file ('-' for standard input)")->required();
-  rend->add_option("-o,--output", ra.out, "the PNG to write")->required();
+  rend->add_option("-o,--output", ra.out, "the PNG to write ('-' for standard output)")->required();
   rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
   rend->add_option("--time", ra.time, "the time t (of the first frame)")->capture_default_str();
   rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")->capture_default_str();
@@ -527,11 +603,23 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+// Exit 70 is only for a generated shader that glslang or the driver rejects
+// (and for a bug that throws); running out of memory on an input is an input
+// error, and so is an output that cannot take the last buffered bytes.
 int main(int argc, char** argv) {
+  int rc = kOk;
   try {
-    return run(argc, argv);
+    rc = run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "sdfc: error: out of memory: the input needs more than this machine can give\n");
+    return kInputError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sdfc: internal error: %s\n", e.what());
-    return 70;
+    return kInternal;
   }
+  if (std::fflush(stdout) != 0 && rc == kOk) {
+    std::fprintf(stderr, "sdfc: error: cannot write standard output: %s\n", std::strerror(errno));
+    return kInputError;
+  }
+  return rc;
 }

@@ -230,16 +230,16 @@ TEST(GpuBackends, EveryAvailableBackendAgreesWithTheInterpreter) {
   ASSERT_TRUE(context()->make_current());  // give the shared context back to the other tests
 }
 
-TEST(GpuOutput, PngIsWrittenWholeOrNotAtAll) {
-  REQUIRE_GL();
-  auto path = std::filesystem::temp_directory_path() / ("sdfc_png_" + std::to_string(::getpid()) + ".png");
+TEST(GpuOutput, PngIsEncodedWholeOrNotAtAll) {
   gl::Image img{4, 3, std::vector<uint8_t>(4 * 3 * 4, 200)};
-  std::string why;
-  ASSERT_TRUE(gl::write_png(path.string(), img, why)) << why;
-  std::string bytes = read_file(path);
+  std::string bytes, why;
+  ASSERT_TRUE(gl::write_png(img, [&](std::string_view b) { return bytes.append(b), true; }, why)) << why;
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
-  EXPECT_FALSE(gl::write_png("/nonexistent/dir/x.png", img, why));
-  std::filesystem::remove(path);
+  EXPECT_EQ(bytes.compare(bytes.size() - 8, 4, "IEND"), 0);
+  // a sink that refuses stops the encoding, and write_png says so
+  size_t calls = 0;
+  EXPECT_FALSE(gl::write_png(img, [&](std::string_view) { return ++calls, false; }, why));
+  EXPECT_EQ(calls, 1u);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // Every limit, each with an input just under it (accepted) and one just over
 // it (its own error, naming the limit), never a crash or an exhaustion.
 #include <gtest/gtest.h>
+#include <chrono>
+#include <filesystem>
+#include <vector>
 
 #include "test_util.h"
 
@@ -111,7 +114,9 @@ TEST(SafeOutput, NeverWritesOverTheInputScene) {
   std::filesystem::remove(scene);
 }
 
-// A render killed half way leaves the previous image exactly as it was.
+// A render killed half way (SIGKILL: nothing can be caught) leaves the
+// previous image exactly as it was. Its temporary file, made before the
+// render, may stay; a later run removes it once it is an hour old.
 TEST(SafeOutput, AnInterruptedRenderLeavesTheOldPngIntact) {
   auto dir = std::filesystem::temp_directory_path() / ("sdfc_kill_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -131,9 +136,18 @@ TEST(SafeOutput, AnInterruptedRenderLeavesTheOldPngIntact) {
   bool whole_new = after.size() > 33 && after.compare(after.size() - 8, 4, "IEND") == 0 &&
                    after.compare(16, 4, std::string("\0\0\x10\0", 4)) == 0;
   EXPECT_TRUE(after == before || whole_new);
-  size_t files = 0;
-  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 1u) << "only the old PNG: the image is written to a temporary file only once it is drawn";
+  std::vector<std::filesystem::path> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename() != "out.png") left.push_back(e.path());
+  ASSERT_LE(left.size(), 1u) << "at most the killed run's temporary file";
+  if (!left.empty()) {
+    std::string name = left[0].filename().string();
+    EXPECT_EQ(name.rfind(".out.png.sdfc-", 0), 0u) << name;
+    auto an_hour_ago = std::filesystem::file_time_type::clock::now() - std::chrono::minutes(61);
+    std::filesystem::last_write_time(left[0], an_hour_ago);
+    ASSERT_EQ(run_sdfc("render " + scene + " -o " + png + " --size 64x36", nullptr, &err), 0) << err;
+    EXPECT_FALSE(std::filesystem::exists(left[0])) << "a later run removes a stale temporary file";
+  }
   std::filesystem::remove_all(dir);
 }
 
@@ -145,9 +159,9 @@ TEST(Limits, FrameCount) {
   EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_f_%s.png --frames 2", nullptr, &err), 2);
 }
 
-// Ctrl-C during an animation stops after the current frame, with exit 130;
-// every frame on disk is whole.
-TEST(SafeOutput, CtrlCStopsAnAnimationAfterTheCurrentFrame) {
+// Ctrl-C during an animation stops between tiles, with exit 130; every frame
+// on disk is whole, and the one being drawn leaves no temporary file.
+TEST(SafeOutput, CtrlCStopsAnAnimationBetweenTiles) {
   auto dir = std::filesystem::temp_directory_path() / ("sdfc_int_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string scene = source_dir() + "/examples/columns_detail.sdf";
@@ -158,7 +172,7 @@ TEST(SafeOutput, CtrlCStopsAnAnimationAfterTheCurrentFrame) {
   std::string rc = read_file(dir / "rc.txt"), err = read_file(dir / "err.txt");
   if (rc == "3\n") GTEST_SKIP() << "no GL context here: " << err;
   EXPECT_EQ(rc, "130\n") << err;
-  EXPECT_NE(err.find("interrupted: stopped after"), std::string::npos) << err;
+  EXPECT_NE(err.find("interrupted by SIGINT"), std::string::npos) << err;
   size_t frames = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     std::string name = e.path().filename().string();

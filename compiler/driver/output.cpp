@@ -1,0 +1,285 @@
+#include "output.h"
+
+#include <dirent.h>
+#include <pthread.h>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/random.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+namespace sdf {
+namespace {
+
+constexpr std::string_view kMark = ".sdfc-", kTail = ".tmp";
+constexpr size_t kRandom = 8, kNameMax = 255;
+constexpr int kAttempts = 64;           // fresh names tried before giving up
+constexpr std::time_t kStaleAge = 3600;  // seconds
+
+// The live temporary files, for the signal handler: a slot is read only
+// while `used` is 1, and written only while it is 2 (being filled) or 0.
+struct Slot {
+  std::atomic<int> used{0};
+  int dir_fd = -1;
+  char name[kNameMax + 1] = {};
+};
+Slot g_slots[8];
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots");
+
+int take_slot(int dir_fd, const std::string& name) {
+  for (int i = 0; i < 8; ++i) {
+    int expected = 0;
+    if (!g_slots[i].used.compare_exchange_strong(expected, 2)) continue;
+    g_slots[i].dir_fd = dir_fd;
+    std::memcpy(g_slots[i].name, name.c_str(), name.size() + 1);
+    g_slots[i].used.store(1);
+    return i;
+  }
+  return -1;
+}
+
+bool is_alnum(char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+
+std::string dir_of(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+std::string base_of(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// The last link of a chain whose end does not exist yet (a dangling link):
+// the path to create. Relative targets are relative to the link's folder.
+std::string follow_dangling(std::string path) {
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat st;
+    char to[PATH_MAX];
+    if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return path;
+    ssize_t n = ::readlink(path.c_str(), to, sizeof to);
+    if (n <= 0 || static_cast<size_t>(n) == sizeof to) return path;
+    std::string target(to, static_cast<size_t>(n));
+    path = target[0] == '/' ? target : dir_of(path) + "/" + target;
+  }
+  return path;
+}
+
+int connect_unix(const std::string& path) {
+  sockaddr_un addr{};
+  if (path.size() >= sizeof addr.sun_path) {
+    errno = ENAMETOOLONG;
+    return -1;
+  }
+  addr.sun_family = AF_UNIX;
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd >= 0 && ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    int e = errno;
+    ::close(fd);
+    errno = e;
+    return -1;
+  }
+  return fd;
+}
+
+// A device, FIFO or socket: standard output itself when path names it (a
+// socket cannot be reopened by name), else the path opened for writing.
+int open_direct(const std::string& path, const struct stat& st) {
+  struct stat out;
+  if (::fstat(1, &out) == 0 && out.st_dev == st.st_dev && out.st_ino == st.st_ino) return ::fcntl(1, F_DUPFD_CLOEXEC, 3);
+  if (S_ISSOCK(st.st_mode)) return connect_unix(path);
+  return ::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY);
+}
+
+}  // namespace
+
+std::string random_temp_suffix() {
+  static constexpr char kAlphabet[] = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz";
+  unsigned char bytes[kRandom];
+  if (::getrandom(bytes, sizeof bytes, 0) != static_cast<ssize_t>(sizeof bytes)) {
+    std::random_device rd;
+    for (unsigned char& b : bytes) b = static_cast<unsigned char>(rd());
+  }
+  std::string s;
+  for (unsigned char b : bytes) s += kAlphabet[b % 62];
+  return s;
+}
+
+std::string temp_name(std::string_view name, std::string_view suffix) {
+  size_t room = kNameMax - 1 - kMark.size() - kRandom - kTail.size();
+  std::string out = ".";
+  out += name.substr(0, room);
+  out += kMark;
+  out += suffix;
+  out += kTail;
+  return out;
+}
+
+bool is_temp_name(std::string_view n) {
+  size_t fixed = 1 + kMark.size() + kRandom + kTail.size();
+  if (n.size() <= fixed || n.size() > kNameMax || n[0] != '.' || !n.ends_with(kTail)) return false;
+  std::string_view random = n.substr(n.size() - kTail.size() - kRandom, kRandom);
+  for (char c : random)
+    if (!is_alnum(c)) return false;
+  return n.substr(n.size() - kTail.size() - kRandom - kMark.size(), kMark.size()) == kMark;
+}
+
+int remove_stale_temp_files(int dir_fd, std::time_t cutoff) {
+  int list_fd = ::openat(dir_fd, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  DIR* dir = list_fd < 0 ? nullptr : ::fdopendir(list_fd);
+  if (!dir) {
+    if (list_fd >= 0) ::close(list_fd);
+    return 0;
+  }
+  int removed = 0;
+  while (const dirent* e = ::readdir(dir)) {
+    struct stat st, held;
+    if (!is_temp_name(e->d_name) || ::fstatat(dir_fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0) continue;
+    if (!S_ISREG(st.st_mode) || st.st_uid != ::geteuid() || st.st_mtime >= cutoff) continue;
+    // A live sdfc holds a lock on its temporary file however old it is.
+    int fd = ::openat(dir_fd, e->d_name, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) continue;
+    bool same = ::fstat(fd, &held) == 0 && held.st_dev == st.st_dev && held.st_ino == st.st_ino;
+    if (same && ::flock(fd, LOCK_EX | LOCK_NB) == 0 && ::unlinkat(dir_fd, e->d_name, 0) == 0) ++removed;
+    ::close(fd);
+  }
+  ::closedir(dir);
+  return removed;
+}
+
+void remove_temp_files_now() {
+  for (Slot& s : g_slots)
+    if (s.used.load() == 1) ::unlinkat(s.dir_fd, s.name, 0);
+}
+
+bool names_same_file(const std::string& input, const std::string& output) {
+  if (input == "-" || output == "-" || input.empty() || output.empty()) return false;
+  if (input == output) return true;
+  struct stat in, out;
+  return ::stat(input.c_str(), &in) == 0 && ::stat(output.c_str(), &out) == 0 && S_ISREG(out.st_mode) &&
+         in.st_dev == out.st_dev && in.st_ino == out.st_ino;
+}
+
+std::unique_ptr<Output> open_output(const std::string& path, std::string& why, const TempNames& names) {
+  std::unique_ptr<Output> out(new Output());
+  if (path == "-") {
+    out->fd_ = 1;
+    out->is_stdout_ = true;
+    return out;
+  }
+  struct stat st;
+  bool made = false;
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno != ENOENT) return why = std::strerror(errno), nullptr;
+    made = out->create_temp(follow_dangling(path), names);
+  } else if (S_ISDIR(st.st_mode)) {
+    out->why_ = "it is a directory";
+  } else if (S_ISBLK(st.st_mode)) {
+    out->why_ = "it is a block device (sdfc writes files, character devices, FIFOs and sockets)";
+  } else if (S_ISREG(st.st_mode)) {
+    char real[PATH_MAX];
+    made = ::realpath(path.c_str(), real) ? out->create_temp(real, names) : out->fail(nullptr);
+  } else {
+    out->fd_ = open_direct(path, st);
+    made = out->fd_ >= 0 || out->fail(nullptr);
+  }
+  if (!made) return why = out->why_, nullptr;
+  return out;
+}
+
+// The temporary file beside target, given the old file's owner and
+// permission bits before a byte is written (a new file keeps the 0666 &
+// ~umask it was created with).
+bool Output::create_temp(const std::string& target, const TempNames& names) {
+  std::string dir = dir_of(target);
+  target_name_ = base_of(target);
+  if (target_name_.empty()) return fail("no file name");
+  dir_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd_ < 0) return fail(nullptr);
+  remove_stale_temp_files(dir_fd_, std::time(nullptr) - kStaleAge);
+  if (!create_temp_file(names)) return false;
+  temp_path_ = dir + "/" + temp_name_;
+  ::flock(fd_, LOCK_EX);  // see remove_stale_temp_files
+  struct stat old;
+  if (::fstatat(dir_fd_, target_name_.c_str(), &old, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(old.st_mode)) {
+    if (::geteuid() == 0) (void)::fchown(fd_, old.st_uid, old.st_gid);
+    if (::fchmod(fd_, old.st_mode & 0777) != 0) return fail(nullptr);
+  }
+  return true;
+}
+
+// O_EXCL never follows a link: a name that exists, as anything, is drawn
+// again. Signals wait while the file is made and recorded, so a handler never
+// sees one without the other.
+bool Output::create_temp_file(const TempNames& names) {
+  sigset_t block, old;
+  sigemptyset(&block);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+  ::pthread_sigmask(SIG_BLOCK, &block, &old);
+  for (int attempt = 0; attempt < kAttempts && fd_ < 0; ++attempt) {
+    temp_name_ = temp_name(target_name_, names());
+    fd_ = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd_ < 0 && errno != EEXIST) break;
+  }
+  int err = errno;
+  if (fd_ >= 0) slot_ = take_slot(dir_fd_, temp_name_);
+  ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  if (fd_ < 0) {
+    errno = err;
+    return fail(err == EEXIST ? "no free temporary file name" : nullptr);
+  }
+  return slot_ >= 0 || fail("too many outputs open at once");
+}
+
+Output::~Output() {
+  // unlinked before the slot is given up: a signal in between unlinks nothing
+  if (dir_fd_ >= 0 && fd_ >= 0 && !committed_) ::unlinkat(dir_fd_, temp_name_.c_str(), 0);
+  if (slot_ >= 0) g_slots[slot_].used.store(0);
+  if (fd_ >= 0 && !is_stdout_) ::close(fd_);
+  if (dir_fd_ >= 0) ::close(dir_fd_);
+}
+
+bool Output::fail(const char* what) {
+  why_ = what ? what : std::strerror(errno);
+  return false;
+}
+
+bool Output::write(std::string_view bytes) {
+  if (is_stdout_) std::fflush(stdout);
+  while (!bytes.empty()) {
+    ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return fail(n == 0 ? "nothing was written" : nullptr);
+    bytes.remove_prefix(static_cast<size_t>(n));
+  }
+  return true;
+}
+
+bool Output::commit() {
+  if (dir_fd_ < 0) {
+    committed_ = true;
+    return true;
+  }
+  return finish_replace();
+}
+
+bool Output::finish_replace() {
+  if (::fsync(fd_) != 0) return fail(nullptr);
+  if (::renameat(dir_fd_, temp_name_.c_str(), dir_fd_, target_name_.c_str()) != 0) return fail(nullptr);
+  committed_ = true;
+  (void)::fsync(dir_fd_);  // the rename itself made durable, where the file system allows
+  return true;
+}
+
+}  // namespace sdf
