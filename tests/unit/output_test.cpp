@@ -266,6 +266,19 @@ TEST(Output, GlslKeepsTheModeAndCleansStaleTemps) {
   EXPECT_EQ(mode_of(dir / "new.glsl"), 0640u);
 }
 
+// Exit 70 is for a generated shader that glslang or the driver rejects; an
+// input that exhausts memory (an endless one, under a memory cap) is an
+// input error.
+TEST(Output, AnInputErrorIsNeverExit70) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ulimit -v and AddressSanitizer's shadow memory do not mix";
+#else
+  std::string bin = SDFC_BINARY;
+  int rc = sh("ulimit -v 100000; " + bin + " check /dev/zero 2>/dev/null");
+  EXPECT_EQ(rc, 1);
+#endif
+}
+
 // Runs script as root in a private mount namespace (its mounts vanish with
 // it); its exit status, 77 where namespaces or mounts are not allowed (the
 // script's setup exits 77 when a mount fails).
@@ -290,7 +303,6 @@ TEST(Output, DevicesAreWrittenDirectlyNeverReplaced) {
       bin + " glsl " + scene + " -o /dev/null; echo \"null $? $(stat -c %F /dev/null)\"\n" +
       bin + " glsl " + scene + " -o /dev/full 2>&1; echo \"full $?\"\n" +
       bin + " glsl " + scene + " -o /dev/stdout | grep -c 'float map('; echo \"stdout $(stat -c %F /dev/stdout)\"\n" +
-      bin + " render " + scene + " -o /dev/null --size 16x16 2>/dev/null; echo \"render $? $(stat -c %F /dev/null)\"\n" +
       "echo \"left: $(ls -A /dev | tr '\\n' ' ')\"\n";
   int rc = in_private_mounts(script, out);
   if (rc == 77) GTEST_SKIP() << kNoMounts;
@@ -299,9 +311,24 @@ TEST(Output, DevicesAreWrittenDirectlyNeverReplaced) {
   EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
   EXPECT_NE(out.find("full 1"), std::string::npos) << out;
   EXPECT_NE(out.find("1\nstdout symbolic link"), std::string::npos) << out;
-  EXPECT_TRUE(out.find("render 0 character special file") != std::string::npos ||
-              out.find("render 3 character special file") != std::string::npos) << out;
   EXPECT_NE(out.find("left: fd full null stdout \n"), std::string::npos) << "no temporary file in /dev: " << out;
+}
+
+// The first finding: as root, render -o /dev/null replaced the device.
+TEST(Output, GpuRenderToADeviceWritesItDirectly) {
+  std::string bin = SDFC_BINARY, scene = example("arms.sdf"), out;
+  std::string script =
+      "mount -t tmpfs tmpfs /dev && mknod -m 666 /dev/null c 1 3 && mknod -m 666 /dev/full c 1 7 || exit 77\n" + bin +
+      " render " + scene + " -o /dev/null --size 16x16 2>&1; echo \"null $? $(stat -c %F /dev/null)\"\n" + bin +
+      " render " + scene + " -o /dev/full --size 16x16 2>&1; echo \"full $?\"\n" +
+      "echo \"left: $(ls -A /dev | tr '\\n' ' ')\"\n";
+  int rc = in_private_mounts(script, out);
+  if (rc == 77) GTEST_SKIP() << kNoMounts;
+  ASSERT_EQ(rc, 0) << out;
+  if (out.find("null 3") != std::string::npos) GTEST_SKIP() << "no GL context here: " << out;
+  EXPECT_NE(out.find("null 0 character special file"), std::string::npos) << out;
+  EXPECT_NE(out.find("No space left on device\nfull 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("left: full null \n"), std::string::npos) << "no temporary file in /dev: " << out;
 }
 
 // Found before any GL work: a read-only directory (a read-only bind mount, as
@@ -332,7 +359,7 @@ std::string reference_png(const TempDir& dir, std::string& err) {
   return rc == 0 ? read_file(dir / "ref.png") : "";
 }
 
-TEST(Output, RenderWritesAPngToStandardOutputAndFifos) {
+TEST(Output, GpuRenderWritesAPngToStandardOutputAndFifos) {
   TempDir dir("stdout");
   std::string err, png;
   std::string ref = reference_png(dir, err);
@@ -352,7 +379,7 @@ TEST(Output, RenderWritesAPngToStandardOutputAndFifos) {
 // SIGINT, SIGTERM and SIGHUP a second into a long single frame: the exit
 // status says which, the old PNG is untouched, no temporary file is left,
 // and the stop comes within a tile or two (not after the frame).
-TEST(Output, SignalsStopASingleLargeFrame) {
+TEST(Output, GpuSignalsStopASingleLargeFrame) {
   TempDir dir("signals");
   std::string err;
   std::string ref = reference_png(dir, err);
