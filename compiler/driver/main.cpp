@@ -610,6 +610,9 @@ int main(int argc, char** argv) {
   int rc = kOk;
   try {
     rc = run(argc, argv);
+  } catch (const std::length_error&) {
+    std::fprintf(stderr, "sdfc: error: the input asks for more memory than a string or array can hold\n");
+    return kInputError;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "sdfc: error: out of memory: the input needs more than this machine can give\n");
     return kInputError;

@@ -10,6 +10,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <climits>
@@ -17,6 +18,8 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <utility>
+#include <vector>
 
 namespace sdf {
 namespace {
@@ -46,6 +49,18 @@ int take_slot(int dir_fd, const std::string& name) {
     return i;
   }
   return -1;
+}
+
+// Whether this process has not yet opened an output in the directory: an
+// animation of N frames sweeps its directory once, not N times.
+bool first_visit(int dir_fd) {
+  static std::vector<std::pair<dev_t, ino_t>> seen;
+  struct stat st;
+  if (::fstat(dir_fd, &st) != 0) return false;
+  std::pair<dev_t, ino_t> id{st.st_dev, st.st_ino};
+  if (std::find(seen.begin(), seen.end(), id) != seen.end()) return false;
+  seen.push_back(id);
+  return true;
 }
 
 bool is_alnum(char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
@@ -207,7 +222,7 @@ bool Output::create_temp(const std::string& target, const TempNames& names) {
   if (target_name_.empty()) return fail("no file name");
   dir_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd_ < 0) return fail(nullptr);
-  remove_stale_temp_files(dir_fd_, std::time(nullptr) - kStaleAge);
+  if (first_visit(dir_fd_)) remove_stale_temp_files(dir_fd_, std::time(nullptr) - kStaleAge);
   if (!create_temp_file(names)) return false;
   temp_path_ = dir + "/" + temp_name_;
   ::flock(fd_, LOCK_EX);  // see remove_stale_temp_files

@@ -19,9 +19,10 @@
 // - The temporary file is made by open_output(), before the caller's work, so
 //   an unwritable directory is found at once. It is removed by ~Output when
 //   not committed, and by remove_temp_files_now() (async-signal-safe) from a
-//   signal handler. A SIGKILL can still leave one: open_output() removes files
-//   of the scheme in the target's directory that are regular, owned by this
-//   user, older than an hour and not held open (locked) by a live sdfc.
+//   signal handler. A SIGKILL can still leave one: the first open_output()
+//   in a directory (once per process) removes the files of the scheme there
+//   that are regular, owned by this user, older than an hour and not locked
+//   by a live writer (each Output holds an flock on its temporary file).
 #pragma once
 #include <ctime>
 #include <functional>

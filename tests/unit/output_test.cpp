@@ -182,8 +182,9 @@ TEST(OutputModule, StaleTempFilesAreRemovedFreshAndForeignOnesKept) {
   set_age(link, 7200, true);
   int held = ::open(locked.c_str(), O_RDONLY | O_CLOEXEC);  // a live writer
   ASSERT_EQ(::flock(held, LOCK_EX), 0);
-  std::string why;
-  ASSERT_TRUE(write_through(dir / "a.png", "new", why)) << why;  // a later run
+  int dir_fd = ::open(dir.path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  EXPECT_EQ(remove_stale_temp_files(dir_fd, std::time(nullptr) - 3600), 1);
+  ::close(dir_fd);
   ::close(held);
   EXPECT_FALSE(fs::exists(old_one));
   for (const std::string& p : {fresh, locked, other, dir / "victim"}) EXPECT_TRUE(fs::exists(p)) << p;
