@@ -386,20 +386,26 @@ TEST(Output, GpuSignalsStopASingleLargeFrame) {
   std::string ref = reference_png(dir, err);
   if (ref.empty()) GTEST_SKIP() << "no GL context here: " << err;
   std::string script;
-  for (const char* sig : {"INT", "TERM", "HUP"}) {
-    std::string d = dir / sig;
+  // INT2: a second SIGINT right after the first exits at once, without
+  // waiting for the tile in progress
+  std::map<std::string, std::string> kill{{"INT", "-INT"}, {"TERM", "-TERM"}, {"HUP", "-HUP"}, {"INT2", "-INT $pid; kill -INT"}};
+  for (const auto& [name, k] : kill) {
+    std::string d = dir / name;
     fs::create_directories(d);
     fs::copy_file(dir / "ref.png", d + "/out.png");
     script += "(" + std::string(SDFC_BINARY) + " render " + example("columns_detail.sdf") + " -o " + d +
-              "/out.png --size 4096x4096 2>" + d + ".err & pid=$!; sleep 1; kill -" + sig + " $pid; s=$(date +%s%N); wait $pid; echo $? >" +
+              "/out.png --size 4096x4096 2>" + d + ".err & pid=$!; sleep 1; kill " + k + " $pid; s=$(date +%s%N); wait $pid; echo $? >" +
               d + ".rc; echo $(( ($(date +%s%N) - s) / 1000000 )) >" + d + ".ms) &\n";
   }
   ASSERT_EQ(sh(script + "wait"), 0);
-  std::map<std::string, std::string> code{{"INT", "130\n"}, {"TERM", "143\n"}, {"HUP", "129\n"}};
+  std::map<std::string, std::string> code{{"INT", "130\n"}, {"TERM", "143\n"}, {"HUP", "129\n"}, {"INT2", "130\n"}};
   for (const auto& [sig, rc] : code) {
     std::string d = dir / sig, message = read_file(d + ".err");
     EXPECT_EQ(read_file(d + ".rc"), rc) << sig << ": " << message;
-    EXPECT_NE(message.find("interrupted by SIG" + sig), std::string::npos) << message;
+    EXPECT_NE(message.find("interrupted by SIG" + sig.substr(0, sig.find('2'))), std::string::npos) << message;
+    if (sig == "INT2") {
+      EXPECT_EQ(message, "sdfc: interrupted by SIGINT\n");
+    }
     EXPECT_LT(std::stoi(read_file(d + ".ms")), 2000) << sig << " was not acted on promptly";
     EXPECT_EQ(read_file(d + "/out.png"), ref) << sig << ": the old output changed";
     EXPECT_EQ(names_in(d), std::vector<std::string>{"out.png"}) << sig << ": a temporary file was left";
