@@ -386,9 +386,10 @@ TEST(Output, GpuSignalsStopASingleLargeFrame) {
   std::string ref = reference_png(dir, err);
   if (ref.empty()) GTEST_SKIP() << "no GL context here: " << err;
   std::string script;
-  // INT2: a second SIGINT right after the first exits at once, without
-  // waiting for the tile in progress
-  std::map<std::string, std::string> kill{{"INT", "-INT"}, {"TERM", "-TERM"}, {"HUP", "-HUP"}, {"INT2", "-INT $pid; kill -INT"}};
+  // INT2: a second signal right after the first exits at once, without
+  // waiting for the tile in progress (a different one: two SIGINTs may merge
+  // into one while pending)
+  std::map<std::string, std::string> kill{{"INT", "-INT"}, {"TERM", "-TERM"}, {"HUP", "-HUP"}, {"INT2", "-INT $pid; kill -TERM"}};
   for (const auto& [name, k] : kill) {
     std::string d = dir / name;
     fs::create_directories(d);
@@ -398,13 +399,16 @@ TEST(Output, GpuSignalsStopASingleLargeFrame) {
               d + ".rc; echo $(( ($(date +%s%N) - s) / 1000000 )) >" + d + ".ms) &\n";
   }
   ASSERT_EQ(sh(script + "wait"), 0);
-  std::map<std::string, std::string> code{{"INT", "130\n"}, {"TERM", "143\n"}, {"HUP", "129\n"}, {"INT2", "130\n"}};
+  std::map<std::string, std::string> code{{"INT", "130\n"}, {"TERM", "143\n"}, {"HUP", "129\n"}, {"INT2", "143\n"}};
   for (const auto& [sig, rc] : code) {
     std::string d = dir / sig, message = read_file(d + ".err");
-    EXPECT_EQ(read_file(d + ".rc"), rc) << sig << ": " << message;
-    EXPECT_NE(message.find("interrupted by SIG" + sig.substr(0, sig.find('2'))), std::string::npos) << message;
-    if (sig == "INT2") {
-      EXPECT_EQ(message, "sdfc: interrupted by SIGINT\n");
+    if (sig == "INT2") {  // exit at the second, or at the first where it came outside the tiles
+      std::string got = read_file(d + ".rc");
+      EXPECT_TRUE((got == "143\n" && message == "sdfc: interrupted by SIGTERM\n") ||
+                  (got == "130\n" && message == "sdfc: interrupted by SIGINT\n")) << got << message;
+    } else {
+      EXPECT_EQ(read_file(d + ".rc"), rc) << sig << ": " << message;
+      EXPECT_NE(message.find("interrupted by SIG" + sig), std::string::npos) << message;
     }
     EXPECT_LT(std::stoi(read_file(d + ".ms")), 2000) << sig << " was not acted on promptly";
     EXPECT_EQ(read_file(d + "/out.png"), ref) << sig << ": the old output changed";
