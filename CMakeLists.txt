@@ -103,7 +103,7 @@ if(SDFC_OSMESA_INCLUDE_DIR)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/points.cpp)
+add_executable(sdfc compiler/driver/main.cpp compiler/driver/input.cpp compiler/driver/points.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime CLI11::CLI11)

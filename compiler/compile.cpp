@@ -5,8 +5,10 @@ namespace sdf {
 Compilation compile(std::string name, std::string text, const CompileOptions& options) {
   Compilation c;
   if (text.size() > options.max_source_bytes) {
-    std::string msg = "the file is " + std::to_string(text.size()) + " bytes; the source size limit is " +
-                      std::to_string(options.max_source_bytes) + " bytes";
+    // the driver stops reading one byte past the limit, so the true size is
+    // not known here: only that it is over
+    std::string msg = "the input is longer than " + std::to_string(options.max_source_bytes) +
+                      " bytes; the source size limit is " + std::to_string(options.max_source_bytes) + " bytes";
     text.clear();
     c.source = std::make_unique<Source>(std::move(name), std::move(text));
     c.diags.report(DiagId::E0002, {0, 0}, msg);

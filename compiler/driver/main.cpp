@@ -21,6 +21,7 @@
 #include "glsl.h"
 #include "glsl_validate.h"
 #include "gl_context.h"
+#include "input.h"
 #include "interp.h"
 #include "png_writer.h"
 #include "renderer.h"
@@ -39,32 +40,11 @@ struct UsageError {
 
 bool colour_stderr() { return isatty(2) && !std::getenv("NO_COLOR"); }
 
-bool read_file(const std::string& path, std::string& out, std::string& why) {
-  if (path == "-") {
-    std::ostringstream ss;
-    ss << std::cin.rdbuf();
-    out = ss.str();
-    return true;
-  }
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) {
-    why = std::strerror(errno);
-    return false;
-  }
-  // Read straight into the string: the size is a hint (the file may change
-  // under us, or be a pipe), so keep reading until the end either way.
-  std::error_code ec;
-  auto hint = std::filesystem::file_size(path, ec);
-  out.assign(ec ? 0 : static_cast<size_t>(hint), '\0');
-  size_t got = std::fread(out.data(), 1, out.size(), f);
-  out.resize(got);
-  char buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  bool failed = std::ferror(f);
-  if (failed) why = std::strerror(errno);
-  std::fclose(f);
-  return !failed;
+// Reads at most limit + 1 bytes (see input.h): a scene over the source limit
+// reaches compile(), which reports E0002.
+bool read_file(const std::string& path, std::string& out, std::string& why,
+               size_t limit = CompileOptions{}.max_source_bytes) {
+  return read_input(path, limit, out, why);
 }
 
 // Compiles a scene file and prints its diagnostics; nullopt on any error.
@@ -151,7 +131,9 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
     return pts;
   }
   std::string text, why, err;
-  if (!read_file(args.points, text, why)) {
+  if (read_file(args.points, text, why, kMaxPointsBytes) && text.size() > kMaxPointsBytes)
+    why = "it is larger than the limit of " + std::to_string(kMaxPointsBytes >> 20) + " MiB for a points file";
+  if (!why.empty()) {
     std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
     return std::nullopt;
   }
