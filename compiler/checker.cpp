@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <deque>
+#include <map>
+#include <utility>
 #include <unordered_map>
 
 #include "builtins.h"
@@ -99,7 +101,12 @@ class Checker {
 
   // ---- services for CallLowering ----
   Ir& ir() { return ir_; }
-  Value point() const { return p_; }
+  // Every read of the point goes through here or eval_name("p"), so that
+  // force() can tell a value that does not depend on the point.
+  Value point() {
+    uses_p_ = true;
+    return p_;
+  }
   Value force(Thunk* t);
   Value force_at(Thunk* t, const Value& p) {
     Value saved = p_;
@@ -123,6 +130,13 @@ class Checker {
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
     return &thunks_.back();
+  }
+  // The same, one thunk per value, so that calls given equal values share
+  // their memoised results.
+  Thunk* interned_value_thunk(const Value& v) {
+    auto [it, fresh] = value_thunks_.try_emplace({static_cast<int>(v.type), v.c}, nullptr);
+    if (fresh) it->second = value_thunk(v);
+    return it->second;
   }
 
  private:
@@ -154,8 +168,16 @@ class Checker {
     env_index_.emplace(key, &envs_.back());
     return &envs_.back();
   }
+  // Two expressions written alike in one environment are one thunk (see
+  // canon), so `f(x * 2) + f(x * 2)` evaluates f once per point; a name bound
+  // to a thunk is that thunk, so f(x) and f(y) with `let y = x` share too.
   Thunk* thunk_for(const Expr* e, const Env* env) {
-    auto [it, fresh] = thunk_index_.try_emplace({e, env}, nullptr);
+    if (e->kind == ExprKind::Name)
+      if (const Binding* b = lookup(env, e->name); b && b->kind == Binding::Kind::Lazy) {
+        if (b->def) b->def->used = true;
+        return b->thunk;
+      }
+    auto [it, fresh] = thunk_index_.try_emplace({canon(e), env}, nullptr);
     if (fresh) {
       thunks_.push_back({e, env, false, {}});
       it->second = &thunks_.back();
@@ -166,6 +188,9 @@ class Checker {
     defs_.push_back({name, span, kind, false});
     return &defs_.back();
   }
+  Thunk* arg_thunk(const Expr* e, const Env* env);
+  const Expr* canon(const Expr* e);
+  void too_deep(const Expr& e);
   std::optional<double> const_number(const Expr& e, const Env* env, const char* what);
   Def* add_param(const ast::Stmt& s, const Env*& env);
   void check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
@@ -177,11 +202,19 @@ class Checker {
   Ir ir_;
   Value p_;
   int depth_ = 0;
+  bool uses_p_ = false;  // the evaluation in progress has read the point
+  long long total_trips_ = 0;
+  long long steps_ = 0;  // expressions evaluated (memo hits aside)  // loop trips unrolled so far, every loop at every point
+  std::vector<const Def*> chain_;  // the definitions being evaluated, outermost first
   std::deque<Thunk> thunks_;
   std::deque<Env> envs_;
   std::deque<Def> defs_;
   std::unordered_map<MemoKey, Value, MemoHash> memo_;
   std::unordered_map<const Thunk*, Value> types_;
+  std::unordered_map<const Thunk*, Value> fixed_;  // values that do not depend on the point
+  std::unordered_map<const Expr*, const Expr*> canon_;
+  std::unordered_map<std::string, const Expr*> shapes_;  // structural key -> first expression
+  std::map<std::pair<int, std::array<NodeId, 3>>, Thunk*> value_thunks_;
   struct EnvKey {
     const Env* parent;
     const char* name;
@@ -259,19 +292,64 @@ class CallLowering final : public Lowering {
 
 // ---- evaluation ----
 
+// Memoised per point; a value that did not read the point (directly or
+// through what it forced) is kept once for every point.
 Value Checker::force(Thunk* t) {
   if (t->is_value) return t->value;
+  if (auto it = fixed_.find(t); it != fixed_.end()) return it->second;
   MemoKey key{t, p_[0], p_[1], p_[2]};
-  if (auto it = memo_.find(key); it != memo_.end()) return it->second;
+  if (auto it = memo_.find(key); it != memo_.end()) {
+    uses_p_ = true;
+    return it->second;
+  }
+  bool outer = std::exchange(uses_p_, false);
   Value v = eval(*t->expr, t->env);
-  memo_.emplace(key, v);
+  if (uses_p_) memo_.emplace(key, v);
+  else fixed_.emplace(t, v);
+  uses_p_ |= outer;
   return v;
+}
+
+// An argument: a thunk, or for a name bound to a value (a loop variable) one
+// thunk per value, so f(i) in two places shares one memoised call.
+Thunk* Checker::arg_thunk(const Expr* e, const Env* env) {
+  if (e->kind == ExprKind::Name)
+    if (const Binding* b = lookup(env, e->name); b && b->kind == Binding::Kind::Val) {
+      if (b->def) b->def->used = true;
+      return interned_value_thunk(b->value);
+    }
+  return thunk_for(e, env);
+}
+
+// The first expression structurally equal to e (spans aside): its kind,
+// operator, number, name, and the canonical forms of its parts.
+const Expr* Checker::canon(const Expr* e) {
+  if (auto it = canon_.find(e); it != canon_.end()) return it->second;
+  std::string key{static_cast<char>(e->kind), e->op};
+  auto part = [&](std::string_view name, const Expr* sub) {
+    key.append(name).push_back('\0');
+    const Expr* c = sub ? canon(sub) : nullptr;
+    key.append(reinterpret_cast<const char*>(&c), sizeof c);
+  };
+  key.append(reinterpret_cast<const char*>(&e->number), sizeof e->number).append(e->name).push_back('\0');
+  for (const ast::Arg& a : e->args) part(a.is_for ? "for " + a.name : a.name, a.value.get());
+  for (const ast::Let& l : e->lets) part(l.name, l.value.get());
+  part("", e->body.get());
+  const Expr* c = shapes_.try_emplace(std::move(key), e).first->second;
+  canon_.emplace(e, c);
+  return c;
 }
 
 Value Checker::eval(const Expr& e, const Env* env) {
   if (depth_ >= limits_.max_eval_depth) {
-    error(DiagId::E0506, e.span,
-          "definitions nest too deeply here (the evaluation depth limit is " + std::to_string(limits_.max_eval_depth) + ")");
+    too_deep(e);
+    throw Abort{};
+  }
+  if (++steps_ > limits_.max_eval_steps) {
+    error(DiagId::E0508, e.span,
+          "this scene takes too much work to check: more than " + std::to_string(limits_.max_eval_steps) +
+              " evaluation steps, here; the limit is " + std::to_string(limits_.max_eval_steps) +
+              " (a definition used at many points, or by many calls, is evaluated at each)");
     throw Abort{};
   }
   ++depth_;
@@ -299,6 +377,24 @@ Value Checker::eval(const Expr& e, const Env* env) {
     }
   }
   return v;
+}
+
+// The depth counts nested expressions through every definition on the way,
+// so a chain of lets is usually what reaches it: say which.
+void Checker::too_deep(const Expr& e) {
+  std::string limit = std::to_string(limits_.max_eval_depth);
+  std::string msg = "too deep to evaluate: ";
+  if (chain_.size() > 1)
+    msg += "a chain of " + std::to_string(chain_.size()) + " definitions, each using the next (from '" +
+           std::string(chain_.front()->name) + "' to '" + std::string(chain_.back()->name) + "'), nests " + limit +
+           " expressions here";
+  else
+    msg += "expressions nest " + limit + " deep here";
+  msg += "; the limit is " + limit + " nested expressions, counted through every let and call on the way";
+  Diagnostic* d = sink_.report(DiagId::E0506, e.span, msg);
+  if (d && chain_.size() > 1)
+    d->notes.push_back({chain_.front()->span, "the chain starts with " + std::string(chain_.front()->kind) + " '" +
+                                                  std::string(chain_.front()->name) + "', here"});
 }
 
 Value Checker::eval_node(const Expr& e, const Env* env) {
@@ -351,7 +447,7 @@ void Checker::unknown(const Expr& e, const Env* env, bool call) {
 }
 
 Value Checker::eval_name(const Expr& e, const Env* env) {
-  if (e.name == "p") return p_;
+  if (e.name == "p") return point();
   if (e.name == "t") return Value::scalar(ir_.input(Op::Time));
   if (e.name == "PI") return lm::num(ir_, 3.141592653589793);
   if (e.name == "TAU") return lm::num(ir_, 6.283185307179586);
@@ -366,7 +462,12 @@ Value Checker::eval_name(const Expr& e, const Env* env) {
   }
   if (b->def) b->def->used = true;
   switch (b->kind) {
-    case Binding::Kind::Lazy: return force(b->thunk);
+    case Binding::Kind::Lazy: {
+      if (b->def) chain_.push_back(b->def);
+      Value v = force(b->thunk);
+      if (b->def) chain_.pop_back();
+      return v;
+    }
     case Binding::Kind::Val: return b->value;
     case Binding::Kind::Param: return Value::scalar(ir_.param(b->param));
     case Binding::Kind::Fn:
@@ -477,6 +578,14 @@ bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& 
           "this loop runs " + number_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
     return false;
   }
+  total_trips_ += static_cast<long long>(std::max(trips, 0.0));
+  if (total_trips_ > limits_.max_total_trips) {
+    error(DiagId::E0507, range,
+          "the loops of this scene unroll to more than " + std::to_string(limits_.max_total_trips) +
+              " trips in all, here; the limit on all loop trips together is " +
+              std::to_string(limits_.max_total_trips) + " (nested loops multiply: lower their counts)");
+    throw Abort{};
+  }
   if (reserved(loop.name, loop.name_span)) return false;
   for (double i = *from; i < *to; ++i) {
     Binding b;
@@ -510,7 +619,7 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
       ok &= expand_for(*a.value, env, slots[0].values);
       continue;
     }
-    Thunk* th = thunk_for(a.value.get(), env);
+    Thunk* th = arg_thunk(a.value.get(), env);
     if (a.name.empty()) {
       if (named_seen) {
         error(DiagId::E0408, a.value->span, "a positional argument cannot follow a named one");
@@ -594,8 +703,11 @@ Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
     fenv = bind(fenv, f.params[i].name, b);
   }
   if (!ok) return Value::error();
+  // memoised by (function, argument thunks, point): fenv is interned
   active_fns_.push_back(&f);
-  Value v = eval(*f.value, fenv);
+  if (fn.def) chain_.push_back(fn.def);
+  Value v = force(thunk_for(f.value.get(), fenv));
+  if (fn.def) chain_.pop_back();
   active_fns_.pop_back();
   return v;
 }

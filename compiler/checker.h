@@ -41,6 +41,12 @@ struct Scene {
 struct CheckLimits {
   int max_eval_depth = 512;    // nesting of definitions referring to each other
   int max_loop_trips = 1024;   // trips of one for loop
+  // trips of all loops together, each loop counted every time it unrolls
+  // (nested loops multiply, and a loop in a function counts per call)
+  long long max_total_trips = 1 << 16;
+  // expressions evaluated in all (memoised ones once): the bound on the work
+  // of checking, whatever shape the scene has
+  long long max_eval_steps = 1 << 20;
 };
 
 std::optional<Scene> check(const ast::Program& prog, const Source& src, DiagSink& sink, CheckLimits limits = {},

@@ -1,2 +1,122 @@
-// Placeholder: filled in by the commit that adds these tests.
+// Bounded work: inputs built to make the checker or the reader do exponential
+// or endless work finish at once, or stop with a located error naming the
+// limit. Each case is timed: the bound is the point, not only the answer.
 #include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// fn f0(x) = x; fn fK(x) = fK-1(ARG) + fK-1(ARG): 2^levels calls unmemoised.
+std::string doubling_chain(int levels, const std::string& arg, const std::string& scene) {
+  std::string s = "fn f0(x) = x\n";
+  for (int k = 1; k <= levels; ++k) {
+    std::string prev = "f" + std::to_string(k - 1);
+    s += "fn f" + std::to_string(k) + "(x) = " + prev + "(" + arg + ") + " + prev + "(" + arg + ")\n";
+  }
+  return s + "scene = " + scene + "\n";
+}
+
+TEST(BoundedWork, UsedFunctionChainIsMemoised) {
+  for (std::string arg : {"x", "x * 2", "{ let y = x; y }"}) {
+    auto t0 = std::chrono::steady_clock::now();
+    Compilation c = compile_ok(doubling_chain(40, arg, "sphere(1) + 0 * f40(p.x)"));
+    EXPECT_TRUE(c.scene) << arg;
+    EXPECT_LT(seconds_since(t0), 1.0) << arg;
+  }
+}
+
+TEST(BoundedWork, FunctionChainThroughLetsAndDomainOperations) {
+  // the same thunk under another name, and the same call at a moved point
+  std::string s = "fn g0(s) = s\n";
+  for (int k = 1; k <= 40; ++k) {
+    std::string prev = "g" + std::to_string(k - 1);
+    s += "fn g" + std::to_string(k) + "(s) = { let a = s; union(" + prev + "(a), translate(" + prev +
+         "(s), vec3(0.001, 0, 0))) }\n";
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  // level k is used at 41 - k points (moved 0..40-k times), each once
+  Compilation c = compile_ok(s + "scene = g40(sphere(1))\n");
+  EXPECT_TRUE(c.scene);
+  EXPECT_LT(seconds_since(t0), 1.0);
+}
+
+TEST(BoundedWork, UnusedFunctionChainIsCheap) {
+  auto t0 = std::chrono::steady_clock::now();
+  Compilation c = compile("unused.sdf", doubling_chain(40, "x", "sphere(1)"));
+  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_TRUE(c.scene);
+  std::vector<std::string> codes = diag_codes(c);
+  EXPECT_EQ(codes, std::vector<std::string>(41, "W0002"));
+  // errors that do not depend on the arguments are still found in unused fns
+  Compilation bad = compile("unused.sdf", "fn f(x) = x + nope\nfn g(x) = sphere(1, 2)\nscene = sphere(1)\n");
+  EXPECT_EQ(diag_codes(bad), (std::vector<std::string>{"E0301", "E0401"}));
+}
+
+TEST(BoundedWork, NestedLoopsFailFastWithALocatedError) {
+  std::string text = "scene = union(for i in 0..1024 { union(for j in 0..1024 { union(for k in 0..1024 { sphere(1) }) }) })\n";
+  ASSERT_LE(text.size(), 110u);
+  auto t0 = std::chrono::steady_clock::now();
+  Compilation c = compile("loops.sdf", text);
+  EXPECT_LT(seconds_since(t0), 1.0);
+  ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
+  const Diagnostic& d = c.diags.all()[0];
+  EXPECT_EQ(c.source->text().substr(d.span.begin, d.span.end - d.span.begin), "0..1024");
+  EXPECT_NE(d.message.find("limit on all loop trips together is 65536"), std::string::npos) << d.message;
+}
+
+// A loop in a function counts once per call (here each call has its own
+// argument, so no memo can share them).
+TEST(BoundedWork, LoopsInFunctionsCountPerCall) {
+  std::string s = "fn row(y) = union(for i in 0..512 { sphere(0.4) + 0 * y })\n"
+                  "scene = union(for j in 0..1024 { row(j) })\n";
+  auto t0 = std::chrono::steady_clock::now();
+  Compilation c = compile("rows.sdf", s);
+  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
+}
+
+std::string sdfc_under_memory_cap(const std::string& args) {
+  // 1 GiB of address space: an unbounded reader dies (bad_alloc, exit 70)
+  return "(ulimit -v 1048576; " + std::string(SDFC_BINARY) + " " + args + ")";
+}
+
+int shell(const std::string& cmd, std::string& err) {
+  std::string file = std::filesystem::temp_directory_path() / ("sdfc_bw_" + std::to_string(::getpid()) + ".err");
+  int rc = std::system(("(" + cmd + ") 2>" + file).c_str());
+  err = read_file(file);
+  std::filesystem::remove(file);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+}
+
+TEST(BoundedWork, EndlessInputsStopAtTheSizeLimit) {
+  for (std::string cmd : {sdfc_under_memory_cap("check /dev/zero"), "yes | " + sdfc_under_memory_cap("check -"),
+                          "yes 'let a = 1' | " + sdfc_under_memory_cap("eval - --at 0,0,0")}) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::string err;
+    EXPECT_EQ(shell(cmd, err), 1) << cmd << "\n" << err;
+    EXPECT_NE(err.find("error[E0002]"), std::string::npos) << cmd << "\n" << err;
+    EXPECT_NE(err.find("source size limit is 4194304 bytes"), std::string::npos) << err;
+    EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
+    EXPECT_LT(seconds_since(t0), 2.0) << cmd;
+  }
+}
+
+TEST(BoundedWork, EndlessPointsStopAtTheirLimit) {
+  std::string scene = source_dir() + "/examples/arms.sdf", err;
+  std::string cmd = "yes '1 2 3' | " + sdfc_under_memory_cap("eval " + scene + " --points - >/dev/null");
+  auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(shell(cmd, err), 1) << err;
+  EXPECT_NE(err.find("larger than the limit of 64 MiB for a points file"), std::string::npos) << err;
+  EXPECT_LT(seconds_since(t0), 2.0);
+}
+
+}  // namespace
+}  // namespace sdf::test

@@ -58,6 +58,31 @@ TEST(Limits, DefinitionDepth) {
   };
   EXPECT_TRUE(codes_of(chain(200)).empty());
   EXPECT_EQ(codes_of(chain(600)), std::vector<std::string>{"E0506"});
+  // each let here nests two expressions (the name, the sum): 255 lets fit
+  // in the 512 levels, 256 do not, and the message says so
+  EXPECT_TRUE(codes_of(chain(255)).empty());
+  Compilation c = compile("limit.sdf", chain(256));
+  ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0506"});
+  const Diagnostic& d = c.diags.all()[0];
+  EXPECT_NE(d.message.find("a chain of 256 definitions"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("from 'a255' to 'a0'"), std::string::npos) << d.message;
+  EXPECT_NE(d.message.find("the limit is 512 nested expressions"), std::string::npos) << d.message;
+  EXPECT_EQ(c.source->line_col(d.span.begin).line, 1u) << "hit in the innermost let, a0";
+  ASSERT_EQ(d.notes.size(), 1u);
+  EXPECT_NE(d.notes[0].message.find("the chain starts with let 'a255'"), std::string::npos);
+  EXPECT_EQ(c.source->line_col(d.notes[0].span.begin).line, 256u);
+}
+
+TEST(Limits, TotalLoopTrips) {
+  // 64 outer trips + 64 unrollings of the inner loop; identical spheres,
+  // so the node limit stays far away and only the trips count
+  auto nest = [](int inner) {
+    return "scene = union(for i in 0..64 { union(for j in 0.." + std::to_string(inner) + " { sphere(1) }) })\n";
+  };
+  EXPECT_TRUE(codes_of(nest(1023)).empty());  // 64 + 64 * 1023 = 65536
+  Compilation c = compile("limit.sdf", nest(1024));
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
+  EXPECT_NE(c.diags.all()[0].message.find("the limit on all loop trips together is 65536"), std::string::npos);
 }
 
 TEST(Limits, LoopTrips) {
