@@ -66,6 +66,7 @@ struct Env {
   const Env* parent;
   std::string_view name;
   Binding b;
+  int top = -1;  // for a top-level definition: its ordinal (all its parents are top-level too)
 };
 
 struct MemoKey {
@@ -171,6 +172,13 @@ class Checker {
   // Two expressions written alike in one environment are one thunk (see
   // canon), so `f(x * 2) + f(x * 2)` evaluates f once per point; a name bound
   // to a thunk is that thunk, so f(x) and f(y) with `let y = x` share too.
+  // A top-level frame: names there are unique (a second one is an error).
+  const Env* bind_top(const Env* parent, std::string_view name, Binding b) {
+    auto* env = const_cast<Env*>(bind(parent, name, b));
+    env->top = static_cast<int>(top_frames_.size());
+    top_frames_.emplace(name, env);
+    return env;
+  }
   Thunk* thunk_for(const Expr* e, const Env* env) {
     if (e->kind == ExprKind::Name)
       if (const Binding* b = lookup(env, e->name); b && b->kind == Binding::Kind::Lazy) {
@@ -242,6 +250,7 @@ class Checker {
   std::vector<ParamInfo> params_;
   std::vector<Span> node_span_;
   std::vector<const ast::Stmt*> active_fns_;
+  std::unordered_map<std::string_view, const Env*> top_frames_;
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
 };
 
@@ -417,9 +426,16 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
   return Value::error();
 }
 
+// Local frames are walked; the top level (which may hold hundreds of
+// thousands of definitions) is one table look-up, not a walk.
 const Binding* Checker::lookup(const Env* env, std::string_view name) const {
-  for (; env; env = env->parent)
+  for (; env; env = env->parent) {
+    if (env->top >= 0) {
+      auto it = top_frames_.find(name);
+      return it != top_frames_.end() && it->second->top <= env->top ? &it->second->b : nullptr;
+    }
     if (env->name == name) return &env->b;
+  }
   return nullptr;
 }
 
@@ -859,7 +875,7 @@ Def* Checker::add_param(const ast::Stmt& s, const Env*& env) {
   b.param = static_cast<uint32_t>(params_.size());
   b.def = define(s.name, s.name_span, "param");
   params_.push_back({s.name, *value, *lo, *hi, s.name_span});
-  env = bind(env, s.name, b);
+  env = bind_top(env, s.name, b);
   return b.def;
 }
 
@@ -917,14 +933,14 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
         b.fn = &s;
         b.fn_env = env;
         b.def = define(s.name, s.name_span, "fn");
-        env = bind(env, s.name, b);
+        env = bind_top(env, s.name, b);
         fns.push_back({b.def, env});
         top_defs.push_back(b.def);
       } else {
         b.kind = Binding::Kind::Lazy;
         b.thunk = thunk_for(s.value.get(), env);
         b.def = define(s.name, s.name_span, "let");
-        env = bind(env, s.name, b);
+        env = bind_top(env, s.name, b);
         lets.push_back({b.def, b.thunk});
         top_defs.push_back(b.def);
       }
