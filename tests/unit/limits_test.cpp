@@ -85,6 +85,24 @@ TEST(Limits, TotalLoopTrips) {
   EXPECT_NE(c.diags.all()[0].message.find("the limit on all loop trips together is 65536"), std::string::npos);
 }
 
+// Calls no memo can share (the arguments differ in form): the work limit.
+TEST(Limits, EvalSteps) {
+  auto chain = [](int levels) {
+    std::string s = "fn f0(x) = x\n";
+    for (int k = 1; k <= levels; ++k)
+      s += "fn f" + std::to_string(k) + "(x) = f" + std::to_string(k - 1) + "(x * 2) + f" + std::to_string(k - 1) +
+           "(2 * x)\n";
+    return s + "scene = sphere(1) + 0 * f" + std::to_string(levels) + "(p.x)\n";
+  };
+  EXPECT_TRUE(codes_of(chain(14)).empty());  // 2^14 calls, well under
+  CompileOptions tight;
+  tight.check.max_eval_steps = 1000;
+  Compilation c = compile("limit.sdf", chain(14), tight);
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0508"});
+  EXPECT_NE(c.diags.all()[0].message.find("the limit is 1000"), std::string::npos);
+  EXPECT_EQ(codes_of(chain(40)), std::vector<std::string>{"E0508"});  // 2^40 calls: stopped at 2^20 steps
+}
+
 TEST(Limits, LoopTrips) {
   auto loop = [](int n) { return "scene = union(for i in 0.." + std::to_string(n) + " { sphere(0.1 + i * 0.001) })\n"; };
   EXPECT_TRUE(codes_of(loop(1024)).empty());
