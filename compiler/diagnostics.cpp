@@ -105,7 +105,7 @@ std::string render(const Source& src, const Diagnostic& d, bool colour) {
   out += ": " + d.message;
   if (colour) out += "\x1b[0m";
   out += "\n";
-  render_excerpt(src, d.span, colour, out);
+  if (!src.text().empty()) render_excerpt(src, d.span, colour, out);  // E0002 keeps no text: nothing to show
   for (const Note& n : d.notes) {
     if (n.has_span) {
       out += location(src, n.span.begin) + ": note: " + n.message + "\n";
