@@ -41,7 +41,7 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-TEST(NanRule, InterpreterAndShaderAgreeOnEveryNaN) {
+TEST(NanRule, GpuInterpreterAndShaderAgreeOnEveryNaN) {
   std::string dir = ::testing::TempDir();
   const std::string at = "--at 0.5,0,0 --at 2,0,0 --at 0,0,0 --at 0,-3,0.25";
   int i = 0;
@@ -76,7 +76,7 @@ TEST(NanRule, EveryNaNPrintsTheSame) {
   EXPECT_EQ(out, "nan\n");
 }
 
-TEST(NanRule, AFieldThatIsNaNEverywhereRendersMagentaAndIsCounted) {
+TEST(NanRule, GpuAFieldThatIsNaNEverywhereRendersMagentaAndIsCounted) {
   std::string dir = ::testing::TempDir();
   write_file(dir + "/nan_all.sdf", "scene = sphere(1) + log(-1 - abs(p.x))\n");
   std::string err;

@@ -126,7 +126,7 @@ TEST(ShaderBudget, MessagesNameTheSizeTheEstimateAndTheBudget) {
 
 // Over the hard budget, render and probe stop before any GL work (-v would
 // name the context) and write nothing; a raised budget lets the scene through.
-TEST(ShaderBudget, RenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
+TEST(ShaderBudget, GpuRenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
   std::string scene = temp_scene("three.sdf", spheres(3));
   size_t lines = size_of(spheres(3)).inlined_lines, budget = lines - 1;
   std::filesystem::path png = temp_path("three.png");
@@ -185,7 +185,7 @@ TEST(ShaderBudget, WarnsJustOverTheSoftLimit) {
 
 // A probe whose compile is expected to pass a second says so while it runs,
 // and still answers as the interpreter does.
-TEST(ShaderBudget, ProbeShowsProgressForASlowCompile) {
+TEST(ShaderBudget, GpuProbeShowsProgressForASlowCompile) {
   int n = 50;
   while (estimated_compile_seconds(size_of(spheres(n), ShaderKind::Probe)) <= kProgressSeconds) n += 50;
   std::string scene = temp_scene("slow.sdf", spheres(n)), out, err, cpu;
