@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <cmath>
 #include <cctype>
 #include <csignal>
 #include <charconv>
@@ -17,7 +18,10 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <set>
 #include <sstream>
+#include <unordered_map>
 
 #include "builtins.h"
 #include "compile.h"
@@ -40,6 +44,10 @@ using namespace sdf;
 constexpr int kOk = 0, kInputError = 1, kUsage = 2, kNoGl = 3, kInternal = 70;
 
 struct UsageError {
+  std::string message;
+};
+// An output that cannot be written, found before any work: exit 1.
+struct OutputError {
   std::string message;
 };
 
@@ -206,9 +214,15 @@ int cmd_dump(const std::string& path, const std::string& stage) {
   return kOk;
 }
 
-// --time, like --set, is a finite number.
-void check_time(double time) {
-  if (!std::isfinite(time)) throw UsageError{"--time must be a finite number, got '" + std::to_string(time) + "'"};
+// --time, like --set, is a finite number; the shader's time is a float, so
+// it must fit one too.
+void check_time(double time, const char* what = "--time") {
+  if (!std::isfinite(time)) throw UsageError{std::string(what) + " must be a finite number, got '" + std::to_string(time) + "'"};
+  if (std::fabs(time) > std::numeric_limits<float>::max()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", time);
+    throw UsageError{std::string(what) + " " + buf + " is too large for a float (the shader's time): at most about 3.4e38"};
+  }
 }
 
 int cmd_eval(const EvalArgs& args) {
@@ -391,12 +405,28 @@ std::pair<int, int> parse_size(const std::string& s) {
 
 // Every path the render writes, each checked against the input scene
 // before any work.
+// Every frame's path, checked before any work: none is the input, no two
+// name the same file (-o 'd%04d/../x.png'), and each frame's folder exists
+// and is writable (access() also says EROFS to root).
 std::vector<std::string> output_paths(const RenderArgs& a) {
   std::vector<std::string> paths;
+  std::unordered_map<std::string, int> seen;
+  std::set<std::string> dirs;
   for (int frame = 0; frame < a.frames; ++frame) {
     paths.push_back(a.frames > 1 ? frame_path(a.out, frame) : a.out);
     refuse_input_as_output(a.scene, paths.back());
+    if (a.frames == 1 || paths.back() == "-") continue;
+    std::filesystem::path p = std::filesystem::absolute(paths.back()).lexically_normal();
+    auto [it, fresh] = seen.emplace(p.string(), frame);
+    if (!fresh)
+      throw UsageError{"frames " + std::to_string(it->second) + " and " + std::to_string(frame) + " would both write '" +
+                       p.string() + "'"};
+    dirs.insert(p.parent_path().string());
   }
+  for (const std::string& d : dirs)
+    if (::access(d.c_str(), W_OK | X_OK) != 0)
+      throw OutputError{"cannot write the frames in '" + d + "': " + std::strerror(errno)};
+  if (a.frames > 1) check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
   return paths;
 }
 
@@ -568,7 +598,7 @@ int run(int argc, char** argv) {
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");
-  rend->add_option("--shader-budget", ra.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->capture_default_str();
+  rend->add_option("--shader-budget", ra.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->check(CLI::Range(size_t{0}, size_t{1000000000}))->capture_default_str();
 
   ProbeArgs pa;
   auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
@@ -580,7 +610,7 @@ int run(int argc, char** argv) {
   prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
   prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
-  prob->add_option("--shader-budget", pa.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->capture_default_str();
+  prob->add_option("--shader-budget", pa.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->check(CLI::Range(size_t{0}, size_t{1000000000}))->capture_default_str();
 
   std::string glsl_path, glsl_out;
   bool glsl_vertex = false;
@@ -612,6 +642,9 @@ int run(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
     return kUsage;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
+    return kInputError;
   }
   return kUsage;
 }

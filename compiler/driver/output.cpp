@@ -90,6 +90,27 @@ std::string follow_dangling(std::string path) {
   return path;
 }
 
+// A link planted by another user in a sticky world-writable folder (/tmp) is
+// the classic way to make root write somewhere else; the kernel refuses to
+// follow one when fs.protected_symlinks is 1, which is not everywhere (it is
+// 0 on these machines). sdfc refuses it whatever the setting: every link of
+// the chain at path is checked.
+bool planted_link(std::string path) {
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat link, dir;
+    char to[PATH_MAX];
+    if (::lstat(path.c_str(), &link) != 0 || !S_ISLNK(link.st_mode)) return false;
+    if (::stat(dir_of(path).c_str(), &dir) == 0 && (dir.st_mode & S_ISVTX) && (dir.st_mode & S_IWOTH) &&
+        link.st_uid != ::geteuid() && link.st_uid != dir.st_uid)
+      return true;
+    ssize_t n = ::readlink(path.c_str(), to, sizeof to);
+    if (n <= 0 || static_cast<size_t>(n) == sizeof to) return false;
+    std::string target(to, static_cast<size_t>(n));
+    path = target[0] == '/' ? target : dir_of(path) + "/" + target;
+  }
+  return false;
+}
+
 int connect_unix(const std::string& path) {
   sockaddr_un addr{};
   if (path.size() >= sizeof addr.sun_path) {
@@ -195,6 +216,11 @@ std::unique_ptr<Output> open_output(const std::string& path, std::string& why, c
   }
   struct stat st;
   bool made = false;
+  if (planted_link(path)) {
+    why = "it is a symbolic link owned by another user in a sticky world-writable folder: sdfc does not follow "
+          "such a link (as the kernel's fs.protected_symlinks would not)";
+    return nullptr;
+  }
   if (::stat(path.c_str(), &st) != 0) {
     if (errno != ENOENT) return why = std::strerror(errno), nullptr;
     made = out->create_temp(follow_dangling(path), names);
@@ -213,9 +239,9 @@ std::unique_ptr<Output> open_output(const std::string& path, std::string& why, c
   return out;
 }
 
-// The temporary file beside target, given the old file's owner and
-// permission bits before a byte is written (a new file keeps the 0666 &
-// ~umask it was created with).
+// The temporary file beside target, created 0600 and given the old file's
+// owner and permission bits (or, for a new file, 0666 & ~umask) before a byte
+// is written: never readable by more users than the result will be.
 bool Output::create_temp(const std::string& target, const TempNames& names) {
   std::string dir = dir_of(target);
   target_name_ = base_of(target);
@@ -227,11 +253,16 @@ bool Output::create_temp(const std::string& target, const TempNames& names) {
   temp_path_ = dir + "/" + temp_name_;
   ::flock(fd_, LOCK_EX);  // see remove_stale_temp_files
   struct stat old;
+  mode_t mode = 0;
   if (::fstatat(dir_fd_, target_name_.c_str(), &old, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(old.st_mode)) {
     if (::geteuid() == 0) (void)::fchown(fd_, old.st_uid, old.st_gid);
-    if (::fchmod(fd_, old.st_mode & 0777) != 0) return fail(nullptr);
+    mode = old.st_mode & 0777;
+  } else {
+    mode_t mask = ::umask(0);
+    ::umask(mask);
+    mode = 0666 & ~mask;
   }
-  return true;
+  return ::fchmod(fd_, mode) == 0 || fail(nullptr);
 }
 
 // O_EXCL never follows a link: a name that exists, as anything, is drawn
@@ -244,7 +275,7 @@ bool Output::create_temp_file(const TempNames& names) {
   ::pthread_sigmask(SIG_BLOCK, &block, &old);
   for (int attempt = 0; attempt < kAttempts && fd_ < 0; ++attempt) {
     temp_name_ = temp_name(target_name_, names());
-    fd_ = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    fd_ = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd_ < 0 && errno != EEXIST) break;
   }
   int err = errno;

@@ -5,13 +5,15 @@
 // - A regular file, or a path that does not exist yet, is written to a new
 //   temporary file in the same directory, named ".NAME.sdfc-XXXXXXXX.tmp"
 //   with eight random characters from [A-Za-z0-9] (NAME cut short where the
-//   name would be too long) and created with O_CREAT|O_EXCL|O_NOFOLLOW, so a
+//   name would be too long) and created 0600 with O_CREAT|O_EXCL|O_NOFOLLOW, so a
 //   link planted at any name the scheme can produce is never followed (the
 //   name is drawn again). commit() fsyncs it, gives it the old file's
 //   permission bits (and, as root, its owner and group) or 0666 & ~umask for
 //   a new file, and renames it over the target.
 // - A symbolic link is followed to its final target, which is replaced as
 //   above (a dangling link: its target is created); the link stays a link.
+//   A link owned by another user in a sticky world-writable folder (a link
+//   planted in /tmp) is refused, whatever fs.protected_symlinks says.
 // - A character device, a FIFO or a socket, and "-" (standard output), is
 //   opened and written directly: no temporary file, no rename.
 //   `-o /dev/null` leaves /dev/null a device; `-o /dev/full` fails with

@@ -5,6 +5,11 @@
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
 //@helper sdf_pow
 float sdf_pow(float x, float y) { return x < 0.0 ? uintBitsToFloat(0x7fc00000u) : pow(x, y); }
+//@helper sdf_step
+float sdf_step(float e, float x) {
+  bool nan = (floatBitsToUint(e) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
+  return nan ? 1.0 : step(e, x);
+}
 //@helper sdf_atan2
 float sdf_atan2(float y, float x) { return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x); }
 //@helper sdf_noise

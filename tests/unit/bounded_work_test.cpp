@@ -29,7 +29,7 @@ TEST(BoundedWork, UsedFunctionChainIsMemoised) {
     auto t0 = std::chrono::steady_clock::now();
     Compilation c = compile_ok(doubling_chain(40, arg, "sphere(1) + 0 * f40(p.x)"));
     EXPECT_TRUE(c.scene) << arg;
-    EXPECT_LT(seconds_since(t0), 1.0) << arg;
+    EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown) << arg;
   }
 }
 
@@ -45,13 +45,13 @@ TEST(BoundedWork, FunctionChainThroughLetsAndDomainOperations) {
   // level k is used at 41 - k points (moved 0..40-k times), each once
   Compilation c = compile_ok(s + "scene = g40(sphere(1))\n");
   EXPECT_TRUE(c.scene);
-  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
 }
 
 TEST(BoundedWork, UnusedFunctionChainIsCheap) {
   auto t0 = std::chrono::steady_clock::now();
   Compilation c = compile("unused.sdf", doubling_chain(40, "x", "sphere(1)"));
-  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
   EXPECT_TRUE(c.scene);
   std::vector<std::string> codes = diag_codes(c);
   EXPECT_EQ(codes, std::vector<std::string>(41, "W0002"));
@@ -65,7 +65,7 @@ TEST(BoundedWork, NestedLoopsFailFastWithALocatedError) {
   ASSERT_LE(text.size(), 110u);
   auto t0 = std::chrono::steady_clock::now();
   Compilation c = compile("loops.sdf", text);
-  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
   ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
   const Diagnostic& d = c.diags.all()[0];
   EXPECT_EQ(c.source->text().substr(d.span.begin, d.span.end - d.span.begin), "0..1024");
@@ -79,13 +79,15 @@ TEST(BoundedWork, LoopsInFunctionsCountPerCall) {
                   "scene = union(for j in 0..1024 { row(j) })\n";
   auto t0 = std::chrono::steady_clock::now();
   Compilation c = compile("rows.sdf", s);
-  EXPECT_LT(seconds_since(t0), 1.0);
+  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
   EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
 }
 
 std::string sdfc_under_memory_cap(const std::string& args) {
-  // 1 GiB of address space: an unbounded reader dies (bad_alloc, exit 70)
-  return "(ulimit -v 1048576; " + std::string(SDFC_BINARY) + " " + args + ")";
+  // 1 GiB of address space: an unbounded reader dies (bad_alloc, exit 70).
+  // Not under ASan (see kSanitized): there the test checks the rest.
+  std::string cap = kSanitized ? "" : "ulimit -v 1048576; ";
+  return "(" + cap + std::string(SDFC_BINARY) + " " + args + ")";
 }
 
 int shell(const std::string& cmd, std::string& err) {
@@ -105,7 +107,7 @@ TEST(BoundedWork, EndlessInputsStopAtTheSizeLimit) {
     EXPECT_NE(err.find("error[E0002]"), std::string::npos) << cmd << "\n" << err;
     EXPECT_NE(err.find("source size limit is 4194304 bytes"), std::string::npos) << err;
     EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
-    EXPECT_LT(seconds_since(t0), 2.0) << cmd;
+    EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown) << cmd;
   }
 }
 
@@ -115,7 +117,7 @@ TEST(BoundedWork, EndlessPointsStopAtTheirLimit) {
   auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(shell(cmd, err), 1) << err;
   EXPECT_NE(err.find("larger than the limit of 64 MiB for a points file"), std::string::npos) << err;
-  EXPECT_LT(seconds_since(t0), 2.0);
+  EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown);
 }
 
 }  // namespace

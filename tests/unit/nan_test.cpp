@@ -32,6 +32,8 @@ const char* const kScenes[] = {
     "scene = min(sphere(1), log(p.x - 100))",
     "scene = max(sphere(1), sqrt(p.x - 100))",
     "scene = sphere(1) + log(p.x - 100)",
+    "scene = sphere(1) + step(0, log(p.x - 100))",
+    "scene = sphere(1) + step(log(p.x - 100), 0)",
 };
 
 std::vector<std::string> lines_of(const std::string& text) {

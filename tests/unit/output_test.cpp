@@ -252,6 +252,56 @@ TEST(Output, TimeMustBeFinite) {
   EXPECT_FALSE(fs::exists("/tmp/sdfc_never_nan.png"));
 }
 
+TEST(Output, TimeMustFitAFloat) {
+  std::string scene = example("arms.sdf"), err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --time 1e39", nullptr, &err), 2);
+  EXPECT_NE(err.find("too large for a float"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --time 3e38", nullptr, &err), 0) << err;
+  // The last frame of an animation is checked too: 1 + 1e40.
+  TempDir dir("time");
+  EXPECT_EQ(run_sdfc("render " + scene + " -o " + (dir / "f%d.png") + " --frames 2 --fps 1e-40 --size 8x8", nullptr, &err), 2);
+  EXPECT_NE(err.find("the last frame's time"), std::string::npos) << err;
+  EXPECT_TRUE(names_in(dir.path).empty());
+}
+
+TEST(Output, FramesThatWouldWriteOneFileOrAMissingFolderAreRefusedBeforeAnyWork) {
+  TempDir dir("collide");
+  std::string scene = example("arms.sdf"), err;
+  for (const char* d : {"d0000", "d0001", "d0002"}) fs::create_directory(dir / d);
+  EXPECT_EQ(run_sdfc("render " + scene + " -o " + (dir / "d%04d/../x.png") + " --frames 3 --size 8x8", nullptr, &err), 2);
+  EXPECT_NE(err.find("frames 0 and 1 would both write"), std::string::npos) << err;
+  fs::remove(dir / "d0001");
+  EXPECT_EQ(run_sdfc("render " + scene + " -o " + (dir / "d%04d/x.png") + " --frames 3 --size 8x8 -v", nullptr, &err), 1);
+  EXPECT_NE(err.find("cannot write the frames in"), std::string::npos) << err;
+  EXPECT_EQ(err.find("EGL"), std::string::npos) << "a GL context was made: " << err;
+  EXPECT_FALSE(fs::exists(dir / "d0000/x.png"));
+}
+
+TEST(Output, ALinkPlantedByAnotherUserInAStickyFolderIsNotFollowed) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to make a link owned by another user";
+  TempDir dir("sticky");
+  fs::create_directory(dir / "pub");
+  ::chmod((dir / "pub").c_str(), 01777);
+  write_file(dir / "victim", "precious\n");
+  ::chmod((dir / "victim").c_str(), 0600);
+  fs::create_symlink(dir / "victim", dir / "pub/out.frag");
+  ASSERT_EQ(::lchown((dir / "pub/out.frag").c_str(), 65534, 65534), 0);
+  std::string err;
+  EXPECT_EQ(run_sdfc("glsl " + example("arms.sdf") + " -o " + (dir / "pub/out.frag"), nullptr, &err), 1);
+  EXPECT_NE(err.find("sticky world-writable"), std::string::npos) << err;
+  EXPECT_EQ(read_file(dir / "victim"), "precious\n");
+  // Our own link there is followed, as any link elsewhere.
+  ASSERT_EQ(::lchown((dir / "pub/out.frag").c_str(), 0, 0), 0);
+  EXPECT_EQ(run_sdfc("glsl " + example("arms.sdf") + " -o " + (dir / "pub/out.frag"), nullptr, &err), 0) << err;
+  EXPECT_NE(read_file(dir / "victim").find("map("), std::string::npos);
+}
+
+TEST(Output, ShaderBudgetMustBeAWholeNumberInRange) {
+  std::string err;
+  for (const char* b : {"-1", "99999999999999999999", "abc"})
+    EXPECT_EQ(run_sdfc("probe " + example("arms.sdf") + " --at 0,0,0 --shader-budget " + b, nullptr, &err), 2) << b;
+}
+
 TEST(Output, GlslKeepsTheModeAndCleansStaleTemps) {
   TempDir dir("glsl");
   std::string out = dir / "map.glsl", stale = dir / temp_name("map.glsl", "Stale001");

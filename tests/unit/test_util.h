@@ -9,6 +9,17 @@
 
 namespace sdf::test {
 
+// Time bounds in tests are set for the release build; under AddressSanitizer
+// everything runs several times slower, and `ulimit -v` cannot be used (its
+// shadow memory needs terabytes of address space).
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+inline constexpr double kSlowdown = 5;
+#else
+inline constexpr bool kSanitized = false;
+inline constexpr double kSlowdown = 1;
+#endif
+
 std::string source_dir();
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
