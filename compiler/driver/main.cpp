@@ -264,7 +264,7 @@ bool within_budget(const Scene& s, const GlslShader& frag, ShaderKind kind, size
     return false;
   }
   if (b.verdict == BudgetVerdict::OverHard)
-    std::fprintf(stderr, "sdfc: warning: %s; render and probe refuse shaders over %zu lines (--shader-budget)\n",
+    std::fprintf(stderr, "sdfc: warning: %s; render refuses shaders over %zu lines, probe those it expects to take as long (--shader-budget)\n",
                  budget_warning(b).c_str(), budget);
   else if (b.verdict == BudgetVerdict::OverSoft)
     std::fprintf(stderr, "sdfc: warning: %s\n", budget_warning(b).c_str());

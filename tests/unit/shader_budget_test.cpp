@@ -160,7 +160,7 @@ TEST(ShaderBudget, GlslOnlyWarns) {
   std::string out, err;
   EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string() + " --shader-budget " + std::to_string(lines - 1), &out, &err), 0);
   EXPECT_TRUE(has(err, "warning")) << err;
-  EXPECT_TRUE(has(err, "render and probe refuse shaders over " + std::to_string(lines - 1) + " lines")) << err;
+  EXPECT_TRUE(has(err, "render refuses shaders over " + std::to_string(lines - 1) + " lines")) << err;
   EXPECT_TRUE(std::filesystem::exists(frag));
   EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string(), &out, &err), 0);
   EXPECT_TRUE(err.empty()) << err;
