@@ -40,7 +40,16 @@ LineNumbers<T> read_numbers(std::string_view line) {
   LineNumbers<T> r;
   size_t i = 0;
   while (true) {
-    while (i < line.size() && (is_space(line[i]) || (r.count > 0 && line[i] == ','))) ++i;
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (r.count > 0 && i < line.size() && line[i] == ',') {  // one comma between two numbers
+      size_t comma = i++;
+      while (i < line.size() && is_space(line[i])) ++i;
+      if (i >= line.size() || line[i] == ',') {
+        r.bad = comma;
+        r.why = "a comma with no number after it";
+        return r;
+      }
+    }
     if (i >= line.size()) return r;
     size_t start = i;
     if (r.count == 3) { r.bad = start; r.why = "a fourth number '" + word_at(line, i) + "': a point is three numbers (x y z)"; return r; }

@@ -259,6 +259,8 @@ TEST(Messages, PointsFileErrorsGiveLineAndColumn) {
            Case{"1 2x 3\n", ":1:3: error: '2x' is not a number"},
            Case{"1 2\n", ":1:4: error: expected three numbers (x y z, separated by spaces or commas), found 2"},
            Case{"1 2 3 4 # four\n", ":1:7: error: a fourth number '4'"},
+           Case{"1,,2,3\n", ":1:2: error: a comma with no number after it"},
+           Case{"1, 2, 3,\n", ":1:8: error: a comma with no number after it"},
        }) {
     std::string points = temp_file("points.txt", k.text), err;
     EXPECT_EQ(run_sdfc("eval " + scene + " --points " + points, nullptr, &err), 1) << k.text;
