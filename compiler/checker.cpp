@@ -7,6 +7,7 @@
 #include <map>
 #include <utility>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "builtins.h"
 #include "lower_math.h"
@@ -62,11 +63,19 @@ struct Binding {
 
 // One binding per frame; frames link outwards. Definitions are visible after
 // the point where they are made, so each one adds a frame.
+struct Env;
+using FrameIndex = std::unordered_map<std::string_view, const Env*>;
+
 struct Env {
   const Env* parent;
   std::string_view name;
   Binding b;
   int top = -1;  // for a top-level definition: its ordinal (all its parents are top-level too)
+  // For a let of a block: the block's index of its lets' frames, this let's
+  // ordinal in the block, and the frame outside the block.
+  const FrameIndex* block = nullptr;
+  int ordinal = -1;
+  const Env* block_base = nullptr;
 };
 
 struct MemoKey {
@@ -216,6 +225,7 @@ class Checker {
   std::vector<const Def*> chain_;  // the definitions being evaluated, outermost first
   std::deque<Thunk> thunks_;
   std::deque<Env> envs_;
+  std::deque<FrameIndex> block_indexes_;
   std::deque<Def> defs_;
   std::unordered_map<MemoKey, Value, MemoHash> memo_;
   std::unordered_map<const Thunk*, Value> types_;
@@ -426,15 +436,23 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
   return Value::error();
 }
 
-// Local frames are walked; the top level (which may hold hundreds of
-// thousands of definitions) is one table look-up, not a walk.
+// Function parameters and loop variables are walked; the top level and the
+// lets of a block (which may hold hundreds of thousands of definitions) are
+// one table look-up each, not a walk.
 const Binding* Checker::lookup(const Env* env, std::string_view name) const {
-  for (; env; env = env->parent) {
+  while (env) {
     if (env->top >= 0) {
       auto it = top_frames_.find(name);
       return it != top_frames_.end() && it->second->top <= env->top ? &it->second->b : nullptr;
     }
+    if (env->block) {
+      auto it = env->block->find(name);
+      if (it != env->block->end() && it->second->ordinal <= env->ordinal) return &it->second->b;
+      env = env->block_base;
+      continue;
+    }
     if (env->name == name) return &env->b;
+    env = env->parent;
   }
   return nullptr;
 }
@@ -550,11 +568,12 @@ bool Checker::reserved(std::string_view name, Span span) {
 
 Value Checker::eval_block(const Expr& e, const Env* env) {
   std::vector<std::pair<Def*, Thunk*>> local;
+  std::unordered_set<std::string_view> names;
+  const Env* base = env;
+  FrameIndex* index = nullptr;  // made when the block's first new frame is
   for (const ast::Let& l : e.lets) {
     if (reserved(l.name, l.name_span)) continue;
-    bool dup = false;
-    for (const auto& [d, th] : local) dup |= d->name == l.name;
-    if (dup) {
+    if (!names.insert(l.name).second) {
       error(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this block");
       continue;
     }
@@ -566,6 +585,15 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
     b.thunk = th;
     b.def = def;
     env = bind(env, l.name, b);
+    // A frame found again (the block evaluated before in this environment)
+    // already belongs to that evaluation's index, as do the rest.
+    if (auto* frame = const_cast<Env*>(env); !frame->block) {
+      if (!index) index = &block_indexes_.emplace_back();
+      frame->block = index;
+      frame->ordinal = static_cast<int>(local.size()) - 1;
+      frame->block_base = base;
+      index->emplace(l.name, frame);
+    }
   }
   Value v = eval(*e.body, env);
   // Unused lets are still checked, at this point, and warned about.

@@ -120,5 +120,19 @@ TEST(BoundedWork, EndlessPointsStopAtTheirLimit) {
   EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown);
 }
 
+// A block of many lets: each name is one look-up, not a walk of the lets
+// before it, and duplicates are found in a set (58 s for 150,000 before).
+TEST(BoundedWork, ABlockOfManyLetsChecksInLinearTime) {
+  std::string text = "scene = {\nlet a0 = p.x\n";
+  for (int i = 1; i < 60000; ++i) text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + "\n";
+  text += "let a7 = 1\nsphere(1) + 0 * a59999 }\n";
+  auto t0 = std::chrono::steady_clock::now();
+  Compilation c = compile("block.sdf", text);
+  EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown);
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0303"});  // the second a7, on its line
+  ASSERT_FALSE(c.diags.all().empty());
+  EXPECT_EQ(c.source->line_col(c.diags.all()[0].span.begin).line, 60002u);
+}
+
 }  // namespace
 }  // namespace sdf::test
