@@ -724,6 +724,7 @@ Value Checker::eval_call(const Expr& e, const Env* env) {
 
 Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
   const ast::Stmt& f = *fn.fn;
+  if (f.params.size() > static_cast<size_t>(limits_.max_fn_params)) return Value::error();  // E0509, reported
   std::vector<std::string_view> names;
   for (const ast::FnParam& p : f.params) names.push_back(p.name);
   std::vector<Slot> slots;
@@ -949,13 +950,16 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
       }
       Binding b;
       if (s.kind == ast::StmtKind::Fn) {
-        std::vector<std::string_view> pnames;
-        for (const ast::FnParam& fp : s.params) {
-          bool dup = false;
-          for (std::string_view n : pnames) dup |= n == fp.name;
-          if (dup) error(DiagId::E0303, fp.span, "parameter '" + fp.name + "' is already defined");
-          reserved(fp.name, fp.span);
-          pnames.push_back(fp.name);
+        if (s.params.size() > static_cast<size_t>(limits_.max_fn_params)) {
+          error(DiagId::E0509, s.params[static_cast<size_t>(limits_.max_fn_params)].span,
+                "function '" + s.name + "' has " + std::to_string(s.params.size()) +
+                    " parameters; the limit on parameters of a function is " + std::to_string(limits_.max_fn_params));
+        } else {
+          std::unordered_set<std::string_view> pnames;
+          for (const ast::FnParam& fp : s.params) {
+            if (!pnames.insert(fp.name).second) error(DiagId::E0303, fp.span, "parameter '" + fp.name + "' is already defined");
+            reserved(fp.name, fp.span);
+          }
         }
         b.kind = Binding::Kind::Fn;
         b.fn = &s;

@@ -47,6 +47,7 @@ struct CheckLimits {
   // expressions evaluated in all (memoised ones once): the bound on the work
   // of checking, whatever shape the scene has
   long long max_eval_steps = 1 << 20;
+  int max_fn_params = 256;  // parameters of one user function
 };
 
 std::optional<Scene> check(const ast::Program& prog, const Source& src, DiagSink& sink, CheckLimits limits = {},

@@ -230,5 +230,21 @@ TEST(SafeOutput, CtrlCStopsAnAnimationBetweenTiles) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Limits, ParametersOfAFunction) {
+  auto scene = [](int n) {
+    std::string params, args;
+    for (int i = 0; i < n; ++i) {
+      params += (i ? ", a" : "a") + std::to_string(i);
+      args += i ? ", 1" : "1";
+    }
+    return "fn f(" + params + ") = a0 + a" + std::to_string(n - 1) + "\nscene = sphere(1) + 0 * f(" + args + ")\n";
+  };
+  EXPECT_TRUE(codes_of(scene(256)).empty());
+  Compilation c = compile("limit.sdf", scene(257));
+  EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0509"});  // once: its calls add nothing
+  ASSERT_FALSE(c.diags.all().empty());
+  EXPECT_NE(c.diags.all()[0].message.find("the limit on parameters of a function is 256"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sdf::test
