@@ -62,7 +62,9 @@ struct Binding {
 };
 
 // One binding per frame; frames link outwards. Definitions are visible after
-// the point where they are made, so each one adds a frame.
+// the point where they are made, so each one adds a frame. The definitions of
+// one scope that may be many (the top level, a block's lets) are also in an
+// index of that scope, so a name there is one look-up, not a walk.
 struct Env;
 using FrameIndex = std::unordered_map<std::string_view, const Env*>;
 
@@ -70,12 +72,11 @@ struct Env {
   const Env* parent;
   std::string_view name;
   Binding b;
-  int top = -1;  // for a top-level definition: its ordinal (all its parents are top-level too)
-  // For a let of a block: the block's index of its lets' frames, this let's
-  // ordinal in the block, and the frame outside the block.
-  const FrameIndex* block = nullptr;
+  // For a definition of an indexed scope: the scope's index, this frame's
+  // ordinal in it, and the frame outside the scope (null at the top level).
+  const FrameIndex* scope = nullptr;
   int ordinal = -1;
-  const Env* block_base = nullptr;
+  const Env* outside = nullptr;
 };
 
 struct MemoKey {
@@ -178,16 +179,28 @@ class Checker {
     env_index_.emplace(key, &envs_.back());
     return &envs_.back();
   }
+  // Binds name in the indexed scope whose frames start above outside; names
+  // there are unique (the callers report a second one). A frame found again
+  // (a block evaluated before in this environment) keeps the index it has,
+  // as do the rest of that block's frames; index is made at the first new one.
+  const Env* bind_indexed(const Env* parent, std::string_view name, Binding b, FrameIndex*& index,
+                          const Env* outside) {
+    auto* env = const_cast<Env*>(bind(parent, name, b));
+    if (!env->scope) {
+      if (!index) index = &scope_indexes_.emplace_back();
+      env->scope = index;
+      env->ordinal = static_cast<int>(index->size());
+      env->outside = outside;
+      index->emplace(name, env);
+    }
+    return env;
+  }
+  const Env* bind_top(const Env* parent, std::string_view name, Binding b) {
+    return bind_indexed(parent, name, b, top_index_, nullptr);
+  }
   // Two expressions written alike in one environment are one thunk (see
   // canon), so `f(x * 2) + f(x * 2)` evaluates f once per point; a name bound
   // to a thunk is that thunk, so f(x) and f(y) with `let y = x` share too.
-  // A top-level frame: names there are unique (a second one is an error).
-  const Env* bind_top(const Env* parent, std::string_view name, Binding b) {
-    auto* env = const_cast<Env*>(bind(parent, name, b));
-    env->top = static_cast<int>(top_frames_.size());
-    top_frames_.emplace(name, env);
-    return env;
-  }
   Thunk* thunk_for(const Expr* e, const Env* env) {
     if (e->kind == ExprKind::Name)
       if (const Binding* b = lookup(env, e->name); b && b->kind == Binding::Kind::Lazy) {
@@ -220,12 +233,12 @@ class Checker {
   Value p_;
   int depth_ = 0;
   bool uses_p_ = false;  // the evaluation in progress has read the point
-  long long total_trips_ = 0;
-  long long steps_ = 0;  // expressions evaluated (memo hits aside)  // loop trips unrolled so far, every loop at every point
+  long long total_trips_ = 0;  // loop trips unrolled so far, every loop at every point
+  long long steps_ = 0;        // expressions evaluated (memo hits aside)
   std::vector<const Def*> chain_;  // the definitions being evaluated, outermost first
   std::deque<Thunk> thunks_;
   std::deque<Env> envs_;
-  std::deque<FrameIndex> block_indexes_;
+  std::deque<FrameIndex> scope_indexes_;  // the top level's, then each block evaluation's
   std::deque<Def> defs_;
   std::unordered_map<MemoKey, Value, MemoHash> memo_;
   std::unordered_map<const Thunk*, Value> types_;
@@ -260,7 +273,7 @@ class Checker {
   std::vector<ParamInfo> params_;
   std::vector<Span> node_span_;
   std::vector<const ast::Stmt*> active_fns_;
-  std::unordered_map<std::string_view, const Env*> top_frames_;
+  FrameIndex* top_index_ = nullptr;
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
 };
 
@@ -438,17 +451,13 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
 
 // Function parameters and loop variables are walked; the top level and the
 // lets of a block (which may hold hundreds of thousands of definitions) are
-// one table look-up each, not a walk.
+// one look-up in their scope's index each, not a walk.
 const Binding* Checker::lookup(const Env* env, std::string_view name) const {
   while (env) {
-    if (env->top >= 0) {
-      auto it = top_frames_.find(name);
-      return it != top_frames_.end() && it->second->top <= env->top ? &it->second->b : nullptr;
-    }
-    if (env->block) {
-      auto it = env->block->find(name);
-      if (it != env->block->end() && it->second->ordinal <= env->ordinal) return &it->second->b;
-      env = env->block_base;
+    if (env->scope) {
+      auto it = env->scope->find(name);
+      if (it != env->scope->end() && it->second->ordinal <= env->ordinal) return &it->second->b;
+      env = env->outside;
       continue;
     }
     if (env->name == name) return &env->b;
@@ -569,8 +578,8 @@ bool Checker::reserved(std::string_view name, Span span) {
 Value Checker::eval_block(const Expr& e, const Env* env) {
   std::vector<std::pair<Def*, Thunk*>> local;
   std::unordered_set<std::string_view> names;
-  const Env* base = env;
-  FrameIndex* index = nullptr;  // made when the block's first new frame is
+  const Env* outside = env;
+  FrameIndex* index = nullptr;  // made when the block's first frame is new
   for (const ast::Let& l : e.lets) {
     if (reserved(l.name, l.name_span)) continue;
     if (!names.insert(l.name).second) {
@@ -584,16 +593,7 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
     b.kind = Binding::Kind::Lazy;
     b.thunk = th;
     b.def = def;
-    env = bind(env, l.name, b);
-    // A frame found again (the block evaluated before in this environment)
-    // already belongs to that evaluation's index, as do the rest.
-    if (auto* frame = const_cast<Env*>(env); !frame->block) {
-      if (!index) index = &block_indexes_.emplace_back();
-      frame->block = index;
-      frame->ordinal = static_cast<int>(local.size()) - 1;
-      frame->block_base = base;
-      index->emplace(l.name, frame);
-    }
+    env = bind_indexed(env, l.name, b, index, outside);
   }
   Value v = eval(*e.body, env);
   // Unused lets are still checked, at this point, and warned about.
