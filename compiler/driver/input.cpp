@@ -25,13 +25,12 @@ bool read_fd(int fd, size_t max_bytes, std::string& out, std::string& why) {
     size_t at = out.size();
     out.resize(at + want);
     ssize_t n = ::read(fd, out.data() + at, want);
-    if (n < 0 && errno == EINTR) n = -2;
-    if (n == -1) {
+    out.resize(at + static_cast<size_t>(std::max<ssize_t>(n, 0)));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
       why = std::strerror(errno);
-      out.resize(at);
       return false;
     }
-    out.resize(at + static_cast<size_t>(std::max<ssize_t>(n, 0)));
     if (n == 0) break;  // the end of the input
   }
   return true;

@@ -36,11 +36,12 @@ struct Slot {
   int dir_fd = -1;
   char name[kNameMax + 1] = {};
 };
-Slot g_slots[8];
+constexpr int kSlots = 8;  // outputs open at once (a render holds one)
+Slot g_slots[kSlots];
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots");
 
 int take_slot(int dir_fd, const std::string& name) {
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < kSlots; ++i) {
     int expected = 0;
     if (!g_slots[i].used.compare_exchange_strong(expected, 2)) continue;
     g_slots[i].dir_fd = dir_fd;
@@ -75,17 +76,26 @@ std::string base_of(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+constexpr int kMaxHops = 40;  // as the kernel's limit on links followed
+
+// Where the link at path points, a relative target taken from the link's
+// folder; empty when it cannot be read.
+std::string link_target(const std::string& path) {
+  char to[PATH_MAX];
+  ssize_t n = ::readlink(path.c_str(), to, sizeof to);
+  if (n <= 0 || static_cast<size_t>(n) == sizeof to) return {};
+  std::string target(to, static_cast<size_t>(n));
+  return target[0] == '/' ? target : dir_of(path) + "/" + target;
+}
+
 // The last link of a chain whose end does not exist yet (a dangling link):
-// the path to create. Relative targets are relative to the link's folder.
+// the path to create.
 std::string follow_dangling(std::string path) {
-  for (int hops = 0; hops < 40; ++hops) {
-    struct stat st;
-    char to[PATH_MAX];
-    if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return path;
-    ssize_t n = ::readlink(path.c_str(), to, sizeof to);
-    if (n <= 0 || static_cast<size_t>(n) == sizeof to) return path;
-    std::string target(to, static_cast<size_t>(n));
-    path = target[0] == '/' ? target : dir_of(path) + "/" + target;
+  struct stat st;
+  for (int hops = 0; hops < kMaxHops && ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode); ++hops) {
+    std::string next = link_target(path);
+    if (next.empty()) break;
+    path = std::move(next);
   }
   return path;
 }
@@ -96,17 +106,13 @@ std::string follow_dangling(std::string path) {
 // 0 on these machines). sdfc refuses it whatever the setting: every link of
 // the chain at path is checked.
 bool planted_link(std::string path) {
-  for (int hops = 0; hops < 40; ++hops) {
-    struct stat link, dir;
-    char to[PATH_MAX];
-    if (::lstat(path.c_str(), &link) != 0 || !S_ISLNK(link.st_mode)) return false;
+  struct stat link, dir;
+  for (int hops = 0; hops < kMaxHops && ::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode); ++hops) {
     if (::stat(dir_of(path).c_str(), &dir) == 0 && (dir.st_mode & S_ISVTX) && (dir.st_mode & S_IWOTH) &&
         link.st_uid != ::geteuid() && link.st_uid != dir.st_uid)
       return true;
-    ssize_t n = ::readlink(path.c_str(), to, sizeof to);
-    if (n <= 0 || static_cast<size_t>(n) == sizeof to) return false;
-    std::string target(to, static_cast<size_t>(n));
-    path = target[0] == '/' ? target : dir_of(path) + "/" + target;
+    path = link_target(path);
+    if (path.empty()) break;
   }
   return false;
 }
