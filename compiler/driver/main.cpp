@@ -403,8 +403,6 @@ std::pair<int, int> parse_size(const std::string& s) {
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
-// Every path the render writes, each checked against the input scene
-// before any work.
 // Every frame's path, checked before any work: none is the input, no two
 // name the same file (-o 'd%04d/../x.png'), and each frame's folder exists
 // and is writable (access() also says EROFS to root).
@@ -426,7 +424,6 @@ std::vector<std::string> output_paths(const RenderArgs& a) {
   for (const std::string& d : dirs)
     if (::access(d.c_str(), W_OK | X_OK) != 0)
       throw OutputError{"cannot write the frames in '" + d + "': " + std::strerror(errno)};
-  if (a.frames > 1) check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
   return paths;
 }
 
@@ -448,15 +445,15 @@ struct Frame {
   const GlslShader& frag;
   const std::string& vert;
   const std::vector<double>& values;
+  int w, h;
 };
 
 int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, int frame, const std::string& path,
                  Output& out) {
-  auto [w, h] = parse_size(a.size);
   std::string log;
   double time = a.time + frame / a.fps;
   auto t0 = std::chrono::steady_clock::now();
-  gl::RenderOptions o{.width = w, .height = h, .tile = 256, .uniforms = uniforms(*f.c.scene, f.values, time), .cancel = &g_cancel};
+  gl::RenderOptions o{.width = f.w, .height = f.h, .tile = 256, .uniforms = uniforms(*f.c.scene, f.values, time), .cancel = &g_cancel};
   auto img = gl::render(ctx, f.vert, f.frag.source, o, log);
   if (int sig = g_cancel.requested.load()) return interrupted(sig, static_cast<size_t>(frame), static_cast<size_t>(a.frames), path);
   if (!img) {
@@ -468,20 +465,21 @@ int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, in
     size_t magenta = 0;  // the shader's mark for a NaN or an infinity
     for (size_t i = 0; i < img->rgba.size(); i += 4)
       magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
-    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), w,
-                 h, time, ms, magenta);
+    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), f.w,
+                 f.h, time, ms, magenta);
   }
   return write_png_to(out, path, *img) ? kOk : kInputError;
 }
 
 int cmd_render(const RenderArgs& a) {
-  parse_size(a.size);
+  auto [w, h] = parse_size(a.size);
   if (a.frames < 1 || a.frames > kMaxFrames)
     throw UsageError{"--frames must be from 1 to " + std::to_string(kMaxFrames) + ", got " + std::to_string(a.frames)};
   if (a.frames > 1 && !valid_frame_pattern(a.out))
     throw UsageError{"an animation's -o needs one %d (or %04d) for the frame number, as in frame_%04d.png"};
   if (!(a.fps > 0) || !std::isfinite(a.fps)) throw UsageError{"--fps must be a positive number"};
   check_time(a.time);
+  check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
   std::vector<std::string> paths = output_paths(a);
   gl::Backend backend = parse_backend(a.backend);
   auto c = load(a.scene);
@@ -499,7 +497,7 @@ int cmd_render(const RenderArgs& a) {
   for (size_t frame = 0; frame < paths.size(); ++frame) {
     auto out = frame == 0 ? std::move(first) : open_or_say(paths[frame]);
     if (!out) return kInputError;
-    if (int rc = render_frame(*ctx, {*c, frag, vert, values}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
+    if (int rc = render_frame(*ctx, {*c, frag, vert, values, w, h}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
   }
   return kOk;
 }
@@ -561,6 +559,14 @@ int cmd_builtins() {
   return kOk;
 }
 
+// --shader-budget LINES of render and probe (compiler/shader_budget.h).
+void add_shader_budget(CLI::App* cmd, size_t& budget) {
+  cmd->add_option("--shader-budget", budget,
+                  "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")
+      ->check(CLI::Range(size_t{0}, size_t{1000000000}))
+      ->capture_default_str();
+}
+
 int run(int argc, char** argv) {
   catch_signals();
   CLI::App app{"sdfc: a compiler for signed distance field scenes"};
@@ -598,7 +604,7 @@ int run(int argc, char** argv) {
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");
-  rend->add_option("--shader-budget", ra.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->check(CLI::Range(size_t{0}, size_t{1000000000}))->capture_default_str();
+  add_shader_budget(rend, ra.shader_budget);
 
   ProbeArgs pa;
   auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
@@ -610,7 +616,7 @@ int run(int argc, char** argv) {
   prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
   prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
   prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
-  prob->add_option("--shader-budget", pa.shader_budget, "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")->check(CLI::Range(size_t{0}, size_t{1000000000}))->capture_default_str();
+  add_shader_budget(prob, pa.shader_budget);
 
   std::string glsl_path, glsl_out;
   bool glsl_vertex = false;
