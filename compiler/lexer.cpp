@@ -94,14 +94,6 @@ constexpr AsciiHint kAsciiHints[] = {
     {'%', "there is no '%' operator: use mod(x, y)"},
 };
 
-uint32_t code_point(std::string_view text, size_t i) {
-  size_t n = char_length(text, i);
-  auto c = static_cast<unsigned char>(text[i]);
-  uint32_t cp = n == 1 ? c : n == 2 ? c & 0x1Fu : n == 3 ? c & 0x0Fu : c & 0x07u;
-  for (size_t k = 1; k < n; ++k) cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3Fu);
-  return cp;
-}
-
 // "'λ' (U+03BB): only ASCII ...", "'#': comments start with '//'",
 // "control character 0x07".
 std::string describe_char(std::string_view text, size_t i) {

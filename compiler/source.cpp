@@ -1,7 +1,6 @@
 #include "source.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -58,7 +57,6 @@ std::string number_text(double v) {
 // the decimal point.
 bool underflows(std::string_view number) {
   std::string s(number);
-  errno = 0;
   double v = std::strtod(s.c_str(), nullptr);
   return std::fabs(v) < 1;
 }
@@ -86,6 +84,11 @@ size_t char_length(std::string_view s, size_t i) {
   uint32_t cp;
   size_t n = decode(s, i, cp);
   return n ? n : 1;
+}
+
+uint32_t code_point(std::string_view s, size_t i) {
+  uint32_t cp;
+  return decode(s, i, cp) ? cp : static_cast<unsigned char>(s[i]);
 }
 
 int char_width(std::string_view s, size_t i) {

@@ -52,6 +52,10 @@ std::string number_text(double v);
 // that is valid, else 1 (a stray byte counts as one character).
 size_t char_length(std::string_view text, size_t i);
 
+// The code point of the character at text[i]; a byte that does not start a
+// valid UTF-8 sequence is its own value (so 0x80 to 0xFF).
+uint32_t code_point(std::string_view text, size_t i);
+
 // The width of the code point at text[i] in a terminal: 0 for combining marks
 // and invisible format characters, 2 for East Asian wide characters and most
 // emoji, else 1.
