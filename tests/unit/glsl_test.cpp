@@ -1,6 +1,7 @@
 // The GLSL emitter, without a GPU: every example's shader passes glslang (the
 // library, and the standalone glslangValidator as an independent check),
-// matches its golden (tests/golden/NAME.frag), holds only what its scene
+// matches its golden (tests/golden/NAME.frag: the shader up to the end of
+// map(); the rest is its template verbatim), holds only what its scene
 // needs, and every op of the table has a spelling that compiles.
 #include <gtest/gtest.h>
 
@@ -44,12 +45,33 @@ TEST_P(GlslExample, PassesGlslangAndTheStandaloneValidator) {
   }
 }
 
+// The shader in two parts: the scene's own (header, uniforms, helpers and
+// map(), up to map()'s closing brace) and the template's main(). A golden pins
+// the first; the second must be the template file as it is, so a template
+// edit changes one file, not every golden.
+std::pair<std::string, std::string> split_at_map_end(const std::string& src) {
+  size_t map = src.find("float map(vec3 p) {");
+  size_t end = map == std::string::npos ? std::string::npos : src.find("\n}\n", map);
+  if (end == std::string::npos) return {src, ""};
+  return {src.substr(0, end + 3), src.substr(end + 3)};
+}
+
 TEST_P(GlslExample, MatchesItsGolden) {
-  std::string frag = shader_of(GetParam()).source;
+  std::string frag = split_at_map_end(shader_of(GetParam()).source).first;
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
   if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, frag);
   ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
   EXPECT_EQ(read_file(golden), frag) << "the GLSL of " << GetParam() << " changed; if intended, regenerate the goldens";
+}
+
+TEST_P(GlslExample, EndsWithItsTemplateVerbatim) {
+  for (auto [kind, file] : {std::pair{ShaderKind::Render, "march.glsl"}, std::pair{ShaderKind::Probe, "probe.glsl"},
+                            std::pair{ShaderKind::ProbeGradient, "probe.glsl"}}) {
+    std::string rest = split_at_map_end(shader_of(GetParam(), kind).source).second;
+    std::string want = "\n" + read_file(std::filesystem::path(source_dir()) / "compiler/glsl" / file);
+    if (!want.ends_with("\n")) want += "\n";
+    EXPECT_EQ(rest, want) << file;
+  }
 }
 
 TEST_P(GlslExample, IsDeterministicAndMapsLinesToNodes) {
