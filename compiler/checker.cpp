@@ -14,18 +14,6 @@
 
 namespace sdf {
 
-std::vector<std::string> Scene::param_names() const {
-  std::vector<std::string> names;
-  for (const ParamInfo& p : params) names.push_back(p.name);
-  return names;
-}
-
-bool Scene::uses_time() const {
-  for (const Node& n : ir.nodes())
-    if (n.op == Op::Time) return true;
-  return false;
-}
-
 namespace {
 
 using ast::Expr;
@@ -991,8 +979,11 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
             std::string("the scene must be a float distance, got ") + type_name(root.type));
     check_unused(top_defs, fns, lets);
     if (sink_.has_errors() || !root.ok()) return std::nullopt;
-    std::vector<NodeId> roots{root[0]}, remap;
-    Scene out{ir_.compact(roots, &remap), roots[0], params_, {}};
+    std::vector<NodeId> ids{root[0]}, remap;
+    Scene out{.ir = ir_.compact(ids, &remap),
+              .roots = {{.name = "distance", .type = Type::Float, .nodes = {ids[0], 0, 0}, .span = scene->value->span}},
+              .params = params_,
+              .node_span = {}};
     out.node_span.assign(out.ir.size(), Span{0, 0});
     for (size_t old = 0; old < remap.size(); ++old)
       if (remap[old] != Ir::kNoNode && old < node_span_.size()) out.node_span[remap[old]] = node_span_[old];

@@ -10,33 +10,13 @@
 #pragma once
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "ast.h"
 #include "diagnostics.h"
 #include "ir.h"
+#include "scene.h"
 
 namespace sdf {
-
-struct ParamInfo {
-  std::string name;
-  double value = 0;  // the default
-  double lo = 0, hi = 0;
-  Span span;
-};
-
-// A checked scene: the compacted IR of its field and its params. The IR holds
-// only what the field uses; params keep their declared index even if unused.
-struct Scene {
-  Ir ir;
-  NodeId root = 0;
-  std::vector<ParamInfo> params;
-  // node_span[id]: the innermost expression whose value first made node id,
-  // so a backend can point a problem in its output back at the scene.
-  std::vector<Span> node_span;
-  std::vector<std::string> param_names() const;
-  bool uses_time() const;
-};
 
 struct CheckLimits {
   int max_eval_depth = 512;    // nesting of definitions referring to each other

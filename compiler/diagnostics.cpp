@@ -94,7 +94,7 @@ static void render_excerpt(const Source& src, Span span, bool colour, std::strin
   out += "\n";
 }
 
-std::string render(const Source& src, const Diagnostic& d, bool colour) {
+std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colour) {
   const DiagInfo& info = diag_info(d.id);
   const char* sev = info.severity == Severity::Error ? "error" : info.severity == Severity::Warning ? "warning" : "note";
   const char* col = info.severity == Severity::Error ? "\x1b[1;31m" : "\x1b[1;35m";
@@ -119,7 +119,7 @@ std::string render(const Source& src, const Diagnostic& d, bool colour) {
 
 std::string render_all(const Source& src, const DiagSink& sink, bool colour) {
   std::string out;
-  for (const Diagnostic& d : sink.all()) out += render(src, d, colour);
+  for (const Diagnostic& d : sink.all()) out += render_diagnostic(src, d, colour);
   if (int n = sink.dropped_warnings(); n > 0)
     out += "... and " + std::to_string(n) + " more warning" + (n == 1 ? "" : "s") + "\n";
   return out;

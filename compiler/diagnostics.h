@@ -76,7 +76,7 @@ class DiagSink {
 // then the source line and a caret underline. Colour only when asked.
 // The column is in characters; the caret line copies the source line's tabs
 // and allows for characters that a terminal shows zero or two columns wide.
-std::string render(const Source& src, const Diagnostic& d, bool colour);
+std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colour);
 // Renders every diagnostic of the sink, then "... and N more warnings" when
 // some were dropped.
 std::string render_all(const Source& src, const DiagSink& sink, bool colour);

@@ -117,7 +117,7 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
 }
 
 BoundCheck check_float_bound(const Scene& s, const std::vector<std::array<double, 3>>& points) {
-  Tape tape = make_tape(s.ir, s.root);
+  Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
   std::vector<double> params;
@@ -131,7 +131,7 @@ BoundCheck check_float_bound(const Scene& s, const std::vector<std::array<double
   for (auto [x, y, z] : points) {
     double d = ed.eval_one(x, y, z);
     float f = ef.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-    ErrorBound b = float_error_bound(s.ir, s.root, params, x, y, z, 0);
+    ErrorBound b = float_error_bound(s.ir, s.distance(), params, x, y, z, 0);
     if (std::isnan(d) || std::isinf(b.error)) continue;
     double diff = std::isnan(f) ? kInf : std::fabs(static_cast<double>(f) - d);
     out.worst_ratio = std::max(out.worst_ratio, diff / b.error);

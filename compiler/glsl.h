@@ -1,41 +1,99 @@
 // GLSL emitter: checked IR -> a self-contained GLSL fragment shader.
 //
-// Takes a Scene; gives `#version 330 core` source with Shadertoy's uniforms
-// (iResolution, iTime), one uniform per param (u_NAME), the scene's map() as
-// straight-line SSA named after IR node ids, the helpers of ops.def that the
-// scene uses and nothing else, then a main(): the preview raymarcher or the
-// point probe. Output is deterministic byte for byte. The emitter shares only
-// the IR and the op table with the interpreter. The line table maps each SSA
-// line of map() back to its IR node (and so to the scene's source).
+// Takes a Scene and the main part of a shader (a ShaderMain: the text after
+// the scene's functions, with the uniforms it declares, owned by whoever draws:
+// the render home's raymarcher, the runtime's probe); gives GLSL 3.30 core
+// source and its interface as data. The source holds the scene's part: the
+// uniforms (resolution, time, one per param, one per per-frame root), the
+// helpers of ops.def that the scene uses and nothing else, one function per
+// field root (`float map(vec3 p)` for the distance, `vec3 map_color(vec3 p)`
+// for a root "color", ...) as straight-line SSA named after IR node ids over
+// the nodes that root reaches; then a marker line and the main's part: its
+// defines, its uniforms and its text. Output is deterministic
+// byte for byte. The emitter shares only the IR and the op table with the
+// interpreter. The line table maps each SSA line back to its IR node (and so
+// to the scene's source).
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "checker.h"
+#include "scene.h"
 
 namespace sdf {
 
-enum class ShaderKind {
-  Render,         // the preview raymarcher
-  Probe,          // map() at points from a texture, into a float target
-  ProbeGradient,  // ... with the central-difference gradient
+// The version line of every shader sdfc writes (fragment and vertex).
+inline constexpr const char* kGlslVersion = "#version 330 core";
+
+// Where a uniform's value comes from; a host fills each uniform by its source.
+enum class UniformSource : uint8_t {
+  Resolution,  // vec3: width, height, 1 (z is a run-time one the driver cannot fold)
+  Time,        // float: the frame's time in seconds
+  Param,       // float: the value of param `index`
+  Root,        // the per-frame root `index` of the scene, computed on the host
+  Points,      // sampler2D on texture unit 0: the probe's points
+  Setting,     // a setting of whoever owns the main, found by name
+};
+
+struct UniformDecl {
+  std::string name = {};  // as spelled in GLSL
+  std::string type = {};  // "float", "vec3", "int", "sampler2D", ...
+  UniformSource source = UniformSource::Setting;
+  uint32_t index = 0;    // the param or root, for those sources
+  std::string comment = {};  // written after the declaration
+};
+
+// What a fragment shader expects from its host and gives back.
+struct ShaderInterface {
+  std::vector<UniformDecl> uniforms;
+  std::string output = "fragColor";  // the one vec4 output
+  // The GLSL function of each root of the scene ("map", "map_color"), or ""
+  // for a per-frame root, which is a uniform instead.
+  std::vector<std::string> root_functions;
+  const UniformDecl* find(UniformSource source, uint32_t index = 0) const;
+  const UniformDecl* find(const std::string& name) const;
+};
+
+// The part of a shader after the scene's functions.
+struct ShaderMain {
+  std::string name = {};  // "render", "probe": for messages
+  std::vector<std::string> defines = {};  // "NAME VALUE", written as #define lines before the main
+  std::vector<UniformDecl> uniforms = {};  // the main's own uniforms
+  std::string text = {};  // GLSL: main() and what it needs
+  // Call sites of map() in text; each is a full copy of map() once a driver
+  // inlines it (shader_budget.h). Checked against the text by a test.
+  size_t map_calls = 1;
 };
 
 struct GlslOptions {
-  ShaderKind kind = ShaderKind::Render;
   std::string scene_name = "scene";  // for the header comment
-  double gradient_eps = 1e-3;
 };
 
 struct GlslShader {
   std::string source;
   // line_node[i] is the IR node defined on line i + 1 of source, or -1.
   std::vector<int> line_node;
+  ShaderInterface interface;
+  size_t map_calls = 1;  // the main's
 };
 
-GlslShader emit_fragment(const Scene& scene, const GlslOptions& options = {});
+GlslShader emit_fragment(const Scene& scene, const ShaderMain& main, const GlslOptions& options = {});
+// The fullscreen triangle every fragment shader here is drawn with.
 std::string emit_vertex();
+
+// The line that separates the scene's part of a shader (uniforms, helpers,
+// root functions) from the main's part (its defines, uniforms and text):
+// "// ---- main: NAME ----".
+std::string main_marker(const std::string& main_name);
+
+// The GLSL function name of a root: "map" for "distance", else "map_" and
+// the name with '.' as '_'.
+std::string root_function_name(const std::string& root);
+// The uniform holding a per-frame root: "r_" and the name with '.' as '_'.
+std::string root_uniform_name(const std::string& root);
+// The uniform of a param.
+std::string param_uniform_name(const std::string& param);
 
 // The scene span behind a driver's compile log: the first "0:LINE" it names,
 // when that line of the shader defines an IR node that has a span.

@@ -83,6 +83,12 @@ void Evaluator<T>::run_batch(size_t n) {
 
 template <class T>
 void Evaluator<T>::eval(const T* x, const T* y, const T* z, size_t n, T* out) {
+  T* outs[1] = {out};
+  eval_all(x, y, z, n, outs);
+}
+
+template <class T>
+void Evaluator<T>::eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs) {
   FlushDenormals ftz(std::is_same_v<T, float>);
   fill_uniforms();
   for (size_t start = 0; start < n; start += kBatch) {
@@ -91,7 +97,8 @@ void Evaluator<T>::eval(const T* x, const T* y, const T* z, size_t n, T* out) {
     if (tape_.reg_y) std::memcpy(&regs_[tape_.reg_y * kBatch], y + start, m * sizeof(T));
     if (tape_.reg_z) std::memcpy(&regs_[tape_.reg_z * kBatch], z + start, m * sizeof(T));
     run_batch(m);
-    std::memcpy(out + start, &regs_[tape_.result * kBatch], m * sizeof(T));
+    for (size_t k = 0; k < tape_.results.size(); ++k)
+      std::memcpy(outs[k] + start, &regs_[tape_.results[k] * kBatch], m * sizeof(T));
   }
 }
 

@@ -24,8 +24,11 @@ class Evaluator {
   // Sets param `index` (as numbered in the Scene); params default to 0.
   void set_param(size_t index, double value);
 
-  // Distances at n points given as three arrays; writes n results to out.
+  // The tape's first result at n points given as three arrays; writes n
+  // values to out.
   void eval(const T* x, const T* y, const T* z, size_t n, T* out);
+  // Every result of the tape: n values of result k to outs[k].
+  void eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs);
   T eval_one(T x, T y, T z);
 
  private:

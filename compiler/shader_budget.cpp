@@ -59,19 +59,10 @@ size_t inlined_cost(const std::string& name, const std::map<std::string, std::st
 
 }  // namespace
 
-size_t map_calls(ShaderKind kind) {
-  switch (kind) {
-    case ShaderKind::Render: return kRenderMapCalls;
-    case ShaderKind::Probe: return 1;
-    case ShaderKind::ProbeGradient: return 7;
-  }
-  return kRenderMapCalls;
-}
-
-ShaderSize measure_shader(const Scene& scene, const GlslShader& shader, ShaderKind kind) {
+ShaderSize measure_shader(const Scene& scene, const GlslShader& shader) {
   ShaderSize s{.nodes = scene.ir.size(), .bytes = shader.source.size()};
   s.lines = static_cast<size_t>(std::count(shader.source.begin(), shader.source.end(), '\n'));
-  s.map_calls = map_calls(kind);
+  s.map_calls = shader.map_calls;
   auto bodies = helper_bodies(shader.source);
   std::map<std::string, size_t> memo;
   size_t at = 0;

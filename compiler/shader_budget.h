@@ -21,7 +21,7 @@
 // some 100 statements once inlined; BENCHMARKS.md). A hardware driver compiles
 // far faster; the budget is for the worst case sdfc is run on.
 //
-// The constants were measured with compiler/glsl/march.glsl as of this
+// The constants were measured with compiler/glsl/march.glsl (now runtime/render/march.glsl) as of this
 // module's commit: a template that calls map() a different number of times
 // moves the curve, so rerun the benchmark when it changes.
 #pragma once
@@ -33,8 +33,9 @@
 
 namespace sdf {
 
-// The render template's call sites of map(): the march and the normal's loop
-// of six taps (one call site: a loop the driver cannot unroll).
+// The call sites of map() the limits below are stated for: the render
+// shader's at its default settings (render::kMarchMapCalls; a test checks
+// they agree).
 inline constexpr size_t kRenderMapCalls = 2;
 
 struct ShaderSize {
@@ -46,10 +47,8 @@ struct ShaderSize {
   size_t bytes = 0;
 };
 
-// The call sites of map() in each template (compiler/glsl/*.glsl): a test
-// checks them against the emitted text.
-size_t map_calls(ShaderKind kind);
-ShaderSize measure_shader(const Scene& scene, const GlslShader& shader, ShaderKind kind);
+// map_calls is the shader main's (ShaderMain::map_calls).
+ShaderSize measure_shader(const Scene& scene, const GlslShader& shader);
 
 // The fitted curve, from tests/bench/compile_bench.cpp on llvmpipe (LLVM 15,
 // 2 cores), process CPU seconds for a cold compile and first draw.

@@ -5,12 +5,12 @@
 
 namespace sdf {
 
-// The order instructions run in: a depth-first post-order from the root that
+// The order instructions run in: a depth-first post-order from each root that
 // visits the operand needing more registers first (Sethi-Ullman labels, a
 // heuristic on a DAG), so each operation runs soon after its operands and few
 // temporaries are live at once: a union of n shapes needs two, not n.
 // Iterative: IR chains can be far deeper than the C++ stack.
-static std::vector<NodeId> schedule(const Ir& ir, NodeId root) {
+static std::vector<NodeId> schedule(const Ir& ir, const std::vector<NodeId>& roots) {
   const auto& nodes = ir.nodes();
   std::vector<uint32_t> need(nodes.size(), 0);
   for (size_t i = 0; i < nodes.size(); ++i) {
@@ -24,32 +24,36 @@ static std::vector<NodeId> schedule(const Ir& ir, NodeId root) {
   }
   std::vector<char> seen(nodes.size(), 0);
   std::vector<NodeId> order;
-  std::vector<std::pair<NodeId, int>> stack{{root, 0}};
-  seen[root] = 1;
-  while (!stack.empty()) {
-    auto& [id, next] = stack.back();
-    const Node& n = nodes[id];
-    int arity = op_info(n.op).arity;
-    if (next < arity) {
-      NodeId ops[3] = {n.a, n.b, n.c};
-      if (arity == 2 && need[n.b] > need[n.a]) std::swap(ops[0], ops[1]);
-      NodeId child = ops[next++];
-      if (!seen[child]) {
-        seen[child] = 1;
-        stack.push_back({child, 0});
+  std::vector<std::pair<NodeId, int>> stack;
+  for (NodeId root : roots) {
+    if (seen[root]) continue;
+    seen[root] = 1;
+    stack.push_back({root, 0});
+    while (!stack.empty()) {
+      auto& [id, next] = stack.back();
+      const Node& n = nodes[id];
+      int arity = op_info(n.op).arity;
+      if (next < arity) {
+        NodeId ops[3] = {n.a, n.b, n.c};
+        if (arity == 2 && need[n.b] > need[n.a]) std::swap(ops[0], ops[1]);
+        NodeId child = ops[next++];
+        if (!seen[child]) {
+          seen[child] = 1;
+          stack.push_back({child, 0});
+        }
+        continue;
       }
-      continue;
+      order.push_back(id);
+      stack.pop_back();
     }
-    order.push_back(id);
-    stack.pop_back();
   }
   return order;
 }
 
-Tape make_tape(const Ir& ir, NodeId root) {
+Tape make_tape(const Ir& ir, const std::vector<NodeId>& results) {
   Tape tape;
   const auto& nodes = ir.nodes();
-  std::vector<NodeId> order = schedule(ir, root);
+  std::vector<NodeId> order = schedule(ir, results);
   std::vector<uint32_t> reg(nodes.size(), 0);
   std::vector<size_t> last_use(nodes.size(), 0);
   for (size_t step = 0; step < order.size(); ++step) {
@@ -57,7 +61,7 @@ Tape make_tape(const Ir& ir, NodeId root) {
     const NodeId ops[3] = {n.a, n.b, n.c};
     for (int k = 0; k < op_info(n.op).arity; ++k) last_use[ops[k]] = step;
   }
-  last_use[root] = order.size();  // the result lives to the end
+  for (NodeId r : results) last_use[r] = order.size();  // results live to the end
 
   // Leaves get fixed registers, filled once per evaluation.
   for (NodeId i : order) {
@@ -66,12 +70,24 @@ Tape make_tape(const Ir& ir, NodeId root) {
     uint32_t r = tape.num_regs++;
     reg[i] = r;
     switch (n.op) {
-      case Op::X: tape.reg_x = r; break;
-      case Op::Y: tape.reg_y = r; break;
-      case Op::Z: tape.reg_z = r; break;
-      case Op::Time: tape.reg_t = r; break;
-      case Op::Param: tape.params.push_back({r, static_cast<uint32_t>(n.value)}); break;
-      default: tape.constants.push_back({r, n.value}); break;
+      case Op::X:
+        tape.reg_x = r;
+        break;
+      case Op::Y:
+        tape.reg_y = r;
+        break;
+      case Op::Z:
+        tape.reg_z = r;
+        break;
+      case Op::Time:
+        tape.reg_t = r;
+        break;
+      case Op::Param:
+        tape.params.push_back({r, static_cast<uint32_t>(n.value)});
+        break;
+      default:
+        tape.constants.push_back({r, n.value});
+        break;
     }
   }
   // Temporaries: linear scan in topological order.
@@ -99,7 +115,7 @@ Tape make_tape(const Ir& ir, NodeId root) {
     reg[i] = out;
     tape.code.push_back({n.op, out, in[0], in[1], in[2]});
   }
-  tape.result = reg[root];
+  for (NodeId r : results) tape.results.push_back(reg[r]);
   return tape;
 }
 
@@ -120,7 +136,7 @@ std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_na
     for (int k = 0; k < info.arity; ++k) out += " " + r(ops[k]);
     out += "\n";
   }
-  out += "result " + r(tape.result) + "\n";
+  for (uint32_t res : tape.results) out += "result " + r(res) + "\n";
   out += "; " + std::to_string(tape.code.size()) + " instructions, " + std::to_string(tape.num_regs) + " registers\n";
   return out;
 }

@@ -1,6 +1,7 @@
 // Tape: IR -> a flat list of register instructions for the interpreter.
 //
-// Takes a compacted IR and its root; gives instructions in topological order
+// Takes a compacted IR and one or more results (the nodes of a scene's roots);
+// gives the instructions that reach them in topological order
 // over a small register file. Registers 0..(leaves) hold the inputs, params and
 // constants, filled once per evaluation; temporaries are reused after their
 // last use (an instruction may write over one of its own operands, since the
@@ -26,10 +27,11 @@ struct Tape {
   uint32_t reg_x = 0, reg_y = 0, reg_z = 0, reg_t = 0;  // 0 when the scene does not read it
   std::vector<std::pair<uint32_t, double>> constants;   // register, value
   std::vector<std::pair<uint32_t, uint32_t>> params;    // register, param index
-  uint32_t result = 0;
+  std::vector<uint32_t> results;  // the register of each result, in the order asked
 };
 
-Tape make_tape(const Ir& ir, NodeId root);
+Tape make_tape(const Ir& ir, const std::vector<NodeId>& results);
+inline Tape make_tape(const Ir& ir, NodeId result) { return make_tape(ir, std::vector<NodeId>{result}); }
 
 // One instruction per line: "r5 = mul r3 r4"; leaves first as "r1 = x".
 std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_names);

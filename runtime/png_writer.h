@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "renderer.h"
+#include "gl_draw.h"
 
 namespace sdf::gl {
 

@@ -21,12 +21,13 @@ add_executable(sdfc_tests
   unit/messages_test.cpp
   unit/shader_budget_test.cpp
   unit/nan_test.cpp
+  unit/roots_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
 target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime GTest::gtest_main)
+target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
@@ -42,11 +43,11 @@ target_compile_definitions(sdfc_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_
 # The backend and runtime benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_render_bench bench/render_bench.cpp)
 target_compile_options(sdfc_render_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_render_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime)
+target_link_libraries(sdfc_render_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_render_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The shader compile benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_compile_bench bench/compile_bench.cpp)
 target_compile_options(sdfc_compile_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_compile_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_runtime)
+target_link_libraries(sdfc_compile_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_compile_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")

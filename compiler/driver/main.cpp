@@ -32,7 +32,9 @@
 #include "interp.h"
 #include "output.h"
 #include "png_writer.h"
-#include "renderer.h"
+#include "gl_draw.h"
+#include "host_uniforms.h"
+#include "shader.h"
 #include "shader_budget.h"
 #include "points.h"
 #include "tape.h"
@@ -184,7 +186,7 @@ int eval_points(const Scene& scene, const EvalArgs& args) {
   auto gathered = gather_points<T>(args);
   if (!gathered) return kInputError;
   Points<T>& pts = *gathered;
-  Tape tape = make_tape(scene.ir, scene.root);
+  Tape tape = make_tape(scene.ir, scene.distance());
   Evaluator<T> ev(tape);
   ev.set_time(args.time);
   for (size_t i = 0; i < params.size(); ++i) ev.set_param(i, params[i]);
@@ -209,8 +211,8 @@ int cmd_dump(const std::string& path, const std::string& stage) {
     return c->diags.has_errors() ? kInputError : kOk;
   }
   const Scene& s = *c->scene;
-  if (stage == "ir") std::fputs(dump_ir(s.ir, s.root, s.param_names()).c_str(), stdout);
-  else std::fputs(dump_tape(make_tape(s.ir, s.root), s.param_names()).c_str(), stdout);
+  if (stage == "ir") std::fputs(dump_ir(s.ir, s.distance(), s.param_names()).c_str(), stdout);
+  else std::fputs(dump_tape(make_tape(s.ir, s.distance()), s.param_names()).c_str(), stdout);
   return kOk;
 }
 
@@ -257,8 +259,8 @@ bool validated(const std::string& text, ShaderStage stage) {
 // hard limit render and probe refuse the scene (false); glsl, which compiles
 // nothing, only warns. Above the soft limit a warning; when the compile is
 // expected to take more than a second, a progress line.
-bool within_budget(const Scene& s, const GlslShader& frag, ShaderKind kind, size_t budget, bool compiles) {
-  BudgetCheck b = check_shader_budget(measure_shader(s, frag, kind), budget);
+bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles) {
+  BudgetCheck b = check_shader_budget(measure_shader(s, frag), budget);
   if (b.verdict == BudgetVerdict::OverHard && compiles) {
     std::fprintf(stderr, "sdfc: error: %s\n", budget_error(b).c_str());
     return false;
@@ -281,19 +283,21 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
   } else {
     auto c = load(path);
     if (!c) return kInputError;
-    GlslShader frag = emit_fragment(*c->scene, {.kind = ShaderKind::Render, .scene_name = base_name(path)});
-    within_budget(*c->scene, frag, ShaderKind::Render, budget, false);
+    GlslShader frag = emit_fragment(*c->scene, render::march_main({}), {.scene_name = base_name(path)});
+    within_budget(*c->scene, frag, budget, false);
     text = std::move(frag.source);
   }
   if (!validated(text, stage)) return kInternal;
   return write_output(out, text) ? kOk : kInputError;
 }
 
-gl::Uniforms uniforms(const Scene& scene, const std::vector<double>& values, double time) {
-  gl::Uniforms u;
-  u.time = time;
-  for (size_t i = 0; i < scene.params.size(); ++i) u.params.push_back({"u_" + scene.params[i].name, values[i]});
-  return u;
+// The host's uniform values for one frame (host_uniforms.h); settings are
+// the renderer's.
+std::vector<UniformValue> uniforms(const Scene& scene, const GlslShader& frag, const std::vector<double>& values,
+                                   double time, const render::RenderSettings* settings = nullptr) {
+  FrameInputs in{.time = time, .params = values};
+  if (settings) in.setting = [settings](const UniformDecl& d) { return render::setting_value(*settings, d); };
+  return host_uniforms(frag.interface, scene, in);
 }
 
 gl::Backend parse_backend(const std::string& name) {
@@ -445,6 +449,7 @@ struct Frame {
   const GlslShader& frag;
   const std::string& vert;
   const std::vector<double>& values;
+  const render::RenderSettings& settings;
   int w, h;
 };
 
@@ -453,8 +458,9 @@ int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, in
   std::string log;
   double time = a.time + frame / a.fps;
   auto t0 = std::chrono::steady_clock::now();
-  gl::RenderOptions o{.width = f.w, .height = f.h, .tile = 256, .uniforms = uniforms(*f.c.scene, f.values, time), .cancel = &g_cancel};
-  auto img = gl::render(ctx, f.vert, f.frag.source, o, log);
+  gl::RenderOptions o{.width = f.w, .height = f.h, .tile = 256, .cancel = &g_cancel};
+  std::vector<UniformValue> values = uniforms(*f.c.scene, f.frag, f.values, time, &f.settings);
+  auto img = gl::render(ctx, f.vert, {f.frag.source, f.frag.interface, values}, o, log);
   if (int sig = g_cancel.requested.load()) return interrupted(sig, static_cast<size_t>(frame), static_cast<size_t>(a.frames), path);
   if (!img) {
     report_driver_log(f.c, f.frag, log);
@@ -463,8 +469,9 @@ int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, in
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (a.verbose) {
     size_t magenta = 0;  // the shader's mark for a NaN or an infinity
+    const auto& nan = render::kNanColor;
     for (size_t i = 0; i < img->rgba.size(); i += 4)
-      magenta += img->rgba[i] == 255 && img->rgba[i + 1] == 0 && img->rgba[i + 2] == 255;
+      magenta += img->rgba[i] == nan[0] && img->rgba[i + 1] == nan[1] && img->rgba[i + 2] == nan[2];
     std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), f.w,
                  f.h, time, ms, magenta);
   }
@@ -486,8 +493,9 @@ int cmd_render(const RenderArgs& a) {
   if (!c) return kInputError;
   const Scene& s = *c->scene;
   std::vector<double> values = param_values(s, a.sets);
-  GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Render, .scene_name = base_name(a.scene)});
-  if (!within_budget(s, frag, ShaderKind::Render, a.shader_budget, true)) return kInputError;
+  render::RenderSettings settings;
+  GlslShader frag = emit_fragment(s, render::march_main(settings), {.scene_name = base_name(a.scene)});
+  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
@@ -497,7 +505,7 @@ int cmd_render(const RenderArgs& a) {
   for (size_t frame = 0; frame < paths.size(); ++frame) {
     auto out = frame == 0 ? std::move(first) : open_or_say(paths[frame]);
     if (!out) return kInputError;
-    if (int rc = render_frame(*ctx, {*c, frag, vert, values, w, h}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
+    if (int rc = render_frame(*ctx, {*c, frag, vert, values, settings, w, h}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
   }
   return kOk;
 }
@@ -519,9 +527,8 @@ int cmd_probe(const ProbeArgs& a) {
   std::vector<double> values = param_values(s, a.points.sets);
   auto pts = gather_points<float>(a.points);
   if (!pts) return kInputError;
-  ShaderKind kind = a.gradient ? ShaderKind::ProbeGradient : ShaderKind::Probe;
-  GlslShader frag = emit_fragment(s, {.kind = kind, .scene_name = base_name(a.points.scene)});
-  if (!within_budget(s, frag, kind, a.shader_budget, true)) return kInputError;
+  GlslShader frag = emit_fragment(s, gl::probe_main(a.gradient), {.scene_name = base_name(a.points.scene)});
+  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);
@@ -531,7 +538,8 @@ int cmd_probe(const ProbeArgs& a) {
   for (size_t i = 0; i < pts->size(); ++i) xyz.insert(xyz.end(), {pts->x[i], pts->y[i], pts->z[i]});
   std::string log;
   int channels = a.gradient ? 4 : 1;
-  auto d = gl::probe(*ctx, vert, frag.source, xyz, channels, uniforms(s, values, a.points.time), log);
+  std::vector<UniformValue> host = uniforms(s, frag, values, a.points.time);
+  auto d = gl::probe(*ctx, vert, {frag.source, frag.interface, host}, xyz, channels, log);
   if (!d) {
     report_driver_log(*c, frag, log);
     return kInternal;

@@ -31,7 +31,9 @@
 #include "compile.h"
 #include "gl_context.h"
 #include "glsl.h"
-#include "renderer.h"
+#include "gl_draw.h"
+#include "host_uniforms.h"
+#include "shader.h"
 #include "shader_budget.h"
 
 namespace {
@@ -97,12 +99,16 @@ Row measure(const sdf::gl::Context& ctx, const std::string& family, int n) {
     std::fprintf(stderr, "sdfc_compile_bench: the %s scene of size %d does not compile\n", family.c_str(), n);
     std::exit(1);
   }
-  sdf::GlslShader frag = sdf::emit_fragment(*c.scene, {.kind = sdf::ShaderKind::Render, .scene_name = family});
+  const sdf::render::RenderSettings settings;
+  sdf::GlslShader frag = sdf::emit_fragment(*c.scene, sdf::render::march_main(settings), {.scene_name = family});
   std::string vert = sdf::emit_vertex(), log;
-  Row r{family, n, sdf::measure_shader(*c.scene, frag, sdf::ShaderKind::Render), {}, {}};
+  sdf::FrameInputs in{.setting = [&](const sdf::UniformDecl& d) { return sdf::render::setting_value(settings, d); }};
+  for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
+  std::vector<sdf::UniformValue> values = sdf::host_uniforms(frag.interface, *c.scene, in);
+  Row r{family, n, sdf::measure_shader(*c.scene, frag), {}, {}};
   bool linked = false, drawn = false;
   r.link = timed([&] { linked = compile_and_link(ctx.api(), vert, frag.source); });
-  r.render = timed([&] { drawn = sdf::gl::render(ctx, vert, frag.source, {.width = 16, .height = 16, .tile = 256, .uniforms = {}}, log).has_value(); });
+  r.render = timed([&] { drawn = sdf::gl::render(ctx, vert, {frag.source, frag.interface, values}, {.width = 16, .height = 16, .tile = 256}, log).has_value(); });
   if (!linked || !drawn) {
     std::fprintf(stderr, "sdfc_compile_bench: the driver rejected the %s shader of size %d: %s\n", family.c_str(), n,
                  log.c_str());

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sdfc_bench: %s does not compile\n", path.c_str());
       return 1;
     }
-    sdf::Tape tape = sdf::make_tape(c.scene->ir, c.scene->root);
+    sdf::Tape tape = sdf::make_tape(c.scene->ir, c.scene->distance());
     double rf = eval_rate<float>(*c.scene, tape, xyz, runs);
     double rd = eval_rate<double>(*c.scene, tape, xyz, runs);
     double cf = cli_seconds(path.string(), points.string(), false, cli_runs);

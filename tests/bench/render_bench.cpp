@@ -20,7 +20,9 @@
 #include "gl_context.h"
 #include "glsl.h"
 #include "glsl_validate.h"
-#include "renderer.h"
+#include "gl_draw.h"
+#include "host_uniforms.h"
+#include "shader.h"
 
 namespace {
 
@@ -62,9 +64,11 @@ int main(int argc, char** argv) {
     std::ifstream f(dir / (name + ".sdf"));
     std::stringstream ss;
     ss << f.rdbuf();
-    std::string text = ss.str(), frag;
+    std::string text = ss.str();
+    sdf::GlslShader frag;
     std::vector<double> front;
-    sdf::gl::Uniforms u;
+    std::vector<sdf::UniformValue> u;
+    const sdf::render::RenderSettings settings;
     for (int r = 0; r < runs; ++r) {
       auto t0 = Clock::now();
       sdf::Compilation c = sdf::compile(name + ".sdf", text);
@@ -72,19 +76,20 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
         return 1;
       }
-      frag = sdf::emit_fragment(*c.scene, {.kind = sdf::ShaderKind::Render, .scene_name = name + ".sdf"}).source;
-      if (!sdf::validate_glsl(frag, sdf::ShaderStage::Fragment).ok) {
+      frag = sdf::emit_fragment(*c.scene, sdf::render::march_main(settings), {.scene_name = name + ".sdf"});
+      if (!sdf::validate_glsl(frag.source, sdf::ShaderStage::Fragment).ok) {
         std::fprintf(stderr, "sdfc_render_bench: glslang rejects %s\n", name.c_str());
         return 1;
       }
       front.push_back(ms_since(t0));
-      u.params.clear();
-      for (const sdf::ParamInfo& p : c.scene->params) u.params.push_back({"u_" + p.name, p.value});
+      sdf::FrameInputs in{.setting = [&](const sdf::UniformDecl& d) { return sdf::render::setting_value(settings, d); }};
+      for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
+      u = sdf::host_uniforms(frag.interface, *c.scene, in);
     }
     auto time_render = [&](int w, int h) {
       std::string log;
       auto t0 = Clock::now();
-      auto img = sdf::gl::render(*ctx, vert, frag, {.width = w, .height = h, .tile = 256, .uniforms = u}, log);
+      auto img = sdf::gl::render(*ctx, vert, {frag.source, frag.interface, u}, {.width = w, .height = h, .tile = 256}, log);
       if (!img) {
         std::fprintf(stderr, "sdfc_render_bench: %s: %s\n", name.c_str(), log.c_str());
         std::exit(1);
@@ -95,7 +100,7 @@ int main(int argc, char** argv) {
     std::vector<double> small, large;
     for (int r = 0; r < runs; ++r) small.push_back(time_render(640, 360));
     for (int r = 0; r < runs; ++r) large.push_back(time_render(1280, 720));
-    std::printf("| %s | %.2f | %zu | %.1f | %.1f | %.1f |\n", name.c_str(), median(front), frag.size(), cold, median(small),
+    std::printf("| %s | %.2f | %zu | %.1f | %.1f | %.1f |\n", name.c_str(), median(front), frag.source.size(), cold, median(small),
                 median(large));
     std::fflush(stdout);
   }

@@ -10,13 +10,15 @@
 #include "compile.h"
 #include "glsl.h"
 #include "glsl_validate.h"
+#include "gl_draw.h"
+#include "shader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string text(reinterpret_cast<const char*>(data), size);
   sdf::Compilation c = sdf::compile("fuzz.sdf", text);
   if (!c.scene) return 0;
-  for (sdf::ShaderKind kind : {sdf::ShaderKind::Render, sdf::ShaderKind::Probe, sdf::ShaderKind::ProbeGradient}) {
-    sdf::GlslShader s = sdf::emit_fragment(*c.scene, {.kind = kind});
+  for (const sdf::ShaderMain& main : {sdf::render::march_main({}), sdf::gl::probe_main(false), sdf::gl::probe_main(true)}) {
+    sdf::GlslShader s = sdf::emit_fragment(*c.scene, main);
     sdf::GlslCheck check = sdf::validate_glsl(s.source, sdf::ShaderStage::Fragment);
     if (!check.ok) {
       std::fprintf(stderr, "glslang rejected the shader of:\n%s\n--- log:\n%s\n--- shader:\n%s\n", text.c_str(),

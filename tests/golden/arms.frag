@@ -51,3 +51,4 @@ float map(vec3 p) {
   float v56 = min(v13, v55);
   return v56;
 }
+

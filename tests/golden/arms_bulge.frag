@@ -128,3 +128,4 @@ float map(vec3 p) {
   float v138 = (v126 - v137);
   return v138;
 }
+

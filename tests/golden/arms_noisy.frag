@@ -144,3 +144,4 @@ float map(vec3 p) {
   float v126 = (v115 - v125);
   return v126;
 }
+

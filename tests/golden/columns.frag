@@ -236,3 +236,4 @@ float map(vec3 p) {
   float v241 = min(v238, v240);
   return v241;
 }
+

@@ -134,3 +134,4 @@ float map(vec3 p) {
   float v106 = (v36 + v105);
   return v106;
 }
+

@@ -244,3 +244,4 @@ float map(vec3 p) {
   float v248 = min(v2, v247);
   return v248;
 }
+

@@ -92,3 +92,4 @@ float map(vec3 p) {
   float v105 = min(v104, p.y);
   return v105;
 }
+

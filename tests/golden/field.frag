@@ -54,3 +54,4 @@ float map(vec3 p) {
   float v56 = (v46 + v55);
   return v56;
 }
+

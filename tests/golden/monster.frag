@@ -235,3 +235,4 @@ float map(vec3 p) {
   float v254 = (v10 + v253);
   return v254;
 }
+

@@ -39,3 +39,4 @@ float map(vec3 p) {
   float v38 = min(v36, v37);
   return v38;
 }
+

@@ -45,7 +45,7 @@ TEST(BadInput, EveryTruncationOfEveryExample) {
       if (!c.diags.has_errors()) {
         EXPECT_TRUE(c.scene) << path << " cut at " << n;
       }
-      for (const Diagnostic& d : c.diags.all()) (void)render(*c.source, d, false);
+      for (const Diagnostic& d : c.diags.all()) (void)render_diagnostic(*c.source, d, false);
     }
   }
 }
@@ -57,7 +57,7 @@ TEST(BadInput, InvalidUtf8AndNul) {
                            std::string("scene = sphere(1)\0junk", 22)}) {
     Compilation c = compile("bad.sdf", text);
     ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0001"}) << text;
-    std::string shown = render(*c.source, c.diags.all()[0], false);
+    std::string shown = render_diagnostic(*c.source, c.diags.all()[0], false);
     for (char ch : shown) {
       EXPECT_TRUE(ch == '\n' || (ch >= 0x20 && ch < 0x7F)) << shown;
     }
@@ -105,10 +105,10 @@ TEST(FuzzRegressions, StayFixed) {
   for (const auto& path : files_under(dir, ".sdf")) {
     ++n;
     Compilation c = compile(path.filename().string(), read_file(path));
-    for (const Diagnostic& d : c.diags.all()) (void)render(*c.source, d, false);
+    for (const Diagnostic& d : c.diags.all()) (void)render_diagnostic(*c.source, d, false);
     if (!c.scene) continue;
-    for (ShaderKind kind : {ShaderKind::Render, ShaderKind::Probe, ShaderKind::ProbeGradient}) {
-      GlslCheck check = validate_glsl(emit_fragment(*c.scene, {.kind = kind}).source, ShaderStage::Fragment);
+    for (const GlslShader& shader : {render_shader(*c.scene), probe_shader(*c.scene), probe_shader(*c.scene, true)}) {
+      GlslCheck check = validate_glsl(shader.source, ShaderStage::Fragment);
       EXPECT_TRUE(check.ok) << path << ": " << check.log;
     }
     std::vector<std::array<double, 3>> points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.3, -1.7, 2.2}};

@@ -16,14 +16,14 @@ class ExampleTest : public testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(ExampleTest, ChecksCleanly) {
   Compilation c = compile(GetParam().filename().string(), read_file(GetParam()));
-  EXPECT_TRUE(c.diags.all().empty()) << (c.diags.all().empty() ? "" : render(*c.source, c.diags.all()[0], false));
+  EXPECT_TRUE(c.diags.all().empty()) << (c.diags.all().empty() ? "" : render_diagnostic(*c.source, c.diags.all()[0], false));
   EXPECT_TRUE(c.scene);
 }
 
 TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
-  Tape tape = make_tape(c.scene->ir, c.scene->root);
+  Tape tape = make_tape(c.scene->ir, c.scene->distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
   for (size_t i = 0; i < c.scene->params.size(); ++i) {
@@ -51,7 +51,7 @@ TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
 TEST_P(ExampleTest, MatchesItsGoldenIr) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
-  std::string ir = dump_ir(c.scene->ir, c.scene->root, c.scene->param_names());
+  std::string ir = dump_ir(c.scene->ir, c.scene->distance(), c.scene->param_names());
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".ir");
   if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, ir);
   ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
@@ -62,8 +62,8 @@ TEST_P(ExampleTest, DumpsAreDeterministic) {
   std::string text = read_file(GetParam());
   Compilation a = compile_ok(text), b = compile_ok(text);
   ASSERT_TRUE(a.scene && b.scene);
-  EXPECT_EQ(dump_ir(a.scene->ir, a.scene->root, {}), dump_ir(b.scene->ir, b.scene->root, {}));
-  EXPECT_EQ(dump_tape(make_tape(a.scene->ir, a.scene->root), {}), dump_tape(make_tape(b.scene->ir, b.scene->root), {}));
+  EXPECT_EQ(dump_ir(a.scene->ir, a.scene->distance(), {}), dump_ir(b.scene->ir, b.scene->distance(), {}));
+  EXPECT_EQ(dump_tape(make_tape(a.scene->ir, a.scene->distance()), {}), dump_tape(make_tape(b.scene->ir, b.scene->distance()), {}));
   EXPECT_EQ(ast::dump(a.program, *a.source), ast::dump(b.program, *b.source));
 }
 

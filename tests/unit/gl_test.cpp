@@ -11,7 +11,7 @@
 #include "gl_context.h"
 #include "glsl.h"
 #include "png_writer.h"
-#include "renderer.h"
+#include "gl_draw.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -32,22 +32,17 @@ gl::Context* context() {
 #define REQUIRE_GL()                                                              \
   if (!context()) GTEST_SKIP() << "no GL context can be made on this machine"
 
-gl::Uniforms defaults(const Scene& s) {
-  gl::Uniforms u;
-  for (const ParamInfo& p : s.params) u.params.push_back({"u_" + p.name, p.value});
-  return u;
-}
-
 std::vector<float> gpu_distances(const Scene& s, const std::vector<float>& xyz) {
   std::string log;
-  GlslShader frag = emit_fragment(s, {.kind = ShaderKind::Probe});
-  auto d = gl::probe(*context(), emit_vertex(), frag.source, xyz, 1, defaults(s), log);
+  GlslShader frag = probe_shader(s);
+  std::vector<UniformValue> values = default_uniforms(s, frag);
+  auto d = gl::probe(*context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
   EXPECT_TRUE(d) << log;
   return d ? *d : std::vector<float>();
 }
 
 std::vector<float> cpu_distances(const Scene& s, const std::vector<float>& xyz) {
-  Tape tape = make_tape(s.ir, s.root);
+  Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ev(tape);
   for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
   size_t n = xyz.size() / 3;
@@ -66,7 +61,7 @@ float ulp(float v) {
 // few Newton steps on the CPU field, the same a hair either side, and the
 // awkward ones: the origin, the axes, far away.
 std::vector<float> test_points(const Scene& s, size_t n) {
-  Tape tape = make_tape(s.ir, s.root);
+  Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
   for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
   std::mt19937 rng(7);
@@ -143,10 +138,12 @@ TEST_P(GpuExample, RendersANonTrivialImageTheSameTwice) {
   REQUIRE_GL();
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
-  std::string frag = emit_fragment(*c.scene).source, log;
-  gl::RenderOptions o{.width = 160, .height = 90, .tile = 64, .uniforms = defaults(*c.scene)};
-  auto a = gl::render(*context(), emit_vertex(), frag, o, log);
-  auto b = gl::render(*context(), emit_vertex(), frag, o, log);
+  GlslShader frag = render_shader(*c.scene);
+  std::vector<UniformValue> values = default_uniforms(*c.scene, frag);
+  std::string log;
+  gl::RenderOptions o{.width = 160, .height = 90, .tile = 64};
+  auto a = gl::render(*context(), emit_vertex(), {frag.source, frag.interface, values}, o, log);
+  auto b = gl::render(*context(), emit_vertex(), {frag.source, frag.interface, values}, o, log);
   ASSERT_TRUE(a && b) << log;
   EXPECT_EQ(a->rgba, b->rgba);
   std::set<uint32_t> colours;
@@ -178,9 +175,9 @@ TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
     const OpInfo& info = kOpInfo[i];
     if (info.leaf) continue;
     std::string name = info.name;
-    Scene s{Ir{}, 0, {}, {}};
+    Scene s{.ir = Ir{}, .roots = {{.name = "distance"}}, .params = {}, .node_span = {}};
     NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
-    s.root = s.ir.make(static_cast<Op>(i), x, y, z);
+    s.roots[0].nodes[0] = s.ir.make(static_cast<Op>(i), x, y, z);
     // keep to each op's domain: the CPU pins NaN outside it, GLSL leaves it undefined
     std::vector<float> pts;
     for (size_t k = 0; k < xyz.size(); k += 3) {
@@ -210,7 +207,8 @@ TEST(GpuBackends, EveryAvailableBackendAgreesWithTheInterpreter) {
   REQUIRE_GL();
   Compilation c = compile_ok("scene = smooth_union(box(vec3(0.5)), sphere(0.7), k: 0.2) + 0.05 * noise(3 * p)\n");
   std::vector<float> xyz = test_points(*c.scene, 2000), cpu = cpu_distances(*c.scene, xyz);
-  GlslShader frag = emit_fragment(*c.scene, {.kind = ShaderKind::Probe});
+  GlslShader frag = probe_shader(*c.scene);
+  std::vector<UniformValue> values = default_uniforms(*c.scene, frag);
   int made = 0;
   for (gl::Backend b : {gl::Backend::EglDevice, gl::Backend::EglSurfaceless, gl::Backend::OsMesa}) {
     std::string why, log;
@@ -220,7 +218,7 @@ TEST(GpuBackends, EveryAvailableBackendAgreesWithTheInterpreter) {
       continue;
     }
     ++made;
-    auto d = gl::probe(*ctx, emit_vertex(), frag.source, xyz, 1, {}, log);
+    auto d = gl::probe(*ctx, emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
     ASSERT_TRUE(d) << gl::backend_name(b) << ": " << log;
     Agreement a = agree(*d, cpu, 4e-6, 64);
     std::printf("[ backend ] %s: %s, largest error %.3g\n", gl::backend_name(b), ctx->describe().c_str(), a.max_abs);

@@ -1,23 +1,37 @@
 // The GLSL emitter, without a GPU: every example's shader passes glslang (the
 // library, and the standalone glslangValidator as an independent check),
-// matches its golden (tests/golden/NAME.frag: the shader up to the end of
-// map(); the rest is its template verbatim), holds only what its scene
-// needs, and every op of the table has a spelling that compiles.
+// matches its golden (tests/golden/NAME.frag: the scene's part of the shader,
+// up to the main's marker line; the main's part has one golden per main,
+// tests/golden/main_NAME.glsl), holds only what its scene needs, and every op
+// of the table has a spelling that compiles.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 
+#include "gl_draw.h"
 #include "glsl.h"
 #include "glsl_validate.h"
+#include "shader.h"
 #include "test_util.h"
 
 namespace sdf::test {
 namespace {
 
-GlslShader shader_of(const std::filesystem::path& path, ShaderKind kind = ShaderKind::Render) {
+// The mains a scene is emitted with: the renderer's and the probe's.
+struct NamedMain {
+  const char* golden;
+  ShaderMain main;
+};
+std::vector<NamedMain> mains() {
+  return {{"main_render", render::march_main({})},
+          {"main_probe", gl::probe_main(false)},
+          {"main_probe_gradient", gl::probe_main(true)}};
+}
+
+GlslShader shader_of(const std::filesystem::path& path, const ShaderMain& main = render::march_main({})) {
   Compilation c = compile_ok(read_file(path));
   if (!c.scene) return {};
-  return emit_fragment(*c.scene, {.kind = kind, .scene_name = path.filename().string()});
+  return emit_fragment(*c.scene, main, {.scene_name = path.filename().string()});
 }
 
 bool validator_accepts(const std::string& source, const char* stage, std::string& out) {
@@ -36,8 +50,8 @@ bool validator_accepts(const std::string& source, const char* stage, std::string
 class GlslExample : public testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(GlslExample, PassesGlslangAndTheStandaloneValidator) {
-  for (ShaderKind kind : {ShaderKind::Render, ShaderKind::Probe, ShaderKind::ProbeGradient}) {
-    GlslShader s = shader_of(GetParam(), kind);
+  for (const NamedMain& m : mains()) {
+    GlslShader s = shader_of(GetParam(), m.main);
     GlslCheck check = validate_glsl(s.source, ShaderStage::Fragment);
     EXPECT_TRUE(check.ok) << check.log;
     std::string out;
@@ -46,31 +60,32 @@ TEST_P(GlslExample, PassesGlslangAndTheStandaloneValidator) {
 }
 
 // The shader in two parts: the scene's own (header, uniforms, helpers and
-// map(), up to map()'s closing brace) and the template's main(). A golden pins
-// the first; the second must be the template file as it is, so a template
-// edit changes one file, not every golden.
-std::pair<std::string, std::string> split_at_map_end(const std::string& src) {
-  size_t map = src.find("float map(vec3 p) {");
-  size_t end = map == std::string::npos ? std::string::npos : src.find("\n}\n", map);
-  if (end == std::string::npos) return {src, ""};
-  return {src.substr(0, end + 3), src.substr(end + 3)};
+// root functions, up to the main's marker line) and the main's. A golden pins
+// each, so a template edit changes one file, not every golden.
+std::pair<std::string, std::string> split_at_main(const std::string& src, const std::string& main_name) {
+  size_t at = src.find(main_marker(main_name) + "\n");
+  if (at == std::string::npos) return {src, ""};
+  return {src.substr(0, at), src.substr(at)};
+}
+
+void check_golden(const std::filesystem::path& golden, const std::string& text, const std::string& what) {
+  if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, text);
+  ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
+  EXPECT_EQ(read_file(golden), text) << what << " changed; if intended, regenerate the goldens";
 }
 
 TEST_P(GlslExample, MatchesItsGolden) {
-  std::string frag = split_at_map_end(shader_of(GetParam()).source).first;
+  std::string frag = split_at_main(shader_of(GetParam()).source, "render").first;
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
-  if (std::getenv("SDFC_UPDATE_GOLDEN")) write_file(golden, frag);
-  ASSERT_TRUE(std::filesystem::exists(golden)) << golden << " is missing; run with SDFC_UPDATE_GOLDEN=1";
-  EXPECT_EQ(read_file(golden), frag) << "the GLSL of " << GetParam() << " changed; if intended, regenerate the goldens";
+  check_golden(golden, frag, "the GLSL of " + GetParam().string());
 }
 
-TEST_P(GlslExample, EndsWithItsTemplateVerbatim) {
-  for (auto [kind, file] : {std::pair{ShaderKind::Render, "march.glsl"}, std::pair{ShaderKind::Probe, "probe.glsl"},
-                            std::pair{ShaderKind::ProbeGradient, "probe.glsl"}}) {
-    std::string rest = split_at_map_end(shader_of(GetParam(), kind).source).second;
-    std::string want = "\n" + read_file(std::filesystem::path(source_dir()) / "compiler/glsl" / file);
-    if (!want.ends_with("\n")) want += "\n";
-    EXPECT_EQ(rest, want) << file;
+// Every example ends with the same main's part, pinned once per main.
+TEST_P(GlslExample, EndsWithItsMainsGolden) {
+  for (const NamedMain& m : mains()) {
+    std::string rest = split_at_main(shader_of(GetParam(), m.main).source, m.main.name).second;
+    ASSERT_FALSE(rest.empty()) << m.golden;
+    check_golden(std::filesystem::path(source_dir()) / "tests/golden" / (std::string(m.golden) + ".glsl"), rest, m.golden);
   }
 }
 
@@ -92,14 +107,14 @@ std::string map_body(const std::string& src) {
 
 TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
   Compilation plain = compile_ok("scene = sphere(1)\n");
-  std::string s = emit_fragment(*plain.scene).source;
+  std::string s = render_shader(*plain.scene).source;
   EXPECT_EQ(s.find("sdf_noise"), std::string::npos);
   EXPECT_EQ(s.find("sdf_mod"), std::string::npos);
   EXPECT_EQ(map_body(s).find("iTime"), std::string::npos);
   EXPECT_EQ(s.find("uniform float u_"), std::string::npos);
 
   Compilation rich = compile_ok("param r = 1 in [0, 2]\nscene = repeat(sphere(r + 0.1 * sin(t)), vec3(2)) + 0.1 * noise(p)\n");
-  std::string r = emit_fragment(*rich.scene).source;
+  std::string r = render_shader(*rich.scene).source;
   EXPECT_NE(r.find("float sdf_noise("), std::string::npos);
   EXPECT_NE(r.find("float sdf_mod("), std::string::npos);
   EXPECT_NE(map_body(r).find("iTime"), std::string::npos);
@@ -119,7 +134,7 @@ TEST(Glsl, FloatLiteralsRoundTrip) {
 
 // Every op of the table, in one scene built straight in the IR, compiles.
 TEST(Glsl, EveryOpHasASpellingThatCompiles) {
-  Scene s{Ir{}, 0, {}, {}};
+  Scene s{.ir = Ir{}, .roots = {{.name = "distance"}}, .params = {}, .node_span = {}};
   NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
   NodeId acc = s.ir.input(Op::Time);
   int ops = 0;
@@ -129,8 +144,8 @@ TEST(Glsl, EveryOpHasASpellingThatCompiles) {
     acc = s.ir.make(Op::Add, acc, v);
     ++ops;
   }
-  s.root = acc;
-  std::string src = emit_fragment(s).source;
+  s.roots[0].nodes[0] = acc;
+  std::string src = render_shader(s).source;
   GlslCheck check = validate_glsl(src, ShaderStage::Fragment);
   EXPECT_TRUE(check.ok) << check.log << src;
   EXPECT_GE(ops, 20);
@@ -144,7 +159,7 @@ TEST(Glsl, EveryOpHasASpellingThatCompiles) {
 
 TEST(Glsl, DriverLogsMapBackToTheScene) {
   Compilation c = compile_ok("let a = 1\nscene = sphere(a) + sin(p.x)\n");
-  GlslShader s = emit_fragment(*c.scene);
+  GlslShader s = render_shader(*c.scene);
   size_t line = 0;
   for (size_t i = 0; i < s.line_node.size(); ++i) {
     int n = s.line_node[i];
@@ -163,10 +178,11 @@ TEST(Glsl, DriverLogsMapBackToTheScene) {
 // the raymarcher's loops are bounded statically, far below that.
 TEST(Glsl, LoopsPerPixelStayUnderLlvmpipesLimit) {
   Compilation c = compile_ok("scene = sphere(1)\n");
-  std::string s = emit_fragment(*c.scene).source;
-  size_t at = s.find("const int SDF_MAX_STEPS = ");
+  std::string s = render_shader(*c.scene).source;
+  std::string def = "#define SDF_MAX_STEPS ";
+  size_t at = s.find(def);
   ASSERT_NE(at, std::string::npos);
-  int steps = std::atoi(s.c_str() + at + 26);
+  int steps = std::atoi(s.c_str() + at + def.size());
   EXPECT_GT(steps, 0);
   EXPECT_LE(steps, 65535);
   // two loops in the whole shader, one after the other: the march and the

@@ -67,7 +67,7 @@ TEST(Ir, OnlyWhatTheSceneUsesSurvives) {
   Compilation c = compile_ok("let unused_shape = torus(1, 0.2)\nscene = sphere(1) + 0 * 1\n");
   const Scene& s = *c.scene;
   // x, y, z, three squares, two adds, sqrt, const 1, sub: nothing of the torus
-  EXPECT_EQ(s.ir.size(), 11u) << dump_ir(s.ir, s.root, {});
+  EXPECT_EQ(s.ir.size(), 11u) << dump_ir(s.ir, s.distance(), {});
   EXPECT_FALSE(s.uses_time());
   Compilation t = compile_ok("scene = sphere(1 + 0.1 * sin(t))\n");
   EXPECT_TRUE(t.scene->uses_time());
@@ -86,7 +86,7 @@ TEST(Ir, CommonSubexpressionsAreShared) {
 TEST(Ir, NumberingDoesNotDependOnCreationOrder) {
   auto ir_of = [](const std::string& text) {
     Compilation c = compile_ok(text);
-    return c.scene ? dump_ir(c.scene->ir, c.scene->root, {}) : std::string();
+    return c.scene ? dump_ir(c.scene->ir, c.scene->distance(), {}) : std::string();
   };
   EXPECT_EQ(ir_of("scene = union(torus(1, 0.2), box(vec3(0.5)))\n"), ir_of("scene = union(box(vec3(0.5)), torus(1, 0.2))\n"));
   EXPECT_EQ(ir_of("scene = smooth_union(sphere(1), box(vec3(0.5)), k: 0.1) * (p.x + p.y)\n"),
@@ -105,7 +105,7 @@ TEST(Ir, NodeLimitIsAnErrorNotAnExhaustion) {
 
 TEST(Tape, ReusesRegistersAndMatchesTheIr) {
   Compilation c = compile_ok("scene = union(for i in 0..20 { translate(sphere(0.1), vec3(i, 0, 0)) })\n");
-  Tape tape = make_tape(c.scene->ir, c.scene->root);
+  Tape tape = make_tape(c.scene->ir, c.scene->distance());
   // constants and inputs hold one register each; temporaries are reused
   size_t fixed = 1 + tape.constants.size() + tape.params.size() + 3;
   EXPECT_LE(tape.num_regs - fixed, 8u) << dump_tape(tape, {});
@@ -116,7 +116,7 @@ TEST(Tape, ReusesRegistersAndMatchesTheIr) {
 
 TEST(Tape, BatchesAgreeWithSinglePoints) {
   Compilation c = compile_ok("scene = smooth_union(box(vec3(1)), sphere(1.3), k: 0.2) + 0.1 * noise(4 * p)\n");
-  Tape tape = make_tape(c.scene->ir, c.scene->root);
+  Tape tape = make_tape(c.scene->ir, c.scene->distance());
   Evaluator<float> ev(tape);
   std::vector<float> x, y, z, out(1000);
   for (int i = 0; i < 1000; ++i) {

@@ -71,14 +71,14 @@ TEST_P(LangTest, MeetsItsAnnotations) {
   std::string rendered;
   for (const Diagnostic& d : c.diags.all()) {
     got.insert({static_cast<int>(c.source->line_col(d.span.begin).line), diag_info(d.id).code});
-    rendered += render(*c.source, d, false);
+    rendered += render_diagnostic(*c.source, d, false);
   }
   EXPECT_EQ(got, want.diags) << "diagnostics of " << path << ":\n" << rendered;
   if (want.points.empty()) return;
   ASSERT_TRUE(c.scene) << path << " expects distances but does not compile:\n" << rendered;
 
   const Scene& s = *c.scene;
-  Tape tape = make_tape(s.ir, s.root);
+  Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
   for (size_t i = 0; i < s.params.size(); ++i) {

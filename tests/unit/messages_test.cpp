@@ -151,7 +151,7 @@ TEST(Messages, AByteOrderMarkAtTheStartIsSkipped) {
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(where(c, *d).line, 1u);
   EXPECT_EQ(where(c, *d).col, 16u);
-  EXPECT_EQ(render(*c.source, *d, false),
+  EXPECT_EQ(render_diagnostic(*c.source, *d, false),
             "t.sdf:1:16: error[E0301]: unknown name 'q'\n"
             " 1 | scene = sphere(q)\n"
             "   |                ^\n");
@@ -172,7 +172,7 @@ TEST(Messages, ColumnsCountCharactersAfterNonAsciiText) {
   Compilation c = compile("scene.sdf", "/* é → */ scene = sphere(q)\n");
   auto d = only(c, DiagId::E0301);
   ASSERT_TRUE(d.has_value());
-  EXPECT_EQ(render(*c.source, *d, false),
+  EXPECT_EQ(render_diagnostic(*c.source, *d, false),
             "scene.sdf:1:26: error[E0301]: unknown name 'q'\n"
             " 1 | /* é → */ scene = sphere(q)\n"
             "   |                          ^\n");
@@ -183,7 +183,7 @@ TEST(Messages, CaretLinesKeepTabsAndWideCharacters) {
   auto d = only(tabs, DiagId::E0301);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(where(tabs, *d).col, 25u);  // a tab is one character
-  EXPECT_EQ(render(*tabs.source, *d, false),
+  EXPECT_EQ(render_diagnostic(*tabs.source, *d, false),
             "t.sdf:1:25: error[E0301]: unknown name 'q'\n"
             " 1 | \t/*\té */\tscene = sphere(q)\n"
             "   | \t  \t    \t" + std::string(15, ' ') + "^\n");
@@ -192,7 +192,7 @@ TEST(Messages, CaretLinesKeepTabsAndWideCharacters) {
   d = only(wide, DiagId::E0301);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(where(wide, *d).col, 25u);
-  EXPECT_EQ(render(*wide.source, *d, false),
+  EXPECT_EQ(render_diagnostic(*wide.source, *d, false),
             "t.sdf:1:25: error[E0301]: unknown name 'qq'\n"
             " 1 | /* 日本 */ scene = sphere(qq)\n"
             "   | " + std::string(26, ' ') + "^^\n");
@@ -203,7 +203,7 @@ TEST(Messages, InvalidUtf8IsLocatedInCharacters) {
   auto d = only(c, DiagId::E0001);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(where(c, *d).col, 5u);
-  EXPECT_EQ(render(*c.source, *d, false),
+  EXPECT_EQ(render_diagnostic(*c.source, *d, false),
             "t.sdf:1:5: error[E0001]: invalid UTF-8: the file must be UTF-8 text\n"
             " 1 | // é?\n"
             "   |     ^\n");
@@ -215,7 +215,7 @@ TEST(Messages, ALongLineShowsAWindowAroundTheSpan) {
   auto d = only(c, DiagId::E0301);
   ASSERT_TRUE(d.has_value());
   EXPECT_EQ(where(c, *d).col, 17u + 5000 + 3);
-  std::string text = render(*c.source, *d, false);
+  std::string text = render_diagnostic(*c.source, *d, false);
   EXPECT_LT(text.size(), 400u) << text;
   // The caret line ends with the carets, right under 'qq'.
   size_t caret_line = text.rfind("   | ");

@@ -54,7 +54,7 @@ TEST(Parser, DeepNestingIsAnErrorNotACrash) {
 TEST(Parser, DiagnosticTextGolden) {
   Compilation c = compile("scene.sdf", "let r = 1\nscene = union(spehre(r), box(vec3(1)))\n");
   ASSERT_EQ(c.diags.all().size(), 1u);
-  EXPECT_EQ(render(*c.source, c.diags.all()[0], false),
+  EXPECT_EQ(render_diagnostic(*c.source, c.diags.all()[0], false),
             "scene.sdf:2:15: error[E0302]: unknown function 'spehre' (did you mean 'sphere'?)\n"
             " 2 | scene = union(spehre(r), box(vec3(1)))\n"
             "   |               ^^^^^^\n");

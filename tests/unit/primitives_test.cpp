@@ -91,7 +91,7 @@ TEST(Primitives, MatchTheirClosedFormsAtRandomPoints) {
   for (const Case& c : cases()) {
     Compilation comp = compile_ok("scene = " + c.scene + "\n");
     ASSERT_TRUE(comp.scene) << c.scene;
-    Tape tape = make_tape(comp.scene->ir, comp.scene->root);
+    Tape tape = make_tape(comp.scene->ir, comp.scene->distance());
     Evaluator<double> ed(tape);
     Evaluator<float> ef(tape);
     double worst_d = 0, worst_f = 0;
@@ -109,7 +109,7 @@ TEST(Primitives, MatchTheirClosedFormsAtRandomPoints) {
 
 TEST(Primitives, EllipsoidHasTheRightSignAndZeroOnItsSurface) {
   Compilation comp = compile_ok("scene = ellipsoid(vec3(1.5, 0.5, 1))\n");
-  Tape tape = make_tape(comp.scene->ir, comp.scene->root);
+  Tape tape = make_tape(comp.scene->ir, comp.scene->distance());
   Evaluator<double> ev(tape);
   for (dvec3 p : random_points(4000, 2, 7)) {
     double k = glm::length(p / dvec3(1.5, 0.5, 1));
@@ -126,7 +126,7 @@ TEST(Primitives, EllipsoidHasTheRightSignAndZeroOnItsSurface) {
 void compare(const std::string& a, const std::string& b, double tol, double extent = 3, bool float_too = true) {
   Compilation ca = compile_ok("scene = " + a + "\n"), cb = compile_ok("scene = " + b + "\n");
   ASSERT_TRUE(ca.scene && cb.scene);
-  Tape ta = make_tape(ca.scene->ir, ca.scene->root), tb = make_tape(cb.scene->ir, cb.scene->root);
+  Tape ta = make_tape(ca.scene->ir, ca.scene->distance()), tb = make_tape(cb.scene->ir, cb.scene->distance());
   Evaluator<double> da(ta), db(tb);
   Evaluator<float> fa(ta), fb(tb);
   for (dvec3 p : random_points(3000, extent, 11)) {
@@ -166,7 +166,7 @@ TEST(Identities, SmoothOpsWithZeroRadiusAreTheHardOnesBitForBit) {
   // and with k a param set to 0 at run time: the guard keeps it exact, never NaN
   Compilation s = compile_ok("param k = 0.5 in [0, 1]\nscene = smooth_union(box(vec3(1)), sphere(1.2), k: k)\n");
   Compilation h = compile_ok("scene = union(box(vec3(1)), sphere(1.2))\n");
-  Tape ts = make_tape(s.scene->ir, s.scene->root), th = make_tape(h.scene->ir, h.scene->root);
+  Tape ts = make_tape(s.scene->ir, s.scene->distance()), th = make_tape(h.scene->ir, h.scene->distance());
   Evaluator<float> es(ts), eh(th);
   es.set_param(0, 0.0);
   for (dvec3 p : random_points(3000, 3, 5)) {
@@ -177,7 +177,7 @@ TEST(Identities, SmoothOpsWithZeroRadiusAreTheHardOnesBitForBit) {
 
 TEST(Identities, RepeatIsPeriodic) {
   Compilation c = compile_ok("scene = repeat(torus(0.3, 0.1), vec3(1.5, 0, 2))\n");
-  Tape tape = make_tape(c.scene->ir, c.scene->root);
+  Tape tape = make_tape(c.scene->ir, c.scene->distance());
   Evaluator<double> ed(tape);
   Evaluator<float> ef(tape);
   for (dvec3 p : random_points(3000, 5, 3)) {
@@ -213,7 +213,7 @@ TEST(ErrorBound, FloatStaysWithinTheBoundOnEveryExample) {
     const Scene& s = *c.scene;
     std::vector<double> params;
     for (const ParamInfo& pi : s.params) params.push_back(pi.value);
-    ErrorBound b = float_error_bound(s.ir, s.root, params, 0.3, -0.2, 0.1, 0);
+    ErrorBound b = float_error_bound(s.ir, s.distance(), params, 0.3, -0.2, 0.1, 0);
     EXPECT_NEAR(b.value, eval_at(s, 0.3, -0.2, 0.1, true), 1e-12) << path;  // the bound walks the same field
     BoundCheck check = check_float_bound(s, points);
     EXPECT_EQ(check.violation, "") << path;

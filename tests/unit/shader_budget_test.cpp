@@ -23,9 +23,11 @@ std::string spheres(int n) {
          " { translate(sphere(0.05 + 0.0001 * i), vec3(sin(i * 1.3) * 2, cos(i * 0.7) * 2, sin(i * 0.37) * 2)) })\n";
 }
 
-ShaderSize size_of(const std::string& text, ShaderKind kind = ShaderKind::Render) {
+enum class Main { Render, Probe };
+
+ShaderSize size_of(const std::string& text, Main which = Main::Render) {
   Compilation c = compile_ok(text);
-  return measure_shader(*c.scene, emit_fragment(*c.scene, {.kind = kind}), kind);
+  return measure_shader(*c.scene, which == Main::Render ? render_shader(*c.scene) : probe_shader(*c.scene));
 }
 
 std::filesystem::path temp_path(const std::string& name) {
@@ -66,8 +68,8 @@ TEST(ShaderBudget, LimitsMatchTheMeasuredCurve) {
 
 TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
   Compilation c = compile_ok(spheres(3));
-  GlslShader frag = emit_fragment(*c.scene, {.kind = ShaderKind::Render});
-  ShaderSize s = measure_shader(*c.scene, frag, ShaderKind::Render);
+  GlslShader frag = render_shader(*c.scene);
+  ShaderSize s = measure_shader(*c.scene, frag);
   EXPECT_EQ(s.map_lines, static_cast<size_t>(std::count_if(frag.line_node.begin(), frag.line_node.end(),
                                                            [](int n) { return n >= 0; })));
   EXPECT_EQ(s.inlined_lines, s.map_lines);  // no helpers
@@ -76,7 +78,7 @@ TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
   EXPECT_EQ(s.nodes, c.scene->ir.size());
   EXPECT_EQ(s.map_calls, kRenderMapCalls);
   // One copy of map() compiles faster than seven: the probe may be larger.
-  ShaderSize probe = size_of(spheres(3), ShaderKind::Probe);
+  ShaderSize probe = size_of(spheres(3), Main::Probe);
   probe.inlined_lines = kHardInlinedLines + 1;
   EXPECT_EQ(check_shader_budget(probe).verdict, BudgetVerdict::OverSoft);
   EXPECT_GT(size_of(spheres(6)).map_lines, s.map_lines);
@@ -87,7 +89,7 @@ TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
   EXPECT_GT(noisier.inlined_lines - noisier.map_lines, noisy.inlined_lines - noisy.map_lines);
 }
 
-// map_calls() against the templates: "map(" outside comments, less the
+// The mains' map_calls against their text: "map(" outside comments, less the
 // definition (the probe's two branches are #ifdef SDF_GRADIENT ... #else).
 size_t map_call_sites(const std::string& src) {
   size_t n = 0, at = 0;
@@ -104,10 +106,12 @@ size_t map_call_sites(const std::string& src) {
 
 TEST(ShaderBudget, MapCallsMatchTheTemplates) {
   Compilation c = compile_ok(spheres(2));
-  EXPECT_EQ(map_call_sites(emit_fragment(*c.scene, {.kind = ShaderKind::Render}).source), map_calls(ShaderKind::Render));
-  size_t probe_both = map_call_sites(emit_fragment(*c.scene, {.kind = ShaderKind::Probe}).source);
-  EXPECT_EQ(probe_both, map_calls(ShaderKind::Probe) + map_calls(ShaderKind::ProbeGradient));
-  EXPECT_EQ(map_calls(ShaderKind::Render), kRenderMapCalls);
+  GlslShader render = render_shader(*c.scene);
+  EXPECT_EQ(map_call_sites(render.source), render.map_calls);
+  size_t probe_both = map_call_sites(probe_shader(*c.scene).source);
+  EXPECT_EQ(probe_both, probe_shader(*c.scene).map_calls + probe_shader(*c.scene, true).map_calls);
+  // The budget's limits are stated for the render shader at its defaults.
+  EXPECT_EQ(render.map_calls, kRenderMapCalls);
 }
 
 TEST(ShaderBudget, MessagesNameTheSizeTheEstimateAndTheBudget) {
@@ -187,12 +191,12 @@ TEST(ShaderBudget, WarnsJustOverTheSoftLimit) {
 // and still answers as the interpreter does.
 TEST(ShaderBudget, GpuProbeShowsProgressForASlowCompile) {
   int n = 50;
-  while (estimated_compile_seconds(size_of(spheres(n), ShaderKind::Probe)) <= kProgressSeconds) n += 50;
+  while (estimated_compile_seconds(size_of(spheres(n), Main::Probe)) <= kProgressSeconds) n += 50;
   std::string scene = temp_scene("slow.sdf", spheres(n)), out, err, cpu;
   int rc = run_sdfc("probe " + scene + " --at 5,5,5", &out, &err);
   if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
   ASSERT_EQ(rc, 0) << err;
-  EXPECT_TRUE(has(err, "sdfc: compiling the shader: " + std::to_string(size_of(spheres(n), ShaderKind::Probe).inlined_lines) + " lines"))
+  EXPECT_TRUE(has(err, "sdfc: compiling the shader: " + std::to_string(size_of(spheres(n), Main::Probe).inlined_lines) + " lines"))
       << err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 5,5,5", &cpu), 0);
   EXPECT_NEAR(std::stod(out), std::stod(cpu), 1e-4);

@@ -1,5 +1,8 @@
 #include "test_util.h"
 
+#include "gl_draw.h"
+#include "shader.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -37,7 +40,7 @@ std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir,
 Compilation compile_ok(const std::string& text, const std::string& name) {
   Compilation c = compile(name, text);
   for (const Diagnostic& d : c.diags.all())
-    if (d.severity() == Severity::Error) ADD_FAILURE() << render(*c.source, d, false);
+    if (d.severity() == Severity::Error) ADD_FAILURE() << render_diagnostic(*c.source, d, false);
   EXPECT_TRUE(c.scene.has_value()) << text;
   return c;
 }
@@ -49,7 +52,7 @@ std::vector<std::string> diag_codes(const Compilation& c) {
 }
 
 double eval_at(const Scene& s, double x, double y, double z, bool use_double, double time) {
-  Tape tape = make_tape(s.ir, s.root);
+  Tape tape = make_tape(s.ir, s.distance());
   if (use_double) {
     Evaluator<double> ev(tape);
     ev.set_time(time);
@@ -76,6 +79,20 @@ int run_sdfc(const std::string& args, std::string* out, std::string* err, const 
   if (err) *err = read_file(err_path);
   std::filesystem::remove(err_path);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+GlslShader render_shader(const Scene& s, const std::string& name) {
+  return emit_fragment(s, render::march_main({}), {.scene_name = name});
+}
+
+GlslShader probe_shader(const Scene& s, bool gradient) { return emit_fragment(s, gl::probe_main(gradient)); }
+
+std::vector<UniformValue> default_uniforms(const Scene& s, const GlslShader& shader, double time) {
+  FrameInputs in{.time = time};
+  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  render::RenderSettings settings;
+  in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
+  return host_uniforms(shader.interface, s, in);
 }
 
 }  // namespace sdf::test

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "compile.h"
+#include "glsl.h"
+#include "host_uniforms.h"
 #include "interp.h"
 
 namespace sdf::test {
@@ -33,6 +35,14 @@ std::vector<std::string> diag_codes(const Compilation& c);
 
 // Distance at one point, in float or double, with params at their defaults.
 double eval_at(const Scene& s, double x, double y, double z, bool use_double, double time = 0);
+
+// The shaders the tests draw: the renderer's at its default settings, the
+// GL runtime's probe.
+GlslShader render_shader(const Scene& s, const std::string& name = "scene");
+GlslShader probe_shader(const Scene& s, bool gradient = false);
+// The host's uniform values with params at their defaults and the default
+// render settings.
+std::vector<UniformValue> default_uniforms(const Scene& s, const GlslShader& shader, double time = 0);
 
 // Runs the sdfc binary with arguments (shell-quoted by the caller) and
 // captures stdout; returns the exit status.

@@ -1,11 +1,15 @@
-// Rendering and probing with a GL context.
+// GL dispatch: drawing a generated shader with a GL context.
 //
-// render() draws a fragment shader over a width x height framebuffer object
+// This is the GL side of drawing only; what is drawn (camera, lighting, the
+// march) is the render home's (runtime/render/). render() draws a fragment
+// shader over a width x height framebuffer object
 // in tiles (one draw per tile, finished before the next, so no draw runs long
 // enough for a driver watchdog) and reads back RGBA8, top row first. probe()
 // draws the probe shader over a float texture of points and reads back one
-// float per point (four with the gradient). Shader compile and link failures
-// return the driver's log.
+// float per point (four with the gradient). Uniforms are set from the shader's
+// interface: Resolution and Points here, every other one from the host's
+// values (host_uniforms.h). Shader compile and link failures return the
+// driver's log.
 //
 // A render can be stopped between tiles: while it draws, render() sets
 // cancel->armed, and after each tile's glFinish it stops when
@@ -22,12 +26,16 @@
 #include <vector>
 
 #include "gl_context.h"
+#include "glsl.h"
+#include "host_uniforms.h"
 
 namespace sdf::gl {
 
-struct Uniforms {
-  double time = 0;
-  std::vector<std::pair<std::string, double>> params;  // uniform name, value
+// A fragment shader with its interface and the host's values for one draw.
+struct FragmentShader {
+  const std::string& source;
+  const ShaderInterface& interface;
+  const std::vector<UniformValue>& values;
 };
 
 struct Image {
@@ -44,16 +52,19 @@ struct Cancel {
 struct RenderOptions {
   int width = 1280, height = 720;
   int tile = 256;
-  Uniforms uniforms;
   Cancel* cancel = nullptr;  // none: the render runs to its end
 };
 
-std::optional<Image> render(const Context& ctx, const std::string& vertex, const std::string& fragment,
+std::optional<Image> render(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
                             const RenderOptions& options, std::string& log);
 
-// xyz holds 3 floats per point; returns channels floats per point.
-std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const std::string& fragment,
-                                        const std::vector<float>& xyz, int channels, const Uniforms& uniforms,
-                                        std::string& log);
+// The probe's main: map() at the points of a float texture (with gradient,
+// also the central-difference gradient with step eps).
+ShaderMain probe_main(bool gradient, double eps = 1e-3);
+
+// xyz holds 3 floats per point; returns 1 float per point, 4 with the
+// gradient (the channels of the shader's main).
+std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
+                                        const std::vector<float>& xyz, int channels, std::string& log);
 
 }  // namespace sdf::gl

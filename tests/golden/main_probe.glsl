@@ -1,8 +1,8 @@
+// ---- main: probe ----
+uniform sampler2D uPoints;
 // The probe: map() at the points of a float texture, one point per texel,
 // written to a float target (with SDF_GRADIENT, also the central-difference
 // gradient with step SDF_EPS), so tests read the shader's own numbers.
-uniform sampler2D uPoints;
-
 void main() {
   vec3 q = texelFetch(uPoints, ivec2(gl_FragCoord.xy), 0).xyz;
 #ifdef SDF_GRADIENT

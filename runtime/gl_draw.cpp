@@ -1,6 +1,8 @@
-#include "renderer.h"
+#include "gl_draw.h"
 
 #include <algorithm>
+
+#include "gl_templates.h"  // generated from runtime/*.glsl at configure time
 
 namespace sdf::gl {
 namespace {
@@ -57,22 +59,31 @@ class Program {
   Program& operator=(const Program&) = delete;
   explicit operator bool() const { return id_ != 0; }
 
-  void use(const Uniforms& u, int width, int height) const {
+  // Resolution and Points from the interface, the rest from the host.
+  void use(const FragmentShader& f, int width, int height) const {
     gl_.UseProgram(id_);
-    set3("iResolution", static_cast<float>(width), static_cast<float>(height), 1.0f);
-    set1("iTime", static_cast<float>(u.time));
-    for (const auto& [name, value] : u.params) set1(name.c_str(), static_cast<float>(value));
+    for (const UniformDecl& u : f.interface.uniforms) {
+      if (u.source == UniformSource::Resolution)
+        set({.name = u.name, .size = 3, .v = {static_cast<float>(width), static_cast<float>(height), 1.0f}});
+      if (u.source == UniformSource::Points) set({.name = u.name, .integer = true, .v = {0}});
+    }
+    for (const UniformValue& v : f.values) set(v);
   }
-  GLint location(const char* name) const { return gl_.GetUniformLocation(id_, name); }
 
  private:
-  void set1(const char* name, float v) const {
-    GLint loc = location(name);
-    if (loc >= 0) gl_.Uniform1f(loc, v);
-  }
-  void set3(const char* name, float a, float b, float c) const {
-    GLint loc = location(name);
-    if (loc >= 0) gl_.Uniform3f(loc, a, b, c);
+  void set(const UniformValue& u) const {
+    GLint loc = gl_.GetUniformLocation(id_, u.name.c_str());
+    if (loc < 0) return;  // declared but optimised away
+    if (u.integer) {
+      gl_.Uniform1i(loc, static_cast<GLint>(u.v[0]));
+      return;
+    }
+    switch (u.size) {
+      case 1: gl_.Uniform1f(loc, u.v[0]); break;
+      case 2: gl_.Uniform2f(loc, u.v[0], u.v[1]); break;
+      case 3: gl_.Uniform3f(loc, u.v[0], u.v[1], u.v[2]); break;
+      default: gl_.Uniform4f(loc, u.v[0], u.v[1], u.v[2], u.v[3]); break;
+    }
   }
   const Api& gl_;
   GLuint id_ = 0;
@@ -133,21 +144,21 @@ bool draw_tiles(const Api& gl, int width, int height, int tile, Cancel* cancel =
 
 }  // namespace
 
-std::optional<Image> render(const Context& ctx, const std::string& vertex, const std::string& fragment,
+std::optional<Image> render(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
                             const RenderOptions& o, std::string& log) {
   const Api& gl = ctx.api();
   if (!gl.CreateShader) {
     log = "the null backend draws nothing";
     return std::nullopt;
   }
-  Program prog(gl, vertex, fragment, log);
+  Program prog(gl, vertex, fragment.source, log);
   if (!prog) return std::nullopt;
   Target target(gl, o.width, o.height, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
   if (!target.ok()) {
     log = "the framebuffer object is incomplete";
     return std::nullopt;
   }
-  prog.use(o.uniforms, o.width, o.height);
+  prog.use(fragment, o.width, o.height);
   if (!draw_tiles(gl, o.width, o.height, std::max(16, o.tile), o.cancel)) {
     log = "cancelled";
     return std::nullopt;
@@ -164,15 +175,23 @@ std::optional<Image> render(const Context& ctx, const std::string& vertex, const
   return img;
 }
 
-std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const std::string& fragment,
-                                        const std::vector<float>& xyz, int channels, const Uniforms& uniforms,
-                                        std::string& log) {
+ShaderMain probe_main(bool gradient, double eps) {
+  ShaderMain m{.name = "probe",
+               .uniforms = {{.name = "uPoints", .type = "sampler2D", .source = UniformSource::Points}},
+               .text = gl_templates::kProbe,
+               .map_calls = gradient ? 7u : 1u};
+  if (gradient) m.defines = {"SDF_GRADIENT", "SDF_EPS " + glsl_float(eps)};
+  return m;
+}
+
+std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
+                                        const std::vector<float>& xyz, int channels, std::string& log) {
   const Api& gl = ctx.api();
   if (!gl.CreateShader) {
     log = "the null backend computes nothing";
     return std::nullopt;
   }
-  Program prog(gl, vertex, fragment, log);
+  Program prog(gl, vertex, fragment.source, log);
   if (!prog) return std::nullopt;
   size_t n = xyz.size() / 3;
   std::vector<float> out(n * static_cast<size_t>(channels));
@@ -199,9 +218,7 @@ std::optional<std::vector<float>> probe(const Context& ctx, const std::string& v
       }
       gl.ActiveTexture(GL_TEXTURE0);
       gl.BindTexture(GL_TEXTURE_2D, points);
-      prog.use(uniforms, w, h);
-      GLint loc = prog.location("uPoints");
-      if (loc >= 0) gl.Uniform1i(loc, 0);
+      prog.use(fragment, w, h);
       draw_tiles(gl, w, h, 256);
       std::vector<float> result(static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels));
       gl.PixelStorei(GL_PACK_ALIGNMENT, 1);

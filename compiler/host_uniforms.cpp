@@ -1,0 +1,55 @@
+#include "host_uniforms.h"
+
+#include "interp.h"
+#include "tape.h"
+
+namespace sdf {
+
+std::vector<std::vector<double>> frame_root_values(const Scene& scene, const FrameInputs& frame) {
+  std::vector<std::vector<double>> out(scene.roots.size());
+  for (size_t i = 1; i < scene.roots.size(); ++i) {
+    const Root& r = scene.roots[i];
+    if (scene.is_field(r)) continue;
+    std::vector<NodeId> nodes(r.nodes.begin(), r.nodes.begin() + r.size());
+    Tape tape = make_tape(scene.ir, nodes);
+    Evaluator<double> ev(tape);
+    ev.set_time(frame.time);
+    for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
+    out[i].assign(static_cast<size_t>(r.size()), 0.0);
+    double zero = 0;
+    std::array<double*, 3> outs{&out[i][0], r.size() > 1 ? &out[i][1] : nullptr, r.size() > 2 ? &out[i][2] : nullptr};
+    ev.eval_all(&zero, &zero, &zero, 1, outs.data());
+  }
+  return out;
+}
+
+std::vector<UniformValue> host_uniforms(const ShaderInterface& iface, const Scene& scene, const FrameInputs& frame) {
+  std::vector<UniformValue> out;
+  std::vector<std::vector<double>> roots;
+  for (const UniformDecl& u : iface.uniforms) {
+    switch (u.source) {
+      case UniformSource::Resolution:
+      case UniformSource::Points: break;  // the GL runtime's
+      case UniformSource::Time: out.push_back({.name = u.name, .v = {static_cast<float>(frame.time)}}); break;
+      case UniformSource::Param:
+        if (u.index < frame.params.size())
+          out.push_back({.name = u.name, .v = {static_cast<float>(frame.params[u.index])}});
+        break;
+      case UniformSource::Root: {
+        if (roots.empty()) roots = frame_root_values(scene, frame);
+        const std::vector<double>& v = roots[u.index];
+        UniformValue val{.name = u.name, .size = static_cast<int>(v.size())};
+        for (size_t k = 0; k < v.size(); ++k) val.v[k] = static_cast<float>(v[k]);
+        out.push_back(val);
+        break;
+      }
+      case UniformSource::Setting:
+        if (frame.setting)
+          if (auto v = frame.setting(u)) out.push_back(*v);
+        break;
+    }
+  }
+  return out;
+}
+
+}  // namespace sdf
