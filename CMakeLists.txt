@@ -93,6 +93,14 @@ add_library(sdfc_glslang STATIC compiler/glsl_validate.cpp)
 target_compile_options(sdfc_glslang PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-default-resource-limits Threads::Threads)
 
+# The renderer: render policy (camera, lights, march, views) as GLSL for the
+# GL runtime to draw and as the same algorithm on the CPU. Links no GL.
+add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
+  runtime/render/framing.cpp)
+target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
+target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)
+
 # The headless runtime: GL contexts (EGL, OSMesa when found, null), tiled
 # rendering into framebuffer objects, the point probe, PNG output.
 # EGL directly: FindOpenGL insists on libOpenGL too, which EGL-only use lacks.
@@ -103,20 +111,13 @@ find_path(SDFC_OSMESA_INCLUDE_DIR GL/osmesa.h)  # optional: OSMesa is opened at 
 add_library(sdfc_runtime STATIC runtime/gl_context.cpp runtime/gl_draw.cpp runtime/png_writer.cpp)
 target_include_directories(sdfc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${SDFC_EGL_INCLUDE_DIR} ${SDFC_GEN})
 target_compile_options(sdfc_runtime PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_runtime PUBLIC sdfc_compiler ${SDFC_EGL_LIBRARY} PNG::PNG)
+target_link_libraries(sdfc_runtime PUBLIC sdfc_render ${SDFC_EGL_LIBRARY} PNG::PNG)
 if(SDFC_OSMESA_INCLUDE_DIR)
   target_compile_definitions(sdfc_runtime PRIVATE SDFC_HAVE_OSMESA)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-# The renderer: render policy (camera, lights, march, views) as GLSL for the
-# GL runtime to draw and as the same algorithm on the CPU. Links no GL.
-add_library(sdfc_render STATIC runtime/render/shader.cpp)
-target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
-target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_render PUBLIC sdfc_compiler)
-
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp)
+add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime CLI11::CLI11)

@@ -28,6 +28,7 @@
 #include "gl_context.h"
 #include "glsl.h"
 #include "host_uniforms.h"
+#include "image.h"
 
 namespace sdf::gl {
 
@@ -38,16 +39,8 @@ struct FragmentShader {
   const std::vector<UniformValue>& values;
 };
 
-struct Image {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgba;  // top row first
-};
-
-// Written by a signal handler, read by render(): lock-free atomics only.
-struct Cancel {
-  std::atomic<int> requested{0};  // nonzero (a signal number, say): stop
-  std::atomic<int> armed{0};      // set by render() while it can stop soon
-};
+using sdf::Cancel;
+using sdf::Image;
 
 struct RenderOptions {
   int width = 1280, height = 720;

@@ -22,6 +22,11 @@ add_executable(sdfc_tests
   unit/shader_budget_test.cpp
   unit/nan_test.cpp
   unit/roots_test.cpp
+  unit/blocks_test.cpp
+  unit/render_cpu_test.cpp
+  unit/render_lighting_test.cpp
+  unit/framing_test.cpp
+  unit/render_cli_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)

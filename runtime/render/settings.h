@@ -1,37 +1,117 @@
 // Render settings: everything the renderer decides that the scene does not.
 //
-// This folder is the renderer: render policy (camera, lights, sky, fog, the
-// march and its budgets, the colour of an error) lives here and nowhere
-// else, implemented once as GLSL (march.glsl, drawn by the GL runtime) and,
-// as the same documented algorithm, on the CPU. The compiler gives the scene's
-// functions; the GL runtime (runtime/gl_draw.h) only dispatches draws.
+// This folder is the renderer: render policy (camera, lights, materials'
+// defaults, sky, fog, the march and its budgets, the lighting terms, the
+// views, the colour of an error) lives here and nowhere else. One documented
+// algorithm (march.glsl's header comment) is implemented twice: as GLSL
+// (shader.cpp gives it to the emitter as a ShaderMain; the GL runtime draws
+// it) and on the CPU over the interpreter (cpu.h). The compiler gives the
+// scene's functions; the GL runtime (runtime/gl_draw.h) only dispatches draws.
+//
+// The defaults here are the documented defaults of the README. A scene's
+// blocks (camera, light, background, render) override them per frame
+// (scene_settings.h), and the command line overrides the scene.
 #pragma once
 #include <array>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace sdf::render {
+
+using Vec3 = std::array<double, 3>;
 
 // The colour of a pixel whose ray met a NaN distance, or whose colour is not
 // finite (sdfc's NaN rule, README): magenta, so it cannot pass for sky.
 inline constexpr std::array<uint8_t, 3> kNanColor = {255, 0, 255};
 
 struct Camera {
-  std::array<double, 3> eye = {3.0, 2.2, 4.0};
-  std::array<double, 3> target = {0.0, 0.0, 0.0};
-  std::array<double, 3> up = {0.0, 1.0, 0.0};
-  double fov = 58.10920819815429;   // vertical field of view, degrees: a focal length of 1.8
+  Vec3 eye = {3.0, 2.2, 4.0};
+  Vec3 target = {0.0, 0.0, 0.0};
+  Vec3 up = {0.0, 1.0, 0.0};
+  double fov = 58.10920819815429;  // vertical field of view, degrees: a focal length of 1.8
+};
+
+struct Light {
+  enum class Kind : uint8_t { Directional, Point } kind = Kind::Directional;
+  Vec3 direction = {0.6, 0.8, 0.4};  // towards the light (directional)
+  Vec3 position = {0.0, 5.0, 0.0};   // point lights
+  Vec3 color = {1.0, 0.95, 0.85};
+  double intensity = 1.0;
+  double softness = 8.0;  // iq's penumbra factor k: larger is harder
+  bool shadows = true;
+};
+
+// The material of every shape the scene does not paint.
+struct Material {
+  Vec3 color = {0.85, 0.75, 0.60};
+  double specular = 0.25;
+  double roughness = 0.5;
+};
+
+struct Background {
+  Vec3 sky = {0.35, 0.50, 0.80};      // straight up
+  Vec3 horizon = {0.80, 0.87, 1.0};   // towards the horizon and below
+  Vec3 fog_color = {0.80, 0.87, 1.0};
+  double fog_density = 0.002;  // fog = 1 - exp(-density * t^2)
 };
 
 struct March {
-  int max_steps = 192;     // a compile-time loop bound (llvmpipe stops a shader after 65,535 iterations)
-  double far = 40.0;       // distance along the ray at which a ray is sky
-  double hit_eps = 4e-4;   // a hit when d < hit_eps * max(t, 1)
-  double normal_eps = 5e-4;
+  int max_steps = 192;    // compile-time loop bound
+  double far = 40.0;      // ray length at which a ray is sky
+  double hit_eps = 4e-4;  // hit when d < hit_eps * max(t, 1)
+  double min_step = 0.0;  // smallest step taken
+  double relax = 1.0;     // over-relaxation factor (1: plain sphere tracing)
+  double step_scale = 1.0;  // every step is d * step_scale (1 / a Lipschitz bound)
 };
+
+struct Lighting {
+  bool ao = true;
+  int ao_samples = 5;     // the seed's 5 samples along the normal
+  double ao_delta = 0.1;  // sample i at i * ao_delta, weight 1 / 2^i
+  bool shadows = true;
+  int shadow_steps = 32;  // compile-time loop bound per light
+  bool specular = true;
+  bool fog = true;
+  bool bump = true;        // materials' bump amplitude (0 leaves the normal alone)
+  int normal_taps = 6;     // 6: central differences; 4: the tetrahedron
+  double normal_eps = 5e-4;  // scaled by max(t, 1): the step grows with distance
+  double gamma = 2.2;
+};
+
+enum class View : uint8_t { Shaded, Steps, Normals, Depth, Ao, Shadow, Material, Stats };
+const char* view_name(View v);
+bool parse_view(const std::string& name, View& out);
 
 struct RenderSettings {
   Camera camera;
+  bool camera_given = false;  // by the scene or the command line; else frame automatically
+  std::vector<Light> lights;  // empty: the default key light and sky fill
+  Material material;
+  Background background;
   March march;
+  Lighting lighting;
+  int aa = 1;  // aa x aa samples per pixel
+  View view = View::Shaded;
 };
+
+// The stats view encodes, per pixel, the primary ray of the pixel's first
+// sample: R and G the step count (low byte, high byte), B the class bits
+// below, A 255. Both backends write it; the render report reads it.
+enum PixelClass : uint8_t {
+  kPixelHit = 1,
+  kPixelOutOfSteps = 2,  // the step budget ran out before a hit or the far plane
+  kPixelOvershoot = 4,   // some step landed inside the surface beyond the threshold
+  kPixelNonFinite = 8,   // a NaN distance, or a colour that is not finite
+  kPixelInside = 16,     // the ray started inside a solid (d < 0 at the eye)
+};
+
+struct RenderStats {
+  size_t pixels = 0, hit = 0, out_of_steps = 0, overshoot = 0, non_finite = 0, inside = 0;
+  uint64_t total_steps = 0;
+  int max_steps = 0;
+};
+// The stats of a stats-view image (RGBA8, any row order).
+RenderStats stats_of(const std::vector<uint8_t>& rgba);
 
 }  // namespace sdf::render

@@ -43,7 +43,7 @@ std::optional<UniformValue> setting_value(const RenderSettings& s, const Uniform
   if (d.name == "uFocal") return f(1.0 / std::tan(s.camera.fov * M_PI / 360.0));
   if (d.name == "uFar") return f(s.march.far);
   if (d.name == "uHitEps") return f(s.march.hit_eps);
-  if (d.name == "uNormalEps") return f(s.march.normal_eps);
+  if (d.name == "uNormalEps") return f(s.lighting.normal_eps);
   return std::nullopt;
 }
 

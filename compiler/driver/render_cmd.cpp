@@ -1,0 +1,1 @@
+// The render and trace commands (being split out of main.cpp).
