@@ -27,6 +27,7 @@ add_executable(sdfc_tests
   unit/render_lighting_test.cpp
   unit/framing_test.cpp
   unit/render_cli_test.cpp
+  unit/scene_settings_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
