@@ -71,6 +71,7 @@ add_library(sdfc_compiler STATIC
   compiler/ir.cpp
   compiler/lower_math.cpp
   compiler/builtins.cpp
+  compiler/blocks.cpp
   compiler/scene.cpp
   compiler/checker.cpp
   compiler/tape.cpp

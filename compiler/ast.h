@@ -59,18 +59,19 @@ struct FnParam {
   ExprPtr default_value;  // may be null
 };
 
-enum class StmtKind { Param, Fn, Let, Scene, Reserved };
+enum class StmtKind { Param, Fn, Let, Scene, Block };
 
 struct Stmt {
   StmtKind kind;
   Span span;
-  std::string name;        // param/fn/let name; block keyword for Reserved
-  Span name_span;
-  ExprPtr value;           // param default, fn body, let value, scene field
-  ExprPtr lo, hi;          // param range
-  std::vector<FnParam> params;  // fn parameters
-  std::vector<Let> entries;     // reserved block entries
-  std::string label;            // reserved block's optional name
+  std::string name = {};        // param/fn/let name; the keyword of a settings block ("camera", ...)
+  Span name_span = {};
+  ExprPtr value = {};           // param default, fn body, let value, scene field
+  ExprPtr lo = {}, hi = {};     // param range
+  std::vector<FnParam> params = {};  // fn parameters
+  std::vector<Let> entries = {};     // a settings block's entries
+  std::string label = {};            // a settings block's name (material) or label (light); may be empty
+  Span label_span = {};
 };
 
 struct Program {

@@ -66,7 +66,7 @@ class Dumper {
       }
       case StmtKind::Let: line(0, "let " + s.name, s.span); expr(*s.value, 1); break;
       case StmtKind::Scene: line(0, "scene", s.span); expr(*s.value, 1); break;
-      case StmtKind::Reserved:
+      case StmtKind::Block:
         line(0, s.name + (s.label.empty() ? "" : " " + s.label), s.span);
         for (const Let& e : s.entries) {
           line(1, "entry " + e.name, e.name_span);

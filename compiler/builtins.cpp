@@ -16,14 +16,41 @@ constexpr double kTiny = 1e-30;
 // ---- math ----
 template <Op op> Value unary(Lowering& L) { return map(L.ir(), op, L.arg(0)); }
 template <Op op> Value binary(Lowering& L) { return map(L.ir(), op, L.arg(0), L.arg(1)); }
-template <Op op> Value fold_rest(Lowering& L) {
-  Value r = L.rest(0);
-  for (size_t j = 1; j < L.rest_count(); ++j) r = map(L.ir(), op, r, L.rest(j));
+// ---- materials through combinations ----
+// The weight of b in the hard min (max) of a and b: 1 where b alone is the
+// smaller (larger), so ties and NaNs keep a, as min and max do.
+Value hard_weight(Ir& ir, Op hard, const Value& a, const Value& b) {
+  Value a_wins = hard == Op::Min ? map(ir, Op::Step, a, b) : map(ir, Op::Step, b, a);
+  return sub(ir, num(ir, 1), a_wins);
+}
+// min or max of two floats, taking the material of the side that is chosen.
+Value pick(Lowering& L, Op hard, const Value& a, const Value& b) {
+  Ir& ir = L.ir();
+  Value r = map(ir, hard, a, b);
+  if (r.type == Type::Float && a.mat != b.mat) r.mat = L.materials().mix(ir, a.mat, b.mat, hard_weight(ir, hard, a, b));
   return r;
+}
+template <Op op> Value fold_pick(Lowering& L) {
+  Value r = L.rest(0);
+  for (size_t j = 1; j < L.rest_count(); ++j) r = pick(L, op, r, L.rest(j));
+  return r;
+}
+Value paint(Lowering& L) {
+  Value shape = L.arg(0);
+  uint32_t mat = 0;
+  if (!L.material_arg(1, mat)) return Value::error();
+  shape.mat = mat;
+  return shape;
 }
 Value do_atan(Lowering& L) { return map(L.ir(), Op::Atan2, L.arg(0), L.arg(1)); }
 Value do_clamp(Lowering& L) { return clamp(L.ir(), L.arg(0), L.arg(1), L.arg(2)); }
-Value do_mix(Lowering& L) { return mix(L.ir(), L.arg(0), L.arg(1), L.arg(2)); }
+// mix of two fields mixes their materials by the same factor.
+Value do_mix(Lowering& L) {
+  Value a = L.arg(0), b = L.arg(1), f = L.arg(2);
+  Value r = mix(L.ir(), a, b, f);
+  if (r.type == Type::Float && a.mat != b.mat) r.mat = L.materials().mix(L.ir(), a.mat, b.mat, f);
+  return r;
+}
 Value do_smoothstep(Lowering& L) {
   Value e0 = L.arg(0), e1 = L.arg(1);
   Value w = sub(L.ir(), e1, e0);
@@ -144,36 +171,49 @@ Value ellipsoid(Lowering& L) {
 }
 
 // ---- combination ----
+// The carved face is where max(a, -b) takes -b: it has b's material (neg
+// keeps it).
 Value do_subtract(Lowering& L) {
   Ir& ir = L.ir();
   Value r = L.rest(0);
-  for (size_t j = 1; j < L.rest_count(); ++j) r = map(ir, Op::Max, r, neg(ir, L.rest(j)));
+  for (size_t j = 1; j < L.rest_count(); ++j) r = pick(L, Op::Max, r, neg(ir, L.rest(j)));
   return r;
 }
 
 // Polynomial smooth min/max (iq): h = max(k - |a - b|, 0) / k, then
 // min(a, b) - h*h*k/4. k = 0 is exactly the hard op: folded away when k is a
 // constant, and guarded (numerator exactly 0) when it is a param.
-Value smooth(Ir& ir, Op hard, const Value& a, const Value& b, const Value& k) {
-  if (ir.is_const(k[0], 0.0)) return map(ir, hard, a, b);
+// Materials mix by iq's blend factor of this smooth min: with m = h*h/2, the
+// weight of b is m where a wins the hard op and 1 - m where b wins, i.e.
+// w = m + s (1 - 2m) with s the hard op's weight of b (hard_weight). It is
+// continuous (1/2 where a = b), and the hard op's choice where h = 0, which
+// is everywhere |a - b| >= k and everywhere when k = 0.
+Value smooth(Lowering& L, Op hard, const Value& a, const Value& b, const Value& k) {
+  Ir& ir = L.ir();
+  if (ir.is_const(k[0], 0.0)) return pick(L, hard, a, b);
   Value kd = ir.is_const(k[0]) ? k : map(ir, Op::Max, k, num(ir, kTiny));
   Value h = div(ir, map(ir, Op::Max, sub(ir, k, map(ir, Op::Abs, sub(ir, a, b))), num(ir, 0)), kd);
   Value corr = mul(ir, mul(ir, mul(ir, h, h), k), num(ir, 0.25));
-  return hard == Op::Min ? sub(ir, map(ir, Op::Min, a, b), corr) : add(ir, map(ir, Op::Max, a, b), corr);
+  Value r = hard == Op::Min ? sub(ir, map(ir, Op::Min, a, b), corr) : add(ir, map(ir, Op::Max, a, b), corr);
+  if (a.mat == b.mat) return r;
+  Value m = mul(ir, mul(ir, h, h), num(ir, 0.5));
+  Value w = add(ir, m, mul(ir, hard_weight(ir, hard, a, b), sub(ir, num(ir, 1), mul(ir, m, num(ir, 2)))));
+  r.mat = L.materials().mix(ir, a.mat, b.mat, w);
+  return r;
 }
 Value smooth_union(Lowering& L) {
   Value r = L.rest(0);
-  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L.ir(), Op::Min, r, L.rest(j), L.arg(1));
+  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L, Op::Min, r, L.rest(j), L.arg(1));
   return r;
 }
 Value smooth_intersect(Lowering& L) {
   Value r = L.rest(0);
-  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L.ir(), Op::Max, r, L.rest(j), L.arg(1));
+  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L, Op::Max, r, L.rest(j), L.arg(1));
   return r;
 }
 Value smooth_subtract(Lowering& L) {
   Value r = L.rest(0);
-  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L.ir(), Op::Max, r, neg(L.ir(), L.rest(j)), L.arg(1));
+  for (size_t j = 1; j < L.rest_count(); ++j) r = smooth(L, Op::Max, r, neg(L.ir(), L.rest(j)), L.arg(1));
   return r;
 }
 
@@ -319,8 +359,8 @@ std::vector<BuiltinDecl> make_builtins() {
       {"exp2", "math", {{"x", PType::Any}}, "2^x", unary<Op::Exp2>, false, true},
       {"log", "math", {{"x", PType::Any}}, "natural logarithm", unary<Op::Log>, false, true},
       {"log2", "math", {{"x", PType::Any}}, "base-2 logarithm", unary<Op::Log2>, false, true},
-      {"min", "math", {{"x", PType::Any}}, "smallest of its arguments (NaN loses)", fold_rest<Op::Min>, true, true},
-      {"max", "math", {{"x", PType::Any}}, "largest of its arguments (NaN loses)", fold_rest<Op::Max>, true, true},
+      {"min", "math", {{"x", PType::Any}}, "smallest of its arguments (NaN loses)", fold_pick<Op::Min>, true, true},
+      {"max", "math", {{"x", PType::Any}}, "largest of its arguments (NaN loses)", fold_pick<Op::Max>, true, true},
       {"mod", "math", {{"x", PType::Any}, {"y", PType::Any}}, "x - y*floor(x/y), as GLSL", binary<Op::Mod>, false, true},
       {"pow", "math", {{"x", PType::Any}, {"y", PType::Any}}, "x^y; NaN for x < 0", binary<Op::Pow>, false, true},
       {"step", "math", {{"edge", PType::Any}, {"x", PType::Any}}, "0 if x < edge, else 1", binary<Op::Step>, false, true},
@@ -328,7 +368,8 @@ std::vector<BuiltinDecl> make_builtins() {
        do_atan, false, true},
       {"clamp", "math", {{"x", PType::Any}, {"lo", PType::Any}, {"hi", PType::Any}}, "min(max(x, lo), hi)", do_clamp, false,
        true},
-      {"mix", "math", {{"a", PType::Any}, {"b", PType::Any}, {"f", PType::Any}}, "a + (b - a) * f", do_mix, false, true},
+      {"mix", "math", {{"a", PType::Any}, {"b", PType::Any}, {"f", PType::Any}},
+       "a + (b - a) * f; of two shapes, their materials mixed by f", do_mix, false, true},
       {"smoothstep", "math", {{"edge0", PType::Any}, {"edge1", PType::Any}, {"x", PType::Any}},
        "Hermite step from edge0 to edge1", do_smoothstep, false, true},
       {"length", "math", {{"v", PType::Any}}, "Euclidean length", do_length},
@@ -360,11 +401,13 @@ std::vector<BuiltinDecl> make_builtins() {
       {"ellipsoid", "shape", {{"radii", PType::Vec3, Check::Positive}},
        "ellipsoid with semi-axes radii (a bound, exact for spheres)", ellipsoid},
       // combination
-      {"union", "combine", {kShapes}, "min of the shapes", fold_rest<Op::Min>, true},
-      {"intersect", "combine", {kShapes}, "max of the shapes", fold_rest<Op::Max>, true},
-      {"subtract", "combine", {kShapes}, "the first shape minus the others", do_subtract, true},
+      {"union", "combine", {kShapes}, "min of the shapes; the material of the nearer one", fold_pick<Op::Min>, true},
+      {"intersect", "combine", {kShapes}, "max of the shapes; the material of the farther one (whose surface it is)",
+       fold_pick<Op::Max>, true},
+      {"subtract", "combine", {kShapes}, "the first shape minus the others; a carved face has the carving shape's material",
+       do_subtract, true},
       {"smooth_union", "combine", {kShapes, {"k", PType::Float, Check::NonNeg}},
-       "union blended over radius k (k = 0: union)", smooth_union, true},
+       "union blended over radius k (k = 0: union); materials mixed by the blend factor", smooth_union, true},
       {"smooth_intersect", "combine", {kShapes, {"k", PType::Float, Check::NonNeg}},
        "intersection blended over radius k", smooth_intersect, true},
       {"smooth_subtract", "combine", {kShapes, {"k", PType::Float, Check::NonNeg}},
@@ -398,6 +441,9 @@ std::vector<BuiltinDecl> make_builtins() {
       {"rounded", "modify", {kShape, {"r", PType::Float, Check::NonNeg}}, "the shape grown by r (offset)", rounded},
       {"shell", "modify", {kShape, {"thickness", PType::Float, Check::NonNeg}},
        "a shell of the given thickness around the surface (onion)", shell},
+      // materials
+      {"paint", "material", {kShape, {"material", PType::Material}},
+       "the shape with the material of the material block named (which must come before)", paint},
       // detail
       {"noise", "detail", {{"q", PType::Vec3}}, "value noise in [-1, 1], integer-hashed", noise},
       {"fbm", "detail",
@@ -432,6 +478,7 @@ const char* ptype_name(PType t) {
     case PType::Any: return "float|vec2|vec3";
     case PType::Shape: return "shape";
     case PType::Lazy: return "shape|vec3";
+    case PType::Material: return "material name";
   }
   return "?";
 }

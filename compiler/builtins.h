@@ -23,6 +23,7 @@ enum class PType : uint8_t {
   Any,    // float, vec2 or vec3; componentwise built-ins broadcast a float
   Shape,  // a float field, lazy: evaluated wherever the built-in asks
   Lazy,   // a field of any type, lazy (rotate: a shape or a vec3)
+  Material,  // the name of a material block (paint), not evaluated
 };
 
 enum class Check : uint8_t {
@@ -56,6 +57,11 @@ class Lowering {
   virtual Value rest(size_t j) = 0;                // variadic: value j of param 0
   virtual Span call_span() = 0;
   virtual void error(DiagId id, Span span, std::string message) = 0;
+  // The checker's materials, for combinations that choose or mix them.
+  virtual Materials& materials() = 0;
+  // A Material parameter: the material it names, evaluated at the current
+  // point; false (reported) when it names none.
+  virtual bool material_arg(size_t i, uint32_t& out) = 0;
 };
 
 using LowerFn = Value (*)(Lowering&);

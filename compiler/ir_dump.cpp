@@ -2,6 +2,7 @@
 #include <charconv>
 
 #include "ir.h"
+#include "ir_dump.h"
 
 namespace sdf {
 
@@ -23,6 +24,17 @@ std::string dump_ir(const Ir& ir, NodeId root, const std::vector<std::string>& p
     out += "\n";
   }
   out += "root %" + std::to_string(root) + "\n";
+  return out;
+}
+
+std::string dump_ir(const Scene& scene) {
+  std::string out = dump_ir(scene.ir, scene.distance(), scene.param_names());
+  for (size_t i = 1; i < scene.roots.size(); ++i) {
+    const Root& r = scene.roots[i];
+    out += "root " + r.name;
+    for (int k = 0; k < r.size(); ++k) out += " %" + std::to_string(r.nodes[static_cast<size_t>(k)]);
+    out += "\n";
+  }
   return out;
 }
 

@@ -39,6 +39,7 @@ const char* tok_name(Tok t) {
     case Tok::KwCamera: return "'camera'";
     case Tok::KwLight: return "'light'";
     case Tok::KwMaterial: return "'material'";
+    case Tok::KwBackground: return "'background'";
     case Tok::KwRender: return "'render'";
   }
   return "?";
@@ -50,7 +51,7 @@ struct Keyword { std::string_view text; Tok tok; };
 constexpr Keyword kKeywords[] = {
     {"let", Tok::KwLet}, {"fn", Tok::KwFn}, {"param", Tok::KwParam}, {"in", Tok::KwIn},
     {"for", Tok::KwFor}, {"scene", Tok::KwScene}, {"camera", Tok::KwCamera}, {"light", Tok::KwLight},
-    {"material", Tok::KwMaterial}, {"render", Tok::KwRender},
+    {"material", Tok::KwMaterial}, {"background", Tok::KwBackground}, {"render", Tok::KwRender},
 };
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -186,7 +187,7 @@ class Lexer {
 
   static bool starts_statement(Tok t) {
     return t == Tok::KwLet || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
-           t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwRender;
+           t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwBackground || t == Tok::KwRender;
   }
 
   // A statement keyword first on its line never continues an expression:

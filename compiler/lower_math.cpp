@@ -12,6 +12,29 @@ const char* type_name(Type t) {
   return "?";
 }
 
+uint32_t Materials::intern(const Nodes& n) {
+  auto [it, fresh] = index_.try_emplace(n, static_cast<uint32_t>(table_.size()));
+  if (fresh) table_.push_back(n);
+  return it->second;
+}
+
+Materials::Nodes Materials::nodes(Ir& ir, uint32_t id) {
+  if (id != 0) return table_[id];
+  Nodes n;
+  for (size_t k = 0; k < n.size(); ++k) n[k] = ir.constant(defaults_[k]);
+  return n;
+}
+
+uint32_t Materials::mix(Ir& ir, uint32_t a, uint32_t b, const Value& w) {
+  if (a == b) return a;
+  Nodes na = nodes(ir, a), nb = nodes(ir, b), out;
+  NodeId one_minus = ir.make(Op::Sub, ir.constant(1), w[0]);
+  for (size_t k = 0; k < out.size(); ++k)
+    out[k] = na[k] == nb[k] ? na[k]
+                            : ir.make(Op::Add, ir.make(Op::Mul, na[k], one_minus), ir.make(Op::Mul, nb[k], w[0]));
+  return intern(out);
+}
+
 namespace lm {
 
 Value num(Ir& ir, double v) { return Value::scalar(ir.constant(v)); }
@@ -29,19 +52,26 @@ bool is_const(const Ir& ir, const Value& v) {
 
 static Type wider(Type a, Type b) { return a > b ? a : b; }
 static NodeId at(const Value& v, int i) { return v.size() == 1 ? v[0] : v[i]; }
+// A float result keeps the first material among its operands.
+static uint32_t kept(Type t, uint32_t a, uint32_t b = 0, uint32_t c = 0) {
+  if (t != Type::Float) return 0;
+  return a ? a : b ? b : c;
+}
 
 Value map(Ir& ir, Op op, const Value& a) {
-  Value r{a.type, {}};
+  Value r{a.type, {}, kept(a.type, a.mat)};
   for (int i = 0; i < a.size(); ++i) r.c[static_cast<size_t>(i)] = ir.make(op, a[i]);
   return r;
 }
 Value map(Ir& ir, Op op, const Value& a, const Value& b) {
-  Value r{wider(a.type, b.type), {}};
+  Type t = wider(a.type, b.type);
+  Value r{t, {}, kept(t, a.mat, b.mat)};
   for (int i = 0; i < r.size(); ++i) r.c[static_cast<size_t>(i)] = ir.make(op, at(a, i), at(b, i));
   return r;
 }
 Value map(Ir& ir, Op op, const Value& a, const Value& b, const Value& c) {
-  Value r{wider(wider(a.type, b.type), c.type), {}};
+  Type t = wider(wider(a.type, b.type), c.type);
+  Value r{t, {}, kept(t, a.mat, b.mat, c.mat)};
   for (int i = 0; i < r.size(); ++i) r.c[static_cast<size_t>(i)] = ir.make(op, at(a, i), at(b, i), at(c, i));
   return r;
 }

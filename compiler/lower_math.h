@@ -2,11 +2,18 @@
 //
 // A Value is what a language expression lowers to: a float, vec2 or vec3 as
 // one to three IR nodes, or Error (poison: an error was already reported, and
-// whatever consumes it stays quiet). Every helper here builds core ops only,
-// so the backends can differ only on the ops of ops.def.
+// whatever consumes it stays quiet). A float (a shape) also carries its
+// material: an id in the checker's Materials, 0 for the default material of
+// unpainted shapes. The componentwise helpers keep the material of their
+// operands when the result is a float (the first operand's when both have
+// one); combinations choose or mix materials themselves (builtins.cpp).
+// Every helper here builds core ops only, so the backends can differ only on
+// the ops of ops.def.
 #pragma once
 #include <array>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "ir.h"
 
@@ -18,6 +25,7 @@ const char* type_name(Type t);
 struct Value {
   Type type = Type::Error;
   std::array<NodeId, 3> c{};
+  uint32_t mat = 0;  // a float's material (Materials), 0: unpainted
   int size() const { return static_cast<int>(type); }
   bool ok() const { return type != Type::Error; }
   NodeId operator[](int i) const { return c[static_cast<size_t>(i)]; }
@@ -25,6 +33,27 @@ struct Value {
   static Value vec2(NodeId x, NodeId y) { return {Type::Vec2, {x, y, 0}}; }
   static Value vec3(NodeId x, NodeId y, NodeId z) { return {Type::Vec3, {x, y, z}}; }
   static Value error() { return {}; }
+};
+
+// Materials as IR nodes: colour (3 components), specular, roughness and
+// bump, interned so that one material evaluated at one point is one id.
+// Id 0 stands for the default material; its nodes (constants) are made only
+// when it meets a painted one.
+class Materials {
+ public:
+  static constexpr int kSize = 6;
+  using Nodes = std::array<NodeId, kSize>;
+  explicit Materials(const std::array<double, kSize>& defaults) : defaults_(defaults) {}
+  uint32_t intern(const Nodes& n);
+  Nodes nodes(Ir& ir, uint32_t id);
+  // The material that is a where w = 0 and b where w = 1, each component
+  // a * (1 - w) + b * w (exactly a or b there); a itself when a == b.
+  uint32_t mix(Ir& ir, uint32_t a, uint32_t b, const Value& w);
+
+ private:
+  std::array<double, kSize> defaults_;
+  std::vector<Nodes> table_{Nodes{}};  // [0]: the default, made on demand
+  std::map<Nodes, uint32_t> index_;
 };
 
 namespace lm {

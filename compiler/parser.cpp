@@ -76,7 +76,7 @@ class Parser {
     while (!at(Tok::Eof)) {
       Tok k = peek().kind;
       if (k == Tok::KwParam || k == Tok::KwFn || k == Tok::KwScene || k == Tok::KwCamera || k == Tok::KwLight ||
-          k == Tok::KwMaterial || k == Tok::KwRender)
+          k == Tok::KwMaterial || k == Tok::KwBackground || k == Tok::KwRender)
         return;
       if ((k == Tok::Newline || k == Tok::Semicolon) && depth <= 0) return;
       if (k == Tok::LParen || k == Tok::LBrace || k == Tok::LBracket) ++depth;
@@ -135,19 +135,21 @@ class Parser {
     throw ParseError{};
   }
 
-  // statement = param_decl | fn_decl | let_decl | scene_decl | reserved_block ;
+  // statement = param_decl | fn_decl | let_decl | scene_decl | settings_block ;
   ast::Stmt statement() {
     switch (peek().kind) {
       case Tok::KwParam: return param_decl();
       case Tok::KwFn: return fn_decl();
       case Tok::KwLet: {
         ast::Let let = let_decl();
-        ast::Stmt s{ast::StmtKind::Let, let.name_span, let.name, let.name_span, std::move(let.value), {}, {}, {}, {}, {}};
+        ast::Stmt s{.kind = ast::StmtKind::Let, .span = let.name_span, .name = let.name, .name_span = let.name_span,
+                    .value = std::move(let.value)};
         s.span = Span::cover(s.name_span, s.value->span);
         return s;
       }
       case Tok::KwScene: return scene_decl();
-      case Tok::KwCamera: case Tok::KwLight: case Tok::KwMaterial: case Tok::KwRender: return reserved_block();
+      case Tok::KwCamera: case Tok::KwLight: case Tok::KwMaterial: case Tok::KwBackground: case Tok::KwRender:
+        return settings_block();
       case Tok::Plus: case Tok::Minus: case Tok::Star: case Tok::Slash:
         error_here(std::string("a line cannot start with ") + tok_name(peek().kind) +
                    "; to continue an expression, end the previous line with the operator or wrap it in parentheses");
@@ -157,13 +159,13 @@ class Parser {
                      std::string(peek().text) + " = ...'");
         [[fallthrough]];
       default:
-        error_here(std::string("expected a statement (param, fn, let, scene), found ") + tok_name(peek().kind));
+        error_here(std::string("expected a statement (param, fn, let, scene, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
     }
   }
 
   // param_decl = "param" IDENT "=" expr "in" "[" expr "," expr "]" ;
   ast::Stmt param_decl() {
-    ast::Stmt s{ast::StmtKind::Param, advance().span, {}, {}, {}, {}, {}, {}, {}, {}};
+    ast::Stmt s{.kind = ast::StmtKind::Param, .span = advance().span};
     const Token& name = expect(Tok::Ident, "after 'param'");
     s.name = std::string(name.text);
     s.name_span = name.span;
@@ -180,7 +182,7 @@ class Parser {
 
   // fn_decl = "fn" IDENT "(" [ fn_param { "," fn_param } ] ")" "=" expr ;
   ast::Stmt fn_decl() {
-    ast::Stmt s{ast::StmtKind::Fn, advance().span, {}, {}, {}, {}, {}, {}, {}, {}};
+    ast::Stmt s{.kind = ast::StmtKind::Fn, .span = advance().span};
     const Token& name = expect(Tok::Ident, "after 'fn'");
     s.name = std::string(name.text);
     s.name_span = name.span;
@@ -216,7 +218,7 @@ class Parser {
 
   // scene_decl = "scene" "=" expr ;
   ast::Stmt scene_decl() {
-    ast::Stmt s{ast::StmtKind::Scene, advance().span, "scene", {}, {}, {}, {}, {}, {}, {}};
+    ast::Stmt s{.kind = ast::StmtKind::Scene, .span = advance().span, .name = "scene"};
     s.name_span = s.span;
     expect(Tok::Assign, "after 'scene'");
     s.value = expr();
@@ -224,12 +226,66 @@ class Parser {
     return s;
   }
 
-  // reserved_block = ( "camera" | "light" | "material" | "render" ) [ IDENT ] "{" { separator } { entry { separator } } "}" ;
-  ast::Stmt reserved_block() {
+  // settings_block = camera_block | light_block | material_block | background_block | render_block ;
+  ast::Stmt settings_block() {
+    switch (peek().kind) {
+      case Tok::KwCamera: return camera_block();
+      case Tok::KwLight: return light_block();
+      case Tok::KwMaterial: return material_block();
+      case Tok::KwBackground: return background_block();
+      default: return render_block();
+    }
+  }
+  ast::Stmt block_head() {
     const Token& kw = advance();
-    ast::Stmt s{ast::StmtKind::Reserved, kw.span, std::string(kw.text), kw.span, {}, {}, {}, {}, {}, {}};
-    if (at(Tok::Ident)) s.label = std::string(advance().text);
-    expect(Tok::LBrace, "to open the block");
+    return {.kind = ast::StmtKind::Block, .span = kw.span, .name = std::string(kw.text), .name_span = kw.span};
+  }
+
+  // camera_block = "camera" entries ;
+  ast::Stmt camera_block() {
+    ast::Stmt s = block_head();
+    entries(s);
+    return s;
+  }
+
+  // light_block = "light" [ IDENT ] entries ;
+  ast::Stmt light_block() {
+    ast::Stmt s = block_head();
+    if (at(Tok::Ident)) {
+      s.label = std::string(peek().text);
+      s.label_span = advance().span;
+    }
+    entries(s);
+    return s;
+  }
+
+  // material_block = "material" IDENT entries ;
+  ast::Stmt material_block() {
+    ast::Stmt s = block_head();
+    const Token& name = expect(Tok::Ident, "after 'material': the material's name, as in 'material stone { ... }'");
+    s.label = std::string(name.text);
+    s.label_span = name.span;
+    entries(s);
+    return s;
+  }
+
+  // background_block = "background" entries ;
+  ast::Stmt background_block() {
+    ast::Stmt s = block_head();
+    entries(s);
+    return s;
+  }
+
+  // render_block = "render" entries ;
+  ast::Stmt render_block() {
+    ast::Stmt s = block_head();
+    entries(s);
+    return s;
+  }
+
+  // entries = "{" { separator } { entry { separator } } "}" ;
+  void entries(ast::Stmt& s) {
+    expect(Tok::LBrace, ("to open the " + s.name + " block").c_str());
     DepthGuard guard(*this);
     skip_separators();
     while (!at(Tok::RBrace) && !at(Tok::Eof)) {
@@ -241,7 +297,6 @@ class Parser {
       }
     }
     s.span = Span::cover(s.span, expect(Tok::RBrace, "to close the block").span);
-    return s;
   }
 
   // entry = IDENT "=" expr ;

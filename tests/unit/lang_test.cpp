@@ -6,11 +6,16 @@
 //   ... // warning: W0002
 //   // set: NAME=VALUE              a param value for the expectations
 //   // time: T                      the time t for the expectations
+//   // root: NAME [at X, Y, Z] -> V[, V, V] [~ TOL]
+//                                   a root's components (scene.h) at the
+//                                   point (default 0, 0, 0), float and double
+//   // no root: NAME                the scene has no such root
 //
 // A file's diagnostics must be exactly the ones it annotates (by id and
 // line), and a file that expects distances must compile cleanly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <set>
@@ -27,8 +32,18 @@ struct PointExpect {
   double x, y, z, d, tol;
 };
 
+struct RootExpect {
+  int line;
+  std::string name;
+  double x, y, z;
+  std::vector<double> values;
+  double tol;
+};
+
 struct Expectations {
   std::vector<PointExpect> points;
+  std::vector<RootExpect> roots;
+  std::vector<std::string> no_roots;
   std::multiset<std::pair<int, std::string>> diags;  // (line, id)
   std::vector<std::pair<std::string, double>> sets;
   double time = 0;
@@ -41,6 +56,9 @@ Expectations parse_expectations(const std::string& text) {
   static const std::regex diag_re(R"(//\s*(error|warning):\s*((?:[EW]\d{4}\s*)+))");
   static const std::regex set_re(R"(//\s*set:\s*(\w+)\s*=\s*([-+.\deE]+))");
   static const std::regex time_re(R"(//\s*time:\s*([-+.\deE]+))");
+  static const std::regex root_re(
+      R"(//\s*root:\s*([\w.]+)(?:\s+at\s+([-+.\deE]+)\s*,\s*([-+.\deE]+)\s*,\s*([-+.\deE]+))?\s*->\s*([-+.\deE]+(?:\s*,\s*[-+.\deE]+)*)(\s*~\s*([-+.\deE]+))?)");
+  static const std::regex no_root_re(R"(//\s*no root:\s*([\w.]+))");
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -55,8 +73,52 @@ Expectations parse_expectations(const std::string& text) {
     }
     if (std::regex_search(line, m, set_re)) e.sets.push_back({m[1], std::stod(m[2])});
     if (std::regex_search(line, m, time_re)) e.time = std::stod(m[1]);
+    if (std::regex_search(line, m, root_re)) {
+      RootExpect r{n, m[1], 0, 0, 0, {}, m[7].matched ? std::stod(m[7]) : 1e-5};
+      if (m[2].matched) r = {n, m[1], std::stod(m[2]), std::stod(m[3]), std::stod(m[4]), {}, r.tol};
+      std::string vals = m[5];
+      std::replace(vals.begin(), vals.end(), ',', ' ');
+      std::istringstream vs(vals);
+      for (double v; vs >> v;) r.values.push_back(v);
+      e.roots.push_back(r);
+    }
+    if (std::regex_search(line, m, no_root_re)) e.no_roots.push_back(m[1]);
   }
   return e;
+}
+
+// One root's components at a point, float and double, params and time as
+// the file sets them.
+void check_root(const Scene& s, const Expectations& want, const RootExpect& re, const std::string& path) {
+  const Root* root = s.find_root(re.name);
+  ASSERT_NE(root, nullptr) << path << ":" << re.line << ": no root " << re.name;
+  ASSERT_EQ(static_cast<size_t>(root->size()), re.values.size()) << path << ":" << re.line << ": " << re.name;
+  std::vector<NodeId> nodes(root->nodes.begin(), root->nodes.begin() + root->size());
+  Tape tape = make_tape(s.ir, nodes);
+  Evaluator<float> ef(tape);
+  Evaluator<double> ed(tape);
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    double v = s.params[i].value;
+    for (auto& [name, value] : want.sets)
+      if (name == s.params[i].name) v = value;
+    ef.set_param(i, v);
+    ed.set_param(i, v);
+  }
+  ef.set_time(want.time);
+  ed.set_time(want.time);
+  std::vector<float> xf{static_cast<float>(re.x)}, yf{static_cast<float>(re.y)}, zf{static_cast<float>(re.z)};
+  std::vector<double> xd{re.x}, yd{re.y}, zd{re.z};
+  std::vector<float> of(3);
+  std::vector<double> od(3);
+  float* fo[3] = {&of[0], &of[1], &of[2]};
+  double* dout[3] = {&od[0], &od[1], &od[2]};
+  ef.eval_all(xf.data(), yf.data(), zf.data(), 1, fo);
+  ed.eval_all(xd.data(), yd.data(), zd.data(), 1, dout);
+  for (size_t k = 0; k < re.values.size(); ++k) {
+    double tol = re.tol + 1e-6 * std::fabs(re.values[k]);
+    EXPECT_NEAR(of[k], re.values[k], tol) << path << ":" << re.line << " " << re.name << "[" << k << "] (float)";
+    EXPECT_NEAR(od[k], re.values[k], tol) << path << ":" << re.line << " " << re.name << "[" << k << "] (double)";
+  }
 }
 
 class LangTest : public testing::TestWithParam<std::filesystem::path> {};
@@ -74,7 +136,7 @@ TEST_P(LangTest, MeetsItsAnnotations) {
     rendered += render_diagnostic(*c.source, d, false);
   }
   EXPECT_EQ(got, want.diags) << "diagnostics of " << path << ":\n" << rendered;
-  if (want.points.empty()) return;
+  if (want.points.empty() && want.roots.empty() && want.no_roots.empty()) return;
   ASSERT_TRUE(c.scene) << path << " expects distances but does not compile:\n" << rendered;
 
   const Scene& s = *c.scene;
@@ -102,6 +164,8 @@ TEST_P(LangTest, MeetsItsAnnotations) {
     EXPECT_NEAR(df, pe.d, tol) << path << ":" << pe.line << " (float)";
     EXPECT_NEAR(dd, pe.d, tol) << path << ":" << pe.line << " (double)";
   }
+  for (const std::string& name : want.no_roots) EXPECT_EQ(s.find_root(name), nullptr) << path << ": root " << name;
+  for (const RootExpect& re : want.roots) check_root(s, want, re, path.string());
 }
 
 std::vector<std::filesystem::path> lang_files() { return files_under(source_dir() + "/tests/lang", ".sdf"); }
@@ -118,7 +182,7 @@ INSTANTIATE_TEST_SUITE_P(Lang, LangTest, testing::ValuesIn(lang_files()), test_n
 TEST(LangSuite, HasFilesForEveryFeatureFolder) {
   // tests/README.md lists the folders; each must hold at least one case.
   for (const char* dir : {"syntax", "names", "types", "values", "shapes", "combine", "instance", "repeat",
-                          "distort", "detail", "functions", "loops", "params", "errors"})
+                          "distort", "detail", "functions", "loops", "params", "errors", "blocks", "materials"})
     EXPECT_FALSE(files_under(source_dir() + "/tests/lang/" + dir, ".sdf").empty()) << dir;
 }
 

@@ -1,0 +1,70 @@
+// Settings blocks: the one table of their entries.
+//
+// A scene may hold a camera block, up to kMaxLights light blocks, material
+// blocks (one per name), a background block and a render block. This table
+// declares every entry each block may have: its type, whether it may read
+// the point p, whether it must be a compile-time constant, its range and its
+// default. The checker reads it to check entries and to name the roots it
+// makes of them, the diagnostics read it for "did you mean", and the docs
+// list it (describe()). The defaults are the renderer's
+// (runtime/render/settings.h); tests/unit/blocks_test.cpp checks they agree.
+//
+// Every entry given in a camera, light, background or render block becomes a
+// per-frame root of the scene named BLOCK.ENTRY ("camera.eye",
+// "render.steps"), lights numbered in file order ("light.0.direction").
+// Material entries are fields evaluated where a painted shape is evaluated;
+// they reach the scene through the roots material.color, material.specular,
+// material.roughness and material.bump (see checker.h).
+#pragma once
+#include <array>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sdf {
+
+enum class BlockKind : uint8_t { Camera, Light, Material, Background, Render };
+
+enum class EntryType : uint8_t {
+  Float,
+  Vec3,  // a float is broadcast
+  Int,   // a float holding a whole number
+  Flag,  // 0 or 1
+};
+
+// The values an entry allows: an interval whose ends may be open or
+// unbounded, or (when n_choices > 0) one of a few numbers.
+struct EntryRange {
+  double lo = -1e300, hi = 1e300;
+  bool lo_open = false, hi_open = false;
+  std::array<double, 4> choices = {};  // the first n_choices
+  size_t n_choices = 0;
+  bool contains(double x) const;
+  std::string text() const;  // "in (0, 180)", ">= 0", "4 or 6", "" when unbounded
+};
+
+struct EntryDecl {
+  BlockKind block;
+  const char* name;
+  EntryType type;
+  bool reads_p = false;   // may read the point (materials only)
+  bool constant = false;  // must be known at compile time (render: they size loops)
+  EntryRange range = {};
+  std::vector<double> def = {};  // one value per component
+  const char* doc = "";
+};
+
+inline constexpr int kMaxLights = 4;
+
+const std::vector<EntryDecl>& block_entries();
+const EntryDecl* find_entry(BlockKind block, std::string_view name);
+std::vector<std::string_view> entry_names(BlockKind block);
+const char* block_name(BlockKind block);  // "camera", ...
+bool block_kind(std::string_view keyword, BlockKind& out);
+const char* entry_type_name(EntryType t);  // "float", "vec3", "int", "0 or 1"
+// One line for the docs: "fov: float in (0, 180) = 58.1092 -- vertical field of view, degrees".
+std::string describe(const EntryDecl& e);
+// Every entry of every block, one line each, grouped by block.
+std::string describe_blocks();
+
+}  // namespace sdf
