@@ -317,5 +317,31 @@ TEST(Messages, TwoHundredThousandUnusedLetsPrintFiftyWarnings) {
   EXPECT_LT(cpu, 12.0);
 }
 
+// Settings blocks: the full text of the errors a user meets first.
+TEST(Messages, BlockErrorsNameTheEntryTheBlockAndTheFix) {
+  Compilation c = compile("s.sdf", "camera {\n  fvo = 40\n}\nmaterial red { color = vec3(1, 0, 0) }\n"
+                                   "scene = paint(sphere(1), rde)\n");
+  std::string text;
+  for (const Diagnostic& d : c.diags.all()) text += render_diagnostic(*c.source, d, false);
+  EXPECT_EQ(text,
+            "s.sdf:2:3: error[E0310]: camera has no entry 'fvo' (did you mean 'fov'?)\n"
+            " 2 |   fvo = 40\n"
+            "   |   ^^^\n"
+            "  note: the entries of camera are eye, target, up, fov\n"
+            "s.sdf:5:26: error[E0314]: unknown material 'rde' (did you mean 'red'?)\n"
+            " 5 | scene = paint(sphere(1), rde)\n"
+            "   |                          ^^^\n");
+  Compilation later = compile("s.sdf", "scene = paint(sphere(1), red)\nmaterial red { color = vec3(1, 0, 0) }\n");
+  auto d = only(later, DiagId::E0314);
+  ASSERT_TRUE(d);
+  ASSERT_EQ(d->notes.size(), 1u);
+  EXPECT_EQ(d->notes[0].message, "material 'red' is defined later, here; a material must come before its use");
+  EXPECT_EQ(later.source->line_col(d->notes[0].span.begin).line, 2u);
+  Compilation p = compile("s.sdf", "let wave = sin(p.x)\nlight { intensity = 2 + wave }\nscene = sphere(1)\n");
+  auto e = only(p, DiagId::E0409);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->message, "entry 'intensity' of light is computed once per frame, so it cannot depend on the point p");
+}
+
 }  // namespace
 }  // namespace sdf::test

@@ -51,6 +51,37 @@ TEST(Parser, DeepNestingIsAnErrorNotACrash) {
   }
 }
 
+TEST(Parser, SettingsBlocks) {
+  EXPECT_EQ(ast_of("light key { intensity = 2; shadows = 0 }\nmaterial stone {\n  color = 0.5\n}\nbackground {}\nscene = 1"),
+            "light key @1:1\n"
+            "  entry intensity @1:13\n"
+            "    number 2 @1:25\n"
+            "  entry shadows @1:28\n"
+            "    number 0 @1:38\n"
+            "material stone @2:1\n"
+            "  entry color @3:3\n"
+            "    number 0.5 @3:11\n"
+            "background @5:1\n"
+            "scene @6:1\n"
+            "  number 1 @6:9\n");
+  Compilation c = compile("t.sdf", "material stone { color = 1 }\nlight { intensity = 1 }\nscene = 1\n");
+  ASSERT_EQ(c.program.stmts.size(), 3u);
+  const ast::Stmt& m = c.program.stmts[0];
+  EXPECT_EQ(m.kind, ast::StmtKind::Block);
+  EXPECT_EQ(m.name, "material");
+  EXPECT_EQ(m.label, "stone");
+  EXPECT_EQ(c.source->text().substr(m.label_span.begin, m.label_span.end - m.label_span.begin), "stone");
+  EXPECT_EQ(c.program.stmts[1].label, "");
+}
+
+TEST(Parser, BrokenBlocksGiveOneErrorEach) {
+  // A material without its name, a camera with one, a missing '}', an entry
+  // without '=': each one error, and the parser goes on at the next block.
+  Compilation c = compile("t.sdf", "material { color = 1 }\ncamera main { fov = 40 }\nrender { steps = 4\n"
+                                   "background { sky }\nlight { intensity = 2 }\nscene = sphere(1)\n");
+  EXPECT_EQ(diag_codes(c), (std::vector<std::string>{"E0201", "E0201", "E0201", "E0201"}));
+}
+
 TEST(Parser, DiagnosticTextGolden) {
   Compilation c = compile("scene.sdf", "let r = 1\nscene = union(spehre(r), box(vec3(1)))\n");
   ASSERT_EQ(c.diags.all().size(), 1u);
