@@ -442,7 +442,7 @@ std::vector<BuiltinDecl> make_builtins() {
       {"shell", "modify", {kShape, {"thickness", PType::Float, Check::NonNeg}},
        "a shell of the given thickness around the surface (onion)", shell},
       // materials
-      {"paint", "material", {kShape, {"material", PType::Material}},
+      {"paint", "material", {kShape, {"name", PType::Material}},
        "the shape with the material of the material block named (which must come before)", paint},
       // detail
       {"noise", "detail", {{"q", PType::Vec3}}, "value noise in [-1, 1], integer-hashed", noise},
