@@ -35,7 +35,7 @@ std::vector<EntryDecl> make_entries() {
       {.block = B::Light, .name = "shadows", .type = T::Flag, .range = kFlag, .def = {1}, .doc = "whether it casts shadows"},
 
       {.block = B::Material, .name = "color", .type = T::Vec3, .reads_p = true, .def = {0.85, 0.75, 0.60},
-       .doc = "albedo; may vary with p"},
+       .doc = "albedo"},
       {.block = B::Material, .name = "specular", .type = T::Float, .reads_p = true, .range = kNonNeg, .def = {0.25},
        .doc = "strength of the highlight"},
       {.block = B::Material, .name = "roughness", .type = T::Float, .reads_p = true, .range = kUnit, .def = {0.5},
