@@ -3,9 +3,16 @@
 // Renders the same image as the GLSL renderer from the same Scene, settings
 // and frame: rays in packets evaluated by Evaluator<float> in batches (the
 // interpreter's structure of arrays), image rows shared between threads on
-// every core. trace_pixel() replays one pixel's primary ray and prints each
+// every core: each thread takes tiles of 32 x 32 pixels and marches all
+// their rays together, one eval() over the active rays per step, the
+// finished ones compacted out; the normal's taps, the AO samples and each
+// light's shadow march likewise. Cancel is checked between tiles. The
+// algorithm, step by step, is march.glsl's header comment; the values it
+// runs on are march_values() (shader.h), as the shader's uniforms hold
+// them. trace_pixel() replays one pixel's primary ray and prints each
 // step and the lighting terms.
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -16,10 +23,17 @@
 
 namespace sdf::render {
 
+// What a CPU render did, summed over the image (for the benchmark).
+struct CpuCounters {
+  uint64_t field_evals = 0;    // points at which the distance was evaluated
+  uint64_t primary_steps = 0;  // steps of every sample's primary ray
+};
+
 struct CpuOptions {
   int width = 1280, height = 720;
   int threads = 0;  // 0: every core
   Cancel* cancel = nullptr;
+  CpuCounters* counters = nullptr;  // when given, filled
 };
 
 // nullopt only when cancelled.

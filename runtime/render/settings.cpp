@@ -17,6 +17,13 @@ bool parse_view(const std::string& name, View& out) {
   return false;
 }
 
+std::vector<Light> default_lights() {
+  return {{.kind = Light::Kind::Directional, .direction = {0.6, 0.8, 0.4}, .color = {1.0, 0.95, 0.85},
+           .intensity = 1.1, .softness = 8.0, .shadows = true},
+          {.kind = Light::Kind::Sky, .direction = {0.0, 1.0, 0.0}, .color = {0.35, 0.50, 0.80},
+           .intensity = 0.45, .softness = 8.0, .shadows = false}};
+}
+
 RenderStats stats_of(const std::vector<uint8_t>& rgba) {
   RenderStats s;
   for (size_t i = 0; i + 3 < rgba.size(); i += 4) {

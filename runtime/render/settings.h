@@ -32,9 +32,13 @@ struct Camera {
   double fov = 58.10920819815429;  // vertical field of view, degrees: a focal length of 1.8
 };
 
+// A directional light shines from `direction`, a point light from
+// `position`; a sky light is a hemisphere around `direction`
+// (clamp(0.5 + 0.5 n.L, 0, 1), times the AO, no shadow, no specular): the
+// default fill.
 struct Light {
-  enum class Kind : uint8_t { Directional, Point } kind = Kind::Directional;
-  Vec3 direction = {0.6, 0.8, 0.4};  // towards the light (directional)
+  enum class Kind : uint8_t { Directional, Point, Sky } kind = Kind::Directional;
+  Vec3 direction = {0.6, 0.8, 0.4};  // towards the light (directional, sky)
   Vec3 position = {0.0, 5.0, 0.0};   // point lights
   Vec3 color = {1.0, 0.95, 0.85};
   double intensity = 1.0;
@@ -59,7 +63,8 @@ struct Background {
 struct March {
   int max_steps = 192;    // compile-time loop bound
   double far = 40.0;      // ray length at which a ray is sky
-  double hit_eps = 4e-4;  // hit when d < hit_eps * max(t, 1)
+  double hit_eps = 4e-4;  // hit when d < hit_eps * max(t, hit_floor)
+  double hit_floor = 0.1;
   double min_step = 0.0;  // smallest step taken
   double relax = 1.0;     // over-relaxation factor (1: plain sphere tracing)
   double step_scale = 1.0;  // every step is d * step_scale (1 / a Lipschitz bound)
@@ -69,19 +74,30 @@ struct Lighting {
   bool ao = true;
   int ao_samples = 5;     // the seed's 5 samples along the normal
   double ao_delta = 0.1;  // sample i at i * ao_delta, weight 1 / 2^i
+  double ao_strength = 3.0;  // ao = clamp(1 - ao_strength * occlusion, 0, 1)
   bool shadows = true;
   int shadow_steps = 32;  // compile-time loop bound per light
+  double shadow_start = 0.02;    // the shadow ray starts this far from the hit
+  double shadow_min_step = 0.02;  // each shadow step is clamp(d, min, max)
+  double shadow_max_step = 0.5;
   bool specular = true;
   bool fog = true;
   bool bump = true;        // materials' bump amplitude (0 leaves the normal alone)
   int normal_taps = 6;     // 6: central differences; 4: the tetrahedron
-  double normal_eps = 5e-4;  // scaled by max(t, 1): the step grows with distance
+  double normal_eps = 5e-4;  // scaled by max(t, 1), never under 4 ulps of the hit's largest coordinate
   double gamma = 2.2;
 };
 
 enum class View : uint8_t { Shaded, Steps, Normals, Depth, Ao, Shadow, Material, Stats };
 const char* view_name(View v);
 bool parse_view(const std::string& name, View& out);
+
+// The renderer uses the first kMaxLights lights.
+inline constexpr size_t kMaxLights = 8;
+
+// The lights used when the scene gives none: a warm key light casting soft
+// shadows and a blue sky fill, in the seed's style.
+std::vector<Light> default_lights();
 
 struct RenderSettings {
   Camera camera;
@@ -93,6 +109,8 @@ struct RenderSettings {
   Lighting lighting;
   int aa = 1;  // aa x aa samples per pixel
   View view = View::Shaded;
+  // lights, or the default ones when there are none.
+  std::vector<Light> effective_lights() const { return lights.empty() ? default_lights() : lights; }
 };
 
 // The stats view encodes, per pixel, the primary ray of the pixel's first

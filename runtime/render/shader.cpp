@@ -1,5 +1,6 @@
 #include "shader.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "render_templates.h"  // generated from runtime/render/*.glsl at configure time
@@ -7,43 +8,216 @@
 namespace sdf::render {
 namespace {
 
-UniformDecl setting(const char* name, const char* type, const char* comment) {
-  return {.name = name, .type = type, .source = UniformSource::Setting, .comment = comment};
+UniformDecl setting(std::string name, const char* type, const char* comment) {
+  return {.name = std::move(name), .type = type, .source = UniformSource::Setting, .comment = comment};
 }
 
-UniformValue vec3_value(const std::string& name, const std::array<double, 3>& v) {
-  return {.name = name,
-          .size = 3,
-          .v = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])}};
+Vec3f to_float(const Vec3& v) { return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])}; }
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 scale(const Vec3& a, double k) { return {a[0] * k, a[1] * k, a[2] * k}; }
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3 normalized(const Vec3& a) {
+  double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  return len > 0 ? scale(a, 1.0 / len) : Vec3{0.0, 0.0, 0.0};
 }
 
 std::string glsl_vec3(const std::array<uint8_t, 3>& c) {
   return "vec3(" + glsl_float(c[0] / 255.0) + ", " + glsl_float(c[1] / 255.0) + ", " + glsl_float(c[2] / 255.0) + ")";
 }
 
+// The call of a material root at p: its function for a field, its uniform
+// for a per-frame value, else the default material's uniform.
+std::string material_call(const Scene* scene, int root, const char* fallback) {
+  if (!scene || root < 0) return fallback;
+  const Root& r = scene->roots[static_cast<size_t>(root)];
+  return scene->is_field(r) ? root_function_name(r.name) + "(p)" : root_uniform_name(r.name);
+}
+
+constexpr const char* kViewDefines[] = {"SDF_VIEW_SHADED", "SDF_VIEW_STEPS",  "SDF_VIEW_NORMALS",
+                                        "SDF_VIEW_DEPTH",  "SDF_VIEW_AO",     "SDF_VIEW_SHADOW",
+                                        "SDF_VIEW_MATERIAL", "SDF_VIEW_STATS"};
+
+std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
+  LoopBounds b = loop_bounds(s, scene);
+  MaterialRoots m = scene ? material_roots(*scene) : MaterialRoots{};
+  std::vector<std::string> d = {"SDF_MAX_STEPS " + std::to_string(s.march.max_steps),
+                                "SDF_NAN_COLOR " + glsl_vec3(kNanColor)};
+  for (int v = 0; v < static_cast<int>(std::size(kViewDefines)); ++v)
+    d.push_back(std::string(kViewDefines[v]) + " " + std::to_string(v));
+  d.push_back("SDF_VIEW " + std::to_string(static_cast<int>(s.view)));
+  d.push_back("SDF_AA " + std::to_string(s.aa));
+  d.push_back("SDF_SAMPLES " + std::to_string(b.samples));
+  d.push_back("SDF_NORMAL_TAPS " + std::to_string(b.normal_taps));
+  d.push_back("SDF_AO_SAMPLES " + std::to_string(b.ao_samples));
+  d.push_back("SDF_SHADOW_STEPS " + std::to_string(b.shadow_steps));
+  d.push_back("SDF_NUM_LIGHTS " + std::to_string(b.lights));
+  d.push_back("SDF_SECONDARY " + std::to_string(b.secondary()));
+  if (s.lighting.specular) d.push_back("SDF_SPECULAR_ON 1");
+  if (s.lighting.fog) d.push_back("SDF_FOG_ON 1");
+  d.push_back("SDF_ALBEDO(p) " + material_call(scene, m.color, "uMatColor"));
+  d.push_back("SDF_SPECULAR(p) " + material_call(scene, m.specular, "uMatSpecular"));
+  d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness"));
+  if (b.bump) d.push_back("SDF_BUMP(p) " + material_call(scene, m.bump, "0.0"));
+  return d;
+}
+
+std::vector<UniformDecl> uniforms(const RenderSettings& s) {
+  std::vector<UniformDecl> u = {
+      setting("uEye", "vec3", "camera position"),
+      setting("uCamRight", "vec3", "camera basis: right"),
+      setting("uCamUp", "vec3", "camera basis: up"),
+      setting("uCamForward", "vec3", "camera basis: forward times the focal length 1 / tan(fov / 2)"),
+      setting("uFar", "float", "ray length at which a ray is sky"),
+      setting("uHitEps", "float", "hit when d < uHitEps * max(t, uHitFloor)"),
+      setting("uHitFloor", "float", "the smallest t of the hit threshold"),
+      setting("uMinStep", "float", "the smallest step"),
+      setting("uRelax", "float", "over-relaxation factor"),
+      setting("uStepScale", "float", "every step is d * uStepScale"),
+      setting("uNormalEps", "float", "central-difference step of the normal at t <= 1"),
+      setting("uAoDelta", "float", "AO sample spacing"),
+      setting("uAoStrength", "float", "AO = clamp(1 - strength * occlusion, 0, 1)"),
+      setting("uShadowStart", "float", "shadow rays start this far out"),
+      setting("uShadowMinStep", "float", "shadow steps are clamp(d, min, max)"),
+      setting("uShadowMaxStep", "float", "shadow steps are clamp(d, min, max)"),
+      setting("uSky", "vec3", "sky colour straight up"),
+      setting("uHorizon", "vec3", "sky colour at the horizon and below"),
+      setting("uFogColor", "vec3", "fog colour"),
+      setting("uFogDensity", "float", "fog = 1 - exp(-density * t^2)"),
+      setting("uInvGamma", "float", "1 / gamma"),
+      setting("uMatColor", "vec3", "default material: colour"),
+      setting("uMatSpecular", "float", "default material: specular"),
+      setting("uMatRoughness", "float", "default material: roughness")};
+  for (size_t i = 0; i < std::min(kMaxLights, s.effective_lights().size()); ++i) {
+    std::string n = std::to_string(i);
+    u.push_back(setting("uLightVec" + n, "vec3", "light: direction towards it, or its position"));
+    u.push_back(setting("uLightColor" + n, "vec3", "light: colour times intensity"));
+    u.push_back(setting("uLightInfo" + n, "vec3", "light: kind (0 directional, 1 point, 2 sky), softness, shadows"));
+  }
+  return u;
+}
+
+// sdf_light(i, ...) of march.glsl over the per-light uniforms.
+std::string light_selector(size_t lights) {
+  std::string t = "\nvoid sdf_light(int i, out vec3 v, out vec3 c, out vec3 k) {\n";
+  for (size_t i = 0; i < lights; ++i) {
+    std::string n = std::to_string(i);
+    t += std::string(i == 0 ? "  if" : "  else if") + " (i == " + n + ") {\n    v = uLightVec" + n + ";\n    c = uLightColor" +
+         n + ";\n    k = uLightInfo" + n + ";\n  }\n";
+  }
+  return t + "}\n";
+}
+
 }  // namespace
+
+MarchValues march_values(const RenderSettings& s) {
+  Vec3 ww = normalized(sub(s.camera.target, s.camera.eye));
+  Vec3 uu = normalized(cross(ww, s.camera.up));
+  Vec3 vv = cross(uu, ww);
+  double focal = 1.0 / std::tan(s.camera.fov * M_PI / 360.0);
+  auto f = [](double v) { return static_cast<float>(v); };
+  MarchValues m{.eye = to_float(s.camera.eye), .right = to_float(uu), .up = to_float(vv), .forward = to_float(scale(ww, focal)),
+                .far = f(s.march.far), .hit_eps = f(s.march.hit_eps), .hit_floor = f(s.march.hit_floor),
+                .min_step = f(s.march.min_step), .relax = f(s.march.relax), .step_scale = f(s.march.step_scale),
+                .normal_eps = f(s.lighting.normal_eps), .ao_delta = f(s.lighting.ao_delta),
+                .ao_strength = f(s.lighting.ao_strength), .shadow_start = f(s.lighting.shadow_start),
+                .shadow_min_step = f(s.lighting.shadow_min_step), .shadow_max_step = f(s.lighting.shadow_max_step),
+                .sky = to_float(s.background.sky), .horizon = to_float(s.background.horizon),
+                .fog_color = to_float(s.background.fog_color), .fog_density = f(s.background.fog_density),
+                .inv_gamma = f(1.0 / s.lighting.gamma), .mat_color = to_float(s.material.color),
+                .mat_specular = f(s.material.specular), .mat_roughness = f(s.material.roughness), .lights = {}};
+  std::vector<Light> lights = s.effective_lights();
+  if (lights.size() > kMaxLights) lights.resize(kMaxLights);
+  for (const Light& l : lights) {
+    bool point = l.kind == Light::Kind::Point;
+    double kind = point ? 1.0 : l.kind == Light::Kind::Sky ? 2.0 : 0.0;
+    bool shadows = l.shadows && l.kind != Light::Kind::Sky;
+    m.lights.push_back({.v = to_float(point ? l.position : normalized(l.direction)),
+                        .color = to_float(scale(l.color, l.intensity)),
+                        .info = to_float({kind, l.softness, shadows ? 1.0 : 0.0})});
+  }
+  return m;
+}
+
+MaterialRoots material_roots(const Scene& scene) {
+  MaterialRoots m;
+  for (size_t i = 1; i < scene.roots.size(); ++i) {
+    const std::string& n = scene.roots[i].name;
+    int k = static_cast<int>(i);
+    Type t = scene.roots[i].type;
+    if (n == "material.color" && t == Type::Vec3) m.color = k;
+    if (n == "material.specular" && t == Type::Float) m.specular = k;
+    if (n == "material.roughness" && t == Type::Float) m.roughness = k;
+    if (n == "material.bump" && t == Type::Float && scene.is_field(scene.roots[i])) m.bump = k;
+  }
+  return m;
+}
+
+LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
+  LoopBounds b;
+  b.samples = s.view == View::Stats ? 1 : s.aa * s.aa;
+  b.surface = s.view != View::Steps && s.view != View::Depth && s.view != View::Stats;
+  b.normal_taps = s.lighting.normal_taps == 4 ? 4 : 6;
+  b.ao_samples = s.lighting.ao ? s.lighting.ao_samples : 0;
+  b.shadow_steps = s.lighting.shadows ? s.lighting.shadow_steps : 0;
+  for (const ShaderLight& l : march_values(s).lights) {
+    ++b.lights;
+    b.shadow_lights += l.info[2] > 0;
+  }
+  b.bump = s.lighting.bump && scene && material_roots(*scene).bump >= 0;
+  return b;
+}
+
+uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
+  LoopBounds b = loop_bounds(s, scene);
+  uint64_t per_sample = static_cast<uint64_t>(s.march.max_steps);
+  if (b.surface) {
+    // the secondary loop, the bump's taps, and the light loops: the
+    // shadows' initialisation, the search for the next shadow, the shading
+    per_sample += static_cast<uint64_t>(b.secondary() + (b.bump ? 6 : 0) + 3 * b.lights);
+  }
+  return static_cast<uint64_t>(b.samples) * per_sample;
+}
+
+ShaderMain march_main(const RenderSettings& s, const Scene& scene) {
+  ShaderMain m = march_main(s);
+  m.defines = defines(s, &scene);
+  return m;
+}
 
 ShaderMain march_main(const RenderSettings& s) {
   return {.name = "render",
-          .defines = {"SDF_MAX_STEPS " + std::to_string(s.march.max_steps), "SDF_NAN_COLOR " + glsl_vec3(kNanColor)},
-          .uniforms = {setting("uEye", "vec3", "camera position"), setting("uTarget", "vec3", "camera target"),
-                       setting("uUp", "vec3", "camera up"), setting("uFocal", "float", "focal length: 1 / tan(fov / 2)"),
-                       setting("uFar", "float", "ray length at which a ray is sky"),
-                       setting("uHitEps", "float", "hit when d < uHitEps * max(t, 1)"),
-                       setting("uNormalEps", "float", "central-difference step of the normal")},
-          .text = render_templates::kMarch,
+          .defines = defines(s, nullptr),
+          .uniforms = uniforms(s),
+          .text = std::string(render_templates::kMarch) + light_selector(std::min(kMaxLights, s.effective_lights().size())),
           .map_calls = kMarchMapCalls};
 }
 
 std::optional<UniformValue> setting_value(const RenderSettings& s, const UniformDecl& d) {
-  auto f = [&](double v) { return UniformValue{.name = d.name, .v = {static_cast<float>(v)}}; };
-  if (d.name == "uEye") return vec3_value(d.name, s.camera.eye);
-  if (d.name == "uTarget") return vec3_value(d.name, s.camera.target);
-  if (d.name == "uUp") return vec3_value(d.name, s.camera.up);
-  if (d.name == "uFocal") return f(1.0 / std::tan(s.camera.fov * M_PI / 360.0));
-  if (d.name == "uFar") return f(s.march.far);
-  if (d.name == "uHitEps") return f(s.march.hit_eps);
-  if (d.name == "uNormalEps") return f(s.lighting.normal_eps);
+  MarchValues m = march_values(s);
+  auto f = [&](float v) { return UniformValue{.name = d.name, .v = {v}}; };
+  auto v3 = [&](const Vec3f& v) { return UniformValue{.name = d.name, .size = 3, .v = {v[0], v[1], v[2]}}; };
+  const std::pair<const char*, const Vec3f*> vecs[] = {
+      {"uEye", &m.eye}, {"uCamRight", &m.right}, {"uCamUp", &m.up}, {"uCamForward", &m.forward},
+      {"uSky", &m.sky}, {"uHorizon", &m.horizon}, {"uFogColor", &m.fog_color}, {"uMatColor", &m.mat_color}};
+  for (auto [name, v] : vecs)
+    if (d.name == name) return v3(*v);
+  const std::pair<const char*, float> floats[] = {
+      {"uFar", m.far}, {"uHitEps", m.hit_eps}, {"uHitFloor", m.hit_floor}, {"uMinStep", m.min_step},
+      {"uRelax", m.relax}, {"uStepScale", m.step_scale}, {"uNormalEps", m.normal_eps}, {"uAoDelta", m.ao_delta},
+      {"uAoStrength", m.ao_strength}, {"uShadowStart", m.shadow_start}, {"uShadowMinStep", m.shadow_min_step},
+      {"uShadowMaxStep", m.shadow_max_step}, {"uFogDensity", m.fog_density}, {"uInvGamma", m.inv_gamma},
+      {"uMatSpecular", m.mat_specular}, {"uMatRoughness", m.mat_roughness}};
+  for (auto [name, v] : floats)
+    if (d.name == name) return f(v);
+  for (size_t i = 0; i < m.lights.size(); ++i) {
+    std::string n = std::to_string(i);
+    if (d.name == "uLightVec" + n) return v3(m.lights[i].v);
+    if (d.name == "uLightColor" + n) return v3(m.lights[i].color);
+    if (d.name == "uLightInfo" + n) return v3(m.lights[i].info);
+  }
   return std::nullopt;
 }
 

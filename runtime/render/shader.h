@@ -1,10 +1,15 @@
-// The GLSL renderer: render settings -> the main of a render shader.
+// The GLSL renderer: render settings and a scene -> the main of a render shader.
 //
 // Gives the raymarcher of march.glsl as a ShaderMain for the emitter: its
-// compile-time constants as defines, its run-time settings as uniforms, and
-// the values of those uniforms for a frame. The emitter writes the scene's
-// functions before it; the GL runtime draws it.
+// compile-time settings as defines (loop bounds, the view, the lighting terms
+// switched on, which material roots the scene has), its run-time settings as
+// uniforms, and the values of those uniforms for a frame. The emitter writes
+// the scene's functions before it; the GL runtime draws it. march_values()
+// is the one place settings become the floats the shader sees: the CPU
+// renderer (cpu.h) reads the same values.
 #pragma once
+#include <array>
+#include <cstdint>
 #include <optional>
 
 #include "glsl.h"
@@ -13,10 +18,63 @@
 
 namespace sdf::render {
 
-// Call sites of map() in march.glsl (the march and the normal's loop of six
-// taps, one call site: a loop the driver cannot unroll); a test checks them.
+// Call sites of map() in march.glsl: the primary march and the one loop of
+// the normal's taps, the AO samples and the shadow marches (a loop the
+// driver cannot unroll). Whatever the settings; a test checks them.
 inline constexpr size_t kMarchMapCalls = 2;
 
+// llvmpipe stops a shader invocation after this many loop iterations in
+// total, silently (NOTES.md).
+inline constexpr uint64_t kLlvmpipeLoopLimit = 65535;
+
+using Vec3f = std::array<float, 3>;
+
+struct ShaderLight {
+  Vec3f v{};      // the direction towards it (directional, sky, normalised) or its position
+  Vec3f color{};  // colour times intensity
+  Vec3f info{};   // kind (0 directional, 1 point, 2 sky), softness, casts shadows (0 or 1)
+};
+
+// The settings as the shader's uniforms hold them.
+struct MarchValues {
+  Vec3f eye{}, right{}, up{}, forward{};  // forward is scaled by the focal length
+  float far = 0, hit_eps = 0, hit_floor = 0, min_step = 0, relax = 1, step_scale = 1;
+  float normal_eps = 0, ao_delta = 0, ao_strength = 0;
+  float shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;
+  Vec3f sky{}, horizon{}, fog_color{};
+  float fog_density = 0, inv_gamma = 1;
+  Vec3f mat_color{};
+  float mat_specular = 0, mat_roughness = 0;
+  std::vector<ShaderLight> lights;
+};
+MarchValues march_values(const RenderSettings& settings);
+
+// The scene's material roots (roots[index]), -1 where it has none.
+struct MaterialRoots {
+  int color = -1, specular = -1, roughness = -1, bump = -1;
+};
+MaterialRoots material_roots(const Scene& scene);
+
+// The shader's loop bounds, as march.glsl's defines give them.
+struct LoopBounds {
+  int samples = 1;           // per pixel: aa^2, 1 in the stats view
+  int normal_taps = 6, ao_samples = 0, shadow_steps = 0;  // 0: off
+  int lights = 0, shadow_lights = 0;
+  bool surface = true;       // the view shades hits (normals, AO, shadows)
+  bool bump = false;
+  int secondary() const { return normal_taps + ao_samples + shadow_lights * shadow_steps; }
+};
+LoopBounds loop_bounds(const RenderSettings& settings, const Scene* scene = nullptr);
+
+// The worst-case loop iterations of one invocation (one pixel) under these
+// settings, summed over every loop of march.glsl: samples * (max_steps +
+// normal taps + AO samples + shadow lights * shadow_steps + bump taps + the
+// light loops). Above kLlvmpipeLoopLimit llvmpipe would cut pixels short.
+uint64_t loop_iterations(const RenderSettings& settings, const Scene* scene = nullptr);
+
+// The render main for this scene: only the material roots it has are called.
+ShaderMain march_main(const RenderSettings& settings, const Scene& scene);
+// The same for a scene with no material roots.
 ShaderMain march_main(const RenderSettings& settings);
 // The value of one of march_main's uniforms under these settings.
 std::optional<UniformValue> setting_value(const RenderSettings& settings, const UniformDecl& decl);

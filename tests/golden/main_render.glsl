@@ -1,72 +1,447 @@
 // ---- main: render ----
 #define SDF_MAX_STEPS 192
 #define SDF_NAN_COLOR vec3(1.0, 0.0, 1.0)
+#define SDF_VIEW_SHADED 0
+#define SDF_VIEW_STEPS 1
+#define SDF_VIEW_NORMALS 2
+#define SDF_VIEW_DEPTH 3
+#define SDF_VIEW_AO 4
+#define SDF_VIEW_SHADOW 5
+#define SDF_VIEW_MATERIAL 6
+#define SDF_VIEW_STATS 7
+#define SDF_VIEW 0
+#define SDF_AA 1
+#define SDF_SAMPLES 1
+#define SDF_NORMAL_TAPS 6
+#define SDF_AO_SAMPLES 5
+#define SDF_SHADOW_STEPS 32
+#define SDF_NUM_LIGHTS 2
+#define SDF_SECONDARY 43
+#define SDF_SPECULAR_ON 1
+#define SDF_FOG_ON 1
+#define SDF_ALBEDO(p) uMatColor
+#define SDF_SPECULAR(p) uMatSpecular
+#define SDF_ROUGHNESS(p) uMatRoughness
 uniform vec3 uEye;  // camera position
-uniform vec3 uTarget;  // camera target
-uniform vec3 uUp;  // camera up
-uniform float uFocal;  // focal length: 1 / tan(fov / 2)
+uniform vec3 uCamRight;  // camera basis: right
+uniform vec3 uCamUp;  // camera basis: up
+uniform vec3 uCamForward;  // camera basis: forward times the focal length 1 / tan(fov / 2)
 uniform float uFar;  // ray length at which a ray is sky
-uniform float uHitEps;  // hit when d < uHitEps * max(t, 1)
-uniform float uNormalEps;  // central-difference step of the normal
-// The raymarcher (runtime/render/settings.h says what it owns): sphere
-// tracing of map() from the camera of uEye, uTarget, uUp and uFocal, a
-// Lambert light and a sky. SDF_MAX_STEPS and SDF_NAN_COLOR are defined by
-// the renderer (shader.cpp), the rest are uniforms. Every loop is bounded
-// statically: llvmpipe silently stops a shader after 65,535 loop iterations
-// in total. A NaN distance anywhere on the ray (sdfc's NaN rule, README)
-// marks the pixel SDF_NAN_COLOR, as does a NaN or an infinity in the colour;
-// the test is on the bits, which no driver may fold away as it may fold
-// isnan().
+uniform float uHitEps;  // hit when d < uHitEps * max(t, uHitFloor)
+uniform float uHitFloor;  // the smallest t of the hit threshold
+uniform float uMinStep;  // the smallest step
+uniform float uRelax;  // over-relaxation factor
+uniform float uStepScale;  // every step is d * uStepScale
+uniform float uNormalEps;  // central-difference step of the normal at t <= 1
+uniform float uAoDelta;  // AO sample spacing
+uniform float uAoStrength;  // AO = clamp(1 - strength * occlusion, 0, 1)
+uniform float uShadowStart;  // shadow rays start this far out
+uniform float uShadowMinStep;  // shadow steps are clamp(d, min, max)
+uniform float uShadowMaxStep;  // shadow steps are clamp(d, min, max)
+uniform vec3 uSky;  // sky colour straight up
+uniform vec3 uHorizon;  // sky colour at the horizon and below
+uniform vec3 uFogColor;  // fog colour
+uniform float uFogDensity;  // fog = 1 - exp(-density * t^2)
+uniform float uInvGamma;  // 1 / gamma
+uniform vec3 uMatColor;  // default material: colour
+uniform float uMatSpecular;  // default material: specular
+uniform float uMatRoughness;  // default material: roughness
+uniform vec3 uLightVec0;  // light: direction towards it, or its position
+uniform vec3 uLightColor0;  // light: colour times intensity
+uniform vec3 uLightInfo0;  // light: kind (0 directional, 1 point, 2 sky), softness, shadows
+uniform vec3 uLightVec1;  // light: direction towards it, or its position
+uniform vec3 uLightColor1;  // light: colour times intensity
+uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softness, shadows
+// The raymarcher: runtime/render/settings.h says what it owns. One algorithm,
+// implemented twice: here in GLSL and in cpu.cpp over the interpreter, step
+// by step with the same float operations in the same order (so the two
+// images agree; render_cpu_test.cpp checks it). Settings that bound loops or
+// choose code are #defines (shader.cpp); the rest are uniforms.
+//
+//  1. Camera. uv = (2 * fragCoord - res) / res.y; the host gives the camera's
+//     basis (uCamRight, uCamUp, and uCamForward already scaled by the focal
+//     length 1 / tan(fov / 2)), so rd = normalize(uv.x * right + uv.y * up +
+//     forward). SDF_AA x SDF_AA sub-samples per pixel on a regular grid at
+//     offsets (i + 0.5) / aa - 0.5, averaged in linear colour before gamma.
+//  2. Stepping (sdf_march). At most SDF_MAX_STEPS evaluations; each one
+//     counts as a step. Hit when d < uHitEps * max(t, uHitFloor) (the pixel's
+//     footprint). A step is max(d * uStepScale * omega, uMinStep), omega
+//     starting at uRelax (over-relaxation, Keinert et al. 2014). After a
+//     relaxed step, when the distance is negative or the unbounding spheres
+//     stop overlapping ((|d_prev| + |d|) * uStepScale < the step taken), the
+//     ray steps back to the previous point, takes the plain step from there
+//     and relaxes no more. A ray beyond uFar is sky. Classes (the stats
+//     view's bits): hit; out of steps; overshoot (a plain step landed at
+//     d < -threshold: the field is not a distance bound there; the ray
+//     stops as a hit); NaN distance (the pixel is SDF_NAN_COLOR, sdfc's NaN
+//     rule); inside (d < 0 at the eye).
+//  3. Normal. Central differences of map(), 6 taps (or iq's 4-tap
+//     tetrahedron, SDF_NORMAL_TAPS 4), with step e = max(uNormalEps *
+//     max(t, 1), 4.8e-7 * max|p|): it grows with the distance from the camera
+//     and never falls below four ulps of the hit point's largest coordinate,
+//     so a scene far from the origin keeps its normals. A zero gradient gives
+//     -rd.
+//  4. Bump (SDF_BUMP). The tangential part of the central-difference
+//     gradient of the scene's field root material.bump, step e, is taken
+//     from the normal; the geometry does not change.
+//  5. Ambient occlusion (SDF_AO_SAMPLES of them, the seed's 5): occ = sum
+//     over i = 1..n of (i * uAoDelta - map(p + n * i * uAoDelta)) / 2^i;
+//     ao = clamp(1 - uAoStrength * occ, 0, 1). An open surface has ao = 1.
+//  6. Soft shadows (SDF_SHADOW_STEPS per light, only for a light that casts
+//     them and faces the point). From p towards the light, t from
+//     uShadowStart: res = min(res, softness * h / t), t += clamp(h,
+//     uShadowMinStep, uShadowMaxStep), until res < 0.001 or t passes the
+//     light (uFar for a directional one); shadow = clamp(res, 0, 1).
+//     Steps 3, 5 and 6 are one loop with one call of map() (SDF_SECONDARY
+//     iterations: the normal's taps, then the AO samples, then each light's
+//     shadow march), whose start the driver cannot fold (SDF_ZERO): Mesa
+//     inlines every call, so one copy instead of three to five keeps
+//     llvmpipe's compile short.
+//  7. Shading. Material: the scene's field roots material.color,
+//     material.specular, material.roughness at p where the scene has them,
+//     else the default material (uniforms). For each light: a directional
+//     light from direction L, a point light from its position; diffuse
+//     clamp(n.L, 0, 1) * shadow; Blinn-Phong specular ks * diffuse * shadow *
+//     clamp(n.h, 0, 1)^(max(2 / roughness^4 - 2, 1)); a sky light (the
+//     default fill) is hemispheric, clamp(0.5 + 0.5 n.L, 0, 1) * ao, with no
+//     shadow and no specular. colour = albedo * sum(light * diffuse) +
+//     sum(light * specular); fog: mix towards uFogColor by 1 - exp(-density *
+//     t^2). A miss is the sky: mix(horizon, sky, clamp(0.5 rd.y + 0.5, 0, 1)).
+//     Shaded and material views are gamma encoded (pow(c, 1 / gamma)).
+//  8. Views (SDF_VIEW): shaded; steps (a heat map of steps / max steps,
+//     overshoot in white, a legend strip along the bottom mapping 0 at the
+//     left to SDF_MAX_STEPS at the right); normals (n * 0.5 + 0.5); depth
+//     (1 - t / far, sky black); ao and shadow (grey: exactly 1 is white,
+//     anything less at most 254/255; sky black); material (albedo); stats
+//     (the first sample's primary ray: R, G the step count's low and high
+//     bytes, B its class bits, settings.h).
+//  9. Loop budget: every loop is bounded statically; loop_iterations()
+//     (shader.h) gives the worst case per invocation, which llvmpipe cuts
+//     off silently at 65,535.
+// A NaN or an infinity in a colour also gives SDF_NAN_COLOR; the test is on
+// the bits, which no driver may fold away as it may fold isnan().
+
+#define SDF_ZERO min(int(iResolution.z), 0)
+#define SDF_HIT 1
+#define SDF_OUT_OF_STEPS 2
+#define SDF_OVERSHOOT 4
+#define SDF_NONFINITE 8
+#define SDF_INSIDE 16
 
 bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
 bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
-// The six taps of the central difference as one call of map() in a loop
-// whose start the driver cannot know (iResolution.z is 1 at run time), so it
-// is not unrolled: Mesa inlines every call, and one copy instead of six
-// halves llvmpipe's compile. Tap i moves along axis i/2, + then -; the sums
-// are exactly the differences map(q + e) - map(q - e).
-vec3 sdf_normal(vec3 q) {
-  vec3 n = vec3(0.0);
-  for (int i = min(int(iResolution.z), 0); i < 6; i++) {
-    vec3 e = vec3(0.0);
-    e[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
-    n += e * map(q + uNormalEps * e);
+// Written out so that the CPU renderer can do the same operations in order.
+float sdf_dot(vec3 a, vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+float sdf_length(vec3 v) { return sqrt(sdf_dot(v, v)); }
+vec3 sdf_normalize(vec3 v) { return v / sdf_length(v); }
+float sdf_clamp01(float v) { return min(max(v, 0.0), 1.0); }
+vec3 sdf_mix(vec3 a, vec3 b, float f) { return a * (1.0 - f) + b * f; }
+
+// Step 2: the primary ray.
+struct SdfRay {
+  float t;
+  int steps;
+  int cls;
+};
+
+SdfRay sdf_march(vec3 ro, vec3 rd) {
+  float t = 0.0, t_prev = 0.0, d_prev = 0.0, s_prev = 0.0, omega = uRelax;
+  int steps = 0, cls = 0;
+  for (int i = 0; i < SDF_MAX_STEPS; i++) {
+    float d = map(ro + rd * t);
+    steps = i + 1;
+    if (sdf_is_nan(d)) {
+      cls |= SDF_NONFINITE;
+      break;
+    }
+    if (i == 0 && d < 0.0) cls |= SDF_INSIDE;
+    if (omega > 1.0 && i > 0 && (d < 0.0 || (abs(d_prev) + abs(d)) * uStepScale < s_prev)) {
+      s_prev = max(d_prev * uStepScale, uMinStep);
+      t = t_prev + s_prev;
+      omega = 1.0;
+      continue;
+    }
+    float eps = uHitEps * max(t, uHitFloor);
+    if (d < eps) {
+      cls |= SDF_HIT;
+      if (i > 0 && d < -eps) cls |= SDF_OVERSHOOT;
+      break;
+    }
+    float s = max(d * uStepScale * omega, uMinStep);
+    t_prev = t;
+    d_prev = d;
+    s_prev = s;
+    t = t + s;
+    if (t > uFar) break;
   }
-  return normalize(n);
+  if ((cls & (SDF_HIT | SDF_NONFINITE)) == 0 && t <= uFar) cls |= SDF_OUT_OF_STEPS;
+  return SdfRay(t, steps, cls);
+}
+
+// Tap i of the normal's central difference: axis i / 2, + then - (6 taps),
+// or the tetrahedron's corner i (4 taps).
+vec3 sdf_tap(int i) {
+#if SDF_NORMAL_TAPS == 4
+  return vec3(float(((i + 3) >> 1) & 1), float((i >> 1) & 1), float(i & 1)) * 2.0 - 1.0;
+#else
+  vec3 k = vec3(0.0);
+  k[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
+  return k;
+#endif
+}
+
+float sdf_normal_step(vec3 p, float t) {
+  float m = max(max(abs(p.x), abs(p.y)), abs(p.z));
+  return max(uNormalEps * max(t, 1.0), m * 4.8e-7);
+}
+
+vec3 sdf_finish_normal(vec3 g, vec3 rd) {
+  float len = sdf_length(g);
+  return len > 0.0 ? g / len : -rd;
+}
+
+#ifdef SDF_BUMP
+// Step 4: the bump field's gradient, less its part along n.
+vec3 sdf_bump(vec3 p, vec3 n, float e) {
+  vec3 g = vec3(0.0);
+  for (int i = SDF_ZERO; i < 6; i++) {
+    vec3 k = vec3(0.0);
+    k[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
+    g += k * SDF_BUMP(p + e * k);
+  }
+  g = g / (2.0 * e);
+  vec3 b = n - (g - n * sdf_dot(g, n));
+  return sdf_finish_normal(b, -n);
+}
+#endif
+
+// Light i: its vector (direction towards it, or its position), its colour
+// times intensity, and (kind: 0 directional, 1 point, 2 sky; softness;
+// casts shadows).
+void sdf_light(int i, out vec3 v, out vec3 c, out vec3 k);
+
+// The direction towards light i from p and how far the light is.
+vec3 sdf_light_dir(vec3 lv, vec3 lk, vec3 p, out float tmax) {
+  tmax = uFar;
+  if (lk.x != 1.0) return lv;
+  vec3 dl = lv - p;
+  tmax = sdf_length(dl);
+  return dl / tmax;
+}
+
+// What a hit needs for shading, from the one loop of steps 3, 5 and 6.
+struct SdfSurface {
+  vec3 n;       // the geometric normal
+  vec3 ns;      // the shading normal (bumped)
+  float ao;
+  float sh[SDF_NUM_LIGHTS];
+};
+
+// The next light from `from` on that casts a shadow on p: its index, or
+// SDF_NUM_LIGHTS.
+int sdf_next_shadow(int from, vec3 p, vec3 ns, out vec3 l, out float tmax, out float k) {
+  for (int i = from; i < SDF_NUM_LIGHTS; i++) {
+    vec3 lv, lc, lk;
+    sdf_light(i, lv, lc, lk);
+    if (lk.x == 2.0 || lk.z == 0.0) continue;
+    l = sdf_light_dir(lv, lk, p, tmax);
+    k = lk.y;
+    if (sdf_clamp01(sdf_dot(ns, l)) > 0.0) return i;
+  }
+  return SDF_NUM_LIGHTS;
+}
+
+// Steps 3 to 6 for a hit at p, t along rd.
+SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
+  SdfSurface s;
+  s.n = vec3(0.0);
+  s.ns = vec3(0.0);
+  s.ao = 1.0;
+  for (int i = 0; i < SDF_NUM_LIGHTS; i++) s.sh[i] = 1.0;
+  float e = sdf_normal_step(p, t);
+  vec3 g = vec3(0.0);
+  float occ = 0.0, w = 0.5, res = 1.0, ts = 0.0, tmax = 0.0, k = 0.0;
+  vec3 l = vec3(0.0);
+  int phase = 0, j = 0, light = 0;
+  for (int i = SDF_ZERO; i < SDF_SECONDARY; i++) {
+    vec3 q;
+    if (phase == 0) q = p + e * sdf_tap(j);
+    else if (phase == 1) q = p + s.n * (float(j + 1) * uAoDelta);
+    else if (phase == 2) q = p + l * ts;
+    else break;
+    float d = map(q);
+    if (phase == 0) {
+      g += sdf_tap(j) * d;
+      if (++j < SDF_NORMAL_TAPS) continue;
+      s.n = sdf_finish_normal(g, rd);
+      s.ns = s.n;
+#ifdef SDF_BUMP
+      s.ns = sdf_bump(p, s.n, e);
+#endif
+      phase = 1;
+      j = 0;
+#if SDF_AO_SAMPLES > 0
+      continue;
+#endif
+    } else if (phase == 1) {
+      float h = float(j + 1) * uAoDelta;
+      occ += (h - d) * w;
+      w *= 0.5;
+      if (++j < SDF_AO_SAMPLES) continue;
+      s.ao = sdf_clamp01(1.0 - uAoStrength * occ);
+    } else {
+      res = min(res, k * d / ts);
+      ts += min(max(d, uShadowMinStep), uShadowMaxStep);
+      if (res >= 0.001 && ts <= tmax && ++j < SDF_SHADOW_STEPS) continue;
+      s.sh[light] = sdf_clamp01(res);
+      light++;
+    }
+    // The AO is done (or off): the next light's shadow, if any.
+    phase = 3;
+#if SDF_SHADOW_STEPS > 0
+    light = sdf_next_shadow(light, p, s.ns, l, tmax, k);
+    if (light < SDF_NUM_LIGHTS) {
+      phase = 2;
+      j = 0;
+      res = 1.0;
+      ts = uShadowStart;
+    }
+#endif
+  }
+  return s;
+}
+
+// Step 7: the colour of a hit, and the view's own values beside it.
+vec3 sdf_shade(vec3 p, vec3 rd, float t, SdfSurface s, out vec3 albedo, out float shadow) {
+  albedo = SDF_ALBEDO(p);
+  float ks = SDF_SPECULAR(p);
+  float r = SDF_ROUGHNESS(p);
+  float r2 = r * r;
+  float shininess = max(2.0 / (r2 * r2) - 2.0, 1.0);
+  vec3 lin = vec3(0.0), spe = vec3(0.0);
+  shadow = 1.0;
+  for (int i = SDF_ZERO; i < SDF_NUM_LIGHTS; i++) {
+    vec3 lv, lc, lk;
+    sdf_light(i, lv, lc, lk);
+    if (lk.x == 2.0) {
+      lin += lc * (sdf_clamp01(0.5 + 0.5 * sdf_dot(s.ns, lv)) * s.ao);
+      continue;
+    }
+    float tmax;
+    vec3 l = sdf_light_dir(lv, lk, p, tmax);
+    float dif = sdf_clamp01(sdf_dot(s.ns, l));
+    float sh = s.sh[i];
+    shadow *= sh;
+    lin += lc * (dif * sh);
+#ifdef SDF_SPECULAR_ON
+    vec3 hv = sdf_normalize(l - rd);
+    spe += lc * (dif * sh * ks * pow(sdf_clamp01(sdf_dot(s.ns, hv)), shininess));
+#endif
+  }
+  vec3 col = albedo * lin + spe;
+#ifdef SDF_FOG_ON
+  col = sdf_mix(col, uFogColor, 1.0 - exp(-uFogDensity * t * t));
+#endif
+  return col;
+}
+
+vec3 sdf_sky(vec3 rd) { return sdf_mix(uHorizon, uSky, sdf_clamp01(rd.y * 0.5 + 0.5)); }
+
+// The steps view's colours: dark blue, cyan, yellow, red as f goes 0 to 1.
+vec3 sdf_heat(float f) {
+  f = sdf_clamp01(f) * 3.0;
+  if (f < 1.0) return sdf_mix(vec3(0.0, 0.0, 0.3), vec3(0.0, 0.8, 1.0), f);
+  if (f < 2.0) return sdf_mix(vec3(0.0, 0.8, 1.0), vec3(1.0, 1.0, 0.0), f - 1.0);
+  return sdf_mix(vec3(1.0, 1.0, 0.0), vec3(1.0, 0.0, 0.0), f - 2.0);
+}
+
+// The ao and shadow views: 1 exactly is white, anything less is not.
+float sdf_exact_grey(float v) { return v >= 1.0 ? 1.0 : min(v, 254.0 / 255.0); }
+
+// One sample: its colour in the view, linear. bad: a NaN or an infinity.
+vec3 sdf_sample(vec2 fc, out SdfRay ray, out bool bad) {
+  vec2 uv = (2.0 * fc - iResolution.xy) / iResolution.y;
+  vec3 rd = sdf_normalize(uv.x * uCamRight + uv.y * uCamUp + uCamForward);
+  ray = sdf_march(uEye, rd);
+  bad = (ray.cls & SDF_NONFINITE) != 0;
+  bool hit = (ray.cls & SDF_HIT) != 0;
+#if SDF_VIEW == SDF_VIEW_STEPS
+  if ((ray.cls & SDF_OVERSHOOT) != 0) return vec3(1.0);
+  return sdf_heat(float(ray.steps) / float(SDF_MAX_STEPS));
+#elif SDF_VIEW == SDF_VIEW_DEPTH
+  return vec3(hit ? 1.0 - ray.t / uFar : 0.0);
+#elif SDF_VIEW == SDF_VIEW_STATS
+  return vec3(0.0);
+#else
+  if (!hit) {
+#if SDF_VIEW == SDF_VIEW_SHADED
+    return sdf_sky(rd);
+#else
+    return vec3(0.0);
+#endif
+  }
+  vec3 p = uEye + rd * ray.t;
+  SdfSurface s = sdf_surface(p, rd, ray.t);
+  vec3 albedo;
+  float shadow;
+  vec3 col = sdf_shade(p, rd, ray.t, s, albedo, shadow);
+#if SDF_VIEW == SDF_VIEW_NORMALS
+  col = s.ns * 0.5 + 0.5;
+#elif SDF_VIEW == SDF_VIEW_AO
+  col = vec3(sdf_exact_grey(s.ao));
+#elif SDF_VIEW == SDF_VIEW_SHADOW
+  col = vec3(sdf_exact_grey(shadow));
+#elif SDF_VIEW == SDF_VIEW_MATERIAL
+  col = albedo;
+#endif
+  bad = bad || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b);
+  return col;
+#endif
 }
 
 void main() {
-  vec2 uv = (2.0 * gl_FragCoord.xy - iResolution.xy) / iResolution.y;
-  vec3 ro = uEye;
-  vec3 ww = normalize(uTarget - ro);
-  vec3 uu = normalize(cross(ww, uUp));
-  vec3 vv = cross(uu, ww);
-  vec3 rd = normalize(uv.x * uu + uv.y * vv + uFocal * ww);
-  float dist = 0.0;
-  bool hit = false, nan_seen = false;
-  for (int i = 0; i < SDF_MAX_STEPS; i++) {
-    float h = map(ro + rd * dist);
-    if (sdf_is_nan(h)) {
-      nan_seen = true;
-      break;
-    }
-    if (h < uHitEps * max(dist, 1.0)) {  // also when the camera starts inside
-      hit = true;
-      break;
-    }
-    dist += h;
-    if (dist > uFar) break;
+#if SDF_VIEW == SDF_VIEW_STEPS
+  // The legend: the heat map's range, 0 steps at the left to SDF_MAX_STEPS.
+  if (gl_FragCoord.y < max(2.0, floor(iResolution.y / 16.0))) {
+    fragColor = vec4(sdf_heat((gl_FragCoord.x - 0.5) / max(iResolution.x - 1.0, 1.0)), 1.0);
+    return;
   }
-  vec3 sky = mix(vec3(0.80, 0.87, 1.0), vec3(0.35, 0.50, 0.80), clamp(rd.y * 0.5 + 0.5, 0.0, 1.0));
-  vec3 col = sky;
-  if (hit) {
-    vec3 n = sdf_normal(ro + rd * dist);
-    float dif = clamp(dot(n, normalize(vec3(0.6, 0.8, 0.4))), 0.0, 1.0);
-    col = vec3(0.85, 0.75, 0.60) * (0.12 + 0.88 * dif) + 0.15 * sky * (0.5 + 0.5 * n.y);
-    col = mix(col, sky, 1.0 - exp(-0.002 * dist * dist));
+#endif
+  vec3 acc = vec3(0.0);
+  bool bad = false;
+  SdfRay first;
+  for (int i = 0; i < SDF_SAMPLES; i++) {
+    vec2 off = (vec2(float(i % SDF_AA), float(i / SDF_AA)) + 0.5) / float(SDF_AA) - 0.5;
+    SdfRay ray;
+    bool b;
+    acc += sdf_sample(gl_FragCoord.xy + off, ray, b);
+    bad = bad || b;
+    if (i == 0) first = ray;
   }
+#if SDF_VIEW == SDF_VIEW_STATS
+  int cls = first.cls | (bad ? SDF_NONFINITE : 0);
+  fragColor = vec4(float(first.steps & 255), float(first.steps >> 8), float(cls), 255.0) / 255.0;
+#else
+  vec3 col = acc / float(SDF_SAMPLES);
+#if SDF_VIEW == SDF_VIEW_SHADED || SDF_VIEW == SDF_VIEW_MATERIAL
+  col = pow(vec3(sdf_clamp01(col.r), sdf_clamp01(col.g), sdf_clamp01(col.b)), vec3(uInvGamma));
+#endif
   // No NaN or infinity ever reaches a pixel: it shows as SDF_NAN_COLOR.
-  if (nan_seen || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = SDF_NAN_COLOR;
-  fragColor = vec4(pow(col, vec3(0.4545)), 1.0);
+  if (bad || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = SDF_NAN_COLOR;
+  fragColor = vec4(col, 1.0);
+#endif
+}
+
+void sdf_light(int i, out vec3 v, out vec3 c, out vec3 k) {
+  if (i == 0) {
+    v = uLightVec0;
+    c = uLightColor0;
+    k = uLightInfo0;
+  }
+  else if (i == 1) {
+    v = uLightVec1;
+    c = uLightColor1;
+    k = uLightInfo1;
+  }
 }

@@ -185,13 +185,10 @@ TEST(Glsl, LoopsPerPixelStayUnderLlvmpipesLimit) {
   int steps = std::atoi(s.c_str() + at + def.size());
   EXPECT_GT(steps, 0);
   EXPECT_LE(steps, 65535);
-  // two loops in the whole shader, one after the other: the march and the
-  // normal's six taps; map() is straight-line code
-  size_t loops = 0;
-  for (size_t i = s.find("for ("); i != std::string::npos; i = s.find("for (", i + 1)) ++loops;
-  EXPECT_EQ(loops, 2u);
-  EXPECT_NE(s.find("i < 6; i++"), std::string::npos);
-  EXPECT_LE(steps + 6, 65535);
+  // every loop is bounded; the worst case over all of them (render::
+  // loop_iterations, tested in render_lighting_test.cpp) is under the limit
+  EXPECT_LE(render::loop_iterations({}, &*c.scene), 65535u);
+  EXPECT_GT(render::loop_iterations({}, &*c.scene), static_cast<uint64_t>(steps));
 }
 
 TEST(Glsl, VertexShaderPassesBoth) {

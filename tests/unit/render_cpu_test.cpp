@@ -1,1 +1,82 @@
-// (being written)
+// The renderer's two implementations agree (march.glsl on GL, cpu.cpp over
+// the interpreter): on every example, the same hit mask on at least 99.9% of
+// the pixels, a PSNR of at least 40 dB on the pixels both hit, and total
+// primary-ray steps within 0.1%. The figures are printed per example.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "cpu.h"
+#include "gl_context.h"
+#include "gl_draw.h"
+#include "render_test_util.h"
+#include "shader.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+class GpuRenderParity : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GpuRenderParity, CpuImageMatchesTheShader) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(read_file(GetParam()));
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  render::RenderSettings shaded;
+  render::RenderSettings stats = shaded;
+  stats.view = render::View::Stats;
+  Image gs = gpu_image(s, stats, 160, 90), cs = cpu_image(s, stats, 160, 90);
+  Image gi = gpu_image(s, shaded, 160, 90), ci = cpu_image(s, shaded, 160, 90);
+  ASSERT_EQ(gs.rgba.size(), cs.rgba.size());
+  ASSERT_EQ(gi.rgba.size(), ci.rgba.size());
+  Comparison cmp = compare(gs, cs, gi, ci);
+  render::RenderStats g = render::stats_of(gs.rgba), k = render::stats_of(cs.rgba);
+  double step_diff = std::fabs(double(g.total_steps) - double(k.total_steps)) / std::max<double>(1.0, double(g.total_steps));
+  std::printf("[ parity ] %-18s hit mask agrees on %.3f%% of pixels (%zu hit), PSNR %.1f dB on both-hit pixels, "
+              "steps GPU %llu CPU %llu (%.4f%%)\n",
+              GetParam().stem().c_str(), 100.0 * cmp.mask_agree, g.hit, cmp.psnr,
+              static_cast<unsigned long long>(g.total_steps), static_cast<unsigned long long>(k.total_steps),
+              100.0 * step_diff);
+  EXPECT_GE(cmp.mask_agree, 0.999);
+  EXPECT_GE(cmp.psnr, 40.0);
+  EXPECT_LE(step_diff, 0.001);
+  EXPECT_EQ(g.non_finite, k.non_finite);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GpuRenderParity,
+                         testing::ValuesIn(files_under(std::filesystem::path(source_dir()) / "examples", ".sdf")),
+                         [](const testing::TestParamInfo<std::filesystem::path>& i) { return i.param.stem().string(); });
+
+// Every view and the lighting switches, on one scene: the two agree there
+// too (a view the CPU did not implement as the shader does would show).
+TEST(GpuRenderParity, EveryViewAndSwitch) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(
+      "scene = union(smooth_union(sphere(0.6), translate(box(vec3(0.4)), vec3(0.6, 0.2, 0)), k: 0.2), "
+      "plane(vec3(0, 1, 0), 0.6))\n");
+  ASSERT_TRUE(c.scene);
+  std::vector<render::RenderSettings> cases;
+  for (render::View v : {render::View::Shaded, render::View::Steps, render::View::Normals, render::View::Depth,
+                         render::View::Ao, render::View::Shadow, render::View::Material}) {
+    render::RenderSettings st;
+    st.view = v;
+    cases.push_back(st);
+  }
+  render::RenderSettings off;
+  off.lighting.ao = off.lighting.shadows = off.lighting.specular = off.lighting.fog = false;
+  off.lighting.normal_taps = 4;
+  off.aa = 2;
+  off.march.relax = 1.4;
+  cases.push_back(off);
+  for (const render::RenderSettings& st : cases) {
+    Image g = gpu_image(*c.scene, st, 96, 54), k = cpu_image(*c.scene, st, 96, 54);
+    double p = psnr(g, k);
+    std::printf("[ parity ] view %-8s aa %d: PSNR %.1f dB\n", render::view_name(st.view), st.aa, p);
+    EXPECT_GE(p, 40.0) << render::view_name(st.view);
+  }
+}
+
+}  // namespace
+}  // namespace sdf::test

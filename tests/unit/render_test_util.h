@@ -1,0 +1,86 @@
+// Helpers of the renderer's tests (render_cpu_test.cpp,
+// render_lighting_test.cpp): a scene rendered by the shader on GL and by the
+// CPU renderer under the same settings, and image comparisons.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "cpu.h"
+#include "gl_context.h"
+#include "gl_draw.h"
+#include "shader.h"
+#include "test_util.h"
+
+namespace sdf::test {
+
+inline gl::Context* render_context() {
+  static std::string why;
+  static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
+  return ctx.get();
+}
+
+#define REQUIRE_RENDER_GL() \
+  if (!render_context()) GTEST_SKIP() << "no GL context can be made on this machine"
+
+inline FrameInputs frame_of(const Scene& s, const render::RenderSettings& settings, double time = 0) {
+  FrameInputs in{.time = time};
+  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
+  return in;
+}
+
+inline Image gpu_image(const Scene& s, const render::RenderSettings& settings, int w, int h) {
+  GlslShader frag = emit_fragment(s, render::march_main(settings, s));
+  std::vector<UniformValue> values = host_uniforms(frag.interface, s, frame_of(s, settings));
+  std::string log;
+  auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values},
+                        {.width = w, .height = h}, log);
+  EXPECT_TRUE(img) << log;
+  return img ? *img : Image{};
+}
+
+inline Image cpu_image(const Scene& s, const render::RenderSettings& settings, int w, int h,
+                       render::CpuCounters* counters = nullptr) {
+  auto img = render::render_cpu(s, settings, frame_of(s, settings), {.width = w, .height = h, .counters = counters});
+  EXPECT_TRUE(img);
+  return img ? *img : Image{};
+}
+
+// PSNR over the RGB of the pixels where mask is true (all when empty); 99 dB
+// when they are identical.
+inline double psnr(const Image& a, const Image& b, const std::vector<bool>& mask = {}) {
+  double se = 0;
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < a.rgba.size() && i + 3 < b.rgba.size(); i += 4) {
+    if (!mask.empty() && !mask[i / 4]) continue;
+    for (size_t c = 0; c < 3; ++c) {
+      double d = double(a.rgba[i + c]) - double(b.rgba[i + c]);
+      se += d * d;
+    }
+    n += 3;
+  }
+  if (n == 0 || se == 0) return 99.0;
+  return 10.0 * std::log10(255.0 * 255.0 / (se / double(n)));
+}
+
+struct Comparison {
+  double mask_agree = 0;  // share of pixels whose hit bit agrees
+  double psnr = 0;        // of the shaded images, on the pixels both hit
+};
+
+// gs, cs: stats views; gi, ci: the shaded images.
+inline Comparison compare(const Image& gs, const Image& cs, const Image& gi, const Image& ci) {
+  size_t n = gs.rgba.size() / 4, agree = 0;
+  std::vector<bool> both(n, false);
+  for (size_t i = 0; i < n && i * 4 < cs.rgba.size(); ++i) {
+    bool g = gs.rgba[i * 4 + 2] & render::kPixelHit, c = cs.rgba[i * 4 + 2] & render::kPixelHit;
+    agree += g == c;
+    both[i] = g && c;
+  }
+  return {.mask_agree = n ? double(agree) / double(n) : 0, .psnr = psnr(gi, ci, both)};
+}
+
+}  // namespace sdf::test
