@@ -19,9 +19,9 @@ bool parse_view(const std::string& name, View& out) {
 
 std::vector<Light> default_lights() {
   return {{.kind = Light::Kind::Directional, .direction = {0.6, 0.8, 0.4}, .color = {1.0, 0.95, 0.85},
-           .intensity = 1.1, .softness = 8.0, .shadows = true},
+           .intensity = 0.65, .softness = 8.0, .shadows = true},
           {.kind = Light::Kind::Sky, .direction = {0.0, 1.0, 0.0}, .color = {0.35, 0.50, 0.80},
-           .intensity = 0.45, .softness = 8.0, .shadows = false}};
+           .intensity = 0.3, .softness = 8.0, .shadows = false}};
 }
 
 RenderStats stats_of(const std::vector<uint8_t>& rgba) {
