@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <memory>
 #include <thread>
 
 #include "cpu_steps.h"
@@ -87,7 +89,11 @@ class Worker {
     }
   }
 
-  void tile(int x0, int y0, Image& img);
+  void tile(int x0, int y0, Image& img, int w = kTile, int h = kTile);
+  // After tile(): the first sample of the tile's first pixel, and the
+  // material there.
+  const Sample& first() const { return samples_[0]; }
+  Mat material_of_first();
   uint64_t evals = 0, primary_steps = 0;
 
  private:
@@ -336,6 +342,23 @@ void Worker::colours(const std::vector<uint32_t>& hits) {
   }
 }
 
+Mat Worker::material_of_first() {
+  Mat mat = job_.base;
+  if (job_.mat.results.empty()) return mat;
+  V3 p = v3(m_.eye) + samples_[0].rd * samples_[0].ray.t;
+  std::vector<float> res(job_.mat.results.size());
+  std::vector<float*> outs;
+  for (float& v : res) outs.push_back(&v);
+  mat_.eval_all(&p.x, &p.y, &p.z, 1, outs.data());
+  for (int c = 0; c < 5; ++c) {
+    if (job_.slot[c] < 0) continue;
+    float v = res[static_cast<size_t>(job_.slot[c])];
+    if (c < 3) mat.albedo[c] = v;
+    else (c == 3 ? mat.ks : mat.rough) = v;
+  }
+  return mat;
+}
+
 void Worker::surfaces() {
   std::vector<uint32_t> hits;
   if (job_.b.surface)
@@ -390,15 +413,135 @@ void Worker::write(int x0, int y0, int w, int h, Image& img) {
     }
 }
 
-void Worker::tile(int x0, int y0, Image& img) {
-  int w = std::min(kTile, job_.width - x0), h = std::min(kTile, job_.height - y0);
+void Worker::tile(int x0, int y0, Image& img, int tw, int th) {
+  int w = std::min(tw, job_.width - x0), h = std::min(th, job_.height - y0);
   make_rays(x0, y0, w, h);
   march();
   surfaces();
   write(x0, y0, w, h, img);
 }
 
+// trace_pixel's helpers.
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+std::string vec(V3 v) { return fmt("(%.6g, %.6g, %.6g)", v.x, v.y, v.z); }
+
+// The value of every IR node at one point (float, as the renderer sees it).
+class NodeValues {
+ public:
+  explicit NodeValues(const Scene& s, const FrameInputs& frame) : s_(s) {
+    std::vector<NodeId> all(s.ir.size());
+    for (NodeId i = 0; i < all.size(); ++i) all[i] = i;
+    tape_ = make_tape(s.ir, all);
+    ev_ = std::make_unique<Evaluator<float>>(tape_);
+    ev_->set_time(frame.time);
+    for (size_t i = 0; i < frame.params.size(); ++i) ev_->set_param(i, frame.params[i]);
+    values_.resize(all.size());
+  }
+  void at(V3 p) {
+    std::vector<float*> outs;
+    for (float& v : values_) outs.push_back(&v);
+    ev_->eval_all(&p.x, &p.y, &p.z, 1, outs.data());
+  }
+  // From the distance down through min and max to the operand that gave
+  // their value: "min -> %12 max -> %9", and the node it ends at.
+  NodeId decider(std::string& path) const {
+    NodeId id = s_.distance();
+    for (int guard = 0; guard < 100000; ++guard) {
+      const Node& n = s_.ir.node(id);
+      if (n.op != Op::Min && n.op != Op::Max) break;
+      NodeId next = values_[n.a] == values_[id] ? n.a : n.b;
+      path += std::string(op_info(n.op).name) + " -> %" + std::to_string(next) + " ";
+      id = next;
+    }
+    return id;
+  }
+  std::string describe(NodeId id) const {
+    std::string out = "%" + std::to_string(id) + " " + op_info(s_.ir.node(id).op).name;
+    if (id < s_.node_span.size() && s_.node_span[id].end > s_.node_span[id].begin)
+      out += " at bytes " + std::to_string(s_.node_span[id].begin) + ".." + std::to_string(s_.node_span[id].end);
+    return out;
+  }
+
+ private:
+  const Scene& s_;
+  Tape tape_;
+  std::unique_ptr<Evaluator<float>> ev_;
+  std::vector<float> values_;
+};
+
+// The primary ray's steps, one line each.
+std::string trace_steps(const Job& job, const Sample& first) {
+  NodeValues nodes(job.scene, job.frame);
+  Ray r;
+  r.omega = job.m.relax;
+  V3 eye = v3(job.m.eye);
+  std::string out = "primary ray: eye " + vec(eye) + ", direction " + vec(first.rd) + "\n";
+  for (bool go = true; go;) {
+    V3 p = eye + first.rd * r.t;
+    nodes.at(p);
+    Evaluator<float> ev(job.dist);
+    ev.set_time(job.frame.time);
+    for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
+    float d = ev.eval_one(p.x, p.y, p.z);
+    float t = r.t;
+    go = march_step(r, d, job.m, job.settings.march.max_steps);
+    std::string path;
+    NodeId id = nodes.decider(path);
+    out += fmt("  step %3.0f  t %-12.7g d %-13.7g", r.steps, t, d) + path + "decided by " + nodes.describe(id) + "\n";
+  }
+  march_finish(r, job.m);
+  out += fmt("  %.0f steps, t %.7g:", r.steps, r.t);
+  const std::pair<int, const char*> classes[] = {{kPixelHit, "hit"}, {kPixelOutOfSteps, "out of steps"},
+      {kPixelOvershoot, "overshoot"}, {kPixelNonFinite, "NaN distance"}, {kPixelInside, "inside a solid"}};
+  bool any = false;
+  for (auto [bit, name] : classes)
+    if (r.cls & bit) out += std::string(" ") + name, any = true;
+  return out + (any ? "\n" : " miss (sky)\n");
+}
+
 }  // namespace
+
+std::string trace_pixel(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int width,
+                        int height, int x, int y) {
+  if (x < 0 || y < 0 || x >= width || y >= height) return "pixel outside the image\n";
+  RenderSettings st = settings;
+  if (st.view == View::Stats) st.view = View::Shaded;
+  Job job = make_job(scene, st, frame, width, height);
+  Image img{width, height, std::vector<uint8_t>(static_cast<size_t>(width) * static_cast<size_t>(height) * 4)};
+  Worker worker(job);
+  worker.tile(x, y, img, 1, 1);
+  const Sample& s = worker.first();
+  std::string out = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") of " + std::to_string(width) + "x" +
+                    std::to_string(height) + ", its first sample:\n" + trace_steps(job, s);
+  if (s.ray.cls & kPixelHit) {
+    V3 p = v3(job.m.eye) + s.rd * s.ray.t;
+    Mat mat = worker.material_of_first();
+    out += "hit point " + vec(p) + "\nnormal " + vec(s.s.n) + (job.b.bump ? ", bumped " + vec(s.s.ns) : "") + "\n";
+    out += "material: albedo " + vec(mat.albedo) + fmt(", specular %.4g, roughness %.4g\n", mat.ks, mat.rough);
+    out += fmt("ambient occlusion %.4f\n", s.s.ao) + (job.b.ao_samples ? "" : "(AO off)\n");
+    Terms terms;
+    float shadow;
+    shade(p, s.rd, s.ray.t, s.s, mat, job.m, st.lighting.specular, st.lighting.fog, shadow, &terms);
+    for (size_t i = 0; i < job.m.lights.size(); ++i) {
+      const ShaderLight& l = job.m.lights[i];
+      const char* kind = l.info[0] == 2.0f ? "sky" : l.info[0] == 1.0f ? "point" : "directional";
+      out += "light " + std::to_string(i) + " (" + kind + "): " +
+             (l.info[0] == 2.0f ? fmt("hemisphere term %.4f (times AO)\n", terms.dif[i])
+                                : fmt("diffuse %.4f, shadow %.4f\n", terms.dif[i], s.s.sh[i]));
+    }
+    out += "diffuse light " + vec(terms.lin) + ", specular " + vec(terms.spe) + "\n";
+    float fog = st.lighting.fog ? 1.0f - std::exp(-job.m.fog_density * s.ray.t * s.ray.t) : 0.0f;
+    out += fmt("fog %.4f\n", fog);
+  }
+  const uint8_t* px = &img.rgba[(static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 4];
+  out += fmt("final colour (%.0f, %.0f, %.0f)", px[0], px[1], px[2]) + " in the " + view_name(st.view) + " view";
+  if (st.aa > 1) out += " (all " + std::to_string(st.aa * st.aa) + " samples)";
+  return out + "\n";
+}
 
 std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
                                 const CpuOptions& o) {

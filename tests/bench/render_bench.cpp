@@ -4,8 +4,14 @@
 // the GL context the runtime picks (llvmpipe where there is no GPU). The
 // first render of a shader includes the driver's compile; the figure given is
 // the median of --runs renders after it (the cold one is given apart).
+// The second table sets the two backends of the renderer side by side at
+// --size (default 640x360), default settings: GL ms per frame, the CPU
+// backend's (render_cpu, every core) and their ratio, measured in the same
+// run, mean and maximum steps per primary ray (the stats view) and field
+// evaluations per pixel (the CPU backend's count: primary steps, normal
+// taps, AO samples, shadow steps).
 //
-//   build/tests/sdfc_render_bench [--runs R] [EXAMPLE...]
+//   build/tests/sdfc_render_bench [--runs R] [--table front|backends|all] [--size WxH] [EXAMPLE...]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "compile.h"
@@ -22,6 +29,7 @@
 #include "glsl_validate.h"
 #include "gl_draw.h"
 #include "host_uniforms.h"
+#include "cpu.h"
 #include "shader.h"
 
 namespace {
@@ -35,12 +43,60 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+// GL against the CPU backend on one example, one table row.
+void backends_row(const sdf::gl::Context& ctx, const std::string& name, const std::string& text, int runs, int w, int h) {
+  sdf::Compilation c = sdf::compile(name + ".sdf", text);
+  if (!c.scene) {
+    std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
+    std::exit(1);
+  }
+  const sdf::Scene& s = *c.scene;
+  sdf::render::RenderSettings shaded, stats;
+  stats.view = sdf::render::View::Stats;
+  auto frame = [&](const sdf::render::RenderSettings& st) {
+    sdf::FrameInputs in{.setting = [st](const sdf::UniformDecl& d) { return sdf::render::setting_value(st, d); }};
+    for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
+    return in;
+  };
+  auto gl_render = [&](const sdf::render::RenderSettings& st) {
+    sdf::GlslShader frag = sdf::emit_fragment(s, sdf::render::march_main(st, s));
+    std::vector<sdf::UniformValue> u = sdf::host_uniforms(frag.interface, s, frame(st));
+    std::string log;
+    auto img = sdf::gl::render(ctx, sdf::emit_vertex(), {frag.source, frag.interface, u}, {.width = w, .height = h}, log);
+    if (!img) {
+      std::fprintf(stderr, "sdfc_render_bench: %s: %s\n", name.c_str(), log.c_str());
+      std::exit(1);
+    }
+    return *img;
+  };
+  sdf::render::RenderStats st = sdf::render::stats_of(gl_render(stats).rgba);
+  gl_render(shaded);  // the driver's compile
+  std::vector<double> gl_ms, cpu_ms;
+  sdf::render::CpuCounters counters;
+  sdf::FrameInputs in = frame(shaded);
+  for (int r = 0; r < runs; ++r) {
+    auto t0 = Clock::now();
+    gl_render(shaded);
+    gl_ms.push_back(ms_since(t0));
+    t0 = Clock::now();
+    sdf::render::render_cpu(s, shaded, in, {.width = w, .height = h, .counters = &counters});
+    cpu_ms.push_back(ms_since(t0));
+  }
+  double g = median(gl_ms), k = median(cpu_ms), px = double(w) * double(h);
+  std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %d | %.1f |\n", name.c_str(), g, k, k / g, double(st.total_steps) / px,
+              st.max_steps, double(counters.field_evals) / px);
+  std::fflush(stdout);
+}
+
 int main(int argc, char** argv) {
-  int runs = 5;
+  int runs = 5, bw = 640, bh = 360;
+  std::string table = "all";
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--table" && i + 1 < argc) table = argv[++i];
+    else if (a == "--size" && i + 1 < argc && std::sscanf(argv[i + 1], "%dx%d", &bw, &bh) == 2) ++i;
     else names.push_back(a);
   }
   namespace fs = std::filesystem;
@@ -56,7 +112,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sdfc_render_bench: no GL context: %s\n", why.c_str());
     return 3;
   }
-  std::printf("sdfc_render_bench: %s; medians of %d runs\n\n", ctx->describe().c_str(), runs);
+  std::printf("sdfc_render_bench: %s; %u hardware threads; medians of %d runs\n\n", ctx->describe().c_str(),
+              std::thread::hardware_concurrency(), runs);
+  auto read = [&](const std::string& name) {
+    std::ifstream f(dir / (name + ".sdf"));
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  if (table == "backends" || table == "all") {
+    std::printf("Backends at %dx%d, default settings:\n\n", bw, bh);
+    std::printf("| example | GL ms | CPU ms | CPU / GL | mean steps | max steps | field evals / pixel |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
+    for (const std::string& name : names) backends_row(*ctx, name, read(name), runs, bw, bh);
+    std::printf("\n");
+  }
+  if (table != "front" && table != "all") return 0;
   std::printf("| example | text -> validated GLSL ms | shader bytes | 640x360 ms (cold) | 640x360 ms | 1280x720 ms |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   std::string vert = sdf::emit_vertex();

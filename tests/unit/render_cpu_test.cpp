@@ -78,5 +78,48 @@ TEST(GpuRenderParity, EveryViewAndSwitch) {
   }
 }
 
+// trace_pixel replays a pixel: its steps end as the render's did, name the
+// union's operand that decided the distance, and give the pixel's colour.
+TEST(RenderTrace, ExplainsAPixel) {
+  std::string text = "scene = union(sphere(0.6), plane(vec3(0, 1, 0), 0.6))\n";
+  Compilation c = compile_ok(text);
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  render::RenderSettings st;
+  Image img = cpu_image(s, st, 64, 36);
+  render::RenderSettings stats = st;
+  stats.view = render::View::Stats;
+  Image si = cpu_image(s, stats, 64, 36);
+  auto trace = [&](int x, int y) { return render::trace_pixel(s, st, frame_of(s, st), 64, 36, x, y); };
+  std::string centre = trace(32, 18), floor = trace(32, 34), sky = trace(32, 1);
+  std::printf("%s", centre.c_str());
+  for (const std::string* t : {&centre, &floor}) {
+    EXPECT_NE(t->find(" hit"), std::string::npos) << *t;
+    EXPECT_NE(t->find("decided by"), std::string::npos) << *t;
+    EXPECT_NE(t->find("normal ("), std::string::npos) << *t;
+    EXPECT_NE(t->find("light 0 (directional): diffuse"), std::string::npos) << *t;
+    EXPECT_NE(t->find("ambient occlusion"), std::string::npos) << *t;
+    EXPECT_NE(t->find("fog"), std::string::npos) << *t;
+  }
+  EXPECT_NE(sky.find("miss (sky)"), std::string::npos) << sky;
+  // the steps printed are the stats view's count for that pixel
+  size_t px = (18 * 64 + 32) * 4;
+  int steps = si.rgba[px] | (si.rgba[px + 1] << 8);
+  EXPECT_NE(centre.find("  " + std::to_string(steps) + " steps"), std::string::npos) << steps << "\n" << centre;
+  char colour[64];
+  std::snprintf(colour, sizeof colour, "final colour (%d, %d, %d)", img.rgba[px], img.rgba[px + 1], img.rgba[px + 2]);
+  EXPECT_NE(centre.find(colour), std::string::npos) << colour << "\n" << centre;
+  // the last step's deciding node is the sphere's for the centre, the plane's for the floor: different nodes,
+  // each with a span in the text
+  auto last_decider = [](const std::string& t) {
+    size_t at = t.rfind("decided by ");
+    return t.substr(at, t.find('\n', at) - at);
+  };
+  EXPECT_NE(last_decider(centre), last_decider(floor));
+  EXPECT_NE(last_decider(centre).find("at bytes"), std::string::npos) << last_decider(centre);
+  EXPECT_NE(centre.find("min -> %"), std::string::npos);
+  EXPECT_EQ(trace(64, 0), "pixel outside the image\n");
+}
+
 }  // namespace
 }  // namespace sdf::test
