@@ -78,6 +78,24 @@ TEST(GpuRenderParity, EveryViewAndSwitch) {
   }
 }
 
+TEST(RenderCpu, ACancelledRenderReturnsNothing) {
+  Compilation c = compile_ok("scene = sphere(1)\n");
+  ASSERT_TRUE(c.scene);
+  Cancel cancel;
+  cancel.requested = 2;
+  render::RenderSettings st;
+  EXPECT_FALSE(render::render_cpu(*c.scene, st, frame_of(*c.scene, st), {.width = 64, .height = 64, .cancel = &cancel}));
+  EXPECT_EQ(cancel.armed.load(), 0);
+  cancel.requested = 0;
+  render::CpuCounters counters;
+  auto img = render::render_cpu(*c.scene, st, frame_of(*c.scene, st),
+                                {.width = 64, .height = 64, .threads = 1, .counters = &counters});
+  ASSERT_TRUE(img);
+  EXPECT_EQ(img->rgba.size(), 64u * 64u * 4u);
+  EXPECT_GE(counters.field_evals, counters.primary_steps);
+  EXPECT_GE(counters.primary_steps, 64u * 64u);
+}
+
 // trace_pixel replays a pixel: its steps end as the render's did, name the
 // union's operand that decided the distance, and give the pixel's colour.
 TEST(RenderTrace, ExplainsAPixel) {

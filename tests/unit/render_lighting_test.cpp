@@ -160,6 +160,28 @@ TEST(GpuViews, StepsViewMarksOvershootOfATooStrongTwistAndNoneWithACorrectStepSc
   }
 }
 
+// Over-relaxation (Keinert et al.): fewer steps on a true distance, the same
+// surface, no overshoot (a relaxed step that lands inside falls back).
+TEST(GpuViews, OverRelaxationSavesStepsAndKeepsTheSurface) {
+  REQUIRE_RENDER_GL();
+  Scene s = scene_of("scene = union(smooth_union(sphere(0.6), translate(box(vec3(0.4)), vec3(0.6, 0.2, 0)), k: 0.2), "
+                     "plane(vec3(0, 1, 0), 0.6))\n");
+  render::RenderSettings plain, relaxed;
+  plain.view = relaxed.view = render::View::Stats;
+  relaxed.march.relax = 1.5;
+  Image a = gpu_image(s, plain, kW, kH), b = gpu_image(s, relaxed, kW, kH);
+  render::RenderStats p = render::stats_of(a.rgba), r = render::stats_of(b.rgba);
+  size_t agree = 0;
+  for (size_t i = 0; i < a.rgba.size() / 4; ++i) agree += (a.rgba[i * 4 + 2] & 1) == (b.rgba[i * 4 + 2] & 1);
+  std::printf("[ views ] relax 1.5: %llu steps against %llu, hit masks agree on %zu of %zu pixels\n",
+              static_cast<unsigned long long>(r.total_steps), static_cast<unsigned long long>(p.total_steps), agree,
+              p.pixels);
+  EXPECT_LT(r.total_steps, p.total_steps);
+  EXPECT_EQ(r.overshoot, 0u);
+  EXPECT_GE(double(agree), 0.995 * double(p.pixels));
+  EXPECT_EQ(r.total_steps, render::stats_of(cpu_image(s, relaxed, kW, kH).rgba).total_steps);
+}
+
 TEST(GpuViews, StepsViewHasALegendAlongTheBottom) {
   REQUIRE_RENDER_GL();
   Scene s = scene_of(kBoxOnPlane);
