@@ -70,6 +70,14 @@ TEST(GpuRenderParity, EveryViewAndSwitch) {
   off.aa = 2;
   off.march.relax = 1.4;
   cases.push_back(off);
+  render::RenderSettings lights;  // two shadow casters, one of them a point light, and a sky
+  lights.lights = {{.kind = render::Light::Kind::Point, .position = {1.5, 2.0, 1.0}, .color = {1, 0.8, 0.6}, .softness = 16},
+                   {.kind = render::Light::Kind::Directional, .direction = {-0.5, 0.6, 0.3}, .intensity = 0.5},
+                   {.kind = render::Light::Kind::Sky, .direction = {0, 1, 0}, .intensity = 0.3}};
+  cases.push_back(lights);
+  render::RenderSettings shadow_view = lights;
+  shadow_view.view = render::View::Shadow;
+  cases.push_back(shadow_view);
   for (const render::RenderSettings& st : cases) {
     Image g = gpu_image(*c.scene, st, 96, 54), k = cpu_image(*c.scene, st, 96, 54);
     double p = psnr(g, k);
