@@ -387,8 +387,9 @@ void Worker::write(int x0, int y0, int w, int h, Image& img) {
       float fx = static_cast<float>(x0 + x) + 0.5f, fy = static_cast<float>(job_.height - 1 - (y0 + y)) + 0.5f;
       V3 col;
       bool bad = false;
-      if (st.view == View::Steps && fy < gmax(2.0f, std::floor(H / 16.0f))) {
-        col = heat((fx - 0.5f) / gmax(W - 1.0f, 1.0f));
+      float hs = gmax(2.0f, std::floor(H / 16.0f));
+      if (st.view == View::Steps && fy < hs) {
+        col = legend(fx, fy, hs, W, st.march.max_steps);
       } else {
         for (int i = 0; i < n; ++i) {
           col = col + s[i].col;

@@ -183,6 +183,32 @@ inline V3 heat(float f) {
   return mix(c, d, f - 2.0f);
 }
 
+inline bool glyph(int d, int gx, int gy) {
+  constexpr int font[10] = {0x7B6F, 0x749A, 0x73E7, 0x79E7, 0x49ED, 0x79CF, 0x7BCF, 0x4927, 0x7BEF, 0x79EF};
+  return ((font[d] >> (gy * 3 + gx)) & 1) != 0;
+}
+
+inline int digits(int n) { return n >= 10000 ? 5 : n >= 1000 ? 4 : n >= 100 ? 3 : n >= 10 ? 2 : 1; }
+
+inline bool label(int n, int x0, int x, int y, int sc) {
+  int cx = x - x0, len = digits(n);
+  if (cx < 0 || y < sc || y >= 6 * sc) return false;
+  int ci = cx / (4 * sc);
+  int gx = (cx - ci * 4 * sc) / sc;
+  if (ci >= len || gx >= 3) return false;
+  int e = len - 1 - ci;
+  int p = e == 0 ? 1 : e == 1 ? 10 : e == 2 ? 100 : e == 3 ? 1000 : 10000;
+  return glyph((n / p) % 10, gx, y / sc - 1);
+}
+
+inline V3 legend(float fx, float fy, float hs, float W, int max_steps) {
+  int sc = static_cast<int>(hs) / 7, x = static_cast<int>(fx), y = static_cast<int>(hs) - 1 - static_cast<int>(fy);
+  int w = static_cast<int>(W), n = max_steps;
+  int right = w - sc - (digits(n) * 4 - 1) * sc;
+  if (sc > 0 && (label(0, sc, x, y, sc) || label(n, right, x, y, sc))) return {0.85f, 0.85f, 0.85f};
+  return heat((fx - 0.5f) / gmax(W - 1.0f, 1.0f));
+}
+
 inline float exact_grey(float v) { return v >= 1.0f ? 1.0f : gmin(v, 254.0f / 255.0f); }
 
 }  // namespace sdf::render::steps

@@ -55,8 +55,9 @@
 //     t^2). A miss is the sky: mix(horizon, sky, clamp(0.5 rd.y + 0.5, 0, 1)).
 //     Shaded and material views are gamma encoded (pow(c, 1 / gamma)).
 //  8. Views (SDF_VIEW): shaded; steps (a heat map of steps / max steps,
-//     overshoot in white, a legend strip along the bottom mapping 0 at the
-//     left to SDF_MAX_STEPS at the right); normals (n * 0.5 + 0.5); depth
+//     overshoot in white, a legend strip along the bottom, 1/16 of the
+//     height, mapping 0 at the left to SDF_MAX_STEPS at the right and
+//     labelled with both numbers where it has room); normals (n * 0.5 + 0.5); depth
 //     (1 - t / far, sky black); ao and shadow (grey: exactly 1 is white,
 //     anything less at most 254/255; sky black); material (albedo); stats
 //     (the first sample's primary ray: R, G the step count's low and high
@@ -302,6 +303,39 @@ vec3 sdf_heat(float f) {
   return sdf_mix(vec3(1.0, 1.0, 0.0), vec3(1.0, 0.0, 0.0), f - 2.0);
 }
 
+// The legend's labels: digits of a 3 x 5 pixel font (bit row * 3 + column,
+// row 0 at the top), scaled by sc, one column of space between digits.
+bool sdf_glyph(int d, int gx, int gy) {
+  const int font[10] = int[10](0x7B6F, 0x749A, 0x73E7, 0x79E7, 0x49ED, 0x79CF, 0x7BCF, 0x4927, 0x7BEF, 0x79EF);
+  return ((font[d] >> (gy * 3 + gx)) & 1) != 0;
+}
+
+int sdf_digits(int n) { return n >= 10000 ? 5 : n >= 1000 ? 4 : n >= 100 ? 3 : n >= 10 ? 2 : 1; }
+
+// Whether pixel (x, y) (y from the strip's top) is ink of the number n
+// written from column x0 at scale sc, one row of margin above.
+bool sdf_label(int n, int x0, int x, int y, int sc) {
+  int cx = x - x0, len = sdf_digits(n);
+  if (cx < 0 || y < sc || y >= 6 * sc) return false;
+  int ci = cx / (4 * sc);
+  int gx = (cx - ci * 4 * sc) / sc;
+  if (ci >= len || gx >= 3) return false;
+  int e = len - 1 - ci;
+  int p = e == 0 ? 1 : e == 1 ? 10 : e == 2 ? 100 : e == 3 ? 1000 : 10000;
+  return sdf_glyph((n / p) % 10, gx, y / sc - 1);
+}
+
+// The steps view's legend strip along the bottom (hs rows): the heat map
+// from 0 steps at the left to SDF_MAX_STEPS at the right, labelled with
+// both numbers in light grey when the strip has room (7 rows or more).
+vec3 sdf_legend(vec2 fc, float hs) {
+  int sc = int(hs) / 7, x = int(fc.x), y = int(hs) - 1 - int(fc.y);
+  int w = int(iResolution.x), n = SDF_MAX_STEPS;
+  int right = w - sc - (sdf_digits(n) * 4 - 1) * sc;
+  if (sc > 0 && (sdf_label(0, sc, x, y, sc) || sdf_label(n, right, x, y, sc))) return vec3(0.85);
+  return sdf_heat((fc.x - 0.5) / max(iResolution.x - 1.0, 1.0));
+}
+
 // The ao and shadow views: 1 exactly is white, anything less is not.
 float sdf_exact_grey(float v) { return v >= 1.0 ? 1.0 : min(v, 254.0 / 255.0); }
 
@@ -349,8 +383,9 @@ vec3 sdf_sample(vec2 fc, out SdfRay ray, out bool bad) {
 void main() {
 #if SDF_VIEW == SDF_VIEW_STEPS
   // The legend: the heat map's range, 0 steps at the left to SDF_MAX_STEPS.
-  if (gl_FragCoord.y < max(2.0, floor(iResolution.y / 16.0))) {
-    fragColor = vec4(sdf_heat((gl_FragCoord.x - 0.5) / max(iResolution.x - 1.0, 1.0)), 1.0);
+  float hs = max(2.0, floor(iResolution.y / 16.0));
+  if (gl_FragCoord.y < hs) {
+    fragColor = vec4(sdf_legend(gl_FragCoord.xy, hs), 1.0);
     return;
   }
 #endif

@@ -201,6 +201,25 @@ TEST(GpuViews, StepsViewHasALegendAlongTheBottom) {
     EXPECT_EQ(g.rgba[bottom * 4 + 2], g.rgba[above * 4 + 2]);
   }
   EXPECT_GE(psnr(g, cpu_image(s, st, kW, kH)), 40.0);
+  // with room (a strip of 9 rows at 144), "0" at the left and "192" at the
+  // right in light grey, the same on both backends
+  Image big = gpu_image(s, st, 256, 144), cbig = cpu_image(s, st, 256, 144);
+  size_t left_ink = 0, right_ink = 0, strip_diff = 0;
+  for (size_t y = 144 - 9; y < 144; ++y)
+    for (size_t x = 0; x < 256; ++x) {
+      const uint8_t* q = &big.rgba[(y * 256 + x) * 4];
+      bool ink = q[0] == 217 && q[1] == 217 && q[2] == 217;
+      (x < 8 ? left_ink : right_ink) += ink && (x < 8 || x >= 256 - 16);
+      for (size_t k = 0; k < 3; ++k) strip_diff += std::abs(int(q[k]) - int(cbig.rgba[(y * 256 + x) * 4 + k])) > 1;
+      if (ink) {
+        EXPECT_TRUE(same_pixel(big, cbig, y * 256 + x));
+      }
+    }
+  EXPECT_EQ(left_ink, 12u) << "the glyph of 0 has 12 pixels";
+  EXPECT_EQ(right_ink, 8u + 12u + 11u) << "the glyphs of 1, 9 and 2";
+  // the ink is integer arithmetic, the same bits; the ramp's colours may
+  // differ by a rounding (the driver may divide as x * (1 / y))
+  EXPECT_LE(strip_diff, 256u * 9u / 50u);
 }
 
 TEST(GpuViews, InsideASolidIsClassified) {
