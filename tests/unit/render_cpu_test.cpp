@@ -24,9 +24,16 @@ TEST_P(GpuRenderParity, CpuImageMatchesTheShader) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
   const Scene& s = *c.scene;
+  // The default camera, moved towards its target until a fifth of the
+  // pixels hit: the examples' scales differ (framing.h frames a scene for
+  // the driver; this test does not depend on it).
   render::RenderSettings shaded;
   render::RenderSettings stats = shaded;
   stats.view = render::View::Stats;
+  for (int k = 0; k < 4 && render::stats_of(cpu_image(s, stats, 40, 24).rgba).hit < 40 * 24 / 5; ++k) {
+    for (int i = 0; i < 3; ++i) shaded.camera.eye[size_t(i)] *= 0.5;
+    stats.camera = shaded.camera;
+  }
   Image gs = gpu_image(s, stats, 160, 90), cs = cpu_image(s, stats, 160, 90);
   Image gi = gpu_image(s, shaded, 160, 90), ci = cpu_image(s, shaded, 160, 90);
   ASSERT_EQ(gs.rgba.size(), cs.rgba.size());
