@@ -126,7 +126,7 @@ class Worker {
 
 // Step 1: the rays of a tile, sample i of pixel (x, y) at samples_[(y * w + x) * samples + i].
 void Worker::make_rays(int x0, int y0, int w, int h) {
-  int n = job_.b.samples, aa = job_.settings.aa;
+  int n = job_.b.samples, aa = std::max(1, job_.settings.aa);
   float W = static_cast<float>(job_.width), H = static_cast<float>(job_.height);
   samples_.assign(static_cast<size_t>(w * h * n), Sample{});
   size_t k = 0;
@@ -149,7 +149,7 @@ void Worker::march() {
   std::vector<uint32_t> active(samples_.size());
   for (uint32_t i = 0; i < active.size(); ++i) active[i] = i;
   V3 eye = v3(m_.eye);
-  int max_steps = job_.settings.march.max_steps;
+  int max_steps = std::max(1, job_.settings.march.max_steps);
   while (!active.empty()) {
     pts_.resize(active.size());
     for (size_t i = 0; i < active.size(); ++i) {
@@ -288,7 +288,7 @@ V3 Worker::sample_colour(Sample& s, const Mat* mat) {
   switch (job_.settings.view) {
     case View::Steps:
       if (r.cls & kPixelOvershoot) return {1.0f, 1.0f, 1.0f};
-      return heat(static_cast<float>(r.steps) / static_cast<float>(job_.settings.march.max_steps));
+      return heat(static_cast<float>(r.steps) / static_cast<float>(std::max(1, job_.settings.march.max_steps)));
     case View::Depth: {
       float v = hit ? 1.0f - r.t / m_.far : 0.0f;
       return {v, v, v};
@@ -389,7 +389,7 @@ void Worker::write(int x0, int y0, int w, int h, Image& img) {
       bool bad = false;
       float hs = gmax(2.0f, std::floor(H / 16.0f));
       if (st.view == View::Steps && fy < hs) {
-        col = legend(fx, fy, hs, W, st.march.max_steps);
+        col = legend(fx, fy, hs, W, std::max(1, st.march.max_steps));
       } else {
         for (int i = 0; i < n; ++i) {
           col = col + s[i].col;
@@ -489,7 +489,7 @@ std::string trace_steps(const Job& job, const Sample& first) {
     for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
     float d = ev.eval_one(p.x, p.y, p.z);
     float t = r.t;
-    go = march_step(r, d, job.m, job.settings.march.max_steps);
+    go = march_step(r, d, job.m, std::max(1, job.settings.march.max_steps));
     std::string path;
     NodeId id = nodes.decider(path);
     out += fmt("  step %3.0f  t %-12.7g d %-13.7g", r.steps, t, d) + path + "decided by " + nodes.describe(id) + "\n";
@@ -545,7 +545,9 @@ std::string trace_pixel(const Scene& scene, const RenderSettings& settings, cons
 }
 
 std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
-                                const CpuOptions& o) {
+                                const CpuOptions& opt) {
+  CpuOptions o = opt;
+  o.width = std::max(0, o.width), o.height = std::max(0, o.height);
   Job job = make_job(scene, settings, frame, o.width, o.height);
   Image img{o.width, o.height, std::vector<uint8_t>(static_cast<size_t>(o.width) * static_cast<size_t>(o.height) * 4)};
   int tiles_x = (o.width + kTile - 1) / kTile, tiles_y = (o.height + kTile - 1) / kTile;

@@ -113,6 +113,13 @@ struct RenderSettings {
   std::vector<Light> effective_lights() const { return lights.empty() ? default_lights() : lights; }
 };
 
+// The first setting out of its range, as "aa must be from 1 to 8, got 0"
+// (named as in settings.h), or "" when every setting is usable. Both
+// backends clamp what they cannot draw (aa and max_steps to at least 1,
+// normal_taps to 4 or 6) rather than fail, so a caller that skips this
+// check gets a picture, not a crash.
+std::string check_settings(const RenderSettings& settings);
+
 // The stats view encodes, per pixel, the primary ray of the pixel's first
 // sample: R and G the step count (low byte, high byte), B the class bits
 // below, A 255. Both backends write it; the render report reads it.

@@ -43,12 +43,12 @@ constexpr const char* kViewDefines[] = {"SDF_VIEW_SHADED", "SDF_VIEW_STEPS",  "S
 std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
   LoopBounds b = loop_bounds(s, scene);
   MaterialRoots m = scene ? material_roots(*scene) : MaterialRoots{};
-  std::vector<std::string> d = {"SDF_MAX_STEPS " + std::to_string(s.march.max_steps),
+  std::vector<std::string> d = {"SDF_MAX_STEPS " + std::to_string(std::max(1, s.march.max_steps)),
                                 "SDF_NAN_COLOR " + glsl_vec3(kNanColor)};
   for (int v = 0; v < static_cast<int>(std::size(kViewDefines)); ++v)
     d.push_back(std::string(kViewDefines[v]) + " " + std::to_string(v));
   d.push_back("SDF_VIEW " + std::to_string(static_cast<int>(s.view)));
-  d.push_back("SDF_AA " + std::to_string(s.aa));
+  d.push_back("SDF_AA " + std::to_string(std::max(1, s.aa)));
   d.push_back("SDF_SAMPLES " + std::to_string(b.samples));
   d.push_back("SDF_NORMAL_TAPS " + std::to_string(b.normal_taps));
   d.push_back("SDF_AO_SAMPLES " + std::to_string(b.ao_samples));
@@ -157,11 +157,12 @@ MaterialRoots material_roots(const Scene& scene) {
 
 LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   LoopBounds b;
-  b.samples = s.view == View::Stats ? 1 : s.aa * s.aa;
+  int aa = std::max(1, s.aa);
+  b.samples = s.view == View::Stats ? 1 : aa * aa;
   b.surface = s.view != View::Steps && s.view != View::Depth && s.view != View::Stats;
   b.normal_taps = s.lighting.normal_taps == 4 ? 4 : 6;
-  b.ao_samples = s.lighting.ao ? s.lighting.ao_samples : 0;
-  b.shadow_steps = s.lighting.shadows ? s.lighting.shadow_steps : 0;
+  b.ao_samples = s.lighting.ao ? std::max(0, s.lighting.ao_samples) : 0;
+  b.shadow_steps = s.lighting.shadows ? std::max(0, s.lighting.shadow_steps) : 0;
   for (const ShaderLight& l : march_values(s).lights) {
     ++b.lights;
     b.shadow_lights += l.info[2] > 0;
@@ -172,7 +173,7 @@ LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
 
 uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
   LoopBounds b = loop_bounds(s, scene);
-  uint64_t per_sample = static_cast<uint64_t>(s.march.max_steps);
+  uint64_t per_sample = static_cast<uint64_t>(std::max(1, s.march.max_steps));
   if (b.surface) {
     // the secondary loop, the bump's taps, and the light loops: the
     // shadows' initialisation, the search for the next shadow, the shading

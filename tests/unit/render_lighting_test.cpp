@@ -360,6 +360,30 @@ TEST(LoopBudget, WorstCaseIterationsFollowTheSettings) {
   EXPECT_NE(sh.source.find("#define SDF_SECONDARY 43"), std::string::npos);
 }
 
+TEST(RenderSettingsCheck, NamesTheFirstSettingOutOfRangeAndTheBackendsClampIt) {
+  EXPECT_EQ(render::check_settings({}), "");
+  render::RenderSettings st;
+  st.aa = 0;
+  EXPECT_EQ(render::check_settings(st), "aa must be from 1 to 8, got 0");
+  render::RenderSettings taps;
+  taps.lighting.normal_taps = 5;
+  EXPECT_EQ(render::check_settings(taps), "lighting.normal_taps must be 4 or 6, got 5");
+  render::RenderSettings relax;
+  relax.march.relax = 2.5;
+  EXPECT_EQ(render::check_settings(relax), "march.relax must be from 1 to 1.99, got 2.5");
+  render::RenderSettings steps;
+  steps.march.max_steps = -3;
+  EXPECT_NE(render::check_settings(steps).find("march.max_steps"), std::string::npos);
+  // unchecked, the CPU renderer draws what aa = 1 and one step draw
+  Scene s = scene_of(kBoxOnPlane);
+  render::RenderSettings one;
+  one.march.max_steps = 1;
+  EXPECT_EQ(cpu_image(s, st, 16, 9).rgba, cpu_image(s, render::RenderSettings{}, 16, 9).rgba);
+  EXPECT_EQ(cpu_image(s, steps, 16, 9).rgba, cpu_image(s, one, 16, 9).rgba);
+  EXPECT_EQ(render::loop_iterations(st, &s), render::loop_iterations({}, &s));
+  EXPECT_TRUE(render::render_cpu(s, st, frame_of(s, st), {.width = -4, .height = 3}));
+}
+
 // Small renders, bit-exact on llvmpipe (tests/golden/images/NAME.rgba, raw
 // RGBA8, top row first); elsewhere within 30 dB. SDFC_UPDATE_GOLDEN=1
 // rewrites them.
