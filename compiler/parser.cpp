@@ -233,7 +233,8 @@ class Parser {
       case Tok::KwLight: return light_block();
       case Tok::KwMaterial: return material_block();
       case Tok::KwBackground: return background_block();
-      default: return render_block();
+      case Tok::KwRender: return render_block();
+      default: error_here(std::string("expected a camera, light, material, background or render block, found ") + tok_name(peek().kind));
     }
   }
   ast::Stmt block_head() {
