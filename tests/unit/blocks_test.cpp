@@ -5,7 +5,10 @@
 // paints nothing has no material roots, and the IR dump shows every root.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "blocks.h"
+#include "glsl_validate.h"
 #include "ir_dump.h"
 #include "settings.h"
 #include "tape.h"
@@ -279,6 +282,67 @@ TEST(IrDump, SceneDumpAddsOneLinePerFurtherRoot) {
   EXPECT_EQ(text.substr(base.size()), "root camera.eye %" + std::to_string(eye.nodes[0]) + " %" +
                                           std::to_string(eye.nodes[1]) + " %" + std::to_string(eye.nodes[2]) +
                                           "\nroot render.steps %" + std::to_string(steps.nodes[0]) + "\n");
+}
+
+// Bad input in blocks is a located error, never a crash: every truncation
+// of every block and material case (the sanitizer builds run this too).
+TEST(Blocks, EveryTruncationOfEveryBlockCase) {
+  int files = 0;
+  for (const char* dir : {"/tests/lang/blocks", "/tests/lang/materials"})
+    for (const auto& path : files_under(source_dir() + dir, ".sdf")) {
+      ++files;
+      std::string text = read_file(path);
+      for (size_t n = 0; n < text.size(); n += 3) {
+        Compilation c = compile("cut.sdf", text.substr(0, n));
+        if (!c.diags.has_errors()) {
+          EXPECT_TRUE(c.scene) << path << " cut at " << n;
+        }
+        for (const Diagnostic& d : c.diags.all()) {
+          EXPECT_LE(d.span.end, c.source->text().size() + 1) << path << " cut at " << n;
+          (void)render_diagnostic(*c.source, d, false);
+        }
+      }
+    }
+  EXPECT_GE(files, 20);
+}
+
+// The backends take every root the blocks make: the render shader of a
+// scene with every block and painted materials passes glslang, and the host
+// computes each per-frame root at the frame's time.
+TEST(Blocks, ShaderAndHostTakeEveryRoot) {
+  Compilation c = compile_ok(R"(
+param k = 1 in [0.5, 2]
+camera { eye = vec3(0, 1, -3 - t); fov = 40 * k }
+light { direction = vec3(1, 1, 0) }
+light { position = vec3(0, 4, 0); intensity = k }
+background { sky = 0.2 }
+render { steps = 64 }
+material checker { color = vec3(mod(floor(p.x) + floor(p.z), 2)); bump = 0.01 * noise(4 * p) }
+material red { color = vec3(1, 0, 0); specular = 0.8 }
+scene = smooth_union(paint(plane(h: 1), checker), paint(sphere(1), red), k: 0.3)
+)");
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  for (const char* name : {"material.color", "material.specular", "material.bump"})
+    EXPECT_TRUE(s.is_field(*s.find_root(name))) << name;
+  GlslShader sh = render_shader(s);
+  GlslCheck check = validate_glsl(sh.source, ShaderStage::Fragment);
+  EXPECT_TRUE(check.ok) << check.log;
+  std::vector<std::vector<double>> values = frame_root_values(s, {.time = 2.0, .params = {1.5}});
+  ASSERT_EQ(values.size(), s.roots.size());
+  std::map<std::string, V> want = {
+      {"camera.eye", {0, 1, -5}}, {"camera.fov", {60}}, {"light.1.intensity", {1.5}}, {"render.steps", {64}}};
+  for (size_t i = 0; i < s.roots.size(); ++i) {
+    const std::string& name = s.roots[i].name;
+    auto it = want.find(name);
+    if (it != want.end()) {
+      EXPECT_EQ(values[i], it->second) << name;
+      want.erase(it);
+    }
+    EXPECT_EQ(values[i].empty(), s.is_field(s.roots[i])) << name;
+  }
+  EXPECT_TRUE(want.empty());
+  EXPECT_EQ(s.roots.size(), 12u);  // distance, 4 material fields, 7 entries
 }
 
 }  // namespace
