@@ -315,7 +315,7 @@ V3 Worker::sample_colour(Sample& s, const Mat* mat) {
 // Step 7 for every sample: materials of the hits in one eval, then colours.
 void Worker::colours(const std::vector<uint32_t>& hits) {
   std::vector<Mat> mats(hits.size(), job_.base);
-  if (!job_.mat.code.empty() || !job_.mat.results.empty()) {
+  if (!job_.mat.results.empty()) {
     size_t n = hits.size();
     x_.resize(n), y_.resize(n), z_.resize(n);
     for (size_t h = 0; h < n; ++h) {

@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 
+#include "glsl_validate.h"
 #include "render_test_util.h"
 
 namespace sdf::test {
@@ -358,6 +359,34 @@ TEST(LoopBudget, WorstCaseIterationsFollowTheSettings) {
   GlslShader sh = emit_fragment(s, render::march_main(aa, s));
   EXPECT_NE(sh.source.find("#define SDF_SAMPLES 9"), std::string::npos);
   EXPECT_NE(sh.source.find("#define SDF_SECONDARY 43"), std::string::npos);
+}
+
+// Every view and switch gives a shader glslang accepts (llvmpipe is lenient;
+// other drivers follow the specification), with two copies of map().
+TEST(RenderShader, EveryVariantPassesGlslang) {
+  Scene s = with_material(scene_of(kBoxOnPlane), true);
+  std::vector<render::RenderSettings> variants;
+  for (int v = 0; v <= static_cast<int>(render::View::Stats); ++v) {
+    render::RenderSettings st;
+    st.view = static_cast<render::View>(v);
+    variants.push_back(st);
+  }
+  render::RenderSettings off;
+  off.lighting.ao = off.lighting.shadows = off.lighting.specular = off.lighting.fog = off.lighting.bump = false;
+  off.lighting.normal_taps = 4;
+  off.aa = 3;
+  variants.push_back(off);
+  render::RenderSettings many;
+  for (int i = 0; i < 8; ++i) many.lights.push_back({.kind = i % 2 ? render::Light::Kind::Point : render::Light::Kind::Directional});
+  variants.push_back(many);
+  for (const render::RenderSettings& st : variants)
+    for (const Scene* scene : {static_cast<const Scene*>(&s), static_cast<const Scene*>(nullptr)}) {
+      ShaderMain m = scene ? render::march_main(st, *scene) : render::march_main(st);
+      GlslShader sh = emit_fragment(s, m);
+      GlslCheck check = validate_glsl(sh.source, ShaderStage::Fragment);
+      EXPECT_TRUE(check.ok) << render::view_name(st.view) << ": " << check.log;
+      EXPECT_EQ(sh.map_calls, 2u);
+    }
 }
 
 TEST(RenderSettingsCheck, NamesTheFirstSettingOutOfRangeAndTheBackendsClampIt) {
