@@ -293,7 +293,7 @@ V3 Worker::sample_colour(Sample& s, const Mat* mat) {
       float v = hit ? 1.0f - r.t / m_.far : 0.0f;
       return {v, v, v};
     }
-    case View::Stats: return {};
+    case View::Stats:
     case View::Shaded:
     case View::Normals:
     case View::Ao:

@@ -159,7 +159,7 @@ LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   LoopBounds b;
   int aa = std::max(1, s.aa);
   b.samples = s.view == View::Stats ? 1 : aa * aa;
-  b.surface = s.view != View::Steps && s.view != View::Depth && s.view != View::Stats;
+  b.surface = s.view != View::Steps && s.view != View::Depth;
   b.normal_taps = s.lighting.normal_taps == 4 ? 4 : 6;
   b.ao_samples = s.lighting.ao ? std::max(0, s.lighting.ao_samples) : 0;
   b.shadow_steps = s.lighting.shadows ? std::max(0, s.lighting.shadow_steps) : 0;

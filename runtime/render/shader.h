@@ -60,7 +60,7 @@ struct LoopBounds {
   int samples = 1;           // per pixel: aa^2, 1 in the stats view
   int normal_taps = 6, ao_samples = 0, shadow_steps = 0;  // 0: off
   int lights = 0, shadow_lights = 0;
-  bool surface = true;       // the view shades hits (normals, AO, shadows)
+  bool surface = true;       // the view shades hits (normals, AO, shadows): all but steps and depth
   bool bump = false;
   int secondary() const { return normal_taps + ao_samples + shadow_lights * shadow_steps; }
 };

@@ -115,7 +115,8 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     (1 - t / far, sky black); ao and shadow (grey: exactly 1 is white,
 //     anything less at most 254/255; sky black); material (albedo); stats
 //     (the first sample's primary ray: R, G the step count's low and high
-//     bytes, B its class bits, settings.h).
+//     bytes, B its class bits, settings.h; the sample is shaded so that a
+//     colour that is not finite sets the non-finite bit).
 //  9. Loop budget: every loop is bounded statically; loop_iterations()
 //     (shader.h) gives the worst case per invocation, which llvmpipe cuts
 //     off silently at 65,535.
@@ -405,8 +406,6 @@ vec3 sdf_sample(vec2 fc, out SdfRay ray, out bool bad) {
   return sdf_heat(float(ray.steps) / float(SDF_MAX_STEPS));
 #elif SDF_VIEW == SDF_VIEW_DEPTH
   return vec3(hit ? 1.0 - ray.t / uFar : 0.0);
-#elif SDF_VIEW == SDF_VIEW_STATS
-  return vec3(0.0);
 #else
   if (!hit) {
 #if SDF_VIEW == SDF_VIEW_SHADED

@@ -320,6 +320,34 @@ TEST(GpuMaterials, ColourRootsPaintTheImageOnBothBackends) {
   EXPECT_GE(psnr(gpu_image(s, st, kW, kH), cpu_image(s, st, kW, kH)), 40.0);
 }
 
+// A finite distance with a colour that is not (a NaN albedo): magenta, and
+// the stats view's non-finite bit, on both backends.
+TEST(GpuMaterials, ANonFiniteColourIsMagentaAndCountedInTheStats) {
+  REQUIRE_RENDER_GL();
+  Scene s = scene_of(kBoxOnPlane);
+  Ir& ir = s.ir;
+  NodeId nan = ir.make(Op::Sqrt, ir.make(Op::Sub, ir.input(Op::X), ir.constant(100)));
+  s.roots.push_back({.name = "material.color", .type = Type::Vec3, .nodes = {nan, nan, nan}});
+  std::vector<NodeId> ids = s.root_nodes();
+  s.ir = ir.compact(ids);
+  size_t k = 0;
+  for (Root& root : s.roots)
+    for (int c = 0; c < root.size(); ++c) root.nodes[size_t(c)] = ids[k++];
+  s.node_span.assign(s.ir.size(), Span{0, 0});
+  render::RenderSettings st, stats;
+  stats.view = render::View::Stats;
+  for (bool gpu : {true, false}) {
+    Image img = gpu ? gpu_image(s, st, 64, 36) : cpu_image(s, st, 64, 36);
+    render::RenderStats r = render::stats_of((gpu ? gpu_image(s, stats, 64, 36) : cpu_image(s, stats, 64, 36)).rgba);
+    size_t magenta = 0;
+    for (size_t i = 0; i < img.rgba.size(); i += 4)
+      magenta += img.rgba[i] == 255 && img.rgba[i + 1] == 0 && img.rgba[i + 2] == 255;
+    EXPECT_GT(r.hit, 100u);
+    EXPECT_EQ(r.non_finite, r.hit) << (gpu ? "GPU" : "CPU");
+    EXPECT_EQ(magenta, r.hit) << (gpu ? "GPU" : "CPU");
+  }
+}
+
 TEST(GpuMaterials, BumpChangesTheNormalsNotTheGeometry) {
   REQUIRE_RENDER_GL();
   Scene flat = with_material(scene_of(kBoxOnPlane), false), bumped = with_material(scene_of(kBoxOnPlane), true);
@@ -344,8 +372,11 @@ TEST(LoopBudget, WorstCaseIterationsFollowTheSettings) {
   aa.aa = 3;
   EXPECT_EQ(render::loop_iterations(aa, &s), 9u * (192u + 6u + 5u + 32u + 6u));
   render::RenderSettings stats = aa;
-  stats.view = render::View::Stats;  // one sample, primary rays only
-  EXPECT_EQ(render::loop_iterations(stats, &s), 192u);
+  stats.view = render::View::Stats;  // one sample, shaded for the non-finite bit
+  EXPECT_EQ(render::loop_iterations(stats, &s), 192u + 6u + 5u + 32u + 6u);
+  render::RenderSettings depth = aa;
+  depth.view = render::View::Depth;  // primary rays only
+  EXPECT_EQ(render::loop_iterations(depth, &s), 9u * 192u);
   render::RenderSettings off = d;
   off.lighting.ao = off.lighting.shadows = false;
   off.lighting.normal_taps = 4;
