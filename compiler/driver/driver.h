@@ -1,0 +1,81 @@
+// What the driver's commands share: exit statuses, the two errors a command
+// throws before any work, loading a scene with its diagnostics, --set and
+// --time, points from --at or --points, the shader checks every drawn or
+// written shader passes, and writing through output.h. Defined in main.cpp;
+// the render, probe and trace commands (render_cmd.h) use them too.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "compile.h"
+#include "glsl.h"
+#include "glsl_validate.h"
+#include "output.h"
+#include "points.h"
+
+namespace sdf::driver {
+
+inline constexpr int kOk = 0, kInputError = 1, kUsage = 2, kNoGl = 3, kInternal = 70;
+
+// A bad command line: exit 2 with the message.
+struct UsageError {
+  std::string message;
+};
+// An output that cannot be written, found before any work: exit 1.
+struct OutputError {
+  std::string message;
+};
+
+bool colour_stderr();
+
+// Compiles a scene file and prints its diagnostics; nullopt on any error
+// (with need_scene false, a scene that parsed is returned despite errors).
+std::optional<Compilation> load(const std::string& path, bool need_scene = true);
+
+// The scene's param values with --set NAME=V applied; unknown names and
+// out-of-range values are usage errors.
+std::vector<double> param_values(const Scene& scene, const std::vector<std::string>& sets);
+
+// --time, like --set, is a finite number that fits a float (the shader's
+// time); otherwise a usage error naming what.
+void check_time(double time, const char* what = "--time");
+
+struct EvalArgs {
+  std::string scene;
+  double time = 0;
+  std::vector<std::string> sets;
+  bool use_double = false;
+  std::vector<std::string> at;
+  std::string points;
+};
+
+// eval and probe take their points from exactly one place; checked before
+// any input is read.
+void check_point_source(const EvalArgs& args);
+// The points of --at or --points; nullopt (after a message) for a bad file.
+// Instantiated for float and double.
+template <class T>
+std::optional<Points<T>> gather_points(const EvalArgs& args);
+
+// "standard output" for "-", else the path in quotes.
+std::string shown(const std::string& path);
+std::string base_name(const std::string& path);
+// sdfc never writes over its input scene: a usage error.
+void refuse_input_as_output(const std::string& scene, const std::string& out);
+// The output at path, opened by output.h's rules; nullptr after a message.
+std::unique_ptr<Output> open_or_say(const std::string& path);
+// Writes text to path ("-" or "" is standard output) by output.h's rules.
+bool write_output(const std::string& path, std::string_view text);
+
+// Every shader sdfc writes or draws has passed glslang first; one it rejects
+// is an internal compiler error (printed here).
+bool validated(const std::string& text, ShaderStage stage);
+// The shader budget (compiler/shader_budget.h), before any GL work: over the
+// hard limit render and probe refuse the scene (false); glsl, which compiles
+// nothing, only warns.
+bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles);
+
+}  // namespace sdf::driver
