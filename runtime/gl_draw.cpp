@@ -25,6 +25,8 @@ GLuint compile(const Api& gl, GLenum stage, const std::string& src, std::string&
   return s;
 }
 
+}  // namespace
+
 // A linked program, deleted with its shaders on scope exit.
 class Program {
  public:
@@ -60,14 +62,14 @@ class Program {
   explicit operator bool() const { return id_ != 0; }
 
   // Resolution and Points from the interface, the rest from the host.
-  void use(const FragmentShader& f, int width, int height) const {
+  void use(const ShaderInterface& interface, const std::vector<UniformValue>& values, int width, int height) const {
     gl_.UseProgram(id_);
-    for (const UniformDecl& u : f.interface.uniforms) {
+    for (const UniformDecl& u : interface.uniforms) {
       if (u.source == UniformSource::Resolution)
         set({.name = u.name, .size = 3, .v = {static_cast<float>(width), static_cast<float>(height), 1.0f}});
       if (u.source == UniformSource::Points) set({.name = u.name, .integer = true, .v = {0}});
     }
-    for (const UniformValue& v : f.values) set(v);
+    for (const UniformValue& v : values) set(v);
   }
 
  private:
@@ -88,6 +90,8 @@ class Program {
   const Api& gl_;
   GLuint id_ = 0;
 };
+
+namespace {
 
 // A framebuffer object with one texture attached, bound while it lives, and
 // the vertex array object a core profile needs to draw.
@@ -144,21 +148,31 @@ bool draw_tiles(const Api& gl, int width, int height, int tile, Cancel* cancel =
 
 }  // namespace
 
-std::optional<Image> render(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
-                            const RenderOptions& o, std::string& log) {
-  const Api& gl = ctx.api();
-  if (!gl.CreateShader) {
+Drawer::Drawer(const Context& ctx, const std::string& vertex, const std::string& fragment, std::string& log)
+    : ctx_(ctx) {
+  if (!ctx.api().CreateShader) {
     log = "the null backend draws nothing";
+    return;
+  }
+  auto prog = std::make_unique<Program>(ctx.api(), vertex, fragment, log);
+  if (*prog) program_ = std::move(prog);
+}
+
+Drawer::~Drawer() = default;
+
+std::optional<Image> Drawer::render(const ShaderInterface& interface, const std::vector<UniformValue>& values,
+                                    const RenderOptions& o, std::string& log) const {
+  if (!program_) {
+    log = "the program did not compile";
     return std::nullopt;
   }
-  Program prog(gl, vertex, fragment.source, log);
-  if (!prog) return std::nullopt;
+  const Api& gl = ctx_.api();
   Target target(gl, o.width, o.height, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE);
   if (!target.ok()) {
     log = "the framebuffer object is incomplete";
     return std::nullopt;
   }
-  prog.use(fragment, o.width, o.height);
+  program_->use(interface, values, o.width, o.height);
   if (!draw_tiles(gl, o.width, o.height, std::max(16, o.tile), o.cancel)) {
     log = "cancelled";
     return std::nullopt;
@@ -175,6 +189,13 @@ std::optional<Image> render(const Context& ctx, const std::string& vertex, const
   return img;
 }
 
+std::optional<Image> render(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
+                            const RenderOptions& o, std::string& log) {
+  Drawer drawer(ctx, vertex, fragment.source, log);
+  if (!drawer.ok()) return std::nullopt;
+  return drawer.render(fragment.interface, fragment.values, o, log);
+}
+
 ShaderMain probe_main(bool gradient, double eps) {
   ShaderMain m{.name = "probe",
                .uniforms = {{.name = "uPoints", .type = "sampler2D", .source = UniformSource::Points}},
@@ -184,15 +205,13 @@ ShaderMain probe_main(bool gradient, double eps) {
   return m;
 }
 
-std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
-                                        const std::vector<float>& xyz, int channels, std::string& log) {
-  const Api& gl = ctx.api();
-  if (!gl.CreateShader) {
-    log = "the null backend computes nothing";
+std::optional<std::vector<float>> Drawer::probe(const ShaderInterface& interface, const std::vector<UniformValue>& values,
+                                                const std::vector<float>& xyz, int channels, std::string& log) const {
+  if (!program_) {
+    log = "the program did not compile";
     return std::nullopt;
   }
-  Program prog(gl, vertex, fragment.source, log);
-  if (!prog) return std::nullopt;
+  const Api& gl = ctx_.api();
   size_t n = xyz.size() / 3;
   std::vector<float> out(n * static_cast<size_t>(channels));
   constexpr size_t kWidth = 1024, kChunk = kWidth * 1024;  // points per draw
@@ -218,7 +237,7 @@ std::optional<std::vector<float>> probe(const Context& ctx, const std::string& v
       }
       gl.ActiveTexture(GL_TEXTURE0);
       gl.BindTexture(GL_TEXTURE_2D, points);
-      prog.use(fragment, w, h);
+      program_->use(interface, values, w, h);
       draw_tiles(gl, w, h, 256);
       std::vector<float> result(static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels));
       gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -229,6 +248,17 @@ std::optional<std::vector<float>> probe(const Context& ctx, const std::string& v
     gl.DeleteTextures(1, &points);
   }
   return out;
+}
+
+std::optional<std::vector<float>> probe(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,
+                                        const std::vector<float>& xyz, int channels, std::string& log) {
+  if (!ctx.api().CreateShader) {
+    log = "the null backend computes nothing";
+    return std::nullopt;
+  }
+  Drawer drawer(ctx, vertex, fragment.source, log);
+  if (!drawer.ok()) return std::nullopt;
+  return drawer.probe(fragment.interface, fragment.values, xyz, channels, log);
 }
 
 }  // namespace sdf::gl

@@ -11,6 +11,10 @@
 // values (host_uniforms.h). Shader compile and link failures return the
 // driver's log.
 //
+// A Drawer compiles and links one program and draws it as often as asked:
+// an animation compiles its shader once, not once per frame. render() and
+// probe() below make a Drawer for one draw.
+//
 // A render can be stopped between tiles: while it draws, render() sets
 // cancel->armed, and after each tile's glFinish it stops when
 // cancel->requested is nonzero, returning nullopt with the log "cancelled"
@@ -20,6 +24,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -46,6 +51,32 @@ struct RenderOptions {
   int width = 1280, height = 720;
   int tile = 256;
   Cancel* cancel = nullptr;  // none: the render runs to its end
+};
+
+class Program;
+
+// One linked program of a vertex and a fragment shader on a context that
+// outlives it. ok() is false when the compile or the link failed (log says
+// why, in the driver's words) or the context is the null backend.
+class Drawer {
+ public:
+  Drawer(const Context& ctx, const std::string& vertex, const std::string& fragment, std::string& log);
+  ~Drawer();
+  Drawer(const Drawer&) = delete;
+  Drawer& operator=(const Drawer&) = delete;
+  bool ok() const { return program_ != nullptr; }
+
+  // Draws the program over a width x height image with these uniforms (the
+  // interface and values of the shader it was made from). Not ok(): nullopt.
+  std::optional<Image> render(const ShaderInterface& interface, const std::vector<UniformValue>& values,
+                              const RenderOptions& options, std::string& log) const;
+  // The probe's draw (see probe() below) with this program.
+  std::optional<std::vector<float>> probe(const ShaderInterface& interface, const std::vector<UniformValue>& values,
+                                          const std::vector<float>& xyz, int channels, std::string& log) const;
+
+ private:
+  const Context& ctx_;
+  std::unique_ptr<Program> program_;
 };
 
 std::optional<Image> render(const Context& ctx, const std::string& vertex, const FragmentShader& fragment,

@@ -285,6 +285,14 @@ void add_shader_budget(CLI::App* cmd, size_t& budget) {
       ->capture_default_str();
 }
 
+// --eye, --target, --up and --fov of render and trace.
+void add_camera_flags(CLI::App* cmd, CameraArgs& c) {
+  cmd->add_option("--eye", c.eye, "X,Y,Z: the camera's position (overrides the scene's camera; no automatic framing)");
+  cmd->add_option("--target", c.target, "X,Y,Z: the point the camera looks at (no automatic framing)");
+  cmd->add_option("--up", c.up, "X,Y,Z: the camera's up direction (default 0,1,0)");
+  cmd->add_option("--fov", c.fov, "the vertical field of view in degrees (default 58.1: a focal length of 1.8)");
+}
+
 int run(int argc, char** argv) {
   catch_signals();
   CLI::App app{"sdfc: a compiler for signed distance field scenes"};
@@ -320,9 +328,24 @@ int run(int argc, char** argv) {
   rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")->capture_default_str();
   rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")->capture_default_str();
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
-  rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
-  rend->add_flag("-v,--verbose", ra.verbose, "say which GL backend and renderer were used, and the time");
+  rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless, osmesa or cpu")->capture_default_str();
+  rend->add_flag("-v,--verbose", ra.verbose,
+                 "the render report: GL backend, where the camera is and why, the share of pixels that hit, ran out of "
+                 "steps, overshot or are not finite, and the time");
   add_shader_budget(rend, ra.shader_budget);
+  add_camera_flags(rend, ra.camera);
+  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8")->capture_default_str();
+  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material or stats")->capture_default_str();
+  rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
+
+  TraceArgs ta;
+  auto* trace = app.add_subcommand("trace", "Replay one pixel's march on the CPU: each step, then the lighting terms");
+  trace->add_option("SCENE", ta.scene, "the .sdf file ('-' for standard input)")->required();
+  trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
+  trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();
+  trace->add_option("--time", ta.time, "the time t")->capture_default_str();
+  trace->add_option("--set", ta.sets, "set a param: NAME=VALUE (repeatable)");
+  add_camera_flags(trace, ta.camera);
 
   ProbeArgs pa;
   auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
@@ -359,6 +382,7 @@ int run(int argc, char** argv) {
     if (*list) return cmd_builtins();
     if (*rend) return cmd_render(ra);
     if (*prob) return cmd_probe(pa);
+    if (*trace) return cmd_trace(ta);
     if (*glsl) {
       if (glsl_path.empty() && !glsl_vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
       return cmd_glsl(glsl_path, glsl_out, glsl_vertex, glsl_budget);

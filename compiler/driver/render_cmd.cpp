@@ -11,14 +11,19 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <charconv>
 #include <set>
 #include <unordered_map>
 
+#include "cpu.h"
+#include "framing.h"
 #include "gl_context.h"
 #include "gl_draw.h"
 #include "host_uniforms.h"
+#include "interp.h"
 #include "png_writer.h"
 #include "shader.h"
+#include "tape.h"
 
 namespace sdf::driver {
 namespace {
@@ -32,12 +37,25 @@ std::vector<UniformValue> uniforms(const Scene& scene, const GlslShader& frag, c
   return host_uniforms(frag.interface, scene, in);
 }
 
+// The GL backends; render also takes "cpu" (parse_render_backend).
 gl::Backend parse_backend(const std::string& name) {
   if (name == "auto") return gl::Backend::Auto;
   if (name == "egl-device") return gl::Backend::EglDevice;
   if (name == "egl-surfaceless") return gl::Backend::EglSurfaceless;
   if (name == "osmesa") return gl::Backend::OsMesa;
+  if (name == "cpu") throw UsageError{"--backend cpu is for render; probe computes with the GPU shader (sdfc eval is the CPU's)"};
   throw UsageError{"--backend must be auto, egl-device, egl-surfaceless or osmesa, got '" + name + "'"};
+}
+
+struct BackendChoice {
+  bool cpu = false;
+  gl::Backend gl = gl::Backend::Auto;
+};
+
+BackendChoice parse_render_backend(const std::string& name) {
+  if (name == "cpu") return {.cpu = true};
+  if (name == "auto" || name == "egl-device" || name == "egl-surfaceless" || name == "osmesa") return {.gl = parse_backend(name)};
+  throw UsageError{"--backend must be auto, egl-device, egl-surfaceless, osmesa or cpu, got '" + name + "'"};
 }
 
 // A shader the driver rejects, in the scene's terms where the line table can
@@ -118,23 +136,162 @@ std::pair<int, int> parse_size(const std::string& s) {
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
-// Every frame's path, checked before any work: none is the input, no two
-// name the same file (-o 'd%04d/../x.png'), and each frame's folder exists
-// and is writable (access() also says EROFS to root).
-std::vector<std::string> output_paths(const RenderArgs& a) {
-  std::vector<std::string> paths;
+// ---- The command line's render settings.
+
+std::string vec_usage(const char* flag, const std::string& text, const std::string& why) {
+  return std::string(flag) + " expects X,Y,Z: three finite numbers with one comma between them, got '" + text + "'" +
+         (why.empty() ? "" : " (" + why + ")");
+}
+
+// One finite number, the whole of text; false otherwise.
+bool parse_number(std::string_view text, double& v) {
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  return !text.empty() && ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(v);
+}
+
+// Strictly X,Y,Z: no spaces, no fourth number, no empty field.
+render::Vec3 parse_vec3(const char* flag, const std::string& text) {
+  render::Vec3 v{};
+  size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    size_t end = i < 2 ? text.find(',', pos) : text.size();
+    if (end == std::string::npos) throw UsageError{vec_usage(flag, text, "only " + std::to_string(i + 1) + " of three numbers")};
+    std::string_view part(text.data() + pos, end - pos);
+    if (i == 2 && part.find(',') != std::string_view::npos) throw UsageError{vec_usage(flag, text, "more than three numbers")};
+    if (!parse_number(part, v[static_cast<size_t>(i)]))
+      throw UsageError{vec_usage(flag, text, "'" + std::string(part) + "' is not a finite number")};
+    pos = end + 1;
+  }
+  return v;
+}
+
+struct CameraFlags {
+  std::optional<render::Vec3> eye, target, up;
+  std::optional<double> fov;
+};
+
+CameraFlags parse_camera_flags(const CameraArgs& a) {
+  CameraFlags f;
+  if (!a.eye.empty()) f.eye = parse_vec3("--eye", a.eye);
+  if (!a.target.empty()) f.target = parse_vec3("--target", a.target);
+  if (!a.up.empty()) f.up = parse_vec3("--up", a.up);
+  if (!a.fov.empty()) {
+    double v = 0;
+    if (!parse_number(a.fov, v) || !(v > 0 && v < 180))
+      throw UsageError{"--fov expects the vertical field of view in degrees, a number between 0 and 180 (exclusive), got '" +
+                       a.fov + "'"};
+    f.fov = v;
+  }
+  return f;
+}
+
+// --eye or --target give the camera (no automatic framing); --up and --fov
+// alone shape the framed camera.
+void apply_camera(const CameraFlags& f, render::RenderSettings& s) {
+  if (f.eye) s.camera.eye = *f.eye;
+  if (f.target) s.camera.target = *f.target;
+  if (f.up) s.camera.up = *f.up;
+  if (f.fov) s.camera.fov = *f.fov;
+  if (f.eye || f.target) s.camera_given = true;
+}
+
+render::Vec3 minus(const render::Vec3& a, const render::Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double length(const render::Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
+// A camera the march can use: eye and target apart, up neither zero nor
+// along the view direction.
+void check_camera(const render::Camera& c) {
+  using render::format_vec;
+  render::Vec3 d = minus(c.target, c.eye);
+  if (!(length(d) > 0)) throw UsageError{"the camera's eye and target are the same point " + format_vec(c.eye)};
+  if (!(length(c.up) > 0)) throw UsageError{"the camera's up vector is zero"};
+  render::Vec3 x = {d[1] * c.up[2] - d[2] * c.up[1], d[2] * c.up[0] - d[0] * c.up[2], d[0] * c.up[1] - d[1] * c.up[0]};
+  if (length(x) <= 1e-9 * length(d) * length(c.up))
+    throw UsageError{"the camera's up " + format_vec(c.up) + " is parallel to its view direction from " + format_vec(c.eye) +
+                     " to " + format_vec(c.target) + ": give another --up"};
+}
+
+int parse_aa(int aa) {
+  if (aa < 1 || aa > 8) throw UsageError{"--aa must be from 1 to 8 (N x N samples per pixel), got " + std::to_string(aa)};
+  return aa;
+}
+
+render::View parse_view_flag(const std::string& name) {
+  render::View v;
+  if (render::parse_view(name, v)) return v;
+  std::string all;
+  for (int i = 0; i <= static_cast<int>(render::View::Stats); ++i)
+    all += std::string(i ? ", " : "") + render::view_name(static_cast<render::View>(i));
+  throw UsageError{"--view must be one of " + all + "; got '" + name + "'"};
+}
+
+struct Shard {
+  int index = 0, count = 1;
+};
+
+// --shard I/N: two decimal integers, 0 <= I < N <= kMaxFrames.
+Shard parse_shard(const std::string& text) {
+  if (text.empty()) return {};
+  std::string usage = "--shard expects I/N, this machine's index from 0 and the number of machines, as in 0/4; got '" + text + "'";
+  size_t slash = text.find('/');
+  if (slash == std::string::npos) throw UsageError{usage};
+  auto number = [&](std::string_view part) {
+    int v = 0;
+    auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (part.empty() || part[0] == '-' || ec != std::errc() || ptr != part.data() + part.size()) throw UsageError{usage};
+    return v;
+  };
+  Shard s{number(std::string_view(text).substr(0, slash)), number(std::string_view(text).substr(slash + 1))};
+  if (s.count < 1 || s.count > kMaxFrames)
+    throw UsageError{"--shard " + text + ": the number of machines N must be from 1 to " + std::to_string(kMaxFrames)};
+  if (s.index >= s.count)
+    throw UsageError{"--shard " + text + ": the index I must be from 0 to N - 1 = " + std::to_string(s.count - 1)};
+  return s;
+}
+
+// The frames this run renders: f = I, I + N, ... below frames.
+std::vector<int> shard_frames(int frames, Shard s) {
+  std::vector<int> out;
+  for (int f = s.index; f < frames; f += s.count) out.push_back(f);
+  return out;
+}
+
+// The settings of one frame: the defaults, the scene's blocks, then the
+// command line.
+render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const CameraFlags& camera, int aa,
+                                      render::View view) {
+  (void)scene, (void)in;
+  render::RenderSettings s;  // LEAD: the scene's blocks at this frame (scene_settings.h) go here, before the flags
+  apply_camera(camera, s);
+  s.aa = aa;
+  s.view = view;
+  return s;
+}
+
+// ---- Outputs.
+
+// The paths of the frames this run renders, checked before any work: none is
+// the input, no two frames of the whole animation name the same file
+// (-o 'd%04d/../x.png'), and each folder this run writes exists and is
+// writable (access() also says EROFS to root).
+std::vector<std::string> output_paths(const RenderArgs& a, const std::vector<int>& mine) {
   std::unordered_map<std::string, int> seen;
-  std::set<std::string> dirs;
-  for (int frame = 0; frame < a.frames; ++frame) {
-    paths.push_back(a.frames > 1 ? frame_path(a.out, frame) : a.out);
-    refuse_input_as_output(a.scene, paths.back());
-    if (a.frames == 1 || paths.back() == "-") continue;
-    std::filesystem::path p = std::filesystem::absolute(paths.back()).lexically_normal();
+  for (int frame = 0; frame < a.frames && a.frames > 1; ++frame) {
+    std::string path = frame_path(a.out, frame);
+    if (path == "-") continue;
+    std::filesystem::path p = std::filesystem::absolute(path).lexically_normal();
     auto [it, fresh] = seen.emplace(p.string(), frame);
     if (!fresh)
       throw UsageError{"frames " + std::to_string(it->second) + " and " + std::to_string(frame) + " would both write '" +
                        p.string() + "'"};
-    dirs.insert(p.parent_path().string());
+  }
+  std::vector<std::string> paths;
+  std::set<std::string> dirs;
+  for (int frame : mine) {
+    paths.push_back(a.frames > 1 ? frame_path(a.out, frame) : a.out);
+    refuse_input_as_output(a.scene, paths.back());
+    if (a.frames > 1 && paths.back() != "-")
+      dirs.insert(std::filesystem::absolute(paths.back()).lexically_normal().parent_path().string());
   }
   for (const std::string& d : dirs)
     if (::access(d.c_str(), W_OK | X_OK) != 0)
@@ -155,38 +312,266 @@ bool write_png_to(Output& out, const std::string& path, const gl::Image& img) {
   return ok;
 }
 
-struct Frame {
-  const Compilation& c;
-  const GlslShader& frag;
-  const std::string& vert;
-  const std::vector<double>& values;
-  const render::RenderSettings& settings;
-  int w, h;
+size_t magenta_pixels(const Image& img) {
+  size_t n = 0;  // the shader's mark for a NaN or an infinity
+  const auto& nan = render::kNanColor;
+  for (size_t i = 0; i + 3 < img.rgba.size(); i += 4)
+    n += img.rgba[i] == nan[0] && img.rgba[i + 1] == nan[1] && img.rgba[i + 2] == nan[2];
+  return n;
+}
+
+// ---- Progress of an animation on stderr.
+
+class Progress {
+ public:
+  Progress(size_t total, bool enabled) : total_(total), enabled_(enabled && total > 1), tty_(isatty(2) != 0) {}
+  // Before any other line on stderr: a terminal's progress line is cleared.
+  void interrupt() {
+    if (shown_) std::fputs("\r\033[K", stderr);
+    shown_ = false;
+  }
+  void frame_done(const std::string& path) {
+    if (!enabled_) return;
+    ++done_;
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    double rate = s > 0 ? static_cast<double>(done_) / s : 0;
+    double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0;
+    char buf[256];
+    if (tty_) {
+      std::snprintf(buf, sizeof buf, "\rsdfc: %zu/%zu frames (%.0f%%), %.2f frames/s, about %.0f s left\033[K", done_, total_,
+                    100.0 * static_cast<double>(done_) / static_cast<double>(total_), rate, left);
+      shown_ = true;
+    } else {
+      std::snprintf(buf, sizeof buf, "sdfc: frame %zu of %zu written (%s), %.2f frames/s, about %.0f s left\n", done_, total_,
+                    path.c_str(), rate, left);
+    }
+    std::fputs(buf, stderr);
+    if (tty_ && done_ == total_) std::fputs("\n", stderr), shown_ = false;
+  }
+
+ private:
+  size_t total_, done_ = 0;
+  bool enabled_, tty_, shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-int render_frame(const gl::Context& ctx, const Frame& f, const RenderArgs& a, int frame, const std::string& path,
-                 Output& out) {
-  std::string log;
-  double time = a.time + frame / a.fps;
+// ---- The backends that draw a frame.
+
+// Whether the renderer's shader changes with the view: a template that does
+// not yet implement views draws every view shaded (and has no stats view).
+bool view_reaches_shader(render::RenderSettings s, render::View view) {
+  render::RenderSettings other = s;
+  other.view = view;
+  s.view = render::View::Shaded;
+  ShaderMain a = render::march_main(s), b = render::march_main(other);
+  if (a.defines != b.defines || std::string_view(a.text) != std::string_view(b.text) || a.uniforms.size() != b.uniforms.size())
+    return true;
+  for (const UniformDecl& d : a.uniforms) {
+    auto x = render::setting_value(s, d), y = render::setting_value(other, d);
+    if (x.has_value() != y.has_value() || (x && x->v != y->v)) return true;
+  }
+  return false;
+}
+
+class FrameDrawer {
+ public:
+  virtual ~FrameDrawer() = default;
+  // The image of one frame; nullopt when cancelled (g_cancel.requested) or
+  // after a failure, with its message printed and rc set.
+  virtual std::optional<Image> draw(const render::RenderSettings& settings, const FrameInputs& in, int& rc) = 0;
+  virtual bool has_stats_view(const render::RenderSettings& settings) const = 0;
+};
+
+// The GL backend: one program per kind of draw (the image's, and the stats
+// view's when the report needs it), compiled once and drawn for every frame.
+class GlDrawer : public FrameDrawer {
+ public:
+  GlDrawer(const Compilation& c, const std::string& name, int w, int h)
+      : c_(c), name_(name), w_(w), h_(h), vert_(emit_vertex()) {}
+
+  // Emits and checks (shader budget, glslang) the shader of these settings,
+  // before any GL work; the exit status, after a message when not kOk.
+  int check(const render::RenderSettings& s, size_t budget) { return program(s, budget).rc; }
+  // The context every later draw uses.
+  void attach(const gl::Context& ctx) { ctx_ = &ctx; }
+
+  std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
+    Program& p = program(s, 0);
+    if (p.rc == kOk && !p.drawer) link(p);
+    if ((rc = p.rc) != kOk) return std::nullopt;
+    FrameInputs f = in;
+    f.setting = [&s](const UniformDecl& d) { return render::setting_value(s, d); };
+    std::vector<UniformValue> values = host_uniforms(p.frag.interface, *c_.scene, f);
+    std::string log;
+    auto img = p.drawer->render(p.frag.interface, values, {.width = w_, .height = h_, .tile = 256, .cancel = &g_cancel}, log);
+    if (!img && !g_cancel.requested.load()) {
+      report_driver_log(c_, p.frag, log);
+      rc = kInternal;
+    }
+    return img;
+  }
+  bool has_stats_view(const render::RenderSettings& s) const override { return view_reaches_shader(s, render::View::Stats); }
+
+ private:
+  struct Program {
+    GlslShader frag;
+    std::unique_ptr<gl::Drawer> drawer;  // linked at the first draw
+    int rc = kOk;
+  };
+  // Programs by their compile-time settings: the main's text and defines.
+  Program& program(const render::RenderSettings& s, size_t budget) {
+    ShaderMain main = render::march_main(s);
+    std::string key = std::string(main.text);
+    for (const std::string& d : main.defines) key += "\n#define " + d;
+    auto it = programs_.find(key);
+    if (it != programs_.end()) return it->second;
+    Program& p = programs_[key];
+    p.frag = emit_fragment(*c_.scene, main, {.scene_name = name_});
+    if (budget && !within_budget(*c_.scene, p.frag, budget, true)) p.rc = kInputError;
+    else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
+    return p;
+  }
+  void link(Program& p) {
+    std::string log;
+    p.drawer = std::make_unique<gl::Drawer>(*ctx_, vert_, p.frag.source, log);
+    if (p.drawer->ok()) return;
+    report_driver_log(c_, p.frag, log);
+    p.rc = kInternal;
+  }
+  const gl::Context* ctx_ = nullptr;
+  const Compilation& c_;
+  std::string name_;
+  int w_, h_;
+  std::string vert_;
+  std::unordered_map<std::string, Program> programs_;
+};
+
+// The CPU backend (runtime/render/cpu.h), every view included.
+class CpuDrawer : public FrameDrawer {
+ public:
+  CpuDrawer(const Scene& scene, int w, int h) : scene_(scene), w_(w), h_(h) {}
+  std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
+    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel};
+    (void)s, (void)in, (void)o;
+    // LEAD: connect the CPU renderer here, replacing the three lines below:
+    //   auto img = render::render_cpu(scene_, s, in, o); if (!img) rc = kOk; return img;
+    std::fprintf(stderr, "sdfc: error: --backend cpu: the CPU renderer is not connected in this build yet\n");
+    rc = kNoGl;
+    return std::nullopt;
+  }
+  bool has_stats_view(const render::RenderSettings&) const override { return true; }
+
+ private:
+  const Scene& scene_;
+  int w_, h_;
+};
+
+// ---- The frame loop.
+
+// What stays the same over the frames of one render.
+struct Job {
+  const RenderArgs& a;
+  const Compilation& c;
+  std::vector<double> params;
+  CameraFlags camera;
+  int aa;
+  render::View view;
+  int w, h;
+  std::optional<render::Framing> framing;  // when no camera was given
+  Evaluator<double>* eye_field;            // the distance, for the camera-inside test
+};
+
+render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
+  render::RenderSettings s = frame_settings(*job.c.scene, in, job.camera, job.aa, job.view);
+  if (!s.camera_given && job.framing) render::fit_settings(*job.framing, s);
+  return s;
+}
+
+// What the report says after a frame; warnings without --verbose only on the
+// first frame (and the first frame with non-finite pixels).
+struct Said {
+  bool first = true, non_finite = false;
+};
+
+void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSettings& s, const FrameInputs& in,
+                  const Image& img, Said& said, Progress& progress) {
+  bool full = job.a.verbose || said.first;
+  std::optional<render::RenderStats> stats;
+  if (full && s.view != render::View::Stats && drawer.has_stats_view(s)) {
+    render::RenderSettings st = s;
+    st.view = render::View::Stats;
+    st.aa = 1;
+    int rc = kOk;
+    if (auto simg = drawer.draw(st, in, rc)) stats = render::stats_of(simg->rgba);
+  } else if (full && s.view == render::View::Stats && drawer.has_stats_view(s)) {
+    stats = render::stats_of(img.rgba);
+  }
+  double at_eye = job.eye_field->eval_one(s.camera.eye[0], s.camera.eye[1], s.camera.eye[2]);
+  size_t magenta = s.view == render::View::Shaded ? magenta_pixels(img) : 0;
+  render::Report r = render::render_report({.camera = s.camera,
+                                            .camera_given = s.camera_given,
+                                            .framing = job.framing ? &*job.framing : nullptr,
+                                            .field_at_eye = at_eye,
+                                            .stats = stats ? &*stats : nullptr,
+                                            .magenta = magenta,
+                                            .pixels = img.rgba.size() / 4,
+                                            .far = s.march.far});
+  progress.interrupt();
+  if (job.a.verbose)
+    for (size_t i = said.first ? 0 : 1; i < r.info.size(); ++i) std::fprintf(stderr, "sdfc: %s\n", r.info[i].c_str());
+  for (const std::string& w : r.warnings) {
+    bool about_nan = w.find("non-finite") != std::string::npos;
+    if (job.a.verbose || said.first || (about_nan && !said.non_finite)) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());
+    said.non_finite |= about_nan;
+  }
+  said.first = false;
+  (void)in;
+}
+
+int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, size_t count, const std::string& path,
+                 Output& out, Said& said, Progress& progress) {
+  double time = job.a.time + frame / job.a.fps;
+  FrameInputs in{.time = time, .params = job.params};
+  render::RenderSettings s = settings_of(job, in);
   auto t0 = std::chrono::steady_clock::now();
-  gl::RenderOptions o{.width = f.w, .height = f.h, .tile = 256, .cancel = &g_cancel};
-  std::vector<UniformValue> values = uniforms(*f.c.scene, f.frag, f.values, time, &f.settings);
-  auto img = gl::render(ctx, f.vert, {f.frag.source, f.frag.interface, values}, o, log);
-  if (int sig = g_cancel.requested.load()) return interrupted(sig, static_cast<size_t>(frame), static_cast<size_t>(a.frames), path);
-  if (!img) {
-    report_driver_log(f.c, f.frag, log);
-    return kInternal;
-  }
+  int rc = kOk;
+  auto img = drawer.draw(s, in, rc);
+  if (int sig = g_cancel.requested.load()) return interrupted(sig, nth, count, path);
+  if (!img) return rc == kOk ? kInternal : rc;
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (a.verbose) {
-    size_t magenta = 0;  // the shader's mark for a NaN or an infinity
-    const auto& nan = render::kNanColor;
-    for (size_t i = 0; i < img->rgba.size(); i += 4)
-      magenta += img->rgba[i] == nan[0] && img->rgba[i + 1] == nan[1] && img->rgba[i + 2] == nan[2];
-    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), f.w,
-                 f.h, time, ms, magenta);
+  if (job.a.verbose) {
+    progress.interrupt();
+    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), job.w,
+                 job.h, time, ms, magenta_pixels(*img));
   }
-  return write_png_to(out, path, *img) ? kOk : kInputError;
+  report_frame(job, drawer, s, in, *img, said, progress);
+  if (!write_png_to(out, path, *img)) return kInputError;
+  progress.frame_done(path);
+  return kOk;
+}
+
+// Framing at the animation's first frame, so every shard has the same camera.
+std::optional<render::Framing> frame_if_needed(const Job& job) {
+  FrameInputs first{.time = job.a.time, .params = job.params};
+  render::RenderSettings s = frame_settings(*job.c.scene, first, job.camera, job.aa, job.view);
+  if (s.camera_given) {
+    check_camera(s.camera);
+    return std::nullopt;
+  }
+  return render::frame_scene(*job.c.scene, first, static_cast<double>(job.w) / job.h, s.camera);
+}
+
+// first is the first frame's output, opened before any GL work.
+int run_frames(const Job& job, FrameDrawer& drawer, const std::vector<int>& frames, const std::vector<std::string>& paths,
+               std::unique_ptr<Output> first) {
+  Said said;
+  Progress progress(frames.size(), true);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    auto out = i == 0 ? std::move(first) : open_or_say(paths[i]);
+    if (!out) return kInputError;
+    if (int rc = render_frame(job, drawer, frames[i], i, frames.size(), paths[i], *out, said, progress)) return rc;
+  }
+  return kOk;
 }
 
 }  // namespace
@@ -212,27 +597,88 @@ int cmd_render(const RenderArgs& a) {
   if (!(a.fps > 0) || !std::isfinite(a.fps)) throw UsageError{"--fps must be a positive number"};
   check_time(a.time);
   check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
-  std::vector<std::string> paths = output_paths(a);
-  gl::Backend backend = parse_backend(a.backend);
+  CameraFlags camera = parse_camera_flags(a.camera);
+  int aa = parse_aa(a.aa);
+  render::View view = parse_view_flag(a.view);
+  Shard shard = parse_shard(a.shard);
+  BackendChoice backend = parse_render_backend(a.backend);
+  std::vector<int> frames = shard_frames(a.frames, shard);
+  if (frames.empty()) {
+    std::fprintf(stderr, "sdfc: shard %d/%d of %d frame%s has no frame to render\n", shard.index, shard.count, a.frames,
+                 a.frames == 1 ? "" : "s");
+    return kOk;
+  }
+  std::vector<std::string> paths = output_paths(a, frames);
   auto c = load(a.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;
-  std::vector<double> values = param_values(s, a.sets);
-  render::RenderSettings settings;
-  GlslShader frag = emit_fragment(s, render::march_main(settings), {.scene_name = base_name(a.scene)});
-  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
-  std::string vert = emit_vertex();
-  if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
+  Tape tape = make_tape(s.ir, s.distance());
+  Evaluator<double> eye_field(tape);
+  Job job{.a = a, .c = *c, .params = param_values(s, a.sets), .camera = camera, .aa = aa, .view = view, .w = w, .h = h,
+          .framing = std::nullopt, .eye_field = &eye_field};
+  eye_field.set_time(a.time);
+  for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
+  job.framing = frame_if_needed(job);
+  FrameInputs first_frame{.time = a.time + frames[0] / a.fps, .params = job.params};
+  render::RenderSettings first_settings = settings_of(job, first_frame);
+  if (view != render::View::Shaded && !backend.cpu && !view_reaches_shader(first_settings, view))
+    std::fprintf(stderr, "sdfc: warning: --view %s: this build's renderer draws every view shaded\n", a.view.c_str());
+  if (backend.cpu) {  // the CPU renderer: no GL at all
+    auto first = open_or_say(paths[0]);
+    if (!first) return kInputError;
+    CpuDrawer drawer(s, w, h);
+    return run_frames(job, drawer, frames, paths, std::move(first));
+  }
+  GlDrawer drawer(*c, base_name(a.scene), w, h);
+  if (int rc = drawer.check(first_settings, a.shader_budget)) return rc;
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
   if (!first) return kInputError;
-  auto ctx = open_gl(backend, a.verbose);
+  auto ctx = open_gl(backend.gl, a.verbose);
   if (!ctx) return kNoGl;
-  for (size_t frame = 0; frame < paths.size(); ++frame) {
-    auto out = frame == 0 ? std::move(first) : open_or_say(paths[frame]);
-    if (!out) return kInputError;
-    if (int rc = render_frame(*ctx, {*c, frag, vert, values, settings, w, h}, a, static_cast<int>(frame), paths[frame], *out)) return rc;
+  drawer.attach(*ctx);
+  return run_frames(job, drawer, frames, paths, std::move(first));
+}
+
+// --pixel X,Y: two integers, inside the image.
+std::pair<int, int> parse_pixel(const std::string& text, int w, int h) {
+  std::string usage = "--pixel expects X,Y, two whole numbers (x from the left, y from the top, from 0), got '" + text + "'";
+  size_t comma = text.find(',');
+  if (comma == std::string::npos) throw UsageError{usage};
+  auto number = [&](std::string_view part) {
+    long v = 0;
+    auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (part.empty() || ec != std::errc() || ptr != part.data() + part.size()) throw UsageError{usage};
+    return v;
+  };
+  long x = number(std::string_view(text).substr(0, comma)), y = number(std::string_view(text).substr(comma + 1));
+  if (x < 0 || y < 0 || x >= w || y >= h)
+    throw UsageError{"--pixel " + text + " is outside the " + std::to_string(w) + "x" + std::to_string(h) +
+                     " image: x from 0 to " + std::to_string(w - 1) + ", y from 0 to " + std::to_string(h - 1)};
+  return {static_cast<int>(x), static_cast<int>(y)};
+}
+
+int cmd_trace(const TraceArgs& a) {
+  auto [w, h] = parse_size(a.size);
+  auto [x, y] = parse_pixel(a.pixel, w, h);
+  check_time(a.time);
+  CameraFlags camera = parse_camera_flags(a.camera);
+  auto c = load(a.scene);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  FrameInputs in{.time = a.time, .params = param_values(s, a.sets)};
+  render::RenderSettings settings = frame_settings(s, in, camera, 1, render::View::Shaded);
+  if (settings.camera_given) {
+    check_camera(settings.camera);
+  } else {
+    render::Framing f = render::frame_scene(s, in, static_cast<double>(w) / h, settings.camera);
+    render::fit_settings(f, settings);
+    std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
   }
-  return kOk;
+  (void)x, (void)y;
+  // LEAD: connect the CPU renderer's trace here, replacing the two lines below:
+  //   return write_output("-", render::trace_pixel(s, settings, in, w, h, x, y)) ? kOk : kInputError;
+  std::fprintf(stderr, "sdfc: error: trace: the CPU renderer's trace_pixel is not connected in this build yet\n");
+  return kNoGl;
 }
 
 int cmd_probe(const ProbeArgs& a) {

@@ -1,8 +1,20 @@
 // The commands that draw: `sdfc render` (a PNG or an animation of PNGs, with
-// the headless GL runtime) and `sdfc probe` (the scene's distance at points,
-// computed by the GPU shader). main.cpp defines their arguments and calls
-// them; they throw driver::UsageError and driver::OutputError before any work,
-// and return the exit status of main.cpp's header.
+// the headless GL runtime or, with --backend cpu, the CPU renderer), `sdfc
+// probe` (the scene's distance at points, computed by the GPU shader) and
+// `sdfc trace` (one pixel's march replayed on the CPU). main.cpp defines
+// their arguments and calls them; they throw driver::UsageError and
+// driver::OutputError before any work, and return the exit status of
+// main.cpp's header.
+//
+// render's settings: the defaults of runtime/render/settings.h, then the
+// scene's blocks, then the command line (--eye, --target, --up, --fov, --aa,
+// --view). With no camera given by --eye, --target or the scene, the camera
+// is framed automatically (runtime/render/framing.h) at the animation's first
+// frame (the same camera on every shard); --up and --fov alone are used by the
+// framing. The render report (framing.h) goes to stderr: in full with
+// --verbose, its warnings always. Animations print a progress line (redrawn
+// in place on a terminal, one line per frame otherwise); --shard I/N renders
+// the frames f with f % N == I, keeping the global frame numbers and names.
 //
 // Signals: catch_signals() installs the handlers for SIGINT, SIGTERM and
 // SIGHUP. While a render draws its tiles, the first signal asks it to stop
@@ -20,6 +32,11 @@ namespace sdf::driver {
 
 void catch_signals();
 
+// The camera flags, as written; empty when not given.
+struct CameraArgs {
+  std::string eye, target, up, fov;
+};
+
 struct RenderArgs {
   std::string scene, out, size = "1280x720", backend = "auto";
   double time = 0, fps = 30;
@@ -27,9 +44,21 @@ struct RenderArgs {
   std::vector<std::string> sets;
   bool verbose = false;
   size_t shader_budget = kHardInlinedLines;
+  CameraArgs camera;
+  int aa = 1;
+  std::string view = "shaded", shard;
 };
 
 int cmd_render(const RenderArgs& args);
+
+struct TraceArgs {
+  std::string scene, pixel, size = "1280x720";
+  double time = 0;
+  std::vector<std::string> sets;
+  CameraArgs camera;
+};
+
+int cmd_trace(const TraceArgs& args);
 
 struct ProbeArgs {
   EvalArgs points;

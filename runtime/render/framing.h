@@ -1,6 +1,39 @@
-// Automatic framing: a camera that fills the frame with the scene's finite part.
+// Automatic framing: a camera that fills the frame with the scene's finite
+// part, and the render report that says where the camera is and what it saw.
+//
+// How the bounds are found: by sampling, not by interval arithmetic. The
+// distance field is evaluated by the interpreter (Evaluator<double>, at the
+// frame's time and params) at the centres of the cells of an octree over the
+// search box [-kSearchRadius, kSearchRadius]^3. A cell is kept when
+// |d(centre)| <= kCellSlack * (its half diagonal): for a field whose Lipschitz
+// constant is at most kCellSlack no cell that holds a piece of the surface is
+// dropped. Kept cells are split in eight, level after level (cells nearest
+// the origin first when a level would keep more than kMaxCells; once a finite
+// part is found, only cells within its size of it), until the finite part's
+// bounds are kMinCellsAcross cells across or kMaxEvaluations are spent.
+//
+// Infinite parts: at each level a kept cell belongs to an infinite part when,
+// along some axis, the run of kept cells through it reaches the search box's
+// edge or a region the search did not refine (a ground plane, an infinite
+// cylinder, the outer copies of a repetition). The finite part is what
+// remains; when that still reaches within two cells of the search box's
+// faces (an infinite part not along an axis, such as a tilted plane or rays
+// from the origin), the scene counts as all infinite. A finite object that stays inside an infinite part's layer of
+// cells until the search has spent kMaxEvaluations (a small object lying on
+// a plane far from the origin: the plane's cells are refined nearest the
+// origin first), or that is farther from the first finite part found than
+// that part's size while still hidden in such a layer, is not found.
+//
+// The camera looks from the default camera's direction (eye - target of
+// `defaults`) at the centre of the bounds, from the nearest distance at which
+// all eight corners of the bounds lie inside both fields of view; up and fov
+// are the defaults'. With nothing finite found (an empty field, one that is
+// NaN at every sample, or only infinite parts such as a single plane) the
+// camera is `defaults` and `how` says why.
 #pragma once
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "host_uniforms.h"
 #include "scene.h"
@@ -8,13 +41,50 @@
 
 namespace sdf::render {
 
+inline constexpr double kSearchRadius = 1e4;
+inline constexpr double kCellSlack = 2.0;
+inline constexpr size_t kMaxCells = 12000;
+inline constexpr double kMinCellsAcross = 16;
+inline constexpr size_t kMaxEvaluations = 1000000;  // the search stops after the level that passes this
+
 struct Framing {
   Camera camera;
   bool found = false;             // false: nothing finite was found; camera is the default
   Vec3 lo{}, hi{};                // the bounds found
   std::string how;                // one line for --verbose: where the camera is and why
+  // For the march: the ray length that reaches past the bounds seen from the
+  // eye (0 when not found), and the eye's distance over the default camera's
+  // (1 when not found), by which a renderer may scale fog.
+  double far = 0, scale = 1;
+  size_t evaluations = 0;         // field evaluations the search took
 };
 
 Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect, const Camera& defaults = {});
+
+// Fits the settings to a framing that found something (else leaves them):
+// its camera; a far distance at least the framing's; for a scene of another
+// size than the default camera's (scale != 1), the fog density over scale^2,
+// so the framed scene is fogged as a default-sized one, and, below scale 1,
+// the hit and normal epsilons times the scale (they are absolute for t < 1).
+void fit_settings(const Framing& framing, RenderSettings& settings);
+
+// The render report (sdfc render --verbose, and warnings without it).
+struct ReportInputs {
+  const Camera& camera;
+  bool camera_given = false;       // by the scene or the command line
+  const Framing* framing = nullptr;  // when the camera was framed automatically
+  double field_at_eye = 0;         // the distance at the eye (interpreter, double)
+  const RenderStats* stats = nullptr;  // from the stats view; null when the renderer has none
+  size_t magenta = 0, pixels = 0;  // non-finite pixels counted in the image itself
+  double far = 0;                  // the march's far distance
+};
+struct Report {
+  std::vector<std::string> info;      // for --verbose
+  std::vector<std::string> warnings;  // printed always, "sdfc: warning: " before each
+};
+Report render_report(const ReportInputs& in);
+
+// "(1.5, -2, 3)": a vector as the report and the command line write it.
+std::string format_vec(const Vec3& v);
 
 }  // namespace sdf::render
