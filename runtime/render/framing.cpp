@@ -67,31 +67,29 @@ std::vector<Cell> refine(Search& s, const std::vector<Cell>& parents, int level)
   return kept;
 }
 
-// At most kMaxCells cells, those nearest the origin; the others are dropped.
-CellSet truncate(std::vector<Cell>& cells, int level) {
-  if (cells.size() <= kMaxCells) return {};
+// At most `most` cells, those nearest the origin; true when they fit.
+bool truncate(std::vector<Cell>& cells, int level, size_t most) {
+  if (cells.size() <= most) return true;
   auto r2 = [level](const Cell& a) {
     double x = centre(a.c[0], level), y = centre(a.c[1], level), z = centre(a.c[2], level);
     return x * x + y * y + z * z;
   };
-  std::nth_element(cells.begin(), cells.begin() + kMaxCells, cells.end(),
+  std::nth_element(cells.begin(), cells.begin() + static_cast<long>(most), cells.end(),
                    [&](const Cell& a, const Cell& b) { return r2(a) < r2(b); });
-  CellSet dropped(cells.begin() + kMaxCells, cells.end());
-  cells.resize(kMaxCells);
-  return dropped;
+  cells.resize(most);
+  return false;
 }
 
 // Marks the kept cells of an infinite part: along some axis, their run of
-// kept cells ends at the box's edge, at a cell that was not evaluated (its
-// parent was not kept) or at one that truncate() dropped; a run is closed
-// only by a cell evaluated and found far from the surface.
-std::vector<bool> infinite_cells(const std::vector<Cell>& kept, const CellSet& dropped, const CellSet& parents,
-                                 int level) {
+// kept cells ends at the box's edge or at a cell that was not evaluated (its
+// parent was not kept, or truncate() dropped it); a run is closed only by a
+// cell evaluated and found far from the surface.
+std::vector<bool> infinite_cells(const std::vector<Cell>& kept, const CellSet& parents, int level) {
   int64_t n = int64_t{1} << level;
   auto open_end = [&](Cell c) {  // c is the first cell past a run
     for (int a = 0; a < 3; ++a)
       if (c.c[a] < 0 || c.c[a] >= n) return true;
-    return parents.find({{c.c[0] >> 1, c.c[1] >> 1, c.c[2] >> 1}}) == parents.end() || dropped.count(c) > 0;
+    return parents.find({{c.c[0] >> 1, c.c[1] >> 1, c.c[2] >> 1}}) == parents.end();
   };
   std::vector<bool> inf(kept.size(), false);
   for (int axis = 0; axis < 3; ++axis) {
@@ -237,13 +235,14 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   size_t infinite_seen = 0;
   for (; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
     std::vector<Cell> kept = refine(s, cells, level);
-    CellSet dropped = truncate(kept, level);
-    Bounds b = finite_bounds(kept, infinite_cells(kept, dropped, parents, level), level);
+    Bounds b = finite_bounds(kept, infinite_cells(kept, parents, level), level);
     infinite_seen = b.infinite;
     if (b.cells > 0) {
       best = b, best_level = level;
       keep_near(kept, b, level);
     }
+    if (!truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells) && b.cells > 0)
+      break;  // finer cells would clip the finite part
     parents = CellSet(kept.begin(), kept.end());
     cells = std::move(kept);
     if (b.cells > 0 && cell_size(level) * kMinCellsAcross <= extent(b)) break;

@@ -8,9 +8,10 @@
 // |d(centre)| <= kCellSlack * (its half diagonal): for a field whose Lipschitz
 // constant is at most kCellSlack no cell that holds a piece of the surface is
 // dropped. Kept cells are split in eight, level after level (cells nearest
-// the origin first when a level would keep more than kMaxCells; once a finite
-// part is found, only cells within its size of it), until the finite part's
-// bounds are kMinCellsAcross cells across or kMaxEvaluations are spent.
+// the origin first when a level would keep more than kMaxSearchCells; once a
+// finite part is found, only cells within its size of it), until the finite
+// part's bounds are kMinCellsAcross cells across, kMaxEvaluations are spent,
+// or a level holding a finite part would keep more than kMaxCells.
 //
 // Infinite parts: at each level a kept cell belongs to an infinite part when,
 // along some axis, the run of kept cells through it reaches the search box's
@@ -43,8 +44,9 @@ namespace sdf::render {
 
 inline constexpr double kSearchRadius = 1e4;
 inline constexpr double kCellSlack = 2.0;
-inline constexpr size_t kMaxCells = 12000;
-inline constexpr double kMinCellsAcross = 16;
+inline constexpr size_t kMaxSearchCells = 8000;  // cells kept a level while nothing finite is found
+inline constexpr size_t kMaxCells = 30000;        // cells kept a level around a finite part
+inline constexpr double kMinCellsAcross = 32;
 inline constexpr size_t kMaxEvaluations = 1000000;  // the search stops after the level that passes this
 
 struct Framing {

@@ -1,1 +1,275 @@
-// (being written)
+// Automatic framing (runtime/render/framing.h): the bounds it finds contain
+// the true bounds of shapes with known extents, infinite parts are left out,
+// and a scene moved 50 units away or scaled by 1e-2 or 1e2 fills the frame,
+// on the CPU (rays marched by the interpreter) and on GL. The render report
+// is a pure function, tested here without GL.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "framing.h"
+#include "gl_context.h"
+#include "gl_draw.h"
+#include "shader.h"
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+using render::Framing;
+using render::Vec3;
+
+Framing frame(const Scene& s, double aspect = 16.0 / 9.0) { return render::frame_scene(s, {}, aspect); }
+
+// The bounds contain [lo, hi] and are at most `slack` times its largest side
+// larger on each side.
+void expect_bounds(const Framing& f, Vec3 lo, Vec3 hi, double slack = 0.15) {
+  ASSERT_TRUE(f.found) << f.how;
+  double size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_LE(f.lo[a], lo[a]) << "axis " << a << ": " << f.how;
+    EXPECT_GE(f.hi[a], hi[a]) << "axis " << a << ": " << f.how;
+    EXPECT_GE(f.lo[a], lo[a] - slack * size) << "axis " << a << ": " << f.how;
+    EXPECT_LE(f.hi[a], hi[a] + slack * size) << "axis " << a << ": " << f.how;
+  }
+}
+
+TEST(Framing, BoundsContainTheTrueBoundsOfPrimitives) {
+  expect_bounds(frame(compile_ok("scene = sphere(1)\n").scene.value()), {-1, -1, -1}, {1, 1, 1});
+  expect_bounds(frame(compile_ok("scene = translate(box(vec3(1, 2, 3)), vec3(5, 0, -2))\n").scene.value()),
+                {4, -2, -5}, {6, 2, 1});
+  expect_bounds(frame(compile_ok("scene = torus(2, 0.5)\n").scene.value()), {-2.5, -0.5, -2.5}, {2.5, 0.5, 2.5});
+  expect_bounds(frame(compile_ok("scene = capsule(vec3(-3, 0, 0), vec3(3, 1, 0), 0.25)\n").scene.value()),
+                {-3.25, -0.25, -0.25}, {3.25, 1.25, 0.25});
+  expect_bounds(frame(compile_ok("scene = union(sphere(0.5), translate(sphere(0.5), vec3(0, 0, 20)))\n").scene.value()),
+                {-0.5, -0.5, -0.5}, {0.5, 0.5, 20.5});
+}
+
+TEST(Framing, AGroundPlaneIsLeftOutAndAPlaneAloneFallsBack) {
+  Framing f = frame(compile_ok("scene = union(translate(sphere(1), vec3(3, 1, 0)), plane(vec3(0, 1, 0), 0))\n").scene.value());
+  ASSERT_TRUE(f.found) << f.how;
+  EXPECT_NE(f.how.find("such as a plane, left out"), std::string::npos) << f.how;
+  EXPECT_LE(f.lo[0], 2.0);
+  EXPECT_GE(f.hi[0], 4.0);
+  EXPECT_GE(f.lo[0], 1.0) << "the plane is not in the bounds: " << f.how;
+  EXPECT_LE(f.hi[0], 5.0) << f.how;
+  EXPECT_GE(f.hi[1], 2.0);
+  EXPECT_LE(f.hi[1], 3.0) << f.how;
+
+  Framing plane = frame(compile_ok("scene = plane(vec3(0, 1, 0), 0)\n").scene.value());
+  EXPECT_FALSE(plane.found);
+  EXPECT_NE(plane.how.find("only infinite parts"), std::string::npos) << plane.how;
+  EXPECT_EQ(plane.camera.eye, render::Camera{}.eye);
+  // A tilted plane is not along an axis: it reaches the search box's edges.
+  Framing tilted = frame(compile_ok("scene = plane(vec3(0.3, 1, 0.2), 0)\n").scene.value());
+  EXPECT_FALSE(tilted.found) << tilted.how;
+}
+
+TEST(Framing, NothingToFrameSaysWhy) {
+  Framing nan = frame(compile_ok("scene = sphere(1) + log(-1 - abs(p.x))\n").scene.value());
+  EXPECT_FALSE(nan.found);
+  EXPECT_NE(nan.how.find("NaN at every sample"), std::string::npos) << nan.how;
+  Framing far = frame(compile_ok("scene = translate(sphere(1), vec3(0, 0, 1e6))\n").scene.value());
+  EXPECT_FALSE(far.found);
+  EXPECT_NE(far.how.find("no surface was found"), std::string::npos) << far.how;
+}
+
+TEST(Framing, TheCameraLooksFromTheDefaultDirectionAndKeepsUpAndFov) {
+  render::Camera d;
+  d.fov = 30;
+  d.up = {0, 0, 1};
+  d.eye = {0, -5, 0};
+  Framing f = render::frame_scene(compile_ok("scene = translate(sphere(1), vec3(10, 0, 0))\n").scene.value(), {}, 1.0, d);
+  ASSERT_TRUE(f.found);
+  EXPECT_EQ(f.camera.fov, 30);
+  EXPECT_EQ(f.camera.up, d.up);
+  EXPECT_NEAR(f.camera.target[0], 10, 0.3);
+  EXPECT_NEAR(f.camera.eye[0], f.camera.target[0], 1e-9);
+  EXPECT_LT(f.camera.eye[1], -2);
+  EXPECT_GT(f.far, -f.camera.eye[1]);
+}
+
+// The scenes of the test: moved 50 units away, scaled by 1e-2 and 1e2.
+const char* const kFarAndScaled[] = {
+    "scene = translate(union(box(vec3(1, 0.5, 0.7)), translate(sphere(0.6), vec3(0, 0.8, 0))), vec3(50, 0, 0))\n",
+    "scene = scale(union(box(vec3(1, 0.5, 0.7)), translate(sphere(0.6), vec3(0, 0.8, 0))), 0.01)\n",
+    "scene = scale(union(box(vec3(1, 0.5, 0.7)), translate(sphere(0.6), vec3(0, 0.8, 0))), 100)\n",
+};
+constexpr double kMinHit = 0.05, kMaxHit = 0.80;  // the share of pixels that must hit
+constexpr int kW = 64, kH = 36;
+
+// The share of a kW x kH image's primary rays that hit, marched by the
+// interpreter in double with the march of march.glsl.
+double cpu_hit_share(const Scene& s, const render::RenderSettings& st) {
+  Tape tape = make_tape(s.ir, s.distance());
+  Evaluator<double> ev(tape);
+  const render::Camera& c = st.camera;
+  auto sub = [](Vec3 a, Vec3 b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto unit = [](Vec3 a) {
+    double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    return Vec3{a[0] / n, a[1] / n, a[2] / n};
+  };
+  auto cross = [](Vec3 a, Vec3 b) { return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; };
+  Vec3 ww = unit(sub(c.target, c.eye)), uu = unit(cross(ww, c.up)), vv = cross(uu, ww);
+  double focal = 1 / std::tan(c.fov * M_PI / 360);
+  int hits = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      double u = (2.0 * (x + 0.5) - kW) / kH, v = (2.0 * (y + 0.5) - kH) / kH;
+      Vec3 rd = unit({u * uu[0] + v * vv[0] + focal * ww[0], u * uu[1] + v * vv[1] + focal * ww[1],
+                      u * uu[2] + v * vv[2] + focal * ww[2]});
+      double t = 0;
+      for (int i = 0; i < st.march.max_steps && t < st.march.far; ++i) {
+        double d = ev.eval_one(c.eye[0] + rd[0] * t, c.eye[1] + rd[1] * t, c.eye[2] + rd[2] * t);
+        if (d < st.march.hit_eps * std::max(t, 1.0)) {
+          ++hits;
+          break;
+        }
+        t += d;
+      }
+    }
+  return static_cast<double>(hits) / (kW * kH);
+}
+
+render::RenderSettings framed_settings(const Scene& s, Framing* out = nullptr) {
+  render::RenderSettings st;
+  Framing f = render::frame_scene(s, {}, static_cast<double>(kW) / kH, st.camera);
+  render::fit_settings(f, st);
+  if (out) *out = f;
+  return st;
+}
+
+TEST(Framing, FarAndScaledScenesFillTheFrameOnTheCpu) {
+  for (const char* text : kFarAndScaled) {
+    Compilation c = compile_ok(text);
+    Framing f;
+    render::RenderSettings st = framed_settings(*c.scene, &f);
+    ASSERT_TRUE(f.found) << text << f.how;
+    double share = cpu_hit_share(*c.scene, st);
+    EXPECT_GE(share, kMinHit) << text << f.how;
+    EXPECT_LE(share, kMaxHit) << text << f.how;
+    std::printf("[ framing  ] hit share %.1f%% (CPU): %s", 100 * share, text);
+  }
+}
+
+// Whether the renderer's shader reads this difference between two settings
+// (a template that does not may hard-code the value).
+bool shader_reads(const render::RenderSettings& a, const render::RenderSettings& b) {
+  ShaderMain x = render::march_main(a), y = render::march_main(b);
+  if (x.defines != y.defines || std::string_view(x.text) != std::string_view(y.text)) return true;
+  for (const UniformDecl& d : x.uniforms) {
+    auto p = render::setting_value(a, d), q = render::setting_value(b, d);
+    if (p.has_value() != q.has_value() || (p && p->v != q->v)) return true;
+  }
+  return false;
+}
+
+std::optional<Image> draw(const gl::Context& ctx, const Scene& s, const render::RenderSettings& st) {
+  GlslShader frag = emit_fragment(s, render::march_main(st), {.scene_name = "framing"});
+  FrameInputs in{.setting = [&](const UniformDecl& d) { return render::setting_value(st, d); }};
+  std::vector<UniformValue> values = host_uniforms(frag.interface, s, in);
+  std::string log;
+  auto img = gl::render(ctx, emit_vertex(), {frag.source, frag.interface, values}, {.width = kW, .height = kH}, log);
+  EXPECT_TRUE(img.has_value()) << log;
+  return img;
+}
+
+// On GL the hit share is the share of pixels that differ from the same
+// camera's view of an empty scene (sky only): it reads no view the template
+// may not have yet.
+TEST(Framing, GpuFarAndScaledScenesFillTheFrame) {
+  std::string why;
+  auto ctx = gl::make_context(gl::Backend::Auto, why);
+  ASSERT_TRUE(ctx) << why;
+  Compilation empty = compile_ok("scene = sphere(1) + 1e9\n");
+  for (const char* text : kFarAndScaled) {
+    Compilation c = compile_ok(text);
+    render::RenderSettings st = framed_settings(*c.scene);
+    render::RenderSettings fogless = st;
+    fogless.background.fog_density = 0;
+    if (!shader_reads(st, fogless) && std::string(text).find(", 100)") != std::string::npos) {
+      std::printf("[ framing  ] not on GL: this template hard-codes the fog, which hides a 1e2 scene at its distance: %s",
+                  text);
+      continue;
+    }
+    auto img = draw(*ctx, *c.scene, st), sky = draw(*ctx, *empty.scene, st);
+    ASSERT_TRUE(img && sky);
+    size_t differ = 0;
+    for (size_t i = 0; i < img->rgba.size(); i += 4)
+      differ += img->rgba[i] != sky->rgba[i] || img->rgba[i + 1] != sky->rgba[i + 1] || img->rgba[i + 2] != sky->rgba[i + 2];
+    double share = static_cast<double>(differ) / (kW * kH);
+    EXPECT_GE(share, kMinHit) << text;
+    EXPECT_LE(share, kMaxHit) << text;
+    std::printf("[ framing  ] hit share %.1f%% (GL): %s", 100 * share, text);
+  }
+}
+
+TEST(RenderReport, SaysWhereTheCameraIsAndWarnsWhereItMatters) {
+  render::Camera cam;
+  render::Report r = render::render_report({.camera = cam, .camera_given = true, .field_at_eye = 1.0});
+  ASSERT_FALSE(r.info.empty());
+  EXPECT_NE(r.info[0].find("camera at eye (3, 2.2, 4), target (0, 0, 0)"), std::string::npos) << r.info[0];
+  EXPECT_NE(r.info[0].find("(as given)"), std::string::npos);
+  EXPECT_TRUE(r.warnings.empty());
+
+  render::Report inside = render::render_report({.camera = cam, .field_at_eye = -0.5});
+  ASSERT_EQ(inside.warnings.size(), 1u);
+  EXPECT_NE(inside.warnings[0].find("the camera is inside a solid"), std::string::npos) << inside.warnings[0];
+  EXPECT_NE(inside.warnings[0].find("-0.5 < 0"), std::string::npos) << inside.warnings[0];
+
+  Framing f;
+  f.how = "camera framed automatically at ...";
+  render::Report framed = render::render_report({.camera = cam, .framing = &f, .field_at_eye = 2});
+  EXPECT_EQ(framed.info[0], f.how);
+}
+
+TEST(RenderReport, PixelSharesAndTheNothingHitWarning) {
+  render::Camera cam;
+  render::RenderStats none{.pixels = 100, .hit = 0, .total_steps = 500, .max_steps = 9};
+  render::Report r = render::render_report({.camera = cam, .field_at_eye = 1, .stats = &none, .pixels = 100, .far = 40});
+  ASSERT_GE(r.info.size(), 2u);
+  EXPECT_NE(r.info[1].find("0.0% hit"), std::string::npos) << r.info[1];
+  EXPECT_NE(r.info[1].find("mean 5, max 9"), std::string::npos) << r.info[1];
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("the camera sees nothing"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("far distance 40"), std::string::npos) << r.warnings[0];
+
+  render::RenderStats some{.pixels = 200, .hit = 50, .out_of_steps = 30, .overshoot = 2, .non_finite = 1};
+  render::Report s = render::render_report({.camera = cam, .field_at_eye = 1, .stats = &some, .pixels = 200});
+  EXPECT_NE(s.info[1].find("25.0% hit, 15.0% ran out of steps, 1.0% overshot, 0.5% non-finite"), std::string::npos)
+      << s.info[1];
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("ran out of steps"), std::string::npos);
+}
+
+TEST(RenderReport, NonFinitePixelsAreReportedNotShownAsSky) {
+  render::Camera cam;
+  render::Report all = render::render_report({.camera = cam, .field_at_eye = NAN, .magenta = 64, .pixels = 64});
+  ASSERT_EQ(all.warnings.size(), 2u);
+  EXPECT_NE(all.warnings[0].find("NaN at the camera's eye"), std::string::npos);
+  EXPECT_NE(all.warnings[1].find("every pixel is non-finite"), std::string::npos);
+  render::Report some = render::render_report({.camera = cam, .field_at_eye = 1, .magenta = 3, .pixels = 64});
+  ASSERT_EQ(some.warnings.size(), 1u);
+  EXPECT_NE(some.warnings[0].find("3 pixels (4.7%) are non-finite"), std::string::npos) << some.warnings[0];
+}
+
+// stats_of reads the stats view's encoding of settings.h.
+TEST(RenderReport, StatsOfDecodesTheStatsView) {
+  std::vector<uint8_t> rgba = {
+      10, 0, render::kPixelHit, 255,                                 // 10 steps, hit
+      0, 1, render::kPixelOutOfSteps | render::kPixelOvershoot, 255,  // 256 steps
+      3, 0, render::kPixelNonFinite, 255,
+  };
+  render::RenderStats s = render::stats_of(rgba);
+  EXPECT_EQ(s.pixels, 3u);
+  EXPECT_EQ(s.hit, 1u);
+  EXPECT_EQ(s.out_of_steps, 1u);
+  EXPECT_EQ(s.overshoot, 1u);
+  EXPECT_EQ(s.non_finite, 1u);
+  EXPECT_EQ(s.total_steps, 269u);
+  EXPECT_EQ(s.max_steps, 256);
+}
+
+}  // namespace
+}  // namespace sdf::test

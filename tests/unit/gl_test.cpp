@@ -22,6 +22,7 @@ gl::Context* context() {
   static std::string why;
   static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
   if (ctx) {
+    ctx->make_current();  // other test files make contexts of their own (framing_test)
     static bool said = false;
     if (!said) std::printf("[ GL ] %s\n", ctx->describe().c_str());
     said = true;
