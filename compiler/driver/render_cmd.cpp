@@ -554,10 +554,8 @@ int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, siz
 std::optional<render::Framing> frame_if_needed(const Job& job) {
   FrameInputs first{.time = job.a.time, .params = job.params};
   render::RenderSettings s = frame_settings(*job.c.scene, first, job.camera, job.aa, job.view);
-  if (s.camera_given) {
-    check_camera(s.camera);
-    return std::nullopt;
-  }
+  check_camera(s.camera);  // framing keeps its direction and up
+  if (s.camera_given) return std::nullopt;
   return render::frame_scene(*job.c.scene, first, static_cast<double>(job.w) / job.h, s.camera);
 }
 
@@ -667,9 +665,8 @@ int cmd_trace(const TraceArgs& a) {
   const Scene& s = *c->scene;
   FrameInputs in{.time = a.time, .params = param_values(s, a.sets)};
   render::RenderSettings settings = frame_settings(s, in, camera, 1, render::View::Shaded);
-  if (settings.camera_given) {
-    check_camera(settings.camera);
-  } else {
+  check_camera(settings.camera);
+  if (!settings.camera_given) {
     render::Framing f = render::frame_scene(s, in, static_cast<double>(w) / h, settings.camera);
     render::fit_settings(f, settings);
     std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
