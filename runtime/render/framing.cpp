@@ -67,8 +67,9 @@ std::vector<Cell> refine(Search& s, const std::vector<Cell>& parents, int level)
   return kept;
 }
 
-// At most `most` cells, those nearest the origin; true when they fit.
-bool truncate(std::vector<Cell>& cells, int level, size_t most) {
+// At most `most` cells, those nearest the origin (the others go to
+// dropped); true when they fit.
+bool truncate(std::vector<Cell>& cells, int level, size_t most, CellSet& dropped) {
   if (cells.size() <= most) return true;
   auto r2 = [level](const Cell& a) {
     double x = centre(a.c[0], level), y = centre(a.c[1], level), z = centre(a.c[2], level);
@@ -76,21 +77,37 @@ bool truncate(std::vector<Cell>& cells, int level, size_t most) {
   };
   std::nth_element(cells.begin(), cells.begin() + static_cast<long>(most), cells.end(),
                    [&](const Cell& a, const Cell& b) { return r2(a) < r2(b); });
+  dropped.insert(cells.begin() + static_cast<long>(most), cells.end());
   cells.resize(most);
   return false;
 }
 
-// Marks the kept cells of an infinite part: along some axis, their run of
-// kept cells ends at the box's edge or at a cell that was not evaluated (its
-// parent was not kept, or truncate() dropped it); a run is closed only by a
-// cell evaluated and found far from the surface.
-std::vector<bool> infinite_cells(const std::vector<Cell>& kept, const CellSet& parents, int level) {
+// Each level's cells that were refined, and those kept near the surface but
+// not refined (dropped to stay within the budget or away from a finite part).
+struct History {
+  std::vector<CellSet> refined, dropped;  // by level
+};
+
+// Whether a run of kept cells that ends before cell c (at `level`) is open:
+// c lies outside the box, or in a region the search dropped. The nearest
+// ancestor of c that was refined or dropped decides: one refined (so c's
+// line of descent was evaluated and found far from the surface) closes it.
+bool open_end(const History& h, const Cell& c, int level) {
   int64_t n = int64_t{1} << level;
-  auto open_end = [&](Cell c) {  // c is the first cell past a run
-    for (int a = 0; a < 3; ++a)
-      if (c.c[a] < 0 || c.c[a] >= n) return true;
-    return parents.find({{c.c[0] >> 1, c.c[1] >> 1, c.c[2] >> 1}}) == parents.end();
-  };
+  for (int a = 0; a < 3; ++a)
+    if (c.c[a] < 0 || c.c[a] >= n) return true;
+  for (int l = level - 1; l >= 0; --l) {
+    int shift = level - l;
+    Cell up = {{c.c[0] >> shift, c.c[1] >> shift, c.c[2] >> shift}};
+    if (h.dropped[static_cast<size_t>(l)].count(up)) return true;
+    if (h.refined[static_cast<size_t>(l)].count(up)) return false;
+  }
+  return false;
+}
+
+// Marks the kept cells of an infinite part: along some axis, their run of
+// kept cells has an open end (open_end above).
+std::vector<bool> infinite_cells(const std::vector<Cell>& kept, const History& history, int level) {
   std::vector<bool> inf(kept.size(), false);
   for (int axis = 0; axis < 3; ++axis) {
     std::vector<size_t> order(kept.size());
@@ -110,7 +127,7 @@ std::vector<bool> infinite_cells(const std::vector<Cell>& kept, const CellSet& p
       Cell before = kept[order[i]], after = kept[order[j - 1]];
       before.c[axis] -= 1;
       after.c[axis] += 1;
-      if (open_end(before) || open_end(after))
+      if (open_end(history, before, level) || open_end(history, after, level))
         for (size_t k = i; k < j; ++k) inf[order[k]] = true;
       i = j;
     }
@@ -155,12 +172,12 @@ bool near_edge(const Bounds& b, int level) {
 // Once a finite part is found, only cells near it are refined further: an
 // infinite part (a plane) costs cells around the finite part, not the
 // budget, and its runs stay open where the search stops.
-void keep_near(std::vector<Cell>& kept, const Bounds& b, int level) {
+void keep_near(std::vector<Cell>& kept, const Bounds& b, int level, CellSet& dropped) {
   double margin = std::max(extent(b), 4 * cell_size(level));
   std::erase_if(kept, [&](const Cell& cell) {
     for (int a = 0; a < 3; ++a) {
       double c = centre(cell.c[a], level);
-      if (c < b.lo[a] - margin || c > b.hi[a] + margin) return true;
+      if (c < b.lo[a] - margin || c > b.hi[a] + margin) return dropped.insert(cell), true;
     }
     return false;
   });
@@ -229,21 +246,23 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
   Search s{ev};
   std::vector<Cell> cells = {{{0, 0, 0}}};
-  CellSet parents = {{{0, 0, 0}}};
+  History history{{CellSet{{{0, 0, 0}}}}, {CellSet{}}};
   Bounds best;
   int level = 1, best_level = 0;
   size_t infinite_seen = 0;
   for (; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
     std::vector<Cell> kept = refine(s, cells, level);
-    Bounds b = finite_bounds(kept, infinite_cells(kept, parents, level), level);
+    Bounds b = finite_bounds(kept, infinite_cells(kept, history, level), level);
     infinite_seen = b.infinite;
+    CellSet dropped;
     if (b.cells > 0) {
       best = b, best_level = level;
-      keep_near(kept, b, level);
+      keep_near(kept, b, level, dropped);
     }
-    if (!truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells) && b.cells > 0)
-      break;  // finer cells would clip the finite part
-    parents = CellSet(kept.begin(), kept.end());
+    bool fits = truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
+    if (!fits && b.cells > 0) break;  // finer cells would clip the finite part
+    history.refined.emplace_back(kept.begin(), kept.end());
+    history.dropped.push_back(std::move(dropped));
     cells = std::move(kept);
     if (b.cells > 0 && cell_size(level) * kMinCellsAcross <= extent(b)) break;
   }
