@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <charconv>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "cpu.h"
@@ -506,6 +507,7 @@ void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSetti
   } else if (full && s.view == render::View::Stats && drawer.has_stats_view(s)) {
     stats = render::stats_of(img.rgba);
   }
+  job.eye_field->set_time(in.time);
   double at_eye = job.eye_field->eval_one(s.camera.eye[0], s.camera.eye[1], s.camera.eye[2]);
   size_t magenta = s.view == render::View::Shaded ? magenta_pixels(img) : 0;
   render::Report r = render::render_report({.camera = s.camera,
@@ -525,7 +527,6 @@ void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSetti
     said.non_finite |= about_nan;
   }
   said.first = false;
-  (void)in;
 }
 
 int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, size_t count, const std::string& path,
@@ -586,8 +587,22 @@ void catch_signals() {
     if (sig != SIGHUP || (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler != SIG_IGN)) ::sigaction(sig, &sa, nullptr);
 }
 
-int cmd_render(const RenderArgs& a) {
-  auto [w, h] = parse_size(a.size);
+namespace {
+
+// Everything render's flags say, checked before any file is read.
+struct RenderPlan {
+  int w = 0, h = 0;
+  CameraFlags camera;
+  int aa = 1;
+  render::View view = render::View::Shaded;
+  Shard shard;
+  BackendChoice backend;
+  std::vector<int> frames;  // this shard's
+};
+
+RenderPlan plan_render(const RenderArgs& a) {
+  RenderPlan p;
+  std::tie(p.w, p.h) = parse_size(a.size);
   if (a.frames < 1 || a.frames > kMaxFrames)
     throw UsageError{"--frames must be from 1 to " + std::to_string(kMaxFrames) + ", got " + std::to_string(a.frames)};
   if (a.frames > 1 && !valid_frame_pattern(a.out))
@@ -595,46 +610,62 @@ int cmd_render(const RenderArgs& a) {
   if (!(a.fps > 0) || !std::isfinite(a.fps)) throw UsageError{"--fps must be a positive number"};
   check_time(a.time);
   check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
-  CameraFlags camera = parse_camera_flags(a.camera);
-  int aa = parse_aa(a.aa);
-  render::View view = parse_view_flag(a.view);
-  Shard shard = parse_shard(a.shard);
-  BackendChoice backend = parse_render_backend(a.backend);
-  std::vector<int> frames = shard_frames(a.frames, shard);
-  if (frames.empty()) {
-    std::fprintf(stderr, "sdfc: shard %d/%d of %d frame%s has no frame to render\n", shard.index, shard.count, a.frames,
+  p.camera = parse_camera_flags(a.camera);
+  p.aa = parse_aa(a.aa);
+  p.view = parse_view_flag(a.view);
+  p.shard = parse_shard(a.shard);
+  p.backend = parse_render_backend(a.backend);
+  p.frames = shard_frames(a.frames, p.shard);
+  return p;
+}
+
+// The GL backend's part: the shader checked, the first output opened, then
+// the context.
+int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSettings& first_settings,
+                   const std::vector<int>& frames, const std::vector<std::string>& paths) {
+  GlDrawer drawer(job.c, base_name(job.a.scene), job.w, job.h);
+  if (int rc = drawer.check(first_settings, job.a.shader_budget)) return rc;
+  auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
+  if (!first) return kInputError;
+  auto ctx = open_gl(backend, job.a.verbose);
+  if (!ctx) return kNoGl;
+  drawer.attach(*ctx);
+  return run_frames(job, drawer, frames, paths, std::move(first));
+}
+
+// The CPU backend's part: no GL at all.
+int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::vector<std::string>& paths) {
+  auto first = open_or_say(paths[0]);
+  if (!first) return kInputError;
+  CpuDrawer drawer(*job.c.scene, job.w, job.h);
+  return run_frames(job, drawer, frames, paths, std::move(first));
+}
+
+}  // namespace
+
+int cmd_render(const RenderArgs& a) {
+  RenderPlan p = plan_render(a);
+  if (p.frames.empty()) {
+    std::fprintf(stderr, "sdfc: shard %d/%d of %d frame%s has no frame to render\n", p.shard.index, p.shard.count, a.frames,
                  a.frames == 1 ? "" : "s");
     return kOk;
   }
-  std::vector<std::string> paths = output_paths(a, frames);
+  std::vector<std::string> paths = output_paths(a, p.frames);
   auto c = load(a.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> eye_field(tape);
-  Job job{.a = a, .c = *c, .params = param_values(s, a.sets), .camera = camera, .aa = aa, .view = view, .w = w, .h = h,
-          .framing = std::nullopt, .eye_field = &eye_field};
-  eye_field.set_time(a.time);
+  Job job{.a = a, .c = *c, .params = param_values(s, a.sets), .camera = p.camera, .aa = p.aa, .view = p.view,
+          .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field};
   for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
   job.framing = frame_if_needed(job);
-  FrameInputs first_frame{.time = a.time + frames[0] / a.fps, .params = job.params};
+  FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
   render::RenderSettings first_settings = settings_of(job, first_frame);
-  if (view != render::View::Shaded && !backend.cpu && !view_reaches_shader(first_settings, view))
+  if (p.view != render::View::Shaded && !p.backend.cpu && !view_reaches_shader(first_settings, p.view))
     std::fprintf(stderr, "sdfc: warning: --view %s: this build's renderer draws every view shaded\n", a.view.c_str());
-  if (backend.cpu) {  // the CPU renderer: no GL at all
-    auto first = open_or_say(paths[0]);
-    if (!first) return kInputError;
-    CpuDrawer drawer(s, w, h);
-    return run_frames(job, drawer, frames, paths, std::move(first));
-  }
-  GlDrawer drawer(*c, base_name(a.scene), w, h);
-  if (int rc = drawer.check(first_settings, a.shader_budget)) return rc;
-  auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
-  if (!first) return kInputError;
-  auto ctx = open_gl(backend.gl, a.verbose);
-  if (!ctx) return kNoGl;
-  drawer.attach(*ctx);
-  return run_frames(job, drawer, frames, paths, std::move(first));
+  if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
+  return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
 
 // --pixel X,Y: two integers, inside the image.
