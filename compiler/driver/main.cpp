@@ -18,8 +18,10 @@
 #include "driver.h"
 #include "glsl.h"
 #include "input.h"
+#include "ir_dump.h"
 #include "interp.h"
 #include "render_cmd.h"
+#include "scene_settings.h"
 #include "shader.h"
 #include "shader_budget.h"
 #include "tape.h"
@@ -235,7 +237,7 @@ int cmd_dump(const std::string& path, const std::string& stage) {
     return c->diags.has_errors() ? kInputError : kOk;
   }
   const Scene& s = *c->scene;
-  if (stage == "ir") std::fputs(dump_ir(s.ir, s.distance(), s.param_names()).c_str(), stdout);
+  if (stage == "ir") std::fputs(dump_ir(s).c_str(), stdout);
   else std::fputs(dump_tape(make_tape(s.ir, s.distance()), s.param_names()).c_str(), stdout);
   return kOk;
 }
@@ -257,7 +259,12 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
   } else {
     auto c = load(path);
     if (!c) return kInputError;
-    GlslShader frag = emit_fragment(*c->scene, render::march_main({}), {.scene_name = base_name(path)});
+    // The render shader at the scene's settings at t = 0 with the params' defaults.
+    render::RenderSettings settings;
+    FrameInputs in;
+    for (const ParamInfo& p : c->scene->params) in.params.push_back(p.value);
+    render::apply_scene_blocks(*c->scene, in, settings);
+    GlslShader frag = emit_fragment(*c->scene, render::march_main(settings, *c->scene), {.scene_name = base_name(path)});
     within_budget(*c->scene, frag, budget, false);
     text = std::move(frag.source);
   }

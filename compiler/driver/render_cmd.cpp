@@ -23,6 +23,7 @@
 #include "host_uniforms.h"
 #include "interp.h"
 #include "png_writer.h"
+#include "scene_settings.h"
 #include "shader.h"
 #include "tape.h"
 
@@ -261,8 +262,8 @@ std::vector<int> shard_frames(int frames, Shard s) {
 // command line.
 render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const CameraFlags& camera, int aa,
                                       render::View view) {
-  (void)scene, (void)in;
-  render::RenderSettings s;  // LEAD: the scene's blocks at this frame (scene_settings.h) go here, before the flags
+  render::RenderSettings s;
+  render::apply_scene_blocks(scene, in, s);
   apply_camera(camera, s);
   s.aa = aa;
   s.view = view;
@@ -358,22 +359,6 @@ class Progress {
 
 // ---- The backends that draw a frame.
 
-// Whether the renderer's shader changes with the view: a template that does
-// not yet implement views draws every view shaded (and has no stats view).
-bool view_reaches_shader(render::RenderSettings s, render::View view) {
-  render::RenderSettings other = s;
-  other.view = view;
-  s.view = render::View::Shaded;
-  ShaderMain a = render::march_main(s), b = render::march_main(other);
-  if (a.defines != b.defines || std::string_view(a.text) != std::string_view(b.text) || a.uniforms.size() != b.uniforms.size())
-    return true;
-  for (const UniformDecl& d : a.uniforms) {
-    auto x = render::setting_value(s, d), y = render::setting_value(other, d);
-    if (x.has_value() != y.has_value() || (x && x->v != y->v)) return true;
-  }
-  return false;
-}
-
 class FrameDrawer {
  public:
   virtual ~FrameDrawer() = default;
@@ -411,7 +396,7 @@ class GlDrawer : public FrameDrawer {
     }
     return img;
   }
-  bool has_stats_view(const render::RenderSettings& s) const override { return view_reaches_shader(s, render::View::Stats); }
+  bool has_stats_view(const render::RenderSettings&) const override { return true; }
 
  private:
   struct Program {
@@ -421,7 +406,7 @@ class GlDrawer : public FrameDrawer {
   };
   // Programs by their compile-time settings: the main's text and defines.
   Program& program(const render::RenderSettings& s, size_t budget) {
-    ShaderMain main = render::march_main(s);
+    ShaderMain main = render::march_main(s, *c_.scene);
     std::string key = std::string(main.text);
     for (const std::string& d : main.defines) key += "\n#define " + d;
     auto it = programs_.find(key);
@@ -453,12 +438,9 @@ class CpuDrawer : public FrameDrawer {
   CpuDrawer(const Scene& scene, int w, int h) : scene_(scene), w_(w), h_(h) {}
   std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
     render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel};
-    (void)s, (void)in, (void)o;
-    // LEAD: connect the CPU renderer here, replacing the three lines below:
-    //   auto img = render::render_cpu(scene_, s, in, o); if (!img) rc = kOk; return img;
-    std::fprintf(stderr, "sdfc: error: --backend cpu: the CPU renderer is not connected in this build yet\n");
-    rc = kNoGl;
-    return std::nullopt;
+    auto img = render::render_cpu(scene_, s, in, o);
+    rc = kOk;  // nullopt only when cancelled
+    return img;
   }
   bool has_stats_view(const render::RenderSettings&) const override { return true; }
 
@@ -662,8 +644,6 @@ int cmd_render(const RenderArgs& a) {
   job.framing = frame_if_needed(job);
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
   render::RenderSettings first_settings = settings_of(job, first_frame);
-  if (p.view != render::View::Shaded && !p.backend.cpu && !view_reaches_shader(first_settings, p.view))
-    std::fprintf(stderr, "sdfc: warning: --view %s: this build's renderer draws every view shaded\n", a.view.c_str());
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
@@ -686,6 +666,33 @@ std::pair<int, int> parse_pixel(const std::string& text, int w, int h) {
   return {static_cast<int>(x), static_cast<int>(y)};
 }
 
+// trace_pixel names scene spans as "at bytes A..B"; the user reads them as
+// FILE:LINE:COL and the expression's text.
+std::string located(const Compilation& c, const std::string& trace) {
+  std::string out;
+  const std::string key = "at bytes ";
+  size_t at = 0;
+  for (size_t k; (k = trace.find(key, at)) != std::string::npos;) {
+    out.append(trace, at, k - at);
+    size_t a = k + key.size();
+    char* end = nullptr;
+    unsigned long begin = std::strtoul(trace.c_str() + a, &end, 10);
+    unsigned long stop = (end[0] == '.' && end[1] == '.') ? std::strtoul(end + 2, &end, 10) : begin;
+    std::string_view text = c.source->text();
+    if (begin > stop || stop > text.size()) {
+      out += key;
+      at = a;
+      continue;
+    }
+    LineCol lc = c.source->line_col(static_cast<uint32_t>(begin));
+    std::string_view expr = text.substr(begin, std::min<size_t>(stop - begin, 40));
+    out += "at " + c.source->name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col) + " '" +
+           std::string(expr.substr(0, expr.find('\n'))) + "'";
+    at = static_cast<size_t>(end - trace.c_str());
+  }
+  return out + trace.substr(at);
+}
+
 int cmd_trace(const TraceArgs& a) {
   auto [w, h] = parse_size(a.size);
   auto [x, y] = parse_pixel(a.pixel, w, h);
@@ -702,11 +709,7 @@ int cmd_trace(const TraceArgs& a) {
     render::fit_settings(f, settings);
     std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
   }
-  (void)x, (void)y;
-  // LEAD: connect the CPU renderer's trace here, replacing the two lines below:
-  //   return write_output("-", render::trace_pixel(s, settings, in, w, h, x, y)) ? kOk : kInputError;
-  std::fprintf(stderr, "sdfc: error: trace: the CPU renderer's trace_pixel is not connected in this build yet\n");
-  return kNoGl;
+  return write_output("-", located(*c, render::trace_pixel(s, settings, in, w, h, x, y))) ? kOk : kInputError;
 }
 
 int cmd_probe(const ProbeArgs& a) {

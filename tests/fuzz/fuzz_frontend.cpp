@@ -14,8 +14,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (const sdf::Diagnostic& d : c.diags.all()) (void)sdf::render(*c.source, d, false);
   if (c.parsed) (void)sdf::ast::dump(c.program, *c.source);
   if (c.scene) {
-    (void)sdf::dump_ir(c.scene->ir, c.scene->root, c.scene->param_names());
-    (void)sdf::dump_tape(sdf::make_tape(c.scene->ir, c.scene->root), c.scene->param_names());
+    (void)sdf::dump_ir(c.scene->ir, c.scene->distance(), c.scene->param_names());
+    (void)sdf::dump_tape(sdf::make_tape(c.scene->ir, c.scene->distance()), c.scene->param_names());
   }
   return 0;
 }

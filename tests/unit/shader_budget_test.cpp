@@ -150,7 +150,9 @@ TEST(ShaderBudget, GpuRenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
   if (rc == 3) GTEST_SKIP() << "no GL context here: " << err;
   EXPECT_EQ(rc, 0) << err;
   EXPECT_TRUE(std::filesystem::exists(png));
-  EXPECT_FALSE(has(err, "warning")) << err;
+  // no budget warning (at 8x8 the three small spheres may fall between pixels:
+  // the render report may say the camera sees nothing)
+  EXPECT_FALSE(has(err, "lines")) << err;
   EXPECT_EQ(run_sdfc("probe " + scene + " --at 0,0,0 --shader-budget 0", &out, &err), 0) << err;
   std::filesystem::remove(png);
 }
