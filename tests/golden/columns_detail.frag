@@ -3,9 +3,18 @@
 uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_detail;  // param detail = 0.02 in [0, 0.1]
+uniform float r_material_specular;  // material.specular, computed once per frame
+uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
+uniform vec3 r_camera_target;  // camera.target, computed once per frame
+uniform float r_camera_fov;  // camera.fov, computed once per frame
 out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
+
+float sdf_step(float e, float x) {
+  bool nan = (floatBitsToUint(e) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
+  return nan ? 1.0 : step(e, x);
+}
 
 uint sdf_lattice(float f) {
   uint u = floatBitsToUint(f);
@@ -133,5 +142,163 @@ float map(vec3 p) {
   float v105 = min(v103, v104);
   float v106 = (v36 + v105);
   return v106;
+}
+
+vec3 map_material_color(vec3 p) {
+  float v37 = (p.z + 0.5);
+  float v38 = sdf_mod(v37, 1.0);
+  float v39 = (v38 - 0.5);
+  float v41 = (v39 - (-0.25));
+  float v42 = (v41 * v41);
+  float v43 = (p.x + 0.5);
+  float v44 = sdf_mod(v43, 1.0);
+  float v45 = (v44 - 0.5);
+  float v46 = (v45 - (-0.25));
+  float v47 = (v46 * v46);
+  float v48 = (v42 + v47);
+  float v49 = sqrt(v48);
+  float v50 = abs(v49);
+  float v52 = (v50 - 0.100000001);
+  float v53 = abs(p.y);
+  float v54 = (v53 - 1.0);
+  float v55 = max(v52, v54);
+  float v56 = min(v55, 0.0);
+  float v57 = max(v52, 0.0);
+  float v58 = (v57 * v57);
+  float v59 = max(v54, 0.0);
+  float v60 = (v59 * v59);
+  float v61 = (v58 + v60);
+  float v62 = sqrt(v61);
+  float v63 = (v56 + v62);
+  float v64 = (v39 - 0.25);
+  float v65 = (v64 * v64);
+  float v66 = (v47 + v65);
+  float v67 = sqrt(v66);
+  float v68 = abs(v67);
+  float v69 = (v68 - 0.100000001);
+  float v70 = max(v69, 0.0);
+  float v71 = (v70 * v70);
+  float v72 = (v71 + v60);
+  float v73 = sqrt(v72);
+  float v74 = max(v54, v69);
+  float v75 = min(v74, 0.0);
+  float v76 = (v73 + v75);
+  float v77 = (v45 - 0.25);
+  float v78 = (v77 * v77);
+  float v79 = (v78 + v65);
+  float v80 = sqrt(v79);
+  float v81 = abs(v80);
+  float v82 = (v81 - 0.100000001);
+  float v83 = max(v82, v54);
+  float v84 = min(v83, 0.0);
+  float v85 = max(v82, 0.0);
+  float v86 = (v85 * v85);
+  float v87 = (v86 + v60);
+  float v88 = sqrt(v87);
+  float v89 = (v84 + v88);
+  float v90 = min(v76, v89);
+  float v91 = (v42 + v78);
+  float v92 = sqrt(v91);
+  float v93 = abs(v92);
+  float v94 = (v93 - 0.100000001);
+  float v95 = max(v94, v54);
+  float v96 = min(v95, 0.0);
+  float v97 = max(v94, 0.0);
+  float v98 = (v97 * v97);
+  float v99 = (v98 + v60);
+  float v100 = sqrt(v99);
+  float v101 = (v96 + v100);
+  float v102 = min(v90, v101);
+  float v103 = min(v63, v102);
+  float v104 = (p.y + 1.0);
+  float v107 = sdf_step(v103, v104);
+  float v108 = (1.0 - v107);
+  float v110 = (v108 * 0.720000029);
+  float v111 = (1.0 - v108);
+  float v113 = (v111 * 0.620000005);
+  float v114 = (v110 + v113);
+  float v116 = (v108 * 0.639999986);
+  float v118 = (v111 * 0.579999983);
+  float v119 = (v116 + v118);
+  float v120 = (v108 * 0.5);
+  float v122 = (v111 * 0.519999981);
+  float v123 = (v120 + v122);
+  return vec3(v114, v119, v123);
+}
+
+float map_material_roughness(vec3 p) {
+  float v37 = (p.z + 0.5);
+  float v38 = sdf_mod(v37, 1.0);
+  float v39 = (v38 - 0.5);
+  float v41 = (v39 - (-0.25));
+  float v42 = (v41 * v41);
+  float v43 = (p.x + 0.5);
+  float v44 = sdf_mod(v43, 1.0);
+  float v45 = (v44 - 0.5);
+  float v46 = (v45 - (-0.25));
+  float v47 = (v46 * v46);
+  float v48 = (v42 + v47);
+  float v49 = sqrt(v48);
+  float v50 = abs(v49);
+  float v52 = (v50 - 0.100000001);
+  float v53 = abs(p.y);
+  float v54 = (v53 - 1.0);
+  float v55 = max(v52, v54);
+  float v56 = min(v55, 0.0);
+  float v57 = max(v52, 0.0);
+  float v58 = (v57 * v57);
+  float v59 = max(v54, 0.0);
+  float v60 = (v59 * v59);
+  float v61 = (v58 + v60);
+  float v62 = sqrt(v61);
+  float v63 = (v56 + v62);
+  float v64 = (v39 - 0.25);
+  float v65 = (v64 * v64);
+  float v66 = (v47 + v65);
+  float v67 = sqrt(v66);
+  float v68 = abs(v67);
+  float v69 = (v68 - 0.100000001);
+  float v70 = max(v69, 0.0);
+  float v71 = (v70 * v70);
+  float v72 = (v71 + v60);
+  float v73 = sqrt(v72);
+  float v74 = max(v54, v69);
+  float v75 = min(v74, 0.0);
+  float v76 = (v73 + v75);
+  float v77 = (v45 - 0.25);
+  float v78 = (v77 * v77);
+  float v79 = (v78 + v65);
+  float v80 = sqrt(v79);
+  float v81 = abs(v80);
+  float v82 = (v81 - 0.100000001);
+  float v83 = max(v82, v54);
+  float v84 = min(v83, 0.0);
+  float v85 = max(v82, 0.0);
+  float v86 = (v85 * v85);
+  float v87 = (v86 + v60);
+  float v88 = sqrt(v87);
+  float v89 = (v84 + v88);
+  float v90 = min(v76, v89);
+  float v91 = (v42 + v78);
+  float v92 = sqrt(v91);
+  float v93 = abs(v92);
+  float v94 = (v93 - 0.100000001);
+  float v95 = max(v94, v54);
+  float v96 = min(v95, 0.0);
+  float v97 = max(v94, 0.0);
+  float v98 = (v97 * v97);
+  float v99 = (v98 + v60);
+  float v100 = sqrt(v99);
+  float v101 = (v96 + v100);
+  float v102 = min(v90, v101);
+  float v103 = min(v63, v102);
+  float v104 = (p.y + 1.0);
+  float v107 = sdf_step(v103, v104);
+  float v108 = (1.0 - v107);
+  float v111 = (1.0 - v108);
+  float v125 = (v108 * 0.899999976);
+  float v127 = (v111 * 0.800000012);
+  float v128 = (v125 + v127);
+  return v128;
 }
 

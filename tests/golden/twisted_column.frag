@@ -3,7 +3,18 @@
 uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_rate;  // param rate = 1.7 in [0, 6]
+uniform float r_material_specular;  // material.specular, computed once per frame
+uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
+uniform vec3 r_camera_target;  // camera.target, computed once per frame
+uniform float r_camera_fov;  // camera.fov, computed once per frame
 out vec4 fragColor;
+
+float sdf_mod(float x, float y) { return x - y * floor(x / y); }
+
+float sdf_step(float e, float x) {
+  bool nan = (floatBitsToUint(e) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
+  return nan ? 1.0 : step(e, x);
+}
 
 float map(vec3 p) {
   float v3 = (u_rate * p.y);
@@ -38,5 +49,98 @@ float map(vec3 p) {
   float v37 = (p.y + 1.5);
   float v38 = min(v36, v37);
   return v38;
+}
+
+vec3 map_material_color(vec3 p) {
+  float v3 = (u_rate * p.y);
+  float v4 = cos(v3);
+  float v5 = (p.z * v4);
+  float v7 = sin(v3);
+  float v8 = (p.x * v7);
+  float v9 = (v5 - v8);
+  float v10 = abs(v9);
+  float v12 = (v10 - 0.25);
+  float v14 = max(v12, 0.0);
+  float v15 = (v14 * v14);
+  float v16 = abs(p.y);
+  float v18 = (v16 - 1.5);
+  float v19 = max(v18, 0.0);
+  float v20 = (v19 * v19);
+  float v21 = (v7 * p.z);
+  float v22 = (p.x * v4);
+  float v23 = (v21 + v22);
+  float v24 = abs(v23);
+  float v25 = (v24 - 0.25);
+  float v26 = max(v25, 0.0);
+  float v27 = (v26 * v26);
+  float v28 = (v20 + v27);
+  float v29 = (v15 + v28);
+  float v30 = sqrt(v29);
+  float v31 = max(v18, v25);
+  float v32 = max(v12, v31);
+  float v33 = min(v32, 0.0);
+  float v34 = (v30 + v33);
+  float v36 = (v34 - 0.0199999996);
+  float v37 = (p.y + 1.5);
+  float v39 = floor(p.z);
+  float v40 = floor(p.x);
+  float v41 = (v39 + v40);
+  float v43 = sdf_mod(v41, 2.0);
+  float v45 = (v43 * 0.25);
+  float v47 = (v45 + 0.300000012);
+  float v49 = sdf_step(v36, v37);
+  float v50 = (1.0 - v49);
+  float v51 = (v47 * v50);
+  float v52 = (1.0 - v50);
+  float v54 = (v52 * 0.779999971);
+  float v55 = (v51 + v54);
+  float v57 = (v52 * 0.720000029);
+  float v58 = (v51 + v57);
+  float v60 = (v43 * 0.25999999);
+  float v62 = (v60 + 0.319999993);
+  float v63 = (v50 * v62);
+  float v65 = (v52 * 0.620000005);
+  float v66 = (v63 + v65);
+  return vec3(v55, v58, v66);
+}
+
+float map_material_roughness(vec3 p) {
+  float v3 = (u_rate * p.y);
+  float v4 = cos(v3);
+  float v5 = (p.z * v4);
+  float v7 = sin(v3);
+  float v8 = (p.x * v7);
+  float v9 = (v5 - v8);
+  float v10 = abs(v9);
+  float v12 = (v10 - 0.25);
+  float v14 = max(v12, 0.0);
+  float v15 = (v14 * v14);
+  float v16 = abs(p.y);
+  float v18 = (v16 - 1.5);
+  float v19 = max(v18, 0.0);
+  float v20 = (v19 * v19);
+  float v21 = (v7 * p.z);
+  float v22 = (p.x * v4);
+  float v23 = (v21 + v22);
+  float v24 = abs(v23);
+  float v25 = (v24 - 0.25);
+  float v26 = max(v25, 0.0);
+  float v27 = (v26 * v26);
+  float v28 = (v20 + v27);
+  float v29 = (v15 + v28);
+  float v30 = sqrt(v29);
+  float v31 = max(v18, v25);
+  float v32 = max(v12, v31);
+  float v33 = min(v32, 0.0);
+  float v34 = (v30 + v33);
+  float v36 = (v34 - 0.0199999996);
+  float v37 = (p.y + 1.5);
+  float v49 = sdf_step(v36, v37);
+  float v50 = (1.0 - v49);
+  float v52 = (1.0 - v50);
+  float v68 = (v52 * 0.5);
+  float v70 = (v50 * 0.699999988);
+  float v71 = (v68 + v70);
+  return v71;
 }
 
