@@ -123,6 +123,13 @@ target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/dri
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime CLI11::CLI11)
 
+# The gallery: every example rendered and examples/README.md written by one
+# script (not part of ALL: it renders; run `cmake --build build --target gallery`).
+add_custom_target(gallery
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/examples/gallery.sh $<TARGET_FILE:sdfc> ${CMAKE_CURRENT_SOURCE_DIR}
+  DEPENDS sdfc USES_TERMINAL
+  COMMENT "Rendering the gallery into docs/gallery and examples/README.md")
+
 option(SDFC_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(SDFC_FUZZ)
   add_subdirectory(tests/fuzz)
