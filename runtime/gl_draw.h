@@ -56,7 +56,7 @@ struct RenderOptions {
 class Program;
 
 // One linked program of a vertex and a fragment shader on a context that
-// outlives it. ok() is false when the compile or the link failed (log says
+// must outlive it (the program is deleted through the context's API). ok() is false when the compile or the link failed (log says
 // why, in the driver's words) or the context is the null backend.
 class Drawer {
  public:

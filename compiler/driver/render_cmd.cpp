@@ -393,7 +393,7 @@ class GlDrawer : public FrameDrawer {
   // Emits and checks (shader budget, glslang) the shader of these settings,
   // before any GL work; the exit status, after a message when not kOk.
   int check(const render::RenderSettings& s, size_t budget) { return program(s, budget).rc; }
-  // The context every later draw uses.
+  // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
 
   std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
@@ -623,11 +623,12 @@ RenderPlan plan_render(const RenderArgs& a) {
 // the context.
 int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSettings& first_settings,
                    const std::vector<int>& frames, const std::vector<std::string>& paths) {
+  std::unique_ptr<gl::Context> ctx;  // declared first: it must outlive the drawer's programs
   GlDrawer drawer(job.c, base_name(job.a.scene), job.w, job.h);
   if (int rc = drawer.check(first_settings, job.a.shader_budget)) return rc;
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
   if (!first) return kInputError;
-  auto ctx = open_gl(backend, job.a.verbose);
+  ctx = open_gl(backend, job.a.verbose);
   if (!ctx) return kNoGl;
   drawer.attach(*ctx);
   return run_frames(job, drawer, frames, paths, std::move(first));

@@ -44,10 +44,10 @@ namespace sdf::render {
 
 inline constexpr double kSearchRadius = 1e4;
 inline constexpr double kCellSlack = 2.0;
-inline constexpr size_t kMaxSearchCells = 8000;  // cells kept a level while nothing finite is found
+inline constexpr size_t kMaxSearchCells = 4000;  // cells kept a level while nothing finite is found
 inline constexpr size_t kMaxCells = 30000;        // cells kept a level around a finite part
 inline constexpr double kMinCellsAcross = 32;
-inline constexpr size_t kMaxEvaluations = 1000000;  // the search stops after the level that passes this
+inline constexpr size_t kMaxEvaluations = 500000;  // the search stops after the level that passes this
 
 struct Framing {
   Camera camera;
