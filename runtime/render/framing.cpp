@@ -224,6 +224,53 @@ std::string fmt(double v) {
   return buf;
 }
 
+// What the octree search found: the finite part's bounds at the finest
+// level that had one (cells == 0: none).
+struct Found {
+  Bounds best;
+  int level = 0;
+  size_t infinite = 0;  // cells of infinite parts at the last level
+  size_t evaluations = 0;
+  bool any_finite_value = false;
+};
+
+Found search(Evaluator<double>& ev) {
+  Search s{ev};
+  Found found;
+  std::vector<Cell> cells = {{{0, 0, 0}}};
+  History history{{CellSet{{{0, 0, 0}}}}, {CellSet{}}};
+  for (int level = 1; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
+    std::vector<Cell> kept = refine(s, cells, level);
+    Bounds b = finite_bounds(kept, infinite_cells(kept, history, level), level);
+    found.infinite = b.infinite;
+    CellSet dropped;
+    if (b.cells > 0) {
+      found.best = b, found.level = level;
+      keep_near(kept, b, level, dropped);
+    }
+    bool fits = truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
+    if (!fits && b.cells > 0) break;  // finer cells would clip the finite part
+    history.refined.emplace_back(kept.begin(), kept.end());
+    history.dropped.push_back(std::move(dropped));
+    cells = std::move(kept);
+    if (b.cells > 0 && cell_size(level) * kMinCellsAcross <= extent(b)) break;
+  }
+  found.evaluations = s.evaluations;
+  found.any_finite_value = s.any_finite_value;
+  if (found.best.cells > 0 && near_edge(found.best, found.level)) {
+    found.best.cells = 0;
+    found.infinite = std::max<size_t>(found.infinite, 1);
+  }
+  return found;
+}
+
+std::string nothing_found(const Found& found) {
+  if (!found.any_finite_value) return "the field is NaN at every sample";
+  if (found.infinite > 0)
+    return "its surface reaches the edge of the search box everywhere (only infinite parts, such as a plane or a repetition)";
+  return "no surface was found within " + fmt(kSearchRadius) + " units of the origin";
+}
+
 }  // namespace
 
 void fit_settings(const Framing& f, RenderSettings& s) {
@@ -244,54 +291,25 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   Evaluator<double> ev(tape);
   ev.set_time(frame.time);
   for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
-  Search s{ev};
-  std::vector<Cell> cells = {{{0, 0, 0}}};
-  History history{{CellSet{{{0, 0, 0}}}}, {CellSet{}}};
-  Bounds best;
-  int level = 1, best_level = 0;
-  size_t infinite_seen = 0;
-  for (; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
-    std::vector<Cell> kept = refine(s, cells, level);
-    Bounds b = finite_bounds(kept, infinite_cells(kept, history, level), level);
-    infinite_seen = b.infinite;
-    CellSet dropped;
-    if (b.cells > 0) {
-      best = b, best_level = level;
-      keep_near(kept, b, level, dropped);
-    }
-    bool fits = truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
-    if (!fits && b.cells > 0) break;  // finer cells would clip the finite part
-    history.refined.emplace_back(kept.begin(), kept.end());
-    history.dropped.push_back(std::move(dropped));
-    cells = std::move(kept);
-    if (b.cells > 0 && cell_size(level) * kMinCellsAcross <= extent(b)) break;
-  }
+  Found found = search(ev);
   Framing f;
   f.camera = defaults;
-  f.evaluations = s.evaluations;
-  std::string why;
-  if (best.cells > 0 && near_edge(best, best_level)) {
-    best.cells = 0;
-    infinite_seen = 1;
-  }
-  if (best.cells == 0) {
-    if (!s.any_finite_value) why = "the field is NaN at every sample";
-    else if (infinite_seen > 0) why = "its surface reaches the edge of the search box everywhere (only infinite parts, such as a plane or a repetition)";
-    else why = "no surface was found within " + fmt(kSearchRadius) + " units of the origin";
-    f.how = "automatic framing found nothing finite to frame: " + why + "; the default camera at eye " +
-            format_vec(defaults.eye) + ", target " + format_vec(defaults.target) + " (" + std::to_string(s.evaluations) +
-            " field evaluations)";
+  f.evaluations = found.evaluations;
+  if (found.best.cells == 0) {
+    f.how = "automatic framing found nothing finite to frame: " + nothing_found(found) + "; the default camera at eye " +
+            format_vec(defaults.eye) + ", target " + format_vec(defaults.target) + " (" +
+            std::to_string(found.evaluations) + " field evaluations)";
     return f;
   }
   f.found = true;
-  f.lo = best.lo;
-  f.hi = best.hi;
+  f.lo = found.best.lo;
+  f.hi = found.best.hi;
   place_camera(f, aspect, defaults);
   f.how = "camera framed automatically at eye " + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) +
           ", fov " + fmt(f.camera.fov) + ": the scene's finite part lies within " + format_vec(f.lo) + " to " +
-          format_vec(f.hi) + " (sampled on an octree, cells of " + fmt(cell_size(best_level)) + ", " +
-          std::to_string(s.evaluations) + " field evaluations" +
-          (infinite_seen > 0 ? "; surface reaching the search's edge, such as a plane, left out" : "") +
+          format_vec(f.hi) + " (sampled on an octree, cells of " + fmt(cell_size(found.level)) + ", " +
+          std::to_string(found.evaluations) + " field evaluations" +
+          (found.infinite > 0 ? "; surface reaching the search's edge, such as a plane, left out" : "") +
           "), seen from the default camera's direction";
   return f;
 }
