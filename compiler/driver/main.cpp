@@ -341,7 +341,7 @@ int run(int argc, char** argv) {
                  "steps, overshot or are not finite, and the time");
   add_shader_budget(rend, ra.shader_budget);
   add_camera_flags(rend, ra.camera);
-  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8")->capture_default_str();
+  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)");
   rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material or stats")->capture_default_str();
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
 

@@ -213,7 +213,10 @@ void check_camera(const render::Camera& c) {
                      " to " + format_vec(c.target) + ": give another --up"};
 }
 
-int parse_aa(int aa) {
+// Not given: 0, the scene's render { aa } (else 1).
+int parse_aa(std::optional<int> given) {
+  if (!given) return 0;
+  int aa = *given;
   if (aa < 1 || aa > 8) throw UsageError{"--aa must be from 1 to 8 (N x N samples per pixel), got " + std::to_string(aa)};
   return aa;
 }
@@ -265,7 +268,7 @@ render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in,
   render::RenderSettings s;
   render::apply_scene_blocks(scene, in, s);
   apply_camera(camera, s);
-  s.aa = aa;
+  if (aa) s.aa = aa;
   s.view = view;
   return s;
 }
@@ -626,6 +629,17 @@ int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::v
 
 }  // namespace
 
+// llvmpipe silently stops an invocation after 65,535 loop iterations in all.
+void warn_loop_budget(const render::RenderSettings& settings, const Scene& scene) {
+  uint64_t loops = render::loop_iterations(settings, &scene);
+  if (loops > render::kLlvmpipeLoopLimit)
+    std::fprintf(stderr,
+                 "sdfc: warning: a pixel may take %llu loop iterations (aa^2 x (steps + normal taps + AO samples + "
+                 "lights x shadow steps ...)); llvmpipe silently stops a shader after %llu, so some pixels may be cut "
+                 "short: lower render { steps, aa, shadow_steps } or the lights\n",
+                 static_cast<unsigned long long>(loops), static_cast<unsigned long long>(render::kLlvmpipeLoopLimit));
+}
+
 int cmd_render(const RenderArgs& a) {
   RenderPlan p = plan_render(a);
   if (p.frames.empty()) {
@@ -645,6 +659,7 @@ int cmd_render(const RenderArgs& a) {
   job.framing = frame_if_needed(job);
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
   render::RenderSettings first_settings = settings_of(job, first_frame);
+  warn_loop_budget(first_settings, s);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }

@@ -22,6 +22,7 @@
 // 128 + N); at any other time, or at a second signal, the handler removes the
 // temporary files and exits 128 + N at once.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,7 @@ struct RenderArgs {
   bool verbose = false;
   size_t shader_budget = kHardInlinedLines;
   CameraArgs camera;
-  int aa = 1;
+  std::optional<int> aa;  // not given: the scene's render { aa }, else 1
   std::string view = "shaded", shard;
 };
 

@@ -146,6 +146,19 @@ TEST(RenderCli, GpuTheCameraInsideASolidIsWarnedAbout) {
   EXPECT_EQ(err.find("warning"), std::string::npos) << err;
 }
 
+// Settings whose worst case per pixel passes llvmpipe's 65,535 loop
+// iterations are warned about; the defaults (241) are not.
+TEST(RenderCli, GpuTooManyLoopIterationsPerPixelAreWarnedAbout) {
+  TempDir d("loops");
+  std::string heavy = d / "heavy.sdf", err;
+  write_file(heavy, "render { steps = 2048; aa = 8 }\nscene = sphere(1)\n");
+  render_png(heavy + " --size 8x8 --eye 0,0,5", d / "a.png", &err);
+  EXPECT_NE(err.find("loop iterations"), std::string::npos) << err;
+  EXPECT_NE(err.find("llvmpipe silently stops a shader after 65535"), std::string::npos) << err;
+  render_png(sphere_scene(d) + " --size 8x8 --eye 0,0,5", d / "a.png", &err);
+  EXPECT_EQ(err.find("loop iterations"), std::string::npos) << err;
+}
+
 TEST(RenderCli, GpuANaNFieldIsReportedNotShownAsSky) {
   TempDir d("nan");
   std::string scene = d / "nan.sdf";
