@@ -81,5 +81,32 @@ TEST(Examples, EveryGoldenHasItsExample) {
         << g;
 }
 
+// The gallery (examples/README.md, written by examples/gallery.sh) shows
+// every example, with each of its "// gallery:" lines as an image that
+// exists: a new example or a new line without a rerun of the gallery fails.
+TEST(Examples, TheGalleryShowsEveryExample) {
+  std::filesystem::path root(source_dir());
+  std::string gallery = read_file(root / "examples/README.md");
+  for (const auto& e : files_under(source_dir() + "/examples", ".sdf")) {
+    std::string name = e.stem().string();
+    EXPECT_NE(gallery.find("## `" + name + ".sdf`"), std::string::npos) << name << " is not in examples/README.md";
+    std::string text = read_file(e);
+    size_t lines = 0;
+    for (size_t at = text.find("// gallery:"); at != std::string::npos; at = text.find("// gallery:", at + 1)) ++lines;
+    size_t images = 0;
+    for (size_t at = gallery.find("(../docs/gallery/" + name); at != std::string::npos;
+         at = gallery.find("(../docs/gallery/" + name, at + 1)) {
+      size_t end = gallery.find(')', at);
+      std::string png = gallery.substr(at + 4, end - at - 4);  // docs/gallery/NAME....png
+      std::string stem = std::filesystem::path(png).stem().string();
+      if (stem != name && stem.rfind(name + "_", 0) != 0) continue;
+      if (stem != name && std::filesystem::exists(root / "examples" / (stem + ".sdf"))) continue;  // another example
+      ++images;
+      EXPECT_TRUE(std::filesystem::exists(root / png)) << png;
+    }
+    EXPECT_EQ(images, std::max<size_t>(lines, 1)) << name << ": one image per gallery line";
+  }
+}
+
 }  // namespace
 }  // namespace sdf::test
