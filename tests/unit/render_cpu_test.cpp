@@ -12,6 +12,7 @@
 #include "gl_draw.h"
 #include "render_test_util.h"
 #include "shader.h"
+#include "scene_settings.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -24,13 +25,15 @@ TEST_P(GpuRenderParity, CpuImageMatchesTheShader) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
   const Scene& s = *c.scene;
-  // The default camera, moved towards its target until a fifth of the
-  // pixels hit: the examples' scales differ (framing.h frames a scene for
-  // the driver; this test does not depend on it).
+  // The scene's own settings (camera, lights, background, render block);
+  // for a scene without a camera, the default one moved towards its target
+  // until a fifth of the pixels hit: the examples' scales differ (framing.h
+  // frames a scene for the driver; this test does not depend on it).
   render::RenderSettings shaded;
+  render::apply_scene_blocks(s, {}, shaded);
   render::RenderSettings stats = shaded;
   stats.view = render::View::Stats;
-  for (int k = 0; k < 4 && render::stats_of(cpu_image(s, stats, 40, 24).rgba).hit < 40 * 24 / 5; ++k) {
+  for (int k = 0; k < 4 && !shaded.camera_given && render::stats_of(cpu_image(s, stats, 40, 24).rgba).hit < 40 * 24 / 5; ++k) {
     for (int i = 0; i < 3; ++i) shaded.camera.eye[size_t(i)] *= 0.5;
     stats.camera = shaded.camera;
   }
