@@ -1,14 +1,62 @@
 #include "interp.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 
 #if defined(__SSE__)
 #include <xmmintrin.h>
 #endif
 
+#define SDFC_KERNEL_NS portable
+#include "interp_kernel.h"
+#undef SDFC_KERNEL_NS
+
 namespace sdf {
+
+#if SDFC_HAVE_AVX2
+namespace avx2 {
+template <class T> void run_code(const Instr* code, size_t count, T* regs, size_t batch, size_t n);
+extern template void run_code<float>(const Instr*, size_t, float*, size_t, size_t);
+extern template void run_code<double>(const Instr*, size_t, double*, size_t, size_t);
+}  // namespace avx2
+#endif
+
+bool isa_supported(Isa isa) {
+  switch (isa) {
+    case Isa::Portable: return true;
+    case Isa::Avx2:
+#if SDFC_HAVE_AVX2
+      __builtin_cpu_init();  // may run before libgcc's constructor does
+      return __builtin_cpu_supports("x86-64-v3");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+Isa default_isa() {
+  static const Isa isa = [] {
+    const char* no = std::getenv("SDFC_NO_AVX2");
+    bool forced = no && *no && std::strcmp(no, "0") != 0;
+    return !forced && isa_supported(Isa::Avx2) ? Isa::Avx2 : Isa::Portable;
+  }();
+  return isa;
+}
+
 namespace {
+
+// The AVX2 batch loop; only reached after isa_supported(Isa::Avx2).
+template <class T>
+void run_avx2(const Instr* code, size_t count, T* regs, size_t batch, size_t n) {
+#if SDFC_HAVE_AVX2
+  avx2::run_code(code, count, regs, batch, n);
+#else
+  portable::run_code(code, count, regs, batch, n);
+#endif
+}
 
 // Flush-to-zero and denormals-are-zero while the float interpreter runs, as
 // llvmpipe does; restored on exit.
@@ -53,31 +101,18 @@ void Evaluator<T>::fill_uniforms() {
   if (tape_.reg_t) fill(tape_.reg_t, time_);
 }
 
-// The one natural switch of the interpreter: one loop per op, expanded from
-// the CPU column of ops.def. No default: -Werror=switch catches a missing op.
+template <class T>
+void Evaluator<T>::set_isa(Isa isa) {
+  if (!isa_supported(isa)) throw std::logic_error("Evaluator::set_isa: this CPU cannot run the AVX2 build");
+  isa_ = isa;
+}
+
 template <class T>
 void Evaluator<T>::run_batch(size_t n) {
-  T* regs = regs_.data();
-  for (const Instr& in : tape_.code) {
-    T* __restrict out = regs + in.out * kBatch;
-    const T* pa = regs + in.a * kBatch;
-    const T* pb = regs + in.b * kBatch;
-    const T* pc = regs + in.c * kBatch;
-    switch (in.op) {
-#define LEAF(name, str) case Op::name: break;
-#define OP(name, str, arity, comm, glsl, expr)   \
-  case Op::name:                                 \
-    for (size_t i = 0; i < n; ++i) {             \
-      T a = pa[i], b = pb[i], c = pc[i];         \
-      (void)b;                                   \
-      (void)c;                                   \
-      out[i] = static_cast<T>(expr);             \
-    }                                            \
-    break;
-#include "ops.def"
-#undef LEAF
-#undef OP
-    }
+  const Instr* code = tape_.code.data();
+  switch (isa_) {
+    case Isa::Portable: return portable::run_code(code, tape_.code.size(), regs_.data(), kBatch, n);
+    case Isa::Avx2: return run_avx2(code, tape_.code.size(), regs_.data(), kBatch, n);
   }
 }
 

@@ -5,13 +5,29 @@
 // matches GLSL (denormals are flushed to zero while it runs, as on llvmpipe);
 // T = double is the reference. An Evaluator owns its register file: use one
 // per thread.
+//
+// The batch loop is compiled twice, for baseline x86-64 and for AVX2
+// (x86-64-v3), and chosen at run time; both give the same bits (no FMA
+// contraction, the same scalar libm calls), so the choice changes speed only.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "tape.h"
 
 namespace sdf {
+
+// A build of the interpreter's batch loop.
+enum class Isa : uint8_t { Portable, Avx2 };
+
+// Whether this CPU can run `isa`: Portable always; Avx2 when the CPU and OS
+// support x86-64-v3 (AVX2, FMA, BMI2) and the binary was built with it.
+bool isa_supported(Isa isa);
+// The build a new Evaluator runs: Avx2 where supported, unless the
+// environment variable SDFC_NO_AVX2 is set (to anything but "" or "0") when
+// first asked, which forces Portable for the whole process.
+Isa default_isa();
 
 template <class T>
 class Evaluator {
@@ -31,6 +47,10 @@ class Evaluator {
   void eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs);
   T eval_one(T x, T y, T z);
 
+  // Chooses the build of the batch loop; requires isa_supported(isa).
+  void set_isa(Isa isa);
+  Isa isa() const { return isa_; }
+
  private:
   void fill_uniforms();
   void run_batch(size_t n);
@@ -39,6 +59,7 @@ class Evaluator {
   std::vector<T> regs_;
   std::vector<double> params_;
   double time_ = 0;
+  Isa isa_ = default_isa();
 };
 
 extern template class Evaluator<float>;

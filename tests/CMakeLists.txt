@@ -8,6 +8,7 @@ add_executable(sdfc_tests
   unit/grammar_test.cpp
   unit/ir_test.cpp
   unit/ops_conformance_test.cpp
+  unit/interp_dispatch_test.cpp
   unit/primitives_test.cpp
   unit/lang_test.cpp
   unit/examples_test.cpp

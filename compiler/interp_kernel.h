@@ -1,0 +1,54 @@
+// The interpreter's batch loop, written once and compiled twice: by
+// interp.cpp for baseline x86-64 (namespace sdf::portable) and by
+// interp_avx2.cpp with -march=x86-64-v3 (namespace sdf::avx2). Include it
+// only from those two files, with SDFC_KERNEL_NS naming the namespace.
+//
+// Both builds run the same IEEE operation per op (the library keeps
+// -ffp-contract=off -fno-fast-math, so no FMA contraction and no vector libm):
+// their results are the same bits. The kernel is flattened so that every
+// inline helper it calls (ops.h, <cmath>) is inlined into it: an out-of-line
+// copy compiled for AVX2 would be a weak symbol that the linker could pick for
+// the portable callers too (interp_dispatch_test checks the AVX2 object).
+#pragma once
+#ifndef SDFC_KERNEL_NS
+#error "define SDFC_KERNEL_NS before including interp_kernel.h"
+#endif
+#include <cstddef>
+
+#include "tape.h"
+
+namespace sdf::SDFC_KERNEL_NS {
+
+// Runs the tape's code over n <= batch points; register r occupies
+// regs[r * batch, r * batch + n).
+// The one natural switch of the interpreter: one loop per op, expanded from
+// the CPU column of ops.def. No default: -Werror=switch catches a missing op.
+template <class T>
+[[gnu::flatten]] void run_code(const Instr* code, size_t count, T* regs, size_t batch, size_t n) {
+  for (const Instr* in = code; in != code + count; ++in) {
+    T* __restrict out = regs + in->out * batch;
+    const T* pa = regs + in->a * batch;
+    const T* pb = regs + in->b * batch;
+    const T* pc = regs + in->c * batch;
+    switch (in->op) {
+#define LEAF(name, str) case Op::name: break;
+#define OP(name, str, arity, comm, glsl, expr)   \
+  case Op::name:                                 \
+    for (size_t i = 0; i < n; ++i) {             \
+      T a = pa[i], b = pb[i], c = pc[i];         \
+      (void)b;                                   \
+      (void)c;                                   \
+      out[i] = static_cast<T>(expr);             \
+    }                                            \
+    break;
+#include "ops.def"
+#undef LEAF
+#undef OP
+    }
+  }
+}
+
+template void run_code<float>(const Instr*, size_t, float*, size_t, size_t);
+template void run_code<double>(const Instr*, size_t, double*, size_t, size_t);
+
+}  // namespace sdf::SDFC_KERNEL_NS
