@@ -12,14 +12,15 @@
 #define SDFC_KERNEL_NS portable
 #include "interp_kernel.h"
 #undef SDFC_KERNEL_NS
+#undef SDFC_KERNEL_ATTR
 
 namespace sdf {
 
 #if SDFC_HAVE_AVX2
 namespace avx2 {
-template <class T> void run_code(const Instr* code, size_t count, T* regs, size_t batch, size_t n);
-extern template void run_code<float>(const Instr*, size_t, float*, size_t, size_t);
-extern template void run_code<double>(const Instr*, size_t, double*, size_t, size_t);
+template <class T> void run_code(const Instr* code, size_t count, T* regs, size_t n);
+extern template void run_code<float>(const Instr*, size_t, float*, size_t);
+extern template void run_code<double>(const Instr*, size_t, double*, size_t);
 }  // namespace avx2
 #endif
 
@@ -50,11 +51,11 @@ namespace {
 
 // The AVX2 batch loop; only reached after isa_supported(Isa::Avx2).
 template <class T>
-void run_avx2(const Instr* code, size_t count, T* regs, size_t batch, size_t n) {
+void run_avx2(const Instr* code, size_t count, T* regs, size_t n) {
 #if SDFC_HAVE_AVX2
-  avx2::run_code(code, count, regs, batch, n);
+  avx2::run_code(code, count, regs, n);
 #else
-  portable::run_code(code, count, regs, batch, n);
+  portable::run_code(code, count, regs, n);
 #endif
 }
 
@@ -111,8 +112,8 @@ template <class T>
 void Evaluator<T>::run_batch(size_t n) {
   const Instr* code = tape_.code.data();
   switch (isa_) {
-    case Isa::Portable: return portable::run_code(code, tape_.code.size(), regs_.data(), kBatch, n);
-    case Isa::Avx2: return run_avx2(code, tape_.code.size(), regs_.data(), kBatch, n);
+    case Isa::Portable: return portable::run_code(code, tape_.code.size(), regs_.data(), n);
+    case Isa::Avx2: return run_avx2(code, tape_.code.size(), regs_.data(), n);
   }
 }
 

@@ -9,22 +9,29 @@
 // inline helper it calls (ops.h, <cmath>) is inlined into it: an out-of-line
 // copy compiled for AVX2 would be a weak symbol that the linker could pick for
 // the portable callers too (interp_dispatch_test checks the AVX2 object).
+// The portable build needs no flattening and keeps GCC's own inlining.
 #pragma once
 #ifndef SDFC_KERNEL_NS
 #error "define SDFC_KERNEL_NS before including interp_kernel.h"
 #endif
 #include <cstddef>
 
+#include "interp.h"
 #include "tape.h"
+
+#ifndef SDFC_KERNEL_ATTR
+#define SDFC_KERNEL_ATTR
+#endif
 
 namespace sdf::SDFC_KERNEL_NS {
 
-// Runs the tape's code over n <= batch points; register r occupies
-// regs[r * batch, r * batch + n).
+// Runs the tape's code over n <= kBatch points; register r occupies
+// regs[r * kBatch, r * kBatch + n).
 // The one natural switch of the interpreter: one loop per op, expanded from
 // the CPU column of ops.def. No default: -Werror=switch catches a missing op.
 template <class T>
-[[gnu::flatten]] void run_code(const Instr* code, size_t count, T* regs, size_t batch, size_t n) {
+SDFC_KERNEL_ATTR void run_code(const Instr* code, size_t count, T* regs, size_t n) {
+  constexpr size_t batch = Evaluator<T>::kBatch;
   for (const Instr* in = code; in != code + count; ++in) {
     T* __restrict out = regs + in->out * batch;
     const T* pa = regs + in->a * batch;
@@ -48,7 +55,7 @@ template <class T>
   }
 }
 
-template void run_code<float>(const Instr*, size_t, float*, size_t, size_t);
-template void run_code<double>(const Instr*, size_t, double*, size_t, size_t);
+template void run_code<float>(const Instr*, size_t, float*, size_t);
+template void run_code<double>(const Instr*, size_t, double*, size_t);
 
 }  // namespace sdf::SDFC_KERNEL_NS
