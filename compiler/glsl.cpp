@@ -1,5 +1,6 @@
 #include "glsl.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
@@ -48,7 +49,7 @@ class Emitter {
     helpers();
     for (size_t i = 0; i < s_.roots.size(); ++i) {
       const Root& r = s_.roots[i];
-      bool field = i == 0 || s_.is_field(r);
+      bool field = i == 0 || (read(r) && s_.is_field(r));
       out_.interface.root_functions.push_back(field ? root_function_name(r.name) : "");
       if (field) function(r);
     }
@@ -57,6 +58,8 @@ class Emitter {
   }
 
  private:
+  bool read(const Root& r) const { return std::find(m_.roots.begin(), m_.roots.end(), r.name) != m_.roots.end(); }
+
   void line(const std::string& text, int node = -1) {
     out_.source += text;
     out_.source += '\n';
@@ -92,7 +95,7 @@ class Emitter {
     }
     for (size_t i = 1; i < s_.roots.size(); ++i) {
       const Root& r = s_.roots[i];
-      if (s_.is_field(r)) continue;
+      if (!read(r) || s_.is_field(r)) continue;
       uniform({.name = root_uniform_name(r.name),
                .type = glsl_type(r.type),
                .source = UniformSource::Root,

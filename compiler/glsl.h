@@ -49,7 +49,8 @@ struct ShaderInterface {
   std::vector<UniformDecl> uniforms;
   std::string output = "fragColor";  // the one vec4 output
   // The GLSL function of each root of the scene ("map", "map_color"), or ""
-  // for a per-frame root, which is a uniform instead.
+  // for a per-frame root (a uniform instead) and for a root the main does not
+  // read (not emitted).
   std::vector<std::string> root_functions;
   const UniformDecl* find(UniformSource source, uint32_t index = 0) const;
   const UniformDecl* find(const std::string& name) const;
@@ -64,6 +65,9 @@ struct ShaderMain {
   // Call sites of map() in text; each is a full copy of map() once a driver
   // inlines it (shader_budget.h). Checked against the text by a test.
   size_t map_calls = 1;
+  // The roots besides the distance that text reads: each field root gets its
+  // function and each per-frame root its uniform; no other root is emitted.
+  std::vector<std::string> roots = {};
 };
 
 struct GlslOptions {

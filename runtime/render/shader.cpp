@@ -185,6 +185,9 @@ uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
 ShaderMain march_main(const RenderSettings& s, const Scene& scene) {
   ShaderMain m = march_main(s);
   m.defines = defines(s, &scene);
+  MaterialRoots r = material_roots(scene);
+  for (int k : {r.color, r.specular, r.roughness, r.bump})
+    if (k >= 0) m.roots.push_back(scene.roots[static_cast<size_t>(k)].name);
   return m;
 }
 

@@ -5,9 +5,6 @@ uniform float iTime;
 uniform vec3 r_material_color;  // material.color, computed once per frame
 uniform float r_material_specular;  // material.specular, computed once per frame
 uniform float r_material_roughness;  // material.roughness, computed once per frame
-uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
-uniform vec3 r_camera_target;  // camera.target, computed once per frame
-uniform float r_camera_fov;  // camera.fov, computed once per frame
 out vec4 fragColor;
 
 float map(vec3 p) {

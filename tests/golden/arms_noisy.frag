@@ -4,9 +4,6 @@ uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_bulge;  // param bulge = 0.6 in [0, 2]
 uniform float u_wave;  // param wave = 0.4 in [0, 2]
-uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
-uniform vec3 r_camera_target;  // camera.target, computed once per frame
-uniform float r_camera_fov;  // camera.fov, computed once per frame
 out vec4 fragColor;
 
 float sdf_step(float e, float x) {

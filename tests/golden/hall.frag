@@ -3,12 +3,6 @@
 uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_wave;  // param wave = 0.1 in [0, 0.3]
-uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
-uniform vec3 r_camera_target;  // camera.target, computed once per frame
-uniform float r_camera_fov;  // camera.fov, computed once per frame
-uniform vec3 r_light_0_direction;  // light.0.direction, computed once per frame
-uniform vec3 r_light_0_color;  // light.0.color, computed once per frame
-uniform float r_light_0_softness;  // light.0.softness, computed once per frame
 out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }

@@ -4,9 +4,6 @@ uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_rate;  // param rate = 1.7 in [0, 6]
 uniform float r_material_specular;  // material.specular, computed once per frame
-uniform vec3 r_camera_eye;  // camera.eye, computed once per frame
-uniform vec3 r_camera_target;  // camera.target, computed once per frame
-uniform float r_camera_fov;  // camera.fov, computed once per frame
 out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }

@@ -28,10 +28,18 @@ std::vector<NamedMain> mains() {
           {"main_probe_gradient", gl::probe_main(true)}};
 }
 
-GlslShader shader_of(const std::filesystem::path& path, const ShaderMain& main = render::march_main({})) {
+GlslShader shader_of(const std::filesystem::path& path, const ShaderMain& main) {
   Compilation c = compile_ok(read_file(path));
   if (!c.scene) return {};
   return emit_fragment(*c.scene, main, {.scene_name = path.filename().string()});
+}
+
+// The render shader as sdfc renders the scene: the main reads the scene's
+// material roots.
+GlslShader render_shader_of(const std::filesystem::path& path) {
+  Compilation c = compile_ok(read_file(path));
+  if (!c.scene) return {};
+  return emit_fragment(*c.scene, render::march_main({}, *c.scene), {.scene_name = path.filename().string()});
 }
 
 bool validator_accepts(const std::string& source, const char* stage, std::string& out) {
@@ -50,8 +58,9 @@ bool validator_accepts(const std::string& source, const char* stage, std::string
 class GlslExample : public testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(GlslExample, PassesGlslangAndTheStandaloneValidator) {
-  for (const NamedMain& m : mains()) {
-    GlslShader s = shader_of(GetParam(), m.main);
+  std::vector<GlslShader> shaders{render_shader_of(GetParam())};
+  for (const NamedMain& m : mains()) shaders.push_back(shader_of(GetParam(), m.main));
+  for (const GlslShader& s : shaders) {
     GlslCheck check = validate_glsl(s.source, ShaderStage::Fragment);
     EXPECT_TRUE(check.ok) << check.log;
     std::string out;
@@ -75,7 +84,7 @@ void check_golden(const std::filesystem::path& golden, const std::string& text, 
 }
 
 TEST_P(GlslExample, MatchesItsGolden) {
-  std::string frag = split_at_main(shader_of(GetParam()).source, "render").first;
+  std::string frag = split_at_main(render_shader_of(GetParam()).source, "render").first;
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
   check_golden(golden, frag, "the GLSL of " + GetParam().string());
 }
@@ -90,7 +99,7 @@ TEST_P(GlslExample, EndsWithItsMainsGolden) {
 }
 
 TEST_P(GlslExample, IsDeterministicAndMapsLinesToNodes) {
-  GlslShader a = shader_of(GetParam()), b = shader_of(GetParam());
+  GlslShader a = render_shader_of(GetParam()), b = render_shader_of(GetParam());
   EXPECT_EQ(a.source, b.source);
   EXPECT_EQ(static_cast<size_t>(std::count(a.source.begin(), a.source.end(), '\n')), a.line_node.size());
   EXPECT_GT(std::count_if(a.line_node.begin(), a.line_node.end(), [](int n) { return n >= 0; }), 5);

@@ -5,6 +5,7 @@
 // shader's interface names all of it.
 #include <gtest/gtest.h>
 
+#include "gl_draw.h"
 #include "glsl_validate.h"
 #include "host_uniforms.h"
 #include "tape.h"
@@ -74,9 +75,16 @@ TEST(Roots, OneTapeComputesEveryRootAsItsOwnTapeDoes) {
   EXPECT_LT(one.code.size(), all.code.size());
 }
 
+// The probe's main with the extra roots it is said to read.
+GlslShader reading(const Scene& s, std::vector<std::string> roots) {
+  ShaderMain m = gl::probe_main(false);
+  m.roots = std::move(roots);
+  return emit_fragment(s, m);
+}
+
 TEST(Roots, OneFunctionPerFieldRootAndAUniformPerFrameRoot) {
   Scene s = three_roots();
-  GlslShader sh = render_shader(s);
+  GlslShader sh = reading(s, {"color", "camera.eye"});
   GlslCheck check = validate_glsl(sh.source, ShaderStage::Fragment);
   EXPECT_TRUE(check.ok) << check.log << sh.source;
   std::string map = body_of(sh.source, "float map(vec3 p) {");
@@ -96,12 +104,25 @@ TEST(Roots, OneFunctionPerFieldRootAndAUniformPerFrameRoot) {
   EXPECT_EQ(eye->type, "vec3");
   EXPECT_TRUE(sh.interface.find(UniformSource::Time));
   EXPECT_TRUE(sh.interface.find(UniformSource::Resolution));
-  EXPECT_TRUE(sh.interface.find("uEye"));  // the renderer's own, declared through the interface
+  EXPECT_TRUE(sh.interface.find("uPoints"));  // the main's own, declared through the interface
+}
+
+// Only what the main reads is emitted: the probe reads the distance alone,
+// the renderer the material roots but not the camera's (the host reads those).
+TEST(Roots, OnlyTheRootsTheMainReadsAreEmitted) {
+  Scene s = three_roots();
+  GlslShader probe = probe_shader(s);
+  EXPECT_EQ(probe.source.find("map_color"), std::string::npos);
+  EXPECT_EQ(probe.source.find("r_camera_eye"), std::string::npos);
+  EXPECT_EQ(probe.interface.root_functions, (std::vector<std::string>{"map", "", ""}));
+  EXPECT_TRUE(validate_glsl(probe.source, ShaderStage::Fragment).ok);
+  GlslShader render = render_shader(s);
+  EXPECT_EQ(render.source.find("r_camera_eye"), std::string::npos);
 }
 
 TEST(Roots, TheHostComputesPerFrameRootsAtTheFramesTime) {
   Scene s = three_roots();
-  GlslShader sh = render_shader(s);
+  GlslShader sh = reading(s, {"camera.eye"});
   std::vector<UniformValue> v = host_uniforms(sh.interface, s, {.time = 1.25});
   auto find = [&](const std::string& name) -> const UniformValue* {
     for (const UniformValue& u : v)
@@ -117,7 +138,7 @@ TEST(Roots, TheHostComputesPerFrameRootsAtTheFramesTime) {
   ASSERT_TRUE(t);
   EXPECT_FLOAT_EQ(t->v[0], 1.25f);
   EXPECT_FALSE(find("iResolution"));  // the GL runtime's, per draw
-  EXPECT_FALSE(find("uEye"));         // a setting: no settings were given
+  EXPECT_FALSE(find("uPoints"));      // the GL runtime's texture unit
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ int run_sdfc(const std::string& args, std::string* out, std::string* err, const 
 }
 
 GlslShader render_shader(const Scene& s, const std::string& name) {
-  return emit_fragment(s, render::march_main({}), {.scene_name = name});
+  return emit_fragment(s, render::march_main({}, s), {.scene_name = name});
 }
 
 GlslShader probe_shader(const Scene& s, bool gradient) { return emit_fragment(s, gl::probe_main(gradient)); }
