@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <ctime>
 
 #include "test_util.h"
 
@@ -13,6 +14,11 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// In-process checks are timed in this process's CPU time: steadier than wall
+// time when other tests run beside this one (ctest -j2 on two cores).
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+double cpu_since(double t0) { return cpu_now() - t0; }
 
 // fn f0(x) = x; fn fK(x) = fK-1(ARG) + fK-1(ARG): 2^levels calls unmemoised.
 std::string doubling_chain(int levels, const std::string& arg, const std::string& scene) {
@@ -26,10 +32,10 @@ std::string doubling_chain(int levels, const std::string& arg, const std::string
 
 TEST(BoundedWork, UsedFunctionChainIsMemoised) {
   for (std::string arg : {"x", "x * 2", "{ let y = x; y }"}) {
-    auto t0 = std::chrono::steady_clock::now();
+    double t0 = cpu_now();
     Compilation c = compile_ok(doubling_chain(40, arg, "sphere(1) + 0 * f40(p.x)"));
     EXPECT_TRUE(c.scene) << arg;
-    EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown) << arg;
+    EXPECT_LT(cpu_since(t0), 1.0 * kSlowdown) << arg;
   }
 }
 
@@ -41,17 +47,17 @@ TEST(BoundedWork, FunctionChainThroughLetsAndDomainOperations) {
     s += "fn g" + std::to_string(k) + "(s) = { let a = s; union(" + prev + "(a), translate(" + prev +
          "(s), vec3(0.001, 0, 0))) }\n";
   }
-  auto t0 = std::chrono::steady_clock::now();
+  double t0 = cpu_now();
   // level k is used at 41 - k points (moved 0..40-k times), each once
   Compilation c = compile_ok(s + "scene = g40(sphere(1))\n");
   EXPECT_TRUE(c.scene);
-  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
+  EXPECT_LT(cpu_since(t0), 1.0 * kSlowdown);
 }
 
 TEST(BoundedWork, UnusedFunctionChainIsCheap) {
-  auto t0 = std::chrono::steady_clock::now();
+  double t0 = cpu_now();
   Compilation c = compile("unused.sdf", doubling_chain(40, "x", "sphere(1)"));
-  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
+  EXPECT_LT(cpu_since(t0), 1.0 * kSlowdown);
   EXPECT_TRUE(c.scene);
   std::vector<std::string> codes = diag_codes(c);
   EXPECT_EQ(codes, std::vector<std::string>(41, "W0002"));
@@ -63,9 +69,9 @@ TEST(BoundedWork, UnusedFunctionChainIsCheap) {
 TEST(BoundedWork, NestedLoopsFailFastWithALocatedError) {
   std::string text = "scene = union(for i in 0..1024 { union(for j in 0..1024 { union(for k in 0..1024 { sphere(1) }) }) })\n";
   ASSERT_LE(text.size(), 110u);
-  auto t0 = std::chrono::steady_clock::now();
+  double t0 = cpu_now();
   Compilation c = compile("loops.sdf", text);
-  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
+  EXPECT_LT(cpu_since(t0), 1.0 * kSlowdown);
   ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
   const Diagnostic& d = c.diags.all()[0];
   EXPECT_EQ(c.source->text().substr(d.span.begin, d.span.end - d.span.begin), "0..1024");
@@ -77,9 +83,9 @@ TEST(BoundedWork, NestedLoopsFailFastWithALocatedError) {
 TEST(BoundedWork, LoopsInFunctionsCountPerCall) {
   std::string s = "fn row(y) = union(for i in 0..512 { sphere(0.4) + 0 * y })\n"
                   "scene = union(for j in 0..1024 { row(j) })\n";
-  auto t0 = std::chrono::steady_clock::now();
+  double t0 = cpu_now();
   Compilation c = compile("rows.sdf", s);
-  EXPECT_LT(seconds_since(t0), 1.0 * kSlowdown);
+  EXPECT_LT(cpu_since(t0), 1.0 * kSlowdown);
   EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0507"});
 }
 
