@@ -14,6 +14,7 @@
 #include <cstring>
 #include <limits>
 
+#include "blocks.h"
 #include "builtins.h"
 #include "driver.h"
 #include "glsl.h"
@@ -281,6 +282,8 @@ int cmd_builtins() {
     }
     std::printf("  %s\n      %s\n", signature(d).c_str(), d.doc);
   }
+  // The render blocks' entries, from the checker's table (compiler/blocks.h).
+  std::printf("\nblocks (every entry optional; its default after '='):\n%s", describe_blocks().c_str());
   return kOk;
 }
 
@@ -324,7 +327,7 @@ int run(int argc, char** argv) {
   eval->add_option("--at", ea.at, "points X,Y,Z (one or more)")->expected(1, -1);
   eval->add_option("--points", ea.points, "a file of points, three numbers per line ('-' for standard input)");
 
-  auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters");
+  auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters, and the render blocks' entries");
 
   RenderArgs ra;
   auto* rend = app.add_subcommand("render", "Render the scene to a PNG with the headless GL runtime");

@@ -1,6 +1,7 @@
 // The command line is a contract: exit statuses, output formats and flags.
 #include <gtest/gtest.h>
 
+#include "blocks.h"
 #include "builtins.h"
 #include "test_util.h"
 
@@ -169,6 +170,9 @@ TEST(Cli, BuiltinsListsEveryDeclaration) {
   for (const BuiltinDecl& d : builtins()) {
     EXPECT_NE(out.find(signature(d)), std::string::npos) << d.name;
   }
+  // and every entry of every render block, with its type, range and default
+  for (const EntryDecl& e : block_entries())
+    EXPECT_NE(out.find(describe(e)), std::string::npos) << block_name(e.block) << "." << e.name;
 }
 
 TEST(Cli, ReadmeDocumentsEveryBuiltin) {
