@@ -160,15 +160,7 @@ class Emitter {
   // One function over the nodes the root reaches, in id (topological) order.
   void function(const Root& r) {
     const auto& nodes = s_.ir.nodes();
-    std::vector<char> live(nodes.size(), 0);
-    for (int k = 0; k < r.size(); ++k) live[r.nodes[static_cast<size_t>(k)]] = 1;
-    for (size_t i = nodes.size(); i-- > 0;) {
-      if (!live[i]) continue;
-      int arity = op_info(nodes[i].op).arity;
-      if (arity > 0) live[nodes[i].a] = 1;
-      if (arity > 1) live[nodes[i].b] = 1;
-      if (arity > 2) live[nodes[i].c] = 1;
-    }
+    std::vector<char> live = s_.ir.reached(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()));
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
     for (size_t i = 0; i < nodes.size(); ++i) {

@@ -5,21 +5,26 @@
 
 namespace sdf {
 
+// Every per-frame root in one tape, evaluated once (they do not read p).
 std::vector<std::vector<double>> frame_root_values(const Scene& scene, const FrameInputs& frame) {
   std::vector<std::vector<double>> out(scene.roots.size());
+  std::vector<NodeId> nodes;
+  std::vector<double*> outs;
   for (size_t i = 1; i < scene.roots.size(); ++i) {
     const Root& r = scene.roots[i];
     if (scene.is_field(r)) continue;
-    std::vector<NodeId> nodes(r.nodes.begin(), r.nodes.begin() + r.size());
-    Tape tape = make_tape(scene.ir, nodes);
-    Evaluator<double> ev(tape);
-    ev.set_time(frame.time);
-    for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
     out[i].assign(static_cast<size_t>(r.size()), 0.0);
-    double zero = 0;
-    std::array<double*, 3> outs{&out[i][0], r.size() > 1 ? &out[i][1] : nullptr, r.size() > 2 ? &out[i][2] : nullptr};
-    ev.eval_all(&zero, &zero, &zero, 1, outs.data());
+    for (int k = 0; k < r.size(); ++k) nodes.push_back(r.nodes[static_cast<size_t>(k)]);
   }
+  for (std::vector<double>& v : out)
+    for (double& c : v) outs.push_back(&c);
+  if (nodes.empty()) return out;
+  Tape tape = make_tape(scene.ir, nodes);
+  Evaluator<double> ev(tape);
+  ev.set_time(frame.time);
+  for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
+  double zero = 0;
+  ev.eval_all(&zero, &zero, &zero, 1, outs.data());
   return out;
 }
 

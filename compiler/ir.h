@@ -52,6 +52,10 @@ class Ir {
   bool overflowed() const { return overflowed_; }
   const IrLimits& limits() const { return limits_; }
 
+  // reached[i] is 1 when some root reaches node i (operands have smaller ids
+  // than their users, so one backward sweep finds them all).
+  std::vector<char> reached(const std::vector<NodeId>& roots) const;
+
   // A new arena holding only the nodes reachable from roots, in the same
   // relative order; roots are rewritten to the new ids.
   // remap, when given, receives the new id of every old node (or kNoNode).

@@ -9,19 +9,10 @@ const Root* Scene::find_root(std::string_view name) const {
 }
 
 bool Scene::is_field(const Root& root) const {
-  // Operands have smaller ids than their users: one backward sweep marks
-  // everything the root reaches.
-  const auto& nodes = ir.nodes();
-  std::vector<char> live(nodes.size(), 0);
-  for (int k = 0; k < root.size(); ++k) live[root.nodes[static_cast<size_t>(k)]] = 1;
-  for (size_t i = nodes.size(); i-- > 0;) {
-    if (!live[i]) continue;
-    const Node& n = nodes[i];
-    if (n.op == Op::X || n.op == Op::Y || n.op == Op::Z) return true;
-    int arity = op_info(n.op).arity;
-    if (arity > 0) live[n.a] = 1;
-    if (arity > 1) live[n.b] = 1;
-    if (arity > 2) live[n.c] = 1;
+  std::vector<char> live = ir.reached(std::vector<NodeId>(root.nodes.begin(), root.nodes.begin() + root.size()));
+  for (size_t i = 0; i < live.size(); ++i) {
+    Op op = ir.node(static_cast<NodeId>(i)).op;
+    if (live[i] && (op == Op::X || op == Op::Y || op == Op::Z)) return true;
   }
   return false;
 }
