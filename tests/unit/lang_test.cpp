@@ -87,6 +87,18 @@ Expectations parse_expectations(const std::string& text) {
   return e;
 }
 
+// Params at their defaults or as the file sets them, and the file's time.
+template <class T>
+void configure(Evaluator<T>& ev, const Scene& s, const Expectations& want) {
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    double v = s.params[i].value;
+    for (auto& [name, value] : want.sets)
+      if (name == s.params[i].name) v = value;
+    ev.set_param(i, v);
+  }
+  ev.set_time(want.time);
+}
+
 // One root's components at a point, float and double, params and time as
 // the file sets them.
 void check_root(const Scene& s, const Expectations& want, const RootExpect& re, const std::string& path) {
@@ -97,15 +109,8 @@ void check_root(const Scene& s, const Expectations& want, const RootExpect& re, 
   Tape tape = make_tape(s.ir, nodes);
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) {
-    double v = s.params[i].value;
-    for (auto& [name, value] : want.sets)
-      if (name == s.params[i].name) v = value;
-    ef.set_param(i, v);
-    ed.set_param(i, v);
-  }
-  ef.set_time(want.time);
-  ed.set_time(want.time);
+  configure(ef, s, want);
+  configure(ed, s, want);
   std::vector<float> xf{static_cast<float>(re.x)}, yf{static_cast<float>(re.y)}, zf{static_cast<float>(re.z)};
   std::vector<double> xd{re.x}, yd{re.y}, zd{re.z};
   std::vector<float> of(3);
@@ -143,15 +148,8 @@ TEST_P(LangTest, MeetsItsAnnotations) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) {
-    double v = s.params[i].value;
-    for (auto& [name, value] : want.sets)
-      if (name == s.params[i].name) v = value;
-    ef.set_param(i, v);
-    ed.set_param(i, v);
-  }
-  ef.set_time(want.time);
-  ed.set_time(want.time);
+  configure(ef, s, want);
+  configure(ed, s, want);
   for (const PointExpect& pe : want.points) {
     double df = ef.eval_one(static_cast<float>(pe.x), static_cast<float>(pe.y), static_cast<float>(pe.z));
     double dd = ed.eval_one(pe.x, pe.y, pe.z);
