@@ -29,6 +29,11 @@ add_executable(sdfc_tests
   unit/framing_test.cpp
   unit/render_cli_test.cpp
   unit/scene_settings_test.cpp
+  unit/ranges_test.cpp
+  unit/hoist_test.cpp
+  unit/far_origin_test.cpp
+  unit/extremes_test.cpp
+  unit/input_numbers_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
@@ -58,3 +63,9 @@ add_executable(sdfc_compile_bench bench/compile_bench.cpp)
 target_compile_options(sdfc_compile_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_compile_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_compile_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
+
+# The numerics benchmark: float against double per example, and the far-from-origin renders (see BENCHMARKS.md).
+add_executable(sdfc_numerics_bench bench/numerics_bench.cpp)
+target_compile_options(sdfc_numerics_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_numerics_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_compile_definitions(sdfc_numerics_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
