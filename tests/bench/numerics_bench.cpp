@@ -1,2 +1,211 @@
-// placeholder: filled in by the numerics work (issue 9)
-int main() { return 0; }
+// sdfc_numerics_bench: how far the float evaluation of every example is from
+// its double evaluation, against the forward error bound.
+//
+// Table `errors` (the default): for each example, N points (default 20000,
+// a fixed seed) uniform over the scene's bounding region, grown by a quarter
+// of its size on each side: the bounds automatic framing finds
+// (runtime/render/framing.h), or [-4, 4]^3 when it finds nothing finite. The
+// points are float numbers, so both interpreters see the same point. At each
+// point: the float and the double interpreter (compiler/interp.h), params at
+// their defaults and t = 0, and float_error_bound (compiler/error_bound.h).
+// Printed per example, as a markdown table: the largest |float - double|,
+// where it was and the bound there; the largest |float - double| / bound
+// over the points (above 1 would be a bound that does not hold); the median
+// bound; the points where either value or the bound is not finite.
+//
+// Table `far` is reserved for the far-from-origin pixel differences.
+//
+//   build/tests/sdfc_numerics_bench [--table errors|far] [--points N] [--seed S] [EXAMPLE...]
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "compile.h"
+#include "error_bound.h"
+#include "framing.h"
+#include "interp.h"
+#include "tape.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Point = std::array<double, 3>;
+
+struct Options {
+  std::string table = "errors";
+  size_t points = 20000;
+  uint64_t seed = 2026;
+  std::vector<std::string> names;
+};
+
+struct Region {
+  Point lo{-4, -4, -4}, hi{4, 4, 4};
+  bool framed = false;
+};
+
+struct Row {
+  double max_err = 0, bound_there = 0, worst_ratio = 0, median_bound = 0;
+  Point where{};
+  size_t non_finite = 0;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "sdfc_numerics_bench: %s\nusage: sdfc_numerics_bench [--table errors|far] [--points N] "
+                       "[--seed S] [EXAMPLE...]\n", why.c_str());
+  std::exit(2);
+}
+
+Options parse_options(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    bool has_value = i + 1 < argc;
+    if (a == "--table" && has_value) o.table = argv[++i];
+    else if (a == "--points" && has_value) o.points = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--seed" && has_value) o.seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (!a.empty() && a[0] == '-') usage("unknown option '" + a + "'");
+    else o.names.push_back(a);
+  }
+  if (o.table != "errors" && o.table != "far") usage("unknown table '" + o.table + "'");
+  if (o.points == 0) usage("--points must be a positive whole number");
+  return o;
+}
+
+std::vector<std::string> example_names(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".sdf") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::optional<sdf::Scene> load(const fs::path& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  sdf::Compilation c = sdf::compile(path.filename().string(), ss.str());
+  if (!c.scene) return std::nullopt;
+  return std::move(*c.scene);
+}
+
+std::vector<double> default_params(const sdf::Scene& s) {
+  std::vector<double> v;
+  for (const auto& p : s.params) v.push_back(p.value);
+  return v;
+}
+
+// The framing's bounds grown by a quarter of their size (at least 0.1) on
+// each side, else [-4, 4]^3.
+Region region_of(const sdf::Scene& s) {
+  sdf::render::Framing f = sdf::render::frame_scene(s, sdf::FrameInputs{.time = 0, .params = default_params(s)}, 1.0);
+  Region r;
+  if (!f.found) return r;
+  r.framed = true;
+  for (int k = 0; k < 3; ++k) {
+    double pad = std::max(0.25 * (f.hi[k] - f.lo[k]), 0.1);
+    r.lo[k] = f.lo[k] - pad;
+    r.hi[k] = f.hi[k] + pad;
+  }
+  return r;
+}
+
+// Uniform points in the region, each coordinate a float number.
+std::vector<Point> sample(const Region& r, size_t n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Point> pts(n);
+  for (Point& p : pts)
+    for (int k = 0; k < 3; ++k) p[k] = static_cast<float>(r.lo[k] + (r.hi[k] - r.lo[k]) * u(rng));
+  return pts;
+}
+
+template <class T>
+std::vector<T> evaluate(const sdf::Scene& s, const sdf::Tape& tape, const std::vector<Point>& pts) {
+  size_t n = pts.size();
+  std::vector<T> x(n), y(n), z(n), out(n);
+  for (size_t i = 0; i < n; ++i)
+    x[i] = static_cast<T>(pts[i][0]), y[i] = static_cast<T>(pts[i][1]), z[i] = static_cast<T>(pts[i][2]);
+  sdf::Evaluator<T> ev(tape);
+  ev.set_time(0);
+  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.eval(x.data(), y.data(), z.data(), n, out.data());
+  return out;
+}
+
+Row measure(const sdf::Scene& s, const std::vector<Point>& pts) {
+  sdf::Tape tape = sdf::make_tape(s.ir, s.distance());
+  std::vector<float> f = evaluate<float>(s, tape, pts);
+  std::vector<double> d = evaluate<double>(s, tape, pts);
+  std::vector<double> params = default_params(s), bounds;
+  Row row;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    sdf::ErrorBound b = sdf::float_error_bound(s.ir, s.distance(), params, pts[i][0], pts[i][1], pts[i][2], 0);
+    double err = std::fabs(static_cast<double>(f[i]) - d[i]);
+    if (!std::isfinite(err) || !std::isfinite(b.error)) {
+      ++row.non_finite;
+      continue;
+    }
+    bounds.push_back(b.error);
+    if (err > row.max_err || (err == row.max_err && row.bound_there == 0))
+      row.max_err = err, row.where = pts[i], row.bound_there = b.error;
+    double ratio = err == 0 ? 0 : b.error > 0 ? err / b.error : INFINITY;
+    row.worst_ratio = std::max(row.worst_ratio, ratio);
+  }
+  if (!bounds.empty()) {
+    std::nth_element(bounds.begin(), bounds.begin() + bounds.size() / 2, bounds.end());
+    row.median_bound = bounds[bounds.size() / 2];
+  }
+  return row;
+}
+
+std::string region_text(const Region& r) {
+  if (!r.framed) return "[-4, 4]^3 (nothing framed)";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "(%.3g, %.3g, %.3g)..(%.3g, %.3g, %.3g)", r.lo[0], r.lo[1], r.lo[2], r.hi[0], r.hi[1],
+                r.hi[2]);
+  return buf;
+}
+
+int errors_table(const Options& o, const fs::path& dir) {
+  std::printf("sdfc_numerics_bench: float vs double interpreter against float_error_bound, %zu points per example "
+              "(seed %llu), params at defaults, t = 0\n\n", o.points, static_cast<unsigned long long>(o.seed));
+  std::printf("| example | region sampled | max \\|float - double\\| | at (x, y, z) | bound there | "
+              "max \\|float - double\\| / bound | median bound | non-finite points |\n");
+  std::printf("|---|---|---:|---|---:|---:|---:|---:|\n");
+  for (const std::string& name : o.names) {
+    std::optional<sdf::Scene> s = load(dir / (name + ".sdf"));
+    if (!s) {
+      std::fprintf(stderr, "sdfc_numerics_bench: %s does not compile\n", name.c_str());
+      return 1;
+    }
+    Region r = region_of(*s);
+    Row row = measure(*s, sample(r, o.points, o.seed));
+    std::printf("| %s | %s | %.3g | (%.6g, %.6g, %.6g) | %.3g | %.3g | %.3g | %zu |\n", name.c_str(),
+                region_text(r).c_str(), row.max_err, row.where[0], row.where[1], row.where[2], row.bound_there,
+                row.worst_ratio, row.median_bound, row.non_finite);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o = parse_options(argc, argv);
+  if (o.table == "far") {
+    std::printf("sdfc_numerics_bench --table far: not yet\n");
+    return 0;
+  }
+  fs::path dir = fs::path(SDFC_SOURCE_DIR) / "examples";
+  if (o.names.empty()) o.names = example_names(dir);
+  return errors_table(o, dir);
+}
