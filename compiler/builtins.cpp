@@ -1,5 +1,6 @@
 #include "builtins.h"
 
+#include <cfloat>
 #include <charconv>
 #include <cmath>
 
@@ -9,9 +10,9 @@ namespace {
 using namespace lm;
 
 constexpr double kTau = 6.283185307179586;
-// Guards a divisor that may be zero at run time (a param blend radius): with
-// k = 0 the numerator is exactly 0, so the result is exactly the hard op.
-constexpr double kTiny = 1e-30;
+// Guards a divisor whose range reaches zero (lm::at_least): the smallest
+// normal float, so the guard itself is never flushed.
+constexpr double kTiny = FLT_MIN;
 
 // ---- math ----
 template <Op op> Value unary(Lowering& L) { return map(L.ir(), op, L.arg(0)); }
@@ -119,10 +120,13 @@ Value plane(Lowering& L) {
   Ir& ir = L.ir();
   return add(ir, dot(ir, L.point(), normalize(ir, L.arg(0))), L.arg(1));
 }
-// Distance to the segment a-b; a degenerate segment is a point.
+// Distance to the segment a-b; a degenerate segment is a point. The
+// projection is dot(pa, u) / |ba| with u the unit direction, not
+// dot(pa, ba) / dot(ba, ba), which overflows for a long segment.
 Value segment_dist(Ir& ir, const Value& p, const Value& a, const Value& b) {
   Value pa = sub(ir, p, a), ba = sub(ir, b, a);
-  Value h = clamp(ir, div(ir, dot(ir, pa, ba), map(ir, Op::Max, dot(ir, ba, ba), num(ir, kTiny))), num(ir, 0), num(ir, 1));
+  Value len = at_least(ir, length(ir, ba), kTiny);
+  Value h = clamp(ir, div(ir, dot(ir, pa, div(ir, ba, len)), len), num(ir, 0), num(ir, 1));
   return length(ir, sub(ir, pa, mul(ir, ba, h)));
 }
 Value capsule(Lowering& L) { return sub(L.ir(), segment_dist(L.ir(), L.point(), L.arg(0), L.arg(1)), L.arg(2)); }
@@ -151,23 +155,30 @@ Value cone(Lowering& L) {
   Value w = Value::vec2(length(ir, swz(p, {0, 2}))[0], sub(ir, component(p, 1), h)[0]);
   Value qq = dot(ir, q, q);
   Value a = sub(ir, w, mul(ir, q, clamp(ir, div(ir, dot(ir, w, q), qq), num(ir, 0), num(ir, 1))));
-  Value bx = clamp(ir, div(ir, component(w, 0), map(ir, Op::Max, component(q, 0), num(ir, kTiny))), num(ir, 0), num(ir, 1));
+  Value bx = clamp(ir, div(ir, component(w, 0), at_least(ir, component(q, 0), kTiny)), num(ir, 0), num(ir, 1));
   Value b = sub(ir, w, Value::vec2(mul(ir, component(q, 0), bx)[0], q[1]));
-  Value d = map(ir, Op::Min, dot(ir, a, a), dot(ir, b, b));
+  Value d = map(ir, Op::Min, length(ir, a), length(ir, b));  // = sqrt(min(a.a, b.b)), without overflow
   // k = sign(q.y) = -1: s = max(-(w.x*q.y - w.y*q.x), -(w.y - q.y))
   Value s1 = neg(ir, sub(ir, mul(ir, component(w, 0), component(q, 1)), mul(ir, component(w, 1), component(q, 0))));
   Value s2 = neg(ir, sub(ir, component(w, 1), component(q, 1)));
   Value s = map(ir, Op::Max, s1, s2);
-  return mul(ir, map(ir, Op::Sqrt, d), map(ir, Op::Sign, s));
+  return mul(ir, d, map(ir, Op::Sign, s));
 }
-// iq's ellipsoid bound k0 (k0 - 1) / k1: exact for spheres, a close
-// approximation otherwise (no closed form exists).
+// iq's ellipsoid bound k0 (k0 - 1) / k1 with k0 = |p / r|, k1 = |p / r^2|:
+// exact for spheres, a close approximation otherwise (no closed form
+// exists). Written as (m num - 1) ratio, with p = m q scaled by its largest
+// component m, num = |q / r|, den = |q / r^2| and ratio = num / den (between
+// the smallest and largest radius), so it neither overflows far away nor
+// divides 0 by 0 at the centre, where it is -min(radii), the exact distance.
 Value ellipsoid(Lowering& L) {
   Ir& ir = L.ir();
   Value p = L.point(), r = L.arg(0);
-  Value k0 = length(ir, div(ir, p, r));
-  Value k1 = map(ir, Op::Max, length(ir, div(ir, p, mul(ir, r, r))), num(ir, kTiny));
-  return div(ir, mul(ir, k0, sub(ir, k0, num(ir, 1))), k1);
+  Value m = max_component(ir, map(ir, Op::Abs, p));
+  Value q = div(ir, p, at_least(ir, m, kTiny));
+  Value n1 = length(ir, div(ir, q, r)), n2 = length(ir, div(ir, q, mul(ir, r, r)));
+  Value centre = map(ir, Op::Step, n2, num(ir, 0));  // 1 where den = 0 (q = 0)
+  Value ratio = div(ir, add(ir, n1, mul(ir, min_component(ir, r), centre)), add(ir, n2, centre));
+  return sub(ir, mul(ir, m, mul(ir, n1, ratio)), ratio);
 }
 
 // ---- combination ----
@@ -182,7 +193,9 @@ Value do_subtract(Lowering& L) {
 
 // Polynomial smooth min/max (iq): h = max(k - |a - b|, 0) / k, then
 // min(a, b) - h*h*k/4. k = 0 is exactly the hard op: folded away when k is a
-// constant, and guarded (numerator exactly 0) when it is a param.
+// constant, and guarded where k's range reaches below FLT_MIN (a param, or a
+// denormal constant that float flushes to 0): the divisor is then at least
+// FLT_MIN, and the numerator is exactly 0 wherever k is.
 // Materials mix by iq's blend factor of this smooth min: with m = h*h/2, the
 // weight of b is m where a wins the hard op and 1 - m where b wins, i.e.
 // w = m + s (1 - 2m) with s the hard op's weight of b (hard_weight). It is
@@ -191,7 +204,7 @@ Value do_subtract(Lowering& L) {
 Value smooth(Lowering& L, Op hard, const Value& a, const Value& b, const Value& k) {
   Ir& ir = L.ir();
   if (ir.is_const(k[0], 0.0)) return pick(L, hard, a, b);
-  Value kd = ir.is_const(k[0]) ? k : map(ir, Op::Max, k, num(ir, kTiny));
+  Value kd = at_least(ir, k, kTiny);
   Value h = div(ir, map(ir, Op::Max, sub(ir, k, map(ir, Op::Abs, sub(ir, a, b))), num(ir, 0)), kd);
   Value corr = mul(ir, mul(ir, mul(ir, h, h), k), num(ir, 0.25));
   Value r = hard == Op::Min ? sub(ir, map(ir, Op::Min, a, b), corr) : add(ir, map(ir, Op::Max, a, b), corr);
@@ -268,7 +281,8 @@ Value mirror(Lowering& L) {
 }
 
 // ---- repetition ----
-// Infinite: q = mod(p + c/2, c) - c/2 on each axis whose period is not 0.
+// Infinite: the repeat op of ops.def on each axis (p itself where the period
+// is 0, at run time too; the copy at the origin kept for any period).
 // Limited to n copies: q = p - c (clamp(round(p/c + (n-1)/2), 0, n-1) - (n-1)/2).
 Value repeat(Lowering& L) {
   Ir& ir = L.ir();
@@ -280,8 +294,7 @@ Value repeat(Lowering& L) {
     double count = ir.const_value(n[i]);
     Value qi;
     if (count == 0) {
-      Value half = mul(ir, ci, num(ir, 0.5));
-      qi = sub(ir, map(ir, Op::Mod, add(ir, pi, half), ci), half);
+      qi = map(ir, Op::Repeat, pi, ci);
     } else {
       Value mid = num(ir, (count - 1) / 2);
       Value cell = clamp(ir, round(ir, add(ir, div(ir, pi, ci), mid)), num(ir, 0), num(ir, count - 1));

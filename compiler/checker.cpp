@@ -941,6 +941,7 @@ Def* Checker::add_param(const ast::Stmt& s, const Env*& env) {
   b.kind = Binding::Kind::Param;
   b.param = static_cast<uint32_t>(params_.size());
   b.def = define(s.name, s.name_span, "param");
+  ir_.set_param_range(static_cast<uint32_t>(params_.size()), *lo, *hi);
   params_.push_back({s.name, *value, *lo, *hi, s.name_span});
   env = bind_top(env, s.name, b);
   return b.def;

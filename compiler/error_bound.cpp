@@ -25,69 +25,93 @@ double input_error(double v) { return std::fabs(v - static_cast<double>(static_c
 
 double jump_floor(double a, double ea) { return std::floor(a + ea) - std::floor(a - ea); }
 
-double mul_error(double a, double ea, double b, double eb, double r) {
-  return std::fabs(a) * eb + std::fabs(b) * ea + ea * eb + round_half(r);
-}
-double div_error(double a, double ea, double b, double eb, double r) {
+// The error an op's operands bring through it, before its own rounding.
+double mul_prop(double a, double ea, double b, double eb) { return std::fabs(a) * eb + std::fabs(b) * ea + ea * eb; }
+double div_prop(double a, double ea, double b, double eb) {
   if (std::fabs(b) <= eb) return kInf;
-  return (std::fabs(a) * eb + std::fabs(b) * ea) / (std::fabs(b) * (std::fabs(b) - eb)) + round_half(r);
+  return (std::fabs(a) * eb + std::fabs(b) * ea) / (std::fabs(b) * (std::fabs(b) - eb));
 }
-double log2_error(double a, double ea, double r) {
-  if (a - ea <= 0) return kInf;
-  return -std::log2(1 - ea / a) + round_libm(r);
-}
-double exp2_error(double a, double ea, double r) { return std::exp2(a) * (std::exp2(ea) - 1) + round_libm(r); }
+double log2_prop(double a, double ea) { return a - ea <= 0 ? kInf : -std::log2(1 - ea / a); }
+double exp2_prop(double a, double ea) { return std::exp2(a) * (std::exp2(ea) - 1); }
 
-ErrorBound node_bound(const Node& n, const ErrorBound& A, const ErrorBound& B, const ErrorBound& C, double r) {
+// The rounding of the op's own result, from the accuracy column of ops.def
+// (Composite ops round inside their rule instead).
+double own_rounding(Op op, double r) {
+  switch (op_info(op).accuracy) {
+    case Accuracy::Exact: return 0;
+    case Accuracy::Rounded: return round_half(r);
+    case Accuracy::Libm: return round_libm(r);
+    case Accuracy::Composite: return 0;
+  }
+  return kInf;
+}
+
+// x - y * n with n = floor(x / y + shift) (mod: shift 0; repeat: 1/2), step by step.
+double nearest_copy_error(double a, double ea, double b, double eb, double shift, double r) {
+  double q = a / b, eq = div_prop(a, ea, b, eb) + round_half(q);
+  double qs = q + shift, eqs = eq + (shift != 0 ? round_half(qs) : 0);
+  double f = std::floor(qs), ef = jump_floor(qs, eqs);
+  double m = b * f, em = mul_prop(b, eb, f, ef) + round_half(m);
+  return ea + em + round_half(r);
+}
+
+// The error of node n's value r from its operands' bounds, its own rounding
+// aside (own_rounding adds it).
+double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const ErrorBound& C, double r) {
   double a = A.value, b = B.value, ea = A.error, eb = B.error;
   switch (n.op) {
     case Op::Const: case Op::X: case Op::Y: case Op::Z: case Op::Time: case Op::Param:
-      return {r, input_error(r)};
-    case Op::Neg: case Op::Abs: return {r, ea};
-    case Op::Sign: return {r, std::fabs(a) <= ea ? 2.0 : 0.0};
-    case Op::Floor: return {r, jump_floor(a, ea)};
-    case Op::Fract: return {r, ea + jump_floor(a, ea) + round_half(r)};
+      return input_error(r);
+    case Op::Neg: case Op::Abs: return ea;
+    case Op::Sign: return std::fabs(a) <= ea ? 2.0 : 0.0;
+    case Op::Floor: return jump_floor(a, ea);
+    case Op::Fract: return ea + jump_floor(a, ea);
     case Op::Sqrt: {
       double e = std::sqrt(ea);
-      if (a > 0) e = std::min(e, ea / std::sqrt(a));
-      return {r, e + round_half(r)};
+      return a > 0 ? std::min(e, ea / std::sqrt(a)) : e;
     }
-    case Op::Sin: case Op::Cos: return {r, std::min(ea, 2.0) + round_libm(r)};
-    case Op::Exp: return {r, std::exp(a) * std::expm1(ea) + round_libm(r)};
-    case Op::Exp2: return {r, exp2_error(a, ea, r)};
-    case Op::Log: return {r, a - ea <= 0 ? kInf : -std::log1p(-ea / a) + round_libm(r)};
-    case Op::Log2: return {r, log2_error(a, ea, r)};
-    case Op::Add: case Op::Sub: return {r, ea + eb + round_half(r)};
-    case Op::Mul: return {r, mul_error(a, ea, b, eb, r)};
-    case Op::Div: return {r, div_error(a, ea, b, eb, r)};
-    case Op::Min: case Op::Max: return {r, std::max(ea, eb)};
-    case Op::Mod: {  // a - b * floor(a / b), step by step
-      double q = a / b, eq = div_error(a, ea, b, eb, q);
-      double f = std::floor(q), ef = jump_floor(q, eq);
-      double m = b * f, em = mul_error(b, eb, f, ef, m);
-      return {r, ea + em + round_half(r)};
-    }
-    case Op::Pow: {  // exp2(b * log2(a)), then powf's own rounding
-      if (a - ea <= 0) return {r, kInf};
-      double l = std::log2(a), el = log2_error(a, ea, l);
-      double m = b * l, em = mul_error(b, eb, l, el, m);
-      return {r, exp2_error(m, em, r) + round_libm(r)};
+    case Op::Sin: case Op::Cos: return std::min(ea, 2.0);
+    case Op::Exp: return std::exp(a) * std::expm1(ea);
+    case Op::Exp2: return exp2_prop(a, ea);
+    case Op::Log: return a - ea <= 0 ? kInf : -std::log1p(-ea / a);
+    case Op::Log2: return log2_prop(a, ea);
+    case Op::Add: case Op::Sub: return ea + eb;
+    case Op::Mul: return mul_prop(a, ea, b, eb);
+    case Op::Div: return div_prop(a, ea, b, eb);
+    case Op::Min: case Op::Max: return std::max(ea, eb);
+    case Op::Mod: return nearest_copy_error(a, ea, b, eb, 0, r);
+    case Op::Repeat:  // p itself with no repetition (and in the origin's copy, which the steps allow for)
+      return b == 0 && eb == 0 ? ea : nearest_copy_error(a, ea, b, eb, 0.5, r);
+    case Op::Pow: {  // exp2(b * log2(a)), then powf's own rounding (the column's)
+      if (a - ea <= 0) return kInf;
+      double l = std::log2(a), el = log2_prop(a, ea) + round_libm(l);
+      double m = b * l, em = mul_prop(b, eb, l, el) + round_half(m);
+      return exp2_prop(m, em) + round_libm(r);
     }
     case Op::Atan2: {  // atan2(y = a, x = b): Lipschitz 1/radius, and a 2 pi cut along x < 0
       double radius = std::hypot(a, b), e = ea + eb;
-      if (radius <= e || (b < 0 && std::fabs(a) <= ea)) return {r, 2 * M_PI + round_libm(r)};
-      return {r, e / (radius - e) + round_libm(r)};
+      if (radius <= e || (b < 0 && std::fabs(a) <= ea)) return 2 * M_PI;
+      return e / (radius - e);
     }
-    case Op::Step: return {r, std::fabs(b - a) <= ea + eb ? 1.0 : 0.0};
+    case Op::Step: return std::fabs(b - a) <= ea + eb ? 1.0 : 0.0;
     case Op::Noise: {
       // |d noise / d axis| <= 1.5 (the fade's slope) * 2 (corner spread) = 3;
       // past 2^23 the float lattice is not the double one: anything in [-1, 1].
       double big = 8388608.0;
-      if (std::fabs(a) > big || std::fabs(b) > big || std::fabs(C.value) > big) return {r, 2.0};
-      return {r, 3 * (ea + eb + C.error) + 1e-6};
+      if (std::fabs(a) > big || std::fabs(b) > big || std::fabs(C.value) > big) return 2.0;
+      return 3 * (ea + eb + C.error) + 1e-6;
     }
+    case Op::Length:
+      // Lipschitz 1 in each operand; three rounded products, two sums and a
+      // square root (or the scaled path's divisions) stay within 3 ULP, and a
+      // result below FLT_MIN may be flushed.
+      return ea + eb + C.error + 3 * ulpf(r) + FLT_MIN;
   }
-  return {r, kInf};
+  return kInf;
+}
+
+ErrorBound node_bound(const Node& n, const ErrorBound& A, const ErrorBound& B, const ErrorBound& C, double r) {
+  return {r, propagated(n, A, B, C, r) + own_rounding(n.op, r)};
 }
 
 }  // namespace

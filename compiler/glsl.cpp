@@ -138,8 +138,14 @@ class Emitter {
       case Op::Z: return "p.z";
       case Op::Time: return "iTime";
       case Op::Param: return param_uniform_name(s_.params[static_cast<size_t>(n.value)].name);
-      default: return "v" + std::to_string(id);
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
+        break;
     }
+    return "v" + std::to_string(id);
   }
 
   std::string spell(const Node& n) const {

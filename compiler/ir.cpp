@@ -1,6 +1,7 @@
 #include "ir.h"
 
 #include <bit>
+#include <cfloat>
 #include <utility>
 
 namespace sdf {
@@ -35,6 +36,21 @@ NodeId Ir::intern(const Node& n) {
   }
   auto id = static_cast<NodeId>(nodes_.size());
   shape_.push_back(structure(n));
+  const OpInfo& info = op_info(n.op);
+  if (info.leaf) {
+    range_.push_back(leaf_range(n));
+    varies_.push_back(n.op == Op::X || n.op == Op::Y || n.op == Op::Z);
+  } else {
+    const NodeId ops[3] = {n.a, n.b, n.c};
+    Interval in[3];
+    uint8_t v = 0;
+    for (int k = 0; k < info.arity; ++k) {
+      in[k] = range_[ops[k]];
+      v |= varies_[ops[k]];
+    }
+    range_.push_back(op_range(n.op, in[0], in[1], in[2]));
+    varies_.push_back(v);
+  }
   nodes_.push_back(n);
   index_.emplace(key, id);
   return id;
@@ -43,6 +59,56 @@ NodeId Ir::intern(const Node& n) {
 NodeId Ir::constant(double v) { return intern({Op::Const, 0, 0, 0, v}); }
 NodeId Ir::input(Op leaf) { return intern({leaf, 0, 0, 0, 0}); }
 NodeId Ir::param(uint32_t index) { return intern({Op::Param, 0, 0, 0, static_cast<double>(index)}); }
+
+void Ir::set_param_range(uint32_t index, double lo, double hi) {
+  if (param_range_.size() <= index) param_range_.resize(index + 1, Interval::all());
+  param_range_[index] = {lo, hi, false};
+}
+
+Interval Ir::leaf_range(const Node& n) const {
+  switch (n.op) {
+    case Op::Const: return Interval::point(n.value);
+    case Op::X: case Op::Y: case Op::Z: case Op::Time: return Interval::all();
+    case Op::Param: {
+      auto i = static_cast<size_t>(n.value);
+      return i < param_range_.size() ? param_range_[i] : Interval::all();
+    }
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
+      break;
+  }
+  return Interval::all();
+}
+
+namespace {
+// One float rounding outward, and a float denormal flushed to 0.
+Interval widen(Interval r) {
+  auto out = [](double v, double dir) {
+    if (std::isinf(v)) return v;
+    if (std::fabs(v) > FLT_MAX) return dir * INFINITY;
+    return v + dir * (std::fabs(v) * 0x1p-22 + FLT_MIN);
+  };
+  return {out(r.lo, -1), out(r.hi, 1), r.nan};
+}
+}  // namespace
+
+Interval op_range(Op op, const Interval& A, const Interval& B, const Interval& C) {
+  (void)B;
+  (void)C;
+  Interval r;
+  switch (op) {
+#define LEAF(name, str) case Op::name: return A;
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+  case Op::name: r = range; break;
+#include "ops.def"
+#undef LEAF
+#undef OP
+  }
+  return op_info(op).accuracy == Accuracy::Exact ? r : widen(r);
+}
 
 // Identities that hold for every input, NaN and infinities included (x + 0
 // keeps x = -0 as -0 where IEEE addition would give +0).
@@ -55,6 +121,10 @@ bool Ir::identity(Op op, NodeId a, NodeId b, NodeId& out) const {
     case Op::Min: case Op::Max: if (a == b) { out = a; return true; } break;
     case Op::Neg: if (nodes_[a].op == Op::Neg) { out = nodes_[a].a; return true; } break;
     case Op::Abs: if (nodes_[a].op == Op::Abs) { out = a; return true; } break;
+    case Op::Repeat:
+      if (is_const(b, 0.0)) { out = a; return true; }                           // period 0: none
+      if (nodes_[a].op == Op::Repeat && nodes_[a].b == b) { out = a; return true; }  // already the nearest copy
+      break;
     default: break;
   }
   return false;
@@ -93,6 +163,43 @@ bool Ir::absorbs(Op op, NodeId a, NodeId b, NodeId& out) {
   return false;
 }
 
+// Sums over a part that reads the point (v) and parts that do not (u1, b):
+// the fixed parts gather, so they are computed once, in double, by the folder
+// or on the host. (v + u1) + b = v + (u1 + b), (v - u1) + b = v + (b - u1),
+// (v + u1) - b = v + (u1 - b), (v - u1) - b = v - (u1 + b). And repeat is
+// periodic in its point: repeat(v + u, c) = repeat(v + repeat(u, c), c) for
+// a fixed period c, so a far offset is reduced before it meets v.
+bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
+  auto split = [&](const Node& n, NodeId& v, NodeId& u) {  // n = v + u, v varying, u fixed
+    if (varies_[n.a] && !varies_[n.b]) { v = n.a, u = n.b; return true; }
+    if (n.op == Op::Add && varies_[n.b] && !varies_[n.a]) { v = n.b, u = n.a; return true; }
+    return false;
+  };
+  if (op == Op::Add && !varies_[a] && varies_[b]) std::swap(a, b);
+  const Node na = nodes_[a];
+  NodeId v, u;
+  switch (op) {
+    case Op::Add:
+    case Op::Sub: {
+      if (varies_[b] || (na.op != Op::Add && na.op != Op::Sub) || !split(na, v, u)) return false;
+      if (na.op == Op::Add) {
+        out = make(Op::Add, v, make(op, u, b));
+      } else {
+        out = op == Op::Add ? make(Op::Add, v, make(Op::Sub, b, u)) : make(Op::Sub, v, make(Op::Add, u, b));
+      }
+      return true;
+    }
+    case Op::Repeat: {
+      if (varies_[b] || na.op != Op::Add || !split(na, v, u)) return false;
+      NodeId r = make(Op::Repeat, u, b);
+      if (r == u) return false;  // already within the nearest copy
+      out = make(Op::Repeat, make(Op::Add, v, r), b);
+      return true;
+    }
+    default: return false;
+  }
+}
+
 NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   const OpInfo& info = op_info(op);
   if (info.arity < 2) b = 0;
@@ -104,7 +211,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   if (info.commutative && (is_const(a) || (!is_const(b) && before(b, a)))) std::swap(a, b);
   if (op == Op::Abs && nodes_[a].op == Op::Neg) a = nodes_[a].a;
   NodeId out;
-  if (identity(op, a, b, out) || absorbs(op, a, b, out)) return out;
+  if (identity(op, a, b, out) || absorbs(op, a, b, out) || reassociates(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});
 }
 
@@ -113,6 +220,7 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
   // numbering, still topological. Iterative: chains can be deep.
   std::vector<NodeId> remap(nodes_.size(), kNoNode);
   Ir out(limits_);
+  out.param_range_ = param_range_;
   std::vector<std::pair<NodeId, int>> stack;
   for (NodeId root : roots) {
     if (remap[root] != kNoNode) continue;

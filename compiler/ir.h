@@ -4,7 +4,14 @@
 // apply_op, the interpreter's own semantics, in double), sorts the operands of
 // commutative ops, applies local identities (x+0, x*1, min(a,a), --x), the
 // identities GLSL drivers apply whatever the operands (x*0, x-x: see
-// Ir::absorbs) and shares equal nodes. Node ids index the arena; a node's operands always have
+// Ir::absorbs) and shares equal nodes. It also reassociates sums so that
+// the parts that do not read the point gather in one operand ((p + a) - b
+// becomes p + (a - b), computed in double once: a camera or a translation far
+// from the origin keeps its digits), and reduces a repeat's offset modulo its
+// period (repeat(p + a, c) becomes repeat(p + repeat(a, c), c)). Every node
+// carries its value range (interval.h): the params' declared ranges and the
+// ops' rules of ops.def, widened by a float rounding where the op rounds, so
+// the range holds for the float interpreter as for the double one. Node ids index the arena; a node's operands always have
 // smaller ids, so the arena is in topological order. compact() keeps only the
 // nodes a set of roots reaches (only what the scene uses survives) and numbers
 // them in a canonical order: commutative operands are sorted by a structural
@@ -16,6 +23,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "interval.h"
 #include "ops.h"
 #include "source.h"
 
@@ -41,6 +49,9 @@ class Ir {
   NodeId input(Op leaf);  // X, Y, Z or Time
   NodeId param(uint32_t index);
   NodeId make(Op op, NodeId a, NodeId b = 0, NodeId c = 0);
+  // The range of param `index` (its declared bounds); set it before making
+  // the param's node. Unset params range over all values.
+  void set_param_range(uint32_t index, double lo, double hi);
 
   const Node& node(NodeId id) const { return nodes_[id]; }
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -48,6 +59,10 @@ class Ir {
   bool is_const(NodeId id) const { return nodes_[id].op == Op::Const; }
   bool is_const(NodeId id, double v) const { return is_const(id) && nodes_[id].value == v; }
   double const_value(NodeId id) const { return nodes_[id].value; }
+  // Every value node id can take, at any point, time and param values.
+  const Interval& range(NodeId id) const { return range_[id]; }
+  // The node reads x, y or z (it differs from point to point).
+  bool varies(NodeId id) const { return varies_[id] != 0; }
   // True once make() was refused for the node limit; ids made since are junk.
   bool overflowed() const { return overflowed_; }
   const IrLimits& limits() const { return limits_; }
@@ -76,10 +91,15 @@ class Ir {
   uint64_t structure(const Node& n) const;
   bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
   bool absorbs(Op op, NodeId a, NodeId b, NodeId& out);
+  bool reassociates(Op op, NodeId a, NodeId b, NodeId& out);
+  Interval leaf_range(const Node& n) const;
 
   IrLimits limits_;
   std::vector<Node> nodes_;
   std::vector<uint64_t> shape_;  // structural hash of each node, independent of ids
+  std::vector<Interval> range_;
+  std::vector<uint8_t> varies_;
+  std::vector<Interval> param_range_;
   std::unordered_map<Key, NodeId, KeyHash> index_;
   bool overflowed_ = false;
 };
@@ -87,5 +107,10 @@ class Ir {
 // The IR as text: one node per line, "%7 = add %3 %6", constants with the
 // shortest round-trip spelling of their double value. Deterministic.
 std::string dump_ir(const Ir& ir, NodeId root, const std::vector<std::string>& param_names);
+
+// The range of an op's result from its operands' ranges: the rule of ops.def,
+// then widened outward by a float rounding unless the op is Exact (a result
+// beyond float's range may be an infinity in float).
+Interval op_range(Op op, const Interval& a, const Interval& b, const Interval& c);
 
 }  // namespace sdf

@@ -91,7 +91,15 @@ Value dot(Ir& ir, const Value& a, const Value& b) {
 
 Value length(Ir& ir, const Value& a) {
   if (a.type == Type::Float) return map(ir, Op::Abs, a);
-  return map(ir, Op::Sqrt, dot(ir, a, a));
+  NodeId c = a.type == Type::Vec3 ? a[2] : ir.constant(0);
+  return Value::scalar(ir.make(Op::Length, a[0], a[1], c));
+}
+
+Value at_least(Ir& ir, const Value& v, double floor) {
+  Value r = v;
+  for (int i = 0; i < v.size(); ++i)
+    if (!(ir.range(v[i]).lo >= floor) || ir.range(v[i]).nan) r.c[static_cast<size_t>(i)] = ir.make(Op::Max, v[i], ir.constant(floor));
+  return r;
 }
 
 Value normalize(Ir& ir, const Value& a) { return div(ir, a, length(ir, a)); }

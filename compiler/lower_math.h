@@ -75,7 +75,12 @@ Value div(Ir& ir, const Value& a, const Value& b);
 Value neg(Ir& ir, const Value& a);
 
 Value dot(Ir& ir, const Value& a, const Value& b);
+// The length op of ops.def (robust: no overflow or flush where the length is
+// representable); abs for a float.
 Value length(Ir& ir, const Value& a);
+// max(v, floor) per component, only where v's range can go below floor (or
+// be NaN): a divisor guard that costs nothing where it cannot fire.
+Value at_least(Ir& ir, const Value& v, double floor);
 Value normalize(Ir& ir, const Value& a);
 Value cross(Ir& ir, const Value& a, const Value& b);
 Value max_component(Ir& ir, const Value& a);

@@ -11,11 +11,14 @@ namespace sdf {
 
 enum class Op : uint8_t {
 #define LEAF(name, str) name,
-#define OP(name, str, arity, comm, glsl, expr) name,
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) name,
 #include "ops.def"
 #undef LEAF
 #undef OP
 };
+
+// How an op's result relates to its exact value (ops.def explains each).
+enum class Accuracy : uint8_t { Exact, Rounded, Libm, Composite };
 
 struct OpInfo {
   const char* name;
@@ -23,17 +26,21 @@ struct OpInfo {
   bool commutative;
   const char* glsl;  // nullptr for leaves
   bool leaf;
+  Accuracy accuracy;  // Exact for leaves
+  double gpu_ulps;    // the shader within max(gpu_abs, gpu_ulps * ulp) of the float interpreter
+  double gpu_abs;
 };
 
 inline constexpr OpInfo kOpInfo[] = {
-#define LEAF(name, str) {str, 0, false, nullptr, true},
-#define OP(name, str, arity, comm, glsl, expr) {str, arity, comm, glsl, false},
+#define LEAF(name, str) {str, 0, false, nullptr, true, Accuracy::Exact, 0, 0},
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+  {str, arity, comm, glsl, false, Accuracy::acc, ulps, abs_tol},
 #include "ops.def"
 #undef LEAF
 #undef OP
 };
 inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
-static_assert(kOpCount == static_cast<int>(Op::Noise) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount == static_cast<int>(Op::Repeat) + 1, "ops.def and the Op enum disagree");
 static_assert(kOpCount <= 256, "Op is stored in a byte");
 
 inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
@@ -54,6 +61,28 @@ template <class T> inline T mod(T a, T b) { return a - b * std::floor(a / b); }
 template <class T> inline T pow(T a, T b) { return a < T(0) ? std::numeric_limits<T>::quiet_NaN() : std::pow(a, b); }
 template <class T> inline T atan2(T y, T x) { return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x); }
 template <class T> inline T step(T edge, T x) { return x < edge ? T(0) : T(1); }
+
+// The Euclidean length of (a, b, c) (ops.def): the plain formula where its
+// sum of squares is a normal number at least 2^26 above the smallest (so a
+// flushed square changes it by under half an ULP) and not infinite; else
+// the operands scaled by the largest, as hypot does. NaN if any is NaN.
+template <class T> inline T length(T a, T b, T c) {
+  constexpr T lo = std::numeric_limits<T>::min() * T(67108864.0);
+  constexpr T hi = std::numeric_limits<T>::max();
+  T s = a * a + b * b + c * c;
+  if (s >= lo && s <= hi) return std::sqrt(s);
+  T m = max(max(std::fabs(a), std::fabs(b)), std::fabs(c));
+  if (!(m > T(0))) return s;  // all 0 (or flushed denormals), or a NaN among them
+  if (m > hi) return m;                        // infinite
+  T x = a / m, y = b / m, z = c / m;
+  return m * std::sqrt(x * x + y * y + z * z);
+}
+// The copy of p nearest the origin under repetition with period c: p itself
+// in the origin's copy (n = 0) and where c = 0, so no period loses it.
+template <class T> inline T repeat(T p, T c) {
+  T n = std::floor(p / c + T(0.5));
+  return (c == T(0) || n == T(0)) ? p : p - c * n;
+}
 
 // The lattice hash of noise: the float bits of a lattice coordinate (with -0
 // taken as +0), mixed with integer multiplies, xors and shifts (lowbias32).
@@ -98,6 +127,23 @@ template <class T> inline T noise(T x, T y, T z) {
 
 }  // namespace cpu
 
+// Whether the op's GPU tolerance (ops.def) applies at these operands.
+inline bool in_gpu_domain(Op op, double a, double b, double c) {
+  (void)a;
+  (void)b;
+  (void)c;
+  if (std::isnan(a) || std::isnan(b) || std::isnan(c) || std::isinf(a) || std::isinf(b) || std::isinf(c)) return false;
+  switch (op) {
+#define LEAF(name, str) case Op::name: return true;
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+  case Op::name: return domain;
+#include "ops.def"
+#undef LEAF
+#undef OP
+  }
+  return false;
+}
+
 // Applies one non-leaf op to scalar operands. Used by the constant folder;
 // the interpreter expands the same expressions in its batch loops.
 template <class T> T apply_op(Op op, T a, T b, T c) {
@@ -105,7 +151,8 @@ template <class T> T apply_op(Op op, T a, T b, T c) {
   (void)c;
   switch (op) {
 #define LEAF(name, str) case Op::name: return std::numeric_limits<T>::quiet_NaN();
-#define OP(name, str, arity, comm, glsl, expr) case Op::name: return static_cast<T>(expr);
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+  case Op::name: return static_cast<T>(expr);
 #include "ops.def"
 #undef LEAF
 #undef OP

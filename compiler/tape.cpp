@@ -85,8 +85,14 @@ Tape make_tape(const Ir& ir, const std::vector<NodeId>& results) {
       case Op::Param:
         tape.params.push_back({r, static_cast<uint32_t>(n.value)});
         break;
-      default:
+      case Op::Const:
         tape.constants.push_back({r, n.value});
+        break;
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
         break;
     }
   }

@@ -43,4 +43,19 @@ float sdf_noise(float x, float y, float z) {
   float d = sdf_lerp(sdf_corner(x0, y1, z1), sdf_corner(x1, y1, z1), sx);
   return sdf_lerp(sdf_lerp(a, b, sy), sdf_lerp(c, d, sy), sz);
 }
+//@helper sdf_length
+float sdf_length(float a, float b, float c) {
+  float s = a * a + b * b + c * c;
+  if (s >= 7.88860905e-31 && s <= 3.40282347e38) return sqrt(s);
+  float m = max(max(abs(a), abs(b)), abs(c));
+  if (!(m > 0.0)) return s;
+  if (m > 3.40282347e38) return m;
+  float x = a / m, y = b / m, z = c / m;
+  return m * sqrt(x * x + y * y + z * z);
+}
+//@helper sdf_repeat
+float sdf_repeat(float p, float c) {
+  float n = floor(p / c + 0.5);
+  return (c == 0.0 || n == 0.0) ? p : p - c * n;
+}
 //@end

@@ -7,51 +7,48 @@ uniform float r_material_specular;  // material.specular, computed once per fram
 uniform float r_material_roughness;  // material.roughness, computed once per frame
 out vec4 fragColor;
 
+float sdf_length(float a, float b, float c) {
+  float s = a * a + b * b + c * c;
+  if (s >= 7.88860905e-31 && s <= 3.40282347e38) return sqrt(s);
+  float m = max(max(abs(a), abs(b)), abs(c));
+  if (!(m > 0.0)) return s;
+  if (m > 3.40282347e38) return m;
+  float x = a / m, y = b / m, z = c / m;
+  return m * sqrt(x * x + y * y + z * z);
+}
+
 float map(vec3 p) {
-  float v2 = (p.z * 0.5);
-  float v5 = (p.x * (-0.866025388));
-  float v6 = (v2 - v5);
-  float v7 = (v6 * v6);
-  float v9 = (p.y * p.y);
-  float v10 = (v7 + v9);
-  float v11 = sqrt(v10);
-  float v13 = (v11 - 0.0399999991);
-  float v15 = (p.z * (-1.0));
-  float v17 = (p.x * 1.22464685e-16);
-  float v18 = (v15 - v17);
-  float v19 = (v18 * v18);
-  float v20 = (v19 + v9);
-  float v21 = sqrt(v20);
-  float v22 = (v21 - 0.0399999991);
-  float v24 = (p.z * (-0.5));
-  float v26 = (p.x * 0.866025388);
-  float v27 = (v24 - v26);
-  float v28 = (v27 * v27);
-  float v29 = (v28 + v9);
-  float v30 = sqrt(v29);
-  float v31 = (v30 - 0.0399999991);
-  float v32 = (p.z * p.z);
-  float v33 = (v9 + v32);
-  float v34 = sqrt(v33);
-  float v35 = (v34 - 0.0399999991);
-  float v37 = (p.x * 0.866025388);
-  float v38 = (v2 - v37);
-  float v39 = (v38 * v38);
-  float v40 = (v9 + v39);
-  float v41 = sqrt(v40);
-  float v42 = (v41 - 0.0399999991);
-  float v43 = min(v35, v42);
-  float v44 = min(v31, v43);
-  float v45 = min(v22, v44);
-  float v47 = (p.z * (-0.5));
-  float v49 = (p.x * (-0.866025388));
-  float v50 = (v47 - v49);
-  float v51 = (v50 * v50);
-  float v52 = (v9 + v51);
-  float v53 = sqrt(v52);
-  float v54 = (v53 - 0.0399999991);
-  float v55 = min(v45, v54);
-  float v56 = min(v13, v55);
-  return v56;
+  float v3 = (p.z * (-1.0));
+  float v6 = (p.x * 1.22464685e-16);
+  float v7 = (v3 - v6);
+  float v9 = sdf_length(p.y, v7, 0.0);
+  float v11 = (v9 - 0.0399999991);
+  float v13 = (p.z * (-0.5));
+  float v15 = (p.x * 0.866025388);
+  float v16 = (v13 - v15);
+  float v17 = sdf_length(p.y, v16, 0.0);
+  float v18 = (v17 - 0.0399999991);
+  float v19 = sdf_length(p.y, p.z, 0.0);
+  float v20 = (v19 - 0.0399999991);
+  float v22 = (p.z * 0.5);
+  float v24 = (p.x * 0.866025388);
+  float v25 = (v22 - v24);
+  float v26 = sdf_length(p.y, v25, 0.0);
+  float v27 = (v26 - 0.0399999991);
+  float v28 = min(v20, v27);
+  float v29 = min(v18, v28);
+  float v30 = min(v11, v29);
+  float v32 = (p.z * (-0.5));
+  float v34 = (p.x * (-0.866025388));
+  float v35 = (v32 - v34);
+  float v36 = sdf_length(p.y, v35, 0.0);
+  float v37 = (v36 - 0.0399999991);
+  float v38 = min(v30, v37);
+  float v40 = (p.x * (-0.866025388));
+  float v41 = (v22 - v40);
+  float v42 = sdf_length(p.y, v41, 0.0);
+  float v43 = (v42 - 0.0399999991);
+  float v44 = min(v38, v43);
+  return v44;
 }
 

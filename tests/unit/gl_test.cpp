@@ -179,25 +179,16 @@ TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
     Scene s{.ir = Ir{}, .roots = {{.name = "distance"}}, .params = {}, .node_span = {}};
     NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
     s.roots[0].nodes[0] = s.ir.make(static_cast<Op>(i), x, y, z);
-    // keep to each op's domain: the CPU pins NaN outside it, GLSL leaves it undefined
+    // keep to each op's GPU domain (ops.def): the CPU pins NaN outside it, GLSL leaves it undefined
     std::vector<float> pts;
-    for (size_t k = 0; k < xyz.size(); k += 3) {
-      float a = xyz[k], b = xyz[k + 1];
-      bool defined = true;
-      if (name == "sqrt" || name == "log" || name == "log2") defined = a > 0;
-      if (name == "pow") defined = a > 0 && std::fabs(b * std::log2(a)) < 100;
-      if (name == "exp" || name == "exp2") defined = std::fabs(a) < 80;
-      if (name == "div" || name == "mod") defined = b != 0 && std::fabs(a / b) < 1e6;
-      if (name == "sin" || name == "cos") defined = std::fabs(a) < 1e4;
-      if (defined) pts.insert(pts.end(), {xyz[k], xyz[k + 1], xyz[k + 2]});
-    }
+    for (size_t k = 0; k < xyz.size(); k += 3)
+      if (in_gpu_domain(static_cast<Op>(i), xyz[k], xyz[k + 1], xyz[k + 2]))
+        pts.insert(pts.end(), {xyz[k], xyz[k + 1], xyz[k + 2]});
     std::vector<float> gpu = gpu_distances(s, pts), cpu = cpu_distances(s, pts);
-    // exact ops must match to the bit (up to flushed denormals); the others
-    // within llvmpipe's measured error: 1 ULP sin/cos, 64 exp, 64 pow, 347 atan
-    double k = name == "atan2" ? 512 : (name == "exp" || name == "exp2" || name == "pow" || name == "log" || name == "log2") ? 64
-             : (name == "sin" || name == "cos") ? 4 : 0;
-    double abs_tol = name == "sin" || name == "cos" || name == "atan2" || name == "log" || name == "log2" ? 1e-6 : 1e-37;
+    // within the op's GPU tolerance columns: 0 and 0 is the same bits (up to flushed denormals)
+    double k = info.gpu_ulps, abs_tol = std::max(info.gpu_abs, 1e-37);
     Agreement a = agree(gpu, cpu, abs_tol, k);
+    EXPECT_GT(a.n, 100u) << name << ": its GPU domain left too few points";
     std::printf("[ op %-6s ] %zu points: largest error %.3g absolute, %.3g ULP\n", name.c_str(), a.n, a.max_abs, a.max_ulps);
     EXPECT_EQ(a.over, 0u) << name;
   }

@@ -125,7 +125,8 @@ TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
   Compilation rich = compile_ok("param r = 1 in [0, 2]\nscene = repeat(sphere(r + 0.1 * sin(t)), vec3(2)) + 0.1 * noise(p)\n");
   std::string r = render_shader(*rich.scene).source;
   EXPECT_NE(r.find("float sdf_noise("), std::string::npos);
-  EXPECT_NE(r.find("float sdf_mod("), std::string::npos);
+  EXPECT_NE(r.find("float sdf_repeat("), std::string::npos);
+  EXPECT_EQ(r.find("float sdf_mod("), std::string::npos);
   EXPECT_NE(map_body(r).find("iTime"), std::string::npos);
   EXPECT_NE(r.find("uniform float u_r;"), std::string::npos);
   EXPECT_EQ(r.find("sdf_atan2"), std::string::npos);

@@ -66,8 +66,8 @@ TEST(Ir, CompactKeepsOnlyWhatTheRootUses) {
 TEST(Ir, OnlyWhatTheSceneUsesSurvives) {
   Compilation c = compile_ok("let unused_shape = torus(1, 0.2)\nscene = sphere(1) + 0 * 1\n");
   const Scene& s = *c.scene;
-  // x, y, z, three squares, two adds, sqrt, const 1, sub: nothing of the torus
-  EXPECT_EQ(s.ir.size(), 11u) << dump_ir(s.ir, s.distance(), {});
+  // x, y, z, length, const 1, sub: nothing of the torus
+  EXPECT_EQ(s.ir.size(), 6u) << dump_ir(s.ir, s.distance(), {});
   EXPECT_FALSE(s.uses_time());
   Compilation t = compile_ok("scene = sphere(1 + 0.1 * sin(t))\n");
   EXPECT_TRUE(t.scene->uses_time());
@@ -109,7 +109,7 @@ TEST(Tape, ReusesRegistersAndMatchesTheIr) {
   // constants and inputs hold one register each; temporaries are reused
   size_t fixed = 1 + tape.constants.size() + tape.params.size() + 3;
   EXPECT_LE(tape.num_regs - fixed, 8u) << dump_tape(tape, {});
-  EXPECT_GT(tape.code.size(), 100u);
+  EXPECT_GT(tape.code.size(), 60u);
   Evaluator<double> ev(tape);
   EXPECT_NEAR(ev.eval_one(7, 0, 0), -0.1, 1e-12);
 }

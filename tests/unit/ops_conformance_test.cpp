@@ -5,6 +5,7 @@
 #include <xmmintrin.h>
 
 #include <bit>
+#include <cfloat>
 #include <cmath>
 #include <set>
 
@@ -18,7 +19,7 @@ namespace {
 // An independent statement of each op's semantics (see ops.def for why each
 // choice is the one GLSL makes or the one pinned), computed in T.
 template <class T>
-T reference(const std::string& op, T a, T b) {
+T reference(const std::string& op, T a, T b, T c = 0) {
   if (op == "neg") return -a;
   if (op == "abs") return std::signbit(a) ? -a : a;
   if (op == "sign") return std::isnan(a) ? T(0) : a > 0 ? T(1) : a < 0 ? T(-1) : T(0);
@@ -41,12 +42,20 @@ T reference(const std::string& op, T a, T b) {
   if (op == "pow") return a < 0 ? T(NAN) : std::pow(a, b);
   if (op == "atan2") return a == 0 && b == 0 ? T(0) : std::atan2(a, b);
   if (op == "step") return b < a ? T(0) : T(1);
+  if (op == "repeat") {
+    T n = std::floor(a / b + T(0.5));
+    return b == 0 || n == 0 ? a : a - b * n;
+  }
+  if (op == "length") {  // hypot, an infinity winning over a NaN as in C
+    if (std::isinf(a) || std::isinf(b) || std::isinf(c)) return T(INFINITY);
+    return static_cast<T>(std::hypot(std::hypot(double(a), double(b)), double(c)));
+  }
   ADD_FAILURE() << "no reference for op " << op;
   return T(NAN);
 }
 const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
                                            "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
-                                           "min", "max", "mod", "pow", "atan2", "step"};
+                                           "min", "max", "mod", "pow", "atan2", "step", "repeat", "length"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
@@ -86,9 +95,25 @@ std::vector<std::array<double, 3>> operand_sets(int arity) {
       sets.push_back({a, 0, 0});
       continue;
     }
-    for (double b : kInputs) sets.push_back({a, b, 0});
+    for (double b : kInputs) {
+      if (arity == 2) {
+        sets.push_back({a, b, 0});
+        continue;
+      }
+      for (double c : kInputs) sets.push_back({a, b, c});
+    }
   }
   return sets;
+}
+
+// The length op is the plain formula where it is safe and hypot's scaling
+// elsewhere: within 2 ULP of the exact length (rounded to T), NaN and
+// infinities as hypot gives them.
+template <class T>
+bool length_matches(T got, T want) {
+  if (std::isnan(want) || std::isinf(want)) return same(got, want);
+  T ulp = std::nextafter(std::fabs(want), T(INFINITY)) - std::fabs(want);
+  return std::fabs(got - want) <= 2 * ulp + (std::is_same_v<T, float> ? T(FLT_MIN) : T(0));
 }
 
 TEST(OpsConformance, EveryOpHasAReferenceAndAGlslSpelling) {
@@ -111,20 +136,20 @@ TEST(OpsConformance, EveryOpHasAReferenceAndAGlslSpelling) {
 // bit operations (abs, neg, min) nor libm's special paths. So for float, a
 // result is right when it matches the reference on the raw operands or on the
 // flushed ones, with the result flushed or not.
-bool float_matches(const std::string& op, float got, float a, float b) {
+bool float_matches(Op op_id, float got, float a, float b, float c3) {
+  std::string op = op_info(op_id).name;
   unsigned saved = _mm_getcsr();
   std::vector<float> candidates;
   for (bool ftz : {false, true}) {
     _mm_setcsr(ftz ? (saved | 0x8040u) : (saved & ~0x8040u));
-    candidates.push_back(reference<float>(op, a, b));
-    candidates.push_back(reference<float>(op, flush(a), flush(b)));
+    candidates.push_back(reference<float>(op, a, b, c3));
+    candidates.push_back(reference<float>(op, flush(a), flush(b), flush(c3)));
   }
   _mm_setcsr(saved);
   for (float c : candidates)
-    if (same(got, c) || same(got, flush(c))) return true;
+    if (same(got, c) || same(got, flush(c)) || (op == "length" && length_matches(got, c))) return true;
   // libm transcendentals may differ by one rounding from float-in-float
-  bool libm = op == "sin" || op == "cos" || op == "exp" || op == "exp2" || op == "log" || op == "log2" ||
-              op == "pow" || op == "atan2";
+  bool libm = op_info(op_id).accuracy == Accuracy::Libm;
   float c = candidates[0];
   return libm && std::isfinite(c) && std::fabs(got - c) <= std::fabs(std::nextafter(c, INFINITY) - c);
 }
@@ -135,15 +160,17 @@ TEST(OpsConformance, InterpreterAndFolderMatchTheReference) {
     std::string name = info.name;
     if (info.leaf || name == "noise") continue;
     auto op = static_cast<Op>(i);
+    bool length = name == "length";
     for (auto [a, b, c] : operand_sets(info.arity)) {
-      double want = reference<double>(name, a, b);
+      double want = reference<double>(name, a, b, c);
       double got = interpret<double>(op, a, b, c);
-      EXPECT_TRUE(same(got, want)) << name << "(" << a << ", " << b << ") double: " << got << " want " << want;
+      EXPECT_TRUE(length ? length_matches(got, want) : same(got, want))
+          << name << "(" << a << ", " << b << ", " << c << ") double: " << got << " want " << want;
       double folded = fold(op, a, b, c);
-      EXPECT_TRUE(same(folded, want)) << name << "(" << a << ", " << b << ") folded: " << folded;
+      EXPECT_TRUE(same(folded, got)) << name << "(" << a << ", " << b << ") folded: " << folded;
       auto fa = static_cast<float>(a), fb = static_cast<float>(b), fc = static_cast<float>(c);
       float fgot = interpret<float>(op, fa, fb, fc);
-      EXPECT_TRUE(float_matches(name, fgot, fa, fb))
+      EXPECT_TRUE(float_matches(op, fgot, fa, fb, fc))
           << name << "(" << fa << ", " << fb << ") float: " << fgot << " want " << reference<float>(name, fa, fb);
     }
   }

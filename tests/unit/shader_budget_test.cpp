@@ -72,7 +72,9 @@ TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
   ShaderSize s = measure_shader(*c.scene, frag);
   EXPECT_EQ(s.map_lines, static_cast<size_t>(std::count_if(frag.line_node.begin(), frag.line_node.end(),
                                                            [](int n) { return n >= 0; })));
-  EXPECT_EQ(s.inlined_lines, s.map_lines);  // no helpers
+  EXPECT_GT(s.inlined_lines, s.map_lines);  // each sphere's length inlines sdf_length
+  ShaderSize plain = size_of("scene = min(p.y + 1, p.x * p.x - 2)\n");
+  EXPECT_EQ(plain.inlined_lines, plain.map_lines);  // no helpers
   EXPECT_EQ(s.bytes, frag.source.size());
   EXPECT_EQ(s.lines, frag.line_node.size());
   EXPECT_EQ(s.nodes, c.scene->ir.size());
