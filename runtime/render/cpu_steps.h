@@ -34,11 +34,6 @@ inline float length(V3 v) { return std::sqrt(dot(v, v)); }
 inline V3 normalize(V3 v) { return v / length(v); }
 inline float clamp01(float v) { return gmin(gmax(v, 0.0f), 1.0f); }
 inline V3 mix(V3 a, V3 b, float f) { return a * (1.0f - f) + b * f; }
-inline bool is_nan(float v) {
-  uint32_t u;
-  std::memcpy(&u, &v, 4);
-  return (u & 0x7fffffffu) > 0x7f800000u;
-}
 inline bool not_finite(float v) {
   uint32_t u;
   std::memcpy(&u, &v, 4);
@@ -56,7 +51,7 @@ struct Ray {
 inline bool march_step(Ray& r, float d, const MarchValues& m, int max_steps) {
   int i = r.i++;
   r.steps = i + 1;
-  if (is_nan(d)) {
+  if (not_finite(d)) {
     r.cls |= kPixelNonFinite;
     return false;
   }

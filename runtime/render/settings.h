@@ -127,7 +127,7 @@ enum PixelClass : uint8_t {
   kPixelHit = 1,
   kPixelOutOfSteps = 2,  // the step budget ran out before a hit or the far plane
   kPixelOvershoot = 4,   // some step landed inside the surface beyond the threshold
-  kPixelNonFinite = 8,   // a NaN distance, or a colour that is not finite
+  kPixelNonFinite = 8,   // a NaN or infinite distance, or a colour that is not finite
   kPixelInside = 16,     // the ray started inside a solid (d < 0 at the eye)
 };
 

@@ -73,8 +73,9 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     and relaxes no more. A ray beyond uFar is sky. Classes (the stats
 //     view's bits): hit; out of steps; overshoot (a plain step landed at
 //     d < -threshold: the field is not a distance bound there; the ray
-//     stops as a hit); NaN distance (the pixel is SDF_NAN_COLOR, sdfc's NaN
-//     rule); inside (d < 0 at the eye).
+//     stops as a hit); non-finite distance (NaN or an infinity at a finite
+//     point, which no distance bound is: the pixel is SDF_NAN_COLOR, sdfc's
+//     NaN rule); inside (d < 0 at the eye).
 //  3. Normal. Central differences of map(), 6 taps (or iq's 4-tap
 //     tetrahedron, SDF_NORMAL_TAPS 4), with step e = max(uNormalEps *
 //     max(t, 1), 4.8e-7 * max|p|): it grows with the distance from the camera
@@ -130,7 +131,6 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 #define SDF_NONFINITE 8
 #define SDF_INSIDE 16
 
-bool sdf_is_nan(float v) { return (floatBitsToUint(v) & 0x7fffffffu) > 0x7f800000u; }
 bool sdf_not_finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u; }
 
 // Written out so that the CPU renderer can do the same operations in order.
@@ -153,7 +153,7 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
     float d = map(ro + rd * t);
     steps = i + 1;
-    if (sdf_is_nan(d)) {
+    if (sdf_not_finite(d)) {
       cls |= SDF_NONFINITE;
       break;
     }
