@@ -238,6 +238,7 @@ class Checker {
   Value entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who);
   bool entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who);
   std::vector<Root> scene_roots(const ast::Stmt& scene, const Value& root);
+  bool within_float(const Scene& s, Span fallback);
   void check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
                     const std::vector<std::pair<Def*, Thunk*>>& lets);
 
@@ -1040,10 +1041,39 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
     out.node_span.assign(out.ir.size(), Span{0, 0});
     for (size_t old = 0; old < remap.size(); ++old)
       if (remap[old] != Ir::kNoNode && old < node_span_.size()) out.node_span[remap[old]] = node_span_[old];
+    if (!within_float(out, scene->value->span)) return std::nullopt;
     return out;
   } catch (Abort&) {
     return std::nullopt;
   }
+}
+
+// The range analysis (Ir::range) over the compacted scene: a node whose
+// every value is beyond float's range (a constant folded past 3.4e38, exp of
+// something certainly large, an fbm octave's frequency) would be an infinity
+// in the shader and the float interpreter. One error per innermost such
+// expression, at its span (or the scene's).
+bool Checker::within_float(const Scene& s, Span fallback) {
+  const auto& nodes = s.ir.nodes();
+  std::vector<char> beyond(nodes.size(), 0);
+  bool ok = true;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const Interval& r = s.ir.range(static_cast<NodeId>(i));
+    if (!r.beyond_float()) continue;
+    beyond[i] = 1;
+    int arity = op_info(nodes[i].op).arity;
+    const NodeId ops[3] = {nodes[i].a, nodes[i].b, nodes[i].c};
+    bool inner = true;
+    for (int k = 0; k < arity; ++k) inner = inner && !beyond[ops[k]];
+    if (!inner) continue;
+    ok = false;
+    Span at = s.node_span[i].end ? s.node_span[i] : fallback;
+    std::string values = r.lo == r.hi ? "is " + number_text(r.lo)
+                                      : "lies in [" + number_text(r.lo) + ", " + number_text(r.hi) + "]";
+    error(DiagId::E0511, at, "this expression " + values + " everywhere, beyond float's range (about 3.4e38): the shader " +
+                                 "and the float interpreter would compute an infinity");
+  }
+  return ok;
 }
 
 // ---- settings blocks ----

@@ -167,7 +167,10 @@ inline Interval step(const Interval& edge, const Interval& x) {
   if (x.lo >= edge.hi) return {1, 1, false};
   return {0, 1, false};
 }
-inline Interval noise(const Interval&, const Interval&, const Interval&) { return {-1, 1, false}; }
+// noise is in [-1, 1]; NaN from an infinite coordinate (inf - floor(inf)).
+inline Interval noise(const Interval& a, const Interval& b, const Interval& c) {
+  return {-1, 1, a.nan || b.nan || c.nan || !a.finite() || !b.finite() || !c.finite()};
+}
 // length(a, b, c) (ops.h): the robust Euclidean length, NaN if an operand is.
 inline Interval length(const Interval& a, const Interval& b, const Interval& c) {
   Interval x = abs(a), y = abs(b), z = abs(c);

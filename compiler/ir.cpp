@@ -65,13 +65,23 @@ void Ir::set_param_range(uint32_t index, double lo, double hi) {
   param_range_[index] = {lo, hi, false};
 }
 
+// A value and what float makes of it: rounded, and flushed to 0 below FLT_MIN.
+static Interval as_float(double lo, double hi) {
+  auto f = [](double v) {
+    if (std::fabs(v) > FLT_MAX) return std::copysign(INFINITY, v);  // float overflows
+    auto r = static_cast<double>(static_cast<float>(v));
+    return std::fabs(r) < FLT_MIN ? 0.0 : r;
+  };
+  return {std::min(lo, f(lo)), std::max(hi, f(hi)), false};
+}
+
 Interval Ir::leaf_range(const Node& n) const {
   switch (n.op) {
-    case Op::Const: return Interval::point(n.value);
+    case Op::Const: return std::isnan(n.value) ? Interval::point(n.value) : as_float(n.value, n.value);
     case Op::X: case Op::Y: case Op::Z: case Op::Time: return Interval::all();
     case Op::Param: {
       auto i = static_cast<size_t>(n.value);
-      return i < param_range_.size() ? param_range_[i] : Interval::all();
+      return i < param_range_.size() ? as_float(param_range_[i].lo, param_range_[i].hi) : Interval::all();
     }
 #define LEAF(name, str)
 #define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
