@@ -292,36 +292,29 @@ class Lexer {
       return;
     }
     std::string_view s = text_.substr(start, pos_ - start);
-    double v = 0;
-    std::string buf(s);
-    if (buf[0] == '.') buf.insert(buf.begin(), '0');
-    if (buf.back() == '.') buf.push_back('0');
-    auto [ptr, ec] = std::from_chars(buf.data(), buf.data() + buf.size(), v);
-    if (ec == std::errc::invalid_argument || ptr != buf.data() + buf.size()) {
-      sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(s) + "'");
-      v = 0;
-    } else if (!fits_float(s, ec, v)) {
-      v = 0;
-    }
-    push(Tok::Number, start, at(), v);
+    push(Tok::Number, start, at(), literal_value(s, {start, at()}));
   }
 
-  // Scenes are evaluated in float: a number past the largest float is an
-  // error, and so is one so small that it would read as 0 though it is not
-  // (below half the smallest denormal, about 1.4e-45). Denormals are kept.
-  bool fits_float(std::string_view s, std::errc ec, double v) {
-    Span span{static_cast<uint32_t>(pos_ - s.size()), at()};
-    bool tiny = ec == std::errc::result_out_of_range ? underflows(s) : v != 0 && static_cast<float>(v) == 0;
-    if (tiny) {
-      sink_.report(DiagId::E0104, span,
-                   "number '" + std::string(s) + "' is too small for a float: the smallest is about 1.4e-45 (write 0 for zero)");
-      return false;
+  // Scenes are evaluated in float and in double: a literal keeps its double
+  // value, but its range is the float's. Past the largest float is E0104; a
+  // non-zero literal below half the smallest float denormal (about 7e-46)
+  // reads as 0, with a warning; denormals are kept.
+  double literal_value(std::string_view s, Span span) {
+    NumberRead<double> d = read_number<double>(s);
+    NumberRead<float> f = read_number<float>(s);
+    if (d.fault == NumberFault::NotANumber) {
+      sink_.report(DiagId::E0103, span, "malformed number '" + std::string(s) + "'");
+      return 0;
     }
-    if (ec == std::errc::result_out_of_range || std::fabs(v) > FLT_MAX) {
-      sink_.report(DiagId::E0104, span, "number '" + std::string(s) + "' is too large for a float: the largest is about 3.4e38");
-      return false;
+    if (f.fault == NumberFault::BeyondRange) {
+      sink_.report(DiagId::E0104, span, "number " + number_fault_text<float>(s, f.fault));
+      return 0;
     }
-    return true;
+    if (f.underflowed) {
+      sink_.report(DiagId::W0003, span, "number " + underflow_text<float>(s) + " (write 0 for zero)");
+      return 0;
+    }
+    return std::fabs(d.value) > FLT_MAX ? f.value : d.value;  // just above FLT_MAX, float rounds down to it
   }
 
   void lex_ident() {

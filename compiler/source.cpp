@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <type_traits>
 
 namespace sdf {
 
@@ -60,6 +61,87 @@ bool underflows(std::string_view number) {
   double v = std::strtod(s.c_str(), nullptr);
   return std::fabs(v) < 1;
 }
+
+namespace {
+
+// How the messages name each type and its range.
+template <class T>
+struct Numeric;
+template <>
+struct Numeric<float> {
+  static constexpr const char* name = "a float";
+  static constexpr const char* range = "(about 3.4e38)";
+  static constexpr const char* smallest = "about 1.4e-45";
+};
+template <>
+struct Numeric<double> {
+  static constexpr const char* name = "a double";
+  static constexpr const char* range = "(about 1.8e308)";
+  static constexpr const char* smallest = "about 4.9e-324";
+};
+template <>
+struct Numeric<int> {
+  static constexpr const char* name = "an int";
+  static constexpr const char* range = "(-2147483648 to 2147483647)";
+};
+template <>
+struct Numeric<long> {
+  static constexpr const char* name = "a long";
+  static constexpr const char* range = "(-9223372036854775808 to 9223372036854775807)";
+};
+
+}  // namespace
+
+// from_chars leaves the value alone on an error, so a fault reads as 0. It
+// takes no '+', so one is dropped first (but not "+-1" or "++1").
+template <class T>
+NumberRead<T> read_number(std::string_view text) {
+  constexpr bool real = std::is_floating_point_v<T>;
+  std::string_view s = text;
+  if (s.size() > 1 && s[0] == '+' && s[1] != '+' && s[1] != '-') s.remove_prefix(1);
+  const char* end = s.data() + s.size();
+  NumberRead<T> r;
+  std::from_chars_result res;
+  if constexpr (real) res = std::from_chars(s.data(), end, r.value);
+  else res = std::from_chars(s.data(), end, r.value, 10);
+  if (s.empty() || res.ec == std::errc::invalid_argument || res.ptr != end) return {T(0), NumberFault::NotANumber};
+  if (res.ec == std::errc::result_out_of_range) {
+    if (real && underflows(s)) return {s[0] == '-' ? -T(0) : T(0), NumberFault::None, true};
+    return {T(0), NumberFault::BeyondRange};
+  }
+  if constexpr (real)
+    if (!std::isfinite(r.value)) r.fault = NumberFault::NotFinite;
+  return r;
+}
+
+template <class T>
+std::string number_fault_text(std::string_view text, NumberFault fault) {
+  std::string quoted = "'" + std::string(text) + "'";
+  switch (fault) {
+    case NumberFault::None: return {};
+    case NumberFault::NotANumber: return quoted + (std::is_floating_point_v<T> ? " is not a number" : " is not a whole number");
+    case NumberFault::NotFinite: return quoted + " is not a finite number";
+    case NumberFault::BeyondRange: return quoted + " is beyond the range of " + Numeric<T>::name + " " + Numeric<T>::range;
+  }
+  return {};
+}
+
+template <class T>
+std::string underflow_text(std::string_view text) {
+  return "'" + std::string(text) + "' underflows " + Numeric<T>::name + " (the smallest is " + Numeric<T>::smallest +
+         "): it reads as 0";
+}
+
+template NumberRead<float> read_number<float>(std::string_view);
+template NumberRead<double> read_number<double>(std::string_view);
+template NumberRead<int> read_number<int>(std::string_view);
+template NumberRead<long> read_number<long>(std::string_view);
+template std::string number_fault_text<float>(std::string_view, NumberFault);
+template std::string number_fault_text<double>(std::string_view, NumberFault);
+template std::string number_fault_text<int>(std::string_view, NumberFault);
+template std::string number_fault_text<long>(std::string_view, NumberFault);
+template std::string underflow_text<float>(std::string_view);
+template std::string underflow_text<double>(std::string_view);
 
 // Decodes the UTF-8 sequence at s[i] into cp; gives its length, or 0 when it
 // is not valid (truncated, overlong, a surrogate or past U+10FFFF).

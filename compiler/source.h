@@ -65,6 +65,44 @@ int char_width(std::string_view text, size_t i);
 // is too small (it underflows to 0), false when it is too large.
 bool underflows(std::string_view number);
 
+// ---- Reading numbers.
+//
+// Every number sdfc reads from the user (scene literals, flags such as --set,
+// --time and --eye, --at and points files) is read by read_number, so all of
+// them read alike. The whole text must be one decimal number as
+// std::from_chars reads it: an optional sign, digits with an optional '.', an
+// optional exponent ("-2", "+.5", "1e-3"); no hexadecimal, no spaces. Then:
+// - a non-zero number too small for T reads as the nearest T: a denormal, or
+//   a zero of its sign (then underflowed is true). Underflow is rounding, not
+//   an error;
+// - a number too large for T is BeyondRange, never an infinity;
+// - "nan", "inf" and "infinity" (any case, signed) are NotFinite, with value
+//   holding them, for the few readers that take them (points, --at);
+// - for an integral T the number must be whole ("1.5" and "1e3" are
+//   NotANumber).
+enum class NumberFault { None, NotANumber, NotFinite, BeyondRange };
+
+template <class T>
+struct NumberRead {
+  T value = 0;
+  NumberFault fault = NumberFault::None;
+  bool underflowed = false;
+};
+
+// T is float, double, int or long.
+template <class T>
+NumberRead<T> read_number(std::string_view text);
+
+// What is wrong, naming the text: "'1e400' is beyond the range of a double
+// (about 1.8e308)", "'abc' is not a number", "'inf' is not a finite number";
+// empty for NumberFault::None.
+template <class T>
+std::string number_fault_text(std::string_view text, NumberFault fault);
+
+// "'1e-50' underflows a float (the smallest is about 1.4e-45): it reads as 0".
+template <class T>
+std::string underflow_text(std::string_view text);
+
 // The offset of the first byte that is not part of valid UTF-8 (or is NUL),
 // or text.size() when all of it is valid.
 size_t first_invalid_utf8(std::string_view text);

@@ -25,6 +25,7 @@
 #include "scene_settings.h"
 #include "shader.h"
 #include "shader_budget.h"
+#include "source.h"
 #include "tape.h"
 
 namespace sdf::driver {
@@ -78,10 +79,12 @@ std::vector<double> param_values(const Scene& scene, const std::vector<std::stri
       else if (names.empty()) msg += " (it declares no params)";
       throw UsageError{msg};
     }
-    double v = 0;
-    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(v))
-      throw UsageError{"--set " + name + ": '" + text + "' is not a finite number"};
+    // Params are doubles on the host (the float paths round them): the value
+    // is read as a double, and the param's range, whose ends are literals
+    // that fit a float, keeps it inside the float range too.
+    NumberRead<double> r = read_number<double>(text);
+    if (r.fault != NumberFault::None) throw UsageError{"--set " + name + ": " + number_fault_text<double>(text, r.fault)};
+    double v = r.value;
     const ParamInfo& p = scene.params[i];
     if (v < p.lo || v > p.hi) {
       char buf[160];
@@ -105,7 +108,8 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
   if (!args.at.empty()) {
     for (const std::string& a : args.at) {
       T x, y, z;
-      if (!parse_point(a, x, y, z)) throw UsageError{"--at expects X,Y,Z, got '" + a + "'"};
+      std::string why;
+      if (!parse_point(a, x, y, z, &why)) throw UsageError{"--at expects X,Y,Z, got '" + a + "': " + why};
       pts.x.push_back(x);
       pts.y.push_back(y);
       pts.z.push_back(z);
@@ -147,6 +151,24 @@ bool write_output(const std::string& path, std::string_view text) {
   return ok;
 }
 
+// The floating-point flags parsed by CLI11 (--time, --fps) are read by
+// read_number as doubles, like every number sdfc reads: the check turns an
+// underflow into 0 and rejects the rest with read_number's message. It
+// hands CLI11, which reads with strtold, the value in hexadecimal, which
+// strtold reads exactly.
+CLI::Validator number_flag() {
+  return CLI::Validator(
+      [](std::string& text) {
+        NumberRead<double> r = read_number<double>(text);
+        if (r.fault != NumberFault::None) return number_fault_text<double>(text, r.fault);
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%a", r.value);
+        text = buf;
+        return std::string();
+      },
+      "NUMBER");
+}
+
 // --time, like --set, is a finite number; the shader's time is a float, so
 // it must fit one too.
 void check_time(double time, const char* what) {
@@ -154,7 +176,7 @@ void check_time(double time, const char* what) {
   if (std::fabs(time) > std::numeric_limits<float>::max()) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", time);
-    throw UsageError{std::string(what) + " " + buf + " is too large for a float (the shader's time): at most about 3.4e38"};
+    throw UsageError{std::string(what) + " " + buf + " is beyond the range of a float (about 3.4e38), the shader's time"};
   }
 }
 
@@ -321,7 +343,7 @@ int run(int argc, char** argv) {
   EvalArgs ea;
   auto* eval = app.add_subcommand("eval", "Evaluate the scene's distance at points on the CPU");
   eval->add_option("SCENE", ea.scene, "the .sdf file ('-' for standard input)")->required();
-  eval->add_option("--time", ea.time, "the time t")->capture_default_str();
+  eval->add_option("--time", ea.time, "the time t")->transform(number_flag())->capture_default_str();
   eval->add_option("--set", ea.sets, "set a param: NAME=VALUE (repeatable)");
   eval->add_flag("--double", ea.use_double, "evaluate in double precision (the reference)");
   eval->add_option("--at", ea.at, "points X,Y,Z (one or more)")->expected(1, -1);
@@ -334,9 +356,11 @@ int run(int argc, char** argv) {
   rend->add_option("SCENE", ra.scene, "the .sdf file ('-' for standard input)")->required();
   rend->add_option("-o,--output", ra.out, "the PNG to write ('-' for standard output)")->required();
   rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
-  rend->add_option("--time", ra.time, "the time t (of the first frame)")->capture_default_str();
+  rend->add_option("--time", ra.time, "the time t (of the first frame)")->transform(number_flag())->capture_default_str();
   rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")->capture_default_str();
-  rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")->capture_default_str();
+  rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")
+      ->transform(number_flag())
+      ->capture_default_str();
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless, osmesa or cpu")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose,
@@ -353,14 +377,14 @@ int run(int argc, char** argv) {
   trace->add_option("SCENE", ta.scene, "the .sdf file ('-' for standard input)")->required();
   trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
   trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();
-  trace->add_option("--time", ta.time, "the time t")->capture_default_str();
+  trace->add_option("--time", ta.time, "the time t")->transform(number_flag())->capture_default_str();
   trace->add_option("--set", ta.sets, "set a param: NAME=VALUE (repeatable)");
   add_camera_flags(trace, ta.camera);
 
   ProbeArgs pa;
   auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
   prob->add_option("SCENE", pa.points.scene, "the .sdf file ('-' for standard input)")->required();
-  prob->add_option("--time", pa.points.time, "the time t")->capture_default_str();
+  prob->add_option("--time", pa.points.time, "the time t")->transform(number_flag())->capture_default_str();
   prob->add_option("--set", pa.points.sets, "set a param: NAME=VALUE (repeatable)");
   prob->add_option("--at", pa.points.at, "points X,Y,Z (one or more)")->expected(1, -1);
   prob->add_option("--points", pa.points.points, "a file of points, three numbers per line ('-' for standard input)");

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <charconv>
-#include <limits>
 
 #include "source.h"
 
@@ -10,14 +9,6 @@ namespace sdf {
 namespace {
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-// A number std::from_chars finds out of range: an infinity or a zero of its
-// sign, whichever it is nearest.
-template <class T>
-T out_of_range(const char* begin, const char* end) {
-  T big = *begin == '-' ? -std::numeric_limits<T>::infinity() : std::numeric_limits<T>::infinity();
-  return underflows(std::string_view(begin, static_cast<size_t>(end - begin))) ? 1 / big : big;
-}
 
 // The numbers of one line, or where it goes wrong (bad = byte offset).
 template <class T>
@@ -53,17 +44,15 @@ LineNumbers<T> read_numbers(std::string_view line) {
     if (i >= line.size()) return r;
     size_t start = i;
     if (r.count == 3) { r.bad = start; r.why = "a fourth number '" + word_at(line, i) + "': a point is three numbers (x y z)"; return r; }
-    if (line[i] == '+' && i + 1 < line.size() && line[i + 1] != '-') ++i;  // from_chars takes no '+'
-    const char* begin = line.data() + i;
-    auto [ptr, ec] = std::from_chars(begin, line.data() + line.size(), r.v[r.count]);
-    if (ec == std::errc::result_out_of_range) r.v[r.count] = out_of_range<T>(begin, ptr);  // ptr is past the number
-    i = static_cast<size_t>(ptr - line.data());
-    if (ec == std::errc::invalid_argument || (i < line.size() && !is_space(line[i]) && line[i] != ',')) {
+    std::string word = word_at(line, start);
+    NumberRead<T> n = read_number<T>(word);
+    if (n.fault == NumberFault::NotANumber || n.fault == NumberFault::BeyondRange) {
       r.bad = start;
-      r.why = "'" + word_at(line, start) + "' is not a number";
+      r.why = number_fault_text<T>(word, n.fault);
       return r;
     }
-    ++r.count;
+    r.v[r.count++] = n.value;  // NotFinite: nan and inf are taken as written
+    i += word.size();
   }
 }
 
@@ -77,9 +66,13 @@ size_t column(std::string_view line, size_t i) {
 }  // namespace
 
 template <class T>
-bool parse_point(std::string_view text, T& x, T& y, T& z) {
+bool parse_point(std::string_view text, T& x, T& y, T& z, std::string* why) {
   LineNumbers<T> r = read_numbers<T>(text);
-  if (r.count != 3 || r.bad != std::string_view::npos) return false;
+  if (r.bad == std::string_view::npos && r.count != 3) r.why = "found " + std::to_string(r.count) + " of three numbers";
+  if (!r.why.empty()) {
+    if (why) *why = r.why;
+    return false;
+  }
   x = r.v[0], y = r.v[1], z = r.v[2];
   return true;
 }
@@ -133,8 +126,8 @@ void format_distance(T v, std::string& out) {
 
 template std::optional<Points<float>> parse_points<float>(std::string_view, PointsError&);
 template std::optional<Points<double>> parse_points<double>(std::string_view, PointsError&);
-template bool parse_point<float>(std::string_view, float&, float&, float&);
-template bool parse_point<double>(std::string_view, double&, double&, double&);
+template bool parse_point<float>(std::string_view, float&, float&, float&, std::string*);
+template bool parse_point<double>(std::string_view, double&, double&, double&, std::string*);
 template void format_distance<float>(float, std::string&);
 template void format_distance<double>(double, std::string&);
 

@@ -2,9 +2,12 @@
 //
 // A points file holds three numbers per line separated by spaces or commas;
 // '#' starts a comment; blank lines are skipped; a UTF-8 byte order mark at
-// the start is skipped. A number too large for T reads as an infinity of its
-// sign, one too small as a zero of its sign. Output is one distance per line
-// in input order, %.9g for float and %.17g for double.
+// the start is skipped. Numbers are read by read_number (source.h) as T, the
+// precision they are evaluated in: one too small for T reads as the nearest
+// T (a denormal or a zero of its sign), one too large for T is an error, and
+// "nan", "inf" and "-inf" are taken as written (to see what the field does
+// there). Output is one distance per line in input order, %.9g for float and
+// %.17g for double.
 #pragma once
 #include <optional>
 #include <string>
@@ -29,9 +32,10 @@ struct PointsError {
 template <class T>
 std::optional<Points<T>> parse_points(std::string_view text, PointsError& error);
 
-// Parses one "X,Y,Z" (commas or spaces); false when malformed.
+// Parses one "X,Y,Z" (commas or spaces), read as a line of a points file;
+// false when it is not one, with what is wrong in *why when given.
 template <class T>
-bool parse_point(std::string_view text, T& x, T& y, T& z);
+bool parse_point(std::string_view text, T& x, T& y, T& z, std::string* why = nullptr);
 
 // Appends one formatted distance and a newline.
 template <class T>

@@ -145,10 +145,14 @@ std::string vec_usage(const char* flag, const std::string& text, const std::stri
          (why.empty() ? "" : " (" + why + ")");
 }
 
-// One finite number, the whole of text; false otherwise.
-bool parse_number(std::string_view text, double& v) {
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  return !text.empty() && ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(v);
+// One finite number, the whole of text, read by read_number (source.h) as a
+// double: the camera is placed on the host in double. What is wrong, in
+// *why when given.
+bool parse_number(std::string_view text, double& v, std::string* why = nullptr) {
+  NumberRead<double> r = read_number<double>(text);
+  if (why) *why = number_fault_text<double>(text, r.fault);
+  v = r.value;
+  return r.fault == NumberFault::None;
 }
 
 // Strictly X,Y,Z: no spaces, no fourth number, no empty field.
@@ -160,8 +164,8 @@ render::Vec3 parse_vec3(const char* flag, const std::string& text) {
     if (end == std::string::npos) throw UsageError{vec_usage(flag, text, "only " + std::to_string(i + 1) + " of three numbers")};
     std::string_view part(text.data() + pos, end - pos);
     if (i == 2 && part.find(',') != std::string_view::npos) throw UsageError{vec_usage(flag, text, "more than three numbers")};
-    if (!parse_number(part, v[static_cast<size_t>(i)]))
-      throw UsageError{vec_usage(flag, text, "'" + std::string(part) + "' is not a finite number")};
+    std::string why;
+    if (!parse_number(part, v[static_cast<size_t>(i)], &why)) throw UsageError{vec_usage(flag, text, why)};
     pos = end + 1;
   }
   return v;
@@ -241,10 +245,10 @@ Shard parse_shard(const std::string& text) {
   size_t slash = text.find('/');
   if (slash == std::string::npos) throw UsageError{usage};
   auto number = [&](std::string_view part) {
-    int v = 0;
-    auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (part.empty() || part[0] == '-' || ec != std::errc() || ptr != part.data() + part.size()) throw UsageError{usage};
-    return v;
+    NumberRead<int> r = read_number<int>(part);
+    if (r.fault != NumberFault::None || part[0] == '-' || part[0] == '+')
+      throw UsageError{usage + (r.fault == NumberFault::None ? "" : ": " + number_fault_text<int>(part, r.fault))};
+    return r.value;
   };
   Shard s{number(std::string_view(text).substr(0, slash)), number(std::string_view(text).substr(slash + 1))};
   if (s.count < 1 || s.count > kMaxFrames)
@@ -670,10 +674,9 @@ std::pair<int, int> parse_pixel(const std::string& text, int w, int h) {
   size_t comma = text.find(',');
   if (comma == std::string::npos) throw UsageError{usage};
   auto number = [&](std::string_view part) {
-    long v = 0;
-    auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (part.empty() || ec != std::errc() || ptr != part.data() + part.size()) throw UsageError{usage};
-    return v;
+    NumberRead<long> r = read_number<long>(part);
+    if (r.fault != NumberFault::None) throw UsageError{usage + ": " + number_fault_text<long>(part, r.fault)};
+    return r.value;
   };
   long x = number(std::string_view(text).substr(0, comma)), y = number(std::string_view(text).substr(comma + 1));
   if (x < 0 || y < 0 || x >= w || y >= h)

@@ -117,12 +117,12 @@ TEST(Messages, RunsOfSignsAndDotsAreChainsToo) {
 
 // ---- numbers ----
 
-TEST(Messages, NumbersTooSmallForAFloatSaySo) {
+TEST(Messages, NumbersTooSmallForAFloatReadAsZeroWithAWarning) {
   for (const char* tiny : {"1e-999", "1e-50", "7e-46", "0.5e-45"}) {
     Compilation c = compile("t.sdf", std::string("let a = ") + tiny + "\nscene = sphere(1) + a\n");
-    auto d = only(c, DiagId::E0104);
+    auto d = only(c, DiagId::W0003);
     ASSERT_TRUE(d.has_value()) << tiny;
-    EXPECT_NE(d->message.find("too small for a float: the smallest is about 1.4e-45"), std::string::npos) << d->message;
+    EXPECT_NE(d->message.find("underflows a float (the smallest is about 1.4e-45): it reads as 0"), std::string::npos) << d->message;
     EXPECT_EQ(where(c, *d).line, 1u);
     EXPECT_EQ(where(c, *d).col, 9u);
   }
@@ -137,7 +137,7 @@ TEST(Messages, NumbersTooLargeForAFloatSaySo) {
   for (const char* big : {"1e39", "1e999", "3.5e38"}) {
     auto d = only(compile("t.sdf", std::string("scene = sphere(") + big + ")\n"), DiagId::E0104);
     ASSERT_TRUE(d.has_value()) << big;
-    EXPECT_NE(d->message.find("too large for a float: the largest is about 3.4e38"), std::string::npos) << d->message;
+    EXPECT_NE(d->message.find("is beyond the range of a float (about 3.4e38)"), std::string::npos) << d->message;
   }
 }
 
@@ -274,7 +274,7 @@ TEST(Messages, PointsFileErrorsGiveLineAndColumn) {
 TEST(Messages, PointsThatUnderflowReadAsZero) {
   std::string scene = temp_file("sphere.sdf", "scene = sphere(1)\n"), out;
   for (const char* prec : {"", " --double"}) {
-    EXPECT_EQ(run_sdfc("eval " + scene + prec + " --at 1e-999,-1e-999,0 --at 1e999,0,0", &out), 0);
+    EXPECT_EQ(run_sdfc("eval " + scene + prec + " --at 1e-999,-1e-999,0 --at inf,0,0", &out), 0);
     EXPECT_EQ(out, "-1\ninf\n") << prec;
   }
 }

@@ -246,7 +246,7 @@ TEST(Output, TimeMustBeFinite) {
   for (const char* cmd : {"eval", "probe"})
     for (const char* t : {"nan", "inf", "-inf"}) {
       EXPECT_EQ(run_sdfc(std::string(cmd) + " " + scene + " --at 0,0,0 --time " + t, nullptr, &err), 2) << cmd << t;
-      EXPECT_NE(err.find("--time must be a finite number"), std::string::npos) << err;
+      EXPECT_NE(err.find("--time: '" + std::string(t) + "' is not a finite number"), std::string::npos) << err;
     }
   EXPECT_EQ(run_sdfc("render " + scene + " -o /tmp/sdfc_never_nan.png --time nan", nullptr, &err), 2);
   EXPECT_FALSE(fs::exists("/tmp/sdfc_never_nan.png"));
@@ -255,7 +255,7 @@ TEST(Output, TimeMustBeFinite) {
 TEST(Output, TimeMustFitAFloat) {
   std::string scene = example("arms.sdf"), err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --time 1e39", nullptr, &err), 2);
-  EXPECT_NE(err.find("too large for a float"), std::string::npos) << err;
+  EXPECT_NE(err.find("beyond the range of a float"), std::string::npos) << err;
   EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --time 3e38", nullptr, &err), 0) << err;
   // The last frame of an animation is checked too: 1 + 1e40.
   TempDir dir("time");

@@ -44,11 +44,11 @@ TEST(RenderCli, CameraFlagsTakeStrictVectors) {
   std::string r = "render " + sphere_scene(d) + " -o " + (d / "x.png") + " --size 8x8 ";
   expect_usage(r + "--eye 1,2", "--eye expects X,Y,Z: three finite numbers with one comma between them, got '1,2'");
   expect_usage(r + "--eye 1,2,3,4", "more than three numbers");
-  expect_usage(r + "--eye 1,,3", "'' is not a finite number");
-  expect_usage(r + "--eye a,b,c", "'a' is not a finite number");
+  expect_usage(r + "--eye 1,,3", "'' is not a number");
+  expect_usage(r + "--eye a,b,c", "'a' is not a number");
   expect_usage(r + "--eye 1,2,inf", "'inf' is not a finite number");
-  expect_usage(r + "--eye 1e999,0,0", "'1e999' is not a finite number");
-  expect_usage(r + "--eye '1, 2,3'", "' 2' is not a finite number");
+  expect_usage(r + "--eye 1e999,0,0", "'1e999' is beyond the range of a double (about 1.8e308)");
+  expect_usage(r + "--eye '1, 2,3'", "' 2' is not a number");
   expect_usage(r + "--target 0,0", "--target expects X,Y,Z");
   expect_usage(r + "--up 0,1", "--up expects X,Y,Z");
   expect_usage(r + "--up 0,0,0", "the camera's up vector is zero");
