@@ -20,10 +20,10 @@ struct LineNumbers {
 };
 
 // The text of the word at i, up to the next space or comma.
-std::string word_at(std::string_view line, size_t i) {
+std::string_view word_at(std::string_view line, size_t i) {
   size_t end = i;
   while (end < line.size() && !is_space(line[end]) && line[end] != ',') ++end;
-  return std::string(line.substr(i, end - i));
+  return line.substr(i, end - i);
 }
 
 template <class T>
@@ -43,8 +43,8 @@ LineNumbers<T> read_numbers(std::string_view line) {
     }
     if (i >= line.size()) return r;
     size_t start = i;
-    if (r.count == 3) { r.bad = start; r.why = "a fourth number '" + word_at(line, i) + "': a point is three numbers (x y z)"; return r; }
-    std::string word = word_at(line, start);
+    if (r.count == 3) { r.bad = start; r.why = "a fourth number '" + std::string(word_at(line, i)) + "': a point is three numbers (x y z)"; return r; }
+    std::string_view word = word_at(line, start);
     NumberRead<T> n = read_number<T>(word);
     if (n.fault == NumberFault::NotANumber || n.fault == NumberFault::BeyondRange) {
       r.bad = start;
