@@ -166,7 +166,7 @@ CLI::Validator number_flag() {
         text = buf;
         return std::string();
       },
-      "NUMBER");
+      "");  // no name of its own in --help: the flag is still FLOAT
 }
 
 // --time, like --set, is a finite number; the shader's time is a float, so
