@@ -23,6 +23,7 @@
 #include "host_uniforms.h"
 #include "interp.h"
 #include "png_writer.h"
+#include "relative.h"
 #include "scene_settings.h"
 #include "shader.h"
 #include "tape.h"
@@ -62,9 +63,10 @@ BackendChoice parse_render_backend(const std::string& name) {
 
 // A shader the driver rejects, in the scene's terms where the line table can
 // tell: "0:LINE(COL): ..." names a line of map(), whose IR node has a span.
-void report_driver_log(const Compilation& c, const GlslShader& shader, const std::string& log) {
+// scene is the one the shader was emitted from (a render's is camera-relative).
+void report_driver_log(const Compilation& c, const Scene& scene, const GlslShader& shader, const std::string& log) {
   std::fprintf(stderr, "sdfc: internal compiler error: the GL driver rejected the generated shader:\n%s\n", log.c_str());
-  std::optional<Span> span = span_of_driver_log(*c.scene, shader, log);
+  std::optional<Span> span = span_of_driver_log(scene, shader, log);
   if (!span) return;
   LineCol lc = c.source->line_col(span->begin);
   std::string where = c.source->name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
@@ -373,28 +375,33 @@ class FrameDrawer {
 
 // The GL backend: one program per kind of draw (the image's, and the stats
 // view's when the report needs it), compiled once and drawn for every frame.
+// It draws the camera-relative scene (relative.h) about one origin for every
+// frame; draw() takes the settings in world coordinates.
 class GlDrawer : public FrameDrawer {
  public:
-  GlDrawer(const Compilation& c, const std::string& name, int w, int h)
-      : c_(c), name_(name), w_(w), h_(h), vert_(emit_vertex()) {}
+  GlDrawer(const Compilation& c, const Scene& relative, const render::Vec3& origin, const std::string& name, int w, int h)
+      : c_(c), scene_(relative), origin_(origin), name_(name), w_(w), h_(h), vert_(emit_vertex()) {}
 
   // Emits and checks (shader budget, glslang) the shader of these settings,
   // before any GL work; the exit status, after a message when not kOk.
-  int check(const render::RenderSettings& s, size_t budget) { return program(s, budget).rc; }
+  int check(const render::RenderSettings& world, size_t budget) {
+    return program(render::relative_settings(world, origin_), budget).rc;
+  }
   // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
 
-  std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
+  std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
+    render::RenderSettings s = render::relative_settings(world, origin_);
     Program& p = program(s, 0);
     if (p.rc == kOk && !p.drawer) link(p);
     if ((rc = p.rc) != kOk) return std::nullopt;
     FrameInputs f = in;
     f.setting = [&s](const UniformDecl& d) { return render::setting_value(s, d); };
-    std::vector<UniformValue> values = host_uniforms(p.frag.interface, *c_.scene, f);
+    std::vector<UniformValue> values = host_uniforms(p.frag.interface, scene_, f);
     std::string log;
     auto img = p.drawer->render(p.frag.interface, values, {.width = w_, .height = h_, .tile = 256, .cancel = &g_cancel}, log);
     if (!img && !g_cancel.requested.load()) {
-      report_driver_log(c_, p.frag, log);
+      report_driver_log(c_, scene_, p.frag, log);
       rc = kInternal;
     }
     return img;
@@ -409,14 +416,14 @@ class GlDrawer : public FrameDrawer {
   };
   // Programs by their compile-time settings: the main's text and defines.
   Program& program(const render::RenderSettings& s, size_t budget) {
-    ShaderMain main = render::march_main(s, *c_.scene);
+    ShaderMain main = render::march_main(s, scene_);
     std::string key = std::string(main.text);
     for (const std::string& d : main.defines) key += "\n#define " + d;
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     Program& p = programs_[key];
-    p.frag = emit_fragment(*c_.scene, main, {.scene_name = name_});
-    if (budget && !within_budget(*c_.scene, p.frag, budget, true)) p.rc = kInputError;
+    p.frag = emit_fragment(scene_, main, {.scene_name = name_});
+    if (budget && !within_budget(scene_, p.frag, budget, true)) p.rc = kInputError;
     else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
     return p;
   }
@@ -424,24 +431,28 @@ class GlDrawer : public FrameDrawer {
     std::string log;
     p.drawer = std::make_unique<gl::Drawer>(*ctx_, vert_, p.frag.source, log);
     if (p.drawer->ok()) return;
-    report_driver_log(c_, p.frag, log);
+    report_driver_log(c_, scene_, p.frag, log);
     p.rc = kInternal;
   }
   const gl::Context* ctx_ = nullptr;
   const Compilation& c_;
+  const Scene& scene_;
+  render::Vec3 origin_;
   std::string name_;
   int w_, h_;
   std::string vert_;
   std::unordered_map<std::string, Program> programs_;
 };
 
-// The CPU backend (runtime/render/cpu.h), every view included.
+// The CPU backend (runtime/render/cpu.h), every view included; camera-relative
+// as GlDrawer is.
 class CpuDrawer : public FrameDrawer {
  public:
-  CpuDrawer(const Scene& scene, int w, int h) : scene_(scene), w_(w), h_(h) {}
-  std::optional<Image> draw(const render::RenderSettings& s, const FrameInputs& in, int& rc) override {
+  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h)
+      : scene_(relative), origin_(origin), w_(w), h_(h) {}
+  std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
     render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel};
-    auto img = render::render_cpu(scene_, s, in, o);
+    auto img = render::render_cpu(scene_, render::relative_settings(world, origin_), in, o);
     rc = kOk;  // nullopt only when cancelled
     return img;
   }
@@ -449,6 +460,7 @@ class CpuDrawer : public FrameDrawer {
 
  private:
   const Scene& scene_;
+  render::Vec3 origin_;
   int w_, h_;
 };
 
@@ -465,6 +477,10 @@ struct Job {
   int w, h;
   std::optional<render::Framing> framing;  // when no camera was given
   Evaluator<double>* eye_field;            // the distance, for the camera-inside test
+  // The render's origin (its first frame's eye) and the scene about it
+  // (relative.h): what both backends draw.
+  render::Vec3 origin{};
+  std::optional<Scene> relative{};
 };
 
 render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
@@ -609,7 +625,7 @@ RenderPlan plan_render(const RenderArgs& a) {
 int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSettings& first_settings,
                    const std::vector<int>& frames, const std::vector<std::string>& paths) {
   std::unique_ptr<gl::Context> ctx;  // declared first: it must outlive the drawer's programs
-  GlDrawer drawer(job.c, base_name(job.a.scene), job.w, job.h);
+  GlDrawer drawer(job.c, *job.relative, job.origin, base_name(job.a.scene), job.w, job.h);
   if (int rc = drawer.check(first_settings, job.a.shader_budget)) return rc;
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
   if (!first) return kInputError;
@@ -623,7 +639,7 @@ int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSett
 int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::vector<std::string>& paths) {
   auto first = open_or_say(paths[0]);
   if (!first) return kInputError;
-  CpuDrawer drawer(*job.c.scene, job.w, job.h);
+  CpuDrawer drawer(*job.relative, job.origin, job.w, job.h);
   return run_frames(job, drawer, frames, paths, std::move(first));
 }
 
@@ -660,6 +676,10 @@ int cmd_render(const RenderArgs& a) {
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
   render::RenderSettings first_settings = settings_of(job, first_frame);
   warn_loop_budget(first_settings, s);
+  // Camera-relative evaluation, always: the shader works near 0 however far
+  // the camera is, and a repeat's offset is reduced on the host, in double.
+  job.origin = render::render_origin(first_settings);
+  job.relative = render::relative_scene(s, job.origin);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
@@ -725,7 +745,13 @@ int cmd_trace(const TraceArgs& a) {
     render::fit_settings(f, settings);
     std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
   }
-  return write_output("-", located(*c, render::trace_pixel(s, settings, in, w, h, x, y))) ? kOk : kInputError;
+  // As render draws it: about the eye (relative.h), so positions print
+  // relative to it.
+  render::Vec3 origin = render::render_origin(settings);
+  Scene relative = render::relative_scene(s, origin);
+  std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin), in, w, h, x, y);
+  if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the eye " + render::format_vec(origin) + "\n" + trace;
+  return write_output("-", located(*c, trace)) ? kOk : kInputError;
 }
 
 int cmd_probe(const ProbeArgs& a) {
@@ -752,7 +778,7 @@ int cmd_probe(const ProbeArgs& a) {
   std::vector<UniformValue> host = uniforms(s, frag, values, a.points.time);
   auto d = gl::probe(*ctx, vert, {frag.source, frag.interface, host}, xyz, channels, log);
   if (!d) {
-    report_driver_log(*c, frag, log);
+    report_driver_log(*c, s, frag, log);
     return kInternal;
   }
   std::string out;

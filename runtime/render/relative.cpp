@@ -1,0 +1,78 @@
+#include "relative.h"
+
+namespace sdf::render {
+namespace {
+
+Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+
+// The replayed arena and the new id of every node of the old one.
+struct Replay {
+  Ir ir;
+  std::vector<NodeId> id;
+};
+
+Replay replay(const Scene& scene, const Vec3& o) {
+  Replay r{Ir(scene.ir.limits()), std::vector<NodeId>(scene.ir.size(), 0)};
+  for (size_t i = 0; i < scene.params.size(); ++i)
+    r.ir.set_param_range(static_cast<uint32_t>(i), scene.params[i].lo, scene.params[i].hi);
+  auto shifted = [&](Op leaf, double offset) { return r.ir.make(Op::Add, r.ir.input(leaf), r.ir.constant(offset)); };
+  for (size_t i = 0; i < scene.ir.size(); ++i) {
+    const Node& n = scene.ir.node(static_cast<NodeId>(i));
+    NodeId& out = r.id[i];
+    switch (n.op) {
+      case Op::Const: out = r.ir.constant(n.value); break;
+      case Op::X: out = shifted(Op::X, o[0]); break;
+      case Op::Y: out = shifted(Op::Y, o[1]); break;
+      case Op::Z: out = shifted(Op::Z, o[2]); break;
+      case Op::Time: out = r.ir.input(Op::Time); break;
+      case Op::Param: out = r.ir.param(static_cast<uint32_t>(n.value)); break;
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
+        out = r.ir.make(n.op, r.id[n.a], r.id[n.b], r.id[n.c]);
+        break;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+Vec3 render_origin(const RenderSettings& first) { return first.camera.eye; }
+
+Scene relative_scene(const Scene& scene, const Vec3& origin) {
+  if (origin == Vec3{0, 0, 0}) return scene;
+  Replay r = replay(scene, origin);
+  if (r.ir.overflowed()) return scene;
+  // Compacted from the roots, as the checker does: what the replay left
+  // unreached goes, and the numbering is canonical again.
+  Scene out{.ir = Ir(), .roots = scene.roots, .params = scene.params, .node_span = {}};
+  std::vector<NodeId> ids, remap;
+  for (const Root& root : out.roots)
+    for (int k = 0; k < root.size(); ++k) ids.push_back(r.id[root.nodes[static_cast<size_t>(k)]]);
+  out.ir = r.ir.compact(ids, &remap);
+  size_t next = 0;
+  for (Root& root : out.roots)
+    for (int k = 0; k < root.size(); ++k) root.nodes[static_cast<size_t>(k)] = ids[next++];
+  out.node_span.assign(out.ir.size(), Span{0, 0});
+  std::vector<char> spanned(out.ir.size(), 0);
+  for (size_t old = 0; old < r.id.size() && old < scene.node_span.size(); ++old) {
+    NodeId now = remap[r.id[old]];
+    if (now == Ir::kNoNode || spanned[now]) continue;  // the first node that made it names it
+    out.node_span[now] = scene.node_span[old];
+    spanned[now] = 1;
+  }
+  return out;
+}
+
+RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin) {
+  RenderSettings s = settings;
+  s.camera.eye = minus(settings.camera.eye, origin);
+  s.camera.target = minus(settings.camera.target, origin);
+  for (Light& l : s.lights) l.position = minus(l.position, origin);
+  return s;
+}
+
+}  // namespace sdf::render

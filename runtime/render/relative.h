@@ -1,0 +1,36 @@
+// Camera-relative evaluation: a scene and its render settings -> the same
+// scene and settings about another origin, so the renderer works near 0.
+//
+// Takes a checked Scene and an origin O in double (the eye of the render's
+// first frame, render_origin()) and gives relative_scene(): the scene's IR
+// replayed in order through Ir::make with every x, y, z leaf replaced by
+// x + O.x, y + O.y, z + O.z. Ir::make's rules then fold the offsets in
+// double: a translation's constant meets O's ((x + O.x) - a becomes
+// x + (O.x - a)) and a repeat's offset is reduced modulo its period
+// (repeat(x + O.x, c) becomes repeat(x + repeat(O.x, c), c)), so a field
+// seen from far away is evaluated in float on small coordinates wherever
+// it is affine in the point or repeats. Roots keep their names and order,
+// params their ranges, node_span still names the expression each node came
+// from. relative_settings() gives the settings in the same frame: the eye,
+// the target and the point lights' positions minus O, subtracted in double
+// before the shader's uniforms round them to float. Directions, the far
+// plane and every distance along a ray are unchanged, so the image is the
+// same wherever the field is representable near the eye.
+#pragma once
+#include "scene.h"
+#include "settings.h"
+
+namespace sdf::render {
+
+// The origin of a render: the eye of its first frame's settings (one origin
+// for a whole animation, so its shader is built once).
+Vec3 render_origin(const RenderSettings& first);
+
+// The scene with the point read as p + origin. The scene itself when the
+// origin is 0, or when the replay would pass the IR's node limit.
+Scene relative_scene(const Scene& scene, const Vec3& origin);
+
+// The settings' positions minus origin (computed in double).
+RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin);
+
+}  // namespace sdf::render
