@@ -677,7 +677,8 @@ int cmd_render(const RenderArgs& a) {
   render::RenderSettings first_settings = settings_of(job, first_frame);
   warn_loop_budget(first_settings, s);
   // Camera-relative evaluation, always: the shader works near 0 however far
-  // the camera is, and a repeat's offset is reduced on the host, in double.
+  // the camera is, and a repeat's offset is reduced on the host, in double
+  // (near the origin the origin is 0: the plain scene).
   job.origin = render::render_origin(first_settings);
   job.relative = render::relative_scene(s, job.origin);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
@@ -745,12 +746,12 @@ int cmd_trace(const TraceArgs& a) {
     render::fit_settings(f, settings);
     std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
   }
-  // As render draws it: about the eye (relative.h), so positions print
-  // relative to it.
+  // As render draws it: about the render's origin (relative.h), so
+  // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
   Scene relative = render::relative_scene(s, origin);
   std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin), in, w, h, x, y);
-  if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the eye " + render::format_vec(origin) + "\n" + trace;
+  if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;
 }
 

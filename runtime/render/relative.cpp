@@ -1,5 +1,7 @@
 #include "relative.h"
 
+#include <cmath>
+
 namespace sdf::render {
 namespace {
 
@@ -40,7 +42,14 @@ Replay replay(const Scene& scene, const Vec3& o) {
 
 }  // namespace
 
-Vec3 render_origin(const RenderSettings& first) { return first.camera.eye; }
+Vec3 render_origin(const RenderSettings& first) {
+  Vec3 o{};
+  for (size_t i = 0; i < 3; ++i) {
+    double e = first.camera.eye[i];
+    o[i] = std::isfinite(e) ? std::round(e / kOriginGrid) * kOriginGrid : 0.0;
+  }
+  return o;
+}
 
 Scene relative_scene(const Scene& scene, const Vec3& origin) {
   if (origin == Vec3{0, 0, 0}) return scene;

@@ -2,7 +2,7 @@
 // scene and settings about another origin, so the renderer works near 0.
 //
 // Takes a checked Scene and an origin O in double (the eye of the render's
-// first frame, render_origin()) and gives relative_scene(): the scene's IR
+// first frame on a grid, render_origin()) and gives relative_scene(): the scene's IR
 // replayed in order through Ir::make with every x, y, z leaf replaced by
 // x + O.x, y + O.y, z + O.z. Ir::make's rules then fold the offsets in
 // double: a translation's constant meets O's ((x + O.x) - a becomes
@@ -23,7 +23,12 @@
 namespace sdf::render {
 
 // The origin of a render: the eye of its first frame's settings (one origin
-// for a whole animation, so its shader is built once).
+// for a whole animation, so its shader is built once), each coordinate
+// rounded to the nearest multiple of kOriginGrid (exact in double). The
+// shader then sees coordinates within kOriginGrid / 2 of the eye, plus the
+// scene's own extent near it, and a camera that close to the origin gets the
+// plain scene: the same shader as before, no node added.
+inline constexpr double kOriginGrid = 64;
 Vec3 render_origin(const RenderSettings& first);
 
 // The scene with the point read as p + origin. The scene itself when the

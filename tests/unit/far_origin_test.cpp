@@ -1,2 +1,170 @@
-// placeholder: filled in by the numerics work (issue 9)
+// Far from the origin (issue 9, item 4): a repeated scene seen 1e3, 1e5 and
+// 4e7 units along its repeat axis renders as it does at the origin, on GL
+// and on the CPU, because both draw the camera-relative scene
+// (runtime/render/relative.h); the plain scene seen from 4e7 is wrong (the
+// remedy matters). And the march's extremes: a camera inside a solid, rays
+// parallel to a plane, rays that never hit give no non-finite pixel and end
+// within the step budget. Real GL on llvmpipe (render_test_util.h).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "interp.h"
+#include "relative.h"
+#include "render_test_util.h"
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+constexpr int kW = 160, kH = 90;
+
+// Columns every 2 units along x, a floor; the eye 6 in front of a column.
+const char* kColumns =
+    "scene = union(repeat(capsule(vec3(0, -1, 0), vec3(0, 1, 0), 0.3), vec3(2, 0, 0)), plane(vec3(0, 1, 0), 1))\n";
+
+render::RenderSettings seen_from(double x) {
+  render::RenderSettings s;
+  s.camera = {.eye = {x, 0.5, 6}, .target = {x, 0, 0}, .up = {0, 1, 0}, .fov = 60};
+  s.camera_given = true;
+  return s;
+}
+
+// The share of pixels whose colour differs by more than 8/255 in a channel.
+double differing(const Image& a, const Image& b) {
+  size_t n = a.rgba.size() / 4, diff = 0;
+  for (size_t i = 0; i < n && i * 4 + 3 < b.rgba.size(); ++i) {
+    bool d = false;
+    for (size_t c = 0; c < 3; ++c) d |= std::abs(int(a.rgba[i * 4 + c]) - int(b.rgba[i * 4 + c])) > 8;
+    diff += d;
+  }
+  return n ? double(diff) / double(n) : 1.0;
+}
+
+using Draw = Image (*)(const Scene&, const render::RenderSettings&, bool relative);
+Image on_gpu(const Scene& s, const render::RenderSettings& st, bool relative) { return gpu_image(s, st, kW, kH, relative); }
+Image on_cpu(const Scene& s, const render::RenderSettings& st, bool relative) {
+  return cpu_image(s, st, kW, kH, nullptr, relative);
+}
+
+void far_matches_origin(Draw draw, const char* name) {
+  Compilation c = compile_ok(kColumns);
+  ASSERT_TRUE(c.scene);
+  Image origin = draw(*c.scene, seen_from(0), true);
+  ASSERT_GT(render::stats_of(draw(*c.scene, [] { auto s = seen_from(0); s.view = render::View::Stats; return s; }(), true).rgba).hit,
+            size_t(kW * kH / 3));
+  for (double x : {1e3, 1e5, 4e7}) {
+    double share = differing(origin, draw(*c.scene, seen_from(x), true));
+    std::printf("[ far ] %s at %g: %.3f%% of pixels differ from the origin render\n", name, x, 100 * share);
+    EXPECT_LE(share, 0.001) << name << " at " << x;
+  }
+  // The remedy matters: the plain scene from 4e7 is another picture.
+  double plain = differing(origin, draw(*c.scene, seen_from(4e7), false));
+  std::printf("[ far ] %s at 4e7 without the remedy: %.3f%% of pixels differ\n", name, 100 * plain);
+  EXPECT_GE(plain, 0.2) << name;
+}
+
+TEST(FarOrigin, GpuRenderMatchesTheOriginRender) {
+  REQUIRE_RENDER_GL();
+  far_matches_origin(on_gpu, "GL");
+}
+
+TEST(FarOrigin, CpuRenderMatchesTheOriginRender) { far_matches_origin(on_cpu, "CPU"); }
+
+// The relative scene is the same field moved: at q it is the scene's
+// distance at q + O (in double), the repeat's offset is reduced at compile
+// time (no constant near 4e7 is left), and roots, params and spans survive.
+TEST(FarOrigin, RelativeSceneIsTheFieldAboutTheOrigin) {
+  Compilation c = compile_ok(
+      "param r = 0.3 in [0.1, 0.9]\n"
+      "scene = union(repeat(capsule(vec3(0, -1, 0), vec3(0, 1, 0), r), vec3(2, 0, 0)), "
+      "translate(sphere(1), vec3(40000001, 0, 0)))\n");
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  render::Vec3 o = {4e7, 0.5, 6};
+  Scene rel = render::relative_scene(s, o);
+  ASSERT_EQ(rel.roots.size(), s.roots.size());
+  for (size_t i = 0; i < s.roots.size(); ++i) EXPECT_EQ(rel.roots[i].name, s.roots[i].name);
+  ASSERT_EQ(rel.params.size(), 1u);
+  EXPECT_EQ(rel.node_span.size(), rel.ir.size());
+  size_t spanned = 0;
+  for (size_t i = 0; i < rel.ir.size(); ++i) {
+    const Node& n = rel.ir.node(NodeId(i));
+    if (n.op == Op::Const) {
+      EXPECT_LT(std::fabs(n.value), 1e3) << "constant " << n.value << " left unreduced";
+    }
+    if (n.op == Op::Param) {
+      EXPECT_EQ(rel.ir.range(NodeId(i)).hi, 0.9);
+    }
+    spanned += rel.node_span[i].end > rel.node_span[i].begin;
+  }
+  size_t spanned_before = 0;
+  for (const Span& sp : s.node_span) spanned_before += sp.end > sp.begin;
+  EXPECT_GE(spanned + 2, spanned_before);  // x + O.x's own leaves may go unnamed
+  EXPECT_EQ(rel.node_span[rel.distance()].begin, s.node_span[s.distance()].begin);
+  EXPECT_EQ(rel.node_span[rel.distance()].end, s.node_span[s.distance()].end);
+  Tape world_tape = make_tape(s.ir, s.distance()), about_tape = make_tape(rel.ir, rel.distance());
+  Evaluator<double> world(world_tape), about(about_tape);
+  world.set_param(0, 0.3);
+  about.set_param(0, 0.3);
+  for (double qx : {-3.0, -0.7, 0.0, 0.4, 1.0, 2.5})
+    for (double qy : {-1.0, 0.0, 0.8}) {
+      double want = world.eval_one(o[0] + qx, o[1] + qy, o[2] - 5.5);
+      EXPECT_NEAR(about.eval_one(qx, qy, -5.5), want, 1e-6) << qx << "," << qy;
+    }
+  // The origin 0 changes nothing, and a camera near the origin gets it.
+  EXPECT_EQ(render::relative_scene(s, {0, 0, 0}).ir.size(), s.ir.size());
+  render::RenderSettings near;
+  near.camera.eye = {31.9, -31.9, 4};
+  EXPECT_EQ(render::render_origin(near), (render::Vec3{0, 0, 0}));
+  near.camera.eye = {4e7 + 3, 0.5, -40};
+  EXPECT_EQ(render::render_origin(near), (render::Vec3{4e7, 0, -64}));
+}
+
+// Stats view: no non-finite pixel, no ray past the step budget; shaded: no
+// magenta. At the origin and 4e7 away (camera-relative).
+void sound_march(const std::string& text, render::Camera camera, const char* what) {
+  Compilation c = compile_ok(text);
+  ASSERT_TRUE(c.scene);
+  for (double x : {0.0, 4e7}) {
+    render::RenderSettings st;
+    st.camera = camera;
+    st.camera.eye[0] += x;
+    st.camera.target[0] += x;
+    st.camera_given = true;
+    render::RenderSettings stats = st;
+    stats.view = render::View::Stats;
+    for (bool gpu : {false, true}) {
+      if (gpu && !render_context()) continue;
+      Image si = gpu ? gpu_image(*c.scene, stats, kW, kH) : cpu_image(*c.scene, stats, kW, kH);
+      Image img = gpu ? gpu_image(*c.scene, st, kW, kH) : cpu_image(*c.scene, st, kW, kH);
+      render::RenderStats r = render::stats_of(si.rgba);
+      size_t magenta = 0;
+      for (size_t i = 0; i + 3 < img.rgba.size(); i += 4)
+        magenta += img.rgba[i] == 255 && img.rgba[i + 1] == 0 && img.rgba[i + 2] == 255;
+      std::printf("[ far ] %s at %g on %s: %zu hit, %zu inside, %zu out of steps, %zu non-finite, max %d steps\n", what, x,
+                  gpu ? "GL" : "CPU", r.hit, r.inside, r.out_of_steps, r.non_finite, r.max_steps);
+      EXPECT_EQ(r.pixels, size_t(kW * kH));
+      EXPECT_EQ(r.non_finite, 0u) << what;
+      EXPECT_EQ(magenta, 0u) << what;
+      EXPECT_LE(r.max_steps, st.march.max_steps) << what;
+    }
+  }
+}
+
+TEST(FarOrigin, CameraInsideASolid) {
+  sound_march("scene = repeat(sphere(3), vec3(8, 0, 0))\n", {.eye = {0.5, 0.2, 1}, .target = {0, 0, -1}}, "inside a sphere");
+}
+
+TEST(FarOrigin, RaysParallelToAPlane) {
+  sound_march("scene = plane(vec3(0, 1, 0), 0)\n", {.eye = {0, 0.5, 0}, .target = {0, 0.5, -1}}, "parallel to a plane");
+}
+
+TEST(FarOrigin, RaysThatNeverHit) {
+  sound_march("scene = translate(sphere(1), vec3(0, 0, 10))\n", {.eye = {0, 0, 0}, .target = {0, 0, -1}}, "never hit");
+}
+
+}  // namespace
+}  // namespace sdf::test

@@ -1,6 +1,7 @@
 // Helpers of the renderer's tests (render_cpu_test.cpp,
-// render_lighting_test.cpp): a scene rendered by the shader on GL and by the
-// CPU renderer under the same settings, and image comparisons.
+// render_lighting_test.cpp, far_origin_test.cpp): a scene rendered by the
+// shader on GL and by the CPU renderer under the same settings, as the
+// driver draws it (camera-relative), and image comparisons.
 #pragma once
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 #include "cpu.h"
 #include "gl_context.h"
 #include "gl_draw.h"
+#include "relative.h"
 #include "shader.h"
 #include "test_util.h"
 
@@ -32,7 +34,21 @@ inline FrameInputs frame_of(const Scene& s, const render::RenderSettings& settin
   return in;
 }
 
-inline Image gpu_image(const Scene& s, const render::RenderSettings& settings, int w, int h) {
+// A scene as the driver renders it: camera-relative about the eye
+// (relative.h); plain, when relative is false, for the tests that show why.
+struct Drawn {
+  Scene scene;
+  render::RenderSettings settings;
+};
+inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bool relative) {
+  if (!relative) return {s, settings};
+  render::Vec3 o = render::render_origin(settings);
+  return {render::relative_scene(s, o), render::relative_settings(settings, o)};
+}
+
+inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
+                       bool relative = true) {
+  auto [s, settings] = as_drawn(world, world_settings, relative);
   GlslShader frag = emit_fragment(s, render::march_main(settings, s));
   std::vector<UniformValue> values = host_uniforms(frag.interface, s, frame_of(s, settings));
   std::string log;
@@ -42,8 +58,9 @@ inline Image gpu_image(const Scene& s, const render::RenderSettings& settings, i
   return img ? *img : Image{};
 }
 
-inline Image cpu_image(const Scene& s, const render::RenderSettings& settings, int w, int h,
-                       render::CpuCounters* counters = nullptr) {
+inline Image cpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
+                       render::CpuCounters* counters = nullptr, bool relative = true) {
+  auto [s, settings] = as_drawn(world, world_settings, relative);
   auto img = render::render_cpu(s, settings, frame_of(s, settings), {.width = w, .height = h, .counters = counters});
   EXPECT_TRUE(img);
   return img ? *img : Image{};
