@@ -13,7 +13,15 @@
 // over the points (above 1 would be a bound that does not hold); the median
 // bound; the points where either value or the bound is not finite.
 //
-// Table `far` is reserved for the far-from-origin pixel differences.
+// Table `far`: the far-from-origin pixel differences. A repeated column
+// field (period 2 along x, a floor), 160x90, the eye 6 units in front of a
+// column and moved along x by a whole number of periods (0, 1e3, 1e5, 1e7,
+// 4e7), the view direction the same. Per distance and backend (GL on this
+// machine's context, the CPU renderer): the share of pixels whose colour
+// differs by more than 8/255 in a channel from the origin render, with the
+// remedy (camera-relative evaluation, runtime/render/relative.h: what sdfc
+// render does) and without it (the plain scene and the world-space eye), and
+// the non-finite pixels without it (the stats view).
 //
 //   build/tests/sdfc_numerics_bench [--table errors|far] [--points N] [--seed S] [EXAMPLE...]
 #include <algorithm>
@@ -30,9 +38,14 @@
 #include <vector>
 
 #include "compile.h"
+#include "cpu.h"
 #include "error_bound.h"
 #include "framing.h"
+#include "gl_context.h"
+#include "gl_draw.h"
 #include "interp.h"
+#include "relative.h"
+#include "shader.h"
 #include "tape.h"
 
 namespace {
@@ -197,14 +210,91 @@ int errors_table(const Options& o, const fs::path& dir) {
   return 0;
 }
 
+// ---- Table far.
+
+constexpr int kFarW = 160, kFarH = 90;
+constexpr const char* kFarScene =
+    "scene = union(repeat(capsule(vec3(0, -1, 0), vec3(0, 1, 0), 0.3), vec3(2, 0, 0)), plane(vec3(0, 1, 0), 1))\n";
+
+sdf::render::RenderSettings far_settings(double x, sdf::render::View view) {
+  sdf::render::RenderSettings s;
+  s.camera = {.eye = {x, 0.5, 6}, .target = {x, 0, 0}, .up = {0, 1, 0}, .fov = 60};
+  s.camera_given = true;
+  s.view = view;
+  return s;
+}
+
+// One render: relative, as sdfc render draws it; else the plain scene. ctx
+// null: the CPU renderer.
+sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const sdf::render::RenderSettings& st,
+                     bool relative) {
+  sdf::render::Vec3 o = relative ? sdf::render::render_origin(st) : sdf::render::Vec3{0, 0, 0};
+  sdf::Scene s = sdf::render::relative_scene(world, o);
+  sdf::render::RenderSettings rs = sdf::render::relative_settings(st, o);
+  sdf::FrameInputs in{.time = 0};
+  in.setting = [&rs](const sdf::UniformDecl& d) { return sdf::render::setting_value(rs, d); };
+  if (!ctx) return *sdf::render::render_cpu(s, rs, in, {.width = kFarW, .height = kFarH});
+  sdf::GlslShader frag = sdf::emit_fragment(s, sdf::render::march_main(rs, s));
+  std::vector<sdf::UniformValue> u = sdf::host_uniforms(frag.interface, s, in);
+  std::string log;
+  auto img = sdf::gl::render(*ctx, sdf::emit_vertex(), {frag.source, frag.interface, u}, {.width = kFarW, .height = kFarH}, log);
+  if (!img) std::fprintf(stderr, "sdfc_numerics_bench: GL render failed: %s\n", log.c_str());
+  return img ? *img : sdf::Image{};
+}
+
+// Percent of pixels differing by more than 8/255 in a channel.
+double differing_percent(const sdf::Image& a, const sdf::Image& b) {
+  size_t n = a.rgba.size() / 4, diff = 0;
+  if (n == 0 || b.rgba.size() != a.rgba.size()) return 100.0;
+  for (size_t i = 0; i < n; ++i) {
+    bool d = false;
+    for (size_t c = 0; c < 3; ++c) d |= std::abs(int(a.rgba[i * 4 + c]) - int(b.rgba[i * 4 + c])) > 8;
+    diff += d;
+  }
+  return 100.0 * double(diff) / double(n);
+}
+
+int far_table() {
+  sdf::Compilation c = sdf::compile("far.sdf", kFarScene);
+  if (!c.scene) return 1;
+  std::string why;
+  auto ctx = sdf::gl::make_context(sdf::gl::Backend::Auto, why);
+  if (!ctx) std::fprintf(stderr, "sdfc_numerics_bench: no GL context (%s): GL columns left out\n", why.c_str());
+  std::printf("sdfc_numerics_bench --table far: repeated columns (period 2 along x) and a floor, %dx%d, eye (X, 0.5, 6) "
+              "looking at (X, 0, 0); %% of pixels differing by more than 8/255 from the render at X = 0%s\n\n",
+              kFarW, kFarH, ctx ? (", GL: " + ctx->describe()).c_str() : "");
+  std::printf("| X | GL, remedy | GL, none | GL, none: non-finite | CPU, remedy | CPU, none | CPU, none: non-finite |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|\n");
+  using sdf::render::View;
+  const sdf::gl::Context* backends[2] = {ctx.get(), nullptr};
+  sdf::Image origin[2];
+  for (int b = 0; b < 2; ++b)
+    if (b == 1 || ctx) origin[b] = far_image(backends[b], *c.scene, far_settings(0, View::Shaded), true);
+  for (double x : {0.0, 1e3, 1e5, 1e7, 4e7}) {
+    char head[32];
+    std::snprintf(head, sizeof head, "| %g", x);
+    std::string row = head;
+    for (int b = 0; b < 2; ++b) {
+      if (b == 0 && !ctx) { row += " | - | - | -"; continue; }
+      double with = differing_percent(origin[b], far_image(backends[b], *c.scene, far_settings(x, View::Shaded), true));
+      double without = differing_percent(origin[b], far_image(backends[b], *c.scene, far_settings(x, View::Shaded), false));
+      sdf::render::RenderStats st = sdf::render::stats_of(far_image(backends[b], *c.scene, far_settings(x, View::Stats), false).rgba);
+      char buf[128];
+      std::snprintf(buf, sizeof buf, " | %.2f%% | %.2f%% | %.2f%%", with, without,
+                    100.0 * double(st.non_finite) / double(std::max<size_t>(1, st.pixels)));
+      row += buf;
+    }
+    std::printf("%s |\n", row.c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o = parse_options(argc, argv);
-  if (o.table == "far") {
-    std::printf("sdfc_numerics_bench --table far: not yet\n");
-    return 0;
-  }
+  if (o.table == "far") return far_table();
   fs::path dir = fs::path(SDFC_SOURCE_DIR) / "examples";
   if (o.names.empty()) o.names = example_names(dir);
   return errors_table(o, dir);
