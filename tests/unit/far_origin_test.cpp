@@ -73,6 +73,25 @@ TEST(FarOrigin, GpuRenderMatchesTheOriginRender) {
 
 TEST(FarOrigin, CpuRenderMatchesTheOriginRender) { far_matches_origin(on_cpu, "CPU"); }
 
+// Not only repeats: a shape placed 4e7 away and seen from 6 units renders
+// as the same shape at the origin (its translation meets the origin in
+// double), on both backends.
+TEST(FarOrigin, AShapePlacedFarAwayRendersAsAtTheOrigin) {
+  const char* floor = "plane(vec3(0, 1, 0), 1)";
+  Compilation here = compile_ok(std::string("scene = union(sphere(1), ") + floor + ")\n");
+  Compilation there = compile_ok(std::string("scene = union(translate(sphere(1), vec3(40000000, 0, 0)), ") + floor + ")\n");
+  ASSERT_TRUE(here.scene && there.scene);
+  for (Draw draw : {on_cpu, on_gpu}) {
+    if (draw == on_gpu && !render_context()) continue;
+    double share = differing(draw(*here.scene, seen_from(0), true), draw(*there.scene, seen_from(4e7), true));
+    EXPECT_LE(share, 0.001) << (draw == on_gpu ? "GL" : "CPU");
+    double plain = differing(draw(*here.scene, seen_from(0), true), draw(*there.scene, seen_from(4e7), false));
+    EXPECT_GE(plain, 0.05) << (draw == on_gpu ? "GL" : "CPU");
+    std::printf("[ far ] sphere at 4e7 on %s: %.3f%% differ, %.3f%% without the remedy\n", draw == on_gpu ? "GL" : "CPU",
+                100 * share, 100 * plain);
+  }
+}
+
 // The relative scene is the same field moved: at q it is the scene's
 // distance at q + O (in double), the repeat's offset is reduced at compile
 // time (no constant near 4e7 is left), and roots, params and spans survive.
