@@ -3,6 +3,8 @@
 // limit. Each case is timed: the bound is the point, not only the answer.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <ctime>
 
@@ -10,6 +12,14 @@
 
 namespace sdf::test {
 namespace {
+
+// CPU seconds used by the finished child processes so far (steadier than
+// wall time on a loaded machine).
+double children_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -120,10 +130,10 @@ TEST(BoundedWork, EndlessInputsStopAtTheSizeLimit) {
 TEST(BoundedWork, EndlessPointsStopAtTheirLimit) {
   std::string scene = source_dir() + "/examples/arms.sdf", err;
   std::string cmd = "yes '1 2 3' | " + sdfc_under_memory_cap("eval " + scene + " --points - >/dev/null");
-  auto t0 = std::chrono::steady_clock::now();
+  double cpu0 = children_cpu_seconds();
   EXPECT_EQ(shell(cmd, err), 1) << err;
   EXPECT_NE(err.find("larger than the limit of 64 MiB for a points file"), std::string::npos) << err;
-  EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown);
+  EXPECT_LT(children_cpu_seconds() - cpu0, 2.0 * kSlowdown);  // sdfc and yes together
 }
 
 // A block of many lets: each name is one look-up, not a walk of the lets
