@@ -461,7 +461,7 @@ std::vector<BuiltinDecl> make_builtins() {
       {"noise", "detail", {{"q", PType::Vec3}}, "value noise in [-1, 1], integer-hashed", noise},
       {"fbm", "detail",
        {{"q", PType::Vec3},
-        {"octaves", PType::Float, Check::Count, {4}, 16},
+        {"octaves", PType::Float, Check::Counts, {4}, 16},
         {"lacunarity", PType::Float, Check::None, {2}},
         {"gain", PType::Float, Check::None, {0.5}},
         {"amplitude", PType::Float, Check::None, {1}}},

@@ -94,12 +94,15 @@ Interval Ir::leaf_range(const Node& n) const {
 }
 
 namespace {
-// One float rounding outward, and a float denormal flushed to 0.
+// One float rounding outward (two ULPs, relative), an overflow to infinity,
+// and a result below 2 FLT_MIN flushed towards 0 (never across it: rounding
+// and flushing keep the sign).
 Interval widen(Interval r) {
   auto out = [](double v, double dir) {
     if (std::isinf(v)) return v;
     if (std::fabs(v) > FLT_MAX) return dir * INFINITY;
-    return v + dir * (std::fabs(v) * 0x1p-22 + FLT_MIN);
+    if (v * dir < 0 && std::fabs(v) < 2 * FLT_MIN) return 0.0;
+    return v + dir * std::fabs(v) * 0x1p-22;
   };
   return {out(r.lo, -1), out(r.hi, 1), r.nan};
 }

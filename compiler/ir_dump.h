@@ -11,4 +11,10 @@ namespace sdf {
 
 std::string dump_ir(const Scene& scene);
 
+// The value ranges (Ir::range): each node's line of dump_ir, then "in [lo,
+// hi]" (and "or NaN" where it may be NaN), then every root, distance first.
+// Ranges hold at any point, time and param values in their declared ranges,
+// in float and in double.
+std::string dump_ranges(const Scene& scene);
+
 }  // namespace sdf

@@ -261,6 +261,7 @@ int cmd_dump(const std::string& path, const std::string& stage) {
   }
   const Scene& s = *c->scene;
   if (stage == "ir") std::fputs(dump_ir(s).c_str(), stdout);
+  if (stage == "ranges") std::fputs(dump_ranges(s).c_str(), stdout);
   else std::fputs(dump_tape(make_tape(s.ir, s.distance()), s.param_names()).c_str(), stdout);
   return kOk;
 }
@@ -337,7 +338,7 @@ int run(int argc, char** argv) {
 
   std::string dump_path, stage = "ir";
   auto* dump = app.add_subcommand("dump", "Print a stage of the compilation as text");
-  dump->add_option("--stage", stage, "ast, ir or tape")->check(CLI::IsMember({"ast", "ir", "tape"}))->capture_default_str();
+  dump->add_option("--stage", stage, "ast, ir, ranges or tape")->check(CLI::IsMember({"ast", "ir", "ranges", "tape"}))->capture_default_str();
   dump->add_option("SCENE", dump_path, "the .sdf file ('-' for standard input)")->required();
 
   EvalArgs ea;

@@ -191,3 +191,19 @@ TEST(Ranges, GuardsAppearOnlyWhereTheyCanFire) {
 
 }  // namespace
 }  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+TEST(Ranges, DumpShowsEveryNodesRange) {
+  std::string path = testing::TempDir() + "/ranges.sdf", out, err;
+  write_file(path, "param k = 0.2 in [0, 1]\nscene = smooth_union(sphere(1), box(vec3(0.5)), k: k) + 0.1 * sin(p.x)\n");
+  ASSERT_EQ(run_sdfc("dump " + path + " --stage ranges", &out, &err), 0) << err;
+  EXPECT_NE(out.find("= param k"), std::string::npos) << out;
+  EXPECT_NE(out.find("in [0, 1]"), std::string::npos) << out;  // the param
+  EXPECT_NE(out.find("or NaN"), std::string::npos) << out;     // sin(inf)
+  EXPECT_NE(out.find("root distance %"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace sdf::test
