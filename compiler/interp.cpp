@@ -30,7 +30,12 @@ bool isa_supported(Isa isa) {
     case Isa::Avx2:
 #if SDFC_HAVE_AVX2
       __builtin_cpu_init();  // may run before libgcc's constructor does
+#if defined(__clang__)  // clang (the fuzz build) knows the features, not the level
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+             __builtin_cpu_supports("bmi2");
+#else
       return __builtin_cpu_supports("x86-64-v3");
+#endif
 #else
       return false;
 #endif

@@ -1,2 +1,171 @@
-// placeholder: filled in by the numerics work (issue 9)
+// Scenes at the extremes, and the defects of the numerics issue, each on the
+// float and double interpreter, the GPU probe and both renderers: finite
+// values where the documented formula is finite (and the right ones where it
+// has a closed form), no NaN or infinite pixel, a march within its budget.
 #include <gtest/gtest.h>
+
+#include <cfloat>
+
+#include "gl_draw.h"
+#include "interp.h"
+#include "render/cpu.h"
+#include "render/scene_settings.h"
+#include "render_test_util.h"
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+struct Case {
+  const char* name;
+  const char* text;
+  std::vector<std::array<double, 4>> at;  // x, y, z, the exact distance (NaN: only finite)
+  double time = 0;
+};
+
+constexpr double kAny = NAN;
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> c = {
+      {"scale_tiny", "scene = scale(sphere(1), 1e-20)\n", {{1, 0, 0, 1}, {0, 0, 0, -1e-20}, {3e18, 0, 0, 3e18}, {0, 2, 0, 2}}},
+      {"scale_huge", "scene = scale(sphere(1), 1e20)\n", {{0, 0, 0, -1e20}, {1, 0, 0, -1e20}, {3e20, 0, 0, 2e20}}},
+      {"twist_zero", "scene = twist(box(vec3(0.5, 1, 0.5)), 0)\n", {{0, 0, 0, -0.5}, {1, 0, 0, 0.5}}},
+      {"twist_huge", "scene = twist(box(vec3(0.5, 1, 0.5)), 1e6)\n", {{0, 0, 0, -0.5}, {0.2, 0.3, 0.1, kAny}, {3, 5, 1, kAny}}},
+      {"repeat_tiny", "scene = repeat(sphere(2e-7), vec3(1e-6, 0, 0))\n", {{0, 0, 0, -2e-7}, {1e-6, 0, 0, -2e-7}, {0, 1, 0, 1 - 2e-7}}},
+      {"repeat_huge", "scene = repeat(sphere(1), vec3(1e16, 0, 0))\n", {{0.5, 0, 0, -0.5}, {-0.5, 0, 0, -0.5}, {3, 0, 0, 2}, {1e16, 0, 0, -1}}},
+      {"repeat_1e8", "scene = repeat(sphere(1), vec3(1e8, 0, 0))\n", {{0.5, 0, 0, -0.5}, {1, 0, 0, 0}, {3, 0, 0, 2}}},
+      {"fbm_0", "scene = sphere(1) + 0.1 * fbm(p, octaves: 0)\n", {{0, 0, 0, -1}, {2, 0, 0, 1}}},
+      {"fbm_16", "scene = sphere(1) + 0.1 * fbm(p, octaves: 16)\n", {{0, 0, 0, kAny}, {2, 0, 0, kAny}, {1e6, 3, 0, kAny}}},
+      {"zero_sizes", "scene = union(sphere(0), box(vec3(0)), capsule(vec3(0), vec3(0), 0), torus(0, 0), cylinder(0))\n",
+       {{0, 0, 0, 0}, {1, 0, 0, 1}, {0, 2, 0, 0}, {0, 0, 3, 3}}},
+      {"ellipsoid", "scene = ellipsoid(vec3(1, 2, 3))\n", {{0, 0, 0, -1}, {2, 0, 0, 1}, {1e20, 0, 0, kAny}, {1e30, 1e30, 0, kAny}}},
+      {"sphere_1e30", "scene = sphere(1e30)\n", {{1e30, 0, 0, 0}, {0, 0, 0, -1e30}, {2e30, 0, 0, 1e30}}},
+      {"far_length", "scene = sphere(1)\n", {{2e19, 0, 0, 2e19}, {1e-25, 0, 0, -1}, {1e38, 1e38, 0, 1.4142135623730951e38}}},
+      {"long_capsule", "scene = capsule(vec3(-1e19, 0, 0), vec3(1e19, 0, 0), 1)\n", {{0, 0, 0, -1}, {0, 2, 0, 1}, {5e18, 3, 0, 2}}},
+      {"smooth_k_denormal", "scene = smooth_union(sphere(1), box(vec3(0.5)), k: 1e-39)\n", {{0, 0, 0, -1}, {2, 0, 0, 1}}},
+      {"smooth_param_k_0", "param k = 0 in [0, 1]\nscene = smooth_union(sphere(1), box(vec3(0.5)), k: k)\n", {{0, 0, 0, -1}, {2, 0, 0, 1}}},
+      {"repeat_param_period_0", "param c = 0 in [0, 4]\nscene = union(repeat(sphere(0.4), vec3(c, 0, 0)), plane(vec3(0, 1, 0), 1))\n",
+       {{0, 0, 0, -0.4}, {3, 0, 0, 1}, {2, 0, 0, 1}}},
+      {"time_1e6", "scene = translate(sphere(1), vec3(0, 0.5 * sin(t), 0))\n", {{0, 3, 0, kAny}, {0, 0, 0, kAny}}, 1e6},
+      {"time_1e9", "scene = translate(sphere(1), vec3(0, 0.5 * sin(t), 0))\n", {{0, 3, 0, kAny}, {0, 0, 0, kAny}}, 1e9},
+  };
+  return c;
+}
+
+class Extreme : public testing::TestWithParam<Case> {};
+
+std::vector<float> probe(const Scene& s, const std::vector<float>& xyz, double time) {
+  std::string log;
+  GlslShader frag = probe_shader(s);
+  std::vector<UniformValue> values = default_uniforms(s, frag, time);
+  auto d = gl::probe(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
+  EXPECT_TRUE(d) << log;
+  return d ? *d : std::vector<float>();
+}
+
+TEST_P(Extreme, FiniteAndRightOnEveryBackend) {
+  const Case& k = GetParam();
+  Compilation c = compile_ok(k.text);
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  std::vector<float> xyz;
+  for (auto [x, y, z, want] : k.at) xyz.insert(xyz.end(), {float(x), float(y), float(z)});
+  std::vector<float> gpu;
+  if (render_context()) gpu = probe(s, xyz, k.time);
+  for (size_t i = 0; i < k.at.size(); ++i) {
+    auto [x, y, z, want] = k.at[i];
+    double d = eval_at(s, x, y, z, true, k.time), f = eval_at(s, x, y, z, false, k.time);
+    std::string where = std::string(k.name) + " at (" + std::to_string(x) + ", " + std::to_string(y) + ", " + std::to_string(z) + ")";
+    ASSERT_TRUE(std::isfinite(d)) << where << " double: " << d;
+    ASSERT_TRUE(std::isfinite(f)) << where << " float: " << f;
+    if (!std::isnan(want)) {
+      // the exact value, to the precision float has at this scale
+      double tol = 1e-6 * std::max({1.0, std::fabs(want), std::fabs(x), std::fabs(y), std::fabs(z)});
+      EXPECT_NEAR(d, want, tol * 1e-6) << where << " double";
+      EXPECT_NEAR(f, want, tol) << where << " float";
+    }
+    if (!gpu.empty()) {
+      ASSERT_TRUE(std::isfinite(gpu[i])) << where << " GPU: " << gpu[i];
+      EXPECT_NEAR(gpu[i], f, 1e-6 * std::max(1.0, std::fabs(f)) + 1e-6) << where << " GPU against float";
+    }
+  }
+}
+
+// The whole render at the scene's framing (or the default camera), on GL
+// and on the CPU: no pixel is NaN or infinite, and every ray ends within the
+// step budget.
+TEST_P(Extreme, RendersWithNoNonFinitePixel) {
+  const Case& k = GetParam();
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(k.text);
+  ASSERT_TRUE(c.scene);
+  render::RenderSettings s;
+  s.view = render::View::Stats;
+  for (const Image& img : {gpu_image(*c.scene, s, 48, 27), cpu_image(*c.scene, s, 48, 27)}) {
+    render::RenderStats st = render::stats_of(img.rgba);
+    EXPECT_EQ(st.non_finite, 0u) << k.name;
+    EXPECT_LE(st.max_steps, s.march.max_steps) << k.name;
+    EXPECT_EQ(st.pixels, 48u * 27u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Numerics, Extreme, testing::ValuesIn(cases()), [](const auto& p) { return std::string(p.param.name); });
+
+// Cameras at the extremes: inside a solid (at a sphere's exact centre, where
+// the normal's central difference is 0), on a plane looking along it, and
+// looking away from everything.
+TEST(ExtremeCameras, InsideOnAPlaneAndAtNothing) {
+  REQUIRE_RENDER_GL();
+  struct Cam {
+    const char* text;
+    render::Vec3 eye, target;
+  };
+  const Cam cams[] = {{"scene = sphere(1)\n", {0, 0, 0}, {0, 0, 1}},
+                      {"scene = box(vec3(1))\n", {0.5, 0.5, 0.5}, {1, 0.5, 0.5}},
+                      {"scene = plane(vec3(0, 1, 0), 0)\n", {0, 0, 0}, {1, 0, 0}},
+                      {"scene = translate(sphere(1), vec3(0, 100, 0))\n", {0, 0, 0}, {0, -1, 0}}};
+  for (const Cam& cam : cams) {
+    Compilation c = compile_ok(cam.text);
+    for (render::View v : {render::View::Stats, render::View::Shaded}) {
+      render::RenderSettings s;
+      s.camera.eye = cam.eye;
+      s.camera.target = cam.target;
+      s.camera_given = true;
+      s.view = v;
+      for (const Image& img : {gpu_image(*c.scene, s, 40, 24), cpu_image(*c.scene, s, 40, 24)}) {
+        if (v == render::View::Stats) {
+          EXPECT_EQ(render::stats_of(img.rgba).non_finite, 0u) << cam.text;
+          continue;
+        }
+        size_t magenta = 0;
+        for (size_t i = 0; i < img.rgba.size(); i += 4)
+          magenta += img.rgba[i] == 255 && img.rgba[i + 1] == 0 && img.rgba[i + 2] == 255;
+        EXPECT_EQ(magenta, 0u) << cam.text;
+      }
+    }
+  }
+}
+
+// Defects of the issue that are about the tools: none of glsl, render and
+// probe exits 70 on a scene check accepts; what is certainly beyond float
+// is refused by check itself, with its location.
+TEST(ExtremeCli, NoBackendFailureOnWhatCheckAccepts) {
+  std::string dir = testing::TempDir();
+  write_file(dir + "/inf.sdf", "scene = min(sphere(1), 1e30 * 1e30)\n");
+  std::string out, err;
+  EXPECT_EQ(run_sdfc("check " + dir + "/inf.sdf", &out, &err), 1);
+  EXPECT_NE(err.find("inf.sdf:1:24: error[E0511]"), std::string::npos) << err;
+  for (const char* text : {"scene = capsule(vec3(-1e19, 0, 0), vec3(1e19, 0, 0), 1)\n", "scene = sphere(1e30)\n",
+                           "scene = ellipsoid(vec3(1, 2, 3))\n", "scene = smooth_union(sphere(1), box(vec3(0.5)), k: 1e-39)\n"}) {
+    write_file(dir + "/ok.sdf", text);
+    ASSERT_EQ(run_sdfc("check " + dir + "/ok.sdf", &out, &err), 0) << text << err;
+    EXPECT_EQ(run_sdfc("glsl " + dir + "/ok.sdf", &out, &err), 0) << text << err;
+    EXPECT_EQ(run_sdfc("probe " + dir + "/ok.sdf --at 0,0,0 --at 1e20,0,0", &out, &err), 0) << text << err;
+    EXPECT_EQ(out.find("nan"), std::string::npos) << text << out;
+    EXPECT_EQ(run_sdfc("render " + dir + "/ok.sdf -o " + dir + "/ok.png --size 32x18", &out, &err), 0) << text << err;
+  }
+}
+
+}  // namespace
+}  // namespace sdf::test
