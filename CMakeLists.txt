@@ -74,6 +74,7 @@ add_library(sdfc_compiler STATIC
   compiler/blocks.cpp
   compiler/scene.cpp
   compiler/checker.cpp
+  compiler/hoist.cpp
   compiler/tape.cpp
   compiler/interp.cpp
   compiler/ir_dump.cpp

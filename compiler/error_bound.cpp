@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "hoist.h"
 #include "interp.h"
 #include "tape.h"
 
@@ -120,6 +121,8 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
                              double z, double t) {
   const auto& nodes = ir.nodes();
   std::vector<ErrorBound> b(root + 1);
+  std::vector<char> hoisted(root + 1, 0);
+  for (NodeId h : hoisted_nodes(ir, {root})) hoisted[h] = 1;
   for (NodeId i = 0; i <= root; ++i) {
     const Node& n = nodes[i];
     double r;
@@ -135,6 +138,7 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
     int arity = op_info(n.op).arity;
     const ErrorBound none{0, 0};
     b[i] = node_bound(n, arity > 0 ? b[n.a] : none, arity > 1 ? b[n.b] : none, arity > 2 ? b[n.c] : none, r);
+    if (hoisted[i]) b[i].error = input_error(r);  // computed in double, then rounded: an input of the float code
     if (std::isnan(b[i].error) || std::isnan(r)) b[i].error = kInf;
   }
   return b[root];

@@ -7,7 +7,9 @@
 // jump (floor, step, sign, atan2 across its cut), the size of the jump when
 // the operands' error can cross it; plus the float rounding of the op's own
 // result (half an ULP for the correctly rounded ops, one for libm's, and
-// FLT_MIN for a flushed denormal). The fuzzers and tests check the float
+// FLT_MIN for a flushed denormal). A hoisted node (hoist.h) is an input of
+// the float evaluation, like a param: the float interpreter reads its double
+// value rounded to float. The fuzzers and tests check the float
 // interpreter against the double one with it.
 #pragma once
 #include <array>

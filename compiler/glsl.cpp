@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "hoist.h"
 #include "glsl_templates.h"  // generated from compiler/glsl/*.glsl and *.vert at configure time
 
 namespace sdf {
@@ -45,13 +46,18 @@ class Emitter {
 
   GlslShader run() {
     out_.map_calls = m_.map_calls;
+    std::vector<NodeId> fields;
+    for (size_t i = 0; i < s_.roots.size(); ++i)
+      if (emitted(i)) fields.insert(fields.end(), s_.roots[i].nodes.begin(), s_.roots[i].nodes.begin() + s_.roots[i].size());
+    hoisted_ = hoisted_nodes(s_.ir, fields);
+    is_hoisted_.assign(s_.ir.size(), 0);
+    for (NodeId h : hoisted_) is_hoisted_[h] = 1;
     header();
     helpers();
     for (size_t i = 0; i < s_.roots.size(); ++i) {
       const Root& r = s_.roots[i];
-      bool field = i == 0 || (read(r) && s_.is_field(r));
-      out_.interface.root_functions.push_back(field ? root_function_name(r.name) : "");
-      if (field) function(r);
+      out_.interface.root_functions.push_back(emitted(i) ? root_function_name(r.name) : "");
+      if (emitted(i)) function(r);
     }
     main_part();
     return std::move(out_);
@@ -59,6 +65,8 @@ class Emitter {
 
  private:
   bool read(const Root& r) const { return std::find(m_.roots.begin(), m_.roots.end(), r.name) != m_.roots.end(); }
+  // Root i gets a function: the distance, and the field roots the main reads.
+  bool emitted(size_t i) const { return i == 0 || (read(s_.roots[i]) && s_.is_field(s_.roots[i])); }
 
   void line(const std::string& text, int node = -1) {
     out_.source += text;
@@ -102,6 +110,12 @@ class Emitter {
                .index = static_cast<uint32_t>(i),
                .comment = r.name + ", computed once per frame"});
     }
+    for (NodeId h : hoisted_)
+      uniform({.name = hoisted_uniform_name(h),
+               .type = "float",
+               .source = UniformSource::Hoisted,
+               .index = h,
+               .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, computed once per frame in double"});
     line("out vec4 " + out_.interface.output + ";");
   }
 
@@ -130,6 +144,7 @@ class Emitter {
   }
 
   std::string operand(NodeId id) const {
+    if (is_hoisted_[id]) return hoisted_uniform_name(id);
     const Node& n = s_.ir.node(id);
     switch (n.op) {
       case Op::Const: return glsl_float(n.value);
@@ -163,14 +178,16 @@ class Emitter {
     return out;
   }
 
-  // One function over the nodes the root reaches, in id (topological) order.
+  // One function over the nodes the root reaches below its hoisted nodes
+  // (uniforms), in id (topological) order.
   void function(const Root& r) {
     const auto& nodes = s_.ir.nodes();
-    std::vector<char> live = s_.ir.reached(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()));
+    std::vector<char> live =
+        per_point_nodes(s_.ir, std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()), hoisted_);
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
     for (size_t i = 0; i < nodes.size(); ++i) {
-      if (!live[i] || op_info(nodes[i].op).leaf) continue;
+      if (!live[i] || is_hoisted_[i] || op_info(nodes[i].op).leaf) continue;
       line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
     }
     std::string value;
@@ -183,6 +200,8 @@ class Emitter {
   const ShaderMain& m_;
   const GlslOptions& o_;
   GlslShader out_;
+  std::vector<NodeId> hoisted_;   // of the emitted field roots
+  std::vector<char> is_hoisted_;  // by node id
 };
 
 }  // namespace
@@ -225,6 +244,7 @@ std::string root_function_name(const std::string& root) {
 }
 std::string root_uniform_name(const std::string& root) { return "r_" + dotted_to_ident(root); }
 std::string param_uniform_name(const std::string& param) { return "u_" + param; }
+std::string hoisted_uniform_name(uint32_t node) { return "h_" + std::to_string(node); }
 
 const UniformDecl* ShaderInterface::find(UniformSource source, uint32_t index) const {
   for (const UniformDecl& u : uniforms)

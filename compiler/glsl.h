@@ -4,11 +4,12 @@
 // the scene's functions, with the uniforms it declares, owned by whoever draws:
 // the render home's raymarcher, the runtime's probe); gives GLSL 3.30 core
 // source and its interface as data. The source holds the scene's part: the
-// uniforms (resolution, time, one per param, one per per-frame root), the
+// uniforms (resolution, time, one per param, one per per-frame root, one
+// `h_ID` per hoisted node of the emitted field roots: hoist.h), the
 // helpers of ops.def that the scene uses and nothing else, one function per
 // field root (`float map(vec3 p)` for the distance, `vec3 map_color(vec3 p)`
 // for a root "color", ...) as straight-line SSA named after IR node ids over
-// the nodes that root reaches; then a marker line and the main's part: its
+// the nodes that root reaches below its hoisted nodes; then a marker line and the main's part: its
 // defines, its uniforms and its text. Output is deterministic
 // byte for byte. The emitter shares only the IR and the op table with the
 // interpreter. The line table maps each SSA line back to its IR node (and so
@@ -32,6 +33,7 @@ enum class UniformSource : uint8_t {
   Time,        // float: the frame's time in seconds
   Param,       // float: the value of param `index`
   Root,        // the per-frame root `index` of the scene, computed on the host
+  Hoisted,     // float: IR node `index` (hoist.h), computed on the host in double
   Points,      // sampler2D on texture unit 0: the probe's points
   Setting,     // a setting of whoever owns the main, found by name
 };
@@ -40,7 +42,7 @@ struct UniformDecl {
   std::string name = {};  // as spelled in GLSL
   std::string type = {};  // "float", "vec3", "int", "sampler2D", ...
   UniformSource source = UniformSource::Setting;
-  uint32_t index = 0;    // the param or root, for those sources
+  uint32_t index = 0;    // the param, root or hoisted node, for those sources
   std::string comment = {};  // written after the declaration
 };
 
@@ -96,6 +98,8 @@ std::string main_marker(const std::string& main_name);
 std::string root_function_name(const std::string& root);
 // The uniform holding a per-frame root: "r_" and the name with '.' as '_'.
 std::string root_uniform_name(const std::string& root);
+// The uniform of a hoisted node: "h_" and its id.
+std::string hoisted_uniform_name(uint32_t node);
 // The uniform of a param.
 std::string param_uniform_name(const std::string& param);
 

@@ -28,9 +28,33 @@ std::vector<std::vector<double>> frame_root_values(const Scene& scene, const Fra
   return out;
 }
 
+// The hoisted nodes the interface names, in one tape evaluated once: by node id.
+static std::vector<std::pair<uint32_t, double>> hoisted_values(const ShaderInterface& iface, const Scene& scene,
+                                                              const FrameInputs& frame) {
+  std::vector<NodeId> nodes;
+  for (const UniformDecl& u : iface.uniforms)
+    if (u.source == UniformSource::Hoisted && u.index < scene.ir.size()) nodes.push_back(u.index);
+  std::vector<double> values(nodes.size(), 0.0);
+  std::vector<double*> outs;
+  for (double& v : values) outs.push_back(&v);
+  if (!nodes.empty()) {
+    Tape tape = make_tape(scene.ir, nodes);
+    Evaluator<double> ev(tape);
+    ev.set_time(frame.time);
+    for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
+    double zero = 0;
+    ev.eval_all(&zero, &zero, &zero, 1, outs.data());
+  }
+  std::vector<std::pair<uint32_t, double>> out;
+  for (size_t k = 0; k < nodes.size(); ++k) out.push_back({nodes[k], values[k]});
+  return out;
+}
+
 std::vector<UniformValue> host_uniforms(const ShaderInterface& iface, const Scene& scene, const FrameInputs& frame) {
   std::vector<UniformValue> out;
   std::vector<std::vector<double>> roots;
+  std::vector<std::pair<uint32_t, double>> hoisted;
+  bool hoisted_done = false;
   for (const UniformDecl& u : iface.uniforms) {
     switch (u.source) {
       case UniformSource::Resolution:
@@ -48,6 +72,12 @@ std::vector<UniformValue> host_uniforms(const ShaderInterface& iface, const Scen
         out.push_back(val);
         break;
       }
+      case UniformSource::Hoisted:
+        if (!hoisted_done) hoisted = hoisted_values(iface, scene, frame);
+        hoisted_done = true;
+        for (auto [node, v] : hoisted)
+          if (node == u.index) out.push_back({.name = u.name, .v = {static_cast<float>(v)}});
+        break;
       case UniformSource::Setting:
         if (frame.setting)
           if (auto v = frame.setting(u)) out.push_back(*v);

@@ -3,8 +3,9 @@
 // Takes the ShaderInterface the emitter returned, the scene, the frame's time
 // and param values, and the settings of whoever owns the shader's main; gives
 // one value per uniform whose source the host knows: time, params, per-frame
-// roots (evaluated here by the interpreter in double, then rounded to float)
-// and settings. Resolution and Points are left to the GL runtime, which alone
+// roots and hoisted nodes (evaluated here by the interpreter in double, then
+// rounded to float: the float interpreter rounds the same double values) and
+// settings. Resolution and Points are left to the GL runtime, which alone
 // knows the size of each draw and the texture unit of the points.
 #pragma once
 #include <array>

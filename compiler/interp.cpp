@@ -91,7 +91,25 @@ Evaluator<T>::Evaluator(const Tape& tape) : tape_(tape), regs_(tape.num_regs * k
 template <class T>
 void Evaluator<T>::set_param(size_t index, double value) {
   if (index >= params_.size()) params_.resize(index + 1, 0.0);
+  frame_stale_ |= !(params_[index] == value);
   params_[index] = value;
+}
+
+// In double, outside the float interpreter's flush-to-zero (a host computes
+// the shader's hoisted uniforms the same way).
+template <class T>
+void Evaluator<T>::run_frame() {
+  if (!tape_.frame || !frame_stale_) return;
+  Evaluator<double> ev(*tape_.frame);
+  ev.set_isa(isa_);
+  ev.set_time(time_);
+  for (size_t i = 0; i < params_.size(); ++i) ev.set_param(i, params_[i]);
+  frame_values_.assign(tape_.frame->results.size(), 0.0);
+  std::vector<double*> outs;
+  for (double& v : frame_values_) outs.push_back(&v);
+  double zero = 0;
+  ev.eval_all(&zero, &zero, &zero, 1, outs.data());
+  frame_stale_ = false;
 }
 
 template <class T>
@@ -100,6 +118,7 @@ void Evaluator<T>::fill_uniforms() {
   for (auto [reg, value] : tape_.constants) fill(reg, value);
   for (auto [reg, index] : tape_.params) fill(reg, params_[index]);
   if (tape_.reg_t) fill(tape_.reg_t, time_);
+  for (auto [reg, k] : tape_.hoisted) fill(reg, frame_values_[k]);
 }
 
 template <class T>
@@ -125,6 +144,7 @@ void Evaluator<T>::eval(const T* x, const T* y, const T* z, size_t n, T* out) {
 
 template <class T>
 void Evaluator<T>::eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs) {
+  run_frame();
   FlushDenormals ftz(std::is_same_v<T, float>);
   fill_uniforms();
   for (size_t start = 0; start < n; start += kBatch) {

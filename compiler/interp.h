@@ -4,7 +4,10 @@
 // to kBatch points, so the compiler vectorises the arithmetic. T = float
 // matches GLSL (denormals are flushed to zero while it runs, as on llvmpipe);
 // T = double is the reference. An Evaluator owns its register file: use one
-// per thread.
+// per thread. The tape's frame program (its hoisted nodes, hoist.h) runs in
+// double whatever T, once after the time or a param changed; its values,
+// rounded to T, fill their registers as a param's do, so the float
+// interpreter sees the very values a shader gets as uniforms.
 //
 // The batch loop is compiled twice, for baseline x86-64 and for AVX2
 // (x86-64-v3), and chosen at run time; both give the same bits (no FMA
@@ -36,7 +39,10 @@ class Evaluator {
 
   explicit Evaluator(const Tape& tape);
 
-  void set_time(double t) { time_ = t; }
+  void set_time(double t) {
+    frame_stale_ |= !(t == time_);
+    time_ = t;
+  }
   // Sets param `index` (as numbered in the Scene); params default to 0.
   void set_param(size_t index, double value);
 
@@ -53,12 +59,15 @@ class Evaluator {
 
  private:
   void fill_uniforms();
+  void run_frame();
   void run_batch(size_t n);
 
   const Tape& tape_;
   std::vector<T> regs_;
   std::vector<double> params_;
   double time_ = 0;
+  std::vector<double> frame_values_;  // the frame program's results
+  bool frame_stale_ = true;
   Isa isa_ = default_isa();
 };
 

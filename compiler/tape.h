@@ -7,8 +7,15 @@
 // last use (an instruction may write over one of its own operands, since the
 // interpreter works element by element). Register 0 is a dummy operand for
 // unused slots.
+//
+// The hoisted nodes (hoist.h) are inputs too: the tape's frame program, a
+// tape of its own over those nodes, computes them in double once per frame
+// (at the frame's time and params), and their values fill their registers
+// like a param's. The per-point code never computes them nor what only they
+// read.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,12 +35,19 @@ struct Tape {
   std::vector<std::pair<uint32_t, double>> constants;   // register, value
   std::vector<std::pair<uint32_t, uint32_t>> params;    // register, param index
   std::vector<uint32_t> results;  // the register of each result, in the order asked
+  // register, index of its value among frame->results
+  std::vector<std::pair<uint32_t, uint32_t>> hoisted;
+  // The hoisted nodes' program, run in double with no point; null when none.
+  // It has no frame of its own.
+  std::shared_ptr<const Tape> frame;
 };
 
 Tape make_tape(const Ir& ir, const std::vector<NodeId>& results);
 inline Tape make_tape(const Ir& ir, NodeId result) { return make_tape(ir, std::vector<NodeId>{result}); }
 
-// One instruction per line: "r5 = mul r3 r4"; leaves first as "r1 = x".
+// One instruction per line: "r5 = mul r3 r4"; leaves first as "r1 = x". A
+// frame program comes first, its registers spelled "f1", and each hoisted
+// register reads "r4 = frame f2".
 std::string dump_tape(const Tape& tape, const std::vector<std::string>& param_names);
 
 }  // namespace sdf

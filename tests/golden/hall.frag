@@ -3,6 +3,7 @@
 uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_wave;  // param wave = 0.1 in [0, 0.3]
+uniform float h_119;  // mul of t and params, computed once per frame in double
 out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
@@ -152,8 +153,7 @@ float map(vec3 p) {
   float v115 = (v97 * 0.295520216);
   float v116 = (v113 + v115);
   float v117 = (v116 * 6.0);
-  float v119 = (iTime * 2.0);
-  float v120 = (v117 + v119);
+  float v120 = (v117 + h_119);
   float v121 = sin(v120);
   float v123 = (v121 * u_wave);
   float v124 = (v123 + v99);
@@ -176,7 +176,7 @@ float map(vec3 p) {
   float v148 = (v145 + v147);
   float v149 = (v148 * 0.89442718);
   float v150 = (v148 * 6.0);
-  float v151 = (v150 + v119);
+  float v151 = (v150 + h_119);
   float v152 = sin(v151);
   float v153 = (v152 * u_wave);
   float v154 = (v153 + v99);
@@ -197,7 +197,7 @@ float map(vec3 p) {
   float v171 = (v97 * 0.466560572);
   float v172 = (v169 + v171);
   float v173 = (v172 * 6.0);
-  float v174 = (v119 + v173);
+  float v174 = (h_119 + v173);
   float v175 = sin(v174);
   float v176 = (v175 * u_wave);
   float v177 = (v99 + v176);
@@ -219,7 +219,7 @@ float map(vec3 p) {
   float v194 = (v163 + v193);
   float v195 = (v194 * 0.89442718);
   float v196 = (v194 * 6.0);
-  float v197 = (v196 + v119);
+  float v197 = (v196 + h_119);
   float v198 = sin(v197);
   float v199 = (v198 * u_wave);
   float v200 = (v199 + v99);
@@ -242,7 +242,7 @@ float map(vec3 p) {
   float v219 = (v216 + v218);
   float v220 = (v219 * 0.89442718);
   float v221 = (v219 * 6.0);
-  float v222 = (v221 + v119);
+  float v222 = (v221 + h_119);
   float v223 = sin(v222);
   float v224 = (u_wave * v223);
   float v225 = (v224 + v99);
@@ -265,7 +265,7 @@ float map(vec3 p) {
   float v244 = (v241 + v243);
   float v245 = (v244 * 0.89442718);
   float v246 = (v244 * 6.0);
-  float v247 = (v119 + v246);
+  float v247 = (h_119 + v246);
   float v248 = sin(v247);
   float v249 = (u_wave * v248);
   float v250 = (v99 + v249);
@@ -287,7 +287,7 @@ float map(vec3 p) {
   float v268 = (v97 * (-0.466560572));
   float v269 = (v266 + v268);
   float v270 = (v269 * 6.0);
-  float v271 = (v270 + v119);
+  float v271 = (v270 + h_119);
   float v272 = sin(v271);
   float v273 = (v272 * u_wave);
   float v274 = (v99 + v273);
@@ -311,7 +311,7 @@ float map(vec3 p) {
   float v293 = (v285 + v292);
   float v294 = (v293 * 0.89442718);
   float v295 = (v293 * 6.0);
-  float v296 = (v295 + v119);
+  float v296 = (v295 + h_119);
   float v297 = sin(v296);
   float v298 = (v297 * u_wave);
   float v299 = (v298 + v99);
@@ -437,8 +437,7 @@ vec3 map_material_color(vec3 p) {
   float v115 = (v97 * 0.295520216);
   float v116 = (v113 + v115);
   float v117 = (v116 * 6.0);
-  float v119 = (iTime * 2.0);
-  float v120 = (v117 + v119);
+  float v120 = (v117 + h_119);
   float v121 = sin(v120);
   float v123 = (v121 * u_wave);
   float v124 = (v123 + v99);
@@ -461,7 +460,7 @@ vec3 map_material_color(vec3 p) {
   float v148 = (v145 + v147);
   float v149 = (v148 * 0.89442718);
   float v150 = (v148 * 6.0);
-  float v151 = (v150 + v119);
+  float v151 = (v150 + h_119);
   float v152 = sin(v151);
   float v153 = (v152 * u_wave);
   float v154 = (v153 + v99);
@@ -482,7 +481,7 @@ vec3 map_material_color(vec3 p) {
   float v171 = (v97 * 0.466560572);
   float v172 = (v169 + v171);
   float v173 = (v172 * 6.0);
-  float v174 = (v119 + v173);
+  float v174 = (h_119 + v173);
   float v175 = sin(v174);
   float v176 = (v175 * u_wave);
   float v177 = (v99 + v176);
@@ -504,7 +503,7 @@ vec3 map_material_color(vec3 p) {
   float v194 = (v163 + v193);
   float v195 = (v194 * 0.89442718);
   float v196 = (v194 * 6.0);
-  float v197 = (v196 + v119);
+  float v197 = (v196 + h_119);
   float v198 = sin(v197);
   float v199 = (v198 * u_wave);
   float v200 = (v199 + v99);
@@ -527,7 +526,7 @@ vec3 map_material_color(vec3 p) {
   float v219 = (v216 + v218);
   float v220 = (v219 * 0.89442718);
   float v221 = (v219 * 6.0);
-  float v222 = (v221 + v119);
+  float v222 = (v221 + h_119);
   float v223 = sin(v222);
   float v224 = (u_wave * v223);
   float v225 = (v224 + v99);
@@ -550,7 +549,7 @@ vec3 map_material_color(vec3 p) {
   float v244 = (v241 + v243);
   float v245 = (v244 * 0.89442718);
   float v246 = (v244 * 6.0);
-  float v247 = (v119 + v246);
+  float v247 = (h_119 + v246);
   float v248 = sin(v247);
   float v249 = (u_wave * v248);
   float v250 = (v99 + v249);
@@ -572,7 +571,7 @@ vec3 map_material_color(vec3 p) {
   float v268 = (v97 * (-0.466560572));
   float v269 = (v266 + v268);
   float v270 = (v269 * 6.0);
-  float v271 = (v270 + v119);
+  float v271 = (v270 + h_119);
   float v272 = sin(v271);
   float v273 = (v272 * u_wave);
   float v274 = (v99 + v273);
@@ -596,7 +595,7 @@ vec3 map_material_color(vec3 p) {
   float v293 = (v285 + v292);
   float v294 = (v293 * 0.89442718);
   float v295 = (v293 * 6.0);
-  float v296 = (v295 + v119);
+  float v296 = (v295 + h_119);
   float v297 = sin(v296);
   float v298 = (v297 * u_wave);
   float v299 = (v298 + v99);
@@ -767,8 +766,7 @@ float map_material_specular(vec3 p) {
   float v115 = (v97 * 0.295520216);
   float v116 = (v113 + v115);
   float v117 = (v116 * 6.0);
-  float v119 = (iTime * 2.0);
-  float v120 = (v117 + v119);
+  float v120 = (v117 + h_119);
   float v121 = sin(v120);
   float v123 = (v121 * u_wave);
   float v124 = (v123 + v99);
@@ -791,7 +789,7 @@ float map_material_specular(vec3 p) {
   float v148 = (v145 + v147);
   float v149 = (v148 * 0.89442718);
   float v150 = (v148 * 6.0);
-  float v151 = (v150 + v119);
+  float v151 = (v150 + h_119);
   float v152 = sin(v151);
   float v153 = (v152 * u_wave);
   float v154 = (v153 + v99);
@@ -812,7 +810,7 @@ float map_material_specular(vec3 p) {
   float v171 = (v97 * 0.466560572);
   float v172 = (v169 + v171);
   float v173 = (v172 * 6.0);
-  float v174 = (v119 + v173);
+  float v174 = (h_119 + v173);
   float v175 = sin(v174);
   float v176 = (v175 * u_wave);
   float v177 = (v99 + v176);
@@ -834,7 +832,7 @@ float map_material_specular(vec3 p) {
   float v194 = (v163 + v193);
   float v195 = (v194 * 0.89442718);
   float v196 = (v194 * 6.0);
-  float v197 = (v196 + v119);
+  float v197 = (v196 + h_119);
   float v198 = sin(v197);
   float v199 = (v198 * u_wave);
   float v200 = (v199 + v99);
@@ -857,7 +855,7 @@ float map_material_specular(vec3 p) {
   float v219 = (v216 + v218);
   float v220 = (v219 * 0.89442718);
   float v221 = (v219 * 6.0);
-  float v222 = (v221 + v119);
+  float v222 = (v221 + h_119);
   float v223 = sin(v222);
   float v224 = (u_wave * v223);
   float v225 = (v224 + v99);
@@ -880,7 +878,7 @@ float map_material_specular(vec3 p) {
   float v244 = (v241 + v243);
   float v245 = (v244 * 0.89442718);
   float v246 = (v244 * 6.0);
-  float v247 = (v119 + v246);
+  float v247 = (h_119 + v246);
   float v248 = sin(v247);
   float v249 = (u_wave * v248);
   float v250 = (v99 + v249);
@@ -902,7 +900,7 @@ float map_material_specular(vec3 p) {
   float v268 = (v97 * (-0.466560572));
   float v269 = (v266 + v268);
   float v270 = (v269 * 6.0);
-  float v271 = (v270 + v119);
+  float v271 = (v270 + h_119);
   float v272 = sin(v271);
   float v273 = (v272 * u_wave);
   float v274 = (v99 + v273);
@@ -926,7 +924,7 @@ float map_material_specular(vec3 p) {
   float v293 = (v285 + v292);
   float v294 = (v293 * 0.89442718);
   float v295 = (v293 * 6.0);
-  float v296 = (v295 + v119);
+  float v296 = (v295 + h_119);
   float v297 = sin(v296);
   float v298 = (v297 * u_wave);
   float v299 = (v298 + v99);
@@ -1069,8 +1067,7 @@ float map_material_roughness(vec3 p) {
   float v115 = (v97 * 0.295520216);
   float v116 = (v113 + v115);
   float v117 = (v116 * 6.0);
-  float v119 = (iTime * 2.0);
-  float v120 = (v117 + v119);
+  float v120 = (v117 + h_119);
   float v121 = sin(v120);
   float v123 = (v121 * u_wave);
   float v124 = (v123 + v99);
@@ -1093,7 +1090,7 @@ float map_material_roughness(vec3 p) {
   float v148 = (v145 + v147);
   float v149 = (v148 * 0.89442718);
   float v150 = (v148 * 6.0);
-  float v151 = (v150 + v119);
+  float v151 = (v150 + h_119);
   float v152 = sin(v151);
   float v153 = (v152 * u_wave);
   float v154 = (v153 + v99);
@@ -1114,7 +1111,7 @@ float map_material_roughness(vec3 p) {
   float v171 = (v97 * 0.466560572);
   float v172 = (v169 + v171);
   float v173 = (v172 * 6.0);
-  float v174 = (v119 + v173);
+  float v174 = (h_119 + v173);
   float v175 = sin(v174);
   float v176 = (v175 * u_wave);
   float v177 = (v99 + v176);
@@ -1136,7 +1133,7 @@ float map_material_roughness(vec3 p) {
   float v194 = (v163 + v193);
   float v195 = (v194 * 0.89442718);
   float v196 = (v194 * 6.0);
-  float v197 = (v196 + v119);
+  float v197 = (v196 + h_119);
   float v198 = sin(v197);
   float v199 = (v198 * u_wave);
   float v200 = (v199 + v99);
@@ -1159,7 +1156,7 @@ float map_material_roughness(vec3 p) {
   float v219 = (v216 + v218);
   float v220 = (v219 * 0.89442718);
   float v221 = (v219 * 6.0);
-  float v222 = (v221 + v119);
+  float v222 = (v221 + h_119);
   float v223 = sin(v222);
   float v224 = (u_wave * v223);
   float v225 = (v224 + v99);
@@ -1182,7 +1179,7 @@ float map_material_roughness(vec3 p) {
   float v244 = (v241 + v243);
   float v245 = (v244 * 0.89442718);
   float v246 = (v244 * 6.0);
-  float v247 = (v119 + v246);
+  float v247 = (h_119 + v246);
   float v248 = sin(v247);
   float v249 = (u_wave * v248);
   float v250 = (v99 + v249);
@@ -1204,7 +1201,7 @@ float map_material_roughness(vec3 p) {
   float v268 = (v97 * (-0.466560572));
   float v269 = (v266 + v268);
   float v270 = (v269 * 6.0);
-  float v271 = (v270 + v119);
+  float v271 = (v270 + h_119);
   float v272 = sin(v271);
   float v273 = (v272 * u_wave);
   float v274 = (v99 + v273);
@@ -1228,7 +1225,7 @@ float map_material_roughness(vec3 p) {
   float v293 = (v285 + v292);
   float v294 = (v293 * 0.89442718);
   float v295 = (v293 * 6.0);
-  float v296 = (v295 + v119);
+  float v296 = (v295 + h_119);
   float v297 = sin(v296);
   float v298 = (v297 * u_wave);
   float v299 = (v298 + v99);
@@ -1371,8 +1368,7 @@ float map_material_bump(vec3 p) {
   float v115 = (v97 * 0.295520216);
   float v116 = (v113 + v115);
   float v117 = (v116 * 6.0);
-  float v119 = (iTime * 2.0);
-  float v120 = (v117 + v119);
+  float v120 = (v117 + h_119);
   float v121 = sin(v120);
   float v123 = (v121 * u_wave);
   float v124 = (v123 + v99);
@@ -1395,7 +1391,7 @@ float map_material_bump(vec3 p) {
   float v148 = (v145 + v147);
   float v149 = (v148 * 0.89442718);
   float v150 = (v148 * 6.0);
-  float v151 = (v150 + v119);
+  float v151 = (v150 + h_119);
   float v152 = sin(v151);
   float v153 = (v152 * u_wave);
   float v154 = (v153 + v99);
@@ -1416,7 +1412,7 @@ float map_material_bump(vec3 p) {
   float v171 = (v97 * 0.466560572);
   float v172 = (v169 + v171);
   float v173 = (v172 * 6.0);
-  float v174 = (v119 + v173);
+  float v174 = (h_119 + v173);
   float v175 = sin(v174);
   float v176 = (v175 * u_wave);
   float v177 = (v99 + v176);
@@ -1438,7 +1434,7 @@ float map_material_bump(vec3 p) {
   float v194 = (v163 + v193);
   float v195 = (v194 * 0.89442718);
   float v196 = (v194 * 6.0);
-  float v197 = (v196 + v119);
+  float v197 = (v196 + h_119);
   float v198 = sin(v197);
   float v199 = (v198 * u_wave);
   float v200 = (v199 + v99);
@@ -1461,7 +1457,7 @@ float map_material_bump(vec3 p) {
   float v219 = (v216 + v218);
   float v220 = (v219 * 0.89442718);
   float v221 = (v219 * 6.0);
-  float v222 = (v221 + v119);
+  float v222 = (v221 + h_119);
   float v223 = sin(v222);
   float v224 = (u_wave * v223);
   float v225 = (v224 + v99);
@@ -1484,7 +1480,7 @@ float map_material_bump(vec3 p) {
   float v244 = (v241 + v243);
   float v245 = (v244 * 0.89442718);
   float v246 = (v244 * 6.0);
-  float v247 = (v119 + v246);
+  float v247 = (h_119 + v246);
   float v248 = sin(v247);
   float v249 = (u_wave * v248);
   float v250 = (v99 + v249);
@@ -1506,7 +1502,7 @@ float map_material_bump(vec3 p) {
   float v268 = (v97 * (-0.466560572));
   float v269 = (v266 + v268);
   float v270 = (v269 * 6.0);
-  float v271 = (v270 + v119);
+  float v271 = (v270 + h_119);
   float v272 = sin(v271);
   float v273 = (v272 * u_wave);
   float v274 = (v99 + v273);
@@ -1530,7 +1526,7 @@ float map_material_bump(vec3 p) {
   float v293 = (v285 + v292);
   float v294 = (v293 * 0.89442718);
   float v295 = (v293 * 6.0);
-  float v296 = (v295 + v119);
+  float v296 = (v295 + h_119);
   float v297 = sin(v296);
   float v298 = (v297 * u_wave);
   float v299 = (v298 + v99);
