@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "gl_context.h"
+#include "error_bound.h"
 #include "gl_draw.h"
 #include "hoist.h"
 #include "tape.h"
@@ -152,6 +153,28 @@ TEST(Hoist, LargeTimeKeepsItsDigitsOnTheInterpreter) {
   EXPECT_NE(a, b);
   EXPECT_NEAR(a, std::fabs(std::sin(1e6)) - 1, 1e-6);
   EXPECT_NEAR(b, std::fabs(std::sin(1e6 + 1.0 / 30)) - 1, 1e-6);
+}
+
+// The error bound treats a hoisted node as an input: at t = 1e6 the float
+// interpreter is within a bound of a few ULPs of the double one, and inside it.
+TEST(Hoist, ErrorBoundHoldsAtLargeTime) {
+  Compilation c = compile_ok(kMoving);
+  const Scene& s = *c.scene;
+  Tape tape = make_tape(s.ir, s.distance());
+  Evaluator<float> ef(tape);
+  Evaluator<double> ed(tape);
+  for (double t : {1e6, 1e6 + 1.0 / 30, 1e9}) {
+    ef.set_time(t);
+    ed.set_time(t);
+    for (double y : {-1.5, -0.25, 0.0, 0.75, 2.0}) {
+      double d = ed.eval_one(0.5, y, 0.25);
+      float f = ef.eval_one(0.5f, static_cast<float>(y), 0.25f);
+      ErrorBound b = float_error_bound(s.ir, s.distance(), {}, 0.5, y, 0.25, t);
+      EXPECT_EQ(b.value, d) << t;
+      EXPECT_LE(std::fabs(static_cast<double>(f) - d), b.error) << t << " " << y;
+      EXPECT_LT(b.error, 1e-6) << t << " " << y;
+    }
+  }
 }
 
 // The same frame program computes the time only once per change.
