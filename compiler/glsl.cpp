@@ -46,12 +46,7 @@ class Emitter {
 
   GlslShader run() {
     out_.map_calls = m_.map_calls;
-    std::vector<NodeId> fields;
-    for (size_t i = 0; i < s_.roots.size(); ++i)
-      if (emitted(i)) fields.insert(fields.end(), s_.roots[i].nodes.begin(), s_.roots[i].nodes.begin() + s_.roots[i].size());
-    hoisted_ = hoisted_nodes(s_.ir, fields);
-    is_hoisted_.assign(s_.ir.size(), 0);
-    for (NodeId h : hoisted_) is_hoisted_[h] = 1;
+    hoist();
     header();
     helpers();
     for (size_t i = 0; i < s_.roots.size(); ++i) {
@@ -67,6 +62,18 @@ class Emitter {
   bool read(const Root& r) const { return std::find(m_.roots.begin(), m_.roots.end(), r.name) != m_.roots.end(); }
   // Root i gets a function: the distance, and the field roots the main reads.
   bool emitted(size_t i) const { return i == 0 || (read(s_.roots[i]) && s_.is_field(s_.roots[i])); }
+
+  // The hoisted nodes of the functions this shader holds (hoist.h).
+  void hoist() {
+    std::vector<NodeId> fields;
+    for (size_t i = 0; i < s_.roots.size(); ++i) {
+      const Root& r = s_.roots[i];
+      if (emitted(i)) fields.insert(fields.end(), r.nodes.begin(), r.nodes.begin() + r.size());
+    }
+    hoisted_ = hoisted_nodes(s_.ir, fields);
+    is_hoisted_.assign(s_.ir.size(), 0);
+    for (NodeId h : hoisted_) is_hoisted_[h] = 1;
+  }
 
   void line(const std::string& text, int node = -1) {
     out_.source += text;
@@ -115,7 +122,7 @@ class Emitter {
                .type = "float",
                .source = UniformSource::Hoisted,
                .index = h,
-               .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, computed once per frame in double"});
+               .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, once per frame in double"});
     line("out vec4 " + out_.interface.output + ";");
   }
 

@@ -3,7 +3,7 @@
 uniform vec3 iResolution;
 uniform float iTime;
 uniform float u_wave;  // param wave = 0.1 in [0, 0.3]
-uniform float h_119;  // mul of t and params, computed once per frame in double
+uniform float h_119;  // mul of t and params, once per frame in double
 out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
