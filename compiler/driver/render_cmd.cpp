@@ -389,13 +389,13 @@ class GlDrawer : public FrameDrawer {
   // Emits and checks (shader budget, glslang) the shader of these settings,
   // before any GL work; the exit status, after a message when not kOk.
   int check(const render::RenderSettings& world, size_t budget) {
-    return program(render::relative_settings(world, origin_), budget).rc;
+    return program(render::relative_settings(world, origin_, scene_), budget).rc;
   }
   // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
 
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
-    render::RenderSettings s = render::relative_settings(world, origin_);
+    render::RenderSettings s = render::relative_settings(world, origin_, scene_);
     Program& p = program(s, 0);
     if (p.rc == kOk && !p.drawer) link(p);
     if ((rc = p.rc) != kOk) return std::nullopt;
@@ -456,7 +456,7 @@ class CpuDrawer : public FrameDrawer {
       : scene_(relative), origin_(origin), w_(w), h_(h) {}
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
     render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel};
-    auto img = render::render_cpu(scene_, render::relative_settings(world, origin_), in, o);
+    auto img = render::render_cpu(scene_, render::relative_settings(world, origin_, scene_), in, o);
     rc = kOk;  // nullopt only when cancelled
     return img;
   }
@@ -753,7 +753,7 @@ int cmd_trace(const TraceArgs& a) {
   // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
   Scene relative = render::relative_scene(s, origin);
-  std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin), in, w, h, x, y);
+  std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
   if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;
 }

@@ -92,7 +92,7 @@ inline V3 tap(int i, int taps) {
 }
 
 inline float normal_step(V3 p, float t, const MarchValues& m) {
-  float a = gmax(gmax(std::fabs(p.x), std::fabs(p.y)), std::fabs(p.z));
+  float a = gmax(gmax(std::fabs(p.x), std::fabs(p.y)), std::fabs(p.z)) + m.origin_scale;
   return gmax(m.normal_eps * gmax(t, 1.0f), a * 4.8e-7f);
 }
 

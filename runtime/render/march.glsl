@@ -24,9 +24,10 @@
 //     NaN rule); inside (d < 0 at the eye).
 //  3. Normal. Central differences of map(), 6 taps (or iq's 4-tap
 //     tetrahedron, SDF_NORMAL_TAPS 4), with step e = max(uNormalEps *
-//     max(t, 1), 4.8e-7 * max|p|): it grows with the distance from the camera
-//     and never falls below four ulps of the hit point's largest coordinate,
-//     so a scene far from the origin keeps its normals. A zero gradient gives
+//     max(t, 1), 4.8e-7 * (max|p| + uOriginScale)): it grows with the
+//     distance from the camera and never falls below four ulps of the hit
+//     point's largest world coordinate (p is relative to an origin of that
+//     size, relative.h), so a scene far from the origin keeps its normals. A zero gradient gives
 //     -rd.
 //  4. Bump (SDF_BUMP). The tangential part of the central-difference
 //     gradient of the scene's field root material.bump, step e, is taken
@@ -140,7 +141,7 @@ vec3 sdf_tap(int i) {
 }
 
 float sdf_normal_step(vec3 p, float t) {
-  float m = max(max(abs(p.x), abs(p.y)), abs(p.z));
+  float m = max(max(abs(p.x), abs(p.y)), abs(p.z)) + uOriginScale;
   return max(uNormalEps * max(t, 1.0), m * 4.8e-7);
 }
 

@@ -1,5 +1,6 @@
 #include "relative.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sdf::render {
@@ -76,8 +77,23 @@ Scene relative_scene(const Scene& scene, const Vec3& origin) {
   return out;
 }
 
-RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin) {
+double world_scale(const Scene& scene) {
+  double w = 0;
+  auto coordinate = [&](NodeId n) {
+    Op op = scene.ir.node(n).op;
+    return op == Op::X || op == Op::Y || op == Op::Z;
+  };
+  for (const Node& n : scene.ir.nodes()) {
+    if (n.op != Op::Add && n.op != Op::Sub) continue;
+    if (coordinate(n.a) && scene.ir.is_const(n.b)) w = std::max(w, std::fabs(scene.ir.const_value(n.b)));
+    if (n.op == Op::Add && coordinate(n.b) && scene.ir.is_const(n.a)) w = std::max(w, std::fabs(scene.ir.const_value(n.a)));
+  }
+  return w;
+}
+
+RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin, const Scene& relative) {
   RenderSettings s = settings;
+  s.world_scale = world_scale(relative);
   s.camera.eye = minus(settings.camera.eye, origin);
   s.camera.target = minus(settings.camera.target, origin);
   for (Light& l : s.lights) l.position = minus(l.position, origin);

@@ -35,7 +35,14 @@ Vec3 render_origin(const RenderSettings& first);
 // origin is 0, or when the replay would pass the IR's node limit.
 Scene relative_scene(const Scene& scene, const Vec3& origin);
 
-// The settings' positions minus origin (computed in double).
-RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin);
+// The largest constant the scene adds to a coordinate before reading it:
+// the magnitude of the positions a field still computes with in float
+// (sin(p.x) seen 4e7 away reads x + 4e7), where offsets did not fold away.
+double world_scale(const Scene& scene);
+
+// The settings' positions minus origin (computed in double), with
+// world_scale of the relative scene they are drawn with (the normal's step
+// stays above the ULP of what the field reads).
+RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin, const Scene& relative);
 
 }  // namespace sdf::render

@@ -109,6 +109,10 @@ struct RenderSettings {
   Lighting lighting;
   int aa = 1;  // aa x aa samples per pixel
   View view = View::Shaded;
+  // The largest coordinate offset the scene still adds to the point before
+  // reading it (relative.h, world_scale): where a field reads p + 4e7 in
+  // float, the normal's epsilon must exceed that position's ULP.
+  double world_scale = 0;
   // lights, or the default ones when there are none.
   std::vector<Light> effective_lights() const { return lights.empty() ? default_lights() : lights; }
 };

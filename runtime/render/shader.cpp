@@ -77,6 +77,7 @@ std::vector<UniformDecl> uniforms(const RenderSettings& s) {
       setting("uRelax", "float", "over-relaxation factor"),
       setting("uStepScale", "float", "every step is d * uStepScale"),
       setting("uNormalEps", "float", "central-difference step of the normal at t <= 1"),
+      setting("uOriginScale", "float", "the largest coordinate of the world position positions are relative to"),
       setting("uAoDelta", "float", "AO sample spacing"),
       setting("uAoStrength", "float", "AO = clamp(1 - strength * occlusion, 0, 1)"),
       setting("uShadowStart", "float", "shadow rays start this far out"),
@@ -122,7 +123,9 @@ MarchValues march_values(const RenderSettings& s) {
                 .far = f(s.march.far), .hit_eps = f(s.march.hit_eps), .hit_floor = f(s.march.hit_floor),
                 .min_step = f(s.march.min_step), .relax = f(s.march.relax), .step_scale = f(s.march.step_scale),
                 .normal_eps = f(s.lighting.normal_eps), .ao_delta = f(s.lighting.ao_delta),
-                .ao_strength = f(s.lighting.ao_strength), .shadow_start = f(s.lighting.shadow_start),
+                .ao_strength = f(s.lighting.ao_strength),
+                .origin_scale = f(s.world_scale),
+                .shadow_start = f(s.lighting.shadow_start),
                 .shadow_min_step = f(s.lighting.shadow_min_step), .shadow_max_step = f(s.lighting.shadow_max_step),
                 .sky = to_float(s.background.sky), .horizon = to_float(s.background.horizon),
                 .fog_color = to_float(s.background.fog_color), .fog_density = f(s.background.fog_density),
@@ -210,7 +213,8 @@ std::optional<UniformValue> setting_value(const RenderSettings& s, const Uniform
     if (d.name == name) return v3(*v);
   const std::pair<const char*, float> floats[] = {
       {"uFar", m.far}, {"uHitEps", m.hit_eps}, {"uHitFloor", m.hit_floor}, {"uMinStep", m.min_step},
-      {"uRelax", m.relax}, {"uStepScale", m.step_scale}, {"uNormalEps", m.normal_eps}, {"uAoDelta", m.ao_delta},
+      {"uRelax", m.relax}, {"uStepScale", m.step_scale}, {"uNormalEps", m.normal_eps},
+      {"uOriginScale", m.origin_scale}, {"uAoDelta", m.ao_delta},
       {"uAoStrength", m.ao_strength}, {"uShadowStart", m.shadow_start}, {"uShadowMinStep", m.shadow_min_step},
       {"uShadowMaxStep", m.shadow_max_step}, {"uFogDensity", m.fog_density}, {"uInvGamma", m.inv_gamma},
       {"uMatSpecular", m.mat_specular}, {"uMatRoughness", m.mat_roughness}};

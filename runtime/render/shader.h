@@ -40,6 +40,7 @@ struct MarchValues {
   Vec3f eye{}, right{}, up{}, forward{};  // forward is scaled by the focal length
   float far = 0, hit_eps = 0, hit_floor = 0, min_step = 0, relax = 1, step_scale = 1;
   float normal_eps = 0, ao_delta = 0, ao_strength = 0;
+  float origin_scale = 0;  // settings.world_scale
   float shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;
   Vec3f sky{}, horizon{}, fog_color{};
   float fog_density = 0, inv_gamma = 1;

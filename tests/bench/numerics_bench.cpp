@@ -230,7 +230,7 @@ sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const
                      bool relative) {
   sdf::render::Vec3 o = relative ? sdf::render::render_origin(st) : sdf::render::Vec3{0, 0, 0};
   sdf::Scene s = sdf::render::relative_scene(world, o);
-  sdf::render::RenderSettings rs = sdf::render::relative_settings(st, o);
+  sdf::render::RenderSettings rs = sdf::render::relative_settings(st, o, s);
   sdf::FrameInputs in{.time = 0};
   in.setting = [&rs](const sdf::UniformDecl& d) { return sdf::render::setting_value(rs, d); };
   if (!ctx) return *sdf::render::render_cpu(s, rs, in, {.width = kFarW, .height = kFarH});

@@ -33,6 +33,7 @@ uniform float uMinStep;  // the smallest step
 uniform float uRelax;  // over-relaxation factor
 uniform float uStepScale;  // every step is d * uStepScale
 uniform float uNormalEps;  // central-difference step of the normal at t <= 1
+uniform float uOriginScale;  // the largest coordinate of the world position positions are relative to
 uniform float uAoDelta;  // AO sample spacing
 uniform float uAoStrength;  // AO = clamp(1 - strength * occlusion, 0, 1)
 uniform float uShadowStart;  // shadow rays start this far out
@@ -78,9 +79,10 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     NaN rule); inside (d < 0 at the eye).
 //  3. Normal. Central differences of map(), 6 taps (or iq's 4-tap
 //     tetrahedron, SDF_NORMAL_TAPS 4), with step e = max(uNormalEps *
-//     max(t, 1), 4.8e-7 * max|p|): it grows with the distance from the camera
-//     and never falls below four ulps of the hit point's largest coordinate,
-//     so a scene far from the origin keeps its normals. A zero gradient gives
+//     max(t, 1), 4.8e-7 * (max|p| + uOriginScale)): it grows with the
+//     distance from the camera and never falls below four ulps of the hit
+//     point's largest world coordinate (p is relative to an origin of that
+//     size, relative.h), so a scene far from the origin keeps its normals. A zero gradient gives
 //     -rd.
 //  4. Bump (SDF_BUMP). The tangential part of the central-difference
 //     gradient of the scene's field root material.bump, step e, is taken
@@ -194,7 +196,7 @@ vec3 sdf_tap(int i) {
 }
 
 float sdf_normal_step(vec3 p, float t) {
-  float m = max(max(abs(p.x), abs(p.y)), abs(p.z));
+  float m = max(max(abs(p.x), abs(p.y)), abs(p.z)) + uOriginScale;
   return max(uNormalEps * max(t, 1.0), m * 4.8e-7);
 }
 

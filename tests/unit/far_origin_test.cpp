@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "interp.h"
+#include "cpu_steps.h"
 #include "relative.h"
 #include "render_test_util.h"
 #include "tape.h"
@@ -183,6 +184,77 @@ TEST(FarOrigin, RaysParallelToAPlane) {
 
 TEST(FarOrigin, RaysThatNeverHit) {
   sound_march("scene = translate(sphere(1), vec3(0, 0, 10))\n", {.eye = {0, 0, 0}, .target = {0, 0, -1}}, "never hit");
+}
+
+}  // namespace
+}  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// Parts of a field that read the point non-affinely (sin(p.x), noise(p))
+// still see p + origin in float: the normal's step must stay above the ULP
+// of the world position, not of the small relative one.
+TEST(FarOrigin, TheNormalStepCountsWhatTheFieldStillReads) {
+  render::RenderSettings s;
+  s.camera.eye = {1e5 + 3, 1, 0};
+  s.camera.target = {1e5, 0, 0};
+  render::Vec3 o = render::render_origin(s);
+  // sin(p.x) reads x + 1e5 in float; a repeat and a translation fold away
+  Compilation wavy = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(p.x)\n");
+  Compilation cols = compile_ok("scene = repeat(translate(sphere(0.4), vec3(0.3, 0, 0)), vec3(2, 0, 0))\n");
+  Scene wr = render::relative_scene(*wavy.scene, o), cr = render::relative_scene(*cols.scene, o);
+  EXPECT_EQ(render::world_scale(wr), o[0]);
+  EXPECT_LT(render::world_scale(cr), 2.0);
+  render::MarchValues m = render::march_values(render::relative_settings(s, o, wr));
+  float e = render::steps::normal_step({0.5f, 0.0f, 0.0f}, 1.0f, m);
+  EXPECT_GE(e, 4.8e-7f * 1e5f);  // four ULPs of 1e5, where sin(p.x) is evaluated
+  m = render::march_values(render::relative_settings(s, o, cr));
+  EXPECT_LT(render::steps::normal_step({0.5f, 0.0f, 0.0f}, 1.0f, m), 1e-3f);  // the columns keep a fine step
+}
+
+}  // namespace
+}  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// The share of pixels whose colour jumps by more than 40/255 in a channel
+// from the pixel at their left: speckle, on a smooth surface.
+double speckle(const Image& img) {
+  size_t jumps = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 1; x < img.width; ++x) {
+      size_t i = 4 * (static_cast<size_t>(y) * static_cast<size_t>(img.width) + static_cast<size_t>(x));
+      int d = 0;
+      for (size_t c = 0; c < 3; ++c) d = std::max(d, std::abs(int(img.rgba[i + c]) - int(img.rgba[i + c - 4])));
+      jumps += d > 40;
+    }
+  return double(jumps) / double(img.width * img.height);
+}
+
+// A wavy floor seen 1e5 away: sin(3 x) still reads x + 1e5 in float, whose
+// ULP (0.008) is above the normal's usual step: without counting it the
+// normals speckle.
+TEST(FarOrigin, NonAffineFieldsKeepSmoothNormals) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(3 * p.x)\n");
+  render::RenderSettings s;
+  s.camera = {.eye = {1e5 + 3, 1, 0}, .target = {1e5, 0, 0}, .up = {0, 1, 0}, .fov = 60};
+  s.camera_given = true;
+  s.view = render::View::Normals;
+  for (bool gpu : {true, false}) {
+    Image with = gpu ? gpu_image(*c.scene, s, kW, kH) : cpu_image(*c.scene, s, kW, kH);
+    render::Vec3 o = render::render_origin(s);
+    Scene rel = render::relative_scene(*c.scene, o);
+    render::RenderSettings rs = render::relative_settings(s, o, rel);
+    rs.world_scale = 0;  // the step of a field that reads only relative positions
+    Image without = gpu ? gpu_image(rel, rs, kW, kH, false) : cpu_image(rel, rs, kW, kH, nullptr, false);
+    std::printf("[ far ] wavy floor at 1e5 on %s: %.2f%% speckled normals, %.2f%% without the world scale\n",
+                gpu ? "GL" : "CPU", 100 * speckle(with), 100 * speckle(without));
+    EXPECT_LE(speckle(with), 0.002);
+    EXPECT_GE(speckle(without), 0.01);
+  }
 }
 
 }  // namespace

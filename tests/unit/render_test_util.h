@@ -43,7 +43,9 @@ struct Drawn {
 inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bool relative) {
   if (!relative) return {s, settings};
   render::Vec3 o = render::render_origin(settings);
-  return {render::relative_scene(s, o), render::relative_settings(settings, o)};
+  Scene rel = render::relative_scene(s, o);
+  render::RenderSettings rs = render::relative_settings(settings, o, rel);
+  return {std::move(rel), rs};
 }
 
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
