@@ -71,8 +71,9 @@ template <class T> inline T length(T a, T b, T c) {
   constexpr T hi = std::numeric_limits<T>::max();
   T s = a * a + b * b + c * c;
   if (s >= lo && s <= hi) return std::sqrt(s);
+  if (s != s) return std::numeric_limits<T>::quiet_NaN();  // a NaN operand: one NaN, whatever its bits
   T m = max(max(std::fabs(a), std::fabs(b)), std::fabs(c));
-  if (!(m > T(0))) return s;  // all 0 (or flushed denormals), or a NaN among them
+  if (!(m > T(0))) return s;  // all 0 (or flushed denormals)
   if (m > hi) return m;                        // infinite
   T x = a / m, y = b / m, z = c / m;
   return m * std::sqrt(x * x + y * y + z * z);

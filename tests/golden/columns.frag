@@ -14,6 +14,7 @@ float sdf_step(float e, float x) {
 float sdf_length(float a, float b, float c) {
   float s = a * a + b * b + c * c;
   if (s >= 7.88860905e-31 && s <= 3.40282347e38) return sqrt(s);
+  if ((floatBitsToUint(s) & 0x7fffffffu) > 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
   float m = max(max(abs(a), abs(b)), abs(c));
   if (!(m > 0.0)) return s;
   if (m > 3.40282347e38) return m;

@@ -46,7 +46,8 @@ T reference(const std::string& op, T a, T b, T c = 0) {
     T n = std::floor(a / b + T(0.5));
     return b == 0 || n == 0 ? a : a - b * n;
   }
-  if (op == "length") {  // hypot, an infinity winning over a NaN as in C
+  if (op == "length") {  // hypot, but NaN when an operand is (C's hypot lets an infinity win)
+    if (std::isnan(a) || std::isnan(b) || std::isnan(c)) return T(NAN);
     if (std::isinf(a) || std::isinf(b) || std::isinf(c)) return T(INFINITY);
     return static_cast<T>(std::hypot(std::hypot(double(a), double(b)), double(c)));
   }
