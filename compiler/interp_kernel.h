@@ -14,9 +14,7 @@
 #ifndef SDFC_KERNEL_NS
 #error "define SDFC_KERNEL_NS before including interp_kernel.h"
 #endif
-#include <cmath>
 #include <cstddef>
-#include <limits>
 
 #include "interp.h"
 #include "tape.h"
@@ -26,33 +24,6 @@
 #endif
 
 namespace sdf::SDFC_KERNEL_NS {
-
-// cpu::length over a batch, the same bits: its plain formula for every lane
-// (a loop the compiler vectorises), and the whole formula lane by lane only
-// when some lane's sum of squares is outside the plain formula's range and
-// its operands are not all 0 (a box's outside part is 0 at every point
-// inside it; cpu::length gives sqrt(0) there too). out may be one of the
-// operands: it is written last.
-template <class T>
-SDFC_KERNEL_ATTR inline void length_batch(const T* pa, const T* pb, const T* pc, T* out, size_t n) {
-  constexpr T lo = std::numeric_limits<T>::min() * T(67108864.0), hi = std::numeric_limits<T>::max();
-  T plain[Evaluator<T>::kBatch];
-  unsigned other = 0;  // an integer or-reduction, without branches, so the loop vectorises
-  for (size_t i = 0; i < n; ++i) {
-    T a = pa[i], b = pb[i], c = pc[i];
-    T s = a * a + b * b + c * c;
-    unsigned in_range = unsigned(s >= lo) & unsigned(s <= hi);
-    unsigned zero = unsigned(a == T(0)) & unsigned(b == T(0)) & unsigned(c == T(0));
-    other |= (in_range | zero) ^ 1u;
-    plain[i] = std::sqrt(s);
-  }
-  if (!other) {
-    for (size_t i = 0; i < n; ++i) out[i] = plain[i];
-    return;
-  }
-  for (size_t i = 0; i < n; ++i) plain[i] = cpu::length(pa[i], pb[i], pc[i]);
-  for (size_t i = 0; i < n; ++i) out[i] = plain[i];
-}
 
 // Runs the tape's code over n <= kBatch points; register r occupies
 // regs[r * kBatch, r * kBatch + n).
@@ -70,10 +41,6 @@ SDFC_KERNEL_ATTR void run_code(const Instr* code, size_t count, T* regs, size_t 
 #define LEAF(name, str) case Op::name: break;
 #define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
   case Op::name:                                 \
-    if (Op::name == Op::Length) {                \
-      length_batch(pa, pb, pc, out, n);          \
-      break;                                     \
-    }                                            \
     for (size_t i = 0; i < n; ++i) {             \
       T a = pa[i], b = pb[i], c = pc[i];         \
       (void)b;                                   \

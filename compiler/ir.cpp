@@ -75,10 +75,13 @@ static Interval as_float(double lo, double hi) {
   return {std::min(lo, f(lo)), std::max(hi, f(hi)), false};
 }
 
+void Ir::set_point_range(double reach) { point_range_ = {-reach, reach, false}; }
+
 Interval Ir::leaf_range(const Node& n) const {
   switch (n.op) {
     case Op::Const: return std::isnan(n.value) ? Interval::point(n.value) : as_float(n.value, n.value);
-    case Op::X: case Op::Y: case Op::Z: case Op::Time: return Interval::all();
+    case Op::X: case Op::Y: case Op::Z: return point_range_;
+    case Op::Time: return Interval::all();
     case Op::Param: {
       auto i = static_cast<size_t>(n.value);
       return i < param_range_.size() ? as_float(param_range_[i].lo, param_range_[i].hi) : Interval::all();
@@ -213,6 +216,16 @@ bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
   }
 }
 
+// The plain formula of a length cannot overflow float when every operand
+// stays within 2^60 (three squares below 2^122).
+bool Ir::plain_length(NodeId a, NodeId b, NodeId c) const {
+  for (NodeId n : {a, b, c}) {
+    const Interval& r = range_[n];
+    if (!(std::max(std::fabs(r.lo), std::fabs(r.hi)) <= 0x1p60)) return false;
+  }
+  return true;
+}
+
 NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   const OpInfo& info = op_info(op);
   if (info.arity < 2) b = 0;
@@ -223,6 +236,10 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   auto before = [&](NodeId x, NodeId y) { return shape_[x] < shape_[y] || (shape_[x] == shape_[y] && x < y); };
   if (info.commutative && (is_const(a) || (!is_const(b) && before(b, a)))) std::swap(a, b);
   if (op == Op::Abs && nodes_[a].op == Op::Neg) a = nodes_[a].a;
+  if (op == Op::Length && plain_length(a, b, c)) {  // (a*a + b*b) + c*c, the order of the length op
+    NodeId s = make(Op::Add, make(Op::Add, make(Op::Mul, a, a), make(Op::Mul, b, b)), make(Op::Mul, c, c));
+    return make(Op::Sqrt, s);
+  }
   NodeId out;
   if (identity(op, a, b, out) || absorbs(op, a, b, out) || reassociates(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});
@@ -234,6 +251,7 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
   std::vector<NodeId> remap(nodes_.size(), kNoNode);
   Ir out(limits_);
   out.param_range_ = param_range_;
+  out.point_range_ = point_range_;
   std::vector<std::pair<NodeId, int>> stack;
   for (NodeId root : roots) {
     if (remap[root] != kNoNode) continue;

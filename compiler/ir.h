@@ -52,6 +52,12 @@ class Ir {
   // The range of param `index` (its declared bounds); set it before making
   // the param's node. Unset params range over all values.
   void set_param_range(uint32_t index, double lo, double hi);
+  // The range of each coordinate x, y, z: every value unless set (a
+  // renderer that evaluates only within a reach of its origin sets it before
+  // making the leaves). Lengths whose operands stay within 2^60 are then the
+  // plain sqrt(a*a + b*b + c*c) (it cannot overflow there, and gives the
+  // length op's bits wherever it does not underflow).
+  void set_point_range(double reach);
 
   const Node& node(NodeId id) const { return nodes_[id]; }
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -92,6 +98,7 @@ class Ir {
   bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
   bool absorbs(Op op, NodeId a, NodeId b, NodeId& out);
   bool reassociates(Op op, NodeId a, NodeId b, NodeId& out);
+  bool plain_length(NodeId a, NodeId b, NodeId c) const;
   Interval leaf_range(const Node& n) const;
 
   IrLimits limits_;
@@ -100,6 +107,7 @@ class Ir {
   std::vector<Interval> range_;
   std::vector<uint8_t> varies_;
   std::vector<Interval> param_range_;
+  Interval point_range_ = Interval::all();
   std::unordered_map<Key, NodeId, KeyHash> index_;
   bool overflowed_ = false;
 };

@@ -2,6 +2,7 @@
 // semantics of every operation, shared by the interpreter and the constant
 // folder so that folding, evaluation and tests use one definition of each op.
 #pragma once
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -62,21 +63,35 @@ template <class T> inline T pow(T a, T b) { return a < T(0) ? std::numeric_limit
 template <class T> inline T atan2(T y, T x) { return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x); }
 template <class T> inline T step(T edge, T x) { return x < edge ? T(0) : T(1); }
 
-// The Euclidean length of (a, b, c) (ops.def): the plain formula where its
-// sum of squares is a normal number at least 2^26 above the smallest (so a
-// flushed square changes it by under half an ULP) and not infinite; else
-// the operands scaled by the largest, as hypot does. NaN if any is NaN.
+// Powers of two around |m|: down = 2^-e and up = 2^e with 2^e <= m < 2^(e+1)
+// (a NaN, infinite, zero or denormal m is clamped to an exponent whose
+// powers are both normal). Made from the exponent bits: exact, no branch.
+inline void exponent_scales(float m, float& down, float& up) {
+  uint32_t e = (std::bit_cast<uint32_t>(m) >> 23) & 0xffu;
+  e = e < 1u ? 1u : e > 253u ? 253u : e;
+  down = std::bit_cast<float>((254u - e) << 23);
+  up = std::bit_cast<float>(e << 23);
+}
+inline void exponent_scales(double m, double& down, double& up) {
+  uint64_t e = (std::bit_cast<uint64_t>(m) >> 52) & 0x7ffu;
+  e = e < 1u ? 1u : e > 2045u ? 2045u : e;
+  down = std::bit_cast<double>((2046u - e) << 52);
+  up = std::bit_cast<double>(e << 52);
+}
+
+// The Euclidean length of (a, b, c) (ops.def): the operands scaled by a
+// power of two that brings the largest to [1, 2), squared and summed, the
+// root scaled back. Scaling by a power of two is exact, so wherever the plain
+// sqrt(a*a + b*b + c*c) neither overflows nor underflows this gives its very
+// bits; elsewhere it is still right to a few ULP, as hypot is. No branch, so
+// it vectorises; a NaN operand gives the one quiet NaN.
 template <class T> inline T length(T a, T b, T c) {
-  constexpr T lo = std::numeric_limits<T>::min() * T(67108864.0);
-  constexpr T hi = std::numeric_limits<T>::max();
-  T s = a * a + b * b + c * c;
-  if (s >= lo && s <= hi) return std::sqrt(s);
-  if (s != s) return std::numeric_limits<T>::quiet_NaN();  // a NaN operand: one NaN, whatever its bits
   T m = max(max(std::fabs(a), std::fabs(b)), std::fabs(c));
-  if (!(m > T(0))) return s;  // all 0 (or flushed denormals)
-  if (m > hi) return m;                        // infinite
-  T x = a / m, y = b / m, z = c / m;
-  return m * std::sqrt(x * x + y * y + z * z);
+  T down, up;
+  exponent_scales(m, down, up);
+  T x = a * down, y = b * down, z = c * down;
+  T r = std::sqrt(x * x + y * y + z * z) * up;
+  return r == r ? r : std::numeric_limits<T>::quiet_NaN();
 }
 // The copy of p nearest the origin under repetition with period c: p itself
 // in the origin's copy (n = 0) and where c = 0, so no period loses it.

@@ -14,8 +14,9 @@ struct Replay {
   std::vector<NodeId> id;
 };
 
-Replay replay(const Scene& scene, const Vec3& o) {
+Replay replay(const Scene& scene, const Vec3& o, double reach) {
   Replay r{Ir(scene.ir.limits()), std::vector<NodeId>(scene.ir.size(), 0)};
+  if (reach < 0x1p60) r.ir.set_point_range(reach);
   for (size_t i = 0; i < scene.params.size(); ++i)
     r.ir.set_param_range(static_cast<uint32_t>(i), scene.params[i].lo, scene.params[i].hi);
   auto shifted = [&](Op leaf, double offset) { return r.ir.make(Op::Add, r.ir.input(leaf), r.ir.constant(offset)); };
@@ -52,9 +53,18 @@ Vec3 render_origin(const RenderSettings& first) {
   return o;
 }
 
-Scene relative_scene(const Scene& scene, const Vec3& origin) {
-  if (origin == Vec3{0, 0, 0}) return scene;
-  Replay r = replay(scene, origin);
+double render_reach(const RenderSettings& world, const Vec3& origin) {
+  auto dist = [&](const Vec3& p) { return std::hypot(std::hypot(p[0] - origin[0], p[1] - origin[1]), p[2] - origin[2]); };
+  double lights = 0;
+  for (const Light& l : world.lights)
+    if (l.kind == Light::Kind::Point) lights = std::max(lights, dist(l.position));
+  double r = 4 * (dist(world.camera.eye) + 2 * world.march.far + lights + 16);
+  return std::isfinite(r) ? r : INFINITY;
+}
+
+Scene relative_scene(const Scene& scene, const Vec3& origin, double reach) {
+  if (origin == Vec3{0, 0, 0} && !(reach < 0x1p60)) return scene;
+  Replay r = replay(scene, origin, reach);
   if (r.ir.overflowed()) return scene;
   // Compacted from the roots, as the checker does: what the replay left
   // unreached goes, and the numbering is canonical again.

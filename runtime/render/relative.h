@@ -17,6 +17,8 @@
 // plane and every distance along a ray are unchanged, so the image is the
 // same wherever the field is representable near the eye.
 #pragma once
+#include <cmath>
+
 #include "scene.h"
 #include "settings.h"
 
@@ -31,9 +33,18 @@ namespace sdf::render {
 inline constexpr double kOriginGrid = 64;
 Vec3 render_origin(const RenderSettings& first);
 
-// The scene with the point read as p + origin. The scene itself when the
-// origin is 0, or when the replay would pass the IR's node limit.
-Scene relative_scene(const Scene& scene, const Vec3& origin);
+// How far from the origin a render with these (world) settings evaluates
+// the field, with slack: four times the eye's distance from the origin plus
+// twice the far plane plus the farthest point light. A camera that an
+// animation moves farther than this from its first frame's origin gets
+// float's precision at 1e17 anyway.
+double render_reach(const RenderSettings& world, const Vec3& origin);
+
+// The scene with the point read as p + origin, each coordinate ranging over
+// [-reach, reach] (Ir::set_point_range: lengths within 2^60 are the plain
+// formula). The scene itself when the origin is 0 and reach infinite, or
+// when the replay would pass the IR's node limit.
+Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFINITY);
 
 // The largest constant the scene adds to a coordinate before reading it:
 // the magnitude of the positions a field still computes with in float

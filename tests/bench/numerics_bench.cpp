@@ -229,7 +229,7 @@ sdf::render::RenderSettings far_settings(double x, sdf::render::View view) {
 sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const sdf::render::RenderSettings& st,
                      bool relative) {
   sdf::render::Vec3 o = relative ? sdf::render::render_origin(st) : sdf::render::Vec3{0, 0, 0};
-  sdf::Scene s = sdf::render::relative_scene(world, o);
+  sdf::Scene s = relative ? sdf::render::relative_scene(world, o, sdf::render::render_reach(st, o)) : world;
   sdf::render::RenderSettings rs = sdf::render::relative_settings(st, o, s);
   sdf::FrameInputs in{.time = 0};
   in.setting = [&rs](const sdf::UniformDecl& d) { return sdf::render::setting_value(rs, d); };

@@ -30,6 +30,7 @@
 #include "gl_draw.h"
 #include "host_uniforms.h"
 #include "cpu.h"
+#include "relative.h"
 #include "shader.h"
 
 namespace {
@@ -50,8 +51,12 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
     std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
     std::exit(1);
   }
-  const sdf::Scene& s = *c.scene;
-  sdf::render::RenderSettings shaded, stats;
+  // As `sdfc render` draws it: about the render's origin, within its reach
+  // (runtime/render/relative.h).
+  sdf::render::RenderSettings world;
+  sdf::render::Vec3 o = sdf::render::render_origin(world);
+  const sdf::Scene s = sdf::render::relative_scene(*c.scene, o, sdf::render::render_reach(world, o));
+  sdf::render::RenderSettings shaded = sdf::render::relative_settings(world, o, s), stats = shaded;
   stats.view = sdf::render::View::Stats;
   auto frame = [&](const sdf::render::RenderSettings& st) {
     sdf::FrameInputs in{.setting = [st](const sdf::UniformDecl& d) { return sdf::render::setting_value(st, d); }};

@@ -12,14 +12,11 @@ float sdf_step(float e, float x) {
 }
 
 float sdf_length(float a, float b, float c) {
-  float s = a * a + b * b + c * c;
-  if (s >= 7.88860905e-31 && s <= 3.40282347e38) return sqrt(s);
-  if ((floatBitsToUint(s) & 0x7fffffffu) > 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
   float m = max(max(abs(a), abs(b)), abs(c));
-  if (!(m > 0.0)) return s;
-  if (m > 3.40282347e38) return m;
-  float x = a / m, y = b / m, z = c / m;
-  return m * sqrt(x * x + y * y + z * z);
+  uint e = clamp((floatBitsToUint(m) >> 23) & 0xffu, 1u, 253u);
+  float down = uintBitsToFloat((254u - e) << 23), up = uintBitsToFloat(e << 23);
+  float x = a * down, y = b * down, z = c * down;
+  return sqrt(x * x + y * y + z * z) * up;
 }
 
 float map(vec3 p) {

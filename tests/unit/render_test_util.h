@@ -43,7 +43,7 @@ struct Drawn {
 inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bool relative) {
   if (!relative) return {s, settings};
   render::Vec3 o = render::render_origin(settings);
-  Scene rel = render::relative_scene(s, o);
+  Scene rel = render::relative_scene(s, o, render::render_reach(settings, o));
   render::RenderSettings rs = render::relative_settings(settings, o, rel);
   return {std::move(rel), rs};
 }

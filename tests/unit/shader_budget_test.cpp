@@ -11,6 +11,7 @@
 
 #include "glsl.h"
 #include "shader_budget.h"
+#include "relative.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -28,6 +29,14 @@ enum class Main { Render, Probe };
 ShaderSize size_of(const std::string& text, Main which = Main::Render) {
   Compilation c = compile_ok(text);
   return measure_shader(*c.scene, which == Main::Render ? render_shader(*c.scene) : probe_shader(*c.scene));
+}
+
+// The render shader as `sdfc render` measures it: of the scene as drawn,
+// within a render's reach (relative.h; lengths there are plain sqrt chains).
+ShaderSize drawn_size_of(const std::string& text) {
+  Compilation c = compile_ok(text);
+  Scene drawn = render::relative_scene(*c.scene, {0, 0, 0}, 1e6);
+  return measure_shader(drawn, render_shader(drawn));
 }
 
 std::filesystem::path temp_path(const std::string& name) {
@@ -134,7 +143,7 @@ TEST(ShaderBudget, MessagesNameTheSizeTheEstimateAndTheBudget) {
 // name the context) and write nothing; a raised budget lets the scene through.
 TEST(ShaderBudget, GpuRenderAndProbeRefuseAShaderOverTheBudgetBeforeAnyGlWork) {
   std::string scene = temp_scene("three.sdf", spheres(3));
-  size_t lines = size_of(spheres(3)).inlined_lines, budget = lines - 1;
+  size_t lines = drawn_size_of(spheres(3)).inlined_lines, budget = lines - 1;
   std::filesystem::path png = temp_path("three.png");
   std::filesystem::remove(png);
   std::string out, err, flag = " --shader-budget " + std::to_string(budget);
