@@ -53,7 +53,7 @@ const std::vector<Case>& cases() {
   return c;
 }
 
-class Extreme : public testing::TestWithParam<Case> {};
+class GpuExtreme : public testing::TestWithParam<Case> {};
 
 std::vector<float> probe(const Scene& s, const std::vector<float>& xyz, double time) {
   std::string log;
@@ -64,7 +64,7 @@ std::vector<float> probe(const Scene& s, const std::vector<float>& xyz, double t
   return d ? *d : std::vector<float>();
 }
 
-TEST_P(Extreme, FiniteAndRightOnEveryBackend) {
+TEST_P(GpuExtreme, FiniteAndRightOnEveryBackend) {
   const Case& k = GetParam();
   Compilation c = compile_ok(k.text);
   ASSERT_TRUE(c.scene);
@@ -95,7 +95,7 @@ TEST_P(Extreme, FiniteAndRightOnEveryBackend) {
 // The whole render at the scene's framing (or the default camera), on GL
 // and on the CPU: no pixel is NaN or infinite, and every ray ends within the
 // step budget.
-TEST_P(Extreme, RendersWithNoNonFinitePixel) {
+TEST_P(GpuExtreme, RendersWithNoNonFinitePixel) {
   const Case& k = GetParam();
   REQUIRE_RENDER_GL();
   Compilation c = compile_ok(k.text);
@@ -110,12 +110,12 @@ TEST_P(Extreme, RendersWithNoNonFinitePixel) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Numerics, Extreme, testing::ValuesIn(cases()), [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Numerics, GpuExtreme, testing::ValuesIn(cases()), [](const auto& p) { return std::string(p.param.name); });
 
 // Cameras at the extremes: inside a solid (at a sphere's exact centre, where
 // the normal's central difference is 0), on a plane looking along it, and
 // looking away from everything.
-TEST(ExtremeCameras, InsideOnAPlaneAndAtNothing) {
+TEST(GpuExtremeCameras, InsideOnAPlaneAndAtNothing) {
   REQUIRE_RENDER_GL();
   struct Cam {
     const char* text;
@@ -150,7 +150,7 @@ TEST(ExtremeCameras, InsideOnAPlaneAndAtNothing) {
 // Defects of the issue that are about the tools: none of glsl, render and
 // probe exits 70 on a scene check accepts; what is certainly beyond float
 // is refused by check itself, with its location.
-TEST(ExtremeCli, NoBackendFailureOnWhatCheckAccepts) {
+TEST(GpuExtremeCli, NoBackendFailureOnWhatCheckAccepts) {
   std::string dir = testing::TempDir();
   write_file(dir + "/inf.sdf", "scene = min(sphere(1), 1e30 * 1e30)\n");
   std::string out, err;

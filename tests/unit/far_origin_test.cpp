@@ -77,7 +77,7 @@ TEST(FarOrigin, CpuRenderMatchesTheOriginRender) { far_matches_origin(on_cpu, "C
 // Not only repeats: a shape placed 4e7 away and seen from 6 units renders
 // as the same shape at the origin (its translation meets the origin in
 // double), on both backends.
-TEST(FarOrigin, AShapePlacedFarAwayRendersAsAtTheOrigin) {
+TEST(FarOrigin, GpuAndCpuAShapePlacedFarAwayRendersAsAtTheOrigin) {
   const char* floor = "plane(vec3(0, 1, 0), 1)";
   Compilation here = compile_ok(std::string("scene = union(sphere(1), ") + floor + ")\n");
   Compilation there = compile_ok(std::string("scene = union(translate(sphere(1), vec3(40000000, 0, 0)), ") + floor + ")\n");
@@ -174,15 +174,15 @@ void sound_march(const std::string& text, render::Camera camera, const char* wha
   }
 }
 
-TEST(FarOrigin, CameraInsideASolid) {
+TEST(FarOrigin, GpuAndCpuCameraInsideASolid) {
   sound_march("scene = repeat(sphere(3), vec3(8, 0, 0))\n", {.eye = {0.5, 0.2, 1}, .target = {0, 0, -1}}, "inside a sphere");
 }
 
-TEST(FarOrigin, RaysParallelToAPlane) {
+TEST(FarOrigin, GpuAndCpuRaysParallelToAPlane) {
   sound_march("scene = plane(vec3(0, 1, 0), 0)\n", {.eye = {0, 0.5, 0}, .target = {0, 0.5, -1}}, "parallel to a plane");
 }
 
-TEST(FarOrigin, RaysThatNeverHit) {
+TEST(FarOrigin, GpuAndCpuRaysThatNeverHit) {
   sound_march("scene = translate(sphere(1), vec3(0, 0, 10))\n", {.eye = {0, 0, 0}, .target = {0, 0, -1}}, "never hit");
 }
 
@@ -236,7 +236,7 @@ double speckle(const Image& img) {
 // A wavy floor seen 1e5 away: sin(3 x) still reads x + 1e5 in float, whose
 // ULP (0.008) is above the normal's usual step: without counting it the
 // normals speckle.
-TEST(FarOrigin, NonAffineFieldsKeepSmoothNormals) {
+TEST(FarOrigin, GpuAndCpuNonAffineFieldsKeepSmoothNormals) {
   REQUIRE_RENDER_GL();
   Compilation c = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(3 * p.x)\n");
   render::RenderSettings s;
