@@ -28,16 +28,9 @@ std::vector<NodeId> hoisted_nodes(const Ir& ir, const std::vector<NodeId>& resul
 
 std::vector<char> per_point_nodes(const Ir& ir, const std::vector<NodeId>& results,
                                   const std::vector<NodeId>& hoisted) {
-  std::vector<char> stop(ir.size(), 0), live(ir.size(), 0);
+  std::vector<char> stop(ir.size(), 0);
   for (NodeId h : hoisted) stop[h] = 1;
-  for (NodeId r : results) live[r] = 1;
-  for (size_t i = ir.size(); i-- > 0;) {
-    if (!live[i] || stop[i]) continue;
-    const Node& n = ir.node(static_cast<NodeId>(i));
-    const NodeId ops[3] = {n.a, n.b, n.c};
-    for (int k = 0; k < op_info(n.op).arity; ++k) live[ops[k]] = 1;
-  }
-  return live;
+  return ir.reached(results, &stop);
 }
 
 }  // namespace sdf

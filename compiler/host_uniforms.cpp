@@ -5,26 +5,40 @@
 
 namespace sdf {
 
-// Every per-frame root in one tape, evaluated once (they do not read p).
-std::vector<std::vector<double>> frame_root_values(const Scene& scene, const FrameInputs& frame) {
-  std::vector<std::vector<double>> out(scene.roots.size());
-  std::vector<NodeId> nodes;
+// Nodes that do not read p, in one tape evaluated once in double at this
+// frame's time and params: one value per node, in order.
+static std::vector<double> frame_values(const Scene& scene, const std::vector<NodeId>& nodes, const FrameInputs& frame) {
+  std::vector<double> values(nodes.size(), 0.0);
+  if (nodes.empty()) return values;
   std::vector<double*> outs;
-  for (size_t i = 1; i < scene.roots.size(); ++i) {
-    const Root& r = scene.roots[i];
-    if (scene.is_field(r)) continue;
-    out[i].assign(static_cast<size_t>(r.size()), 0.0);
-    for (int k = 0; k < r.size(); ++k) nodes.push_back(r.nodes[static_cast<size_t>(k)]);
-  }
-  for (std::vector<double>& v : out)
-    for (double& c : v) outs.push_back(&c);
-  if (nodes.empty()) return out;
+  for (double& v : values) outs.push_back(&v);
   Tape tape = make_tape(scene.ir, nodes);
   Evaluator<double> ev(tape);
   ev.set_time(frame.time);
   for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
   double zero = 0;
   ev.eval_all(&zero, &zero, &zero, 1, outs.data());
+  return values;
+}
+
+// Every per-frame root in one tape, evaluated once (they do not read p).
+std::vector<std::vector<double>> frame_root_values(const Scene& scene, const FrameInputs& frame) {
+  std::vector<std::vector<double>> out(scene.roots.size());
+  std::vector<NodeId> nodes;
+  std::vector<size_t> frame_roots;
+  for (size_t i = 1; i < scene.roots.size(); ++i) {
+    const Root& r = scene.roots[i];
+    if (scene.is_field(r)) continue;
+    frame_roots.push_back(i);
+    for (int k = 0; k < r.size(); ++k) nodes.push_back(r.nodes[static_cast<size_t>(k)]);
+  }
+  std::vector<double> values = frame_values(scene, nodes, frame);
+  auto next = values.begin();
+  for (size_t i : frame_roots) {
+    auto n = static_cast<std::ptrdiff_t>(scene.roots[i].size());
+    out[i].assign(next, next + n);
+    next += n;
+  }
   return out;
 }
 
@@ -34,17 +48,7 @@ static std::vector<std::pair<uint32_t, double>> hoisted_values(const ShaderInter
   std::vector<NodeId> nodes;
   for (const UniformDecl& u : iface.uniforms)
     if (u.source == UniformSource::Hoisted && u.index < scene.ir.size()) nodes.push_back(u.index);
-  std::vector<double> values(nodes.size(), 0.0);
-  std::vector<double*> outs;
-  for (double& v : values) outs.push_back(&v);
-  if (!nodes.empty()) {
-    Tape tape = make_tape(scene.ir, nodes);
-    Evaluator<double> ev(tape);
-    ev.set_time(frame.time);
-    for (size_t p = 0; p < frame.params.size(); ++p) ev.set_param(p, frame.params[p]);
-    double zero = 0;
-    ev.eval_all(&zero, &zero, &zero, 1, outs.data());
-  }
+  std::vector<double> values = frame_values(scene, nodes, frame);
   std::vector<std::pair<uint32_t, double>> out;
   for (size_t k = 0; k < nodes.size(); ++k) out.push_back({nodes[k], values[k]});
   return out;

@@ -280,11 +280,11 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
   return out;
 }
 
-std::vector<char> Ir::reached(const std::vector<NodeId>& roots) const {
+std::vector<char> Ir::reached(const std::vector<NodeId>& roots, const std::vector<char>* stop) const {
   std::vector<char> live(nodes_.size(), 0);
   for (NodeId r : roots) live[r] = 1;
   for (size_t i = nodes_.size(); i-- > 0;) {
-    if (!live[i]) continue;
+    if (!live[i] || (stop && (*stop)[i])) continue;
     const Node& n = nodes_[i];
     int arity = op_info(n.op).arity;
     if (arity > 0) live[n.a] = 1;

@@ -74,8 +74,10 @@ class Ir {
   const IrLimits& limits() const { return limits_; }
 
   // reached[i] is 1 when some root reaches node i (operands have smaller ids
-  // than their users, so one backward sweep finds them all).
-  std::vector<char> reached(const std::vector<NodeId>& roots) const;
+  // than their users, so one backward sweep finds them all). With stop, the
+  // sweep does not go below a node i where (*stop)[i] is set (it is reached,
+  // its operands only through other paths).
+  std::vector<char> reached(const std::vector<NodeId>& roots, const std::vector<char>* stop = nullptr) const;
 
   // A new arena holding only the nodes reachable from roots, in the same
   // relative order; roots are rewritten to the new ids.
