@@ -6,7 +6,6 @@
 
 #include <cfloat>
 
-#include "gl_draw.h"
 #include "interp.h"
 #include "render/cpu.h"
 #include "render/scene_settings.h"
@@ -55,15 +54,6 @@ const std::vector<Case>& cases() {
 
 class GpuExtreme : public testing::TestWithParam<Case> {};
 
-std::vector<float> probe(const Scene& s, const std::vector<float>& xyz, double time) {
-  std::string log;
-  GlslShader frag = probe_shader(s);
-  std::vector<UniformValue> values = default_uniforms(s, frag, time);
-  auto d = gl::probe(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
-  EXPECT_TRUE(d) << log;
-  return d ? *d : std::vector<float>();
-}
-
 TEST_P(GpuExtreme, FiniteAndRightOnEveryBackend) {
   const Case& k = GetParam();
   Compilation c = compile_ok(k.text);
@@ -72,7 +62,7 @@ TEST_P(GpuExtreme, FiniteAndRightOnEveryBackend) {
   std::vector<float> xyz;
   for (auto [x, y, z, want] : k.at) xyz.insert(xyz.end(), {float(x), float(y), float(z)});
   std::vector<float> gpu;
-  if (render_context()) gpu = probe(s, xyz, k.time);
+  if (render_context()) gpu = gpu_probe(s, xyz, k.time);
   for (size_t i = 0; i < k.at.size(); ++i) {
     auto [x, y, z, want] = k.at[i];
     double d = eval_at(s, x, y, z, true, k.time), f = eval_at(s, x, y, z, false, k.time);

@@ -9,22 +9,14 @@
 #include <cmath>
 #include <cstdio>
 
-#include "gl_context.h"
 #include "error_bound.h"
-#include "gl_draw.h"
 #include "hoist.h"
 #include "tape.h"
+#include "render_test_util.h"
 #include "test_util.h"
 
 namespace sdf::test {
 namespace {
-
-gl::Context* context() {
-  static std::string why;
-  static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
-  if (ctx) ctx->make_current();
-  return ctx.get();
-}
 
 const char* kMoving = "scene = translate(sphere(1), vec3(0, sin(t), 0))\n";
 
@@ -39,12 +31,8 @@ float cpu_distance(const Scene& s, float x, float y, float z, double t) {
 
 // The probe shader's distance at one point and time.
 float gpu_distance(const Scene& s, float x, float y, float z, double t) {
-  GlslShader frag = probe_shader(s);
-  std::string log;
-  auto d = gl::probe(*context(), emit_vertex(), {frag.source, frag.interface, default_uniforms(s, frag, t)}, {x, y, z},
-                     1, log);
-  EXPECT_TRUE(d) << log;
-  return d ? (*d)[0] : NAN;
+  std::vector<float> d = gpu_probe(s, {x, y, z}, t);
+  return d.empty() ? NAN : d[0];
 }
 
 // The body of the shader's map().
@@ -193,7 +181,7 @@ TEST(Hoist, FrameProgramFollowsTimeAndParams) {
 }
 
 TEST(Hoist, GpuLargeTimeAgreesWithTheInterpreter) {
-  if (!context()) GTEST_SKIP() << "no GL context can be made on this machine";
+  REQUIRE_RENDER_GL();
   Compilation c = compile_ok("scene = min(sphere(1), sin(t))\n");
   for (double t : {1e6, 1e9}) {
     float want = static_cast<float>(std::sin(t));
@@ -209,7 +197,7 @@ TEST(Hoist, GpuLargeTimeAgreesWithTheInterpreter) {
 }
 
 TEST(Hoist, GpuRenderAtLargeTimeGivesDistinctFrames) {
-  if (!context()) GTEST_SKIP() << "no GL context can be made on this machine";
+  REQUIRE_RENDER_GL();
   std::filesystem::path d = std::filesystem::temp_directory_path() / ("sdfc_hoist_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   write_file(d / "s.sdf", "scene = translate(sphere(0.5), vec3(2 * sin(t * 10), 0, 0))\n");

@@ -21,11 +21,23 @@ namespace sdf::test {
 inline gl::Context* render_context() {
   static std::string why;
   static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
+  if (ctx) ctx->make_current();  // other test files make contexts of their own
   return ctx.get();
 }
 
 #define REQUIRE_RENDER_GL() \
   if (!render_context()) GTEST_SKIP() << "no GL context can be made on this machine"
+
+// The probe shader's distances at the points (x, y, z triples) at time t,
+// the scene's params at their defaults.
+inline std::vector<float> gpu_probe(const Scene& s, const std::vector<float>& xyz, double time = 0) {
+  std::string log;
+  GlslShader frag = probe_shader(s);
+  std::vector<UniformValue> values = default_uniforms(s, frag, time);
+  auto d = gl::probe(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
+  EXPECT_TRUE(d) << log;
+  return d ? *d : std::vector<float>();
+}
 
 inline FrameInputs frame_of(const Scene& s, const render::RenderSettings& settings, double time = 0) {
   FrameInputs in{.time = time};
