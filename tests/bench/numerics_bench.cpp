@@ -23,12 +23,19 @@
 // render does) and without it (the plain scene and the world-space eye), and
 // the non-finite pixels without it (the stats view).
 //
-//   build/tests/sdfc_numerics_bench [--table errors|far] [--points N] [--seed S] [EXAMPLE...]
+// Table `probe`: the GPU probe against the float interpreter on 36 primitive
+// scenes (12 shapes, 3 parameter sets each), at 4,000 points uniform in
+// [-3, 3]^3 and 1,000 near the origin and the axes (a fixed seed): per scene,
+// the points whose float bits differ, the largest difference in ULP and in
+// absolute value; then how many scenes agree bit for bit.
+//
+//   build/tests/sdfc_numerics_bench [--table errors|far|probe] [--points N] [--seed S] [EXAMPLE...]
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -43,6 +50,7 @@
 #include "framing.h"
 #include "gl_context.h"
 #include "gl_draw.h"
+#include "host_uniforms.h"
 #include "interp.h"
 #include "relative.h"
 #include "shader.h"
@@ -72,7 +80,7 @@ struct Row {
 };
 
 [[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr, "sdfc_numerics_bench: %s\nusage: sdfc_numerics_bench [--table errors|far] [--points N] "
+  std::fprintf(stderr, "sdfc_numerics_bench: %s\nusage: sdfc_numerics_bench [--table errors|far|probe] [--points N] "
                        "[--seed S] [EXAMPLE...]\n", why.c_str());
   std::exit(2);
 }
@@ -88,7 +96,7 @@ Options parse_options(int argc, char** argv) {
     else if (!a.empty() && a[0] == '-') usage("unknown option '" + a + "'");
     else o.names.push_back(a);
   }
-  if (o.table != "errors" && o.table != "far") usage("unknown table '" + o.table + "'");
+  if (o.table != "errors" && o.table != "far" && o.table != "probe") usage("unknown table '" + o.table + "'");
   if (o.points == 0) usage("--points must be a positive whole number");
   return o;
 }
@@ -290,11 +298,91 @@ int far_table() {
   return 0;
 }
 
+// Twelve shapes, three parameter sets each.
+const char* const kPrimitives[][3] = {
+    {"sphere(1)", "sphere(0.37)", "sphere(2.5)"},
+    {"box(vec3(1))", "box(vec3(0.5, 1, 1.5))", "box(vec3(0.1, 2, 0.3))"},
+    {"round_box(vec3(1), 0.1)", "round_box(vec3(0.5, 1, 1.5), 0.3)", "round_box(vec3(0.2), 0.05)"},
+    {"torus(1, 0.25)", "torus(2, 0.5)", "torus(0.7, 0.1)"},
+    {"plane()", "plane(vec3(1, 2, 3), 0.5)", "plane(vec3(0.3, -1, 0.2), -0.7)"},
+    {"capsule(vec3(-1, 0, 0), vec3(1, 0, 0), 0.3)", "capsule(vec3(0.1, -1, 0.4), vec3(-0.3, 1.2, 0.2), 0.5)",
+     "capsule(vec3(0), vec3(0, 2, 0), 0.1)"},
+    {"segment(vec3(-1, 0, 0), vec3(1, 0, 0))", "segment(vec3(0.1, -1, 0.4), vec3(-0.3, 1.2, 0.2))",
+     "segment(vec3(0), vec3(1, 1, 1))"},
+    {"axis()", "axis(vec3(1, 2, 3))", "axis(vec3(0.3, -1, 0.2))"},
+    {"cylinder(1)", "cylinder(0.3)", "cylinder(2.2)"},
+    {"capped_cylinder(1, 1)", "capped_cylinder(0.3, 2)", "capped_cylinder(1.5, 0.2)"},
+    {"cone(1, 2)", "cone(0.5, 1)", "cone(2, 0.7)"},
+    {"ellipsoid(vec3(1, 2, 3))", "ellipsoid(vec3(0.5, 0.5, 1))", "ellipsoid(vec3(2, 0.3, 1))"},
+};
+
+// The distance between two floats in ULP (their order as integers).
+double ulps(float a, float b) {
+  auto ordered = [](float f) {
+    int32_t i;
+    std::memcpy(&i, &f, 4);
+    return i >= 0 ? int64_t(i) : -int64_t(i & 0x7fffffff);
+  };
+  return double(std::llabs(ordered(a) - ordered(b)));
+}
+
+int probe_table(uint64_t seed) {
+  std::string why;
+  auto ctx = sdf::gl::make_context(sdf::gl::Backend::Auto, why);
+  if (!ctx) {
+    std::fprintf(stderr, "sdfc_numerics_bench: no GL context (%s)\n", why.c_str());
+    return 1;
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> wide(-3, 3), near(-0.01f, 0.01f);
+  std::vector<float> xyz, x, y, z;
+  for (int i = 0; i < 5000; ++i)
+    for (int k = 0; k < 3; ++k) xyz.push_back(i < 4000 ? wide(rng) : near(rng) * (rng() % 2 ? 100.0f : 1.0f));
+  for (size_t i = 0; i < xyz.size(); i += 3) x.push_back(xyz[i]), y.push_back(xyz[i + 1]), z.push_back(xyz[i + 2]);
+  std::printf("sdfc_numerics_bench --table probe: the GPU probe against the float interpreter, %zu points, %s\n\n",
+              x.size(), ctx->describe().c_str());
+  std::printf("| scene | points differing | largest ULP | largest absolute |\n|---|---:|---:|---:|\n");
+  int same = 0, scenes = 0;
+  for (const auto& shape : kPrimitives)
+    for (const char* text : shape) {
+      sdf::Compilation c = sdf::compile("prim.sdf", std::string("scene = ") + text + "\n");
+      if (!c.scene) return 1;
+      sdf::GlslShader frag = sdf::emit_fragment(*c.scene, sdf::gl::probe_main(false));
+      sdf::FrameInputs in;
+      std::string log;
+      auto gpu = sdf::gl::probe(*ctx, sdf::emit_vertex(),
+                                {frag.source, frag.interface, sdf::host_uniforms(frag.interface, *c.scene, in)}, xyz, 1, log);
+      if (!gpu) {
+        std::fprintf(stderr, "sdfc_numerics_bench: %s: %s\n", text, log.c_str());
+        return 1;
+      }
+      sdf::Tape tape = sdf::make_tape(c.scene->ir, c.scene->distance());
+      sdf::Evaluator<float> ev(tape);
+      std::vector<float> cpu(x.size());
+      ev.eval(x.data(), y.data(), z.data(), x.size(), cpu.data());
+      size_t differ = 0;
+      double worst_ulps = 0, worst_abs = 0;
+      for (size_t i = 0; i < cpu.size(); ++i) {
+        if (std::memcmp(&cpu[i], &(*gpu)[i], 4) == 0) continue;
+        ++differ;
+        worst_ulps = std::max(worst_ulps, ulps(cpu[i], (*gpu)[i]));
+        worst_abs = std::max(worst_abs, double(std::fabs(cpu[i] - (*gpu)[i])));
+      }
+      ++scenes;
+      same += differ == 0;
+      std::printf("| `%s` | %zu | %.0f | %.3g |\n", text, differ, worst_ulps, worst_abs);
+      std::fflush(stdout);
+    }
+  std::printf("\n%d of %d scenes agree bit for bit.\n", same, scenes);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o = parse_options(argc, argv);
   if (o.table == "far") return far_table();
+  if (o.table == "probe") return probe_table(o.seed);
   fs::path dir = fs::path(SDFC_SOURCE_DIR) / "examples";
   if (o.names.empty()) o.names = example_names(dir);
   return errors_table(o, dir);
