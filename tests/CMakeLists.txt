@@ -34,6 +34,12 @@ add_executable(sdfc_tests
   unit/far_origin_test.cpp
   unit/extremes_test.cpp
   unit/input_numbers_test.cpp
+  unit/knobs_test.cpp
+  unit/render_double_test.cpp
+  unit/tradeoff_test.cpp
+  unit/emit_needed_test.cpp
+  unit/lipschitz_test.cpp
+  unit/step_bounds_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
@@ -69,3 +75,9 @@ add_executable(sdfc_numerics_bench bench/numerics_bench.cpp)
 target_compile_options(sdfc_numerics_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_numerics_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_numerics_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The step-count benchmark: derived local bounds against a global factor, over-relaxation against plain sphere tracing, at equal error (see BENCHMARKS.md).
+add_executable(sdfc_steps_bench bench/steps_bench.cpp)
+target_compile_options(sdfc_steps_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_steps_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_compile_definitions(sdfc_steps_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

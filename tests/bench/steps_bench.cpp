@@ -1,0 +1,2 @@
+// placeholder: filled in by the issue 10 work
+int main() { return 0; }
