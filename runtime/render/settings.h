@@ -67,8 +67,24 @@ struct March {
   double hit_floor = 0.1;
   double min_step = 0.0;  // smallest step taken
   double relax = 1.0;     // over-relaxation factor (1: plain sphere tracing)
-  double step_scale = 1.0;  // every step is d * step_scale (1 / a Lipschitz bound)
+  double step_scale = 1.0;  // every step is d * step_scale (a step factor below 1 is safer, above 1 faster)
+  // The field's Lipschitz bound: 0 (the default) uses the bounds the
+  // compiler derives per part (compiler/lipschitz.h), so only the parts that
+  // over-estimate are stepped more carefully; L >= 1 overrides them with one
+  // global bound (every step d / L).
+  double lipschitz = 0.0;
 };
+
+// Level of detail of the fbm displacement (compiler: the fbm built-in).
+struct Detail {
+  int max_octaves = 16;  // no fbm sums more octaves than this
+  bool lod = true;       // drop octaves whose amplitude is below a pixel's footprint where they are evaluated
+};
+
+// The CPU renderer's arithmetic: float, the shader's (the default), or
+// double, the ground truth of --quality reference and sdfc tradeoff. The
+// GL renderer always draws in float.
+enum class Precision : uint8_t { Float, Double };
 
 struct Lighting {
   bool ao = true;
@@ -107,6 +123,8 @@ struct RenderSettings {
   Background background;
   March march;
   Lighting lighting;
+  Detail detail;
+  Precision precision = Precision::Float;
   int aa = 1;  // aa x aa samples per pixel
   View view = View::Shaded;
   // The largest coordinate offset the scene still adds to the point before
