@@ -112,7 +112,7 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 # GL runtime to draw and as the same algorithm on the CPU. Links no GL.
 add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
   runtime/render/framing.cpp runtime/render/scene_settings.cpp runtime/render/relative.cpp
-  runtime/render/knobs.cpp runtime/render/compare.cpp)
+  runtime/render/knobs.cpp runtime/render/compare.cpp runtime/render/step_bounds.cpp runtime/render/audit.cpp)
 target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)
@@ -133,7 +133,7 @@ if(SDFC_OSMESA_INCLUDE_DIR)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp)
+add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp compiler/driver/audit_cmd.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime CLI11::CLI11)

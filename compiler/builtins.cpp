@@ -483,6 +483,10 @@ const BuiltinDecl* find_builtin(std::string_view name) {
   return nullptr;
 }
 
+bool exact_distance(const BuiltinDecl& decl) {
+  return std::string_view(decl.group) == "shape" && std::string_view(decl.name) != "ellipsoid";
+}
+
 const char* ptype_name(PType t) {
   switch (t) {
     case PType::Float: return "float";

@@ -168,6 +168,7 @@ class Checker {
   Value eval_call(const Expr& e, const Env* env);
   Value call_user(const Expr& e, const Env* env, const Binding& fn);
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
+  void mark_exact(const BuiltinDecl& d, Lowering& L, const std::vector<Value>& args, const Value& r);
   bool bind_args(const Expr& call, const Env* env, const std::vector<std::string_view>& names, bool variadic,
                  const std::string& callee, std::vector<Slot>& slots);
   bool expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out);
@@ -836,7 +837,20 @@ Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d)
     }
   }
   Value r = d.lower(L);
-  return L.poisoned() ? Value::error() : r;
+  if (L.poisoned()) return Value::error();
+  mark_exact(d, L, vals, r);
+  return r;
+}
+
+// A primitive's distance is exact in its point where its arguments do not
+// vary with the point (sphere(p.x) is not a sphere's distance).
+void Checker::mark_exact(const BuiltinDecl& d, Lowering& L, const std::vector<Value>& args, const Value& r) {
+  if (!exact_distance(d) || r.type != Type::Float || !ir_.varies(r[0]) || op_info(ir_.node(r[0]).op).leaf) return;
+  for (const Value& v : args)
+    for (int k = 0; k < v.size(); ++k)
+      if (ir_.varies(v[k])) return;
+  Value p = L.point();
+  ir_.mark_exact(r[0], {p[0], p[1], p[2]});
 }
 
 // Converts an argument to its declared type and checks its declared range.

@@ -161,7 +161,7 @@ class Emitter {
       case Op::Time: return "iTime";
       case Op::Param: return param_uniform_name(s_.params[static_cast<size_t>(n.value)].name);
 #define LEAF(name, str)
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
 #include "ops.def"
 #undef LEAF
 #undef OP

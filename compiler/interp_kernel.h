@@ -39,7 +39,7 @@ SDFC_KERNEL_ATTR void run_code(const Instr* code, size_t count, T* regs, size_t 
     const T* pc = regs + in->c * batch;
     switch (in->op) {
 #define LEAF(name, str) case Op::name: break;
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
   case Op::name:                                 \
     for (size_t i = 0; i < n; ++i) {             \
       T a = pa[i], b = pb[i], c = pc[i];         \

@@ -87,7 +87,7 @@ Interval Ir::leaf_range(const Node& n) const {
       return i < param_range_.size() ? as_float(param_range_[i].lo, param_range_[i].hi) : Interval::all();
     }
 #define LEAF(name, str)
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
 #include "ops.def"
 #undef LEAF
 #undef OP
@@ -117,7 +117,7 @@ Interval op_range(Op op, const Interval& A, const Interval& B, const Interval& C
   Interval r;
   switch (op) {
 #define LEAF(name, str) case Op::name: return A;
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
   case Op::name: r = range; break;
 #include "ops.def"
 #undef LEAF
@@ -273,6 +273,11 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
       copy.b = arity > 1 ? remap[n.b] : 0;
       copy.c = arity > 2 ? remap[n.c] : 0;
       remap[id] = out.intern(copy);
+      if (auto* pt = exact_point(id)) {
+        std::array<NodeId, 3> q;
+        for (size_t k = 0; k < 3; ++k) q[k] = (*pt)[k] == kNoNode ? kNoNode : remap[(*pt)[k]];
+        out.mark_exact(remap[id], q);
+      }
     }
   }
   for (NodeId& r : roots) r = remap[r];

@@ -18,6 +18,7 @@
 // hash, not by id, and the survivors are numbered depth first from the roots,
 // so dumps and shaders do not depend on the order the checker made nodes in.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -69,6 +70,16 @@ class Ir {
   const Interval& range(NodeId id) const { return range_[id]; }
   // The node reads x, y or z (it differs from point to point).
   bool varies(NodeId id) const { return varies_[id] != 0; }
+  // The node is a primitive's exact distance (a sphere's, a box's...) at
+  // the point whose coordinates are the nodes `point` (kNoNode where the
+  // primitive does not read one): the checker marks it, compact() and the
+  // renderer's replays keep the mark; lipschitz.h reads it.
+  void mark_exact(NodeId id, const std::array<NodeId, 3>& point) { exact_[id] = point; }
+  const std::array<NodeId, 3>* exact_point(NodeId id) const {
+    auto it = exact_.find(id);
+    return it == exact_.end() ? nullptr : &it->second;
+  }
+  const std::unordered_map<NodeId, std::array<NodeId, 3>>& exact_marks() const { return exact_; }
   // True once make() was refused for the node limit; ids made since are junk.
   bool overflowed() const { return overflowed_; }
   const IrLimits& limits() const { return limits_; }
@@ -108,6 +119,7 @@ class Ir {
   std::vector<uint64_t> shape_;  // structural hash of each node, independent of ids
   std::vector<Interval> range_;
   std::vector<uint8_t> varies_;
+  std::unordered_map<NodeId, std::array<NodeId, 3>> exact_;
   std::vector<Interval> param_range_;
   Interval point_range_ = Interval::all();
   std::unordered_map<Key, NodeId, KeyHash> index_;

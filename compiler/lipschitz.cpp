@@ -1,1 +1,561 @@
-// placeholder: filled in by the issue 10 work
+// Lipschitz bounds: lipschitz.h says what they are and how they are found.
+#include "lipschitz.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "source.h"
+
+namespace sdf {
+
+// The gradient column of ops.def is written in these terms.
+namespace lp {
+struct Partials {
+  enum class Kind : uint8_t { Chain, Select, Unit } kind = Kind::Chain;
+  Interval d[3] = {{0, 0, false}, {0, 0, false}, {0, 0, false}};
+};
+inline Interval k(double v) { return {v, v, false}; }
+inline Interval k(double lo, double hi) { return {lo, hi, false}; }
+inline Partials chain(Interval a, Interval b = k(0), Interval c = k(0)) { return {Partials::Kind::Chain, {a, b, c}}; }
+inline Partials select() { return {Partials::Kind::Select, {}}; }
+inline Partials unit() { return {Partials::Kind::Unit, {k(-1, 1), k(-1, 1), k(-1, 1)}}; }
+inline Interval norm2(const Interval& a, const Interval& b) {
+  Interval x = iv::abs(a), y = iv::abs(b);
+  return iv::add(iv::mul(x, x), iv::mul(y, y));
+}
+}  // namespace lp
+
+namespace {
+
+lp::Partials op_partials(Op op, const Interval& A, const Interval& B, const Interval& C) {
+  (void)A;
+  (void)B;
+  (void)C;
+  switch (op) {
+#define LEAF(name, str) case Op::name: return lp::chain(lp::k(0));
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
+  case Op::name: return lip;
+#include "ops.def"
+#undef LEAF
+#undef OP
+  }
+  return lp::chain(lp::k(0));
+}
+
+double mag(const Interval& i) { return i.nan ? INFINITY : std::max(std::fabs(i.lo), std::fabs(i.hi)); }
+// The product's magnitude, where 0 times anything (an operand that does not
+// vary) is 0.
+double times(double a, double b) { return (a == 0 || b == 0) ? 0 : a * b; }
+
+bool zero(const Gradient& g) { return g.norm == 0; }
+
+double box_norm(const Gradient& g) { return std::hypot(mag(g.g[0]), mag(g.g[1]), mag(g.g[2])); }
+
+// The largest singular value of a matrix of rows: sqrt of the largest
+// eigenvalue of the Gram matrix A = X^T X, bounded above by the infinity
+// norm of A^8 to the 1/8 (the norm of a power bounds the spectral radius),
+// with the rounding's slack.
+double singular_bound(const std::vector<std::array<double, 3>>& rows) {
+  double a[3][3] = {};
+  for (const auto& r : rows)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) a[i][j] += r[static_cast<size_t>(i)] * r[static_cast<size_t>(j)];
+  double s = 0;
+  for (auto& row : a)
+    for (double v : row) s = std::max(s, std::fabs(v));
+  if (s == 0) return 0;
+  if (!std::isfinite(s)) return INFINITY;
+  for (auto& row : a)
+    for (double& v : row) v /= s;
+  for (int k = 0; k < 3; ++k) {
+    double b[3][3] = {};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int m = 0; m < 3; ++m) b[i][j] += a[i][m] * a[m][j];
+    std::copy(&b[0][0], &b[0][0] + 9, &a[0][0]);
+  }
+  double norm = 0;
+  for (auto& row : a) norm = std::max(norm, std::fabs(row[0]) + std::fabs(row[1]) + std::fabs(row[2]));
+  return std::sqrt(s * std::pow(norm, 0.125)) * (1 + 1e-12);
+}
+
+// A bound on sigma_max of the matrix whose rows are the gradient boxes:
+// that of the mid-point matrix plus that of the radii (|J - mid| <= rad
+// elementwise, and sigma_max is monotonic on non-negative matrices).
+double rows_bound(const std::vector<const Gradient*>& rows) {
+  std::vector<std::array<double, 3>> mid, rad;
+  for (const Gradient* g : rows) {
+    std::array<double, 3> m{}, r{};
+    for (size_t j = 0; j < 3; ++j) {
+      const Interval& c = g->g[j];
+      if (c.nan || !c.finite()) return INFINITY;
+      m[j] = 0.5 * (c.lo + c.hi);
+      r[j] = 0.5 * (c.hi - c.lo);
+    }
+    mid.push_back(m);
+    rad.push_back(r);
+  }
+  return singular_bound(mid) + singular_bound(rad);
+}
+
+// sum of d_i * G_i over the operands that vary.
+Gradient chain(const lp::Partials& p, const std::vector<const Gradient*>& ops) {
+  Gradient out;
+  double sum = 0, dsq = 0;
+  std::vector<const Gradient*> rows;
+  for (size_t i = 0; i < ops.size(); ++i) {
+    if (zero(*ops[i])) continue;
+    for (size_t j = 0; j < 3; ++j) out.g[j] = iv::add(out.g[j], iv::mul(p.d[i], ops[i]->g[j]));
+    sum += times(mag(p.d[i]), ops[i]->norm);
+    dsq += mag(p.d[i]) * mag(p.d[i]);
+    rows.push_back(ops[i]);
+  }
+  out.norm = std::min(sum, box_norm(out));
+  if (rows.size() > 1) out.norm = std::min(out.norm, std::sqrt(dsq) * rows_bound(rows));
+  if (std::isnan(out.norm)) out.norm = INFINITY;
+  return out;
+}
+
+// x where n is x * x.
+bool square_of(const Ir& ir, NodeId n, NodeId& x) {
+  const Node& m = ir.node(n);
+  if (m.op != Op::Mul || m.a != m.b) return false;
+  x = m.a;
+  return true;
+}
+
+// The x_i of sqrt(x_1 * x_1 + x_2 * x_2 + ...): a length the render's
+// ranges spelled in plain ops (Ir::make). False when s is not such a sum.
+bool length_terms(const Ir& ir, NodeId s, std::vector<NodeId>& terms) {
+  NodeId x;
+  if (square_of(ir, s, x)) {
+    terms.push_back(x);
+    return true;
+  }
+  const Node& n = ir.node(s);
+  return n.op == Op::Add && length_terms(ir, n.a, terms) && length_terms(ir, n.b, terms);
+}
+
+// (trig, other) of a product trig * other with trig a sin or cos.
+bool trig_product(const Ir& ir, NodeId n, NodeId& trig, NodeId& other) {
+  const Node& m = ir.node(n);
+  if (m.op != Op::Mul) return false;
+  auto is_trig = [&](NodeId x) { return ir.node(x).op == Op::Sin || ir.node(x).op == Op::Cos; };
+  if (is_trig(m.a)) return trig = m.a, other = m.b, true;
+  if (is_trig(m.b)) return trig = m.b, other = m.a, true;
+  return false;
+}
+
+// r1, r2 = (cos t u - sin t v, sin t u + cos t v), the turn of (u, v) by an
+// angle t (lower_math.cpp, rot2), in either order: fills u, v and t.
+bool rotation_pair(const Ir& ir, NodeId r1, NodeId r2, NodeId& u, NodeId& v, NodeId& t) {
+  if (ir.node(r1).op == Op::Add) std::swap(r1, r2);
+  const Node& sub = ir.node(r1);
+  const Node& add = ir.node(r2);
+  if (sub.op != Op::Sub || add.op != Op::Add) return false;
+  NodeId c, s, s2, c2, u2, v2;
+  if (!trig_product(ir, sub.a, c, u) || !trig_product(ir, sub.b, s, v)) return false;
+  if (!trig_product(ir, add.a, s2, u2) || !trig_product(ir, add.b, c2, v2)) return false;
+  if (ir.node(s2).op == Op::Cos) std::swap(s2, c2), std::swap(u2, v2);
+  const Node &nc = ir.node(c), &ns = ir.node(s);
+  if (nc.op != Op::Cos || ns.op != Op::Sin || nc.a != ns.a) return false;
+  t = nc.a;
+  return s2 == s && c2 == c && u2 == u && v2 == v;
+}
+
+// The angle's atan2(v, u) where angle is it plus constants, modulo a
+// constant (polar's sector), or negated: slope 1 in the atan2 wherever it
+// is continuous.
+bool angle_of(const Ir& ir, NodeId a, NodeId& u, NodeId& v) {
+  for (;;) {
+    const Node& n = ir.node(a);
+    if (n.op == Op::Atan2) return v = n.a, u = n.b, true;
+    bool fixed_b = op_info(n.op).arity == 2 && !ir.varies(n.b);
+    if ((n.op == Op::Add || n.op == Op::Sub || n.op == Op::Mod) && fixed_b) a = n.a;
+    else if (n.op == Op::Add && !ir.varies(n.a)) a = n.b;
+    else if (n.op == Op::Neg) a = n.a;
+    else return false;
+  }
+}
+
+// The operands of length(u, v): the length op with c = 0, or
+// sqrt(u*u + v*v).
+bool length_of(const Ir& ir, NodeId r, NodeId& u, NodeId& v) {
+  const Node& n = ir.node(r);
+  if (n.op == Op::Length && ir.is_const(n.c, 0)) return u = n.a, v = n.b, true;
+  std::vector<NodeId> terms;
+  if (n.op != Op::Sqrt || !length_terms(ir, n.a, terms) || terms.size() != 2) return false;
+  return u = terms[0], v = terms[1], true;
+}
+
+// r1, r2 = (r cos a, r sin a) with r = |(u, v)| and a = atan2(v, u) plus
+// constants (polar): the point (u, v) turned by a piecewise constant
+// angle, so its rows are an orthogonal turn of (u, v)'s. Fills u, v.
+bool polar_pair(const Ir& ir, NodeId r1, NodeId r2, NodeId& u, NodeId& v) {
+  NodeId c, rc, s, rs;
+  if (!trig_product(ir, r1, c, rc) || !trig_product(ir, r2, s, rs)) return false;
+  if (ir.node(c).op == Op::Sin) std::swap(c, s), std::swap(rc, rs);
+  const Node &nc = ir.node(c), &ns = ir.node(s);
+  if (nc.op != Op::Cos || ns.op != Op::Sin || nc.a != ns.a || rc != rs) return false;
+  NodeId au, av;
+  if (!angle_of(ir, nc.a, au, av) || !length_of(ir, rc, u, v)) return false;
+  return (u == au && v == av) || (u == av && v == au);
+}
+
+// r less the constants added to it (a translation: the same gradient).
+NodeId moved(const Ir& ir, NodeId r) {
+  for (;;) {
+    const Node& n = ir.node(r);
+    if ((n.op == Op::Add || n.op == Op::Sub) && !ir.varies(n.b)) r = n.a;
+    else if (n.op == Op::Add && !ir.varies(n.a)) r = n.b;
+    else return r;
+  }
+}
+
+// The gradient of a function of the rows with partials forming a unit
+// vector: component j within sqrt(sum_i |G_ij|^2), the length within
+// sigma_max of the rows' matrix. A turned pair of rows (rotation_pair)
+// counts as the turn R(t) of (u, v): its rows are R (J_uv + w grad t^T)
+// with |w| = |(u, v)|, so sigma <= sigma(J_uv) + max|(u, v)| |grad t|, R
+// being orthogonal; a polar pair (polar_pair) is (u, v) turned by a
+// piecewise constant angle, sigma(J_uv); the stacked rows' sigma is at most
+// the root of the sum of the squares of their groups'.
+Gradient unit(const Ir& ir, std::vector<NodeId> rows, const Lipschitz& l) {
+  Gradient out;
+  std::erase_if(rows, [&](NodeId r) { return zero(l.grad[r]); });
+  if (rows.empty()) return out;
+  double n = 0;
+  for (size_t j = 0; j < 3; ++j) {
+    double s = 0;
+    for (NodeId r : rows) s += mag(l.grad[r].g[j]) * mag(l.grad[r].g[j]);
+    out.g[j] = {-std::sqrt(s), std::sqrt(s), std::isnan(s)};
+  }
+  for (NodeId r : rows) n += l.grad[r].norm * l.grad[r].norm;
+  double groups = 0;
+  std::vector<const Gradient*> rest;
+  std::vector<char> used(rows.size(), 0);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (size_t k = i + 1; k < rows.size() && !used[i]; ++k) {
+      NodeId u, v, t;
+      if (used[k]) continue;
+      double turn;
+      NodeId a = moved(ir, rows[i]), b = moved(ir, rows[k]);
+      if (rotation_pair(ir, a, b, u, v, t)) {
+        double rho = std::hypot(mag(l.range[u]), mag(l.range[v]));
+        turn = rows_bound({&l.grad[u], &l.grad[v]}) + times(rho, l.grad[t].norm);
+      } else if (polar_pair(ir, a, b, u, v)) {
+        turn = rows_bound({&l.grad[u], &l.grad[v]});
+      } else {
+        continue;
+      }
+      groups += turn * turn;
+      used[i] = used[k] = 1;
+    }
+    if (!used[i]) rest.push_back(&l.grad[rows[i]]);
+  }
+  double r = rest.empty() ? 0 : rows_bound(rest);
+  out.norm = std::min(std::sqrt(n), std::sqrt(groups + r * r));
+  if (std::isnan(out.norm)) out.norm = INFINITY;
+  return out;
+}
+
+Gradient either(const Gradient& a, const Gradient& b) {
+  Gradient out;
+  for (size_t j = 0; j < 3; ++j) out.g[j] = iv::hull(a.g[j], b.g[j]);
+  out.norm = std::max(a.norm, b.norm);
+  return out;
+}
+
+// min(a, b) (or max) over the box: the operand that always wins, else either.
+Gradient pick(Op op, const Interval& ra, const Interval& rb, const Gradient& a, const Gradient& b) {
+  if (!ra.nan && !rb.nan) {
+    bool a_wins = op == Op::Min ? ra.hi <= rb.lo : ra.lo >= rb.hi;
+    bool b_wins = op == Op::Min ? rb.hi <= ra.lo : rb.lo >= ra.hi;
+    if (a_wins) return a;
+    if (b_wins) return b;
+  }
+  return either(a, b);
+}
+
+// The factors of a product tree.
+void factors(const Ir& ir, NodeId n, std::vector<NodeId>& out) {
+  const Node& m = ir.node(n);
+  if (m.op == Op::Mul) {
+    factors(ir, m.a, out);
+    factors(ir, m.b, out);
+  } else {
+    out.push_back(n);
+  }
+}
+
+// h = max(k - |a - b|, 0) / kd, with k and kd fixed (builtins.cpp, smooth).
+bool blend_weight(const Ir& ir, NodeId h, NodeId a, NodeId b) {
+  const Node& div = ir.node(h);
+  if (div.op != Op::Div || ir.varies(div.b)) return false;
+  const Node& mx = ir.node(div.a);
+  if (mx.op != Op::Max || !ir.is_const(mx.b, 0)) return false;
+  const Node& sub = ir.node(mx.a);
+  if (sub.op != Op::Sub || ir.varies(sub.a)) return false;
+  const Node& ab = ir.node(sub.b);
+  if (ab.op != Op::Abs) return false;
+  const Node& diff = ir.node(ab.a);
+  return diff.op == Op::Sub && ((diff.a == a && diff.b == b) || (diff.a == b && diff.b == a));
+}
+
+// iq's smooth min(a, b) - h*h*k/4 (and max + ...): the operands of the hard
+// op when node n is one, with h as builtins.cpp's smooth() makes it.
+bool smooth_blend(const Ir& ir, NodeId n, NodeId& a, NodeId& b) {
+  const Node& s = ir.node(n);
+  Op hard = s.op == Op::Sub ? Op::Min : s.op == Op::Add ? Op::Max : Op::Const;
+  if (hard == Op::Const) return false;
+  NodeId m = s.a, corr = s.b;
+  if (ir.node(m).op != hard) std::swap(m, corr);
+  if (ir.node(m).op != hard || (s.op == Op::Sub && m != s.a)) return false;
+  a = ir.node(m).a;
+  b = ir.node(m).b;
+  std::vector<NodeId> f;
+  factors(ir, corr, f);
+  NodeId h = Ir::kNoNode;
+  int count = 0;
+  for (NodeId x : f) {
+    if (!ir.varies(x)) continue;
+    if (h != Ir::kNoNode && x != h) return false;
+    h = x;
+    ++count;
+  }
+  return count == 2 && blend_weight(ir, h, a, b);
+}
+
+Gradient leaf_gradient(Op op) {
+  Gradient g;
+  int axis = op == Op::X ? 0 : op == Op::Y ? 1 : op == Op::Z ? 2 : -1;
+  if (axis < 0) return g;
+  g.g[axis] = {1, 1, false};
+  g.norm = 1;
+  return g;
+}
+
+// A primitive's exact distance has a gradient of length at most 1 in its
+// point q: in p, a unit vector through the point's Jacobian.
+Gradient primitive_gradient(const Ir& ir, const std::array<NodeId, 3>& q, const Lipschitz& l) {
+  std::vector<NodeId> rows;
+  for (NodeId c : q)
+    if (c != Ir::kNoNode) rows.push_back(c);
+  return unit(ir, rows, l);
+}
+
+Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l);
+
+Gradient node_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
+  Gradient g = op_gradient(ir, id, l);
+  const std::array<NodeId, 3>* q = ir.exact_point(id);
+  bool below = q && std::all_of(q->begin(), q->end(), [&](NodeId c) { return c == Ir::kNoNode || c < id; });
+  if (below) {
+    Gradient p = primitive_gradient(ir, *q, l);
+    if (p.norm < g.norm) g = p;
+  }
+  return g;
+}
+
+Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
+  const Node& n = ir.node(id);
+  const OpInfo& info = op_info(n.op);
+  if (info.leaf) return leaf_gradient(n.op);
+  NodeId a, b;
+  if (smooth_blend(ir, id, a, b)) return either(l.grad[a], l.grad[b]);
+  std::vector<NodeId> terms;
+  if (n.op == Op::Sqrt && length_terms(ir, n.a, terms)) return unit(ir, terms, l);
+  const NodeId ids[3] = {n.a, n.b, n.c};
+  std::vector<const Gradient*> ops;
+  for (int k = 0; k < info.arity; ++k) ops.push_back(&l.grad[ids[k]]);
+  const Interval none{0, 0, false};
+  const Interval& A = l.range[n.a];
+  const Interval& B = info.arity > 1 ? l.range[n.b] : none;
+  const Interval& C = info.arity > 2 ? l.range[n.c] : none;
+  lp::Partials p = op_partials(n.op, A, B, C);
+  switch (p.kind) {
+    case lp::Partials::Kind::Chain: return chain(p, ops);
+    case lp::Partials::Kind::Select: return pick(n.op, A, B, *ops[0], *ops[1]);
+    case lp::Partials::Kind::Unit: return unit(ir, {n.a, n.b, n.c}, l);
+  }
+  return chain(p, ops);
+}
+
+Interval leaf_range_in(const Ir& ir, NodeId id, const Box& box) {
+  const Node& n = ir.node(id);
+  switch (n.op) {
+    case Op::X: return box.x;
+    case Op::Y: return box.y;
+    case Op::Z: return box.z;
+    case Op::Const: return Interval::point(n.value);
+    case Op::Time: return box.time.finite() ? box.time : ir.range(id);
+    case Op::Param: {
+      auto i = static_cast<size_t>(n.value);
+      return i < box.params.size() ? box.params[i] : ir.range(id);
+    }
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
+      break;
+  }
+  return ir.range(id);
+}
+
+bool unit_bound(double l) { return l <= 1 + kUnitSlack; }
+
+Exactness classify(const Ir& ir, NodeId id, const Lipschitz& l) {
+  double b = l.grad[id].norm;
+  if (!(b < INFINITY)) return Exactness::Unbounded;
+  if (!unit_bound(b)) return Exactness::Over;
+  const Node& n = ir.node(id);
+  bool exact = ir.exact_point(id) && b >= 1 - kUnitSlack;
+  if (n.op == Op::Min) exact = l.cls[n.a] == Exactness::Exact && l.cls[n.b] == Exactness::Exact;
+  if (n.op == Op::Neg) exact = l.cls[n.a] == Exactness::Exact;
+  if (n.op == Op::Sub && !ir.varies(n.b)) exact = exact || l.cls[n.a] == Exactness::Exact;
+  return exact ? Exactness::Exact : Exactness::Bound;
+}
+
+}  // namespace
+
+const char* exactness_name(Exactness e) {
+  switch (e) {
+    case Exactness::Exact: return "exact";
+    case Exactness::Bound: return "bound";
+    case Exactness::Over: return "over";
+    case Exactness::Unbounded: return "unbounded";
+  }
+  return "?";
+}
+
+Box& Box::with_params(const std::vector<double>& values) {
+  params.clear();
+  for (double v : values) params.push_back(Interval::point(v));
+  return *this;
+}
+
+// A square's range (x * x is never negative, which iv::mul cannot see).
+static Interval op_range_in(const Node& n, const std::vector<Interval>& r) {
+  const OpInfo& info = op_info(n.op);
+  const Interval none{0, 0, false};
+  if (n.op == Op::Mul && n.a == n.b) {
+    Interval a = iv::abs(r[n.a]);
+    return op_range(Op::Mul, a, a, none);
+  }
+  return op_range(n.op, r[n.a], info.arity > 1 ? r[n.b] : none, info.arity > 2 ? r[n.c] : none);
+}
+
+Lipschitz lipschitz(const Ir& ir, const Box& box) {
+  Lipschitz l;
+  l.range.resize(ir.size());
+  l.grad.resize(ir.size());
+  l.cls.resize(ir.size(), Exactness::Bound);
+  for (NodeId id = 0; id < ir.size(); ++id) {
+    const Node& n = ir.node(id);
+    const OpInfo& info = op_info(n.op);
+    if (info.leaf) {
+      l.range[id] = leaf_range_in(ir, id, box);
+    } else {
+      l.range[id] = op_range_in(n, l.range);
+    }
+    l.grad[id] = node_gradient(ir, id, l);
+    l.cls[id] = classify(ir, id, l);
+  }
+  return l;
+}
+
+std::vector<NodeId> over_parts(const Ir& ir, NodeId root, const Lipschitz& over) {
+  std::vector<NodeId> out, stack{root};
+  std::vector<char> seen(ir.size(), 0);
+  while (!stack.empty()) {
+    NodeId id = stack.back();
+    stack.pop_back();
+    if (seen[id] || unit_bound(over.bound(id))) continue;
+    seen[id] = 1;
+    const Node& n = ir.node(id);
+    if (n.op == Op::Min || n.op == Op::Max) {
+      stack.push_back(n.b);
+      stack.push_back(n.a);
+    } else if (n.op == Op::Neg) {
+      stack.push_back(n.a);
+    } else {
+      out.push_back(id);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The exact signed distance to the box [lo, hi] (iq's box).
+NodeId box_distance(Ir& ir, const double lo[3], const double hi[3]) {
+  NodeId q[3], outside[3];
+  const Op axis[3] = {Op::X, Op::Y, Op::Z};
+  for (int i = 0; i < 3; ++i) {
+    NodeId centred = ir.make(Op::Sub, ir.input(axis[i]), ir.constant(0.5 * (lo[i] + hi[i])));
+    q[i] = ir.make(Op::Sub, ir.make(Op::Abs, centred), ir.constant(0.5 * (hi[i] - lo[i])));
+    outside[i] = ir.make(Op::Max, q[i], ir.constant(0));
+  }
+  NodeId inside = ir.make(Op::Min, ir.make(Op::Max, ir.make(Op::Max, q[0], q[1]), q[2]), ir.constant(0));
+  return ir.make(Op::Add, ir.make(Op::Length, outside[0], outside[1], outside[2]), inside);
+}
+
+// Inside B1 (q <= 0): part / bound; outside: q + margin. As
+// min(max(g, q * big), q + margin + max(-q, 0) * big), which is g wherever
+// q < 0 by more than 1/big, q + margin wherever q > margin / big, and in
+// between something no larger than either (a float at a box's face).
+NodeId guarded(Ir& ir, const BoundedPart& p) {
+  constexpr double kBig = 1e30;
+  double lo[3] = {p.box.x.lo + p.margin, p.box.y.lo + p.margin, p.box.z.lo + p.margin};
+  double hi[3] = {p.box.x.hi - p.margin, p.box.y.hi - p.margin, p.box.z.hi - p.margin};
+  NodeId g = ir.make(Op::Mul, p.part, ir.constant(1 / p.bound));
+  if (!(p.box.x.finite() && p.box.y.finite() && p.box.z.finite())) return g;
+  NodeId q = box_distance(ir, lo, hi);
+  NodeId big = ir.constant(kBig);
+  NodeId inner = ir.make(Op::Max, g, ir.make(Op::Mul, q, big));
+  NodeId away = ir.make(Op::Mul, ir.make(Op::Max, ir.make(Op::Neg, q), ir.constant(0)), big);
+  NodeId outer = ir.make(Op::Add, ir.make(Op::Add, q, ir.constant(p.margin)), away);
+  return ir.make(Op::Min, inner, outer);
+}
+
+}  // namespace
+
+NodeId step_field(Ir& ir, NodeId distance, const std::vector<BoundedPart>& parts) {
+  if (parts.empty()) return distance;
+  // Rebuild the min/max/neg spine above the parts, bottom up (ids are
+  // topological), each part replaced by its guarded quotient.
+  std::vector<NodeId> now(ir.size(), Ir::kNoNode);
+  for (const BoundedPart& p : parts) now[p.part] = guarded(ir, p);
+  std::vector<char> spine = ir.reached({distance});
+  size_t original = now.size();
+  for (NodeId id = 0; id < original; ++id) {
+    if (!spine[id] || now[id] != Ir::kNoNode) continue;
+    const Node& n = ir.node(id);
+    if (n.op != Op::Min && n.op != Op::Max && n.op != Op::Neg) continue;
+    NodeId a = now[n.a] != Ir::kNoNode ? now[n.a] : n.a;
+    NodeId b = n.op == Op::Neg ? 0 : (now[n.b] != Ir::kNoNode ? now[n.b] : n.b);
+    if (a != n.a || (n.op != Op::Neg && b != n.b)) now[id] = ir.make(n.op, a, b);
+  }
+  return now[distance] != Ir::kNoNode ? now[distance] : distance;
+}
+
+std::string dump_lipschitz(const Ir& ir, const Lipschitz& l, const std::vector<std::string>& param_names) {
+  std::string text = dump_ir(ir, 0, param_names), out;
+  size_t at = 0;
+  for (NodeId id = 0; id < ir.size(); ++id) {
+    size_t end = text.find('\n', at);
+    std::string line = text.substr(at, end - at);
+    at = end + 1;
+    if (!ir.varies(id)) {
+      out += line + "\n";
+      continue;
+    }
+    line.resize(std::max<size_t>(line.size() + 1, 28), ' ');
+    out += line + "L <= " + number_text(l.bound(id)) + " " + exactness_name(l.cls[id]) + "\n";
+  }
+  return out;
+}
+
+}  // namespace sdf

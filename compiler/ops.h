@@ -12,7 +12,7 @@ namespace sdf {
 
 enum class Op : uint8_t {
 #define LEAF(name, str) name,
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) name,
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) name,
 #include "ops.def"
 #undef LEAF
 #undef OP
@@ -34,7 +34,7 @@ struct OpInfo {
 
 inline constexpr OpInfo kOpInfo[] = {
 #define LEAF(name, str) {str, 0, false, nullptr, true, Accuracy::Exact, 0, 0},
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
   {str, arity, comm, glsl, false, Accuracy::acc, ulps, abs_tol},
 #include "ops.def"
 #undef LEAF
@@ -151,7 +151,7 @@ inline bool in_gpu_domain(Op op, double a, double b, double c) {
   if (std::isnan(a) || std::isnan(b) || std::isnan(c) || std::isinf(a) || std::isinf(b) || std::isinf(c)) return false;
   switch (op) {
 #define LEAF(name, str) case Op::name: return true;
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
   case Op::name: return domain;
 #include "ops.def"
 #undef LEAF
@@ -167,7 +167,7 @@ template <class T> T apply_op(Op op, T a, T b, T c) {
   (void)c;
   switch (op) {
 #define LEAF(name, str) case Op::name: return std::numeric_limits<T>::quiet_NaN();
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) \
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) \
   case Op::name: return static_cast<T>(expr);
 #include "ops.def"
 #undef LEAF

@@ -106,7 +106,7 @@ static Tape flat_tape(const Ir& ir, const std::vector<NodeId>& results, const st
         tape.constants.push_back({r, n.value});
         break;
 #define LEAF(name, str)
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
 #include "ops.def"
 #undef LEAF
 #undef OP

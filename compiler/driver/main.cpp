@@ -21,6 +21,7 @@
 #include "input.h"
 #include "ir_dump.h"
 #include "interp.h"
+#include "audit_cmd.h"
 #include "render_cmd.h"
 #include "scene_settings.h"
 #include "shader.h"
@@ -252,7 +253,8 @@ int cmd_check(const std::string& path) {
   return c ? kOk : kInputError;
 }
 
-int cmd_dump(const std::string& path, const std::string& stage) {
+int cmd_dump(const std::string& path, const std::string& stage, double half) {
+  if (stage == "lipschitz") return cmd_dump_lipschitz(path, half);
   auto c = load(path, stage != "ast");
   if (!c) return kInputError;
   if (stage == "ast") {
@@ -261,7 +263,7 @@ int cmd_dump(const std::string& path, const std::string& stage) {
   }
   const Scene& s = *c->scene;
   if (stage == "ir") std::fputs(dump_ir(s).c_str(), stdout);
-  if (stage == "ranges") std::fputs(dump_ranges(s).c_str(), stdout);
+  else if (stage == "ranges") std::fputs(dump_ranges(s).c_str(), stdout);
   else std::fputs(dump_tape(make_tape(s.ir, s.distance()), s.param_names()).c_str(), stdout);
   return kOk;
 }
@@ -338,7 +340,11 @@ int run(int argc, char** argv) {
 
   std::string dump_path, stage = "ir";
   auto* dump = app.add_subcommand("dump", "Print a stage of the compilation as text");
-  dump->add_option("--stage", stage, "ast, ir, ranges or tape")->check(CLI::IsMember({"ast", "ir", "ranges", "tape"}))->capture_default_str();
+  dump->add_option("--stage", stage, "ast, ir, ranges, lipschitz or tape")
+      ->check(CLI::IsMember({"ast", "ir", "ranges", "lipschitz", "tape"}))
+      ->capture_default_str();
+  double dump_half = 0;
+  dump->add_option("--half", dump_half, "lipschitz: bounds over the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)");
   dump->add_option("SCENE", dump_path, "the .sdf file ('-' for standard input)")->required();
 
   EvalArgs ea;
@@ -349,6 +355,14 @@ int run(int argc, char** argv) {
   eval->add_flag("--double", ea.use_double, "evaluate in double precision (the reference)");
   eval->add_option("--at", ea.at, "points X,Y,Z (one or more)")->expected(1, -1);
   eval->add_option("--points", ea.points, "a file of points, three numbers per line ('-' for standard input)");
+
+  AuditArgs aa;
+  auto* aud = app.add_subcommand("audit", "Sample the distance's gradient over the scene's bounds against its derived Lipschitz bound");
+  aud->add_option("SCENE", aa.scene, "the .sdf file ('-' for standard input)")->required();
+  aud->add_option("--time", aa.time, "the time t")->transform(number_flag())->capture_default_str();
+  aud->add_option("--set", aa.sets, "set a param: NAME=VALUE (repeatable)");
+  aud->add_option("--samples", aa.samples, "how many points to sample")->capture_default_str();
+  aud->add_option("--half", aa.half, "sample the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)");
 
   auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters, and the render blocks' entries");
 
@@ -412,7 +426,8 @@ int run(int argc, char** argv) {
   }
   try {
     if (*check) return cmd_check(check_path);
-    if (*dump) return cmd_dump(dump_path, stage);
+    if (*dump) return cmd_dump(dump_path, stage, dump_half);
+    if (*aud) return cmd_audit(aa);
     if (*eval) return cmd_eval(ea);
     if (*list) return cmd_builtins();
     if (*rend) return cmd_render(ra);

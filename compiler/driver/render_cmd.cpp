@@ -24,6 +24,7 @@
 #include "interp.h"
 #include "png_writer.h"
 #include "relative.h"
+#include "step_bounds.h"
 #include "scene_settings.h"
 #include "shader.h"
 #include "tape.h"
@@ -493,6 +494,16 @@ render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
   return s;
 }
 
+// The step bounds in the report: every part with --verbose, a part left
+// without a bound always (it may overshoot).
+void report_steps(const Job& job, const render::StepReport& steps) {
+  bool unbounded = false;
+  for (const render::StepPart& p : steps.parts) unbounded |= p.unbounded;
+  if (!job.a.verbose && !unbounded) return;
+  for (const std::string& line : render::step_report_lines(steps))
+    std::fprintf(stderr, "sdfc: %s%s\n", job.a.verbose ? "" : "warning: ", located(job.c, line).c_str());
+}
+
 // What the report says after a frame; warnings without --verbose only on the
 // first frame (and the first frame with non-finite pixels).
 struct Said {
@@ -684,7 +695,13 @@ int cmd_render(const RenderArgs& a) {
   // the camera is, and a repeat's offset is reduced on the host, in double
   // (near the origin the origin is 0: the plain scene).
   job.origin = render::render_origin(first_settings);
-  job.relative = render::relative_scene(s, job.origin, render::render_reach(first_settings, job.origin));
+  double reach = render::render_reach(first_settings, job.origin);
+  job.relative = render::relative_scene(s, job.origin, reach);
+  // The step field: parts that over-estimate the distance stepped by their
+  // derived bound (step_bounds.h), on both backends.
+  render::StepReport steps;
+  job.relative = render::bounded_scene(*job.relative, first_settings, first_frame, reach, &steps);
+  report_steps(job, steps);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
@@ -752,7 +769,8 @@ int cmd_trace(const TraceArgs& a) {
   // As render draws it: about the render's origin (relative.h), so
   // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
-  Scene relative = render::relative_scene(s, origin, render::render_reach(settings, origin));
+  double reach = render::render_reach(settings, origin);
+  Scene relative = render::bounded_scene(render::relative_scene(s, origin, reach), settings, in, reach);
   std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
   if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;

@@ -61,6 +61,9 @@ struct TraceArgs {
 
 int cmd_trace(const TraceArgs& args);
 
+// trace's text with each "at bytes B..E" spelled FILE:LINE:COL 'text'.
+std::string located(const Compilation& c, const std::string& trace);
+
 struct ProbeArgs {
   EvalArgs points;
   bool gradient = false, verbose = false;

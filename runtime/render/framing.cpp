@@ -295,6 +295,7 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   Framing f;
   f.camera = defaults;
   f.evaluations = found.evaluations;
+  f.infinite = found.infinite > 0;
   if (found.best.cells == 0) {
     f.how = "automatic framing found nothing finite to frame: " + nothing_found(found) + "; the default camera at eye " +
             format_vec(defaults.eye) + ", target " + format_vec(defaults.target) + " (" +

@@ -52,6 +52,7 @@ inline constexpr size_t kMaxEvaluations = 500000;  // the search stops after the
 struct Framing {
   Camera camera;
   bool found = false;             // false: nothing finite was found; camera is the default
+  bool infinite = false;          // some surface reaches the search's edge (a plane): left out of lo..hi
   Vec3 lo{}, hi{};                // the bounds found
   std::string how;                // one line for --verbose: where the camera is and why
   // For the march: the ray length that reaches past the bounds seen from the

@@ -22,6 +22,7 @@ Replay replay(const Scene& scene, const Vec3& o, double reach) {
   auto shifted = [&](Op leaf, double offset) { return r.ir.make(Op::Add, r.ir.input(leaf), r.ir.constant(offset)); };
   for (size_t i = 0; i < scene.ir.size(); ++i) {
     const Node& n = scene.ir.node(static_cast<NodeId>(i));
+    const std::array<NodeId, 3>* point = scene.ir.exact_point(static_cast<NodeId>(i));
     NodeId& out = r.id[i];
     switch (n.op) {
       case Op::Const: out = r.ir.constant(n.value); break;
@@ -31,12 +32,17 @@ Replay replay(const Scene& scene, const Vec3& o, double reach) {
       case Op::Time: out = r.ir.input(Op::Time); break;
       case Op::Param: out = r.ir.param(static_cast<uint32_t>(n.value)); break;
 #define LEAF(name, str)
-#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range) case Op::name:
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
 #include "ops.def"
 #undef LEAF
 #undef OP
         out = r.ir.make(n.op, r.id[n.a], r.id[n.b], r.id[n.c]);
         break;
+    }
+    if (point) {
+      std::array<NodeId, 3> q;
+      for (size_t k = 0; k < 3; ++k) q[k] = (*point)[k] == Ir::kNoNode ? Ir::kNoNode : r.id[(*point)[k]];
+      r.ir.mark_exact(out, q);
     }
   }
   return r;
@@ -62,29 +68,34 @@ double render_reach(const RenderSettings& world, const Vec3& origin) {
   return std::isfinite(r) ? r : INFINITY;
 }
 
-Scene relative_scene(const Scene& scene, const Vec3& origin, double reach) {
-  if (origin == Vec3{0, 0, 0} && !(reach < 0x1p60)) return scene;
-  Replay r = replay(scene, origin, reach);
-  if (r.ir.overflowed()) return scene;
-  // Compacted from the roots, as the checker does: what the replay left
-  // unreached goes, and the numbering is canonical again.
-  Scene out{.ir = Ir(), .roots = scene.roots, .params = scene.params, .node_span = {}};
+Scene carried(const Scene& from, const Ir& ir, const std::vector<NodeId>& id, NodeId distance) {
+  // Compacted from the roots, as the checker does: what is unreached goes,
+  // and the numbering is canonical again.
+  Scene out{.ir = Ir(), .roots = from.roots, .params = from.params, .node_span = {}};
   std::vector<NodeId> ids, remap;
   for (const Root& root : out.roots)
-    for (int k = 0; k < root.size(); ++k) ids.push_back(r.id[root.nodes[static_cast<size_t>(k)]]);
-  out.ir = r.ir.compact(ids, &remap);
+    for (int k = 0; k < root.size(); ++k) ids.push_back(id[root.nodes[static_cast<size_t>(k)]]);
+  if (distance != Ir::kNoNode) ids[0] = distance;
+  out.ir = ir.compact(ids, &remap);
   size_t next = 0;
   for (Root& root : out.roots)
     for (int k = 0; k < root.size(); ++k) root.nodes[static_cast<size_t>(k)] = ids[next++];
   out.node_span.assign(out.ir.size(), Span{0, 0});
   std::vector<char> spanned(out.ir.size(), 0);
-  for (size_t old = 0; old < r.id.size() && old < scene.node_span.size(); ++old) {
-    NodeId now = remap[r.id[old]];
+  for (size_t old = 0; old < id.size() && old < from.node_span.size(); ++old) {
+    NodeId now = remap[id[old]];
     if (now == Ir::kNoNode || spanned[now]) continue;  // the first node that made it names it
-    out.node_span[now] = scene.node_span[old];
+    out.node_span[now] = from.node_span[old];
     spanned[now] = 1;
   }
   return out;
+}
+
+Scene relative_scene(const Scene& scene, const Vec3& origin, double reach) {
+  if (origin == Vec3{0, 0, 0} && !(reach < 0x1p60)) return scene;
+  Replay r = replay(scene, origin, reach);
+  if (r.ir.overflowed()) return scene;
+  return carried(scene, r.ir, r.id);
 }
 
 double world_scale(const Scene& scene) {
@@ -104,6 +115,7 @@ double world_scale(const Scene& scene) {
 RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin, const Scene& relative) {
   RenderSettings s = settings;
   s.world_scale = world_scale(relative);
+  if (s.march.lipschitz >= 1) s.march.step_scale /= s.march.lipschitz;  // the override of the derived bounds
   s.camera.eye = minus(settings.camera.eye, origin);
   s.camera.target = minus(settings.camera.target, origin);
   for (Light& l : s.lights) l.position = minus(l.position, origin);

@@ -46,6 +46,11 @@ double render_reach(const RenderSettings& world, const Vec3& origin);
 // when the replay would pass the IR's node limit.
 Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFINITY);
 
+// The scene `from` carried onto ir, whose node id[i] stands for from's node
+// i: its roots (the distance replaced by `distance` unless that is kNoNode),
+// params and spans, compacted from the roots.
+Scene carried(const Scene& from, const Ir& ir, const std::vector<NodeId>& id, NodeId distance = Ir::kNoNode);
+
 // The largest constant the scene adds to a coordinate before reading it:
 // the magnitude of the positions a field still computes with in float
 // (sin(p.x) seen 4e7 away reads x + 4e7), where offsets did not fold away.
@@ -53,7 +58,8 @@ double world_scale(const Scene& scene);
 
 // The settings' positions minus origin (computed in double), with
 // world_scale of the relative scene they are drawn with (the normal's step
-// stays above the ULP of what the field reads).
+// stays above the ULP of what the field reads), and a march.lipschitz
+// override (>= 1) folded into the step scale.
 RenderSettings relative_settings(const RenderSettings& settings, const Vec3& origin, const Scene& relative);
 
 }  // namespace sdf::render

@@ -31,6 +31,7 @@
 #include "host_uniforms.h"
 #include "cpu.h"
 #include "relative.h"
+#include "step_bounds.h"
 #include "shader.h"
 
 namespace {
@@ -55,7 +56,8 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
   // (runtime/render/relative.h).
   sdf::render::RenderSettings world;
   sdf::render::Vec3 o = sdf::render::render_origin(world);
-  const sdf::Scene s = sdf::render::relative_scene(*c.scene, o, sdf::render::render_reach(world, o));
+  double reach = sdf::render::render_reach(world, o);
+  const sdf::Scene s = sdf::render::bounded_scene(sdf::render::relative_scene(*c.scene, o, reach), world, {}, reach);
   sdf::render::RenderSettings shaded = sdf::render::relative_settings(world, o, s), stats = shaded;
   stats.view = sdf::render::View::Stats;
   auto frame = [&](const sdf::render::RenderSettings& st) {

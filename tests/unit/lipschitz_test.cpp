@@ -1,1 +1,269 @@
-// placeholder: filled in by the issue 10 work
+// The Lipschitz bounds (lipschitz.h, the gradient column of ops.def): the
+// gradient measured by central differences in double never exceeds a node's
+// derived bound, at every node of every example and of random trees;
+// primitives at rigidly moved points are exact with a bound of exactly 1;
+// smooth unions keep their operands' bound; a twist's bound grows with how
+// far its child reaches; the step field is never above the distance where
+// the distance over-estimates.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "framing.h"
+#include "interp.h"
+#include "lipschitz.h"
+#include "tape.h"
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+struct Sampled {
+  size_t checked = 0, jumps = 0;
+  double worst = 0;  // largest measured / bound
+  std::string first;  // the first violation
+};
+
+// Central differences at step h and h/4 of every node at each point; a node
+// whose estimate grows as the step shrinks is at a jump there (floor, the
+// edge of a repeated cell), which a Lipschitz bound does not speak of.
+Sampled sample(const Ir& ir, const Lipschitz& l, const std::vector<std::array<double, 3>>& pts, double h,
+               const std::vector<double>& params = {}, double time = 0) {
+  std::vector<NodeId> ids;
+  for (NodeId i = 0; i < ir.size(); ++i) ids.push_back(i);
+  Tape tape = make_tape(ir, ids);
+  Evaluator<double> ev(tape);
+  ev.set_time(time);
+  for (size_t i = 0; i < params.size(); ++i) ev.set_param(i, params[i]);
+  std::vector<double> lo(ids.size()), hi(ids.size());
+  std::vector<double*> plo, phi;
+  for (size_t i = 0; i < ids.size(); ++i) plo.push_back(&lo[i]), phi.push_back(&hi[i]);
+  auto grad = [&](std::array<double, 3> p, double step, std::vector<double>& g2) {
+    g2.assign(ids.size(), 0);
+    for (size_t axis = 0; axis < 3; ++axis) {
+      std::array<double, 3> a = p, b = p;
+      a[axis] += step;
+      b[axis] -= step;
+      ev.eval_all(&a[0], &a[1], &a[2], 1, phi.data());
+      ev.eval_all(&b[0], &b[1], &b[2], 1, plo.data());
+      for (size_t n = 0; n < ids.size(); ++n) {
+        double d = (hi[n] - lo[n]) / (2 * step);
+        g2[n] += d * d;
+      }
+    }
+  };
+  Sampled s;
+  std::vector<double> coarse, fine;
+  for (const auto& p : pts) {
+    grad(p, h, coarse);
+    grad(p, h / 4, fine);
+    for (size_t n = 0; n < ids.size(); ++n) {
+      double gc = std::sqrt(coarse[n]), gf = std::sqrt(fine[n]);
+      if (!std::isfinite(gc) || !std::isfinite(gf)) continue;
+      if (gf > 2 * gc + 1e-6) {
+        ++s.jumps;
+        continue;
+      }
+      double g = std::min(gc, gf), bound = l.bound(static_cast<NodeId>(n));
+      ++s.checked;
+      if (bound > 0) s.worst = std::max(s.worst, g / bound);
+      if (g <= bound * (1 + 1e-6) + 1e-5 * (1 + bound)) continue;
+      if (s.first.empty())
+        s.first = "node %" + std::to_string(n) + " (" + op_info(ir.node(ids[n]).op).name + "): |grad| " +
+                  std::to_string(g) + " > bound " + std::to_string(bound) + " at (" + std::to_string(p[0]) + ", " +
+                  std::to_string(p[1]) + ", " + std::to_string(p[2]) + ")";
+    }
+  }
+  return s;
+}
+
+std::vector<std::array<double, 3>> points_in(std::mt19937& rng, const Box& b, size_t n) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::array<double, 3>> pts;
+  auto at = [&](const Interval& i) { return i.lo + (i.hi - i.lo) * u(rng); };
+  for (size_t i = 0; i < n; ++i) pts.push_back({at(b.x), at(b.y), at(b.z)});
+  return pts;
+}
+
+double distance_bound(const std::string& text, double half) {
+  Compilation c = compile_ok("scene = " + text);
+  Lipschitz l = lipschitz(c.scene->ir, Box::cube(half));
+  return l.bound(c.scene->distance());
+}
+
+Exactness distance_class(const std::string& text, double half = 4) {
+  Compilation c = compile_ok("scene = " + text);
+  return lipschitz(c.scene->ir, Box::cube(half)).cls[c.scene->distance()];
+}
+
+TEST(Lipschitz, PrimitivesAtRigidlyMovedPointsAreExact) {
+  for (const char* text : {"sphere(1)", "box(vec3(1, 2, 0.5))", "torus(1, 0.25)", "round_box(vec3(1), 0.1)",
+                           "capsule(vec3(0), vec3(1, 2, 0), 0.3)", "cylinder(0.5)", "capped_cylinder(0.5, 1)",
+                           "cone(1, 2)", "plane(vec3(1, 2, 3), 0.5)", "translate(sphere(1), vec3(3, 0, 0))",
+                           "rotate_y(box(vec3(1)), 0.7)", "rotate(box(vec3(1)), vec3(1, 2, 3), 1.1)",
+                           "union(sphere(1), translate(box(vec3(1)), vec3(2, 0, 0)))"}) {
+    EXPECT_NEAR(distance_bound(text, 4), 1.0, 1e-6) << text;
+    EXPECT_EQ(distance_class(text), Exactness::Exact) << text;
+  }
+}
+
+TEST(Lipschitz, BlendsAndScalesKeepTheirOperandsBound) {
+  for (const char* text : {"smooth_union(sphere(1), translate(box(vec3(1)), vec3(1.5, 0, 0)), k: 0.5)",
+                           "smooth_subtract(box(vec3(1)), sphere(1.2), k: 0.2)", "scale(box(vec3(1)), 2)",
+                           "intersect(sphere(1), box(vec3(0.8)))"}) {
+    double b = distance_bound(text, 4);
+    EXPECT_LE(b, 1 + 1e-6) << text;
+    EXPECT_NE(distance_class(text), Exactness::Over) << text;
+  }
+  EXPECT_EQ(distance_class("intersect(sphere(1), box(vec3(0.8)))"), Exactness::Bound);
+  // iq's ellipsoid divides by a length that reaches 0 at its centre: no
+  // finite bound from intervals (the render leaves it as it is)
+  EXPECT_EQ(distance_class("ellipsoid(vec3(1, 2, 3))"), Exactness::Unbounded);
+}
+
+TEST(Lipschitz, DistortionsOverEstimateByABoundThatGrowsWithTheReach) {
+  const std::string twist = "twist(box(vec3(0.5, 2, 0.5)), 4)";
+  double near = distance_bound(twist, 1), far = distance_bound(twist, 3);
+  EXPECT_GT(near, 1.5);
+  EXPECT_GT(far, 2 * near);
+  EXPECT_EQ(distance_class(twist), Exactness::Over);
+  // unbounded when the point reaches infinitely far
+  Compilation c = compile_ok("scene = " + twist);
+  EXPECT_EQ(lipschitz(c.scene->ir, Box{}).cls[c.scene->distance()], Exactness::Unbounded);
+  // displacement by fbm of amplitude a adds a multiple of a
+  double plain = distance_bound("sphere(1)", 4);
+  double bumpy = distance_bound("sphere(1) + 0.1 * noise(p * 4)", 4);
+  EXPECT_GT(bumpy, plain + 0.5);
+  EXPECT_LT(bumpy, plain + 0.1 * 4 * 3 * std::sqrt(3.0) + 1e-6);
+}
+
+TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
+  std::mt19937 rng(3);
+  for (const auto& path : files_under(source_dir() + "/examples", ".sdf")) {
+    Compilation c = compile_ok(read_file(path), path.filename().string());
+    const Scene& s = *c.scene;
+    FrameInputs in;
+    for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+    render::Framing f = render::frame_scene(s, in, 1.0);
+    Box box = Box::cube(4);
+    if (f.found) {
+      double w = 0.25 * std::max({f.hi[0] - f.lo[0], f.hi[1] - f.lo[1], f.hi[2] - f.lo[2]});
+      box = {{f.lo[0] - w, f.hi[0] + w}, {f.lo[1] - w, f.hi[1] + w}, {f.lo[2] - w, f.hi[2] + w}};
+    }
+    Lipschitz l = lipschitz(s.ir, box);
+    Sampled got = sample(s.ir, l, points_in(rng, box, 300), 1e-5, in.params);
+    EXPECT_TRUE(got.first.empty()) << path.filename() << ": " << got.first;
+    EXPECT_GT(got.checked, 300u) << path.filename();
+    std::printf("%-24s distance L <= %-10.4g %-9s\n", path.filename().c_str(), l.bound(s.distance()),
+                exactness_name(l.cls[s.distance()]));
+  }
+}
+
+// Random trees over every op, leaves x, y, z, a param with a range and
+// constants, bounded over a box; the central differences agree.
+NodeId random_tree(Ir& ir, std::mt19937& rng, int depth) {
+  std::uniform_int_distribution<int> leaf(0, 5), pick(0, kOpCount - 1);
+  const double consts[] = {0.0, 1.0, -2.5, 0.5, 3.0, 7.0};
+  if (depth == 0 || leaf(rng) == 0) {
+    switch (leaf(rng)) {
+      case 0: return ir.input(Op::X);
+      case 1: return ir.input(Op::Y);
+      case 2: return ir.input(Op::Z);
+      case 3: return ir.param(0);
+      default: return ir.constant(consts[std::uniform_int_distribution<int>(0, 5)(rng)]);
+    }
+  }
+  Op op;
+  do op = static_cast<Op>(pick(rng));
+  while (op_info(op).leaf);
+  NodeId a = random_tree(ir, rng, depth - 1);
+  NodeId b = op_info(op).arity > 1 ? random_tree(ir, rng, depth - 1) : 0;
+  NodeId c = op_info(op).arity > 2 ? random_tree(ir, rng, depth - 1) : 0;
+  return ir.make(op, a, b, c);
+}
+
+TEST(Lipschitz, RandomTreesNeverExceedTheirBound) {
+  std::mt19937 rng(29);
+  size_t checked = 0, finite = 0;
+  std::uniform_real_distribution<double> pv(0.5, 2);
+  for (int tree = 0; tree < 400; ++tree) {
+    Ir ir;
+    ir.set_param_range(0, 0.5, 2);
+    std::vector<NodeId> roots{random_tree(ir, rng, 5)};
+    Ir small = ir.compact(roots);
+    Box box = Box::cube(tree % 2 ? 3 : 0.5);
+    Lipschitz l = lipschitz(small, box);
+    finite += l.bound(roots[0]) < INFINITY;
+    Sampled got = sample(small, l, points_in(rng, box, 24), 1e-6, {pv(rng)});
+    EXPECT_TRUE(got.first.empty()) << "tree " << tree << ": " << got.first << "\n" << dump_lipschitz(small, l, {"k"});
+    checked += got.checked;
+  }
+  EXPECT_GT(checked, 20000u);
+  EXPECT_GT(finite, 100u);
+}
+
+// Points on the surface of twist(box(h), k): the box's faces on a grid,
+// turned back by the twist (it keeps y, so the inverse turns by -k y).
+std::vector<std::array<double, 3>> twisted_box_surface(const std::array<double, 3>& h, double k, int n) {
+  std::vector<std::array<double, 3>> out;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {-1.0, 1.0})
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          std::array<double, 3> q{};
+          int u = (axis + 1) % 3, v = (axis + 2) % 3;
+          q[axis] = side * h[axis];
+          q[u] = h[u] * (2.0 * i / n - 1);
+          q[v] = h[v] * (2.0 * j / n - 1);
+          double a = -k * q[1], c = std::cos(a), s = std::sin(a);  // rotate_y: (z, x) -> (c z - s x, s z + c x)
+          out.push_back({s * q[2] + c * q[0], q[1], c * q[2] - s * q[0]});
+        }
+  return out;
+}
+
+TEST(Lipschitz, TheStepFieldNeverStepsPastTheSurface) {
+  const double k = 3;
+  const std::array<double, 3> h = {0.5, 1.5, 0.5};
+  Compilation c = compile_ok("scene = twist(box(vec3(0.5, 1.5, 0.5)), 3)");
+  Ir ir = c.scene->ir;
+  NodeId d = c.scene->distance();
+  Box box = {{-1.2, 1.2}, {-2.2, 2.2}, {-1.2, 1.2}};
+  Lipschitz whole = lipschitz(ir, Box::cube(8));
+  std::vector<NodeId> parts = over_parts(ir, d, whole);
+  ASSERT_EQ(parts.size(), 1u);
+  double local = lipschitz(ir, box).bound(parts[0]);
+  EXPECT_LT(local, whole.bound(parts[0]));
+  NodeId step = step_field(ir, d, {BoundedPart{.part = parts[0], .bound = local, .box = box, .margin = 0.1}});
+  ASSERT_NE(step, d);
+  Tape field = make_tape(ir, std::vector<NodeId>{d, step});
+  Evaluator<double> ev(field);
+  double out_d = 0, out_s = 0;
+  double* outs[2] = {&out_d, &out_s};
+  auto surface = twisted_box_surface(h, k, 60);
+  for (const auto& s : surface) {
+    ev.eval_all(&s[0], &s[1], &s[2], 1, outs);
+    EXPECT_NEAR(out_d, 0, 1e-9);  // the sampling is right
+  }
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-4, 4);
+  size_t outside = 0, in_box = 0;
+  for (int i = 0; i < 1500; ++i) {
+    double x = u(rng), y = u(rng), z = u(rng);
+    ev.eval_all(&x, &y, &z, 1, outs);
+    if (out_d <= 0) {
+      EXPECT_LE(out_s, 0) << x << " " << y << " " << z;
+      continue;
+    }
+    double nearest = INFINITY;  // at least the true distance
+    for (const auto& s : surface) nearest = std::min(nearest, std::hypot(x - s[0], y - s[1], z - s[2]));
+    EXPECT_LE(out_s, nearest) << x << " " << y << " " << z;  // never steps past the surface
+    EXPECT_GT(out_s, 0) << x << " " << y << " " << z;       // and never hits before it
+    ++outside;
+    in_box += box.x.contains(x) && box.y.contains(y) && box.z.contains(z);
+  }
+  EXPECT_GT(outside, 1000u);
+  EXPECT_GT(in_box, 50u);
+}
+
+}  // namespace
+}  // namespace sdf::test

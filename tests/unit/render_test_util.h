@@ -14,6 +14,7 @@
 #include "gl_draw.h"
 #include "relative.h"
 #include "shader.h"
+#include "step_bounds.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -55,7 +56,8 @@ struct Drawn {
 inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bool relative) {
   if (!relative) return {s, settings};
   render::Vec3 o = render::render_origin(settings);
-  Scene rel = render::relative_scene(s, o, render::render_reach(settings, o));
+  double reach = render::render_reach(settings, o);
+  Scene rel = render::bounded_scene(render::relative_scene(s, o, reach), settings, frame_of(s, settings), reach);
   render::RenderSettings rs = render::relative_settings(settings, o, rel);
   return {std::move(rel), rs};
 }

@@ -1,1 +1,128 @@
-// placeholder: filled in by the issue 10 work
+// The step field of a render (runtime/render/step_bounds.h): with the
+// derived bounds on, no example overshoots on either backend, nor a strong
+// twist, nor the noisy arms without their radius cut, while without them
+// (render.lipschitz = 1: plain sphere tracing) those overshoot; the
+// override replaces the derived bounds; the CLI reports them (render
+// --verbose, dump --stage lipschitz, audit).
+#include <gtest/gtest.h>
+
+#include "framing.h"
+#include "scene_settings.h"
+#include "render_test_util.h"
+#include "step_bounds.h"
+
+namespace sdf::test {
+namespace {
+
+// The example's settings as the driver makes them: its blocks, else framed.
+render::RenderSettings settings_for(const Scene& s) {
+  render::RenderSettings st;
+  FrameInputs in = frame_of(s, st);
+  render::apply_scene_blocks(s, in, st);
+  if (!st.camera_given) render::fit_settings(render::frame_scene(s, in, 16.0 / 9, st.camera), st);
+  st.view = render::View::Stats;
+  return st;
+}
+
+struct Overshoot {
+  render::RenderStats gpu, cpu;
+};
+
+Overshoot stats(const Scene& s, const render::RenderSettings& st, int w = 160, int h = 90) {
+  return {render::stats_of(gpu_image(s, st, w, h).rgba), render::stats_of(cpu_image(s, st, w, h).rgba)};
+}
+
+class GpuStepBounds : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GpuStepBounds, NoExampleOvershoots) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(read_file(GetParam()));
+  const Scene& s = *c.scene;
+  render::RenderSettings st = settings_for(s), plain = st;
+  plain.march.lipschitz = 1;
+  Overshoot with = stats(s, st), without = stats(s, plain);
+  std::printf("[ steps ] %-18s overshoot GPU %zu CPU %zu (plain sphere tracing: %zu), steps/ray %.1f (plain %.1f)\n",
+              GetParam().stem().c_str(), with.gpu.overshoot, with.cpu.overshoot, without.gpu.overshoot,
+              double(with.gpu.total_steps) / double(with.gpu.pixels),
+              double(without.gpu.total_steps) / double(without.gpu.pixels));
+  EXPECT_EQ(with.gpu.overshoot, 0u);
+  EXPECT_EQ(with.cpu.overshoot, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GpuStepBounds,
+                         testing::ValuesIn(files_under(std::filesystem::path(source_dir()) / "examples", ".sdf")),
+                         [](const testing::TestParamInfo<std::filesystem::path>& i) { return i.param.stem().string(); });
+
+// Fields that over-estimate badly: a strong twist, and the seed's noisy arms
+// without the radius cut that hid their overshoot.
+TEST(GpuStepBounds, StrongDistortionsNoLongerOvershoot) {
+  REQUIRE_RENDER_GL();
+  std::string arms = read_file(source_dir() + "/examples/arms_noisy.sdf");
+  size_t cut = arms.find("intersect(star, sphere(1.1))");
+  ASSERT_NE(cut, std::string::npos);
+  arms.replace(cut, std::string("intersect(star, sphere(1.1))").size(), "intersect(star, sphere(1.6))");
+  const std::string twist =
+      "camera { eye = vec3(2.2, 0.8, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
+      "scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), plane(vec3(0, 1, 0), 1.5))\n";
+  for (const std::string& text : {twist, arms}) {
+    Compilation c = compile_ok(text);
+    render::RenderSettings st = settings_for(*c.scene), plain = st;
+    plain.march.lipschitz = 1;
+    Overshoot with = stats(*c.scene, st), without = stats(*c.scene, plain);
+    std::printf("[ steps ] overshoot with bounds GPU %zu CPU %zu, plain %zu; hit %zu of %zu\n", with.gpu.overshoot,
+                with.cpu.overshoot, without.gpu.overshoot, with.gpu.hit, with.gpu.pixels);
+    EXPECT_GT(without.gpu.overshoot, 0u) << text;  // the problem is real
+    EXPECT_EQ(with.gpu.overshoot, 0u) << text;
+    EXPECT_EQ(with.cpu.overshoot, 0u) << text;
+    EXPECT_LT(with.gpu.out_of_steps, with.gpu.pixels / 50) << text;  // and the steps still suffice
+  }
+}
+
+TEST(StepBounds, OnlyTheOverEstimatingPartIsBoundedAndTheOverrideTurnsThemOff) {
+  Compilation c = compile_ok("scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), translate(sphere(0.5), vec3(3, 0, 0)))");
+  render::RenderSettings st;
+  render::StepReport r;
+  Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50, &r);
+  ASSERT_EQ(r.parts.size(), 1u);
+  EXPECT_TRUE(r.parts[0].guarded);
+  EXPECT_GT(r.parts[0].bound, 1.5);
+  EXPECT_LT(r.parts[0].bound, r.whole);
+  EXPECT_NE(b.distance(), c.scene->distance());
+  // the sphere is untouched: far from the twist the step field is the sphere's distance
+  EXPECT_DOUBLE_EQ(eval_at(b, 3, 0.7, 0, true), eval_at(*c.scene, 3, 0.7, 0, true));
+  st.march.lipschitz = 3;
+  Scene o = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50, &r);
+  EXPECT_TRUE(r.overridden);
+  EXPECT_EQ(o.ir.size(), c.scene->ir.size());
+  EXPECT_DOUBLE_EQ(render::relative_settings(st, {0, 0, 0}, o).march.step_scale, 1.0 / 3);
+}
+
+TEST(StepBoundsCli, DumpAndAuditShowTheBounds) {
+  std::string out, err;
+  std::string scene = source_dir() + "/examples/twisted_column.sdf";
+  ASSERT_EQ(run_sdfc("dump --stage lipschitz " + scene, &out, &err), 0) << err;
+  EXPECT_NE(out.find("L <= "), std::string::npos);
+  EXPECT_NE(out.find(" over\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("root distance"), std::string::npos);
+  EXPECT_NE(out.find("twisted_column.sdf:"), std::string::npos) << out;  // the part, located
+  ASSERT_EQ(run_sdfc("audit --samples 3000 " + scene, &out, &err), 0) << out << err;
+  EXPECT_NE(out.find("derived bound: L <= "), std::string::npos) << out;
+  EXPECT_NE(out.find("largest sampled |grad|: "), std::string::npos) << out;
+  EXPECT_EQ(run_sdfc("audit --samples 0 " + scene, &out, &err), 2);
+  EXPECT_NE(err.find("--samples"), std::string::npos) << err;
+}
+
+TEST(GpuStepBoundsCli, VerboseRenderSaysWhichPartsAreBounded) {
+  std::string out, err;
+  std::string png = testing::TempDir() + "/steps_verbose.png";
+  ASSERT_EQ(run_sdfc("render " + source_dir() + "/examples/twisted_column.sdf --size 48x27 --verbose -o " + png, &out, &err), 0)
+      << err;
+  EXPECT_NE(err.find("step bounds: the distance over-estimates"), std::string::npos) << err;
+  EXPECT_NE(err.find("twisted_column.sdf:"), std::string::npos) << err;
+  ASSERT_EQ(run_sdfc("render " + source_dir() + "/examples/columns.sdf --size 48x27 --verbose -o " + png, &out, &err), 0)
+      << err;
+  EXPECT_NE(err.find("plain steps"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace sdf::test

@@ -1,0 +1,59 @@
+#include "audit_cmd.h"
+
+#include <cstdio>
+
+#include "audit.h"
+#include "framing.h"
+#include "render_cmd.h"
+#include "driver.h"
+#include "ir_dump.h"
+#include "output.h"
+#include "step_bounds.h"
+
+namespace sdf::driver {
+namespace {
+
+FrameInputs inputs(const Scene& s, double time, const std::vector<std::string>& sets) {
+  return FrameInputs{.time = time, .params = param_values(s, sets)};
+}
+
+}  // namespace
+
+int cmd_audit(const AuditArgs& args) {
+  check_time(args.time);
+  if (args.samples < 1 || args.samples > 10000000) throw UsageError{"--samples must be from 1 to 10000000"};
+  if (!(args.half >= 0) || !(args.half <= 1e30)) throw UsageError{"--half must be from 0 to 1e30"};
+  auto c = load(args.scene);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  render::Audit a = render::audit_scene(s, inputs(s, args.time, args.sets), args.samples, args.half);
+  if (!write_output("-", render::audit_text(a))) return kInputError;
+  return a.exceeded() ? kInternal : kOk;
+}
+
+int cmd_dump_lipschitz(const std::string& path, double half) {
+  auto c = load(path);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  FrameInputs in = inputs(s, 0, {});
+  render::Audit box = render::audit_scene(s, in, 0, half);
+  Box over{{box.lo[0], box.hi[0]}, {box.lo[1], box.hi[1]}, {box.lo[2], box.hi[2]}};
+  Lipschitz l = lipschitz(s.ir, over.with_params(in.params));
+  std::string out = "# bounds over " + render::format_vec(box.lo) + " .. " + render::format_vec(box.hi) + "\n";
+  out += dump_lipschitz(s.ir, l, s.param_names());
+  for (const Root& r : s.roots) {
+    if (!s.is_field(r)) continue;
+    NodeId n = r.nodes[0];
+    out += "root " + r.name + " %" + std::to_string(n) + " L <= " + number_text(l.bound(n)) + " " +
+           exactness_name(l.cls[n]) + "\n";
+  }
+  // As a render bounds the parts, with the box's half-diagonal as its reach.
+  double reach = 0;
+  for (size_t i = 0; i < 3; ++i) reach = std::max({reach, std::fabs(box.lo[i]), std::fabs(box.hi[i])});
+  render::StepReport report;
+  render::bounded_scene(s, render::RenderSettings{}, in, reach, &report);
+  for (const std::string& line : render::step_report_lines(report)) out += "# " + line + "\n";
+  return write_output("-", located(*c, out)) ? kOk : kInputError;
+}
+
+}  // namespace sdf::driver

@@ -1,0 +1,118 @@
+#include "step_bounds.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "framing.h"
+#include "interp.h"
+#include "relative.h"
+#include "source.h"
+#include "tape.h"
+
+namespace sdf::render {
+namespace {
+
+Scene part_scene(const Scene& scene, NodeId part) {
+  Scene sub{.ir = scene.ir, .roots = {Root{.name = "distance", .type = Type::Float, .nodes = {part, 0, 0}}},
+            .params = scene.params, .node_span = scene.node_span};
+  return sub;
+}
+
+double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const Vec3& p) {
+  Tape tape = make_tape(scene.ir, part);
+  Evaluator<double> ev(tape);
+  ev.set_time(frame.time);
+  for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
+  double x = p[0], y = p[1], z = p[2], d = 0;
+  ev.eval(&x, &y, &z, 1, &d);
+  return d;
+}
+
+// The part bounded in the box around its surface, or over the reach.
+BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame,
+                       StepPart& said) {
+  BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
+  said.bound = b.bound;
+  Framing f = frame_scene(part_scene(scene, part), frame, 1.0);
+  if (!f.found || f.infinite) return b;  // the box would not hold all of its surface
+  double size = 0;
+  for (size_t i = 0; i < 3; ++i) size = std::max(size, f.hi[i] - f.lo[i]);
+  double margin = 0.02 * size + 1e-3, widen = 0.04 * size + 2 * margin;
+  Vec3 lo{}, hi{}, away{};
+  for (size_t i = 0; i < 3; ++i) {
+    lo[i] = f.lo[i] - widen;
+    hi[i] = f.hi[i] + widen;
+    away[i] = hi[i] + 4 * size + 1;
+  }
+  if (!(value_at(scene, part, frame, away) > 0)) return b;  // a solid that is outside its surface's box
+  Box box{{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}};
+  box.with_params(frame.params);
+  double local = lipschitz(scene.ir, box).bound(part);
+  if (!(local < INFINITY)) return b;
+  b.bound = std::max(1.0, local);
+  b.box = box;
+  b.margin = margin;
+  said = StepPart{.span = {}, .bound = b.bound, .guarded = true, .unbounded = false, .lo = lo, .hi = hi};
+  return b;
+}
+
+}  // namespace
+
+Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const FrameInputs& frame, double reach,
+                    StepReport* report) {
+  StepReport local;
+  StepReport& r = report ? *report : local;
+  r = StepReport{};
+  if (settings.march.lipschitz >= 1) {
+    r.overridden = true;
+    return relative;
+  }
+  const Ir& ir = relative.ir;
+  NodeId d = relative.distance();
+  Lipschitz whole = lipschitz(ir, Box::cube(std::min(reach, 1e30)).with_params(frame.params));
+  r.whole = whole.bound(d);
+  r.cls = whole.cls[d];
+  std::vector<NodeId> over = over_parts(ir, d, whole);
+  if (over.empty()) return relative;
+  std::vector<BoundedPart> parts;
+  for (size_t i = 0; i < over.size(); ++i) {
+    StepPart said;
+    BoundedPart b{.part = over[i], .bound = whole.bound(over[i]), .box = {}, .margin = 0};
+    said.bound = b.bound;
+    if (i < kMaxBoundedParts) b = bound_part(relative, over[i], whole, frame, said);
+    said.span = over[i] < relative.node_span.size() ? relative.node_span[over[i]] : Span{0, 0};
+    said.unbounded = !(b.bound <= kMaxStepBound);
+    r.parts.push_back(said);
+    if (!said.unbounded) parts.push_back(b);
+  }
+  Ir grown = ir;
+  NodeId root = step_field(grown, d, parts);
+  std::vector<NodeId> id(ir.size());
+  for (NodeId i = 0; i < ir.size(); ++i) id[i] = i;
+  return carried(relative, grown, id, root);
+}
+
+std::vector<std::string> step_report_lines(const StepReport& r) {
+  auto where = [](Span s) { return "at bytes " + std::to_string(s.begin) + ".." + std::to_string(s.end); };
+  std::vector<std::string> out;
+  if (r.overridden) return {"step bounds: render.lipschitz overrides the derived bounds"};
+  if (r.parts.empty()) {
+    out.push_back(std::string("step bounds: the distance is ") +
+                  (r.cls == Exactness::Exact ? "exact" : "a lower bound of the distance") + " (L <= 1): plain steps");
+    return out;
+  }
+  out.push_back("step bounds: the distance over-estimates by up to " + number_text(r.whole) + " over the reach; " +
+                std::to_string(r.parts.size()) + " part(s) stepped on their own:");
+  for (const StepPart& p : r.parts) {
+    std::string line = "  " + where(p.span) + ": ";
+    if (p.unbounded)
+      line += "L <= " + number_text(p.bound) + ", too loose to step by: left as it is (it may overshoot; measure it with " +
+              "sdfc audit and set render.lipschitz)";
+    else if (p.guarded) line += "L <= " + number_text(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
+    else line += "L <= " + number_text(p.bound) + " over the reach (its surface is not finite)";
+    out.push_back(line);
+  }
+  return out;
+}
+
+}  // namespace sdf::render
