@@ -73,6 +73,17 @@ class Emitter {
     hoisted_ = hoisted_nodes(s_.ir, fields);
     is_hoisted_.assign(s_.ir.size(), 0);
     for (NodeId h : hoisted_) is_hoisted_[h] = 1;
+    live_ = per_point_nodes(s_.ir, fields, hoisted_);
+  }
+
+  // Whether the emitted functions read param i (live_ marks the leaves
+  // that per-point code reads): a uniform only for those.
+  bool param_read(size_t i) const {
+    for (size_t k = 0; k < live_.size(); ++k) {
+      const Node& n = s_.ir.node(static_cast<NodeId>(k));
+      if (live_[k] && !is_hoisted_[k] && n.op == Op::Param && static_cast<size_t>(n.value) == i) return true;
+    }
+    return false;
   }
 
   void line(const std::string& text, int node = -1) {
@@ -101,6 +112,7 @@ class Emitter {
     uniform({.name = "iTime", .type = "float", .source = UniformSource::Time});
     for (size_t i = 0; i < s_.params.size(); ++i) {
       const ParamInfo& p = s_.params[i];
+      if (!param_read(i)) continue;
       uniform({.name = param_uniform_name(p.name),
                .type = "float",
                .source = UniformSource::Param,
@@ -135,10 +147,11 @@ class Emitter {
     lines(m_.text);
   }
 
-  // Only the helpers of the ops the scene uses.
+  // Only the helpers of the ops the emitted functions compute per point.
   void helpers() {
     bool used[kOpCount] = {};
-    for (const Node& n : s_.ir.nodes()) used[static_cast<int>(n.op)] = true;
+    for (size_t k = 0; k < live_.size(); ++k)
+      if (live_[k] && !is_hoisted_[k]) used[static_cast<int>(s_.ir.node(static_cast<NodeId>(k)).op)] = true;
     for (int i = 0; i < kOpCount; ++i) {
       const char* g = kOpInfo[i].glsl;
       if (!used[i] || !g) continue;
@@ -209,6 +222,7 @@ class Emitter {
   GlslShader out_;
   std::vector<NodeId> hoisted_;   // of the emitted field roots
   std::vector<char> is_hoisted_;  // by node id
+  std::vector<char> live_;        // by node id: what the emitted functions reach per point
 };
 
 }  // namespace

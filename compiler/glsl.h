@@ -4,9 +4,10 @@
 // the scene's functions, with the uniforms it declares, owned by whoever draws:
 // the render home's raymarcher, the runtime's probe); gives GLSL 3.30 core
 // source and its interface as data. The source holds the scene's part: the
-// uniforms (resolution, time, one per param, one per per-frame root, one
-// `h_ID` per hoisted node of the emitted field roots: hoist.h), the
-// helpers of ops.def that the scene uses and nothing else, one function per
+// uniforms (resolution, time, one per param that the emitted functions read
+// per point, one per per-frame root the main reads, one `h_ID` per hoisted
+// node of the emitted field roots: hoist.h), the helpers of ops.def that the
+// emitted functions compute per point and nothing else, one function per
 // field root (`float map(vec3 p)` for the distance, `vec3 map_color(vec3 p)`
 // for a root "color", ...) as straight-line SSA named after IR node ids over
 // the nodes that root reaches below its hoisted nodes; then a marker line and the main's part: its

@@ -40,6 +40,11 @@
 //     uShadowStart: res = min(res, softness * h / t), t += clamp(h,
 //     uShadowMinStep, uShadowMaxStep), until res < 0.001 or t passes the
 //     light (uFar for a directional one); shadow = clamp(res, 0, 1).
+//     Only the terms switched on are in the shader: AO's code and uniforms
+//     with SDF_AO_SAMPLES > 0, the shadows' with SDF_SHADOW_STEPS > 0 (0
+//     when no light casts one), the bump's with SDF_BUMP, the specular's
+//     (and the material's specular and roughness) with SDF_SPECULAR_ON,
+//     the fog's with SDF_FOG_ON.
 //     Steps 3, 5 and 6 are one loop with one call of map() (SDF_SECONDARY
 //     iterations: the normal's taps, then the AO samples, then each light's
 //     shadow march), whose start the driver cannot fold (SDF_ZERO): Mesa
@@ -187,6 +192,7 @@ struct SdfSurface {
   float sh[SDF_NUM_LIGHTS];
 };
 
+#if SDF_SHADOW_STEPS > 0
 // The next light from `from` on that casts a shadow on p: its index, or
 // SDF_NUM_LIGHTS.
 int sdf_next_shadow(int from, vec3 p, vec3 ns, out vec3 l, out float tmax, out float k) {
@@ -200,6 +206,7 @@ int sdf_next_shadow(int from, vec3 p, vec3 ns, out vec3 l, out float tmax, out f
   }
   return SDF_NUM_LIGHTS;
 }
+#endif
 
 // Steps 3 to 6 for a hit at p, t along rd.
 SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
@@ -216,8 +223,12 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
   for (int i = SDF_ZERO; i < SDF_SECONDARY; i++) {
     vec3 q;
     if (phase == 0) q = p + e * sdf_tap(j);
+#if SDF_AO_SAMPLES > 0
     else if (phase == 1) q = p + s.n * (float(j + 1) * uAoDelta);
+#endif
+#if SDF_SHADOW_STEPS > 0
     else if (phase == 2) q = p + l * ts;
+#endif
     else break;
     float d = map(q);
     if (phase == 0) {
@@ -233,19 +244,25 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
 #if SDF_AO_SAMPLES > 0
       continue;
 #endif
-    } else if (phase == 1) {
+    }
+#if SDF_AO_SAMPLES > 0
+    else if (phase == 1) {
       float h = float(j + 1) * uAoDelta;
       occ += (h - d) * w;
       w *= 0.5;
       if (++j < SDF_AO_SAMPLES) continue;
       s.ao = sdf_clamp01(1.0 - uAoStrength * occ);
-    } else {
+    }
+#endif
+#if SDF_SHADOW_STEPS > 0
+    else {
       res = min(res, k * d / ts);
       ts += min(max(d, uShadowMinStep), uShadowMaxStep);
       if (res >= 0.001 && ts <= tmax && ++j < SDF_SHADOW_STEPS) continue;
       s.sh[light] = sdf_clamp01(res);
       light++;
     }
+#endif
     // The AO is done (or off): the next light's shadow, if any.
     phase = 3;
 #if SDF_SHADOW_STEPS > 0
@@ -264,10 +281,12 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
 // Step 7: the colour of a hit, and the view's own values beside it.
 vec3 sdf_shade(vec3 p, vec3 rd, float t, SdfSurface s, out vec3 albedo, out float shadow) {
   albedo = SDF_ALBEDO(p);
+#ifdef SDF_SPECULAR_ON
   float ks = SDF_SPECULAR(p);
   float r = SDF_ROUGHNESS(p);
   float r2 = r * r;
   float shininess = max(2.0 / (r2 * r2) - 2.0, 1.0);
+#endif
   vec3 lin = vec3(0.0), spe = vec3(0.0);
   shadow = 1.0;
   for (int i = SDF_ZERO; i < SDF_NUM_LIGHTS; i++) {

@@ -1,6 +1,11 @@
 #include "shader.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <initializer_list>
+#include <map>
+#include <string_view>
 #include <cmath>
 
 #include "render_templates.h"  // generated from runtime/render/*.glsl at configure time
@@ -58,13 +63,18 @@ std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
   if (s.lighting.specular) d.push_back("SDF_SPECULAR_ON 1");
   if (s.lighting.fog) d.push_back("SDF_FOG_ON 1");
   d.push_back("SDF_ALBEDO(p) " + material_call(scene, m.color, "uMatColor"));
-  d.push_back("SDF_SPECULAR(p) " + material_call(scene, m.specular, "uMatSpecular"));
-  d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness"));
+  if (s.lighting.specular) {
+    d.push_back("SDF_SPECULAR(p) " + material_call(scene, m.specular, "uMatSpecular"));
+    d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness"));
+  }
   if (b.bump) d.push_back("SDF_BUMP(p) " + material_call(scene, m.bump, "0.0"));
   return d;
 }
 
-std::vector<UniformDecl> uniforms(const RenderSettings& s) {
+// The main's uniforms: those of the terms these settings switch on only.
+std::vector<UniformDecl> uniforms(const RenderSettings& s, const Scene* scene) {
+  LoopBounds b = loop_bounds(s, scene);
+  MaterialRoots m = scene ? material_roots(*scene) : MaterialRoots{};
   std::vector<UniformDecl> u = {
       setting("uEye", "vec3", "camera position"),
       setting("uCamRight", "vec3", "camera basis: right"),
@@ -78,19 +88,22 @@ std::vector<UniformDecl> uniforms(const RenderSettings& s) {
       setting("uStepScale", "float", "every step is d * uStepScale"),
       setting("uNormalEps", "float", "central-difference step of the normal at t <= 1"),
       setting("uOriginScale", "float", "the largest coordinate of the world position positions are relative to"),
-      setting("uAoDelta", "float", "AO sample spacing"),
-      setting("uAoStrength", "float", "AO = clamp(1 - strength * occlusion, 0, 1)"),
-      setting("uShadowStart", "float", "shadow rays start this far out"),
-      setting("uShadowMinStep", "float", "shadow steps are clamp(d, min, max)"),
-      setting("uShadowMaxStep", "float", "shadow steps are clamp(d, min, max)"),
       setting("uSky", "vec3", "sky colour straight up"),
       setting("uHorizon", "vec3", "sky colour at the horizon and below"),
-      setting("uFogColor", "vec3", "fog colour"),
-      setting("uFogDensity", "float", "fog = 1 - exp(-density * t^2)"),
-      setting("uInvGamma", "float", "1 / gamma"),
-      setting("uMatColor", "vec3", "default material: colour"),
-      setting("uMatSpecular", "float", "default material: specular"),
-      setting("uMatRoughness", "float", "default material: roughness")};
+      setting("uInvGamma", "float", "1 / gamma")};
+  auto add = [&](bool on, std::initializer_list<UniformDecl> more) {
+    if (on) u.insert(u.end(), more);
+  };
+  add(b.ao_samples > 0, {setting("uAoDelta", "float", "AO sample spacing"),
+                         setting("uAoStrength", "float", "AO = clamp(1 - strength * occlusion, 0, 1)")});
+  add(b.shadow_steps > 0, {setting("uShadowStart", "float", "shadow rays start this far out"),
+                           setting("uShadowMinStep", "float", "shadow steps are clamp(d, min, max)"),
+                           setting("uShadowMaxStep", "float", "shadow steps are clamp(d, min, max)")});
+  add(s.lighting.fog, {setting("uFogColor", "vec3", "fog colour"),
+                       setting("uFogDensity", "float", "fog = 1 - exp(-density * t^2)")});
+  add(m.color < 0, {setting("uMatColor", "vec3", "default material: colour")});
+  add(s.lighting.specular && m.specular < 0, {setting("uMatSpecular", "float", "default material: specular")});
+  add(s.lighting.specular && m.roughness < 0, {setting("uMatRoughness", "float", "default material: roughness")});
   for (size_t i = 0; i < std::min(kMaxLights, s.effective_lights().size()); ++i) {
     std::string n = std::to_string(i);
     u.push_back(setting("uLightVec" + n, "vec3", "light: direction towards it, or its position"));
@@ -111,7 +124,121 @@ std::string light_selector(size_t lights) {
   return t + "}\n";
 }
 
+// ---- resolve_conditionals ----
+
+using Defines = std::map<std::string, std::string, std::less<>>;
+
+std::string trim(std::string_view v) {
+  size_t b = v.find_first_not_of(" \t"), e = v.find_last_not_of(" \t");
+  return b == std::string_view::npos ? std::string() : std::string(v.substr(b, e - b + 1));
+}
+
+// An integer literal or a define whose value is one.
+std::optional<long> integer(const std::string& token, const Defines& d) {
+  auto it = d.find(token);
+  std::string v = it == d.end() ? token : trim(it->second);
+  char* end = nullptr;
+  long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0') return std::nullopt;
+  return n;
+}
+
+// "A OP B" or "A": true, false, or nullopt when not of that form.
+std::optional<bool> comparison(const std::string& term, const Defines& d) {
+  static const char* const kOps[] = {"==", "!=", "<=", ">=", "<", ">"};
+  for (const char* op : kOps) {
+    size_t at = term.find(op);
+    if (at == std::string::npos) continue;
+    auto a = integer(trim(std::string_view(term).substr(0, at)), d);
+    auto b = integer(trim(std::string_view(term).substr(at + std::strlen(op))), d);
+    if (!a || !b) return std::nullopt;
+    std::string o = op;
+    return o == "==" ? *a == *b : o == "!=" ? *a != *b : o == "<=" ? *a <= *b : o == ">=" ? *a >= *b : o == "<" ? *a < *b : *a > *b;
+  }
+  auto v = integer(term, d);
+  return v ? std::optional<bool>(*v != 0) : std::nullopt;
+}
+
+// The value of the condition of a #if, #elif, #ifdef or #ifndef line.
+std::optional<bool> condition(const std::string& directive, const std::string& rest, const Defines& d) {
+  if (directive == "ifdef") return d.count(rest) > 0;
+  if (directive == "ifndef") return d.count(rest) == 0;
+  bool any = false;
+  for (size_t from = 0;;) {
+    size_t bar = rest.find("||", from);
+    auto c = comparison(trim(std::string_view(rest).substr(from, bar == std::string::npos ? std::string::npos : bar - from)), d);
+    if (!c) return std::nullopt;
+    any = any || *c;
+    if (bar == std::string::npos) return any;
+    from = bar + 2;
+  }
+}
+
+// One open conditional: decided (its directives go) or kept verbatim.
+struct Open {
+  bool decided = false;
+  bool active = true;  // this branch's lines are kept
+  bool taken = false;  // some branch was active already
+  bool outer = true;   // the lines around it are kept
+};
+
 }  // namespace
+
+std::string resolve_conditionals(const std::string& text, const std::vector<std::string>& defines) {
+  Defines d;
+  for (const std::string& line : defines) {
+    size_t name = line.find_first_of(" ("), sp = line.find(' ');  // "NAME VALUE" or "NAME(ARGS) BODY"
+    d[line.substr(0, name)] = sp == std::string::npos ? "" : line.substr(sp + 1);
+  }
+  std::vector<Open> stack;
+  std::string out;
+  auto keeping = [&] { return stack.empty() || (stack.back().outer && stack.back().active); };
+  for (size_t pos = 0; pos < text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos), t = trim(line);
+    pos = end + 1;
+    std::string directive, rest;
+    if (!t.empty() && t[0] == '#') {
+      std::string body = trim(std::string_view(t).substr(1));
+      size_t sp = body.find_first_of(" \t");
+      directive = body.substr(0, sp);
+      rest = sp == std::string::npos ? "" : trim(std::string_view(body).substr(sp));
+    }
+    if (directive == "if" || directive == "ifdef" || directive == "ifndef") {
+      Open o{.outer = keeping()};
+      auto c = condition(directive, rest, d);
+      o.decided = c.has_value();
+      o.active = o.taken = c.value_or(true);
+      stack.push_back(o);
+      if (o.decided) continue;
+    } else if (!stack.empty() && (directive == "elif" || directive == "else")) {
+      Open& o = stack.back();
+      if (o.decided) {
+        if (o.taken) {
+          o.active = false;
+          continue;
+        }
+        auto c = directive == "else" ? std::optional<bool>(true) : condition("if", rest, d);
+        o.active = o.taken = c.value_or(true);
+        if (c) continue;
+        o.decided = false;  // undecidable: from here on as written
+        if (o.outer) out += "#if " + rest + "\n";
+        continue;
+      }
+    } else if (!stack.empty() && directive == "endif") {
+      Open o = stack.back();
+      stack.pop_back();
+      if (o.decided) continue;
+      if (!o.outer) continue;
+      out += line + "\n";
+      continue;
+    }
+    if (keeping()) out += line + "\n";
+  }
+  return out;
+}
+
 
 MarchValues march_values(const RenderSettings& s) {
   Vec3 ww = normalized(sub(s.camera.target, s.camera.eye));
@@ -170,6 +297,7 @@ LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
     ++b.lights;
     b.shadow_lights += l.info[2] > 0;
   }
+  if (b.shadow_lights == 0) b.shadow_steps = 0;  // no light casts one: no shadow code
   b.bump = s.lighting.bump && scene && material_roots(*scene).bump >= 0;
   return b;
 }
@@ -185,20 +313,30 @@ uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
   return static_cast<uint64_t>(b.samples) * per_sample;
 }
 
+std::string main_text(const RenderSettings& s);
+
 ShaderMain march_main(const RenderSettings& s, const Scene& scene) {
   ShaderMain m = march_main(s);
   m.defines = defines(s, &scene);
+  m.text = resolve_conditionals(main_text(s), m.defines);
+  m.uniforms = uniforms(s, &scene);
   MaterialRoots r = material_roots(scene);
-  for (int k : {r.color, r.specular, r.roughness, r.bump})
+  // Only the roots the switched-on terms read: roughness shapes the specular.
+  bool spec = s.lighting.specular;
+  for (int k : {r.color, spec ? r.specular : -1, spec ? r.roughness : -1, loop_bounds(s, &scene).bump ? r.bump : -1})
     if (k >= 0) m.roots.push_back(scene.roots[static_cast<size_t>(k)].name);
   return m;
 }
 
+// march.glsl and the light selector, before the defines resolve them.
+std::string main_text(const RenderSettings& s) {
+  return std::string(render_templates::kMarch) + light_selector(std::min(kMaxLights, s.effective_lights().size()));
+}
+
 ShaderMain march_main(const RenderSettings& s) {
-  return {.name = "render",
-          .defines = defines(s, nullptr),
-          .uniforms = uniforms(s),
-          .text = std::string(render_templates::kMarch) + light_selector(std::min(kMaxLights, s.effective_lights().size())),
+  std::vector<std::string> d = defines(s, nullptr);
+  std::string text = resolve_conditionals(main_text(s), d);
+  return {.name = "render", .defines = std::move(d), .uniforms = uniforms(s, nullptr), .text = std::move(text),
           .map_calls = kMarchMapCalls};
 }
 

@@ -77,6 +77,14 @@ uint64_t loop_iterations(const RenderSettings& settings, const Scene* scene = nu
 ShaderMain march_main(const RenderSettings& settings, const Scene& scene);
 // The same for a scene with no material roots.
 ShaderMain march_main(const RenderSettings& settings);
+// text with its conditional blocks resolved where the defines ("NAME
+// VALUE", as ShaderMain::defines) decide them: #ifdef NAME, #ifndef NAME,
+// and #if / #elif over comparisons (== != < > <= >=) of integers and
+// defined names joined by ||. The directives and the inactive lines go, so
+// a term switched off leaves no text behind; a condition of any other form
+// is kept verbatim with its whole block, for the driver to decide.
+std::string resolve_conditionals(const std::string& text, const std::vector<std::string>& defines);
+
 // The value of one of march_main's uniforms under these settings.
 std::optional<UniformValue> setting_value(const RenderSettings& settings, const UniformDecl& decl);
 

@@ -34,16 +34,16 @@ uniform float uRelax;  // over-relaxation factor
 uniform float uStepScale;  // every step is d * uStepScale
 uniform float uNormalEps;  // central-difference step of the normal at t <= 1
 uniform float uOriginScale;  // the largest coordinate of the world position positions are relative to
+uniform vec3 uSky;  // sky colour straight up
+uniform vec3 uHorizon;  // sky colour at the horizon and below
+uniform float uInvGamma;  // 1 / gamma
 uniform float uAoDelta;  // AO sample spacing
 uniform float uAoStrength;  // AO = clamp(1 - strength * occlusion, 0, 1)
 uniform float uShadowStart;  // shadow rays start this far out
 uniform float uShadowMinStep;  // shadow steps are clamp(d, min, max)
 uniform float uShadowMaxStep;  // shadow steps are clamp(d, min, max)
-uniform vec3 uSky;  // sky colour straight up
-uniform vec3 uHorizon;  // sky colour at the horizon and below
 uniform vec3 uFogColor;  // fog colour
 uniform float uFogDensity;  // fog = 1 - exp(-density * t^2)
-uniform float uInvGamma;  // 1 / gamma
 uniform vec3 uMatColor;  // default material: colour
 uniform float uMatSpecular;  // default material: specular
 uniform float uMatRoughness;  // default material: roughness
@@ -95,6 +95,11 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     uShadowStart: res = min(res, softness * h / t), t += clamp(h,
 //     uShadowMinStep, uShadowMaxStep), until res < 0.001 or t passes the
 //     light (uFar for a directional one); shadow = clamp(res, 0, 1).
+//     Only the terms switched on are in the shader: AO's code and uniforms
+//     with SDF_AO_SAMPLES > 0, the shadows' with SDF_SHADOW_STEPS > 0 (0
+//     when no light casts one), the bump's with SDF_BUMP, the specular's
+//     (and the material's specular and roughness) with SDF_SPECULAR_ON,
+//     the fog's with SDF_FOG_ON.
 //     Steps 3, 5 and 6 are one loop with one call of map() (SDF_SECONDARY
 //     iterations: the normal's taps, then the AO samples, then each light's
 //     shadow march), whose start the driver cannot fold (SDF_ZERO): Mesa
@@ -186,13 +191,9 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
 // Tap i of the normal's central difference: axis i / 2, + then - (6 taps),
 // or the tetrahedron's corner i (4 taps).
 vec3 sdf_tap(int i) {
-#if SDF_NORMAL_TAPS == 4
-  return vec3(float(((i + 3) >> 1) & 1), float((i >> 1) & 1), float(i & 1)) * 2.0 - 1.0;
-#else
   vec3 k = vec3(0.0);
   k[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
   return k;
-#endif
 }
 
 float sdf_normal_step(vec3 p, float t) {
@@ -205,20 +206,6 @@ vec3 sdf_finish_normal(vec3 g, vec3 rd) {
   return len > 0.0 ? g / len : -rd;
 }
 
-#ifdef SDF_BUMP
-// Step 4: the bump field's gradient, less its part along n.
-vec3 sdf_bump(vec3 p, vec3 n, float e) {
-  vec3 g = vec3(0.0);
-  for (int i = SDF_ZERO; i < 6; i++) {
-    vec3 k = vec3(0.0);
-    k[i >> 1] = (i & 1) == 0 ? 1.0 : -1.0;
-    g += k * SDF_BUMP(p + e * k);
-  }
-  g = g / (2.0 * e);
-  vec3 b = n - (g - n * sdf_dot(g, n));
-  return sdf_finish_normal(b, -n);
-}
-#endif
 
 // Light i: its vector (direction towards it, or its position), its colour
 // times intensity, and (kind: 0 directional, 1 point, 2 sky; softness;
@@ -280,21 +267,18 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
       if (++j < SDF_NORMAL_TAPS) continue;
       s.n = sdf_finish_normal(g, rd);
       s.ns = s.n;
-#ifdef SDF_BUMP
-      s.ns = sdf_bump(p, s.n, e);
-#endif
       phase = 1;
       j = 0;
-#if SDF_AO_SAMPLES > 0
       continue;
-#endif
-    } else if (phase == 1) {
+    }
+    else if (phase == 1) {
       float h = float(j + 1) * uAoDelta;
       occ += (h - d) * w;
       w *= 0.5;
       if (++j < SDF_AO_SAMPLES) continue;
       s.ao = sdf_clamp01(1.0 - uAoStrength * occ);
-    } else {
+    }
+    else {
       res = min(res, k * d / ts);
       ts += min(max(d, uShadowMinStep), uShadowMaxStep);
       if (res >= 0.001 && ts <= tmax && ++j < SDF_SHADOW_STEPS) continue;
@@ -303,7 +287,6 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
     }
     // The AO is done (or off): the next light's shadow, if any.
     phase = 3;
-#if SDF_SHADOW_STEPS > 0
     light = sdf_next_shadow(light, p, s.ns, l, tmax, k);
     if (light < SDF_NUM_LIGHTS) {
       phase = 2;
@@ -311,7 +294,6 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
       res = 1.0;
       ts = uShadowStart;
     }
-#endif
   }
   return s;
 }
@@ -338,15 +320,11 @@ vec3 sdf_shade(vec3 p, vec3 rd, float t, SdfSurface s, out vec3 albedo, out floa
     float sh = s.sh[i];
     shadow *= sh;
     lin += lc * (dif * sh);
-#ifdef SDF_SPECULAR_ON
     vec3 hv = sdf_normalize(l - rd);
     spe += lc * (dif * sh * ks * pow(sdf_clamp01(sdf_dot(s.ns, hv)), shininess));
-#endif
   }
   vec3 col = albedo * lin + spe;
-#ifdef SDF_FOG_ON
   col = sdf_mix(col, uFogColor, 1.0 - exp(-uFogDensity * t * t));
-#endif
   return col;
 }
 
@@ -403,47 +381,19 @@ vec3 sdf_sample(vec2 fc, out SdfRay ray, out bool bad) {
   ray = sdf_march(uEye, rd);
   bad = (ray.cls & SDF_NONFINITE) != 0;
   bool hit = (ray.cls & SDF_HIT) != 0;
-#if SDF_VIEW == SDF_VIEW_STEPS
-  if ((ray.cls & SDF_OVERSHOOT) != 0) return vec3(1.0);
-  return sdf_heat(float(ray.steps) / float(SDF_MAX_STEPS));
-#elif SDF_VIEW == SDF_VIEW_DEPTH
-  return vec3(hit ? 1.0 - ray.t / uFar : 0.0);
-#else
   if (!hit) {
-#if SDF_VIEW == SDF_VIEW_SHADED
     return sdf_sky(rd);
-#else
-    return vec3(0.0);
-#endif
   }
   vec3 p = uEye + rd * ray.t;
   SdfSurface s = sdf_surface(p, rd, ray.t);
   vec3 albedo;
   float shadow;
   vec3 col = sdf_shade(p, rd, ray.t, s, albedo, shadow);
-#if SDF_VIEW == SDF_VIEW_NORMALS
-  col = s.ns * 0.5 + 0.5;
-#elif SDF_VIEW == SDF_VIEW_AO
-  col = vec3(sdf_exact_grey(s.ao));
-#elif SDF_VIEW == SDF_VIEW_SHADOW
-  col = vec3(sdf_exact_grey(shadow));
-#elif SDF_VIEW == SDF_VIEW_MATERIAL
-  col = albedo;
-#endif
   bad = bad || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b);
   return col;
-#endif
 }
 
 void main() {
-#if SDF_VIEW == SDF_VIEW_STEPS
-  // The legend: the heat map's range, 0 steps at the left to SDF_MAX_STEPS.
-  float hs = max(2.0, floor(iResolution.y / 16.0));
-  if (gl_FragCoord.y < hs) {
-    fragColor = vec4(sdf_legend(gl_FragCoord.xy, hs), 1.0);
-    return;
-  }
-#endif
   vec3 acc = vec3(0.0);
   bool bad = false;
   SdfRay first;
@@ -455,18 +405,11 @@ void main() {
     bad = bad || b;
     if (i == 0) first = ray;
   }
-#if SDF_VIEW == SDF_VIEW_STATS
-  int cls = first.cls | (bad ? SDF_NONFINITE : 0);
-  fragColor = vec4(float(first.steps & 255), float(first.steps >> 8), float(cls), 255.0) / 255.0;
-#else
   vec3 col = acc / float(SDF_SAMPLES);
-#if SDF_VIEW == SDF_VIEW_SHADED || SDF_VIEW == SDF_VIEW_MATERIAL
   col = pow(vec3(sdf_clamp01(col.r), sdf_clamp01(col.g), sdf_clamp01(col.b)), vec3(uInvGamma));
-#endif
   // No NaN or infinity ever reaches a pixel: it shows as SDF_NAN_COLOR.
   if (bad || sdf_not_finite(col.r) || sdf_not_finite(col.g) || sdf_not_finite(col.b)) col = SDF_NAN_COLOR;
   fragColor = vec4(col, 1.0);
-#endif
 }
 
 void sdf_light(int i, out vec3 v, out vec3 c, out vec3 k) {

@@ -129,7 +129,7 @@ TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
   EXPECT_EQ(r.find("float sdf_mod("), std::string::npos);
   EXPECT_EQ(map_body(r).find("iTime"), std::string::npos);  // r + 0.1 * sin(t) is hoisted (hoist.h)
   EXPECT_NE(map_body(r).find("h_"), std::string::npos);
-  EXPECT_NE(r.find("uniform float u_r;"), std::string::npos);
+  EXPECT_EQ(r.find("uniform float u_r;"), std::string::npos);  // r only reaches the hoisted node: no uniform
   EXPECT_EQ(r.find("sdf_atan2"), std::string::npos);
 }
 
