@@ -112,7 +112,7 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 # GL runtime to draw and as the same algorithm on the CPU. Links no GL.
 add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
   runtime/render/framing.cpp runtime/render/scene_settings.cpp runtime/render/relative.cpp
-  runtime/render/knobs.cpp runtime/render/compare.cpp)
+  runtime/render/knobs.cpp runtime/render/compare.cpp runtime/render/detail.cpp)
 target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)

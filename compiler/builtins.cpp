@@ -347,7 +347,9 @@ Value fbm(Lowering& L) {
   Value sum = num(ir, 0), amp = L.arg(4), freq = num(ir, 1);
   for (int i = 0; i < octaves; ++i) {
     Value qi = mul(ir, q, freq);
-    sum = add(ir, sum, mul(ir, amp, Value::scalar(ir.make(Op::Noise, qi[0], qi[1], qi[2]))));
+    Value term = mul(ir, amp, Value::scalar(ir.make(Op::Noise, qi[0], qi[1], qi[2])));
+    L.octave(term[0], amp[0], i);
+    sum = add(ir, sum, term);
     amp = mul(ir, amp, gain);
     freq = mul(ir, freq, lac);
   }

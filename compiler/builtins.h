@@ -62,6 +62,8 @@ class Lowering {
   // A Material parameter: the material it names, evaluated at the current
   // point; false (reported) when it names none.
   virtual bool material_arg(size_t i, uint32_t& out) = 0;
+  // Records octave `index` of an fbm: its term's node and its amplitude's.
+  virtual void octave(NodeId term, NodeId amplitude, int index) = 0;
 };
 
 using LowerFn = Value (*)(Lowering&);

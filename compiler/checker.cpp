@@ -145,6 +145,12 @@ class Checker {
   }
   void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
   Materials& materials() { return mats_; }
+  void octave(NodeId term, NodeId amplitude, int index) {
+    Octave o{.term = term, .index = index};
+    if (ir_.is_const(amplitude)) o.amplitude_value = ir_.const_value(amplitude);
+    else o.amplitude = amplitude;
+    octaves_.push_back(o);
+  }
   bool material_at(const Expr& name, uint32_t& out);
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
@@ -288,6 +294,7 @@ class Checker {
   std::unordered_map<std::pair<const Expr*, const Env*>, Thunk*, PairHash> thunk_index_;
   std::vector<ParamInfo> params_;
   std::vector<Span> node_span_;
+  std::vector<Octave> octaves_;  // of every fbm lowered (Scene::octaves)
   std::vector<const ast::Stmt*> active_fns_;
   FrameIndex* top_index_ = nullptr;
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
@@ -316,6 +323,7 @@ class CallLowering final : public Lowering {
   Span call_span() override { return call_.span; }
   void error(DiagId id, Span span, std::string message) override { c_.error(id, span, std::move(message)); }
   Materials& materials() override { return c_.materials(); }
+  void octave(NodeId term, NodeId amplitude, int index) override { c_.octave(term, amplitude, index); }
   bool material_arg(size_t i, uint32_t& out) override {
     const Expr* e = arg_expr(i);
     if (e && c_.material_at(*e, out)) return true;
@@ -1041,6 +1049,7 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
     out.node_span.assign(out.ir.size(), Span{0, 0});
     for (size_t old = 0; old < remap.size(); ++old)
       if (remap[old] != Ir::kNoNode && old < node_span_.size()) out.node_span[remap[old]] = node_span_[old];
+    out.octaves = remap_octaves(octaves_, remap);
     if (!within_float(out, scene->value->span)) return std::nullopt;
     return out;
   } catch (Abort&) {

@@ -36,4 +36,17 @@ bool Scene::uses_time() const {
   return false;
 }
 
+std::vector<Octave> remap_octaves(const std::vector<Octave>& octaves, const std::vector<NodeId>& remap) {
+  std::vector<Octave> out;
+  auto moved = [&](NodeId n) { return n < remap.size() ? remap[n] : Ir::kNoNode; };
+  for (Octave o : octaves) {
+    o.term = moved(o.term);
+    bool node_amplitude = o.amplitude != Ir::kNoNode;
+    if (node_amplitude) o.amplitude = moved(o.amplitude);
+    if (o.term == Ir::kNoNode || (node_amplitude && o.amplitude == Ir::kNoNode)) continue;
+    out.push_back(o);
+  }
+  return out;
+}
+
 }  // namespace sdf

@@ -36,6 +36,21 @@ struct Root {
   int size() const { return static_cast<int>(type); }
 };
 
+// One octave of an fbm (builtins.cpp): the node of its term amplitude_i *
+// noise(q * lacunarity^i), that amplitude (its value when a constant, else
+// its node) and i, so a renderer can cap the octaves or fade them by level
+// of detail (runtime/render/detail.h) without recognising patterns in the IR.
+struct Octave {
+  NodeId term = 0;
+  NodeId amplitude = Ir::kNoNode;  // kNoNode when the amplitude is a constant
+  double amplitude_value = 0;      // that constant
+  int index = 0;
+};
+
+// The octaves whose term (and amplitude node) a compaction kept, renumbered
+// by its remap (Ir::compact).
+std::vector<Octave> remap_octaves(const std::vector<Octave>& octaves, const std::vector<NodeId>& remap);
+
 struct Scene {
   Ir ir;
   std::vector<Root> roots;  // roots[0] is "distance"
@@ -43,6 +58,8 @@ struct Scene {
   // node_span[id]: the innermost expression whose value first made node id,
   // so a backend can point a problem in its output back at the scene.
   std::vector<Span> node_span;
+  // The fbm octaves that reach a root, in the order they were lowered.
+  std::vector<Octave> octaves = {};
 
   NodeId distance() const { return roots[0].nodes[0]; }
   const Root* find_root(std::string_view name) const;  // nullptr when absent

@@ -23,6 +23,7 @@
 #include "host_uniforms.h"
 #include "interp.h"
 #include "png_writer.h"
+#include "detail.h"
 #include "relative.h"
 #include "scene_settings.h"
 #include "shader.h"
@@ -684,7 +685,9 @@ int cmd_render(const RenderArgs& a) {
   // the camera is, and a repeat's offset is reduced on the host, in double
   // (near the origin the origin is 0: the plain scene).
   job.origin = render::render_origin(first_settings);
-  job.relative = render::relative_scene(s, job.origin, render::render_reach(first_settings, job.origin));
+  // fbm octaves capped and faded by the first frame's camera (detail.h).
+  Scene detailed = render::detail_scene(s, first_settings, job.h, first_frame);
+  job.relative = render::relative_scene(detailed, job.origin, render::render_reach(first_settings, job.origin));
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
@@ -752,7 +755,7 @@ int cmd_trace(const TraceArgs& a) {
   // As render draws it: about the render's origin (relative.h), so
   // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
-  Scene relative = render::relative_scene(s, origin, render::render_reach(settings, origin));
+  Scene relative = render::relative_scene(render::detail_scene(s, settings, h, in), origin, render::render_reach(settings, origin));
   std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
   if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;

@@ -66,24 +66,29 @@ Scene relative_scene(const Scene& scene, const Vec3& origin, double reach) {
   if (origin == Vec3{0, 0, 0} && !(reach < 0x1p60)) return scene;
   Replay r = replay(scene, origin, reach);
   if (r.ir.overflowed()) return scene;
+  return replayed_scene(scene, r.ir, r.id);
+}
+
+Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>& id) {
   // Compacted from the roots, as the checker does: what the replay left
   // unreached goes, and the numbering is canonical again.
   Scene out{.ir = Ir(), .roots = scene.roots, .params = scene.params, .node_span = {}};
   std::vector<NodeId> ids, remap;
   for (const Root& root : out.roots)
-    for (int k = 0; k < root.size(); ++k) ids.push_back(r.id[root.nodes[static_cast<size_t>(k)]]);
-  out.ir = r.ir.compact(ids, &remap);
+    for (int k = 0; k < root.size(); ++k) ids.push_back(id[root.nodes[static_cast<size_t>(k)]]);
+  out.ir = ir.compact(ids, &remap);
   size_t next = 0;
   for (Root& root : out.roots)
     for (int k = 0; k < root.size(); ++k) root.nodes[static_cast<size_t>(k)] = ids[next++];
   out.node_span.assign(out.ir.size(), Span{0, 0});
   std::vector<char> spanned(out.ir.size(), 0);
-  for (size_t old = 0; old < r.id.size() && old < scene.node_span.size(); ++old) {
-    NodeId now = remap[r.id[old]];
+  for (size_t old = 0; old < id.size() && old < scene.node_span.size(); ++old) {
+    NodeId now = remap[id[old]];
     if (now == Ir::kNoNode || spanned[now]) continue;  // the first node that made it names it
     out.node_span[now] = scene.node_span[old];
     spanned[now] = 1;
   }
+  out.octaves = remap_octaves(remap_octaves(scene.octaves, id), remap);
   return out;
 }
 

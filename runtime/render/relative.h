@@ -46,6 +46,12 @@ double render_reach(const RenderSettings& world, const Vec3& origin);
 // when the replay would pass the IR's node limit.
 Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFINITY);
 
+// The scene over a replay of its IR: ir, where node i of scene.ir became
+// id[i]; compacted from the roots, with the roots, params, spans and octaves
+// carried over (the first old node that made a new one names its span).
+// relative_scene's last step, and detail_scene's (detail.h).
+Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>& id);
+
 // The largest constant the scene adds to a coordinate before reading it:
 // the magnitude of the positions a field still computes with in float
 // (sin(p.x) seen 4e7 away reads x + 4e7), where offsets did not fold away.

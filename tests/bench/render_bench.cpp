@@ -10,8 +10,11 @@
 // run, mean and maximum steps per primary ray (the stats view) and field
 // evaluations per pixel (the CPU backend's count: primary steps, normal
 // taps, AO samples, shadow steps).
+// --table shaders (no GL needed, not part of all): each example's render
+// shader (the scene's settings, fbm's level of detail at --size) in bytes
+// and lines with every term on and with each switched off alone.
 //
-//   build/tests/sdfc_render_bench [--runs R] [--table front|backends|all] [--size WxH] [EXAMPLE...]
+//   build/tests/sdfc_render_bench [--runs R] [--table front|backends|shaders|all] [--size WxH] [EXAMPLE...]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -30,7 +33,9 @@
 #include "gl_draw.h"
 #include "host_uniforms.h"
 #include "cpu.h"
+#include "detail.h"
 #include "relative.h"
+#include "scene_settings.h"
 #include "shader.h"
 
 namespace {
@@ -93,6 +98,40 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
   std::fflush(stdout);
 }
 
+// One row of --table shaders: the render shader's size as the example
+// draws it, all terms on, then each off alone, then all off.
+void shaders_row(const std::string& name, const std::string& text, int h) {
+  sdf::Compilation c = sdf::compile(name + ".sdf", text);
+  if (!c.scene) return;
+  const sdf::Scene& s = *c.scene;
+  sdf::FrameInputs in;
+  for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
+  sdf::render::RenderSettings base;
+  sdf::render::apply_scene_blocks(s, in, base);
+  using Off = void (*)(sdf::render::RenderSettings&);
+  const Off offs[] = {
+      [](sdf::render::RenderSettings&) {},
+      [](sdf::render::RenderSettings& r) { r.lighting.ao = false; },
+      [](sdf::render::RenderSettings& r) { r.lighting.shadows = false; },
+      [](sdf::render::RenderSettings& r) { r.lighting.bump = false; },
+      [](sdf::render::RenderSettings& r) { r.lighting.fog = false; },
+      [](sdf::render::RenderSettings& r) { r.lighting.specular = false; },
+      [](sdf::render::RenderSettings& r) { r.detail.max_octaves = 0; },
+      [](sdf::render::RenderSettings& r) {
+        r.lighting.ao = r.lighting.shadows = r.lighting.bump = r.lighting.fog = r.lighting.specular = false;
+        r.detail.max_octaves = 0;
+      }};
+  std::printf("| %s |", name.c_str());
+  for (Off off : offs) {
+    sdf::render::RenderSettings r = base;
+    off(r);
+    sdf::Scene d = sdf::render::detail_scene(s, r, h, in);
+    sdf::GlslShader g = sdf::emit_fragment(d, sdf::render::march_main(r, d));
+    std::printf(" %zu (%zu) |", g.source.size(), g.line_node.size());
+  }
+  std::printf("\n");
+}
+
 int main(int argc, char** argv) {
   int runs = 5, bw = 640, bh = 360;
   std::string table = "all";
@@ -111,6 +150,18 @@ int main(int argc, char** argv) {
       if (e.path().extension() == ".sdf") names.push_back(e.path().stem().string());
   std::sort(names.begin(), names.end());
 
+  if (table == "shaders") {
+    std::printf("Render shader bytes (lines) per example, scene settings, fbm LOD at %d rows:\n\n", bh);
+    std::printf("| example | all on | AO off | shadows off | bump off | fog off | specular off | octaves 0 | all off |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const std::string& name : names) {
+      std::ifstream f(dir / (name + ".sdf"));
+      std::stringstream ss;
+      ss << f.rdbuf();
+      shaders_row(name, ss.str(), bh);
+    }
+    return 0;
+  }
   std::string why;
   auto ctx = sdf::gl::make_context(sdf::gl::Backend::Auto, why);
   if (!ctx) {

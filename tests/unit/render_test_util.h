@@ -12,6 +12,7 @@
 #include "cpu.h"
 #include "gl_context.h"
 #include "gl_draw.h"
+#include "detail.h"
 #include "relative.h"
 #include "shader.h"
 #include "test_util.h"
@@ -52,8 +53,11 @@ struct Drawn {
   Scene scene;
   render::RenderSettings settings;
 };
-inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bool relative) {
-  if (!relative) return {s, settings};
+inline Drawn as_drawn(const Scene& world, const render::RenderSettings& settings, bool relative, int height = 0) {
+  if (!relative) return {world, settings};
+  // fbm's octaves as a render at this height draws them (detail.h); the
+  // footprint is one sample of a 64-row image when height is not given.
+  Scene s = render::detail_scene(world, settings, height > 0 ? height : 64, frame_of(world, settings));
   render::Vec3 o = render::render_origin(settings);
   Scene rel = render::relative_scene(s, o, render::render_reach(settings, o));
   render::RenderSettings rs = render::relative_settings(settings, o, rel);
@@ -62,7 +66,7 @@ inline Drawn as_drawn(const Scene& s, const render::RenderSettings& settings, bo
 
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        bool relative = true) {
-  auto [s, settings] = as_drawn(world, world_settings, relative);
+  auto [s, settings] = as_drawn(world, world_settings, relative, h);
   GlslShader frag = emit_fragment(s, render::march_main(settings, s));
   std::vector<UniformValue> values = host_uniforms(frag.interface, s, frame_of(s, settings));
   std::string log;
@@ -74,7 +78,7 @@ inline Image gpu_image(const Scene& world, const render::RenderSettings& world_s
 
 inline Image cpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        render::CpuCounters* counters = nullptr, bool relative = true) {
-  auto [s, settings] = as_drawn(world, world_settings, relative);
+  auto [s, settings] = as_drawn(world, world_settings, relative, h);
   auto img = render::render_cpu(s, settings, frame_of(s, settings), {.width = w, .height = h, .counters = counters});
   EXPECT_TRUE(img);
   return img ? *img : Image{};
