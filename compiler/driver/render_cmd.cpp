@@ -23,6 +23,7 @@
 #include "host_uniforms.h"
 #include "interp.h"
 #include "png_writer.h"
+#include "detail.h"
 #include "relative.h"
 #include "step_bounds.h"
 #include "scene_settings.h"
@@ -695,8 +696,10 @@ int cmd_render(const RenderArgs& a) {
   // the camera is, and a repeat's offset is reduced on the host, in double
   // (near the origin the origin is 0: the plain scene).
   job.origin = render::render_origin(first_settings);
+  // fbm octaves capped and faded by the first frame's camera (detail.h).
+  Scene detailed = render::detail_scene(s, first_settings, job.h, first_frame);
   double reach = render::render_reach(first_settings, job.origin);
-  job.relative = render::relative_scene(s, job.origin, reach);
+  job.relative = render::relative_scene(detailed, job.origin, reach);
   // The step field: parts that over-estimate the distance stepped by their
   // derived bound (step_bounds.h), on both backends.
   render::StepReport steps;
@@ -770,7 +773,8 @@ int cmd_trace(const TraceArgs& a) {
   // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
   double reach = render::render_reach(settings, origin);
-  Scene relative = render::bounded_scene(render::relative_scene(s, origin, reach), settings, in, reach);
+  Scene relative = render::bounded_scene(render::relative_scene(render::detail_scene(s, settings, h, in), origin, reach),
+                                         settings, in, reach);
   std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
   if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;

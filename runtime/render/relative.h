@@ -46,10 +46,12 @@ double render_reach(const RenderSettings& world, const Vec3& origin);
 // when the replay would pass the IR's node limit.
 Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFINITY);
 
-// The scene `from` carried onto ir, whose node id[i] stands for from's node
-// i: its roots (the distance replaced by `distance` unless that is kNoNode),
-// params and spans, compacted from the roots.
-Scene carried(const Scene& from, const Ir& ir, const std::vector<NodeId>& id, NodeId distance = Ir::kNoNode);
+// The scene over a replay of its IR: ir, where node i of scene.ir became
+// id[i]; compacted from the roots, with the roots, params, spans and octaves
+// carried over (the first old node that made a new one names its span).
+// relative_scene's last step, and detail_scene's (detail.h); bounded_scene's
+// (step_bounds.h) with its step field as the new distance.
+Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>& id, NodeId distance = Ir::kNoNode);
 
 // The largest constant the scene adds to a coordinate before reading it:
 // the magnitude of the positions a field still computes with in float

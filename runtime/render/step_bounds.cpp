@@ -89,7 +89,7 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   NodeId root = step_field(grown, d, parts);
   std::vector<NodeId> id(ir.size());
   for (NodeId i = 0; i < ir.size(); ++i) id[i] = i;
-  return carried(relative, grown, id, root);
+  return replayed_scene(relative, grown, id, root);
 }
 
 std::vector<std::string> step_report_lines(const StepReport& r) {
