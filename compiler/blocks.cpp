@@ -50,41 +50,63 @@ std::vector<EntryDecl> make_entries() {
       {.block = B::Background, .name = "fog_density", .type = T::Float, .range = kNonNeg, .def = {0.002},
        .doc = "fog = 1 - exp(-density * t^2) at ray length t"},
 
+      // The render block: every knob of runtime/render/knobs.h, in its order
+      // (knobs_test checks both agree); the presets change only some of them.
       {.block = B::Render, .name = "steps", .type = T::Int, .constant = true, .range = ints(1, 4096), .def = {192},
        .doc = "the march's step budget per ray"},
-      {.block = B::Render, .name = "far", .type = T::Float, .constant = true, .range = kPositive, .def = {40},
-       .doc = "the ray length at which a ray is sky"},
-      {.block = B::Render, .name = "hit", .type = T::Float, .constant = true, .range = kPositive, .def = {4e-4},
-       .doc = "hit when d < hit * max(t, 1)"},
+      {.block = B::Render, .name = "hit", .type = T::Float, .constant = true, .range = {.lo = 0, .hi = 1, .lo_open = true},
+       .def = {4e-4}, .doc = "hit when d < hit * max(t, hit_floor)"},
+      {.block = B::Render, .name = "hit_floor", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0.1},
+       .doc = "the ray length below which the hit threshold stops shrinking"},
+      {.block = B::Render, .name = "relax", .type = T::Float, .constant = true, .range = {.lo = 1, .hi = 2}, .def = {1},
+       .doc = "over-relaxation factor (1: plain sphere tracing; a step that overshoots falls back)"},
       {.block = B::Render, .name = "min_step", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0},
        .doc = "the smallest step taken"},
-      {.block = B::Render, .name = "relax", .type = T::Float, .constant = true, .range = {.lo = 1, .hi = 2}, .def = {1},
-       .doc = "over-relaxation factor (1: plain sphere tracing)"},
+      {.block = B::Render, .name = "far", .type = T::Float, .constant = true, .range = kPositive, .def = {40},
+       .doc = "the ray length at which a ray is sky"},
       {.block = B::Render, .name = "step_scale", .type = T::Float, .constant = true,
-       .range = {.lo = 0, .hi = 1, .lo_open = true}, .def = {1}, .doc = "every step is d * step_scale (1 / a Lipschitz bound)"},
-      {.block = B::Render, .name = "aa", .type = T::Int, .constant = true, .range = ints(1, 8), .def = {1},
-       .doc = "aa x aa samples per pixel"},
+       .range = {.lo = 0, .hi = 2, .lo_open = true}, .def = {1},
+       .doc = "every step is d * step_scale (below 1 safer, above 1 faster and may overshoot)"},
+      {.block = B::Render, .name = "lipschitz", .type = T::Float, .constant = true,
+       .range = {.lo = 1, .hi = 1000, .or_zero = true}, .def = {0},
+       .doc = "0: the compiler's derived bounds per part; L: one global bound, every step d / L"},
+      {.block = B::Render, .name = "normal_eps", .type = T::Float, .constant = true,
+       .range = {.lo = 0, .hi = 1, .lo_open = true}, .def = {5e-4}, .doc = "the normal's step, scaled by max(t, 1)"},
+      {.block = B::Render, .name = "normal_taps", .type = T::Int, .constant = true, .range = {.choices = {4, 6}, .n_choices = 2},
+       .def = {6}, .doc = "6: central differences; 4: the tetrahedron"},
       {.block = B::Render, .name = "ao", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
        .doc = "ambient occlusion on (1) or off (0)"},
       {.block = B::Render, .name = "ao_samples", .type = T::Int, .constant = true, .range = ints(1, 16), .def = {5},
        .doc = "samples along the normal"},
       {.block = B::Render, .name = "ao_delta", .type = T::Float, .constant = true, .range = kPositive, .def = {0.1},
        .doc = "sample i at i * ao_delta, weight 1 / 2^i"},
+      {.block = B::Render, .name = "ao_strength", .type = T::Float, .constant = true, .range = kNonNeg, .def = {3},
+       .doc = "ao = clamp(1 - ao_strength * occlusion, 0, 1)"},
       {.block = B::Render, .name = "shadows", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
        .doc = "soft shadows on (1) or off (0)"},
       {.block = B::Render, .name = "shadow_steps", .type = T::Int, .constant = true, .range = ints(1, 256), .def = {32},
        .doc = "the shadow march's step budget per light"},
+      {.block = B::Render, .name = "shadow_softness", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0},
+       .doc = "every light's penumbra factor k (larger is harder); 0 keeps each light's own softness"},
+      {.block = B::Render, .name = "shadow_start", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0.02},
+       .doc = "the shadow ray starts this far from the hit"},
+      {.block = B::Render, .name = "shadow_min_step", .type = T::Float, .constant = true, .range = kPositive, .def = {0.02},
+       .doc = "each shadow step is clamp(d, shadow_min_step, shadow_max_step)"},
+      {.block = B::Render, .name = "shadow_max_step", .type = T::Float, .constant = true, .range = kPositive, .def = {0.5},
+       .doc = "the longest shadow step"},
+      {.block = B::Render, .name = "octaves", .type = T::Int, .constant = true, .range = ints(1, 16), .def = {16},
+       .doc = "no fbm sums more octaves than this"},
+      {.block = B::Render, .name = "lod", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
+       .doc = "fbm drops octaves finer than a pixel where it is evaluated (1) or sums them all (0)"},
+      {.block = B::Render, .name = "aa", .type = T::Int, .constant = true, .range = ints(1, 8), .def = {1},
+       .doc = "aa x aa samples per pixel"},
       {.block = B::Render, .name = "specular", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
        .doc = "highlights on (1) or off (0)"},
       {.block = B::Render, .name = "fog", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
        .doc = "fog on (1) or off (0)"},
       {.block = B::Render, .name = "bump", .type = T::Flag, .constant = true, .range = kFlag, .def = {1},
        .doc = "materials' bump on (1) or off (0)"},
-      {.block = B::Render, .name = "normal_taps", .type = T::Int, .constant = true, .range = {.choices = {4, 6}, .n_choices = 2},
-       .def = {6}, .doc = "6: central differences; 4: the tetrahedron"},
-      {.block = B::Render, .name = "normal_eps", .type = T::Float, .constant = true, .range = kPositive, .def = {5e-4},
-       .doc = "the normal's step, scaled by max(t, 1)"},
-      {.block = B::Render, .name = "gamma", .type = T::Float, .constant = true, .range = kPositive, .def = {2.2},
+      {.block = B::Render, .name = "gamma", .type = T::Float, .constant = true, .range = {.lo = 0.1, .hi = 10}, .def = {2.2},
        .doc = "output gamma"},
   };
 }
@@ -92,6 +114,7 @@ std::vector<EntryDecl> make_entries() {
 }  // namespace
 
 bool EntryRange::contains(double x) const {
+  if (or_zero && x == 0) return true;
   if (n_choices > 0) {
     for (size_t i = 0; i < n_choices; ++i)
       if (x == choices[i]) return true;
@@ -102,6 +125,11 @@ bool EntryRange::contains(double x) const {
 }
 
 std::string EntryRange::text() const {
+  if (or_zero) {
+    EntryRange rest = *this;
+    rest.or_zero = false;
+    return "0 or " + rest.text();
+  }
   if (n_choices > 0) {
     std::string s;
     for (size_t i = 0; i < n_choices; ++i) s += (i == 0 ? "" : i + 1 == n_choices ? " or " : ", ") + number_text(choices[i]);

@@ -39,8 +39,9 @@ struct EntryRange {
   bool lo_open = false, hi_open = false;
   std::array<double, 4> choices = {};  // the first n_choices
   size_t n_choices = 0;
+  bool or_zero = false;  // 0 is allowed too (a knob whose 0 means "derived" or "the lights' own")
   bool contains(double x) const;
-  std::string text() const;  // "in (0, 180)", ">= 0", "4 or 6", "" when unbounded
+  std::string text() const;  // "in (0, 180)", ">= 0", "4 or 6", "0 or in [1, 1000]", "" when unbounded
 };
 
 struct EntryDecl {

@@ -20,6 +20,7 @@
 #include "glsl.h"
 #include "input.h"
 #include "ir_dump.h"
+#include "knobs.h"
 #include "interp.h"
 #include "render_cmd.h"
 #include "scene_settings.h"
@@ -310,6 +311,12 @@ int cmd_builtins() {
   return kOk;
 }
 
+// --set and --quality of render and trace (runtime/render/knobs.h).
+constexpr const char* kSetHelp = "set a param: NAME=VALUE, or a render knob: render.NAME=VALUE (sdfc knobs lists them; repeatable)";
+constexpr const char* kQualityHelp =
+    "a preset of the render knobs: draft, default, high or reference (the CPU renderer in double; the scene's render "
+    "block beats every preset but reference, --set render.NAME beats all)";
+
 // --shader-budget LINES of render and probe (compiler/shader_budget.h).
 void add_shader_budget(CLI::App* cmd, size_t& budget) {
   cmd->add_option("--shader-budget", budget,
@@ -351,6 +358,7 @@ int run(int argc, char** argv) {
   eval->add_option("--points", ea.points, "a file of points, three numbers per line ('-' for standard input)");
 
   auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters, and the render blocks' entries");
+  auto* knobs = app.add_subcommand("knobs", "List every render knob: its range, default and each --quality preset's value");
 
   RenderArgs ra;
   auto* rend = app.add_subcommand("render", "Render the scene to a PNG with the headless GL runtime");
@@ -362,7 +370,8 @@ int run(int argc, char** argv) {
   rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")
       ->transform(number_flag())
       ->capture_default_str();
-  rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
+  rend->add_option("--set", ra.sets, kSetHelp);
+  rend->add_option("--quality", ra.quality, kQualityHelp);
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless, osmesa or cpu")->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose,
                  "the render report: GL backend, where the camera is and why, the share of pixels that hit, ran out of "
@@ -379,7 +388,8 @@ int run(int argc, char** argv) {
   trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
   trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();
   trace->add_option("--time", ta.time, "the time t")->transform(number_flag())->capture_default_str();
-  trace->add_option("--set", ta.sets, "set a param: NAME=VALUE (repeatable)");
+  trace->add_option("--set", ta.sets, kSetHelp);
+  trace->add_option("--quality", ta.quality, kQualityHelp);
   add_camera_flags(trace, ta.camera);
 
   ProbeArgs pa;
@@ -415,6 +425,7 @@ int run(int argc, char** argv) {
     if (*dump) return cmd_dump(dump_path, stage);
     if (*eval) return cmd_eval(ea);
     if (*list) return cmd_builtins();
+    if (*knobs) return std::fputs(render::knob_table().c_str(), stdout) < 0 ? kInputError : kOk;
     if (*rend) return cmd_render(ra);
     if (*prob) return cmd_probe(pa);
     if (*trace) return cmd_trace(ta);

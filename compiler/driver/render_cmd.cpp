@@ -267,12 +267,11 @@ std::vector<int> shard_frames(int frames, Shard s) {
   return out;
 }
 
-// The settings of one frame: the defaults, the scene's blocks, then the
-// command line.
-render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const CameraFlags& camera, int aa,
-                                      render::View view) {
-  render::RenderSettings s;
-  render::apply_scene_blocks(scene, in, s);
+// The settings of one frame: the knobs' (knob_settings), then the camera
+// flags, --aa and --view.
+render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs,
+                                      const CameraFlags& camera, int aa, render::View view) {
+  render::RenderSettings s = knob_settings(scene, in, knobs);
   apply_camera(camera, s);
   if (aa) s.aa = aa;
   s.view = view;
@@ -481,6 +480,7 @@ struct Job {
   int w, h;
   std::optional<render::Framing> framing;  // when no camera was given
   Evaluator<double>* eye_field;            // the distance, for the camera-inside test
+  KnobArgs knobs;
   // The render's origin (its first frame's eye) and the scene about it
   // (relative.h): what both backends draw.
   render::Vec3 origin{};
@@ -488,7 +488,7 @@ struct Job {
 };
 
 render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
-  render::RenderSettings s = frame_settings(*job.c.scene, in, job.camera, job.aa, job.view);
+  render::RenderSettings s = frame_settings(*job.c.scene, in, job.knobs, job.camera, job.aa, job.view);
   if (!s.camera_given && job.framing) render::fit_settings(*job.framing, s);
   return s;
 }
@@ -559,7 +559,7 @@ int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, siz
 // Framing at the animation's first frame, so every shard has the same camera.
 std::optional<render::Framing> frame_if_needed(const Job& job) {
   FrameInputs first{.time = job.a.time, .params = job.params};
-  render::RenderSettings s = frame_settings(*job.c.scene, first, job.camera, job.aa, job.view);
+  render::RenderSettings s = frame_settings(*job.c.scene, first, job.knobs, job.camera, job.aa, job.view);
   check_camera(s.camera);  // framing keeps its direction and up
   if (s.camera_given) return std::nullopt;
   return render::frame_scene(*job.c.scene, first, static_cast<double>(job.w) / job.h, s.camera);
@@ -579,6 +579,49 @@ int run_frames(const Job& job, FrameDrawer& drawer, const std::vector<int>& fram
 }
 
 }  // namespace
+
+namespace {
+
+// --set render.NAME=TEXT, TEXT read by read_number (source.h).
+std::pair<const render::Knob*, double> parse_knob_set(const std::string& set, size_t eq) {
+  std::string name = set.substr(7, eq - 7), text = set.substr(eq + 1);
+  NumberRead<double> r = read_number<double>(text);
+  const render::Knob* k = render::find_knob(name);
+  render::RenderSettings scratch;
+  std::string why;
+  if (k && r.fault != NumberFault::None) why = number_fault_text<double>(text, r.fault);
+  if (!why.empty() || !render::set_knob(scratch, name, r.value, why)) throw UsageError{"--set " + set + ": " + why};
+  return {k, r.value};
+}
+
+}  // namespace
+
+KnobArgs parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
+                         std::vector<std::string>& param_sets) {
+  KnobArgs out;
+  if (!quality.empty()) {
+    render::Quality q;
+    if (!render::parse_quality(quality, q))
+      throw UsageError{"--quality must be draft, default, high or reference, got '" + quality + "'"};
+    out.quality = q;
+  }
+  for (const std::string& set : sets) {
+    size_t eq = set.find('=');
+    if (set.rfind("render.", 0) == 0 && eq != std::string::npos) out.sets.push_back(parse_knob_set(set, eq));
+    else param_sets.push_back(set);
+  }
+  return out;
+}
+
+render::RenderSettings knob_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs) {
+  render::RenderSettings s;
+  bool reference = knobs.quality == render::Quality::Reference;
+  if (knobs.quality && !reference) render::apply_quality(s, *knobs.quality);
+  render::apply_scene_blocks(scene, in, s);
+  if (reference) render::apply_quality(s, render::Quality::Reference);
+  for (auto [k, v] : knobs.sets) k->set(s, v);
+  return s;
+}
 
 // An ignored SIGHUP (nohup) stays ignored. SIGINT is caught even where a
 // shell started sdfc in the background with it ignored: `kill -INT` from a
@@ -603,7 +646,18 @@ struct RenderPlan {
   Shard shard;
   BackendChoice backend;
   std::vector<int> frames;  // this shard's
+  KnobArgs knobs;
+  std::vector<std::string> param_sets;  // --set NAME=V of params
 };
+
+// --quality reference is the CPU renderer in double.
+BackendChoice backend_for(const std::string& backend, const KnobArgs& knobs) {
+  if (knobs.quality != render::Quality::Reference) return parse_render_backend(backend);
+  if (backend == "auto" || backend == "cpu") return {.cpu = true};
+  parse_render_backend(backend);  // a name that is no backend at all says so first
+  throw UsageError{"--quality reference renders with the CPU renderer in double precision: use --backend cpu (or leave "
+                   "--backend out), not --backend " + backend};
+}
 
 RenderPlan plan_render(const RenderArgs& a) {
   RenderPlan p;
@@ -619,7 +673,8 @@ RenderPlan plan_render(const RenderArgs& a) {
   p.aa = parse_aa(a.aa);
   p.view = parse_view_flag(a.view);
   p.shard = parse_shard(a.shard);
-  p.backend = parse_render_backend(a.backend);
+  p.knobs = parse_knob_args(a.quality, a.sets, p.param_sets);
+  p.backend = backend_for(a.backend, p.knobs);
   p.frames = shard_frames(a.frames, p.shard);
   return p;
 }
@@ -673,8 +728,8 @@ int cmd_render(const RenderArgs& a) {
   const Scene& s = *c->scene;
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> eye_field(tape);
-  Job job{.a = a, .c = *c, .params = param_values(s, a.sets), .camera = p.camera, .aa = p.aa, .view = p.view,
-          .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field};
+  Job job{.a = a, .c = *c, .params = param_values(s, p.param_sets), .camera = p.camera, .aa = p.aa, .view = p.view,
+          .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field, .knobs = p.knobs};
   for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
   job.framing = frame_if_needed(job);
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
@@ -738,11 +793,13 @@ int cmd_trace(const TraceArgs& a) {
   auto [x, y] = parse_pixel(a.pixel, w, h);
   check_time(a.time);
   CameraFlags camera = parse_camera_flags(a.camera);
+  std::vector<std::string> param_sets;
+  KnobArgs knobs = parse_knob_args(a.quality, a.sets, param_sets);
   auto c = load(a.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;
-  FrameInputs in{.time = a.time, .params = param_values(s, a.sets)};
-  render::RenderSettings settings = frame_settings(s, in, camera, 1, render::View::Shaded);
+  FrameInputs in{.time = a.time, .params = param_values(s, param_sets)};
+  render::RenderSettings settings = frame_settings(s, in, knobs, camera, 1, render::View::Shaded);
   check_camera(settings.camera);
   if (!settings.camera_given) {
     render::Framing f = render::frame_scene(s, in, static_cast<double>(w) / h, settings.camera);

@@ -6,9 +6,12 @@
 // driver::OutputError before any work, and return the exit status of
 // main.cpp's header.
 //
-// render's settings: the defaults of runtime/render/settings.h, then the
-// scene's blocks, then the command line (--eye, --target, --up, --fov, --aa,
-// --view). With no camera given by --eye, --target or the scene, the camera
+// render's settings: the defaults of runtime/render/settings.h, then a
+// --quality preset other than reference, then the scene's blocks, then
+// --quality reference, then the command line (--set render.NAME=V, --eye,
+// --target, --up, --fov, --aa, --view); runtime/render/knobs.h says why.
+// --quality reference renders with the CPU renderer in double: it picks
+// --backend cpu when the backend is auto and refuses a GL backend. With no camera given by --eye, --target or the scene, the camera
 // is framed automatically (runtime/render/framing.h) at the animation's first
 // frame (the same camera on every shard); --up and --fov alone are used by the
 // framing. The render report (framing.h) goes to stderr: in full with
@@ -27,6 +30,8 @@
 #include <vector>
 
 #include "driver.h"
+#include "host_uniforms.h"
+#include "knobs.h"
 #include "shader_budget.h"
 
 namespace sdf::driver {
@@ -38,8 +43,22 @@ struct CameraArgs {
   std::string eye, target, up, fov;
 };
 
+// --quality and the --set render.NAME=V of render and trace, parsed.
+struct KnobArgs {
+  std::optional<render::Quality> quality;
+  std::vector<std::pair<const render::Knob*, double>> sets;  // in the order given
+};
+
+// Splits --set: render.NAME=V goes to the knobs (checked: an unknown knob or
+// a value out of range is a UsageError), the rest to param_sets.
+KnobArgs parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
+                         std::vector<std::string>& param_sets);
+// The settings the knobs give over the scene's blocks at this frame, in the
+// order of the header's precedence (camera flags, aa and view aside).
+render::RenderSettings knob_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs);
+
 struct RenderArgs {
-  std::string scene, out, size = "1280x720", backend = "auto";
+  std::string scene, out, size = "1280x720", backend = "auto", quality;
   double time = 0, fps = 30;
   int frames = 1;
   std::vector<std::string> sets;
@@ -53,7 +72,7 @@ struct RenderArgs {
 int cmd_render(const RenderArgs& args);
 
 struct TraceArgs {
-  std::string scene, pixel, size = "1280x720";
+  std::string scene, pixel, size = "1280x720", quality;
   double time = 0;
   std::vector<std::string> sets;
   CameraArgs camera;

@@ -1,5 +1,7 @@
 #include "scene_settings.h"
 
+#include "knobs.h"
+
 #include <cmath>
 #include <string_view>
 
@@ -68,25 +70,10 @@ void apply_background(const Blocks& b, Background& g) {
   b.num("background.fog_density", g.fog_density);
 }
 
+// Every knob (knobs.h) the render block gives; the checker has checked it.
 void apply_render(const Blocks& b, RenderSettings& s) {
-  b.integer("render.steps", s.march.max_steps);
-  b.num("render.far", s.march.far);
-  b.num("render.hit", s.march.hit_eps);
-  b.num("render.min_step", s.march.min_step);
-  b.num("render.relax", s.march.relax);
-  b.num("render.step_scale", s.march.step_scale);
-  b.integer("render.aa", s.aa);
-  b.flag("render.ao", s.lighting.ao);
-  b.integer("render.ao_samples", s.lighting.ao_samples);
-  b.num("render.ao_delta", s.lighting.ao_delta);
-  b.flag("render.shadows", s.lighting.shadows);
-  b.integer("render.shadow_steps", s.lighting.shadow_steps);
-  b.flag("render.specular", s.lighting.specular);
-  b.flag("render.fog", s.lighting.fog);
-  b.flag("render.bump", s.lighting.bump);
-  b.integer("render.normal_taps", s.lighting.normal_taps);
-  b.num("render.normal_eps", s.lighting.normal_eps);
-  b.num("render.gamma", s.lighting.gamma);
+  for (const Knob& k : knobs())
+    if (auto* v = b.get("render." + std::string(k.name))) k.set(s, (*v)[0]);
 }
 
 }  // namespace
@@ -101,14 +88,15 @@ void apply_scene_blocks(const Scene& scene, const FrameInputs& frame, RenderSett
 }
 
 const std::vector<std::string>& scene_block_entries() {
-  static const std::vector<std::string> names = {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out = {
       "camera.eye", "camera.target", "camera.up", "camera.fov",
       "light.0.direction", "light.0.position", "light.0.color", "light.0.intensity", "light.0.softness",
       "light.0.shadows",
-      "background.sky", "background.horizon", "background.fog_color", "background.fog_density",
-      "render.steps", "render.far", "render.hit", "render.min_step", "render.relax", "render.step_scale", "render.aa",
-      "render.ao", "render.ao_samples", "render.ao_delta", "render.shadows", "render.shadow_steps",
-      "render.specular", "render.fog", "render.bump", "render.normal_taps", "render.normal_eps", "render.gamma"};
+      "background.sky", "background.horizon", "background.fog_color", "background.fog_density"};
+    for (const Knob& k : knobs()) out.push_back("render." + std::string(k.name));
+    return out;
+  }();
   return names;
 }
 

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <utility>
 
+#include "knobs.h"
+
 namespace sdf::render {
 
 namespace {
@@ -27,6 +29,13 @@ std::vector<Light> default_lights() {
            .intensity = 0.3, .softness = 8.0, .shadows = false}};
 }
 
+std::vector<Light> RenderSettings::effective_lights() const {
+  std::vector<Light> out = lights.empty() ? default_lights() : lights;
+  if (lighting.shadow_softness > 0)
+    for (Light& l : out) l.softness = lighting.shadow_softness;
+  return out;
+}
+
 namespace {
 
 std::string range_error(const char* name, double v, double lo, double hi) {
@@ -38,29 +47,12 @@ std::string range_error(const char* name, double v, double lo, double hi) {
 
 }  // namespace
 
+// The render knobs' ranges are the render block's (knobs.h); the rest are
+// checked here.
 std::string check_settings(const RenderSettings& s) {
-  const double big = 1e30;
-  const std::pair<const char*, std::array<double, 3>> ranges[] = {
-      {"aa", {double(s.aa), 1, 8}},
-      {"camera.fov", {s.camera.fov, 1e-3, 179}},
-      {"march.max_steps", {double(s.march.max_steps), 1, 65535}},
-      {"march.far", {s.march.far, 1e-6, big}},
-      {"march.hit_eps", {s.march.hit_eps, 0, 1}},
-      {"march.hit_floor", {s.march.hit_floor, 0, big}},
-      {"march.min_step", {s.march.min_step, 0, big}},
-      {"march.relax", {s.march.relax, 1, 1.99}},
-      {"march.step_scale", {s.march.step_scale, 1e-6, 1e3}},
-      {"lighting.ao_samples", {double(s.lighting.ao_samples), 0, 16}},
-      {"lighting.ao_delta", {s.lighting.ao_delta, 0, big}},
-      {"lighting.shadow_steps", {double(s.lighting.shadow_steps), 0, 4096}},
-      {"lighting.normal_eps", {s.lighting.normal_eps, 1e-12, 1}},
-      {"lighting.gamma", {s.lighting.gamma, 0.1, 10}},
-      {"background.fog_density", {s.background.fog_density, 0, big}},
-  };
-  for (const auto& [name, r] : ranges)
-    if (std::string e = range_error(name, r[0], r[1], r[2]); !e.empty()) return e;
-  if (s.lighting.normal_taps != 4 && s.lighting.normal_taps != 6)
-    return "lighting.normal_taps must be 4 or 6, got " + std::to_string(s.lighting.normal_taps);
+  if (std::string e = check_knobs(s); !e.empty()) return e;
+  if (std::string e = range_error("camera.fov", s.camera.fov, 1e-3, 179); !e.empty()) return e;
+  if (std::string e = range_error("background.fog_density", s.background.fog_density, 0, 1e30); !e.empty()) return e;
   if (s.lights.size() > kMaxLights)
     return "at most " + std::to_string(kMaxLights) + " lights are used, got " + std::to_string(s.lights.size());
   return "";

@@ -96,6 +96,7 @@ struct Lighting {
   double shadow_start = 0.02;    // the shadow ray starts this far from the hit
   double shadow_min_step = 0.02;  // each shadow step is clamp(d, min, max)
   double shadow_max_step = 0.5;
+  double shadow_softness = 0;  // > 0: every light's penumbra factor k, overriding the lights' own
   bool specular = true;
   bool fog = true;
   bool bump = true;        // materials' bump amplitude (0 leaves the normal alone)
@@ -131,8 +132,9 @@ struct RenderSettings {
   // reading it (relative.h, world_scale): where a field reads p + 4e7 in
   // float, the normal's epsilon must exceed that position's ULP.
   double world_scale = 0;
-  // lights, or the default ones when there are none.
-  std::vector<Light> effective_lights() const { return lights.empty() ? default_lights() : lights; }
+  // lights, or the default ones when there are none, each with
+  // lighting.shadow_softness as its softness when that is above 0.
+  std::vector<Light> effective_lights() const;
 };
 
 // The first setting out of its range, as "aa must be from 1 to 8, got 0"

@@ -67,7 +67,7 @@ TEST(Blocks, DefaultsAreTheRenderersDefaults) {
   EXPECT_EQ(def(B::Render, "normal_taps"), v1(l.normal_taps));
   EXPECT_EQ(def(B::Render, "normal_eps"), v1(l.normal_eps));
   EXPECT_EQ(def(B::Render, "gamma"), v1(l.gamma));
-  EXPECT_EQ(block_entries().size(), 36u) << "an entry was added: check its default above";
+  EXPECT_EQ(block_entries().size(), 45u) << "an entry was added: check its default above (knobs_test checks every render knob's)";
 }
 
 TEST(Blocks, TableIsConsistent) {

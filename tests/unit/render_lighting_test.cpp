@@ -424,16 +424,16 @@ TEST(RenderSettingsCheck, NamesTheFirstSettingOutOfRangeAndTheBackendsClampIt) {
   EXPECT_EQ(render::check_settings({}), "");
   render::RenderSettings st;
   st.aa = 0;
-  EXPECT_EQ(render::check_settings(st), "aa must be from 1 to 8, got 0");
+  EXPECT_EQ(render::check_settings(st), "render.aa must be a whole number in [1, 8], got 0");
   render::RenderSettings taps;
   taps.lighting.normal_taps = 5;
-  EXPECT_EQ(render::check_settings(taps), "lighting.normal_taps must be 4 or 6, got 5");
+  EXPECT_EQ(render::check_settings(taps), "render.normal_taps must be 4 or 6, got 5");
   render::RenderSettings relax;
   relax.march.relax = 2.5;
-  EXPECT_EQ(render::check_settings(relax), "march.relax must be from 1 to 1.99, got 2.5");
+  EXPECT_EQ(render::check_settings(relax), "render.relax must be in [1, 2], got 2.5");
   render::RenderSettings steps;
   steps.march.max_steps = -3;
-  EXPECT_NE(render::check_settings(steps).find("march.max_steps"), std::string::npos);
+  EXPECT_NE(render::check_settings(steps).find("render.steps"), std::string::npos);
   // unchecked, the CPU renderer draws what aa = 1 and one step draw
   Scene s = scene_of(kBoxOnPlane);
   render::RenderSettings one;
