@@ -269,9 +269,9 @@ std::vector<int> shard_frames(int frames, Shard s) {
 
 // The settings of one frame: the knobs' (knob_settings), then the camera
 // flags, --aa and --view.
-render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs,
+render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const render::KnobChoice& knobs,
                                       const CameraFlags& camera, int aa, render::View view) {
-  render::RenderSettings s = knob_settings(scene, in, knobs);
+  render::RenderSettings s = render::knob_settings(scene, in, knobs);
   apply_camera(camera, s);
   if (aa) s.aa = aa;
   s.view = view;
@@ -480,7 +480,7 @@ struct Job {
   int w, h;
   std::optional<render::Framing> framing;  // when no camera was given
   Evaluator<double>* eye_field;            // the distance, for the camera-inside test
-  KnobArgs knobs;
+  render::KnobChoice knobs;
   // The render's origin (its first frame's eye) and the scene about it
   // (relative.h): what both backends draw.
   render::Vec3 origin{};
@@ -596,9 +596,9 @@ std::pair<const render::Knob*, double> parse_knob_set(const std::string& set, si
 
 }  // namespace
 
-KnobArgs parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
+render::KnobChoice parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
                          std::vector<std::string>& param_sets) {
-  KnobArgs out;
+  render::KnobChoice out;
   if (!quality.empty()) {
     render::Quality q;
     if (!render::parse_quality(quality, q))
@@ -611,16 +611,6 @@ KnobArgs parse_knob_args(const std::string& quality, const std::vector<std::stri
     else param_sets.push_back(set);
   }
   return out;
-}
-
-render::RenderSettings knob_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs) {
-  render::RenderSettings s;
-  bool reference = knobs.quality == render::Quality::Reference;
-  if (knobs.quality && !reference) render::apply_quality(s, *knobs.quality);
-  render::apply_scene_blocks(scene, in, s);
-  if (reference) render::apply_quality(s, render::Quality::Reference);
-  for (auto [k, v] : knobs.sets) k->set(s, v);
-  return s;
 }
 
 // An ignored SIGHUP (nohup) stays ignored. SIGINT is caught even where a
@@ -646,12 +636,12 @@ struct RenderPlan {
   Shard shard;
   BackendChoice backend;
   std::vector<int> frames;  // this shard's
-  KnobArgs knobs;
+  render::KnobChoice knobs;
   std::vector<std::string> param_sets;  // --set NAME=V of params
 };
 
 // --quality reference is the CPU renderer in double.
-BackendChoice backend_for(const std::string& backend, const KnobArgs& knobs) {
+BackendChoice backend_for(const std::string& backend, const render::KnobChoice& knobs) {
   if (knobs.quality != render::Quality::Reference) return parse_render_backend(backend);
   if (backend == "auto" || backend == "cpu") return {.cpu = true};
   parse_render_backend(backend);  // a name that is no backend at all says so first
@@ -794,7 +784,7 @@ int cmd_trace(const TraceArgs& a) {
   check_time(a.time);
   CameraFlags camera = parse_camera_flags(a.camera);
   std::vector<std::string> param_sets;
-  KnobArgs knobs = parse_knob_args(a.quality, a.sets, param_sets);
+  render::KnobChoice knobs = parse_knob_args(a.quality, a.sets, param_sets);
   auto c = load(a.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;

@@ -30,7 +30,6 @@
 #include <vector>
 
 #include "driver.h"
-#include "host_uniforms.h"
 #include "knobs.h"
 #include "shader_budget.h"
 
@@ -43,19 +42,11 @@ struct CameraArgs {
   std::string eye, target, up, fov;
 };
 
-// --quality and the --set render.NAME=V of render and trace, parsed.
-struct KnobArgs {
-  std::optional<render::Quality> quality;
-  std::vector<std::pair<const render::Knob*, double>> sets;  // in the order given
-};
-
-// Splits --set: render.NAME=V goes to the knobs (checked: an unknown knob or
-// a value out of range is a UsageError), the rest to param_sets.
-KnobArgs parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
-                         std::vector<std::string>& param_sets);
-// The settings the knobs give over the scene's blocks at this frame, in the
-// order of the header's precedence (camera flags, aa and view aside).
-render::RenderSettings knob_settings(const Scene& scene, const FrameInputs& in, const KnobArgs& knobs);
+// Splits --set of render and trace: render.NAME=V goes to the knobs
+// (checked: an unknown knob or a value out of range is a UsageError), the
+// rest to param_sets; --quality NAME is the preset.
+render::KnobChoice parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
+                                   std::vector<std::string>& param_sets);
 
 struct RenderArgs {
   std::string scene, out, size = "1280x720", backend = "auto", quality;

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "diagnostics.h"
+#include "scene_settings.h"
 #include "source.h"
 
 namespace sdf::render {
@@ -157,6 +158,16 @@ void apply_quality(RenderSettings& s, Quality q) {
   for (const Knob& k : knobs())
     if (k.preset) k.set(s, k.quality[static_cast<size_t>(q)]);
   s.precision = q == Quality::Reference ? Precision::Double : Precision::Float;
+}
+
+RenderSettings knob_settings(const Scene& scene, const FrameInputs& frame, const KnobChoice& choice) {
+  RenderSettings s;
+  bool reference = choice.quality == Quality::Reference;
+  if (choice.quality && !reference) apply_quality(s, *choice.quality);
+  apply_scene_blocks(scene, frame, s);
+  if (reference) apply_quality(s, Quality::Reference);
+  for (auto [k, v] : choice.sets) k->set(s, v);
+  return s;
 }
 
 std::string knob_table() {

@@ -41,11 +41,14 @@
 //              per pixel, and the CPU renderer pays aa^2), in double.
 #pragma once
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "blocks.h"
+#include "host_uniforms.h"
+#include "scene.h"
 #include "settings.h"
 
 namespace sdf::render {
@@ -90,6 +93,17 @@ const char* quality_name(Quality q);  // "draft", "default", "high", "reference"
 // Sets every preset knob to the preset's value, and the precision (double
 // for reference, float otherwise).
 void apply_quality(RenderSettings& s, Quality q);
+
+// What the command line chose: a preset, and --set render.NAME=V in the
+// order given (each value checked by check_knob).
+struct KnobChoice {
+  std::optional<Quality> quality;
+  std::vector<std::pair<const Knob*, double>> sets;
+};
+// A frame's settings before the camera flags: the defaults, the preset and
+// the scene's blocks (scene_settings.h) in the precedence above, then the
+// sets.
+RenderSettings knob_settings(const Scene& scene, const FrameInputs& frame, const KnobChoice& choice);
 
 // Every knob with its kind, range, default and each preset's value, one row
 // each, as a Markdown table (`sdfc knobs`).
