@@ -19,11 +19,12 @@ using namespace steps;
 constexpr int kTile = 32;
 
 // What every thread shares: the scene's tapes and the frame's values.
+template <class T>
 struct Job {
   const Scene& scene;
   const RenderSettings& settings;
   const FrameInputs& frame;
-  MarchValues m;
+  MarchValuesOf<T> m;
   LoopBounds b;
   int width, height;
   Tape dist;
@@ -31,14 +32,22 @@ struct Job {
   // component c of (albedo r, g, b, specular, roughness), or -1: base's.
   Tape mat;
   int slot[5] = {-1, -1, -1, -1, -1};
-  Mat base;
+  Mat<T> base;
   Tape bump;
+  std::vector<RayPixel>* rays = nullptr;  // CpuOptions::rays
 };
 
-Job make_job(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int w, int h) {
-  Job j{.scene = scene, .settings = settings, .frame = frame, .m = march_values(settings),
+template <class T>
+MarchValuesOf<T> values_of(const RenderSettings& s) {
+  if constexpr (std::is_same_v<T, double>) return march_values_double(s);
+  else return march_values(s);
+}
+
+template <class T>
+Job<T> make_job(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int w, int h) {
+  Job<T> j{.scene = scene, .settings = settings, .frame = frame, .m = values_of<T>(settings),
         .b = loop_bounds(settings, &scene), .width = w, .height = h, .dist = make_tape(scene.ir, scene.distance()),
-        .mat = {}, .base = {}, .bump = {}};
+        .mat = {}, .base = {}, .bump = {}, .rays = nullptr};
   j.base = {.albedo = v3(j.m.mat_color), .ks = j.m.mat_specular, .rough = j.m.mat_roughness};
   MaterialRoots roots = material_roots(scene);
   std::vector<std::vector<double>> frame_values = frame_root_values(scene, frame);
@@ -48,7 +57,7 @@ Job make_job(const Scene& scene, const RenderSettings& settings, const FrameInpu
     const Root& r = scene.roots[static_cast<size_t>(root)];
     for (int c = 0; c < r.size(); ++c) {
       if (!scene.is_field(r)) {
-        float v = static_cast<float>(frame_values[static_cast<size_t>(root)][static_cast<size_t>(c)]);
+        T v = static_cast<T>(frame_values[static_cast<size_t>(root)][static_cast<size_t>(c)]);
         if (first_slot + c < 3) j.base.albedo[first_slot + c] = v;
         else (first_slot == 3 ? j.base.ks : j.base.rough) = v;
         continue;
@@ -66,24 +75,26 @@ Job make_job(const Scene& scene, const RenderSettings& settings, const FrameInpu
 }
 
 // One sample of a pixel: its primary ray and what shading adds to it.
+template <class T>
 struct Sample {
-  V3 rd;
-  Ray ray;
-  Surface s;
-  V3 col;
+  Vec<T> rd;
+  Ray<T> ray;
+  Surface<T> s;
+  Vec<T> col;
   bool bad = false;
   // the shadow march towards light `light`
   int light = 0, j = 0;
-  V3 l;
-  float tmax = 0, k = 0, res = 1, ts = 0;
+  Vec<T> l;
+  T tmax = 0, k = 0, res = 1, ts = 0;
 };
 
 // One thread: its own evaluators and buffers.
+template <class T>
 class Worker {
  public:
-  explicit Worker(const Job& job)
+  explicit Worker(const Job<T>& job)
       : job_(job), m_(job.m), dist_(job.dist), mat_(job.mat), bump_(job.bump) {
-    for (Evaluator<float>* ev : {&dist_, &mat_, &bump_}) {
+    for (Evaluator<T>* ev : {&dist_, &mat_, &bump_}) {
       ev->set_time(job.frame.time);
       for (size_t i = 0; i < job.frame.params.size(); ++i) ev->set_param(i, job.frame.params[i]);
     }
@@ -92,13 +103,13 @@ class Worker {
   void tile(int x0, int y0, Image& img, int w = kTile, int h = kTile);
   // After tile(): the first sample of the tile's first pixel, and the
   // material there.
-  const Sample& first() const { return samples_[0]; }
-  Mat material_of_first();
+  const Sample<T>& first() const { return samples_[0]; }
+  Mat<T> material_of_first();
   uint64_t evals = 0, primary_steps = 0;
 
  private:
   // The distance at pts_ into out_.
-  void eval_points(Evaluator<float>& ev, bool count) {
+  void eval_points(Evaluator<T>& ev, bool count) {
     size_t n = pts_.size();
     x_.resize(n), y_.resize(n), z_.resize(n), out_.resize(n);
     for (size_t i = 0; i < n; ++i) x_[i] = pts_[i].x, y_[i] = pts_[i].y, z_[i] = pts_[i].z;
@@ -111,137 +122,142 @@ class Worker {
   void normals(const std::vector<uint32_t>& hits);
   void ambient_occlusion(const std::vector<uint32_t>& hits);
   void shadows(const std::vector<uint32_t>& hits);
-  bool next_shadow(Sample& s, int from);
+  bool next_shadow(Sample<T>& s, int from);
   void colours(const std::vector<uint32_t>& hits);
-  V3 sample_colour(Sample& s, const Mat* mat);
+  Vec<T> sample_colour(Sample<T>& s, const Mat<T>* mat);
   void write(int x0, int y0, int w, int h, Image& img);
 
-  const Job& job_;
-  const MarchValues& m_;
-  Evaluator<float> dist_, mat_, bump_;
-  std::vector<Sample> samples_;
-  std::vector<V3> pts_;
-  std::vector<float> x_, y_, z_, out_;
+  const Job<T>& job_;
+  const MarchValuesOf<T>& m_;
+  Evaluator<T> dist_, mat_, bump_;
+  std::vector<Sample<T>> samples_;
+  std::vector<Vec<T>> pts_;
+  std::vector<T> x_, y_, z_, out_;
 };
 
 // Step 1: the rays of a tile, sample i of pixel (x, y) at samples_[(y * w + x) * samples + i].
-void Worker::make_rays(int x0, int y0, int w, int h) {
+template <class T>
+void Worker<T>::make_rays(int x0, int y0, int w, int h) {
   int n = job_.b.samples, aa = std::max(1, job_.settings.aa);
-  float W = static_cast<float>(job_.width), H = static_cast<float>(job_.height);
-  samples_.assign(static_cast<size_t>(w * h * n), Sample{});
+  T W = static_cast<T>(job_.width), H = static_cast<T>(job_.height);
+  samples_.assign(static_cast<size_t>(w * h * n), Sample<T>{});
   size_t k = 0;
   for (int y = y0; y < y0 + h; ++y)
     for (int x = x0; x < x0 + w; ++x)
       for (int i = 0; i < n; ++i) {
-        float ox = (static_cast<float>(i % aa) + 0.5f) / static_cast<float>(aa) - 0.5f;
-        float oy = (static_cast<float>(i / aa) + 0.5f) / static_cast<float>(aa) - 0.5f;
-        float fx = (static_cast<float>(x) + 0.5f) + ox;
-        float fy = (static_cast<float>(job_.height - 1 - y) + 0.5f) + oy;
-        float ux = (2.0f * fx - W) / H, uy = (2.0f * fy - H) / H;
-        Sample& s = samples_[k++];
+        T ox = (static_cast<T>(i % aa) + T(0.5)) / static_cast<T>(aa) - T(0.5);
+        T oy = (static_cast<T>(i / aa) + T(0.5)) / static_cast<T>(aa) - T(0.5);
+        T fx = (static_cast<T>(x) + T(0.5)) + ox;
+        T fy = (static_cast<T>(job_.height - 1 - y) + T(0.5)) + oy;
+        T ux = (T(2.0) * fx - W) / H, uy = (T(2.0) * fy - H) / H;
+        Sample<T>& s = samples_[k++];
         s.rd = normalize(ux * v3(m_.right) + uy * v3(m_.up) + v3(m_.forward));
         s.ray.omega = m_.relax;
       }
 }
 
 // Step 2 for every ray of the tile at once.
-void Worker::march() {
+template <class T>
+void Worker<T>::march() {
   std::vector<uint32_t> active(samples_.size());
   for (uint32_t i = 0; i < active.size(); ++i) active[i] = i;
-  V3 eye = v3(m_.eye);
+  Vec<T> eye = v3(m_.eye);
   int max_steps = std::max(1, job_.settings.march.max_steps);
   while (!active.empty()) {
     pts_.resize(active.size());
     for (size_t i = 0; i < active.size(); ++i) {
-      const Sample& s = samples_[active[i]];
+      const Sample<T>& s = samples_[active[i]];
       pts_[i] = eye + s.rd * s.ray.t;
     }
     eval_points(dist_, true);
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
-      Ray& r = samples_[active[i]].ray;
+      Ray<T>& r = samples_[active[i]].ray;
       if (march_step(r, out_[i], m_, max_steps)) active[keep++] = active[i];
       else march_finish(r, m_);
     }
     active.resize(keep);
   }
-  for (const Sample& s : samples_) primary_steps += static_cast<uint64_t>(s.ray.steps);
+  for (const Sample<T>& s : samples_) primary_steps += static_cast<uint64_t>(s.ray.steps);
 }
 
 // Step 3 (and 4): the normal's taps of every hit in one eval.
-void Worker::normals(const std::vector<uint32_t>& hits) {
+template <class T>
+void Worker<T>::normals(const std::vector<uint32_t>& hits) {
   int taps = job_.b.normal_taps;
-  V3 eye = v3(m_.eye);
-  std::vector<float> e(hits.size());
+  Vec<T> eye = v3(m_.eye);
+  std::vector<T> e(hits.size());
   pts_.resize(hits.size() * static_cast<size_t>(taps));
   for (size_t h = 0; h < hits.size(); ++h) {
-    const Sample& s = samples_[hits[h]];
-    V3 p = eye + s.rd * s.ray.t;
+    const Sample<T>& s = samples_[hits[h]];
+    Vec<T> p = eye + s.rd * s.ray.t;
     e[h] = normal_step(p, s.ray.t, m_);
-    for (int j = 0; j < taps; ++j) pts_[h * static_cast<size_t>(taps) + static_cast<size_t>(j)] = p + e[h] * tap(j, taps);
+    for (int j = 0; j < taps; ++j) pts_[h * static_cast<size_t>(taps) + static_cast<size_t>(j)] = p + e[h] * tap<T>(j, taps);
   }
   eval_points(dist_, true);
   for (size_t h = 0; h < hits.size(); ++h) {
-    Sample& s = samples_[hits[h]];
-    V3 g;
-    for (int j = 0; j < taps; ++j) g = g + tap(j, taps) * out_[h * static_cast<size_t>(taps) + static_cast<size_t>(j)];
+    Sample<T>& s = samples_[hits[h]];
+    Vec<T> g;
+    for (int j = 0; j < taps; ++j) g = g + tap<T>(j, taps) * out_[h * static_cast<size_t>(taps) + static_cast<size_t>(j)];
     s.s.n = finish_normal(g, s.rd);
     s.s.ns = s.s.n;
   }
   if (!job_.b.bump) return;
   pts_.resize(hits.size() * 6);
   for (size_t h = 0; h < hits.size(); ++h) {
-    const Sample& s = samples_[hits[h]];
-    V3 p = eye + s.rd * s.ray.t;
-    for (int j = 0; j < 6; ++j) pts_[h * 6 + static_cast<size_t>(j)] = p + e[h] * tap(j, 6);
+    const Sample<T>& s = samples_[hits[h]];
+    Vec<T> p = eye + s.rd * s.ray.t;
+    for (int j = 0; j < 6; ++j) pts_[h * 6 + static_cast<size_t>(j)] = p + e[h] * tap<T>(j, 6);
   }
   eval_points(bump_, false);
   for (size_t h = 0; h < hits.size(); ++h) {
-    Sample& s = samples_[hits[h]];
-    V3 g;
-    for (int j = 0; j < 6; ++j) g = g + tap(j, 6) * out_[h * 6 + static_cast<size_t>(j)];
+    Sample<T>& s = samples_[hits[h]];
+    Vec<T> g;
+    for (int j = 0; j < 6; ++j) g = g + tap<T>(j, 6) * out_[h * 6 + static_cast<size_t>(j)];
     s.s.ns = bump_normal(g, s.s.n, e[h]);
   }
 }
 
 // Step 5.
-void Worker::ambient_occlusion(const std::vector<uint32_t>& hits) {
+template <class T>
+void Worker<T>::ambient_occlusion(const std::vector<uint32_t>& hits) {
   int n = job_.b.ao_samples;
   if (n == 0) return;
-  V3 eye = v3(m_.eye);
+  Vec<T> eye = v3(m_.eye);
   pts_.resize(hits.size() * static_cast<size_t>(n));
   for (size_t h = 0; h < hits.size(); ++h) {
-    const Sample& s = samples_[hits[h]];
-    V3 p = eye + s.rd * s.ray.t;
+    const Sample<T>& s = samples_[hits[h]];
+    Vec<T> p = eye + s.rd * s.ray.t;
     for (int j = 0; j < n; ++j)
-      pts_[h * static_cast<size_t>(n) + static_cast<size_t>(j)] = p + s.s.n * (static_cast<float>(j + 1) * m_.ao_delta);
+      pts_[h * static_cast<size_t>(n) + static_cast<size_t>(j)] = p + s.s.n * (static_cast<T>(j + 1) * m_.ao_delta);
   }
   eval_points(dist_, true);
   for (size_t h = 0; h < hits.size(); ++h) {
-    Sample& s = samples_[hits[h]];
-    float occ = 0.0f, w = 0.5f;
+    Sample<T>& s = samples_[hits[h]];
+    T occ = T(0.0), w = T(0.5);
     for (int j = 0; j < n; ++j) {
-      float hh = static_cast<float>(j + 1) * m_.ao_delta;
+      T hh = static_cast<T>(j + 1) * m_.ao_delta;
       occ += (hh - out_[h * static_cast<size_t>(n) + static_cast<size_t>(j)]) * w;
-      w *= 0.5f;
+      w *= T(0.5);
     }
-    s.s.ao = clamp01(1.0f - m_.ao_strength * occ);
+    s.s.ao = clamp01(T(1.0) - m_.ao_strength * occ);
   }
 }
 
 // sdf_next_shadow: prepares s's march towards the next light from `from`
 // that casts a shadow on it; false when there is none.
-bool Worker::next_shadow(Sample& s, int from) {
-  V3 p = v3(m_.eye) + s.rd * s.ray.t;
+template <class T>
+bool Worker<T>::next_shadow(Sample<T>& s, int from) {
+  Vec<T> p = v3(m_.eye) + s.rd * s.ray.t;
   for (int i = from; i < static_cast<int>(m_.lights.size()); ++i) {
-    const ShaderLight& l = m_.lights[static_cast<size_t>(i)];
-    if (l.info[0] == 2.0f || l.info[2] == 0.0f) continue;
+    const LightValues<T>& l = m_.lights[static_cast<size_t>(i)];
+    if (l.info[0] == T(2.0) || l.info[2] == T(0.0)) continue;
     s.l = light_dir(l, p, s.tmax, m_);
     s.k = l.info[1];
-    if (clamp01(dot(s.s.ns, s.l)) > 0.0f) {
+    if (clamp01(dot(s.s.ns, s.l)) > T(0.0)) {
       s.light = i;
       s.j = 0;
-      s.res = 1.0f;
+      s.res = T(1.0);
       s.ts = m_.shadow_start;
       return true;
     }
@@ -250,26 +266,27 @@ bool Worker::next_shadow(Sample& s, int from) {
 }
 
 // Step 6: every hit's shadow marches, towards whichever light each is at.
-void Worker::shadows(const std::vector<uint32_t>& hits) {
+template <class T>
+void Worker<T>::shadows(const std::vector<uint32_t>& hits) {
   if (job_.b.shadow_steps == 0) return;
   std::vector<uint32_t> active;
   for (uint32_t h : hits)
     if (next_shadow(samples_[h], 0)) active.push_back(h);
-  V3 eye = v3(m_.eye);
+  Vec<T> eye = v3(m_.eye);
   while (!active.empty()) {
     pts_.resize(active.size());
     for (size_t i = 0; i < active.size(); ++i) {
-      const Sample& s = samples_[active[i]];
+      const Sample<T>& s = samples_[active[i]];
       pts_[i] = (eye + s.rd * s.ray.t) + s.l * s.ts;
     }
     eval_points(dist_, true);
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
-      Sample& s = samples_[active[i]];
-      float d = out_[i];
+      Sample<T>& s = samples_[active[i]];
+      T d = out_[i];
       s.res = gmin(s.res, s.k * d / s.ts);
       s.ts += gmin(gmax(d, m_.shadow_min_step), m_.shadow_max_step);
-      if (s.res >= 0.001f && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
+      if (s.res >= T(0.001) && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
         active[keep++] = active[i];
         continue;
       }
@@ -281,16 +298,21 @@ void Worker::shadows(const std::vector<uint32_t>& hits) {
 }
 
 // sdf_sample after the march: the sample's colour in the view, linear.
-V3 Worker::sample_colour(Sample& s, const Mat* mat) {
-  const Ray& r = s.ray;
+template <class T>
+Vec<T> Worker<T>::sample_colour(Sample<T>& s, const Mat<T>* mat) {
+  const Ray<T>& r = s.ray;
   s.bad = (r.cls & kPixelNonFinite) != 0;
   bool hit = (r.cls & kPixelHit) != 0;
   switch (job_.settings.view) {
     case View::Steps:
-      if (r.cls & kPixelOvershoot) return {1.0f, 1.0f, 1.0f};
-      return heat(static_cast<float>(r.steps) / static_cast<float>(std::max(1, job_.settings.march.max_steps)));
+    {
+      if (r.cls & kPixelOvershoot) return {T(1.0), T(1.0), T(1.0)};
+      V3 c = heat(static_cast<float>(r.steps) / static_cast<float>(std::max(1, job_.settings.march.max_steps)));
+      return {c.x, c.y, c.z};
+    }
+    case View::Ray: return {};  // write() encodes the ray
     case View::Depth: {
-      float v = hit ? 1.0f - r.t / m_.far : 0.0f;
+      T v = hit ? T(1.0) - r.t / m_.far : T(0.0);
       return {v, v, v};
     }
     case View::Stats:
@@ -300,66 +322,69 @@ V3 Worker::sample_colour(Sample& s, const Mat* mat) {
     case View::Shadow:
     case View::Material: break;
   }
-  if (!hit) return job_.settings.view == View::Shaded ? sky(s.rd, m_) : V3{};
-  V3 p = v3(m_.eye) + s.rd * r.t;
-  float shadow;
-  V3 col = shade(p, s.rd, r.t, s.s, *mat, m_, job_.settings.lighting.specular, job_.settings.lighting.fog, shadow);
-  if (job_.settings.view == View::Normals) col = s.s.ns * 0.5f + V3{0.5f, 0.5f, 0.5f};
-  if (job_.settings.view == View::Ao) col = V3{1, 1, 1} * exact_grey(s.s.ao);
-  if (job_.settings.view == View::Shadow) col = V3{1, 1, 1} * exact_grey(shadow);
+  if (!hit) return job_.settings.view == View::Shaded ? sky(s.rd, m_) : Vec<T>{};
+  Vec<T> p = v3(m_.eye) + s.rd * r.t;
+  T shadow;
+  Vec<T> col = shade(p, s.rd, r.t, s.s, *mat, m_, job_.settings.lighting.specular, job_.settings.lighting.fog, shadow);
+  if (job_.settings.view == View::Normals) col = s.s.ns * T(0.5) + Vec<T>{T(0.5), T(0.5), T(0.5)};
+  if (job_.settings.view == View::Ao) col = Vec<T>{1, 1, 1} * exact_grey(s.s.ao);
+  if (job_.settings.view == View::Shadow) col = Vec<T>{1, 1, 1} * exact_grey(shadow);
   if (job_.settings.view == View::Material) col = mat->albedo;
   s.bad = s.bad || not_finite(col.x) || not_finite(col.y) || not_finite(col.z);
   return col;
 }
 
 // Step 7 for every sample: materials of the hits in one eval, then colours.
-void Worker::colours(const std::vector<uint32_t>& hits) {
-  std::vector<Mat> mats(hits.size(), job_.base);
+template <class T>
+void Worker<T>::colours(const std::vector<uint32_t>& hits) {
+  std::vector<Mat<T>> mats(hits.size(), job_.base);
   if (!job_.mat.results.empty()) {
     size_t n = hits.size();
     x_.resize(n), y_.resize(n), z_.resize(n);
     for (size_t h = 0; h < n; ++h) {
-      const Sample& s = samples_[hits[h]];
-      V3 p = v3(m_.eye) + s.rd * s.ray.t;
+      const Sample<T>& s = samples_[hits[h]];
+      Vec<T> p = v3(m_.eye) + s.rd * s.ray.t;
       x_[h] = p.x, y_[h] = p.y, z_[h] = p.z;
     }
-    std::vector<std::vector<float>> res(job_.mat.results.size(), std::vector<float>(n));
-    std::vector<float*> outs;
+    std::vector<std::vector<T>> res(job_.mat.results.size(), std::vector<T>(n));
+    std::vector<T*> outs;
     for (auto& v : res) outs.push_back(v.data());
     mat_.eval_all(x_.data(), y_.data(), z_.data(), n, outs.data());
     for (size_t h = 0; h < n; ++h)
       for (int c = 0; c < 5; ++c) {
         if (job_.slot[c] < 0) continue;
-        float v = res[static_cast<size_t>(job_.slot[c])][h];
+        T v = res[static_cast<size_t>(job_.slot[c])][h];
         if (c < 3) mats[h].albedo[c] = v;
         else (c == 3 ? mats[h].ks : mats[h].rough) = v;
       }
   }
   size_t next = 0;
   for (uint32_t i = 0; i < samples_.size(); ++i) {
-    const Mat* mat = next < hits.size() && hits[next] == i ? &mats[next++] : &job_.base;
+    const Mat<T>* mat = next < hits.size() && hits[next] == i ? &mats[next++] : &job_.base;
     samples_[i].col = sample_colour(samples_[i], mat);
   }
 }
 
-Mat Worker::material_of_first() {
-  Mat mat = job_.base;
+template <class T>
+Mat<T> Worker<T>::material_of_first() {
+  Mat<T> mat = job_.base;
   if (job_.mat.results.empty()) return mat;
-  V3 p = v3(m_.eye) + samples_[0].rd * samples_[0].ray.t;
-  std::vector<float> res(job_.mat.results.size());
-  std::vector<float*> outs;
-  for (float& v : res) outs.push_back(&v);
+  Vec<T> p = v3(m_.eye) + samples_[0].rd * samples_[0].ray.t;
+  std::vector<T> res(job_.mat.results.size());
+  std::vector<T*> outs;
+  for (T& v : res) outs.push_back(&v);
   mat_.eval_all(&p.x, &p.y, &p.z, 1, outs.data());
   for (int c = 0; c < 5; ++c) {
     if (job_.slot[c] < 0) continue;
-    float v = res[static_cast<size_t>(job_.slot[c])];
+    T v = res[static_cast<size_t>(job_.slot[c])];
     if (c < 3) mat.albedo[c] = v;
     else (c == 3 ? mat.ks : mat.rough) = v;
   }
   return mat;
 }
 
-void Worker::surfaces() {
+template <class T>
+void Worker<T>::surfaces() {
   std::vector<uint32_t> hits;
   if (job_.b.surface)
     for (uint32_t i = 0; i < samples_.size(); ++i)
@@ -372,24 +397,40 @@ void Worker::surfaces() {
   colours(hits);
 }
 
-uint8_t unorm8(float v) { return static_cast<uint8_t>(clamp01(v) * 255.0f + 0.5f); }
+template <class T>
+uint8_t unorm8(T v) { return static_cast<uint8_t>(clamp01(v) * T(255.0) + T(0.5)); }
+
+// The ray view's pixel (settings.h): t / far in 24-bit fixed point, the
+// class bits in A.
+template <class T>
+void write_ray(uint8_t* px, const Ray<T>& r, T far) {
+  T f = clamp01(r.t / far) * T(16777216.0);
+  uint32_t q = std::min(static_cast<uint32_t>(f), kRayUnit - 1);
+  px[0] = static_cast<uint8_t>(q >> 16), px[1] = static_cast<uint8_t>((q >> 8) & 255);
+  px[2] = static_cast<uint8_t>(q & 255), px[3] = static_cast<uint8_t>(r.cls);
+}
 
 // main() of march.glsl: the samples' average, gamma, the NaN colour, the
-// legend of the steps view, the stats view's bytes.
-void Worker::write(int x0, int y0, int w, int h, Image& img) {
+// legend of the steps view, the stats and ray views' bytes; and the direct
+// ray output.
+template <class T>
+void Worker<T>::write(int x0, int y0, int w, int h, Image& img) {
   const RenderSettings& st = job_.settings;
   int n = job_.b.samples;
   float W = static_cast<float>(job_.width), H = static_cast<float>(job_.height);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      uint8_t* px = &img.rgba[(static_cast<size_t>(y0 + y) * static_cast<size_t>(job_.width) + static_cast<size_t>(x0 + x)) * 4];
-      const Sample* s = &samples_[static_cast<size_t>((y * w + x) * n)];
+      size_t at = static_cast<size_t>(y0 + y) * static_cast<size_t>(job_.width) + static_cast<size_t>(x0 + x);
+      uint8_t* px = &img.rgba[at * 4];
+      const Sample<T>* s = &samples_[static_cast<size_t>((y * w + x) * n)];
+      if (job_.rays) (*job_.rays)[at] = {.t = static_cast<double>(s[0].ray.t), .cls = static_cast<uint8_t>(s[0].ray.cls)};
       float fx = static_cast<float>(x0 + x) + 0.5f, fy = static_cast<float>(job_.height - 1 - (y0 + y)) + 0.5f;
-      V3 col;
+      Vec<T> col;
       bool bad = false;
       float hs = gmax(2.0f, std::floor(H / 16.0f));
       if (st.view == View::Steps && fy < hs) {
-        col = legend(fx, fy, hs, W, std::max(1, st.march.max_steps));
+        V3 c = legend(fx, fy, hs, W, std::max(1, st.march.max_steps));
+        col = {c.x, c.y, c.z};
       } else {
         for (int i = 0; i < n; ++i) {
           col = col + s[i].col;
@@ -401,7 +442,11 @@ void Worker::write(int x0, int y0, int w, int h, Image& img) {
           px[2] = static_cast<uint8_t>(cls), px[3] = 255;
           continue;
         }
-        col = col / static_cast<float>(n);
+        if (st.view == View::Ray) {
+          write_ray(px, s[0].ray, m_.far);
+          continue;
+        }
+        col = col / static_cast<T>(n);
         if (st.view == View::Shaded || st.view == View::Material)
           col = {std::pow(clamp01(col.x), m_.inv_gamma), std::pow(clamp01(col.y), m_.inv_gamma),
                  std::pow(clamp01(col.z), m_.inv_gamma)};
@@ -414,7 +459,8 @@ void Worker::write(int x0, int y0, int w, int h, Image& img) {
     }
 }
 
-void Worker::tile(int x0, int y0, Image& img, int tw, int th) {
+template <class T>
+void Worker<T>::tile(int x0, int y0, Image& img, int tw, int th) {
   int w = std::min(tw, job_.width - x0), h = std::min(th, job_.height - y0);
   make_rays(x0, y0, w, h);
   march();
@@ -428,23 +474,25 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   std::snprintf(buf, sizeof buf, f, a, b, c);
   return buf;
 }
-std::string vec(V3 v) { return fmt("(%.6g, %.6g, %.6g)", v.x, v.y, v.z); }
+template <class T>
+std::string vec(Vec<T> v) { return fmt("(%.6g, %.6g, %.6g)", v.x, v.y, v.z); }
 
-// The value of every IR node at one point (float, as the renderer sees it).
+// The value of every IR node at one point (in T, as the renderer sees it).
+template <class T>
 class NodeValues {
  public:
   explicit NodeValues(const Scene& s, const FrameInputs& frame) : s_(s) {
     std::vector<NodeId> all(s.ir.size());
     for (NodeId i = 0; i < all.size(); ++i) all[i] = i;
     tape_ = make_tape(s.ir, all);
-    ev_ = std::make_unique<Evaluator<float>>(tape_);
+    ev_ = std::make_unique<Evaluator<T>>(tape_);
     ev_->set_time(frame.time);
     for (size_t i = 0; i < frame.params.size(); ++i) ev_->set_param(i, frame.params[i]);
     values_.resize(all.size());
   }
-  void at(V3 p) {
-    std::vector<float*> outs;
-    for (float& v : values_) outs.push_back(&v);
+  void at(Vec<T> p) {
+    std::vector<T*> outs;
+    for (T& v : values_) outs.push_back(&v);
     ev_->eval_all(&p.x, &p.y, &p.z, 1, outs.data());
   }
   // From the distance down through min and max to the operand that gave
@@ -470,25 +518,26 @@ class NodeValues {
  private:
   const Scene& s_;
   Tape tape_;
-  std::unique_ptr<Evaluator<float>> ev_;
-  std::vector<float> values_;
+  std::unique_ptr<Evaluator<T>> ev_;
+  std::vector<T> values_;
 };
 
 // The primary ray's steps, one line each.
-std::string trace_steps(const Job& job, const Sample& first) {
-  NodeValues nodes(job.scene, job.frame);
-  Ray r;
+template <class T>
+std::string trace_steps(const Job<T>& job, const Sample<T>& first) {
+  NodeValues<T> nodes(job.scene, job.frame);
+  Ray<T> r;
   r.omega = job.m.relax;
-  V3 eye = v3(job.m.eye);
+  Vec<T> eye = v3(job.m.eye);
   std::string out = "primary ray: eye " + vec(eye) + ", direction " + vec(first.rd) + "\n";
   for (bool go = true; go;) {
-    V3 p = eye + first.rd * r.t;
+    Vec<T> p = eye + first.rd * r.t;
     nodes.at(p);
-    Evaluator<float> ev(job.dist);
+    Evaluator<T> ev(job.dist);
     ev.set_time(job.frame.time);
     for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
-    float d = ev.eval_one(p.x, p.y, p.z);
-    float t = r.t;
+    T d = ev.eval_one(p.x, p.y, p.z);
+    T t = r.t;
     go = march_step(r, d, job.m, std::max(1, job.settings.march.max_steps));
     std::string path;
     NodeId id = nodes.decider(path);
@@ -504,38 +553,36 @@ std::string trace_steps(const Job& job, const Sample& first) {
   return out + (any ? "\n" : " miss (sky)\n");
 }
 
-}  // namespace
-
-std::string trace_pixel(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int width,
-                        int height, int x, int y) {
-  if (x < 0 || y < 0 || x >= width || y >= height) return "pixel outside the image\n";
+template <class T>
+std::string trace_in(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int width,
+                     int height, int x, int y) {
   RenderSettings st = settings;
   if (st.view == View::Stats) st.view = View::Shaded;
-  Job job = make_job(scene, st, frame, width, height);
+  Job<T> job = make_job<T>(scene, st, frame, width, height);
   Image img{width, height, std::vector<uint8_t>(static_cast<size_t>(width) * static_cast<size_t>(height) * 4)};
-  Worker worker(job);
+  Worker<T> worker(job);
   worker.tile(x, y, img, 1, 1);
-  const Sample& s = worker.first();
+  const Sample<T>& s = worker.first();
   std::string out = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") of " + std::to_string(width) + "x" +
                     std::to_string(height) + ", its first sample:\n" + trace_steps(job, s);
   if (s.ray.cls & kPixelHit) {
-    V3 p = v3(job.m.eye) + s.rd * s.ray.t;
-    Mat mat = worker.material_of_first();
+    Vec<T> p = v3(job.m.eye) + s.rd * s.ray.t;
+    Mat<T> mat = worker.material_of_first();
     out += "hit point " + vec(p) + "\nnormal " + vec(s.s.n) + (job.b.bump ? ", bumped " + vec(s.s.ns) : "") + "\n";
     out += "material: albedo " + vec(mat.albedo) + fmt(", specular %.4g, roughness %.4g\n", mat.ks, mat.rough);
     out += fmt("ambient occlusion %.4f\n", s.s.ao) + (job.b.ao_samples ? "" : "(AO off)\n");
-    Terms terms;
-    float shadow;
+    Terms<T> terms;
+    T shadow;
     shade(p, s.rd, s.ray.t, s.s, mat, job.m, st.lighting.specular, st.lighting.fog, shadow, &terms);
     for (size_t i = 0; i < job.m.lights.size(); ++i) {
-      const ShaderLight& l = job.m.lights[i];
-      const char* kind = l.info[0] == 2.0f ? "sky" : l.info[0] == 1.0f ? "point" : "directional";
+      const LightValues<T>& l = job.m.lights[i];
+      const char* kind = l.info[0] == T(2.0) ? "sky" : l.info[0] == T(1.0) ? "point" : "directional";
       out += "light " + std::to_string(i) + " (" + kind + "): " +
-             (l.info[0] == 2.0f ? fmt("hemisphere term %.4f (times AO)\n", terms.dif[i])
+             (l.info[0] == T(2.0) ? fmt("hemisphere term %.4f (times AO)\n", terms.dif[i])
                                 : fmt("diffuse %.4f, shadow %.4f\n", terms.dif[i], s.s.sh[i]));
     }
     out += "diffuse light " + vec(terms.lin) + ", specular " + vec(terms.spe) + "\n";
-    float fog = st.lighting.fog ? 1.0f - std::exp(-job.m.fog_density * s.ray.t * s.ray.t) : 0.0f;
+    T fog = st.lighting.fog ? T(1.0) - std::exp(-job.m.fog_density * s.ray.t * s.ray.t) : T(0.0);
     out += fmt("fog %.4f\n", fog);
   }
   const uint8_t* px = &img.rgba[(static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 4];
@@ -544,12 +591,17 @@ std::string trace_pixel(const Scene& scene, const RenderSettings& settings, cons
   return out + "\n";
 }
 
-std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
-                                const CpuOptions& opt) {
+
+template <class T>
+std::optional<Image> render_in(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
+                               const CpuOptions& opt) {
   CpuOptions o = opt;
   o.width = std::max(0, o.width), o.height = std::max(0, o.height);
-  Job job = make_job(scene, settings, frame, o.width, o.height);
-  Image img{o.width, o.height, std::vector<uint8_t>(static_cast<size_t>(o.width) * static_cast<size_t>(o.height) * 4)};
+  Job<T> job = make_job<T>(scene, settings, frame, o.width, o.height);
+  size_t pixels = static_cast<size_t>(o.width) * static_cast<size_t>(o.height);
+  if (o.rays) o.rays->assign(pixels, RayPixel{});
+  job.rays = o.rays;
+  Image img{o.width, o.height, std::vector<uint8_t>(pixels * 4)};
   int tiles_x = (o.width + kTile - 1) / kTile, tiles_y = (o.height + kTile - 1) / kTile;
   int tiles = tiles_x * tiles_y;
   int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -559,7 +611,7 @@ std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settin
   std::atomic<uint64_t> evals{0}, steps{0};
   if (o.cancel) o.cancel->armed.store(1);
   auto work = [&] {
-    Worker worker(job);
+    Worker<T> worker(job);
     for (int t; (t = next.fetch_add(1)) < tiles;) {
       if (o.cancel && o.cancel->requested.load() != 0) {
         stopped = true;
@@ -578,6 +630,21 @@ std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settin
   if (stopped) return std::nullopt;
   if (o.counters) *o.counters = {.field_evals = evals.load(), .primary_steps = steps.load()};
   return img;
+}
+
+}  // namespace
+
+std::string trace_pixel(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int width,
+                        int height, int x, int y) {
+  if (x < 0 || y < 0 || x >= width || y >= height) return "pixel outside the image\n";
+  if (settings.precision == Precision::Double) return trace_in<double>(scene, settings, frame, width, height, x, y);
+  return trace_in<float>(scene, settings, frame, width, height, x, y);
+}
+
+std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
+                                const CpuOptions& options) {
+  if (settings.precision == Precision::Double) return render_in<double>(scene, settings, frame, options);
+  return render_in<float>(scene, settings, frame, options);
 }
 
 }  // namespace sdf::render

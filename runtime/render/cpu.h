@@ -2,7 +2,11 @@
 //
 // Renders the same image as the GLSL renderer from the same Scene, settings
 // and frame: rays in packets evaluated by Evaluator<float> in batches (the
-// interpreter's structure of arrays), image rows shared between threads on
+// interpreter's structure of arrays); or, with settings.precision Double,
+// the same algorithm with every step, the lighting and the shading in double
+// over Evaluator<double>, the ground truth that --quality reference and sdfc
+// tradeoff measure against (cpu_steps.h says where its details differ from
+// the float path's); image rows shared between threads on
 // every core: each thread takes tiles of 32 x 32 pixels and marches all
 // their rays together, one eval() over the active rays per step, the
 // finished ones compacted out; the normal's taps, the AO samples and each
@@ -10,11 +14,12 @@
 // algorithm, step by step, is march.glsl's header comment; the values it
 // runs on are march_values() (shader.h), as the shader's uniforms hold
 // them. trace_pixel() replays one pixel's primary ray and prints each
-// step and the lighting terms.
+// step and the lighting terms, in the settings' precision.
 #pragma once
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "host_uniforms.h"
 #include "image.h"
@@ -34,6 +39,11 @@ struct CpuOptions {
   int threads = 0;  // 0: every core
   Cancel* cancel = nullptr;
   CpuCounters* counters = nullptr;  // when given, filled
+  // When given, resized to width x height pixels, row by row from the top:
+  // each pixel's first sample's primary ray, its t unrounded (in the
+  // precision's type, then as a double) and its class bits, as the ray view
+  // encodes them to 24 bits (settings.h).
+  std::vector<RayPixel>* rays = nullptr;
 };
 
 // nullopt only when cancelled.

@@ -1,74 +1,97 @@
 // The per-ray steps of march.glsl in C++, for the CPU renderer (cpu.cpp).
 //
 // Each function here is the GLSL function of the same name (sdf_ dropped),
-// with the same float operations in the same order, so that the CPU image
-// matches the shader's; the field is evaluated by the caller, in packets,
-// and handed in. GLSL's min, max and clamp return the operand that is not
-// NaN (llvmpipe), as fminf and fmaxf do.
+// with the same operations in the same order, over a scalar T: float, the
+// shader's arithmetic, so that the CPU image matches the shader's; or
+// double, the renderer's reference (RenderSettings::precision). The field is
+// evaluated by the caller, in packets, and handed in. GLSL's min, max and
+// clamp return the operand that is not NaN (llvmpipe), as fmin and fmax do.
+//
+// Where the float path copies llvmpipe, the double path takes the double
+// equivalent: the normal's step never falls below four ulps of the hit
+// point's largest coordinate (4.8e-7 in float, 8.9e-16 = 4 * 2^-52 in
+// double); not_finite tests the exponent bits of the type (0x7f800000 or
+// 0x7ff0000000000000); and nothing is flushed to zero in double (the float
+// interpreter flushes denormals as llvmpipe does, Evaluator<double> keeps
+// them). Every constant is written once as T(c): for float that is the
+// literal cf (a test would show a constant that rounded otherwise, as the
+// float image would no longer match the shader's).
 #pragma once
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "shader.h"
 
 namespace sdf::render::steps {
 
-struct V3 {
-  float x = 0, y = 0, z = 0;
-  float& operator[](int i) { return i == 0 ? x : i == 1 ? y : z; }
+template <class T>
+struct Vec {
+  T x = 0, y = 0, z = 0;
+  T& operator[](int i) { return i == 0 ? x : i == 1 ? y : z; }
 };
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
-inline V3 operator*(V3 a, V3 b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }
-inline V3 operator*(V3 a, float k) { return {a.x * k, a.y * k, a.z * k}; }
-inline V3 operator*(float k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
-inline V3 operator/(V3 a, float k) { return {a.x / k, a.y / k, a.z / k}; }
-inline V3 v3(const Vec3f& a) { return {a[0], a[1], a[2]}; }
+template <class T> Vec<T> operator+(Vec<T> a, Vec<T> b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class T> Vec<T> operator-(Vec<T> a, Vec<T> b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class T> Vec<T> operator-(Vec<T> a) { return {-a.x, -a.y, -a.z}; }
+template <class T> Vec<T> operator*(Vec<T> a, Vec<T> b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }
+template <class T> Vec<T> operator*(Vec<T> a, std::type_identity_t<T> k) { return {a.x * k, a.y * k, a.z * k}; }
+template <class T> Vec<T> operator*(std::type_identity_t<T> k, Vec<T> a) { return {k * a.x, k * a.y, k * a.z}; }
+template <class T> Vec<T> operator/(Vec<T> a, std::type_identity_t<T> k) { return {a.x / k, a.y / k, a.z / k}; }
+template <class T> Vec<T> v3(const Vec3Of<T>& a) { return {a[0], a[1], a[2]}; }
 
-inline float gmin(float a, float b) { return std::fmin(a, b); }
-inline float gmax(float a, float b) { return std::fmax(a, b); }
-inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline float length(V3 v) { return std::sqrt(dot(v, v)); }
-inline V3 normalize(V3 v) { return v / length(v); }
-inline float clamp01(float v) { return gmin(gmax(v, 0.0f), 1.0f); }
-inline V3 mix(V3 a, V3 b, float f) { return a * (1.0f - f) + b * f; }
+template <class T> T gmin(T a, T b) { return std::fmin(a, b); }
+template <class T> T gmax(T a, T b) { return std::fmax(a, b); }
+template <class T> T dot(Vec<T> a, Vec<T> b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class T> T length(Vec<T> v) { return std::sqrt(dot(v, v)); }
+template <class T> Vec<T> normalize(Vec<T> v) { return v / length(v); }
+template <class T> T clamp01(T v) { return gmin(gmax(v, T(0)), T(1)); }
+template <class T> Vec<T> mix(Vec<T> a, Vec<T> b, std::type_identity_t<T> f) { return a * (T(1) - f) + b * f; }
 inline bool not_finite(float v) {
   uint32_t u;
   std::memcpy(&u, &v, 4);
   return (u & 0x7f800000u) == 0x7f800000u;
 }
+inline bool not_finite(double v) {
+  uint64_t u;
+  std::memcpy(&u, &v, 8);
+  return (u & 0x7ff0000000000000u) == 0x7ff0000000000000u;
+}
+// Four ulps of 1 (the normal step's floor, relative to the coordinate).
+template <class T> constexpr T kFourUlps = T(4.8e-7f);
+template <> constexpr double kFourUlps<double> = 8.9e-16;
 
 // The state of sdf_march's loop for one ray.
+template <class T>
 struct Ray {
-  float t = 0, t_prev = 0, d_prev = 0, s_prev = 0, omega = 1;
+  T t = 0, t_prev = 0, d_prev = 0, s_prev = 0, omega = 1;
   int i = 0, steps = 0, cls = 0;
 };
 
 // One iteration of sdf_march's loop, d being map(ro + rd * t); false when
 // the loop ends (break, or its bound).
-inline bool march_step(Ray& r, float d, const MarchValues& m, int max_steps) {
+template <class T>
+bool march_step(Ray<T>& r, T d, const MarchValuesOf<T>& m, int max_steps) {
   int i = r.i++;
   r.steps = i + 1;
   if (not_finite(d)) {
     r.cls |= kPixelNonFinite;
     return false;
   }
-  if (i == 0 && d < 0.0f) r.cls |= kPixelInside;
-  if (r.omega > 1.0f && i > 0 && (d < 0.0f || (std::fabs(r.d_prev) + std::fabs(d)) * m.step_scale < r.s_prev)) {
+  if (i == 0 && d < T(0.0)) r.cls |= kPixelInside;
+  if (r.omega > T(1.0) && i > 0 && (d < T(0.0) || (std::fabs(r.d_prev) + std::fabs(d)) * m.step_scale < r.s_prev)) {
     r.s_prev = gmax(r.d_prev * m.step_scale, m.min_step);
     r.t = r.t_prev + r.s_prev;
-    r.omega = 1.0f;
+    r.omega = T(1.0);
     return r.i < max_steps;
   }
-  float eps = m.hit_eps * gmax(r.t, m.hit_floor);
+  T eps = m.hit_eps * gmax(r.t, m.hit_floor);
   if (d < eps) {
     r.cls |= kPixelHit;
     if (i > 0 && d < -eps) r.cls |= kPixelOvershoot;
     return false;
   }
-  float s = gmax(d * m.step_scale * r.omega, m.min_step);
+  T s = gmax(d * m.step_scale * r.omega, m.min_step);
   r.t_prev = r.t;
   r.d_prev = d;
   r.s_prev = s;
@@ -77,98 +100,113 @@ inline bool march_step(Ray& r, float d, const MarchValues& m, int max_steps) {
   return r.i < max_steps;
 }
 
-inline void march_finish(Ray& r, const MarchValues& m) {
+template <class T>
+void march_finish(Ray<T>& r, const MarchValuesOf<T>& m) {
   if ((r.cls & (kPixelHit | kPixelNonFinite)) == 0 && r.t <= m.far) r.cls |= kPixelOutOfSteps;
 }
 
-inline V3 tap(int i, int taps) {
+template <class T>
+Vec<T> tap(int i, int taps) {
   if (taps == 4)
-    return V3{static_cast<float>(((i + 3) >> 1) & 1), static_cast<float>((i >> 1) & 1), static_cast<float>(i & 1)} *
-               2.0f -
-           V3{1.0f, 1.0f, 1.0f};
-  V3 k;
-  k[i >> 1] = (i & 1) == 0 ? 1.0f : -1.0f;
+    return Vec<T>{static_cast<T>(((i + 3) >> 1) & 1), static_cast<T>((i >> 1) & 1), static_cast<T>(i & 1)} *
+               T(2.0) -
+           Vec<T>{T(1.0), T(1.0), T(1.0)};
+  Vec<T> k;
+  k[i >> 1] = (i & 1) == 0 ? T(1.0) : -T(1.0);
   return k;
 }
 
-inline float normal_step(V3 p, float t, const MarchValues& m) {
-  float a = gmax(gmax(std::fabs(p.x), std::fabs(p.y)), std::fabs(p.z)) + m.origin_scale;
-  return gmax(m.normal_eps * gmax(t, 1.0f), a * 4.8e-7f);
+template <class T>
+T normal_step(Vec<T> p, T t, const MarchValuesOf<T>& m) {
+  T a = gmax(gmax(std::fabs(p.x), std::fabs(p.y)), std::fabs(p.z)) + m.origin_scale;
+  return gmax(m.normal_eps * gmax(t, T(1.0)), a * kFourUlps<T>);
 }
 
-inline V3 finish_normal(V3 g, V3 rd) {
-  float len = length(g);
-  return len > 0.0f ? g / len : -rd;
+template <class T>
+Vec<T> finish_normal(Vec<T> g, Vec<T> rd) {
+  T len = length(g);
+  return len > T(0.0) ? g / len : -rd;
 }
 
 // sdf_bump after its loop: g the sum of tap(i) * bump(p + e * tap(i)).
-inline V3 bump_normal(V3 g, V3 n, float e) {
-  g = g / (2.0f * e);
-  V3 b = n - (g - n * dot(g, n));
+template <class T>
+Vec<T> bump_normal(Vec<T> g, Vec<T> n, T e) {
+  g = g / (T(2.0) * e);
+  Vec<T> b = n - (g - n * dot(g, n));
   return finish_normal(b, -n);
 }
 
-inline V3 light_dir(const ShaderLight& l, V3 p, float& tmax, const MarchValues& m) {
+template <class T>
+Vec<T> light_dir(const LightValues<T>& l, Vec<T> p, T& tmax, const MarchValuesOf<T>& m) {
   tmax = m.far;
-  if (l.info[0] != 1.0f) return v3(l.v);
-  V3 dl = v3(l.v) - p;
+  if (l.info[0] != T(1.0)) return v3(l.v);
+  Vec<T> dl = v3(l.v) - p;
   tmax = length(dl);
   return dl / tmax;
 }
 
 // The material at a hit: the scene's roots or the default.
+template <class T>
 struct Mat {
-  V3 albedo;
-  float ks = 0, rough = 0;
+  Vec<T> albedo;
+  T ks = 0, rough = 0;
 };
 
+template <class T>
 struct Surface {
-  V3 n, ns;
-  float ao = 1;
-  float sh[kMaxLights] = {1, 1, 1, 1, 1, 1, 1, 1};  // per light
+  Vec<T> n, ns;
+  T ao = 1;
+  T sh[kMaxLights] = {1, 1, 1, 1, 1, 1, 1, 1};  // per light
 };
 
 // The lighting terms of one hit (for trace_pixel).
+template <class T>
 struct Terms {
-  V3 lin, spe;
-  float shadow = 1;
-  float dif[kMaxLights] = {};
+  Vec<T> lin, spe;
+  T shadow = 1;
+  T dif[kMaxLights] = {};
 };
 
-inline V3 shade(V3 p, V3 rd, float t, const Surface& s, const Mat& mat, const MarchValues& m, bool specular,
-                bool fog, float& shadow, Terms* terms = nullptr) {
-  float r2 = mat.rough * mat.rough;
-  float shininess = gmax(2.0f / (r2 * r2) - 2.0f, 1.0f);
-  V3 lin, spe;
-  shadow = 1.0f;
+template <class T>
+Vec<T> shade(Vec<T> p, Vec<T> rd, T t, const Surface<T>& s, const Mat<T>& mat, const MarchValuesOf<T>& m, bool specular,
+             bool fog, T& shadow, Terms<T>* terms = nullptr) {
+  T r2 = mat.rough * mat.rough;
+  T shininess = gmax(T(2.0) / (r2 * r2) - T(2.0), T(1.0));
+  Vec<T> lin, spe;
+  shadow = T(1.0);
   for (size_t i = 0; i < m.lights.size(); ++i) {
-    const ShaderLight& l = m.lights[i];
-    V3 lc = v3(l.color);
-    if (l.info[0] == 2.0f) {
-      float d = clamp01(0.5f + 0.5f * dot(s.ns, v3(l.v))) * s.ao;
+    const LightValues<T>& l = m.lights[i];
+    Vec<T> lc = v3(l.color);
+    if (l.info[0] == T(2.0)) {
+      T d = clamp01(T(0.5) + T(0.5) * dot(s.ns, v3(l.v))) * s.ao;
       lin = lin + lc * d;
       if (terms) terms->dif[i] = d;
       continue;
     }
-    float tmax;
-    V3 ld = light_dir(l, p, tmax, m);
-    float dif = clamp01(dot(s.ns, ld));
-    float sh = s.sh[i];
+    T tmax;
+    Vec<T> ld = light_dir(l, p, tmax, m);
+    T dif = clamp01(dot(s.ns, ld));
+    T sh = s.sh[i];
     shadow *= sh;
     lin = lin + lc * (dif * sh);
     if (terms) terms->dif[i] = dif;
     if (specular) {
-      V3 hv = normalize(ld - rd);
+      Vec<T> hv = normalize(ld - rd);
       spe = spe + lc * (dif * sh * mat.ks * std::pow(clamp01(dot(s.ns, hv)), shininess));
     }
   }
   if (terms) terms->lin = lin, terms->spe = spe, terms->shadow = shadow;
-  V3 col = mat.albedo * lin + spe;
-  if (fog) col = mix(col, v3(m.fog_color), 1.0f - std::exp(-m.fog_density * t * t));
+  Vec<T> col = mat.albedo * lin + spe;
+  if (fog) col = mix(col, v3(m.fog_color), T(1.0) - std::exp(-m.fog_density * t * t));
   return col;
 }
 
-inline V3 sky(V3 rd, const MarchValues& m) { return mix(v3(m.horizon), v3(m.sky), clamp01(rd.y * 0.5f + 0.5f)); }
+template <class T>
+Vec<T> sky(Vec<T> rd, const MarchValuesOf<T>& m) { return mix(v3(m.horizon), v3(m.sky), clamp01(rd.y * T(0.5) + T(0.5))); }
+
+// The colour maps of the steps view and its legend, in float whatever the
+// precision (they map step counts to colours).
+using V3 = Vec<float>;
 
 inline V3 heat(float f) {
   f = clamp01(f) * 3.0f;
@@ -204,6 +242,7 @@ inline V3 legend(float fx, float fy, float hs, float W, int max_steps) {
   return heat((fx - 0.5f) / gmax(W - 1.0f, 1.0f));
 }
 
-inline float exact_grey(float v) { return v >= 1.0f ? 1.0f : gmin(v, 254.0f / 255.0f); }
+template <class T>
+T exact_grey(T v) { return v >= T(1) ? T(1) : gmin(v, T(254) / T(255)); }
 
 }  // namespace sdf::render::steps

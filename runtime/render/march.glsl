@@ -64,7 +64,10 @@
 //     anything less at most 254/255; sky black); material (albedo); stats
 //     (the first sample's primary ray: R, G the step count's low and high
 //     bytes, B its class bits, settings.h; the sample is shaded so that a
-//     colour that is not finite sets the non-finite bit).
+//     colour that is not finite sets the non-finite bit); ray (the first
+//     sample's primary ray, not shaded: R, G, B the 24-bit fixed point
+//     floor(clamp(t / far, 0, 1) * 2^24), at most 2^24 - 1, high byte
+//     first; A its class bits; settings.h rays_of decodes it).
 //  9. Loop budget: every loop is bounded statically; loop_iterations()
 //     (shader.h) gives the worst case per invocation, which llvmpipe cuts
 //     off silently at 65,535.
@@ -353,6 +356,8 @@ vec3 sdf_sample(vec2 fc, out SdfRay ray, out bool bad) {
   return sdf_heat(float(ray.steps) / float(SDF_MAX_STEPS));
 #elif SDF_VIEW == SDF_VIEW_DEPTH
   return vec3(hit ? 1.0 - ray.t / uFar : 0.0);
+#elif SDF_VIEW == SDF_VIEW_RAY
+  return vec3(0.0);
 #else
   if (!hit) {
 #if SDF_VIEW == SDF_VIEW_SHADED
@@ -403,6 +408,9 @@ void main() {
 #if SDF_VIEW == SDF_VIEW_STATS
   int cls = first.cls | (bad ? SDF_NONFINITE : 0);
   fragColor = vec4(float(first.steps & 255), float(first.steps >> 8), float(cls), 255.0) / 255.0;
+#elif SDF_VIEW == SDF_VIEW_RAY
+  uint q = min(uint(sdf_clamp01(first.t / uFar) * 16777216.0), 16777215u);
+  fragColor = vec4(float(q >> 16), float((q >> 8) & 255u), float(q & 255u), float(first.cls)) / 255.0;
 #else
   vec3 col = acc / float(SDF_SAMPLES);
 #if SDF_VIEW == SDF_VIEW_SHADED || SDF_VIEW == SDF_VIEW_MATERIAL

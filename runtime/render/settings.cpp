@@ -6,7 +6,7 @@
 namespace sdf::render {
 
 namespace {
-constexpr const char* kViewNames[] = {"shaded", "steps", "normals", "depth", "ao", "shadow", "material", "stats"};
+constexpr const char* kViewNames[] = {"shaded", "steps", "normals", "depth", "ao", "shadow", "material", "stats", "ray"};
 }
 
 const char* view_name(View v) { return kViewNames[static_cast<int>(v)]; }
@@ -81,6 +81,17 @@ RenderStats stats_of(const std::vector<uint8_t>& rgba) {
     if (steps > s.max_steps) s.max_steps = steps;
   }
   return s;
+}
+
+std::vector<RayPixel> rays_of(const std::vector<uint8_t>& rgba, int w, int h, double far) {
+  if (w < 0 || h < 0 || rgba.size() != static_cast<size_t>(w) * static_cast<size_t>(h) * 4) return {};
+  std::vector<RayPixel> out(rgba.size() / 4);
+  for (size_t i = 0; i < out.size(); ++i) {
+    const uint8_t* px = &rgba[i * 4];
+    uint32_t q = (uint32_t{px[0]} << 16) | (uint32_t{px[1]} << 8) | px[2];
+    out[i] = {.t = static_cast<double>(q) / kRayUnit * far, .cls = px[3]};
+  }
+  return out;
 }
 
 }  // namespace sdf::render

@@ -104,7 +104,7 @@ struct Lighting {
   double gamma = 2.2;
 };
 
-enum class View : uint8_t { Shaded, Steps, Normals, Depth, Ao, Shadow, Material, Stats };
+enum class View : uint8_t { Shaded, Steps, Normals, Depth, Ao, Shadow, Material, Stats, Ray };
 const char* view_name(View v);
 bool parse_view(const std::string& name, View& out);
 
@@ -160,5 +160,23 @@ struct RenderStats {
 };
 // The stats of a stats-view image (RGBA8, any row order).
 RenderStats stats_of(const std::vector<uint8_t>& rgba);
+
+// The ray view encodes, per pixel, the primary ray of the pixel's first
+// sample, for measuring depth against a reference: R, G, B the 24-bit
+// fixed-point q = floor(clamp(t / far, 0, 1) * 2^24), at most 2^24 - 1,
+// high byte first; A its class bits above. Both backends write it (no
+// shading, one sample per pixel); the CPU renderer can also give the
+// unrounded t (CpuOptions::rays). A miss's t is that of its last step,
+// clamped to far.
+inline constexpr uint32_t kRayUnit = 1u << 24;
+struct RayPixel {
+  double t = 0;     // along the ray from the eye, in world units
+  uint8_t cls = 0;  // PixelClass bits
+};
+// The rays of a ray-view image of w x h pixels (RGBA8, any row order, pixel
+// i of the result from pixel i of the image): t = q / 2^24 * far, within
+// far / 2^24 below the t the renderer had. Empty when rgba does not hold w x
+// h pixels.
+std::vector<RayPixel> rays_of(const std::vector<uint8_t>& rgba, int w, int h, double far);
 
 }  // namespace sdf::render

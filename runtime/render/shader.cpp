@@ -12,7 +12,8 @@ UniformDecl setting(std::string name, const char* type, const char* comment) {
   return {.name = std::move(name), .type = type, .source = UniformSource::Setting, .comment = comment};
 }
 
-Vec3f to_float(const Vec3& v) { return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])}; }
+template <class T>
+Vec3Of<T> vec_as(const Vec3& v) { return {static_cast<T>(v[0]), static_cast<T>(v[1]), static_cast<T>(v[2])}; }
 
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 Vec3 scale(const Vec3& a, double k) { return {a[0] * k, a[1] * k, a[2] * k}; }
@@ -38,7 +39,7 @@ std::string material_call(const Scene* scene, int root, const char* fallback) {
 
 constexpr const char* kViewDefines[] = {"SDF_VIEW_SHADED", "SDF_VIEW_STEPS",  "SDF_VIEW_NORMALS",
                                         "SDF_VIEW_DEPTH",  "SDF_VIEW_AO",     "SDF_VIEW_SHADOW",
-                                        "SDF_VIEW_MATERIAL", "SDF_VIEW_STATS"};
+                                        "SDF_VIEW_MATERIAL", "SDF_VIEW_STATS", "SDF_VIEW_RAY"};
 
 std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
   LoopBounds b = loop_bounds(s, scene);
@@ -113,13 +114,17 @@ std::string light_selector(size_t lights) {
 
 }  // namespace
 
-MarchValues march_values(const RenderSettings& s) {
+namespace {
+
+template <class T>
+MarchValuesOf<T> values_of(const RenderSettings& s) {
   Vec3 ww = normalized(sub(s.camera.target, s.camera.eye));
   Vec3 uu = normalized(cross(ww, s.camera.up));
   Vec3 vv = cross(uu, ww);
   double focal = 1.0 / std::tan(s.camera.fov * M_PI / 360.0);
-  auto f = [](double v) { return static_cast<float>(v); };
-  MarchValues m{.eye = to_float(s.camera.eye), .right = to_float(uu), .up = to_float(vv), .forward = to_float(scale(ww, focal)),
+  auto f = [](double v) { return static_cast<T>(v); };
+  auto to_float = [](const Vec3& v) { return vec_as<T>(v); };
+  MarchValuesOf<T> m{.eye = to_float(s.camera.eye), .right = to_float(uu), .up = to_float(vv), .forward = to_float(scale(ww, focal)),
                 .far = f(s.march.far), .hit_eps = f(s.march.hit_eps), .hit_floor = f(s.march.hit_floor),
                 .min_step = f(s.march.min_step), .relax = f(s.march.relax), .step_scale = f(s.march.step_scale),
                 .normal_eps = f(s.lighting.normal_eps), .ao_delta = f(s.lighting.ao_delta),
@@ -144,6 +149,11 @@ MarchValues march_values(const RenderSettings& s) {
   return m;
 }
 
+}  // namespace
+
+MarchValues march_values(const RenderSettings& s) { return values_of<float>(s); }
+MarchValuesOf<double> march_values_double(const RenderSettings& s) { return values_of<double>(s); }
+
 MaterialRoots material_roots(const Scene& scene) {
   MaterialRoots m;
   for (size_t i = 1; i < scene.roots.size(); ++i) {
@@ -161,8 +171,8 @@ MaterialRoots material_roots(const Scene& scene) {
 LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   LoopBounds b;
   int aa = std::max(1, s.aa);
-  b.samples = s.view == View::Stats ? 1 : aa * aa;
-  b.surface = s.view != View::Steps && s.view != View::Depth;
+  b.samples = s.view == View::Stats || s.view == View::Ray ? 1 : aa * aa;
+  b.surface = s.view != View::Steps && s.view != View::Depth && s.view != View::Ray;
   b.normal_taps = s.lighting.normal_taps == 4 ? 4 : 6;
   b.ao_samples = s.lighting.ao ? std::max(0, s.lighting.ao_samples) : 0;
   b.shadow_steps = s.lighting.shadows ? std::max(0, s.lighting.shadow_steps) : 0;

@@ -27,28 +27,37 @@ inline constexpr size_t kMarchMapCalls = 2;
 // total, silently (NOTES.md).
 inline constexpr uint64_t kLlvmpipeLoopLimit = 65535;
 
-using Vec3f = std::array<float, 3>;
+template <class T>
+using Vec3Of = std::array<T, 3>;
+using Vec3f = Vec3Of<float>;
 
-struct ShaderLight {
-  Vec3f v{};      // the direction towards it (directional, sky, normalised) or its position
-  Vec3f color{};  // colour times intensity
-  Vec3f info{};   // kind (0 directional, 1 point, 2 sky), softness, casts shadows (0 or 1)
+template <class T>
+struct LightValues {
+  Vec3Of<T> v{};      // the direction towards it (directional, sky, normalised) or its position
+  Vec3Of<T> color{};  // colour times intensity
+  Vec3Of<T> info{};   // kind (0 directional, 1 point, 2 sky), softness, casts shadows (0 or 1)
 };
+using ShaderLight = LightValues<float>;
 
-// The settings as the shader's uniforms hold them.
-struct MarchValues {
-  Vec3f eye{}, right{}, up{}, forward{};  // forward is scaled by the focal length
-  float far = 0, hit_eps = 0, hit_floor = 0, min_step = 0, relax = 1, step_scale = 1;
-  float normal_eps = 0, ao_delta = 0, ao_strength = 0;
-  float origin_scale = 0;  // settings.world_scale
-  float shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;
-  Vec3f sky{}, horizon{}, fog_color{};
-  float fog_density = 0, inv_gamma = 1;
-  Vec3f mat_color{};
-  float mat_specular = 0, mat_roughness = 0;
-  std::vector<ShaderLight> lights;
+// The settings as the shader's uniforms hold them (T = float), or unrounded
+// for the CPU renderer in double (T = double).
+template <class T>
+struct MarchValuesOf {
+  Vec3Of<T> eye{}, right{}, up{}, forward{};  // forward is scaled by the focal length
+  T far = 0, hit_eps = 0, hit_floor = 0, min_step = 0, relax = 1, step_scale = 1;
+  T normal_eps = 0, ao_delta = 0, ao_strength = 0;
+  T origin_scale = 0;  // settings.world_scale
+  T shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;
+  Vec3Of<T> sky{}, horizon{}, fog_color{};
+  T fog_density = 0, inv_gamma = 1;
+  Vec3Of<T> mat_color{};
+  T mat_specular = 0, mat_roughness = 0;
+  std::vector<LightValues<T>> lights;
 };
+using MarchValues = MarchValuesOf<float>;
 MarchValues march_values(const RenderSettings& settings);
+// The same values computed in double and not rounded to float.
+MarchValuesOf<double> march_values_double(const RenderSettings& settings);
 
 // The scene's material roots (roots[index]), -1 where it has none.
 struct MaterialRoots {
@@ -58,10 +67,10 @@ MaterialRoots material_roots(const Scene& scene);
 
 // The shader's loop bounds, as march.glsl's defines give them.
 struct LoopBounds {
-  int samples = 1;           // per pixel: aa^2, 1 in the stats view
+  int samples = 1;           // per pixel: aa^2, 1 in the stats and ray views
   int normal_taps = 6, ao_samples = 0, shadow_steps = 0;  // 0: off
   int lights = 0, shadow_lights = 0;
-  bool surface = true;       // the view shades hits (normals, AO, shadows): all but steps and depth
+  bool surface = true;       // the view shades hits (normals, AO, shadows): all but steps, depth and ray
   bool bump = false;
   int secondary() const { return normal_taps + ao_samples + shadow_lights * shadow_steps; }
 };

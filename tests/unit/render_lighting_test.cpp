@@ -397,7 +397,7 @@ TEST(LoopBudget, WorstCaseIterationsFollowTheSettings) {
 TEST(RenderShader, EveryVariantPassesGlslang) {
   Scene s = with_material(scene_of(kBoxOnPlane), true);
   std::vector<render::RenderSettings> variants;
-  for (int v = 0; v <= static_cast<int>(render::View::Stats); ++v) {
+  for (int v = 0; v <= static_cast<int>(render::View::Ray); ++v) {
     render::RenderSettings st;
     st.view = static_cast<render::View>(v);
     variants.push_back(st);
