@@ -364,13 +364,15 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   rend->add_option("--set", ra.sets, "set a param: NAME=VALUE (repeatable)");
   rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless, osmesa or cpu")->capture_default_str();
+  rend->add_option("--precision", ra.precision, "float, or double (the CPU renderer's reference arithmetic; --backend cpu)")
+      ->capture_default_str();
   rend->add_flag("-v,--verbose", ra.verbose,
                  "the render report: GL backend, where the camera is and why, the share of pixels that hit, ran out of "
                  "steps, overshot or are not finite, and the time");
   add_shader_budget(rend, ra.shader_budget);
   add_camera_flags(rend, ra.camera);
   rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)");
-  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material or stats")->capture_default_str();
+  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material, stats or ray")->capture_default_str();
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
 
   TraceArgs ta;

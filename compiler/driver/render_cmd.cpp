@@ -231,7 +231,7 @@ render::View parse_view_flag(const std::string& name) {
   render::View v;
   if (render::parse_view(name, v)) return v;
   std::string all;
-  for (int i = 0; i <= static_cast<int>(render::View::Stats); ++i)
+  for (int i = 0; i <= static_cast<int>(render::View::Ray); ++i)
     all += std::string(i ? ", " : "") + render::view_name(static_cast<render::View>(i));
   throw UsageError{"--view must be one of " + all + "; got '" + name + "'"};
 }
@@ -478,6 +478,7 @@ struct Job {
   CameraFlags camera;
   int aa;
   render::View view;
+  render::Precision precision;
   int w, h;
   std::optional<render::Framing> framing;  // when no camera was given
   Evaluator<double>* eye_field;            // the distance, for the camera-inside test
@@ -490,6 +491,7 @@ struct Job {
 render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
   render::RenderSettings s = frame_settings(*job.c.scene, in, job.camera, job.aa, job.view);
   if (!s.camera_given && job.framing) render::fit_settings(*job.framing, s);
+  s.precision = job.precision;
   return s;
 }
 
@@ -602,8 +604,18 @@ struct RenderPlan {
   render::View view = render::View::Shaded;
   Shard shard;
   BackendChoice backend;
+  render::Precision precision = render::Precision::Float;
   std::vector<int> frames;  // this shard's
 };
+
+// --precision: float, or double with the CPU backend (the GL renderer
+// draws in float).
+render::Precision parse_precision(const std::string& name, const BackendChoice& backend) {
+  if (name == "float") return render::Precision::Float;
+  if (name != "double") throw UsageError{"--precision must be float or double, got '" + name + "'"};
+  if (!backend.cpu) throw UsageError{"--precision double needs --backend cpu: the GL renderer draws in float"};
+  return render::Precision::Double;
+}
 
 RenderPlan plan_render(const RenderArgs& a) {
   RenderPlan p;
@@ -620,6 +632,7 @@ RenderPlan plan_render(const RenderArgs& a) {
   p.view = parse_view_flag(a.view);
   p.shard = parse_shard(a.shard);
   p.backend = parse_render_backend(a.backend);
+  p.precision = parse_precision(a.precision, p.backend);
   p.frames = shard_frames(a.frames, p.shard);
   return p;
 }
@@ -674,7 +687,7 @@ int cmd_render(const RenderArgs& a) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> eye_field(tape);
   Job job{.a = a, .c = *c, .params = param_values(s, a.sets), .camera = p.camera, .aa = p.aa, .view = p.view,
-          .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field};
+          .precision = p.precision, .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field};
   for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
   job.framing = frame_if_needed(job);
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};

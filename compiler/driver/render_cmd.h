@@ -48,6 +48,7 @@ struct RenderArgs {
   CameraArgs camera;
   std::optional<int> aa;  // not given: the scene's render { aa }, else 1
   std::string view = "shaded", shard;
+  std::string precision = "float";  // double: the CPU renderer in double (--backend cpu only)
 };
 
 int cmd_render(const RenderArgs& args);

@@ -8,6 +8,7 @@
 // - the ray view decodes to the t and class the CPU renderer gives directly,
 //   on the CPU (float and double) and on GL.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -182,6 +183,47 @@ TEST(GpuRayView, DecodesToTheCpuRenderersDirectOutput) {
     ASSERT_TRUE(c.scene);
     check(*c.scene, framed(*c.scene), 8, std::string(name) + " (GL)");
   }
+}
+
+// sdfc render --precision: double needs the CPU backend, anything else but
+// float is a usage error (exit 2, nothing drawn).
+TEST(RenderCliPrecision, DoubleNeedsTheCpuBackend) {
+  std::filesystem::path d = std::filesystem::temp_directory_path() / ("sdfc_dbl_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  write_file((d / "s.sdf").string(), "scene = sphere(1)\n");
+  std::string r = "render " + (d / "s.sdf").string() + " -o " + (d / "x.png").string() + " --size 8x8 ";
+  auto usage = [&](const std::string& args, const std::string& says) {
+    std::string err;
+    EXPECT_EQ(run_sdfc(r + args, nullptr, &err), 2) << args << "\n" << err;
+    EXPECT_NE(err.find(says), std::string::npos) << args << "\n" << err;
+  };
+  usage("--precision double", "--precision double needs --backend cpu: the GL renderer draws in float");
+  usage("--backend osmesa --precision double", "--precision double needs --backend cpu");
+  usage("--backend cpu --precision quad", "--precision must be float or double, got 'quad'");
+  EXPECT_FALSE(std::filesystem::exists(d / "x.png"));
+  std::filesystem::remove_all(d);
+}
+
+// The flag reaches the renderer: the ray view (t to 24 bits) of the same
+// scene in double differs from float's, and each is deterministic. Named
+// Gpu as the tests that run a drawing sdfc are (it needs no GL itself).
+TEST(GpuRenderCliPrecision, DoubleRendersOnTheCpuBackend) {
+  std::filesystem::path d = std::filesystem::temp_directory_path() / ("sdfc_dblr_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  write_file((d / "s.sdf").string(), "scene = union(sphere(1), torus(2, 0.25))\n");
+  auto draw = [&](const std::string& precision, const std::string& out) {
+    std::string err;
+    EXPECT_EQ(run_sdfc("render " + (d / "s.sdf").string() + " -o " + (d / out).string() +
+                           " --size 64x36 --view ray --backend cpu --precision " + precision, nullptr, &err), 0) << err;
+    return read_file(d / out);
+  };
+  std::string f1 = draw("float", "f1.png"), f2 = draw("float", "f2.png"), d1 = draw("double", "d1.png"),
+              d2 = draw("double", "d2.png");
+  EXPECT_FALSE(f1.empty());
+  EXPECT_EQ(f1, f2);
+  EXPECT_EQ(d1, d2);
+  EXPECT_NE(f1, d1);
+  std::filesystem::remove_all(d);
 }
 
 }  // namespace
