@@ -2,19 +2,20 @@
 //
 // Renders the same image as the GLSL renderer from the same Scene, settings
 // and frame: rays in packets evaluated by Evaluator<float> in batches (the
-// interpreter's structure of arrays); or, with settings.precision Double,
-// the same algorithm with every step, the lighting and the shading in double
-// over Evaluator<double>, the ground truth that --quality reference and sdfc
-// tradeoff measure against (cpu_steps.h says where its details differ from
-// the float path's); image rows shared between threads on
+// interpreter's structure of arrays). With settings.precision Double it
+// runs the same algorithm with every step, the lighting and the shading in
+// double over Evaluator<double>: the ground truth that --quality reference
+// and sdfc tradeoff measure against (cpu_steps.h says where its details
+// differ from the float path's). Image rows are shared between threads on
 // every core: each thread takes tiles of 32 x 32 pixels and marches all
 // their rays together, one eval() over the active rays per step, the
 // finished ones compacted out; the normal's taps, the AO samples and each
 // light's shadow march likewise. Cancel is checked between tiles. The
 // algorithm, step by step, is march.glsl's header comment; the values it
 // runs on are march_values() (shader.h), as the shader's uniforms hold
-// them. trace_pixel() replays one pixel's primary ray and prints each
-// step and the lighting terms, in the settings' precision.
+// them (march_values_double() in double). trace_pixel() replays one pixel's
+// primary ray and prints each step and the lighting terms, in the settings'
+// precision.
 #pragma once
 #include <cstdint>
 #include <optional>

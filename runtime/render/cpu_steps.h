@@ -13,9 +13,10 @@
 // double); not_finite tests the exponent bits of the type (0x7f800000 or
 // 0x7ff0000000000000); and nothing is flushed to zero in double (the float
 // interpreter flushes denormals as llvmpipe does, Evaluator<double> keeps
-// them). Every constant is written once as T(c): for float that is the
-// literal cf (a test would show a constant that rounded otherwise, as the
-// float image would no longer match the shader's).
+// them). Every constant is written once as T(c); for float each is the
+// very float of the literal cf the shader has (0.5, 0.001, 4.8e-7: no
+// double rounding), so the float images are unchanged. The steps view's
+// heat map and legend stay in float in both: they colour step counts.
 #pragma once
 #include <cmath>
 #include <cstdint>

@@ -118,6 +118,19 @@ TEST(DoubleRender, MarchesInDouble) {
   EXPECT_TRUE(d.cls & render::kPixelHit);
   EXPECT_LE(std::fabs(d.t - exact), 1e-12 * exact);
   EXPECT_GE(std::fabs(f.t - exact), 1e-9 * exact);
+  // trace_pixel follows the precision: its step count is the double
+  // render's (the stats view's), which is not the float render's
+  auto steps_of = [&](render::Precision p) {
+    render::RenderSettings s = in(st, p, render::View::Stats);
+    auto img = render::render_cpu(*c.scene, s, frame_of(*c.scene, s), {.width = w, .height = h});
+    size_t px = size_t(y * w + x) * 4;
+    return img ? img->rgba[px] | (img->rgba[px + 1] << 8) : -1;
+  };
+  int double_steps = steps_of(render::Precision::Double), float_steps = steps_of(render::Precision::Float);
+  render::RenderSettings sd = in(st, render::Precision::Double);
+  std::string trace = render::trace_pixel(*c.scene, sd, frame_of(*c.scene, sd), w, h, x, y);
+  EXPECT_NE(double_steps, float_steps);
+  EXPECT_NE(trace.find("  " + std::to_string(double_steps) + " steps, t"), std::string::npos) << double_steps << "\n" << trace;
 }
 
 // The ray view's decoded t is the direct t within `steps` steps of far /
