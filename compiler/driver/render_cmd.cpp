@@ -233,7 +233,7 @@ render::View parse_view_flag(const std::string& name) {
   render::View v;
   if (render::parse_view(name, v)) return v;
   std::string all;
-  for (int i = 0; i <= static_cast<int>(render::View::Stats); ++i)
+  for (int i = 0; i <= static_cast<int>(render::View::Ray); ++i)
     all += std::string(i ? ", " : "") + render::view_name(static_cast<render::View>(i));
   throw UsageError{"--view must be one of " + all + "; got '" + name + "'"};
 }
@@ -479,6 +479,7 @@ struct Job {
   CameraFlags camera;
   int aa;
   render::View view;
+  render::Precision precision;
   int w, h;
   std::optional<render::Framing> framing;  // when no camera was given
   Evaluator<double>* eye_field;            // the distance, for the camera-inside test
@@ -492,6 +493,7 @@ struct Job {
 render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
   render::RenderSettings s = frame_settings(*job.c.scene, in, job.knobs, job.camera, job.aa, job.view);
   if (!s.camera_given && job.framing) render::fit_settings(*job.framing, s);
+  if (job.precision == render::Precision::Double) s.precision = job.precision;  // --quality reference is double already
   return s;
 }
 
@@ -647,6 +649,7 @@ struct RenderPlan {
   render::View view = render::View::Shaded;
   Shard shard;
   BackendChoice backend;
+  render::Precision precision = render::Precision::Float;
   std::vector<int> frames;  // this shard's
   render::KnobChoice knobs;
   std::vector<std::string> param_sets;  // --set NAME=V of params
@@ -659,6 +662,15 @@ BackendChoice backend_for(const std::string& backend, const render::KnobChoice& 
   parse_render_backend(backend);  // a name that is no backend at all says so first
   throw UsageError{"--quality reference renders with the CPU renderer in double precision: use --backend cpu (or leave "
                    "--backend out), not --backend " + backend};
+}
+
+// --precision: float, or double with the CPU backend (the GL renderer
+// draws in float).
+render::Precision parse_precision(const std::string& name, const BackendChoice& backend) {
+  if (name == "float") return render::Precision::Float;
+  if (name != "double") throw UsageError{"--precision must be float or double, got '" + name + "'"};
+  if (!backend.cpu) throw UsageError{"--precision double needs --backend cpu: the GL renderer draws in float"};
+  return render::Precision::Double;
 }
 
 RenderPlan plan_render(const RenderArgs& a) {
@@ -677,6 +689,7 @@ RenderPlan plan_render(const RenderArgs& a) {
   p.shard = parse_shard(a.shard);
   p.knobs = parse_knob_args(a.quality, a.sets, p.param_sets);
   p.backend = backend_for(a.backend, p.knobs);
+  p.precision = parse_precision(a.precision, p.backend);
   p.frames = shard_frames(a.frames, p.shard);
   return p;
 }
@@ -731,7 +744,8 @@ int cmd_render(const RenderArgs& a) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> eye_field(tape);
   Job job{.a = a, .c = *c, .params = param_values(s, p.param_sets), .camera = p.camera, .aa = p.aa, .view = p.view,
-          .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field, .knobs = p.knobs};
+          .precision = p.precision, .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field,
+          .knobs = p.knobs};
   for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
   job.framing = frame_if_needed(job);
   FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};

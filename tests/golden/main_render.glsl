@@ -9,6 +9,7 @@
 #define SDF_VIEW_SHADOW 5
 #define SDF_VIEW_MATERIAL 6
 #define SDF_VIEW_STATS 7
+#define SDF_VIEW_RAY 8
 #define SDF_VIEW 0
 #define SDF_AA 1
 #define SDF_SAMPLES 1
@@ -124,7 +125,10 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     anything less at most 254/255; sky black); material (albedo); stats
 //     (the first sample's primary ray: R, G the step count's low and high
 //     bytes, B its class bits, settings.h; the sample is shaded so that a
-//     colour that is not finite sets the non-finite bit).
+//     colour that is not finite sets the non-finite bit); ray (the first
+//     sample's primary ray, not shaded: R, G, B the 24-bit fixed point
+//     floor(clamp(t / far, 0, 1) * 2^24), at most 2^24 - 1, high byte
+//     first; A its class bits; settings.h rays_of decodes it).
 //  9. Loop budget: every loop is bounded statically; loop_iterations()
 //     (shader.h) gives the worst case per invocation, which llvmpipe cuts
 //     off silently at 65,535.
