@@ -1,1 +1,59 @@
+// An image against its reference: the error metrics of `sdfc tradeoff`.
+//
+// Takes two renders of the same scene, camera and size: each as its shaded
+// image (RGBA8) and its ray readout (per pixel the primary ray's class bits,
+// step count and hit distance t); gives the numbers a trade-off table
+// reports. Every metric is defined here and nowhere else:
+//
+// - psnr: of the shaded images' RGB, peak 255, over every pixel; identical
+//   images give kPsnrIdentical (99 dB, as the renderer's parity tests cap it),
+//   and no metric is ever above it.
+// - mismatch: the share of pixels whose hit/miss (kPixelHit) differs.
+// - depth_mean, depth_max: |t - t_ref| / t_ref over the pixels both hit,
+//   relative to the reference's t (a scene's size does not change it); 0 when
+//   no pixel is hit by both.
+// - overshoot: the share of the image's pixels with kPixelOvershoot.
+// - steps_mean, steps_p99: primary steps per ray (the first sample's), mean
+//   and 99th percentile (nearest rank).
+// Field evaluations per pixel depend on the backend and are the driver's.
 #pragma once
+#include <cstdint>
+#include <vector>
+
+#include "image.h"
+#include "settings.h"
+
+namespace sdf::render {
+
+inline constexpr double kPsnrIdentical = 99.0;
+
+// Per pixel, top row first: the primary ray of the pixel's first sample.
+struct RayReadout {
+  int width = 0, height = 0;
+  std::vector<uint8_t> cls{};     // PixelClass bits
+  std::vector<uint32_t> steps{};  // primary steps
+  std::vector<double> t{};        // the ray's length at its end; read only where cls has kPixelHit
+};
+
+// The class bits and steps of a stats-view image (settings.h), t left 0.
+RayReadout rays_of_stats(const Image& stats);
+
+struct Metrics {
+  double psnr = kPsnrIdentical;
+  double mismatch = 0;
+  double depth_mean = 0, depth_max = 0;
+  size_t both_hit = 0;
+  double overshoot = 0;
+  double steps_mean = 0, steps_p99 = 0;
+};
+
+// shaded and rays of one config against the reference's; images of
+// different sizes compare over the pixels they share (the driver never
+// gives such).
+Metrics compare(const Image& shaded, const RayReadout& rays, const Image& ref_shaded, const RayReadout& ref_rays);
+
+double psnr(const Image& a, const Image& b);
+// The q-quantile (0..1) by nearest rank; 0 for no values.
+double percentile(std::vector<uint32_t> values, double q);
+
+}  // namespace sdf::render
