@@ -7,10 +7,12 @@ cd "$(dirname "$0")"
 
 # build tools and libraries; glslang for shader validation (and the standalone
 # glslangValidator the tests cross-check with); Mesa's EGL, llvmpipe and OSMesa
-# for headless rendering without a GPU; libpng for the images.
+# for headless rendering without a GPU; libpng for the images; gnuplot
+# (gnuplot-nox) draws sdfc tradeoff's plots.
 PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev
   glslang-dev glslang-tools
-  libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev"
+  libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
+  gnuplot-nox"
 
 missing=""
 for p in $PACKAGES; do

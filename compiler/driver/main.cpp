@@ -27,6 +27,7 @@
 #include "shader_budget.h"
 #include "source.h"
 #include "tape.h"
+#include "tradeoff_cmd.h"
 
 namespace sdf::driver {
 namespace {
@@ -394,6 +395,18 @@ int run(int argc, char** argv) {
   prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
   add_shader_budget(prob, pa.shader_budget);
 
+  TradeoffArgs xa;
+  auto* trade = app.add_subcommand("tradeoff", "Measure speed against accuracy: the presets or knob values against the reference");
+  trade->add_option("SCENE", xa.scene, "the .sdf file ('-' for standard input)")->required();
+  trade->add_option("--knob", xa.knobs, "NAME=V1,V2,...: each value on the default preset instead of the presets (repeatable: one sweep each)");
+  trade->add_option("--size", xa.size, "WIDTHxHEIGHT")->capture_default_str();
+  trade->add_option("--backend", xa.backend, "gl or cpu: the renderer measured (the reference is always the CPU's, in double)")->capture_default_str();
+  trade->add_option("-o,--output", xa.out, "the folder of the outputs (default: ./tradeoff-SCENE)");
+  trade->add_option("--runs", xa.runs, "draws timed per config; the median is reported")->capture_default_str();
+  trade->add_option("--time", xa.time, "the time t")->transform(number_flag())->capture_default_str();
+  trade->add_option("--set", xa.sets, "set a param: NAME=VALUE (repeatable)");
+  add_shader_budget(trade, xa.shader_budget);
+
   std::string glsl_path, glsl_out;
   bool glsl_vertex = false;
   size_t glsl_budget = kHardInlinedLines;
@@ -418,6 +431,7 @@ int run(int argc, char** argv) {
     if (*rend) return cmd_render(ra);
     if (*prob) return cmd_probe(pa);
     if (*trace) return cmd_trace(ta);
+    if (*trade) return cmd_tradeoff(xa);
     if (*glsl) {
       if (glsl_path.empty() && !glsl_vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
       return cmd_glsl(glsl_path, glsl_out, glsl_vertex, glsl_budget);

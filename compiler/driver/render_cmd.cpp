@@ -73,6 +73,8 @@ void report_driver_log(const Compilation& c, const Scene& scene, const GlslShade
   std::fprintf(stderr, "%s: note: the failing GLSL line comes from this expression\n", where.c_str());
 }
 
+}  // namespace
+
 std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
   std::string why;
   auto ctx = gl::make_context(backend, why);
@@ -83,6 +85,8 @@ std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
   if (verbose) std::fprintf(stderr, "sdfc: %s\n", ctx->describe().c_str());
   return ctx;
 }
+
+namespace {
 
 constexpr int kMaxFrames = 100000;
 
@@ -128,6 +132,8 @@ bool valid_frame_pattern(const std::string& p) {
   return i < p.size() && p[i] == 'd' && i - at <= 4 && p.find('%', i) == std::string::npos;
 }
 
+}  // namespace
+
 // --size WxH; each side 1..16384 and at most 64 Mpixels, checked before any
 // allocation.
 std::pair<int, int> parse_size(const std::string& s) {
@@ -139,6 +145,8 @@ std::pair<int, int> parse_size(const std::string& s) {
     throw UsageError{"--size " + s + " is out of range: each side from 1 to 16384, at most 64 Mpixels in all"};
   return {static_cast<int>(w), static_cast<int>(h)};
 }
+
+namespace {
 
 // ---- The command line's render settings.
 
@@ -206,6 +214,8 @@ void apply_camera(const CameraFlags& f, render::RenderSettings& s) {
 render::Vec3 minus(const render::Vec3& a, const render::Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double length(const render::Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
+}  // namespace
+
 // A camera the march can use: eye and target apart, up neither zero nor
 // along the view direction.
 void check_camera(const render::Camera& c) {
@@ -218,6 +228,8 @@ void check_camera(const render::Camera& c) {
     throw UsageError{"the camera's up " + format_vec(c.up) + " is parallel to its view direction from " + format_vec(c.eye) +
                      " to " + format_vec(c.target) + ": give another --up"};
 }
+
+namespace {
 
 // Not given: 0, the scene's render { aa } (else 1).
 int parse_aa(std::optional<int> given) {
@@ -368,15 +380,6 @@ class Progress {
 
 // ---- The backends that draw a frame.
 
-class FrameDrawer {
- public:
-  virtual ~FrameDrawer() = default;
-  // The image of one frame; nullopt when cancelled (g_cancel.requested) or
-  // after a failure, with its message printed and rc set.
-  virtual std::optional<Image> draw(const render::RenderSettings& settings, const FrameInputs& in, int& rc) = 0;
-  virtual bool has_stats_view(const render::RenderSettings& settings) const = 0;
-};
-
 // The GL backend: one program per kind of draw (the image's, and the stats
 // view's when the report needs it), compiled once and drawn for every frame.
 // It draws the camera-relative scene (relative.h) about one origin for every
@@ -452,10 +455,10 @@ class GlDrawer : public FrameDrawer {
 // as GlDrawer is.
 class CpuDrawer : public FrameDrawer {
  public:
-  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h)
-      : scene_(relative), origin_(origin), w_(w), h_(h) {}
+  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h, render::CpuCounters* counters = nullptr)
+      : scene_(relative), origin_(origin), w_(w), h_(h), counters_(counters) {}
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
-    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel};
+    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel, .counters = counters_};
     auto img = render::render_cpu(scene_, render::relative_settings(world, origin_, scene_), in, o);
     rc = kOk;  // nullopt only when cancelled
     return img;
@@ -466,6 +469,7 @@ class CpuDrawer : public FrameDrawer {
   const Scene& scene_;
   render::Vec3 origin_;
   int w_, h_;
+  render::CpuCounters* counters_;
 };
 
 // ---- The frame loop.
@@ -591,6 +595,22 @@ void catch_signals() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP})
     if (sig != SIGHUP || (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler != SIG_IGN)) ::sigaction(sig, &sa, nullptr);
 }
+
+std::unique_ptr<FrameDrawer> gl_drawer(const Compilation& c, const Scene& relative, const render::Vec3& origin,
+                                       const std::string& name, int w, int h, const render::RenderSettings& first,
+                                       size_t budget, const gl::Context& ctx, int& rc) {
+  auto d = std::make_unique<GlDrawer>(c, relative, origin, name, w, h);
+  if ((rc = d->check(first, budget)) != kOk) return nullptr;
+  d->attach(ctx);
+  return d;
+}
+
+std::unique_ptr<FrameDrawer> cpu_drawer(const Scene& relative, const render::Vec3& origin, int w, int h,
+                                        render::CpuCounters* counters) {
+  return std::make_unique<CpuDrawer>(relative, origin, w, h, counters);
+}
+
+int cancel_signal() { return g_cancel.requested.load(); }
 
 namespace {
 

@@ -22,11 +22,16 @@
 // 128 + N); at any other time, or at a second signal, the handler removes the
 // temporary files and exits 128 + N at once.
 #pragma once
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "cpu.h"
 #include "driver.h"
+#include "gl_context.h"
+#include "image.h"
 #include "shader_budget.h"
 
 namespace sdf::driver {
@@ -69,5 +74,36 @@ struct ProbeArgs {
 };
 
 int cmd_probe(const ProbeArgs& args);
+
+// ---- What render shares with the commands that draw many frames (tradeoff).
+
+// --size WxH: each side 1..16384, at most 64 Mpixels; else a usage error.
+std::pair<int, int> parse_size(const std::string& s);
+// A camera the march can use (eye and target apart, up usable); else a usage error.
+void check_camera(const render::Camera& c);
+// A GL context, or nullptr after a message; verbose names the backend.
+std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose);
+
+// One backend drawing frames of a camera-relative scene (relative.h) about
+// origin at w x h; draw() takes the settings in world coordinates.
+class FrameDrawer {
+ public:
+  virtual ~FrameDrawer() = default;
+  // The image of one frame; nullopt when cancelled (cancel_signal()) or
+  // after a failure, with its message printed and rc set.
+  virtual std::optional<Image> draw(const render::RenderSettings& settings, const FrameInputs& in, int& rc) = 0;
+  virtual bool has_stats_view(const render::RenderSettings& settings) const = 0;
+};
+
+// The GL drawer, its shader for first checked (budget, glslang); nullptr
+// with rc after a message. c, relative and ctx must outlive it.
+std::unique_ptr<FrameDrawer> gl_drawer(const Compilation& c, const Scene& relative, const render::Vec3& origin,
+                                       const std::string& name, int w, int h, const render::RenderSettings& first,
+                                       size_t budget, const gl::Context& ctx, int& rc);
+// The CPU drawer; counters, when given, hold the last draw's.
+std::unique_ptr<FrameDrawer> cpu_drawer(const Scene& relative, const render::Vec3& origin, int w, int h,
+                                        render::CpuCounters* counters = nullptr);
+// The signal that asked a draw to stop, 0 when none did.
+int cancel_signal();
 
 }  // namespace sdf::driver

@@ -1,1 +1,423 @@
-// placeholder: filled in by the issue 10 work
+// The tradeoff command (tradeoff_cmd.h).
+#include "tradeoff_cmd.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <set>
+
+#include "compare.h"
+#include "framing.h"
+#include "png_writer.h"
+#include "relative.h"
+#include "render_cmd.h"
+#include "scene_settings.h"
+#include "shader.h"
+#include "tradeoff_shim.h"  // SHIM: knobs.h and the exact ray readout, until they land
+
+extern char** environ;
+
+namespace sdf::driver {
+namespace {
+
+// A preset, or one value of one knob on top of the default preset.
+struct Config {
+  std::string label{}, knob{}, value{};
+  render::Quality quality = render::Quality::Default;
+};
+
+// --knob NAME=V1,V2,...: the knob's configs, each value checked on the
+// default preset.
+std::vector<Config> knob_configs(const std::string& spec) {
+  size_t eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw UsageError{"--knob expects NAME=V1,V2,..., as in steps=64,128, got '" + spec + "'"};
+  std::string name = spec.substr(0, eq);
+  std::vector<Config> out;
+  std::set<std::string> seen;
+  for (size_t at = eq + 1; at <= spec.size();) {
+    size_t end = std::min(spec.find(',', at), spec.size());
+    std::string value = spec.substr(at, end - at), error;
+    render::RenderSettings s;
+    render::apply_quality(s, render::Quality::Default);
+    if (value.empty() || !render::set_knob(s, name, value, error))
+      throw UsageError{"--knob " + name + "=" + value + ": " + (value.empty() ? "an empty value" : error)};
+    if (!seen.insert(value).second) throw UsageError{"--knob " + name + " lists the value " + value + " twice"};
+    out.push_back({.label = name + "=" + value, .knob = name, .value = value});
+    at = end + 1;
+  }
+  return out;
+}
+
+// The presets, or the default preset and every knob's values.
+std::vector<Config> plan_configs(const std::vector<std::string>& knobs) {
+  using render::Quality;
+  std::vector<Config> out;
+  if (knobs.empty()) {
+    for (Quality q : {Quality::Draft, Quality::Default, Quality::High}) out.push_back({.label = render::quality_name(q), .quality = q});
+    return out;
+  }
+  out.push_back({.label = "default"});
+  for (const std::string& k : knobs)
+    for (Config& c : knob_configs(k)) out.push_back(std::move(c));
+  if (out.size() > kMaxTradeoffConfigs)
+    throw UsageError{"tradeoff measures at most " + std::to_string(kMaxTradeoffConfigs) + " configs, the --knob values ask for " +
+                     std::to_string(out.size())};
+  return out;
+}
+
+// A file name for a config's image: the label with anything but
+// [A-Za-z0-9._=-] as '_'.
+std::string slug(const std::string& label) {
+  std::string s = label;
+  for (char& ch : s)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && !std::strchr("._=-", ch)) ch = '_';
+  return s;
+}
+
+// What stays the same over the configs.
+struct Bench {
+  const TradeoffArgs& a;
+  const Compilation& c;
+  std::string name;
+  int w = 0, h = 0;
+  bool cpu = false;
+  FrameInputs in;
+  render::RenderSettings base{};  // defaults and the scene's blocks
+  std::optional<render::Framing> framing{};
+  const gl::Context* ctx = nullptr;
+};
+
+render::RenderSettings settings_for(const Bench& b, const Config& c) {
+  render::RenderSettings s = b.base;
+  render::apply_quality(s, c.quality);
+  std::string error;
+  if (!c.knob.empty() && !render::set_knob(s, c.knob, c.value, error)) throw UsageError{"--knob " + c.label + ": " + error};
+  if (b.framing) render::fit_settings(*b.framing, s);
+  std::string bad = render::check_settings(s);
+  if (!bad.empty()) throw UsageError{c.label + ": " + bad};
+  return s;
+}
+
+// One config drawn: its last shaded image, its ray readout, the time of
+// each timed draw, and the CPU's field evaluations (0 on GL).
+struct Drawn {
+  Image shaded;
+  render::RayReadout rays;
+  std::vector<double> ms;
+  uint64_t field_evals = 0;
+};
+
+std::optional<Image> draw_view(FrameDrawer& d, const render::RenderSettings& s, render::View view, const FrameInputs& in,
+                               int& rc) {
+  render::RenderSettings v = s;
+  v.view = view;
+  v.aa = 1;
+  return d.draw(v, in, rc);
+}
+
+// rc: kOk, or the status after a message (a failed shader, a signal).
+int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int runs, Drawn& out) {
+  render::Vec3 origin = render::render_origin(s);
+  Scene rel = render::relative_scene(*b.c.scene, origin, render::render_reach(s, origin));
+  render::CpuCounters counters;
+  int rc = kOk;
+  std::unique_ptr<FrameDrawer> d = cpu ? cpu_drawer(rel, origin, b.w, b.h, &counters)
+                                       : gl_drawer(b.c, rel, origin, b.name, b.w, b.h, s, b.a.shader_budget, *b.ctx, rc);
+  if (!d) return rc;
+  auto stats = draw_view(*d, s, render::View::Stats, b.in, rc);
+  auto depth = stats ? draw_view(*d, s, render::View::Depth, b.in, rc) : std::nullopt;
+  std::optional<Image> img = depth && !cpu ? d->draw(s, b.in, rc) : depth;  // GL: the first draw compiles
+  for (int i = 0; i < runs && img; ++i) {
+    auto t0 = std::chrono::steady_clock::now();
+    img = d->draw(s, b.in, rc);
+    out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (!img) return rc != kOk ? rc : 128 + cancel_signal();
+  out.shaded = std::move(*img);
+  out.rays = render::rays_of_stats(*stats);
+  render::shim_depth_into(*depth, s.march.far, out.rays);
+  out.field_evals = counters.field_evals;
+  return kOk;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Row {
+  std::string label, file, backend;
+  int runs = 0;
+  double ms = 0;
+  render::Metrics m{};
+  double evals = 0;
+  bool estimated = false, pareto = false, reference = false;
+};
+
+// Field evaluations per pixel: counted on the CPU; on GL estimated from the
+// stats readout as the shader's loops run them: per sample, the primary
+// steps, and per hit the secondary loop's bound (normal taps, AO samples,
+// shadow steps of every shadow-casting light: an upper bound, a shadow ray
+// may stop early), times the samples per pixel (the first sample's ray
+// stands for the others).
+double evals_per_pixel(const Drawn& d, const render::RenderSettings& s, const Scene& scene, bool cpu) {
+  size_t pixels = d.rays.steps.size();
+  if (pixels == 0) return 0;
+  if (cpu) return double(d.field_evals) / double(pixels);
+  render::LoopBounds lb = render::loop_bounds(s, &scene);
+  double sum = 0;
+  for (size_t i = 0; i < pixels; ++i) sum += d.rays.steps[i] + ((d.rays.cls[i] & render::kPixelHit) ? lb.secondary() : 0);
+  return double(s.aa * s.aa) * sum / double(pixels);
+}
+
+// ---- Progress on stderr: one line per config, in place on a terminal.
+
+void progress(size_t i, size_t n, const Row& r) {
+  bool tty = isatty(2) != 0;
+  std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.1f ms, %.2f dB, %.2f%% hit/miss differ%s", tty ? "\r" : "", i, n,
+               r.label.c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch, tty ? (i == n ? "\033[K\n" : "\033[K") : "\n");
+}
+
+// The Pareto front: the configs no faster config matches in PSNR.
+void mark_pareto(std::vector<Row>& rows) {
+  std::vector<Row*> by_time;
+  for (Row& r : rows)
+    if (!r.reference) by_time.push_back(&r);
+  std::stable_sort(by_time.begin(), by_time.end(), [](const Row* a, const Row* b) { return a->ms < b->ms; });
+  double best = -1;
+  for (Row* r : by_time)
+    if (r->m.psnr > best) best = r->m.psnr, r->pareto = true;
+}
+
+// ---- The outputs.
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string csv_of(const std::vector<Row>& rows) {
+  std::string out =
+      "config,backend,runs,time_ms,pareto,psnr_db,mismatch,depth_err_mean,depth_err_max,overshoot,steps_mean,steps_p99,"
+      "evals_per_pixel,evals_kind\n";
+  for (const Row& r : rows)
+    out += r.label + "," + r.backend + "," + std::to_string(r.runs) + "," + fmt("%.3f", r.ms) + "," +
+           (r.reference ? "" : r.pareto ? "yes" : "no") + "," + fmt("%.3f", r.m.psnr) + "," + fmt("%.6f", r.m.mismatch) +
+           "," + fmt("%.6g", r.m.depth_mean) + "," + fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," +
+           fmt("%.2f", r.m.steps_mean) + "," + fmt("%.0f", r.m.steps_p99) + "," + fmt("%.1f", r.evals) + "," +
+           (r.estimated ? "estimated" : "counted") + "\n";
+  return out;
+}
+
+std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
+  std::string out = "# sdfc tradeoff: " + b.name + "\n\n";
+  out += "`sdfc tradeoff " + b.name + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) + " --backend " +
+         (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs) + "`. Errors are against the reference " +
+         "(`--quality reference`: the CPU renderer in double, drawn once). Time: the median wall-clock time of " +
+         std::to_string(b.a.runs) + " draws (image read back included; the reference's is one draw on the CPU).\n\n";
+  out += "| config | time (ms) | PSNR (dB) | hit/miss differ | depth error mean | depth error max | overshoot | steps mean | "
+         "steps p99 | evals/pixel | Pareto |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|\n";
+  for (const Row& r : rows)
+    out += "| " + r.label + (r.reference ? " (" + r.backend + ")" : "") + " | " + fmt("%.1f", r.ms) + " | " +
+           fmt("%.2f", r.m.psnr) + " | " + fmt("%.3f%%", 100 * r.m.mismatch) + " | " + fmt("%.2e", r.m.depth_mean) + " | " +
+           fmt("%.2e", r.m.depth_max) + " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) +
+           " | " + fmt("%.0f", r.m.steps_p99) + " | " + fmt("%.1f", r.evals) + (r.estimated ? " (est.)" : "") + " | " +
+           (r.reference ? "" : r.pareto ? "yes" : "") + " |\n";
+  out += "\nPSNR: of the shaded RGB images, peak 255, 99 dB when identical. Hit/miss differ: the share of pixels that "
+         "hit where the reference misses or the other way. Depth error: |t - t_ref| / t_ref over the pixels both hit. "
+         "Overshoot: the share of pixels whose march stepped through the surface. Steps: primary steps per ray (the "
+         "first sample's). Evals/pixel: field evaluations per pixel, counted by the CPU renderer; (est.) on GL: primary "
+         "steps plus, per hit, the bound of the normal, AO and shadow loop, times the samples per pixel. Pareto: no "
+         "faster config has a higher PSNR.\n\n![PSNR against time](pareto.png)\n\n![the images](contact.png)\n";
+  return out;
+}
+
+// gnuplot takes label text in double quotes.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) out += ch == '"' || ch == '\\' ? '_' : ch;
+  return out + "\"";
+}
+
+std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
+  std::string data, front;
+  std::vector<const Row*> on;
+  for (const Row& r : rows) {
+    if (r.reference) continue;
+    data += quoted(r.label) + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
+    if (r.pareto) on.push_back(&r);
+  }
+  std::sort(on.begin(), on.end(), [](const Row* x, const Row* y) { return x->ms < y->ms; });
+  for (const Row* r : on) front += fmt("%.3f", r->ms) + " " + fmt("%.3f", r->m.psnr) + "\n";
+  return "# sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png\n"
+         "set terminal pngcairo noenhanced size 900,600 font 'sans,10'\n$data << EOD\n" + data + "EOD\n$front << EOD\n" + front +
+         "EOD\nset title " + quoted(b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " +
+                                    (b.cpu ? "CPU" : "GL") + " renderer: error against time") +
+         "\nset xlabel 'median frame time (ms, wall clock)'\nset ylabel 'PSNR against the reference (dB, higher is closer)'\n"
+         "set grid\nset key bottom right\nset offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1\n"
+         "plot $front using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front', \\\n"
+         "     $data using 2:3 with points pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \\\n"
+         "     $data using 2:3:1 with labels offset char 0.8,0.8 left notitle\n";
+}
+
+// Tiles of the images' size (at least 240 pixels wide), each titled with
+// its config, PSNR and time: four to a line.
+std::string contact_script(const Bench& b, const std::vector<Row>& rows) {
+  size_t n = rows.size(), cols = std::min<size_t>(n, 4), lines = (n + cols - 1) / cols;
+  int tw = std::max(240, b.w), th = tw * b.h / b.w + 52, W = int(cols) * tw, H = int(lines) * th;
+  std::string s = "# sdfc tradeoff: the images, labelled. Redraw with: gnuplot contact.gp > contact.png\n"
+                  "set terminal pngcairo noenhanced size " + std::to_string(W) + "," + std::to_string(H) +
+                  " font 'sans,9'\nset multiplot\nunset key\nunset tics\nunset border\nset autoscale fix\n"
+                  "set lmargin 0.5\nset rmargin 0.5\nset bmargin 0.2\nset tmargin 3.4\n";
+  for (size_t i = 0; i < n; ++i) {
+    const Row& r = rows[i];
+    double x = double(i % cols) / double(cols), y = 1.0 - double(i / cols + 1) / double(lines);
+    s += "set origin " + fmt("%.4f", x) + "," + fmt("%.4f", y) + "\nset size ratio -1 " + fmt("%.4f", 1.0 / double(cols)) +
+         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + quoted(r.label + (r.reference ? " (CPU, double)" : "")) +
+         ".\"\\n\"." + quoted(fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)) + "\nplot " + quoted(r.file) +
+         " binary filetype=png with rgbimage\n";
+  }
+  return s + "unset multiplot\n";
+}
+
+// Runs `gnuplot SCRIPT` in dir; its standard output (the PNG) in out.
+bool run_gnuplot(const std::string& dir, const std::string& script, std::string& out, std::string& why) {
+  int fds[2];
+  if (::pipe(fds) != 0) return why = std::strerror(errno), false;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addchdir_np(&fa, dir.c_str());
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+  posix_spawn_file_actions_addclose(&fa, fds[0]);
+  posix_spawn_file_actions_addclose(&fa, fds[1]);
+  std::string prog = "gnuplot";
+  char* argv[] = {prog.data(), const_cast<char*>(script.c_str()), nullptr};
+  pid_t pid = 0;
+  int rc = posix_spawnp(&pid, "gnuplot", &fa, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    why = rc == ENOENT ? "gnuplot is not installed (Debian: apt-get install gnuplot-nox)" : std::strerror(rc);
+    return false;
+  }
+  char buf[65536];
+  for (ssize_t k; (k = ::read(fds[0], buf, sizeof buf)) != 0;)
+    if (k > 0) out.append(buf, static_cast<size_t>(k));
+    else if (errno != EINTR) break;
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !out.empty()) return true;
+  why = "gnuplot failed on " + script + " (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+  return false;
+}
+
+bool write_png_file(const std::string& path, const Image& img) {
+  auto out = open_or_say(path);
+  if (!out) return false;
+  std::string why;
+  bool ok = gl::write_png(img, [&](std::string_view bytes) { return out->write(bytes); }, why) && out->commit();
+  if (!ok) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(path).c_str(), (why.empty() ? out->why() : why).c_str());
+  return ok;
+}
+
+// The plots, each script kept beside its PNG.
+bool write_plots(const std::string& dir, const Bench& b, const std::vector<Row>& rows) {
+  bool ok = true;
+  for (auto [name, script] : {std::pair{"pareto", pareto_script(b, rows)}, std::pair{"contact", contact_script(b, rows)}}) {
+    std::string gp = std::string(name) + ".gp", png, why;
+    if (!write_output(dir + "/" + gp, script)) return false;
+    if (!run_gnuplot(dir, gp, png, why)) {
+      std::fprintf(stderr, "sdfc: error: cannot draw %s/%s.png: %s; the tables and images are written\n", dir.c_str(), name, why.c_str());
+      return false;
+    }
+    ok = write_output(dir + "/" + name + ".png", png) && ok;
+  }
+  return ok;
+}
+
+// The output folder, made when missing; refused when it is something else.
+std::string output_dir(const TradeoffArgs& a) {
+  std::string dir = a.out;
+  if (dir.empty()) {
+    std::string stem = std::filesystem::path(a.scene == "-" ? "stdin" : a.scene).stem().string();
+    dir = "tradeoff-" + stem;
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) throw OutputError{"'" + dir + "' is not a folder"};
+  std::filesystem::create_directory(dir, ec);
+  if (ec) throw OutputError{"cannot make the folder '" + dir + "': " + ec.message()};
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) throw OutputError{"cannot write in '" + dir + "': " + std::strerror(errno)};
+  return dir;
+}
+
+Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const render::RenderSettings& s, const Bench& b, bool cpu) {
+  Row r{.label = c.label, .file = slug(c.label) + ".png", .backend = cpu ? "cpu" : "gl", .runs = int(d.ms.size()),
+        .ms = median(d.ms)};
+  r.m = render::compare(d.shaded, d.rays, ref.shaded, ref.rays);
+  r.evals = evals_per_pixel(d, s, *b.c.scene, cpu);
+  r.estimated = !cpu;
+  return r;
+}
+
+int measure(const Bench& b, const std::vector<Config>& configs) {
+  Config ref_config{.label = "reference", .quality = render::Quality::Reference};
+  render::RenderSettings ref_settings = settings_for(b, ref_config);
+  std::vector<render::RenderSettings> settings;
+  for (const Config& c : configs) settings.push_back(settings_for(b, c));  // every config checked before any work
+  std::string dir = output_dir(b.a);
+  Drawn ref;
+  if (int rc = draw_config(b, ref_settings, true, 1, ref)) return rc;
+  std::vector<Row> rows{row_of(ref_config, ref, ref, ref_settings, b, true)};
+  rows[0].reference = true;
+  progress(0, configs.size(), rows[0]);
+  std::vector<Drawn> drawn(configs.size());
+  for (size_t i = 0; i < configs.size(); ++i) {
+    if (int rc = draw_config(b, settings[i], b.cpu, b.a.runs, drawn[i])) return rc;
+    rows.push_back(row_of(configs[i], drawn[i], ref, settings[i], b, b.cpu));
+    progress(i + 1, configs.size(), rows.back());
+  }
+  mark_pareto(rows);
+  bool ok = write_png_file(dir + "/" + rows[0].file, ref.shaded);
+  for (size_t i = 0; i < configs.size(); ++i) ok = write_png_file(dir + "/" + rows[i + 1].file, drawn[i].shaded) && ok;
+  ok = write_output(dir + "/tradeoff.csv", csv_of(rows)) && ok;
+  ok = write_output(dir + "/tradeoff.md", markdown_of(b, rows)) && ok;
+  if (!ok) return kInputError;
+  return write_plots(dir, b, rows) ? kOk : kInputError;
+}
+
+}  // namespace
+
+int cmd_tradeoff(const TradeoffArgs& a) {
+  auto [w, h] = parse_size(a.size);
+  if (a.runs < 1 || a.runs > kMaxTradeoffRuns)
+    throw UsageError{"--runs must be from 1 to " + std::to_string(kMaxTradeoffRuns) + ", got " + std::to_string(a.runs)};
+  if (a.backend != "gl" && a.backend != "cpu") throw UsageError{"--backend must be gl or cpu, got '" + a.backend + "'"};
+  check_time(a.time);
+  std::vector<Config> configs = plan_configs(a.knobs);
+  auto c = load(a.scene);
+  if (!c) return kInputError;
+  Bench b{.a = a, .c = *c, .name = base_name(a.scene), .w = w, .h = h, .cpu = a.backend == "cpu",
+          .in = {.time = a.time, .params = param_values(*c->scene, a.sets)}};
+  render::apply_scene_blocks(*c->scene, b.in, b.base);
+  check_camera(b.base.camera);
+  if (!b.base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, b.base.camera);
+  std::unique_ptr<gl::Context> ctx;
+  if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
+  b.ctx = ctx.get();
+  return measure(b, configs);
+}
+
+}  // namespace sdf::driver

@@ -1,1 +1,266 @@
-// placeholder: filled in by the issue 10 work
+// sdfc tradeoff: the metrics of runtime/render/compare.h on synthetic images,
+// and the command end to end (its Gpu tests render with GL).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "compare.h"
+#include "test_util.h"
+#include "tradeoff_cmd.h"
+
+namespace sdf::render {
+namespace {
+
+Image flat(int w, int h, uint8_t v) { return Image{w, h, std::vector<uint8_t>(size_t(w * h) * 4, v)}; }
+
+RayReadout rays(size_t n, uint8_t cls, uint32_t steps, double t) {
+  return RayReadout{.width = int(n), .height = 1, .cls = std::vector<uint8_t>(n, cls),
+                    .steps = std::vector<uint32_t>(n, steps), .t = std::vector<double>(n, t)};
+}
+
+TEST(TradeoffMetrics, IdenticalIsTheCapAndNoError) {
+  Image a = flat(8, 4, 120);
+  RayReadout r = rays(32, kPixelHit, 10, 3.0);
+  Metrics m = compare(a, r, a, r);
+  EXPECT_EQ(m.psnr, kPsnrIdentical);
+  EXPECT_EQ(m.mismatch, 0);
+  EXPECT_EQ(m.depth_mean, 0);
+  EXPECT_EQ(m.depth_max, 0);
+  EXPECT_EQ(m.both_hit, 32u);
+  EXPECT_EQ(m.steps_mean, 10);
+}
+
+TEST(TradeoffMetrics, PsnrFollowsTheMeanSquaredErrorOverRgbOnly) {
+  Image a = flat(10, 10, 100), b = a;
+  b.rgba[0] = 110;  // one channel of one pixel, off by 10
+  b.rgba[3] = 0;    // alpha is not compared
+  double mse = 100.0 / 300.0;
+  EXPECT_NEAR(psnr(a, b), 10 * std::log10(255.0 * 255.0 / mse), 1e-9);
+  // Tiny differences never pass the cap.
+  Image big = flat(300, 300, 100), one = big;
+  one.rgba[0] = 101;
+  EXPECT_EQ(psnr(big, one), kPsnrIdentical);
+  EXPECT_LT(psnr(a, flat(10, 10, 0)), psnr(a, b));
+}
+
+TEST(TradeoffMetrics, MismatchDepthAndOvershoot) {
+  Image img = flat(4, 1, 0);
+  RayReadout ref = rays(4, kPixelHit, 5, 2.0);
+  RayReadout got = ref;
+  got.cls[3] = 0;                           // a miss where the reference hits
+  got.t = {2.2, 2.0, 1.9, 50.0};            // the miss's t is not read
+  got.cls[1] = kPixelHit | kPixelOvershoot;
+  Metrics m = compare(img, got, img, ref);
+  EXPECT_DOUBLE_EQ(m.mismatch, 0.25);
+  EXPECT_DOUBLE_EQ(m.overshoot, 0.25);
+  EXPECT_EQ(m.both_hit, 3u);
+  EXPECT_NEAR(m.depth_max, 0.1, 1e-12);
+  EXPECT_NEAR(m.depth_mean, (0.1 + 0 + 0.05) / 3, 1e-12);
+}
+
+TEST(TradeoffMetrics, NoPixelBothHitGivesZeroDepthError) {
+  Image img = flat(3, 1, 0);
+  Metrics m = compare(img, rays(3, 0, 1, 0), img, rays(3, kPixelHit, 1, 1));
+  EXPECT_EQ(m.both_hit, 0u);
+  EXPECT_EQ(m.depth_mean, 0);
+  EXPECT_EQ(m.mismatch, 1.0);
+}
+
+TEST(TradeoffMetrics, StepsMeanAndNearestRankPercentile) {
+  RayReadout r = rays(100, kPixelHit, 0, 1);
+  for (uint32_t i = 0; i < 100; ++i) r.steps[i] = 100 - i;  // 1..100, in no order
+  Image img = flat(100, 1, 0);
+  Metrics m = compare(img, r, img, r);
+  EXPECT_DOUBLE_EQ(m.steps_mean, 50.5);
+  EXPECT_EQ(m.steps_p99, 99);
+  EXPECT_EQ(percentile({}, 0.99), 0);
+  EXPECT_EQ(percentile({7}, 0.99), 7);
+  EXPECT_EQ(percentile({1, 2}, 0.5), 1);
+}
+
+TEST(TradeoffMetrics, StatsViewDecodes) {
+  Image s = flat(2, 1, 0);
+  s.rgba = {44, 1, kPixelHit | kPixelOvershoot, 255, 3, 0, kPixelOutOfSteps, 255};
+  RayReadout r = rays_of_stats(s);
+  ASSERT_EQ(r.steps.size(), 2u);
+  EXPECT_EQ(r.steps[0], 300u);
+  EXPECT_EQ(r.cls[0], kPixelHit | kPixelOvershoot);
+  EXPECT_EQ(r.steps[1], 3u);
+  EXPECT_EQ(r.cls[1], kPixelOutOfSteps);
+  EXPECT_EQ(r.width, 2);
+}
+
+}  // namespace
+}  // namespace sdf::render
+
+// ---- The command, end to end.
+
+namespace sdf::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string example(const std::string& name) { return source_dir() + "/examples/" + name; }
+
+// A small scene, quick to compile: a sphere on a floor.
+std::string small_scene() {
+  static fs::path p = [] {
+    fs::path f = fs::temp_directory_path() / ("sdfc_tradeoff_" + std::to_string(::getpid()) + "_ball.sdf");
+    write_file(f, "scene = union(sphere(0.5), plane(vec3(0, 1, 0), 0.5))\n");
+    return f;
+  }();
+  return p.string();
+}
+
+// A fresh folder per test.
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("sdfc_tradeoff_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    rows.emplace_back();
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) rows.back().push_back(cell);
+  }
+  return rows;
+}
+
+// The CSV without the columns that depend on the time (time_ms, pareto).
+std::string without_times(const std::string& csv) {
+  auto rows = csv_rows(csv);
+  std::string out;
+  for (auto& r : rows) {
+    EXPECT_EQ(r.size(), rows[0].size());
+    for (size_t i = 0; i < r.size(); ++i)
+      if (rows[0][i] != "time_ms" && rows[0][i] != "pareto") out += r[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+size_t column(const std::vector<std::string>& header, const std::string& name) {
+  return size_t(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
+TEST(TradeoffGpu, PresetsWriteEveryOutputAndTheErrorsAreTheSameTwice) {
+  std::string csv[2];
+  for (int run = 0; run < 2; ++run) {
+    fs::path dir = fresh_dir("twice" + std::to_string(run));
+    std::string err;
+    ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 64x36 --runs 1 -o " + dir.string(), nullptr, &err), 0)
+        << err;
+    for (const char* f : {"tradeoff.md", "tradeoff.csv", "pareto.gp", "pareto.png", "contact.gp", "contact.png",
+                          "reference.png", "draft.png", "default.png", "high.png"})
+      EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+    EXPECT_NE(err.find("[3/3] high"), std::string::npos) << err;  // progress, one line per config
+    csv[run] = read_file(dir / "tradeoff.csv");
+    fs::remove_all(dir);
+  }
+  EXPECT_EQ(without_times(csv[0]), without_times(csv[1]));
+  auto rows = csv_rows(csv[0]);
+  ASSERT_EQ(rows.size(), 5u);
+  size_t psnr = column(rows[0], "psnr_db");
+  EXPECT_EQ(rows[1][0], "reference");
+  EXPECT_EQ(std::stod(rows[1][psnr]), render::kPsnrIdentical);
+  for (size_t i = 2; i < rows.size(); ++i) EXPECT_LT(std::stod(rows[i][psnr]), render::kPsnrIdentical) << rows[i][0];
+  // Some config is on the Pareto front: the fastest always is.
+  EXPECT_NE(csv[0].find(",yes,"), std::string::npos);
+}
+
+TEST(TradeoffGpu, OneSweepPerKnobOnTheDefaultPresetCountedOnTheCpu) {
+  fs::path dir = fresh_dir("sweep");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + example("columns.sdf") +
+                         " --size 48x27 --runs 1 --backend cpu --knob steps=16,64 --knob ao_samples=1,3 -o " + dir.string(),
+                     nullptr, &err),
+            0)
+      << err;
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  ASSERT_EQ(rows.size(), 7u);  // header, reference, default, two values of each knob
+  std::vector<std::string> labels;
+  for (size_t i = 1; i < rows.size(); ++i) labels.push_back(rows[i][0]);
+  EXPECT_EQ(labels, (std::vector<std::string>{"reference", "default", "steps=16", "steps=64", "ao_samples=1", "ao_samples=3"}));
+  size_t kind = column(rows[0], "evals_kind"), steps = column(rows[0], "steps_p99");
+  for (size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(rows[i][kind], "counted");
+  EXPECT_LE(std::stod(rows[3][steps]), 16);  // steps=16 caps the march
+  EXPECT_TRUE(fs::exists(dir / "steps=16.png"));
+  fs::remove_all(dir);
+}
+
+TEST(TradeoffGpu, WithoutGnuplotTheTablesAreWrittenAndTheErrorNamesThePackage) {
+  fs::path dir = fresh_dir("nognuplot");
+  std::string err;
+  EXPECT_EQ(run_sdfc("tradeoff " + example("columns.sdf") + " --size 32x18 --runs 1 --backend cpu -o " + dir.string(),
+                     nullptr, &err, "PATH=/nonexistent"),
+            1);
+  EXPECT_NE(err.find("gnuplot-nox"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(dir / "tradeoff.csv"));
+  EXPECT_TRUE(fs::exists(dir / "tradeoff.md"));
+  EXPECT_FALSE(fs::exists(dir / "pareto.png"));
+  fs::remove_all(dir);
+}
+
+TEST(TradeoffGpu, ConfigLimitJustUnder) {
+  fs::path dir = fresh_dir("limit");
+  std::string values;
+  for (size_t i = 1; i < driver::kMaxTradeoffConfigs; ++i) values += (i > 1 ? "," : "") + std::to_string(i);
+  std::string err;
+  EXPECT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 4x2 --runs 1 --backend cpu --knob steps=" + values +
+                         " -o " + dir.string(),
+                     nullptr, &err),
+            0)
+      << err;
+  EXPECT_EQ(csv_rows(read_file(dir / "tradeoff.csv")).size(), driver::kMaxTradeoffConfigs + 2);
+  fs::remove_all(dir);
+}
+
+struct BadArgs {
+  std::string args, message;
+};
+
+TEST(Tradeoff, BadArgumentsAreUsageErrorsBeforeAnyWork) {
+  std::string over;
+  for (size_t i = 1; i <= driver::kMaxTradeoffConfigs; ++i) over += (i > 1 ? "," : "") + std::to_string(i);
+  const BadArgs cases[] = {
+      {"--knob steps", "expects NAME=V1,V2"},
+      {"--knob =1", "expects NAME=V1,V2"},
+      {"--knob steps=", "expects NAME=V1,V2"},
+      {"--knob steps=8,,16", "an empty value"},
+      {"--knob steps=8,8", "twice"},
+      {"--knob no_such_knob=1", "no_such_knob"},
+      {"--knob steps=" + over, "at most 64 configs"},
+      {"--runs 0", "--runs must be from 1 to 100"},
+      {"--runs 101", "--runs must be from 1 to 100"},
+      {"--backend osmesa", "--backend must be gl or cpu"},
+      {"--size 0x10", "--size"},
+  };
+  fs::path dir = fresh_dir("bad");
+  for (const BadArgs& c : cases) {
+    std::string err;
+    EXPECT_EQ(run_sdfc("tradeoff " + example("columns.sdf") + " " + c.args + " -o " + dir.string(), nullptr, &err), 2) << c.args;
+    EXPECT_NE(err.find(c.message), std::string::npos) << c.args << ": " << err;
+    EXPECT_FALSE(fs::exists(dir)) << c.args;  // nothing made
+  }
+}
+
+TEST(Tradeoff, AnOutputThatIsNotAFolderIsRefused) {
+  fs::path file = fresh_dir("notafolder");
+  write_file(file, "keep");
+  std::string err;
+  EXPECT_EQ(run_sdfc("tradeoff " + example("columns.sdf") + " --backend cpu -o " + file.string(), nullptr, &err), 1);
+  EXPECT_NE(err.find("is not a folder"), std::string::npos) << err;
+  EXPECT_EQ(read_file(file), "keep");
+  fs::remove(file);
+}
+
+}  // namespace
+}  // namespace sdf::test
