@@ -222,7 +222,7 @@ std::string csv_of(const std::vector<Row>& rows) {
 
 std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
   std::string out = "# sdfc tradeoff: " + b.name + "\n\n";
-  out += "`sdfc tradeoff " + b.name + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) + " --backend " +
+  out += "`sdfc tradeoff " + b.a.scene + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) + " --backend " +
          (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs) + "`. Errors are against the reference " +
          "(`--quality reference`: the CPU renderer in double, drawn once). Time: the median wall-clock time of " +
          std::to_string(b.a.runs) + " draws (image read back included; the reference's is one draw on the CPU).\n\n";
@@ -348,7 +348,8 @@ bool write_plots(const std::string& dir, const Bench& b, const std::vector<Row>&
   return ok;
 }
 
-// The output folder, made when missing; refused when it is something else.
+// The output folder, made (with its parents) when missing; refused when it
+// is something else.
 std::string output_dir(const TradeoffArgs& a) {
   std::string dir = a.out;
   if (dir.empty()) {
@@ -357,7 +358,7 @@ std::string output_dir(const TradeoffArgs& a) {
   }
   std::error_code ec;
   if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) throw OutputError{"'" + dir + "' is not a folder"};
-  std::filesystem::create_directory(dir, ec);
+  std::filesystem::create_directories(dir, ec);
   if (ec) throw OutputError{"cannot make the folder '" + dir + "': " + ec.message()};
   if (::access(dir.c_str(), W_OK | X_OK) != 0) throw OutputError{"cannot write in '" + dir + "': " + std::strerror(errno)};
   return dir;

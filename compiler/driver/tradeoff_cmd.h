@@ -3,7 +3,7 @@
 // Takes a scene and either nothing (the presets draft, default and high) or
 // knob sweeps (--knob NAME=V1,V2,...: each value on top of the default
 // preset, one sweep per --knob, not their cross product); gives, in a
-// folder (-o, default ./tradeoff-SCENE), for every config against the
+// folder (-o, default ./tradeoff-SCENE, made when missing), for every config against the
 // reference (--quality reference: the CPU renderer in double, rendered and
 // timed once): tradeoff.md and tradeoff.csv (the median wall-clock time of
 // --runs draws, the metrics of runtime/render/compare.h, field evaluations

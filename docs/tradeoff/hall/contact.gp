@@ -1,0 +1,28 @@
+# sdfc tradeoff: the images, labelled. Redraw with: gnuplot contact.gp > contact.png
+set terminal pngcairo noenhanced size 1920,322 font 'sans,9'
+set multiplot
+unset key
+unset tics
+unset border
+set autoscale fix
+set lmargin 0.5
+set rmargin 0.5
+set bmargin 0.2
+set tmargin 3.4
+set origin 0.0000,0.0000
+set size ratio -1 0.2500,1.0000
+set title "reference (CPU, double)"."\n"."99.00 dB, 2416.9 ms"
+plot "reference.png" binary filetype=png with rgbimage
+set origin 0.2500,0.0000
+set size ratio -1 0.2500,1.0000
+set title "draft"."\n"."16.45 dB, 590.2 ms"
+plot "draft.png" binary filetype=png with rgbimage
+set origin 0.5000,0.0000
+set size ratio -1 0.2500,1.0000
+set title "default"."\n"."31.71 dB, 782.3 ms"
+plot "default.png" binary filetype=png with rgbimage
+set origin 0.7500,0.0000
+set size ratio -1 0.2500,1.0000
+set title "high"."\n"."35.03 dB, 1312.4 ms"
+plot "high.png" binary filetype=png with rgbimage
+unset multiplot
