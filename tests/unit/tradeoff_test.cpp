@@ -151,29 +151,45 @@ size_t column(const std::vector<std::string>& header, const std::string& name) {
   return size_t(std::find(header.begin(), header.end(), name) - header.begin());
 }
 
-TEST(TradeoffGpu, PresetsWriteEveryOutputAndTheErrorsAreTheSameTwice) {
+TEST(TradeoffGpu, PresetsOnGlWriteEveryOutput) {
+  fs::path dir = fresh_dir("gl");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 32x18 --runs 1 -o " + dir.string(), nullptr, &err), 0) << err;
+  for (const char* f : {"tradeoff.md", "tradeoff.csv", "pareto.gp", "pareto.png", "contact.gp", "contact.png",
+                        "reference.png", "draft.png", "default.png", "high.png"})
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+  EXPECT_NE(err.find("[3/3] high"), std::string::npos) << err;  // progress, one line per config
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  size_t psnr = column(rows[0], "psnr_db"), kind = column(rows[0], "evals_kind");
+  EXPECT_EQ(rows[1][0], "reference");
+  EXPECT_EQ(rows[1][kind], "counted");  // the reference is the CPU's
+  EXPECT_EQ(std::stod(rows[1][psnr]), render::kPsnrIdentical);
+  for (size_t i = 2; i < rows.size(); ++i) {
+    EXPECT_LT(std::stod(rows[i][psnr]), render::kPsnrIdentical) << rows[i][0];
+    EXPECT_EQ(rows[i][kind], "estimated") << rows[i][0];
+  }
+  EXPECT_NE(read_file(dir / "tradeoff.csv").find(",yes,"), std::string::npos);  // the fastest is on the front
+  fs::remove_all(dir);
+}
+
+// The same run twice: the same table apart from the time and Pareto
+// columns (the CPU backend, so that the test stays short; GL's llvmpipe is
+// bit-identical run to run, NOTES.md).
+TEST(TradeoffGpu, TheErrorsAreTheSameTwice) {
   std::string csv[2];
   for (int run = 0; run < 2; ++run) {
     fs::path dir = fresh_dir("twice" + std::to_string(run));
     std::string err;
-    ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 64x36 --runs 1 -o " + dir.string(), nullptr, &err), 0)
+    ASSERT_EQ(run_sdfc("tradeoff " + example("columns.sdf") + " --size 64x36 --runs 1 --backend cpu -o " + dir.string(),
+                       nullptr, &err),
+              0)
         << err;
-    for (const char* f : {"tradeoff.md", "tradeoff.csv", "pareto.gp", "pareto.png", "contact.gp", "contact.png",
-                          "reference.png", "draft.png", "default.png", "high.png"})
-      EXPECT_GT(fs::file_size(dir / f), 0u) << f;
-    EXPECT_NE(err.find("[3/3] high"), std::string::npos) << err;  // progress, one line per config
     csv[run] = read_file(dir / "tradeoff.csv");
     fs::remove_all(dir);
   }
   EXPECT_EQ(without_times(csv[0]), without_times(csv[1]));
-  auto rows = csv_rows(csv[0]);
-  ASSERT_EQ(rows.size(), 5u);
-  size_t psnr = column(rows[0], "psnr_db");
-  EXPECT_EQ(rows[1][0], "reference");
-  EXPECT_EQ(std::stod(rows[1][psnr]), render::kPsnrIdentical);
-  for (size_t i = 2; i < rows.size(); ++i) EXPECT_LT(std::stod(rows[i][psnr]), render::kPsnrIdentical) << rows[i][0];
-  // Some config is on the Pareto front: the fastest always is.
-  EXPECT_NE(csv[0].find(",yes,"), std::string::npos);
+  EXPECT_EQ(csv_rows(csv[0]).size(), 5u);
 }
 
 TEST(TradeoffGpu, OneSweepPerKnobOnTheDefaultPresetCountedOnTheCpu) {
