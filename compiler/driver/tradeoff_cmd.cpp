@@ -141,7 +141,11 @@ int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int r
     img = d->draw(s, b.in, rc);
     out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  if (!img) return rc != kOk ? rc : 128 + cancel_signal();
+  if (int sig = cancel_signal()) {
+    std::fprintf(stderr, "\nsdfc: interrupted by signal %d: no output written\n", sig);
+    return 128 + sig;
+  }
+  if (!img) return rc;
   out.shaded = std::move(*img);
   out.rays = render::rays_of_stats(*stats);
   render::shim_depth_into(*depth, s.march.far, out.rays);
@@ -180,12 +184,16 @@ double evals_per_pixel(const Drawn& d, const render::RenderSettings& s, const Sc
   return double(s.aa * s.aa) * sum / double(pixels);
 }
 
-// ---- Progress on stderr: one line per config, in place on a terminal.
+// ---- Progress on stderr: one line per config; on a terminal the config
+// being drawn is shown in place first.
+
+void progress_start(size_t i, size_t n, const std::string& label) {
+  if (isatty(2)) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, label.c_str());
+}
 
 void progress(size_t i, size_t n, const Row& r) {
-  bool tty = isatty(2) != 0;
-  std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.1f ms, %.2f dB, %.2f%% hit/miss differ%s", tty ? "\r" : "", i, n,
-               r.label.c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch, tty ? (i == n ? "\033[K\n" : "\033[K") : "\n");
+  std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.1f ms, %.2f dB, %.2f%% hit/miss differ\n", isatty(2) ? "\r\033[K" : "", i,
+               n, r.label.c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch);
 }
 
 // The Pareto front: the configs no faster config matches in PSNR.
@@ -380,12 +388,14 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   for (const Config& c : configs) settings.push_back(settings_for(b, c));  // every config checked before any work
   std::string dir = output_dir(b.a);
   Drawn ref;
+  progress_start(0, configs.size(), ref_config.label);
   if (int rc = draw_config(b, ref_settings, true, 1, ref)) return rc;
   std::vector<Row> rows{row_of(ref_config, ref, ref, ref_settings, b, true)};
   rows[0].reference = true;
   progress(0, configs.size(), rows[0]);
   std::vector<Drawn> drawn(configs.size());
   for (size_t i = 0; i < configs.size(); ++i) {
+    progress_start(i + 1, configs.size(), configs[i].label);
     if (int rc = draw_config(b, settings[i], b.cpu, b.a.runs, drawn[i])) return rc;
     rows.push_back(row_of(configs[i], drawn[i], ref, settings[i], b, b.cpu));
     progress(i + 1, configs.size(), rows.back());
