@@ -30,28 +30,39 @@ namespace {
 
 // A preset, or one value of one knob on top of the default preset.
 struct Config {
-  std::string label{}, knob{}, value{};
+  std::string label{};
+  const render::Knob* knob = nullptr;
+  double value = 0;
   render::Quality quality = render::Quality::Default;
 };
 
+// A knob's value as typed: a number, or on / off for a flag.
+double knob_number(const std::string& name, const std::string& text) {
+  if (text == "on" || text == "off") return text == "on";
+  NumberRead<double> r = read_number<double>(text);
+  if (r.fault != NumberFault::None) throw UsageError{"--knob " + name + "=" + text + ": " + number_fault_text<double>(text, r.fault)};
+  return r.value;
+}
+
 // --knob NAME=V1,V2,...: the knob's configs, each value checked on the
-// default preset.
+// default settings (set_knob: the name, the range).
 std::vector<Config> knob_configs(const std::string& spec) {
   size_t eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
     throw UsageError{"--knob expects NAME=V1,V2,..., as in steps=64,128, got '" + spec + "'"};
   std::string name = spec.substr(0, eq);
+  if (name.starts_with("render.")) name = name.substr(7);
   std::vector<Config> out;
-  std::set<std::string> seen;
+  std::set<double> seen;
   for (size_t at = eq + 1; at <= spec.size();) {
     size_t end = std::min(spec.find(',', at), spec.size());
-    std::string value = spec.substr(at, end - at), error;
+    std::string text = spec.substr(at, end - at), error;
+    if (text.empty()) throw UsageError{"--knob " + name + ": an empty value in '" + spec + "'"};
+    double v = knob_number(name, text);
     render::RenderSettings s;
-    render::apply_quality(s, render::Quality::Default);
-    if (value.empty() || !render::set_knob(s, name, value, error))
-      throw UsageError{"--knob " + name + "=" + value + ": " + (value.empty() ? "an empty value" : error)};
-    if (!seen.insert(value).second) throw UsageError{"--knob " + name + " lists the value " + value + " twice"};
-    out.push_back({.label = name + "=" + value, .knob = name, .value = value});
+    if (!render::set_knob(s, name, v, error)) throw UsageError{"--knob " + name + "=" + text + ": " + error};
+    if (!seen.insert(v).second) throw UsageError{"--knob " + name + " lists the value " + text + " twice"};
+    out.push_back({.label = name + "=" + text, .knob = render::find_knob(name), .value = v});
     at = end + 1;
   }
   return out;
@@ -91,16 +102,17 @@ struct Bench {
   int w = 0, h = 0;
   bool cpu = false;
   FrameInputs in;
-  render::RenderSettings base{};  // defaults and the scene's blocks
+  render::RenderSettings base{};  // defaults and the scene's blocks: the camera
   std::optional<render::Framing> framing{};
   const gl::Context* ctx = nullptr;
 };
 
+// The preset (or the default with the knob), the scene's blocks in the
+// precedence of knobs.h, and the camera framed once.
 render::RenderSettings settings_for(const Bench& b, const Config& c) {
-  render::RenderSettings s = b.base;
-  render::apply_quality(s, c.quality);
-  std::string error;
-  if (!c.knob.empty() && !render::set_knob(s, c.knob, c.value, error)) throw UsageError{"--knob " + c.label + ": " + error};
+  render::KnobChoice choice{.quality = c.quality, .sets = {}};
+  if (c.knob) choice.sets.push_back({c.knob, c.value});
+  render::RenderSettings s = render::knob_settings(*b.c.scene, b.in, choice);
   if (b.framing) render::fit_settings(*b.framing, s);
   std::string bad = render::check_settings(s);
   if (!bad.empty()) throw UsageError{c.label + ": " + bad};
@@ -134,7 +146,7 @@ int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int r
                                        : gl_drawer(b.c, rel, origin, b.name, b.w, b.h, s, b.a.shader_budget, *b.ctx, rc);
   if (!d) return rc;
   auto stats = draw_view(*d, s, render::View::Stats, b.in, rc);
-  auto depth = stats ? draw_view(*d, s, render::View::Depth, b.in, rc) : std::nullopt;
+  auto depth = stats ? draw_view(*d, s, render::kRayReadoutView, b.in, rc) : std::nullopt;
   std::optional<Image> img = depth && !cpu ? d->draw(s, b.in, rc) : depth;  // GL: the first draw compiles
   for (int i = 0; i < runs && img; ++i) {
     auto t0 = std::chrono::steady_clock::now();
@@ -148,7 +160,7 @@ int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int r
   if (!img) return rc;
   out.shaded = std::move(*img);
   out.rays = render::rays_of_stats(*stats);
-  render::shim_depth_into(*depth, s.march.far, out.rays);
+  render::fill_rays(*depth, s.march.far, out.rays);
   out.field_evals = counters.field_evals;
   return kOk;
 }

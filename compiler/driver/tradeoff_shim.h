@@ -1,18 +1,22 @@
 // SHIM, to be deleted: stand-ins for runtime/render/knobs.h (the knob table
-// and the quality presets) and the exact ray readout of the double CPU
-// renderer, which are being written in parallel. Same names as theirs, so
-// tradeoff_cmd.cpp changes only its includes when they land.
+// and the presets, being written on the knobs branch) and for the ray view
+// (the dbl branch), with their names and signatures, so that tradeoff_cmd.cpp
+// changes only its includes and kRayReadoutView / fill_rays when they land.
 #pragma once
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "compare.h"
 #include "image.h"
+#include "scene_settings.h"
 #include "settings.h"
 
 namespace sdf::render {
 
-enum class Quality { Draft, Default, High, Reference };
+enum class Quality : uint8_t { Draft, Default, High, Reference };
 
 inline const char* quality_name(Quality q) {
   switch (q) {
@@ -24,52 +28,70 @@ inline const char* quality_name(Quality q) {
   return "?";
 }
 
-inline bool parse_quality(std::string_view name, Quality& out) {
-  for (Quality q : {Quality::Draft, Quality::Default, Quality::High, Quality::Reference})
-    if (name == quality_name(q)) return out = q, true;
-  return false;
-}
-
 inline void apply_quality(RenderSettings& s, Quality q) {
   switch (q) {
     case Quality::Draft:
-      s.march.max_steps = 64, s.march.hit_eps = 2e-3, s.lighting.ao_samples = 2, s.lighting.shadow_steps = 12;
+      s.march.max_steps = 96, s.march.hit_eps = 1.6e-3, s.lighting.ao_samples = 3, s.lighting.shadow_steps = 16;
       s.lighting.normal_taps = 4;
       return;
     case Quality::Default: return;
     case Quality::High:
-      s.march.max_steps = 320, s.march.hit_eps = 2e-4, s.lighting.shadow_steps = 48;
+      s.march.max_steps = 384, s.march.hit_eps = 1e-4, s.lighting.ao_samples = 8, s.lighting.shadow_steps = 64;
       return;
     case Quality::Reference:
-      s.march.max_steps = 1024, s.march.hit_eps = 2e-5, s.lighting.shadow_steps = 96, s.precision = Precision::Double;
+      s.march.max_steps = 1024, s.march.hit_eps = 1e-5, s.lighting.ao_samples = 16, s.lighting.shadow_steps = 256;
+      s.precision = Precision::Double;
       return;
   }
 }
 
-inline bool set_knob(RenderSettings& s, std::string_view name, std::string_view value, std::string& error) {
-  double v = 0;
-  try {
-    v = std::stod(std::string(value));
-  } catch (...) {
-    error = "'" + std::string(value) + "' is not a number";
-    return false;
-  }
-  if (name == "steps") s.march.max_steps = int(v);
-  else if (name == "hit_eps") s.march.hit_eps = v;
-  else if (name == "relax") s.march.relax = v;
-  else if (name == "step_scale") s.march.step_scale = v;
-  else if (name == "ao_samples") s.lighting.ao_samples = int(v);
-  else if (name == "shadow_steps") s.lighting.shadow_steps = int(v);
-  else if (name == "aa") s.aa = int(v);
-  else return error = "no knob '" + std::string(name) + "'", false;
+struct Knob {
+  const char* name = "";
+  void (*set)(RenderSettings&, double) = nullptr;
+};
+
+inline const Knob* find_knob(std::string_view name) {
+  static const Knob table[] = {
+      {"steps", [](RenderSettings& s, double v) { s.march.max_steps = int(v); }},
+      {"hit", [](RenderSettings& s, double v) { s.march.hit_eps = v; }},
+      {"relax", [](RenderSettings& s, double v) { s.march.relax = v; }},
+      {"ao_samples", [](RenderSettings& s, double v) { s.lighting.ao_samples = int(v); }},
+      {"shadow_steps", [](RenderSettings& s, double v) { s.lighting.shadow_steps = int(v); }},
+      {"aa", [](RenderSettings& s, double v) { s.aa = int(v); }},
+  };
+  for (const Knob& k : table)
+    if (name == k.name) return &k;
+  return nullptr;
+}
+
+inline bool set_knob(RenderSettings& s, std::string_view name, double v, std::string& error) {
+  const Knob* k = find_knob(name);
+  if (!k) return error = "no knob 'render." + std::string(name) + "'", false;
+  k->set(s, v);
   error = check_settings(s);
   return error.empty();
 }
 
-// SHIM: t from the 8-bit depth view (1 - t / far), coarse: far / 255.
-inline void shim_depth_into(const Image& depth, double far, RayReadout& rays) {
-  for (size_t i = 0; i < rays.t.size() && i * 4 < depth.rgba.size(); ++i)
-    rays.t[i] = (1.0 - depth.rgba[i * 4] / 255.0) * far;
+struct KnobChoice {
+  std::optional<Quality> quality;
+  std::vector<std::pair<const Knob*, double>> sets;
+};
+
+inline RenderSettings knob_settings(const Scene& scene, const FrameInputs& frame, const KnobChoice& choice) {
+  RenderSettings s;
+  bool reference = choice.quality == Quality::Reference;
+  if (choice.quality && !reference) apply_quality(s, *choice.quality);
+  apply_scene_blocks(scene, frame, s);
+  if (reference) apply_quality(s, Quality::Reference);
+  for (auto [k, v] : choice.sets) k->set(s, v);
+  return s;
+}
+
+// SHIM for the ray view: t from the 8-bit depth view (1 - t / far), coarse
+// (far / 255); with the ray view, View::Ray and rays_of (settings.h).
+inline constexpr View kRayReadoutView = View::Depth;
+inline void fill_rays(const Image& img, double far, RayReadout& rays) {
+  for (size_t i = 0; i < rays.t.size() && i * 4 < img.rgba.size(); ++i) rays.t[i] = (1.0 - img.rgba[i * 4] / 255.0) * far;
 }
 
 }  // namespace sdf::render

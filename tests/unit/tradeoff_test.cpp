@@ -196,7 +196,7 @@ TEST(TradeoffGpu, OneSweepPerKnobOnTheDefaultPresetCountedOnTheCpu) {
   fs::path dir = fresh_dir("sweep");
   std::string err;
   ASSERT_EQ(run_sdfc("tradeoff " + example("columns.sdf") +
-                         " --size 48x27 --runs 1 --backend cpu --knob steps=16,64 --knob ao_samples=1,3 -o " + dir.string(),
+                         " --size 48x27 --runs 1 --backend cpu --knob steps=16,64 --knob render.ao_samples=1,3 -o " + dir.string(),
                      nullptr, &err),
             0)
       << err;

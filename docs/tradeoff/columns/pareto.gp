@@ -1,14 +1,14 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft" 146.757 28.316
-"default" 252.044 35.511
-"high" 292.793 38.660
+"draft" 171.212 29.365
+"default" 268.645 35.387
+"high" 278.247 41.559
 EOD
 $front << EOD
-146.757 28.316
-252.044 35.511
-292.793 38.660
+171.212 29.365
+268.645 35.387
+278.247 41.559
 EOD
 set title "columns.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'

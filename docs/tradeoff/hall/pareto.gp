@@ -1,14 +1,14 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft" 590.192 16.448
-"default" 782.287 31.710
-"high" 1312.423 35.033
+"draft" 690.782 23.884
+"default" 1176.018 31.635
+"high" 1863.270 38.377
 EOD
 $front << EOD
-590.192 16.448
-782.287 31.710
-1312.423 35.033
+690.782 23.884
+1176.018 31.635
+1863.270 38.377
 EOD
 set title "hall.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'
