@@ -81,8 +81,12 @@ class Rebuild {
     if (!d_.lod) return term;
     changed_ = true;
     NodeId a = ir_.make(Op::Abs, constant ? ir_.constant(o.amplitude_value) : id_[o.amplitude]);
-    NodeId ratio = ir_.make(Op::Div, a, ir_.make(Op::Mul, ir_.constant(k_), distance()));
-    NodeId w = ir_.make(Op::Min, ir_.make(Op::Max, ir_.make(Op::Sub, ratio, ir_.constant(1)), ir_.constant(0)), ir_.constant(1));
+    // footprints per amplitude, s = k |p - eye| / a; w = clamp(2 - 2 s, 0, 1):
+    // linear in the distance, so the fade's slope is bounded (2 k / a) and
+    // the step bounds stay finite near the eye (lipschitz.h)
+    NodeId ratio = ir_.make(Op::Div, ir_.make(Op::Mul, ir_.constant(k_), distance()), a);
+    NodeId fade = ir_.make(Op::Sub, ir_.constant(2), ir_.make(Op::Mul, ratio, ir_.constant(2)));
+    NodeId w = ir_.make(Op::Min, ir_.make(Op::Max, fade, ir_.constant(0)), ir_.constant(1));
     return ir_.make(Op::Mul, term, w);
   }
 

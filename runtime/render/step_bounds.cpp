@@ -33,6 +33,9 @@ BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, 
                        StepPart& said) {
   BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
   said.bound = b.bound;
+  // Outside its box the guard answers for the part: not where it may be NaN
+  // (sdfc's NaN rule shows that as an error, which the box would hide).
+  if (whole.range[part].nan) return b;
   Framing f = frame_scene(part_scene(scene, part), frame, 1.0);
   if (!f.found || f.infinite) return b;  // the box would not hold all of its surface
   double size = 0;

@@ -214,7 +214,7 @@ TEST(Detail, OctavesFadeBetweenOneAndTwoFootprints) {
     double x = dist * 0.6, y = dist * 0.8;
     double v1 = eval_at(*one.scene, x, y, 0.3, true), v2 = eval_at(*two.scene, x, y, 0.3, true);
     double r = std::hypot(dist, 0.3);
-    double w = std::clamp(0.05 / (k * r) - 1, 0.0, 1.0);
+    double w = std::clamp(2 - 2 * (k * r) / 0.05, 0.0, 1.0);
     if (0.1 / (k * r) < 2) continue;  // octave 0 fades too there; not this check's point
     EXPECT_NEAR(eval_at(d, x, y, 0.3, true), v1 + w * (v2 - v1), 1e-12) << dist;
   }

@@ -126,6 +126,7 @@ constexpr const char* kTooStrongTwist = "scene = twist(box(vec3(0.5, 2, 0.5)), 4
 render::RenderStats stats_with_step_scale(const Scene& s, double scale, bool gpu, Image* steps_view = nullptr) {
   render::RenderSettings st;
   st.march.step_scale = scale;
+  st.march.lipschitz = 1;  // plain sphere tracing: the derived bounds (step_bounds_test.cpp) off
   st.march.max_steps = 512;
   st.view = render::View::Stats;
   Image img = gpu ? gpu_image(s, st, kW, kH) : cpu_image(s, st, kW, kH);

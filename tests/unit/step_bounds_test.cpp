@@ -53,29 +53,46 @@ INSTANTIATE_TEST_SUITE_P(Examples, GpuStepBounds,
                          testing::ValuesIn(files_under(std::filesystem::path(source_dir()) / "examples", ".sdf")),
                          [](const testing::TestParamInfo<std::filesystem::path>& i) { return i.param.stem().string(); });
 
-// Fields that over-estimate badly: a strong twist, and the seed's noisy arms
-// without the radius cut that hid their overshoot.
-TEST(GpuStepBounds, StrongDistortionsNoLongerOvershoot) {
+// A field that over-estimates badly, a strong twist: plain sphere tracing
+// overshoots, the derived bound does not, and the steps still suffice.
+TEST(GpuStepBounds, AStrongTwistNoLongerOvershoots) {
   REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(
+      "camera { eye = vec3(2.2, 0.8, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
+      "scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), plane(vec3(0, 1, 0), 1.5))\n");
+  render::RenderSettings st = settings_for(*c.scene), plain = st;
+  plain.march.lipschitz = 1;
+  Overshoot with = stats(*c.scene, st), without = stats(*c.scene, plain);
+  std::printf("[ steps ] twist 4: overshoot with bounds GPU %zu CPU %zu, plain %zu; steps/ray %.1f (plain %.1f)\n",
+              with.gpu.overshoot, with.cpu.overshoot, without.gpu.overshoot,
+              double(with.gpu.total_steps) / double(with.gpu.pixels),
+              double(without.gpu.total_steps) / double(without.gpu.pixels));
+  EXPECT_GT(without.gpu.overshoot, 50u);  // the problem is real
+  EXPECT_EQ(with.gpu.overshoot, 0u);
+  EXPECT_EQ(with.cpu.overshoot, 0u);
+  EXPECT_LT(with.gpu.out_of_steps, with.gpu.pixels / 100);
+}
+
+// The seed's noisy arms without their radius cut: their turn grows with rr,
+// so the derived bound (sound) is too loose to step by; the render says so
+// rather than taking hundreds of times the steps.
+TEST(StepBounds, TheUncutNoisyArmsAreReportedTooLooseToStepBy) {
   std::string arms = read_file(source_dir() + "/examples/arms_noisy.sdf");
   size_t cut = arms.find("intersect(star, sphere(1.1))");
   ASSERT_NE(cut, std::string::npos);
-  arms.replace(cut, std::string("intersect(star, sphere(1.1))").size(), "intersect(star, sphere(1.6))");
-  const std::string twist =
-      "camera { eye = vec3(2.2, 0.8, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
-      "scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), plane(vec3(0, 1, 0), 1.5))\n";
-  for (const std::string& text : {twist, arms}) {
-    Compilation c = compile_ok(text);
-    render::RenderSettings st = settings_for(*c.scene), plain = st;
-    plain.march.lipschitz = 1;
-    Overshoot with = stats(*c.scene, st), without = stats(*c.scene, plain);
-    std::printf("[ steps ] overshoot with bounds GPU %zu CPU %zu, plain %zu; hit %zu of %zu\n", with.gpu.overshoot,
-                with.cpu.overshoot, without.gpu.overshoot, with.gpu.hit, with.gpu.pixels);
-    EXPECT_GT(without.gpu.overshoot, 0u) << text;  // the problem is real
-    EXPECT_EQ(with.gpu.overshoot, 0u) << text;
-    EXPECT_EQ(with.cpu.overshoot, 0u) << text;
-    EXPECT_LT(with.gpu.out_of_steps, with.gpu.pixels / 50) << text;  // and the steps still suffice
-  }
+  arms.replace(cut, std::string("intersect(star, sphere(1.1))").size(), "star");
+  arms.replace(arms.find("render { lipschitz = 6 }"), std::string("render { lipschitz = 6 }").size(), "");
+  Compilation c = compile_ok(arms);
+  render::RenderSettings st = settings_for(*c.scene);
+  render::StepReport r;
+  render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), render::render_reach(st, {0, 0, 0}), &r);
+  ASSERT_EQ(r.parts.size(), 1u);
+  EXPECT_TRUE(r.parts[0].unbounded);
+  EXPECT_GT(r.parts[0].bound, render::kMaxStepBound);
+  std::string text;
+  for (const std::string& line : render::step_report_lines(r)) text += line + "\n";
+  EXPECT_NE(text.find("too loose to step by"), std::string::npos) << text;
+  EXPECT_NE(text.find("render.lipschitz"), std::string::npos) << text;
 }
 
 TEST(StepBounds, OnlyTheOverEstimatingPartIsBoundedAndTheOverrideTurnsThemOff) {
