@@ -492,6 +492,7 @@ struct Job {
   // (relative.h): what both backends draw.
   render::Vec3 origin{};
   std::optional<Scene> relative{};
+  render::StepReport steps{};  // how the relative scene's parts are stepped (step_bounds.h)
 };
 
 render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
@@ -544,6 +545,7 @@ void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSetti
   progress.interrupt();
   if (job.a.verbose)
     for (size_t i = said.first ? 0 : 1; i < r.info.size(); ++i) std::fprintf(stderr, "sdfc: %s\n", r.info[i].c_str());
+  if (said.first) report_steps(job, job.steps);
   for (const std::string& w : r.warnings) {
     bool about_nan = w.find("non-finite") != std::string::npos;
     if (job.a.verbose || said.first || (about_nan && !said.non_finite)) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());
@@ -781,9 +783,7 @@ int cmd_render(const RenderArgs& a) {
   job.relative = render::relative_scene(detailed, job.origin, reach);
   // The step field: parts that over-estimate the distance stepped by their
   // derived bound (step_bounds.h), on both backends.
-  render::StepReport steps;
-  job.relative = render::bounded_scene(*job.relative, first_settings, first_frame, reach, &steps);
-  report_steps(job, steps);
+  job.relative = render::bounded_scene(*job.relative, first_settings, first_frame, reach, &job.steps);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
