@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "framing.h"
 #include "interp.h"
@@ -95,6 +96,14 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   return replayed_scene(relative, grown, id, root);
 }
 
+namespace {
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+}  // namespace
+
 std::vector<std::string> step_report_lines(const StepReport& r) {
   auto where = [](Span s) { return "at bytes " + std::to_string(s.begin) + ".." + std::to_string(s.end); };
   std::vector<std::string> out;
@@ -104,15 +113,15 @@ std::vector<std::string> step_report_lines(const StepReport& r) {
                   (r.cls == Exactness::Exact ? "exact" : "a lower bound of the distance") + " (L <= 1): plain steps");
     return out;
   }
-  out.push_back("step bounds: the distance over-estimates by up to " + number_text(r.whole) + " over the reach; " +
+  out.push_back("step bounds: the distance over-estimates by up to " + short_number(r.whole) + " over the reach; " +
                 std::to_string(r.parts.size()) + " part(s) stepped on their own:");
   for (const StepPart& p : r.parts) {
     std::string line = "  " + where(p.span) + ": ";
     if (p.unbounded)
-      line += "L <= " + number_text(p.bound) + ", too loose to step by: left as it is (it may overshoot; measure it with " +
+      line += "L <= " + short_number(p.bound) + ", too loose to step by: left as it is (it may overshoot; measure it with " +
               "sdfc audit and set render.lipschitz)";
-    else if (p.guarded) line += "L <= " + number_text(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
-    else line += "L <= " + number_text(p.bound) + " over the reach (its surface is not finite)";
+    else if (p.guarded) line += "L <= " + short_number(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
+    else line += "L <= " + short_number(p.bound) + " over the reach (its surface is not finite)";
     out.push_back(line);
   }
   return out;

@@ -2,7 +2,7 @@
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DSDFC_FUZZ=ON
 # and see tests/README.md for how to run them. Every target is built with
 # AddressSanitizer and UndefinedBehaviorSanitizer.
-foreach(target fuzz_frontend fuzz_glsl fuzz_differential fuzz_ranges)
+foreach(target fuzz_frontend fuzz_glsl fuzz_differential fuzz_ranges fuzz_lipschitz)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
