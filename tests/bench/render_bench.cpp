@@ -10,6 +10,8 @@
 // run, mean and maximum steps per primary ray (the stats view) and field
 // evaluations per pixel (the CPU backend's count: primary steps, normal
 // taps, AO samples, shadow steps).
+// --table presets (no GL needed, not part of all): each example's render
+// shader per GL preset (draft, default, high).
 // --table shaders (no GL needed, not part of all): each example's render
 // shader (the scene's settings, fbm's level of detail at --size) in bytes
 // and lines with every term on and with each switched off alone.
@@ -34,6 +36,7 @@
 #include "host_uniforms.h"
 #include "cpu.h"
 #include "detail.h"
+#include "knobs.h"
 #include "relative.h"
 #include "step_bounds.h"
 #include "scene_settings.h"
@@ -134,6 +137,24 @@ void shaders_row(const std::string& name, const std::string& text, int h) {
   std::printf("\n");
 }
 
+// One row of --table presets: the render shader's size under each preset
+// that draws on GL (knobs.h), the scene's own render block kept.
+void presets_row(const std::string& name, const std::string& text, int h) {
+  sdf::Compilation c = sdf::compile(name + ".sdf", text);
+  if (!c.scene) return;
+  const sdf::Scene& s = *c.scene;
+  sdf::FrameInputs in;
+  for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
+  std::printf("| %s |", name.c_str());
+  for (auto q : {sdf::render::Quality::Draft, sdf::render::Quality::Default, sdf::render::Quality::High}) {
+    sdf::render::RenderSettings r = sdf::render::knob_settings(s, in, {.quality = q, .sets = {}});
+    sdf::Scene d = sdf::render::detail_scene(s, r, h, in);
+    sdf::GlslShader g = sdf::emit_fragment(d, sdf::render::march_main(r, d));
+    std::printf(" %zu (%zu) |", g.source.size(), g.line_node.size());
+  }
+  std::printf("\n");
+}
+
 int main(int argc, char** argv) {
   int runs = 5, bw = 640, bh = 360;
   std::string table = "all";
@@ -152,6 +173,17 @@ int main(int argc, char** argv) {
       if (e.path().extension() == ".sdf") names.push_back(e.path().stem().string());
   std::sort(names.begin(), names.end());
 
+  if (table == "presets") {
+    std::printf("Render shader bytes (lines) per example and preset, fbm LOD at %d rows:\n\n", bh);
+    std::printf("| example | draft | default | high |\n|---|---:|---:|---:|\n");
+    for (const std::string& name : names) {
+      std::ifstream f(dir / (name + ".sdf"));
+      std::stringstream ss;
+      ss << f.rdbuf();
+      presets_row(name, ss.str(), bh);
+    }
+    return 0;
+  }
   if (table == "shaders") {
     std::printf("Render shader bytes (lines) per example, scene settings, fbm LOD at %d rows:\n\n", bh);
     std::printf("| example | all on | AO off | shadows off | bump off | fog off | specular off | octaves 0 | all off |\n");
