@@ -161,25 +161,15 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
 
 // Random trees over every op, leaves x, y, z, a param with a range and
 // constants, bounded over a box; the central differences agree.
-NodeId random_tree(Ir& ir, std::mt19937& rng, int depth) {
-  std::uniform_int_distribution<int> leaf(0, 5), pick(0, kOpCount - 1);
+NodeId leaf(Ir& ir, std::mt19937& rng) {
   const double consts[] = {0.0, 1.0, -2.5, 0.5, 3.0, 7.0};
-  if (depth == 0 || leaf(rng) == 0) {
-    switch (leaf(rng)) {
-      case 0: return ir.input(Op::X);
-      case 1: return ir.input(Op::Y);
-      case 2: return ir.input(Op::Z);
-      case 3: return ir.param(0);
-      default: return ir.constant(consts[std::uniform_int_distribution<int>(0, 5)(rng)]);
-    }
+  switch (std::uniform_int_distribution<int>(0, 5)(rng)) {
+    case 0: return ir.input(Op::X);
+    case 1: return ir.input(Op::Y);
+    case 2: return ir.input(Op::Z);
+    case 3: return ir.param(0);
+    default: return ir.constant(consts[std::uniform_int_distribution<int>(0, 5)(rng)]);
   }
-  Op op;
-  do op = static_cast<Op>(pick(rng));
-  while (op_info(op).leaf);
-  NodeId a = random_tree(ir, rng, depth - 1);
-  NodeId b = op_info(op).arity > 1 ? random_tree(ir, rng, depth - 1) : 0;
-  NodeId c = op_info(op).arity > 2 ? random_tree(ir, rng, depth - 1) : 0;
-  return ir.make(op, a, b, c);
 }
 
 TEST(Lipschitz, RandomTreesNeverExceedTheirBound) {
@@ -189,7 +179,7 @@ TEST(Lipschitz, RandomTreesNeverExceedTheirBound) {
   for (int tree = 0; tree < 400; ++tree) {
     Ir ir;
     ir.set_param_range(0, 0.5, 2);
-    std::vector<NodeId> roots{random_tree(ir, rng, 5)};
+    std::vector<NodeId> roots{random_op_tree(ir, rng, 5, leaf)};
     Ir small = ir.compact(roots);
     Box box = Box::cube(tree % 2 ? 3 : 0.5);
     Lipschitz l = lipschitz(small, box);

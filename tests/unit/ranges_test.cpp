@@ -89,25 +89,15 @@ TEST(Ranges, EverySampledValueOfEveryExampleIsInItsNodesRange) {
 
 // Random trees over every op of the table, leaves drawn from the inputs,
 // a param with a range and awkward constants.
-NodeId random_tree(Ir& ir, std::mt19937& rng, int depth) {
-  std::uniform_int_distribution<int> leaf(0, 5), pick(0, kOpCount - 1);
+NodeId leaf(Ir& ir, std::mt19937& rng) {
   const double consts[] = {0.0, -0.0, 1.0, -2.5, 0.5, 1e-30, 3e38, -1e20, 7.0, 1e-40};
-  if (depth == 0 || leaf(rng) == 0) {
-    switch (leaf(rng)) {
-      case 0: return ir.input(Op::X);
-      case 1: return ir.input(Op::Y);
-      case 2: return ir.input(Op::Time);
-      case 3: return ir.param(0);
-      default: return ir.constant(consts[std::uniform_int_distribution<int>(0, 9)(rng)]);
-    }
+  switch (std::uniform_int_distribution<int>(0, 5)(rng)) {
+    case 0: return ir.input(Op::X);
+    case 1: return ir.input(Op::Y);
+    case 2: return ir.input(Op::Time);
+    case 3: return ir.param(0);
+    default: return ir.constant(consts[std::uniform_int_distribution<int>(0, 9)(rng)]);
   }
-  Op op;
-  do op = static_cast<Op>(pick(rng));
-  while (op_info(op).leaf);
-  NodeId a = random_tree(ir, rng, depth - 1);
-  NodeId b = op_info(op).arity > 1 ? random_tree(ir, rng, depth - 1) : 0;
-  NodeId c = op_info(op).arity > 2 ? random_tree(ir, rng, depth - 1) : 0;
-  return ir.make(op, a, b, c);
 }
 
 TEST(Ranges, RandomTreesNeverEscapeTheirRanges) {
@@ -116,7 +106,7 @@ TEST(Ranges, RandomTreesNeverEscapeTheirRanges) {
   for (int tree = 0; tree < 400; ++tree) {
     Ir ir;
     ir.set_param_range(0, -3, 5);
-    NodeId root = random_tree(ir, rng, 5);
+    NodeId root = random_op_tree(ir, rng, 5, leaf);
     std::vector<NodeId> roots{root};
     Ir small = ir.compact(roots);
     std::uniform_real_distribution<double> pv(-3, 5);

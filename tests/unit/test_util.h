@@ -1,6 +1,8 @@
 // Helpers shared by the tests: reading files, compiling scenes, evaluating.
 #pragma once
 #include <filesystem>
+#include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -48,5 +50,20 @@ std::vector<UniformValue> default_uniforms(const Scene& s, const GlslShader& sha
 // captures stdout; returns the exit status.
 // env, when given, is prefixed to the command: "NAME=value ...".
 int run_sdfc(const std::string& args, std::string* out = nullptr, std::string* err = nullptr, const std::string& env = "");
+
+// A random tree over every op of the table, of at most `depth` levels; each
+// leaf (and, with a chance of one in six, an inner node) from `leaf`. For the
+// tests that sample what the IR claims (ranges, Lipschitz bounds).
+inline NodeId random_op_tree(Ir& ir, std::mt19937& rng, int depth, const std::function<NodeId(Ir&, std::mt19937&)>& leaf) {
+  std::uniform_int_distribution<int> stop(0, 5), pick(0, kOpCount - 1);
+  if (depth == 0 || stop(rng) == 0) return leaf(ir, rng);
+  Op op;
+  do op = static_cast<Op>(pick(rng));
+  while (op_info(op).leaf);
+  NodeId a = random_op_tree(ir, rng, depth - 1, leaf);
+  NodeId b = op_info(op).arity > 1 ? random_op_tree(ir, rng, depth - 1, leaf) : 0;
+  NodeId c = op_info(op).arity > 2 ? random_op_tree(ir, rng, depth - 1, leaf) : 0;
+  return ir.make(op, a, b, c);
+}
 
 }  // namespace sdf::test
