@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "compare.h"
@@ -174,7 +175,7 @@ double median(std::vector<double> v) {
 
 struct Row {
   std::string label, file, backend;
-  int runs = 0;
+  int runs = 0, aa = 1;
   double ms = 0;
   render::Metrics m{};
   double evals = 0;
@@ -209,7 +210,8 @@ void progress(size_t i, size_t n, const Row& r) {
                n, r.label.c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch);
 }
 
-// The Pareto front: the configs no faster config matches in PSNR.
+// The Pareto front: the configs no faster config matches in PSNR (the
+// error: against the reference at the config's aa).
 void mark_pareto(std::vector<Row>& rows) {
   std::vector<Row*> by_time;
   for (Row& r : rows)
@@ -230,14 +232,14 @@ std::string fmt(const char* f, double v) {
 
 std::string csv_of(const std::vector<Row>& rows) {
   std::string out =
-      "config,backend,runs,time_ms,pareto,psnr_db,mismatch,depth_err_mean,depth_err_max,overshoot,steps_mean,steps_p99,"
-      "evals_per_pixel,evals_kind\n";
+      "config,backend,runs,aa,time_ms,pareto,psnr_db,psnr_ref_aa_db,mismatch,depth_err_mean,depth_err_max,overshoot,"
+      "steps_mean,steps_p99,evals_per_pixel,evals_kind\n";
   for (const Row& r : rows)
-    out += r.label + "," + r.backend + "," + std::to_string(r.runs) + "," + fmt("%.3f", r.ms) + "," +
-           (r.reference ? "" : r.pareto ? "yes" : "no") + "," + fmt("%.3f", r.m.psnr) + "," + fmt("%.6f", r.m.mismatch) +
-           "," + fmt("%.6g", r.m.depth_mean) + "," + fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," +
-           fmt("%.2f", r.m.steps_mean) + "," + fmt("%.0f", r.m.steps_p99) + "," + fmt("%.1f", r.evals) + "," +
-           (r.estimated ? "estimated" : "counted") + "\n";
+    out += r.label + "," + r.backend + "," + std::to_string(r.runs) + "," + std::to_string(r.aa) + "," + fmt("%.3f", r.ms) +
+           "," + (r.reference ? "" : r.pareto ? "yes" : "no") + "," + fmt("%.3f", r.m.psnr) + "," +
+           fmt("%.3f", r.m.psnr_ref_aa) + "," + fmt("%.6f", r.m.mismatch) + "," + fmt("%.6g", r.m.depth_mean) + "," +
+           fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," + fmt("%.2f", r.m.steps_mean) + "," +
+           fmt("%.0f", r.m.steps_p99) + "," + fmt("%.1f", r.evals) + "," + (r.estimated ? "estimated" : "counted") + "\n";
   return out;
 }
 
@@ -245,17 +247,22 @@ std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
   std::string out = "# sdfc tradeoff: " + b.name + "\n\n";
   out += "`sdfc tradeoff " + b.a.scene + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) + " --backend " +
          (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs) + "`. Errors are against the reference " +
-         "(`--quality reference`: the CPU renderer in double, drawn once). Time: the median wall-clock time of " +
-         std::to_string(b.a.runs) + " draws (image read back included; the reference's is one draw on the CPU).\n\n";
-  out += "| config | time (ms) | PSNR (dB) | hit/miss differ | depth error mean | depth error max | overshoot | steps mean | "
-         "steps p99 | evals/pixel | Pareto |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|\n";
+         "(`--quality reference`: the CPU renderer in double, drawn once per aa the configs use). Time: the median " +
+         "wall-clock time of " + std::to_string(b.a.runs) +
+         " draws (image read back included; the reference's is one draw on the CPU).\n\n";
+  out += "| config | aa | time (ms) | PSNR (dB) | PSNR vs ref aa (dB) | hit/miss differ | depth error mean | depth error max | "
+         "overshoot | steps mean | steps p99 | evals/pixel | Pareto |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|\n";
   for (const Row& r : rows)
-    out += "| " + r.label + (r.reference ? " (" + r.backend + ")" : "") + " | " + fmt("%.1f", r.ms) + " | " +
-           fmt("%.2f", r.m.psnr) + " | " + fmt("%.3f%%", 100 * r.m.mismatch) + " | " + fmt("%.2e", r.m.depth_mean) + " | " +
-           fmt("%.2e", r.m.depth_max) + " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) +
-           " | " + fmt("%.0f", r.m.steps_p99) + " | " + fmt("%.1f", r.evals) + (r.estimated ? " (est.)" : "") + " | " +
+    out += "| " + r.label + (r.reference ? " (" + r.backend + ")" : "") + " | " + std::to_string(r.aa) + " | " +
+           fmt("%.1f", r.ms) + " | " + fmt("%.2f", r.m.psnr) + " | " + fmt("%.2f", r.m.psnr_ref_aa) + " | " +
+           fmt("%.3f%%", 100 * r.m.mismatch) + " | " + fmt("%.2e", r.m.depth_mean) + " | " + fmt("%.2e", r.m.depth_max) +
+           " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) + " | " +
+           fmt("%.0f", r.m.steps_p99) + " | " + fmt("%.1f", r.evals) + (r.estimated ? " (est.)" : "") + " | " +
            (r.reference ? "" : r.pareto ? "yes" : "") + " |\n";
-  out += "\nPSNR: of the shaded RGB images, peak 255, 99 dB when identical. Hit/miss differ: the share of pixels that "
+  out += "\nPSNR (the error): of the shaded RGB images, peak 255, 99 dB when identical, against the reference drawn at "
+         "the config's own aa, so that it measures what the march, normal, AO, shadow and fbm knobs lose at equal "
+         "sampling (against another aa the edges' aliasing dominates and hides them). PSNR vs ref aa: against the "
+         "reference at its own aa (2), aliasing included: what aa buys. Hit/miss differ: the share of pixels that "
          "hit where the reference misses or the other way. Depth error: |t - t_ref| / t_ref over the pixels both hit. "
          "Overshoot: the share of pixels whose march stepped through the surface. Steps: primary steps per ray (the "
          "first sample's). Evals/pixel: field evaluations per pixel, counted by the CPU renderer; (est.) on GL: primary "
@@ -285,7 +292,7 @@ std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
          "set terminal pngcairo noenhanced size 900,600 font 'sans,10'\n$data << EOD\n" + data + "EOD\n$front << EOD\n" + front +
          "EOD\nset title " + quoted(b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " +
                                     (b.cpu ? "CPU" : "GL") + " renderer: error against time") +
-         "\nset xlabel 'median frame time (ms, wall clock)'\nset ylabel 'PSNR against the reference (dB, higher is closer)'\n"
+         "\nset xlabel 'median frame time (ms, wall clock)'\nset ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'\n"
          "set grid\nset key bottom right\nset offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1\n"
          "plot $front using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front', \\\n"
          "     $data using 2:3 with points pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \\\n"
@@ -385,10 +392,12 @@ std::string output_dir(const TradeoffArgs& a) {
   return dir;
 }
 
-Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const render::RenderSettings& s, const Bench& b, bool cpu) {
+// ref: the reference at the config's aa; ref_full: at the reference's own.
+Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const Drawn& ref_full, const render::RenderSettings& s,
+           const Bench& b, bool cpu) {
   Row r{.label = c.label, .file = slug(c.label) + ".png", .backend = cpu ? "cpu" : "gl", .runs = int(d.ms.size()),
-        .ms = median(d.ms)};
-  r.m = render::compare(d.shaded, d.rays, ref.shaded, ref.rays);
+        .aa = s.aa, .ms = median(d.ms)};
+  r.m = render::compare(d.shaded, d.rays, ref.shaded, ref.rays, ref_full.shaded);
   r.evals = evals_per_pixel(d, s, *b.c.scene, cpu);
   r.estimated = !cpu;
   return r;
@@ -403,14 +412,22 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   Drawn ref;
   progress_start(0, configs.size(), ref_config.label);
   if (int rc = draw_config(b, ref_settings, true, 1, ref)) return rc;
-  std::vector<Row> rows{row_of(ref_config, ref, ref, ref_settings, b, true)};
+  std::map<int, Drawn> refs;
+  for (const render::RenderSettings& s : settings) {
+    if (s.aa == ref_settings.aa || refs.count(s.aa)) continue;
+    render::RenderSettings r = ref_settings;
+    r.aa = s.aa;
+    if (int rc = draw_config(b, r, true, 1, refs[s.aa])) return rc;
+  }
+  auto ref_at = [&](int aa) -> const Drawn& { return aa == ref_settings.aa ? ref : refs.at(aa); };
+  std::vector<Row> rows{row_of(ref_config, ref, ref, ref, ref_settings, b, true)};
   rows[0].reference = true;
   progress(0, configs.size(), rows[0]);
   std::vector<Drawn> drawn(configs.size());
   for (size_t i = 0; i < configs.size(); ++i) {
     progress_start(i + 1, configs.size(), configs[i].label);
     if (int rc = draw_config(b, settings[i], b.cpu, b.a.runs, drawn[i])) return rc;
-    rows.push_back(row_of(configs[i], drawn[i], ref, settings[i], b, b.cpu));
+    rows.push_back(row_of(configs[i], drawn[i], ref_at(settings[i].aa), ref, settings[i], b, b.cpu));
     progress(i + 1, configs.size(), rows.back());
   }
   mark_pareto(rows);

@@ -65,9 +65,11 @@ void compare_rays(const RayReadout& rays, const RayReadout& ref, Metrics& m) {
 
 }  // namespace
 
-Metrics compare(const Image& shaded, const RayReadout& rays, const Image& ref_shaded, const RayReadout& ref_rays) {
+Metrics compare(const Image& shaded, const RayReadout& rays, const Image& ref_shaded, const RayReadout& ref_rays,
+                const Image& ref_aa_shaded) {
   Metrics m;
   m.psnr = psnr(shaded, ref_shaded);
+  m.psnr_ref_aa = psnr(shaded, ref_aa_shaded);
   compare_rays(rays, ref_rays, m);
   double total = 0;
   for (uint32_t s : rays.steps) total += s;

@@ -7,7 +7,14 @@
 //
 // - psnr: of the shaded images' RGB, peak 255, over every pixel; identical
 //   images give kPsnrIdentical (99 dB, as the renderer's parity tests cap it),
-//   and no metric is ever above it.
+//   and no metric is ever above it. The error of a config is its psnr
+//   against the reference drawn at the config's own aa (`sdfc tradeoff`
+//   draws the reference once per aa the configs use): at equal sampling it
+//   measures what the march, normal, AO, shadow and fbm knobs lose. Against
+//   a reference at another aa the aliasing of the edges dominates the
+//   mean squared error and hides those knobs (draft scored above default on
+//   columns.sdf that way). What aa itself buys is psnr_ref_aa: the same
+//   psnr against the reference at the reference's aa (2).
 // - mismatch: the share of pixels whose hit/miss (kPixelHit) differs.
 // - depth_mean, depth_max: |t - t_ref| / t_ref over the pixels both hit,
 //   relative to the reference's t (a scene's size does not change it); 0 when
@@ -39,7 +46,8 @@ struct RayReadout {
 RayReadout rays_of_stats(const Image& stats);
 
 struct Metrics {
-  double psnr = kPsnrIdentical;
+  double psnr = kPsnrIdentical;         // against the reference at the config's aa: the error
+  double psnr_ref_aa = kPsnrIdentical;  // against the reference at its own aa
   double mismatch = 0;
   double depth_mean = 0, depth_max = 0;
   size_t both_hit = 0;
@@ -47,10 +55,13 @@ struct Metrics {
   double steps_mean = 0, steps_p99 = 0;
 };
 
-// shaded and rays of one config against the reference's; images of
-// different sizes compare over the pixels they share (the driver never
-// gives such).
-Metrics compare(const Image& shaded, const RayReadout& rays, const Image& ref_shaded, const RayReadout& ref_rays);
+// shaded and rays of one config against the reference's: ref_shaded drawn
+// at the config's aa, ref_aa_shaded at the reference's (the same image when
+// the aa agree; the rays are the first sample's, so one readout serves).
+// Images of different sizes compare over the pixels they share (the driver
+// never gives such).
+Metrics compare(const Image& shaded, const RayReadout& rays, const Image& ref_shaded, const RayReadout& ref_rays,
+                const Image& ref_aa_shaded);
 
 double psnr(const Image& a, const Image& b);
 // The q-quantile (0..1) by nearest rank; 0 for no values.

@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -25,7 +27,7 @@ RayReadout rays(size_t n, uint8_t cls, uint32_t steps, double t) {
 TEST(TradeoffMetrics, IdenticalIsTheCapAndNoError) {
   Image a = flat(8, 4, 120);
   RayReadout r = rays(32, kPixelHit, 10, 3.0);
-  Metrics m = compare(a, r, a, r);
+  Metrics m = compare(a, r, a, r, a);
   EXPECT_EQ(m.psnr, kPsnrIdentical);
   EXPECT_EQ(m.mismatch, 0);
   EXPECT_EQ(m.depth_mean, 0);
@@ -54,7 +56,7 @@ TEST(TradeoffMetrics, MismatchDepthAndOvershoot) {
   got.cls[3] = 0;                           // a miss where the reference hits
   got.t = {2.2, 2.0, 1.9, 50.0};            // the miss's t is not read
   got.cls[1] = kPixelHit | kPixelOvershoot;
-  Metrics m = compare(img, got, img, ref);
+  Metrics m = compare(img, got, img, ref, img);
   EXPECT_DOUBLE_EQ(m.mismatch, 0.25);
   EXPECT_DOUBLE_EQ(m.overshoot, 0.25);
   EXPECT_EQ(m.both_hit, 3u);
@@ -64,17 +66,30 @@ TEST(TradeoffMetrics, MismatchDepthAndOvershoot) {
 
 TEST(TradeoffMetrics, NoPixelBothHitGivesZeroDepthError) {
   Image img = flat(3, 1, 0);
-  Metrics m = compare(img, rays(3, 0, 1, 0), img, rays(3, kPixelHit, 1, 1));
+  Metrics m = compare(img, rays(3, 0, 1, 0), img, rays(3, kPixelHit, 1, 1), img);
   EXPECT_EQ(m.both_hit, 0u);
   EXPECT_EQ(m.depth_mean, 0);
   EXPECT_EQ(m.mismatch, 1.0);
+}
+
+// The error is against the reference at the config's aa; the other
+// reference gives psnr_ref_aa, and the ray metrics are the same either way.
+TEST(TradeoffMetrics, TheErrorIsAgainstTheSameAaReference) {
+  Image shot = flat(10, 10, 100), same_aa = shot, other_aa = flat(10, 10, 90);
+  same_aa.rgba[0] = 110;
+  RayReadout r = rays(100, kPixelHit, 4, 2.0);
+  Metrics m = compare(shot, r, same_aa, r, other_aa);
+  EXPECT_DOUBLE_EQ(m.psnr, psnr(shot, same_aa));
+  EXPECT_DOUBLE_EQ(m.psnr_ref_aa, psnr(shot, other_aa));
+  EXPECT_GT(m.psnr, m.psnr_ref_aa);
+  EXPECT_EQ(m.mismatch, 0);
 }
 
 TEST(TradeoffMetrics, StepsMeanAndNearestRankPercentile) {
   RayReadout r = rays(100, kPixelHit, 0, 1);
   for (uint32_t i = 0; i < 100; ++i) r.steps[i] = 100 - i;  // 1..100, in no order
   Image img = flat(100, 1, 0);
-  Metrics m = compare(img, r, img, r);
+  Metrics m = compare(img, r, img, r, img);
   EXPECT_DOUBLE_EQ(m.steps_mean, 50.5);
   EXPECT_EQ(m.steps_p99, 99);
   EXPECT_EQ(percentile({}, 0.99), 0);
@@ -177,7 +192,7 @@ TEST(TradeoffGpu, PresetsOnGlWriteEveryOutput) {
 // columns (the CPU backend, so that the test stays short; GL's llvmpipe is
 // bit-identical run to run, NOTES.md).
 TEST(TradeoffGpu, TheErrorsAreTheSameTwice) {
-  std::string csv[2];
+  std::string csv[2], png[2];
   for (int run = 0; run < 2; ++run) {
     fs::path dir = fresh_dir("twice" + std::to_string(run));
     std::string err;
@@ -186,10 +201,15 @@ TEST(TradeoffGpu, TheErrorsAreTheSameTwice) {
               0)
         << err;
     csv[run] = read_file(dir / "tradeoff.csv");
+    for (const char* f : {"reference.png", "draft.png", "default.png", "high.png"}) png[run] += read_file(dir / f);
     fs::remove_all(dir);
   }
   EXPECT_EQ(without_times(csv[0]), without_times(csv[1]));
-  EXPECT_EQ(csv_rows(csv[0]).size(), 5u);
+  EXPECT_TRUE(png[0] == png[1]) << "the images differ between two runs";
+  auto rows = csv_rows(csv[0]);
+  ASSERT_EQ(rows.size(), 5u);
+  size_t psnr = column(rows[0], "psnr_db");
+  for (size_t i = 2; i < rows.size(); ++i) EXPECT_LT(std::stod(rows[i][psnr]), render::kPsnrIdentical) << rows[i][0];
 }
 
 TEST(TradeoffGpu, OneSweepPerKnobOnTheDefaultPresetCountedOnTheCpu) {
@@ -238,6 +258,53 @@ TEST(TradeoffGpu, ConfigLimitJustUnder) {
   EXPECT_EQ(csv_rows(read_file(dir / "tradeoff.csv")).size(), driver::kMaxTradeoffConfigs + 2);
   fs::remove_all(dir);
 }
+
+// ---- The presets are ordered on every example: the error (PSNR against
+// the reference at the config's aa, compare.h) rises from reference to high
+// to default to draft, and the cost falls. The cost asserted is the CPU's
+// counted field evaluations per pixel (deterministic); the median wall
+// times (noisy on a shared machine) are printed beside it as information.
+
+std::vector<std::string> every_example() {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(source_dir() + "/examples"))
+    if (e.path().extension() == ".sdf") out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class PresetOrder : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PresetOrder, ErrorFallsAndCostRisesFromDraftToReference) {
+  fs::path dir = fresh_dir("order_" + GetParam());
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + example(GetParam() + ".sdf") + " --size 96x54 --runs 3 --backend cpu -o " + dir.string(),
+                     nullptr, &err),
+            0)
+      << err;
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  fs::remove_all(dir);
+  ASSERT_EQ(rows.size(), 5u);
+  size_t psnr = column(rows[0], "psnr_db"), evals = column(rows[0], "evals_per_pixel"), ms = column(rows[0], "time_ms");
+  ASSERT_LT(std::max({psnr, evals, ms}), rows[0].size());
+  // From the most accurate to the least: reference, high, default, draft.
+  const char* order[] = {"reference", "high", "default", "draft"};
+  const size_t at[] = {1, 4, 3, 2};  // their rows: reference first, then draft, default, high
+  std::printf("%s:\n  %-10s %10s %14s %10s\n", GetParam().c_str(), "preset", "PSNR (dB)", "evals/pixel", "ms");
+  for (size_t i = 0; i < 4; ++i) {
+    const auto& r = rows[at[i]];
+    ASSERT_EQ(r[0], order[i]);
+    std::printf("  %-10s %10s %14s %10s\n", r[0].c_str(), r[psnr].c_str(), r[evals].c_str(), r[ms].c_str());
+  }
+  for (size_t i = 0; i + 1 < 4; ++i) {
+    const auto &better = rows[at[i]], &worse = rows[at[i + 1]];
+    EXPECT_GT(std::stod(better[psnr]), std::stod(worse[psnr])) << better[0] << " against " << worse[0];
+    EXPECT_GT(std::stod(better[evals]), std::stod(worse[evals])) << better[0] << " against " << worse[0];
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryExample, PresetOrder, ::testing::ValuesIn(every_example()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 struct BadArgs {
   std::string args, message;
