@@ -283,7 +283,7 @@ std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
   std::vector<const Row*> on;
   for (const Row& r : rows) {
     if (r.reference) continue;
-    data += quoted(r.label) + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
+    data += quoted(r.label + " (aa " + std::to_string(r.aa) + ")") + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
     if (r.pareto) on.push_back(&r);
   }
   std::sort(on.begin(), on.end(), [](const Row* x, const Row* y) { return x->ms < y->ms; });
@@ -312,7 +312,7 @@ std::string contact_script(const Bench& b, const std::vector<Row>& rows) {
     const Row& r = rows[i];
     double x = double(i % cols) / double(cols), y = 1.0 - double(i / cols + 1) / double(lines);
     s += "set origin " + fmt("%.4f", x) + "," + fmt("%.4f", y) + "\nset size ratio -1 " + fmt("%.4f", 1.0 / double(cols)) +
-         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + quoted(r.label + (r.reference ? " (CPU, double)" : "")) +
+         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + quoted(r.label + (r.reference ? " (CPU, double, aa " : " (aa ") + std::to_string(r.aa) + ")") +
          ".\"\\n\"." + quoted(fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)) + "\nplot " + quoted(r.file) +
          " binary filetype=png with rgbimage\n";
   }
@@ -432,6 +432,7 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   }
   mark_pareto(rows);
   bool ok = write_png_file(dir + "/" + rows[0].file, ref.shaded);
+  for (const auto& [aa, d] : refs) ok = write_png_file(dir + "/reference_aa" + std::to_string(aa) + ".png", d.shaded) && ok;
   for (size_t i = 0; i < configs.size(); ++i) ok = write_png_file(dir + "/" + rows[i + 1].file, drawn[i].shaded) && ok;
   ok = write_output(dir + "/tradeoff.csv", csv_of(rows)) && ok;
   ok = write_output(dir + "/tradeoff.md", markdown_of(b, rows)) && ok;

@@ -5,7 +5,9 @@
 // preset, one sweep per --knob, not their cross product); gives, in a
 // folder (-o, default ./tradeoff-SCENE, made when missing), for every config against the
 // reference (--quality reference: the CPU renderer in double, rendered and
-// timed once): tradeoff.md and tradeoff.csv (the median wall-clock time of
+// timed once, and once more at each other aa the configs use, since a
+// config's error is against the reference at its own aa: compare.h;
+// reference_aaN.png): tradeoff.md and tradeoff.csv (the median wall-clock time of
 // --runs draws, the metrics of runtime/render/compare.h, field evaluations
 // per pixel), each config's PNG, pareto.png (PSNR against time, the Pareto
 // front marked; pareto.gp is its gnuplot script, data included) and

@@ -11,18 +11,18 @@ set bmargin 0.2
 set tmargin 3.4
 set origin 0.0000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "reference (CPU, double)"."\n"."99.00 dB, 926.4 ms"
+set title "reference (CPU, double, aa 2)"."\n"."99.00 dB, 4435.8 ms"
 plot "reference.png" binary filetype=png with rgbimage
 set origin 0.2500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "draft"."\n"."29.36 dB, 171.2 ms"
+set title "draft (aa 1)"."\n"."29.49 dB, 116.7 ms"
 plot "draft.png" binary filetype=png with rgbimage
 set origin 0.5000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "default"."\n"."35.39 dB, 268.6 ms"
+set title "default (aa 1)"."\n"."35.39 dB, 193.0 ms"
 plot "default.png" binary filetype=png with rgbimage
 set origin 0.7500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "high"."\n"."41.56 dB, 278.2 ms"
+set title "high (aa 2)"."\n"."46.02 dB, 1110.2 ms"
 plot "high.png" binary filetype=png with rgbimage
 unset multiplot

@@ -1,18 +1,18 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft" 171.212 29.365
-"default" 268.645 35.387
-"high" 278.247 41.559
+"draft (aa 1)" 116.684 29.488
+"default (aa 1)" 192.997 35.386
+"high (aa 2)" 1110.241 46.020
 EOD
 $front << EOD
-171.212 29.365
-268.645 35.387
-278.247 41.559
+116.684 29.488
+192.997 35.386
+1110.241 46.020
 EOD
 set title "columns.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'
-set ylabel 'PSNR against the reference (dB, higher is closer)'
+set ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'
 set grid
 set key bottom right
 set offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1

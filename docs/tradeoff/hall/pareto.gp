@@ -1,18 +1,18 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft" 690.782 23.884
-"default" 1176.018 31.635
-"high" 1863.270 38.377
+"draft (aa 1)" 765.293 22.655
+"default (aa 1)" 1055.687 30.580
+"high (aa 2)" 4205.151 43.391
 EOD
 $front << EOD
-690.782 23.884
-1176.018 31.635
-1863.270 38.377
+765.293 22.655
+1055.687 30.580
+4205.151 43.391
 EOD
 set title "hall.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'
-set ylabel 'PSNR against the reference (dB, higher is closer)'
+set ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'
 set grid
 set key bottom right
 set offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1
