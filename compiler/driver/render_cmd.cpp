@@ -777,13 +777,10 @@ int cmd_render(const RenderArgs& a) {
   // the camera is, and a repeat's offset is reduced on the host, in double
   // (near the origin the origin is 0: the plain scene).
   job.origin = render::render_origin(first_settings);
-  // fbm octaves capped and faded by the first frame's camera (detail.h).
-  Scene detailed = render::detail_scene(s, first_settings, job.h, first_frame);
-  double reach = render::render_reach(first_settings, job.origin);
-  job.relative = render::relative_scene(detailed, job.origin, reach);
-  // The step field: parts that over-estimate the distance stepped by their
-  // derived bound (step_bounds.h), on both backends.
-  job.relative = render::bounded_scene(*job.relative, first_settings, first_frame, reach, &job.steps);
+  // fbm octaves capped and faded by the first frame's camera, about the
+  // origin, parts that over-estimate the distance stepped by their derived
+  // bound (step_bounds.h): what both backends draw.
+  job.relative = render::drawn_scene(s, first_settings, first_frame, job.h, job.origin, &job.steps);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
@@ -853,9 +850,7 @@ int cmd_trace(const TraceArgs& a) {
   // As render draws it: about the render's origin (relative.h), so
   // positions print relative to it.
   render::Vec3 origin = render::render_origin(settings);
-  double reach = render::render_reach(settings, origin);
-  Scene relative = render::bounded_scene(render::relative_scene(render::detail_scene(s, settings, h, in), origin, reach),
-                                         settings, in, reach);
+  Scene relative = render::drawn_scene(s, settings, in, h, origin);
   std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
   if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;

@@ -23,6 +23,7 @@
 #include "scene_settings.h"
 #include "shader.h"
 #include "knobs.h"
+#include "step_bounds.h"
 
 extern char** environ;
 
@@ -140,7 +141,7 @@ std::optional<Image> draw_view(FrameDrawer& d, const render::RenderSettings& s, 
 // rc: kOk, or the status after a message (a failed shader, a signal).
 int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int runs, Drawn& out) {
   render::Vec3 origin = render::render_origin(s);
-  Scene rel = render::relative_scene(*b.c.scene, origin, render::render_reach(s, origin));
+  Scene rel = render::drawn_scene(*b.c.scene, s, b.in, b.h, origin);  // as sdfc render draws it
   render::CpuCounters counters;
   int rc = kOk;
   std::unique_ptr<FrameDrawer> d = cpu ? cpu_drawer(rel, origin, b.w, b.h, &counters)

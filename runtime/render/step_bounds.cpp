@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "detail.h"
 #include "framing.h"
 #include "interp.h"
 #include "relative.h"
@@ -94,6 +95,13 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   std::vector<NodeId> id(ir.size());
   for (NodeId i = 0; i < ir.size(); ++i) id[i] = i;
   return replayed_scene(relative, grown, id, root);
+}
+
+Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
+                  const Vec3& origin, StepReport* report) {
+  double reach = render_reach(settings, origin);
+  Scene rel = relative_scene(detail_scene(world, settings, height, frame), origin, reach);
+  return bounded_scene(rel, settings, frame, reach, report);
 }
 
 namespace {

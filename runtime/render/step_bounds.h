@@ -59,6 +59,14 @@ struct StepReport {
 Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const FrameInputs& frame, double reach,
                     StepReport* report = nullptr);
 
+// The scene as the renderer draws it, one definition for render, trace,
+// tradeoff, the tests and the benchmarks: its fbm octaves capped and faded
+// for this camera and image height (detail.h), then about `origin`
+// (relative.h, within render_reach of the settings), then its distance
+// replaced by the step field (above).
+Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
+                  const Vec3& origin, StepReport* report = nullptr);
+
 // "the distance is a lower bound of the distance (L <= 1): plain steps", or
 // one line per part, naming its span "at bytes B..E" (the driver's
 // located() spells it FILE:LINE:COL 'text', as for trace).

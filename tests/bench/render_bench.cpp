@@ -64,8 +64,7 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
   // (runtime/render/relative.h).
   sdf::render::RenderSettings world;
   sdf::render::Vec3 o = sdf::render::render_origin(world);
-  double reach = sdf::render::render_reach(world, o);
-  const sdf::Scene s = sdf::render::bounded_scene(sdf::render::relative_scene(*c.scene, o, reach), world, {}, reach);
+  const sdf::Scene s = sdf::render::drawn_scene(*c.scene, world, {}, 360, o);
   sdf::render::RenderSettings shaded = sdf::render::relative_settings(world, o, s), stats = shaded;
   stats.view = sdf::render::View::Stats;
   auto frame = [&](const sdf::render::RenderSettings& st) {

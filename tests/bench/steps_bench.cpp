@@ -2,7 +2,7 @@
 // in primary steps per ray at equal error, on the examples.
 //
 // Takes the examples (or those named), each drawn as `sdfc render` draws it
-// (detail_scene -> relative_scene -> bounded_scene -> relative_settings) by
+// (drawn_scene, step_bounds.h, then relative_settings) by
 // the CPU renderer at --size (default 320x180, one sample per pixel, so the
 // figures are deterministic), and the reference of `sdfc tradeoff`
 // (--quality reference: double, 4096 steps, hit 1e-5) drawn once, also at
@@ -82,10 +82,8 @@ Shot draw(const Scene& world, RenderSettings st, int w, int h) {
   st.aa = 1;
   st.view = render::View::Shaded;
   Shot out;
-  Scene s = render::detail_scene(world, st, h, frame_of(world, st));
   render::Vec3 o = render::render_origin(st);
-  double reach = render::render_reach(st, o);
-  Scene rel = render::bounded_scene(render::relative_scene(s, o, reach), st, frame_of(s, st), reach, &out.report);
+  Scene rel = render::drawn_scene(world, st, frame_of(world, st), h, o, &out.report);
   RenderSettings rs = render::relative_settings(st, o, rel);
   render::CpuCounters counters;
   std::vector<render::RayPixel> px;
@@ -119,7 +117,7 @@ bool g_verbose = false;  // --verbose: every candidate's figures on stderr
 
 Shot measured(const Example& e, const RenderSettings& st) {
   Shot s = draw(*e.c.scene, st, e.w, e.h);
-  s.m = render::compare(s.shaded, s.rays, e.ref.shaded, e.ref.rays);
+  s.m = render::compare(s.shaded, s.rays, e.ref.shaded, e.ref.rays, e.ref.shaded);  // both at aa 1
   if (g_verbose)
     std::fprintf(stderr, "  %s lipschitz %g relax %g: steps %.2f overshoot %.3f%% differ %.3f%% psnr %.2f depth %.2g\n",
                  e.name.c_str(), st.march.lipschitz, st.march.relax, s.steps, 100 * s.m.overshoot, 100 * s.m.mismatch,

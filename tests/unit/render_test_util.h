@@ -58,10 +58,8 @@ inline Drawn as_drawn(const Scene& world, const render::RenderSettings& settings
   if (!relative) return {world, settings};
   // fbm's octaves as a render at this height draws them (detail.h); the
   // footprint is one sample of a 64-row image when height is not given.
-  Scene s = render::detail_scene(world, settings, height > 0 ? height : 64, frame_of(world, settings));
   render::Vec3 o = render::render_origin(settings);
-  double reach = render::render_reach(settings, o);
-  Scene rel = render::bounded_scene(render::relative_scene(s, o, reach), settings, frame_of(s, settings), reach);
+  Scene rel = render::drawn_scene(world, settings, frame_of(world, settings), height > 0 ? height : 64, o);
   render::RenderSettings rs = render::relative_settings(settings, o, rel);
   return {std::move(rel), rs};
 }
