@@ -11,18 +11,18 @@ set bmargin 0.2
 set tmargin 3.4
 set origin 0.0000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "reference (CPU, double, aa 2)"."\n"."99.00 dB, 4435.8 ms"
+set title "reference (CPU, double, aa 2)"."\n"."99.00 dB, 1376.0 ms"
 plot "reference.png" binary filetype=png with rgbimage
 set origin 0.2500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "draft (aa 1)"."\n"."29.49 dB, 116.7 ms"
+set title "draft (aa 1)"."\n"."29.49 dB, 39.6 ms"
 plot "draft.png" binary filetype=png with rgbimage
 set origin 0.5000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "default (aa 1)"."\n"."35.39 dB, 193.0 ms"
+set title "default (aa 1)"."\n"."35.39 dB, 61.1 ms"
 plot "default.png" binary filetype=png with rgbimage
 set origin 0.7500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "high (aa 2)"."\n"."46.02 dB, 1110.2 ms"
+set title "high (aa 2)"."\n"."46.02 dB, 360.9 ms"
 plot "high.png" binary filetype=png with rgbimage
 unset multiplot

@@ -1,14 +1,14 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft (aa 1)" 116.684 29.488
-"default (aa 1)" 192.997 35.386
-"high (aa 2)" 1110.241 46.020
+"draft (aa 1)" 39.603 29.488
+"default (aa 1)" 61.088 35.386
+"high (aa 2)" 360.878 46.020
 EOD
 $front << EOD
-116.684 29.488
-192.997 35.386
-1110.241 46.020
+39.603 29.488
+61.088 35.386
+360.878 46.020
 EOD
 set title "columns.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'

@@ -11,18 +11,18 @@ set bmargin 0.2
 set tmargin 3.4
 set origin 0.0000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "reference (CPU, double, aa 2)"."\n"."99.00 dB, 27718.0 ms"
+set title "reference (CPU, double, aa 2)"."\n"."99.00 dB, 7377.3 ms"
 plot "reference.png" binary filetype=png with rgbimage
 set origin 0.2500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "draft (aa 1)"."\n"."22.65 dB, 765.3 ms"
+set title "draft (aa 1)"."\n"."22.65 dB, 202.2 ms"
 plot "draft.png" binary filetype=png with rgbimage
 set origin 0.5000,0.0000
 set size ratio -1 0.2500,1.0000
-set title "default (aa 1)"."\n"."30.58 dB, 1055.7 ms"
+set title "default (aa 1)"."\n"."30.58 dB, 313.5 ms"
 plot "default.png" binary filetype=png with rgbimage
 set origin 0.7500,0.0000
 set size ratio -1 0.2500,1.0000
-set title "high (aa 2)"."\n"."43.39 dB, 4205.2 ms"
+set title "high (aa 2)"."\n"."43.39 dB, 1982.6 ms"
 plot "high.png" binary filetype=png with rgbimage
 unset multiplot

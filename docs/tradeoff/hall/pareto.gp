@@ -1,14 +1,14 @@
 # sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
 set terminal pngcairo noenhanced size 900,600 font 'sans,10'
 $data << EOD
-"draft (aa 1)" 765.293 22.655
-"default (aa 1)" 1055.687 30.580
-"high (aa 2)" 4205.151 43.391
+"draft (aa 1)" 202.186 22.655
+"default (aa 1)" 313.540 30.580
+"high (aa 2)" 1982.560 43.391
 EOD
 $front << EOD
-765.293 22.655
-1055.687 30.580
-4205.151 43.391
+202.186 22.655
+313.540 30.580
+1982.560 43.391
 EOD
 set title "hall.sdf, 480x270, GL renderer: error against time"
 set xlabel 'median frame time (ms, wall clock)'
