@@ -36,9 +36,8 @@ int cmd_dump_lipschitz(const std::string& path, double half) {
   if (!c) return kInputError;
   const Scene& s = *c->scene;
   FrameInputs in = inputs(s, 0, {});
-  render::Audit box = render::audit_scene(s, in, 0, half);
-  Box over{{box.lo[0], box.hi[0]}, {box.lo[1], box.hi[1]}, {box.lo[2], box.hi[2]}};
-  Lipschitz l = lipschitz(s.ir, over.with_params(in.params));
+  render::AuditBounds box = render::audit_bounds(s, in, half);
+  Lipschitz l = lipschitz(s.ir, box.box().with_params(in.params));
   std::string out = "# bounds over " + render::format_vec(box.lo) + " .. " + render::format_vec(box.hi) + "\n";
   out += dump_lipschitz(s.ir, l, s.param_names());
   for (const Root& r : s.roots) {

@@ -21,27 +21,32 @@ double radical_inverse(size_t i, size_t base) {
   return r;
 }
 
-void box_of(const Scene& scene, const FrameInputs& frame, double half, Audit& a) {
+}  // namespace
+
+AuditBounds audit_bounds(const Scene& scene, const FrameInputs& frame, double half) {
+  AuditBounds b;
   if (half <= 0) {
     Framing f = frame_scene(scene, frame, 1.0);
     if (f.found) {
       double w = 0.25 * std::max({f.hi[0] - f.lo[0], f.hi[1] - f.lo[1], f.hi[2] - f.lo[2]});
-      for (size_t i = 0; i < 3; ++i) a.lo[i] = f.lo[i] - w, a.hi[i] = f.hi[i] + w;
-      a.framed = true;
-      return;
+      for (size_t i = 0; i < 3; ++i) b.lo[i] = f.lo[i] - w, b.hi[i] = f.hi[i] + w;
+      b.framed = true;
+      return b;
     }
     half = 4;
   }
-  a.lo = {-half, -half, -half};
-  a.hi = {half, half, half};
+  b.lo = {-half, -half, -half};
+  b.hi = {half, half, half};
+  return b;
 }
-
-}  // namespace
 
 Audit audit_scene(const Scene& scene, const FrameInputs& frame, size_t samples, double half) {
   Audit a;
-  box_of(scene, frame, half, a);
-  Box box{{a.lo[0], a.hi[0]}, {a.lo[1], a.hi[1]}, {a.lo[2], a.hi[2]}};
+  AuditBounds bounds = audit_bounds(scene, frame, half);
+  a.lo = bounds.lo;
+  a.hi = bounds.hi;
+  a.framed = bounds.framed;
+  Box box = bounds.box();
   box.with_params(frame.params);
   box.time = Interval::point(frame.time);
   Lipschitz l = lipschitz(scene.ir, box);

@@ -35,6 +35,15 @@ struct Audit {
   bool exceeded() const { return largest > derived * (1 + 1e-6) + 1e-6; }
 };
 
+// The box an audit samples (above): the coordinates only, and whether it
+// came from the framing search.
+struct AuditBounds {
+  Vec3 lo{}, hi{};
+  bool framed = false;
+  Box box() const { return {{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}}; }
+};
+AuditBounds audit_bounds(const Scene& scene, const FrameInputs& frame, double half = 0);
+
 Audit audit_scene(const Scene& scene, const FrameInputs& frame, size_t samples = kAuditSamples, double half = 0);
 
 // The report: the box, the derived bound and class, the largest sampled

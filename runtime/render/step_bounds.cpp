@@ -30,11 +30,10 @@ double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const
   return d;
 }
 
-// The part bounded in the box around its surface, or over the reach.
-BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame,
-                       StepPart& said) {
+// The part bounded in the box around its surface (a margin > 0), or over
+// the reach (no box).
+BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame) {
   BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
-  said.bound = b.bound;
   // Outside its box the guard answers for the part: not where it may be NaN
   // (sdfc's NaN rule shows that as an error, which the box would hide).
   if (whole.range[part].nan) return b;
@@ -57,7 +56,6 @@ BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, 
   b.bound = std::max(1.0, local);
   b.box = box;
   b.margin = margin;
-  said = StepPart{.span = {}, .bound = b.bound, .guarded = true, .unbounded = false, .lo = lo, .hi = hi};
   return b;
 }
 
@@ -81,12 +79,11 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   if (over.empty()) return relative;
   std::vector<BoundedPart> parts;
   for (size_t i = 0; i < over.size(); ++i) {
-    StepPart said;
     BoundedPart b{.part = over[i], .bound = whole.bound(over[i]), .box = {}, .margin = 0};
-    said.bound = b.bound;
-    if (i < kMaxBoundedParts) b = bound_part(relative, over[i], whole, frame, said);
-    said.span = over[i] < relative.node_span.size() ? relative.node_span[over[i]] : Span{0, 0};
-    said.unbounded = !(b.bound <= kMaxStepBound);
+    if (i < kMaxBoundedParts) b = bound_part(relative, over[i], whole, frame);
+    StepPart said{.span = over[i] < relative.node_span.size() ? relative.node_span[over[i]] : Span{0, 0},
+                  .bound = b.bound, .guarded = b.margin > 0, .unbounded = !(b.bound <= kMaxStepBound),
+                  .lo = {b.box.x.lo, b.box.y.lo, b.box.z.lo}, .hi = {b.box.x.hi, b.box.y.hi, b.box.z.hi}};
     r.parts.push_back(said);
     if (!said.unbounded) parts.push_back(b);
   }

@@ -136,6 +136,13 @@ void shaders_row(const std::string& name, const std::string& text, int h) {
   std::printf("\n");
 }
 
+std::string example_text(const std::filesystem::path& dir, const std::string& name) {
+  std::ifstream f(dir / (name + ".sdf"));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 // One row of --table presets: the render shader's size under each preset
 // that draws on GL (knobs.h), the scene's own render block kept.
 void presets_row(const std::string& name, const std::string& text, int h) {
@@ -175,24 +182,14 @@ int main(int argc, char** argv) {
   if (table == "presets") {
     std::printf("Render shader bytes (lines) per example and preset, fbm LOD at %d rows:\n\n", bh);
     std::printf("| example | draft | default | high |\n|---|---:|---:|---:|\n");
-    for (const std::string& name : names) {
-      std::ifstream f(dir / (name + ".sdf"));
-      std::stringstream ss;
-      ss << f.rdbuf();
-      presets_row(name, ss.str(), bh);
-    }
+    for (const std::string& name : names) presets_row(name, example_text(dir, name), bh);
     return 0;
   }
   if (table == "shaders") {
     std::printf("Render shader bytes (lines) per example, scene settings, fbm LOD at %d rows:\n\n", bh);
     std::printf("| example | all on | AO off | shadows off | bump off | fog off | specular off | octaves 0 | all off |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for (const std::string& name : names) {
-      std::ifstream f(dir / (name + ".sdf"));
-      std::stringstream ss;
-      ss << f.rdbuf();
-      shaders_row(name, ss.str(), bh);
-    }
+    for (const std::string& name : names) shaders_row(name, example_text(dir, name), bh);
     return 0;
   }
   std::string why;
@@ -203,17 +200,11 @@ int main(int argc, char** argv) {
   }
   std::printf("sdfc_render_bench: %s; %u hardware threads; medians of %d runs\n\n", ctx->describe().c_str(),
               std::thread::hardware_concurrency(), runs);
-  auto read = [&](const std::string& name) {
-    std::ifstream f(dir / (name + ".sdf"));
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-  };
   if (table == "backends" || table == "all") {
     std::printf("Backends at %dx%d, default settings:\n\n", bw, bh);
     std::printf("| example | GL ms | CPU ms | CPU / GL | mean steps | max steps | field evals / pixel |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
-    for (const std::string& name : names) backends_row(*ctx, name, read(name), runs, bw, bh);
+    for (const std::string& name : names) backends_row(*ctx, name, example_text(dir, name), runs, bw, bh);
     std::printf("\n");
   }
   if (table != "front" && table != "all") return 0;
@@ -221,10 +212,7 @@ int main(int argc, char** argv) {
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   std::string vert = sdf::emit_vertex();
   for (const std::string& name : names) {
-    std::ifstream f(dir / (name + ".sdf"));
-    std::stringstream ss;
-    ss << f.rdbuf();
-    std::string text = ss.str();
+    std::string text = example_text(dir, name);
     sdf::GlslShader frag;
     std::vector<double> front;
     std::vector<sdf::UniformValue> u;

@@ -9,7 +9,7 @@
 
 #include <random>
 
-#include "framing.h"
+#include "audit.h"
 #include "interp.h"
 #include "lipschitz.h"
 #include "tape.h"
@@ -144,12 +144,7 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
     const Scene& s = *c.scene;
     FrameInputs in;
     for (const ParamInfo& p : s.params) in.params.push_back(p.value);
-    render::Framing f = render::frame_scene(s, in, 1.0);
-    Box box = Box::cube(4);
-    if (f.found) {
-      double w = 0.25 * std::max({f.hi[0] - f.lo[0], f.hi[1] - f.lo[1], f.hi[2] - f.lo[2]});
-      box = {{f.lo[0] - w, f.hi[0] + w}, {f.lo[1] - w, f.hi[1] + w}, {f.lo[2] - w, f.hi[2] + w}};
-    }
+    Box box = render::audit_bounds(s, in).box();  // the framed region and a quarter, as sdfc audit samples
     Lipschitz l = lipschitz(s.ir, box);
     Sampled got = sample(s.ir, l, points_in(rng, box, 300), 1e-5, in.params);
     EXPECT_TRUE(got.first.empty()) << path.filename() << ": " << got.first;
