@@ -84,6 +84,9 @@ add_library(sdfc_compiler STATIC
   compiler/shader_budget.cpp
   compiler/error_bound.cpp
   compiler/lipschitz.cpp
+  compiler/prune.cpp
+  compiler/instancing.cpp
+  compiler/grid.cpp
 )
 # The interpreter's batch loop is built a second time for AVX2 and chosen at
 # run time (compiler/interp_kernel.h); the rest of the binary stays baseline
@@ -113,7 +116,7 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
   runtime/render/framing.cpp runtime/render/scene_settings.cpp runtime/render/relative.cpp
   runtime/render/knobs.cpp runtime/render/compare.cpp runtime/render/step_bounds.cpp runtime/render/audit.cpp
-  runtime/render/detail.cpp)
+  runtime/render/detail.cpp runtime/render/cells.cpp)
 target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)

@@ -40,6 +40,11 @@ add_executable(sdfc_tests
   unit/emit_needed_test.cpp
   unit/lipschitz_test.cpp
   unit/step_bounds_test.cpp
+  unit/prune_test.cpp
+  unit/instancing_test.cpp
+  unit/grid_test.cpp
+  unit/eval_io_test.cpp
+  unit/march_accel_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
@@ -75,6 +80,18 @@ add_executable(sdfc_numerics_bench bench/numerics_bench.cpp)
 target_compile_options(sdfc_numerics_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_numerics_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_numerics_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The scale benchmark: unions of 1 to 10,000 primitives, compile and frame times (see BENCHMARKS.md).
+add_executable(sdfc_scale_bench bench/scale_bench.cpp)
+target_compile_options(sdfc_scale_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_scale_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_compile_definitions(sdfc_scale_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
+
+# The interpreter against a native C++ twin of one example (see BENCHMARKS.md).
+add_executable(sdfc_native_bench bench/native_bench.cpp)
+target_compile_options(sdfc_native_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_native_bench PRIVATE sdfc_compiler)
+target_compile_definitions(sdfc_native_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # The step-count benchmark: derived local bounds against a global factor, over-relaxation against plain sphere tracing, at equal error (see BENCHMARKS.md).
 add_executable(sdfc_steps_bench bench/steps_bench.cpp)
