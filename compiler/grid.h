@@ -19,7 +19,9 @@
 // true distance of the union (its members being lower bounds of theirs), so
 // a sphere tracer may step by it.
 #pragma once
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -59,13 +61,42 @@ std::vector<MemberBox> member_boxes(const Ir& ir, const std::vector<NodeId>& mem
                                     double threshold, const GridLimits& limits = {});
 
 // The grid over the boxes, or nullopt when no cell size keeps every list
-// within limits.max_list and the cell count within limits.max_cells.
+// within limits.max_list and the cell count within limits.max_cells (or no
+// box is non-empty and finite: the plain union is then all there is to emit).
+// Boxes are widened by a margin (2^-17 of the grid's size) for listing, more
+// than the rounding of the float cell lookup in grid_value, so a point inside
+// a member's box always finds the member in its cell's list.
 std::optional<Grid> build_grid(const std::vector<MemberBox>& boxes, double threshold, const GridLimits& limits = {});
 
 // The accelerated value at a point, as the shader computes it; member(i)
 // gives member i's value there. For tests and the dump.
+// In float, in this order: u = (p - lo) / cell per axis, the cell is
+// floor(u) when 0 <= floor(u) < dims on every axis; its value is floor[c],
+// then min (cpu::min: a NaN operand drops out, as in the plain union) with
+// each listed member in list order. Outside, max(threshold, length of
+// max(lo - p, p - (lo + dims * cell), 0)).
 template <class F>
-float grid_value(const Grid& g, const std::array<float, 3>& p, F&& member);
+float grid_value(const Grid& g, const std::array<float, 3>& p, F&& member) {
+  int idx[3];
+  bool inside = true;
+  for (int a = 0; a < 3; ++a) {
+    float u = std::floor((p[a] - g.lo[a]) / g.cell);
+    inside = inside && u >= 0.0f && u < static_cast<float>(g.dims[a]);
+    idx[a] = inside ? static_cast<int>(u) : 0;
+  }
+  if (!inside) {
+    float d[3];
+    for (int a = 0; a < 3; ++a) {
+      float hi = g.lo[a] + static_cast<float>(g.dims[a]) * g.cell;
+      d[a] = std::max(std::max(g.lo[a] - p[a], p[a] - hi), 0.0f);
+    }
+    return std::max(g.threshold, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+  }
+  size_t c = static_cast<size_t>(idx[0]) + static_cast<size_t>(g.dims[0]) * (static_cast<size_t>(idx[1]) + static_cast<size_t>(g.dims[1]) * static_cast<size_t>(idx[2]));
+  float v = g.floor[c];
+  for (uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) v = cpu::min(v, static_cast<float>(member(g.list[k])));
+  return v;
+}
 
 // Text for `sdfc dump --stage bounds`: cells, dims, list lengths (max, mean
 // over non-empty cells), the share of members a point visits on average.
