@@ -5,11 +5,20 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <thread>
 
 namespace sdf {
 namespace {
 
 using Vec = std::array<double, 3>;
+
+constexpr int kMaxPasses = 12;
+constexpr double kZoomLeaf = 1.0 / 4;    // zooming passes: cells a quarter of the box on each axis
+constexpr double kZoomed = 0.25;         // zooming ends once no axis shrinks by this share
+constexpr double kAlong = 1.0 / 32;      // the pass by faces: cells a 32nd of the box along the face's axis,
+constexpr double kAcross = 1.0 / 4;      // and a quarter across it
+constexpr size_t kMembersPerThread = 256;  // fewer: one thread
+constexpr size_t kMaxThreads = 64;
 
 // The float at or below v, and at or above it: a float box that holds the
 // double one.
@@ -60,6 +69,7 @@ class MemberProgram {
     uint32_t a, b, c, out;
   };
   Interval apply(const Step& s) const {
+    if (s.op == Op::Length) return length(r_[s.a], r_[s.b], r_[s.c]);
     if (s.square) {
       Interval v = iv::abs(r_[s.a]);
       return op_range(Op::Mul, v, v, v);
@@ -67,12 +77,26 @@ class MemberProgram {
     return op_range(s.op, r_[s.a], r_[s.b], r_[s.c]);
   }
   Interval leaf(const Ir& ir, NodeId id, const Box& reach, uint32_t slot);
+  static Interval length(const Interval& a, const Interval& b, const Interval& c);
 
   std::vector<Interval> r_;   // slot 0 is a dummy operand; 1, 2, 3 are x, y, z
   std::vector<Step> steps_;
   uint32_t point_[3] = {1, 2, 3};
   uint32_t result_ = 0;
 };
+
+// op_range's length without its hypot calls (most of bisection's time):
+// where the squares can neither overflow nor vanish, the square root of the
+// sums of squares, nudged outward by 2^-50 (far more than their rounding),
+// widened by op_range as a length is (both are rounded ops).
+Interval MemberProgram::length(const Interval& a, const Interval& b, const Interval& c) {
+  Interval x = iv::abs(a), y = iv::abs(b), z = iv::abs(c);
+  double top = std::max({x.hi, y.hi, z.hi});
+  if (!(top < 0x1p500) || (top > 0 && top < 0x1p-500)) return op_range(Op::Length, a, b, c);
+  double lo = x.lo * x.lo + y.lo * y.lo + z.lo * z.lo, hi = x.hi * x.hi + y.hi * y.hi + z.hi * z.hi;
+  Interval squares{lo * (1 - 0x1p-50), hi * (1 + 0x1p-50), a.nan || b.nan || c.nan};
+  return op_range(Op::Sqrt, squares, squares, squares);
+}
 
 Interval MemberProgram::leaf(const Ir& ir, NodeId id, const Box& reach, uint32_t slot) {
   const Node& n = ir.node(id);
@@ -165,9 +189,63 @@ bool bisect(MemberProgram& prog, const Cell& start, const Vec& leaf, double m, u
   return true;
 }
 
-constexpr int kMaxPasses = 12;
-constexpr double kLeafShare = 1.0 / 8;  // a pass's cells: an eighth of its box on each axis
-constexpr double kSettled = 0.05;       // stop once no axis shrinks by more than this share
+// The farthest face, along `axis` towards `dir` (+1 or -1), of the cells of
+// `box` whose interval may be below m: best-first by that face, splitting
+// the popped cell along the axis where it is longest against `leaf`, until
+// a cell is kept whole (small enough, or entirely below m). Every point
+// beyond the face lies in a discarded cell. False when the budget runs out;
+// `found` false when no cell is kept.
+bool extreme(MemberProgram& prog, const Cell& box, int axis, int dir, const Vec& leaf, double m, uint32_t& used,
+             uint32_t budget, double& face, bool& found) {
+  auto key = [&](const Cell& c) { return dir > 0 ? c.hi[axis] : -c.lo[axis]; };
+  auto later = [&](const Cell& p, const Cell& q) { return key(p) < key(q); };
+  std::vector<Cell> heap{box};
+  found = false;
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    Cell c = heap.back();
+    heap.pop_back();
+    if (++used > budget) return false;
+    Interval r = prog.eval(c);
+    if (!(r.lo < m) && !r.nan) continue;
+    int split = 0;
+    double worst = 0;
+    for (int a = 0; a < 3; ++a) {
+      double ratio = (c.hi[a] - c.lo[a]) / leaf[a];
+      if (ratio > worst) worst = ratio, split = a;
+    }
+    if ((r.hi < m && !r.nan) || worst <= 1) {
+      face = dir > 0 ? c.hi[axis] : c.lo[axis];
+      found = true;
+      return true;
+    }
+    Cell lo = c, hi = c;
+    double mid = 0.5 * (c.lo[split] + c.hi[split]);
+    lo.hi[split] = mid;
+    hi.lo[split] = mid;
+    heap.push_back(lo);
+    std::push_heap(heap.begin(), heap.end(), later);
+    heap.push_back(hi);
+    std::push_heap(heap.begin(), heap.end(), later);
+  }
+  return true;
+}
+
+// One pass by faces: the box's six extremes.
+bool bisect_faces(MemberProgram& prog, const Cell& box, double m, uint32_t& used, uint32_t budget, Hull& hull) {
+  for (int axis = 0; axis < 3; ++axis) {
+    Vec leaf;
+    for (int a = 0; a < 3; ++a) leaf[a] = (box.hi[a] - box.lo[a]) * (a == axis ? kAlong : kAcross);
+    for (int dir : {-1, 1}) {
+      double face = 0;
+      bool found = false;
+      if (!extreme(prog, box, axis, dir, leaf, m, used, budget, face, found)) return false;
+      if (!found) return true;
+      (dir > 0 ? hull.hi : hull.lo)[axis] = face;
+    }
+  }
+  return true;
+}
 
 MemberBox to_member_box(const Vec& lo, const Vec& hi) {
   MemberBox b;
@@ -181,44 +259,51 @@ MemberBox empty_box() {
   return b;
 }
 
-// Passes of bisection, each over the previous pass's hull with cells an
-// eighth of it, until the hull settles: cells end small against the member
-// wherever it sits in the reach.
+// Zooming passes of bisection, each over the previous pass's hull with
+// cells a quarter of it, while the hull shrinks by a quarter on some axis;
+// then one pass by faces, fine along each face's axis: cells end small
+// against the member wherever it sits in the reach.
 MemberBox member_box(MemberProgram& prog, const Cell& reach, double m, uint32_t budget) {
   Cell box = reach;
   uint32_t used = 0;
   for (int pass = 0; pass < kMaxPasses; ++pass) {
     Vec leaf;
-    for (int a = 0; a < 3; ++a) leaf[a] = (box.hi[a] - box.lo[a]) * kLeafShare;
+    for (int a = 0; a < 3; ++a) leaf[a] = (box.hi[a] - box.lo[a]) * kZoomLeaf;
     Hull hull;
     if (!bisect(prog, box, leaf, m, used, budget, hull)) return to_member_box(reach.lo, reach.hi);
     if (hull.empty()) return empty_box();
     bool shrunk = false;
-    for (int a = 0; a < 3; ++a)
-      shrunk |= (hull.hi[a] - hull.lo[a]) < (1 - kSettled) * (box.hi[a] - box.lo[a]);
+    for (int a = 0; a < 3; ++a) shrunk |= (hull.hi[a] - hull.lo[a]) < (1 - kZoomed) * (box.hi[a] - box.lo[a]);
     box = {hull.lo, hull.hi};
     if (!shrunk) break;
   }
-  return to_member_box(box.lo, box.hi);
+  Hull hull;
+  if (!bisect_faces(prog, box, m, used, budget, hull)) return to_member_box(reach.lo, reach.hi);
+  return hull.empty() ? empty_box() : to_member_box(hull.lo, hull.hi);
 }
 
 }  // namespace
 
+// Members are independent: they are shared among the hardware's threads in
+// interleaved order (so each gets as many large and small ones), and each
+// thread keeps its own scratch.
 std::vector<MemberBox> member_boxes(const Ir& ir, const std::vector<NodeId>& members, const Box& reach,
                                     double threshold, const GridLimits& limits) {
   Cell all{{reach.x.lo, reach.y.lo, reach.z.lo}, {reach.x.hi, reach.y.hi, reach.z.hi}};
-  bool finite = reach.x.finite() && reach.y.finite() && reach.z.finite();
-  std::vector<uint32_t> slot_of(ir.size(), Ir::kNoNode);
-  std::vector<MemberBox> out;
-  out.reserve(members.size());
-  for (NodeId id : members) {
-    if (!finite) {
-      out.push_back(to_member_box(all.lo, all.hi));
-      continue;
+  std::vector<MemberBox> out(members.size(), to_member_box(all.lo, all.hi));
+  if (!(reach.x.finite() && reach.y.finite() && reach.z.finite())) return out;
+  size_t threads = members.size() < kMembersPerThread ? 1 : std::clamp<size_t>(std::thread::hardware_concurrency(), 1, kMaxThreads);
+  auto work = [&](size_t first) {
+    std::vector<uint32_t> slot_of(ir.size(), Ir::kNoNode);
+    for (size_t i = first; i < members.size(); i += threads) {
+      MemberProgram prog(ir, members[i], reach, slot_of);
+      out[i] = member_box(prog, all, threshold, limits.max_bisection);
     }
-    MemberProgram prog(ir, id, reach, slot_of);
-    out.push_back(member_box(prog, all, threshold, limits.max_bisection));
-  }
+  };
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& t : pool) t.join();
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <bit>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <random>
 
 #include "grid.h"
@@ -113,8 +114,21 @@ TEST(GridBoxes, SoundForMovedTurnedAndParamShapes) {
     EXPECT_GT(edge(b), 0.3f);  // holds the shape
     EXPECT_LT(edge(b), 4.5f);  // small against the reach of 60
   }
-  // the sphere of radius 0.5: within a few eighths of its 1.1 wide neighbourhood
-  EXPECT_LT(edge(boxes[0]), 1.1f * 1.75f);
+}
+
+// A sphere of radius 0.5 in reaches of 16 to 100: its box holds the sphere's
+// neighbourhood of m (1.1 wide) and is at most 10% wider.
+TEST(GridBoxes, TightAroundASphere) {
+  Compilation c = compile_ok("scene = union(translate(sphere(0.5), vec3(3, 4, -5)), sphere(1))\n");
+  for (double half : {8.0, 30.0, 50.0}) {
+    std::vector<MemberBox> boxes = member_boxes(c.scene->ir, union_members(*c.scene), Box::cube(half), kThreshold);
+    for (const MemberBox& b : boxes) {
+      float e = edge(b);
+      bool small = e < 1.5f;
+      EXPECT_GE(e, small ? 1.1f : 2.1f) << half;
+      EXPECT_LE(e, small ? 1.1f * 1.1f : 2.1f * 1.1f) << half;
+    }
+  }
 }
 
 TEST(GridBoxes, EmptyWhereNeverBelowThreshold) {
@@ -349,13 +363,16 @@ TEST(GridScale, TenThousandMembersInBoundedTime) {
   std::vector<NodeId> members = union_members(s);
   ASSERT_EQ(members.size(), 10000u);
   auto t0 = std::chrono::steady_clock::now();
+  std::clock_t c0 = std::clock();
   std::vector<MemberBox> boxes = member_boxes(s.ir, members, Box::cube(50), kThreshold);
+  std::clock_t c1 = std::clock();
   auto t1 = std::chrono::steady_clock::now();
   std::optional<Grid> g = build_grid(boxes, kThreshold);
   auto t2 = std::chrono::steady_clock::now();
   ASSERT_TRUE(g.has_value());
   double boxes_s = std::chrono::duration<double>(t1 - t0).count(), grid_s = std::chrono::duration<double>(t2 - t1).count();
-  std::printf("[ 10k members ] member_boxes %.3f s, build_grid %.3f s\n%s", boxes_s, grid_s, dump_grid(*g, members.size()).c_str());
+  std::printf("[ 10k members ] member_boxes %.3f s (%.3f s CPU on all threads), build_grid %.3f s\n%s", boxes_s,
+              static_cast<double>(c1 - c0) / CLOCKS_PER_SEC, grid_s, dump_grid(*g, members.size()).c_str());
   EXPECT_LT(boxes_s + grid_s, 30.0 * kSlowdown);
   std::vector<std::array<float, 3>> pts = sample_points(boxes, 50, 4000, 2);
   Values v = evaluate(s, members, pts);
