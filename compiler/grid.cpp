@@ -120,8 +120,9 @@ Interval MemberProgram::leaf(const Ir& ir, NodeId id, const Box& reach, uint32_t
   return ir.range(id);
 }
 
-// slot_of: scratch as large as the arena, all kNoNode on entry and on exit.
-MemberProgram::MemberProgram(const Ir& ir, NodeId member, const Box& reach, std::vector<uint32_t>& slot_of) {
+// The nodes below member, in arena (topological) order; each is marked 0
+// in slot_of, which must be all kNoNode for them on entry.
+std::vector<NodeId> subtree(const Ir& ir, NodeId member, std::vector<uint32_t>& slot_of) {
   std::vector<NodeId> nodes, stack{member};
   while (!stack.empty()) {
     NodeId id = stack.back();
@@ -130,11 +131,16 @@ MemberProgram::MemberProgram(const Ir& ir, NodeId member, const Box& reach, std:
     slot_of[id] = 0;
     nodes.push_back(id);
     const Node& n = ir.node(id);
-    int arity = op_info(n.op).arity;
     const NodeId ops[3] = {n.a, n.b, n.c};
-    for (int k = 0; k < arity; ++k) stack.push_back(ops[k]);
+    for (int k = 0; k < op_info(n.op).arity; ++k) stack.push_back(ops[k]);
   }
   std::sort(nodes.begin(), nodes.end());
+  return nodes;
+}
+
+// slot_of: scratch as large as the arena, all kNoNode on entry and on exit.
+MemberProgram::MemberProgram(const Ir& ir, NodeId member, const Box& reach, std::vector<uint32_t>& slot_of) {
+  std::vector<NodeId> nodes = subtree(ir, member, slot_of);
   r_.assign(4 + nodes.size(), Interval{0, 0, false});
   for (size_t i = 0; i < nodes.size(); ++i) {
     NodeId id = nodes[i];
@@ -413,6 +419,30 @@ Fit fill_lists(Grid& g, const std::vector<MemberBox>& boxes, const Plan& p, cons
   return Fit::Ok;
 }
 
+using Index = std::array<int, 3>;
+
+Index index_of(const Grid& g, size_t c) {
+  auto nx = static_cast<size_t>(g.dims[0]), ny = static_cast<size_t>(g.dims[1]);
+  return {static_cast<int>(c % nx), static_cast<int>(c / nx % ny), static_cast<int>(c / nx / ny)};
+}
+
+// The 3x3x3 block of cells around cell i, clipped to the grid.
+Span3 block(const Grid& g, const Index& i) {
+  Span3 s;
+  for (int a = 0; a < 3; ++a) s.lo[a] = std::max(i[a] - 1, 0), s.hi[a] = std::min(i[a] + 1, g.dims[a] - 1);
+  return s;
+}
+
+// Cell i's box, widened by the margin.
+Cell cell_box(const Grid& g, const Index& i, double pad) {
+  Cell c;
+  for (int a = 0; a < 3; ++a) {
+    c.lo[a] = g.lo[a] + i[a] * double(g.cell) - pad;
+    c.hi[a] = g.lo[a] + (i[a] + 1) * double(g.cell) + pad;
+  }
+  return c;
+}
+
 // Chebyshev distance, in cells, from each cell to the nearest cell with a
 // list (0 for those): a breadth-first sweep over the 26 neighbours.
 std::vector<int> occupied_distance(const Grid& g) {
@@ -422,11 +452,7 @@ std::vector<int> occupied_distance(const Grid& g) {
     if (g.start[c + 1] > g.start[c]) d[c] = 0, queue.push_back(c);
   for (size_t q = 0; q < queue.size(); ++q) {
     size_t c = queue[q];
-    int i = static_cast<int>(c % g.dims[0]), j = static_cast<int>(c / g.dims[0] % g.dims[1]),
-        k = static_cast<int>(c / g.dims[0] / g.dims[1]);
-    Span3 s{{std::max(i - 1, 0), std::max(j - 1, 0), std::max(k - 1, 0)},
-            {std::min(i + 1, g.dims[0] - 1), std::min(j + 1, g.dims[1] - 1), std::min(k + 1, g.dims[2] - 1)}};
-    for_cells(g, s, [&](size_t n) {
+    for_cells(g, block(g, index_of(g, c)), [&](size_t n) {
       if (d[n] < 0) d[n] = d[c] + 1, queue.push_back(n);
     });
   }
@@ -448,24 +474,17 @@ double gap(const Cell& c, const MemberBox& b) {
 // away, d the distance to the nearest listed cell.
 void fill_floors(Grid& g, const std::vector<MemberBox>& boxes, double pad) {
   std::vector<int> d = occupied_distance(g);
-  std::vector<size_t> seen(boxes.size(), SIZE_MAX);
+  std::vector<size_t> seen(boxes.size(), SIZE_MAX);  // seen[m] == c: member m is counted for cell c
   g.floor.assign(g.cells(), g.threshold);
   for (size_t c = 0; c < g.cells(); ++c) {
-    int i = static_cast<int>(c % g.dims[0]), j = static_cast<int>(c / g.dims[0] % g.dims[1]),
-        k = static_cast<int>(c / g.dims[0] / g.dims[1]);
-    double far = double(g.cell) * std::max(1, d[c] - 1), near = INFINITY;
+    double near = INFINITY, far = double(g.cell) * std::max(1, d[c] - 1);
     for (uint32_t e = g.start[c]; e < g.start[c + 1]; ++e) seen[g.list[e]] = c;
-    Cell box{{g.lo[0] + i * double(g.cell) - pad, g.lo[1] + j * double(g.cell) - pad, g.lo[2] + k * double(g.cell) - pad},
-             {g.lo[0] + (i + 1) * double(g.cell) + pad, g.lo[1] + (j + 1) * double(g.cell) + pad,
-              g.lo[2] + (k + 1) * double(g.cell) + pad}};
-    Span3 s{{std::max(i - 1, 0), std::max(j - 1, 0), std::max(k - 1, 0)},
-            {std::min(i + 1, g.dims[0] - 1), std::min(j + 1, g.dims[1] - 1), std::min(k + 1, g.dims[2] - 1)}};
+    Index i = index_of(g, c);
+    Cell box = cell_box(g, i, pad);
     if (d[c] <= 1)
-      for_cells(g, s, [&](size_t n) {
-        for (uint32_t e = g.start[n]; e < g.start[n + 1]; ++e) {
-          uint32_t m = g.list[e];
-          if (seen[m] != c) seen[m] = c, near = std::min(near, gap(box, boxes[m]));
-        }
+      for_cells(g, block(g, i), [&](size_t n) {
+        for (uint32_t e = g.start[n]; e < g.start[n + 1]; ++e)
+          if (seen[g.list[e]] != c) seen[g.list[e]] = c, near = std::min(near, gap(box, boxes[g.list[e]]));
       });
     g.floor[c] = std::max(g.threshold, float_down(std::min(near, far)));
   }

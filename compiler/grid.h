@@ -9,15 +9,17 @@
 // as Ir's are), so it never misses a point where the member is below m.
 //
 // build_grid() covers the members' boxes with cells of one size and lists in
-// each cell the members whose box meets it; every other member is at least
-// the cell's floor there: max(m, the distance from the cell to the nearest
-// unlisted member's box), a lower bound of that member's true distance.
+// each cell the members whose box meets it. Every other member is at least m
+// there (the point is outside its box), and its surface, inside its box, is
+// at least the cell's floor away: max(m, a lower bound of the distance from
+// the cell to the nearest unlisted member's box).
 // A group's accelerated value at p in cell c is then
 //     min(floor[c], min over listed members i of member_i(p)),
 // and outside the grid max(m, distance from p to the grid's box): equal to
 // the plain union's min wherever that min is below m, and never above the
 // true distance of the union (its members being lower bounds of theirs), so
-// a sphere tracer may step by it.
+// a sphere tracer may step by it. Both hold within the reach the boxes were
+// found over (outside it a member's box says nothing).
 #pragma once
 #include <algorithm>
 #include <array>
@@ -49,7 +51,7 @@ struct Grid {
   float threshold = 0;            // m
   std::vector<uint32_t> start;    // cells + 1 offsets into list; cell (i, j, k) is i + dims.x * (j + dims.y * k)
   std::vector<uint32_t> list;     // member indices
-  std::vector<float> floor;       // per cell: no unlisted member is below it in the cell (>= threshold)
+  std::vector<float> floor;       // per cell: no unlisted member's surface is nearer the cell (>= threshold)
   uint32_t max_list = 0;          // the longest cell list
   size_t cells() const { return static_cast<size_t>(dims[0]) * static_cast<size_t>(dims[1]) * static_cast<size_t>(dims[2]); }
 };

@@ -202,27 +202,31 @@ std::vector<std::array<float, 3>> sample_points(const std::vector<MemberBox>& bo
   return pts;
 }
 
+// At the tests' threshold and at the one proposed for renders (AO's reach
+// plus the hit test's and the normal's epsilon at the far plane).
 TEST(GridValue, EqualsPlainUnionBelowThreshold) {
   Compilation c = compile_ok(random_union(300, 8, false, 3));
   const Scene& s = *c.scene;
   std::vector<NodeId> members = union_members(s);
   ASSERT_EQ(members.size(), 300u);
-  std::vector<MemberBox> boxes = member_boxes(s.ir, members, Box::cube(10), kThreshold);
-  std::optional<Grid> g = build_grid(boxes, kThreshold);
-  ASSERT_TRUE(g.has_value());
-  std::vector<std::array<float, 3>> pts = sample_points(boxes, 10, 40000, 5);
-  Values v = evaluate(s, members, pts);
-  size_t below = 0;
-  for (size_t k = 0; k < pts.size(); ++k) {
-    float a = grid_value(*g, pts[k], [&](uint32_t i) { return v.member[i][k]; });
-    if (v.plain[k] < kThreshold) {
-      ++below;
-      ASSERT_EQ(std::bit_cast<uint32_t>(a), std::bit_cast<uint32_t>(v.plain[k])) << "point " << k;
-    } else {
-      ASSERT_GE(a, g->threshold);
+  for (double m : {kThreshold, 0.536}) {
+    std::vector<MemberBox> boxes = member_boxes(s.ir, members, Box::cube(10), m);
+    std::optional<Grid> g = build_grid(boxes, m);
+    ASSERT_TRUE(g.has_value());
+    std::vector<std::array<float, 3>> pts = sample_points(boxes, 10, 40000, 5);
+    Values v = evaluate(s, members, pts);
+    size_t below = 0;
+    for (size_t k = 0; k < pts.size(); ++k) {
+      float a = grid_value(*g, pts[k], [&](uint32_t i) { return v.member[i][k]; });
+      if (v.plain[k] < m) {
+        ++below;
+        ASSERT_EQ(std::bit_cast<uint32_t>(a), std::bit_cast<uint32_t>(v.plain[k])) << "point " << k << ", m " << m;
+      } else {
+        ASSERT_GE(a, g->threshold);
+      }
     }
+    EXPECT_GT(below, 2000u);  // the comparison saw many points near surfaces
   }
-  EXPECT_GT(below, 2000u);  // the comparison saw many points near surfaces
 }
 
 TEST(GridValue, NeverAboveTheDistanceOfSpheres) {
