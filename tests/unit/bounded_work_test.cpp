@@ -127,13 +127,21 @@ TEST(BoundedWork, EndlessInputsStopAtTheSizeLimit) {
   }
 }
 
-TEST(BoundedWork, EndlessPointsStopAtTheirLimit) {
-  std::string scene = source_dir() + "/examples/arms.sdf", err;
-  std::string cmd = "yes '1 2 3' | " + sdfc_under_memory_cap("eval " + scene + " --points - >/dev/null");
+// eval streams its points: an endless stream is evaluated as it comes in
+// bounded memory (12 million lines, past the 64 MiB a points file once had
+// to fit in, under the 1 GiB cap), and ends when its reader goes.
+TEST(BoundedWork, EndlessPointsStreamInBoundedMemory) {
+  std::string scene = source_dir() + "/examples/arms.sdf", err, one;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --at 1,2,3", &one), 0);
+  std::string out = std::filesystem::temp_directory_path() / ("sdfc_bw_" + std::to_string(::getpid()) + ".out");
+  std::string cmd = "yes '1 2 3' | " + sdfc_under_memory_cap("eval " + scene + " --points -") +
+                    " | head -n 12000000 | tail -n 1 >" + out;
   double cpu0 = children_cpu_seconds();
-  EXPECT_EQ(shell(cmd, err), 1) << err;
-  EXPECT_NE(err.find("larger than the limit of 64 MiB for a points file"), std::string::npos) << err;
-  EXPECT_LT(children_cpu_seconds() - cpu0, 2.0 * kSlowdown);  // sdfc and yes together
+  EXPECT_EQ(shell(cmd, err), 0) << err;
+  EXPECT_EQ(read_file(out), one);
+  EXPECT_EQ(err.find("memory"), std::string::npos) << err;
+  EXPECT_LT(children_cpu_seconds() - cpu0, 8.0 * kSlowdown);  // sdfc, yes, head and tail together
+  std::filesystem::remove(out);
 }
 
 // A block of many lets: each name is one look-up, not a walk of the lets
