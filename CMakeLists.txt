@@ -88,16 +88,19 @@ add_library(sdfc_compiler STATIC
   compiler/instancing.cpp
   compiler/grid.cpp
 )
-# The interpreter's batch loop is built a second time for AVX2 and chosen at
+# The interpreter's batch loop is built again for AVX2 and AVX-512 and chosen at
 # run time (compiler/interp_kernel.h); the rest of the binary stays baseline
 # x86-64. The FP flags above still apply: no FMA contraction, same bits.
 # -fno-trapping-math (FP exception flags are never read) lets GCC vectorise
 # floor (so fract, mod and noise); -fno-math-errno (errno is never read)
 # lets it vectorise sqrt. Neither changes a value; interp_dispatch_test checks.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_sources(sdfc_compiler PRIVATE compiler/interp_avx2.cpp)
+  target_sources(sdfc_compiler PRIVATE compiler/interp_avx2.cpp compiler/interp_avx512.cpp)
   set_source_files_properties(compiler/interp_avx2.cpp PROPERTIES
     COMPILE_OPTIONS "-march=x86-64-v3;-fno-trapping-math;-fno-math-errno")
+  # And for AVX-512 (x86-64-v4), in 512-bit vectors (GCC prefers 256 otherwise).
+  set_source_files_properties(compiler/interp_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512;-fno-trapping-math;-fno-math-errno")
   set_source_files_properties(compiler/interp.cpp PROPERTIES COMPILE_DEFINITIONS SDFC_HAVE_AVX2=1)
 endif()
 target_include_directories(sdfc_compiler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/compiler PRIVATE ${SDFC_GEN})

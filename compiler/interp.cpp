@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -22,7 +23,21 @@ template <class T> void run_code(const Instr* code, size_t count, T* regs, size_
 extern template void run_code<float>(const Instr*, size_t, float*, size_t);
 extern template void run_code<double>(const Instr*, size_t, double*, size_t);
 }  // namespace avx2
+namespace avx512 {
+template <class T> void run_code(const Instr* code, size_t count, T* regs, size_t n);
+extern template void run_code<float>(const Instr*, size_t, float*, size_t);
+extern template void run_code<double>(const Instr*, size_t, double*, size_t);
+}  // namespace avx512
 #endif
+
+namespace {
+
+bool env_set(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+}  // namespace
 
 bool isa_supported(Isa isa) {
   switch (isa) {
@@ -39,26 +54,57 @@ bool isa_supported(Isa isa) {
 #else
       return false;
 #endif
+    case Isa::Avx512:
+#if SDFC_HAVE_AVX2
+      __builtin_cpu_init();
+#if defined(__clang__)
+      return isa_supported(Isa::Avx2) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx512vl");
+#else
+      return __builtin_cpu_supports("x86-64-v4");
+#endif
+#else
+      return false;
+#endif
   }
   return false;
 }
 
 Isa default_isa() {
   static const Isa isa = [] {
-    const char* no = std::getenv("SDFC_NO_AVX2");
-    bool forced = no && *no && std::strcmp(no, "0") != 0;
-    return !forced && isa_supported(Isa::Avx2) ? Isa::Avx2 : Isa::Portable;
+    if (env_set("SDFC_NO_AVX2")) return Isa::Portable;
+    if (!env_set("SDFC_NO_AVX512") && isa_supported(Isa::Avx512)) return Isa::Avx512;
+    return isa_supported(Isa::Avx2) ? Isa::Avx2 : Isa::Portable;
   }();
   return isa;
 }
 
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::Portable: return "portable";
+    case Isa::Avx2: return "avx2";
+    case Isa::Avx512: return "avx512";
+  }
+  return "?";
+}
+
 namespace {
 
-// The AVX2 batch loop; only reached after isa_supported(Isa::Avx2).
+// The AVX2 and AVX-512 batch loops; only reached after isa_supported.
 template <class T>
 void run_avx2(const Instr* code, size_t count, T* regs, size_t n) {
 #if SDFC_HAVE_AVX2
   avx2::run_code(code, count, regs, n);
+#else
+  portable::run_code(code, count, regs, n);
+#endif
+}
+
+template <class T>
+void run_avx512(const Instr* code, size_t count, T* regs, size_t n) {
+#if SDFC_HAVE_AVX2
+  avx512::run_code(code, count, regs, n);
 #else
   portable::run_code(code, count, regs, n);
 #endif
@@ -128,7 +174,8 @@ void Evaluator<T>::fill_uniforms() {
 
 template <class T>
 void Evaluator<T>::set_isa(Isa isa) {
-  if (!isa_supported(isa)) throw std::logic_error("Evaluator::set_isa: this CPU cannot run the AVX2 build");
+  if (!isa_supported(isa))
+    throw std::logic_error(std::string("Evaluator::set_isa: this CPU cannot run the ") + isa_name(isa) + " build");
   isa_ = isa;
 }
 
@@ -138,6 +185,7 @@ void Evaluator<T>::run_batch(size_t n) {
   switch (isa_) {
     case Isa::Portable: return portable::run_code(code, tape_.code.size(), regs_.data(), n);
     case Isa::Avx2: return run_avx2(code, tape_.code.size(), regs_.data(), n);
+    case Isa::Avx512: return run_avx512(code, tape_.code.size(), regs_.data(), n);
   }
 }
 

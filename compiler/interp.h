@@ -9,9 +9,10 @@
 // rounded to T, fill their registers as a param's do, so the float
 // interpreter sees the very values a shader gets as uniforms.
 //
-// The batch loop is compiled twice, for baseline x86-64 and for AVX2
-// (x86-64-v3), and chosen at run time; both give the same bits (no FMA
-// contraction, the same scalar libm calls), so the choice changes speed only.
+// The batch loop is compiled three times, for baseline x86-64, for AVX2
+// (x86-64-v3) and for AVX-512 (x86-64-v4), and the best the CPU runs is
+// chosen at run time; all give the same bits (no FMA contraction, the same
+// scalar libm calls), so the choice changes speed only.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -22,15 +23,19 @@
 namespace sdf {
 
 // A build of the interpreter's batch loop.
-enum class Isa : uint8_t { Portable, Avx2 };
+enum class Isa : uint8_t { Portable, Avx2, Avx512 };
 
 // Whether this CPU can run `isa`: Portable always; Avx2 when the CPU and OS
-// support x86-64-v3 (AVX2, FMA, BMI2) and the binary was built with it.
+// support x86-64-v3 (AVX2, FMA, BMI2) and the binary was built with it;
+// Avx512 likewise for x86-64-v4 (AVX-512 F, BW, CD, DQ, VL).
 bool isa_supported(Isa isa);
-// The build a new Evaluator runs: Avx2 where supported, unless the
-// environment variable SDFC_NO_AVX2 is set (to anything but "" or "0") when
-// first asked, which forces Portable for the whole process.
+// The build a new Evaluator runs: the widest supported, unless the
+// environment says otherwise when first asked: SDFC_NO_AVX2 (set to anything
+// but "" or "0") forces Portable for the whole process, SDFC_NO_AVX512 rules
+// out Avx512 alone.
 Isa default_isa();
+// "portable", "avx2", "avx512".
+const char* isa_name(Isa isa);
 
 template <class T>
 class Evaluator {

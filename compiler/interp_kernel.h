@@ -1,14 +1,15 @@
-// The interpreter's batch loop, written once and compiled twice: by
-// interp.cpp for baseline x86-64 (namespace sdf::portable) and by
-// interp_avx2.cpp with -march=x86-64-v3 (namespace sdf::avx2). Include it
-// only from those two files, with SDFC_KERNEL_NS naming the namespace.
+// The interpreter's batch loop, written once and compiled three times: by
+// interp.cpp for baseline x86-64 (namespace sdf::portable), by
+// interp_avx2.cpp with -march=x86-64-v3 (namespace sdf::avx2) and by
+// interp_avx512.cpp with -march=x86-64-v4 (namespace sdf::avx512). Include it
+// only from those files, with SDFC_KERNEL_NS naming the namespace.
 //
-// Both builds run the same IEEE operation per op (the library keeps
+// All builds run the same IEEE operation per op (the library keeps
 // -ffp-contract=off -fno-fast-math, so no FMA contraction and no vector libm):
 // their results are the same bits. The kernel is flattened so that every
 // inline helper it calls (ops.h, <cmath>) is inlined into it: an out-of-line
-// copy compiled for AVX2 would be a weak symbol that the linker could pick for
-// the portable callers too (interp_dispatch_test checks the AVX2 object).
+// copy compiled for AVX2 or AVX-512 would be a weak symbol that the linker could pick for
+// the portable callers too (interp_dispatch_test checks both objects).
 // The portable build needs no flattening and keeps GCC's own inlining.
 #pragma once
 #ifndef SDFC_KERNEL_NS

@@ -1,7 +1,8 @@
-// The interpreter's two builds of its batch loop (portable x86-64 and AVX2,
-// chosen at run time; see interp_kernel.h) give the same bits: every op of the
-// table and every example scene, on ordinary and awkward points, in float and
-// double. On a CPU without AVX2 these tests skip and say so.
+// The interpreter's builds of its batch loop (portable x86-64, AVX2 and
+// AVX-512, chosen at run time; see interp_kernel.h) give the same bits: every
+// op of the table and every example scene, on ordinary and awkward points, in
+// float and double. A build the CPU cannot run is left out and said so; with
+// neither AVX2 nor AVX-512 these tests skip.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -9,10 +10,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "ir.h"
 #include "tape.h"
@@ -50,19 +54,17 @@ bool same_bits(T a, T b) {
   return std::bit_cast<U>(a) == std::bit_cast<U>(b);
 }
 
-// Evaluates every result of the tape at the points on both builds and
-// reports each point whose bits differ (the first few in detail).
 template <class T>
-void expect_same_bits(const Tape& tape, const std::vector<std::array<double, 3>>& points, const std::string& what,
-                      const std::vector<double>& params = {}) {
+void expect_same_bits_on(const Tape& tape, const std::vector<std::array<double, 3>>& points, const std::string& what,
+                         const std::vector<double>& params, Isa simd) {
   std::vector<T> x, y, z;
   for (auto [a, b, c] : points) x.push_back(T(a)), y.push_back(T(b)), z.push_back(T(c));
   size_t n = points.size(), k = tape.results.size();
   std::vector<std::vector<T>> out[2];
   for (int build = 0; build < 2; ++build) {
     Evaluator<T> ev(tape);
-    ev.set_isa(build == 0 ? Isa::Portable : Isa::Avx2);
-    ASSERT_EQ(ev.isa(), build == 0 ? Isa::Portable : Isa::Avx2);
+    ev.set_isa(build == 0 ? Isa::Portable : simd);
+    ASSERT_EQ(ev.isa(), build == 0 ? Isa::Portable : simd);
     for (size_t i = 0; i < params.size(); ++i) ev.set_param(i, params[i]);
     ev.set_time(1.25);
     out[build].assign(k, std::vector<T>(n));
@@ -78,9 +80,28 @@ void expect_same_bits(const Tape& tape, const std::vector<std::array<double, 3>>
       ++differing;
       if (reported++ < 5)
         ADD_FAILURE() << what << " result " << r << " at (" << x[i] << ", " << y[i] << ", " << z[i]
-                      << "): portable " << out[0][r][i] << ", avx2 " << out[1][r][i];
+                      << "): portable " << out[0][r][i] << ", " << isa_name(simd) << " " << out[1][r][i];
     }
-  EXPECT_EQ(differing, 0u) << what << ": " << differing << " of " << n * k << " values differ";
+  EXPECT_EQ(differing, 0u) << what << " on " << isa_name(simd) << ": " << differing << " of " << n * k
+                           << " values differ";
+}
+
+// The SIMD builds this CPU runs, beside Portable.
+std::vector<Isa> simd_builds() {
+  std::vector<Isa> v;
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (isa_supported(isa)) v.push_back(isa);
+    else std::printf("this CPU cannot run the %s build: not compared\n", isa_name(isa));
+  return v;
+}
+
+// Evaluates every result of the tape at the points on Portable and on each
+// SIMD build and reports each point whose bits differ (the first few in
+// detail).
+template <class T>
+void expect_same_bits(const Tape& tape, const std::vector<std::array<double, 3>>& points, const std::string& what,
+                      const std::vector<double>& params = {}) {
+  for (Isa isa : simd_builds()) expect_same_bits_on<T>(tape, points, what, params, isa);
 }
 
 // One op with its operands as inputs x, y, z.
@@ -107,7 +128,7 @@ std::vector<std::array<double, 3>> op_points(int arity) {
   return p;
 }
 
-TEST(InterpDispatch, EveryOpGivesTheSameBitsOnBothBuilds) {
+TEST(InterpDispatch, EveryOpGivesTheSameBitsOnEveryBuild) {
   REQUIRE_AVX2();
   int ops = 0;
   for (int i = 0; i < kOpCount; ++i) {
@@ -134,7 +155,7 @@ std::vector<std::array<double, 3>> scene_points() {
   return p;
 }
 
-TEST(InterpDispatch, EveryExampleGivesTheSameBitsOnBothBuilds) {
+TEST(InterpDispatch, EveryExampleGivesTheSameBitsOnEveryBuild) {
   REQUIRE_AVX2();
   auto files = files_under(source_dir() + "/examples", ".sdf");
   ASSERT_GE(files.size(), 10u);
@@ -155,20 +176,45 @@ TEST(InterpDispatch, ANewEvaluatorRunsTheDefaultBuild) {
   Evaluator<float> ev(tape);
   EXPECT_EQ(ev.isa(), default_isa());
   EXPECT_TRUE(isa_supported(Isa::Portable));
-  if (!isa_supported(Isa::Avx2)) {
-    EXPECT_EQ(default_isa(), Isa::Portable);
-    EXPECT_THROW(ev.set_isa(Isa::Avx2), std::logic_error);
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (!isa_supported(isa)) EXPECT_THROW(ev.set_isa(isa), std::logic_error) << isa_name(isa);
+  if (!isa_supported(Isa::Avx2)) EXPECT_EQ(default_isa(), Isa::Portable);
+  if (isa_supported(Isa::Avx512)) EXPECT_TRUE(isa_supported(Isa::Avx2));  // v4 includes v3
+  // The widest build, unless the environment rules it out (SDFC_NO_AVX2 or
+  // SDFC_NO_AVX512 set when this process started).
+  auto set = [](const char* v) { const char* e = std::getenv(v); return e && *e && std::string(e) != "0"; };
+  Isa want = set("SDFC_NO_AVX2") ? Isa::Portable
+             : isa_supported(Isa::Avx512) && !set("SDFC_NO_AVX512") ? Isa::Avx512
+             : isa_supported(Isa::Avx2) ? Isa::Avx2 : Isa::Portable;
+  EXPECT_EQ(default_isa(), want);
+}
+
+// The environment's switches reach a new process: sdfc eval gives the same
+// output with each build forced, and the build it picks is the one asked for
+// (measured by the child's own test binary, --gtest_filter on the test above).
+TEST(InterpDispatch, TheEnvironmentChoosesTheBuildInANewProcess) {
+  std::string scene = source_dir() + "/examples/monster.sdf", base, out;
+  ASSERT_EQ(run_sdfc("eval " + scene + " --at 0.1,0.2,0.3 1,1,1 -2,0.5,3", &base), 0);
+  for (const char* env : {"SDFC_NO_AVX2=1", "SDFC_NO_AVX512=1", "SDFC_NO_AVX512=0"}) {
+    ASSERT_EQ(run_sdfc("eval " + scene + " --at 0.1,0.2,0.3 1,1,1 -2,0.5,3", &out, nullptr, env), 0) << env;
+    EXPECT_EQ(out, base) << env;
+  }
+  std::string self = "/proc/" + std::to_string(::getpid()) + "/exe";
+  for (const char* env : {"SDFC_NO_AVX2=1", "SDFC_NO_AVX512=1"}) {
+    std::string cmd = std::string(env) + " " + std::filesystem::read_symlink(self).string() +
+                      " --gtest_filter=InterpDispatch.ANewEvaluatorRunsTheDefaultBuild >/dev/null 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << env;
   }
 }
 
-// The AVX2 object must define no weak (vague-linkage) symbols outside its own
-// namespace sdf::avx2: an out-of-line copy of a shared inline helper (ops.h,
-// <cmath>) compiled for AVX2 could be the copy the linker keeps for the
-// portable code too, which would then fault on a CPU without AVX2.
-TEST(InterpDispatch, TheAvx2ObjectDefinesNoWeakSymbols) {
-  REQUIRE_AVX2();
+// The AVX2 and AVX-512 objects must define no weak (vague-linkage) symbols
+// outside their own namespaces sdf::avx2 and sdf::avx512: an out-of-line copy
+// of a shared inline helper (ops.h, <cmath>) compiled for AVX2 could be the
+// copy the linker keeps for the portable code too, which would then fault on
+// a CPU without AVX2.
+void expect_no_shared_weak_symbols(const std::string& file, const std::string& own_prefix) {
   std::filesystem::path obj =
-      std::filesystem::path(SDFC_BINARY).parent_path() / "CMakeFiles/sdfc_compiler.dir/compiler/interp_avx2.cpp.o";
+      std::filesystem::path(SDFC_BINARY).parent_path() / ("CMakeFiles/sdfc_compiler.dir/compiler/" + file);
   ASSERT_TRUE(std::filesystem::exists(obj)) << obj;
   std::string cmd = "nm --defined-only " + obj.string() + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -185,11 +231,17 @@ TEST(InterpDispatch, TheAvx2ObjectDefinesNoWeakSymbols) {
     pos = eol == std::string::npos ? text.size() : eol + 1;
     if (line.size() < 19) continue;
     char kind = line[17];
-    bool own = line.compare(19, 12, "_ZN3sdf4avx2") == 0;
-    EXPECT_TRUE(own || (kind != 'W' && kind != 'V' && kind != 'u')) << "shared weak symbol in the AVX2 object: " << line;
+    bool own = line.compare(19, own_prefix.size(), own_prefix) == 0;
+    EXPECT_TRUE(own || (kind != 'W' && kind != 'V' && kind != 'u')) << "shared weak symbol in " << file << ": " << line;
     defined += own;
   }
   EXPECT_GE(defined, 2) << text;  // run_code<float> and run_code<double>
+}
+
+TEST(InterpDispatch, TheSimdObjectsDefineNoSharedWeakSymbols) {
+  REQUIRE_AVX2();
+  expect_no_shared_weak_symbols("interp_avx2.cpp.o", "_ZN3sdf4avx2");
+  expect_no_shared_weak_symbols("interp_avx512.cpp.o", "_ZN3sdf6avx512");
 }
 
 }  // namespace
