@@ -88,9 +88,13 @@ target_link_libraries(sdfc_scale_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_r
 target_compile_definitions(sdfc_scale_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # The interpreter against a native C++ twin of one example (see BENCHMARKS.md).
-add_executable(sdfc_native_bench bench/native_bench.cpp)
+add_executable(sdfc_native_bench bench/native_bench.cpp bench/native_fast.cpp)
 target_compile_options(sdfc_native_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_native_bench PRIVATE sdfc_compiler)
+# The native twin as anyone would build it: -O3 -march=native, FMA contraction
+# on (GCC's default; the library's -ffp-contract=off is overridden here only).
+set_source_files_properties(bench/native_bench.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-ffp-contract=fast")
+set_source_files_properties(bench/native_fast.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native;-ffp-contract=fast;-fno-math-errno")
 target_compile_definitions(sdfc_native_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # The step-count benchmark: derived local bounds against a global factor, over-relaxation against plain sphere tracing, at equal error (see BENCHMARKS.md).
