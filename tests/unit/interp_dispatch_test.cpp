@@ -176,10 +176,17 @@ TEST(InterpDispatch, ANewEvaluatorRunsTheDefaultBuild) {
   Evaluator<float> ev(tape);
   EXPECT_EQ(ev.isa(), default_isa());
   EXPECT_TRUE(isa_supported(Isa::Portable));
-  for (Isa isa : {Isa::Avx2, Isa::Avx512})
-    if (!isa_supported(isa)) EXPECT_THROW(ev.set_isa(isa), std::logic_error) << isa_name(isa);
-  if (!isa_supported(Isa::Avx2)) EXPECT_EQ(default_isa(), Isa::Portable);
-  if (isa_supported(Isa::Avx512)) EXPECT_TRUE(isa_supported(Isa::Avx2));  // v4 includes v3
+  for (Isa isa : {Isa::Avx2, Isa::Avx512}) {
+    if (!isa_supported(isa)) {
+      EXPECT_THROW(ev.set_isa(isa), std::logic_error) << isa_name(isa);
+    }
+  }
+  if (!isa_supported(Isa::Avx2)) {
+    EXPECT_EQ(default_isa(), Isa::Portable);
+  }
+  if (isa_supported(Isa::Avx512)) {
+    EXPECT_TRUE(isa_supported(Isa::Avx2));  // v4 includes v3
+  }
   // The widest build, unless the environment rules it out (SDFC_NO_AVX2 or
   // SDFC_NO_AVX512 set when this process started).
   auto set = [](const char* v) { const char* e = std::getenv(v); return e && *e && std::string(e) != "0"; };
