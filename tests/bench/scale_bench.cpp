@@ -1,2 +1,367 @@
-// placeholder: filled in by issue 11's work
-int main() { return 0; }
+// sdfc_scale_bench: how sdfc grows with the number of primitives in a scene.
+// Generates unions of n primitives in two families and drives the built
+// `sdfc` binary (SDFC_BINARY) on each, so it measures what users run:
+//   - mixed: n random spheres, boxes and tori (fixed seed) of random sizes
+//     and positions over a floor plane, written out one by one;
+//   - loop: a `for` loop of n instances of one shape that differ only in
+//     constants (positions, sizes, angles), as instancing sees them (nested
+//     loops above the checker's 1,024 trips per loop).
+// Both keep the image alike at every n: the primitives fill the same box
+// over the floor and shrink as n^(-1/3), under one fixed camera.
+// Per n it reports:
+//   - `sdfc glsl`: CPU seconds of the process (wait4), and the shader's bytes;
+//   - the GL cold compile: `sdfc render` of frames 0..K at 320x180 with
+//     MESA_SHADER_CACHE_DISABLE=true; the process CPU seconds up to the first
+//     frame's progress line, less `sdfc glsl`'s seconds (the front end and
+//     glslang, which render also runs) and less one frame: the driver's
+//     compile + link + first draw, where llvmpipe JITs;
+//   - the frame time on GL and on the CPU backend (`--backend cpu`): the
+//     median over frames 1..K of the process CPU milliseconds between two
+//     progress lines (read with clock_getcpuclockid on the running child:
+//     every thread, llvmpipe's and the CPU renderer's included), and the
+//     median wall milliseconds beside it;
+//   - primitive evaluations per pixel: map() evaluations per pixel of the
+//     CPU renderer (its CpuCounters, one frame drawn in a forked child as
+//     `sdfc render` draws it) times n, times the share of the distance's
+//     work not skipped where `sdfc render --backend cpu --verbose` reports
+//     one (a line with "skipped" and a percentage; 0% skipped otherwise).
+// Every measurement is a process killed after --max-seconds S, reported as
+// "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
+//
+//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR]
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "compile.h"
+#include "cpu.h"
+#include "knobs.h"
+#include "relative.h"
+#include "step_bounds.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+double now_s(clockid_t id) {
+  timespec ts{};
+  if (clock_gettime(id, &ts) != 0) return NAN;
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// ---- The scenes.
+
+// The camera, the floor and the box the primitives fill, the same at every n.
+const char* kHeader = "camera { eye = vec3(0, 5, 10); target = vec3(0, 0.5, 0); fov = 50 }\n";
+const char* kFloor = "plane(vec3(0, 1, 0), 0)";
+
+// A primitive's size at n: the box's volume share they fill stays alike.
+double size_at(int n) { return 0.9 / std::cbrt(static_cast<double>(n)); }
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string mixed_scene(int n) {
+  std::mt19937 rng(20261214);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::string s = std::string(kHeader) + "scene = union(" + kFloor;
+  double k = size_at(n);
+  for (int i = 0; i < n; ++i) {
+    double r = k * (0.4 + 0.6 * u(rng));
+    std::string at = "vec3(" + num(8 * u(rng) - 4) + ", " + num(r + 1.5 * u(rng)) + ", " + num(8 * u(rng) - 4) + ")";
+    int kind = static_cast<int>(3 * u(rng));
+    std::string shape = kind == 0   ? "sphere(" + num(r) + ")"
+                        : kind == 1 ? "box(vec3(" + num(r * 0.8) + ", " + num(r * (0.5 + 0.5 * u(rng))) + ", " + num(r * 0.7) + "))"
+                                    : "torus(" + num(r * 0.8) + ", " + num(r * 0.3) + ")";
+    s += ",\n  translate(" + shape + ", " + at + ")";
+  }
+  return s + ")\n";
+}
+
+// One instance at index i (an expression of the loop variables): a rotated
+// box whose size and place are hashes of i, folded by the checker.
+std::string loop_instance(const std::string& i, int n) {
+  std::string h = "fract(sin(" + i + " * 12.9898) * 43758.5453)", g = "fract(sin(" + i + " * 78.233) * 12345.678)",
+              f = "fract(sin(" + i + " * 39.346) * 24634.634)";
+  std::string r = num(size_at(n)) + " * (0.4 + 0.6 * " + f + ")";
+  return "{ let r = " + r + "\n    translate(rotate_y(box(vec3(r, 0.7 * r, 0.5 * r)), 6.28 * " + g + "), vec3(8 * " + h +
+         " - 4, r + 1.5 * " + f + ", 8 * " + g + " - 4)) }";
+}
+
+std::string loop_scene(int n) {
+  std::string s = std::string(kHeader) + "scene = union(" + kFloor + ",\n  ";
+  if (n <= 1000) return s + "union(for i in 0.." + std::to_string(n) + " " + loop_instance("i", n) + "))\n";
+  int rows = (n + 999) / 1000, per = n / rows;  // n = rows * per for the sizes used here
+  return s + "union(for j in 0.." + std::to_string(rows) + " { union(for k in 0.." + std::to_string(per) + " " +
+         loop_instance("(j * " + std::to_string(per) + " + k)", n) + ") }))\n";
+}
+
+// ---- Running sdfc.
+
+struct Run {
+  bool finished = false;       // exited before the deadline
+  int status = 0;              // wait4's
+  double cpu_s = 0;            // the child's user + system seconds (wait4)
+  std::vector<double> line_cpu, line_wall;  // at each progress line: the child's CPU and wall seconds since the start
+  std::string err;             // its stderr
+};
+
+std::vector<std::string> g_env_extra;
+
+// Runs argv with stderr read line by line; each line naming "written" (the
+// progress of an animation) is stamped with the child's CPU and wall time.
+// Killed (SIGKILL) after max_s wall seconds.
+Run run(const std::vector<std::string>& argv, double max_s, bool cold_gl) {
+  int fds[2];
+  if (pipe(fds) != 0) std::perror("pipe"), std::exit(1);
+  double w0 = now_s(CLOCK_MONOTONIC);
+  pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 2);
+    close(fds[0]), close(fds[1]);
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    if (cold_gl) setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+    std::vector<char*> a;
+    for (const std::string& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  clockid_t clk{};
+  bool have_clock = clock_getcpuclockid(pid, &clk) == 0;
+  Run r;
+  std::string pending;
+  char buf[4096];
+  for (;;) {
+    double left = max_s - (now_s(CLOCK_MONOTONIC) - w0);
+    if (left <= 0) break;
+    pollfd p{.fd = fds[0], .events = POLLIN, .revents = 0};
+    if (poll(&p, 1, static_cast<int>(std::min(left, 1.0) * 1000) + 1) <= 0) continue;
+    ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n <= 0) break;  // the child closed stderr: it is exiting
+    double cpu = have_clock ? now_s(clk) : NAN, wall = now_s(CLOCK_MONOTONIC) - w0;
+    pending.append(buf, static_cast<size_t>(n));
+    for (size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
+      std::string line = pending.substr(0, nl);
+      if (line.find(" written (") != std::string::npos) r.line_cpu.push_back(cpu), r.line_wall.push_back(wall);
+      r.err += line + "\n";
+    }
+  }
+  close(fds[0]);
+  r.finished = now_s(CLOCK_MONOTONIC) - w0 < max_s;
+  if (!r.finished) kill(pid, SIGKILL);
+  rusage ru{};
+  wait4(pid, &r.status, 0, &ru);
+  r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+            1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  r.finished = r.finished && WIFEXITED(r.status);
+  return r;
+}
+
+bool ok(const Run& r) { return r.finished && WEXITSTATUS(r.status) == 0; }
+
+// The frames' CPU and wall milliseconds after the first (median), and the
+// CPU seconds up to the first frame.
+struct Frames {
+  double first_cpu_s = NAN, cpu_ms = NAN, wall_ms = NAN;
+  size_t timed = 0;  // frames after the first that were timed
+};
+
+Frames frames_of(const Run& r) {
+  Frames f;
+  if (r.line_cpu.empty()) return f;
+  f.first_cpu_s = r.line_cpu[0];
+  std::vector<double> c, w;
+  for (size_t i = 1; i < r.line_cpu.size(); ++i) {
+    c.push_back(1e3 * (r.line_cpu[i] - r.line_cpu[i - 1]));
+    w.push_back(1e3 * (r.line_wall[i] - r.line_wall[i - 1]));
+  }
+  f.cpu_ms = median(c), f.wall_ms = median(w), f.timed = c.size();
+  return f;
+}
+
+// The share of the distance's work skipped, as `render --verbose` states it
+// on a line with "skipped" and a percentage; 0 where no line says so.
+double skipped_share(const std::string& err) {
+  std::istringstream in(err);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("skipped") == std::string::npos) continue;
+    size_t pct = line.find('%');
+    if (pct == std::string::npos) continue;
+    size_t b = pct;
+    while (b > 0 && (std::isdigit(static_cast<unsigned char>(line[b - 1])) || line[b - 1] == '.')) --b;
+    if (b < pct) return std::atof(line.substr(b, pct - b).c_str()) / 100;
+  }
+  return 0;
+}
+
+// map() evaluations per pixel of one CPU frame, drawn as `sdfc render`
+// draws it (the scene's blocks, about the render's origin), in a forked
+// child killed after max_s; nullopt past it.
+std::optional<double> map_evals_per_pixel(const std::string& text, int w, int h, double max_s) {
+  int fds[2];
+  if (pipe(fds) != 0) return std::nullopt;
+  pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    sdf::Compilation c = sdf::compile("scale.sdf", text);
+    double per_px = -1;
+    if (c.scene) {
+      sdf::FrameInputs in;
+      for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
+      sdf::render::RenderSettings world = sdf::render::knob_settings(*c.scene, in, {});
+      sdf::render::Vec3 o = sdf::render::render_origin(world);
+      const sdf::Scene s = sdf::render::drawn_scene(*c.scene, world, in, h, o);
+      sdf::render::CpuCounters counters;
+      sdf::render::render_cpu(s, sdf::render::relative_settings(world, o, s), in,
+                              {.width = w, .height = h, .counters = &counters});
+      per_px = static_cast<double>(counters.field_evals) / (double(w) * double(h));
+    }
+    ssize_t n = write(fds[1], &per_px, sizeof per_px);
+    _exit(n == sizeof per_px ? 0 : 1);
+  }
+  close(fds[1]);
+  double per_px = -1, w0 = now_s(CLOCK_MONOTONIC);
+  pollfd p{.fd = fds[0], .events = POLLIN, .revents = 0};
+  int left_ms = static_cast<int>(max_s * 1000);
+  bool got = poll(&p, 1, left_ms) > 0 && read(fds[0], &per_px, sizeof per_px) == sizeof per_px;
+  if (!got && now_s(CLOCK_MONOTONIC) - w0 >= max_s) kill(pid, SIGKILL);
+  close(fds[0]);
+  waitpid(pid, nullptr, 0);
+  if (!got || per_px < 0) return std::nullopt;
+  return per_px;
+}
+
+// ---- One row.
+
+struct Options {
+  std::vector<std::string> families = {"mixed", "loop"};
+  std::vector<int> sizes = {1, 10, 100, 1000, 10000};
+  double max_s = 600;
+  int frames = 5;  // timed frames after the first
+  std::string keep;
+  int w = 320, h = 180;
+};
+
+std::string over(double max_s) { return "> " + num(max_s) + " s"; }
+
+std::string fmt(double v, const char* f) {
+  if (!std::isfinite(v)) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// `sdfc render` of frames 0..K, on GL (cold) or the CPU backend.
+Run render_run(const Options& o, const fs::path& scene, const fs::path& dir, const char* tag, bool cpu, bool verbose) {
+  std::vector<std::string> a = {SDFC_BINARY, "render", scene.string(), "--size", std::to_string(o.w) + "x" + std::to_string(o.h),
+                                "--frames", std::to_string(o.frames + 1), "--fps", "1", "--shader-budget", "0",
+                                "-o", (dir / (std::string(tag) + "_%d.png")).string()};
+  if (cpu) a.insert(a.end(), {"--backend", "cpu"});
+  if (verbose) a.push_back("--verbose");
+  return run(a, o.max_s, !cpu);
+}
+
+void row(const Options& o, const std::string& family, int n, const fs::path& dir) {
+  std::string text = family == "mixed" ? mixed_scene(n) : loop_scene(n);
+  fs::path scene = dir / (family + "_" + std::to_string(n) + ".sdf"), frag = dir / (family + "_" + std::to_string(n) + ".frag");
+  std::ofstream(scene) << text;
+  Run g = run({SDFC_BINARY, "glsl", scene.string(), "--shader-budget", "0", "-o", frag.string()}, o.max_s, false);
+  std::string glsl_s = ok(g) ? fmt(g.cpu_s, "%.2f") : g.finished ? "fails" : over(o.max_s);
+  std::string bytes = ok(g) ? std::to_string(fs::file_size(frag)) : "-";
+  if (g.finished && !ok(g)) std::fprintf(stderr, "sdfc_scale_bench: sdfc glsl %s:\n%s", scene.c_str(), g.err.c_str());
+
+  Run gl = render_run(o, scene, dir, "gl", false, false);
+  Frames gf = frames_of(gl);
+  double compile = gf.first_cpu_s - (ok(g) ? g.cpu_s : 0) - 1e-3 * (std::isfinite(gf.cpu_ms) ? gf.cpu_ms : 0);
+  std::string compile_s = std::isfinite(gf.first_cpu_s) ? fmt(compile, "%.2f") : gl.finished ? "fails" : over(o.max_s);
+  if (gl.finished && !ok(gl)) std::fprintf(stderr, "sdfc_scale_bench: GL render of %s:\n%s", scene.c_str(), gl.err.c_str());
+  std::string gl_ms = gf.timed ? fmt(gf.cpu_ms, "%.1f") + " (" + fmt(gf.wall_ms, "%.1f") + ")" : std::isfinite(gf.first_cpu_s) ? over(o.max_s) : "-";
+
+  Run cpu = render_run(o, scene, dir, "cpu", true, true);
+  Frames cf = frames_of(cpu);
+  std::string cpu_ms = cf.timed ? fmt(cf.cpu_ms, "%.1f") + " (" + fmt(cf.wall_ms, "%.1f") + ")" : cpu.finished ? "fails" : over(o.max_s);
+  if (cpu.finished && !ok(cpu)) std::fprintf(stderr, "sdfc_scale_bench: CPU render of %s:\n%s", scene.c_str(), cpu.err.c_str());
+
+  double skipped = skipped_share(cpu.err);
+  std::optional<double> evals = map_evals_per_pixel(text, o.w, o.h, o.max_s);
+  std::string prim = evals ? fmt(*evals * n * (1 - skipped), "%.0f") : over(o.max_s);
+  std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, glsl_s.c_str(), bytes.c_str(),
+              compile_s.c_str(), gl_ms.c_str(), cpu_ms.c_str(), evals ? fmt(*evals, "%.1f").c_str() : "-",
+              fmt(100 * skipped, "%.1f%%").c_str(), prim.c_str());
+  std::fflush(stdout);
+}
+
+std::vector<int> parse_sizes(const std::string& s) {
+  std::vector<int> v;
+  std::stringstream in(s);
+  for (std::string part; std::getline(in, part, ',');) v.push_back(std::max(1, std::atoi(part.c_str())));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    bool more = i + 1 < argc;
+    if (a == "--family" && more) {
+      std::string f = argv[++i];
+      o.families = f == "all" ? std::vector<std::string>{"mixed", "loop"} : std::vector<std::string>{f};
+    } else if (a == "--sizes" && more) o.sizes = parse_sizes(argv[++i]);
+    else if (a == "--max-seconds" && more) o.max_s = std::max(1.0, std::atof(argv[++i]));
+    else if (a == "--frames" && more) o.frames = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--keep" && more) o.keep = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR]\n");
+      return 2;
+    }
+  }
+  for (const std::string& f : o.families)
+    if (f != "mixed" && f != "loop") return std::fprintf(stderr, "sdfc_scale_bench: --family must be mixed, loop or all\n"), 2;
+  std::string tmpl = (fs::temp_directory_path() / "sdfc_scale_XXXXXX").string();
+  fs::path dir = o.keep.empty() ? fs::path(mkdtemp(tmpl.data())) : fs::path(o.keep);
+  fs::create_directories(dir);
+  std::printf("sdfc_scale_bench: %s; %dx%d; frames: medians of %d after the first; MESA_SHADER_CACHE_DISABLE=true on GL; "
+              "each run killed after %s s\n\n",
+              SDFC_BINARY, o.w, o.h, o.frames, num(o.max_s).c_str());
+  std::printf("| family | n | `sdfc glsl` CPU s | shader bytes | GL cold compile CPU s | GL frame CPU ms (wall) | "
+              "CPU-backend frame CPU ms (wall) | map() evals / pixel | skipped | primitive evals / pixel |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::fflush(stdout);
+  for (const std::string& f : o.families)
+    for (int n : o.sizes) row(o, f, n, dir);
+  if (o.keep.empty()) fs::remove_all(dir);
+  return 0;
+}
