@@ -3,23 +3,26 @@
 // `sdfc` binary (SDFC_BINARY) on each, so it measures what users run:
 //   - mixed: n random spheres, boxes and tori (fixed seed) of random sizes
 //     and positions over a floor plane, written out one by one;
-//   - loop: a `for` loop of n instances of one shape that differ only in
-//     constants (positions, sizes, angles), as instancing sees them (nested
+//   - loop: a `for` loop of n instances of one shape (a sphere) that differ
+//     only in constants (position, radius), as instancing sees them (nested
 //     loops above the checker's 1,024 trips per loop).
 // Both keep the image alike at every n: the primitives fill the same box
 // over the floor and shrink as n^(-1/3), under one fixed camera.
 // Per n it reports:
 //   - `sdfc glsl`: CPU seconds of the process (wait4), and the shader's bytes;
-//   - the GL cold compile: `sdfc render` of frames 0..K at 320x180 with
-//     MESA_SHADER_CACHE_DISABLE=true; the process CPU seconds up to the first
-//     frame's progress line, less `sdfc glsl`'s seconds (the front end and
+//   - the GL cold compile: `sdfc render --verbose` of one frame at 320x180
+//     with MESA_SHADER_CACHE_DISABLE=true, stopped at the frame's line
+//     (before the report's stats view, a second program): the process CPU
+//     seconds up to that line, less `sdfc glsl`'s seconds (the front end and
 //     glslang, which render also runs) and less one frame: the driver's
 //     compile + link + first draw, where llvmpipe JITs;
-//   - the frame time on GL and on the CPU backend (`--backend cpu`): the
-//     median over frames 1..K of the process CPU milliseconds between two
-//     progress lines (read with clock_getcpuclockid on the running child:
-//     every thread, llvmpipe's and the CPU renderer's included), and the
-//     median wall milliseconds beside it;
+//   - the frame time on GL and on the CPU backend (`--backend cpu`): a
+//     render of frames 0..K (GL with Mesa's cache on: the compile is not
+//     what is timed here), the median over frames 1..K of the process CPU
+//     milliseconds between two progress lines (read with
+//     clock_getcpuclockid on the running child: every thread, llvmpipe's and
+//     the CPU renderer's included; the PNG's writing too), and the median
+//     wall milliseconds beside it;
 //   - primitive evaluations per pixel: map() evaluations per pixel of the
 //     CPU renderer (its CpuCounters, one frame drawn in a forked child as
 //     `sdfc render` draws it) times n, times the share of the distance's
@@ -28,7 +31,9 @@
 // Every measurement is a process killed after --max-seconds S, reported as
 // "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
 //
-//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR]
+//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH]
+//
+// --keep DIR keeps the scenes, shaders and frames there; --sdfc runs another build of sdfc.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -106,14 +111,15 @@ std::string mixed_scene(int n) {
   return s + ")\n";
 }
 
-// One instance at index i (an expression of the loop variables): a rotated
-// box whose size and place are hashes of i, folded by the checker.
+// One instance at index i (an expression of the loop variables): a sphere
+// whose size and place are a low-discrepancy sequence of i (mod of i times
+// irrational steps), folded by the checker. Kept to few operations: every
+// folded constant is an IR node, and 10,000 instances must stay under the
+// IR's 250,000 nodes.
 std::string loop_instance(const std::string& i, int n) {
-  std::string h = "fract(sin(" + i + " * 12.9898) * 43758.5453)", g = "fract(sin(" + i + " * 78.233) * 12345.678)",
-              f = "fract(sin(" + i + " * 39.346) * 24634.634)";
-  std::string r = num(size_at(n)) + " * (0.4 + 0.6 * " + f + ")";
-  return "{ let r = " + r + "\n    translate(rotate_y(box(vec3(r, 0.7 * r, 0.5 * r)), 6.28 * " + g + "), vec3(8 * " + h +
-         " - 4, r + 1.5 * " + f + ", 8 * " + g + " - 4)) }";
+  std::string r = num(size_at(n)) + " * (0.4 + mod(" + i + " * 0.3819660113, 0.6))";
+  return "{ let r = " + r + "\n    translate(sphere(r), vec3(mod(" + i + " * 6.0390213, 8) - 4, r + mod(" + i +
+         " * 0.9250953, 1.5), mod(" + i + " * 4.5587223, 8) - 4)) }";
 }
 
 std::string loop_scene(int n) {
@@ -134,12 +140,21 @@ struct Run {
   std::string err;             // its stderr
 };
 
-std::vector<std::string> g_env_extra;
+// The sdfc binary run: the build's, or --sdfc PATH.
+std::string g_sdfc = SDFC_BINARY;
 
-// Runs argv with stderr read line by line; each line naming "written" (the
-// progress of an animation) is stamped with the child's CPU and wall time.
-// Killed (SIGKILL) after max_s wall seconds.
-Run run(const std::vector<std::string>& argv, double max_s, bool cold_gl) {
+// How to run sdfc: the lines to stamp, whether to stop at the first one,
+// whether Mesa's shader cache is off.
+struct Watch {
+  std::string mark = " written (";  // the progress line of each frame of an animation
+  bool stop_at_mark = false;         // SIGKILL at the first stamped line (its figures are all that is wanted)
+  bool cold_gl = false;              // MESA_SHADER_CACHE_DISABLE=true
+};
+
+// Runs argv with stderr read line by line; each line holding watch.mark is
+// stamped with the child's CPU and wall time. Killed (SIGKILL) after max_s
+// wall seconds.
+Run run(const std::vector<std::string>& argv, double max_s, const Watch& watch = {}) {
   int fds[2];
   if (pipe(fds) != 0) std::perror("pipe"), std::exit(1);
   double w0 = now_s(CLOCK_MONOTONIC);
@@ -149,7 +164,7 @@ Run run(const std::vector<std::string>& argv, double max_s, bool cold_gl) {
     close(fds[0]), close(fds[1]);
     int null = open("/dev/null", O_WRONLY);
     dup2(null, 1);
-    if (cold_gl) setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
+    if (watch.cold_gl) setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
     std::vector<char*> a;
     for (const std::string& s : argv) a.push_back(const_cast<char*>(s.c_str()));
     a.push_back(nullptr);
@@ -173,22 +188,23 @@ Run run(const std::vector<std::string>& argv, double max_s, bool cold_gl) {
     pending.append(buf, static_cast<size_t>(n));
     for (size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
       std::string line = pending.substr(0, nl);
-      if (line.find(" written (") != std::string::npos) r.line_cpu.push_back(cpu), r.line_wall.push_back(wall);
+      if (line.find(watch.mark) != std::string::npos) r.line_cpu.push_back(cpu), r.line_wall.push_back(wall);
       r.err += line + "\n";
     }
+    if (watch.stop_at_mark && !r.line_cpu.empty()) break;
   }
   close(fds[0]);
   r.finished = now_s(CLOCK_MONOTONIC) - w0 < max_s;
-  if (!r.finished) kill(pid, SIGKILL);
+  if (!r.finished || watch.stop_at_mark) kill(pid, SIGKILL);
   rusage ru{};
   wait4(pid, &r.status, 0, &ru);
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
             1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  r.finished = r.finished && WIFEXITED(r.status);
+  r.finished = r.finished && (WIFEXITED(r.status) || (watch.stop_at_mark && !r.line_cpu.empty()));
   return r;
 }
 
-bool ok(const Run& r) { return r.finished && WEXITSTATUS(r.status) == 0; }
+bool ok(const Run& r) { return r.finished && (!WIFEXITED(r.status) || WEXITSTATUS(r.status) == 0); }
 
 // The frames' CPU and wall milliseconds after the first (median), and the
 // CPU seconds up to the first frame.
@@ -282,43 +298,59 @@ std::string fmt(double v, const char* f) {
   return buf;
 }
 
-// `sdfc render` of frames 0..K, on GL (cold) or the CPU backend.
-Run render_run(const Options& o, const fs::path& scene, const fs::path& dir, const char* tag, bool cpu, bool verbose) {
-  std::vector<std::string> a = {SDFC_BINARY, "render", scene.string(), "--size", std::to_string(o.w) + "x" + std::to_string(o.h),
-                                "--frames", std::to_string(o.frames + 1), "--fps", "1", "--shader-budget", "0",
-                                "-o", (dir / (std::string(tag) + "_%d.png")).string()};
+// `sdfc render` at o.w x o.h of `frames` frames, on GL or the CPU backend.
+std::vector<std::string> render_args(const Options& o, const fs::path& scene, const fs::path& out, int frames, bool cpu,
+                                     bool verbose) {
+  std::vector<std::string> a = {g_sdfc.c_str(), "render", scene.string(), "--size", std::to_string(o.w) + "x" + std::to_string(o.h),
+                                "--frames", std::to_string(frames), "--fps", "1", "--shader-budget", "0", "-o", out.string()};
   if (cpu) a.insert(a.end(), {"--backend", "cpu"});
   if (verbose) a.push_back("--verbose");
-  return run(a, o.max_s, !cpu);
+  return a;
+}
+
+// A cell for a frame time: CPU ms (wall ms), or why there is none.
+std::string frame_cell(const Frames& f, const Run& r, double max_s) {
+  if (f.timed) return fmt(f.cpu_ms, "%.1f") + " (" + fmt(f.wall_ms, "%.1f") + ")";
+  return r.finished ? "fails" : over(max_s);
+}
+
+void say_failure(const Run& r, const char* what, const fs::path& scene) {
+  if (r.finished && !ok(r)) std::fprintf(stderr, "sdfc_scale_bench: %s of %s failed:\n%s", what, scene.c_str(), r.err.c_str());
 }
 
 void row(const Options& o, const std::string& family, int n, const fs::path& dir) {
   std::string text = family == "mixed" ? mixed_scene(n) : loop_scene(n);
-  fs::path scene = dir / (family + "_" + std::to_string(n) + ".sdf"), frag = dir / (family + "_" + std::to_string(n) + ".frag");
+  std::string stem = family + "_" + std::to_string(n);
+  fs::path scene = dir / (stem + ".sdf"), frag = dir / (stem + ".frag");
   std::ofstream(scene) << text;
-  Run g = run({SDFC_BINARY, "glsl", scene.string(), "--shader-budget", "0", "-o", frag.string()}, o.max_s, false);
+  Run g = run({g_sdfc, "glsl", scene.string(), "--shader-budget", "0", "-o", frag.string()}, o.max_s);
+  say_failure(g, "sdfc glsl", scene);
   std::string glsl_s = ok(g) ? fmt(g.cpu_s, "%.2f") : g.finished ? "fails" : over(o.max_s);
   std::string bytes = ok(g) ? std::to_string(fs::file_size(frag)) : "-";
-  if (g.finished && !ok(g)) std::fprintf(stderr, "sdfc_scale_bench: sdfc glsl %s:\n%s", scene.c_str(), g.err.c_str());
 
-  Run gl = render_run(o, scene, dir, "gl", false, false);
+  // The cold compile: one frame with --verbose, its process stopped at the
+  // frame's line (before the report draws its stats view, a second program).
+  Run cold = run(render_args(o, scene, dir / "cold.png", 1, false, true), o.max_s,
+                 {.mark = ": " + std::to_string(o.w) + "x" + std::to_string(o.h) + " at t = ", .stop_at_mark = true, .cold_gl = true});
+  say_failure(cold, "the cold GL render", scene);
+  // The frames: Mesa's cache on, so their run does not wait for the compile again.
+  Run gl = run(render_args(o, scene, dir / "gl_%d.png", o.frames + 1, false, false), o.max_s);
+  say_failure(gl, "the GL render", scene);
   Frames gf = frames_of(gl);
-  double compile = gf.first_cpu_s - (ok(g) ? g.cpu_s : 0) - 1e-3 * (std::isfinite(gf.cpu_ms) ? gf.cpu_ms : 0);
-  std::string compile_s = std::isfinite(gf.first_cpu_s) ? fmt(compile, "%.2f") : gl.finished ? "fails" : over(o.max_s);
-  if (gl.finished && !ok(gl)) std::fprintf(stderr, "sdfc_scale_bench: GL render of %s:\n%s", scene.c_str(), gl.err.c_str());
-  std::string gl_ms = gf.timed ? fmt(gf.cpu_ms, "%.1f") + " (" + fmt(gf.wall_ms, "%.1f") + ")" : std::isfinite(gf.first_cpu_s) ? over(o.max_s) : "-";
+  double first = cold.line_cpu.empty() ? NAN : cold.line_cpu[0];
+  double compile = first - (ok(g) ? g.cpu_s : 0) - 1e-3 * (gf.timed ? gf.cpu_ms : 0);
+  std::string compile_s = std::isfinite(first) ? fmt(compile, "%.2f") : cold.finished ? "fails" : over(o.max_s);
 
-  Run cpu = render_run(o, scene, dir, "cpu", true, true);
+  Run cpu = run(render_args(o, scene, dir / "cpu_%d.png", o.frames + 1, true, true), o.max_s);
+  say_failure(cpu, "the CPU render", scene);
   Frames cf = frames_of(cpu);
-  std::string cpu_ms = cf.timed ? fmt(cf.cpu_ms, "%.1f") + " (" + fmt(cf.wall_ms, "%.1f") + ")" : cpu.finished ? "fails" : over(o.max_s);
-  if (cpu.finished && !ok(cpu)) std::fprintf(stderr, "sdfc_scale_bench: CPU render of %s:\n%s", scene.c_str(), cpu.err.c_str());
 
   double skipped = skipped_share(cpu.err);
   std::optional<double> evals = map_evals_per_pixel(text, o.w, o.h, o.max_s);
   std::string prim = evals ? fmt(*evals * n * (1 - skipped), "%.0f") : over(o.max_s);
   std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, glsl_s.c_str(), bytes.c_str(),
-              compile_s.c_str(), gl_ms.c_str(), cpu_ms.c_str(), evals ? fmt(*evals, "%.1f").c_str() : "-",
-              fmt(100 * skipped, "%.1f%%").c_str(), prim.c_str());
+              compile_s.c_str(), frame_cell(gf, gl, o.max_s).c_str(), frame_cell(cf, cpu, o.max_s).c_str(),
+              evals ? fmt(*evals, "%.1f").c_str() : "-", fmt(100 * skipped, "%.1f%%").c_str(), prim.c_str());
   std::fflush(stdout);
 }
 
@@ -343,8 +375,9 @@ int main(int argc, char** argv) {
     else if (a == "--max-seconds" && more) o.max_s = std::max(1.0, std::atof(argv[++i]));
     else if (a == "--frames" && more) o.frames = std::max(1, std::atoi(argv[++i]));
     else if (a == "--keep" && more) o.keep = argv[++i];
+    else if (a == "--sdfc" && more) g_sdfc = argv[++i];
     else {
-      std::fprintf(stderr, "usage: sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR]\n");
+      std::fprintf(stderr, "usage: sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH]\n");
       return 2;
     }
   }
@@ -355,7 +388,7 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   std::printf("sdfc_scale_bench: %s; %dx%d; frames: medians of %d after the first; MESA_SHADER_CACHE_DISABLE=true on GL; "
               "each run killed after %s s\n\n",
-              SDFC_BINARY, o.w, o.h, o.frames, num(o.max_s).c_str());
+              g_sdfc.c_str(), o.w, o.h, o.frames, num(o.max_s).c_str());
   std::printf("| family | n | `sdfc glsl` CPU s | shader bytes | GL cold compile CPU s | GL frame CPU ms (wall) | "
               "CPU-backend frame CPU ms (wall) | map() evals / pixel | skipped | primitive evals / pixel |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
