@@ -397,6 +397,9 @@ class GlDrawer : public FrameDrawer {
   }
   // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
+  // With --verbose: a line for each program compiled and linked (so a test
+  // can count them: one per kind of draw for the whole render).
+  void say_compiles(bool on) { say_compiles_ = on; }
 
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
     render::RenderSettings s = render::relative_settings(world, origin_, scene_);
@@ -418,6 +421,7 @@ class GlDrawer : public FrameDrawer {
 
  private:
   struct Program {
+    std::string view;  // the view it draws, for the verbose line
     GlslShader frag;
     std::unique_ptr<gl::Drawer> drawer;  // linked at the first draw
     int rc = kOk;
@@ -430,6 +434,7 @@ class GlDrawer : public FrameDrawer {
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     Program& p = programs_[key];
+    p.view = render::view_name(s.view);
     p.frag = emit_fragment(scene_, main, {.scene_name = name_});
     if (budget && !within_budget(scene_, p.frag, budget, true)) p.rc = kInputError;
     else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
@@ -437,7 +442,12 @@ class GlDrawer : public FrameDrawer {
   }
   void link(Program& p) {
     std::string log;
+    auto t0 = std::chrono::steady_clock::now();
     p.drawer = std::make_unique<gl::Drawer>(*ctx_, vert_, p.frag.source, log);
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (say_compiles_ && p.drawer->ok())
+      std::fprintf(stderr, "sdfc: GL program %zu compiled and linked (%s view, %zu bytes) in %.1f ms\n", ++linked_,
+                   p.view.c_str(), p.frag.source.size(), ms);
     if (p.drawer->ok()) return;
     report_driver_log(c_, scene_, p.frag, log);
     p.rc = kInternal;
@@ -450,6 +460,8 @@ class GlDrawer : public FrameDrawer {
   int w_, h_;
   std::string vert_;
   std::unordered_map<std::string, Program> programs_;
+  bool say_compiles_ = false;
+  size_t linked_ = 0;
 };
 
 // The CPU backend (runtime/render/cpu.h), every view included; camera-relative
@@ -728,6 +740,7 @@ int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSett
   ctx = open_gl(backend, job.a.verbose);
   if (!ctx) return kNoGl;
   drawer.attach(*ctx);
+  drawer.say_compiles(job.a.verbose);
   return run_frames(job, drawer, frames, paths, std::move(first));
 }
 

@@ -295,6 +295,22 @@ MaterialRoots material_roots(const Scene& scene) {
   return m;
 }
 
+namespace {
+
+// Whether light i's shadows entry is a function of t or a param: it may cast
+// a shadow in some frame though not in this one, so its shadow code stays
+// and its uniform (uLightInfo.z) switches it: one program for every frame
+// of an animation, and for every value of the params.
+bool shadows_vary(const Scene* scene, size_t light) {
+  if (!scene) return false;
+  std::string name = "light." + std::to_string(light) + ".shadows";
+  for (const Root& r : scene->roots)
+    if (r.name == name) return !scene->ir.is_const(r.nodes[0]);
+  return false;
+}
+
+}  // namespace
+
 LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   LoopBounds b;
   int aa = std::max(1, s.aa);
@@ -304,8 +320,8 @@ LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   b.ao_samples = s.lighting.ao ? std::max(0, s.lighting.ao_samples) : 0;
   b.shadow_steps = s.lighting.shadows ? std::max(0, s.lighting.shadow_steps) : 0;
   for (const ShaderLight& l : march_values(s).lights) {
+    b.shadow_lights += l.info[2] > 0 || shadows_vary(scene, static_cast<size_t>(b.lights));
     ++b.lights;
-    b.shadow_lights += l.info[2] > 0;
   }
   if (b.shadow_lights == 0) b.shadow_steps = 0;  // no light casts one: no shadow code
   b.bump = s.lighting.bump && scene && material_roots(*scene).bump >= 0;

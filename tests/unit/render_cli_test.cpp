@@ -239,5 +239,68 @@ TEST(RenderCli, GpuOnATerminalTheProgressLineIsRedrawnInPlace) {
   EXPECT_EQ(out.find("frame 1 of 3 written"), std::string::npos) << out;
 }
 
+// ---- One program per scene for every frame (issue 11, part 5): time and
+// params reach the shader as uniforms only. --verbose names each program
+// compiled and linked; a render of N frames links the shaded view's once
+// (and the stats view's once: the report's).
+
+// The views of the programs a --verbose render's stderr says were linked, in order.
+std::vector<std::string> linked_views(const std::string& err) {
+  std::vector<std::string> views;
+  const std::string key = " compiled and linked (";
+  for (size_t at = err.find(key); at != std::string::npos; at = err.find(key, at + 1))
+    views.push_back(err.substr(at + key.size(), err.find(' ', at + key.size()) - at - key.size()));
+  return views;
+}
+
+// Renders `args` as an animation of `frames` frames at 32x18 with --verbose;
+// the views linked.
+std::vector<std::string> animation_links(const TempDir& d, const std::string& args, int frames) {
+  std::string err;
+  EXPECT_EQ(run_sdfc("render " + args + " --size 32x18 --verbose --frames " + std::to_string(frames) + " -o " + (d / "f_%d.png"),
+                     nullptr, &err),
+            0)
+      << err;
+  for (int i = 0; i < frames; ++i) EXPECT_TRUE(std::filesystem::exists(d / ("f_" + std::to_string(i) + ".png"))) << i;
+  return linked_views(err);
+}
+
+TEST(RenderCli, GpuAnAnimatedExampleLinksOneProgramForAllFrames) {
+  TempDir d("anim_once");
+  // hall: tentacles waving with t, its material's bump, fbm detail.
+  EXPECT_EQ(animation_links(d, source_dir() + "/examples/hall.sdf", 4), (std::vector<std::string>{"shaded", "stats"}));
+}
+
+TEST(RenderCli, GpuAnExampleWithParamsLinksOneProgramForAllFrames) {
+  TempDir d("param_once");
+  std::string twisted = source_dir() + "/examples/twisted_column.sdf";
+  EXPECT_EQ(animation_links(d, twisted + " --set rate=3.5", 3), (std::vector<std::string>{"shaded", "stats"}));
+  EXPECT_EQ(animation_links(d, source_dir() + "/examples/arms_noisy.sdf --set bulge=1.2 --set wave=0", 3),
+            (std::vector<std::string>{"shaded", "stats"}));
+}
+
+// A light's shadows entry that follows t (off, then on) once made a frame
+// link a second program (its shadow code was switched by a define); now the
+// code stays and the uniform switches it. Each frame is the very image a
+// render of that time alone gives.
+TEST(RenderCli, GpuShadowsThatFollowTimeKeepOneProgramAndTheRightImages) {
+  TempDir d("shadow_once");
+  std::string scene = d / "s.sdf";
+  write_file(scene,
+             "camera { eye = vec3(0, 2.5, 4); target = vec3(0, 0, 0) }\n"
+             "light key { direction = vec3(0.5, 1, 0.3); shadows = step(0.15, t) }\n"
+             "scene = union(plane(vec3(0, 1, 0), 0.5), translate(sphere(0.5), vec3(0, 0.1 * t, 0)))\n");
+  EXPECT_EQ(animation_links(d, scene + " --fps 10", 4), (std::vector<std::string>{"shaded", "stats"}));
+  for (int i = 0; i < 4; ++i) {
+    std::string one = d / ("one_" + std::to_string(i) + ".png"), err;
+    ASSERT_EQ(run_sdfc("render " + scene + " --size 32x18 --time 0." + std::to_string(i) + " -o " + one, nullptr, &err), 0) << err;
+    EXPECT_EQ(read_file(d / ("f_" + std::to_string(i) + ".png")), read_file(one)) << "frame " << i << " at t = 0." << i;
+  }
+  // The shadow appears between frames 1 and 2: the images show it.
+  std::string off = d / "off.png", err;
+  ASSERT_EQ(run_sdfc("render " + scene + " --size 32x18 --time 0.2 --set render.shadows=0 -o " + off, nullptr, &err), 0) << err;
+  EXPECT_NE(read_file(d / "f_2.png"), read_file(off)) << "frame 2 casts its shadow";
+}
+
 }  // namespace
 }  // namespace sdf::test
