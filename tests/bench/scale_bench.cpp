@@ -10,6 +10,8 @@
 // over the floor and shrink as n^(-1/3), under one fixed camera.
 // Per n it reports:
 //   - `sdfc glsl`: CPU seconds of the process (wait4), and the shader's bytes;
+//     beside them the bytes of the shader `sdfc render` links (its --verbose
+//     line: the scene about the render's origin);
 //   - the GL cold compile: `sdfc render --verbose` of one frame at 320x180
 //     with MESA_SHADER_CACHE_DISABLE=true, stopped at the frame's line
 //     (before the report's stats view, a second program): the process CPU
@@ -133,7 +135,8 @@ std::string loop_scene(int n) {
 // ---- Running sdfc.
 
 struct Run {
-  bool finished = false;       // exited before the deadline
+  bool finished = false;       // exited before the deadline (or stopped)
+  bool stopped = false;        // killed at its first stamped line, as asked
   int status = 0;              // wait4's
   double cpu_s = 0;            // the child's user + system seconds (wait4)
   std::vector<double> line_cpu, line_wall;  // at each progress line: the child's CPU and wall seconds since the start
@@ -194,17 +197,22 @@ Run run(const std::vector<std::string>& argv, double max_s, const Watch& watch =
     if (watch.stop_at_mark && !r.line_cpu.empty()) break;
   }
   close(fds[0]);
-  r.finished = now_s(CLOCK_MONOTONIC) - w0 < max_s;
-  if (!r.finished || watch.stop_at_mark) kill(pid, SIGKILL);
+  r.stopped = watch.stop_at_mark && !r.line_cpu.empty();
+  if (r.stopped) kill(pid, SIGKILL);
   rusage ru{};
-  wait4(pid, &r.status, 0, &ru);
+  // stderr closed: the child is exiting, or it closed its stderr and hangs.
+  while (wait4(pid, &r.status, WNOHANG, &ru) == 0) {
+    if (now_s(CLOCK_MONOTONIC) - w0 >= max_s) kill(pid, SIGKILL);
+    usleep(10000);
+  }
+  r.finished = r.stopped || now_s(CLOCK_MONOTONIC) - w0 < max_s;
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
             1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  r.finished = r.finished && (WIFEXITED(r.status) || (watch.stop_at_mark && !r.line_cpu.empty()));
+  r.finished = r.finished && (r.stopped || WIFEXITED(r.status));
   return r;
 }
 
-bool ok(const Run& r) { return r.finished && (!WIFEXITED(r.status) || WEXITSTATUS(r.status) == 0); }
+bool ok(const Run& r) { return r.finished && (r.stopped || WEXITSTATUS(r.status) == 0); }
 
 // The frames' CPU and wall milliseconds after the first (median), and the
 // CPU seconds up to the first frame.
@@ -308,6 +316,15 @@ std::vector<std::string> render_args(const Options& o, const fs::path& scene, co
   return a;
 }
 
+// The bytes of the shaded program render linked, as its --verbose line
+// says ("GL program 1 compiled and linked (shaded view, N bytes)"): the
+// scene about the render's origin, what the driver compiles.
+std::string linked_bytes(const std::string& err) {
+  const std::string key = "compiled and linked (shaded view, ";
+  size_t at = err.find(key);
+  return at == std::string::npos ? "-" : std::to_string(std::atoll(err.c_str() + at + key.size()));
+}
+
 // A cell for a frame time: CPU ms (wall ms), or why there is none.
 std::string frame_cell(const Frames& f, const Run& r, double max_s) {
   if (f.timed) return fmt(f.cpu_ms, "%.1f") + " (" + fmt(f.wall_ms, "%.1f") + ")";
@@ -340,6 +357,7 @@ void row(const Options& o, const std::string& family, int n, const fs::path& dir
   double first = cold.line_cpu.empty() ? NAN : cold.line_cpu[0];
   double compile = first - (ok(g) ? g.cpu_s : 0) - 1e-3 * (gf.timed ? gf.cpu_ms : 0);
   std::string compile_s = std::isfinite(first) ? fmt(compile, "%.2f") : cold.finished ? "fails" : over(o.max_s);
+  std::string drawn_bytes = linked_bytes(cold.err);
 
   Run cpu = run(render_args(o, scene, dir / "cpu_%d.png", o.frames + 1, true, true), o.max_s);
   say_failure(cpu, "the CPU render", scene);
@@ -348,8 +366,8 @@ void row(const Options& o, const std::string& family, int n, const fs::path& dir
   double skipped = skipped_share(cpu.err);
   std::optional<double> evals = map_evals_per_pixel(text, o.w, o.h, o.max_s);
   std::string prim = evals ? fmt(*evals * n * (1 - skipped), "%.0f") : over(o.max_s);
-  std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, glsl_s.c_str(), bytes.c_str(),
-              compile_s.c_str(), frame_cell(gf, gl, o.max_s).c_str(), frame_cell(cf, cpu, o.max_s).c_str(),
+  std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, glsl_s.c_str(), bytes.c_str(),
+              drawn_bytes.c_str(), compile_s.c_str(), frame_cell(gf, gl, o.max_s).c_str(), frame_cell(cf, cpu, o.max_s).c_str(),
               evals ? fmt(*evals, "%.1f").c_str() : "-", fmt(100 * skipped, "%.1f%%").c_str(), prim.c_str());
   std::fflush(stdout);
 }
@@ -389,9 +407,9 @@ int main(int argc, char** argv) {
   std::printf("sdfc_scale_bench: %s; %dx%d; frames: medians of %d after the first; MESA_SHADER_CACHE_DISABLE=true on GL; "
               "each run killed after %s s\n\n",
               g_sdfc.c_str(), o.w, o.h, o.frames, num(o.max_s).c_str());
-  std::printf("| family | n | `sdfc glsl` CPU s | shader bytes | GL cold compile CPU s | GL frame CPU ms (wall) | "
+  std::printf("| family | n | `sdfc glsl` CPU s | its bytes | render's shader bytes | GL cold compile CPU s | GL frame CPU ms (wall) | "
               "CPU-backend frame CPU ms (wall) | map() evals / pixel | skipped | primitive evals / pixel |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::fflush(stdout);
   for (const std::string& f : o.families)
     for (int n : o.sizes) row(o, f, n, dir);
