@@ -302,5 +302,16 @@ TEST(RenderCli, GpuShadowsThatFollowTimeKeepOneProgramAndTheRightImages) {
   EXPECT_NE(read_file(d / "f_2.png"), read_file(off)) << "frame 2 casts its shadow";
 }
 
+// Frames wider than a tile (256 pixels) are drawn in several draws, all of
+// the one program.
+TEST(RenderCli, GpuEveryTileOfEveryFrameUsesTheOneProgram) {
+  TempDir d("tiles_once");
+  std::string err;
+  ASSERT_EQ(run_sdfc("render " + sphere_scene(d) + " --size 600x300 --frames 2 --verbose -o " + (d / "f_%d.png"), nullptr, &err),
+            0)
+      << err;
+  EXPECT_EQ(linked_views(err), (std::vector<std::string>{"shaded", "stats"})) << err;
+}
+
 }  // namespace
 }  // namespace sdf::test
