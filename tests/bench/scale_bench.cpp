@@ -19,23 +19,26 @@
 //     glslang, which render also runs) and less one frame: the driver's
 //     compile + link + first draw, where llvmpipe JITs;
 //   - the frame time on GL and on the CPU backend (`--backend cpu`): a
-//     render of frames 0..K (GL with Mesa's cache on: the compile is not
-//     what is timed here), the median over frames 1..K of the process CPU
-//     milliseconds between two progress lines (read with
+//     render of frames 0..K without --verbose (whose report would draw the
+//     stats view after every frame; GL with Mesa's cache on: the compile is
+//     not what is timed here), the median over frames 1..K of the process
+//     CPU milliseconds between two progress lines (read with
 //     clock_getcpuclockid on the running child: every thread, llvmpipe's and
 //     the CPU renderer's included; the PNG's writing too), and the median
 //     wall milliseconds beside it;
 //   - primitive evaluations per pixel: map() evaluations per pixel of the
 //     CPU renderer (its CpuCounters, one frame drawn in a forked child as
 //     `sdfc render` draws it) times n, times the share of the distance's
-//     work not skipped where `sdfc render --backend cpu --verbose` reports
-//     one (a line with "skipped" and a percentage; 0% skipped otherwise).
+//     work not skipped where `sdfc render --backend cpu --verbose` (one
+//     frame) reports a share skipped (a line with "skipped" and a
+//     percentage; 0% skipped otherwise).
 // Every measurement is a process killed after --max-seconds S, reported as
 // "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
 //
-//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH]
+//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH] [--backends gl,cpu]
 //
-// --keep DIR keeps the scenes, shaders and frames there; --sdfc runs another build of sdfc.
+// --keep DIR keeps the scenes, shaders and frames there; --sdfc runs another
+// build of sdfc; --backends gl or cpu measures only that backend's columns.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -295,6 +298,7 @@ struct Options {
   int frames = 5;  // timed frames after the first
   std::string keep;
   int w = 320, h = 180;
+  bool gl = true, cpu = true;  // --backends
 };
 
 std::string over(double max_s) { return "> " + num(max_s) + " s"; }
@@ -335,40 +339,66 @@ void say_failure(const Run& r, const char* what, const fs::path& scene) {
   if (r.finished && !ok(r)) std::fprintf(stderr, "sdfc_scale_bench: %s of %s failed:\n%s", what, scene.c_str(), r.err.c_str());
 }
 
-void row(const Options& o, const std::string& family, int n, const fs::path& dir) {
-  std::string text = family == "mixed" ? mixed_scene(n) : loop_scene(n);
-  std::string stem = family + "_" + std::to_string(n);
-  fs::path scene = dir / (stem + ".sdf"), frag = dir / (stem + ".frag");
-  std::ofstream(scene) << text;
+// The cells of one row, "-" where not measured.
+struct Cells {
+  std::string glsl = "-", bytes = "-", drawn = "-", compile = "-", gl = "-", cpu = "-", evals = "-", skipped = "-", prims = "-";
+};
+
+// `sdfc glsl`: its CPU seconds (returned) and bytes.
+double glsl_cells(const Options& o, const fs::path& scene, const fs::path& frag, Cells& c) {
   Run g = run({g_sdfc, "glsl", scene.string(), "--shader-budget", "0", "-o", frag.string()}, o.max_s);
   say_failure(g, "sdfc glsl", scene);
-  std::string glsl_s = ok(g) ? fmt(g.cpu_s, "%.2f") : g.finished ? "fails" : over(o.max_s);
-  std::string bytes = ok(g) ? std::to_string(fs::file_size(frag)) : "-";
+  c.glsl = ok(g) ? fmt(g.cpu_s, "%.2f") : g.finished ? "fails" : over(o.max_s);
+  if (ok(g)) c.bytes = std::to_string(fs::file_size(frag));
+  return ok(g) ? g.cpu_s : 0;
+}
 
-  // The cold compile: one frame with --verbose, its process stopped at the
-  // frame's line (before the report draws its stats view, a second program).
+// The cold compile, from one frame with --verbose, its process stopped at
+// the frame's line (before the report draws its stats view, a second
+// program); then the frames, Mesa's cache on, so their run does not wait for
+// the compile again.
+void gl_cells(const Options& o, const fs::path& scene, const fs::path& dir, double glsl_s, Cells& c) {
   Run cold = run(render_args(o, scene, dir / "cold.png", 1, false, true), o.max_s,
                  {.mark = ": " + std::to_string(o.w) + "x" + std::to_string(o.h) + " at t = ", .stop_at_mark = true, .cold_gl = true});
   say_failure(cold, "the cold GL render", scene);
-  // The frames: Mesa's cache on, so their run does not wait for the compile again.
   Run gl = run(render_args(o, scene, dir / "gl_%d.png", o.frames + 1, false, false), o.max_s);
   say_failure(gl, "the GL render", scene);
-  Frames gf = frames_of(gl);
+  Frames f = frames_of(gl);
   double first = cold.line_cpu.empty() ? NAN : cold.line_cpu[0];
-  double compile = first - (ok(g) ? g.cpu_s : 0) - 1e-3 * (gf.timed ? gf.cpu_ms : 0);
-  std::string compile_s = std::isfinite(first) ? fmt(compile, "%.2f") : cold.finished ? "fails" : over(o.max_s);
-  std::string drawn_bytes = linked_bytes(cold.err);
+  c.compile = std::isfinite(first) ? fmt(first - glsl_s - 1e-3 * (f.timed ? f.cpu_ms : 0), "%.2f")
+              : cold.finished      ? "fails"
+                                   : over(o.max_s);
+  c.drawn = linked_bytes(cold.err);
+  c.gl = frame_cell(f, gl, o.max_s);
+}
 
-  Run cpu = run(render_args(o, scene, dir / "cpu_%d.png", o.frames + 1, true, true), o.max_s);
+// The CPU backend's frames (no --verbose: its report would draw the stats
+// view after every frame); the share skipped from one frame with --verbose;
+// map() evaluations per pixel counted in a child.
+void cpu_cells(const Options& o, const fs::path& scene, const fs::path& dir, const std::string& text, int n, Cells& c) {
+  Run cpu = run(render_args(o, scene, dir / "cpu_%d.png", o.frames + 1, true, false), o.max_s);
   say_failure(cpu, "the CPU render", scene);
-  Frames cf = frames_of(cpu);
-
-  double skipped = skipped_share(cpu.err);
+  c.cpu = frame_cell(frames_of(cpu), cpu, o.max_s);
+  Run said = run(render_args(o, scene, dir / "cpu_said.png", 1, true, true), o.max_s);
+  double skipped = skipped_share(said.err);
+  c.skipped = ok(said) ? fmt(100 * skipped, "%.1f%%") : over(o.max_s);
   std::optional<double> evals = map_evals_per_pixel(text, o.w, o.h, o.max_s);
-  std::string prim = evals ? fmt(*evals * n * (1 - skipped), "%.0f") : over(o.max_s);
-  std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, glsl_s.c_str(), bytes.c_str(),
-              drawn_bytes.c_str(), compile_s.c_str(), frame_cell(gf, gl, o.max_s).c_str(), frame_cell(cf, cpu, o.max_s).c_str(),
-              evals ? fmt(*evals, "%.1f").c_str() : "-", fmt(100 * skipped, "%.1f%%").c_str(), prim.c_str());
+  c.evals = evals ? fmt(*evals, "%.1f") : over(o.max_s);
+  if (evals && ok(said)) c.prims = fmt(*evals * n * (1 - skipped), "%.0f");
+}
+
+void row(const Options& o, const std::string& family, int n, const fs::path& dir) {
+  std::string text = family == "mixed" ? mixed_scene(n) : loop_scene(n);
+  std::string stem = family + "_" + std::to_string(n);
+  fs::path scene = dir / (stem + ".sdf");
+  std::ofstream(scene) << text;
+  Cells c;
+  double glsl_s = glsl_cells(o, scene, dir / (stem + ".frag"), c);
+  if (o.gl) gl_cells(o, scene, dir, glsl_s, c);
+  if (o.cpu) cpu_cells(o, scene, dir, text, n, c);
+  std::printf("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", family.c_str(), n, c.glsl.c_str(), c.bytes.c_str(),
+              c.drawn.c_str(), c.compile.c_str(), c.gl.c_str(), c.cpu.c_str(), c.evals.c_str(), c.skipped.c_str(),
+              c.prims.c_str());
   std::fflush(stdout);
 }
 
@@ -394,8 +424,12 @@ int main(int argc, char** argv) {
     else if (a == "--frames" && more) o.frames = std::max(1, std::atoi(argv[++i]));
     else if (a == "--keep" && more) o.keep = argv[++i];
     else if (a == "--sdfc" && more) g_sdfc = argv[++i];
+    else if (a == "--backends" && more) {
+      std::string b = argv[++i];
+      o.gl = b.find("gl") != std::string::npos, o.cpu = b.find("cpu") != std::string::npos;
+    }
     else {
-      std::fprintf(stderr, "usage: sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH]\n");
+      std::fprintf(stderr, "usage: sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH] [--backends gl,cpu]\n");
       return 2;
     }
   }
