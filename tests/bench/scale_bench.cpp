@@ -32,8 +32,8 @@
 //     work not skipped where `sdfc render --backend cpu --verbose` (one
 //     frame) reports a share skipped (a line with "skipped" and a
 //     percentage; 0% skipped otherwise).
-// Every measurement is a process killed after --max-seconds S, reported as
-// "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
+// Every measurement is a process killed after --max-seconds S of its CPU
+// time (or 10 S of wall time), reported as "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
 //
 //   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH] [--backends gl,cpu]
 //
@@ -149,6 +149,21 @@ struct Run {
 // The sdfc binary run: the build's, or --sdfc PATH.
 std::string g_sdfc = SDFC_BINARY;
 
+// A child's limit: max_s seconds of its CPU time (all its threads), or
+// kWallFactor times that of wall time (a child that waits on nothing) on a
+// machine shared with other work.
+constexpr double kWallFactor = 10;
+
+struct Limit {
+  clockid_t clk{};
+  bool have_clock = false;
+  double w0 = 0, max_s = 0;
+  Limit(pid_t pid, double max) : have_clock(clock_getcpuclockid(pid, &clk) == 0), w0(now_s(CLOCK_MONOTONIC)), max_s(max) {}
+  double cpu() const { return have_clock ? now_s(clk) : NAN; }
+  double wall() const { return now_s(CLOCK_MONOTONIC) - w0; }
+  bool passed() const { return cpu() > max_s || wall() > kWallFactor * max_s; }
+};
+
 // How to run sdfc: the lines to stamp, whether to stop at the first one,
 // whether Mesa's shader cache is off.
 struct Watch {
@@ -158,12 +173,11 @@ struct Watch {
 };
 
 // Runs argv with stderr read line by line; each line holding watch.mark is
-// stamped with the child's CPU and wall time. Killed (SIGKILL) after max_s
-// wall seconds.
+// stamped with the child's CPU and wall time. Killed (SIGKILL) past its
+// Limit.
 Run run(const std::vector<std::string>& argv, double max_s, const Watch& watch = {}) {
   int fds[2];
   if (pipe(fds) != 0) std::perror("pipe"), std::exit(1);
-  double w0 = now_s(CLOCK_MONOTONIC);
   pid_t pid = fork();
   if (pid == 0) {
     dup2(fds[1], 2);
@@ -178,19 +192,17 @@ Run run(const std::vector<std::string>& argv, double max_s, const Watch& watch =
     _exit(127);
   }
   close(fds[1]);
-  clockid_t clk{};
-  bool have_clock = clock_getcpuclockid(pid, &clk) == 0;
+  Limit limit(pid, max_s);
   Run r;
   std::string pending;
   char buf[4096];
-  for (;;) {
-    double left = max_s - (now_s(CLOCK_MONOTONIC) - w0);
-    if (left <= 0) break;
+  bool over = false;
+  while (!(over = limit.passed())) {
     pollfd p{.fd = fds[0], .events = POLLIN, .revents = 0};
-    if (poll(&p, 1, static_cast<int>(std::min(left, 1.0) * 1000) + 1) <= 0) continue;
+    if (poll(&p, 1, 200) <= 0) continue;
     ssize_t n = read(fds[0], buf, sizeof buf);
     if (n <= 0) break;  // the child closed stderr: it is exiting
-    double cpu = have_clock ? now_s(clk) : NAN, wall = now_s(CLOCK_MONOTONIC) - w0;
+    double cpu = limit.cpu(), wall = limit.wall();
     pending.append(buf, static_cast<size_t>(n));
     for (size_t nl; (nl = pending.find('\n')) != std::string::npos; pending.erase(0, nl + 1)) {
       std::string line = pending.substr(0, nl);
@@ -201,17 +213,16 @@ Run run(const std::vector<std::string>& argv, double max_s, const Watch& watch =
   }
   close(fds[0]);
   r.stopped = watch.stop_at_mark && !r.line_cpu.empty();
-  if (r.stopped) kill(pid, SIGKILL);
+  if (r.stopped || over) kill(pid, SIGKILL);
   rusage ru{};
-  // stderr closed: the child is exiting, or it closed its stderr and hangs.
+  // stderr closed: the child is exiting, or it closed its stderr and goes on.
   while (wait4(pid, &r.status, WNOHANG, &ru) == 0) {
-    if (now_s(CLOCK_MONOTONIC) - w0 >= max_s) kill(pid, SIGKILL);
+    if (!over && (over = limit.passed())) kill(pid, SIGKILL);
     usleep(10000);
   }
-  r.finished = r.stopped || now_s(CLOCK_MONOTONIC) - w0 < max_s;
   r.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
             1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  r.finished = r.finished && (r.stopped || WIFEXITED(r.status));
+  r.finished = r.stopped || (!over && WIFEXITED(r.status));
   return r;
 }
 
@@ -254,7 +265,7 @@ double skipped_share(const std::string& err) {
 
 // map() evaluations per pixel of one CPU frame, drawn as `sdfc render`
 // draws it (the scene's blocks, about the render's origin), in a forked
-// child killed after max_s; nullopt past it.
+// child killed past its Limit; nullopt then.
 std::optional<double> map_evals_per_pixel(const std::string& text, int w, int h, double max_s) {
   int fds[2];
   if (pipe(fds) != 0) return std::nullopt;
@@ -278,11 +289,15 @@ std::optional<double> map_evals_per_pixel(const std::string& text, int w, int h,
     _exit(n == sizeof per_px ? 0 : 1);
   }
   close(fds[1]);
-  double per_px = -1, w0 = now_s(CLOCK_MONOTONIC);
-  pollfd p{.fd = fds[0], .events = POLLIN, .revents = 0};
-  int left_ms = static_cast<int>(max_s * 1000);
-  bool got = poll(&p, 1, left_ms) > 0 && read(fds[0], &per_px, sizeof per_px) == sizeof per_px;
-  if (!got && now_s(CLOCK_MONOTONIC) - w0 >= max_s) kill(pid, SIGKILL);
+  Limit limit(pid, max_s);
+  double per_px = -1;
+  bool got = false;
+  for (pollfd p{.fd = fds[0], .events = POLLIN, .revents = 0}; !got && !limit.passed();)
+    if (poll(&p, 1, 200) > 0) {
+      got = read(fds[0], &per_px, sizeof per_px) == sizeof per_px;
+      if (!got) break;  // the child died
+    }
+  if (!got) kill(pid, SIGKILL);
   close(fds[0]);
   waitpid(pid, nullptr, 0);
   if (!got || per_px < 0) return std::nullopt;
@@ -301,7 +316,7 @@ struct Options {
   bool gl = true, cpu = true;  // --backends
 };
 
-std::string over(double max_s) { return "> " + num(max_s) + " s"; }
+std::string over(double max_s) { return "> " + num(max_s) + " s"; }  // of CPU (or 10x that of wall time)
 
 std::string fmt(double v, const char* f) {
   if (!std::isfinite(v)) return "-";
@@ -439,8 +454,8 @@ int main(int argc, char** argv) {
   fs::path dir = o.keep.empty() ? fs::path(mkdtemp(tmpl.data())) : fs::path(o.keep);
   fs::create_directories(dir);
   std::printf("sdfc_scale_bench: %s; %dx%d; frames: medians of %d after the first; MESA_SHADER_CACHE_DISABLE=true on GL; "
-              "each run killed after %s s\n\n",
-              g_sdfc.c_str(), o.w, o.h, o.frames, num(o.max_s).c_str());
+              "each run killed after %s s of CPU (or %g times that of wall time)\n\n",
+              g_sdfc.c_str(), o.w, o.h, o.frames, num(o.max_s).c_str(), kWallFactor);
   std::printf("| family | n | `sdfc glsl` CPU s | its bytes | render's shader bytes | GL cold compile CPU s | GL frame CPU ms (wall) | "
               "CPU-backend frame CPU ms (wall) | map() evals / pixel | skipped | primitive evals / pixel |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
