@@ -28,14 +28,16 @@
 //     wall milliseconds beside it;
 //   - primitive evaluations per pixel: map() evaluations per pixel of the
 //     CPU renderer (its CpuCounters, one frame drawn in a forked child as
-//     `sdfc render` draws it) times n, times the share of the distance's
+//     `sdfc render` draws it) times n (the floor not counted), times the share of the distance's
 //     work not skipped where `sdfc render --backend cpu --verbose` (one
 //     frame) reports a share skipped (a line with "skipped" and a
 //     percentage; 0% skipped otherwise).
 // Every measurement is a process killed after --max-seconds S of its CPU
-// time (or 10 S of wall time), reported as "> S s" rather than waited for. The tables are markdown for BENCHMARKS.md.
+// time (or 10 S of wall time), reported as "> S s" rather than waited for.
+// The table is markdown for BENCHMARKS.md.
 //
-//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S] [--frames K] [--keep DIR] [--sdfc PATH] [--backends gl,cpu]
+//   build/tests/sdfc_scale_bench [--family mixed|loop|all] [--sizes N,N,...] [--max-seconds S]
+//                                [--frames K] [--keep DIR] [--sdfc PATH] [--backends gl,cpu]
 //
 // --keep DIR keeps the scenes, shaders and frames there; --sdfc runs another
 // build of sdfc; --backends gl or cpu measures only that backend's columns.
