@@ -66,8 +66,23 @@ template <> constexpr double kFourUlps<double> = 8.9e-16;
 template <class T>
 struct Ray {
   T t = 0, t_prev = 0, d_prev = 0, s_prev = 0, omega = 1;
+  T t_fail = 0, d_fail = -1;  // the accelerated march's last failed point and its distance
   int i = 0, steps = 0, cls = 0;
 };
+
+// sdf_step: the step from t after distance d (method: RenderSettings's
+// MarchMethod, as int).
+template <class T>
+T step_of(const Ray<T>& r, T d, const MarchValuesOf<T>& m, int i) {
+  T s = d * m.step_scale;
+  if (m.method == 1 && i > 0) {
+    T rp = r.d_prev * m.step_scale;
+    T num = r.s_prev - rp + s, den = r.s_prev + rp - s;
+    T q = den > T(0.0) ? gmin(gmax(num / den, T(0.0)), T(2.0)) : T(2.0);
+    return gmax(s * (T(1.0) + (r.omega - T(1.0)) * q), m.min_step);
+  }
+  return gmax(s * r.omega, m.min_step);
+}
 
 // One iteration of sdf_march's loop, d being map(ro + rd * t); false when
 // the loop ends (break, or its bound).
@@ -80,10 +95,13 @@ bool march_step(Ray<T>& r, T d, const MarchValuesOf<T>& m, int max_steps) {
     return false;
   }
   if (i == 0 && d < T(0.0)) r.cls |= kPixelInside;
-  if (r.omega > T(1.0) && i > 0 && (d < T(0.0) || (std::fabs(r.d_prev) + std::fabs(d)) * m.step_scale < r.s_prev)) {
-    r.s_prev = gmax(r.d_prev * m.step_scale, m.min_step);
+  T plain_prev = gmax(r.d_prev * m.step_scale, m.min_step);
+  if (r.omega > T(1.0) && i > 0 && r.s_prev > plain_prev &&
+      (d < T(0.0) || (std::fabs(r.d_prev) + std::fabs(d)) * m.step_scale < r.s_prev)) {
+    if (m.method == 1) r.t_fail = r.t, r.d_fail = d;
+    else r.omega = T(1.0);
+    r.s_prev = plain_prev;
     r.t = r.t_prev + r.s_prev;
-    r.omega = T(1.0);
     return r.i < max_steps;
   }
   T eps = m.hit_eps * gmax(r.t, m.hit_floor);
@@ -92,7 +110,20 @@ bool march_step(Ray<T>& r, T d, const MarchValuesOf<T>& m, int max_steps) {
     if (i > 0 && d < -eps) r.cls |= kPixelOvershoot;
     return false;
   }
-  T s = gmax(d * m.step_scale * r.omega, m.min_step);
+  if (m.method == 1 && r.d_fail > T(0.0) && r.t < r.t_fail && (d + r.d_fail) * m.step_scale >= r.t_fail - r.t) {
+    r.t_prev = r.t;
+    r.d_prev = d;
+    r.s_prev = r.t_fail - r.t;
+    r.t = r.t_fail;
+    d = r.d_fail;
+    r.d_fail = T(-1.0);
+    eps = m.hit_eps * gmax(r.t, m.hit_floor);
+    if (d < eps) {
+      r.cls |= kPixelHit;
+      return false;
+    }
+  }
+  T s = step_of(r, d, m, i);
   r.t_prev = r.t;
   r.d_prev = d;
   r.s_prev = s;

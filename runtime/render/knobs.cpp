@@ -15,7 +15,7 @@ template <class T>
 T from_double(double v) {
   if constexpr (std::is_same_v<T, bool>) {
     return v != 0;
-  } else if constexpr (std::is_integral_v<T>) {
+  } else if constexpr (std::is_integral_v<T> || std::is_enum_v<T>) {
     return static_cast<T>(std::lround(v));
   } else {
     return v;
@@ -39,6 +39,7 @@ std::vector<Knob> rows() {
       SDF_KNOB("hit", march.hit_eps, .preset = true, .quality = Q{1.6e-3, 4e-4, 1e-4, 1e-5}),
       SDF_KNOB("hit_floor", march.hit_floor),
       SDF_KNOB("relax", march.relax, .preset = true, .quality = Q{1.4, 1, 1, 1}),
+      SDF_KNOB("march", march.method),
       SDF_KNOB("min_step", march.min_step, .preset = true, .quality = Q{0, 0, 0, 0}),
       SDF_KNOB("far", march.far),
       SDF_KNOB("step_scale", march.step_scale),

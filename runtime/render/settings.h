@@ -60,6 +60,13 @@ struct Background {
   double fog_density = 0.002;  // fog = 1 - exp(-density * t^2)
 };
 
+// How the primary ray steps (march.glsl's step 2). Both take plain sphere
+// tracing steps at relax 1.
+enum class MarchMethod : uint8_t {
+  Relaxed,      // Keinert et al. 2014: every step relax * d, plain after a step that fails
+  Accelerated,  // Balint and Valasek 2018: the step from the planar extrapolation of the last two distances
+};
+
 struct March {
   int max_steps = 192;    // compile-time loop bound
   double far = 40.0;      // ray length at which a ray is sky
@@ -67,6 +74,7 @@ struct March {
   double hit_floor = 0.1;
   double min_step = 0.0;  // smallest step taken
   double relax = 1.0;     // over-relaxation factor (1: plain sphere tracing)
+  MarchMethod method = MarchMethod::Relaxed;
   double step_scale = 1.0;  // every step is d * step_scale (a step factor below 1 is safer, above 1 faster)
   // The field's Lipschitz bound: 0 (the default) uses the bounds the
   // compiler derives per part (compiler/lipschitz.h), so only the parts that

@@ -54,6 +54,7 @@ std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
   for (int v = 0; v < static_cast<int>(std::size(kViewDefines)); ++v)
     d.push_back(std::string(kViewDefines[v]) + " " + std::to_string(v));
   d.push_back("SDF_VIEW " + std::to_string(static_cast<int>(s.view)));
+  if (s.march.method == MarchMethod::Accelerated) d.push_back("SDF_MARCH_ACCELERATED 1");
   d.push_back("SDF_AA " + std::to_string(std::max(1, s.aa)));
   d.push_back("SDF_SAMPLES " + std::to_string(b.samples));
   d.push_back("SDF_NORMAL_TAPS " + std::to_string(b.normal_taps));
@@ -254,6 +255,7 @@ MarchValuesOf<T> values_of(const RenderSettings& s) {
   MarchValuesOf<T> m{.eye = to_float(s.camera.eye), .right = to_float(uu), .up = to_float(vv), .forward = to_float(scale(ww, focal)),
                 .far = f(s.march.far), .hit_eps = f(s.march.hit_eps), .hit_floor = f(s.march.hit_floor),
                 .min_step = f(s.march.min_step), .relax = f(s.march.relax), .step_scale = f(s.march.step_scale),
+                .method = static_cast<int>(s.march.method),
                 .normal_eps = f(s.lighting.normal_eps), .ao_delta = f(s.lighting.ao_delta),
                 .ao_strength = f(s.lighting.ao_strength),
                 .origin_scale = f(s.world_scale),

@@ -45,6 +45,7 @@ template <class T>
 struct MarchValuesOf {
   Vec3Of<T> eye{}, right{}, up{}, forward{};  // forward is scaled by the focal length
   T far = 0, hit_eps = 0, hit_floor = 0, min_step = 0, relax = 1, step_scale = 1;
+  int method = 0;  // settings.march.method (MarchMethod)
   T normal_eps = 0, ao_delta = 0, ao_strength = 0;
   T origin_scale = 0;  // settings.world_scale
   T shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;

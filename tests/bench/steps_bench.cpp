@@ -1,5 +1,6 @@
-// sdfc_steps_bench: what the derived step bounds and over-relaxation buy,
-// in primary steps per ray at equal error, on the examples.
+// sdfc_steps_bench: what the derived step bounds, over-relaxation and the
+// accelerated march buy, in primary steps per ray at equal error, on the
+// examples.
 //
 // Takes the examples (or those named), each drawn as `sdfc render` draws it
 // (drawn_scene, step_bounds.h, then relative_settings) by
@@ -13,10 +14,13 @@
 //       (some part's derived bound > 1): the smallest L of a fixed grid
 //       at equal error to the derived render, both renders' mean primary
 //       steps per ray and their ratio;
-//   (b) over-relaxation (render.relax = 1.2 .. 1.9) against plain sphere
-//       tracing (relax 1) on every example, each drawn with its own settings:
-//       of the relax values at equal error to the plain render, the one with
-//       the fewest steps, and the ratio.
+//   (b) the relaxed march (render.march = 0, Keinert et al.'s
+//       over-relaxation) and the accelerated one (render.march = 1, Balint
+//       and Valasek's step from the last two distances), each at relax =
+//       1.2 .. 2, against plain sphere tracing (relax 1) on every example,
+//       each drawn with its own settings: for each method, of the relax
+//       values at equal error to the plain render, the one with the fewest
+//       steps, and the ratio.
 // Equal error (kTolMismatch, kTolPsnr), against the
 // reference: the candidate's share of pixels whose hit/miss differs is at
 // most the baseline's plus 0.1% of the pixels, it has no larger share of
@@ -26,7 +30,8 @@
 //
 // With no example named, twist4 (kTwist4) is measured after them.
 //
-//   build/tests/sdfc_steps_bench [--size WxH] [--verbose] [EXAMPLE...]
+//   build/tests/sdfc_steps_bench [--size WxH] [--verbose] [--march-only] [EXAMPLE...]
+// (--march-only: table (b) alone).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -58,7 +63,7 @@ using render::RenderSettings;
 constexpr double kTolMismatch = 0.001;   // share of the pixels
 constexpr double kTolPsnr = 0.5;         // dB
 constexpr double kGlobalGrid[] = {1, 1.1, 1.25, 1.5, 1.75, 2, 2.5, 3, 4, 5, 6, 8, 10, 12, 16};
-constexpr double kRelaxGrid[] = {1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9};
+constexpr double kRelaxGrid[] = {1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0};
 
 FrameInputs frame_of(const Scene& s, const RenderSettings& settings) {
   FrameInputs in;
@@ -119,8 +124,8 @@ Shot measured(const Example& e, const RenderSettings& st) {
   Shot s = draw(*e.c.scene, st, e.w, e.h);
   s.m = render::compare(s.shaded, s.rays, e.ref.shaded, e.ref.rays, e.ref.shaded);  // both at aa 1
   if (g_verbose)
-    std::fprintf(stderr, "  %s lipschitz %g relax %g: steps %.2f overshoot %.3f%% differ %.3f%% psnr %.2f depth %.2g\n",
-                 e.name.c_str(), st.march.lipschitz, st.march.relax, s.steps, 100 * s.m.overshoot, 100 * s.m.mismatch,
+    std::fprintf(stderr, "  %s lipschitz %g march %d relax %g: steps %.2f overshoot %.3f%% differ %.3f%% psnr %.2f depth %.2g\n",
+                 e.name.c_str(), st.march.lipschitz, static_cast<int>(st.march.method), st.march.relax, s.steps, 100 * s.m.overshoot, 100 * s.m.mismatch,
                  s.m.psnr, s.m.depth_mean);
   return s;
 }
@@ -237,23 +242,40 @@ std::string scene_l_note(const Example& e) {
          ", depth error " + fmt("%.2g", s.m.depth_mean) + ".\n";
 }
 
-// (b): one row per example, its own settings.
-void relax_row(const Example& e) {
+// Of relax in kRelaxGrid under method, the one with the fewest steps at
+// equal error to plain; nullopt when none is.
+struct Best {
+  double relax = 1;
+  Shot shot;
+};
+std::optional<Best> best_of(const Example& e, render::MarchMethod method, const Shot& plain) {
   RenderSettings st = e.base;
-  st.march.relax = 1;
-  Shot plain = measured(e, st);
-  std::optional<Shot> best;
-  double r = 1;
+  st.march.method = method;
+  std::optional<Best> best;
   for (double x : kRelaxGrid) {
     st.march.relax = x;
     Shot s = measured(e, st);
-    if (equal_error(s.m, plain.m, true) && (!best || s.steps < best->steps)) best = std::move(s), r = x;
+    if (equal_error(s.m, plain.m, true) && (!best || s.steps < best->shot.steps)) best = Best{x, std::move(s)};
   }
-  std::printf("| %s | %s | ", e.name.c_str(), metrics_text(plain, false).c_str());
-  if (best)
-    std::printf("%g | %s | %.2f |\n", r, metrics_text(*best, false).c_str(), best->steps / plain.steps);
-  else
-    std::printf("none | - | - | - | - | - |\n");
+  return best;
+}
+
+// (b): one row per example, its own settings: plain, then each method at
+// its best relax.
+void relax_row(const Example& e) {
+  RenderSettings st = e.base;
+  st.march.relax = 1;
+  st.march.method = render::MarchMethod::Relaxed;
+  Shot plain = measured(e, st);
+  std::printf("| %s | %s |", e.name.c_str(), metrics_text(plain, false).c_str());
+  for (render::MarchMethod method : {render::MarchMethod::Relaxed, render::MarchMethod::Accelerated}) {
+    std::optional<Best> b = best_of(e, method, plain);
+    if (b)
+      std::printf(" %g | %s | %.2f |", b->relax, metrics_text(b->shot, false).c_str(), b->shot.steps / plain.steps);
+    else
+      std::printf(" none | - | - | - | - | - |");
+  }
+  std::printf("\n");
   std::fflush(stdout);
 }
 
@@ -277,10 +299,12 @@ void print_header(int argc, char** argv, int w, int h) {
 
 int main(int argc, char** argv) {
   int w = 320, h = 180;
+  bool march_only = false;  // --march-only: table (b) alone
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--verbose") g_verbose = true;
+    else if (a == "--march-only") march_only = true;
     else if (a == "--size" && i + 1 < argc && std::sscanf(argv[i + 1], "%dx%d", &w, &h) == 2 && w > 0 && h > 0) ++i;
     else names.push_back(a);
   }
@@ -304,32 +328,36 @@ int main(int argc, char** argv) {
     examples.push_back(std::move(*e));
   }
   print_header(argc, argv, w, h);
-  std::printf("(a) Derived local bounds (render.lipschitz = 0) against one global bound L (render.lipschitz = L, every "
-              "step d / L): the smallest L of {");
-  for (double g : kGlobalGrid) std::printf("%s%g", g == kGlobalGrid[0] ? "" : ", ", g);
-  std::printf("} at equal error to the derived render, on the examples whose field over-estimates (some part's "
-              "derived bound > 1; the others are left out). 'derived bound': the distance's bound over the render's "
-              "reach / the largest bound a part is stepped by in its box; a part bounded by more than 16 (kMaxStepBound) "
-              "is left as it is. 'scene L': the example's own render.lipschitz, turned off in this column's render.\n\n");
-  std::printf("| example | derived bound: reach / stepped by | scene L | derived steps | overshoot | hit/miss differ "
-              "| depth error | PSNR | global L | steps | overshoot | hit/miss differ | depth error | PSNR | global / "
-              "derived steps |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::string exact;
-  for (const Example& e : examples) {
-    std::fprintf(stderr, "sdfc_steps_bench: %s: global bounds...\n", e.name.c_str());
-    if (!global_row(e)) exact += (exact.empty() ? "" : ", ") + e.name;
+  if (!march_only) {
+    std::printf("(a) Derived local bounds (render.lipschitz = 0) against one global bound L (render.lipschitz = L, every "
+                "step d / L): the smallest L of {");
+    for (double g : kGlobalGrid) std::printf("%s%g", g == kGlobalGrid[0] ? "" : ", ", g);
+    std::printf("} at equal error to the derived render, on the examples whose field over-estimates (some part's "
+                "derived bound > 1; the others are left out). 'derived bound': the distance's bound over the render's "
+                "reach / the largest bound a part is stepped by in its box; a part bounded by more than 16 (kMaxStepBound) "
+                "is left as it is. 'scene L': the example's own render.lipschitz, turned off in this column's render.\n\n");
+    std::printf("| example | derived bound: reach / stepped by | scene L | derived steps | overshoot | hit/miss differ "
+                "| depth error | PSNR | global L | steps | overshoot | hit/miss differ | depth error | PSNR | global / "
+                "derived steps |\n");
+    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::string exact;
+    for (const Example& e : examples) {
+      std::fprintf(stderr, "sdfc_steps_bench: %s: global bounds...\n", e.name.c_str());
+      if (!global_row(e)) exact += (exact.empty() ? "" : ", ") + e.name;
+    }
+    std::printf("\nLeft out of (a), their derived bound is at most 1 (a lower bound of the distance: plain steps): %s.\n\n",
+                exact.empty() ? "none" : exact.c_str());
+    std::string notes;
+    for (const Example& e : examples) notes += scene_l_note(e);
+    if (!notes.empty()) std::printf("The examples that set render.lipschitz, drawn as they are:\n\n%s", notes.c_str());
   }
-  std::printf("\nLeft out of (a), their derived bound is at most 1 (a lower bound of the distance: plain steps): %s.\n\n",
-              exact.empty() ? "none" : exact.c_str());
-  std::string notes;
-  for (const Example& e : examples) notes += scene_l_note(e);
-  if (!notes.empty()) std::printf("The examples that set render.lipschitz, drawn as they are:\n\n%s", notes.c_str());
-  std::printf("\n(b) Over-relaxation against plain sphere tracing (relax 1), each example with its own settings: of "
-              "relax in {1.2, 1.3, ..., 1.9}, the one with the fewest steps at equal error to relax 1.\n\n");
-  std::printf("| example | plain steps | overshoot | hit/miss differ | PSNR | relax | steps | overshoot | hit/miss "
-              "differ | PSNR | relaxed / plain steps |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("\n(b) Relaxed (render.march = 0, Keinert et al.) and accelerated (render.march = 1, Balint and "
+              "Valasek) marches against plain sphere tracing (relax 1), each example with its own settings: for each "
+              "method, of relax in {1.2, 1.3, ..., 2}, the one with the fewest steps at equal error to plain.\n\n");
+  std::printf("| example | plain steps | overshoot | hit/miss differ | PSNR | relaxed: relax | steps | overshoot | "
+              "hit/miss differ | PSNR | relaxed / plain | accelerated: relax | steps | overshoot | hit/miss differ | "
+              "PSNR | accelerated / plain |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Example& e : examples) {
     std::fprintf(stderr, "sdfc_steps_bench: %s: over-relaxation...\n", e.name.c_str());
     relax_row(e);

@@ -67,12 +67,23 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     offsets (i + 0.5) / aa - 0.5, averaged in linear colour before gamma.
 //  2. Stepping (sdf_march). At most SDF_MAX_STEPS evaluations; each one
 //     counts as a step. Hit when d < uHitEps * max(t, uHitFloor) (the pixel's
-//     footprint). A step is max(d * uStepScale * omega, uMinStep), omega
-//     starting at uRelax (over-relaxation, Keinert et al. 2014). After a
-//     relaxed step, when the distance is negative or the unbounding spheres
-//     stop overlapping ((|d_prev| + |d|) * uStepScale < the step taken), the
-//     ray steps back to the previous point, takes the plain step from there
-//     and relaxes no more. A ray beyond uFar is sky. Classes (the stats
+//     footprint). With r = d * uStepScale, a step is max(r * omega, uMinStep),
+//     omega starting at uRelax (render.march 0: over-relaxation, Keinert et
+//     al. 2014); with SDF_MARCH_ACCELERATED (render.march 1: Balint and
+//     Valasek 2018), after the first step it is max(r * (1 + (omega - 1) *
+//     q), uMinStep), q = clamp((s - r_prev + r) / (s + r_prev - r), 0, 2)
+//     (2 where the denominator is not positive) from the previous step s
+//     and distance r_prev: where the surface is a plane, omega 2 and q <= 1
+//     give the largest step whose unbounding spheres still overlap. After a
+//     step longer than the plain one, when the distance is negative or the
+//     unbounding spheres stop overlapping ((|d_prev| + |d|) * uStepScale <
+//     the step taken), the ray steps back to the previous point and takes
+//     the plain step from there; the relaxed march relaxes no more, the
+//     accelerated one keeps the failed point and, when a later point's
+//     sphere reaches the failed point's ((d + d_fail) * uStepScale >= t_fail
+//     - t, d_fail > 0), moves on to it without evaluating the field again
+//     (its distance is known), testing it for a hit. A ray beyond uFar is
+//     sky. Classes (the stats
 //     view's bits): hit; out of steps; overshoot (a plain step landed at
 //     d < -threshold: the field is not a distance bound there; the ray
 //     stops as a hit); non-finite distance (NaN or an infinity at a finite
@@ -158,8 +169,15 @@ struct SdfRay {
   int cls;
 };
 
+// The step from t after distance d, d_prev a step s_prev before (step 2).
+float sdf_step(float d, float d_prev, float s_prev, int i, float omega) {
+  float s = d * uStepScale;
+  return max(s * omega, uMinStep);
+}
+
 SdfRay sdf_march(vec3 ro, vec3 rd) {
   float t = 0.0, t_prev = 0.0, d_prev = 0.0, s_prev = 0.0, omega = uRelax;
+  float t_fail = 0.0, d_fail = -1.0;
   int steps = 0, cls = 0;
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
     float d = map(ro + rd * t);
@@ -169,10 +187,11 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
       break;
     }
     if (i == 0 && d < 0.0) cls |= SDF_INSIDE;
-    if (omega > 1.0 && i > 0 && (d < 0.0 || (abs(d_prev) + abs(d)) * uStepScale < s_prev)) {
-      s_prev = max(d_prev * uStepScale, uMinStep);
-      t = t_prev + s_prev;
+    float plain_prev = max(d_prev * uStepScale, uMinStep);
+    if (omega > 1.0 && i > 0 && s_prev > plain_prev && (d < 0.0 || (abs(d_prev) + abs(d)) * uStepScale < s_prev)) {
       omega = 1.0;
+      s_prev = plain_prev;
+      t = t_prev + s_prev;
       continue;
     }
     float eps = uHitEps * max(t, uHitFloor);
@@ -181,7 +200,7 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
       if (i > 0 && d < -eps) cls |= SDF_OVERSHOOT;
       break;
     }
-    float s = max(d * uStepScale * omega, uMinStep);
+    float s = sdf_step(d, d_prev, s_prev, i, omega);
     t_prev = t;
     d_prev = d;
     s_prev = s;

@@ -54,6 +54,7 @@ TEST(Blocks, DefaultsAreTheRenderersDefaults) {
   EXPECT_EQ(def(B::Render, "hit"), v1(m.hit_eps));
   EXPECT_EQ(def(B::Render, "min_step"), v1(m.min_step));
   EXPECT_EQ(def(B::Render, "relax"), v1(m.relax));
+  EXPECT_EQ(def(B::Render, "march"), v1(static_cast<double>(m.method)));
   EXPECT_EQ(def(B::Render, "step_scale"), v1(m.step_scale));
   EXPECT_EQ(def(B::Render, "aa"), v1(s.aa));
   EXPECT_EQ(def(B::Render, "ao"), v1(l.ao));
@@ -67,7 +68,7 @@ TEST(Blocks, DefaultsAreTheRenderersDefaults) {
   EXPECT_EQ(def(B::Render, "normal_taps"), v1(l.normal_taps));
   EXPECT_EQ(def(B::Render, "normal_eps"), v1(l.normal_eps));
   EXPECT_EQ(def(B::Render, "gamma"), v1(l.gamma));
-  EXPECT_EQ(block_entries().size(), 45u) << "an entry was added: check its default above (knobs_test checks every render knob's)";
+  EXPECT_EQ(block_entries().size(), 46u) << "an entry was added: check its default above (knobs_test checks every render knob's)";
 }
 
 TEST(Blocks, TableIsConsistent) {

@@ -248,10 +248,10 @@ TEST(KnobsCli, EveryKnobBySetEqualsTheBlockAndChangesThePicture) {
     return rc == 0 ? read_file(out) : std::string();
   };
   std::string plain = draw(d / "plain.sdf", "", "plain.png");
-  // Not seen in the picture: relax (its fallback keeps the surface where
-  // plain tracing finds it: only the steps change), lipschitz (every step
-  // d / 3 finds the same surface), octaves and lod (no fbm here).
-  const std::set<std::string> unseen = {"relax", "lipschitz", "octaves", "lod"};
+  // Not seen in the picture: relax and march (their fallback keeps the
+  // surface where plain tracing finds it: only the steps change), lipschitz
+  // (every step d / 3 finds the same surface), octaves and lod (no fbm here).
+  const std::set<std::string> unseen = {"relax", "march", "lipschitz", "octaves", "lod"};
   for (const Knob& k : render::knobs()) {
     std::string n = k.name;
     // every ray is longer than hit_floor's default here: a floor it shows
