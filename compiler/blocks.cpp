@@ -58,11 +58,11 @@ std::vector<EntryDecl> make_entries() {
        .def = {4e-4}, .doc = "hit when d < hit * max(t, hit_floor)"},
       {.block = B::Render, .name = "hit_floor", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0.1},
        .doc = "the ray length below which the hit threshold stops shrinking"},
-      {.block = B::Render, .name = "relax", .type = T::Float, .constant = true, .range = {.lo = 1, .hi = 2}, .def = {1},
+      {.block = B::Render, .name = "relax", .type = T::Float, .constant = true, .range = {.lo = 1, .hi = 2}, .def = {1.9},
        .doc = "over-relaxation factor (1: plain sphere tracing; render.march says how steps use it; a step that "
               "overshoots falls back)"},
       {.block = B::Render, .name = "march", .type = T::Int, .constant = true, .range = {.choices = {0, 1}, .n_choices = 2},
-       .def = {0},
+       .def = {1},
        .doc = "0: relaxed, every step relax * d (Keinert et al.); 1: accelerated, each step d * (1 + (relax - 1) * q), "
               "q in [0, 2] from the last two distances (Balint and Valasek)"},
       {.block = B::Render, .name = "min_step", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0},

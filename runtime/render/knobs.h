@@ -22,20 +22,26 @@
 //   5. --set render.NAME=V and --aa: what the user typed last wins.
 //
 // The presets set only the knobs that trade time for accuracy (`preset` in
-// the row): steps, hit, relax, normal_taps, ao_samples, shadow_steps,
-// octaves, lod and aa; reference also sets Precision::Double (the CPU
-// renderer in double, so it requires the cpu backend). Their values, and why:
+// the row): steps, hit, relax, march, normal_taps, ao_samples,
+// shadow_steps, octaves, lod and aa; reference also sets Precision::Double
+// (the CPU renderer in double, so it requires the cpu backend). Their
+// values, and why:
 //   draft:     half the steps (96), a hit threshold 4x looser (1.6e-3),
-//              over-relaxation 1.4 (Keinert et al.'s fallback keeps it
-//              safe), the 4-tap tetrahedron normal, 3 AO samples, 16 shadow
+//              the 4-tap tetrahedron normal, 3 AO samples, 16 shadow
 //              steps, 6 fbm octaves: roughly half the field evaluations of
-//              default for a preview that still shows the shapes.
-//   default:   today's defaults exactly (nothing changes for a render that
-//              does not ask for a preset; goldens stay).
+//              default for a preview that still shows the shapes; the
+//              march as default's.
+//   default:   the defaults of settings.h exactly (a render that does not
+//              ask for a preset is the default preset). Its march is the
+//              accelerated one at relax 1.9, chosen by steps_bench's table
+//              (b): at equal error to plain sphere tracing on every example,
+//              0.59-0.72x its primary steps (ambient_occlusion 0.92x), where
+//              the relaxed march at its best relax gives 0.73-0.93x.
 //   high:      twice the steps (384), a hit threshold 4x tighter (1e-4),
-//              8 AO samples, 64 shadow steps, aa 2; within llvmpipe's loop
+//              8 AO samples, 64 shadow steps, aa 2, the march as default's; within llvmpipe's loop
 //              budget (shader.h loop_iterations) with kMaxLights lights.
-//   reference: the step limit of the table (4096), hit 1e-5, relax 1,
+//   reference: the step limit of the table (4096), hit 1e-5, relax 1 and
+//              march 0 (plain sphere tracing),
 //              min_step 0, 16 AO samples, 256 shadow steps, every fbm octave
 //              with no level of detail, aa 2 (as high: the error is measured
 //              per pixel, and the CPU renderer pays aa^2), in double.

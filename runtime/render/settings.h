@@ -73,8 +73,8 @@ struct March {
   double hit_eps = 4e-4;  // hit when d < hit_eps * max(t, hit_floor)
   double hit_floor = 0.1;
   double min_step = 0.0;  // smallest step taken
-  double relax = 1.0;     // over-relaxation factor (1: plain sphere tracing)
-  MarchMethod method = MarchMethod::Relaxed;
+  double relax = 1.9;     // the relaxation (1: plain sphere tracing; MarchMethod says how steps use it)
+  MarchMethod method = MarchMethod::Accelerated;  // at relax 1.9: 0.59-0.92x plain's steps at equal error (steps_bench)
   double step_scale = 1.0;  // every step is d * step_scale (a step factor below 1 is safer, above 1 faster)
   // The field's Lipschitz bound: 0 (the default) uses the bounds the
   // compiler derives per part (compiler/lipschitz.h), so only the parts that

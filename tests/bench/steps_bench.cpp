@@ -20,7 +20,8 @@
 //       1.2 .. 2, against plain sphere tracing (relax 1) on every example,
 //       each drawn with its own settings: for each method, of the relax
 //       values at equal error to the plain render, the one with the fewest
-//       steps, and the ratio.
+//       steps, and the ratio; then the default march (settings.h) as the
+//       example draws it, and whether it is at equal error.
 // Equal error (kTolMismatch, kTolPsnr), against the
 // reference: the candidate's share of pixels whose hit/miss differs is at
 // most the baseline's plus 0.1% of the pixels, it has no larger share of
@@ -207,6 +208,8 @@ std::string metrics_text(const Shot& s, bool depth) {
 // (a): one row; false (and no row) when the field does not over-estimate.
 bool global_row(const Example& e) {
   RenderSettings st = e.base;
+  st.march.relax = 1;  // plain steps: (a) is about the bounds alone
+  st.march.method = render::MarchMethod::Relaxed;
   double scene_l = st.march.lipschitz;
   st.march.lipschitz = 0;
   Shot derived = measured(e, st);
@@ -275,7 +278,9 @@ void relax_row(const Example& e) {
     else
       std::printf(" none | - | - | - | - | - |");
   }
-  std::printf("\n");
+  RenderSettings d = e.base;  // the default march (settings.h) under the example's own blocks
+  Shot s = measured(e, d);
+  std::printf(" %.1f | %.2f | %s |\n", s.steps, s.steps / plain.steps, equal_error(s.m, plain.m, true) ? "yes" : "no");
   std::fflush(stdout);
 }
 
@@ -353,11 +358,13 @@ int main(int argc, char** argv) {
   }
   std::printf("\n(b) Relaxed (render.march = 0, Keinert et al.) and accelerated (render.march = 1, Balint and "
               "Valasek) marches against plain sphere tracing (relax 1), each example with its own settings: for each "
-              "method, of relax in {1.2, 1.3, ..., 2}, the one with the fewest steps at equal error to plain.\n\n");
+              "method, of relax in {1.2, 1.3, ..., 2}, the one with the fewest steps at equal error to plain; then the "
+              "default march (settings.h: accelerated, relax 1.9) as the example draws it, and whether it is at equal "
+              "error.\n\n");
   std::printf("| example | plain steps | overshoot | hit/miss differ | PSNR | relaxed: relax | steps | overshoot | "
               "hit/miss differ | PSNR | relaxed / plain | accelerated: relax | steps | overshoot | hit/miss differ | "
-              "PSNR | accelerated / plain |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "PSNR | accelerated / plain | default: steps | default / plain | default at equal error |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const Example& e : examples) {
     std::fprintf(stderr, "sdfc_steps_bench: %s: over-relaxation...\n", e.name.c_str());
     relax_row(e);

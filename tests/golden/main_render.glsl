@@ -11,6 +11,7 @@
 #define SDF_VIEW_STATS 7
 #define SDF_VIEW_RAY 8
 #define SDF_VIEW 0
+#define SDF_MARCH_ACCELERATED 1
 #define SDF_AA 1
 #define SDF_SAMPLES 1
 #define SDF_NORMAL_TAPS 6
@@ -172,6 +173,12 @@ struct SdfRay {
 // The step from t after distance d, d_prev a step s_prev before (step 2).
 float sdf_step(float d, float d_prev, float s_prev, int i, float omega) {
   float s = d * uStepScale;
+  if (i > 0) {
+    float rp = d_prev * uStepScale;
+    float num = s_prev - rp + s, den = s_prev + rp - s;
+    float q = den > 0.0 ? min(max(num / den, 0.0), 2.0) : 2.0;
+    return max(s * (1.0 + (omega - 1.0) * q), uMinStep);
+  }
   return max(s * omega, uMinStep);
 }
 
@@ -189,7 +196,8 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
     if (i == 0 && d < 0.0) cls |= SDF_INSIDE;
     float plain_prev = max(d_prev * uStepScale, uMinStep);
     if (omega > 1.0 && i > 0 && s_prev > plain_prev && (d < 0.0 || (abs(d_prev) + abs(d)) * uStepScale < s_prev)) {
-      omega = 1.0;
+      t_fail = t;
+      d_fail = d;
       s_prev = plain_prev;
       t = t_prev + s_prev;
       continue;
@@ -199,6 +207,19 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
       cls |= SDF_HIT;
       if (i > 0 && d < -eps) cls |= SDF_OVERSHOOT;
       break;
+    }
+    if (d_fail > 0.0 && t < t_fail && (d + d_fail) * uStepScale >= t_fail - t) {
+      t_prev = t;
+      d_prev = d;
+      s_prev = t_fail - t;
+      t = t_fail;
+      d = d_fail;
+      d_fail = -1.0;
+      eps = uHitEps * max(t, uHitFloor);
+      if (d < eps) {
+        cls |= SDF_HIT;
+        break;
+      }
     }
     float s = sdf_step(d, d_prev, s_prev, i, omega);
     t_prev = t;

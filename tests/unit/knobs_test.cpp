@@ -140,6 +140,7 @@ TEST(Knobs, PresetsParseAndAreOrderedByCost) {
     // more is dearer and more accurate, except the hit threshold, the
     // relaxation and the level of detail, where less is
     bool less_is_dearer = k.name == std::string_view("hit") || k.name == std::string_view("relax") ||
+                          k.name == std::string_view("march") ||
                           k.name == std::string_view("lod") || k.name == std::string_view("min_step");
     double sign = less_is_dearer ? -1 : 1;
     double vd = sign * render::knob_value(d, k), vn = sign * render::knob_value(n, k), vh = sign * render::knob_value(h, k),
@@ -214,16 +215,20 @@ uint64_t total_steps(const Scene& s, const render::KnobChoice& choice) {
 TEST(Knobs, RelaxationAndThePresetsChangeTheStepsTaken) {
   Compilation c = compile_ok(kScene);
   const Scene& s = *c.scene;
-  uint64_t plain = total_steps(s, {});
-  uint64_t relaxed = total_steps(s, {.quality = std::nullopt, .sets = {{render::find_knob("relax"), 1.6}}});
+  const render::Knob *relax = render::find_knob("relax"), *march = render::find_knob("march");
+  uint64_t plain = total_steps(s, {.quality = std::nullopt, .sets = {{relax, 1}}});
+  uint64_t relaxed = total_steps(s, {.quality = std::nullopt, .sets = {{march, 0}, {relax, 1.6}}});
+  uint64_t by_default = total_steps(s, {});
   EXPECT_LT(relaxed, plain) << "over-relaxation takes fewer steps";
+  EXPECT_LT(by_default, relaxed) << "the accelerated march (the default) takes fewer still";
   uint64_t draft = total_steps(s, {.quality = Quality::Draft, .sets = {}});
   uint64_t high = total_steps(s, {.quality = Quality::High, .sets = {}});
-  std::printf("primary steps over 32x24: draft %llu, default %llu, high %llu, relax 1.6 %llu\n",
-              static_cast<unsigned long long>(draft), static_cast<unsigned long long>(plain),
-              static_cast<unsigned long long>(high), static_cast<unsigned long long>(relaxed));
-  EXPECT_LT(draft, plain);
-  EXPECT_LT(plain, high);
+  std::printf("primary steps over 32x24: draft %llu, default %llu, high %llu, plain %llu, relax 1.6 %llu\n",
+              static_cast<unsigned long long>(draft), static_cast<unsigned long long>(by_default),
+              static_cast<unsigned long long>(high), static_cast<unsigned long long>(plain),
+              static_cast<unsigned long long>(relaxed));
+  EXPECT_LT(draft, by_default);
+  EXPECT_LT(by_default, high);
 }
 
 TEST(Knobs, GpuFewStepsRunOutOfSteps) {

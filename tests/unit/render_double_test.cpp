@@ -68,6 +68,12 @@ TEST_P(DoubleRender, AgreesWithTheFloatRender) {
   ASSERT_TRUE(c.scene);
   const Scene& s = *c.scene;
   render::RenderSettings st = framed(s);
+  // Plain steps: the accelerated march (the default) steps by the
+  // difference of consecutive distances, so a float and a double ray part
+  // ways within the hit threshold (50-67 dB on columns_repeated,
+  // columns_detail, twisted_column); this compares the two arithmetics.
+  st.march.relax = 1;
+  st.march.method = render::MarchMethod::Relaxed;
   using render::Precision, render::View;
   Image fs = cpu_image(s, in(st, Precision::Float, View::Stats), 160, 90);
   Image ds = cpu_image(s, in(st, Precision::Double, View::Stats), 160, 90);

@@ -170,6 +170,8 @@ TEST(GpuViews, OverRelaxationSavesStepsAndKeepsTheSurface) {
                      "plane(vec3(0, 1, 0), 0.6))\n");
   render::RenderSettings plain, relaxed;
   plain.view = relaxed.view = render::View::Stats;
+  plain.march.relax = 1;
+  relaxed.march.method = render::MarchMethod::Relaxed;
   relaxed.march.relax = 1.5;
   Image a = gpu_image(s, plain, kW, kH), b = gpu_image(s, relaxed, kW, kH);
   render::RenderStats p = render::stats_of(a.rgba), r = render::stats_of(b.rgba);
