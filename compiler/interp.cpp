@@ -164,6 +164,30 @@ void Evaluator<T>::eval_all(const T* x, const T* y, const T* z, size_t n, T* con
 }
 
 template <class T>
+void Evaluator<T>::eval_derived(const Tape& d, const T* x, const T* y, const T* z, size_t n, T* out) {
+  run_frame();
+  FlushDenormals ftz(std::is_same_v<T, float>);
+  if (regs_.size() < d.num_regs * kBatch) regs_.resize(d.num_regs * kBatch, T(0));
+  size_t lanes = std::min(kBatch, n);
+  auto fill = [&](uint32_t reg, double v) { std::fill_n(&regs_[reg * kBatch], lanes, static_cast<T>(v)); };
+  for (auto [reg, value] : d.constants) fill(reg, value);
+  for (auto [reg, index] : d.params) fill(reg, index < params_.size() ? params_[index] : 0.0);
+  if (d.reg_t) fill(d.reg_t, time_);
+  for (auto [reg, k] : d.hoisted) fill(reg, frame_values_[k]);
+  for (size_t start = 0; start < n; start += kBatch) {
+    size_t m = std::min(kBatch, n - start);
+    if (d.reg_x) std::memcpy(&regs_[d.reg_x * kBatch], x + start, m * sizeof(T));
+    if (d.reg_y) std::memcpy(&regs_[d.reg_y * kBatch], y + start, m * sizeof(T));
+    if (d.reg_z) std::memcpy(&regs_[d.reg_z * kBatch], z + start, m * sizeof(T));
+    switch (isa_) {
+      case Isa::Portable: portable::run_code(d.code.data(), d.code.size(), regs_.data(), m); break;
+      case Isa::Avx2: run_avx2(d.code.data(), d.code.size(), regs_.data(), m); break;
+    }
+    std::memcpy(out + start, &regs_[d.results[0] * kBatch], m * sizeof(T));
+  }
+}
+
+template <class T>
 T Evaluator<T>::eval_one(T x, T y, T z) {
   T out;
   eval(&x, &y, &z, 1, &out);

@@ -53,6 +53,19 @@ class Evaluator {
   void eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs);
   T eval_one(T x, T y, T z);
 
+  // A tape derived from this one (prune.h: the same params, time and frame
+  // program) in place of it, at n points: its first result to out. The
+  // register file grows to fit; the uniforms fill only the lanes used.
+  void eval_derived(const Tape& derived, const T* x, const T* y, const T* z, size_t n, T* out);
+  // The values of the uniform registers: params by index, the time, and the
+  // frame program's results (run first if the time or a param changed).
+  const std::vector<double>& params() const { return params_; }
+  double time() const { return time_; }
+  const std::vector<double>& frame_values() {
+    run_frame();
+    return frame_values_;
+  }
+
   // Chooses the build of the batch loop; requires isa_supported(isa).
   void set_isa(Isa isa);
   Isa isa() const { return isa_; }

@@ -456,13 +456,33 @@ class GlDrawer : public FrameDrawer {
 // as GlDrawer is.
 class CpuDrawer : public FrameDrawer {
  public:
-  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h, render::CpuCounters* counters = nullptr)
-      : scene_(relative), origin_(origin), w_(w), h_(h), counters_(counters) {}
+  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h, render::CpuCounters* counters = nullptr,
+            bool verbose = false)
+      : scene_(relative), origin_(origin), w_(w), h_(h), counters_(counters), verbose_(verbose) {}
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
-    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel, .counters = counters_};
+    render::CpuCounters mine;
+    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel, .counters = counters_ ? counters_ : &mine};
     auto img = render::render_cpu(scene_, render::relative_settings(world, origin_, scene_), in, o);
+    if (img && verbose_) say_pruning(*o.counters);
     rc = kOk;  // nullopt only when cancelled
     return img;
+  }
+  // "pruning skipped 97.1% of the distance's instructions (412 cells, tapes
+  // of 9-1,800 of 60,001 instructions)", or why it did not prune.
+  static void say_pruning(const render::CpuCounters& k) {
+    auto n = [](uint64_t v) {
+      std::string s = std::to_string(v);
+      for (size_t i = s.size(); i > 3; i -= 3) s.insert(i - 3, ",");
+      return s;
+    };
+    if (k.cells == 0) {
+      std::fprintf(stderr, "sdfc: cpu: no pruning: the distance's %s instructions run at every point\n",
+                   n(k.full_tape).c_str());
+      return;
+    }
+    double skipped = k.full_instructions ? 100.0 * (1.0 - double(k.instructions) / double(k.full_instructions)) : 0;
+    std::fprintf(stderr, "sdfc: cpu: pruning skipped %.1f%% of the distance's instructions (%s cells, tapes of %s-%s of %s instructions)\n",
+                 skipped, n(k.cells).c_str(), n(k.shortest_tape).c_str(), n(k.longest_tape).c_str(), n(k.full_tape).c_str());
   }
   bool has_stats_view(const render::RenderSettings&) const override { return true; }
 
@@ -471,6 +491,7 @@ class CpuDrawer : public FrameDrawer {
   render::Vec3 origin_;
   int w_, h_;
   render::CpuCounters* counters_;
+  bool verbose_;
 };
 
 // ---- The frame loop.
@@ -735,7 +756,7 @@ int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSett
 int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::vector<std::string>& paths) {
   auto first = open_or_say(paths[0]);
   if (!first) return kInputError;
-  CpuDrawer drawer(*job.relative, job.origin, job.w, job.h);
+  CpuDrawer drawer(*job.relative, job.origin, job.w, job.h, nullptr, job.a.verbose);
   return run_frames(job, drawer, frames, paths, std::move(first));
 }
 

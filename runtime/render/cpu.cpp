@@ -6,8 +6,10 @@
 #include <memory>
 #include <thread>
 
+#include "cells.h"
 #include "cpu_steps.h"
 #include "interp.h"
+#include "relative.h"
 #include "shader.h"
 #include "tape.h"
 
@@ -35,7 +37,21 @@ struct Job {
   Mat<T> base;
   Tape bump;
   std::vector<RayPixel>* rays = nullptr;  // CpuOptions::rays
+  std::unique_ptr<Cells> cells;           // the distance's pruned tapes; null when not pruning
 };
+
+// The cells over the render's reach about the origin (the scene is
+// camera-relative), when the tape has choices worth pruning.
+template <class T>
+std::unique_ptr<Cells> make_cells(const Job<T>& job) {
+  if (job.dist.code.size() <= kShortTape || !has_choices(job.dist)) return nullptr;
+  Evaluator<double> ev(job.dist);
+  ev.set_time(job.frame.time);
+  for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
+  double reach = render_reach(job.settings, {0, 0, 0});
+  if (!std::isfinite(reach)) return nullptr;
+  return std::make_unique<Cells>(job.dist, uniforms_of(ev), reach);
+}
 
 template <class T>
 MarchValuesOf<T> values_of(const RenderSettings& s) {
@@ -47,7 +63,7 @@ template <class T>
 Job<T> make_job(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int w, int h) {
   Job<T> j{.scene = scene, .settings = settings, .frame = frame, .m = values_of<T>(settings),
         .b = loop_bounds(settings, &scene), .width = w, .height = h, .dist = make_tape(scene.ir, scene.distance()),
-        .mat = {}, .base = {}, .bump = {}, .rays = nullptr};
+        .mat = {}, .base = {}, .bump = {}, .rays = nullptr, .cells = nullptr};
   j.base = {.albedo = v3(j.m.mat_color), .ks = j.m.mat_specular, .rough = j.m.mat_roughness};
   MaterialRoots roots = material_roots(scene);
   std::vector<std::vector<double>> frame_values = frame_root_values(scene, frame);
@@ -106,14 +122,20 @@ class Worker {
   const Sample<T>& first() const { return samples_[0]; }
   Mat<T> material_of_first();
   uint64_t evals = 0, primary_steps = 0;
+  CellCounts instructions;
 
  private:
-  // The distance at pts_ into out_.
+  // The field of ev at pts_ into out_; the distance's through the cells.
   void eval_points(Evaluator<T>& ev, bool count) {
     size_t n = pts_.size();
     x_.resize(n), y_.resize(n), z_.resize(n), out_.resize(n);
     for (size_t i = 0; i < n; ++i) x_[i] = pts_[i].x, y_[i] = pts_[i].y, z_[i] = pts_[i].z;
-    ev.eval(x_.data(), y_.data(), z_.data(), n, out_.data());
+    if (&ev == &dist_ && job_.cells) {
+      job_.cells->eval(ev, scratch_, x_.data(), y_.data(), z_.data(), n, out_.data(), instructions);
+    } else {
+      ev.eval(x_.data(), y_.data(), z_.data(), n, out_.data());
+      if (&ev == &dist_) instructions.executed += job_.dist.code.size() * n, instructions.full += job_.dist.code.size() * n;
+    }
     if (count) evals += n;
   }
   void make_rays(int x0, int y0, int w, int h);
@@ -133,6 +155,7 @@ class Worker {
   std::vector<Sample<T>> samples_;
   std::vector<Vec<T>> pts_;
   std::vector<T> x_, y_, z_, out_;
+  Cells::Scratch<T> scratch_;
 };
 
 // Step 1: the rays of a tile, sample i of pixel (x, y) at samples_[(y * w + x) * samples + i].
@@ -598,6 +621,7 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
   CpuOptions o = opt;
   o.width = std::max(0, o.width), o.height = std::max(0, o.height);
   Job<T> job = make_job<T>(scene, settings, frame, o.width, o.height);
+  if (o.prune) job.cells = make_cells(job);
   size_t pixels = static_cast<size_t>(o.width) * static_cast<size_t>(o.height);
   if (o.rays) o.rays->assign(pixels, RayPixel{});
   job.rays = o.rays;
@@ -608,7 +632,7 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
   threads = std::max(1, std::min(threads, tiles));
   std::atomic<int> next{0};
   std::atomic<bool> stopped{false};
-  std::atomic<uint64_t> evals{0}, steps{0};
+  std::atomic<uint64_t> evals{0}, steps{0}, executed{0}, full{0};
   if (o.cancel) o.cancel->armed.store(1);
   auto work = [&] {
     Worker<T> worker(job);
@@ -621,6 +645,8 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
     }
     evals += worker.evals;
     steps += worker.primary_steps;
+    executed += worker.instructions.executed;
+    full += worker.instructions.full;
   };
   std::vector<std::thread> pool;
   for (int i = 1; i < threads; ++i) pool.emplace_back(work);
@@ -628,7 +654,15 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
   for (std::thread& t : pool) t.join();
   if (o.cancel) o.cancel->armed.store(0);
   if (stopped) return std::nullopt;
-  if (o.counters) *o.counters = {.field_evals = evals.load(), .primary_steps = steps.load()};
+  if (o.counters) {
+    *o.counters = {.field_evals = evals.load(), .primary_steps = steps.load(), .instructions = executed.load(),
+                   .full_instructions = full.load(), .full_tape = job.dist.code.size()};
+    if (job.cells) {
+      o.counters->cells = job.cells->cells();
+      o.counters->shortest_tape = job.cells->shortest() == SIZE_MAX ? 0 : job.cells->shortest();
+      o.counters->longest_tape = job.cells->longest();
+    }
+  }
   return img;
 }
 

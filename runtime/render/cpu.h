@@ -33,6 +33,12 @@ namespace sdf::render {
 struct CpuCounters {
   uint64_t field_evals = 0;    // points at which the distance was evaluated
   uint64_t primary_steps = 0;  // steps of every sample's primary ray
+  // The distance's instructions run, times the points they ran on, and what
+  // the full tape would have run (equal without pruning).
+  uint64_t instructions = 0, full_instructions = 0;
+  // With pruning (cells.h): the cells made, the shortest and longest tape a
+  // point was evaluated with, the full tape's length.
+  uint64_t cells = 0, shortest_tape = 0, longest_tape = 0, full_tape = 0;
 };
 
 struct CpuOptions {
@@ -40,6 +46,9 @@ struct CpuOptions {
   int threads = 0;  // 0: every core
   Cancel* cancel = nullptr;
   CpuCounters* counters = nullptr;  // when given, filled
+  // Evaluate the distance with its tape pruned per cell of space (cells.h):
+  // the same bits, fewer instructions. Off: the full tape everywhere.
+  bool prune = true;
   // When given, resized to width x height pixels, row by row from the top:
   // each pixel's first sample's primary ray, its t unrounded (in the
   // precision's type, then as a double) and its class bits, as the ray view
