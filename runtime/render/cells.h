@@ -30,11 +30,17 @@
 namespace sdf::render {
 
 // A cell gets children once this many points were evaluated with its tape:
-// a prune costs about as much as evaluating the parent's tape at a hundred
-// points, so a cell that few points reach is not worth splitting.
+// the interval pass of a prune costs as much as evaluating the parent's
+// tape at several hundred points (the batch interpreter runs an instruction
+// in a few hundredths of a nanosecond per point), so a cell that few points
+// reach is not worth splitting. Chosen by measurement (BENCHMARKS).
 inline constexpr uint64_t kSplitPoints = 256;
-// Below this many instructions a cell's tape is not split further.
-inline constexpr size_t kShortTape = 24;
+// At or below this many instructions a cell's tape is not split further.
+inline constexpr size_t kShortTape = 96;
+// The CPU renderer prunes a distance of at least this many instructions:
+// sorting the points into cells costs about what a tape of a few thousand
+// instructions costs per point, so a shorter tape is evaluated whole.
+inline constexpr size_t kPruneFromTape = 2000;
 // The deepest level of the octree (the cube is level 0).
 inline constexpr int kMaxCellDepth = 14;
 // The bytes of tape the cells may hold, summed over the cells.

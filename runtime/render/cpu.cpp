@@ -43,8 +43,8 @@ struct Job {
 // The cells over the render's reach about the origin (the scene is
 // camera-relative), when the tape has choices worth pruning.
 template <class T>
-std::unique_ptr<Cells> make_cells(const Job<T>& job) {
-  if (job.dist.code.size() <= kShortTape || !has_choices(job.dist)) return nullptr;
+std::unique_ptr<Cells> make_cells(const Job<T>& job, size_t from) {
+  if (job.dist.code.size() < std::max(from, kShortTape + 1) || !has_choices(job.dist)) return nullptr;
   Evaluator<double> ev(job.dist);
   ev.set_time(job.frame.time);
   for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
@@ -621,7 +621,7 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
   CpuOptions o = opt;
   o.width = std::max(0, o.width), o.height = std::max(0, o.height);
   Job<T> job = make_job<T>(scene, settings, frame, o.width, o.height);
-  if (o.prune) job.cells = make_cells(job);
+  if (o.prune) job.cells = make_cells(job, o.prune_from);
   size_t pixels = static_cast<size_t>(o.width) * static_cast<size_t>(o.height);
   if (o.rays) o.rays->assign(pixels, RayPixel{});
   job.rays = o.rays;

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "cells.h"
 #include "host_uniforms.h"
 #include "image.h"
 #include "scene.h"
@@ -46,9 +47,11 @@ struct CpuOptions {
   int threads = 0;  // 0: every core
   Cancel* cancel = nullptr;
   CpuCounters* counters = nullptr;  // when given, filled
-  // Evaluate the distance with its tape pruned per cell of space (cells.h):
-  // the same bits, fewer instructions. Off: the full tape everywhere.
+  // Evaluate the distance with its tape pruned per cell of space (cells.h)
+  // when it has at least prune_from instructions: the same bits, fewer
+  // instructions. Off: the full tape everywhere.
   bool prune = true;
+  size_t prune_from = kPruneFromTape;
   // When given, resized to width x height pixels, row by row from the top:
   // each pixel's first sample's primary ray, its t unrounded (in the
   // precision's type, then as a double) and its class bits, as the ray view

@@ -312,7 +312,8 @@ TEST(Cells, TheirBudgetIsHonouredJustAtAndJustUnder) {
 Image cpu_render(const Scene& world, const render::RenderSettings& settings, int w, int h, bool prune,
                  render::CpuCounters* counters = nullptr) {
   auto [s, st] = as_drawn(world, settings, true, h);
-  auto img = render::render_cpu(s, st, frame_of(s, st), {.width = w, .height = h, .counters = counters, .prune = prune});
+  auto img = render::render_cpu(s, st, frame_of(s, st),
+                                {.width = w, .height = h, .counters = counters, .prune = prune, .prune_from = 0});
   EXPECT_TRUE(img);
   return img ? *img : Image{};
 }
@@ -357,10 +358,28 @@ TEST(CpuPrune, ALargeUnionsImageIsByteIdenticalAndSkipsMostInstructions) {
   }
 }
 
+// The renderer prunes a distance of at least prune_from instructions
+// (kPruneFromTape by default): just at its length, and one over.
+TEST(CpuPrune, PrunesATapeOfAtLeastItsThresholdsLength) {
+  Compilation c = compile_ok(random_union(60, false, 5));
+  ASSERT_TRUE(c.scene);
+  render::RenderSettings st = settings_of(*c.scene);
+  auto [s, rs] = as_drawn(*c.scene, st, true, 18);
+  size_t length = make_tape(s.ir, s.distance()).code.size();
+  render::CpuCounters at, over, plain;
+  render::render_cpu(s, rs, frame_of(s, rs), {.width = 32, .height = 18, .counters = &at, .prune_from = length});
+  render::render_cpu(s, rs, frame_of(s, rs), {.width = 32, .height = 18, .counters = &over, .prune_from = length + 1});
+  render::render_cpu(s, rs, frame_of(s, rs), {.width = 32, .height = 18, .counters = &plain});
+  EXPECT_GT(at.cells, 0u);
+  EXPECT_EQ(over.cells, 0u);
+  EXPECT_EQ(plain.cells, 0u);
+  EXPECT_LT(length, render::kPruneFromTape) << "60 spheres stay under the default";
+}
+
 TEST(CpuPrune, VerboseSaysTheShareSkipped) {
   auto dir = std::filesystem::temp_directory_path() / "sdfc_prune_test";
   std::filesystem::create_directories(dir);
-  write_file(dir / "u.sdf", random_union(200, false, 3));
+  write_file(dir / "u.sdf", random_union(300, false, 3));
   std::string err;
   EXPECT_EQ(run_sdfc("render " + (dir / "u.sdf").string() + " --backend cpu --verbose --size 48x27 -o " +
                      (dir / "u.png").string(), nullptr, &err), 0) << err;
