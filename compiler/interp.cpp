@@ -180,12 +180,12 @@ void Evaluator<T>::set_isa(Isa isa) {
 }
 
 template <class T>
-void Evaluator<T>::run_batch(size_t n) {
-  const Instr* code = tape_.code.data();
+void Evaluator<T>::run_batch(const Tape& tape, size_t n) {
+  const Instr* code = tape.code.data();
   switch (isa_) {
-    case Isa::Portable: return portable::run_code(code, tape_.code.size(), regs_.data(), n);
-    case Isa::Avx2: return run_avx2(code, tape_.code.size(), regs_.data(), n);
-    case Isa::Avx512: return run_avx512(code, tape_.code.size(), regs_.data(), n);
+    case Isa::Portable: return portable::run_code(code, tape.code.size(), regs_.data(), n);
+    case Isa::Avx2: return run_avx2(code, tape.code.size(), regs_.data(), n);
+    case Isa::Avx512: return run_avx512(code, tape.code.size(), regs_.data(), n);
   }
 }
 
@@ -205,7 +205,7 @@ void Evaluator<T>::eval_all(const T* x, const T* y, const T* z, size_t n, T* con
     if (tape_.reg_x) std::memcpy(&regs_[tape_.reg_x * kBatch], x + start, m * sizeof(T));
     if (tape_.reg_y) std::memcpy(&regs_[tape_.reg_y * kBatch], y + start, m * sizeof(T));
     if (tape_.reg_z) std::memcpy(&regs_[tape_.reg_z * kBatch], z + start, m * sizeof(T));
-    run_batch(m);
+    run_batch(tape_, m);
     for (size_t k = 0; k < tape_.results.size(); ++k)
       std::memcpy(outs[k] + start, &regs_[tape_.results[k] * kBatch], m * sizeof(T));
   }
@@ -227,10 +227,7 @@ void Evaluator<T>::eval_derived(const Tape& d, const T* x, const T* y, const T* 
     if (d.reg_x) std::memcpy(&regs_[d.reg_x * kBatch], x + start, m * sizeof(T));
     if (d.reg_y) std::memcpy(&regs_[d.reg_y * kBatch], y + start, m * sizeof(T));
     if (d.reg_z) std::memcpy(&regs_[d.reg_z * kBatch], z + start, m * sizeof(T));
-    switch (isa_) {
-      case Isa::Portable: portable::run_code(d.code.data(), d.code.size(), regs_.data(), m); break;
-      case Isa::Avx2: run_avx2(d.code.data(), d.code.size(), regs_.data(), m); break;
-    }
+    run_batch(d, m);
     std::memcpy(out + start, &regs_[d.results[0] * kBatch], m * sizeof(T));
   }
 }

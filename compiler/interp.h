@@ -78,7 +78,7 @@ class Evaluator {
  private:
   void fill_uniforms();
   void run_frame();
-  void run_batch(size_t n);
+  void run_batch(const Tape& tape, size_t n);  // tape_ or a derived tape (eval_derived)
 
   const Tape& tape_;
   std::vector<T> regs_;
