@@ -1,6 +1,7 @@
 #include "glsl.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <string_view>
 
 #include "hoist.h"
+#include "instancing.h"
 #include "glsl_templates.h"  // generated from compiler/glsl/*.glsl and *.vert at configure time
 
 namespace sdf {
@@ -52,7 +54,9 @@ class Emitter {
     for (size_t i = 0; i < s_.roots.size(); ++i) {
       const Root& r = s_.roots[i];
       out_.interface.root_functions.push_back(emitted(i) ? root_function_name(r.name) : "");
-      if (emitted(i)) function(r);
+      if (!emitted(i)) continue;
+      if (i == 0 && instanced()) instanced_map(r);
+      else function(r);
     }
     main_part();
     return std::move(out_);
@@ -135,7 +139,23 @@ class Emitter {
                .source = UniformSource::Hoisted,
                .index = h,
                .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, once per frame in double"});
+    if (instanced())
+      for (size_t k = 0; k < o_.instancing->groups.size(); ++k) table(k);
     line("out vec4 " + out_.interface.output + ";");
+  }
+
+  bool instanced() const { return o_.instancing && o_.instancing->active(); }
+
+  // The texture of group k (instancing.h instance_table) and its uniform.
+  void table(size_t k) {
+    std::vector<float> data = instance_table(o_.instancing->groups[k]);
+    int rows = static_cast<int>(data.size() / 4 / kTableWidth);
+    out_.interface.tables.push_back({.width = kTableWidth, .height = rows, .rgba = std::move(data)});
+    uniform({.name = "sdf_data_" + std::to_string(k),
+             .type = "sampler2D",
+             .source = UniformSource::Table,
+             .index = static_cast<uint32_t>(k),
+             .comment = "group " + std::to_string(k) + ": cells, lists, members' constants"});
   }
 
   // The main's part, after a marker line: its defines, its uniforms, its text.
@@ -184,12 +204,14 @@ class Emitter {
   }
 
   std::string spell(const Node& n) const {
-    std::string_view g = op_info(n.op).glsl;
-    const NodeId ops[3] = {n.a, n.b, n.c};
+    return spell(n.op, {operand(n.a), operand(n.b), operand(n.c)});
+  }
+  static std::string spell(Op op, const std::array<std::string, 3>& ops) {
+    std::string_view g = op_info(op).glsl;
     std::string out;
     for (size_t i = 0; i < g.size(); ++i) {
       if (g[i] == '$' && i + 1 < g.size() && g[i + 1] >= '0' && g[i + 1] <= '2') {
-        out += operand(ops[g[i + 1] - '0']);
+        out += ops[static_cast<size_t>(g[i + 1] - '0')];
         ++i;
       } else {
         out += g[i];
@@ -213,6 +235,106 @@ class Emitter {
     std::string value;
     for (int k = 0; k < r.size(); ++k) value += (k ? ", " : "") + operand(r.nodes[static_cast<size_t>(k)]);
     line("  return " + (r.size() == 1 ? value : glsl_type(r.type) + "(" + value + ")") + ";");
+    line("}");
+  }
+
+  // map() with the instanced groups' members gone: the spine's other
+  // operands as straight-line code, then the min of them and each group's
+  // function (instancing.h).
+  void instanced_map(const Root& r) {
+    const InstancePlan& plan = *o_.instancing;
+    for (size_t k = 0; k < plan.groups.size(); ++k) group_functions(k);
+    std::vector<char> live = per_point_nodes(s_.ir, plan.rest, hoisted_);
+    line("");
+    line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
+    const auto& nodes = s_.ir.nodes();
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!live[i] || is_hoisted_[i] || op_info(nodes[i].op).leaf) continue;
+      line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
+    }
+    std::string value;
+    for (NodeId n : plan.rest) value = value.empty() ? operand(n) : "min(" + value + ", " + operand(n) + ")";
+    for (size_t k = 0; k < plan.groups.size(); ++k) {
+      std::string g = "g" + std::to_string(k);
+      // tagged with a member, so the shader budget counts the group's inlined statements
+      line("  float " + g + " = sdf_group_" + std::to_string(k) + "(p);", static_cast<int>(plan.groups[k].group.members[0]));
+      value = value.empty() ? g : "min(" + value + ", " + g + ")";
+    }
+    line("  return " + value + ";");
+    line("}");
+  }
+
+  // The texel at index `at` (an int expression) of group k's table.
+  static std::string fetch(size_t k, const std::string& at) {
+    return "texelFetch(sdf_data_" + std::to_string(k) + ", ivec2((" + at + ") & " + std::to_string(kTableWidth - 1) +
+           ", (" + at + ") >> " + std::to_string(static_cast<int>(std::log2(kTableWidth))) + "), 0)";
+  }
+
+  void group_functions(size_t k) {
+    const PlannedGroup& g = o_.instancing->groups[k];
+    member_function(k, g);
+    group_function(k, g);
+  }
+
+  // float sdf_member_K(vec3 p, int i): the template with member i's slots.
+  void member_function(size_t k, const PlannedGroup& pg) {
+    const InstanceGroup& g = pg.group;
+    std::string K = std::to_string(k);
+    TableLayout t = table_layout(pg);
+    line("");
+    line("float sdf_member_" + K + "(vec3 p, int i) {");
+    line("  int at = " + std::to_string(t.members) + " + i * " + std::to_string(pg.texels_per_member) + ";");
+    for (size_t s = 0; s < pg.texels_per_member; ++s)
+      line("  vec4 s" + std::to_string(s) + " = " + fetch(k, "at + " + std::to_string(s)) + ";");
+    std::vector<std::string> slot(g.slots);
+    for (size_t s = 0, v = 0; s < g.slots; ++s) {
+      if (g.uniform_slot[s]) slot[s] = glsl_float(g.value(0, s));
+      else slot[s] = "s" + std::to_string(v / 4) + "." + "xyzw"[v % 4], ++v;
+    }
+    auto ref = [&](int i) -> std::string {
+      if (i < 0) return "";
+      const TemplateNode& n = g.nodes[static_cast<size_t>(i)];
+      if (n.slot >= 0) return slot[static_cast<size_t>(n.slot)];
+      if (n.shared != Ir::kNoNode) return operand(n.shared);
+      if (n.op == Op::X || n.op == Op::Y || n.op == Op::Z) return n.op == Op::X ? "p.x" : n.op == Op::Y ? "p.y" : "p.z";
+      return "t" + std::to_string(i);
+    };
+    for (size_t i = 0; i < g.nodes.size(); ++i) {
+      const TemplateNode& n = g.nodes[i];
+      if (n.slot >= 0 || n.shared != Ir::kNoNode || op_info(n.op).leaf) continue;
+      line("  float t" + std::to_string(i) + " = " + spell(n.op, {ref(n.a), ref(n.b), ref(n.c)}) + ";");
+    }
+    line("  return " + ref(static_cast<int>(g.nodes.size()) - 1) + ";");
+    line("}");
+  }
+
+  // float sdf_group_K(vec3 p): outside the grid the distance to it (at
+  // least m), inside the min of the cell's floor and its listed members.
+  void group_function(size_t k, const PlannedGroup& pg) {
+    const Grid& gr = pg.grid;
+    std::string K = std::to_string(k);
+    TableLayout t = table_layout(pg);
+    auto v3 = [](float a, float b, float c) { return "vec3(" + glsl_float(a) + ", " + glsl_float(b) + ", " + glsl_float(c) + ")"; };
+    auto hi = [&](int a) { return static_cast<float>(gr.lo[a] + static_cast<float>(gr.dims[a]) * gr.cell); };
+    line("");
+    line("float sdf_group_" + K + "(vec3 p) {");
+    line("  const vec3 lo = " + v3(gr.lo[0], gr.lo[1], gr.lo[2]) + ", hi = " + v3(hi(0), hi(1), hi(2)) + ";");
+    line("  const ivec3 dims = ivec3(" + std::to_string(gr.dims[0]) + ", " + std::to_string(gr.dims[1]) + ", " +
+         std::to_string(gr.dims[2]) + ");");
+    line("  if (any(lessThan(p, lo)) || any(greaterThanEqual(p, hi)))");
+    line("    return max(" + glsl_float(gr.threshold) + ", length(max(max(lo - p, p - hi), 0.0)));");
+    line("  ivec3 c = clamp(ivec3((p - lo) * " + glsl_float(1.0 / gr.cell) + "), ivec3(0), dims - 1);");
+    line("  int cell = c.x + dims.x * (c.y + dims.y * c.z);");
+    line("  vec4 info = " + fetch(k, "cell") + ";");
+    line("  int start = int(info.x), count = int(info.y);");
+    line("  float d = info.z;");
+    line("  for (int k = 0; k < " + std::to_string(std::max<uint32_t>(1, gr.max_list)) + "; k++) {");
+    line("    if (k >= count) break;");
+    line("    int j = start + k;");
+    line("    int i = int(" + fetch(k, std::to_string(t.list) + " + (j >> 2)") + "[j & 3]);");
+    line("    d = min(d, sdf_member_" + K + "(p, i));");
+    line("  }");
+    line("  return d;");
     line("}");
   }
 

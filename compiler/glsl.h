@@ -37,6 +37,7 @@ enum class UniformSource : uint8_t {
   Hoisted,     // float: IR node `index` (hoist.h), computed on the host in double
   Points,      // sampler2D on texture unit 0: the probe's points
   Setting,     // a setting of whoever owns the main, found by name
+  Table,       // sampler2D on texture unit 1 + `index`: ShaderInterface::tables[index]
 };
 
 struct UniformDecl {
@@ -47,9 +48,17 @@ struct UniformDecl {
   std::string comment = {};  // written after the declaration
 };
 
+// Data a shader reads with texelFetch: RGBA32F texels, width x height, row
+// major (an instanced group's cells, lists and constants: instancing.h).
+struct ShaderTable {
+  int width = 0, height = 0;
+  std::vector<float> rgba;
+};
+
 // What a fragment shader expects from its host and gives back.
 struct ShaderInterface {
   std::vector<UniformDecl> uniforms;
+  std::vector<ShaderTable> tables;  // the Table uniforms' data, by index
   std::string output = "fragColor";  // the one vec4 output
   // The GLSL function of each root of the scene ("map", "map_color"), or ""
   // for a per-frame root (a uniform instead) and for a root the main does not
@@ -73,8 +82,14 @@ struct ShaderMain {
   std::vector<std::string> roots = {};
 };
 
+struct InstancePlan;
+
 struct GlslOptions {
   std::string scene_name = "scene";  // for the header comment
+  // Groups of the distance's union written as a loop over a table and a
+  // grid (instancing.h) instead of straight-line code; the plan must be of
+  // this scene. None: every member straight-line (the probe's cross-checks).
+  const InstancePlan* instancing = nullptr;
 };
 
 struct GlslShader {

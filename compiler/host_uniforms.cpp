@@ -62,7 +62,8 @@ std::vector<UniformValue> host_uniforms(const ShaderInterface& iface, const Scen
   for (const UniformDecl& u : iface.uniforms) {
     switch (u.source) {
       case UniformSource::Resolution:
-      case UniformSource::Points: break;  // the GL runtime's
+      case UniformSource::Points:
+      case UniformSource::Table: break;  // the GL runtime's
       case UniformSource::Time: out.push_back({.name = u.name, .v = {static_cast<float>(frame.time)}}); break;
       case UniformSource::Param:
         if (u.index < frame.params.size())

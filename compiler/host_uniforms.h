@@ -5,8 +5,8 @@
 // one value per uniform whose source the host knows: time, params, per-frame
 // roots and hoisted nodes (evaluated here by the interpreter in double, then
 // rounded to float: the float interpreter rounds the same double values) and
-// settings. Resolution and Points are left to the GL runtime, which alone
-// knows the size of each draw and the texture unit of the points.
+// settings. Resolution, Points and Table are left to the GL runtime, which alone
+// knows the size of each draw and the texture units of the points and tables.
 #pragma once
 #include <array>
 #include <functional>

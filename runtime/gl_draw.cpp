@@ -55,6 +55,7 @@ class Program {
     }
   }
   ~Program() {
+    if (!tables_.empty()) gl_.DeleteTextures(static_cast<GLsizei>(tables_.size()), tables_.data());
     if (id_) gl_.DeleteProgram(id_);
   }
   Program(const Program&) = delete;
@@ -68,11 +69,30 @@ class Program {
       if (u.source == UniformSource::Resolution)
         set({.name = u.name, .size = 3, .v = {static_cast<float>(width), static_cast<float>(height), 1.0f}});
       if (u.source == UniformSource::Points) set({.name = u.name, .integer = true, .v = {0}});
+      if (u.source == UniformSource::Table) bind_table(interface, u);
     }
     for (const UniformValue& v : values) set(v);
+    gl_.ActiveTexture(GL_TEXTURE0);
   }
 
  private:
+  // Table k on texture unit 1 + k, uploaded at its first use (a program is
+  // drawn with the interface it was made from).
+  void bind_table(const ShaderInterface& interface, const UniformDecl& u) const {
+    if (u.index >= interface.tables.size()) return;
+    if (tables_.size() <= u.index) tables_.resize(u.index + 1, 0);
+    const ShaderTable& t = interface.tables[u.index];
+    gl_.ActiveTexture(GL_TEXTURE1 + u.index);
+    if (!tables_[u.index]) {
+      gl_.GenTextures(1, &tables_[u.index]);
+      gl_.BindTexture(GL_TEXTURE_2D, tables_[u.index]);
+      gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, t.width, t.height, 0, GL_RGBA, GL_FLOAT, t.rgba.data());
+      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    gl_.BindTexture(GL_TEXTURE_2D, tables_[u.index]);
+    set({.name = u.name, .integer = true, .v = {static_cast<float>(1 + u.index)}});
+  }
   void set(const UniformValue& u) const {
     GLint loc = gl_.GetUniformLocation(id_, u.name.c_str());
     if (loc < 0) return;  // declared but optimised away
@@ -89,6 +109,7 @@ class Program {
   }
   const Api& gl_;
   GLuint id_ = 0;
+  mutable std::vector<GLuint> tables_;  // by table index, 0 until uploaded
 };
 
 namespace {

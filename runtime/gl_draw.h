@@ -7,7 +7,8 @@
 // enough for a driver watchdog) and reads back RGBA8, top row first. probe()
 // draws the probe shader over a float texture of points and reads back one
 // float per point (four with the gradient). Uniforms are set from the shader's
-// interface: Resolution and Points here, every other one from the host's
+// interface: Resolution, Points and the tables (texture units 1 and up,
+// uploaded at a program's first draw) here, every other one from the host's
 // values (host_uniforms.h). Shader compile and link failures return the
 // driver's log.
 //

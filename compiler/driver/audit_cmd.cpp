@@ -6,8 +6,10 @@
 #include "framing.h"
 #include "render_cmd.h"
 #include "driver.h"
+#include "instancing.h"
 #include "ir_dump.h"
 #include "output.h"
+#include "shader.h"
 #include "step_bounds.h"
 
 namespace sdf::driver {
@@ -53,6 +55,17 @@ int cmd_dump_lipschitz(const std::string& path, double half) {
   render::bounded_scene(s, render::RenderSettings{}, in, reach, &report);
   for (const std::string& line : render::step_report_lines(report)) out += "# " + line + "\n";
   return write_output("-", located(*c, out)) ? kOk : kInputError;
+}
+
+// The instanced groups of the distance's union as `sdfc glsl` writes them
+// (the render's default loop budget): templates, member boxes, grids.
+int cmd_dump_bounds(const std::string& path) {
+  auto c = load(path);
+  if (!c) return kInputError;
+  const Scene& s = *c->scene;
+  render::RenderSettings settings;
+  InstancePlan plan = plan_instancing(s, {.list_budget = render::instance_list_budget(settings, &s)});
+  return write_output("-", dump_instancing(s, plan)) ? kOk : kInputError;
 }
 
 }  // namespace sdf::driver

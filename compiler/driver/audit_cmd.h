@@ -21,5 +21,8 @@ int cmd_audit(const AuditArgs& args);
 // Every node's bound and class over the audit's box, then the distance's
 // parts as a render bounds them on their own (step_bounds.h).
 int cmd_dump_lipschitz(const std::string& path, double half);
+// `sdfc dump --stage bounds`: the instanced groups, their templates, member
+// boxes and grids (instancing.h).
+int cmd_dump_bounds(const std::string& path);
 
 }  // namespace sdf::driver

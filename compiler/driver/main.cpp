@@ -19,6 +19,7 @@
 #include "driver.h"
 #include "glsl.h"
 #include "input.h"
+#include "instancing.h"
 #include "ir_dump.h"
 #include "knobs.h"
 #include "interp.h"
@@ -257,6 +258,7 @@ int cmd_check(const std::string& path) {
 
 int cmd_dump(const std::string& path, const std::string& stage, double half) {
   if (stage == "lipschitz") return cmd_dump_lipschitz(path, half);
+  if (stage == "bounds") return cmd_dump_bounds(path);
   auto c = load(path, stage != "ast");
   if (!c) return kInputError;
   if (stage == "ast") {
@@ -292,7 +294,10 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
     FrameInputs in;
     for (const ParamInfo& p : c->scene->params) in.params.push_back(p.value);
     render::apply_scene_blocks(*c->scene, in, settings);
-    GlslShader frag = emit_fragment(*c->scene, render::march_main(settings, *c->scene), {.scene_name = base_name(path)});
+    // Instanced as a render at the origin would draw it (instancing.h).
+    InstancePlan plan = plan_instancing(*c->scene, {.list_budget = render::instance_list_budget(settings, &*c->scene)});
+    GlslShader frag = emit_fragment(*c->scene, render::march_main(settings, *c->scene),
+                                    {.scene_name = base_name(path), .instancing = &plan});
     within_budget(*c->scene, frag, budget, false);
     text = std::move(frag.source);
   }
@@ -348,8 +353,8 @@ int run(int argc, char** argv) {
 
   std::string dump_path, stage = "ir";
   auto* dump = app.add_subcommand("dump", "Print a stage of the compilation as text");
-  dump->add_option("--stage", stage, "ast, ir, ranges, lipschitz or tape")
-      ->check(CLI::IsMember({"ast", "ir", "ranges", "lipschitz", "tape"}))
+  dump->add_option("--stage", stage, "ast, ir, ranges, lipschitz, bounds or tape")
+      ->check(CLI::IsMember({"ast", "ir", "ranges", "lipschitz", "bounds", "tape"}))
       ->capture_default_str();
   double dump_half = 0;
   dump->add_option("--half", dump_half, "lipschitz: bounds over the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)");

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <charconv>
+#include <map>
 #include <set>
 #include <tuple>
 #include <unordered_map>
@@ -21,6 +22,7 @@
 #include "gl_context.h"
 #include "gl_draw.h"
 #include "host_uniforms.h"
+#include "instancing.h"
 #include "interp.h"
 #include "png_writer.h"
 #include "detail.h"
@@ -397,6 +399,8 @@ class GlDrawer : public FrameDrawer {
   }
   // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
+  // Say per instanced group what it became (instancing.h) when a shader is made.
+  void set_verbose(bool verbose) { verbose_ = verbose; }
 
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
     render::RenderSettings s = render::relative_settings(world, origin_, scene_);
@@ -430,9 +434,20 @@ class GlDrawer : public FrameDrawer {
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
     Program& p = programs_[key];
-    p.frag = emit_fragment(scene_, main, {.scene_name = name_});
+    p.frag = emit_fragment(scene_, main, {.scene_name = name_, .instancing = &plan(s)});
     if (budget && !within_budget(scene_, p.frag, budget, true)) p.rc = kInputError;
     else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
+    return p;
+  }
+  // The instancing of the scene's large unions within this shader's loop
+  // budget (render/shader.h), made once per budget.
+  const InstancePlan& plan(const render::RenderSettings& s) {
+    uint32_t budget = render::instance_list_budget(s, &scene_);
+    auto it = plans_.find(budget);
+    if (it != plans_.end()) return it->second;
+    InstancePlan& p = plans_[budget] = plan_instancing(scene_, {.list_budget = budget});
+    if (verbose_)
+      for (const std::string& n : p.notes) std::fprintf(stderr, "sdfc: %s\n", n.c_str());
     return p;
   }
   void link(Program& p) {
@@ -450,6 +465,8 @@ class GlDrawer : public FrameDrawer {
   int w_, h_;
   std::string vert_;
   std::unordered_map<std::string, Program> programs_;
+  std::map<uint32_t, InstancePlan> plans_;
+  bool verbose_ = false;
 };
 
 // The CPU backend (runtime/render/cpu.h), every view included; camera-relative
@@ -722,6 +739,7 @@ int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSett
                    const std::vector<int>& frames, const std::vector<std::string>& paths) {
   std::unique_ptr<gl::Context> ctx;  // declared first: it must outlive the drawer's programs
   GlDrawer drawer(job.c, *job.relative, job.origin, base_name(job.a.scene), job.w, job.h);
+  drawer.set_verbose(job.a.verbose);
   if (int rc = drawer.check(first_settings, job.a.shader_budget)) return rc;
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
   if (!first) return kInputError;

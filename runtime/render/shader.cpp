@@ -323,6 +323,19 @@ uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
   return static_cast<uint64_t>(b.samples) * per_sample;
 }
 
+uint64_t map_evaluations(const RenderSettings& s, const Scene* scene) {
+  LoopBounds b = loop_bounds(s, scene);
+  uint64_t per_sample = static_cast<uint64_t>(std::max(1, s.march.max_steps));
+  if (b.surface) per_sample += static_cast<uint64_t>(b.secondary() + (b.bump ? 6 : 0));
+  return static_cast<uint64_t>(b.samples) * per_sample;
+}
+
+uint32_t instance_list_budget(const RenderSettings& s, const Scene* scene) {
+  uint64_t used = loop_iterations(s, scene);
+  if (used >= kLlvmpipeLoopLimit) return 0;
+  return static_cast<uint32_t>(std::min<uint64_t>((kLlvmpipeLoopLimit - used) / map_evaluations(s, scene), 1u << 20));
+}
+
 std::string main_text(const RenderSettings& s);
 
 ShaderMain march_main(const RenderSettings& s, const Scene& scene) {

@@ -81,6 +81,15 @@ LoopBounds loop_bounds(const RenderSettings& settings, const Scene* scene = null
 // normal taps + AO samples + shadow lights * shadow_steps + bump taps + the
 // light loops). Above kLlvmpipeLoopLimit llvmpipe would cut pixels short.
 uint64_t loop_iterations(const RenderSettings& settings, const Scene* scene = nullptr);
+// The worst-case map() evaluations of one invocation: samples * (max_steps
+// + the loops of the surface terms that call map(): normal taps, AO samples,
+// shadow steps, bump taps). Each runs the instanced groups' list loops
+// (instancing.h) once more.
+uint64_t map_evaluations(const RenderSettings& settings, const Scene* scene = nullptr);
+// The iterations the instanced groups' list loops may take per map()
+// evaluation, all groups together, for the shader to stay within
+// kLlvmpipeLoopLimit: (limit - loop_iterations) / map_evaluations.
+uint32_t instance_list_budget(const RenderSettings& settings, const Scene* scene = nullptr);
 
 // The render main for this scene: only the material roots it has are called.
 ShaderMain march_main(const RenderSettings& settings, const Scene& scene);
