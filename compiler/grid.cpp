@@ -71,10 +71,31 @@ std::vector<MemberBox> member_boxes(const Ir& ir, const std::vector<NodeId>& mem
     SubTree t = subtree(ir, m);
     MemberBox b{{float(reach.x.lo), float(reach.y.lo), float(reach.z.lo)}, {float(reach.x.hi), float(reach.y.hi), float(reach.z.hi)}};
     uint32_t evals = 0;
-    if (lower_bound_over(ir, t, b.lo, b.hi, scratch) >= threshold) {
+    // Octree descent while few cells stay below m, then each face shrunk
+    // by bisection from the kept cells' hull.
+    std::vector<MemberBox> cells = {b};
+    while (!cells.empty() && cells.size() <= 64 && evals < limits.max_bisection / 2) {
+      std::vector<MemberBox> next;
+      for (const MemberBox& c : cells)
+        for (int k = 0; k < 8; ++k) {
+          MemberBox d = c;
+          for (int a = 0; a < 3; ++a) {
+            float mid = 0.5f * (c.lo[a] + c.hi[a]);
+            (k >> a & 1 ? d.lo[a] : d.hi[a]) = mid;
+          }
+          ++evals;
+          if (lower_bound_over(ir, t, d.lo, d.hi, scratch) < threshold) next.push_back(d);
+        }
+      if (next.size() > 64) break;
+      cells = std::move(next);
+    }
+    if (cells.empty()) {
       out.push_back({{1, 1, 1}, {0, 0, 0}});
       continue;
     }
+    b = cells[0];
+    for (const MemberBox& c : cells)
+      for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], c.lo[a]), b.hi[a] = std::max(b.hi[a], c.hi[a]);
     for (int pass = 0; pass < 1; ++pass)
       for (int axis = 0; axis < 3; ++axis)
         for (int side = 0; side < 2; ++side) {
@@ -139,10 +160,25 @@ std::optional<Grid> build_grid(const std::vector<MemberBox>& boxes, double thres
     for (auto& l : lists) longest = std::max(longest, l.size());
     if (longest > limits.max_list) continue;
     g.start.push_back(0);
-    for (auto& l : lists) {
+    bool far = cells * boxes.size() <= 100000000;  // floors from the unlisted boxes, else m
+    for (size_t c = 0; c < cells; ++c) {
+      const auto& l = lists[c];
       g.list.insert(g.list.end(), l.begin(), l.end());
       g.start.push_back(uint32_t(g.list.size()));
-      g.floor.push_back(float(threshold));
+      double floor = INFINITY;
+      int ci[3] = {int(c % size_t(g.dims[0])), int(c / size_t(g.dims[0]) % size_t(g.dims[1])), int(c / size_t(g.dims[0] * g.dims[1]))};
+      for (size_t i = 0; far && i < boxes.size(); ++i) {
+        const MemberBox& b = boxes[i];
+        if (b.lo[0] > b.hi[0] || b.lo[1] > b.hi[1] || b.lo[2] > b.hi[2]) continue;
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          double clo = lo[a] + ci[a] * cell, chi = clo + cell;
+          double gap = std::max({0.0, b.lo[a] - chi, clo - b.hi[a]});
+          d2 += gap * gap;
+        }
+        if (d2 > 0) floor = std::min(floor, std::sqrt(d2) * (1 - 1e-6));
+      }
+      g.floor.push_back(float(std::max(threshold, far && std::isfinite(floor) ? floor : threshold)));
     }
     g.max_list = uint32_t(longest);
     best = std::move(g);
