@@ -188,8 +188,7 @@ InstancePlan plan_instancing(const Scene& scene, const InstanceOptions& o) {
                       : std::min<uint32_t>(kMaxList, o.list_budget / static_cast<uint32_t>(split.groups.size()));
   for (size_t k = 0; k < split.groups.size(); ++k) {
     InstanceGroup& g = split.groups[k];
-    std::string head = "group " + std::to_string(k) + ": " + std::to_string(g.members.size()) + " members of a " +
-                       std::to_string(g.nodes.size()) + "-node template";
+    std::string head = std::to_string(g.members.size()) + " members of a " + std::to_string(g.nodes.size()) + "-node template";
     auto fall_back = [&](const std::string& why) {
       plan.rest.insert(plan.rest.end(), g.members.begin(), g.members.end());
       plan.notes.push_back(head + ": left as straight-line code (" + why + ")");

@@ -19,9 +19,11 @@ namespace {
 
 ShaderSize of_lines(size_t inlined) { return {.map_lines = inlined, .inlined_lines = inlined}; }
 
+// Straight-line shaders of n spheres: the union is intersected with a ball
+// that holds it, so its distance has no min-spine to instance (instancing.h).
 std::string spheres(int n) {
-  return "scene = union(for i in 0.." + std::to_string(n) +
-         " { translate(sphere(0.05 + 0.0001 * i), vec3(sin(i * 1.3) * 2, cos(i * 0.7) * 2, sin(i * 0.37) * 2)) })\n";
+  return "scene = intersect(union(for i in 0.." + std::to_string(n) +
+         " { translate(sphere(0.05 + 0.0001 * i), vec3(sin(i * 1.3) * 2, cos(i * 0.7) * 2, sin(i * 0.37) * 2)) }), sphere(10))\n";
 }
 
 enum class Main { Render, Probe };
