@@ -321,9 +321,11 @@ class Emitter {
     line("  const vec3 lo = " + v3(gr.lo[0], gr.lo[1], gr.lo[2]) + ", hi = " + v3(hi(0), hi(1), hi(2)) + ";");
     line("  const ivec3 dims = ivec3(" + std::to_string(gr.dims[0]) + ", " + std::to_string(gr.dims[1]) + ", " +
          std::to_string(gr.dims[2]) + ");");
-    line("  if (any(lessThan(p, lo)) || any(greaterThanEqual(p, hi)))");
+    // as grid.h grid_value: the cell is floor((p - lo) / cell) where that is in the grid
+    line("  vec3 u = floor((p - lo) / " + glsl_float(gr.cell) + ");");
+    line("  if (any(lessThan(u, vec3(0.0))) || any(greaterThanEqual(u, vec3(dims))))");
     line("    return max(" + glsl_float(gr.threshold) + ", length(max(max(lo - p, p - hi), 0.0)));");
-    line("  ivec3 c = clamp(ivec3((p - lo) * " + glsl_float(1.0 / gr.cell) + "), ivec3(0), dims - 1);");
+    line("  ivec3 c = ivec3(u);");
     line("  int cell = c.x + dims.x * (c.y + dims.y * c.z);");
     line("  vec4 info = " + fetch(k, "cell") + ";");
     line("  int start = int(info.x), count = int(info.y);");

@@ -120,14 +120,27 @@ double median_extent(const std::vector<MemberBox>& boxes) {
   return e[e.size() / 2];
 }
 
-// A box widened by float rounding of a point's cell (the shader finds p's
-// cell in float), so a point on a face finds a cell that lists the member.
-void pad(MemberBox& b) {
+// 64 of the members, evenly spaced.
+std::vector<NodeId> sample_of(const std::vector<NodeId>& members) {
+  std::vector<NodeId> out;
+  for (size_t i = 0; i < members.size(); i += std::max<size_t>(1, members.size() / 64)) out.push_back(members[i]);
+  return out;
+}
+
+// The hull of the non-empty boxes, widened by 1% of its size.
+Box hull(const std::vector<MemberBox>& boxes) {
+  std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const MemberBox& b : boxes)
+    for (int a = 0; a < 3 && b.lo[0] <= b.hi[0] && b.lo[1] <= b.hi[1] && b.lo[2] <= b.hi[2]; ++a)
+      lo[a] = std::min<double>(lo[a], b.lo[a]), hi[a] = std::max<double>(hi[a], b.hi[a]);
+  Box out;
+  Interval* axes[3] = {&out.x, &out.y, &out.z};
   for (int a = 0; a < 3; ++a) {
-    if (b.lo[a] > b.hi[a]) return;
-    b.lo[a] -= 1e-4f * (1 + std::fabs(b.lo[a]));
-    b.hi[a] += 1e-4f * (1 + std::fabs(b.hi[a]));
+    if (lo[a] > hi[a]) lo[a] = hi[a] = 0;
+    double w = 0.01 * (hi[a] - lo[a]) + 1e-3 * (1 + std::max(std::fabs(lo[a]), std::fabs(hi[a])));
+    *axes[a] = {lo[a] - w, hi[a] + w, false};
   }
+  return out;
 }
 
 // The box reaches a face of the cube [-reach, reach]^3: the member may be
@@ -198,16 +211,19 @@ InstancePlan plan_instancing(const Scene& scene, const InstanceOptions& o) {
       continue;
     }
     GridLimits limits{.max_list = max_list};
-    // m from the sizes of a sample of the members (their boxes at 0)
-    std::vector<NodeId> sample;
-    for (size_t i = 0; i < g.members.size(); i += std::max<size_t>(1, g.members.size() / 64)) sample.push_back(g.members[i]);
-    double m = 0.5 * median_extent(member_boxes(scene.ir, sample, reach, 0, limits));
-    std::vector<MemberBox> boxes = member_boxes(scene.ir, g.members, reach, m, limits);
+    // m from a sample of the members' sizes, over the reach and then over
+    // the hull of their boxes at the first m there: within that hull the
+    // bisection resolves them finely, and outside it every member is at
+    // least the first m, which is at least the second (coarser boxes are larger).
+    double m1 = 0.5 * median_extent(member_boxes(scene.ir, sample_of(g.members), reach, 0, limits));
+    std::vector<MemberBox> boxes = member_boxes(scene.ir, g.members, reach, m1, limits);
     if (std::any_of(boxes.begin(), boxes.end(), [&](const MemberBox& b) { return touches(b, o.reach); })) {
       fall_back("a member may be near beyond the reach of " + number_text(o.reach));
       continue;
     }
-    for (MemberBox& b : boxes) pad(b);
+    Box inner = hull(boxes);
+    double m = std::min(m1, 0.5 * median_extent(member_boxes(scene.ir, sample_of(g.members), inner, 0, limits)));
+    boxes = member_boxes(scene.ir, g.members, inner, m, limits);
     std::optional<Grid> grid = m > 0 ? build_grid(boxes, m, limits) : std::nullopt;
     if (!grid) {
       fall_back("no grid keeps its lists within " + std::to_string(max_list) + " members");
