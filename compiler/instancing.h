@@ -30,7 +30,10 @@
 
 namespace sdf {
 
-inline constexpr size_t kMinGroupMembers = 16;   // fewer: straight-line code as before
+// Fewer: straight-line code as before. Measured on llvmpipe (sdfc_scale_bench,
+// BENCHMARKS.md): groups of about 33 members drew a 320x180 frame 1.9x slower
+// than their straight-line code, a group of 100 1.5x faster.
+inline constexpr size_t kMinGroupMembers = 64;
 inline constexpr size_t kMaxTemplateNodes = 256; // a larger template: straight-line code
 
 // One node of a template: an op over earlier template nodes (local indices),

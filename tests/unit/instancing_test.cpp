@@ -58,11 +58,12 @@ TEST(Instancing, FindsTheGroupOfAForLoop) {
 }
 
 TEST(Instancing, FindsSpheresAndBoxesApartAndNotDissimilarShapes) {
-  Compilation c = compile_ok(random_scene(40, 30, 10, true));
+  const size_t spheres = kMinGroupMembers + 24, boxes = kMinGroupMembers + 14;
+  Compilation c = compile_ok(random_scene(spheres, boxes, 10, true));
   SpineSplit s = find_groups(*c.scene);
   ASSERT_EQ(s.groups.size(), 2u);
-  EXPECT_EQ(s.groups[0].members.size() + s.groups[1].members.size(), 70u);
-  EXPECT_EQ(largest(s), 40u);
+  EXPECT_EQ(s.groups[0].members.size() + s.groups[1].members.size(), spheres + boxes);
+  EXPECT_EQ(largest(s), spheres);
   EXPECT_EQ(s.rest.size(), 1u);  // the floor
   // kMinGroupMembers of a shape form a group, one fewer do not.
   Compilation under = compile_ok(random_scene(kMinGroupMembers - 1, kMinGroupMembers - 1, 10, true));
