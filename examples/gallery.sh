@@ -44,7 +44,7 @@ for scene in "$SRC"/examples/*.sdf; do
     png=$name${view:+_$view}.png
     # shellcheck disable=SC2086
     "$SDFC" render "$scene" -o "$OUT/$png" $args --verbose 2> "$tmp.err" || { cat "$tmp.err" >&2; exit 1; }
-    ms=$(sed -n 's/.* in \([0-9.]*\) ms.*/\1/p' "$tmp.err" | tail -1)
+    ms=$(sed -n 's/.* [0-9]*x[0-9]* at t = .* in \([0-9.]*\) ms.*/\1/p' "$tmp.err" | tail -1)
     echo "![$name${view:+ ($view view)}](../docs/gallery/$png)" >> "$tmp"
     echo >> "$tmp"
     echo "\`sdfc render examples/$name.sdf $args\`${ms:+ — ${ms} ms}" >> "$tmp"
