@@ -91,25 +91,6 @@ const char* isa_name(Isa isa) {
 
 namespace {
 
-// The AVX2 and AVX-512 batch loops; only reached after isa_supported.
-template <class T>
-void run_avx2(const Instr* code, size_t count, T* regs, size_t n) {
-#if SDFC_HAVE_AVX2
-  avx2::run_code(code, count, regs, n);
-#else
-  portable::run_code(code, count, regs, n);
-#endif
-}
-
-template <class T>
-void run_avx512(const Instr* code, size_t count, T* regs, size_t n) {
-#if SDFC_HAVE_AVX2
-  avx512::run_code(code, count, regs, n);
-#else
-  portable::run_code(code, count, regs, n);
-#endif
-}
-
 // Flush-to-zero and denormals-are-zero while the float interpreter runs, as
 // llvmpipe does; restored on exit.
 class FlushDenormals {
@@ -164,12 +145,12 @@ void Evaluator<T>::run_frame() {
 }
 
 template <class T>
-void Evaluator<T>::fill_uniforms() {
-  auto fill = [&](uint32_t reg, double v) { std::fill_n(&regs_[reg * kBatch], kBatch, static_cast<T>(v)); };
-  for (auto [reg, value] : tape_.constants) fill(reg, value);
-  for (auto [reg, index] : tape_.params) fill(reg, params_[index]);
-  if (tape_.reg_t) fill(tape_.reg_t, time_);
-  for (auto [reg, k] : tape_.hoisted) fill(reg, frame_values_[k]);
+void Evaluator<T>::fill_uniforms(const Tape& tape, size_t lanes) {
+  auto fill = [&](uint32_t reg, double v) { std::fill_n(&regs_[reg * kBatch], lanes, static_cast<T>(v)); };
+  for (auto [reg, value] : tape.constants) fill(reg, value);
+  for (auto [reg, index] : tape.params) fill(reg, index < params_.size() ? params_[index] : 0.0);
+  if (tape.reg_t) fill(tape.reg_t, time_);
+  for (auto [reg, k] : tape.hoisted) fill(reg, frame_values_[k]);
 }
 
 template <class T>
@@ -182,10 +163,16 @@ void Evaluator<T>::set_isa(Isa isa) {
 template <class T>
 void Evaluator<T>::run_batch(const Tape& tape, size_t n) {
   const Instr* code = tape.code.data();
+  size_t count = tape.code.size();
   switch (isa_) {
-    case Isa::Portable: return portable::run_code(code, tape.code.size(), regs_.data(), n);
-    case Isa::Avx2: return run_avx2(code, tape.code.size(), regs_.data(), n);
-    case Isa::Avx512: return run_avx512(code, tape.code.size(), regs_.data(), n);
+    case Isa::Portable: return portable::run_code(code, count, regs_.data(), n);
+#if SDFC_HAVE_AVX2
+    case Isa::Avx2: return avx2::run_code(code, count, regs_.data(), n);
+    case Isa::Avx512: return avx512::run_code(code, count, regs_.data(), n);
+#else
+    case Isa::Avx2:  // not reached: isa_supported is false without these builds
+    case Isa::Avx512: return portable::run_code(code, count, regs_.data(), n);
+#endif
   }
 }
 
@@ -197,38 +184,30 @@ void Evaluator<T>::eval(const T* x, const T* y, const T* z, size_t n, T* out) {
 
 template <class T>
 void Evaluator<T>::eval_all(const T* x, const T* y, const T* z, size_t n, T* const* outs) {
-  run_frame();
-  FlushDenormals ftz(std::is_same_v<T, float>);
-  fill_uniforms();
-  for (size_t start = 0; start < n; start += kBatch) {
-    size_t m = std::min(kBatch, n - start);
-    if (tape_.reg_x) std::memcpy(&regs_[tape_.reg_x * kBatch], x + start, m * sizeof(T));
-    if (tape_.reg_y) std::memcpy(&regs_[tape_.reg_y * kBatch], y + start, m * sizeof(T));
-    if (tape_.reg_z) std::memcpy(&regs_[tape_.reg_z * kBatch], z + start, m * sizeof(T));
-    run_batch(tape_, m);
-    for (size_t k = 0; k < tape_.results.size(); ++k)
-      std::memcpy(outs[k] + start, &regs_[tape_.results[k] * kBatch], m * sizeof(T));
-  }
+  run_points(tape_, x, y, z, n, outs, tape_.results.size());
 }
 
 template <class T>
 void Evaluator<T>::eval_derived(const Tape& d, const T* x, const T* y, const T* z, size_t n, T* out) {
+  T* outs[1] = {out};
+  run_points(d, x, y, z, n, outs, 1);
+}
+
+template <class T>
+void Evaluator<T>::run_points(const Tape& tape, const T* x, const T* y, const T* z, size_t n, T* const* outs,
+                              size_t results) {
   run_frame();
   FlushDenormals ftz(std::is_same_v<T, float>);
-  if (regs_.size() < d.num_regs * kBatch) regs_.resize(d.num_regs * kBatch, T(0));
-  size_t lanes = std::min(kBatch, n);
-  auto fill = [&](uint32_t reg, double v) { std::fill_n(&regs_[reg * kBatch], lanes, static_cast<T>(v)); };
-  for (auto [reg, value] : d.constants) fill(reg, value);
-  for (auto [reg, index] : d.params) fill(reg, index < params_.size() ? params_[index] : 0.0);
-  if (d.reg_t) fill(d.reg_t, time_);
-  for (auto [reg, k] : d.hoisted) fill(reg, frame_values_[k]);
+  if (regs_.size() < tape.num_regs * kBatch) regs_.resize(tape.num_regs * kBatch, T(0));
+  fill_uniforms(tape, std::min(kBatch, n));
   for (size_t start = 0; start < n; start += kBatch) {
     size_t m = std::min(kBatch, n - start);
-    if (d.reg_x) std::memcpy(&regs_[d.reg_x * kBatch], x + start, m * sizeof(T));
-    if (d.reg_y) std::memcpy(&regs_[d.reg_y * kBatch], y + start, m * sizeof(T));
-    if (d.reg_z) std::memcpy(&regs_[d.reg_z * kBatch], z + start, m * sizeof(T));
-    run_batch(d, m);
-    std::memcpy(out + start, &regs_[d.results[0] * kBatch], m * sizeof(T));
+    if (tape.reg_x) std::memcpy(&regs_[tape.reg_x * kBatch], x + start, m * sizeof(T));
+    if (tape.reg_y) std::memcpy(&regs_[tape.reg_y * kBatch], y + start, m * sizeof(T));
+    if (tape.reg_z) std::memcpy(&regs_[tape.reg_z * kBatch], z + start, m * sizeof(T));
+    run_batch(tape, m);
+    for (size_t k = 0; k < results; ++k)
+      std::memcpy(outs[k] + start, &regs_[tape.results[k] * kBatch], m * sizeof(T));
   }
 }
 

@@ -76,9 +76,13 @@ class Evaluator {
   Isa isa() const { return isa_; }
 
  private:
-  void fill_uniforms();
+  // tape is tape_ or a derived tape (eval_derived): the uniform registers'
+  // first `lanes` lanes, then n points in batches, its first `results`
+  // results to outs.
+  void fill_uniforms(const Tape& tape, size_t lanes);
   void run_frame();
-  void run_batch(const Tape& tape, size_t n);  // tape_ or a derived tape (eval_derived)
+  void run_batch(const Tape& tape, size_t n);
+  void run_points(const Tape& tape, const T* x, const T* y, const T* z, size_t n, T* const* outs, size_t results);
 
   const Tape& tape_;
   std::vector<T> regs_;
