@@ -399,10 +399,9 @@ class GlDrawer : public FrameDrawer {
   }
   // The context every later draw uses; it must outlive this drawer.
   void attach(const gl::Context& ctx) { ctx_ = &ctx; }
-  // With --verbose: a line for each program compiled and linked (so a test
-  // can count them: one per kind of draw for the whole render).
-  void say_compiles(bool on) { say_compiles_ = on; }
-  // Say per instanced group what it became (instancing.h) when a shader is made.
+  // With --verbose: per instanced group what it became (instancing.h) when a
+  // shader is made, and a line for each program compiled and linked (so a
+  // test can count them: one per kind of draw for the whole render).
   void set_verbose(bool verbose) { verbose_ = verbose; }
 
   std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
@@ -460,7 +459,7 @@ class GlDrawer : public FrameDrawer {
     auto t0 = std::chrono::steady_clock::now();
     p.drawer = std::make_unique<gl::Drawer>(*ctx_, vert_, p.frag.source, log);
     double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (say_compiles_ && p.drawer->ok())
+    if (verbose_ && p.drawer->ok())
       std::fprintf(stderr, "sdfc: GL program %zu compiled and linked (%s view, %zu bytes) in %.1f ms\n", ++linked_,
                    p.view.c_str(), p.frag.source.size(), ms);
     if (p.drawer->ok()) return;
@@ -475,7 +474,6 @@ class GlDrawer : public FrameDrawer {
   int w_, h_;
   std::string vert_;
   std::unordered_map<std::string, Program> programs_;
-  bool say_compiles_ = false;
   size_t linked_ = 0;
   std::map<uint32_t, InstancePlan> plans_;
   bool verbose_ = false;
@@ -779,7 +777,6 @@ int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSett
   ctx = open_gl(backend, job.a.verbose);
   if (!ctx) return kNoGl;
   drawer.attach(*ctx);
-  drawer.say_compiles(job.a.verbose);
   return run_frames(job, drawer, frames, paths, std::move(first));
 }
 
