@@ -220,18 +220,23 @@ class Emitter {
     return out;
   }
 
-  // One function over the nodes the root reaches below its hoisted nodes
-  // (uniforms), in id (topological) order.
-  void function(const Root& r) {
+  // One SSA line per node that `roots` reach below their hoisted nodes
+  // (uniforms), in id (topological) order, each tagged with its node.
+  void ssa_lines(const std::vector<NodeId>& roots) {
     const auto& nodes = s_.ir.nodes();
-    std::vector<char> live =
-        per_point_nodes(s_.ir, std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()), hoisted_);
-    line("");
-    line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
+    std::vector<char> live = per_point_nodes(s_.ir, roots, hoisted_);
     for (size_t i = 0; i < nodes.size(); ++i) {
       if (!live[i] || is_hoisted_[i] || op_info(nodes[i].op).leaf) continue;
       line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
     }
+  }
+
+  // One function over the nodes the root reaches below its hoisted nodes
+  // (uniforms), in id (topological) order.
+  void function(const Root& r) {
+    line("");
+    line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
+    ssa_lines(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()));
     std::string value;
     for (int k = 0; k < r.size(); ++k) value += (k ? ", " : "") + operand(r.nodes[static_cast<size_t>(k)]);
     line("  return " + (r.size() == 1 ? value : glsl_type(r.type) + "(" + value + ")") + ";");
@@ -244,14 +249,9 @@ class Emitter {
   void instanced_map(const Root& r) {
     const InstancePlan& plan = *o_.instancing;
     for (size_t k = 0; k < plan.groups.size(); ++k) group_functions(k);
-    std::vector<char> live = per_point_nodes(s_.ir, plan.rest, hoisted_);
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
-    const auto& nodes = s_.ir.nodes();
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      if (!live[i] || is_hoisted_[i] || op_info(nodes[i].op).leaf) continue;
-      line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
-    }
+    ssa_lines(plan.rest);
     std::string value;
     for (NodeId n : plan.rest) value = value.empty() ? operand(n) : "min(" + value + ", " + operand(n) + ")";
     for (size_t k = 0; k < plan.groups.size(); ++k) {
