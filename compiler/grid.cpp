@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <thread>
+#include <utility>
 
 namespace sdf {
 namespace {
@@ -161,6 +162,30 @@ MemberProgram::MemberProgram(const Ir& ir, NodeId member, const Box& reach, std:
   for (NodeId id : nodes) slot_of[id] = Ir::kNoNode;
 }
 
+// What a search does with a cell: discard it (the member is at least m
+// everywhere in it), keep it whole (entirely below m, or within `leaf` on
+// every axis), or split it along `axis`, where it is longest against leaf.
+enum class Verdict { Discard, Keep, Split };
+Verdict judge(MemberProgram& prog, const Cell& c, const Vec& leaf, double m, int& axis) {
+  Interval r = prog.eval(c);
+  if (!(r.lo < m) && !r.nan) return Verdict::Discard;
+  double worst = 0;
+  for (int a = 0; a < 3; ++a) {
+    double ratio = (c.hi[a] - c.lo[a]) / leaf[a];
+    if (ratio > worst) worst = ratio, axis = a;
+  }
+  return (r.hi < m && !r.nan) || worst <= 1 ? Verdict::Keep : Verdict::Split;
+}
+
+// The two halves of c across `axis`.
+std::pair<Cell, Cell> halves(const Cell& c, int axis) {
+  Cell lo = c, hi = c;
+  double mid = 0.5 * (c.lo[axis] + c.hi[axis]);
+  lo.hi[axis] = mid;
+  hi.lo[axis] = mid;
+  return {lo, hi};
+}
+
 // One pass of bisection over `start`: cells whose interval may be below m
 // (or NaN) are kept, split until their edges are within `leaf` or their
 // interval is entirely below m; a cell inside the hull of those kept so far
@@ -173,22 +198,14 @@ bool bisect(MemberProgram& prog, const Cell& start, const Vec& leaf, double m, u
     stack.pop_back();
     if (!hull.empty() && hull.holds(c)) continue;
     if (++used > budget) return false;
-    Interval r = prog.eval(c);
-    if (!(r.lo < m) && !r.nan) continue;
     int axis = 0;
-    double worst = 0;
-    for (int a = 0; a < 3; ++a) {
-      double ratio = (c.hi[a] - c.lo[a]) / leaf[a];
-      if (ratio > worst) worst = ratio, axis = a;
-    }
-    if ((r.hi < m && !r.nan) || worst <= 1) {
+    Verdict v = judge(prog, c, leaf, m, axis);
+    if (v == Verdict::Discard) continue;
+    if (v == Verdict::Keep) {
       hull.add(c);
       continue;
     }
-    Cell lo = c, hi = c;
-    double mid = 0.5 * (c.lo[axis] + c.hi[axis]);
-    lo.hi[axis] = mid;
-    hi.lo[axis] = mid;
+    auto [lo, hi] = halves(c, axis);
     stack.push_back(hi);
     stack.push_back(lo);
   }
@@ -212,23 +229,15 @@ bool extreme(MemberProgram& prog, const Cell& box, int axis, int dir, const Vec&
     Cell c = heap.back();
     heap.pop_back();
     if (++used > budget) return false;
-    Interval r = prog.eval(c);
-    if (!(r.lo < m) && !r.nan) continue;
     int split = 0;
-    double worst = 0;
-    for (int a = 0; a < 3; ++a) {
-      double ratio = (c.hi[a] - c.lo[a]) / leaf[a];
-      if (ratio > worst) worst = ratio, split = a;
-    }
-    if ((r.hi < m && !r.nan) || worst <= 1) {
+    Verdict v = judge(prog, c, leaf, m, split);
+    if (v == Verdict::Discard) continue;
+    if (v == Verdict::Keep) {
       face = dir > 0 ? c.hi[axis] : c.lo[axis];
       found = true;
       return true;
     }
-    Cell lo = c, hi = c;
-    double mid = 0.5 * (c.lo[split] + c.hi[split]);
-    lo.hi[split] = mid;
-    hi.lo[split] = mid;
+    auto [lo, hi] = halves(c, split);
     heap.push_back(lo);
     std::push_heap(heap.begin(), heap.end(), later);
     heap.push_back(hi);
