@@ -330,28 +330,32 @@ LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   return b;
 }
 
-uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
-  LoopBounds b = loop_bounds(s, scene);
+namespace {
+
+// Per sample: the march, the secondary loop and the bump's taps; with
+// `light_loops`, also the light loops (the shadows' initialisation, the
+// search for the next shadow, the shading).
+uint64_t iterations(const LoopBounds& b, const RenderSettings& s, bool light_loops) {
   uint64_t per_sample = static_cast<uint64_t>(std::max(1, s.march.max_steps));
-  if (b.surface) {
-    // the secondary loop, the bump's taps, and the light loops: the
-    // shadows' initialisation, the search for the next shadow, the shading
-    per_sample += static_cast<uint64_t>(b.secondary() + (b.bump ? 6 : 0) + 3 * b.lights);
-  }
+  if (b.surface) per_sample += static_cast<uint64_t>(b.secondary() + (b.bump ? 6 : 0) + (light_loops ? 3 * b.lights : 0));
   return static_cast<uint64_t>(b.samples) * per_sample;
+}
+
+}  // namespace
+
+uint64_t loop_iterations(const RenderSettings& s, const Scene* scene) {
+  return iterations(loop_bounds(s, scene), s, true);
 }
 
 uint64_t map_evaluations(const RenderSettings& s, const Scene* scene) {
-  LoopBounds b = loop_bounds(s, scene);
-  uint64_t per_sample = static_cast<uint64_t>(std::max(1, s.march.max_steps));
-  if (b.surface) per_sample += static_cast<uint64_t>(b.secondary() + (b.bump ? 6 : 0));
-  return static_cast<uint64_t>(b.samples) * per_sample;
+  return iterations(loop_bounds(s, scene), s, false);
 }
 
 uint32_t instance_list_budget(const RenderSettings& s, const Scene* scene) {
-  uint64_t used = loop_iterations(s, scene);
+  LoopBounds b = loop_bounds(s, scene);
+  uint64_t used = iterations(b, s, true);
   if (used >= kLlvmpipeLoopLimit) return 0;
-  return static_cast<uint32_t>(std::min<uint64_t>((kLlvmpipeLoopLimit - used) / map_evaluations(s, scene), 1u << 20));
+  return static_cast<uint32_t>(std::min<uint64_t>((kLlvmpipeLoopLimit - used) / iterations(b, s, false), 1u << 20));
 }
 
 std::string main_text(const RenderSettings& s);
