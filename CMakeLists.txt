@@ -87,6 +87,8 @@ add_library(sdfc_compiler STATIC
   compiler/prune.cpp
   compiler/instancing.cpp
   compiler/grid.cpp
+  compiler/reroll.cpp
+  compiler/import.cpp
 )
 # The interpreter's batch loop is built again for AVX2 and AVX-512 and chosen at
 # run time (compiler/interp_kernel.h); the rest of the binary stays baseline

@@ -468,6 +468,17 @@ std::vector<BuiltinDecl> make_builtins() {
         {"gain", PType::Float, Check::None, {0.5}},
         {"amplitude", PType::Float, Check::None, {1}}},
        "amplitude * sum of gain^i * noise(q * lacunarity^i) over the octaves", fbm},
+      // Issue 12 (language): each part adds its rows below its own line.
+      // -- cells (hash, per-cell values)
+
+      // -- conditions (select)
+
+      // -- loops (sum, product)
+
+      // -- iterate
+
+      // -- vocabulary (shapes, 2D profiles, extrude, revolve, elongate)
+
   };
   return b;
 }

@@ -80,6 +80,18 @@ class Ir {
     return it == exact_.end() ? nullptr : &it->second;
   }
   const std::unordered_map<NodeId, std::array<NodeId, 3>>& exact_marks() const { return exact_; }
+  // A loop the checker unrolled (sum or product over a for loop, iterate):
+  // the values of its state at every trip boundary. boundary[k] holds the
+  // state entering trip k, so boundary[0] is the initial state and
+  // boundary.back() the results. A mark is only a hint for the GLSL emitter,
+  // which rolls the trips back into a loop where they are the same code
+  // (compiler/reroll.h); every other consumer reads the unrolled nodes.
+  // compact() and the renderer's replays keep marks as they keep exact marks.
+  struct LoopMark {
+    std::vector<std::vector<NodeId>> boundary;
+  };
+  void mark_loop(LoopMark m) { loops_.push_back(std::move(m)); }
+  const std::vector<LoopMark>& loop_marks() const { return loops_; }
   // True once make() was refused for the node limit; ids made since are junk.
   bool overflowed() const { return overflowed_; }
   const IrLimits& limits() const { return limits_; }
@@ -120,6 +132,7 @@ class Ir {
   std::vector<Interval> range_;
   std::vector<uint8_t> varies_;
   std::unordered_map<NodeId, std::array<NodeId, 3>> exact_;
+  std::vector<LoopMark> loops_;
   std::vector<Interval> param_range_;
   Interval point_range_ = Interval::all();
   std::unordered_map<Key, NodeId, KeyHash> index_;

@@ -45,6 +45,13 @@ add_executable(sdfc_tests
   unit/grid_test.cpp
   unit/eval_io_test.cpp
   unit/march_accel_test.cpp
+  unit/cells_test.cpp
+  unit/conditions_test.cpp
+  unit/iterate_test.cpp
+  unit/reroll_test.cpp
+  unit/vocabulary_test.cpp
+  unit/teach_test.cpp
+  unit/import_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
@@ -102,3 +109,9 @@ add_executable(sdfc_steps_bench bench/steps_bench.cpp)
 target_compile_options(sdfc_steps_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_steps_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_steps_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The loop benchmark: where a loop stays a loop in the shader, unrolled against rolled (see BENCHMARKS.md).
+add_executable(sdfc_loop_bench bench/loop_bench.cpp)
+target_compile_options(sdfc_loop_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_loop_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_compile_definitions(sdfc_loop_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")

@@ -1,0 +1,2 @@
+// Placeholder: import resolution (issue 12).
+#pragma once
