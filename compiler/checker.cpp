@@ -1,8 +1,10 @@
 #include "checker.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <utility>
@@ -11,6 +13,7 @@
 
 #include "blocks.h"
 #include "builtins.h"
+#include "foreign_names.h"
 #include "lower_math.h"
 
 namespace sdf {
@@ -174,6 +177,11 @@ class Checker {
   Value eval_call(const Expr& e, const Env* env);
   Value call_user(const Expr& e, const Env* env, const Binding& fn);
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
+  bool positional_blend(const Expr& e, const BuiltinDecl& d);
+  bool split_vector(const Expr& e, const Env* env, const BuiltinDecl& d);
+  std::string text_of(Span span) const;
+  void check_size(const ParamDecl& p, const std::string& who, NodeId n, const std::string& comp, Span span);
+  bool smooth_in_p(NodeId n);
   void mark_exact(const BuiltinDecl& d, Lowering& L, const std::vector<Value>& args, const Value& r);
   bool bind_args(const Expr& call, const Env* env, const std::vector<std::string_view>& names, bool variadic,
                  const std::string& callee, std::vector<Slot>& slots);
@@ -182,6 +190,7 @@ class Checker {
   const Binding* lookup(const Env* env, std::string_view name) const;
   std::vector<std::string_view> visible_names(const Env* env, bool fns) const;
   void unknown(const Expr& e, const Env* env, bool call);
+  bool foreign(const Expr& e, bool call);
   bool reserved(std::string_view name, Span span);
   // Frames and thunks are interned: evaluating the same call or block again
   // (at another point) reuses them, so the per-point memo and the type cache
@@ -229,15 +238,24 @@ class Checker {
     }
     return it->second;
   }
-  Def* define(std::string_view name, Span span, const char* kind) {
-    defs_.push_back({name, span, kind, false});
-    return &defs_.back();
+  // One Def per definition in the source: a block evaluated again (in a
+  // frame interned before, or at another point) shares its lets' Defs, so a
+  // let used in any evaluation is used.
+  Def* define(std::string_view name, Span span, const char* kind, bool in_block = false) {
+    auto [it, fresh] = def_at_.try_emplace(span.begin, nullptr);
+    if (fresh) {
+      defs_.push_back({name, span, kind, false});
+      it->second = &defs_.back();
+      if (in_block) block_defs_.push_back(it->second);
+    }
+    return it->second;
   }
   Thunk* arg_thunk(const Expr* e, const Env* env);
   const Expr* canon(const Expr* e);
   void too_deep(const Expr& e);
   std::optional<double> const_number(const Expr& e, const Env* env, const char* what);
   Def* add_param(const ast::Stmt& s, const Env*& env);
+  Def* poison_param(const ast::Stmt& s, const Env*& env);
   // ---- settings blocks (after the evaluation's functions) ----
   void check_block(const ast::Stmt& s, const Env* env);
   bool block_allowed(const ast::Stmt& s, BlockKind kind);
@@ -263,6 +281,9 @@ class Checker {
   std::deque<Env> envs_;
   std::deque<FrameIndex> scope_indexes_;  // the top level's, then each block evaluation's
   std::deque<Def> defs_;
+  std::unordered_map<uint32_t, Def*> def_at_;  // by the definition's name span
+  std::vector<Def*> block_defs_;               // the lets of blocks, for "unused" at the end
+  std::vector<uint8_t> smooth_;                // smooth_in_p of each node so far
   std::unordered_map<MemoKey, Value, MemoHash> memo_;
   std::unordered_map<const Thunk*, Value> types_;
   std::unordered_map<const Thunk*, Value> fixed_;  // values that do not depend on the point
@@ -524,7 +545,36 @@ std::vector<std::string_view> Checker::visible_names(const Env* env, bool fns) c
   return names;
 }
 
+// A name from iq, hg_sdf or Shadertoy: what sdfc calls it (with the name
+// replaced, and a first argument p dropped, as fix-its), or why a field
+// cannot read it. False for a name the table does not know.
+bool Checker::foreign(const Expr& e, bool call) {
+  const ForeignName* f = find_foreign(e.name);
+  if (!f) return false;
+  Span span = call ? e.name_span : e.span;
+  if (!f->sdfc) {
+    Diagnostic* d = sink_.report(DiagId::E0330, span, "'" + e.name + "' (" + f->source + ") is not available in a field");
+    if (d) d->help = f->note;
+    return true;
+  }
+  Diagnostic* d = sink_.report(call ? DiagId::E0302 : DiagId::E0301, span,
+                               std::string(call ? "unknown function '" : "unknown name '") + e.name + "'");
+  if (!d) return true;
+  const BuiltinDecl* b = find_builtin(f->sdfc);
+  d->help = b ? std::string("sdfc calls ") + f->source + " " + e.name + " '" + f->sdfc + "': " + signature(*b) + "; " + f->note
+              : std::string("write '") + f->sdfc + "', " + f->note;
+  d->fixes.push_back({span, f->sdfc});
+  if (call && b && !e.args.empty() && e.args[0].name.empty() && e.args[0].value->kind == ExprKind::Name &&
+      e.args[0].value->name == "p") {
+    uint32_t end = e.args.size() > 1 ? e.args[1].value->span.begin : e.args[0].value->span.end;
+    if (e.args.size() > 1 && !e.args[1].name.empty()) end = e.args[1].name_span.begin;
+    d->fixes.push_back({{e.args[0].value->span.begin, end}, ""});
+  }
+  return true;
+}
+
 void Checker::unknown(const Expr& e, const Env* env, bool call) {
+  if (foreign(e, call)) return;
   Span span = call ? e.name_span : e.span;
   std::string msg = std::string(call ? "unknown function '" : "unknown name '") + e.name + "'";
   std::string_view guess = closest_name(e.name, visible_names(env, call));
@@ -632,7 +682,7 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
       error(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this block");
       continue;
     }
-    Def* def = define(l.name, l.name_span, "let");
+    Def* def = define(l.name, l.name_span, "let", true);
     Thunk* th = thunk_for(l.value.get(), env);
     local.push_back({def, th});
     Binding b;
@@ -642,12 +692,10 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
     env = bind_indexed(env, l.name, b, index, outside);
   }
   Value v = eval(*e.body, env);
-  // Unused lets are still checked, at this point, and warned about.
+  // Unused lets are still checked, at this point; check_unused warns about
+  // the ones no evaluation of the block used.
   for (const auto& [def, th] : local)
-    if (!def->used) {
-      if (!sink_.has_errors()) sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
-      force(th);
-    }
+    if (!def->used) force(th);
   return v;
 }
 
@@ -803,7 +851,79 @@ Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
   return v;
 }
 
+// ---- arguments written as in another language (teach) ----
+
+std::string Checker::text_of(Span span) const {
+  return std::string(src_.text().substr(span.begin, span.end - span.begin));
+}
+
+static bool is_number_literal(const Expr& e) {
+  return e.kind == ExprKind::Number || (e.kind == ExprKind::Unary && e.args[0].value->kind == ExprKind::Number);
+}
+
+// smooth_union(a, b, 0.2), as iq's functions take k: a number last among a
+// combining call's shapes while none of its other parameters is given.
+bool Checker::positional_blend(const Expr& e, const BuiltinDecl& d) {
+  if (!d.variadic || d.params.size() < 2 || e.args.empty()) return false;
+  const ast::Arg& last = e.args.back();
+  if (last.is_for || !last.name.empty() || !is_number_literal(*last.value)) return false;
+  for (const ast::Arg& a : e.args)
+    if (!a.name.empty()) return false;
+  std::string k = d.params[1].name, value = text_of(last.value->span);
+  Diagnostic* diag = sink_.report(DiagId::E0430, last.value->span,
+                                  std::string(d.name) + " takes " + k + " by name: a number among its shapes is read as a shape");
+  if (diag) {
+    diag->help = "write '" + k + ": " + value + "'";
+    diag->fixes.push_back({last.value->span, k + ": " + value});
+  }
+  return true;
+}
+
+// translate(s, 1, 0, 0): a vec2 or vec3 parameter given its components as
+// separate positional floats, where those are exactly the surplus arguments.
+bool Checker::split_vector(const Expr& e, const Env* env, const BuiltinDecl& d) {
+  if (d.variadic) return false;
+  std::vector<const ast::Arg*> pos;
+  for (const ast::Arg& a : e.args) {
+    if (a.is_for || !a.name.empty()) break;
+    pos.push_back(&a);
+  }
+  if (pos.size() <= d.params.size()) return false;
+  size_t surplus = pos.size() - d.params.size();
+  std::vector<std::pair<size_t, size_t>> groups;  // (parameter, first argument)
+  auto is_float = [&](const ast::Arg* a) {
+    return is_number_literal(*a->value) || type_of(arg_thunk(a->value.get(), env)).type == Type::Float;
+  };
+  for (size_t i = 0, j = 0; i < d.params.size() && j < pos.size(); ++i) {
+    PType t = d.params[i].type;
+    size_t n = t == PType::Vec3 ? 3 : t == PType::Vec2 ? 2 : 1;
+    bool split = n > 1 && surplus >= n - 1 && j + n <= pos.size();
+    for (size_t k = 0; split && k < n; ++k) split = is_float(pos[j + k]);
+    if (split) {
+      groups.push_back({i, j});
+      surplus -= n - 1;
+    }
+    j += split ? n : 1;
+  }
+  if (surplus != 0 || groups.empty()) return false;
+  for (auto [i, j] : groups) {
+    const char* vec = d.params[i].type == PType::Vec3 ? "vec3" : "vec2";
+    size_t n = d.params[i].type == PType::Vec3 ? 3 : 2;
+    Span span = Span::cover(pos[j]->value->span, pos[j + n - 1]->value->span);
+    std::string fixed = std::string(vec) + "(" + text_of(span) + ")";
+    Diagnostic* diag = sink_.report(DiagId::E0431, span,
+                                    "argument '" + std::string(d.params[i].name) + "' of " + d.name + " is a " + vec +
+                                        ", but its components are given as " + std::to_string(n) + " separate arguments");
+    if (diag) {
+      diag->help = "use " + fixed;
+      diag->fixes.push_back({span, fixed});
+    }
+  }
+  return true;
+}
+
 Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d) {
+  if (positional_blend(e, d) || split_vector(e, env, d)) return Value::error();
   std::vector<std::string_view> names;
   for (const ParamDecl& p : d.params) names.push_back(p.name);
   std::vector<Slot> slots;
@@ -911,7 +1031,10 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
       if (p.check == Check::Positive && pi.lo <= 0) return bad("must be > 0, but " + range + comp);
       continue;
     }
-    if (n.op != Op::Const) continue;
+    if (n.op != Op::Const) {
+      check_size(p, who, r[k], comp, span);
+      continue;
+    }
     double x = n.value;
     switch (p.check) {
       case Check::NonNeg: if (x < 0) return bad("must be >= 0, got " + number_text(x) + comp); break;
@@ -930,6 +1053,49 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
   return r;
 }
 
+// W0004: a radius or size (Check::Positive or NonNeg) that is not a
+// constant or a param (those are E0501) but an expression that can be
+// negative by the range analysis, or that varies smoothly with p: the shape
+// is then no longer a distance. A size that depends on p only through
+// floor, sign or step (a per-cell value) is constant within each cell.
+void Checker::check_size(const ParamDecl& p, const std::string& who, NodeId n, const std::string& comp, Span span) {
+  if (p.check != Check::NonNeg && p.check != Check::Positive) return;
+  bool positive = p.check == Check::Positive;
+  if (ir_.varies(n) && smooth_in_p(n)) {
+    Diagnostic* d = sink_.report(DiagId::W0004, span, who + " depends on the point p" + comp +
+                                                          ": the shape's value is then no longer its distance");
+    if (d) d->help = "give it a value that does not read p, or check the field's steps with 'sdfc audit'";
+    return;
+  }
+  const Interval& r = ir_.range(n);
+  if (positive ? r.lo > 0 : r.lo >= 0) return;
+  auto short_text = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", x);
+    return std::string(buf);
+  };
+  std::string range = "[" + short_text(r.lo) + ", " + short_text(r.hi) + "]";
+  Diagnostic* d = sink_.report(DiagId::W0004, span, who + " must be " + (positive ? "> 0" : ">= 0") +
+                                                        ", but can be " + (r.lo < 0 ? "negative" : "zero") +
+                                                        ": its values lie in " + range + comp);
+  if (d) d->help = positive ? "keep it above 0, e.g. with max(..., 0.001)" : "keep it at or above 0, e.g. with max(..., 0) or abs(...)";
+}
+
+// The node reads x, y or z other than only through floor, sign or step.
+// Operands come before their nodes, so the arena is walked once, in order.
+bool Checker::smooth_in_p(NodeId id) {
+  for (size_t i = smooth_.size(); i <= id; ++i) {
+    const Node& n = ir_.node(static_cast<NodeId>(i));
+    bool smooth = n.op == Op::X || n.op == Op::Y || n.op == Op::Z;
+    if (!smooth && n.op != Op::Floor && n.op != Op::Sign && n.op != Op::Step) {
+      const NodeId ops[3] = {n.a, n.b, n.c};
+      for (int k = 0; k < op_info(n.op).arity; ++k) smooth = smooth || smooth_[ops[k]] != 0;
+    }
+    smooth_.push_back(smooth ? 1 : 0);
+  }
+  return smooth_[id] != 0;
+}
+
 std::optional<double> Checker::const_number(const Expr& e, const Env* env, const char* what) {
   Value v = eval(e, env);
   if (!v.ok()) return std::nullopt;
@@ -944,21 +1110,33 @@ std::optional<double> Checker::const_number(const Expr& e, const Env* env, const
   return ir_.const_value(v[0]);
 }
 
+// A param whose default or range is in error is still defined, poisoned:
+// its uses are quiet, so the one error is not echoed as "unknown name".
+Def* Checker::poison_param(const ast::Stmt& s, const Env*& env) {
+  Binding b;
+  b.kind = Binding::Kind::Val;
+  b.value = Value::error();
+  b.def = define(s.name, s.name_span, "param");
+  b.def->used = true;
+  env = bind_top(env, s.name, b);
+  return nullptr;
+}
+
 Def* Checker::add_param(const ast::Stmt& s, const Env*& env) {
   auto value = const_number(*s.value, env, "a param's default");
   auto lo = const_number(*s.lo, env, "a param's lower bound");
   auto hi = const_number(*s.hi, env, "a param's upper bound");
-  if (!value || !lo || !hi) return nullptr;
+  if (!value || !lo || !hi) return poison_param(s, env);
   if (*lo > *hi) {
     error(DiagId::E0505, Span::cover(s.lo->span, s.hi->span),
           "the range of param '" + s.name + "' is empty: " + number_text(*lo) + " > " + number_text(*hi));
-    return nullptr;
+    return poison_param(s, env);
   }
   if (*value < *lo || *value > *hi) {
     error(DiagId::E0505, s.value->span,
           "the default of param '" + s.name + "', " + number_text(*value) + ", is outside its range [" + number_text(*lo) +
               ", " + number_text(*hi) + "]");
-    return nullptr;
+    return poison_param(s, env);
   }
   Binding b;
   b.kind = Binding::Kind::Param;
@@ -1322,6 +1500,9 @@ void Checker::check_unused(const std::vector<Def*>& defs, const std::vector<std:
     active_fns_.pop_back();
   }
   if (sink_.has_errors()) return;  // after an error, "unused" is mostly its echo
+  for (Def* d : block_defs_)
+    if (!d->used) unused.push_back(d);
+  std::stable_sort(unused.begin(), unused.end(), [](const Def* a, const Def* b) { return a->span.begin < b->span.begin; });
   for (Def* d : unused)
     sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
 }

@@ -23,7 +23,8 @@ Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
   bool error = diag_info(id).severity == Severity::Error;
   if (error && errors_ >= max_errors) {
     stopped_ = true;
-    diags_.push_back({DiagId::E0204, span, "too many errors (" + std::to_string(max_errors) + "); stopping here", {}});
+    diags_.push_back({.id = DiagId::E0204, .span = span,
+                      .message = "too many errors (" + std::to_string(max_errors) + "); stopping here"});
     ++errors_;
     return nullptr;
   }
@@ -32,7 +33,7 @@ Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
     return nullptr;
   }
   ++(error ? errors_ : warnings_);
-  diags_.push_back({id, span, std::move(message), {}});
+  diags_.push_back({.id = id, .span = span, .message = std::move(message)});
   return &diags_.back();
 }
 
@@ -94,6 +95,72 @@ static void render_excerpt(const Source& src, Span span, bool colour, std::strin
   out += "\n";
 }
 
+std::string apply_fixes(std::string_view text, const Diagnostic& d) {
+  std::vector<FixIt> fixes = d.fixes;
+  std::sort(fixes.begin(), fixes.end(), [](const FixIt& a, const FixIt& b) { return a.span.begin > b.span.begin; });
+  std::string out(text);
+  for (const FixIt& f : fixes)
+    if (f.span.begin <= f.span.end && f.span.end <= out.size()) out.replace(f.span.begin, f.span.end - f.span.begin, f.text);
+  return out;
+}
+
+// One source line as the fix-its on it leave it, with '~' under each new
+// text; a line that only loses text is shown as it is, '-' under the loss.
+// Lines longer than a screen are left out (the help line says what to do).
+static void render_fixed_line(const Source& src, uint32_t line, const std::vector<const FixIt*>& fixes, bool colour,
+                              std::string& out) {
+  constexpr size_t max_shown = 160;
+  std::string_view text = src.line_text(line);
+  uint32_t start = src.line_start(line);
+  if (text.size() > max_shown) return;
+  bool only_deletes = true;
+  for (const FixIt* f : fixes) only_deletes = only_deletes && f->text.empty();
+  std::string shown_text, marks;
+  auto keep = [&](std::string_view piece, char mark) {
+    for (size_t i = 0; i < piece.size(); i += char_length(piece, i)) {
+      shown_text += shown(piece, i, char_length(piece, i));
+      size_t width = piece[i] == '\t' ? 1 : static_cast<size_t>(char_width(piece, i));
+      marks += mark == ' ' && piece[i] == '\t' ? std::string("\t") : std::string(width, mark);
+    }
+  };
+  size_t at = 0;
+  for (const FixIt* f : fixes) {
+    size_t b = f->span.begin - start, e = std::min<size_t>(f->span.end - start, text.size());
+    keep(text.substr(at, b - at), ' ');
+    if (only_deletes) keep(text.substr(b, e - b), '-');
+    else keep(f->text, '~');
+    at = e;
+  }
+  keep(text.substr(at), ' ');
+  while (!marks.empty() && (marks.back() == ' ' || marks.back() == '\t')) marks.pop_back();
+  std::string num = std::to_string(line);
+  out += " " + num + " | " + shown_text + "\n";
+  out += " " + std::string(num.size(), ' ') + " | ";
+  if (colour) out += "\x1b[1;36m";
+  out += marks;
+  if (colour) out += "\x1b[0m";
+  out += "\n";
+}
+
+// "  help: ...", then each line that the fix-its change.
+static void render_help(const Source& src, const Diagnostic& d, bool colour, std::string& out) {
+  if (d.help.empty()) return;
+  out += colour ? "  \x1b[1;36mhelp\x1b[0m: " : "  help: ";
+  out += d.help + "\n";
+  if (src.text().empty()) return;
+  std::vector<const FixIt*> fixes;
+  for (const FixIt& f : d.fixes)
+    if (f.span.begin <= f.span.end && f.span.end <= src.text().size()) fixes.push_back(&f);
+  std::sort(fixes.begin(), fixes.end(), [](const FixIt* a, const FixIt* b) { return a->span.begin < b->span.begin; });
+  for (size_t i = 0; i < fixes.size();) {
+    uint32_t line = src.line_col(fixes[i]->span.begin).line;
+    std::vector<const FixIt*> on_line;
+    for (; i < fixes.size() && src.line_col(fixes[i]->span.begin).line == line; ++i)
+      if (src.line_col(fixes[i]->span.end).line == line) on_line.push_back(fixes[i]);
+    if (!on_line.empty()) render_fixed_line(src, line, on_line, colour, out);
+  }
+}
+
 std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colour) {
   const DiagInfo& info = diag_info(d.id);
   const char* sev = info.severity == Severity::Error ? "error" : info.severity == Severity::Warning ? "warning" : "note";
@@ -114,6 +181,7 @@ std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colou
       out += "  note: " + n.message + "\n";
     }
   }
+  render_help(src, d, colour, out);
   return out;
 }
 

@@ -2,7 +2,9 @@
 //
 // Stages push diagnostics into a DiagSink and never print or exit; the driver
 // renders them. Every diagnostic has an id from diagnostics.def, a severity, a
-// primary span and a message, and may carry notes with spans of their own.
+// primary span and a message, and may carry notes with spans of their own,
+// a help line (what to write instead) and fix-its: replacements that are
+// certain, each a span of the source and the text to put there.
 #pragma once
 #include <cstdint>
 #include <set>
@@ -39,11 +41,20 @@ struct Note {
   bool has_span = true;
 };
 
+// Put `text` where `span` is (an empty text deletes the span, an empty span
+// inserts). Fix-its of one diagnostic do not overlap.
+struct FixIt {
+  Span span;
+  std::string text;
+};
+
 struct Diagnostic {
   DiagId id;
   Span span;
   std::string message;
-  std::vector<Note> notes;
+  std::vector<Note> notes = {};
+  std::string help = {};          // "write 'k: 0.2'"; empty: none
+  std::vector<FixIt> fixes = {};  // the replacements the help describes, when certain
   Severity severity() const { return diag_info(id).severity; }
 };
 
@@ -73,13 +84,18 @@ class DiagSink {
 };
 
 // Renders one diagnostic like a compiler: FILE:LINE:COL: error[ID]: MESSAGE,
-// then the source line and a caret underline. Colour only when asked.
+// then the source line and a caret underline, its notes, and its help line
+// ("  help: ...") followed by each line its fix-its change, as it reads once
+// they are applied, with '~' under the new text ('-' under deleted text
+// where a line only loses text). Colour only when asked.
 // The column is in characters; the caret line copies the source line's tabs
 // and allows for characters that a terminal shows zero or two columns wide.
 std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colour);
 // Renders every diagnostic of the sink, then "... and N more warnings" when
 // some were dropped.
 std::string render_all(const Source& src, const DiagSink& sink, bool colour);
+// The source with the diagnostic's fix-its applied (for tests and tools).
+std::string apply_fixes(std::string_view text, const Diagnostic& d);
 
 // "did you mean" support: the closest candidate within a small edit distance,
 // or an empty view.

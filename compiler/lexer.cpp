@@ -92,8 +92,25 @@ struct AsciiHint { char c; const char* hint; };
 constexpr AsciiHint kAsciiHints[] = {
     {'#', "comments start with '//'"},
     {'^', "there is no power operator: use pow(x, y)"},
-    {'%', "there is no '%' operator: use mod(x, y)"},
 };
+
+// Operators of C and GLSL that sdfc spells otherwise: the message says
+// there is no such operator, the help what to write; where the replacement
+// is certain it is a fix-it too. '&' and '|' take their doubled form.
+struct OperatorHint { char c; const char* help; const char* fix; };
+constexpr OperatorHint kOperatorHints[] = {
+    {'?', "write select(c, a, b) or 'if c then a else b'", nullptr},
+    {'%', "use mod(x, y)", nullptr},
+    {'&', "write 'and'", "and"},
+    {'|', "write 'or'", "or"},
+    {'!', "write 'not'", "not "},
+};
+
+const OperatorHint* operator_hint(char c) {
+  for (const OperatorHint& h : kOperatorHints)
+    if (h.c == c) return &h;
+  return nullptr;
+}
 
 // "'λ' (U+03BB): only ASCII ...", "'#': comments start with '//'",
 // "control character 0x07".
@@ -233,7 +250,25 @@ class Lexer {
 
   // One E0101 for a run of characters that cannot start a token: what the
   // first one is, and what to write instead where that is clear.
+  // '?', '%', '&&', '||', '!': one error each, with the help line.
+  bool operator_char() {
+    const OperatorHint* h = operator_hint(text_[pos_]);
+    if (!h) return false;
+    uint32_t start = at();
+    char c = text_[pos_++];
+    if ((c == '&' || c == '|') && pos_ < text_.size() && text_[pos_] == c) ++pos_;
+    if (c == '!' && pos_ < text_.size() && text_[pos_] == '=') return (pos_ = start, false);  // '!=': not a hint of ours
+    std::string op(text_.substr(start, at() - start));
+    Diagnostic* d = sink_.report(DiagId::E0101, {start, at()}, "unexpected character '" + op + "': there is no '" + op + "' operator");
+    if (d) {
+      d->help = h->help;
+      if (h->fix) d->fixes.push_back({{start, at()}, h->fix});
+    }
+    return true;
+  }
+
   void unexpected_char() {
+    if (operator_char()) return;
     uint32_t start = at();
     std::string what = describe_char(text_, pos_);
     const Lookalike* like = lookalike(code_point(text_, pos_));

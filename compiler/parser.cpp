@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
 
 namespace sdf {
 namespace {
@@ -55,8 +56,37 @@ class Parser {
     return true;
   }
   [[noreturn]] void error_here(const std::string& msg) {
-    sink_.report(DiagId::E0201, peek().span, msg);
+    if (!after_lex_error()) sink_.report(DiagId::E0201, peek().span, msg);
     throw ParseError{};
+  }
+  // A lexical error just before this token (a character the lexer dropped)
+  // is what the parser trips on: its E0201 would only echo the E01xx.
+  bool after_lex_error() const {
+    uint32_t from = pos_ > 0 ? toks_[pos_ - 1].span.end : 0, to = peek().span.end;
+    for (auto it = sink_.all().rbegin(); it != sink_.all().rend(); ++it) {
+      std::string_view code = diag_info(it->id).code;
+      if (code.substr(0, 3) == "E01" && it->span.begin >= from && it->span.begin <= to) return true;
+    }
+    return false;
+  }
+  // The source text of a span (tokens view the source).
+  std::string_view text(Span span) const {
+    const char* base = toks_[0].text.data() - toks_[0].span.begin;
+    return {base + span.begin, span.end - span.begin};
+  }
+  // A fragment of source for a help line: itself, or "..." when long.
+  std::string quote(Span span) const {
+    std::string_view t = text(span);
+    return t.size() <= 40 ? std::string(t) : "...";
+  }
+  // A diagnostic with a help line and at most one fix-it (empty span: none).
+  Diagnostic* teach(DiagId id, Span span, const std::string& msg, const std::string& help, Span fix_span = {},
+                    const std::string& fix = "") {
+    Diagnostic* d = sink_.report(id, span, msg);
+    if (!d) return nullptr;
+    d->help = help;
+    if (fix_span.end != 0) d->fixes.push_back({fix_span, fix});
+    return d;
   }
   const Token& expect(Tok k, const char* context) {
     if (!at(k))
@@ -154,6 +184,7 @@ class Parser {
         error_here(std::string("a line cannot start with ") + tok_name(peek().kind) +
                    "; to continue an expression, end the previous line with the operator or wrap it in parentheses");
       case Tok::Ident:
+        if (glsl_statement_ahead()) return glsl_statement();
         if (peek(1).kind == Tok::Assign)
           error_here("expected a statement; to define '" + std::string(peek().text) + "', write 'let " +
                      std::string(peek().text) + " = ...'");
@@ -161,6 +192,91 @@ class Parser {
       default:
         error_here(std::string("expected a statement (param, fn, let, scene, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
     }
+  }
+
+  // ---- GLSL pasted into a scene (teach): one error per construct ----
+
+  static bool glsl_type(std::string_view t) {
+    for (std::string_view g : {"float", "int", "uint", "bool", "vec2", "vec3", "vec4", "ivec2", "ivec3", "mat2", "mat3",
+                               "mat4", "void"})
+      if (t == g) return true;
+    return false;
+  }
+  bool glsl_declaration_ahead() const {
+    return at(Tok::Ident) && glsl_type(peek().text) && peek(1).kind == Tok::Ident && peek(2).kind == Tok::Assign;
+  }
+  bool glsl_statement_ahead() const {
+    if (glsl_declaration_ahead()) return true;
+    if (peek().text == "return" || peek().text == "uniform") return true;
+    return glsl_type(peek().text) && peek(1).kind == Tok::Ident && peek(2).kind == Tok::LParen;
+  }
+
+  // A top-level GLSL declaration reads as the let it means; return, uniform
+  // and a function are reported and skipped.
+  ast::Stmt glsl_statement() {
+    if (glsl_declaration_ahead()) {
+      ast::Let let = glsl_let();
+      ast::Stmt s{.kind = ast::StmtKind::Let, .span = let.name_span, .name = let.name, .name_span = let.name_span,
+                  .value = std::move(let.value)};
+      s.span = Span::cover(s.name_span, s.value->span);
+      return s;
+    }
+    const Token& t = peek();
+    if (t.text == "return") {
+      teach(DiagId::E0222, t.span, "'return' is GLSL: a field is an expression, not a list of statements",
+            "drop 'return': write the scene as 'scene = EXPRESSION'");
+      throw ParseError{};
+    }
+    if (t.text == "uniform") {
+      teach(DiagId::E0224, t.span, "'uniform' is GLSL: sdfc's tunable values are params",
+            "use param: 'param NAME = DEFAULT in [LO, HI]'");
+      throw ParseError{};
+    }
+    glsl_function();
+  }
+
+  // A GLSL declaration ('float d = length(p) - 1.0') reads as the let it means.
+  ast::Let glsl_let() {
+    const Token& type = advance();
+    const Token& name = advance();
+    teach(DiagId::E0221, type.span,
+          "'" + std::string(type.text) + " " + std::string(name.text) + " = ...' is GLSL: sdfc's definitions have no types",
+          "write 'let " + std::string(name.text) + " = ...'", type.span, "let");
+    advance();  // '='
+    return {std::string(name.text), name.span, expr()};
+  }
+
+  // float map(vec3 p) { ... }: reported once with the header sdfc wants,
+  // then skipped to the end of its body.
+  [[noreturn]] void glsl_function() {
+    const Token& type = advance();
+    const Token& name = advance();
+    advance();  // '('
+    std::string params;
+    std::string_view last;
+    while (!at(Tok::RParen) && !at(Tok::Eof) && !at(Tok::LBrace)) {
+      const Token& t = advance();
+      if (t.kind == Tok::Ident) last = t.text;
+      if ((t.kind == Tok::Comma || at(Tok::RParen)) && !last.empty())
+        params += (params.empty() ? "" : ", ") + std::string(std::exchange(last, {}));
+    }
+    Span header = Span::cover(type.span, peek().span);
+    bool closed = accept(Tok::RParen);
+    std::string fn = "fn " + std::string(name.text) + "(" + params + ") =";
+    teach(DiagId::E0223, Span::cover(type.span, name.span),
+          "'" + std::string(type.text) + " " + std::string(name.text) + "(...) { ... }' is a GLSL function: sdfc's functions are 'fn NAME(PARAMS) = EXPRESSION'",
+          "write '" + fn + " ...', the body one expression (a block '{ let d = ...; d }' where it needs definitions)",
+          closed ? header : Span{}, fn);
+    if (at(Tok::LBrace)) skip_braces();
+    throw ParseError{};
+  }
+  void skip_braces() {
+    int depth = 0;
+    do {
+      if (at(Tok::LBrace)) ++depth;
+      if (at(Tok::RBrace)) --depth;
+      advance();
+    } while (depth > 0 && !at(Tok::Eof));
   }
 
   // param_decl = "param" IDENT "=" expr "in" "[" expr "," expr "]" ;
@@ -402,7 +518,9 @@ class Parser {
         e->number = t.number;
         return e;
       }
-      case Tok::Ident: return call_or_name();
+      case Tok::Ident:
+        if (peek().text == "return" && starts_expression(peek(1).kind)) return dropped_return();
+        return call_or_name();
       case Tok::LParen: {
         Span open = advance().span;
         ExprPtr e = expr();
@@ -418,6 +536,17 @@ class Parser {
       default:
         error_here(std::string("expected an expression, found ") + tok_name(peek().kind));
     }
+  }
+
+  static bool starts_expression(Tok k) {
+    return k == Tok::Ident || k == Tok::Number || k == Tok::LParen || k == Tok::LBrace || k == Tok::Minus;
+  }
+  // { let d = 1; return d }: reported, and read as the expression after it.
+  ExprPtr dropped_return() {
+    const Token& ret = advance();
+    teach(DiagId::E0222, ret.span, "'return' is GLSL: a field is an expression, not a list of statements",
+          "drop 'return': a block's value is its last expression", {ret.span.begin, peek().span.begin}, "");
+    return expr();
   }
 
   // call_or_name = IDENT [ "(" [ arguments ] ")" ] ;
@@ -455,7 +584,19 @@ class Parser {
       advance();
       return {std::string(name.text), name.span, expr(), false};
     }
+    if (at(Tok::Ident) && peek(1).kind == Tok::Assign) return equals_argument();
     return {{}, {}, expr(), false};
+  }
+
+  // sphere(r = 1): reported, and read as the named argument it means.
+  ast::Arg equals_argument() {
+    const Token& name = advance();
+    const Token& eq = advance();
+    ExprPtr value = expr();
+    std::string n(name.text);
+    teach(DiagId::E0220, eq.span, "a named argument takes ':', not '='",
+          "write '" + n + ": " + quote(value->span) + "'", {name.span.begin, value->span.begin}, n + ": ");
+    return {n, name.span, std::move(value), false};
   }
 
   // for_loop = "for" IDENT "in" expr ".." expr block ;
@@ -487,8 +628,8 @@ class Parser {
     Span open = expect(Tok::LBrace, "to open a block").span;
     auto e = node(ExprKind::Block, open);
     skip_separators();
-    while (at(Tok::KwLet)) {
-      e->lets.push_back(let_decl());
+    while (at(Tok::KwLet) || glsl_declaration_ahead()) {
+      e->lets.push_back(at(Tok::KwLet) ? let_decl() : glsl_let());
       adopt_depth(*e, *e->lets.back().value);
       if (!at(Tok::Newline) && !at(Tok::Semicolon))
         error_here(std::string("expected a line break or ';' after the let, found ") + tok_name(peek().kind));
