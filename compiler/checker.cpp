@@ -739,6 +739,7 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
   slots.assign(names.size(), {});
   bool ok = true, named_seen = false;
   size_t positional = 0;
+  Span surplus{0, 0};
   auto extend = [](Slot& slot, Span span) {
     slot.span = slot.values.empty() && slot.span.end == 0 ? span : Span::cover(slot.span, span);
   };
@@ -765,8 +766,8 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
         continue;
       }
       size_t i = variadic ? 0 : positional++;
-      if (i >= names.size()) {
-        error(DiagId::E0401, a.value->span, describe() + ", but more were given");
+      if (i >= names.size()) {  // one error for all the surplus arguments
+        surplus = surplus.end == 0 ? a.value->span : Span::cover(surplus, a.value->span);
         ok = false;
         continue;
       }
@@ -793,6 +794,7 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
     slots[i].values.push_back(th);
     slots[i].span = a.value->span;
   }
+  if (surplus.end != 0) error(DiagId::E0401, surplus, describe() + ", but more were given");
   return ok;
 }
 
@@ -892,7 +894,9 @@ bool Checker::split_vector(const Expr& e, const Env* env, const BuiltinDecl& d) 
   size_t surplus = pos.size() - d.params.size();
   std::vector<std::pair<size_t, size_t>> groups;  // (parameter, first argument)
   auto is_float = [&](const ast::Arg* a) {
-    return is_number_literal(*a->value) || type_of(arg_thunk(a->value.get(), env)).type == Type::Float;
+    if (is_number_literal(*a->value)) return true;
+    Value v = type_of(arg_thunk(a->value.get(), env));
+    return !v.ok() || v.type == Type::Float;  // an argument in error (reported) does not hide the split
   };
   for (size_t i = 0, j = 0; i < d.params.size() && j < pos.size(); ++i) {
     PType t = d.params[i].type;
