@@ -255,11 +255,6 @@ Value rotate(Lowering& L) {
   if (t == Type::Vec3) return rotate_axis(ir, L.arg(0), k, L.arg(2));
   return L.arg_at(0, rotate_axis(ir, L.point(), k, neg(ir, L.arg(2))));
 }
-Value scale(Lowering& L) {
-  Ir& ir = L.ir();
-  Value f = L.arg(1);
-  return mul(ir, L.arg_at(0, div(ir, L.point(), f)), f);
-}
 // Reflects the half-space behind the plane (through the origin, normal n)
 // onto the front: p - 2 min(p.n, 0) n; an axis normal is an abs().
 Value mirror(Lowering& L) {
@@ -356,6 +351,220 @@ Value fbm(Lowering& L) {
   return sum;
 }
 
+// ---- vocabulary ----
+// a where c is 1, b where c is 0 (c a step: exactly 0 or 1), exactly, with
+// no branch: a * c + b * (1 - c) is a or b itself for finite a and b.
+Value sel(Ir& ir, const Value& c, const Value& a, const Value& b) {
+  return add(ir, mul(ir, a, c), mul(ir, b, sub(ir, num(ir, 1), c)));
+}
+// 1 where x < edge, else 0 (a strict comparison: 1 - step(edge, x)).
+Value below(Ir& ir, const Value& x, const Value& edge) { return sub(ir, num(ir, 1), map(ir, Op::Step, edge, x)); }
+// 1 where x >= 0, else -1: a sign whose zero counts as positive (where a
+// formula's sign(0) = 0 would zero a distance that is not 0).
+Value sign_of(Ir& ir, const Value& x) { return sub(ir, mul(ir, map(ir, Op::Step, num(ir, 0), x), num(ir, 2)), num(ir, 1)); }
+Value xy(const Value& p) { return swz(p, {0, 1}); }
+Value x_of(const Value& v) { return component(v, 0); }
+Value y_of(const Value& v) { return component(v, 1); }
+Value v2(const Value& x, const Value& y) { return Value::vec2(x[0], y[0]); }
+Value v3(const Value& x, const Value& y, const Value& z) { return Value::vec3(x[0], y[0], z[0]); }
+// The point of the profile plane at (x, y): profiles read p.x and p.y only.
+Value flat(Ir& ir, const Value& x, const Value& y) { return v3(x, y, num(ir, 0)); }
+// (length(p.xz), p.y): the half-plane of a solid of revolution about y.
+Value radial(Ir& ir, const Value& p) { return v2(length(ir, swz(p, {0, 2})), component(p, 1)); }
+
+// scale(s, v) with a vec3 v: s(p / v) * min(v). The map p / v stretches
+// distances by at most 1 / min(v), so the result is a bound (never above the
+// distance), exact only where v is uniform.
+Value scale(Lowering& L) {
+  Ir& ir = L.ir();
+  Value f = L.arg(1);
+  if (f.type == Type::Vec2) {
+    L.error(DiagId::E0405, L.call_span(), "scale's factor must be a float (uniform) or a vec3 (per axis), got vec2");
+    return Value::error();
+  }
+  Value shrink = f.type == Type::Vec3 ? min_component(ir, f) : f;
+  return mul(ir, L.arg_at(0, div(ir, L.point(), f)), shrink);
+}
+Value elongate(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point(), h = L.arg(1);
+  return L.arg_at(0, sub(ir, p, clamp(ir, p, neg(ir, h), h)));
+}
+
+// 2D profiles: float fields of p.x and p.y.
+Value circle(Lowering& L) { return sub(L.ir(), length(L.ir(), xy(L.point())), L.arg(0)); }
+Value rect(Lowering& L) {
+  Ir& ir = L.ir();
+  return box_q(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), L.arg(0)));
+}
+Value round_rect(Lowering& L) {
+  Ir& ir = L.ir();
+  Value r = L.arg(1);
+  return sub(ir, box_q(ir, add(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), L.arg(0)), r)), r);
+}
+Value segment2d(Lowering& L) { return segment_dist(L.ir(), xy(L.point()), L.arg(0), L.arg(1)); }
+// iq's sdPolygon: the nearest edge, and the sign from the crossings of a ray
+// along +x (an edge flips it where all three of its tests agree).
+Value polygon_edge_flip(Ir& ir, const Value& p, const Value& vi, const Value& vj) {
+  Value e = sub(ir, vj, vi), w = sub(ir, p, vi);
+  Value c1 = sub(ir, num(ir, 1), below(ir, y_of(p), y_of(vi)));
+  Value c2 = below(ir, y_of(p), y_of(vj));
+  Value c3 = below(ir, mul(ir, y_of(e), x_of(w)), mul(ir, x_of(e), y_of(w)));
+  Value one = num(ir, 1);
+  Value all = mul(ir, mul(ir, c1, c2), c3);
+  Value none = mul(ir, mul(ir, sub(ir, one, c1), sub(ir, one, c2)), sub(ir, one, c3));
+  return sub(ir, one, mul(ir, add(ir, all, none), num(ir, 2)));  // -1 where it flips, else 1
+}
+Value polygon(Lowering& L) {
+  Ir& ir = L.ir();
+  size_t n = L.rest_count();
+  if (n < 3) {
+    L.error(DiagId::E0540, L.call_span(),
+            "polygon needs at least 3 vertices, got " + std::to_string(n) + ": list them in order, polygon(vec2(0, 0), vec2(1, 0), vec2(0, 1))");
+    return Value::error();
+  }
+  Value p = xy(L.point());
+  Value d, s = num(ir, 1);
+  for (size_t i = 0, j = n - 1; i < n; j = i, ++i) {
+    Value vi = L.rest(i), vj = L.rest(j);
+    Value di = segment_dist(ir, p, vi, vj);
+    d = i == 0 ? di : map(ir, Op::Min, d, di);
+    s = mul(ir, s, polygon_edge_flip(ir, p, vi, vj));
+  }
+  return mul(ir, d, s);
+}
+// iq's opExtrusion: the profile's distance and |z| - h as a 2D box.
+Value extrude(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point();
+  Value d = L.arg_at(0, flat(ir, x_of(p), y_of(p)));
+  return box_q(ir, v2(d, sub(ir, map(ir, Op::Abs, component(p, 2)), L.arg(1))));
+}
+// iq's opRevolution: the profile at (length(p.xz) - offset, p.y).
+Value revolve(Lowering& L) {
+  Ir& ir = L.ir();
+  Value w = radial(ir, L.point());
+  return L.arg_at(0, flat(ir, sub(ir, x_of(w), L.arg(1)), y_of(w)));
+}
+
+// iq's exact primitives.
+Value hex_prism(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = map(ir, Op::Abs, L.point()), h = L.arg(0);
+  Value k = Value::vec2(num(ir, -0.8660254037844386)[0], num(ir, 0.5)[0]);
+  Value k_z = num(ir, 0.5773502691896258);
+  Value q = xy(p);
+  q = sub(ir, q, mul(ir, k, mul(ir, map(ir, Op::Min, dot(ir, k, q), num(ir, 0)), num(ir, 2))));
+  Value hx = x_of(h), edge = mul(ir, k_z, hx);
+  Value rim = v2(clamp(ir, x_of(q), neg(ir, edge), edge), hx);
+  Value dx = mul(ir, length(ir, sub(ir, q, rim)), map(ir, Op::Sign, sub(ir, y_of(q), hx)));
+  return box_q(ir, v2(dx, sub(ir, component(p, 2), y_of(h))));
+}
+// iq's exact sdEquilateralTriangle with half side r, centred on its incentre,
+// its apex up (+y).
+Value triangle2(Ir& ir, const Value& p, const Value& r) {
+  constexpr double kRoot3 = 1.7320508075688772;
+  Value q = v2(sub(ir, map(ir, Op::Abs, x_of(p)), r), add(ir, y_of(p), div(ir, r, num(ir, kRoot3))));
+  Value n = Value::vec2(num(ir, 0.5)[0], num(ir, kRoot3 / 2)[0]);
+  q = sub(ir, q, mul(ir, n, mul(ir, map(ir, Op::Max, dot(ir, q, n), num(ir, 0)), num(ir, 2))));
+  Value qx = sub(ir, x_of(q), clamp(ir, x_of(q), mul(ir, r, num(ir, -2)), num(ir, 0)));
+  q = v2(qx, y_of(q));
+  return mul(ir, length(ir, q), sign_of(ir, neg(ir, y_of(q))));  // the base line (y = 0) is outside
+}
+// The solid of iq's sdTriPrism (inradius h.x / 2, half-length h.y along z),
+// with the exact distance: the exact triangle extruded.
+Value tri_prism(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point(), h = L.arg(0);
+  Value d = triangle2(ir, xy(p), mul(ir, x_of(h), num(ir, 0.8660254037844386)));
+  return box_q(ir, v2(d, sub(ir, map(ir, Op::Abs, component(p, 2)), y_of(h))));
+}
+// iq's sdCappedCone: radius r1 at y = -h, r2 at y = h. The projection on the
+// side divides by |k2| twice (as segment_dist), not by dot(k2, k2).
+Value capped_cone(Lowering& L) {
+  Ir& ir = L.ir();
+  Value h = L.arg(0), r1 = L.arg(1), r2 = L.arg(2);
+  Value q = radial(ir, L.point());
+  Value rr = sel(ir, map(ir, Op::Step, num(ir, 0), y_of(q)), r2, r1);
+  Value ca = v2(sub(ir, x_of(q), map(ir, Op::Min, x_of(q), rr)), sub(ir, map(ir, Op::Abs, y_of(q)), h));
+  Value k1 = v2(r2, h), k2 = v2(sub(ir, r2, r1), mul(ir, h, num(ir, 2)));
+  Value len = at_least(ir, length(ir, k2), kTiny);
+  Value t = clamp(ir, div(ir, dot(ir, sub(ir, k1, q), div(ir, k2, len)), len), num(ir, 0), num(ir, 1));
+  Value cb = add(ir, sub(ir, q, k1), mul(ir, k2, t));
+  Value inside = mul(ir, below(ir, x_of(cb), num(ir, 0)), below(ir, y_of(ca), num(ir, 0)));
+  Value s = sub(ir, num(ir, 1), mul(ir, inside, num(ir, 2)));
+  return mul(ir, map(ir, Op::Min, length(ir, ca), length(ir, cb)), s);
+}
+// iq's sdSolidAngle: the ball of radius r cut to the cone of half-angle
+// `angle` about +y.
+Value solid_angle(Lowering& L) {
+  Ir& ir = L.ir();
+  Value a = L.arg(0), r = L.arg(1);
+  if (ir.range(a[0]).hi > 3.1415927410125732) {  // pi, or pi as a float (rounded up)
+    L.error(DiagId::E0501, L.call_span(), "argument 'angle' of solid_angle must be <= pi (a half opening angle, radians)");
+    return Value::error();
+  }
+  Value c = v2(map(ir, Op::Sin, a), map(ir, Op::Cos, a));
+  Value q = radial(ir, L.point());
+  Value l = sub(ir, length(ir, q), r);
+  Value m = length(ir, sub(ir, q, mul(ir, c, clamp(ir, dot(ir, q, c), num(ir, 0), r))));
+  Value side = sub(ir, mul(ir, y_of(c), x_of(q)), mul(ir, x_of(c), y_of(q)));
+  return map(ir, Op::Max, l, mul(ir, m, map(ir, Op::Sign, side)));
+}
+// iq's sdLink: a ring of radius r1 in the xy plane stretched by le along y,
+// thickened by r2.
+Value link(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point();
+  Value qy = map(ir, Op::Max, sub(ir, map(ir, Op::Abs, component(p, 1)), L.arg(0)), num(ir, 0));
+  Value ring = sub(ir, length(ir, v2(x_of(p), qy)), L.arg(1));
+  return sub(ir, length(ir, v2(ring, component(p, 2))), L.arg(2));
+}
+// iq's exact sdOctahedron; its branches become selections (sel) in the same
+// order.
+Value octahedron_at(Ir& ir, const Value& q, const Value& s) {
+  Value k = clamp(ir, mul(ir, add(ir, sub(ir, component(q, 2), component(q, 1)), s), num(ir, 0.5)), num(ir, 0), s);
+  return length(ir, v3(component(q, 0), add(ir, sub(ir, component(q, 1), s), k), sub(ir, component(q, 2), k)));
+}
+Value octahedron(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = map(ir, Op::Abs, L.point()), s = L.arg(0);
+  Value m = sub(ir, add(ir, add(ir, component(p, 0), component(p, 1)), component(p, 2)), s);
+  Value r = mul(ir, m, num(ir, 0.5773502691896258));
+  const int order[3][3] = {{2, 0, 1}, {1, 2, 0}, {0, 1, 2}};  // zxy, yzx, xyz: the last test first
+  for (const auto& o : order) {
+    Value q = v3(component(p, o[0]), component(p, o[1]), component(p, o[2]));
+    Value three = mul(ir, component(p, o[0]), num(ir, 3));
+    r = sel(ir, below(ir, three, m), octahedron_at(ir, q, s), r);
+  }
+  return r;
+}
+// iq's sdPyramid: a square base of side 1 at y = 0, the apex at (0, h, 0).
+// Its formula is the distance to the nearest side face; the nearer of that
+// and the base square's distance makes it exact below the base and inside
+// near it too. Its squared lengths are taken as lengths (no overflow far
+// away), and its sign(max(q.z, -p.y)) takes 0 as outside (the distance is 0
+// there or the point is outside).
+Value pyramid(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point(), h = L.arg(0);
+  Value half = num(ir, 0.5);
+  Value ax = map(ir, Op::Abs, component(p, 0)), az = map(ir, Op::Abs, component(p, 2)), py = component(p, 1);
+  Value px = sub(ir, map(ir, Op::Max, ax, az), half), pz = sub(ir, map(ir, Op::Min, ax, az), half);
+  Value m2 = add(ir, mul(ir, h, h), num(ir, 0.25)), root = length(ir, v2(h, half));
+  Value qx = pz, qy = sub(ir, mul(ir, h, py), mul(ir, half, px)), qz = add(ir, mul(ir, h, px), mul(ir, half, py));
+  Value s = map(ir, Op::Max, neg(ir, qx), num(ir, 0));
+  Value t = clamp(ir, div(ir, sub(ir, qy, mul(ir, half, pz)), add(ir, m2, num(ir, 0.25))), num(ir, 0), num(ir, 1));
+  Value da = length(ir, v3(mul(ir, root, add(ir, qx, s)), qy, qz));
+  Value db = length(ir, v3(mul(ir, root, add(ir, qx, mul(ir, half, t))), sub(ir, qy, mul(ir, m2, t)), qz));
+  Value over = map(ir, Op::Min, qy, sub(ir, mul(ir, neg(ir, qx), m2), mul(ir, qy, half)));
+  Value d = sel(ir, below(ir, num(ir, 0), over), map(ir, Op::Abs, qz), map(ir, Op::Min, da, db));
+  Value base = length(ir, v3(map(ir, Op::Max, sub(ir, ax, half), num(ir, 0)), map(ir, Op::Abs, py),
+                             map(ir, Op::Max, sub(ir, az, half), num(ir, 0))));
+  Value nearest = map(ir, Op::Min, div(ir, d, root), base);
+  return mul(ir, nearest, sign_of(ir, map(ir, Op::Max, qz, neg(ir, py))));
+}
+
 using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
@@ -437,8 +646,10 @@ std::vector<BuiltinDecl> make_builtins() {
        "a shape (or vec3) turned about z by angle radians", rotate_about<rotate_z>},
       {"rotate", "instance", {{"shape", PType::Lazy}, {"axis", PType::Vec3, Check::NonZero}, {"angle", PType::Float}},
        "a shape (or vec3) turned about axis by angle radians", rotate},
-      {"scale", "instance", {kShape, {"factor", PType::Float, Check::Positive}},
-       "the shape scaled uniformly, distance scaled back", scale},
+      {"scale", "instance", {kShape, {"factor", PType::Any, Check::Positive}},
+       "the shape scaled by factor: a float scales uniformly (exact where the shape is); a vec3 per axis, the "
+       "distance then multiplied by the smallest factor (a bound, never above the true distance)",
+       scale},
       {"mirror", "instance", {kShape, {"n", PType::Vec3, Check::NonZero, {1, 0, 0}}},
        "the half behind the plane through the origin with normal n replaced by a mirror image of the front",
        mirror},
@@ -478,6 +689,42 @@ std::vector<BuiltinDecl> make_builtins() {
       // -- iterate
 
       // -- vocabulary (shapes, 2D profiles, extrude, revolve, elongate)
+      {"elongate", "instance", {kShape, {"h", PType::Vec3, Check::NonNeg}},
+       "the shape cut at the origin's planes and stretched by h on each side, the gap filled (the shape at "
+       "p - clamp(p, -h, h)): exact outside where the shape is, a bound inside",
+       elongate},
+      {"hex_prism", "shape", {{"h", PType::Vec2, Check::Positive}},
+       "hexagonal prism along z: apothem h.x (flat sides at y = +-h.x), half-length h.y", hex_prism},
+      {"tri_prism", "shape", {{"h", PType::Vec2, Check::Positive}},
+       "triangular prism along z: equilateral triangle with inradius h.x / 2 (apex at y = h.x), half-length h.y",
+       tri_prism},
+      {"capped_cone", "shape",
+       {{"h", PType::Float, Check::Positive}, {"r1", PType::Float, Check::NonNeg}, {"r2", PType::Float, Check::NonNeg}},
+       "truncated cone along y: radius r1 at y = -h, radius r2 at y = h", capped_cone},
+      {"solid_angle", "shape", {{"angle", PType::Float, Check::Positive}, {"r", PType::Float, Check::NonNeg}},
+       "the ball of radius r cut to the cone of half-angle angle (radians, at most pi) about +y", solid_angle},
+      {"link", "shape",
+       {{"le", PType::Float, Check::NonNeg}, {"r1", PType::Float, Check::NonNeg}, {"r2", PType::Float, Check::NonNeg}},
+       "chain link: a ring of radius r1 in the xy plane stretched by le along y, tube radius r2", link},
+      {"octahedron", "shape", {{"s", PType::Float, Check::NonNeg}},
+       "regular octahedron with its vertices at distance s on the axes", octahedron},
+      {"pyramid", "shape", {{"h", PType::Float, Check::Positive}},
+       "square pyramid: base of side 1 in the plane y = 0, apex at (0, h, 0)", pyramid},
+      // 2D profiles: fields of p.x and p.y (p.z ignored), for extrude and revolve
+      {"circle", "profile", {{"r", PType::Float, Check::NonNeg}}, "2D: disc of radius r at the origin", circle},
+      {"rect", "profile", {{"half", PType::Vec2, Check::NonNeg}}, "2D: rectangle with half-extents half", rect},
+      {"round_rect", "profile", {{"half", PType::Vec2, Check::NonNeg}, {"r", PType::Float, Check::NonNeg}},
+       "2D: rectangle with half-extents half, corners rounded by r", round_rect},
+      {"polygon", "profile", {{"vertices", PType::Vec2}},
+       "2D: polygon through the vertices in order (at least 3; need not be convex; closed back to the first)",
+       polygon, true},
+      {"segment2d", "profile", {{"a", PType::Vec2}, {"b", PType::Vec2}}, "2D: distance to the segment a-b", segment2d},
+      {"extrude", "from profile", {{"profile", PType::Shape}, {"h", PType::Float, Check::NonNeg}},
+       "the profile (its z = 0 slice) extruded along z to half-length h: exact where the profile is", extrude},
+      {"revolve", "from profile", {{"profile", PType::Shape}, {"offset", PType::Float, Check::NonNeg}},
+       "the profile (its z = 0 slice) turned about the y axis, at (length(p.xz) - offset, p.y): exact where the "
+       "profile is",
+       revolve},
 
   };
   return b;
@@ -497,7 +744,8 @@ const BuiltinDecl* find_builtin(std::string_view name) {
 }
 
 bool exact_distance(const BuiltinDecl& decl) {
-  return std::string_view(decl.group) == "shape" && std::string_view(decl.name) != "ellipsoid";
+  std::string_view group = decl.group;
+  return (group == "shape" || group == "profile") && std::string_view(decl.name) != "ellipsoid";
 }
 
 const char* ptype_name(PType t) {

@@ -406,12 +406,24 @@ Interval leaf_range_in(const Ir& ir, NodeId id, const Box& box) {
 
 bool unit_bound(double l) { return l <= 1 + kUnitSlack; }
 
+// A primitive's mark is exact only at a point moved rigidly: a coordinate of
+// the point whose gradient is shorter than 1 over the whole box (the
+// coordinate of a non-uniform scale's p / v along a factor above the
+// smallest) makes it a bound even where the map's largest stretch is 1.
+// Coordinates that do not vary (a profile's z = 0) are not moves.
+bool rigid_point(const std::array<NodeId, 3>& q, const Lipschitz& l) {
+  for (NodeId c : q)
+    if (c != Ir::kNoNode && !zero(l.grad[c]) && box_norm(l.grad[c]) < 1 - kUnitSlack) return false;
+  return true;
+}
+
 Exactness classify(const Ir& ir, NodeId id, const Lipschitz& l) {
   double b = l.grad[id].norm;
   if (!(b < INFINITY)) return Exactness::Unbounded;
   if (!unit_bound(b)) return Exactness::Over;
   const Node& n = ir.node(id);
-  bool exact = ir.exact_point(id) && b >= 1 - kUnitSlack;
+  const std::array<NodeId, 3>* q = ir.exact_point(id);
+  bool exact = q && b >= 1 - kUnitSlack && rigid_point(*q, l);
   if (n.op == Op::Min) exact = l.cls[n.a] == Exactness::Exact && l.cls[n.b] == Exactness::Exact;
   if (n.op == Op::Neg) exact = l.cls[n.a] == Exactness::Exact;
   if (n.op == Op::Sub && !ir.varies(n.b)) exact = exact || l.cls[n.a] == Exactness::Exact;
