@@ -433,18 +433,33 @@ Value polygon(Lowering& L) {
   }
   return mul(ir, d, s);
 }
+// Marks r exact at the current point when the profile d is a primitive's
+// exact distance at the very point q the solid evaluated it at (a profile
+// that is itself moved, scaled or combined is left to the Lipschitz pass),
+// and the solid's own argument does not vary with p.
+Value mark_solid(Lowering& L, const Value& d, const Value& q, const Value& arg, const Value& r) {
+  Ir& ir = L.ir();
+  const std::array<NodeId, 3>* at = ir.exact_point(d[0]);
+  if (!at || (*at)[0] != q[0] || (*at)[1] != q[1] || (*at)[2] != q[2] || ir.varies(arg[0]) || !ir.varies(r[0])) return r;
+  Value p = L.point();
+  ir.mark_exact(r[0], {p[0], p[1], p[2]});
+  return r;
+}
 // iq's opExtrusion: the profile's distance and |z| - h as a 2D box.
 Value extrude(Lowering& L) {
   Ir& ir = L.ir();
-  Value p = L.point();
-  Value d = L.arg_at(0, flat(ir, x_of(p), y_of(p)));
-  return box_q(ir, v2(d, sub(ir, map(ir, Op::Abs, component(p, 2)), L.arg(1))));
+  Value p = L.point(), h = L.arg(1);
+  Value q = flat(ir, x_of(p), y_of(p));
+  Value d = L.arg_at(0, q);
+  return mark_solid(L, d, q, h, box_q(ir, v2(d, sub(ir, map(ir, Op::Abs, component(p, 2)), h))));
 }
 // iq's opRevolution: the profile at (length(p.xz) - offset, p.y).
 Value revolve(Lowering& L) {
   Ir& ir = L.ir();
-  Value w = radial(ir, L.point());
-  return L.arg_at(0, flat(ir, sub(ir, x_of(w), L.arg(1)), y_of(w)));
+  Value w = radial(ir, L.point()), offset = L.arg(1);
+  Value q = flat(ir, sub(ir, x_of(w), offset), y_of(w));
+  Value d = L.arg_at(0, q);
+  return mark_solid(L, d, q, offset, d);
 }
 
 // iq's exact primitives.

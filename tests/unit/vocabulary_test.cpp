@@ -15,6 +15,7 @@
 #include <random>
 
 #include "lipschitz.h"
+#include "render_test_util.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -353,8 +354,13 @@ TEST(Vocabulary, LipschitzClassesTheNonUniformScaleAsABound) {
   for (const char* s : {"hex_prism(vec2(0.8, 0.5))", "tri_prism(vec2(1, 0.4))", "capped_cone(0.8, 0.9, 0.3)",
                         "solid_angle(0.6, 1.2)", "link(0.5, 0.6, 0.2)", "octahedron(1.2)", "pyramid(1.5)",
                         "circle(1)", "rect(vec2(1, 2))", "round_rect(vec2(1), 0.2)", "segment2d(vec2(0), vec2(1))",
-                        "polygon(vec2(0), vec2(1, 0), vec2(0, 1))"})
+                        "polygon(vec2(0), vec2(1, 0), vec2(0, 1))", "extrude(circle(1), 0.5)",
+                        "revolve(rect(vec2(0.2, 0.5)), 1)", "translate(extrude(segment2d(vec2(0), vec2(1)), 1), vec3(1))"})
     EXPECT_EQ(cls(s), Exactness::Exact) << s;
+  // a solid of a profile that is not a primitive's distance at its point is
+  // left to the analysis: never exact from a scaled profile
+  EXPECT_NE(cls("extrude(scale(circle(1), vec3(1, 2, 1)), 0.5)", 3), Exactness::Exact);
+  EXPECT_NE(cls("revolve(scale(circle(0.3), vec3(1, 2, 1)), 1)", 3), Exactness::Exact);
 }
 
 // Elongation is exact outside the stretched shape and a bound inside: the
@@ -414,6 +420,34 @@ TEST(Vocabulary, ErrorsAreLocated) {
   EXPECT_EQ(codes("scene = scale(sphere(1), vec2(1, 2))\n"), std::vector<std::string>{"E0405"});
   EXPECT_EQ(codes("scene = scale(sphere(1), vec3(1, 0, 2))\n"), std::vector<std::string>{"E0501"});
   EXPECT_EQ(codes("scene = elongate(sphere(1), vec3(1, -1, 0))\n"), std::vector<std::string>{"E0501"});
+}
+
+// The shader (the GPU probe, llvmpipe here) agrees with the float
+// interpreter on every case, at random points and the awkward ones.
+TEST(VocabularyGpu, TheShaderAgreesWithTheInterpreter) {
+  REQUIRE_RENDER_GL();
+  for (const Case& c : cases()) {
+    Compilation comp = compile_ok("scene = " + c.scene + "\n");
+    ASSERT_TRUE(comp.scene);
+    std::vector<float> xyz;
+    for (dvec3 p : random_points(2000, c.extent, 9)) xyz.insert(xyz.end(), {float(p.x), float(p.y), float(p.z)});
+    for (float v : {0.0f, 1.0f, -1.0f, 1e30f, -1e30f})
+      for (int axis = 0; axis < 3; ++axis) {
+        float q[3] = {0, 0, 0};
+        q[axis] = v;
+        xyz.insert(xyz.end(), q, q + 3);
+      }
+    std::vector<float> gpu = gpu_probe(*comp.scene, xyz);
+    ASSERT_EQ(gpu.size() * 3, xyz.size()) << c.scene;
+    Tape tape = make_tape(comp.scene->ir, comp.scene->distance());
+    Evaluator<float> ef(tape);
+    int bad = 0;
+    for (size_t i = 0; i < gpu.size(); ++i) {
+      float f = ef.eval_one(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+      bad += !(std::fabs(gpu[i] - f) <= 1e-5f * std::max(1.0f, std::fabs(f)));
+    }
+    EXPECT_EQ(bad, 0) << c.scene;
+  }
 }
 
 }  // namespace
