@@ -391,18 +391,39 @@ Value elongate(Lowering& L) {
   return L.arg_at(0, sub(ir, p, clamp(ir, p, neg(ir, h), h)));
 }
 
-// 2D profiles: float fields of p.x and p.y.
-Value circle(Lowering& L) { return sub(L.ir(), length(L.ir(), xy(L.point())), L.arg(0)); }
+// 2D profiles: float fields of p.x and p.y. Each marks itself exact at the
+// point (p.x, p.y) alone (Ir::mark_exact: no z coordinate), where its
+// arguments do not vary with p, as the checker marks a 3D primitive; extrude
+// and revolve build on that mark (mark_solid), which no 3D shape's has.
+Value mark_profile(Lowering& L, const Value& r, const std::vector<Value>& args) {
+  Ir& ir = L.ir();
+  if (r.type != Type::Float || !ir.varies(r[0]) || op_info(ir.node(r[0]).op).leaf) return r;
+  for (const Value& a : args)
+    for (int k = 0; k < a.size(); ++k)
+      if (ir.varies(a[k])) return r;
+  Value p = L.point();
+  ir.mark_exact(r[0], {p[0], p[1], Ir::kNoNode});
+  return r;
+}
+Value circle(Lowering& L) {
+  Value r = L.arg(0);
+  return mark_profile(L, sub(L.ir(), length(L.ir(), xy(L.point())), r), {r});
+}
 Value rect(Lowering& L) {
   Ir& ir = L.ir();
-  return box_q(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), L.arg(0)));
+  Value half = L.arg(0);
+  return mark_profile(L, box_q(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), half)), {half});
 }
 Value round_rect(Lowering& L) {
   Ir& ir = L.ir();
-  Value r = L.arg(1);
-  return sub(ir, box_q(ir, add(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), L.arg(0)), r)), r);
+  Value half = L.arg(0), r = L.arg(1);
+  Value d = sub(ir, box_q(ir, add(ir, sub(ir, map(ir, Op::Abs, xy(L.point())), half), r)), r);
+  return mark_profile(L, d, {half, r});
 }
-Value segment2d(Lowering& L) { return segment_dist(L.ir(), xy(L.point()), L.arg(0), L.arg(1)); }
+Value segment2d(Lowering& L) {
+  Value a = L.arg(0), b = L.arg(1);
+  return mark_profile(L, segment_dist(L.ir(), xy(L.point()), a, b), {a, b});
+}
 // iq's sdPolygon: the nearest edge, and the sign from the crossings of a ray
 // along +x (an edge flips it where all three of its tests agree).
 Value polygon_edge_flip(Ir& ir, const Value& p, const Value& vi, const Value& vj) {
@@ -424,23 +445,26 @@ Value polygon(Lowering& L) {
     return Value::error();
   }
   Value p = xy(L.point());
+  std::vector<Value> v;
+  for (size_t i = 0; i < n; ++i) v.push_back(L.rest(i));
   Value d, s = num(ir, 1);
   for (size_t i = 0, j = n - 1; i < n; j = i, ++i) {
-    Value vi = L.rest(i), vj = L.rest(j);
-    Value di = segment_dist(ir, p, vi, vj);
+    Value di = segment_dist(ir, p, v[i], v[j]);
     d = i == 0 ? di : map(ir, Op::Min, d, di);
-    s = mul(ir, s, polygon_edge_flip(ir, p, vi, vj));
+    s = mul(ir, s, polygon_edge_flip(ir, p, v[i], v[j]));
   }
-  return mul(ir, d, s);
+  return mark_profile(L, mul(ir, d, s), v);
 }
-// Marks r exact at the current point when the profile d is a primitive's
-// exact distance at the very point q the solid evaluated it at (a profile
-// that is itself moved, scaled or combined is left to the Lipschitz pass),
-// and the solid's own argument does not vary with p.
+// Marks r exact at the current point when the profile d is a profile
+// primitive's exact distance (mark_profile) at the very point q the solid
+// evaluated it at; a profile that is moved, scaled or combined, or a 3D
+// shape's z = 0 slice (exact in 3D, not in its plane), is left to the
+// Lipschitz pass. The solid's own argument must not vary with p.
 Value mark_solid(Lowering& L, const Value& d, const Value& q, const Value& arg, const Value& r) {
   Ir& ir = L.ir();
   const std::array<NodeId, 3>* at = ir.exact_point(d[0]);
-  if (!at || (*at)[0] != q[0] || (*at)[1] != q[1] || (*at)[2] != q[2] || ir.varies(arg[0]) || !ir.varies(r[0])) return r;
+  if (!at || (*at)[0] != q[0] || (*at)[1] != q[1] || (*at)[2] != Ir::kNoNode || ir.varies(arg[0]) || !ir.varies(r[0]))
+    return r;
   Value p = L.point();
   ir.mark_exact(r[0], {p[0], p[1], p[2]});
   return r;
@@ -759,8 +783,7 @@ const BuiltinDecl* find_builtin(std::string_view name) {
 }
 
 bool exact_distance(const BuiltinDecl& decl) {
-  std::string_view group = decl.group;
-  return (group == "shape" || group == "profile") && std::string_view(decl.name) != "ellipsoid";
+  return std::string_view(decl.group) == "shape" && std::string_view(decl.name) != "ellipsoid";
 }
 
 const char* ptype_name(PType t) {

@@ -81,8 +81,8 @@ struct BuiltinDecl {
 const std::vector<BuiltinDecl>& builtins();
 const BuiltinDecl* find_builtin(std::string_view name);
 // The shape's value is its exact signed distance: every "shape" but the
-// ellipsoid (iq's bound), and every 2D "profile" (exact in 3D too: the
-// infinite prism along z). The checker marks such results (Ir::mark_exact).
+// ellipsoid (iq's bound). The checker marks such results (Ir::mark_exact);
+// the 2D "profile"s mark themselves, at (p.x, p.y) alone.
 bool exact_distance(const BuiltinDecl& decl);
 std::string signature(const BuiltinDecl& decl);  // "sphere(r: float >= 0)"
 const char* ptype_name(PType t);

@@ -30,7 +30,8 @@
 //
 // Exactness (the dump and the step field): a node is exact when the checker
 // marked it as a primitive's distance (Ir::exact) at a point moved by a map
-// whose bound is 1, or a min of exact nodes (exact outside the solid), a
+// whose bound is 1 and none of whose coordinates contracts over the box (a
+// non-uniform scale's does), or a min of exact nodes (exact outside the solid), a
 // negation or an offset (a - r) of one; a lower bound of the distance when
 // L <= 1; over-estimating by at most L when L > 1; unbounded when L is
 // infinite (a coordinate that reaches infinitely far in a twist, a division

@@ -361,6 +361,9 @@ TEST(Vocabulary, LipschitzClassesTheNonUniformScaleAsABound) {
   // left to the analysis: never exact from a scaled profile
   EXPECT_NE(cls("extrude(scale(circle(1), vec3(1, 2, 1)), 0.5)", 3), Exactness::Exact);
   EXPECT_NE(cls("revolve(scale(circle(0.3), vec3(1, 2, 1)), 1)", 3), Exactness::Exact);
+  // nor from a 3D shape's z = 0 slice (here empty: the capsule lies above it)
+  EXPECT_NE(cls("extrude(capsule(vec3(0, 0, 1), vec3(0, 0, 2), 0.5), 1)", 3), Exactness::Exact);
+  EXPECT_NE(cls("revolve(capsule(vec3(0, 0, 1), vec3(0, 0, 2), 0.5), 1)", 3), Exactness::Exact);
 }
 
 // Elongation is exact outside the stretched shape and a bound inside: the
