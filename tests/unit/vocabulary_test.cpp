@@ -218,7 +218,7 @@ TEST(Vocabulary, MatchIndependentImplementationsAtRandomPoints) {
       worst_f = std::max(worst_f, std::fabs(f - want));
     }
     EXPECT_LT(worst_d, 1e-12) << c.scene;
-    EXPECT_LT(worst_f, 4e-6) << c.scene;
+    EXPECT_LT(worst_f, 2e-6) << c.scene;
   }
 }
 
