@@ -59,7 +59,10 @@ struct FnParam {
   ExprPtr default_value;  // may be null
 };
 
-enum class StmtKind { Param, Fn, Let, Scene, Block };
+// Import: name is the path as written (between the quotes), name_span the
+// string's span. The import loader (import.h) replaces each import with the
+// definitions it brings before the checker sees the program.
+enum class StmtKind { Param, Fn, Let, Scene, Block, Import };
 
 struct Stmt {
   StmtKind kind;

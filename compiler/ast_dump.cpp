@@ -13,8 +13,11 @@ class Dumper {
   explicit Dumper(const Source& src) : src_(src) {}
 
   void line(int indent, const std::string& text, Span span) {
+    // a node from an imported file names the file: @lib.sdf:3:1
+    size_t file = src_.file_index(span.begin);
+    std::string where = file == 0 ? "" : src_.file(file).name() + ":";
     LineCol lc = src_.line_col(span.begin);
-    out_ += std::string(static_cast<size_t>(indent) * 2, ' ') + text + " @" + std::to_string(lc.line) + ":" +
+    out_ += std::string(static_cast<size_t>(indent) * 2, ' ') + text + " @" + where + std::to_string(lc.line) + ":" +
             std::to_string(lc.col) + "\n";
   }
 
@@ -66,6 +69,7 @@ class Dumper {
       }
       case StmtKind::Let: line(0, "let " + s.name, s.span); expr(*s.value, 1); break;
       case StmtKind::Scene: line(0, "scene", s.span); expr(*s.value, 1); break;
+      case StmtKind::Import: line(0, "import \"" + s.name + "\"", s.span); break;
       case StmtKind::Block:
         line(0, s.name + (s.label.empty() ? "" : " " + s.label), s.span);
         for (const Let& e : s.entries) {

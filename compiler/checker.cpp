@@ -531,7 +531,7 @@ void Checker::unknown(const Expr& e, const Env* env, bool call) {
   if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
   Diagnostic* d = sink_.report(call ? DiagId::E0302 : DiagId::E0301, span, msg);
   auto later = top_level_.find(e.name);
-  if (d && later != top_level_.end() && later->second.begin > span.begin)
+  if (d && later != top_level_.end() && src_.before(span.begin, later->second.begin))
     d->notes.push_back({later->second, "'" + e.name + "' is defined later, here; a definition must come before its use"});
 }
 
@@ -998,10 +998,13 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
         check_block(s, env);
         continue;
       }
+      if (s.kind == ast::StmtKind::Import) continue;  // resolved before checking (import.h)
       if (reserved(s.name, s.name_span)) continue;
       if (auto it = seen.find(s.name); it != seen.end()) {
         Diagnostic* d = sink_.report(DiagId::E0303, s.name_span, "'" + s.name + "' is already defined");
         if (d) d->notes.push_back({it->second, "the first definition is here"});
+        if (size_t file = src_.file_index(it->second.begin); d && file != 0)
+          d->notes.push_back({src_.imported_at(file), "it comes from " + src_.file(file).name() + ", imported here"});
         continue;
       }
       seen.emplace(s.name, s.name_span);
@@ -1254,10 +1257,10 @@ bool Checker::material_at(const Expr& name, uint32_t& out) {
     return false;
   }
   auto it = material_defs_.find(name.name);
-  if (it == material_defs_.end() || it->second.stmt->span.begin > name.span.begin) {
+  if (it == material_defs_.end() || src_.before(name.span.begin, it->second.stmt->span.begin)) {
     std::vector<std::string_view> visible;
     for (const auto& [n, def] : material_defs_)
-      if (def.stmt->span.begin < name.span.begin) visible.push_back(n);
+      if (src_.before(def.stmt->span.begin, name.span.begin)) visible.push_back(n);
     std::string msg = "unknown material '" + name.name + "'";
     std::string_view guess = closest_name(name.name, visible);
     if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
@@ -1323,7 +1326,8 @@ void Checker::check_unused(const std::vector<Def*>& defs, const std::vector<std:
   }
   if (sink_.has_errors()) return;  // after an error, "unused" is mostly its echo
   for (Def* d : unused)
-    sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
+    if (src_.file_index(d->span.begin) == 0)  // an imported library defines more than one scene uses
+      sink_.report(DiagId::W0002, d->span, std::string(d->kind) + " '" + std::string(d->name) + "' is never used");
 }
 
 }  // namespace

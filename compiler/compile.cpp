@@ -26,6 +26,9 @@ Compilation compile(std::string name, std::string text, const CompileOptions& op
   }
   std::vector<Token> tokens = lex(*c.source, c.diags, options.lex);
   c.program = parse(tokens, c.diags, options.parse);
+  if (!c.diags.has_errors())
+    resolve_imports(c.program, *c.source, c.diags, options.imports,
+                    {.max_source_bytes = options.max_source_bytes, .lex = options.lex, .parse = options.parse});
   c.parsed = !c.diags.has_errors();
   if (!c.parsed) return c;
   c.scene = check(c.program, *c.source, c.diags, options.check, options.ir);

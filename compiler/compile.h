@@ -1,7 +1,10 @@
 // The front end in one call: bytes -> diagnostics and, when clean, a Scene.
 //
-// Checks the source limits and UTF-8, then lexes, parses and checks. Keeps the
-// Source and the syntax tree so the driver can render diagnostics and dumps.
+// Checks the source limits and UTF-8, then lexes and parses, brings in the
+// imported files (import.h: through options.imports' reader, as the compiler
+// itself does no file I/O) and checks. Keeps the Source (the main file and the
+// imported ones) and the syntax tree (imports replaced by what they bring) so
+// the driver can render diagnostics and dumps.
 #pragma once
 #include <memory>
 #include <optional>
@@ -10,6 +13,7 @@
 #include "ast.h"
 #include "checker.h"
 #include "diagnostics.h"
+#include "import.h"
 #include "lexer.h"
 #include "parser.h"
 
@@ -21,13 +25,14 @@ struct CompileOptions {
   ParseLimits parse;
   CheckLimits check;
   IrLimits ir;
+  ImportOptions imports;
 };
 
 struct Compilation {
   std::unique_ptr<Source> source;
   DiagSink diags;
   ast::Program program;
-  bool parsed = false;  // the syntax tree is complete (no lexical or syntax errors)
+  bool parsed = false;  // the syntax tree is complete (no lexical, syntax or import errors)
   std::optional<Scene> scene;
 };
 

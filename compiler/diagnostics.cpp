@@ -36,10 +36,7 @@ Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
   return &diags_.back();
 }
 
-static std::string location(const Source& src, uint32_t offset) {
-  LineCol lc = src.line_col(offset);
-  return src.name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
-}
+static std::string location(const Source& src, uint32_t offset) { return src.location(offset); }
 
 // How one character of a source line is shown: '?' for a control character
 // or a byte that is not valid UTF-8, anything else (a tab too) as itself.
@@ -68,8 +65,13 @@ static Window window(std::string_view line, size_t begin) {
 
 // The source line with a caret underline. The padding copies the line's tabs
 // and gives each character the width a terminal shows it with, so the carets
-// stand under the span after any non-ASCII text.
-static void render_excerpt(const Source& src, Span span, bool colour, std::string& out) {
+// stand under the span after any non-ASCII text. The line is the one of the
+// file holding the span (an imported file's, for a span in it).
+static void render_excerpt(const Source& all, Span global, bool colour, std::string& out) {
+  size_t file = all.file_index(global.begin);
+  const SourceFile& src = all.file(file);
+  Span span{global.begin - all.base(file), global.end - all.base(file)};
+  if (src.text().empty()) return;  // E0002 keeps no text: nothing to show
   LineCol lc = src.line_col(span.begin);
   std::string_view line = src.line_text(lc.line);
   size_t begin = span.begin - src.line_start(lc.line);
@@ -94,6 +96,16 @@ static void render_excerpt(const Source& src, Span span, bool colour, std::strin
   out += "\n";
 }
 
+// For a diagnostic in an imported file, the chain of imports that brought
+// the file in, nearest first (as a C compiler's "In file included from").
+static void import_chain(const Source& src, uint32_t offset, std::string& out) {
+  for (size_t file = src.file_index(offset); file != 0;) {
+    Span at = src.imported_at(file);
+    out += "  note: " + src.file(file).name() + " is imported at " + location(src, at.begin) + "\n";
+    file = src.file_index(at.begin);
+  }
+}
+
 std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colour) {
   const DiagInfo& info = diag_info(d.id);
   const char* sev = info.severity == Severity::Error ? "error" : info.severity == Severity::Warning ? "warning" : "note";
@@ -105,7 +117,8 @@ std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colou
   out += ": " + d.message;
   if (colour) out += "\x1b[0m";
   out += "\n";
-  if (!src.text().empty()) render_excerpt(src, d.span, colour, out);  // E0002 keeps no text: nothing to show
+  render_excerpt(src, d.span, colour, out);
+  import_chain(src, d.span.begin, out);
   for (const Note& n : d.notes) {
     if (n.has_span) {
       out += location(src, n.span.begin) + ": note: " + n.message + "\n";

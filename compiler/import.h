@@ -1,2 +1,73 @@
-// Placeholder: import resolution (issue 12).
+// Imports: a parsed program with import statements -> the same program with
+// each import replaced by the definitions of the file it names.
+//
+// For each `import "PATH"`, in file order, the loader looks for PATH beside
+// the importing file, then in each search folder in order (an absolute PATH
+// only as it is); reads it through the caller's reader (the compiler does no
+// file I/O: the driver passes its own, compiler/driver/input.h); adds it to the
+// Source, so its spans and diagnostics name it; checks it as the main input is
+// checked (size limit, UTF-8, NUL bytes); lexes and parses it; resolves its own
+// imports; and puts its params, fns, lets and material blocks where the import
+// stood. Its scene statement and its camera, light, background and render
+// blocks are not brought in: an imported file is a library, so any scene file
+// can be imported for its definitions.
+//
+// A file is loaded once however often it is imported (known by its identity,
+// not its path, so `a/../lib.sdf` and `lib.sdf` are one file): a later import
+// of it brings nothing more. A file that imports one of the files importing it
+// is a cycle, E0005 at the import that closes it, its message giving the chain.
+// Limits (ImportOptions) bound the number of imported files, the depth of
+// imports and their total size, so no input makes the loader read without end.
 #pragma once
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ast.h"
+#include "diagnostics.h"
+#include "lexer.h"
+#include "parser.h"
+
+namespace sdf {
+
+// What the reader found at one path.
+struct ImportedFile {
+  enum class Status {
+    Ok,          // text holds the file's first max_bytes + 1 bytes at most
+    Missing,     // nothing there: the loader looks in the next place
+    NotRegular,  // a folder, a FIFO, a device...: why says which; never opened for reading
+    Unreadable,  // there, but it cannot be read: why holds the system's reason
+  };
+  Status status = Status::Missing;
+  std::string identity;  // one string for every path to the same file (the driver's: device and inode); empty: the path
+  std::string text;
+  std::string why;
+};
+
+// Looks at path and reads at most max_bytes + 1 bytes of it.
+using ImportReader = std::function<ImportedFile(const std::string& path, size_t max_bytes)>;
+
+struct ImportOptions {
+  std::vector<std::string> search_dirs;  // -I DIR, in order
+  ImportReader reader;                   // empty: an import is an error (E0232)
+  std::string main_identity;             // the main file's, so that importing it is a cycle (empty: its name)
+  int max_files = 64;                    // imported files, all together
+  int max_depth = 16;                    // the main file imports at depth 1
+  size_t max_total_bytes = size_t{16} << 20;  // imported files' text, all together
+};
+
+// The limits every file read obeys, the main one's too.
+struct FileLimits {
+  size_t max_source_bytes;
+  LexLimits lex;
+  ParseLimits parse;
+};
+
+// Replaces every import statement of prog (which has parsed without errors)
+// by what it brings; reports into sink. No import statement is left in prog
+// afterwards, also after errors.
+void resolve_imports(ast::Program& prog, Source& src, DiagSink& sink, const ImportOptions& options,
+                     const FileLimits& limits);
+
+}  // namespace sdf

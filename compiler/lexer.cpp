@@ -14,6 +14,7 @@ const char* tok_name(Tok t) {
     case Tok::Newline: return "a line break";
     case Tok::Number: return "a number";
     case Tok::Ident: return "a name";
+    case Tok::String: return "a string";
     case Tok::LParen: return "'('";
     case Tok::RParen: return "')'";
     case Tok::LBrace: return "'{'";
@@ -41,6 +42,7 @@ const char* tok_name(Tok t) {
     case Tok::KwMaterial: return "'material'";
     case Tok::KwBackground: return "'background'";
     case Tok::KwRender: return "'render'";
+    case Tok::KwImport: return "'import'";
   }
   return "?";
 }
@@ -52,6 +54,7 @@ constexpr Keyword kKeywords[] = {
     {"let", Tok::KwLet}, {"fn", Tok::KwFn}, {"param", Tok::KwParam}, {"in", Tok::KwIn},
     {"for", Tok::KwFor}, {"scene", Tok::KwScene}, {"camera", Tok::KwCamera}, {"light", Tok::KwLight},
     {"material", Tok::KwMaterial}, {"background", Tok::KwBackground}, {"render", Tok::KwRender},
+    {"import", Tok::KwImport},
 };
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -118,8 +121,8 @@ std::string describe_char(std::string_view text, size_t i) {
 
 class Lexer {
  public:
-  Lexer(const Source& src, DiagSink& sink, LexLimits limits)
-      : text_(src.text()), sink_(sink), limits_(limits) {}
+  Lexer(std::string_view text, DiagSink& sink, LexLimits limits)
+      : text_(text), sink_(sink), limits_(limits) {}
 
   std::vector<Token> run() {
     while (true) {
@@ -187,7 +190,8 @@ class Lexer {
 
   static bool starts_statement(Tok t) {
     return t == Tok::KwLet || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
-           t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwBackground || t == Tok::KwRender;
+           t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwBackground || t == Tok::KwRender ||
+           t == Tok::KwImport;
   }
 
   // A statement keyword first on its line never continues an expression:
@@ -207,6 +211,7 @@ class Lexer {
     char c = text_[pos_];
     if (is_digit(c) || (c == '.' && pos_ + 1 < text_.size() && is_digit(text_[pos_ + 1]))) return lex_number();
     if (is_ident_start(c)) return lex_ident();
+    if (c == '"') return lex_string();
     auto single = [&](Tok t) { ++pos_; push(t, start, at()); };
     switch (c) {
       case '(': return single(Tok::LParen);
@@ -248,7 +253,7 @@ class Lexer {
   }
 
   static bool starts_token_or_space(char c) {
-    return is_ident(c) || std::string_view(" \t\r\n\f\v(){}[],:;=+-*/.").find(c) != std::string_view::npos;
+    return is_ident(c) || std::string_view(" \t\r\n\f\v(){}[],:;=+-*/.\"").find(c) != std::string_view::npos;
   }
 
   bool too_long(uint32_t start, const char* what) {
@@ -317,6 +322,30 @@ class Lexer {
     return std::fabs(d.value) > FLT_MAX ? f.value : d.value;  // just above FLT_MAX, float rounds down to it
   }
 
+  // A string: '"', then anything but '"', '\\', a line break or a control
+  // character, then '"'. A bad string is still one String token, so the
+  // parser reads on.
+  void lex_string() {
+    uint32_t start = at();
+    ++pos_;
+    while (pos_ < text_.size() && text_[pos_] != '"' && text_[pos_] != '\n') {
+      auto u = static_cast<unsigned char>(text_[pos_]);
+      if (text_[pos_] == '\\' || u < 0x20 || u == 0x7F) {
+        const char* what = text_[pos_] == '\\' ? "a '\\': strings have no escapes (a path takes '/' on every system)"
+                                               : "a control character: a string holds only printable text";
+        sink_.report(DiagId::E0231, {at(), at() + 1}, std::string("bad string: ") + what);
+      }
+      pos_ += char_length(text_, pos_);
+    }
+    if (pos_ >= text_.size() || text_[pos_] != '"') {
+      sink_.report(DiagId::E0230, {start, at()}, "unterminated string: add a closing '\"' on the same line");
+      push(Tok::String, start, at());
+      return;
+    }
+    ++pos_;
+    push(Tok::String, start, at());
+  }
+
   void lex_ident() {
     uint32_t start = at();
     while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
@@ -346,7 +375,18 @@ class Lexer {
 }  // namespace
 
 std::vector<Token> lex(const Source& src, DiagSink& sink, LexLimits limits) {
-  return Lexer(src, sink, limits).run();
+  return Lexer(src.text(), sink, limits).run();
+}
+
+std::vector<Token> lex(std::string_view text, DiagSink& sink, LexLimits limits) {
+  return Lexer(text, sink, limits).run();
+}
+
+std::string_view string_value(const Token& t) {
+  std::string_view s = t.text;
+  if (!s.empty() && s.front() == '"') s.remove_prefix(1);
+  if (!s.empty() && s.back() == '"') s.remove_suffix(1);
+  return s;
 }
 
 }  // namespace sdf

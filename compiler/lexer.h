@@ -14,10 +14,11 @@
 namespace sdf {
 
 enum class Tok {
-  Eof, Newline, Number, Ident,
+  Eof, Newline, Number, Ident, String,
   LParen, RParen, LBrace, RBrace, LBracket, RBracket,
   Comma, Colon, Semicolon, Assign, Plus, Minus, Star, Slash, Dot, DotDot,
   KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender,
+  KwImport,
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...
@@ -29,10 +30,20 @@ struct Token {
   double number = 0;  // for Number
 };
 
+// A String token's text holds its quotes; this is what lies between them.
+// There are no escapes: a string is the bytes between two '"' on one line,
+// with no '\\' and no control character in between (so a path reads as
+// written).
+std::string_view string_value(const Token& t);
+
 struct LexLimits {
   size_t max_token_length = 256;
 };
 
+// Lexes the main file of src.
 std::vector<Token> lex(const Source& src, DiagSink& sink, LexLimits limits = {});
+// Lexes one file's text; spans are offsets in that text (an imported file's
+// tokens are moved to its base by the import loader).
+std::vector<Token> lex(std::string_view text, DiagSink& sink, LexLimits limits = {});
 
 }  // namespace sdf

@@ -76,7 +76,7 @@ class Parser {
     while (!at(Tok::Eof)) {
       Tok k = peek().kind;
       if (k == Tok::KwParam || k == Tok::KwFn || k == Tok::KwScene || k == Tok::KwCamera || k == Tok::KwLight ||
-          k == Tok::KwMaterial || k == Tok::KwBackground || k == Tok::KwRender)
+          k == Tok::KwMaterial || k == Tok::KwBackground || k == Tok::KwRender || k == Tok::KwImport)
         return;
       if ((k == Tok::Newline || k == Tok::Semicolon) && depth <= 0) return;
       if (k == Tok::LParen || k == Tok::LBrace || k == Tok::LBracket) ++depth;
@@ -135,9 +135,10 @@ class Parser {
     throw ParseError{};
   }
 
-  // statement = param_decl | fn_decl | let_decl | scene_decl | settings_block ;
+  // statement = param_decl | fn_decl | let_decl | scene_decl | settings_block | import_decl ;
   ast::Stmt statement() {
     switch (peek().kind) {
+      case Tok::KwImport: return import_decl();
       case Tok::KwParam: return param_decl();
       case Tok::KwFn: return fn_decl();
       case Tok::KwLet: {
@@ -159,8 +160,18 @@ class Parser {
                      std::string(peek().text) + " = ...'");
         [[fallthrough]];
       default:
-        error_here(std::string("expected a statement (param, fn, let, scene, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
+        error_here(std::string("expected a statement (param, fn, let, scene, import, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
     }
+  }
+
+  // import_decl = "import" STRING ;
+  ast::Stmt import_decl() {
+    ast::Stmt s{.kind = ast::StmtKind::Import, .span = advance().span};
+    const Token& path = expect(Tok::String, "after 'import', as in 'import \"shapes.sdf\"'");
+    s.name = std::string(string_value(path));
+    s.name_span = path.span;
+    s.span = Span::cover(s.span, path.span);
+    return s;
   }
 
   // param_decl = "param" IDENT "=" expr "in" "[" expr "," expr "]" ;

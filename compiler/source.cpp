@@ -10,7 +10,7 @@ namespace sdf {
 
 static bool is_continuation(char c) { return (static_cast<unsigned char>(c) & 0xC0) == 0x80; }
 
-Source::Source(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
+SourceFile::SourceFile(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
   if (text_.starts_with("\xEF\xBB\xBF")) text_.erase(0, 3);
   line_starts_.push_back(0);
   for (size_t i = 0; i < text_.size(); ++i) {
@@ -22,7 +22,7 @@ Source::Source(std::string name, std::string text) : name_(std::move(name)), tex
 // A column counts the bytes since the line's start, less the UTF-8
 // continuation bytes among them: every character before the offset is valid
 // UTF-8 (the first invalid byte stops the compilation, and is counted itself).
-LineCol Source::line_col(uint32_t offset) const {
+LineCol SourceFile::line_col(uint32_t offset) const {
   auto it = std::upper_bound(line_starts_.begin(), line_starts_.end(), offset);
   auto line = static_cast<uint32_t>(it - line_starts_.begin());
   uint32_t start = line_starts_[line - 1];
@@ -31,12 +31,12 @@ LineCol Source::line_col(uint32_t offset) const {
   return {line, offset - start - static_cast<uint32_t>(to - from) + 1};
 }
 
-uint32_t Source::line_start(uint32_t line) const {
+uint32_t SourceFile::line_start(uint32_t line) const {
   if (line == 0 || line > line_starts_.size()) return static_cast<uint32_t>(text_.size());
   return line_starts_[line - 1];
 }
 
-std::string_view Source::line_text(uint32_t line) const {
+std::string_view SourceFile::line_text(uint32_t line) const {
   if (line == 0 || line > line_starts_.size()) return {};
   size_t begin = line_starts_[line - 1];
   size_t end = line < line_starts_.size() ? line_starts_[line] - 1 : text_.size();
@@ -44,6 +44,49 @@ std::string_view Source::line_text(uint32_t line) const {
   s = s.substr(begin, end - begin);
   if (!s.empty() && s.back() == '\r') s.remove_suffix(1);
   return s;
+}
+
+Source::Source(std::string name, std::string text) {
+  files_.push_back({.file = SourceFile(std::move(name), std::move(text)), .base = 0, .imported_at = {}});
+}
+
+bool Source::add_file(std::string name, std::string text, Span imported_at, size_t& index) {
+  const Entry& last = files_.back();
+  uint64_t base = uint64_t{last.base} + last.file.text().size() + 1;
+  SourceFile file(std::move(name), std::move(text));
+  if (base + file.text().size() + 1 > UINT32_MAX) return false;
+  index = files_.size();
+  files_.push_back({.file = std::move(file), .base = static_cast<uint32_t>(base), .imported_at = imported_at});
+  return true;
+}
+
+size_t Source::file_index(uint32_t offset) const {
+  auto it = std::upper_bound(files_.begin(), files_.end(), offset,
+                             [](uint32_t o, const Entry& e) { return o < e.base; });
+  return static_cast<size_t>(it - files_.begin()) - 1;
+}
+
+// The offsets from the main file down to offset: each import statement on
+// the way, then offset itself.
+static std::vector<uint32_t> reading_path(const Source& src, uint32_t offset) {
+  std::vector<uint32_t> path{offset};
+  for (size_t f = src.file_index(offset); f != 0; f = src.file_index(path.back())) path.push_back(src.imported_at(f).begin);
+  return {path.rbegin(), path.rend()};
+}
+
+bool Source::before(uint32_t a, uint32_t b) const {
+  if (files_.size() == 1) return a < b;
+  return reading_path(*this, a) < reading_path(*this, b);
+}
+
+LineCol Source::line_col(uint32_t offset) const {
+  size_t i = file_index(offset);
+  return files_[i].file.line_col(offset - files_[i].base);
+}
+
+std::string Source::location(uint32_t offset) const {
+  LineCol lc = line_col(offset);
+  return file(file_index(offset)).name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
 }
 
 std::string number_text(double v) {

@@ -1,12 +1,21 @@
 // Source files and spans.
 //
-// Takes the bytes of a scene file; gives byte-offset spans and, only when a
-// diagnostic is printed, the line and column of an offset. A source is read as
-// bytes: it is checked for UTF-8 validity and NUL bytes before lexing. A UTF-8
-// byte order mark at the very start (as some Windows editors write) is not
-// part of the text: Source drops it, so spans and columns count from after it.
+// Takes the bytes of a scene file and of the files it imports; gives
+// byte-offset spans and, only when a diagnostic is printed, the file, line and
+// column of an offset. A source is read as bytes: it is checked for UTF-8
+// validity and NUL bytes before lexing. A UTF-8 byte order mark at the very
+// start of a file (as some Windows editors write) is not part of its text: it
+// is dropped, so spans and columns count from after it.
+//
+// One Source holds the main file and every file imported into it, in one
+// offset space (as clang's SourceManager does): the main file's bytes are the
+// offsets [0, n), each imported file follows at a base of its own, one byte
+// past the end of the file before, so a Span stays two offsets and still says
+// which file it is in. An offset at a file's end (where an "end of file"
+// diagnostic points) belongs to that file.
 #pragma once
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,9 +34,11 @@ struct LineCol {
   uint32_t col = 1;   // 1-based, in characters (code points; a tab is one)
 };
 
-class Source {
+// One file's text and its line table. Offsets here are local: 0 is the
+// file's first byte (after a byte order mark).
+class SourceFile {
  public:
-  Source(std::string name, std::string text);
+  SourceFile(std::string name, std::string text);
 
   const std::string& name() const { return name_; }
   std::string_view text() const { return text_; }
@@ -42,6 +53,49 @@ class Source {
   std::string text_;
   std::vector<uint32_t> line_starts_;
   std::vector<uint32_t> continuations_;  // offsets of UTF-8 continuation bytes, for columns
+};
+
+// The main file and the files imported into it. name() and text() are the
+// main file's, and so are line numbers given to line_start and line_text;
+// line_col and location take an offset anywhere, in any file.
+class Source {
+ public:
+  Source(std::string name, std::string text);
+
+  const std::string& name() const { return files_[0].file.name(); }
+  std::string_view text() const { return files_[0].file.text(); }
+  LineCol line_col(uint32_t offset) const;
+  // "FILE:LINE:COL" of an offset, in the file that holds it.
+  std::string location(uint32_t offset) const;
+  uint32_t line_start(uint32_t line) const { return files_[0].file.line_start(line); }
+  std::string_view line_text(uint32_t line) const { return files_[0].file.line_text(line); }
+
+  // Adds an imported file, brought in by the import statement at imported_at
+  // (a span in an earlier file); gives its index. Its bytes take the offsets
+  // base(index) + i. False (and nothing added) when the offsets would pass
+  // 2^32 - 1: the caller's size limits keep far below that.
+  bool add_file(std::string name, std::string text, Span imported_at, size_t& index);
+  size_t file_count() const { return files_.size(); }
+  // File 0 is the main file.
+  const SourceFile& file(size_t index) const { return files_[index].file; }
+  uint32_t base(size_t index) const { return files_[index].base; }
+  // The import statement that brought file index in (not for file 0).
+  Span imported_at(size_t index) const { return files_[index].imported_at; }
+  // The index of the file holding offset.
+  size_t file_index(uint32_t offset) const;
+  // Whether offset a comes before offset b in reading order: an imported
+  // file's text reads where its import statement stands (as the import brings
+  // its definitions there), so "defined before its use" holds across files.
+  // Within one file this is a < b.
+  bool before(uint32_t a, uint32_t b) const;
+
+ private:
+  struct Entry {
+    SourceFile file;
+    uint32_t base = 0;
+    Span imported_at;
+  };
+  std::deque<Entry> files_;  // a deque: adding a file moves no text, so views into a file's text stay valid
 };
 
 // The shortest text that reads back as v ("0.5", "1e-07"); whole numbers

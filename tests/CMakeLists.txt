@@ -53,8 +53,10 @@ add_executable(sdfc_tests
   unit/teach_test.cpp
   unit/import_test.cpp
 )
-# The driver's output module is tested as a unit too (an injected name source).
-target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp)
+# The driver's output module is tested as a unit too (an injected name source),
+# and its input reader, which the import tests hand to the compiler.
+target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp
+  ${PROJECT_SOURCE_DIR}/compiler/driver/input.cpp)
 target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime GTest::gtest_main)

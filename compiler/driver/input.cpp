@@ -36,7 +36,55 @@ bool read_fd(int fd, size_t max_bytes, std::string& out, std::string& why) {
   return true;
 }
 
+std::string identity_of(const struct stat& st) {
+  return std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+}
+
+// "a folder", "a FIFO", "a device", ... for a file that is not regular.
+std::string kind_of(const struct stat& st) {
+  if (S_ISDIR(st.st_mode)) return "a folder";
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  return "not a regular file";
+}
+
+ImportedFile not_regular(const struct stat& st) {
+  return {.status = ImportedFile::Status::NotRegular, .identity = identity_of(st), .text = {}, .why = kind_of(st)};
+}
+
+ImportedFile failed(int err) {
+  bool missing = err == ENOENT || err == ENOTDIR;
+  return {.status = missing ? ImportedFile::Status::Missing : ImportedFile::Status::Unreadable,
+          .identity = {}, .text = {}, .why = std::strerror(err)};
+}
+
 }  // namespace
+
+ImportedFile read_import(const std::string& path, size_t max_bytes) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return failed(errno);
+  if (!S_ISREG(st.st_mode)) return not_regular(st);
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return failed(errno);
+  ImportedFile f;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    f = ::fstat(fd, &st) == 0 ? not_regular(st) : failed(errno);
+  } else if (std::string why; !read_fd(fd, max_bytes, f.text, why)) {
+    f = {.status = ImportedFile::Status::Unreadable, .identity = {}, .text = {}, .why = why};
+  } else {
+    f.status = ImportedFile::Status::Ok;
+    f.identity = identity_of(st);
+  }
+  ::close(fd);
+  return f;
+}
+
+std::string file_identity(const std::string& path) {
+  struct stat st {};
+  if (path == "-" || ::stat(path.c_str(), &st) != 0) return {};
+  return identity_of(st);
+}
 
 bool read_input(const std::string& path, size_t max_bytes, std::string& out, std::string& why) {
   if (path == "-") return read_fd(0, max_bytes, out, why);

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <string>
 
+#include "import.h"
+
 namespace sdf {
 
 // The limit on a points file (--points): millions of points (a line of three
@@ -19,5 +21,19 @@ inline constexpr size_t kMaxPointsBytes = size_t{64} << 20;  // 64 MiB
 // out.size() > max_bytes). On failure (cannot open, read error) returns false
 // with why set to the system's reason.
 bool read_input(const std::string& path, size_t max_bytes, std::string& out, std::string& why);
+
+// The reader of imported scene files (import.h's ImportReader), by the same
+// rules as read_input, and only for regular files: the path is looked at
+// (stat) before it is opened, so a folder, a FIFO or a device (/dev/zero) is
+// NotRegular without being read or waited on, and opened without blocking and
+// looked at again (fstat), so a file swapped for a FIFO in between is caught
+// too. A path that does not exist (or passes through a non-folder) is Missing;
+// any other failure is Unreadable with the system's reason. The identity is
+// the file's device and inode.
+ImportedFile read_import(const std::string& path, size_t max_bytes);
+
+// The identity read_import gives the file at path; empty when it cannot be
+// looked at (standard input).
+std::string file_identity(const std::string& path);
 
 }  // namespace sdf

@@ -46,6 +46,19 @@ bool read_file(const std::string& path, std::string& out, std::string& why,
   return read_input(path, limit, out, why);
 }
 
+// The folders of -I, in order: every command that reads a scene takes the flag.
+std::vector<std::string>& import_dirs() {
+  static std::vector<std::string> dirs;
+  return dirs;
+}
+
+void add_import_flag(CLI::App* cmd) {
+  cmd->add_option("-I,--import-dir", import_dirs(),
+                  "DIR: a folder to look for imported files in, after the importing file's own (repeatable, in order)")
+      ->allow_extra_args(false)
+      ->check(CLI::ExistingDirectory);
+}
+
 }  // namespace
 
 bool colour_stderr() { return isatty(2) && !std::getenv("NO_COLOR"); }
@@ -57,7 +70,9 @@ std::optional<Compilation> load(const std::string& path, bool need_scene) {
     std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", path.c_str(), why.c_str());
     return std::nullopt;
   }
-  Compilation c = compile(path == "-" ? "<stdin>" : path, std::move(text));
+  CompileOptions options;
+  options.imports = {.search_dirs = import_dirs(), .reader = read_import, .main_identity = file_identity(path)};
+  Compilation c = compile(path == "-" ? "<stdin>" : path, std::move(text), options);
   bool colour = colour_stderr();
   std::fputs(render_all(*c.source, c.diags, colour).c_str(), stderr);
   if (c.diags.has_errors()) {
@@ -628,6 +643,7 @@ int run(int argc, char** argv) {
   glsl->add_option("--shader-budget", glsl_budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")
       ->capture_default_str();
 
+  for (CLI::App* cmd : {check, dump, eval, aud, rend, trace, prob, trade, glsl}) add_import_flag(cmd);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -72,8 +72,7 @@ void report_driver_log(const Compilation& c, const Scene& scene, const GlslShade
   std::fprintf(stderr, "sdfc: internal compiler error: the GL driver rejected the generated shader:\n%s\n", log.c_str());
   std::optional<Span> span = span_of_driver_log(scene, shader, log);
   if (!span) return;
-  LineCol lc = c.source->line_col(span->begin);
-  std::string where = c.source->name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col);
+  std::string where = c.source->location(span->begin);
   std::fprintf(stderr, "%s: note: the failing GLSL line comes from this expression\n", where.c_str());
 }
 
@@ -863,16 +862,17 @@ std::string located(const Compilation& c, const std::string& trace) {
     char* end = nullptr;
     unsigned long begin = std::strtoul(trace.c_str() + a, &end, 10);
     unsigned long stop = (end[0] == '.' && end[1] == '.') ? std::strtoul(end + 2, &end, 10) : begin;
-    std::string_view text = c.source->text();
-    if (begin > stop || stop > text.size()) {
+    // the span may lie in an imported file: its text, from its base
+    size_t file = begin <= UINT32_MAX ? c.source->file_index(static_cast<uint32_t>(begin)) : 0;
+    std::string_view text = c.source->file(file).text();
+    size_t base = c.source->base(file);
+    if (begin > stop || stop - base > text.size()) {
       out += key;
       at = a;
       continue;
     }
-    LineCol lc = c.source->line_col(static_cast<uint32_t>(begin));
-    std::string_view expr = text.substr(begin, std::min<size_t>(stop - begin, 40));
-    out += "at " + c.source->name() + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.col) + " '" +
-           std::string(expr.substr(0, expr.find('\n'))) + "'";
+    std::string_view expr = text.substr(begin - base, std::min<size_t>(stop - begin, 40));
+    out += "at " + c.source->location(static_cast<uint32_t>(begin)) + " '" + std::string(expr.substr(0, expr.find('\n'))) + "'";
     at = static_cast<size_t>(end - trace.c_str());
   }
   return out + trace.substr(at);

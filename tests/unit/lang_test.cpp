@@ -11,6 +11,9 @@
 //                                   point (default 0, 0, 0), float and double
 //   // no root: NAME                the scene has no such root
 //
+// A file may import others; files in a folder named lib are such libraries,
+// not cases (they need no scene).
+//
 // A file's diagnostics must be exactly the ones it annotates (by id and
 // line), and a file that expects distances must compile cleanly.
 #include <gtest/gtest.h>
@@ -21,6 +24,7 @@
 #include <set>
 #include <sstream>
 
+#include "input.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -132,7 +136,10 @@ TEST_P(LangTest, MeetsItsAnnotations) {
   const auto& path = GetParam();
   std::string text = read_file(path);
   Expectations want = parse_expectations(text);
-  Compilation c = compile(path.filename().string(), text);
+  // imports are read as the driver reads them, beside the file
+  CompileOptions options;
+  options.imports = {.search_dirs = {}, .reader = read_import, .main_identity = file_identity(path.string())};
+  Compilation c = compile(path.string(), text, options);
 
   std::multiset<std::pair<int, std::string>> got;
   std::string rendered;
@@ -166,6 +173,7 @@ TEST_P(LangTest, MeetsItsAnnotations) {
   for (const RootExpect& re : want.roots) check_root(s, want, re, path.string());
 }
 
+// files_under leaves out the libraries (in folders named lib) that cases import.
 std::vector<std::filesystem::path> lang_files() { return files_under(source_dir() + "/tests/lang", ".sdf"); }
 
 std::string test_name(const testing::TestParamInfo<std::filesystem::path>& info) {
@@ -180,7 +188,7 @@ INSTANTIATE_TEST_SUITE_P(Lang, LangTest, testing::ValuesIn(lang_files()), test_n
 TEST(LangSuite, HasFilesForEveryFeatureFolder) {
   // tests/README.md lists the folders; each must hold at least one case.
   for (const char* dir : {"syntax", "names", "types", "values", "shapes", "combine", "instance", "repeat",
-                          "distort", "detail", "functions", "loops", "params", "errors", "blocks", "materials"})
+                          "distort", "detail", "functions", "loops", "params", "errors", "blocks", "materials", "import"})
     EXPECT_FALSE(files_under(source_dir() + "/tests/lang/" + dir, ".sdf").empty()) << dir;
 }
 

@@ -31,8 +31,10 @@ void write_file(const std::filesystem::path& p, const std::string& text) {
 
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext) {
   std::vector<std::filesystem::path> out;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ext) out.push_back(e.path());
+  for (auto it = std::filesystem::recursive_directory_iterator(dir); it != decltype(it)(); ++it) {
+    if (it->is_directory() && it->path().filename() == "lib") it.disable_recursion_pending();  // libraries
+    else if (it->is_regular_file() && it->path().extension() == ext) out.push_back(it->path());
+  }
   std::sort(out.begin(), out.end());
   return out;
 }

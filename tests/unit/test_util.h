@@ -27,7 +27,8 @@ inline constexpr double kSlowdown = 1;
 std::string source_dir();
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
-// All files under dir (recursively) with the extension, sorted.
+// All files under dir (recursively) with the extension, sorted; not those in a
+// folder named lib (libraries that scenes import: examples/lib, tests/lang/*/lib).
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext);
 
 // Compiles text; the test fails (and returns an empty scene) on any error.
