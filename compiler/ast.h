@@ -18,6 +18,7 @@ struct Let {
   std::string name;
   Span name_span;
   ExprPtr value;
+  bool assign = false;  // a line of an iterate's body: a new value of a state variable
 };
 
 // An argument of a call: positional (empty name), named (`k: 0.1`) or a for
@@ -38,6 +39,11 @@ enum class ExprKind {
   Swizzle,  // name (components), name_span, args[0]
   Block,    // lets, body
   For,      // name (variable), name_span, args[0] (from), args[1] (to), body (a Block)
+  // lets (the state variables and their initial values), name (loop
+  // variable), name_span, args[0] (from), args[1] (to), args[2] (the exit
+  // condition, when op is 'u' for until or 'w' for while), steps (the body's
+  // lines, in order), body (the value, an expression of the final state)
+  Iterate,
 };
 
 struct Expr {
@@ -49,6 +55,7 @@ struct Expr {
   Span name_span;
   std::vector<Arg> args;
   std::vector<Let> lets;
+  std::vector<Let> steps;  // Iterate: the body's lets and assignments
   ExprPtr body;
   int depth = 1;  // height of this subtree, bounded by the parser's nesting limit
 };

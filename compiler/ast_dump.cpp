@@ -28,6 +28,9 @@ class Dumper {
       case ExprKind::Swizzle: line(indent, "swizzle ." + e.name, e.span); break;
       case ExprKind::Block: line(indent, "block", e.span); break;
       case ExprKind::For: line(indent, "for " + e.name, e.span); break;
+      case ExprKind::Iterate:
+        line(indent, "iterate " + e.name + (e.op == 'u' ? " until" : e.op == 'w' ? " while" : ""), e.span);
+        break;
     }
     for (const Let& l : e.lets) {
       line(indent + 1, "let " + l.name, l.name_span);
@@ -40,6 +43,10 @@ class Dumper {
       } else {
         expr(*a.value, indent + 1);
       }
+    }
+    for (const Let& l : e.steps) {
+      line(indent + 1, (l.assign ? "set " : "let ") + l.name, l.name_span);
+      expr(*l.value, indent + 2);
     }
     if (e.body) expr(*e.body, indent + 1);
   }

@@ -360,6 +360,23 @@ using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
 
+// ---- iterate (the inverse trigonometry the fractals need) ----
+// sqrt(1 - x*x) as sqrt((1 - x) * (1 + x)), x clamped to [-1, 1]: 1 - x is
+// exact near 1 (Sterbenz), so the root keeps its digits where acos is steep.
+Value unit_cosine(Ir& ir, const Value& x) {
+  return map(ir, Op::Sqrt, mul(ir, sub(ir, num(ir, 1), x), add(ir, num(ir, 1), x)));
+}
+Value do_acos(Lowering& L) {
+  Ir& ir = L.ir();
+  Value x = clamp(ir, L.arg(0), num(ir, -1), num(ir, 1));
+  return map(ir, Op::Atan2, unit_cosine(ir, x), x);
+}
+Value do_asin(Lowering& L) {
+  Ir& ir = L.ir();
+  Value x = clamp(ir, L.arg(0), num(ir, -1), num(ir, 1));
+  return map(ir, Op::Atan2, x, unit_cosine(ir, x));
+}
+
 std::vector<BuiltinDecl> make_builtins() {
   std::vector<BuiltinDecl> b = {
       // math: GLSL's built-ins, componentwise
@@ -476,6 +493,14 @@ std::vector<BuiltinDecl> make_builtins() {
       // -- loops (sum, product)
 
       // -- iterate
+      {"acos", "math", {{"x", PType::Any}},
+       "arc cosine in [0, pi], x clamped to [-1, 1]; as atan(sqrt((1 - x) * (1 + x)), x), so within the atan op's "
+       "tolerance of the exact value (iterate_test: below 1e-6 in float on [-1, 1])",
+       do_acos, false, true},
+      {"asin", "math", {{"x", PType::Any}},
+       "arc sine in [-pi/2, pi/2], x clamped to [-1, 1]; as atan(x, sqrt((1 - x) * (1 + x))), within the atan op's "
+       "tolerance (iterate_test: below 1e-6 in float on [-1, 1])",
+       do_asin, false, true},
 
       // -- vocabulary (shapes, 2D profiles, extrude, revolve, elongate)
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <set>
 #include <utility>
 #include <unordered_map>
 #include <unordered_set>
@@ -171,6 +172,22 @@ class Checker {
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
   Value eval_block(const Expr& e, const Env* env);
+  // ---- iterate ----
+  struct StateVar {
+    std::string_view name;
+    Value value;
+  };
+  struct TripLets {
+    std::vector<std::pair<Def*, Thunk*>> lets;  // the body's lets in the first trip
+  };
+  Value eval_iterate(const Expr& e, const Env* env);
+  bool iterate_names(const Expr& e);
+  bool init_state(const Expr& e, const Env* env, std::vector<StateVar>& state);
+  bool trip(const Expr& e, const Env* env, double i, std::vector<StateVar>& state, NodeId& done, TripLets* first);
+  Value exit_test(const Expr& e, const Env* env);
+  std::vector<NodeId> boundary(const std::vector<StateVar>& state, NodeId done) const;
+  void iterate_warnings(const Expr& e, const TripLets& first);
+  std::optional<std::pair<double, double>> loop_range(const Expr& from, const Expr& to, const Env* env);
   Value eval_call(const Expr& e, const Env* env);
   Value call_user(const Expr& e, const Env* env, const Binding& fn);
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
@@ -187,7 +204,8 @@ class Checker {
   // (at another point) reuses them, so the per-point memo and the type cache
   // see the same thunk, and nested domain operations stay linear.
   const Env* bind(const Env* parent, std::string_view name, Binding b) {
-    EnvKey key{parent, name.data(), b.thunk, b.fn, b.value[0], static_cast<int>(b.kind)};
+    // every component and the type of a value: iterate binds vectors
+    EnvKey key{parent, name.data(), b.thunk, b.fn, b.value.c, static_cast<int>(b.kind) * 8 + static_cast<int>(b.value.type)};
     auto it = env_index_.find(key);
     if (it != env_index_.end()) return it->second;
     envs_.push_back({parent, name, b});
@@ -274,7 +292,7 @@ class Checker {
     const char* name;
     const Thunk* thunk;
     const ast::Stmt* fn;
-    NodeId value;
+    std::array<NodeId, 3> value;
     int kind;
     bool operator==(const EnvKey&) const = default;
   };
@@ -283,7 +301,8 @@ class Checker {
       size_t h = std::hash<const void*>()(k.parent);
       for (const void* q : {static_cast<const void*>(k.name), static_cast<const void*>(k.thunk), static_cast<const void*>(k.fn)})
         h = h * 1000003u ^ std::hash<const void*>()(q);
-      return (h * 1000003u ^ k.value) * 31u + static_cast<size_t>(k.kind);
+      for (NodeId v : k.value) h = h * 1000003u ^ v;
+      return h * 31u + static_cast<size_t>(k.kind);
     }
   };
   struct PairHash {
@@ -304,6 +323,9 @@ class Checker {
   std::array<const ast::Stmt*, 5> first_block_{};  // by BlockKind: the camera, background and render block
   int lights_ = 0;                                 // light blocks seen
   std::vector<Root> block_roots_;                  // per-frame roots of the blocks, in file order
+  std::unordered_map<const ast::Let*, Def*> step_defs_;  // an iterate body's lets, one Def for every trip
+  std::set<const void*> step_warned_;                   // the Defs of lets and the state variables warned about
+  std::set<std::vector<std::vector<NodeId>>> marked_;   // loop marks made (an iterate may be evaluated twice)
 };
 
 // ---- the Lowering a built-in sees ----
@@ -412,6 +434,7 @@ const Expr* Checker::canon(const Expr* e) {
   key.append(reinterpret_cast<const char*>(&e->number), sizeof e->number).append(e->name).push_back('\0');
   for (const ast::Arg& a : e->args) part(a.is_for ? "for " + a.name : a.name, a.value.get());
   for (const ast::Let& l : e->lets) part(l.name, l.value.get());
+  for (const ast::Let& l : e->steps) part(std::string(l.assign ? "\1set " : "\1let ") + l.name, l.value.get());
   part("", e->body.get());
   const Expr* c = shapes_.try_emplace(std::move(key), e).first->second;
   canon_.emplace(e, c);
@@ -491,6 +514,7 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
     case ExprKind::For:
       error(DiagId::E0203, e.span, "a for loop can only stand among the arguments of a combining call");
       return Value::error();
+    case ExprKind::Iterate: return eval_iterate(e, env);
   }
   return Value::error();
 }
@@ -651,22 +675,185 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
   return v;
 }
 
+// ---- iterate ----
+// The trips are unrolled: trip k binds the loop variable and the state
+// entering it, runs the body's lines in order (a let is lazy, as in a
+// block; an assignment is evaluated at once and rebinds its state variable
+// for the lines after it), and its assignments are the state entering trip
+// k + 1. With an exit test, a done flag (false entering trip 0) becomes
+// done or test(state, i) at the start of each trip, and the state leaving the
+// trip is select(done, state entering, state assigned): once the test holds
+// the state stays frozen. The trips are recorded with Ir::mark_loop.
+Value Checker::eval_iterate(const Expr& e, const Env* env) {
+  auto range = loop_range(*e.args[0].value, *e.args[1].value, env);
+  std::vector<StateVar> state;
+  bool names_ok = iterate_names(e);
+  if (!init_state(e, env, state) || !range || !names_ok) return Value::error();
+  NodeId done = e.op ? ir_.constant(0) : Ir::kNoNode;
+  Ir::LoopMark mark{.boundary = {boundary(state, done)}};
+  TripLets first;
+  for (double i = range->first; i < range->second; ++i) {
+    if (!trip(e, env, i, state, done, i == range->first ? &first : nullptr)) return Value::error();
+    mark.boundary.push_back(boundary(state, done));
+  }
+  iterate_warnings(e, first);
+  if (mark.boundary.size() > 1 && marked_.insert(mark.boundary).second) ir_.mark_loop(std::move(mark));
+  for (const StateVar& s : state) {
+    Binding b;
+    b.value = s.value;
+    env = bind(env, s.name, b);
+  }
+  return eval(*e.body, env);
+}
+
+// The names of an iterate, checked once before its trips: state variables
+// and the body's lets are unique (among both, and apart from the loop
+// variable), none is reserved, and every assignment is to a state variable.
+bool Checker::iterate_names(const Expr& e) {
+  bool ok = !reserved(e.name, e.name_span);
+  std::unordered_map<std::string_view, Span> seen{{e.name, e.name_span}};
+  auto fresh = [&](const ast::Let& l, const char* what) {
+    if (reserved(l.name, l.name_span)) return false;
+    auto [it, added] = seen.try_emplace(l.name, l.name_span);
+    if (added) return true;
+    Diagnostic* d = sink_.report(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this iterate");
+    if (d) d->notes.push_back({it->second, std::string("the first definition is here; a ") + what + " needs a name of its own"});
+    return false;
+  };
+  for (const ast::Let& l : e.lets) ok &= fresh(l, "state variable");
+  std::unordered_set<std::string_view> states;
+  for (const ast::Let& l : e.lets) states.insert(l.name);
+  for (const ast::Let& l : e.steps) {
+    if (!l.assign) {
+      ok &= fresh(l, "let");
+      continue;
+    }
+    if (states.count(l.name)) continue;
+    std::string msg = "'" + l.name + "' is not a state variable of this iterate; only its state variables (";
+    for (size_t k = 0; k < e.lets.size(); ++k) msg += (k ? ", " : "") + e.lets[k].name;
+    error(DiagId::E0530, l.name_span, msg + ") can be assigned; to name a value, write 'let " + l.name + " = ...'");
+    ok = false;
+  }
+  return ok;
+}
+
+// The initial values, each a float, vec2 or vec3: that type is the state
+// variable's for every trip.
+bool Checker::init_state(const Expr& e, const Env* env, std::vector<StateVar>& state) {
+  bool ok = true;
+  for (const ast::Let& l : e.lets) {
+    Value v = eval(*l.value, env);
+    ok &= v.ok();
+    state.push_back({l.name, v});
+  }
+  return ok;
+}
+
+// One trip: the loop variable and the state bound, the exit test, the
+// body's lines in order. first (trip 0's) collects the body's lets.
+bool Checker::trip(const Expr& e, const Env* env, double i, std::vector<StateVar>& state, NodeId& done,
+                   TripLets* first) {
+  Binding ib;
+  ib.value = lm::num(ir_, i);
+  env = bind(env, e.name, ib);
+  for (const StateVar& s : state) {
+    Binding b;
+    b.value = s.value;
+    env = bind(env, s.name, b);
+  }
+  if (e.op) {
+    Value test = exit_test(e, env);
+    if (!test.ok()) return false;
+    done = ir_.make(Op::Max, done, test[0]);  // PRE-CONDITIONS placeholder
+  }
+  std::vector<Value> next;
+  for (const StateVar& s : state) next.push_back(s.value);
+  for (const ast::Let& l : e.steps) {
+    Binding b;
+    if (!l.assign) {
+      b.kind = Binding::Kind::Lazy;
+      b.thunk = thunk_for(l.value.get(), env);
+      b.def = step_defs_.try_emplace(&l, nullptr).first->second;
+      if (!b.def) b.def = step_defs_[&l] = define(l.name, l.name_span, "let");
+      if (first) first->lets.push_back({b.def, b.thunk});
+      env = bind(env, l.name, b);
+      continue;
+    }
+    size_t k = 0;
+    while (state[k].name != l.name) ++k;  // iterate_names checked it is there
+    Value v = eval(*l.value, env);
+    if (!v.ok()) return false;
+    if (v.type != state[k].value.type) {
+      Diagnostic* d = sink_.report(DiagId::E0531, l.value->span,
+                                   "'" + l.name + "' is a " + type_name(state[k].value.type) + " (its initial value's type), " +
+                                       "but this gives it a " + type_name(v.type) + "; a state variable keeps one type");
+      if (d) d->notes.push_back({e.lets[k].value->span, "its initial value is here"});
+      return false;
+    }
+    next[k] = v;
+    b.value = v;
+    env = bind(env, l.name, b);
+  }
+  for (size_t k = 0; k < state.size(); ++k)
+    state[k].value = next[k];  // PRE-CONDITIONS placeholder: no exit test yet
+  return true;
+}
+
+// until TEST: done once TEST holds; while TEST: done once it fails.
+Value Checker::exit_test(const Expr& e, const Env* env) {
+  const Expr& test = *e.args[2].value;
+  Value v = eval(test, env);
+  if (!v.ok()) return v;
+  error(DiagId::E0532, test.span, "PRE-CONDITIONS placeholder: no conditions yet");
+  return Value::error();
+}
+
+// The state as scalar nodes, then the done flag when there is an exit test.
+std::vector<NodeId> Checker::boundary(const std::vector<StateVar>& state, NodeId done) const {
+  std::vector<NodeId> out;
+  for (const StateVar& s : state)
+    for (int k = 0; k < s.value.size(); ++k) out.push_back(s.value[k]);
+  if (done != Ir::kNoNode) out.push_back(done);
+  return out;
+}
+
+// Once per iterate: a let of the body that no trip used (still checked, in
+// the first trip), a state variable that no line assigns.
+void Checker::iterate_warnings(const Expr& e, const TripLets& first) {
+  for (const auto& [def, th] : first.lets)
+    if (!def->used) force(th);
+  if (sink_.has_errors()) return;
+  for (const auto& [def, th] : first.lets)
+    if (!def->used && step_warned_.insert(def).second)
+      sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
+  for (const ast::Let& s : e.lets) {
+    bool set = false;
+    for (const ast::Let& l : e.steps) set |= l.assign && l.name == s.name;
+    if (!set && step_warned_.insert(&s).second)
+      sink_.report(DiagId::W0030, s.name_span,
+                   "state variable '" + s.name + "' is never assigned in the body, so it keeps its initial value: " +
+                       "make it a let before the iterate, or assign it");
+  }
+}
+
 // ---- calls ----
 
-bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out) {
-  auto from = const_number(*loop.args[0].value, env, "the start of a loop");
-  auto to = const_number(*loop.args[1].value, env, "the end of a loop");
-  if (!from || !to) return false;
-  Span range = Span::cover(loop.args[0].value->span, loop.args[1].value->span);
+// The trips from..to of a for loop or an iterate: whole numbers known at
+// compile time, counted against the limit on one loop and on all together.
+std::optional<std::pair<double, double>> Checker::loop_range(const Expr& from_e, const Expr& to_e, const Env* env) {
+  auto from = const_number(from_e, env, "the start of a loop");
+  auto to = const_number(to_e, env, "the end of a loop");
+  if (!from || !to) return std::nullopt;
+  Span range = Span::cover(from_e.span, to_e.span);
   if (*from != std::floor(*from) || *to != std::floor(*to)) {
     error(DiagId::E0501, range, "loop bounds must be whole numbers, got " + number_text(*from) + ".." + number_text(*to));
-    return false;
+    return std::nullopt;
   }
   double trips = *to - *from;
   if (trips > limits_.max_loop_trips) {
     error(DiagId::E0502, range,
           "this loop runs " + number_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
-    return false;
+    return std::nullopt;
   }
   total_trips_ += static_cast<long long>(std::max(trips, 0.0));
   if (total_trips_ > limits_.max_total_trips) {
@@ -676,8 +863,15 @@ bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& 
               std::to_string(limits_.max_total_trips) + " (nested loops multiply: lower their counts)");
     throw Abort{};
   }
+  return std::pair{*from, *to};
+}
+
+bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out) {
+  auto range = loop_range(*loop.args[0].value, *loop.args[1].value, env);
+  if (!range) return false;
+  auto [from, to] = *range;
   if (reserved(loop.name, loop.name_span)) return false;
-  for (double i = *from; i < *to; ++i) {
+  for (double i = from; i < to; ++i) {
     Binding b;
     b.kind = Binding::Kind::Val;
     b.value = lm::num(ir_, i);

@@ -30,6 +30,7 @@ const char* tok_name(Tok t) {
     case Tok::Slash: return "'/'";
     case Tok::Dot: return "'.'";
     case Tok::DotDot: return "'..'";
+    case Tok::Arrow: return "'->'";
     case Tok::KwLet: return "'let'";
     case Tok::KwFn: return "'fn'";
     case Tok::KwParam: return "'param'";
@@ -220,7 +221,9 @@ class Lexer {
       case ';': return single(Tok::Semicolon);
       case '=': return single(Tok::Assign);
       case '+': return single(Tok::Plus);
-      case '-': return single(Tok::Minus);
+      case '-':
+        if (pos_ + 1 < text_.size() && text_[pos_ + 1] == '>') { pos_ += 2; push(Tok::Arrow, start, at()); return; }
+        return single(Tok::Minus);
       case '*': return single(Tok::Star);
       case '/': return single(Tok::Slash);
       case '.':

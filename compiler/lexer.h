@@ -18,6 +18,7 @@ enum class Tok {
   LParen, RParen, LBrace, RBrace, LBracket, RBracket,
   Comma, Colon, Semicolon, Assign, Plus, Minus, Star, Slash, Dot, DotDot,
   KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender,
+  Arrow,  // "->": before an iterate's value
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...

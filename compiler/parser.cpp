@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace sdf {
 namespace {
@@ -393,7 +394,7 @@ class Parser {
     return e;
   }
 
-  // primary = NUMBER | call_or_name | "(" expr ")" | block ;
+  // primary = NUMBER | iterate_expr | call_or_name | "(" expr ")" | block ;
   ExprPtr primary() {
     switch (peek().kind) {
       case Tok::Number: {
@@ -402,7 +403,12 @@ class Parser {
         e->number = t.number;
         return e;
       }
-      case Tok::Ident: return call_or_name();
+      case Tok::Ident:
+        // 'iterate' is a word only before '(' NAME '=': a call's named arguments take ':'.
+        if (at_word("iterate") && peek(1).kind == Tok::LParen && peek(2).kind == Tok::Ident &&
+            peek(3).kind == Tok::Assign)
+          return iterate_expr();
+        return call_or_name();
       case Tok::LParen: {
         Span open = advance().span;
         ExprPtr e = expr();
@@ -479,6 +485,89 @@ class Parser {
     e->args.push_back({{}, {}, std::move(from), false});
     e->args.push_back({{}, {}, std::move(to), false});
     return e;
+  }
+
+  bool at_word(std::string_view word) const { return at(Tok::Ident) && peek().text == word; }
+
+  // iterate_expr = "iterate" "(" state_init { "," state_init } ")" "for" IDENT "in" expr ".." expr [ exit_test ] iterate_body "->" expr ;
+  ExprPtr iterate_expr() {
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    auto e = node(ExprKind::Iterate, kw);
+    advance();  // '('
+    e->lets.push_back(state_init());
+    while (accept(Tok::Comma)) e->lets.push_back(state_init());
+    expect(Tok::RParen, "to close the state variables, as in 'iterate (z = p, dr = 1) for i in 0..8 { ... } -> dr'");
+    expect(Tok::KwFor, "after the state variables: the trips, as in 'iterate (z = p) for i in 0..8 { ... } -> z.x'");
+    const Token& var = expect(Tok::Ident, "as the loop variable, as in 'for i in 0..8'");
+    e->name = std::string(var.text);
+    e->name_span = var.span;
+    expect(Tok::KwIn, "after the loop variable");
+    e->args.push_back({{}, {}, expr(), false});
+    expect(Tok::DotDot, "between the bounds of the trips, as in '0..8'");
+    e->args.push_back({{}, {}, expr(), false});
+    if (at_word("until") || at_word("while")) exit_test(*e);
+    iterate_body(*e);
+    if (!at(Tok::Arrow))
+      error_here(std::string("expected '->' after the iterate's body, then its value (an expression of the final state, "
+                             "as in '} -> length(z)', on the same line as the '}'), found ") + tok_name(peek().kind));
+    advance();
+    e->body = expr();
+    e->span = Span::cover(kw, e->body->span);
+    for (const ast::Let& l : e->lets) adopt_depth(*e, *l.value);
+    for (const ast::Arg& a : e->args) adopt_depth(*e, *a.value);
+    for (const ast::Let& l : e->steps) adopt_depth(*e, *l.value);
+    adopt_depth(*e, *e->body);
+    return e;
+  }
+
+  // state_init = IDENT "=" expr ;
+  ast::Let state_init() {
+    const Token& name = expect(Tok::Ident, "as a state variable, as in 'iterate (z = p, dr = 1)'");
+    ast::Let s{std::string(name.text), name.span, nullptr};
+    expect(Tok::Assign, "after the state variable's name: its initial value, as in 'z = p'");
+    s.value = expr();
+    return s;
+  }
+
+  // exit_test = ( "until" | "while" ) expr ;
+  void exit_test(Expr& iter) {
+    iter.op = peek().text == "until" ? 'u' : 'w';
+    advance();
+    iter.args.push_back({{}, {}, expr(), false});
+  }
+
+  // iterate_body = "{" { separator } { iterate_step { separator } } "}" ;
+  void iterate_body(Expr& iter) {
+    if (!at(Tok::LBrace))
+      error_here(std::string("expected '{' to open the iterate's body, found ") + tok_name(peek().kind));
+    advance();
+    DepthGuard guard(*this);
+    skip_separators();
+    while (!at(Tok::RBrace) && !at(Tok::Eof)) {
+      iter.steps.push_back(iterate_step());
+      if (!at(Tok::RBrace)) {
+        if (!at(Tok::Newline) && !at(Tok::Semicolon))
+          error_here(std::string("expected a line break or '}' after the line, found ") + tok_name(peek().kind));
+        skip_separators();
+      }
+    }
+    expect(Tok::RBrace, "to close the iterate's body");
+  }
+
+  // iterate_step = let_decl | IDENT "=" expr ;
+  ast::Let iterate_step() {
+    if (at(Tok::KwLet)) return let_decl();
+    if (!at(Tok::Ident) || peek(1).kind != Tok::Assign) {
+      sink_.report(DiagId::E0215, peek().span,
+                   "a line of an iterate's body is 'let NAME = ...' or 'STATE = ...' (the state variable's value for "
+                   "the next trip); the iterate's value comes after the body, as in '} -> length(z)'");
+      throw ParseError{};
+    }
+    const Token& name = advance();
+    advance();
+    ast::Let s{std::string(name.text), name.span, expr(), true};
+    return s;
   }
 
   // block = "{" { separator } { let_decl separator { separator } } expr { separator } "}" ;
