@@ -38,7 +38,30 @@ enum class ExprKind {
   Swizzle,  // name (components), name_span, args[0]
   Block,    // lets, body
   For,      // name (variable), name_span, args[0] (from), args[1] (to), body (a Block)
+  If,       // args[0] (condition), args[1] (then), args[2] (else)
 };
+
+// The operator chars of Unary and Binary: + - * / as written; comparisons
+// '<' '>' and 'l' (<=), 'g' (>=), 'e' (==), 'n' (!=); '&' (and), '|' (or),
+// '!' (not).
+inline const char* op_spelling(char op) {
+  switch (op) {
+    case 'l': return "<=";
+    case 'g': return ">=";
+    case 'e': return "==";
+    case 'n': return "!=";
+    case '&': return "and";
+    case '|': return "or";
+    case '!': return "not";
+    case '<': return "<";
+    case '>': return ">";
+    case '+': return "+";
+    case '-': return "-";
+    case '*': return "*";
+    case '/': return "/";
+    default: return "?";
+  }
+}
 
 struct Expr {
   ExprKind kind;

@@ -22,12 +22,13 @@ class Dumper {
     switch (e.kind) {
       case ExprKind::Number: line(indent, "number " + number_text(e.number), e.span); break;
       case ExprKind::Name: line(indent, "name " + e.name, e.span); break;
-      case ExprKind::Unary: line(indent, std::string("unary ") + e.op, e.span); break;
-      case ExprKind::Binary: line(indent, std::string("binary ") + e.op, e.span); break;
+      case ExprKind::Unary: line(indent, std::string("unary ") + op_spelling(e.op), e.span); break;
+      case ExprKind::Binary: line(indent, std::string("binary ") + op_spelling(e.op), e.span); break;
       case ExprKind::Call: line(indent, "call " + e.name, e.span); break;
       case ExprKind::Swizzle: line(indent, "swizzle ." + e.name, e.span); break;
       case ExprKind::Block: line(indent, "block", e.span); break;
       case ExprKind::For: line(indent, "for " + e.name, e.span); break;
+      case ExprKind::If: line(indent, "if", e.span); break;
     }
     for (const Let& l : e.lets) {
       line(indent + 1, "let " + l.name, l.name_span);

@@ -356,6 +356,22 @@ Value fbm(Lowering& L) {
   return sum;
 }
 
+// ---- conditions ----
+// select(cond, a, b): a where cond holds, else b, both computed (the Select
+// op); the sides must have one type (no broadcast), and a shape keeps the
+// chosen side's material.
+Value select_value(Lowering& L) {
+  Value c = L.arg(0), a = L.arg(1), b = L.arg(2);
+  if (!c.ok() || !a.ok() || !b.ok()) return Value::error();
+  if (a.type != b.type) {
+    L.error(DiagId::E0423, L.call_span(),
+            std::string("the sides of select differ: a is a ") + type_name(a.type) + ", b a " + type_name(b.type) +
+                " (give both one type; no broadcast here: write vec3(x) for a vec3 of a float x)");
+    return Value::error();
+  }
+  return choose(L.ir(), L.materials(), c, a, b);
+}
+
 using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
@@ -472,6 +488,9 @@ std::vector<BuiltinDecl> make_builtins() {
       // -- cells (hash, per-cell values)
 
       // -- conditions (select)
+      {"select", "condition", {{"cond", PType::Bool}, {"a", PType::Any}, {"b", PType::Any}},
+       "a where cond holds, else b: both computed, of one type; a shape keeps the chosen side's material",
+       select_value},
 
       // -- loops (sum, product)
 
@@ -509,6 +528,7 @@ const char* ptype_name(PType t) {
     case PType::Shape: return "shape";
     case PType::Lazy: return "shape|vec3";
     case PType::Material: return "material name";
+    case PType::Bool: return "condition";
   }
   return "?";
 }

@@ -24,6 +24,7 @@ enum class PType : uint8_t {
   Shape,  // a float field, lazy: evaluated wherever the built-in asks
   Lazy,   // a field of any type, lazy (rotate: a shape or a vec3)
   Material,  // the name of a material block (paint), not evaluated
+  Bool,      // a condition (a comparison, and/or/not): select's
 };
 
 enum class Check : uint8_t {

@@ -144,6 +144,11 @@ class Checker {
     return v;
   }
   void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
+  // An error with a help line: until diagnostics carry help as data, a note
+  // with no span that starts "help: ".
+  void error_help(DiagId id, Span span, std::string msg, const std::string& help) {
+    if (Diagnostic* d = sink_.report(id, span, std::move(msg))) d->notes.push_back({{}, "help: " + help, false});
+  }
   Materials& materials() { return mats_; }
   void octave(NodeId term, NodeId amplitude, int index) {
     Octave o{.term = term, .index = index};
@@ -159,7 +164,7 @@ class Checker {
   // The same, one thunk per value, so that calls given equal values share
   // their memoised results.
   Thunk* interned_value_thunk(const Value& v) {
-    auto [it, fresh] = value_thunks_.try_emplace({static_cast<int>(v.type) + 4 * static_cast<int64_t>(v.mat), v.c}, nullptr);
+    auto [it, fresh] = value_thunks_.try_emplace({static_cast<int>(v.type) + 8 * static_cast<int64_t>(v.mat), v.c}, nullptr);
     if (fresh) it->second = value_thunk(v);
     return it->second;
   }
@@ -170,6 +175,14 @@ class Checker {
   Value eval_name(const Expr& e, const Env* env);
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
+  // ---- conditions ----
+  Value eval_unary(const Expr& e, const Env* env);
+  Value eval_if(const Expr& e, const Env* env);
+  Value eval_logic(const Expr& e, const Value& a, const Value& b);
+  Value eval_comparison(const Expr& e, const Value& a, const Value& b);
+  bool is_number(const Value& v, Span span, const std::string& what, const std::string& help);
+  bool is_condition(const Value& v, Span span, const std::string& what);
+  std::string text_at(Span span, const char* fallback) const;
   Value eval_block(const Expr& e, const Env* env);
   Value eval_call(const Expr& e, const Env* env);
   Value call_user(const Expr& e, const Env* env, const Binding& fn);
@@ -479,11 +492,8 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
   switch (e.kind) {
     case ExprKind::Number: return lm::num(ir_, e.number);
     case ExprKind::Name: return eval_name(e, env);
-    case ExprKind::Unary: {
-      Value v = eval(*e.args[0].value, env);
-      if (!v.ok() || e.op == '+') return v;
-      return lm::neg(ir_, v);
-    }
+    case ExprKind::Unary: return eval_unary(e, env);
+    case ExprKind::If: return eval_if(e, env);
     case ExprKind::Binary: return eval_binary(e, env);
     case ExprKind::Swizzle: return eval_swizzle(e, env);
     case ExprKind::Block: return eval_block(e, env);
@@ -570,6 +580,17 @@ Value Checker::eval_binary(const Expr& e, const Env* env) {
   Value a = eval(*e.args[0].value, env);
   Value b = eval(*e.args[1].value, env);
   if (!a.ok() || !b.ok()) return Value::error();
+  if (e.op == '&' || e.op == '|') return eval_logic(e, a, b);
+  if (std::string_view("<>lgen").find(e.op) != std::string_view::npos) return eval_comparison(e, a, b);
+  for (int side = 0; side < 2; ++side) {
+    const Value& v = side ? b : a;
+    std::string cond = text_at(e.args[static_cast<size_t>(side)].value->span, "c");
+    std::string other = text_at(e.args[static_cast<size_t>(1 - side)].value->span, "x");
+    std::string help = e.op == '*' ? "to scale by it, write select(" + cond + ", " + other + ", 0)"
+                                   : "to count it as 1 or 0, write select(" + cond + ", 1, 0)";
+    if (!is_number(v, e.args[static_cast<size_t>(side)].value->span, std::string("'") + e.op + "'", help))
+      return Value::error();
+  }
   if (a.type != b.type && a.type != Type::Float && b.type != Type::Float) {
     error(DiagId::E0405, e.span, "cannot apply '" + std::string(1, e.op) + "' to " + type_name(a.type) + " and " +
                                      type_name(b.type) + " (sizes must match, or one side must be a float)");
@@ -600,6 +621,7 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
     idx[i] = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
     ok = idx[i] >= 0 && idx[i] < v.size();
   }
+  if (!is_number(v, e.args[0].value->span, "a swizzle", "a condition has no components")) return Value::error();
   if (!ok || v.type == Type::Float) {
     std::string comps = v.type == Type::Vec2 ? "x and y" : "x, y and z";
     error(DiagId::E0406, e.name_span,
@@ -608,6 +630,93 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
     return Value::error();
   }
   return lm::swizzle(v, idx, n);
+}
+
+// ---- conditions ----
+
+// The source text at span, or fallback when it is too long to quote in a help line.
+std::string Checker::text_at(Span span, const char* fallback) const {
+  std::string_view t = src_.text().substr(span.begin, span.end - span.begin);
+  return t.size() <= 40 && t.find('\n') == std::string_view::npos ? std::string(t) : fallback;
+}
+
+// A condition is not a number (E0421): what used it, and how to say it.
+bool Checker::is_number(const Value& v, Span span, const std::string& what, const std::string& help) {
+  if (v.type != Type::Bool) return true;
+  error_help(DiagId::E0421, span, what + " needs a number, but this is a condition (true or false), not a number", help);
+  return false;
+}
+
+// A number is not a condition (E0420): compare it.
+bool Checker::is_condition(const Value& v, Span span, const std::string& what) {
+  if (!v.ok() || v.type == Type::Bool) return v.ok();
+  std::string x = text_at(span, "x");
+  std::string help = v.type == Type::Float ? "compare it, e.g. " + x + " > 0"
+                                           : "compare a component, e.g. " + x + ".x > 0";
+  error_help(DiagId::E0420, span, what + " must be a condition, such as a comparison, but this is a " + type_name(v.type), help);
+  return false;
+}
+
+Value Checker::eval_unary(const Expr& e, const Env* env) {
+  Value v = eval(*e.args[0].value, env);
+  if (!v.ok()) return v;
+  if (e.op == '!') return is_condition(v, e.args[0].value->span, "'not'") ? lm::negate(ir_, v) : Value::error();
+  std::string c = text_at(e.args[0].value->span, "c");
+  if (!is_number(v, e.args[0].value->span, std::string("'") + e.op + "'", "to negate a condition, write not " + c))
+    return Value::error();
+  return e.op == '+' ? v : lm::neg(ir_, v);
+}
+
+// and, or: conditions on both sides (min and max over 1 and 0).
+Value Checker::eval_logic(const Expr& e, const Value& a, const Value& b) {
+  std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
+  bool ok = is_condition(a, e.args[0].value->span, what);
+  ok = is_condition(b, e.args[1].value->span, what) && ok;
+  if (!ok) return Value::error();
+  return e.op == '&' ? lm::both(ir_, a, b) : lm::either(ir_, a, b);
+}
+
+// < <= > >= == != of two floats; a NaN compares false (ops.def).
+Value Checker::eval_comparison(const Expr& e, const Value& a, const Value& b) {
+  std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
+  const char* help = "compare numbers, and combine conditions with and, or, not";
+  if (!is_number(a, e.args[0].value->span, what, help) || !is_number(b, e.args[1].value->span, what, help))
+    return Value::error();
+  if (a.type != Type::Float || b.type != Type::Float) {
+    const Expr& vec = *e.args[a.type != Type::Float ? 0 : 1].value;
+    std::string x = text_at(vec.span, "v");
+    error_help(DiagId::E0422, vec.span,
+               what + " compares floats, but this is a " + type_name(a.type != Type::Float ? a.type : b.type),
+               "compare components, e.g. " + x + ".x " + ast::op_spelling(e.op) + " 0, or lengths with length(" + x + ")");
+    return Value::error();
+  }
+  switch (e.op) {
+    case '<': return lm::less(ir_, a, b);
+    case 'l': return lm::less_eq(ir_, a, b);
+    case '>': return lm::less(ir_, b, a);
+    case 'g': return lm::less_eq(ir_, b, a);
+    case 'e': return lm::equal(ir_, a, b);
+    default: return lm::negate(ir_, lm::equal(ir_, a, b));  // 'n': true with a NaN
+  }
+}
+
+// if c then a else b: both branches are checked and computed (the IR is
+// branch-free), and must have one type; a shape keeps the chosen side's
+// material.
+Value Checker::eval_if(const Expr& e, const Env* env) {
+  Value c = eval(*e.args[0].value, env);
+  Value a = eval(*e.args[1].value, env);
+  Value b = eval(*e.args[2].value, env);
+  if (c.ok() && !is_condition(c, e.args[0].value->span, "the condition of 'if'")) return Value::error();
+  if (!c.ok() || !a.ok() || !b.ok()) return Value::error();
+  if (a.type != b.type) {
+    error_help(DiagId::E0423, e.args[2].value->span,
+               std::string("the branches of 'if' differ: 'then' gives a ") + type_name(a.type) + ", 'else' a " +
+                   type_name(b.type),
+               "give both branches one type (no broadcast here: write vec3(x) for a vec3 of a float x)");
+    return Value::error();
+  }
+  return lm::choose(ir_, mats_, c, a, b);
 }
 
 bool Checker::reserved(std::string_view name, Span span) {
@@ -870,6 +979,9 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     error(DiagId::E0405, span, who + " must be " + want + ", got " + type_name(v.type));
     return Value::error();
   };
+  if (p.type == PType::Bool) return is_condition(v, span, who) ? v : Value::error();
+  if (!is_number(v, span, who, "to pass it as 1 or 0, write select(" + text_at(span, "c") + ", 1, 0)"))
+    return Value::error();
   Value r = v;
   switch (p.type) {
     case PType::Float: if (v.type != Type::Float) return mismatch("a float"); break;
@@ -883,7 +995,8 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     }
     case PType::Any:
     case PType::Lazy:
-    case PType::Material: break;
+    case PType::Material:
+    case PType::Bool: break;
   }
   if (p.check == Check::None) return r;
   bool all_const = lm::is_const(ir_, r);
@@ -933,6 +1046,8 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
 std::optional<double> Checker::const_number(const Expr& e, const Env* env, const char* what) {
   Value v = eval(e, env);
   if (!v.ok()) return std::nullopt;
+  if (!is_number(v, e.span, what, "write the number itself, or select(" + text_at(e.span, "c") + ", 1, 0)"))
+    return std::nullopt;
   if (v.type != Type::Float) {
     error(DiagId::E0405, e.span, std::string(what) + " must be a float, got " + type_name(v.type));
     return std::nullopt;
@@ -1047,6 +1162,9 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
       return std::nullopt;
     }
     Value root = eval(*scene->value, scene_env);
+    if (root.ok() && !is_number(root, scene->value->span, "the scene",
+                                "a scene is a distance: pick one with select(c, a, b) or if c then a else b"))
+      root = Value::error();
     if (root.ok() && root.type != Type::Float)
       error(DiagId::E0405, scene->value->span,
             std::string("the scene must be a float distance, got ") + type_name(root.type));
@@ -1207,6 +1325,7 @@ Value Checker::entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, con
     error(DiagId::E0409, span, who + " is computed once per frame, so it cannot depend on the point p");
     return Value::error();
   }
+  if (!is_number(v, span, who, "pick a value with select(" + text_at(span, "c") + ", a, b)")) return Value::error();
   bool vec = d.type == EntryType::Vec3;
   if (vec && v.type == Type::Float) v = Value::vec3(v[0], v[0], v[0]);
   if (v.type != (vec ? Type::Vec3 : Type::Float)) {

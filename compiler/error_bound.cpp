@@ -56,6 +56,15 @@ double nearest_copy_error(double a, double ea, double b, double eb, double shift
   return ea + em + round_half(r);
 }
 
+// select(c, a, b): the picked side's error, or, where the float condition
+// may fall on the other side of 0, the gap between the sides as well.
+double select_error(const ErrorBound& cond, const ErrorBound& a, const ErrorBound& b) {
+  bool picks_a = cond.value != 0;
+  bool may_flip = cond.error > 0 && (!picks_a || std::fabs(cond.value) <= cond.error);
+  if (!may_flip) return picks_a ? a.error : b.error;
+  return std::max(a.error, b.error) + std::fabs(a.value - b.value);
+}
+
 // The error of node n's value r from its operands' bounds, its own rounding
 // aside (own_rounding adds it).
 double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const ErrorBound& C, double r) {
@@ -95,6 +104,8 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
       return e / (radius - e);
     }
     case Op::Step: return std::fabs(b - a) <= ea + eb ? 1.0 : 0.0;
+    case Op::Less: case Op::LessEq: case Op::Equal: return ea + eb > 0 && std::fabs(b - a) <= ea + eb ? 1.0 : 0.0;
+    case Op::Select: return select_error(A, B, C);
     case Op::Noise: {
       // |d noise / d axis| <= 1.5 (the fade's slope) * 2 (corner spread) = 3;
       // past 2^23 the float lattice is not the double one: anything in [-1, 1].

@@ -31,7 +31,7 @@ std::string glsl_type(Type t) {
     case Type::Float: return "float";
     case Type::Vec2: return "vec2";
     case Type::Vec3: return "vec3";
-    case Type::Error: break;
+    case Type::Error: case Type::Bool: break;  // no root is a condition (the checker makes none)
   }
   return "float";
 }

@@ -167,6 +167,32 @@ inline Interval step(const Interval& edge, const Interval& x) {
   if (x.lo >= edge.hi) return {1, 1, false};
   return {0, 1, false};
 }
+// Comparisons: 1 where every pair of values compares true, 0 where every
+// pair compares false (a NaN compares false), else either.
+inline Interval less(const Interval& a, const Interval& b) {
+  if (!a.nan && !b.nan && a.hi < b.lo) return {1, 1, false};
+  if (a.lo >= b.hi) return {0, 0, false};
+  return {0, 1, false};
+}
+inline Interval less_eq(const Interval& a, const Interval& b) {
+  if (!a.nan && !b.nan && a.hi <= b.lo) return {1, 1, false};
+  if (a.lo > b.hi) return {0, 0, false};
+  return {0, 1, false};
+}
+inline Interval equal(const Interval& a, const Interval& b) {
+  if (!a.nan && !b.nan && a.lo == a.hi && b.lo == b.hi && a.lo == b.lo) return {1, 1, false};
+  if (a.hi < b.lo || b.hi < a.lo) return {0, 0, false};
+  return {0, 1, false};
+}
+// Whether a condition's range decides select: its value is never 0 (NaN
+// counts as not 0) or always exactly 0.
+inline bool never_zero(const Interval& c) { return c.lo > 0 || c.hi < 0; }
+inline bool always_zero(const Interval& c) { return c.lo == 0 && c.hi == 0 && !c.nan; }
+inline Interval select(const Interval& c, const Interval& a, const Interval& b) {
+  if (never_zero(c)) return a;
+  if (always_zero(c)) return b;
+  return hull(a, b);
+}
 // noise is in [-1, 1]; NaN from an infinite coordinate (inf - floor(inf)).
 inline Interval noise(const Interval& a, const Interval& b, const Interval& c) {
   return {-1, 1, a.nan || b.nan || c.nan || !a.finite() || !b.finite() || !c.finite()};

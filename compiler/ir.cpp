@@ -240,6 +240,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
     NodeId s = make(Op::Add, make(Op::Add, make(Op::Mul, a, a), make(Op::Mul, b, b)), make(Op::Mul, c, c));
     return make(Op::Sqrt, s);
   }
+  if (op == Op::Select && (b == c || is_const(a))) return is_const(a) && nodes_[a].value == 0 ? c : b;  // decided
   NodeId out;
   if (identity(op, a, b, out) || absorbs(op, a, b, out) || reassociates(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});

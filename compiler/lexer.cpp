@@ -41,6 +41,18 @@ const char* tok_name(Tok t) {
     case Tok::KwMaterial: return "'material'";
     case Tok::KwBackground: return "'background'";
     case Tok::KwRender: return "'render'";
+    case Tok::Less: return "'<'";
+    case Tok::LessEq: return "'<='";
+    case Tok::Greater: return "'>'";
+    case Tok::GreaterEq: return "'>='";
+    case Tok::EqEq: return "'=='";
+    case Tok::NotEq: return "'!='";
+    case Tok::KwAnd: return "'and'";
+    case Tok::KwOr: return "'or'";
+    case Tok::KwNot: return "'not'";
+    case Tok::KwIf: return "'if'";
+    case Tok::KwThen: return "'then'";
+    case Tok::KwElse: return "'else'";
   }
   return "?";
 }
@@ -52,6 +64,8 @@ constexpr Keyword kKeywords[] = {
     {"let", Tok::KwLet}, {"fn", Tok::KwFn}, {"param", Tok::KwParam}, {"in", Tok::KwIn},
     {"for", Tok::KwFor}, {"scene", Tok::KwScene}, {"camera", Tok::KwCamera}, {"light", Tok::KwLight},
     {"material", Tok::KwMaterial}, {"background", Tok::KwBackground}, {"render", Tok::KwRender},
+    {"and", Tok::KwAnd}, {"or", Tok::KwOr}, {"not", Tok::KwNot}, {"if", Tok::KwIf}, {"then", Tok::KwThen},
+    {"else", Tok::KwElse},
 };
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -202,12 +216,25 @@ class Lexer {
     tokens_.push_back({Tok::Newline, {end, end}, text_.substr(end, 0), 0});
   }
 
+  // 'then' and 'else' never start a statement, so a line break before one
+  // continues the expression: `if c then a` on one line, `else b` on the
+  // next, is one if.
+  void continue_line() {
+    while (!tokens_.empty() && tokens_.back().kind == Tok::Newline) tokens_.pop_back();
+  }
+
   void lex_token() {
     uint32_t start = at();
     char c = text_[pos_];
     if (is_digit(c) || (c == '.' && pos_ + 1 < text_.size() && is_digit(text_[pos_ + 1]))) return lex_number();
     if (is_ident_start(c)) return lex_ident();
     auto single = [&](Tok t) { ++pos_; push(t, start, at()); };
+    // t2 when the next character is `second` ("<=", "=="), else t1 ("<", "=")
+    auto pair = [&](char second, Tok t2, Tok t1) {
+      bool two = pos_ + 1 < text_.size() && text_[pos_ + 1] == second;
+      pos_ += two ? 2 : 1;
+      push(two ? t2 : t1, start, at());
+    };
     switch (c) {
       case '(': return single(Tok::LParen);
       case ')': return single(Tok::RParen);
@@ -218,7 +245,12 @@ class Lexer {
       case ',': return single(Tok::Comma);
       case ':': return single(Tok::Colon);
       case ';': return single(Tok::Semicolon);
-      case '=': return single(Tok::Assign);
+      case '=': return pair('=', Tok::EqEq, Tok::Assign);
+      case '<': return pair('=', Tok::LessEq, Tok::Less);
+      case '>': return pair('=', Tok::GreaterEq, Tok::Greater);
+      case '!':
+        if (pos_ + 1 < text_.size() && text_[pos_ + 1] == '=') { pos_ += 2; push(Tok::NotEq, start, at()); return; }
+        break;  // a '!' alone is not an operator: the language writes 'not'
       case '+': return single(Tok::Plus);
       case '-': return single(Tok::Minus);
       case '*': return single(Tok::Star);
@@ -248,7 +280,7 @@ class Lexer {
   }
 
   static bool starts_token_or_space(char c) {
-    return is_ident(c) || std::string_view(" \t\r\n\f\v(){}[],:;=+-*/.").find(c) != std::string_view::npos;
+    return is_ident(c) || std::string_view(" \t\r\n\f\v(){}[],:;=+-*/.<>").find(c) != std::string_view::npos;
   }
 
   bool too_long(uint32_t start, const char* what) {
@@ -328,6 +360,7 @@ class Lexer {
     for (const Keyword& k : kKeywords)
       if (k.text == s) {
         if (starts_statement(k.tok)) statement_at_line_start();
+        if (k.tok == Tok::KwThen || k.tok == Tok::KwElse) continue_line();
         push(k.tok, start, at());
         return;
       }

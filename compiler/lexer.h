@@ -18,6 +18,8 @@ enum class Tok {
   LParen, RParen, LBrace, RBrace, LBracket, RBracket,
   Comma, Colon, Semicolon, Assign, Plus, Minus, Star, Slash, Dot, DotDot,
   KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender,
+  // conditions
+  Less, LessEq, Greater, GreaterEq, EqEq, NotEq, KwAnd, KwOr, KwNot, KwIf, KwThen, KwElse,
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...

@@ -12,13 +12,15 @@ namespace sdf {
 // The gradient column of ops.def is written in these terms.
 namespace lp {
 struct Partials {
-  enum class Kind : uint8_t { Chain, Select, Unit } kind = Kind::Chain;
+  enum class Kind : uint8_t { Chain, Select, Choose, Unit } kind = Kind::Chain;
   Interval d[3] = {{0, 0, false}, {0, 0, false}, {0, 0, false}};
 };
 inline Interval k(double v) { return {v, v, false}; }
 inline Interval k(double lo, double hi) { return {lo, hi, false}; }
 inline Partials chain(Interval a, Interval b = k(0), Interval c = k(0)) { return {Partials::Kind::Chain, {a, b, c}}; }
 inline Partials select() { return {Partials::Kind::Select, {}}; }
+// select(c, a, b): a's or b's, by the condition's range C (d[0]).
+inline Partials choose(Interval c) { return {Partials::Kind::Choose, {c, k(0), k(0)}}; }
 inline Partials unit() { return {Partials::Kind::Unit, {k(-1, 1), k(-1, 1), k(-1, 1)}}; }
 inline Interval norm2(const Interval& a, const Interval& b) {
   Interval x = iv::abs(a), y = iv::abs(b);
@@ -278,6 +280,14 @@ Gradient pick(Op op, const Interval& ra, const Interval& rb, const Gradient& a, 
   return either(a, b);
 }
 
+// select(c, a, b) over the box: a's where c is never 0, b's where it is
+// always 0, else either (the jump where c flips is the audit's to find).
+Gradient chosen(const Interval& c, const Gradient& a, const Gradient& b) {
+  if (iv::never_zero(c)) return a;
+  if (iv::always_zero(c)) return b;
+  return either(a, b);
+}
+
 // The factors of a product tree.
 void factors(const Ir& ir, NodeId n, std::vector<NodeId>& out) {
   const Node& m = ir.node(n);
@@ -377,6 +387,7 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
   switch (p.kind) {
     case lp::Partials::Kind::Chain: return chain(p, ops);
     case lp::Partials::Kind::Select: return pick(n.op, A, B, *ops[0], *ops[1]);
+    case lp::Partials::Kind::Choose: return chosen(p.d[0], *ops[1], *ops[2]);
     case lp::Partials::Kind::Unit: return unit(ir, {n.a, n.b, n.c}, l);
   }
   return chain(p, ops);

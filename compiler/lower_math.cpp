@@ -8,6 +8,7 @@ const char* type_name(Type t) {
     case Type::Float: return "float";
     case Type::Vec2: return "vec2";
     case Type::Vec3: return "vec3";
+    case Type::Bool: return "condition";
   }
   return "?";
 }
@@ -189,6 +190,30 @@ Value component(const Value& v, int i) { return Value::scalar(v[i]); }
 Value swizzle(const Value& v, const int* idx, int n) {
   Value r{static_cast<Type>(n), {}};
   for (int i = 0; i < n; ++i) r.c[static_cast<size_t>(i)] = v[idx[i]];
+  return r;
+}
+
+// ---- conditions ----
+static Value condition(NodeId n) { return {Type::Bool, {n, 0, 0}}; }
+
+Value less(Ir& ir, const Value& a, const Value& b) { return condition(ir.make(Op::Less, a[0], b[0])); }
+Value less_eq(Ir& ir, const Value& a, const Value& b) { return condition(ir.make(Op::LessEq, a[0], b[0])); }
+Value equal(Ir& ir, const Value& a, const Value& b) { return condition(ir.make(Op::Equal, a[0], b[0])); }
+Value both(Ir& ir, const Value& a, const Value& b) { return condition(ir.make(Op::Min, a[0], b[0])); }
+Value either(Ir& ir, const Value& a, const Value& b) { return condition(ir.make(Op::Max, a[0], b[0])); }
+Value negate(Ir& ir, const Value& c) { return condition(ir.make(Op::Sub, ir.constant(1), c[0])); }
+
+Value select(Ir& ir, const Value& c, const Value& a, const Value& b) {
+  Value r{a.type, {}, 0};
+  for (int i = 0; i < a.size(); ++i) r.c[static_cast<size_t>(i)] = ir.make(Op::Select, c[0], a[i], b[i]);
+  return r;
+}
+
+Value choose(Ir& ir, Materials& mats, const Value& c, const Value& a, const Value& b) {
+  Value r = select(ir, c, a, b);
+  if (r.type != Type::Float) return r;
+  Value w = Value::scalar(ir.make(Op::Select, c[0], ir.constant(0), ir.constant(1)));
+  r.mat = mats.mix(ir, a.mat, b.mat, w);
   return r;
 }
 

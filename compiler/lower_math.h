@@ -19,14 +19,18 @@
 
 namespace sdf {
 
-enum class Type : uint8_t { Error = 0, Float = 1, Vec2 = 2, Vec3 = 3 };
+// A Bool is a condition: one node whose value is 1 (true) or 0 (false), made
+// by the comparison ops of ops.def and combined by and/or/not over 0 and 1.
+// It is not a number: the checker lets it only into conditions. Float, Vec2
+// and Vec3 are numbered by their component counts, which size() reads.
+enum class Type : uint8_t { Error = 0, Float = 1, Vec2 = 2, Vec3 = 3, Bool = 4 };
 const char* type_name(Type t);
 
 struct Value {
   Type type = Type::Error;
   std::array<NodeId, 3> c{};
   uint32_t mat = 0;  // a float's material (Materials), 0: unpainted
-  int size() const { return static_cast<int>(type); }
+  int size() const { return type == Type::Bool ? 1 : static_cast<int>(type); }
   bool ok() const { return type != Type::Error; }
   NodeId operator[](int i) const { return c[static_cast<size_t>(i)]; }
   static Value scalar(NodeId n) { return {Type::Float, {n, 0, 0}}; }
@@ -98,6 +102,23 @@ Value rotate_y(Ir& ir, const Value& v, const Value& angle);
 Value rotate_z(Ir& ir, const Value& v, const Value& angle);
 // Rodrigues' rotation about a unit axis.
 Value rotate_axis(Ir& ir, const Value& v, const Value& axis, const Value& angle);
+
+// Conditions (Type::Bool, 1 or 0): comparisons of two floats (a NaN
+// operand makes every comparison false, so != is true), and and/or/not of
+// conditions (min, max and 1 - c over 0 and 1: exact).
+Value less(Ir& ir, const Value& a, const Value& b);
+Value less_eq(Ir& ir, const Value& a, const Value& b);
+Value equal(Ir& ir, const Value& a, const Value& b);
+Value both(Ir& ir, const Value& a, const Value& b);    // a and b
+Value either(Ir& ir, const Value& a, const Value& b);  // a or b
+Value negate(Ir& ir, const Value& c);                   // not c
+// The Select op per component: a where the condition c holds, else b.
+// Branch-free: both a and b are computed. a and b must have the same type
+// (the checker says so first, no broadcast). select keeps no material;
+// choose gives a float (a shape) a's material where c holds and b's where
+// not (Materials::mix with the weight select(c, 0, 1)).
+Value select(Ir& ir, const Value& c, const Value& a, const Value& b);
+Value choose(Ir& ir, Materials& mats, const Value& c, const Value& a, const Value& b);
 
 // Component access and construction.
 Value component(const Value& v, int i);

@@ -41,7 +41,7 @@ inline constexpr OpInfo kOpInfo[] = {
 #undef OP
 };
 inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
-static_assert(kOpCount == static_cast<int>(Op::Repeat) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount == static_cast<int>(Op::Select) + 1, "ops.def and the Op enum disagree");
 static_assert(kOpCount <= 256, "Op is stored in a byte");
 
 inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
@@ -62,6 +62,12 @@ template <class T> inline T mod(T a, T b) { return a - b * std::floor(a / b); }
 template <class T> inline T pow(T a, T b) { return a < T(0) ? std::numeric_limits<T>::quiet_NaN() : std::pow(a, b); }
 template <class T> inline T atan2(T y, T x) { return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x); }
 template <class T> inline T step(T edge, T x) { return x < edge ? T(0) : T(1); }
+// Comparisons give 1 or 0, and 0 (false) when either operand is NaN.
+template <class T> inline T less(T a, T b) { return a < b ? T(1) : T(0); }
+template <class T> inline T less_eq(T a, T b) { return a <= b ? T(1) : T(0); }
+template <class T> inline T equal(T a, T b) { return a == b ? T(1) : T(0); }
+// a where c is not 0 (a NaN c included), else b.
+template <class T> inline T select(T c, T a, T b) { return c != T(0) ? a : b; }
 
 // Powers of two around |m|: down = 2^-e and up = 2^e with 2^e <= m < 2^(e+1)
 // (a NaN, infinite, zero or denormal m is clamped to an exponent whose

@@ -309,8 +309,100 @@ class Parser {
     return e;
   }
 
-  // expr = additive ;
-  ExprPtr expr() { return additive(); }
+  // expr = if_expr | disjunction ;
+  ExprPtr expr() { return at(Tok::KwIf) ? if_expr() : disjunction(); }
+
+  // if_expr = "if" expr "then" expr "else" expr ;
+  ExprPtr if_expr() {
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    ExprPtr cond = expr();
+    expect(Tok::KwThen, "after the condition of 'if', as in 'if c then a else b'");
+    ExprPtr yes = expr();
+    if (!at(Tok::KwElse)) {
+      sink_.report(DiagId::E0212, peek().span,
+                   std::string("an 'if' needs an 'else': found ") + tok_name(peek().kind) +
+                       " where 'else' should be (a field has a value everywhere: 'if c then a else b')");
+      throw ParseError{};
+    }
+    advance();
+    ExprPtr no = expr();
+    auto e = node(ExprKind::If, Span::cover(kw, no->span));
+    for (ExprPtr* part : {&cond, &yes, &no}) {
+      adopt_depth(*e, **part);
+      e->args.push_back({{}, {}, std::move(*part), false});
+    }
+    return e;
+  }
+
+  // disjunction = conjunction { "or" conjunction } ;
+  ExprPtr disjunction() {
+    ExprPtr lhs = conjunction();
+    Span first = lhs->span;
+    int ops = 0;
+    while (at(Tok::KwOr)) {
+      count_link(ops, "a chain of more than %d 'or'", max_chain() + 1, first, advance());
+      lhs = binary('|', std::move(lhs), conjunction());
+    }
+    return lhs;
+  }
+
+  // conjunction = negation { "and" negation } ;
+  ExprPtr conjunction() {
+    ExprPtr lhs = negation();
+    Span first = lhs->span;
+    int ops = 0;
+    while (at(Tok::KwAnd)) {
+      count_link(ops, "a chain of more than %d 'and'", max_chain() + 1, first, advance());
+      lhs = binary('&', std::move(lhs), negation());
+    }
+    return lhs;
+  }
+
+  // negation = "not" negation | comparison ;
+  ExprPtr negation() {
+    if (!at(Tok::KwNot)) return comparison();
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    ExprPtr operand = negation();
+    auto e = node(ExprKind::Unary, Span::cover(kw, operand->span));
+    e->op = '!';
+    adopt_depth(*e, *operand);
+    e->args.push_back({{}, {}, std::move(operand), false});
+    return e;
+  }
+
+  // The AST's char for a comparison token (ast.h), 0 for any other token.
+  static char comparison_op(Tok k) {
+    switch (k) {
+      case Tok::Less: return '<';
+      case Tok::LessEq: return 'l';
+      case Tok::Greater: return '>';
+      case Tok::GreaterEq: return 'g';
+      case Tok::EqEq: return 'e';
+      case Tok::NotEq: return 'n';
+      default: return 0;
+    }
+  }
+
+  // comparison = additive [ ( "<" | "<=" | ">" | ">=" | "==" | "!=" ) additive ] ;
+  // Comparisons do not chain: 'a < b < c' is an error that says what to write.
+  ExprPtr comparison() {
+    ExprPtr lhs = additive();
+    char op = comparison_op(peek().kind);
+    if (!op) return lhs;
+    advance();
+    ExprPtr rhs = additive();
+    if (char second = comparison_op(peek().kind)) {
+      Diagnostic* d = sink_.report(DiagId::E0210, peek().span,
+                                   std::string("comparisons do not chain: ") + tok_name(peek().kind) +
+                                       " follows a comparison");
+      if (d) d->notes.push_back({{}, "help: write 'a " + std::string(ast::op_spelling(op)) + " b and b " +
+                                         ast::op_spelling(second) + " c' to test both", false});
+      throw ParseError{};
+    }
+    return binary(op, std::move(lhs), std::move(rhs));
+  }
 
   ExprPtr binary(char op, ExprPtr lhs, ExprPtr rhs) {
     auto e = node(ExprKind::Binary, Span::cover(lhs->span, rhs->span));
@@ -411,6 +503,11 @@ class Parser {
         return e;
       }
       case Tok::LBrace: return block();
+      case Tok::KwIf: {
+        Diagnostic* d = sink_.report(DiagId::E0211, peek().span, "an 'if' as an operand must stand in parentheses");
+        if (d) d->notes.push_back({{}, "help: write '(if c then a else b)'", false});
+        throw ParseError{};
+      }
       case Tok::KwFor:
         sink_.report(DiagId::E0203, peek().span,
                      "a for loop can only stand among the arguments of a combining call, as in 'union(for i in 0..6 { ... })'");

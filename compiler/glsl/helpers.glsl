@@ -56,4 +56,24 @@ float sdf_repeat(float p, float c) {
   float n = floor(p / c + 0.5);
   return (c == 0.0 || n == 0.0) ? p : p - c * n;
 }
+//@helper sdf_less
+float sdf_less(float a, float b) {
+  bool nan = (floatBitsToUint(a) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(b) & 0x7fffffffu) > 0x7f800000u;
+  return (!nan && a < b) ? 1.0 : 0.0;
+}
+//@helper sdf_lesseq
+float sdf_lesseq(float a, float b) {
+  bool nan = (floatBitsToUint(a) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(b) & 0x7fffffffu) > 0x7f800000u;
+  return (!nan && a <= b) ? 1.0 : 0.0;
+}
+//@helper sdf_equal
+float sdf_equal(float a, float b) {
+  bool nan = (floatBitsToUint(a) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(b) & 0x7fffffffu) > 0x7f800000u;
+  return (!nan && a == b) ? 1.0 : 0.0;
+}
+//@helper sdf_select
+float sdf_select(float c, float a, float b) {
+  bool nan = (floatBitsToUint(c) & 0x7fffffffu) > 0x7f800000u;
+  return (nan || c != 0.0) ? a : b;
+}
 //@end

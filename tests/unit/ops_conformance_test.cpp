@@ -42,6 +42,10 @@ T reference(const std::string& op, T a, T b, T c = 0) {
   if (op == "pow") return a < 0 ? T(NAN) : std::pow(a, b);
   if (op == "atan2") return a == 0 && b == 0 ? T(0) : std::atan2(a, b);
   if (op == "step") return b < a ? T(0) : T(1);
+  if (op == "less") return !std::isnan(a) && !std::isnan(b) && a < b ? T(1) : T(0);
+  if (op == "lesseq") return !std::isnan(a) && !std::isnan(b) && !(b < a) ? T(1) : T(0);
+  if (op == "equal") return !std::isnan(a) && !std::isnan(b) && !(a < b) && !(b < a) ? T(1) : T(0);
+  if (op == "select") return std::isnan(a) || a < 0 || a > 0 ? b : c;
   if (op == "repeat") {
     T n = std::floor(a / b + T(0.5));
     return b == 0 || n == 0 ? a : a - b * n;
@@ -56,7 +60,8 @@ T reference(const std::string& op, T a, T b, T c = 0) {
 }
 const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
                                            "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
-                                           "min", "max", "mod", "pow", "atan2", "step", "repeat", "length"};
+                                           "min", "max", "mod", "pow", "atan2", "step", "repeat", "length",
+                                           "less", "lesseq", "equal", "select"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
