@@ -39,12 +39,35 @@ enum class ExprKind {
   Swizzle,  // name (components), name_span, args[0]
   Block,    // lets, body
   For,      // name (variable), name_span, args[0] (from), args[1] (to), body (a Block)
+  If,       // args[0] (condition), args[1] (then), args[2] (else)
   // lets (the state variables and their initial values), name (loop
   // variable), name_span, args[0] (from), args[1] (to), args[2] (the exit
   // condition, when op is 'u' for until or 'w' for while), steps (the body's
   // lines, in order), body (the value, an expression of the final state)
   Iterate,
 };
+
+// The operator chars of Unary and Binary: + - * / as written; comparisons
+// '<' '>' and 'l' (<=), 'g' (>=), 'e' (==), 'n' (!=); '&' (and), '|' (or),
+// '!' (not).
+inline const char* op_spelling(char op) {
+  switch (op) {
+    case 'l': return "<=";
+    case 'g': return ">=";
+    case 'e': return "==";
+    case 'n': return "!=";
+    case '&': return "and";
+    case '|': return "or";
+    case '!': return "not";
+    case '<': return "<";
+    case '>': return ">";
+    case '+': return "+";
+    case '-': return "-";
+    case '*': return "*";
+    case '/': return "/";
+    default: return "?";
+  }
+}
 
 struct Expr {
   ExprKind kind;

@@ -33,6 +33,28 @@ template <class T> T menger(T x, T y, T z) {
   return std::min(d, y + 1);  // the example's floor, plane(h: 1)
 }
 
+// The power-8 Mandelbulb's estimator, 8 trips, bailout 2 tested before each
+// trip, as examples/mandelbulb.sdf writes it (iq's polynomial z^8).
+template <class T> T mandelbulb(T px, T py, T pz) {
+  T x = px, y = py, z = pz, dz = 1;
+  for (int i = 0; i < 8; ++i) {
+    T m = x * x + y * y + z * z;
+    if (m > 256) break;
+    dz = 8 * m * m * m * std::sqrt(m) * dz + 1;
+    T x2 = x * x, y2 = y * y, z2 = z * z, x4 = x2 * x2, y4 = y2 * y2, z4 = z2 * z2;
+    T k3 = x2 + z2;
+    T k2 = 1 / std::sqrt(std::max(k3 * k3 * k3 * k3 * k3 * k3 * k3, T(1e-37)));
+    T k1 = x4 + y4 + z4 - 6 * y2 * z2 - 6 * x2 * y2 + 2 * z2 * x2;
+    T k4 = x2 - y2 + z2;
+    T nx = px + 64 * x * y * z * (x2 - z2) * k4 * (x4 - 6 * x2 * z2 + z4) * k1 * k2;
+    T ny = py + (-16 * y2 * k3 * k4 * k4 + k1 * k1);
+    T nz = pz + -8 * y * k4 * (x4 * x4 - 28 * x4 * x2 * z2 + 70 * x4 * z4 - 28 * x2 * z2 * z4 + z4 * z4) * k1 * k2;
+    x = nx, y = ny, z = nz;
+  }
+  T len = std::sqrt(x * x + y * y + z * z);
+  return T(0.5) * std::log(std::max(len, T(1e-6))) * len / dz;
+}
+
 Compilation example(const char* name) {
   return compile_ok(read_file(std::filesystem::path(source_dir()) / "examples" / name), name);
 }
@@ -62,6 +84,15 @@ TEST(Iterate, MengerMatchesHandWritten) {
   std::printf("[ menger: largest difference ] float %.3g, double %.3g\n", worst[0], worst[1]);
   EXPECT_LT(worst[0], 1e-6);
   EXPECT_LT(worst[1], 1e-14);
+}
+
+TEST(Iterate, MandelbulbMatchesHandWritten) {
+  Compilation c = example("mandelbulb.sdf");
+  ASSERT_TRUE(c.scene);
+  auto worst = worst_difference(*c.scene, [](auto x, auto y, auto z) { return mandelbulb(x, y, z); }, 1.3, 20000);
+  std::printf("[ mandelbulb: largest difference ] float %.3g, double %.3g\n", worst[0], worst[1]);
+  EXPECT_LT(worst[0], 1e-5);
+  EXPECT_LT(worst[1], 1e-12);
 }
 
 // A compiled scene's value at one point, in double.
@@ -116,6 +147,38 @@ TEST(Iterate, MarksHoldTheStateAtEachTrip) {
       for (size_t j = 0; j < 4; ++j) EXPECT_NEAR(out[j], state[j], 1e-12) << "trip " << k << " component " << j;
       for (size_t j = 0; j < 3; ++j) state[j] = std::fabs(state[j]) - 0.5;
       state[3] = std::min(state[3], std::sqrt(state[0] * state[0] + state[1] * state[1] + state[2] * state[2]) - 0.1);
+    }
+  }
+}
+
+// With an exit test the done flag is one more state value: false entering
+// trip 0, then whether the test has held before the trip.
+TEST(Iterate, MarksCarryTheDoneFlag) {
+  Compilation c = compile_ok("scene = iterate (q = p.x, n = p.y) for i in 0..5 until q > 1 {\n"
+                             "  q = 2 * q\n  n = n + q\n} -> q + n");
+  ASSERT_TRUE(c.scene);
+  const Ir& ir = c.scene->ir;
+  ASSERT_EQ(ir.loop_marks().size(), 1u);
+  const Ir::LoopMark& m = ir.loop_marks()[0];
+  ASSERT_EQ(m.boundary.size(), 6u);
+  for (double x : {0.05, 0.3, 0.7, 1.5, -2.0}) {
+    double y = 0.25, q = x, n = y, done = 0;
+    for (size_t k = 0; k < m.boundary.size(); ++k) {
+      ASSERT_EQ(m.boundary[k].size(), 3u);
+      Tape tape = make_tape(ir, m.boundary[k]);
+      Evaluator<double> ev(tape);
+      std::vector<double> out(3);
+      std::vector<double*> outs{&out[0], &out[1], &out[2]};
+      double z = 0;
+      ev.eval_all(&x, &y, &z, 1, outs.data());
+      EXPECT_EQ(out[0], q) << "x " << x << " trip " << k;
+      EXPECT_EQ(out[1], n) << "x " << x << " trip " << k;
+      EXPECT_EQ(out[2], done) << "x " << x << " trip " << k;
+      if (q > 1) done = 1;
+      if (!done) {
+        q = 2 * q;
+        n = n + q;
+      }
     }
   }
 }
