@@ -604,9 +604,42 @@ Value pyramid(Lowering& L) {
   return mul(ir, nearest, sign_of(ir, map(ir, Op::Max, qz, neg(ir, py))));
 }
 
+// ---- conditions ----
+// select(cond, a, b): a where cond holds, else b, both computed (the Select
+// op); the sides must have one type (no broadcast), and a shape keeps the
+// chosen side's material.
+Value select_value(Lowering& L) {
+  Value c = L.arg(0), a = L.arg(1), b = L.arg(2);
+  if (!c.ok() || !a.ok() || !b.ok()) return Value::error();
+  if (a.type != b.type) {
+    L.error(DiagId::E0423, L.call_span(),
+            std::string("the sides of select differ: a is a ") + type_name(a.type) + ", b a " + type_name(b.type) +
+                " (give both one type; no broadcast here: write vec3(x) for a vec3 of a float x)");
+    return Value::error();
+  }
+  return choose(L.ir(), L.materials(), c, a, b);
+}
+
 using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
+
+// ---- iterate (the inverse trigonometry the fractals need) ----
+// sqrt(1 - x*x) as sqrt((1 - x) * (1 + x)), x clamped to [-1, 1]: 1 - x is
+// exact near 1 (Sterbenz), so the root keeps its digits where acos is steep.
+Value unit_cosine(Ir& ir, const Value& x) {
+  return map(ir, Op::Sqrt, mul(ir, sub(ir, num(ir, 1), x), add(ir, num(ir, 1), x)));
+}
+Value do_acos(Lowering& L) {
+  Ir& ir = L.ir();
+  Value x = clamp(ir, L.arg(0), num(ir, -1), num(ir, 1));
+  return map(ir, Op::Atan2, unit_cosine(ir, x), x);
+}
+Value do_asin(Lowering& L) {
+  Ir& ir = L.ir();
+  Value x = clamp(ir, L.arg(0), num(ir, -1), num(ir, 1));
+  return map(ir, Op::Atan2, x, unit_cosine(ir, x));
+}
 
 std::vector<BuiltinDecl> make_builtins() {
   std::vector<BuiltinDecl> b = {
@@ -722,10 +755,21 @@ std::vector<BuiltinDecl> make_builtins() {
       // -- cells (hash, per-cell values)
 
       // -- conditions (select)
+      {"select", "condition", {{"cond", PType::Bool}, {"a", PType::Any}, {"b", PType::Any}},
+       "a where cond holds, else b: both computed, of one type; a shape keeps the chosen side's material",
+       select_value},
 
       // -- loops (sum, product)
 
       // -- iterate
+      {"acos", "math", {{"x", PType::Any}},
+       "arc cosine in [0, pi], x clamped to [-1, 1]; as atan(sqrt((1 - x) * (1 + x)), x), so within the atan op's "
+       "tolerance of the exact value (iterate_test: below 1e-6 in float on [-1, 1])",
+       do_acos, false, true},
+      {"asin", "math", {{"x", PType::Any}},
+       "arc sine in [-pi/2, pi/2], x clamped to [-1, 1]; as atan(x, sqrt((1 - x) * (1 + x))), within the atan op's "
+       "tolerance (iterate_test: below 1e-6 in float on [-1, 1])",
+       do_asin, false, true},
 
       // -- vocabulary (shapes, 2D profiles, extrude, revolve, elongate)
       {"elongate", "instance", {kShape, {"h", PType::Vec3, Check::NonNeg}},
@@ -795,6 +839,7 @@ const char* ptype_name(PType t) {
     case PType::Shape: return "shape";
     case PType::Lazy: return "shape|vec3";
     case PType::Material: return "material name";
+    case PType::Bool: return "condition";
   }
   return "?";
 }

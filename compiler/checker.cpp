@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <deque>
 #include <map>
+#include <set>
 #include <utility>
 #include <unordered_map>
 #include <unordered_set>
@@ -147,6 +148,11 @@ class Checker {
     return v;
   }
   void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
+  // An error with a help line: until diagnostics carry help as data, a note
+  // with no span that starts "help: ".
+  void error_help(DiagId id, Span span, std::string msg, const std::string& help) {
+    if (Diagnostic* d = sink_.report(id, span, std::move(msg))) d->notes.push_back({{}, "help: " + help, false});
+  }
   Materials& materials() { return mats_; }
   void octave(NodeId term, NodeId amplitude, int index) {
     Octave o{.term = term, .index = index};
@@ -162,7 +168,7 @@ class Checker {
   // The same, one thunk per value, so that calls given equal values share
   // their memoised results.
   Thunk* interned_value_thunk(const Value& v) {
-    auto [it, fresh] = value_thunks_.try_emplace({static_cast<int>(v.type) + 4 * static_cast<int64_t>(v.mat), v.c}, nullptr);
+    auto [it, fresh] = value_thunks_.try_emplace({static_cast<int>(v.type) + 8 * static_cast<int64_t>(v.mat), v.c}, nullptr);
     if (fresh) it->second = value_thunk(v);
     return it->second;
   }
@@ -173,7 +179,31 @@ class Checker {
   Value eval_name(const Expr& e, const Env* env);
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
+  // ---- conditions ----
+  Value eval_unary(const Expr& e, const Env* env);
+  Value eval_if(const Expr& e, const Env* env);
+  Value eval_logic(const Expr& e, const Value& a, const Value& b);
+  Value eval_comparison(const Expr& e, const Value& a, const Value& b);
+  bool is_number(const Value& v, Span span, const std::string& what, const std::string& help);
+  bool is_condition(const Value& v, Span span, const std::string& what);
+  std::string text_at(Span span, const char* fallback) const;
   Value eval_block(const Expr& e, const Env* env);
+  // ---- iterate ----
+  struct StateVar {
+    std::string_view name;
+    Value value;
+  };
+  struct TripLets {
+    std::vector<std::pair<Def*, Thunk*>> lets;  // the body's lets in the first trip
+  };
+  Value eval_iterate(const Expr& e, const Env* env);
+  bool iterate_names(const Expr& e);
+  bool init_state(const Expr& e, const Env* env, std::vector<StateVar>& state);
+  bool trip(const Expr& e, const Env* env, double i, std::vector<StateVar>& state, NodeId& done, TripLets* first);
+  Value exit_test(const Expr& e, const Env* env);
+  std::vector<NodeId> boundary(const std::vector<StateVar>& state, NodeId done) const;
+  void iterate_warnings(const Expr& e, const TripLets& first);
+  std::optional<std::pair<double, double>> loop_range(const Expr& from, const Expr& to, const Env* env);
   Value eval_call(const Expr& e, const Env* env);
   Value call_user(const Expr& e, const Env* env, const Binding& fn);
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
@@ -196,7 +226,8 @@ class Checker {
   // (at another point) reuses them, so the per-point memo and the type cache
   // see the same thunk, and nested domain operations stay linear.
   const Env* bind(const Env* parent, std::string_view name, Binding b) {
-    EnvKey key{parent, name.data(), b.thunk, b.fn, b.value[0], static_cast<int>(b.kind)};
+    // every component and the type of a value: iterate binds vectors
+    EnvKey key{parent, name.data(), b.thunk, b.fn, b.value.c, static_cast<int>(b.kind) * 8 + static_cast<int>(b.value.type)};
     auto it = env_index_.find(key);
     if (it != env_index_.end()) return it->second;
     envs_.push_back({parent, name, b});
@@ -295,7 +326,7 @@ class Checker {
     const char* name;
     const Thunk* thunk;
     const ast::Stmt* fn;
-    NodeId value;
+    std::array<NodeId, 3> value;
     int kind;
     bool operator==(const EnvKey&) const = default;
   };
@@ -304,7 +335,8 @@ class Checker {
       size_t h = std::hash<const void*>()(k.parent);
       for (const void* q : {static_cast<const void*>(k.name), static_cast<const void*>(k.thunk), static_cast<const void*>(k.fn)})
         h = h * 1000003u ^ std::hash<const void*>()(q);
-      return (h * 1000003u ^ k.value) * 31u + static_cast<size_t>(k.kind);
+      for (NodeId v : k.value) h = h * 1000003u ^ v;
+      return h * 31u + static_cast<size_t>(k.kind);
     }
   };
   struct PairHash {
@@ -325,6 +357,9 @@ class Checker {
   std::array<const ast::Stmt*, 5> first_block_{};  // by BlockKind: the camera, background and render block
   int lights_ = 0;                                 // light blocks seen
   std::vector<Root> block_roots_;                  // per-frame roots of the blocks, in file order
+  std::unordered_map<const ast::Let*, Def*> step_defs_;  // an iterate body's lets, one Def for every trip
+  std::set<const void*> step_warned_;                   // the Defs of lets and the state variables warned about
+  std::set<std::vector<std::vector<NodeId>>> marked_;   // loop marks made (an iterate may be evaluated twice)
 };
 
 // ---- the Lowering a built-in sees ----
@@ -433,6 +468,7 @@ const Expr* Checker::canon(const Expr* e) {
   key.append(reinterpret_cast<const char*>(&e->number), sizeof e->number).append(e->name).push_back('\0');
   for (const ast::Arg& a : e->args) part(a.is_for ? "for " + a.name : a.name, a.value.get());
   for (const ast::Let& l : e->lets) part(l.name, l.value.get());
+  for (const ast::Let& l : e->steps) part(std::string(l.assign ? "\1set " : "\1let ") + l.name, l.value.get());
   part("", e->body.get());
   const Expr* c = shapes_.try_emplace(std::move(key), e).first->second;
   canon_.emplace(e, c);
@@ -500,11 +536,8 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
   switch (e.kind) {
     case ExprKind::Number: return lm::num(ir_, e.number);
     case ExprKind::Name: return eval_name(e, env);
-    case ExprKind::Unary: {
-      Value v = eval(*e.args[0].value, env);
-      if (!v.ok() || e.op == '+') return v;
-      return lm::neg(ir_, v);
-    }
+    case ExprKind::Unary: return eval_unary(e, env);
+    case ExprKind::If: return eval_if(e, env);
     case ExprKind::Binary: return eval_binary(e, env);
     case ExprKind::Swizzle: return eval_swizzle(e, env);
     case ExprKind::Block: return eval_block(e, env);
@@ -512,6 +545,7 @@ Value Checker::eval_node(const Expr& e, const Env* env) {
     case ExprKind::For:
       error(DiagId::E0203, e.span, "a for loop can only stand among the arguments of a combining call");
       return Value::error();
+    case ExprKind::Iterate: return eval_iterate(e, env);
   }
   return Value::error();
 }
@@ -620,6 +654,17 @@ Value Checker::eval_binary(const Expr& e, const Env* env) {
   Value a = eval(*e.args[0].value, env);
   Value b = eval(*e.args[1].value, env);
   if (!a.ok() || !b.ok()) return Value::error();
+  if (e.op == '&' || e.op == '|') return eval_logic(e, a, b);
+  if (std::string_view("<>lgen").find(e.op) != std::string_view::npos) return eval_comparison(e, a, b);
+  for (int side = 0; side < 2; ++side) {
+    const Value& v = side ? b : a;
+    std::string cond = text_at(e.args[static_cast<size_t>(side)].value->span, "c");
+    std::string other = text_at(e.args[static_cast<size_t>(1 - side)].value->span, "x");
+    std::string help = e.op == '*' ? "to scale by it, write select(" + cond + ", " + other + ", 0)"
+                                   : "to count it as 1 or 0, write select(" + cond + ", 1, 0)";
+    if (!is_number(v, e.args[static_cast<size_t>(side)].value->span, std::string("'") + e.op + "'", help))
+      return Value::error();
+  }
   if (a.type != b.type && a.type != Type::Float && b.type != Type::Float) {
     error(DiagId::E0405, e.span, "cannot apply '" + std::string(1, e.op) + "' to " + type_name(a.type) + " and " +
                                      type_name(b.type) + " (sizes must match, or one side must be a float)");
@@ -650,6 +695,7 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
     idx[i] = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : -1;
     ok = idx[i] >= 0 && idx[i] < v.size();
   }
+  if (!is_number(v, e.args[0].value->span, "a swizzle", "a condition has no components")) return Value::error();
   if (!ok || v.type == Type::Float) {
     std::string comps = v.type == Type::Vec2 ? "x and y" : "x, y and z";
     error(DiagId::E0406, e.name_span,
@@ -658,6 +704,93 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
     return Value::error();
   }
   return lm::swizzle(v, idx, n);
+}
+
+// ---- conditions ----
+
+// The source text at span, or fallback when it is too long to quote in a help line.
+std::string Checker::text_at(Span span, const char* fallback) const {
+  std::string_view t = src_.text().substr(span.begin, span.end - span.begin);
+  return t.size() <= 40 && t.find('\n') == std::string_view::npos ? std::string(t) : fallback;
+}
+
+// A condition is not a number (E0421): what used it, and how to say it.
+bool Checker::is_number(const Value& v, Span span, const std::string& what, const std::string& help) {
+  if (v.type != Type::Bool) return true;
+  error_help(DiagId::E0421, span, what + " needs a number, but this is a condition (true or false), not a number", help);
+  return false;
+}
+
+// A number is not a condition (E0420): compare it.
+bool Checker::is_condition(const Value& v, Span span, const std::string& what) {
+  if (!v.ok() || v.type == Type::Bool) return v.ok();
+  std::string x = text_at(span, "x");
+  std::string help = v.type == Type::Float ? "compare it, e.g. " + x + " > 0"
+                                           : "compare a component, e.g. " + x + ".x > 0";
+  error_help(DiagId::E0420, span, what + " must be a condition, such as a comparison, but this is a " + type_name(v.type), help);
+  return false;
+}
+
+Value Checker::eval_unary(const Expr& e, const Env* env) {
+  Value v = eval(*e.args[0].value, env);
+  if (!v.ok()) return v;
+  if (e.op == '!') return is_condition(v, e.args[0].value->span, "'not'") ? lm::negate(ir_, v) : Value::error();
+  std::string c = text_at(e.args[0].value->span, "c");
+  if (!is_number(v, e.args[0].value->span, std::string("'") + e.op + "'", "to negate a condition, write not " + c))
+    return Value::error();
+  return e.op == '+' ? v : lm::neg(ir_, v);
+}
+
+// and, or: conditions on both sides (min and max over 1 and 0).
+Value Checker::eval_logic(const Expr& e, const Value& a, const Value& b) {
+  std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
+  bool ok = is_condition(a, e.args[0].value->span, what);
+  ok = is_condition(b, e.args[1].value->span, what) && ok;
+  if (!ok) return Value::error();
+  return e.op == '&' ? lm::both(ir_, a, b) : lm::either(ir_, a, b);
+}
+
+// < <= > >= == != of two floats; a NaN compares false (ops.def).
+Value Checker::eval_comparison(const Expr& e, const Value& a, const Value& b) {
+  std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
+  const char* help = "compare numbers, and combine conditions with and, or, not";
+  if (!is_number(a, e.args[0].value->span, what, help) || !is_number(b, e.args[1].value->span, what, help))
+    return Value::error();
+  if (a.type != Type::Float || b.type != Type::Float) {
+    const Expr& vec = *e.args[a.type != Type::Float ? 0 : 1].value;
+    std::string x = text_at(vec.span, "v");
+    error_help(DiagId::E0422, vec.span,
+               what + " compares floats, but this is a " + type_name(a.type != Type::Float ? a.type : b.type),
+               "compare components, e.g. " + x + ".x " + ast::op_spelling(e.op) + " 0, or lengths with length(" + x + ")");
+    return Value::error();
+  }
+  switch (e.op) {
+    case '<': return lm::less(ir_, a, b);
+    case 'l': return lm::less_eq(ir_, a, b);
+    case '>': return lm::less(ir_, b, a);
+    case 'g': return lm::less_eq(ir_, b, a);
+    case 'e': return lm::equal(ir_, a, b);
+    default: return lm::negate(ir_, lm::equal(ir_, a, b));  // 'n': true with a NaN
+  }
+}
+
+// if c then a else b: both branches are checked and computed (the IR is
+// branch-free), and must have one type; a shape keeps the chosen side's
+// material.
+Value Checker::eval_if(const Expr& e, const Env* env) {
+  Value c = eval(*e.args[0].value, env);
+  Value a = eval(*e.args[1].value, env);
+  Value b = eval(*e.args[2].value, env);
+  if (c.ok() && !is_condition(c, e.args[0].value->span, "the condition of 'if'")) return Value::error();
+  if (!c.ok() || !a.ok() || !b.ok()) return Value::error();
+  if (a.type != b.type) {
+    error_help(DiagId::E0423, e.args[2].value->span,
+               std::string("the branches of 'if' differ: 'then' gives a ") + type_name(a.type) + ", 'else' a " +
+                   type_name(b.type),
+               "give both branches one type (no broadcast here: write vec3(x) for a vec3 of a float x)");
+    return Value::error();
+  }
+  return lm::choose(ir_, mats_, c, a, b);
 }
 
 bool Checker::reserved(std::string_view name, Span span) {
@@ -699,22 +832,195 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
   return v;
 }
 
+// ---- iterate ----
+// The trips are unrolled: trip k binds the loop variable and the state
+// entering it, runs the body's lines in order (a let is lazy, as in a
+// block; an assignment is evaluated at once and rebinds its state variable
+// for the lines after it), and its assignments are the state entering trip
+// k + 1. With an exit test, a done flag (false entering trip 0) becomes
+// done or test(state, i) at the start of each trip, and the state leaving the
+// trip is select(done, state entering, state assigned): once the test holds
+// the state stays frozen. The trips are recorded with Ir::mark_loop.
+Value Checker::eval_iterate(const Expr& e, const Env* env) {
+  auto range = loop_range(*e.args[0].value, *e.args[1].value, env);
+  std::vector<StateVar> state;
+  bool names_ok = iterate_names(e);
+  if (!init_state(e, env, state) || !range || !names_ok) return Value::error();
+  NodeId done = e.op ? ir_.constant(0) : Ir::kNoNode;
+  Ir::LoopMark mark{.boundary = {boundary(state, done)}};
+  TripLets first;
+  for (double i = range->first; i < range->second; ++i) {
+    if (!trip(e, env, i, state, done, i == range->first ? &first : nullptr)) return Value::error();
+    mark.boundary.push_back(boundary(state, done));
+  }
+  iterate_warnings(e, first);
+  if (mark.boundary.size() > 1 && marked_.insert(mark.boundary).second) ir_.mark_loop(std::move(mark));
+  for (const StateVar& s : state) {
+    Binding b;
+    b.value = s.value;
+    env = bind(env, s.name, b);
+  }
+  return eval(*e.body, env);
+}
+
+// The names of an iterate, checked once before its trips: state variables
+// and the body's lets are unique (among both, and apart from the loop
+// variable), none is reserved, and every assignment is to a state variable.
+bool Checker::iterate_names(const Expr& e) {
+  bool ok = !reserved(e.name, e.name_span);
+  std::unordered_map<std::string_view, Span> seen{{e.name, e.name_span}};
+  auto fresh = [&](const ast::Let& l, const char* what) {
+    if (reserved(l.name, l.name_span)) return false;
+    auto [it, added] = seen.try_emplace(l.name, l.name_span);
+    if (added) return true;
+    Diagnostic* d = sink_.report(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this iterate");
+    if (d) d->notes.push_back({it->second, std::string("the first definition is here; a ") + what + " needs a name of its own"});
+    return false;
+  };
+  for (const ast::Let& l : e.lets) ok &= fresh(l, "state variable");
+  std::unordered_set<std::string_view> states;
+  for (const ast::Let& l : e.lets) states.insert(l.name);
+  for (const ast::Let& l : e.steps) {
+    if (!l.assign) {
+      ok &= fresh(l, "let");
+      continue;
+    }
+    if (states.count(l.name)) continue;
+    std::string msg = "'" + l.name + "' is not a state variable of this iterate; only its state variables (";
+    for (size_t k = 0; k < e.lets.size(); ++k) msg += (k ? ", " : "") + e.lets[k].name;
+    error(DiagId::E0530, l.name_span, msg + ") can be assigned; to name a value, write 'let " + l.name + " = ...'");
+    ok = false;
+  }
+  return ok;
+}
+
+// The initial values, each a float, vec2 or vec3: that type is the state
+// variable's for every trip.
+bool Checker::init_state(const Expr& e, const Env* env, std::vector<StateVar>& state) {
+  bool ok = true;
+  for (const ast::Let& l : e.lets) {
+    Value v = eval(*l.value, env);
+    if (v.type == Type::Bool) {
+      error(DiagId::E0531, l.value->span, "state variable '" + l.name + "' must start as a float, vec2 or vec3, got a " +
+                                              "condition; to carry a condition, carry select(c, 1, 0)");
+      v = Value::error();
+    }
+    ok &= v.ok();
+    state.push_back({l.name, v});
+  }
+  return ok;
+}
+
+// One trip: the loop variable and the state bound, the exit test, the
+// body's lines in order. first (trip 0's) collects the body's lets.
+bool Checker::trip(const Expr& e, const Env* env, double i, std::vector<StateVar>& state, NodeId& done,
+                   TripLets* first) {
+  Binding ib;
+  ib.value = lm::num(ir_, i);
+  env = bind(env, e.name, ib);
+  for (const StateVar& s : state) {
+    Binding b;
+    b.value = s.value;
+    env = bind(env, s.name, b);
+  }
+  if (e.op) {
+    Value test = exit_test(e, env);
+    if (!test.ok()) return false;
+    // also in trip 0 (done is false there): every trip makes the same nodes
+    done = lm::either(ir_, {Type::Bool, {done}}, test)[0];
+  }
+  std::vector<Value> next;
+  for (const StateVar& s : state) next.push_back(s.value);
+  for (const ast::Let& l : e.steps) {
+    Binding b;
+    if (!l.assign) {
+      b.kind = Binding::Kind::Lazy;
+      b.thunk = thunk_for(l.value.get(), env);
+      b.def = step_defs_.try_emplace(&l, nullptr).first->second;
+      if (!b.def) b.def = step_defs_[&l] = define(l.name, l.name_span, "let");
+      if (first) first->lets.push_back({b.def, b.thunk});
+      env = bind(env, l.name, b);
+      continue;
+    }
+    size_t k = 0;
+    while (state[k].name != l.name) ++k;  // iterate_names checked it is there
+    Value v = eval(*l.value, env);
+    if (!v.ok()) return false;
+    if (v.type != state[k].value.type) {
+      Diagnostic* d = sink_.report(DiagId::E0531, l.value->span,
+                                   "'" + l.name + "' is a " + type_name(state[k].value.type) + " (its initial value's type), " +
+                                       "but this gives it a " + type_name(v.type) + "; a state variable keeps one type");
+      if (d) d->notes.push_back({e.lets[k].value->span, "its initial value is here"});
+      return false;
+    }
+    next[k] = v;
+    b.value = v;
+    env = bind(env, l.name, b);
+  }
+  for (size_t k = 0; k < state.size(); ++k)
+    state[k].value = e.op ? lm::choose(ir_, mats_, {Type::Bool, {done}}, state[k].value, next[k]) : next[k];
+  return true;
+}
+
+// until TEST: done once TEST holds; while TEST: done once it fails.
+Value Checker::exit_test(const Expr& e, const Env* env) {
+  const Expr& test = *e.args[2].value;
+  Value v = eval(test, env);
+  if (!v.ok()) return v;
+  if (v.type != Type::Bool) {
+    error(DiagId::E0532, test.span, std::string("the test after '") + (e.op == 'u' ? "until" : "while") +
+                                        "' must be a condition, such as 'length(z) > 2', got " + type_name(v.type));
+    return Value::error();
+  }
+  return e.op == 'u' ? v : lm::negate(ir_, v);
+}
+
+// The state as scalar nodes, then the done flag when there is an exit test.
+std::vector<NodeId> Checker::boundary(const std::vector<StateVar>& state, NodeId done) const {
+  std::vector<NodeId> out;
+  for (const StateVar& s : state)
+    for (int k = 0; k < s.value.size(); ++k) out.push_back(s.value[k]);
+  if (done != Ir::kNoNode) out.push_back(done);
+  return out;
+}
+
+// Once per iterate: a let of the body that no trip used (still checked, in
+// the first trip), a state variable that no line assigns.
+void Checker::iterate_warnings(const Expr& e, const TripLets& first) {
+  for (const auto& [def, th] : first.lets)
+    if (!def->used) force(th);
+  if (sink_.has_errors()) return;
+  for (const auto& [def, th] : first.lets)
+    if (!def->used && step_warned_.insert(def).second)
+      sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
+  for (const ast::Let& s : e.lets) {
+    bool set = false;
+    for (const ast::Let& l : e.steps) set |= l.assign && l.name == s.name;
+    if (!set && step_warned_.insert(&s).second)
+      sink_.report(DiagId::W0030, s.name_span,
+                   "state variable '" + s.name + "' is never assigned in the body, so it keeps its initial value: " +
+                       "make it a let before the iterate, or assign it");
+  }
+}
+
 // ---- calls ----
 
-bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out) {
-  auto from = const_number(*loop.args[0].value, env, "the start of a loop");
-  auto to = const_number(*loop.args[1].value, env, "the end of a loop");
-  if (!from || !to) return false;
-  Span range = Span::cover(loop.args[0].value->span, loop.args[1].value->span);
+// The trips from..to of a for loop or an iterate: whole numbers known at
+// compile time, counted against the limit on one loop and on all together.
+std::optional<std::pair<double, double>> Checker::loop_range(const Expr& from_e, const Expr& to_e, const Env* env) {
+  auto from = const_number(from_e, env, "the start of a loop");
+  auto to = const_number(to_e, env, "the end of a loop");
+  if (!from || !to) return std::nullopt;
+  Span range = Span::cover(from_e.span, to_e.span);
   if (*from != std::floor(*from) || *to != std::floor(*to)) {
     error(DiagId::E0501, range, "loop bounds must be whole numbers, got " + number_text(*from) + ".." + number_text(*to));
-    return false;
+    return std::nullopt;
   }
   double trips = *to - *from;
   if (trips > limits_.max_loop_trips) {
     error(DiagId::E0502, range,
           "this loop runs " + number_text(trips) + " times; the loop limit is " + std::to_string(limits_.max_loop_trips));
-    return false;
+    return std::nullopt;
   }
   total_trips_ += static_cast<long long>(std::max(trips, 0.0));
   if (total_trips_ > limits_.max_total_trips) {
@@ -724,8 +1030,15 @@ bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& 
               std::to_string(limits_.max_total_trips) + " (nested loops multiply: lower their counts)");
     throw Abort{};
   }
+  return std::pair{*from, *to};
+}
+
+bool Checker::expand_for(const Expr& loop, const Env* env, std::vector<Thunk*>& out) {
+  auto range = loop_range(*loop.args[0].value, *loop.args[1].value, env);
+  if (!range) return false;
+  auto [from, to] = *range;
   if (reserved(loop.name, loop.name_span)) return false;
-  for (double i = *from; i < *to; ++i) {
+  for (double i = from; i < to; ++i) {
     Binding b;
     b.kind = Binding::Kind::Val;
     b.value = lm::num(ir_, i);
@@ -994,6 +1307,9 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     error(DiagId::E0405, span, who + " must be " + want + ", got " + type_name(v.type));
     return Value::error();
   };
+  if (p.type == PType::Bool) return is_condition(v, span, who) ? v : Value::error();
+  if (!is_number(v, span, who, "to pass it as 1 or 0, write select(" + text_at(span, "c") + ", 1, 0)"))
+    return Value::error();
   Value r = v;
   switch (p.type) {
     case PType::Float: if (v.type != Type::Float) return mismatch("a float"); break;
@@ -1007,7 +1323,8 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     }
     case PType::Any:
     case PType::Lazy:
-    case PType::Material: break;
+    case PType::Material:
+    case PType::Bool: break;
   }
   if (p.check == Check::None) return r;
   bool all_const = lm::is_const(ir_, r);
@@ -1103,6 +1420,8 @@ bool Checker::smooth_in_p(NodeId id) {
 std::optional<double> Checker::const_number(const Expr& e, const Env* env, const char* what) {
   Value v = eval(e, env);
   if (!v.ok()) return std::nullopt;
+  if (!is_number(v, e.span, what, "write the number itself, or select(" + text_at(e.span, "c") + ", 1, 0)"))
+    return std::nullopt;
   if (v.type != Type::Float) {
     error(DiagId::E0405, e.span, std::string(what) + " must be a float, got " + type_name(v.type));
     return std::nullopt;
@@ -1232,6 +1551,9 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
       return std::nullopt;
     }
     Value root = eval(*scene->value, scene_env);
+    if (root.ok() && !is_number(root, scene->value->span, "the scene",
+                                "a scene is a distance: pick one with select(c, a, b) or if c then a else b"))
+      root = Value::error();
     if (root.ok() && root.type != Type::Float)
       error(DiagId::E0405, scene->value->span,
             std::string("the scene must be a float distance, got ") + type_name(root.type));
@@ -1392,6 +1714,7 @@ Value Checker::entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, con
     error(DiagId::E0409, span, who + " is computed once per frame, so it cannot depend on the point p");
     return Value::error();
   }
+  if (!is_number(v, span, who, "pick a value with select(" + text_at(span, "c") + ", a, b)")) return Value::error();
   bool vec = d.type == EntryType::Vec3;
   if (vec && v.type == Type::Float) v = Value::vec3(v[0], v[0], v[0]);
   if (v.type != (vec ? Type::Vec3 : Type::Float)) {

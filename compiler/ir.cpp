@@ -240,6 +240,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
     NodeId s = make(Op::Add, make(Op::Add, make(Op::Mul, a, a), make(Op::Mul, b, b)), make(Op::Mul, c, c));
     return make(Op::Sqrt, s);
   }
+  if (op == Op::Select && (b == c || is_const(a))) return is_const(a) && nodes_[a].value == 0 ? c : b;  // decided
   NodeId out;
   if (identity(op, a, b, out) || absorbs(op, a, b, out) || reassociates(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});
@@ -281,7 +282,23 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
     }
   }
   for (NodeId& r : roots) r = remap[r];
+  out.loops_ = mapped_marks(loops_, remap);
   if (remap_out) *remap_out = std::move(remap);
+  return out;
+}
+
+std::vector<Ir::LoopMark> Ir::mapped_marks(const std::vector<LoopMark>& marks, const std::vector<NodeId>& map) {
+  std::vector<LoopMark> out;
+  for (const LoopMark& m : marks) {
+    LoopMark copy = m;
+    bool whole = true;
+    for (auto& state : copy.boundary)
+      for (NodeId& n : state) {
+        n = n < map.size() ? map[n] : kNoNode;
+        whole &= n != kNoNode;
+      }
+    if (whole) out.push_back(std::move(copy));
+  }
   return out;
 }
 

@@ -19,6 +19,9 @@ enum class Tok {
   Comma, Colon, Semicolon, Assign, Plus, Minus, Star, Slash, Dot, DotDot,
   KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender,
   KwImport,
+  // conditions
+  Less, LessEq, Greater, GreaterEq, EqEq, NotEq, KwAnd, KwOr, KwNot, KwIf, KwThen, KwElse,
+  Arrow,  // "->": before an iterate's value
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...

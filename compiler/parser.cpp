@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <string_view>
 
 namespace sdf {
 namespace {
@@ -436,8 +437,100 @@ class Parser {
     return e;
   }
 
-  // expr = additive ;
-  ExprPtr expr() { return additive(); }
+  // expr = if_expr | disjunction ;
+  ExprPtr expr() { return at(Tok::KwIf) ? if_expr() : disjunction(); }
+
+  // if_expr = "if" expr "then" expr "else" expr ;
+  ExprPtr if_expr() {
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    ExprPtr cond = expr();
+    expect(Tok::KwThen, "after the condition of 'if', as in 'if c then a else b'");
+    ExprPtr yes = expr();
+    if (!at(Tok::KwElse)) {
+      sink_.report(DiagId::E0212, peek().span,
+                   std::string("an 'if' needs an 'else': found ") + tok_name(peek().kind) +
+                       " where 'else' should be (a field has a value everywhere: 'if c then a else b')");
+      throw ParseError{};
+    }
+    advance();
+    ExprPtr no = expr();
+    auto e = node(ExprKind::If, Span::cover(kw, no->span));
+    for (ExprPtr* part : {&cond, &yes, &no}) {
+      adopt_depth(*e, **part);
+      e->args.push_back({{}, {}, std::move(*part), false});
+    }
+    return e;
+  }
+
+  // disjunction = conjunction { "or" conjunction } ;
+  ExprPtr disjunction() {
+    ExprPtr lhs = conjunction();
+    Span first = lhs->span;
+    int ops = 0;
+    while (at(Tok::KwOr)) {
+      count_link(ops, "a chain of more than %d 'or'", max_chain() + 1, first, advance());
+      lhs = binary('|', std::move(lhs), conjunction());
+    }
+    return lhs;
+  }
+
+  // conjunction = negation { "and" negation } ;
+  ExprPtr conjunction() {
+    ExprPtr lhs = negation();
+    Span first = lhs->span;
+    int ops = 0;
+    while (at(Tok::KwAnd)) {
+      count_link(ops, "a chain of more than %d 'and'", max_chain() + 1, first, advance());
+      lhs = binary('&', std::move(lhs), negation());
+    }
+    return lhs;
+  }
+
+  // negation = "not" negation | comparison ;
+  ExprPtr negation() {
+    if (!at(Tok::KwNot)) return comparison();
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    ExprPtr operand = negation();
+    auto e = node(ExprKind::Unary, Span::cover(kw, operand->span));
+    e->op = '!';
+    adopt_depth(*e, *operand);
+    e->args.push_back({{}, {}, std::move(operand), false});
+    return e;
+  }
+
+  // The AST's char for a comparison token (ast.h), 0 for any other token.
+  static char comparison_op(Tok k) {
+    switch (k) {
+      case Tok::Less: return '<';
+      case Tok::LessEq: return 'l';
+      case Tok::Greater: return '>';
+      case Tok::GreaterEq: return 'g';
+      case Tok::EqEq: return 'e';
+      case Tok::NotEq: return 'n';
+      default: return 0;
+    }
+  }
+
+  // comparison = additive [ ( "<" | "<=" | ">" | ">=" | "==" | "!=" ) additive ] ;
+  // Comparisons do not chain: 'a < b < c' is an error that says what to write.
+  ExprPtr comparison() {
+    ExprPtr lhs = additive();
+    char op = comparison_op(peek().kind);
+    if (!op) return lhs;
+    advance();
+    ExprPtr rhs = additive();
+    if (char second = comparison_op(peek().kind)) {
+      Diagnostic* d = sink_.report(DiagId::E0210, peek().span,
+                                   std::string("comparisons do not chain: ") + tok_name(peek().kind) +
+                                       " follows a comparison");
+      if (d) d->notes.push_back({{}, "help: write 'a " + std::string(ast::op_spelling(op)) + " b and b " +
+                                         ast::op_spelling(second) + " c' to test both", false});
+      throw ParseError{};
+    }
+    return binary(op, std::move(lhs), std::move(rhs));
+  }
 
   ExprPtr binary(char op, ExprPtr lhs, ExprPtr rhs) {
     auto e = node(ExprKind::Binary, Span::cover(lhs->span, rhs->span));
@@ -520,7 +613,7 @@ class Parser {
     return e;
   }
 
-  // primary = NUMBER | call_or_name | "(" expr ")" | block ;
+  // primary = NUMBER | iterate_expr | call_or_name | "(" expr ")" | block ;
   ExprPtr primary() {
     switch (peek().kind) {
       case Tok::Number: {
@@ -531,6 +624,10 @@ class Parser {
       }
       case Tok::Ident:
         if (peek().text == "return" && starts_expression(peek(1).kind)) return dropped_return();
+        // 'iterate' is a word only before '(' NAME '=': a call's named arguments take ':'.
+        if (at_word("iterate") && peek(1).kind == Tok::LParen && peek(2).kind == Tok::Ident &&
+            peek(3).kind == Tok::Assign)
+          return iterate_expr();
         return call_or_name();
       case Tok::LParen: {
         Span open = advance().span;
@@ -540,6 +637,11 @@ class Parser {
         return e;
       }
       case Tok::LBrace: return block();
+      case Tok::KwIf: {
+        Diagnostic* d = sink_.report(DiagId::E0211, peek().span, "an 'if' as an operand must stand in parentheses");
+        if (d) d->notes.push_back({{}, "help: write '(if c then a else b)'", false});
+        throw ParseError{};
+      }
       case Tok::KwFor:
         sink_.report(DiagId::E0203, peek().span,
                      "a for loop can only stand among the arguments of a combining call, as in 'union(for i in 0..6 { ... })'");
@@ -631,6 +733,89 @@ class Parser {
     e->args.push_back({{}, {}, std::move(from), false});
     e->args.push_back({{}, {}, std::move(to), false});
     return e;
+  }
+
+  bool at_word(std::string_view word) const { return at(Tok::Ident) && peek().text == word; }
+
+  // iterate_expr = "iterate" "(" state_init { "," state_init } ")" "for" IDENT "in" expr ".." expr [ exit_test ] iterate_body "->" expr ;
+  ExprPtr iterate_expr() {
+    DepthGuard guard(*this);
+    Span kw = advance().span;
+    auto e = node(ExprKind::Iterate, kw);
+    advance();  // '('
+    e->lets.push_back(state_init());
+    while (accept(Tok::Comma)) e->lets.push_back(state_init());
+    expect(Tok::RParen, "to close the state variables, as in 'iterate (z = p, dr = 1) for i in 0..8 { ... } -> dr'");
+    expect(Tok::KwFor, "after the state variables: the trips, as in 'iterate (z = p) for i in 0..8 { ... } -> z.x'");
+    const Token& var = expect(Tok::Ident, "as the loop variable, as in 'for i in 0..8'");
+    e->name = std::string(var.text);
+    e->name_span = var.span;
+    expect(Tok::KwIn, "after the loop variable");
+    e->args.push_back({{}, {}, expr(), false});
+    expect(Tok::DotDot, "between the bounds of the trips, as in '0..8'");
+    e->args.push_back({{}, {}, expr(), false});
+    if (at_word("until") || at_word("while")) exit_test(*e);
+    iterate_body(*e);
+    if (!at(Tok::Arrow))
+      error_here(std::string("expected '->' after the iterate's body, then its value (an expression of the final state, "
+                             "as in '} -> length(z)', on the same line as the '}'), found ") + tok_name(peek().kind));
+    advance();
+    e->body = expr();
+    e->span = Span::cover(kw, e->body->span);
+    for (const ast::Let& l : e->lets) adopt_depth(*e, *l.value);
+    for (const ast::Arg& a : e->args) adopt_depth(*e, *a.value);
+    for (const ast::Let& l : e->steps) adopt_depth(*e, *l.value);
+    adopt_depth(*e, *e->body);
+    return e;
+  }
+
+  // state_init = IDENT "=" expr ;
+  ast::Let state_init() {
+    const Token& name = expect(Tok::Ident, "as a state variable, as in 'iterate (z = p, dr = 1)'");
+    ast::Let s{std::string(name.text), name.span, nullptr};
+    expect(Tok::Assign, "after the state variable's name: its initial value, as in 'z = p'");
+    s.value = expr();
+    return s;
+  }
+
+  // exit_test = ( "until" | "while" ) expr ;
+  void exit_test(Expr& iter) {
+    iter.op = peek().text == "until" ? 'u' : 'w';
+    advance();
+    iter.args.push_back({{}, {}, expr(), false});
+  }
+
+  // iterate_body = "{" { separator } { iterate_step { separator } } "}" ;
+  void iterate_body(Expr& iter) {
+    if (!at(Tok::LBrace))
+      error_here(std::string("expected '{' to open the iterate's body, found ") + tok_name(peek().kind));
+    advance();
+    DepthGuard guard(*this);
+    skip_separators();
+    while (!at(Tok::RBrace) && !at(Tok::Eof)) {
+      iter.steps.push_back(iterate_step());
+      if (!at(Tok::RBrace)) {
+        if (!at(Tok::Newline) && !at(Tok::Semicolon))
+          error_here(std::string("expected a line break or '}' after the line, found ") + tok_name(peek().kind));
+        skip_separators();
+      }
+    }
+    expect(Tok::RBrace, "to close the iterate's body");
+  }
+
+  // iterate_step = let_decl | IDENT "=" expr ;
+  ast::Let iterate_step() {
+    if (at(Tok::KwLet)) return let_decl();
+    if (!at(Tok::Ident) || peek(1).kind != Tok::Assign) {
+      sink_.report(DiagId::E0215, peek().span,
+                   "a line of an iterate's body is 'let NAME = ...' or 'STATE = ...' (the state variable's value for "
+                   "the next trip); the iterate's value comes after the body, as in '} -> length(z)'");
+      throw ParseError{};
+    }
+    const Token& name = advance();
+    advance();
+    ast::Let s{std::string(name.text), name.span, expr(), true};
+    return s;
   }
 
   // block = "{" { separator } { let_decl separator { separator } } expr { separator } "}" ;
