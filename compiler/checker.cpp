@@ -634,16 +634,27 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
 
 // ---- conditions ----
 
-// The source text at span, or fallback when it is too long to quote in a help line.
+// The source text at span without parentheses around the whole, or fallback
+// when it is too long to quote in a help line.
 std::string Checker::text_at(Span span, const char* fallback) const {
   std::string_view t = src_.text().substr(span.begin, span.end - span.begin);
+  auto wrapped = [](std::string_view s) {  // the first '(' closes at the very end
+    if (s.size() < 2 || s.front() != '(' || s.back() != ')') return false;
+    int depth = 0;
+    for (size_t i = 0; i < s.size(); ++i) {
+      depth += s[i] == '(' ? 1 : s[i] == ')' ? -1 : 0;
+      if (depth == 0 && i + 1 < s.size()) return false;
+    }
+    return true;
+  };
+  while (wrapped(t)) t = t.substr(1, t.size() - 2);
   return t.size() <= 40 && t.find('\n') == std::string_view::npos ? std::string(t) : fallback;
 }
 
 // A condition is not a number (E0421): what used it, and how to say it.
 bool Checker::is_number(const Value& v, Span span, const std::string& what, const std::string& help) {
   if (v.type != Type::Bool) return true;
-  error_help(DiagId::E0421, span, what + " needs a number, but this is a condition (true or false), not a number", help);
+  error_help(DiagId::E0421, span, what + " needs a number, not a condition (a condition is true or false)", help);
   return false;
 }
 
@@ -653,7 +664,7 @@ bool Checker::is_condition(const Value& v, Span span, const std::string& what) {
   std::string x = text_at(span, "x");
   std::string help = v.type == Type::Float ? "compare it, e.g. " + x + " > 0"
                                            : "compare a component, e.g. " + x + ".x > 0";
-  error_help(DiagId::E0420, span, what + " must be a condition, such as a comparison, but this is a " + type_name(v.type), help);
+  error_help(DiagId::E0420, span, what + " needs a condition (a comparison such as x > 0), not a " + type_name(v.type), help);
   return false;
 }
 
@@ -707,7 +718,7 @@ Value Checker::eval_if(const Expr& e, const Env* env) {
   Value c = eval(*e.args[0].value, env);
   Value a = eval(*e.args[1].value, env);
   Value b = eval(*e.args[2].value, env);
-  if (c.ok() && !is_condition(c, e.args[0].value->span, "the condition of 'if'")) return Value::error();
+  if (c.ok() && !is_condition(c, e.args[0].value->span, "'if'")) return Value::error();
   if (!c.ok() || !a.ok() || !b.ok()) return Value::error();
   if (a.type != b.type) {
     error_help(DiagId::E0423, e.args[2].value->span,
@@ -980,7 +991,8 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     return Value::error();
   };
   if (p.type == PType::Bool) return is_condition(v, span, who) ? v : Value::error();
-  if (!is_number(v, span, who, "to pass it as 1 or 0, write select(" + text_at(span, "c") + ", 1, 0)"))
+  std::string cond = d.variadic && i == 0 ? "c" : text_at(span, "c");  // a variadic slot spans all its values
+  if (!is_number(v, span, who, "to pass it as 1 or 0, write select(" + cond + ", 1, 0)"))
     return Value::error();
   Value r = v;
   switch (p.type) {

@@ -320,9 +320,10 @@ class Parser {
     expect(Tok::KwThen, "after the condition of 'if', as in 'if c then a else b'");
     ExprPtr yes = expr();
     if (!at(Tok::KwElse)) {
-      sink_.report(DiagId::E0212, peek().span,
-                   std::string("an 'if' needs an 'else': found ") + tok_name(peek().kind) +
-                       " where 'else' should be (a field has a value everywhere: 'if c then a else b')");
+      Diagnostic* d = sink_.report(DiagId::E0212, Span::cover(kw, yes->span),
+                                   std::string("this 'if' has no 'else' (found ") + tok_name(peek().kind) +
+                                       "): a field has a value everywhere, so each 'if' needs both branches");
+      if (d) d->notes.push_back({{}, "help: add one: 'if c then a else b'", false});
       throw ParseError{};
     }
     advance();
@@ -393,15 +394,31 @@ class Parser {
     if (!op) return lhs;
     advance();
     ExprPtr rhs = additive();
-    if (char second = comparison_op(peek().kind)) {
-      Diagnostic* d = sink_.report(DiagId::E0210, peek().span,
-                                   std::string("comparisons do not chain: ") + tok_name(peek().kind) +
-                                       " follows a comparison");
-      if (d) d->notes.push_back({{}, "help: write 'a " + std::string(ast::op_spelling(op)) + " b and b " +
-                                         ast::op_spelling(second) + " c' to test both", false});
-      throw ParseError{};
-    }
+    if (comparison_op(peek().kind)) chained(*lhs, op, *rhs);
     return binary(op, std::move(lhs), std::move(rhs));
+  }
+
+  // 'a < b < c': one error, with the two comparisons it may mean.
+  [[noreturn]] void chained(const Expr& a, char op, const Expr& b) {
+    const Token& second = advance();
+    Span at = second.span;
+    ExprPtr c = additive();
+    Diagnostic* d = sink_.report(DiagId::E0210, at, std::string("comparisons do not chain: ") + tok_name(second.kind) +
+                                                        " follows a comparison");
+    std::string x = text(a.span, "a"), y = text(b.span, "b"), z = text(c->span, "c");
+    if (d)
+      d->notes.push_back({{}, "help: to test both, write '" + x + " " + ast::op_spelling(op) + " " + y + " and " + y +
+                                  " " + ast::op_spelling(comparison_op(second.kind)) + " " + z + "'",
+                          false});
+    throw ParseError{};
+  }
+
+  // The source text of a span of tokens (the tokens' text views share the
+  // source's buffer), or fallback when it is too long to quote in a help line.
+  std::string text(Span span, const char* fallback) const {
+    const char* base = toks_.front().text.data() - toks_.front().span.begin;
+    std::string_view t(base + span.begin, span.end - span.begin);
+    return t.size() <= 40 && t.find('\n') == std::string_view::npos ? std::string(t) : fallback;
   }
 
   ExprPtr binary(char op, ExprPtr lhs, ExprPtr rhs) {

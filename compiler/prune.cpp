@@ -25,7 +25,8 @@ Interval coordinate(Interval a) {
 
 // The tape in values: value v < num_regs is the leaf register v's, value
 // num_regs + i is instruction i's. After prune's forward pass an instruction
-// whose min or max is decided reads as the operand it keeps (alias).
+// whose min or max is decided, or a select whose condition is, reads as the
+// operand it keeps (alias).
 struct Values {
   std::vector<Interval> range;       // of each value
   std::vector<uint32_t> operand[3];  // per instruction, the values it reads
@@ -69,6 +70,7 @@ void forward(const Tape& tape, const Box& box, const TapeUniforms& u, Values& v)
     uint32_t keep = self;
     if (in.op == Op::Min) keep = !A.nan && A.hi < B.lo ? a : !B.nan && B.hi < A.lo ? b : self;
     if (in.op == Op::Max) keep = !A.nan && A.lo > B.hi ? a : !B.nan && B.lo > A.hi ? b : self;
+    if (in.op == Op::Select) keep = iv::never_zero(A) ? b : iv::always_zero(A) ? c : self;  // the condition decides
     v.range.push_back(keep == self ? op_range(in.op, A, B, v.range[c]) : v.range[keep]);
     v.alias[i] = keep;
     cur[in.out] = keep;
@@ -165,7 +167,7 @@ Tape prune_tape(const Tape& tape, const Box& box, const TapeUniforms& u) {
 
 bool has_choices(const Tape& tape) {
   for (const Instr& in : tape.code)
-    if (in.op == Op::Min || in.op == Op::Max) return true;
+    if (in.op == Op::Min || in.op == Op::Max || in.op == Op::Select) return true;
   return false;
 }
 

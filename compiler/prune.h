@@ -8,7 +8,9 @@
 // interpreter as for the double one). Where a min's operand a cannot be NaN
 // and a.hi < b.lo, the min is a everywhere in the box (and symmetrically; max
 // likewise): the min goes, its readers read a, and whatever only b read goes
-// too. Ties and -0 against +0 stay (the comparison is strict). The result is a
+// too. Ties and -0 against +0 stay (the comparison is strict). A select whose
+// condition's interval excludes 0 (a NaN condition picks a too) is its a, and
+// one whose condition is exactly 0 over the box is its b. The result is a
 // valid Tape over the same params, time and frame program (kept shared), its
 // registers renumbered and reused, its unused constants dropped; since the
 // instructions that remain are the same ops on the same values, it gives the
@@ -46,8 +48,9 @@ TapeUniforms uniforms_of(Evaluator<T>& ev) {
 // The interval of each result of `tape` over the box.
 std::vector<Interval> tape_ranges(const Tape& tape, const Box& box, const TapeUniforms& u);
 
-// The tape with the min and max branches that cannot win inside `box` taken
-// out (see above). The tape itself, copied, when none can be.
+// The tape with the min and max branches that cannot win inside `box`, and
+// the sides of a select its condition does not pick there, taken out (see
+// above). The tape itself, copied, when none can be.
 Tape prune_tape(const Tape& tape, const Box& box, const TapeUniforms& u);
 
 // Whether the tape has a min or a max left (something prune_tape could take).
