@@ -14,10 +14,13 @@ namespace sdf::ast {
 struct Expr;
 using ExprPtr = std::unique_ptr<Expr>;
 
+// let (lazy: evaluated where it is used, at that point) or fix (evaluated
+// once where its scope is entered, then fixed across domain operations).
 struct Let {
   std::string name;
   Span name_span;
   ExprPtr value;
+  bool fixed = false;
 };
 
 // An argument of a call: positional (empty name), named (`k: 0.1`) or a for
@@ -72,6 +75,7 @@ struct Stmt {
   std::vector<Let> entries = {};     // a settings block's entries
   std::string label = {};            // a settings block's name (material) or label (light); may be empty
   Span label_span = {};
+  bool fixed = false;                // a let written 'fix'
 };
 
 struct Program {

@@ -30,7 +30,7 @@ class Dumper {
       case ExprKind::For: line(indent, "for " + e.name, e.span); break;
     }
     for (const Let& l : e.lets) {
-      line(indent + 1, "let " + l.name, l.name_span);
+      line(indent + 1, (l.fixed ? "fix " : "let ") + l.name, l.name_span);
       expr(*l.value, indent + 2);
     }
     for (const Arg& a : e.args) {
@@ -64,7 +64,7 @@ class Dumper {
         expr(*s.value, 1);
         break;
       }
-      case StmtKind::Let: line(0, "let " + s.name, s.span); expr(*s.value, 1); break;
+      case StmtKind::Let: line(0, (s.fixed ? "fix " : "let ") + s.name, s.span); expr(*s.value, 1); break;
       case StmtKind::Scene: line(0, "scene", s.span); expr(*s.value, 1); break;
       case StmtKind::Block:
         line(0, s.name + (s.label.empty() ? "" : " " + s.label), s.span);

@@ -281,43 +281,11 @@ Value mirror(Lowering& L) {
 }
 
 // ---- repetition ----
-// Infinite: the repeat op of ops.def on each axis (p itself where the period
-// is 0, at run time too; the copy at the origin kept for any period).
-// Limited to n copies: q = p - c (clamp(round(p/c + (n-1)/2), 0, n-1) - (n-1)/2).
-Value repeat(Lowering& L) {
-  Ir& ir = L.ir();
-  Value p = L.point(), c = L.arg(1), n = L.arg(2);
-  Value q = p;
-  for (int i = 0; i < 3; ++i) {
-    if (ir.is_const(c[i], 0.0)) continue;
-    Value pi = component(p, i), ci = component(c, i);
-    double count = ir.const_value(n[i]);
-    Value qi;
-    if (count == 0) {
-      qi = map(ir, Op::Repeat, pi, ci);
-    } else {
-      Value mid = num(ir, (count - 1) / 2);
-      Value cell = clamp(ir, round(ir, add(ir, div(ir, pi, ci), mid)), num(ir, 0), num(ir, count - 1));
-      qi = sub(ir, pi, mul(ir, ci, sub(ir, cell, mid)));
-    }
-    q.c[static_cast<size_t>(i)] = qi[0];
-  }
-  return L.arg_at(0, q);
-}
-// n copies around the y axis, copy 0 centred on +x.
-Value polar(Lowering& L) {
-  Ir& ir = L.ir();
-  Value p = L.point();
-  double n = ir.const_value(L.arg(1)[0]);
-  Value sector = num(ir, kTau / n), half = num(ir, kTau / n / 2);
-  Value a = map(ir, Op::Atan2, component(p, 2), component(p, 0));
-  Value a2 = sub(ir, map(ir, Op::Mod, add(ir, a, half), sector), half);
-  Value r = length(ir, swz(p, {0, 2}));
-  Value q = Value::vec3(mul(ir, r, map(ir, Op::Cos, a2))[0], p[1], mul(ir, r, map(ir, Op::Sin, a2))[0]);
-  return L.arg_at(0, q);
-}
+// repeat and polar give their shape the cell's index as `cell` (the cells
+// section below): the copy the point is in, or with neighbours the min over
+// that copy and the adjacent ones, each at its own local point and index.
 
-// ---- distortion ----
+// ---- distortion ----// ---- distortion ----
 Value twist(Lowering& L) {
   Ir& ir = L.ir();
   Value p = L.point();
@@ -356,9 +324,116 @@ Value fbm(Lowering& L) {
   return sum;
 }
 
+// ---- cells ----
+// One repeated axis: the local coordinate q (the repeat op, or the clamped
+// copy with a count), the copy's whole-number index k, and how to step to a
+// neighbour.
+struct CellAxis {
+  int axis;
+  Value c, q, k;
+  double count;  // 0: infinite
+};
+// Infinite: q is the repeat op (precise far from the origin), and k the copy
+// it chose, round((p - q) / c) (0 where c is 0 at run time: q = p there and
+// the divisor is then 1). With n copies: k = clamp(round(p/c + (n-1)/2), 0,
+// n-1), q = p - c (k - (n-1)/2).
+CellAxis cell_axis(Ir& ir, const Value& p, const Value& c, double count, int i) {
+  Value pi = component(p, i), ci = component(c, i);
+  if (count != 0) {
+    Value mid = num(ir, (count - 1) / 2);
+    Value k = clamp(ir, round(ir, add(ir, div(ir, pi, ci), mid)), num(ir, 0), num(ir, count - 1));
+    return {i, ci, sub(ir, pi, mul(ir, ci, sub(ir, k, mid))), k, count};
+  }
+  Value q = map(ir, Op::Repeat, pi, ci);
+  Value zero_period = sub(ir, num(ir, 1), map(ir, Op::Step, num(ir, kTiny), ci));
+  Value k = round(ir, div(ir, sub(ir, pi, q), add(ir, ci, zero_period)));
+  return {i, ci, q, k, count};
+}
+// The neighbour o (-1, 0, 1) copies away on the axis: its local coordinate
+// and index (with a count, clamped to the copies there are).
+void neighbour(Ir& ir, const CellAxis& a, const Value& o, Value& q, Value& k) {
+  k = add(ir, a.k, o);
+  if (a.count != 0) k = clamp(ir, k, num(ir, 0), num(ir, a.count - 1));
+  q = sub(ir, a.q, mul(ir, a.c, sub(ir, k, a.k)));
+}
+// The offsets per axis that neighbours n asks for: 0 alone, 0 and the side
+// the point leans to (the nearer neighbour), or -1, 0 and 1.
+std::vector<Value> offsets(Ir& ir, int n, const Value& lean) {
+  if (n == 0) return {num(ir, 0)};
+  if (n == 1) return {num(ir, 0), sub(ir, mul(ir, map(ir, Op::Step, num(ir, 0), lean), num(ir, 2)), num(ir, 1))};
+  return {num(ir, -1), num(ir, 0), num(ir, 1)};
+}
+Value repeat(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point(), c = L.arg(1), n = L.arg(2);
+  auto nb = static_cast<int>(ir.const_value(L.arg(3)[0]));
+  std::vector<CellAxis> axes;
+  for (int i = 0; i < 3; ++i)
+    if (!ir.is_const(c[i], 0.0)) axes.push_back(cell_axis(ir, p, c, ir.const_value(n[i]), i));
+  Value q = p, cell = lm::vec3(ir, 0, 0, 0);
+  for (const CellAxis& a : axes) {
+    q.c[static_cast<size_t>(a.axis)] = a.q[0];
+    cell.c[static_cast<size_t>(a.axis)] = a.k[0];
+  }
+  // every combination of the axes' offsets, the copy itself first
+  std::vector<std::pair<Value, Value>> copies = {{q, cell}};
+  for (const CellAxis& a : axes) {
+    std::vector<std::pair<Value, Value>> more;
+    for (const auto& [cq, ck] : copies)
+      for (const Value& o : offsets(ir, nb, a.q)) {
+        Value qi, ki;
+        if (ir.is_const(o[0], 0.0)) qi = a.q, ki = a.k;
+        else neighbour(ir, a, o, qi, ki);
+        Value nq = cq, nk = ck;
+        nq.c[static_cast<size_t>(a.axis)] = qi[0];
+        nk.c[static_cast<size_t>(a.axis)] = ki[0];
+        more.push_back({nq, nk});
+      }
+    copies = std::move(more);
+  }
+  Value r = L.arg_at(0, copies[0].first, copies[0].second);
+  for (size_t j = 1; j < copies.size(); ++j) r = pick(L, Op::Min, r, L.arg_at(0, copies[j].first, copies[j].second));
+  return r;
+}
+// n copies around the y axis, copy 0 centred on +x: the angle a reduced to
+// a2 = mod(a + s/2, s) - s/2 in its sector of s = tau / n, whose index is
+// mod(floor((a + s/2) / s), n) (the floor that mod takes). A neighbour o
+// sectors away is at a2 - o s, index mod(k + o, n).
+Value polar(Lowering& L) {
+  Ir& ir = L.ir();
+  Value p = L.point();
+  double n = ir.const_value(L.arg(1)[0]);
+  auto nb = static_cast<int>(ir.const_value(L.arg(2)[0]));
+  Value sector = num(ir, kTau / n), half = num(ir, kTau / n / 2);
+  Value u = add(ir, map(ir, Op::Atan2, component(p, 2), component(p, 0)), half);
+  Value a2 = sub(ir, map(ir, Op::Mod, u, sector), half);
+  Value k = map(ir, Op::Floor, div(ir, u, sector));
+  Value r = length(ir, swz(p, {0, 2}));
+  Value d = Value::error();
+  for (const Value& o : offsets(ir, nb, a2)) {
+    bool self = ir.is_const(o[0], 0.0);
+    Value ao = self ? a2 : sub(ir, a2, mul(ir, o, sector));
+    Value cell = map(ir, Op::Mod, self ? k : add(ir, k, o), num(ir, n));
+    Value q = Value::vec3(mul(ir, r, map(ir, Op::Cos, ao))[0], p[1], mul(ir, r, map(ir, Op::Sin, ao))[0]);
+    Value v = L.arg_at(0, q, cell);
+    d = d.ok() ? pick(L, Op::Min, d, v) : v;
+  }
+  return d;
+}
+// hash(v, seed) = H(H(v.x, v.y, v.z), seed, 0) with the hash op H (ops.def),
+// missing components 0: the same bits on every backend.
+Value do_hash(Lowering& L) {
+  Ir& ir = L.ir();
+  Value v = L.arg(0);
+  NodeId zero = ir.constant(0);
+  NodeId inner = ir.make(Op::Hash, v[0], v.size() > 1 ? v[1] : zero, v.size() > 2 ? v[2] : zero);
+  return Value::scalar(ir.make(Op::Hash, inner, L.arg(1)[0], zero));
+}
+
 using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
+const P kNeighbours{"neighbours", PType::Float, Check::Counts, {0}, 2};
 
 std::vector<BuiltinDecl> make_builtins() {
   std::vector<BuiltinDecl> b = {
@@ -444,10 +519,14 @@ std::vector<BuiltinDecl> make_builtins() {
        mirror},
       // repetition
       {"repeat", "repeat",
-       {kShape, {"period", PType::Vec3, Check::NonNeg}, {"count", PType::Vec3, Check::Counts, {0}, 1e6}},
-       "copies every period on each axis (period 0: none); count limits the copies per axis (0: infinite)", repeat},
-      {"polar", "repeat", {kShape, {"n", PType::Float, Check::Count, {}, 1024}},
-       "n copies around the y axis, the first centred on +x", polar},
+       {kShape, {"period", PType::Vec3, Check::NonNeg}, {"count", PType::Vec3, Check::Counts, {0}, 1e6}, kNeighbours},
+       "copies every period on each axis (period 0: none); count limits the copies per axis (0: infinite); in the "
+       "shape, cell is the copy's vec3 index; neighbours 1 or 2: the min over 2^k or 3^k adjacent copies",
+       repeat},
+      {"polar", "repeat", {kShape, {"n", PType::Float, Check::Count, {}, 1024}, kNeighbours},
+       "n copies around the y axis, the first centred on +x; in the shape, cell is the sector index 0..n-1; "
+       "neighbours 1 or 2: the min over 2 or 3 adjacent sectors",
+       polar},
       // distortion
       {"twist", "distort", {kShape, {"k", PType::Float}}, "the shape at rotate_y(p, k * p.y)", twist},
       {"bend", "distort", {kShape, {"k", PType::Float}}, "the shape at rotate_z(p, k * p.x)", bend},
@@ -470,6 +549,8 @@ std::vector<BuiltinDecl> make_builtins() {
        "amplitude * sum of gain^i * noise(q * lacunarity^i) over the octaves", fbm},
       // Issue 12 (language): each part adds its rows below its own line.
       // -- cells (hash, per-cell values)
+      {"hash", "detail", {{"v", PType::Any}, {"seed", PType::Float, Check::None, {0}}},
+       "a value in [0, 1) from v's float bits (integer-hashed: the same on CPU and GPU); for cell ids", do_hash},
 
       // -- conditions (select)
 

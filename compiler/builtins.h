@@ -52,6 +52,9 @@ class Lowering {
   virtual Value point() = 0;                       // the current point p
   virtual Value arg(size_t i) = 0;                 // parameter i at the current point
   virtual Value arg_at(size_t i, const Value& p) = 0;  // a lazy parameter at point p
+  // A lazy parameter at point p in a cell: `cell` is the given index there
+  // (repeat: a vec3, polar: a float), the innermost such call's.
+  virtual Value arg_at(size_t i, const Value& p, const Value& cell) = 0;
   virtual Type arg_type(size_t i) = 0;             // the type of parameter i (types do not depend on p)
   virtual size_t rest_count() = 0;                 // variadic: how many values param 0 got
   virtual Value rest(size_t j) = 0;                // variadic: value j of param 0

@@ -68,16 +68,19 @@ struct Env {
   const Env* outside = nullptr;
 };
 
+// A value per thunk, point and cell (the copy a repeat or polar evaluates).
 struct MemoKey {
   const Thunk* thunk;
   NodeId x, y, z;
+  Type cell_type;
+  NodeId cx, cy, cz;
   bool operator==(const MemoKey&) const = default;
 };
 struct MemoHash {
   size_t operator()(const MemoKey& k) const {
     size_t h = std::hash<const void*>()(k.thunk);
-    for (NodeId v : {k.x, k.y, k.z}) h = h * 1000003u ^ v;
-    return h;
+    for (NodeId v : {k.x, k.y, k.z, k.cx, k.cy, k.cz}) h = h * 1000003u ^ v;
+    return h * 31u + static_cast<size_t>(k.cell_type);
   }
 };
 
@@ -88,7 +91,7 @@ struct Slot {
   Span span;
 };
 
-constexpr std::string_view kInputs[] = {"p", "t", "PI", "TAU"};
+constexpr std::string_view kInputs[] = {"p", "t", "PI", "TAU", "cell"};
 
 // A material block: its entries as thunks in the block's environment, in
 // the order of Materials' components (colour, specular, roughness, bump);
@@ -125,11 +128,15 @@ class Checker {
     return p_;
   }
   Value force(Thunk* t);
-  Value force_at(Thunk* t, const Value& p) {
-    Value saved = p_;
+  Value force_at(Thunk* t, const Value& p) { return force_at(t, p, cell_); }
+  // The same in a cell: `cell` is then the given index (repeat, polar).
+  Value force_at(Thunk* t, const Value& p, const Value& cell) {
+    Value saved = p_, saved_cell = cell_;
     p_ = p;
+    cell_ = cell;
     Value v = force(t);
     p_ = saved;
+    cell_ = saved_cell;
     return v;
   }
   Value convert(const BuiltinDecl& d, size_t i, const Value& v, Span span);
@@ -168,6 +175,7 @@ class Checker {
   Value eval(const Expr& e, const Env* env);
   Value eval_node(const Expr& e, const Env* env);
   Value eval_name(const Expr& e, const Env* env);
+  Value eval_cell(const Expr& e);
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
   Value eval_block(const Expr& e, const Env* env);
@@ -254,6 +262,7 @@ class Checker {
   CheckLimits limits_;
   Ir ir_;
   Value p_;
+  Value cell_;  // the index of the copy being evaluated; an error value outside repeat and polar
   int depth_ = 0;
   bool uses_p_ = false;  // the evaluation in progress has read the point
   long long total_trips_ = 0;  // loop trips unrolled so far, every loop at every point
@@ -318,6 +327,9 @@ class CallLowering final : public Lowering {
   Value arg_at(size_t i, const Value& p) override {
     return note(c_.convert(d_, i, c_.force_at(thunk(i), p), slots_[i].span));
   }
+  Value arg_at(size_t i, const Value& p, const Value& cell) override {
+    return note(c_.convert(d_, i, c_.force_at(thunk(i), p, cell), slots_[i].span));
+  }
   Type arg_type(size_t i) override { return note(c_.type_of(thunk(i))).type; }
   size_t rest_count() override { return slots_[0].values.size(); }
   Value rest(size_t j) override { return note(c_.convert(d_, 0, c_.force(slots_[0].values[j]), slots_[0].span)); }
@@ -375,7 +387,7 @@ class CallLowering final : public Lowering {
 Value Checker::force(Thunk* t) {
   if (t->is_value) return t->value;
   if (auto it = fixed_.find(t); it != fixed_.end()) return it->second;
-  MemoKey key{t, p_[0], p_[1], p_[2]};
+  MemoKey key{t, p_[0], p_[1], p_[2], cell_.type, cell_[0], cell_[1], cell_[2]};
   if (auto it = memo_.find(key); it != memo_.end()) {
     uses_p_ = true;
     return it->second;
@@ -540,6 +552,7 @@ Value Checker::eval_name(const Expr& e, const Env* env) {
   if (e.name == "t") return Value::scalar(ir_.input(Op::Time));
   if (e.name == "PI") return lm::num(ir_, 3.141592653589793);
   if (e.name == "TAU") return lm::num(ir_, 6.283185307179586);
+  if (e.name == "cell") return eval_cell(e);
   const Binding* b = lookup(env, e.name);
   if (!b) {
     if (find_builtin(e.name)) {
@@ -563,6 +576,17 @@ Value Checker::eval_name(const Expr& e, const Env* env) {
       error(DiagId::E0309, e.span, "'" + e.name + "' is a function; call it, as in " + e.name + "(...)");
       return Value::error();
   }
+  return Value::error();
+}
+
+// `cell` depends on the domain as p does (a value that reads it is memoised
+// per point and cell, never kept for every point).
+Value Checker::eval_cell(const Expr& e) {
+  uses_p_ = true;
+  if (cell_.ok()) return cell_;
+  error(DiagId::E0320, e.span,
+        "'cell' exists only inside the shape argument of repeat (the vec3 index of the copy) or polar (the sector "
+        "index), as in repeat(box(vec3(0.4, 1 + hash(cell), 0.4)), vec3(2, 0, 2))");
   return Value::error();
 }
 
@@ -632,8 +656,9 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
       error(DiagId::E0303, l.name_span, "'" + l.name + "' is already defined in this block");
       continue;
     }
-    Def* def = define(l.name, l.name_span, "let");
+    Def* def = define(l.name, l.name_span, l.fixed ? "fix" : "let");
     Thunk* th = thunk_for(l.value.get(), env);
+    if (l.fixed) th = interned_value_thunk(force(th));  // at the point where the block is entered
     local.push_back({def, th});
     Binding b;
     b.kind = Binding::Kind::Lazy;
@@ -645,7 +670,8 @@ Value Checker::eval_block(const Expr& e, const Env* env) {
   // Unused lets are still checked, at this point, and warned about.
   for (const auto& [def, th] : local)
     if (!def->used) {
-      if (!sink_.has_errors()) sink_.report(DiagId::W0002, def->span, "let '" + std::string(def->name) + "' is never used");
+      if (!sink_.has_errors())
+        sink_.report(DiagId::W0002, def->span, std::string(def->kind) + " '" + std::string(def->name) + "' is never used");
       force(th);
     }
   return v;
@@ -1032,7 +1058,8 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
       } else {
         b.kind = Binding::Kind::Lazy;
         b.thunk = thunk_for(s.value.get(), env);
-        b.def = define(s.name, s.name_span, "let");
+        if (s.fixed) b.thunk = interned_value_thunk(force(b.thunk));  // at the scene's point
+        b.def = define(s.name, s.name_span, s.fixed ? "fix" : "let");
         env = bind_top(env, s.name, b);
         lets.push_back({b.def, b.thunk});
         top_defs.push_back(b.def);

@@ -102,6 +102,7 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
       if (std::fabs(a) > big || std::fabs(b) > big || std::fabs(C.value) > big) return 2.0;
       return 3 * (ea + eb + C.error) + 1e-6;
     }
+    case Op::Hash: return ea == 0 && eb == 0 && C.error == 0 ? 0.0 : 1.0;  // same operands, same bits; else anything in [0, 1)
     case Op::Length:
       // Lipschitz 1 in each operand; three rounded products, two sums and a
       // square root (or the scaled path's divisions) stay within 3 ULP, and a

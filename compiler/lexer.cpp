@@ -41,6 +41,7 @@ const char* tok_name(Tok t) {
     case Tok::KwMaterial: return "'material'";
     case Tok::KwBackground: return "'background'";
     case Tok::KwRender: return "'render'";
+    case Tok::KwFix: return "'fix'";
   }
   return "?";
 }
@@ -52,6 +53,7 @@ constexpr Keyword kKeywords[] = {
     {"let", Tok::KwLet}, {"fn", Tok::KwFn}, {"param", Tok::KwParam}, {"in", Tok::KwIn},
     {"for", Tok::KwFor}, {"scene", Tok::KwScene}, {"camera", Tok::KwCamera}, {"light", Tok::KwLight},
     {"material", Tok::KwMaterial}, {"background", Tok::KwBackground}, {"render", Tok::KwRender},
+    {"fix", Tok::KwFix},
 };
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -186,7 +188,7 @@ class Lexer {
   }
 
   static bool starts_statement(Tok t) {
-    return t == Tok::KwLet || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
+    return t == Tok::KwLet || t == Tok::KwFix || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
            t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwBackground || t == Tok::KwRender;
   }
 

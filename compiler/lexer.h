@@ -17,7 +17,7 @@ enum class Tok {
   Eof, Newline, Number, Ident,
   LParen, RParen, LBrace, RBrace, LBracket, RBracket,
   Comma, Colon, Semicolon, Assign, Plus, Minus, Star, Slash, Dot, DotDot,
-  KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender,
+  KwLet, KwFn, KwParam, KwIn, KwFor, KwScene, KwCamera, KwLight, KwMaterial, KwBackground, KwRender, KwFix,
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...

@@ -41,7 +41,7 @@ inline constexpr OpInfo kOpInfo[] = {
 #undef OP
 };
 inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
-static_assert(kOpCount == static_cast<int>(Op::Repeat) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount == static_cast<int>(Op::Hash) + 1, "ops.def and the Op enum disagree");
 static_assert(kOpCount <= 256, "Op is stored in a byte");
 
 inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
@@ -119,6 +119,32 @@ inline uint32_t hash3(uint32_t x, uint32_t y, uint32_t z) {
 // A corner value in [-1, 1): exact in float and double alike.
 template <class T> inline T corner(uint32_t bx, uint32_t by, uint32_t bz) {
   return T(hash3(bx, by, bz) >> 8) * T(1.0 / 16777216.0) * T(2) - T(1);
+}
+
+// hash (ops.def): the float bits of each operand, -0 and denormals taken as
+// +0 (so FTZ or not, every backend hashes the same word) and every NaN as one,
+// folded in one at a time by lowbias32 (the bits of small whole numbers sit in
+// the top of the word, so each word is mixed before the next comes in); the
+// top 24 bits scaled to [0, 1): exact in float and double alike.
+inline uint32_t hash_bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  if ((u & 0x7f800000u) == 0u) return 0u;
+  return (u & 0x7fffffffu) > 0x7f800000u ? 0x7fc00000u : u;
+}
+inline uint32_t lowbias32(uint32_t h) {
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+template <class T> inline T hash(T a, T b, T c) {
+  uint32_t h = lowbias32(hash_bits(static_cast<float>(a)) ^ 0x9e3779b9u);
+  h = lowbias32(h ^ hash_bits(static_cast<float>(b)));
+  h = lowbias32(h ^ hash_bits(static_cast<float>(c)));
+  return T(h >> 8) * T(1.0 / 16777216.0);
 }
 
 // Value noise: trilinear interpolation of hashed corner values with a cubic

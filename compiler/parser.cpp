@@ -140,10 +140,10 @@ class Parser {
     switch (peek().kind) {
       case Tok::KwParam: return param_decl();
       case Tok::KwFn: return fn_decl();
-      case Tok::KwLet: {
+      case Tok::KwLet: case Tok::KwFix: {
         ast::Let let = let_decl();
         ast::Stmt s{.kind = ast::StmtKind::Let, .span = let.name_span, .name = let.name, .name_span = let.name_span,
-                    .value = std::move(let.value)};
+                    .value = std::move(let.value), .fixed = let.fixed};
         s.span = Span::cover(s.name_span, s.value->span);
         return s;
       }
@@ -159,7 +159,7 @@ class Parser {
                      std::string(peek().text) + " = ...'");
         [[fallthrough]];
       default:
-        error_here(std::string("expected a statement (param, fn, let, scene, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
+        error_here(std::string("expected a statement (param, fn, let, fix, scene, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
     }
   }
 
@@ -206,12 +206,12 @@ class Parser {
     return p;
   }
 
-  // let_decl = "let" IDENT "=" expr ;
+  // let_decl = ( "let" | "fix" ) IDENT "=" expr ;
   ast::Let let_decl() {
-    advance();
-    const Token& name = expect(Tok::Ident, "after 'let'");
-    ast::Let let{std::string(name.text), name.span, nullptr};
-    expect(Tok::Assign, "after the name in 'let'");
+    bool fixed = advance().kind == Tok::KwFix;
+    const Token& name = expect(Tok::Ident, fixed ? "after 'fix'" : "after 'let'");
+    ast::Let let{std::string(name.text), name.span, nullptr, fixed};
+    expect(Tok::Assign, fixed ? "after the name in 'fix'" : "after the name in 'let'");
     let.value = expr();
     return let;
   }
@@ -487,7 +487,7 @@ class Parser {
     Span open = expect(Tok::LBrace, "to open a block").span;
     auto e = node(ExprKind::Block, open);
     skip_separators();
-    while (at(Tok::KwLet)) {
+    while (at(Tok::KwLet) || at(Tok::KwFix)) {
       e->lets.push_back(let_decl());
       adopt_depth(*e, *e->lets.back().value);
       if (!at(Tok::Newline) && !at(Tok::Semicolon))

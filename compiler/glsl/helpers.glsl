@@ -43,6 +43,26 @@ float sdf_noise(float x, float y, float z) {
   float d = sdf_lerp(sdf_corner(x0, y1, z1), sdf_corner(x1, y1, z1), sx);
   return sdf_lerp(sdf_lerp(a, b, sy), sdf_lerp(c, d, sy), sz);
 }
+//@helper sdf_hash
+uint sdf_hash_bits(float f) {
+  uint u = floatBitsToUint(f);
+  if ((u & 0x7f800000u) == 0u) return 0u;
+  return (u & 0x7fffffffu) > 0x7f800000u ? 0x7fc00000u : u;
+}
+uint sdf_lowbias32(uint h) {
+  h ^= h >> 16u;
+  h *= 0x7feb352du;
+  h ^= h >> 15u;
+  h *= 0x846ca68bu;
+  h ^= h >> 16u;
+  return h;
+}
+float sdf_hash(float a, float b, float c) {
+  uint h = sdf_lowbias32(sdf_hash_bits(a) ^ 0x9e3779b9u);
+  h = sdf_lowbias32(h ^ sdf_hash_bits(b));
+  h = sdf_lowbias32(h ^ sdf_hash_bits(c));
+  return float(h >> 8u) * (1.0 / 16777216.0);
+}
 //@helper sdf_length
 float sdf_length(float a, float b, float c) {
   float m = max(max(abs(a), abs(b)), abs(c));

@@ -46,6 +46,22 @@ T reference(const std::string& op, T a, T b, T c = 0) {
     T n = std::floor(a / b + T(0.5));
     return b == 0 || n == 0 ? a : a - b * n;
   }
+  if (op == "hash") {  // lowbias32 folding in the three float words, -0 and denormals as 0, NaN as one NaN
+    auto word = [](T v) {
+      auto f = static_cast<float>(v);
+      if (std::fpclassify(f) == FP_ZERO || std::fpclassify(f) == FP_SUBNORMAL) return 0u;
+      return std::isnan(f) ? 0x7fc00000u : std::bit_cast<uint32_t>(f);
+    };
+    auto mix = [](uint32_t h) {
+      for (auto [shift, mul] : {std::pair{16u, 0x7feb352du}, std::pair{15u, 0x846ca68bu}}) {
+        h ^= h >> shift;
+        h *= mul;
+      }
+      return h ^ (h >> 16);
+    };
+    uint32_t h = mix(mix(mix(word(a) ^ 0x9e3779b9u) ^ word(b)) ^ word(c));
+    return static_cast<T>(static_cast<double>(h >> 8) / 16777216.0);
+  }
   if (op == "length") {  // hypot, but NaN when an operand is (C's hypot lets an infinity win)
     if (std::isnan(a) || std::isnan(b) || std::isnan(c)) return T(NAN);
     if (std::isinf(a) || std::isinf(b) || std::isinf(c)) return T(INFINITY);
@@ -56,7 +72,8 @@ T reference(const std::string& op, T a, T b, T c = 0) {
 }
 const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
                                            "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
-                                           "min", "max", "mod", "pow", "atan2", "step", "repeat", "length"};
+                                           "min", "max", "mod", "pow", "atan2", "step", "repeat", "length",
+                                           "hash"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
