@@ -369,6 +369,12 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
   const NodeId ids[3] = {n.a, n.b, n.c};
   std::vector<const Gradient*> ops;
   for (int k = 0; k < info.arity; ++k) ops.push_back(&l.grad[ids[k]]);
+  // hash jumps at every float of an operand that varies: its column's 0 (the
+  // jump rule of floor) holds where the operands are piecewise constant (cell
+  // ids, whole numbers); an operand with a gradient gives no bound.
+  if (n.op == Op::Hash)
+    for (const Gradient* g : ops)
+      if (g->norm != 0) return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
   const Interval none{0, 0, false};
   const Interval& A = l.range[n.a];
   const Interval& B = info.arity > 1 ? l.range[n.b] : none;
