@@ -56,6 +56,7 @@ const char* tok_name(Tok t) {
     case Tok::KwIf: return "'if'";
     case Tok::KwThen: return "'then'";
     case Tok::KwElse: return "'else'";
+    case Tok::KwFix: return "'fix'";
   }
   return "?";
 }
@@ -70,6 +71,7 @@ constexpr Keyword kKeywords[] = {
     {"import", Tok::KwImport},
     {"and", Tok::KwAnd}, {"or", Tok::KwOr}, {"not", Tok::KwNot}, {"if", Tok::KwIf}, {"then", Tok::KwThen},
     {"else", Tok::KwElse},
+    {"fix", Tok::KwFix},
 };
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -221,7 +223,7 @@ class Lexer {
   }
 
   static bool starts_statement(Tok t) {
-    return t == Tok::KwLet || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
+    return t == Tok::KwLet || t == Tok::KwFix || t == Tok::KwFn || t == Tok::KwParam || t == Tok::KwScene || t == Tok::KwCamera ||
            t == Tok::KwLight || t == Tok::KwMaterial || t == Tok::KwBackground || t == Tok::KwRender ||
            t == Tok::KwImport;
   }

@@ -172,10 +172,10 @@ class Parser {
       case Tok::KwImport: return import_decl();
       case Tok::KwParam: return param_decl();
       case Tok::KwFn: return fn_decl();
-      case Tok::KwLet: {
+      case Tok::KwLet: case Tok::KwFix: {
         ast::Let let = let_decl();
         ast::Stmt s{.kind = ast::StmtKind::Let, .span = let.name_span, .name = let.name, .name_span = let.name_span,
-                    .value = std::move(let.value)};
+                    .value = std::move(let.value), .fixed = let.fixed};
         s.span = Span::cover(s.name_span, s.value->span);
         return s;
       }
@@ -192,7 +192,7 @@ class Parser {
                      std::string(peek().text) + " = ...'");
         [[fallthrough]];
       default:
-        error_here(std::string("expected a statement (param, fn, let, scene, import, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
+        error_here(std::string("expected a statement (param, fn, let, fix, scene, import, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
     }
   }
 
@@ -334,12 +334,12 @@ class Parser {
     return p;
   }
 
-  // let_decl = "let" IDENT "=" expr ;
+  // let_decl = ( "let" | "fix" ) IDENT "=" expr ;
   ast::Let let_decl() {
-    advance();
-    const Token& name = expect(Tok::Ident, "after 'let'");
-    ast::Let let{std::string(name.text), name.span, nullptr};
-    expect(Tok::Assign, "after the name in 'let'");
+    bool fixed = advance().kind == Tok::KwFix;
+    const Token& name = expect(Tok::Ident, fixed ? "after 'fix'" : "after 'let'");
+    ast::Let let{std::string(name.text), name.span, nullptr, fixed};
+    expect(Tok::Assign, fixed ? "after the name in 'fix'" : "after the name in 'let'");
     let.value = expr();
     return let;
   }
@@ -841,8 +841,8 @@ class Parser {
     Span open = expect(Tok::LBrace, "to open a block").span;
     auto e = node(ExprKind::Block, open);
     skip_separators();
-    while (at(Tok::KwLet) || glsl_declaration_ahead()) {
-      e->lets.push_back(at(Tok::KwLet) ? let_decl() : glsl_let());
+    while (at(Tok::KwLet) || at(Tok::KwFix) || glsl_declaration_ahead()) {
+      e->lets.push_back(at(Tok::KwLet) || at(Tok::KwFix) ? let_decl() : glsl_let());
       adopt_depth(*e, *e->lets.back().value);
       if (!at(Tok::Newline) && !at(Tok::Semicolon))
         error_here(std::string("expected a line break or ';' after the let, found ") + tok_name(peek().kind));
