@@ -87,6 +87,29 @@ template <int N> Value construct(Lowering& L) {
   return r;
 }
 
+// ---- loops: sum, product ----
+// The values folded left to right with op (a float broadcast to the vectors'
+// size). When the arguments are one for loop, the running value after each
+// trip is recorded (Ir::mark_loop): boundary[0] is the first trip's value and
+// boundary[k] the value after trip k, so every trip from the second on is
+// the same code, state = state op value_k (reroll.h rolls them back).
+template <Op op> Value fold_loop(Lowering& L) {
+  Ir& ir = L.ir();
+  Value r = L.rest(0);
+  for (size_t j = 1; j < L.rest_count(); ++j)  // a float first value broadcast to the vectors' size
+    if (Type t = L.rest(j).type; r.type == Type::Float && t != Type::Float) r = Value{t, {r[0], r[0], r[0]}};
+  Ir::LoopMark mark;
+  auto record = [&] { mark.boundary.emplace_back(r.c.begin(), r.c.begin() + r.size()); };
+  record();
+  for (size_t j = 1; j < L.rest_count(); ++j) {
+    r = map(ir, op, r, L.rest(j));
+    record();
+  }
+  r.mat = 0;
+  if (L.one_loop() && L.rest_count() > 1) ir.mark_loop(std::move(mark));
+  return r;
+}
+
 // ---- primitives, at the current point ----
 Value swz(const Value& v, std::initializer_list<int> idx) {
   return swizzle(v, idx.begin(), static_cast<int>(idx.size()));
@@ -474,6 +497,12 @@ std::vector<BuiltinDecl> make_builtins() {
       // -- conditions (select)
 
       // -- loops (sum, product)
+      {"sum", "math", {{"values", PType::Any}},
+       "the sum of the values (floats or vectors, componentwise); a for loop gives one value per trip",
+       fold_loop<Op::Add>, true, true},
+      {"product", "math", {{"values", PType::Any}},
+       "the product of the values (floats or vectors, componentwise); a for loop gives one value per trip",
+       fold_loop<Op::Mul>, true, true},
 
       // -- iterate
 

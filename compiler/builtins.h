@@ -55,6 +55,9 @@ class Lowering {
   virtual Type arg_type(size_t i) = 0;             // the type of parameter i (types do not depend on p)
   virtual size_t rest_count() = 0;                 // variadic: how many values param 0 got
   virtual Value rest(size_t j) = 0;                // variadic: value j of param 0
+  // variadic: the call's arguments are exactly one for loop, so rest(j) is
+  // the value of trip j (sum and product then record the loop: Ir::mark_loop).
+  virtual bool one_loop() { return false; }
   virtual Span call_span() = 0;
   virtual void error(DiagId id, Span span, std::string message) = 0;
   // The checker's materials, for combinations that choose or mix them.

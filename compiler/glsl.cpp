@@ -6,10 +6,12 @@
 #include <charconv>
 #include <cstdlib>
 #include <cmath>
+#include <map>
 #include <string_view>
 
 #include "hoist.h"
 #include "instancing.h"
+#include "reroll.h"
 #include "glsl_templates.h"  // generated from compiler/glsl/*.glsl and *.vert at configure time
 
 namespace sdf {
@@ -221,14 +223,76 @@ class Emitter {
   }
 
   // One SSA line per node that `roots` reach below their hoisted nodes
-  // (uniforms), in id (topological) order, each tagged with its node.
+  // (uniforms), in id (topological) order, each tagged with its node; the
+  // runs of trips that roll (reroll.h) as loops, where the code reaches them.
   void ssa_lines(const std::vector<NodeId>& roots) {
     const auto& nodes = s_.ir.nodes();
     std::vector<char> live = per_point_nodes(s_.ir, roots, hoisted_);
+    std::vector<RolledLoop> loops = rolled_loops(roots, live);
+    std::vector<int> in_loop(nodes.size(), -1);
+    for (size_t k = 0; k < loops.size(); ++k)
+      for (NodeId n : loops[k].region) in_loop[n] = static_cast<int>(k);
+    std::multimap<NodeId, size_t> after;  // loops by the node they follow
+    for (size_t k = 0; k < loops.size(); ++k) after.emplace(loops[k].after, k);
     for (size_t i = 0; i < nodes.size(); ++i) {
-      if (!live[i] || is_hoisted_[i] || op_info(nodes[i].op).leaf) continue;
-      line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
+      if (in_loop[i] < 0 && live[i] && !is_hoisted_[i] && !op_info(nodes[i].op).leaf)
+        line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
+      for (auto [it, end] = after.equal_range(static_cast<NodeId>(i)); it != end; ++it) loop_lines(loops[it->second], it->second);
     }
+  }
+
+  // The matched runs large enough to roll, while they fit the loop budget.
+  std::vector<RolledLoop> rolled_loops(const std::vector<NodeId>& roots, const std::vector<char>& live) {
+    uint64_t budget = o_.loop_budget;
+    if (instanced())
+      for (const PlannedGroup& g : o_.instancing->groups) budget -= std::min<uint64_t>(budget, std::max<uint32_t>(1, g.grid.max_list));
+    std::vector<RolledLoop> out;
+    for (RolledLoop& l : match_loops(s_.ir, roots, live, is_hoisted_)) {
+      if (l.trips * l.trip_nodes() < kRollMinLines) continue;
+      if (l.trips > budget) {
+        ++out_.unrolled_for_budget;
+        continue;
+      }
+      budget -= l.trips;
+      out_.rolled_iterations += l.trips;
+      out.push_back(std::move(l));
+    }
+    return out;
+  }
+
+  // A rolled run: its per-trip constants as arrays, its state in variables,
+  // one trip as the loop's body (tagged with the first trip's nodes), the
+  // results under the names the code after it reads.
+  void loop_lines(const RolledLoop& l, size_t index) {
+    std::string L = std::to_string(index), n = std::to_string(l.trips);
+    std::map<std::pair<NodeId, int>, std::string> slot;
+    for (size_t c = 0; c < l.constants.size(); ++c) {
+      const RolledLoop::Constant& k = l.constants[c];
+      std::string name = "c" + L + "_" + std::to_string(c), values;
+      for (double v : k.values) values += (values.empty() ? "" : ", ") + glsl_float(v);
+      line("  const float " + name + "[" + n + "] = float[" + n + "](" + values + ");");
+      slot[{k.node, k.operand}] = name + "[i]";
+    }
+    auto state = [&](size_t j) { return "s" + L + "_" + std::to_string(j); };
+    for (size_t j = 0; j < l.state_in.size(); ++j) line("  float " + state(j) + " = " + operand(l.state_in[j]) + ";");
+    auto ref = [&](NodeId user, int k, NodeId id) -> std::string {
+      if (auto it = slot.find({user, k}); it != slot.end()) return it->second;
+      for (size_t j = 0; j < l.state_in.size(); ++j)
+        if (l.state_in[j] == id) return state(j);
+      if (std::binary_search(l.body.begin(), l.body.end(), id)) return "w" + std::to_string(id);
+      return operand(id);
+    };
+    line("  for (int i = 0; i < " + n + "; i++) {");
+    for (NodeId b : l.body) {
+      const Node& nd = s_.ir.node(b);
+      line("    float w" + std::to_string(b) + " = " + spell(nd.op, {ref(b, 0, nd.a), ref(b, 1, nd.b), ref(b, 2, nd.c)}) + ";",
+           static_cast<int>(b));
+    }
+    for (size_t j = 0; j < l.state_in.size(); ++j) line("    " + state(j) + " = " + ref(Ir::kNoNode, -1, l.next[j]) + ";");
+    line("  }");
+    for (size_t j = 0; j < l.state_out.size(); ++j)
+      if (l.state_out[j] != l.state_in[j])
+        line("  float v" + std::to_string(l.state_out[j]) + " = " + state(j) + ";", static_cast<int>(l.state_out[j]));
   }
 
   // One function over the nodes the root reaches below its hoisted nodes

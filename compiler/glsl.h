@@ -90,6 +90,12 @@ struct GlslOptions {
   // grid (instancing.h) instead of straight-line code; the plan must be of
   // this scene. None: every member straight-line (the probe's cross-checks).
   const InstancePlan* instancing = nullptr;
+  // The loop iterations that rolled loops (reroll.h) may take per map()
+  // call, all together, with the instanced groups' list loops: llvmpipe stops
+  // an invocation after 65,535 in all (render/shader.h instance_list_budget
+  // gives the render's share). A loop that would not fit stays unrolled. The
+  // default is for a main that calls map() once and loops no other way.
+  uint64_t loop_budget = 65535;
 };
 
 struct GlslShader {
@@ -98,6 +104,11 @@ struct GlslShader {
   std::vector<int> line_node;
   ShaderInterface interface;
   size_t map_calls = 1;  // the main's
+  // The loop iterations of map()'s rolled loops per call (reroll.h), and the
+  // loops that matched, were large enough to roll and did not fit the
+  // budget (GlslOptions::loop_budget): left unrolled.
+  uint64_t rolled_iterations = 0;
+  size_t unrolled_for_budget = 0;
 };
 
 GlslShader emit_fragment(const Scene& scene, const ShaderMain& main, const GlslOptions& options = {});

@@ -281,7 +281,29 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
     }
   }
   for (NodeId& r : roots) r = remap[r];
+  // A mark's leaves (a state that starts as a constant) survive as leaves do
+  // everywhere: made again in the new arena, after the reached nodes.
+  for (const LoopMark& m : loops_)
+    for (const auto& state : m.boundary)
+      for (NodeId n : state)
+        if (remap[n] == kNoNode && op_info(nodes_[n].op).leaf) remap[n] = out.intern(nodes_[n]);
+  out.loops_ = mapped_marks(loops_, remap);
   if (remap_out) *remap_out = std::move(remap);
+  return out;
+}
+
+std::vector<Ir::LoopMark> Ir::mapped_marks(const std::vector<LoopMark>& marks, const std::vector<NodeId>& map) {
+  std::vector<LoopMark> out;
+  for (const LoopMark& m : marks) {
+    LoopMark copy = m;
+    bool whole = true;
+    for (auto& state : copy.boundary)
+      for (NodeId& n : state) {
+        n = n < map.size() ? map[n] : kNoNode;
+        whole &= n != kNoNode;
+      }
+    if (whole) out.push_back(std::move(copy));
+  }
   return out;
 }
 

@@ -92,6 +92,9 @@ class Ir {
   };
   void mark_loop(LoopMark m) { loops_.push_back(std::move(m)); }
   const std::vector<LoopMark>& loop_marks() const { return loops_; }
+  // Marks carried through a map from old ids to new ones (compact's remap,
+  // a replay's table): a mark with a node that maps to kNoNode is dropped.
+  static std::vector<LoopMark> mapped_marks(const std::vector<LoopMark>& marks, const std::vector<NodeId>& map);
   // True once make() was refused for the node limit; ids made since are junk.
   bool overflowed() const { return overflowed_; }
   const IrLimits& limits() const { return limits_; }

@@ -471,7 +471,8 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
     // Instanced as a render at the origin would draw it (instancing.h).
     InstancePlan plan = plan_instancing(*c->scene, {.list_budget = render::instance_list_budget(settings, &*c->scene)});
     GlslShader frag = emit_fragment(*c->scene, render::march_main(settings, *c->scene),
-                                    {.scene_name = base_name(path), .instancing = &plan});
+                                    {.scene_name = base_name(path), .instancing = &plan,
+                                     .loop_budget = render::instance_list_budget(settings, &*c->scene)});
     within_budget(*c->scene, frag, budget, false);
     text = std::move(frag.source);
   }

@@ -438,7 +438,8 @@ class GlDrawer : public FrameDrawer {
     if (it != programs_.end()) return it->second;
     Program& p = programs_[key];
     p.view = render::view_name(s.view);
-    p.frag = emit_fragment(scene_, main, {.scene_name = name_, .instancing = &plan(s)});
+    p.frag = emit_fragment(scene_, main,
+                           {.scene_name = name_, .instancing = &plan(s), .loop_budget = render::instance_list_budget(s, &scene_)});
     if (budget && !within_budget(scene_, p.frag, budget, true)) p.rc = kInputError;
     else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
     return p;

@@ -84,6 +84,8 @@ Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>
     for (int k = 0; k < root.size(); ++k) ids.push_back(id[root.nodes[static_cast<size_t>(k)]]);
   if (distance != Ir::kNoNode) ids[0] = distance;
   out.ir = ir.compact(ids, &remap);
+  // the loop marks, through the replay's table and the compaction (Ir::LoopMark)
+  for (Ir::LoopMark& m : Ir::mapped_marks(Ir::mapped_marks(scene.ir.loop_marks(), id), remap)) out.ir.mark_loop(std::move(m));
   size_t next = 0;
   for (Root& root : out.roots)
     for (int k = 0; k < root.size(); ++k) root.nodes[static_cast<size_t>(k)] = ids[next++];
