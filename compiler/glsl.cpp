@@ -51,6 +51,7 @@ class Emitter {
   GlslShader run() {
     out_.map_calls = m_.map_calls;
     hoist();
+    plan_loops();
     header();
     helpers();
     for (size_t i = 0; i < s_.roots.size(); ++i) {
@@ -143,6 +144,7 @@ class Emitter {
                .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, once per frame in double"});
     if (instanced())
       for (size_t k = 0; k < o_.instancing->groups.size(); ++k) table(k);
+    loop_table();
     line("out vec4 " + out_.interface.output + ";");
   }
 
@@ -224,65 +226,100 @@ class Emitter {
 
   // One SSA line per node that `roots` reach below their hoisted nodes
   // (uniforms), in id (topological) order, each tagged with its node; the
-  // runs of trips that roll (reroll.h) as loops, where the code reaches them.
-  void ssa_lines(const std::vector<NodeId>& roots) {
+  // runs of trips that roll (reroll.h, planned for the function of root
+  // `root`) as loops, right after the last node they read.
+  void ssa_lines(const std::vector<NodeId>& roots, size_t root) {
     const auto& nodes = s_.ir.nodes();
     std::vector<char> live = per_point_nodes(s_.ir, roots, hoisted_);
-    std::vector<RolledLoop> loops = rolled_loops(roots, live);
     std::vector<int> in_loop(nodes.size(), -1);
-    for (size_t k = 0; k < loops.size(); ++k)
-      for (NodeId n : loops[k].region) in_loop[n] = static_cast<int>(k);
     std::multimap<NodeId, size_t> after;  // loops by the node they follow
-    for (size_t k = 0; k < loops.size(); ++k) after.emplace(loops[k].after, k);
+    for (size_t k = 0; k < loops_.size(); ++k) {
+      if (loops_[k].root != root) continue;
+      for (NodeId n : loops_[k].loop.region) in_loop[n] = static_cast<int>(k);
+      after.emplace(loops_[k].loop.after, k);
+    }
     for (size_t i = 0; i < nodes.size(); ++i) {
       if (in_loop[i] < 0 && live[i] && !is_hoisted_[i] && !op_info(nodes[i].op).leaf)
         line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
-      for (auto [it, end] = after.equal_range(static_cast<NodeId>(i)); it != end; ++it) loop_lines(loops[it->second], it->second);
+      for (auto [it, end] = after.equal_range(static_cast<NodeId>(i)); it != end; ++it) loop_lines(it->second);
     }
   }
 
-  // The matched runs large enough to roll, while they fit the loop budget.
-  std::vector<RolledLoop> rolled_loops(const std::vector<NodeId>& roots, const std::vector<char>& live) {
+  // The nodes the function of root i computes from.
+  std::vector<NodeId> function_roots(size_t i) const {
+    if (i == 0 && instanced()) return o_.instancing->rest;
+    const Root& r = s_.roots[i];
+    return std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size());
+  }
+
+  // The matched runs large enough to roll, in every emitted function, while
+  // they fit the loop budget (shared by the instanced groups' list loops);
+  // their per-trip constants in one table, each trip's in ceil(K / 4) texels.
+  void plan_loops() {
     uint64_t budget = o_.loop_budget;
     if (instanced())
       for (const PlannedGroup& g : o_.instancing->groups) budget -= std::min<uint64_t>(budget, std::max<uint32_t>(1, g.grid.max_list));
-    std::vector<RolledLoop> out;
-    for (RolledLoop& l : match_loops(s_.ir, roots, live, is_hoisted_)) {
-      if (l.trips * l.trip_nodes() < kRollMinLines) continue;
-      if (l.trips > budget) {
-        ++out_.unrolled_for_budget;
-        continue;
+    for (size_t i = 0; i < s_.roots.size(); ++i) {
+      if (!emitted(i)) continue;
+      std::vector<NodeId> roots = function_roots(i);
+      for (RolledLoop& l : match_loops(s_.ir, roots, per_point_nodes(s_.ir, roots, hoisted_), is_hoisted_)) {
+        if (l.trips * l.trip_nodes() < o_.roll_min_lines) continue;
+        if (l.trips > budget) {
+          ++out_.unrolled_for_budget;
+          continue;
+        }
+        budget -= l.trips;
+        out_.rolled_iterations += l.trips;
+        loops_.push_back({.root = i, .texel = loop_table_.size() / 4, .loop = std::move(l)});
+        const RolledLoop& r = loops_.back().loop;
+        size_t texels = (r.constants.size() + 3) / 4;
+        for (size_t t = 0; t < r.trips; ++t)
+          for (size_t c = 0; c < 4 * texels; ++c)
+            loop_table_.push_back(c < r.constants.size() ? static_cast<float>(r.constants[c].values[t]) : 0.0f);
       }
-      budget -= l.trips;
-      out_.rolled_iterations += l.trips;
-      out.push_back(std::move(l));
     }
-    return out;
   }
 
-  // A rolled run: its per-trip constants as arrays, its state in variables,
-  // one trip as the loop's body (tagged with the first trip's nodes), the
-  // results under the names the code after it reads.
-  void loop_lines(const RolledLoop& l, size_t index) {
-    std::string L = std::to_string(index), n = std::to_string(l.trips);
+  // The table of the rolled loops' constants and its uniform (after the
+  // instanced groups' tables).
+  void loop_table() {
+    if (loop_table_.empty()) return;
+    std::vector<float> data = loop_table_;
+    size_t row = 4 * static_cast<size_t>(kTableWidth);
+    data.resize((data.size() + row - 1) / row * row, 0.0f);
+    loop_table_index_ = out_.interface.tables.size();
+    out_.interface.tables.push_back({.width = kTableWidth, .height = static_cast<int>(data.size() / row), .rgba = std::move(data)});
+    uniform({.name = "sdf_loops",
+             .type = "sampler2D",
+             .source = UniformSource::Table,
+             .index = static_cast<uint32_t>(loop_table_index_),
+             .comment = "the rolled loops' per-trip constants"});
+  }
+
+  // Rolled run k: its state in variables, one trip as the loop's body
+  // (tagged with the first trip's nodes) reading its per-trip constants
+  // from the table, the results under the names the code after it reads.
+  void loop_lines(size_t k) {
+    const RolledLoop& l = loops_[k].loop;
+    std::string L = std::to_string(k), n = std::to_string(l.trips);
+    size_t texels = (l.constants.size() + 3) / 4;
     std::map<std::pair<NodeId, int>, std::string> slot;
-    for (size_t c = 0; c < l.constants.size(); ++c) {
-      const RolledLoop::Constant& k = l.constants[c];
-      std::string name = "c" + L + "_" + std::to_string(c), values;
-      for (double v : k.values) values += (values.empty() ? "" : ", ") + glsl_float(v);
-      line("  const float " + name + "[" + n + "] = float[" + n + "](" + values + ");");
-      slot[{k.node, k.operand}] = name + "[i]";
-    }
+    for (size_t c = 0; c < l.constants.size(); ++c)
+      slot[{l.constants[c].node, l.constants[c].operand}] = "k" + L + "_" + std::to_string(c / 4) + "." + "xyzw"[c % 4];
     auto state = [&](size_t j) { return "s" + L + "_" + std::to_string(j); };
     for (size_t j = 0; j < l.state_in.size(); ++j) line("  float " + state(j) + " = " + operand(l.state_in[j]) + ";");
-    auto ref = [&](NodeId user, int k, NodeId id) -> std::string {
-      if (auto it = slot.find({user, k}); it != slot.end()) return it->second;
+    auto ref = [&](NodeId user, int op, NodeId id) -> std::string {
+      if (auto it = slot.find({user, op}); it != slot.end()) return it->second;
       for (size_t j = 0; j < l.state_in.size(); ++j)
         if (l.state_in[j] == id) return state(j);
       if (std::binary_search(l.body.begin(), l.body.end(), id)) return "w" + std::to_string(id);
       return operand(id);
     };
     line("  for (int i = 0; i < " + n + "; i++) {");
+    for (size_t t = 0; t < texels; ++t) {
+      std::string at = std::to_string(loops_[k].texel) + " + i * " + std::to_string(texels) + " + " + std::to_string(t);
+      line("    vec4 k" + L + "_" + std::to_string(t) + " = " + fetch_from("sdf_loops", at) + ";");
+    }
     for (NodeId b : l.body) {
       const Node& nd = s_.ir.node(b);
       line("    float w" + std::to_string(b) + " = " + spell(nd.op, {ref(b, 0, nd.a), ref(b, 1, nd.b), ref(b, 2, nd.c)}) + ";",
@@ -300,7 +337,7 @@ class Emitter {
   void function(const Root& r) {
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
-    ssa_lines(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()));
+    ssa_lines(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()), static_cast<size_t>(&r - s_.roots.data()));
     std::string value;
     for (int k = 0; k < r.size(); ++k) value += (k ? ", " : "") + operand(r.nodes[static_cast<size_t>(k)]);
     line("  return " + (r.size() == 1 ? value : glsl_type(r.type) + "(" + value + ")") + ";");
@@ -315,7 +352,7 @@ class Emitter {
     for (size_t k = 0; k < plan.groups.size(); ++k) group_functions(k);
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
-    ssa_lines(plan.rest);
+    ssa_lines(plan.rest, 0);
     std::string value;
     for (NodeId n : plan.rest) value = value.empty() ? operand(n) : "min(" + value + ", " + operand(n) + ")";
     for (size_t k = 0; k < plan.groups.size(); ++k) {
@@ -329,9 +366,10 @@ class Emitter {
   }
 
   // The texel at index `at` (an int expression) of group k's table.
-  static std::string fetch(size_t k, const std::string& at) {
-    return "texelFetch(sdf_data_" + std::to_string(k) + ", ivec2((" + at + ") & " + std::to_string(kTableWidth - 1) +
-           ", (" + at + ") >> " + std::to_string(static_cast<int>(std::log2(kTableWidth))) + "), 0)";
+  static std::string fetch(size_t k, const std::string& at) { return fetch_from("sdf_data_" + std::to_string(k), at); }
+  static std::string fetch_from(const std::string& table, const std::string& at) {
+    return "texelFetch(" + table + ", ivec2((" + at + ") & " + std::to_string(kTableWidth - 1) + ", (" + at + ") >> " +
+           std::to_string(static_cast<int>(std::log2(kTableWidth))) + "), 0)";
   }
 
   void group_functions(size_t k) {
@@ -411,6 +449,14 @@ class Emitter {
   std::vector<NodeId> hoisted_;   // of the emitted field roots
   std::vector<char> is_hoisted_;  // by node id
   std::vector<char> live_;        // by node id: what the emitted functions reach per point
+  struct PlannedLoop {
+    size_t root = 0;   // the function's root
+    size_t texel = 0;  // its constants' first texel in the loop table
+    RolledLoop loop;
+  };
+  std::vector<PlannedLoop> loops_;
+  std::vector<float> loop_table_;  // RGBA texels of every rolled loop's constants
+  size_t loop_table_index_ = 0;
 };
 
 }  // namespace

@@ -96,6 +96,9 @@ struct GlslOptions {
   // gives the render's share). A loop that would not fit stays unrolled. The
   // default is for a main that calls map() once and loops no other way.
   uint64_t loop_budget = 65535;
+  // A run of trips rolls when it has at least this many unrolled SSA lines
+  // (reroll.h kRollMinLines; the loop benchmark sets 0 to roll every match).
+  size_t roll_min_lines = 128;
 };
 
 struct GlslShader {

@@ -55,11 +55,15 @@ struct RolledLoop {
   size_t trip_nodes() const { return body.size(); }
 };
 
-// The emitter rolls a run when its unrolled lines (trips x body lines) are at
-// least this many: below it the loop's own lines (state, counter, constant
-// arrays) and its cost outweigh what it saves. tests/bench/loop_bench.cpp
-// measures where the line lies (BENCHMARKS.md, "Loops in the shader").
-inline constexpr size_t kRollMinLines = 64;
+// The emitter rolls a run when its unrolled SSA lines (trips x body nodes)
+// are at least this many. tests/bench/loop_bench.cpp measures where the line
+// lies (BENCHMARKS.md, "Loops in the shader"): on llvmpipe, below about 150
+// lines the cold compile is the same either way (so the straight-line code,
+// with its constants folded and no loop to run, is kept), from about 300
+// lines the rolled shader compiles 1.7x faster and the gap grows with the
+// trips (10x at 2,300 lines).
+// GlslOptions::roll_min_lines holds it (a test checks they agree).
+inline constexpr size_t kRollMinLines = 128;
 
 // The largest region matched for one trip.
 inline constexpr size_t kMaxBody = 4096;

@@ -1,7 +1,7 @@
 // sdfc_loop_bench: where a loop should stay a loop in the shader (issue 12).
 // For loops of n trips, emits the render shader twice, unrolled (the loop
 // budget 0: glsl.h GlslOptions::loop_budget) and rolled (compiler/reroll.h,
-// budget unlimited), and gives the GLSL lines, the inlined lines of map()
+// budget unlimited, every match rolled whatever its size), and gives the GLSL lines, the inlined lines of map()
 // (shader_budget.h) and llvmpipe's cold compile with Mesa's shader cache
 // disabled (MESA_SHADER_CACHE_DISABLE=true, set here): compile + link and a
 // 16x16 render (which compiles again and JITs at the first draw), in CPU
@@ -16,9 +16,14 @@
 // (render/shader.h instance_list_budget): the trips a rolled loop may have
 // in a render before llvmpipe's 65,535-iteration limit would cut it.
 //
+// The draw column is the CPU seconds of a 160x160 render less the 16x16
+// one's (both compile cold): what the loop costs per pixel, roughly (noisy
+// where it is small beside the compile).
+//
 //   build/tests/sdfc_loop_bench [--family sum|state] [--sizes N,N,...]
 #include <time.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -84,7 +89,7 @@ sdf::Scene state_scene(int n) {
 struct Measured {
   sdf::ShaderSize size;
   uint64_t rolled = 0;
-  double link = 0, render = 0;
+  double link = 0, render = 0, draw = 0;
 };
 
 bool compile_and_link(const sdf::gl::Api& gl, const std::string& vert, const std::string& frag) {
@@ -106,7 +111,7 @@ bool compile_and_link(const sdf::gl::Api& gl, const std::string& vert, const std
 
 Measured measure(const sdf::gl::Context& ctx, const sdf::Scene& scene, uint64_t budget) {
   const sdf::render::RenderSettings settings;
-  sdf::GlslShader frag = sdf::emit_fragment(scene, sdf::render::march_main(settings), {.loop_budget = budget});
+  sdf::GlslShader frag = sdf::emit_fragment(scene, sdf::render::march_main(settings), {.loop_budget = budget, .roll_min_lines = 0});
   std::string vert = sdf::emit_vertex(), log;
   sdf::FrameInputs in{.setting = [&](const sdf::UniformDecl& d) { return sdf::render::setting_value(settings, d); }};
   std::vector<sdf::UniformValue> values = sdf::host_uniforms(frag.interface, scene, in);
@@ -116,7 +121,10 @@ Measured measure(const sdf::gl::Context& ctx, const sdf::Scene& scene, uint64_t 
   double t1 = cpu_s();
   bool drawn = sdf::gl::render(ctx, vert, {frag.source, frag.interface, values}, {.width = 16, .height = 16, .tile = 256}, log)
                    .has_value();
-  m.link = t1 - t0, m.render = cpu_s() - t1;
+  double t2 = cpu_s();
+  drawn = drawn && sdf::gl::render(ctx, vert, {frag.source, frag.interface, values}, {.width = 160, .height = 160, .tile = 256}, log)
+                       .has_value();
+  m.link = t1 - t0, m.render = t2 - t1, m.draw = std::max(0.0, cpu_s() - t2 - m.render);
   if (!linked || !drawn) {
     std::fprintf(stderr, "sdfc_loop_bench: the driver rejected a shader: %s\n", log.c_str());
     std::exit(1);
@@ -139,7 +147,7 @@ std::vector<int> parse_sizes(const std::string& s) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> families = {"sum", "state"};
-  std::vector<int> sizes = {4, 8, 16, 64, 256, 1024};
+  std::vector<int> sizes = {4, 8, 16, 32, 64, 256, 1024};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--family" && i + 1 < argc) families = {argv[++i]};
@@ -160,15 +168,15 @@ int main(int argc, char** argv) {
   std::printf("sdfc_loop_bench: %s; MESA_SHADER_CACHE_DISABLE=true; render at 16x16; the render's loop budget at the default "
               "settings: %u iterations per map() call\n\n",
               ctx->describe().c_str(), sdf::render::instance_list_budget(defaults));
-  std::printf("| loop | trips | unrolled: lines | inlined | compile+link s | render s | rolled: lines | inlined | compile+link s | "
-              "render s | render ratio |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| loop | trips | unrolled: lines | inlined | compile+link s | render s | draw s | rolled: lines | inlined | "
+              "compile+link s | render s | draw s | render ratio |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& fam : families)
     for (int n : sizes) {
       sdf::Scene s = fam == "sum" ? sum_scene(n) : state_scene(n);
       Measured u = measure(*ctx, s, 0), r = measure(*ctx, s, UINT64_MAX);
-      std::printf("| %s | %d | %zu | %zu | %.2f | %.2f | %zu | %zu | %.2f | %.2f | %.2f%s |\n", fam.c_str(), n, u.size.lines,
-                  u.size.inlined_lines, u.link, u.render, r.size.lines, r.size.inlined_lines, r.link, r.render,
-                  r.render / u.render, r.rolled ? "" : " (not rolled)");
+      std::printf("| %s | %d | %zu | %zu | %.2f | %.2f | %.2f | %zu | %zu | %.2f | %.2f | %.2f | %.2f%s |\n", fam.c_str(), n,
+                  u.size.lines, u.size.inlined_lines, u.link, u.render, u.draw, r.size.lines, r.size.inlined_lines, r.link,
+                  r.render, r.draw, r.render / u.render, r.rolled ? "" : " (not rolled)");
       std::fflush(stdout);
     }
   return 0;

@@ -100,7 +100,13 @@ TEST(Reroll, TheRolledShaderIsSmallerAndValidates) {
   Compilation c = compile_ok("scene = -log(sum(for i in 0..200 { exp(-4 * length(p - vec3(0.1 * i, 0, 0))) })) / 4");
   GlslShader g = probe_shader(*c.scene);
   EXPECT_EQ(count(g.source, "for (int i = 0; i < 199; i++)"), 1u);
-  EXPECT_EQ(count(g.source, "const float c0_0[199] = float[199]("), 1u);
+  // the per-trip constants (one a trip) in a table: one texel a trip
+  const UniformDecl* table = g.interface.find("sdf_loops");
+  ASSERT_NE(table, nullptr);
+  ASSERT_EQ(table->source, UniformSource::Table);
+  const ShaderTable& t = g.interface.tables.at(table->index);
+  EXPECT_EQ(t.rgba[4 * 5], static_cast<float>(0.1 * 6));  // trip 6's x offset
+  EXPECT_EQ(count(g.source, "vec4 k0_0 = texelFetch(sdf_loops"), 1u);
   EXPECT_EQ(g.rolled_iterations, 199u);
   EXPECT_LT(std::count(g.source.begin(), g.source.end(), '\n'), 200);
   GlslCheck check = validate_glsl(g.source, ShaderStage::Fragment);
@@ -116,6 +122,8 @@ TEST(Reroll, ABodyBelowTheThresholdStaysUnrolled) {
   EXPECT_EQ(count(g.source, "for (int i"), 0u);
   EXPECT_EQ(g.rolled_iterations, 0u);
 }
+
+TEST(Reroll, TheThresholdIsTheDeclaredOne) { EXPECT_EQ(GlslOptions{}.roll_min_lines, kRollMinLines); }
 
 TEST(Reroll, SeveralStateValuesAndADoneFlag) {
   Fractal f = fractal(40);
