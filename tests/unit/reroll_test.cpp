@@ -12,6 +12,7 @@
 
 #include "glsl_validate.h"
 #include "reroll.h"
+#include "shader_budget.h"
 #include "render_test_util.h"
 #include "tape.h"
 
@@ -109,6 +110,11 @@ TEST(Reroll, TheRolledShaderIsSmallerAndValidates) {
   EXPECT_EQ(count(g.source, "vec4 k0_0 = texelFetch(sdf_loops"), 1u);
   EXPECT_EQ(g.rolled_iterations, 199u);
   EXPECT_LT(std::count(g.source.begin(), g.source.end(), '\n'), 200);
+  // the shader budget counts the body once (its lines are tagged with the first trip's nodes)
+  ShaderSize rolled = measure_shader(*c.scene, g);
+  ShaderSize unrolled = measure_shader(*c.scene, emit_fragment(*c.scene, gl::probe_main(false), {.loop_budget = 0}));
+  EXPECT_LT(rolled.map_lines, 20u);
+  EXPECT_GE(unrolled.map_lines, 199u * 5);  // five nodes a trip
   GlslCheck check = validate_glsl(g.source, ShaderStage::Fragment);
   EXPECT_TRUE(check.ok) << check.log;
 }
