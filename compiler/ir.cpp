@@ -282,6 +282,12 @@ Ir Ir::compact(std::vector<NodeId>& roots, std::vector<NodeId>* remap_out) const
     }
   }
   for (NodeId& r : roots) r = remap[r];
+  // A mark's leaves (a state that starts as a constant) survive as leaves do
+  // everywhere: made again in the new arena, after the reached nodes.
+  for (const LoopMark& m : loops_)
+    for (const auto& state : m.boundary)
+      for (NodeId n : state)
+        if (remap[n] == kNoNode && op_info(nodes_[n].op).leaf) remap[n] = out.intern(nodes_[n]);
   out.loops_ = mapped_marks(loops_, remap);
   if (remap_out) *remap_out = std::move(remap);
   return out;
