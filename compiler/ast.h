@@ -21,7 +21,7 @@ struct Let {
   Span name_span;
   ExprPtr value;
   bool assign = false;  // a line of an iterate's body: a new value of a state variable
-  bool fixed = false;
+  bool fixed = false;   // `fix NAME = ...`: evaluated where its scope is entered
 };
 
 // An argument of a call: positional (empty name), named (`k: 0.1`) or a for

@@ -155,10 +155,9 @@ class Checker {
     return v;
   }
   void error(DiagId id, Span span, std::string msg) { sink_.report(id, span, std::move(msg)); }
-  // An error with a help line: until diagnostics carry help as data, a note
-  // with no span that starts "help: ".
+  // An error with a help line (Diagnostic::help).
   void error_help(DiagId id, Span span, std::string msg, const std::string& help) {
-    if (Diagnostic* d = sink_.report(id, span, std::move(msg))) d->notes.push_back({{}, "help: " + help, false});
+    if (Diagnostic* d = sink_.report(id, span, std::move(msg))) d->help = help;
   }
   Materials& materials() { return mats_; }
   void octave(NodeId term, NodeId amplitude, int index) {
@@ -736,7 +735,7 @@ Value Checker::eval_swizzle(const Expr& e, const Env* env) {
 // The source text at span without parentheses around the whole, or fallback
 // when it is too long to quote in a help line.
 std::string Checker::text_at(Span span, const char* fallback) const {
-  std::string_view t = src_.text().substr(span.begin, span.end - span.begin);
+  std::string_view t = src_.text(span);
   auto wrapped = [](std::string_view s) {  // the first '(' closes at the very end
     if (s.size() < 2 || s.front() != '(' || s.back() != ')') return false;
     int depth = 0;
@@ -1206,7 +1205,7 @@ Value Checker::call_user(const Expr& e, const Env* env, const Binding& fn) {
 // ---- arguments written as in another language (teach) ----
 
 std::string Checker::text_of(Span span) const {
-  return std::string(src_.text().substr(span.begin, span.end - span.begin));
+  return std::string(src_.text(span));
 }
 
 static bool is_number_literal(const Expr& e) {

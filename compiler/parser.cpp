@@ -338,7 +338,7 @@ class Parser {
   ast::Let let_decl() {
     bool fixed = advance().kind == Tok::KwFix;
     const Token& name = expect(Tok::Ident, fixed ? "after 'fix'" : "after 'let'");
-    ast::Let let{std::string(name.text), name.span, nullptr, fixed};
+    ast::Let let{.name = std::string(name.text), .name_span = name.span, .value = nullptr, .fixed = fixed};
     expect(Tok::Assign, fixed ? "after the name in 'fix'" : "after the name in 'let'");
     let.value = expr();
     return let;
@@ -431,7 +431,7 @@ class Parser {
   // entry = IDENT "=" expr ;
   ast::Let entry() {
     const Token& name = expect(Tok::Ident, "as the entry's name");
-    ast::Let e{std::string(name.text), name.span, nullptr};
+    ast::Let e{.name = std::string(name.text), .name_span = name.span, .value = nullptr};
     expect(Tok::Assign, "after the entry's name");
     e.value = expr();
     return e;
@@ -451,7 +451,7 @@ class Parser {
       Diagnostic* d = sink_.report(DiagId::E0212, Span::cover(kw, yes->span),
                                    std::string("this 'if' has no 'else' (found ") + tok_name(peek().kind) +
                                        "): a field has a value everywhere, so each 'if' needs both branches");
-      if (d) d->notes.push_back({{}, "help: add one: 'if c then a else b'", false});
+      if (d) d->help = "add one: 'if c then a else b'";
       throw ParseError{};
     }
     advance();
@@ -535,9 +535,8 @@ class Parser {
                                                         " follows a comparison");
     std::string x = text(a.span, "a"), y = text(b.span, "b"), z = text(c->span, "c");
     if (d)
-      d->notes.push_back({{}, "help: to test both, write '" + x + " " + ast::op_spelling(op) + " " + y + " and " + y +
-                                  " " + ast::op_spelling(comparison_op(second.kind)) + " " + z + "'",
-                          false});
+      d->help = "to test both, write '" + x + " " + ast::op_spelling(op) + " " + y + " and " + y + " " +
+                ast::op_spelling(comparison_op(second.kind)) + " " + z + "'";
     throw ParseError{};
   }
 
@@ -656,7 +655,7 @@ class Parser {
       case Tok::LBrace: return block();
       case Tok::KwIf: {
         Diagnostic* d = sink_.report(DiagId::E0211, peek().span, "an 'if' as an operand must stand in parentheses");
-        if (d) d->notes.push_back({{}, "help: write '(if c then a else b)'", false});
+        if (d) d->help = "write '(if c then a else b)'";
         throw ParseError{};
       }
       case Tok::KwFor:
@@ -789,7 +788,7 @@ class Parser {
   // state_init = IDENT "=" expr ;
   ast::Let state_init() {
     const Token& name = expect(Tok::Ident, "as a state variable, as in 'iterate (z = p, dr = 1)'");
-    ast::Let s{std::string(name.text), name.span, nullptr};
+    ast::Let s{.name = std::string(name.text), .name_span = name.span, .value = nullptr};
     expect(Tok::Assign, "after the state variable's name: its initial value, as in 'z = p'");
     s.value = expr();
     return s;
@@ -831,7 +830,7 @@ class Parser {
     }
     const Token& name = advance();
     advance();
-    ast::Let s{std::string(name.text), name.span, expr(), true};
+    ast::Let s{.name = std::string(name.text), .name_span = name.span, .value = expr(), .assign = true};
     return s;
   }
 

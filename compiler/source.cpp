@@ -66,6 +66,13 @@ size_t Source::file_index(uint32_t offset) const {
   return static_cast<size_t>(it - files_.begin()) - 1;
 }
 
+std::string_view Source::text(Span span) const {
+  const Entry& e = files_[file_index(span.begin)];
+  std::string_view t = e.file.text();
+  if (span.end < span.begin || span.end - e.base > t.size()) return {};
+  return t.substr(span.begin - e.base, span.end - span.begin);
+}
+
 // The offsets from the main file down to offset: each import statement on
 // the way, then offset itself.
 static std::vector<uint32_t> reading_path(const Source& src, uint32_t offset) {

@@ -83,6 +83,9 @@ class Source {
   Span imported_at(size_t index) const { return files_[index].imported_at; }
   // The index of the file holding offset.
   size_t file_index(uint32_t offset) const;
+  // The text a span covers, in whichever file holds it (empty for a span
+  // that does not lie within one file).
+  std::string_view text(Span span) const;
   // Whether offset a comes before offset b in reading order: an imported
   // file's text reads where its import statement stands (as the import brings
   // its definitions there), so "defined before its use" holds across files.

@@ -495,14 +495,16 @@ int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_
   return write_output(out, text) ? kOk : kInputError;
 }
 
+// Grouped in the order each group first appears in the table (a group's
+// rows need not be adjacent there).
 int cmd_builtins() {
-  std::string group;
-  for (const BuiltinDecl& d : builtins()) {
-    if (group != d.group) {
-      group = d.group;
-      std::printf("%s%s:\n", group == "math" ? "" : "\n", group.c_str());
-    }
-    std::printf("  %s\n      %s\n", signature(d).c_str(), d.doc);
+  std::vector<std::string_view> groups;
+  for (const BuiltinDecl& d : builtins())
+    if (std::find(groups.begin(), groups.end(), d.group) == groups.end()) groups.push_back(d.group);
+  for (std::string_view group : groups) {
+    std::printf("%s%.*s:\n", group == groups.front() ? "" : "\n", static_cast<int>(group.size()), group.data());
+    for (const BuiltinDecl& d : builtins())
+      if (group == d.group) std::printf("  %s\n      %s\n", signature(d).c_str(), d.doc);
   }
   // The render blocks' entries, from the checker's table (compiler/blocks.h).
   std::printf("\nblocks (every entry optional; its default after '='):\n%s", describe_blocks().c_str());

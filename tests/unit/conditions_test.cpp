@@ -160,10 +160,7 @@ std::pair<std::string, std::string> only_error(const std::string& text) {
   EXPECT_EQ(c.diags.all().size(), 1u) << render_all(*c.source, c.diags, false);
   if (c.diags.all().empty()) return {};
   const Diagnostic& d = c.diags.all()[0];
-  std::string help;
-  for (const Note& n : d.notes)
-    if (n.message.rfind("help: ", 0) == 0) help = n.message.substr(6);
-  return {diag_info(d.id).code, help};
+  return {diag_info(d.id).code, d.help};
 }
 
 TEST(ConditionTypes, ConditionsAreNotNumbers) {
@@ -279,8 +276,8 @@ TEST(GpuConditions, ShaderAgreesWithTheInterpreterNaNComparisonsIncluded) {
       "scene = select(sqrt(p.x) > -1 or not (sqrt(p.x) <= 2), 1, 2) + select(p.y == 0.5, 10, 0)\n",
       "scene = if p.y > 0 then sphere(1) else box(vec3(0.8))\n",
       "scene = select(p.x > 0 and p.y < 0 or not (p.z > 0.5), sphere(1), torus(1, 0.25))\n",
-      "let cell = floor(p.x / 2 + 0.5)\n"
-      "scene = if mod(cell, 2) == 1 then repeat(sphere(0.5), vec3(2, 0, 0)) else repeat(box(vec3(0.4)), vec3(2, 0, 0))\n",
+      "let c = floor(p.x / 2 + 0.5)\n"
+      "scene = if mod(c, 2) == 1 then repeat(sphere(0.5), vec3(2, 0, 0)) else repeat(box(vec3(0.4)), vec3(2, 0, 0))\n",
   };
   for (const char* text : scenes) {
     Compilation c = compile_ok(text);

@@ -34,7 +34,7 @@ template <class T> T menger(T x, T y, T z) {
 }
 
 // The power-8 Mandelbulb's estimator, 8 trips, bailout 2 tested before each
-// trip, as examples/mandelbulb.sdf writes it (iq's polynomial z^8).
+// trip, as docs/tour/mandelbulb.sdf writes it (iq's polynomial z^8).
 template <class T> T mandelbulb(T px, T py, T pz) {
   T x = px, y = py, z = pz, dz = 1;
   for (int i = 0; i < 8; ++i) {
@@ -55,8 +55,8 @@ template <class T> T mandelbulb(T px, T py, T pz) {
   return T(0.5) * std::log(std::max(len, T(1e-6))) * len / dz;
 }
 
-Compilation example(const char* name) {
-  return compile_ok(read_file(std::filesystem::path(source_dir()) / "examples" / name), name);
+Compilation example(const char* name, const char* folder = "examples") {
+  return compile_ok(read_file(std::filesystem::path(source_dir()) / folder / name), name);
 }
 
 // The largest |sdfc - reference| over random points in [-lo, lo]^3, float
@@ -87,7 +87,7 @@ TEST(Iterate, MengerMatchesHandWritten) {
 }
 
 TEST(Iterate, MandelbulbMatchesHandWritten) {
-  Compilation c = example("mandelbulb.sdf");
+  Compilation c = example("mandelbulb.sdf", "docs/tour");
   ASSERT_TRUE(c.scene);
   auto worst = worst_difference(*c.scene, [](auto x, auto y, auto z) { return mandelbulb(x, y, z); }, 1.3, 20000);
   std::printf("[ mandelbulb: largest difference ] float %.3g, double %.3g\n", worst[0], worst[1]);
@@ -256,6 +256,21 @@ TEST(Iterate, AcosAsinAccuracy) {
     double outside = fn[1] == 'c' ? 0 : M_PI / 2;
     EXPECT_EQ(ed.eval_one(1.5, 0, 0), outside) << fn;
   }
+}
+
+// The issue asks the fractal examples to stay under 200 lines of GLSL: the
+// map() that `sdfc glsl` writes for the Menger sponge (four trips, unrolled).
+TEST(Iterate, TheMengerSpongesMapIsUnder200Lines) {
+  std::string out;
+  ASSERT_EQ(run_sdfc("glsl " + source_dir() + "/examples/menger.sdf", &out), 0);
+  size_t begin = out.find("float map(vec3 p) {");
+  ASSERT_NE(begin, std::string::npos);
+  size_t end = out.find("\n}\n", begin);
+  ASSERT_NE(end, std::string::npos);
+  long lines = std::count(out.begin() + static_cast<long>(begin), out.begin() + static_cast<long>(end), '\n') + 2;
+  std::printf("[ menger map() ] %ld lines\n", lines);
+  EXPECT_LT(lines, 200);
+  EXPECT_GT(lines, 20);  // the map really is there, not an empty function
 }
 
 }  // namespace
