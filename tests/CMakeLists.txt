@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(sdfc_tests
   unit/test_util.cpp
+  unit/gl_util.cpp
   unit/lexer_test.cpp
   unit/parser_test.cpp
   unit/grammar_test.cpp

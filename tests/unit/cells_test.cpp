@@ -12,6 +12,7 @@
 #include <set>
 
 #include "gl_context.h"
+#include "gl_util.h"
 #include "gl_draw.h"
 #include "ops.h"
 #include "tape.h"
@@ -149,31 +150,8 @@ TEST(Cells, NeighboursAreSoundWhereTheNearestCopyIsAdjacent) {
 }
 
 // ---- on the GPU ----
-gl::Context* context() {
-  static std::string why;
-  static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
-  if (ctx) ctx->make_current();
-  return ctx.get();
-}
 
-std::vector<float> gpu_distances(const Scene& s, const std::vector<float>& xyz) {
-  std::string log;
-  GlslShader frag = probe_shader(s);
-  std::vector<UniformValue> values = default_uniforms(s, frag);
-  auto d = gl::probe(*context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
-  EXPECT_TRUE(d) << log;
-  return d ? *d : std::vector<float>();
-}
 
-std::vector<float> cpu_distances(const Scene& s, const std::vector<float>& xyz) {
-  Tape tape = make_tape(s.ir, s.distance());
-  Evaluator<float> ev(tape);
-  size_t n = xyz.size() / 3;
-  std::vector<float> x(n), y(n), z(n), out(n);
-  for (size_t i = 0; i < n; ++i) x[i] = xyz[3 * i], y[i] = xyz[3 * i + 1], z[i] = xyz[3 * i + 2];
-  ev.eval(x.data(), y.data(), z.data(), n, out.data());
-  return out;
-}
 
 // hash of whole numbers and of cell ids: the shader's bits are the float
 // interpreter's, and so are the city's heights (probed above each cell).
@@ -187,7 +165,7 @@ TEST(CellsGpu, HashAndCellHeightsAreTheInterpretersBits) {
   std::uniform_real_distribution<float> u(-50, 50);
   for (int i = 0; i < 3000; ++i) xyz.insert(xyz.end(), {u(rng), u(rng), u(rng)});
   for (int i = -20; i <= 20; ++i)
-    for (int j = -20; j <= 20; ++j) xyz.insert(xyz.end(), {2.0f * i + 0.25f, 7.0f, 2.0f * j - 0.25f});
+    for (int j = -20; j <= 20; ++j) xyz.insert(xyz.end(), {2.0f * static_cast<float>(i) + 0.25f, 7.0f, 2.0f * static_cast<float>(j) - 0.25f});
   for (const Compilation* c : {&h, &city}) {
     std::vector<float> gpu = gpu_distances(*c->scene, xyz), cpu = cpu_distances(*c->scene, xyz);
     ASSERT_EQ(gpu.size(), cpu.size());

@@ -10,6 +10,7 @@
 
 #include "error_bound.h"
 #include "gl_context.h"
+#include "gl_util.h"
 #include "gl_draw.h"
 #include "glsl.h"
 #include "lipschitz.h"
@@ -225,29 +226,8 @@ TEST(ConditionSyntax, TokensAndTheLineBreakBeforeThenOrElse) {
 
 // ---- the shader against the float interpreter ----
 
-gl::Context* context() {
-  static std::string why;
-  static std::unique_ptr<gl::Context> ctx = gl::make_context(gl::Backend::Auto, why);
-  if (ctx) ctx->make_current();
-  return ctx.get();
-}
 
-std::vector<float> gpu_distances(const Scene& s, const std::vector<float>& xyz) {
-  std::string log;
-  GlslShader frag = probe_shader(s);
-  std::vector<UniformValue> values = default_uniforms(s, frag);
-  auto d = gl::probe(*context(), emit_vertex(), {frag.source, frag.interface, values}, xyz, 1, log);
-  EXPECT_TRUE(d) << log;
-  return d ? *d : std::vector<float>();
-}
 
-std::vector<float> cpu_distances(const Scene& s, const std::vector<float>& xyz) {
-  Tape tape = make_tape(s.ir, s.distance());
-  Evaluator<float> ev(tape);
-  std::vector<float> out;
-  for (size_t i = 0; i < xyz.size(); i += 3) out.push_back(ev.eval_one(xyz[i], xyz[i + 1], xyz[i + 2]));
-  return out;
-}
 
 // Points on a grid through the scenes' edges (x = -1, 0, 1 exactly among
 // them) and random ones.
