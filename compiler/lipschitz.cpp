@@ -12,7 +12,7 @@ namespace sdf {
 // The gradient column of ops.def is written in these terms.
 namespace lp {
 struct Partials {
-  enum class Kind : uint8_t { Chain, Select, Choose, Unit } kind = Kind::Chain;
+  enum class Kind : uint8_t { Chain, Select, Choose, Unit, Jumps } kind = Kind::Chain;
   Interval d[3] = {{0, 0, false}, {0, 0, false}, {0, 0, false}};
 };
 inline Interval k(double v) { return {v, v, false}; }
@@ -22,6 +22,10 @@ inline Partials select() { return {Partials::Kind::Select, {}}; }
 // select(c, a, b): a's or b's, by the condition's range C (d[0]).
 inline Partials choose(Interval c) { return {Partials::Kind::Choose, {c, k(0), k(0)}}; }
 inline Partials unit() { return {Partials::Kind::Unit, {k(-1, 1), k(-1, 1), k(-1, 1)}}; }
+// An op that jumps at every float of an operand (hash): slope 0 where every
+// operand is piecewise constant (cell ids, whole numbers: the jump rule of
+// floor), no bound where one has a gradient.
+inline Partials jumps() { return {Partials::Kind::Jumps, {}}; }
 inline Interval norm2(const Interval& a, const Interval& b) {
   Interval x = iv::abs(a), y = iv::abs(b);
   return iv::add(iv::mul(x, x), iv::mul(y, y));
@@ -379,12 +383,6 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
   const NodeId ids[3] = {n.a, n.b, n.c};
   std::vector<const Gradient*> ops;
   for (int k = 0; k < info.arity; ++k) ops.push_back(&l.grad[ids[k]]);
-  // hash jumps at every float of an operand that varies: its column's 0 (the
-  // jump rule of floor) holds where the operands are piecewise constant (cell
-  // ids, whole numbers); an operand with a gradient gives no bound.
-  if (n.op == Op::Hash)
-    for (const Gradient* g : ops)
-      if (g->norm != 0) return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
   const Interval none{0, 0, false};
   const Interval& A = l.range[n.a];
   const Interval& B = info.arity > 1 ? l.range[n.b] : none;
@@ -395,6 +393,10 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
     case lp::Partials::Kind::Select: return pick(n.op, A, B, *ops[0], *ops[1]);
     case lp::Partials::Kind::Choose: return chosen(p.d[0], *ops[1], *ops[2]);
     case lp::Partials::Kind::Unit: return unit(ir, {n.a, n.b, n.c}, l);
+    case lp::Partials::Kind::Jumps:
+      for (const Gradient* g : ops)
+        if (!zero(*g)) return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
+      return chain(lp::chain(lp::k(0), lp::k(0), lp::k(0)), ops);
   }
   return chain(p, ops);
 }

@@ -113,14 +113,17 @@ inline uint32_t lattice_bits(float f) {
   std::memcpy(&u, &f, sizeof u);
   return u == 0x80000000u ? 0u : u;
 }
-inline uint32_t hash3(uint32_t x, uint32_t y, uint32_t z) {
-  uint32_t h = (x * 0x8da6b343u) ^ (y * 0xd8163841u) ^ (z * 0xcb1ab31fu);
+// lowbias32, the integer finaliser both hashes mix with.
+inline uint32_t lowbias32(uint32_t h) {
   h ^= h >> 16;
   h *= 0x7feb352du;
   h ^= h >> 15;
   h *= 0x846ca68bu;
   h ^= h >> 16;
   return h;
+}
+inline uint32_t hash3(uint32_t x, uint32_t y, uint32_t z) {
+  return lowbias32((x * 0x8da6b343u) ^ (y * 0xd8163841u) ^ (z * 0xcb1ab31fu));
 }
 // A corner value in [-1, 1): exact in float and double alike.
 template <class T> inline T corner(uint32_t bx, uint32_t by, uint32_t bz) {
@@ -137,14 +140,6 @@ inline uint32_t hash_bits(float f) {
   std::memcpy(&u, &f, sizeof u);
   if ((u & 0x7f800000u) == 0u) return 0u;
   return (u & 0x7fffffffu) > 0x7f800000u ? 0x7fc00000u : u;
-}
-inline uint32_t lowbias32(uint32_t h) {
-  h ^= h >> 16;
-  h *= 0x7feb352du;
-  h ^= h >> 15;
-  h *= 0x846ca68bu;
-  h ^= h >> 16;
-  return h;
 }
 template <class T> inline T hash(T a, T b, T c) {
   uint32_t h = lowbias32(hash_bits(static_cast<float>(a)) ^ 0x9e3779b9u);
