@@ -121,7 +121,7 @@ target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-defa
 add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
   runtime/render/framing.cpp runtime/render/scene_settings.cpp runtime/render/relative.cpp
   runtime/render/knobs.cpp runtime/render/compare.cpp runtime/render/step_bounds.cpp runtime/render/audit.cpp
-  runtime/render/detail.cpp runtime/render/cells.cpp)
+  runtime/render/detail.cpp runtime/render/cells.cpp runtime/render/targets.cpp)
 target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)
@@ -142,10 +142,29 @@ if(SDFC_OSMESA_INCLUDE_DIR)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp compiler/driver/audit_cmd.cpp)
+add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp compiler/driver/audit_cmd.cpp
+  compiler/driver/glsl_cmd.cpp compiler/driver/html_cmd.cpp compiler/driver/mesh_cmd.cpp compiler/driver/man_cmd.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime CLI11::CLI11)
+
+# Where scenes go (issue 13): each part adds its sources and rules in its own
+# block below (target_sources on the layers above, new targets, install rules).
+
+# ---- targets: shader targets, SPIR-V ----
+
+
+# ---- viewer: sdfc html ----
+
+
+# ---- mesh: sdfc mesh ----
+
+
+# ---- editors: TextMate grammar, check --format json ----
+
+
+# ---- install: libsdfc, man page, CMake package, pkg-config ----
+
 
 # The gallery: every example rendered and examples/README.md written by one
 # script (not part of ALL: it renders; run `cmake --build build --target gallery`).

@@ -8,11 +8,14 @@ cd "$(dirname "$0")"
 # build tools and libraries; glslang for shader validation (and the standalone
 # glslangValidator the tests cross-check with); Mesa's EGL, llvmpipe and OSMesa
 # for headless rendering without a GPU; libpng for the images; gnuplot
-# (gnuplot-nox) draws sdfc tradeoff's plots.
+# (gnuplot-nox) draws sdfc tradeoff's plots; spirv-tools' spirv-val checks the
+# Vulkan target's SPIR-V; Chromium (headless, software WebGL2) runs the
+# viewer tests.
 PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev
-  glslang-dev glslang-tools
+  glslang-dev glslang-tools spirv-tools
   libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
-  gnuplot-nox"
+  gnuplot-nox
+  chromium"
 
 missing=""
 for p in $PACKAGES; do

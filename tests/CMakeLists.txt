@@ -53,6 +53,11 @@ add_executable(sdfc_tests
   unit/vocabulary_test.cpp
   unit/teach_test.cpp
   unit/import_test.cpp
+  unit/targets_test.cpp
+  unit/viewer_test.cpp
+  unit/mesh_test.cpp
+  unit/install_test.cpp
+  unit/editors_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source),
 # and its input reader, which the import tests hand to the compiler.
@@ -118,3 +123,10 @@ add_executable(sdfc_loop_bench bench/loop_bench.cpp)
 target_compile_options(sdfc_loop_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_loop_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
 target_compile_definitions(sdfc_loop_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
+
+# Benchmarks of issue 13's parts (programs, not tests: BENCHMARKS.md).
+# ---- mesh bench ----
+
+
+# ---- viewer bench ----
+

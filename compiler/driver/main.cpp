@@ -20,6 +20,7 @@
 
 #include "blocks.h"
 #include "builtins.h"
+#include "commands.h"
 #include "driver.h"
 #include "glsl.h"
 #include "input.h"
@@ -52,14 +53,14 @@ std::vector<std::string>& import_dirs() {
   return dirs;
 }
 
+}  // namespace
+
 void add_import_flag(CLI::App* cmd) {
   cmd->add_option("-I,--import-dir", import_dirs(),
                   "DIR: a folder to look for imported files in, after the importing file's own (repeatable, in order)")
       ->allow_extra_args(false)
       ->check(CLI::ExistingDirectory);
 }
-
-}  // namespace
 
 bool colour_stderr() { return isatty(2) && !std::getenv("NO_COLOR"); }
 
@@ -469,32 +470,6 @@ int cmd_eval(const EvalArgs& args, const EvalIo& io) {
   return args.use_double ? eval_points<double>(*c->scene, args, io) : eval_points<float>(*c->scene, args, io);
 }
 
-int cmd_glsl(const std::string& path, const std::string& out, bool vertex, size_t budget) {
-  refuse_input_as_output(path, out);
-  std::string text;
-  ShaderStage stage = vertex ? ShaderStage::Vertex : ShaderStage::Fragment;
-  if (vertex) {
-    text = emit_vertex();
-  } else {
-    auto c = load(path);
-    if (!c) return kInputError;
-    // The render shader at the scene's settings at t = 0 with the params' defaults.
-    render::RenderSettings settings;
-    FrameInputs in;
-    for (const ParamInfo& p : c->scene->params) in.params.push_back(p.value);
-    render::apply_scene_blocks(*c->scene, in, settings);
-    // Instanced as a render at the origin would draw it (instancing.h).
-    InstancePlan plan = plan_instancing(*c->scene, {.list_budget = render::instance_list_budget(settings, &*c->scene)});
-    GlslShader frag = emit_fragment(*c->scene, render::march_main(settings, *c->scene),
-                                    {.scene_name = base_name(path), .instancing = &plan,
-                                     .loop_budget = render::instance_list_budget(settings, &*c->scene)});
-    within_budget(*c->scene, frag, budget, false);
-    text = std::move(frag.source);
-  }
-  if (!validated(text, stage)) return kInternal;
-  return write_output(out, text) ? kOk : kInputError;
-}
-
 // Grouped in the order each group first appears in the table (a group's
 // rows need not be adjacent there).
 int cmd_builtins() {
@@ -636,17 +611,10 @@ int run(int argc, char** argv) {
   trade->add_option("--set", xa.sets, "set a param: NAME=VALUE (repeatable)");
   add_shader_budget(trade, xa.shader_budget);
 
-  std::string glsl_path, glsl_out;
-  bool glsl_vertex = false;
-  size_t glsl_budget = kHardInlinedLines;
-  auto* glsl = app.add_subcommand("glsl", "Write the scene's GLSL fragment shader (validated by glslang)");
-  glsl->add_option("SCENE", glsl_path, "the .sdf file ('-' for standard input)");
-  glsl->add_option("-o,--output", glsl_out, "the output file (default: standard output)");
-  glsl->add_flag("--vertex", glsl_vertex, "write the fullscreen-triangle vertex shader instead");
-  glsl->add_option("--shader-budget", glsl_budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")
-      ->capture_default_str();
+  std::vector<Command> commands = {add_glsl_command(app), add_html_command(app), add_mesh_command(app)};
+  commands.push_back(add_man_command(app));
 
-  for (CLI::App* cmd : {check, dump, eval, aud, rend, trace, prob, trade, glsl}) add_import_flag(cmd);
+  for (CLI::App* cmd : {check, dump, eval, aud, rend, trace, prob, trade}) add_import_flag(cmd);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -664,10 +632,8 @@ int run(int argc, char** argv) {
     if (*prob) return cmd_probe(pa);
     if (*trace) return cmd_trace(ta);
     if (*trade) return cmd_tradeoff(xa);
-    if (*glsl) {
-      if (glsl_path.empty() && !glsl_vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
-      return cmd_glsl(glsl_path, glsl_out, glsl_vertex, glsl_budget);
-    }
+    for (const Command& c : commands)
+      if (c.sub && *c.sub) return c.run();
   } catch (const UsageError& e) {
     std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
     return kUsage;

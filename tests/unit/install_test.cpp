@@ -1,0 +1,1 @@
+// Placeholder: issue 13 part "install" fills this file.

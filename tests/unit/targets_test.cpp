@@ -1,0 +1,1 @@
+// Placeholder: issue 13 part "targets" fills this file.
