@@ -152,6 +152,10 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 # block below (target_sources on the layers above, new targets, install rules).
 
 # ---- targets: shader targets, SPIR-V ----
+# SPIR-V for the vulkan target (sdfc glsl --spirv) through glslang's library.
+target_link_libraries(sdfc_glslang PUBLIC glslang::SPIRV)
+# The shader targets validate themselves (render/targets.h validate_target).
+target_link_libraries(sdfc_render PUBLIC sdfc_glslang)
 
 
 # ---- viewer: sdfc html ----

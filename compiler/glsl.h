@@ -17,6 +17,7 @@
 // to the scene's source).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -84,6 +85,17 @@ struct ShaderMain {
 
 struct InstancePlan;
 
+// How a target's source declares one uniform (render/targets.h): a plain
+// `uniform` (GL, WebGL2), a member of the one uniform block (Vulkan), a
+// `const` with a value (Shadertoy: params and settings at the scene's
+// values), or nothing (an input the host predeclares, or one a library
+// function never reads). The interface lists the uniform whatever its form.
+enum class UniformForm : uint8_t { Loose, Block, Const, Omitted };
+struct UniformSpelling {
+  UniformForm form = UniformForm::Loose;
+  std::string value = {};  // Const: the GLSL expression of its value
+};
+
 struct GlslOptions {
   std::string scene_name = "scene";  // for the header comment
   // Groups of the distance's union written as a loop over a table and a
@@ -99,6 +111,32 @@ struct GlslOptions {
   // A run of trips rolls when it has at least this many unrolled SSA lines
   // (reroll.h kRollMinLines; the loop benchmark sets 0 to roll every match).
   size_t roll_min_lines = 128;
+  // Self-contained: the shader's only inputs are resolution, time, the
+  // params and the main's settings, for a host with no sdfc interpreter.
+  // No node is hoisted (t and params are read per point), a per-frame root
+  // the main reads is a function like a field root (of p, which it does not
+  // read), and nothing reads a table: no instancing (instancing is ignored)
+  // and no rolled loops. No Root, Hoisted or Table uniform is declared.
+  bool self_contained = false;
+  // The version line ("" for none) and the lines after it (precision).
+  std::string version = kGlslVersion;
+  std::vector<std::string> preamble = {};
+  // How each uniform is declared; empty: every one Loose.
+  using SpellUniform = std::function<UniformSpelling(const UniformDecl&)>;
+  SpellUniform spell_uniform = {};
+  // What opens the block the Block uniforms are members of, without the
+  // brace: "layout(std140, set = 0, binding = 0) uniform SdfUniforms". The
+  // block holds the scene's uniforms and the main's, in the interface's
+  // order, and stands where the scene's uniforms would.
+  std::string block = {};
+  // The declaration of the output ("" for none: the main declares it).
+  std::string output = "out vec4 fragColor;";
+  // Whether the main's part (its marker, defines, uniforms, text) is
+  // written; without it the source is the scene's functions only.
+  bool main_part = true;
+  // Whether iResolution and iTime are declared when no emitted function
+  // reads them (a main may); false: declared only where read.
+  bool declare_unused_inputs = true;
 };
 
 struct GlslShader {

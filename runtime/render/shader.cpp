@@ -36,17 +36,17 @@ std::string glsl_vec3(const std::array<uint8_t, 3>& c) {
 
 // The call of a material root at p: its function for a field, its uniform
 // for a per-frame value, else the default material's uniform.
-std::string material_call(const Scene* scene, int root, const char* fallback) {
+std::string material_call(const Scene* scene, int root, const char* fallback, bool self_contained) {
   if (!scene || root < 0) return fallback;
   const Root& r = scene->roots[static_cast<size_t>(root)];
-  return scene->is_field(r) ? root_function_name(r.name) + "(p)" : root_uniform_name(r.name);
+  return scene->is_field(r) || self_contained ? root_function_name(r.name) + "(p)" : root_uniform_name(r.name);
 }
 
 constexpr const char* kViewDefines[] = {"SDF_VIEW_SHADED", "SDF_VIEW_STEPS",  "SDF_VIEW_NORMALS",
                                         "SDF_VIEW_DEPTH",  "SDF_VIEW_AO",     "SDF_VIEW_SHADOW",
                                         "SDF_VIEW_MATERIAL", "SDF_VIEW_STATS", "SDF_VIEW_RAY"};
 
-std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
+std::vector<std::string> defines(const RenderSettings& s, const Scene* scene, bool self_contained = false) {
   LoopBounds b = loop_bounds(s, scene);
   MaterialRoots m = scene ? material_roots(*scene) : MaterialRoots{};
   std::vector<std::string> d = {"SDF_MAX_STEPS " + std::to_string(std::max(1, s.march.max_steps)),
@@ -64,12 +64,12 @@ std::vector<std::string> defines(const RenderSettings& s, const Scene* scene) {
   d.push_back("SDF_SECONDARY " + std::to_string(b.secondary()));
   if (s.lighting.specular) d.push_back("SDF_SPECULAR_ON 1");
   if (s.lighting.fog) d.push_back("SDF_FOG_ON 1");
-  d.push_back("SDF_ALBEDO(p) " + material_call(scene, m.color, "uMatColor"));
+  d.push_back("SDF_ALBEDO(p) " + material_call(scene, m.color, "uMatColor", self_contained));
   if (s.lighting.specular) {
-    d.push_back("SDF_SPECULAR(p) " + material_call(scene, m.specular, "uMatSpecular"));
-    d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness"));
+    d.push_back("SDF_SPECULAR(p) " + material_call(scene, m.specular, "uMatSpecular", self_contained));
+    d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness", self_contained));
   }
-  if (b.bump) d.push_back("SDF_BUMP(p) " + material_call(scene, m.bump, "0.0"));
+  if (b.bump) d.push_back("SDF_BUMP(p) " + material_call(scene, m.bump, "0.0", self_contained));
   return d;
 }
 
@@ -360,10 +360,29 @@ uint32_t instance_list_budget(const RenderSettings& s, const Scene* scene) {
 
 std::string main_text(const RenderSettings& s);
 
-ShaderMain march_main(const RenderSettings& s, const Scene& scene) {
+namespace {
+
+void replace_all(std::string& text, std::string_view from, std::string_view to) {
+  for (size_t at = 0; (at = text.find(from, at)) != std::string::npos; at += to.size()) text.replace(at, from.size(), to);
+}
+
+// march.glsl's main() as the entry asks (MarchEntry).
+std::string entered(std::string text, MarchEntry entry) {
+  if (entry == MarchEntry::Main) return text;
+  replace_all(text, "void main() {", "void mainImage(out vec4 fragColor, in vec2 fragCoord) {");
+  replace_all(text, "gl_FragCoord", "fragCoord");
+  if (entry == MarchEntry::MainImageFlipped)
+    text += "\n// Vulkan counts rows from the top: y flipped, so the image is upright.\n"
+            "void main() { mainImage(fragColor, vec2(gl_FragCoord.x, iResolution.y - gl_FragCoord.y)); }\n";
+  return text;
+}
+
+}  // namespace
+
+ShaderMain march_main(const RenderSettings& s, const Scene& scene, const MarchOptions& options) {
   ShaderMain m = march_main(s);
-  m.defines = defines(s, &scene);
-  m.text = resolve_conditionals(main_text(s), m.defines);
+  m.defines = defines(s, &scene, options.self_contained);
+  m.text = entered(resolve_conditionals(main_text(s), m.defines), options.entry);
   m.uniforms = uniforms(s, &scene);
   MaterialRoots r = material_roots(scene);
   // Only the roots the switched-on terms read: roughness shapes the specular.

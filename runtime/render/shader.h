@@ -92,8 +92,23 @@ uint64_t map_evaluations(const RenderSettings& settings, const Scene* scene = nu
 // kLlvmpipeLoopLimit: (limit - loop_iterations) / map_evaluations.
 uint32_t instance_list_budget(const RenderSettings& settings, const Scene* scene = nullptr);
 
+// How the render main is entered. Main: GL's main() over gl_FragCoord
+// (gl330, webgl2). MainImage: Shadertoy's `void mainImage(out vec4
+// fragColor, in vec2 fragCoord)` over fragCoord, no main(). MainImageFlipped:
+// the same and a main() that calls it with y flipped (Vulkan's gl_FragCoord
+// counts rows from the top; the image stays upright).
+enum class MarchEntry : uint8_t { Main, MainImage, MainImageFlipped };
+
+struct MarchOptions {
+  // For a self-contained shader (GlslOptions::self_contained): a material
+  // root computed once per frame is called as its function, not read from
+  // its uniform.
+  bool self_contained = false;
+  MarchEntry entry = MarchEntry::Main;
+};
+
 // The render main for this scene: only the material roots it has are called.
-ShaderMain march_main(const RenderSettings& settings, const Scene& scene);
+ShaderMain march_main(const RenderSettings& settings, const Scene& scene, const MarchOptions& options = {});
 // The same for a scene with no material roots.
 ShaderMain march_main(const RenderSettings& settings);
 // text with its conditional blocks resolved where the defines ("NAME

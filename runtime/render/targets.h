@@ -1,13 +1,34 @@
 // Shader targets: a scene and its render settings -> the source of one
 // target's shader and its interface as data.
 //
-// gl330 is the render shader sdfc draws (GLSL 3.30 core, march.glsl's main);
-// shadertoy, webgl2 and vulkan are the same raymarcher declared each host's
-// way; library is map() (and the material roots) with the helpers they use
-// and the params, for a host's own main. The scene's camera, march and
-// lighting settings are uniforms with the scene's values as defaults, so a
-// host can move the camera. (Issue 13: first cut holds gl330 only.)
+// gl330 is the render shader sdfc draws (GLSL 3.30 core, march.glsl's main),
+// the one target that reads host-computed uniforms (hoisted nodes, per-frame
+// roots, tables: host_uniforms.h). Every other target is self-contained
+// (GlslOptions::self_contained): its only inputs are resolution, time, the
+// params and the render settings (camera, march, lighting), so a host with
+// no sdfc interpreter can draw it.
+//
+// - shadertoy: paste-ready. No #version, no uniform (iResolution and iTime
+//   are Shadertoy's own), `void mainImage(out vec4 fragColor, in vec2
+//   fragCoord)`, the params and the settings as consts with the scene's
+//   values (a param's range in its comment).
+// - webgl2: `#version 300 es`, precision highp float and int, `out vec4
+//   fragColor`, the uniforms named as gl330 names them.
+// - vulkan: `#version 450`, every uniform a member of one std140 block at
+//   set 0, binding 0, `layout(location = 0) out vec4 fragColor`, y flipped
+//   (Vulkan counts rows from the top) so the image is upright.
+// - library: `float map(vec3 p)` and a function per material root of the
+//   scene (`vec3 map_material_color(vec3 p)`, ...) with the helpers they use,
+//   the params as uniforms and iTime where the scene reads t: no version
+//   line, no main, no march, for #include in a host's GLSL 3.30 shader.
+//
+// The settings are uniforms (consts for Shadertoy) with the scene's values as
+// defaults: TargetShader::defaults has the value of every uniform the
+// source declares but iResolution, and webgl2, vulkan and library list
+// them in a comment block at the top of the source. The view is chosen at
+// compile time (SDF_VIEW): TargetOptions::view, one shader per view.
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,18 +46,38 @@ enum class Target { Gl330, Shadertoy, Webgl2, Vulkan, Library };
 // "gl330", "shadertoy", "webgl2", "vulkan", "library"; nullopt for another name.
 std::optional<Target> parse_target(std::string_view name);
 const char* target_name(Target t);
+// "gl330|shadertoy|webgl2|vulkan|library"
+std::string target_names();
 
 struct TargetOptions {
   std::string scene_name = "scene";  // for the header comment
+  // The view the shader draws (shaded, steps, normals...): the settings'
+  // own when unset.
+  std::optional<View> view = std::nullopt;
 };
 
 struct TargetShader {
+  Target target = Target::Gl330;
   std::string source;
   ShaderStage stage = ShaderStage::Fragment;
+  GlslProfile profile = GlslProfile::Gl330;  // how glslang checks it (validation_source)
   GlslShader shader;  // the emitter's output: line table, interface
   // The value of each uniform the host sets at the scene's settings, t = 0
-  // and the params' defaults: the defaults a host starts from.
+  // and the params' defaults: the defaults a host starts from. Covers every
+  // declared uniform but iResolution (and, for gl330, the tables).
   std::vector<UniformValue> defaults;
+  // The fullscreen-triangle vertex shader in this target's GLSL (gl330,
+  // webgl2); "" for the others.
+  std::string vertex;
+  // vulkan: each member of the uniform block at its std140 byte offset, in
+  // the block's order, and the block's size (the bytes a host's buffer must
+  // hold, as glslang's reflection gives it); empty else.
+  struct BlockMember {
+    std::string name, type;
+    uint32_t offset = 0;
+  };
+  std::vector<BlockMember> block;
+  uint32_t block_size = 0;
 };
 
 // The scene's settings at t = 0 with the params' defaults (its blocks over
@@ -45,5 +86,23 @@ RenderSettings scene_settings(const Scene& scene);
 
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options = {});
+
+// The fullscreen-triangle vertex shader of a target (TargetShader::vertex).
+std::string target_vertex(Target target);
+
+// What glslang checks for a target, in its profile: the source itself;
+// shadertoy's within shadertoy_harness (as ES 3.00); library's after a
+// #version 330 core line and before a stub main that calls map().
+std::string validation_source(const TargetShader& t);
+GlslCheck validate_target(const TargetShader& t);
+
+// A Shadertoy shader made a whole fragment shader as Shadertoy makes it:
+// the version line ("#version 300 es" with precision lines, or a desktop
+// one), the uniforms iResolution, iTime and iMouse, the source, and a main
+// that calls mainImage with gl_FragCoord.xy into `out vec4 sdf_fragColor`.
+std::string shadertoy_harness(const std::string& source, const std::string& version = "#version 300 es");
+
+// A uniform's value as a GLSL expression of its type ("1.5", "vec3(0.0, 1.0, 5.0)").
+std::string glsl_value(const UniformValue& v);
 
 }  // namespace sdf::render
