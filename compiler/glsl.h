@@ -14,7 +14,10 @@
 // defines, its uniforms and its text. Output is deterministic
 // byte for byte. The emitter shares only the IR and the op table with the
 // interpreter. The line table maps each SSA line back to its IR node (and so
-// to the scene's source).
+// to the scene's source). By default GLSL 3.30 core for sdfc's own runtime;
+// GlslOptions shape it for another host (render/targets.h): its version and
+// precision lines, each uniform loose, in one block, a const or left out, no
+// main part, and self-contained (nothing the host must compute).
 #pragma once
 #include <cstdint>
 #include <functional>

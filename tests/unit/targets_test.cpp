@@ -96,6 +96,39 @@ TEST_P(TargetExamples, OnlyGl330ReadsHostComputedUniforms) {
   }
 }
 
+// A scene whose gl330 shader reads every kind of host-computed uniform: a
+// hoisted node (sin(t) * k), a per-frame material root, a rolled loop's
+// table. The other targets declare none and still validate.
+TEST(TargetSelfContained, NoHostComputedUniformWhateverTheScene) {
+  Compilation c = compile_ok(
+      "param k = 0.5 in [0, 1]\n"
+      "material m { color = vec3(0.5 + 0.5 * sin(t), k, 0.2) }\n"
+      "scene = paint(-log(sum(for i in 0..200 { exp(-4 * length(p - vec3(0.1 * i, sin(t) * k, 0))) })) / 4, m)\n");
+  ASSERT_TRUE(c.scene);
+  render::TargetShader gl = target_of(*c.scene, Target::Gl330);
+  std::map<UniformSource, int> sources;
+  for (const UniformDecl& u : gl.shader.interface.uniforms) ++sources[u.source];
+  EXPECT_GT(sources[UniformSource::Hoisted], 0);
+  EXPECT_GT(sources[UniformSource::Root], 0);
+  EXPECT_GT(sources[UniformSource::Table], 0);
+  for (Target t : kAll) {
+    if (t == Target::Gl330) continue;
+    render::TargetShader sh = target_of(*c.scene, t);
+    for (const UniformDecl& u : sh.shader.interface.uniforms)
+      EXPECT_TRUE(u.source == UniformSource::Param || u.source == UniformSource::Setting ||
+                  u.source == UniformSource::Time || u.source == UniformSource::Resolution)
+          << render::target_name(t) << " " << u.name;
+    EXPECT_TRUE(sh.shader.interface.tables.empty());
+    GlslCheck check = render::validate_target(sh);
+    EXPECT_TRUE(check.ok) << render::target_name(t) << ":\n" << check.log;
+    EXPECT_NE(sh.source.find("\nvec3 map_material_color(vec3 p) {"), std::string::npos) << render::target_name(t);
+  }
+  // library: the params and t it reads, nothing else
+  std::string lib = target_of(*c.scene, Target::Library).source;
+  EXPECT_NE(lib.find("\nuniform float iTime;\n"), std::string::npos);
+  EXPECT_NE(lib.find("\nuniform float u_k;"), std::string::npos);
+}
+
 // The defaults hold every declared uniform but iResolution, once each, and
 // (but for shadertoy, whose are consts) the source lists each in its comment.
 TEST_P(TargetExamples, DefaultsCoverEveryUniform) {
