@@ -155,7 +155,9 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 
 
 # ---- viewer: sdfc html ----
-
+# The page's template (HTML, CSS and JavaScript in one file) embedded as text.
+sdfc_embed_glsl(viewer_templates.h viewer_templates viewer:runtime/render/viewer.html)
+target_sources(sdfc_render PRIVATE runtime/render/viewer.cpp)
 
 # ---- mesh: sdfc mesh ----
 

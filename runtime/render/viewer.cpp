@@ -1,0 +1,200 @@
+#include "viewer.h"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "framing.h"
+#include "relative.h"
+#include "step_bounds.h"
+#include "targets.h"
+#include "viewer_templates.h"
+
+namespace sdf::render {
+namespace {
+
+// The views the page offers, a program each.
+constexpr std::array<View, 3> kViews = {View::Shaded, View::Steps, View::Normals};
+// The size the scene is drawn for: sdfc render's default. The framing's
+// aspect and the fbm detail (detail.h) are chosen for it.
+constexpr int kPageWidth = 1280, kPageHeight = 720;
+
+// JSON text of a string, safe inside <script>: "</" is written "<\/".
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (size_t i = 0; i < s.size(); ++i) {
+    char c = s[i];
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else if (c == '/' && i > 0 && s[i - 1] == '<') {
+      out += "\\/";
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// A number as JSON: enough digits to give back the same double (17) or the
+// same float (9); null for a value that is not finite (JSON has none).
+std::string json_number(double v, int digits = 17) {
+  if (!std::isfinite(v)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+template <class Range>
+std::string json_array(const Range& values, int digits = 17) {
+  std::string out = "[";
+  for (const auto& v : values) out += (out.size() > 1 ? "," : "") + json_number(static_cast<double>(v), digits);
+  return out + "]";
+}
+
+std::string base64(const unsigned char* data, size_t n) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    uint32_t b = static_cast<uint32_t>(data[i]) << 16;
+    if (i + 1 < n) b |= static_cast<uint32_t>(data[i + 1]) << 8;
+    if (i + 2 < n) b |= data[i + 2];
+    out += k[(b >> 18) & 63];
+    out += k[(b >> 12) & 63];
+    out += i + 1 < n ? k[(b >> 6) & 63] : '=';
+    out += i + 2 < n ? k[b & 63] : '=';
+  }
+  return out;
+}
+
+const char* source_name(UniformSource s) {
+  switch (s) {
+    case UniformSource::Resolution: return "resolution";
+    case UniformSource::Time: return "time";
+    case UniformSource::Param: return "param";
+    case UniformSource::Root: return "root";
+    case UniformSource::Hoisted: return "hoisted";
+    case UniformSource::Points: return "points";
+    case UniformSource::Setting: return "setting";
+    case UniformSource::Table: return "table";
+  }
+  return "?";
+}
+
+// The shader as WebGL2 compiles it. Stand-in until the webgl2 target: the
+// gl330 text with its version line swapped.
+std::string as_es300(const std::string& source) {
+  size_t eol = source.find('\n');
+  std::string first = source.substr(0, eol);
+  if (first != kGlslVersion) return source;
+  return "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;" + source.substr(eol);
+}
+
+// One uniform of a view: its declaration joined with its default value.
+std::string json_uniform(const UniformDecl& d, const std::vector<UniformValue>& defaults) {
+  std::string out = "{\"name\":" + json_string(d.name) + ",\"type\":" + json_string(d.type) +
+                    ",\"source\":\"" + source_name(d.source) + "\",\"index\":" + std::to_string(d.index);
+  for (const UniformValue& v : defaults) {
+    if (v.name != d.name) continue;
+    std::vector<float> comps(v.v.begin(), v.v.begin() + v.size);
+    out += ",\"int\":" + std::string(v.integer ? "true" : "false") + ",\"value\":" + json_array(comps, 9);
+  }
+  return out + "}";
+}
+
+std::string json_view(View view, const TargetShader& t) {
+  std::string out = "{\"name\":" + json_string(view_name(view)) + ",\"source\":" + json_string(as_es300(t.source)) +
+                    ",\"uniforms\":[";
+  const std::vector<UniformDecl>& us = t.shader.interface.uniforms;
+  for (size_t i = 0; i < us.size(); ++i) out += (i ? "," : "") + json_uniform(us[i], t.defaults);
+  out += "],\"tables\":[";
+  const std::vector<ShaderTable>& ts = t.shader.interface.tables;
+  for (size_t i = 0; i < ts.size(); ++i) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(ts[i].rgba.data());
+    out += std::string(i ? "," : "") + "{\"width\":" + std::to_string(ts[i].width) + ",\"height\":" +
+           std::to_string(ts[i].height) + ",\"rgba\":\"" + base64(bytes, ts[i].rgba.size() * sizeof(float)) + "\"}";
+  }
+  return out + "]}";
+}
+
+std::string json_params(const Scene& scene) {
+  std::string out = "[";
+  for (size_t i = 0; i < scene.params.size(); ++i) {
+    const ParamInfo& p = scene.params[i];
+    out += std::string(i ? "," : "") + "{\"name\":" + json_string(p.name) + ",\"value\":" + json_number(p.value) +
+           ",\"lo\":" + json_number(p.lo) + ",\"hi\":" + json_number(p.hi) + "}";
+  }
+  return out + "]";
+}
+
+// The world camera and the origin the shader's positions are relative to.
+std::string json_camera(const Camera& c, const Vec3& origin) {
+  return "{\"eye\":" + json_array(c.eye) + ",\"target\":" + json_array(c.target) + ",\"up\":" + json_array(c.up) +
+         ",\"fov\":" + json_number(c.fov) + ",\"origin\":" + json_array(origin) + "}";
+}
+
+FrameInputs default_frame(const Scene& scene) {
+  FrameInputs frame;
+  for (const ParamInfo& p : scene.params) frame.params.push_back(p.value);
+  return frame;
+}
+
+// The settings `sdfc render` uses at its default size (1280x720) with no
+// flags: the scene's blocks, the framed camera when the scene has none.
+RenderSettings render_defaults(const Scene& scene) {
+  RenderSettings s = scene_settings(scene);
+  if (s.camera_given) return s;
+  fit_settings(frame_scene(scene, default_frame(scene), double(kPageWidth) / kPageHeight, s.camera), s);
+  return s;
+}
+
+void replace_once(std::string& text, std::string_view key, const std::string& with) {
+  size_t at = text.find(key);
+  if (at != std::string::npos) text.replace(at, key.size(), with);
+}
+
+std::string html_escape(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
+  // As sdfc render draws it (step_bounds.h drawn_scene): fbm detail for the
+  // default size, about the render's origin, the step field for the march.
+  RenderSettings world = render_defaults(scene);
+  Vec3 origin = render_origin(world);
+  Scene drawn = drawn_scene(scene, world, default_frame(scene), kPageHeight, origin);
+  RenderSettings settings = relative_settings(world, origin, drawn);
+  std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(as_es300(emit_vertex())) +
+                     ",\"views\":[";
+  for (size_t i = 0; i < kViews.size(); ++i) {
+    RenderSettings s = settings;
+    s.view = kViews[i];
+    TargetShader t = emit_target(drawn, s, Target::Gl330, {.scene_name = options.scene_name});
+    data += (i ? "," : "") + json_view(kViews[i], t);
+  }
+  data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
+          ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";
+  std::string page = viewer_templates::kViewer;
+  replace_once(page, "<!--SDF_TITLE-->", html_escape(options.scene_name));
+  replace_once(page, "/*SDF_DATA*/null", data);
+  return page;
+}
+
+}  // namespace sdf::render
