@@ -1,1 +1,327 @@
-// Placeholder: issue 13 part "viewer" fills this file.
+// sdfc html (runtime/render/viewer.h): the page is one self-contained,
+// deterministic file; in headless Chromium (software WebGL2 on SwiftShader)
+// its canvas matches `sdfc render` of the same scene and camera (llvmpipe),
+// a param set through the test hook reaches the shader, and a shader that
+// fails to compile shows on the page and the console.
+#include <gtest/gtest.h>
+#include <png.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <cctype>
+
+#include "render_test_util.h"
+#include "test_util.h"
+#include "viewer.h"
+
+namespace fs = std::filesystem;
+
+namespace sdf::test {
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("sdfc_viewer_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string example(const std::string& name) { return source_dir() + "/examples/" + name + ".sdf"; }
+
+// ---- The page as a file.
+
+// Whether text has `name` followed by optional spaces and '=', in any case.
+bool has_attribute(std::string text, const std::string& name) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    size_t i = at + name.size();
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n')) ++i;
+    if (i < text.size() && text[i] == '=') return true;
+  }
+  return false;
+}
+
+TEST(ViewerPage, SelfContainedAndDeterministic) {
+  fs::path d = fresh_dir("page");
+  for (const char* name : {"combination", "arms_bulge", "instances"}) {
+    std::string a = (d / (std::string(name) + "_a.html")).string(), b = (d / (std::string(name) + "_b.html")).string();
+    ASSERT_EQ(run_sdfc("html " + example(name) + " -o " + a), 0) << name;
+    ASSERT_EQ(run_sdfc("html " + example(name) + " -o " + b), 0) << name;
+    std::string page = read_file(a);
+    EXPECT_EQ(page, read_file(b)) << name << ": two runs gave different bytes";
+    EXPECT_EQ(page.find("http://"), std::string::npos) << name;
+    EXPECT_EQ(page.find("https://"), std::string::npos) << name;
+    // Nothing is loaded: no src or href attribute at all, no <link>, no import.
+    EXPECT_FALSE(has_attribute(page, "src")) << name;
+    EXPECT_FALSE(has_attribute(page, "href")) << name;
+    EXPECT_EQ(page.find("<link"), std::string::npos) << name;
+    EXPECT_EQ(page.find("import("), std::string::npos) << name;
+    EXPECT_NE(page.find("<canvas"), std::string::npos) << name;
+    EXPECT_NE(page.find("webgl2"), std::string::npos) << name;
+  }
+  fs::remove_all(d);
+}
+
+TEST(ViewerPage, CarriesParamsViewsAndTime) {
+  Compilation c = compile_ok("param r = 0.5 in [0.1, 2]\nscene = sphere(r + 0.1 * sin(t))\n", "p.sdf");
+  std::string page = render::viewer_page(*c.scene, {.scene_name = "p.sdf"});
+  EXPECT_NE(page.find(R"({"name":"r","value":0.5,"lo":0.10000000000000001,"hi":2})"), std::string::npos);
+  EXPECT_NE(page.find(R"("time":true)"), std::string::npos);
+  for (const char* view : {R"("name":"shaded")", R"("name":"steps")", R"("name":"normals")"})
+    EXPECT_NE(page.find(view), std::string::npos) << view;
+  EXPECT_NE(page.find("<title>p.sdf - sdfc</title>"), std::string::npos);
+  // A name that would close the script or open a tag is escaped.
+  std::string odd = render::viewer_page(*c.scene, {.scene_name = "</script><b>.sdf"});
+  EXPECT_EQ(odd.find("</script><b>"), std::string::npos);
+}
+
+TEST(ViewerCli, RefusesItsInputAsOutput) {
+  fs::path d = fresh_dir("cli");
+  fs::path scene = d / "s.sdf";
+  write_file(scene, "scene = sphere(1)\n");
+  std::string err;
+  EXPECT_NE(run_sdfc("html " + scene.string() + " -o " + scene.string(), nullptr, &err), 0);
+  EXPECT_EQ(read_file(scene), "scene = sphere(1)\n") << "the input was overwritten";
+  EXPECT_FALSE(err.empty());
+  fs::remove_all(d);
+}
+
+TEST(ViewerCli, BadSceneGivesLocatedDiagnosticsAndNoFile) {
+  fs::path d = fresh_dir("bad");
+  fs::path scene = d / "bad.sdf", out = d / "bad.html";
+  write_file(scene, "scene = union(spehre(1.0), box(vec3(1)))\n");
+  std::string err;
+  EXPECT_NE(run_sdfc("html " + scene.string() + " -o " + out.string(), nullptr, &err), 0);
+  EXPECT_NE(err.find("bad.sdf:1:15: error[E"), std::string::npos) << err;
+  EXPECT_NE(err.find("spehre"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out)) << "a page was written for a scene that does not compile";
+  fs::remove_all(d);
+}
+
+// ---- Headless Chromium.
+
+struct Browser {
+  bool finished = false;  // exited within the time limit
+  std::string dom;
+  std::vector<std::string> console;  // its INFO:CONSOLE lines: console messages and page errors
+};
+
+std::string chromium_binary() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && access((dir + "/chromium").c_str(), X_OK) == 0) return dir + "/chromium";
+  return {};
+}
+
+// Loads page#fragment in headless Chromium with software WebGL2 and a
+// fresh profile; the process group is killed after timeout_s.
+Browser load_in_chromium(const fs::path& page, const std::string& fragment, double timeout_s = 90) {
+  fs::path d = fresh_dir("chromium");
+  fs::path out = d / "dom.html", err = d / "stderr.txt";
+  std::string url = "file://" + fs::absolute(page).string() + "#" + fragment;
+  std::string profile = "--user-data-dir=" + (d / "profile").string();
+  std::string bin = chromium_binary();
+  std::fflush(nullptr);  // else the child writes our buffered output again
+  pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
+    execl(bin.c_str(), bin.c_str(), "--headless", "--no-sandbox", "--disable-gpu-sandbox", "--use-angle=swiftshader",
+          "--enable-unsafe-swiftshader", "--enable-logging=stderr", "--v=0", "--mute-audio", profile.c_str(),
+          "--dump-dom", url.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  Browser b;
+  auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s * kSlowdown);
+  int status = 0;
+  while (pid > 0) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      b.finished = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      break;
+    }
+    if (std::chrono::steady_clock::now() > until) {
+      kill(-pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (pid > 0) kill(-pid, SIGKILL);  // its helpers, if any outlived it
+  b.dom = read_file(out);
+  std::stringstream lines(read_file(err));
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("INFO:CONSOLE") != std::string::npos) b.console.push_back(line);
+  fs::remove_all(d);
+  return b;
+}
+
+// The text of <pre id="ID"> (by search: std::regex recurses per character
+// and overflows the stack on a frame's base64).
+std::string pre_text(const std::string& dom, const std::string& id) {
+  size_t at = dom.find("<pre id=\"" + id + "\"");
+  if (at == std::string::npos) return {};
+  size_t begin = dom.find('>', at) + 1, end = dom.find("</pre>", begin);
+  return end == std::string::npos ? std::string() : dom.substr(begin, end - begin);
+}
+
+std::vector<uint8_t> base64_decode(const std::string& text) {
+  auto value = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    return c == '+' ? 62 : c == '/' ? 63 : -1;
+  };
+  std::vector<uint8_t> out;
+  uint32_t acc = 0;
+  int bits = 0;
+  for (char c : text) {
+    int v = value(c);
+    if (v < 0) continue;
+    acc = (acc << 6) | static_cast<uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<uint8_t>(acc >> bits));
+    }
+  }
+  return out;
+}
+
+std::optional<Image> read_png(const fs::path& path) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&png, path.c_str())) return std::nullopt;
+  png.format = PNG_FORMAT_RGBA;
+  Image img{.width = static_cast<int>(png.width), .height = static_cast<int>(png.height), .rgba = {}};
+  img.rgba.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, img.rgba.data(), 0, nullptr)) return std::nullopt;
+  return img;
+}
+
+// The hit mask of a normals view: sky is black there, a hit never is
+// (n * 0.5 + 0.5 of a unit vector has a component of at least 0.21).
+std::vector<bool> hit_mask(const Image& normals) {
+  std::vector<bool> hit(normals.rgba.size() / 4);
+  for (size_t i = 0; i < hit.size(); ++i)
+    hit[i] = normals.rgba[i * 4] != 0 || normals.rgba[i * 4 + 1] != 0 || normals.rgba[i * 4 + 2] != 0;
+  return hit;
+}
+
+constexpr int kW = 160, kH = 90;
+const std::string kSize = std::to_string(kW) + "x" + std::to_string(kH);
+
+struct Frames {
+  Image shaded, normals;
+};
+
+// `sdfc render` of the scene, shaded and normals, at kSize (extra: more flags).
+Frames rendered(const std::string& scene, const fs::path& dir, const std::string& extra = "") {
+  Frames f;
+  for (const char* view : {"shaded", "normals"}) {
+    fs::path png = dir / (std::string(view) + ".png");
+    std::string err;
+    EXPECT_EQ(run_sdfc("render " + scene + " --size " + kSize + " --view " + view + " " + extra + " -o " + png.string(),
+                       nullptr, &err), 0) << err;
+    auto img = read_png(png);
+    EXPECT_TRUE(img) << png;
+    (view[0] == 's' ? f.shaded : f.normals) = img.value_or(Image{});
+  }
+  return f;
+}
+
+// The page's frames, shaded and normals, at kSize (hook: more of the test
+// hook's fragment); no console line and no error on the page.
+Frames in_browser(const std::string& scene, const fs::path& dir, const std::string& hook = "") {
+  fs::path page = dir / "page.html";
+  EXPECT_EQ(run_sdfc("html " + scene + " -o " + page.string()), 0);
+  Browser b = load_in_chromium(page, "test=" + kSize + "&views=shaded,normals" + hook);
+  EXPECT_TRUE(b.finished) << "chromium did not finish: " << b.dom.substr(0, 400);
+  EXPECT_EQ(pre_text(b.dom, "errors"), "") << scene;
+  EXPECT_TRUE(b.console.empty()) << scene << ": " << (b.console.empty() ? "" : b.console[0]);
+  EXPECT_EQ(pre_text(b.dom, "done"), "errors=0");
+  Frames f;
+  for (const char* view : {"shaded", "normals"}) {
+    Image img{.width = kW, .height = kH, .rgba = base64_decode(pre_text(b.dom, std::string("result-") + view))};
+    EXPECT_EQ(img.rgba.size(), size_t(kW * kH * 4)) << scene << " " << view;
+    (view[0] == 's' ? f.shaded : f.normals) = img;
+  }
+  return f;
+}
+
+struct Agreement {
+  double mask = 0, psnr = 0;
+};
+
+Agreement agreement(const Frames& page, const Frames& ref) {
+  std::vector<bool> a = hit_mask(page.normals), b = hit_mask(ref.normals);
+  size_t same = 0;
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) same += a[i] == b[i];
+  return {.mask = a.empty() ? 0 : double(same) / double(a.size()), .psnr = psnr(page.shaded, ref.shaded)};
+}
+
+void expect_agrees(const std::string& name, const Agreement& g) {
+  EXPECT_GE(g.mask, 0.99) << name << ": hit masks agree on " << 100 * g.mask << "% of pixels, PSNR " << g.psnr << " dB";
+  EXPECT_GE(g.psnr, 35.0) << name << ": PSNR " << g.psnr << " dB (masks " << 100 * g.mask << "%)";
+  std::printf("[ viewer   ] %s: masks agree on %.2f%%, PSNR %.1f dB\n", name.c_str(), 100 * g.mask, g.psnr);
+}
+
+// Combination: plain shapes; arms_bulge: a param and materials;
+// twisted_column: materials and a twist, whose step field (step_bounds.h)
+// the page must draw as render does.
+TEST(ViewerBrowserGpu, CanvasMatchesRender) {
+  ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
+  for (const char* name : {"combination", "arms_bulge", "twisted_column"}) {
+    fs::path d = fresh_dir(name);
+    Frames page = in_browser(example(name), d), ref = rendered(example(name), d);
+    expect_agrees(name, agreement(page, ref));
+    fs::remove_all(d);
+  }
+}
+
+// A param set through the hook reaches the shader: the page matches
+// `render --set` and differs from the default.
+TEST(ViewerBrowserGpu, ParamReachesShader) {
+  ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
+  fs::path d = fresh_dir("param");
+  Frames page = in_browser(example("arms_bulge"), d, "&set=bulge:1.6");
+  Frames ref = rendered(example("arms_bulge"), d, "--set bulge=1.6");
+  Frames plain = rendered(example("arms_bulge"), d);
+  expect_agrees("arms_bulge with bulge 1.6", agreement(page, ref));
+  double moved = psnr(page.shaded, plain.shaded);
+  EXPECT_LT(moved, 30.0) << "the image at bulge 1.6 is close to the default's (" << moved << " dB): the param did not reach the shader";
+  fs::remove_all(d);
+}
+
+// A fragment shader that does not compile is reported on the page (with
+// the driver's log) and on the console, not drawn as a black canvas.
+TEST(ViewerBrowserGpu, ShaderErrorIsShown) {
+  ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
+  fs::path d = fresh_dir("broken");
+  Compilation c = compile_ok("scene = sphere(1)\n");
+  std::string page = render::viewer_page(*c.scene);
+  std::string key = R"("source":"#version 300 es\n)";
+  size_t at = page.find(key);
+  ASSERT_NE(at, std::string::npos);
+  page.insert(at + key.size(), R"(not glsl;\n)");
+  write_file(d / "broken.html", page);
+  Browser b = load_in_chromium(d / "broken.html", "test=16x9");
+  EXPECT_TRUE(b.finished);
+  std::string errors = pre_text(b.dom, "errors");
+  EXPECT_NE(errors.find("the shaded view's fragment shader did not compile"), std::string::npos) << errors;
+  EXPECT_NE(errors.find("syntax error"), std::string::npos) << errors;
+  EXPECT_FALSE(b.console.empty());
+  EXPECT_EQ(pre_text(b.dom, "result-shaded"), "");
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace sdf::test
