@@ -129,4 +129,9 @@ target_compile_definitions(sdfc_loop_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SO
 
 
 # ---- viewer bench ----
+# The browser viewer's frame time in headless Chromium: a program, not a test (see BENCHMARKS.md).
+add_executable(sdfc_viewer_bench bench/viewer_bench.cpp)
+target_compile_options(sdfc_viewer_bench PRIVATE ${SDFC_WARNINGS})
+target_compile_definitions(sdfc_viewer_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
+add_dependencies(sdfc_viewer_bench sdfc)
 
