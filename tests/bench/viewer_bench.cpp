@@ -61,6 +61,7 @@ double render_ms(const std::string& scene, const std::string& size, const std::f
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a line per example as it is measured
   std::string size = "640x360", frames = "20";
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
