@@ -59,22 +59,6 @@ std::string json_array(const Range& values, int digits = 17) {
   return out + "]";
 }
 
-std::string base64(const unsigned char* data, size_t n) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((n + 2) / 3 * 4);
-  for (size_t i = 0; i < n; i += 3) {
-    uint32_t b = static_cast<uint32_t>(data[i]) << 16;
-    if (i + 1 < n) b |= static_cast<uint32_t>(data[i + 1]) << 8;
-    if (i + 2 < n) b |= data[i + 2];
-    out += k[(b >> 18) & 63];
-    out += k[(b >> 12) & 63];
-    out += i + 1 < n ? k[(b >> 6) & 63] : '=';
-    out += i + 2 < n ? k[b & 63] : '=';
-  }
-  return out;
-}
-
 const char* source_name(UniformSource s) {
   switch (s) {
     case UniformSource::Resolution: return "resolution";
@@ -87,15 +71,6 @@ const char* source_name(UniformSource s) {
     case UniformSource::Table: return "table";
   }
   return "?";
-}
-
-// The shader as WebGL2 compiles it. Stand-in until the webgl2 target: the
-// gl330 text with its version line swapped.
-std::string as_es300(const std::string& source) {
-  size_t eol = source.find('\n');
-  std::string first = source.substr(0, eol);
-  if (first != kGlslVersion) return source;
-  return "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;" + source.substr(eol);
 }
 
 // One uniform of a view: its declaration joined with its default value.
@@ -111,17 +86,10 @@ std::string json_uniform(const UniformDecl& d, const std::vector<UniformValue>& 
 }
 
 std::string json_view(View view, const TargetShader& t) {
-  std::string out = "{\"name\":" + json_string(view_name(view)) + ",\"source\":" + json_string(as_es300(t.source)) +
+  std::string out = "{\"name\":" + json_string(view_name(view)) + ",\"source\":" + json_string(t.source) +
                     ",\"uniforms\":[";
   const std::vector<UniformDecl>& us = t.shader.interface.uniforms;
   for (size_t i = 0; i < us.size(); ++i) out += (i ? "," : "") + json_uniform(us[i], t.defaults);
-  out += "],\"tables\":[";
-  const std::vector<ShaderTable>& ts = t.shader.interface.tables;
-  for (size_t i = 0; i < ts.size(); ++i) {
-    const auto* bytes = reinterpret_cast<const unsigned char*>(ts[i].rgba.data());
-    out += std::string(i ? "," : "") + "{\"width\":" + std::to_string(ts[i].width) + ",\"height\":" +
-           std::to_string(ts[i].height) + ",\"rgba\":\"" + base64(bytes, ts[i].rgba.size() * sizeof(float)) + "\"}";
-  }
   return out + "]}";
 }
 
@@ -181,12 +149,10 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
   Vec3 origin = render_origin(world);
   Scene drawn = drawn_scene(scene, world, default_frame(scene), kPageHeight, origin);
   RenderSettings settings = relative_settings(world, origin, drawn);
-  std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(as_es300(emit_vertex())) +
+  std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(target_vertex(Target::Webgl2)) +
                      ",\"views\":[";
   for (size_t i = 0; i < kViews.size(); ++i) {
-    RenderSettings s = settings;
-    s.view = kViews[i];
-    TargetShader t = emit_target(drawn, s, Target::Gl330, {.scene_name = options.scene_name});
+    TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
     data += (i ? "," : "") + json_view(kViews[i], t);
   }
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +

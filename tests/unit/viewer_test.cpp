@@ -78,6 +78,13 @@ TEST(ViewerPage, CarriesParamsViewsAndTime) {
   for (const char* view : {R"("name":"shaded")", R"("name":"steps")", R"("name":"normals")"})
     EXPECT_NE(page.find(view), std::string::npos) << view;
   EXPECT_NE(page.find("<title>p.sdf - sdfc</title>"), std::string::npos);
+  // The webgl2 target is self-contained: no value the page would need sdfc's
+  // host for (hoisted nodes, per-frame roots, tables), here where sin(t) and
+  // the hall's wave * t would be hoisted for gl330.
+  Compilation hall = compile_ok(read_file(example("hall")), "hall.sdf");
+  for (const std::string& text : {page, render::viewer_page(*hall.scene)})
+    for (const char* source : {"hoisted", "root", "table", "points"})
+      EXPECT_EQ(text.find(std::string(R"("source":")") + source + "\""), std::string::npos) << source;
   // A name that would close the script or open a tag is escaped.
   std::string odd = render::viewer_page(*c.scene, {.scene_name = "</script><b>.sdf"});
   EXPECT_EQ(odd.find("</script><b>"), std::string::npos);
@@ -110,6 +117,7 @@ TEST(ViewerCli, BadSceneGivesLocatedDiagnosticsAndNoFile) {
 
 struct Browser {
   bool finished = false;  // exited within the time limit
+  int status = -1;        // its exit status (waitpid's), when it finished
   std::string dom;
   std::vector<std::string> console;  // its INFO:CONSOLE lines: console messages and page errors
 };
@@ -145,7 +153,8 @@ Browser load_in_chromium(const fs::path& page, const std::string& fragment, doub
   int status = 0;
   while (pid > 0) {
     if (waitpid(pid, &status, WNOHANG) == pid) {
-      b.finished = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      b.finished = true;
+      b.status = status;
       break;
     }
     if (std::chrono::steady_clock::now() > until) {
@@ -244,7 +253,8 @@ Frames in_browser(const std::string& scene, const fs::path& dir, const std::stri
   fs::path page = dir / "page.html";
   EXPECT_EQ(run_sdfc("html " + scene + " -o " + page.string()), 0);
   Browser b = load_in_chromium(page, "test=" + kSize + "&views=shaded,normals" + hook);
-  EXPECT_TRUE(b.finished) << "chromium did not finish: " << b.dom.substr(0, 400);
+  EXPECT_TRUE(b.finished) << "chromium did not finish in time: " << b.dom.substr(0, 400);
+  EXPECT_NE(pre_text(b.dom, "done"), "") << "chromium (wait status " << b.status << ") gave no page: " << b.dom.substr(0, 400);
   EXPECT_EQ(pre_text(b.dom, "errors"), "") << scene;
   EXPECT_TRUE(b.console.empty()) << scene << ": " << (b.console.empty() ? "" : b.console[0]);
   EXPECT_EQ(pre_text(b.dom, "done"), "errors=0");
