@@ -297,17 +297,26 @@ TEST(ViewerBrowserGpu, CanvasMatchesRender) {
   }
 }
 
-// A param set through the hook reaches the shader: the page matches
-// `render --set` and differs from the default.
-TEST(ViewerBrowserGpu, ParamReachesShader) {
+// A param and the time set through the hook reach the shader: the page
+// matches `render --set --time` and differs from the default.
+TEST(ViewerBrowserGpu, ParamAndTimeReachShader) {
   ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
   fs::path d = fresh_dir("param");
-  Frames page = in_browser(example("arms_bulge"), d, "&set=bulge:1.6");
-  Frames ref = rendered(example("arms_bulge"), d, "--set bulge=1.6");
-  Frames plain = rendered(example("arms_bulge"), d);
-  expect_agrees("arms_bulge with bulge 1.6", agreement(page, ref));
+  std::string scene = (d / "pulse.sdf").string();
+  write_file(scene,
+             "param r = 0.6 in [0.2, 1.2]\n"
+             // render frames a scene without a camera at the frame's t and
+             // params, the page at the defaults': the same camera for both.
+             "camera { eye = vec3(2.5, 1.5, 3.5); target = vec3(0, 0, 0); fov = 50 }\n"
+             "material red { color = vec3(0.8, 0.2, 0.1); specular = 0.5 }\n"
+             "scene = union(paint(translate(sphere(r + 0.3 * sin(2 * t)), vec3(0, 0.2 * t, 0)), red), plane(vec3(0, 1, 0), 1))\n");
+  Frames page = in_browser(scene, d, "&set=r:0.9&t=1.3");
+  Frames ref = rendered(scene, d, "--set r=0.9 --time 1.3");
+  Frames plain = rendered(scene, d);
+  expect_agrees("r = 0.9 at t = 1.3", agreement(page, ref));
   double moved = psnr(page.shaded, plain.shaded);
-  EXPECT_LT(moved, 30.0) << "the image at bulge 1.6 is close to the default's (" << moved << " dB): the param did not reach the shader";
+  EXPECT_LT(moved, 30.0) << "the image at r = 0.9, t = 1.3 is close to the default's (" << moved
+                         << " dB): the param or the time did not reach the shader";
   fs::remove_all(d);
 }
 
