@@ -3,7 +3,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 
 #include "framing.h"
 #include "relative.h"
@@ -124,9 +123,10 @@ RenderSettings render_defaults(const Scene& scene) {
   return s;
 }
 
-void replace_once(std::string& text, std::string_view key, const std::string& with) {
-  size_t at = text.find(key);
-  if (at != std::string::npos) text.replace(at, key.size(), with);
+// Every key in text replaced, left to right; nothing in `with` is searched.
+void replace_all(std::string& text, std::string_view key, const std::string& with) {
+  for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + with.size()))
+    text.replace(at, key.size(), with);
 }
 
 std::string html_escape(std::string_view s) {
@@ -158,8 +158,8 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";
   std::string page = viewer_templates::kViewer;
-  replace_once(page, "<!--SDF_TITLE-->", html_escape(options.scene_name));
-  replace_once(page, "/*SDF_DATA*/null", data);
+  replace_all(page, "<!--SDF_TITLE-->", html_escape(options.scene_name));
+  replace_all(page, "/*SDF_DATA*/null", data);
   return page;
 }
 

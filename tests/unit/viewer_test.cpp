@@ -78,6 +78,9 @@ TEST(ViewerPage, CarriesParamsViewsAndTime) {
   for (const char* view : {R"("name":"shaded")", R"("name":"steps")", R"("name":"normals")"})
     EXPECT_NE(page.find(view), std::string::npos) << view;
   EXPECT_NE(page.find("<title>p.sdf - sdfc</title>"), std::string::npos);
+  EXPECT_NE(page.find("<h1>p.sdf</h1>"), std::string::npos);
+  EXPECT_EQ(page.find("SDF_TITLE"), std::string::npos);
+  EXPECT_EQ(page.find("SDF_DATA"), std::string::npos);
   // The webgl2 target is self-contained: no value the page would need sdfc's
   // host for (hoisted nodes, per-frame roots, tables), here where sin(t) and
   // the hall's wave * t would be hoisted for gl330.
