@@ -158,6 +158,8 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 
 
 # ---- mesh: sdfc mesh ----
+# The mesher (dual contouring on the batch interpreter) and its file writers.
+target_sources(sdfc_compiler PRIVATE compiler/mesh.cpp compiler/mesh_io.cpp)
 
 
 # ---- editors: TextMate grammar, check --format json ----

@@ -1,0 +1,596 @@
+#include "mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <thread>
+
+#include "interp.h"
+#include "tape.h"
+
+namespace sdf {
+namespace {
+
+using Vec = std::array<double, 3>;
+
+// ---- sampling: the field max(f, box) at many points, shared by the threads
+
+void run_threads(size_t n, const std::function<void(size_t)>& work) {
+  std::vector<std::exception_ptr> failed(n);
+  auto guarded = [&](size_t i) {
+    try {
+      work(i);
+    } catch (...) {
+      failed[i] = std::current_exception();
+    }
+  };
+  {
+    std::vector<std::jthread> threads;
+    for (size_t i = 1; i < n; ++i) threads.emplace_back(guarded, i);
+    guarded(0);
+  }
+  for (std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
+}
+
+class Sampler {
+ public:
+  virtual ~Sampler() = default;
+  // out[i] = the meshed field at (x[i], y[i], z[i]).
+  virtual void eval(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+                    std::vector<double>& out) = 0;
+  size_t evaluations = 0;
+};
+
+template <class T>
+class TypedSampler final : public Sampler {
+ public:
+  TypedSampler(const Scene& scene, const MeshOptions& o, unsigned threads, const Vec& box_lo, const Vec& box_hi)
+      : tape_(make_tape(scene.ir, scene.distance())), box_lo_(box_lo), box_hi_(box_hi) {
+    for (unsigned i = 0; i < threads; ++i) {
+      evs_.push_back(std::make_unique<Evaluator<T>>(tape_));
+      evs_.back()->set_time(o.time);
+      for (size_t k = 0; k < scene.params.size(); ++k)
+        evs_.back()->set_param(k, k < o.params.size() ? o.params[k] : scene.params[k].value);
+    }
+  }
+
+  void eval(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+            std::vector<double>& out) override {
+    size_t n = x.size(), parts = std::min(evs_.size(), std::max<size_t>(1, n / 4096));
+    out.resize(n);
+    evaluations += n;
+    run_threads(parts, [&](size_t t) {
+      size_t a = n * t / parts, b = n * (t + 1) / parts;
+      std::vector<T> px(x.begin() + a, x.begin() + b), py(y.begin() + a, y.begin() + b), pz(z.begin() + a, z.begin() + b);
+      std::vector<T> d(b - a);
+      evs_[t]->eval(px.data(), py.data(), pz.data(), b - a, d.data());
+      for (size_t i = a; i < b; ++i) out[i] = clip(static_cast<double>(d[i - a]), {x[i], y[i], z[i]});
+    });
+  }
+
+ private:
+  // max(f, distance to the inset box); NaN is outside.
+  double clip(double f, const Vec& p) const {
+    double out = 0, in = -INFINITY;
+    for (int a = 0; a < 3; ++a) {
+      double d = std::max(box_lo_[a] - p[a], p[a] - box_hi_[a]);
+      in = std::max(in, d);
+      out += std::max(d, 0.0) * std::max(d, 0.0);
+    }
+    double box = out > 0 ? std::sqrt(out) : in;
+    return std::isnan(f) ? std::max(box, 1.0) : std::max(f, box);
+  }
+
+  Tape tape_;
+  std::vector<std::unique_ptr<Evaluator<T>>> evs_;
+  Vec box_lo_, box_hi_;
+};
+
+// ---- the cube: corners c = x + 2y + 4z; edge 4a + ub + 2uc along axis a,
+// with b = (a + 1) % 3, c = (a + 2) % 3 and ub, uc its corner bits on b, c.
+
+int edge_id(int a, int ub, int uc) { return 4 * a + ub + 2 * uc; }
+int edge_corner(int e) {  // the edge's lower corner
+  int a = e / 4, b = (a + 1) % 3, c = (a + 2) % 3;
+  return ((e & 1) << b) | (((e >> 1) & 1) << c);
+}
+
+// The asymptotic decider: on a face whose corners 00 and 11 share a sign
+// (and 10, 01 the other), whether 00 and 11 are joined through the face's
+// saddle. A function of the four values alone, in the face's own order, so
+// both cells that share the face decide alike.
+bool diagonal_joined(double v00, double v10, double v01, double v11) {
+  double saddle = (v00 * v11 - v10 * v01) / (v00 + v11 - v10 - v01);
+  return (saddle < 0) == (v00 < 0);
+}
+
+struct UnionFind {
+  std::array<int, 12> up;
+  UnionFind() {
+    for (int i = 0; i < 12; ++i) up[i] = i;
+  }
+  int find(int i) { return up[i] == i ? i : up[i] = find(up[i]); }
+  void join(int i, int j) { up[find(i)] = find(j); }
+};
+
+// The patches of a cell: patch[e] for each crossing edge (-1 elsewhere),
+// numbered from 0; returns their count.
+int cell_patches(const std::array<double, 8>& v, std::array<int, 12>& patch) {
+  auto inside = [&](int corner) { return v[corner] < 0; };
+  auto crosses = [&](int e) { return inside(edge_corner(e)) != inside(edge_corner(e) | (1 << (e / 4))); };
+  UnionFind uf;
+  for (int a = 0; a < 3; ++a) {
+    int b = (a + 1) % 3, c = (a + 2) % 3;
+    for (int s = 0; s < 2; ++s) {
+      // The face's corners (u along b, w along c) and edges.
+      auto at = [&](int u, int w) { return v[(s << a) | (u << b) | (w << c)]; };
+      int eb0 = edge_id(b, 0, s), eb1 = edge_id(b, 1, s);  // along b at w = 0, 1 (b's other axes are c, a)
+      int ec0 = edge_id(c, s, 0), ec1 = edge_id(c, s, 1);  // along c at u = 0, 1 (c's other axes are a, b)
+      bool x0 = crosses(eb0), x1 = crosses(eb1), y0 = crosses(ec0), y1 = crosses(ec1);
+      int n = x0 + x1 + y0 + y1;
+      if (n == 2) {
+        int pair[2], k = 0;
+        for (auto [e, on] : {std::pair{eb0, x0}, {eb1, x1}, {ec0, y0}, {ec1, y1}})
+          if (on) pair[k++] = e;
+        uf.join(pair[0], pair[1]);
+      } else if (n == 4) {
+        if (diagonal_joined(at(0, 0), at(1, 0), at(0, 1), at(1, 1))) {
+          uf.join(eb0, ec1);  // around corner 10
+          uf.join(eb1, ec0);  // around corner 01
+        } else {
+          uf.join(eb0, ec0);  // around corner 00
+          uf.join(eb1, ec1);  // around corner 11
+        }
+      }
+    }
+  }
+  std::array<int, 12> id;
+  id.fill(-1);
+  int count = 0;
+  for (int e = 0; e < 12; ++e) {
+    patch[e] = -1;
+    if (!crosses(e)) continue;
+    int r = uf.find(e);
+    if (id[r] < 0) id[r] = count++;
+    patch[e] = id[r];
+  }
+  return count;
+}
+
+// ---- the QEF: a patch's vertex from its crossings and normals
+
+// Eigen-decomposition of a symmetric 3x3 matrix by Jacobi rotations:
+// m = V diag(w) V^T, V's columns the eigenvectors.
+void jacobi3(std::array<std::array<double, 3>, 3> m, Vec& w, std::array<std::array<double, 3>, 3>& vecs) {
+  vecs = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    double off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
+    if (off < 1e-30) break;
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (std::fabs(m[p][q]) < 1e-300) continue;
+        double theta = (m[q][q] - m[p][p]) / (2 * m[p][q]);
+        double t = (theta >= 0 ? 1 : -1) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 3; ++k) {  // m = J^T m J
+          double mkp = m[k][p], mkq = m[k][q];
+          m[k][p] = c * mkp - s * mkq;
+          m[k][q] = s * mkp + c * mkq;
+        }
+        for (int k = 0; k < 3; ++k) {
+          double mpk = m[p][k], mqk = m[q][k];
+          m[p][k] = c * mpk - s * mqk;
+          m[q][k] = s * mpk + c * mqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          double vkp = vecs[k][p], vkq = vecs[k][q];
+          vecs[k][p] = c * vkp - s * vkq;
+          vecs[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  for (int i = 0; i < 3; ++i) w[i] = m[i][i];
+}
+
+struct Crossing {
+  Vec p{}, n{};  // the point and the unit normal (zero where the gradient was not finite)
+};
+
+// The minimiser of sum (n_i . (x - p_i))^2 about the mass point, small
+// eigenvalues truncated; clamped into [lo, hi].
+Vec qef_vertex(const std::vector<const Crossing*>& xs, const Vec& lo, const Vec& hi) {
+  Vec mass{};
+  for (const Crossing* x : xs)
+    for (int a = 0; a < 3; ++a) mass[a] += x->p[a] / static_cast<double>(xs.size());
+  std::array<std::array<double, 3>, 3> ata{};
+  Vec atb{};
+  for (const Crossing* x : xs) {
+    double d = 0;
+    for (int a = 0; a < 3; ++a) d += x->n[a] * (x->p[a] - mass[a]);
+    for (int r = 0; r < 3; ++r) {
+      atb[r] += x->n[r] * d;
+      for (int c = 0; c < 3; ++c) ata[r][c] += x->n[r] * x->n[c];
+    }
+  }
+  Vec w;
+  std::array<std::array<double, 3>, 3> v;
+  jacobi3(ata, w, v);
+  double top = std::max({std::fabs(w[0]), std::fabs(w[1]), std::fabs(w[2])});
+  Vec out = mass;
+  for (int k = 0; k < 3; ++k) {
+    if (top <= 0 || std::fabs(w[k]) < kQefTruncation * top) continue;
+    double proj = v[0][k] * atb[0] + v[1][k] * atb[1] + v[2][k] * atb[2];
+    for (int a = 0; a < 3; ++a) out[a] += v[a][k] * proj / w[k];
+  }
+  for (int a = 0; a < 3; ++a) out[a] = std::clamp(out[a], lo[a], hi[a]);
+  return out;
+}
+
+// ---- the mesher: slabs of cell layers, bottom to top
+
+// The cells of one layer that have crossings: for each, the vertex of the
+// patch each crossing edge belongs to.
+struct CellLayer {
+  std::vector<int32_t> slot;  // per cell (i + nx * j); -1: no crossing
+  std::vector<std::array<uint32_t, 12>> verts;
+};
+
+struct EdgeCrossing {
+  int i, j, kk, axis;  // the edge's lower corner in the slab, its axis
+  Crossing x;
+};
+
+double cross_norm(const Vec& a, const Vec& b, const Vec& c) {
+  Vec u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  Vec w{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  return std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+}
+
+// 1 for an equilateral triangle, 0 for a degenerate one.
+double quality(const Vec& a, const Vec& b, const Vec& c) {
+  auto d2 = [](const Vec& p, const Vec& q) {
+    return (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+  };
+  double s = d2(a, b) + d2(b, c) + d2(c, a);
+  return s > 0 ? 2 * std::sqrt(3.0) * cross_norm(a, b, c) / s : 0;
+}
+
+class Mesher {
+ public:
+  Mesher(Sampler& sampler, const MeshOptions& o, const std::array<int, 3>& n, const Vec& origin, MeshResult& out)
+      : sampler_(sampler), o_(o), n_(n), origin_(origin), out_(out) {}
+
+  bool run() {
+    size_t layer = static_cast<size_t>(n_[0] + 1) * static_cast<size_t>(n_[1] + 1);
+    int slab = static_cast<int>(std::clamp<size_t>(kSlabPoints / layer, 1, static_cast<size_t>(n_[2])));
+    for (int k0 = 0; k0 < n_[2]; k0 += slab) {
+      int k1 = std::min(n_[2], k0 + slab);
+      sample(k0, k1);
+      find_crossings(k1 - k0);
+      make_cells(k1 - k0);
+      if (!make_quads(k1 - k0)) return false;
+      prev_ = std::move(cells_.back());
+      if (o_.progress) o_.progress(static_cast<double>(k1) / n_[2]);
+    }
+    return true;
+  }
+
+ private:
+  size_t cx() const { return static_cast<size_t>(n_[0] + 1); }
+  size_t cy() const { return static_cast<size_t>(n_[1] + 1); }
+  size_t corner(int i, int j, int kk) const {
+    return static_cast<size_t>(i) + cx() * (static_cast<size_t>(j) + cy() * static_cast<size_t>(kk));
+  }
+  Vec point(int i, int j, int k) const {
+    return {origin_[0] + i * o_.cell, origin_[1] + j * o_.cell, origin_[2] + k * o_.cell};
+  }
+
+  // The corner values of layers k0..k1 into vals_ (layer 0 carried over
+  // from the slab below).
+  void sample(int k0, int k1) {
+    size_t layer = cx() * cy();
+    int from = 0;
+    if (k0 > 0) {
+      std::copy(vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k_top_)),
+                vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k_top_ + 1)), vals_.begin());
+      from = 1;
+    }
+    std::vector<double> x, y, z, v;
+    for (int kk = from; kk <= k1 - k0; ++kk)
+      for (int j = 0; j <= n_[1]; ++j)
+        for (int i = 0; i <= n_[0]; ++i) {
+          Vec p = point(i, j, k0 + kk);
+          x.push_back(p[0]), y.push_back(p[1]), z.push_back(p[2]);
+        }
+    sampler_.eval(x, y, z, v);
+    vals_.resize(layer * static_cast<size_t>(k1 - k0 + 1));
+    std::copy(v.begin(), v.end(), vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(from)));
+    k0_ = k0;
+    k_top_ = k1 - k0;
+  }
+
+  // Every edge of the slab where the sign changes: its crossing, refined,
+  // and the normal there.
+  void find_crossings(int layers) {
+    xs_.clear();
+    slot_.assign(3 * cx() * cy() * static_cast<size_t>(layers + 1), -1);
+    for (int kk = 0; kk <= layers; ++kk)
+      for (int j = 0; j <= n_[1]; ++j)
+        for (int i = 0; i <= n_[0]; ++i) {
+          std::array<int, 3> lim = {n_[0], n_[1], layers}, at = {i, j, kk};
+          for (int a = 0; a < 3; ++a) {
+            if (at[a] >= lim[a]) continue;
+            std::array<int, 3> up = at;
+            ++up[a];
+            double va = vals_[corner(i, j, kk)], vb = vals_[corner(up[0], up[1], up[2])];
+            if ((va < 0) == (vb < 0)) continue;
+            slot_[3 * corner(i, j, kk) + static_cast<size_t>(a)] = static_cast<int32_t>(xs_.size());
+            xs_.push_back({.i = i, .j = j, .kk = kk, .axis = a, .x = {}});
+          }
+        }
+    refine();
+    normals();
+  }
+
+  Vec edge_point(const EdgeCrossing& e, double t) const {
+    Vec p = point(e.i, e.j, k0_ + e.kk);
+    p[static_cast<size_t>(e.axis)] += t * o_.cell;
+    return p;
+  }
+
+  void refine() {
+    size_t n = xs_.size();
+    std::vector<double> tl(n, 0), th(n, 1), fl(n), fh(n), x(n), y(n), z(n), f;
+    auto interp = [&](size_t i) {
+      double t = tl[i] + (th[i] - tl[i]) * fl[i] / (fl[i] - fh[i]);
+      return std::isfinite(t) ? std::clamp(t, tl[i], th[i]) : (tl[i] + th[i]) / 2;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const EdgeCrossing& e = xs_[i];
+      fl[i] = vals_[corner(e.i, e.j, e.kk)];
+      fh[i] = vals_[corner(e.i + (e.axis == 0), e.j + (e.axis == 1), e.kk + (e.axis == 2))];
+    }
+    for (int step = 0; step < kRefineSteps; ++step) {
+      for (size_t i = 0; i < n; ++i) {
+        Vec p = edge_point(xs_[i], interp(i));
+        x[i] = p[0], y[i] = p[1], z[i] = p[2];
+      }
+      sampler_.eval(x, y, z, f);
+      for (size_t i = 0; i < n; ++i) {
+        double t = interp(i);
+        if ((f[i] < 0) == (fl[i] < 0)) tl[i] = t, fl[i] = f[i];
+        else th[i] = t, fh[i] = f[i];
+      }
+    }
+    for (size_t i = 0; i < n; ++i) xs_[i].x.p = edge_point(xs_[i], interp(i));
+  }
+
+  // Central differences at each crossing: six taps.
+  void normals() {
+    size_t n = xs_.size();
+    double h = kNormalStep * o_.cell;
+    std::vector<double> x(6 * n), y(6 * n), z(6 * n), f;
+    for (size_t i = 0; i < n; ++i)
+      for (int t = 0; t < 6; ++t) {
+        Vec p = xs_[i].x.p;
+        p[static_cast<size_t>(t / 2)] += t % 2 ? h : -h;
+        x[6 * i + static_cast<size_t>(t)] = p[0], y[6 * i + static_cast<size_t>(t)] = p[1], z[6 * i + static_cast<size_t>(t)] = p[2];
+      }
+    sampler_.eval(x, y, z, f);
+    for (size_t i = 0; i < n; ++i) {
+      Vec g;
+      double len = 0;
+      for (int a = 0; a < 3; ++a) {
+        g[static_cast<size_t>(a)] = f[6 * i + 2 * static_cast<size_t>(a) + 1] - f[6 * i + 2 * static_cast<size_t>(a)];
+        len += g[static_cast<size_t>(a)] * g[static_cast<size_t>(a)];
+      }
+      len = std::sqrt(len);
+      for (int a = 0; a < 3; ++a) xs_[i].x.n[static_cast<size_t>(a)] = len > 0 && std::isfinite(len) ? g[static_cast<size_t>(a)] / len : 0;
+    }
+  }
+
+  // Each cell of the slab with crossings: its patches and their vertices.
+  void make_cells(int layers) {
+    cells_.assign(static_cast<size_t>(layers), {});
+    size_t per = static_cast<size_t>(n_[0]) * static_cast<size_t>(n_[1]);
+    for (int kk = 0; kk < layers; ++kk) {
+      CellLayer& L = cells_[static_cast<size_t>(kk)];
+      L.slot.assign(per, -1);
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) make_cell(L, i, j, kk);
+    }
+  }
+
+  void make_cell(CellLayer& L, int i, int j, int kk) {
+    std::array<double, 8> v;
+    int neg = 0;
+    for (int c = 0; c < 8; ++c) {
+      v[static_cast<size_t>(c)] = vals_[corner(i + (c & 1), j + ((c >> 1) & 1), kk + (c >> 2))];
+      neg += v[static_cast<size_t>(c)] < 0;
+    }
+    if (neg == 0 || neg == 8) return;
+    std::array<int, 12> patch;
+    int count = cell_patches(v, patch);
+    Vec lo = point(i, j, k0_ + kk), hi = point(i + 1, j + 1, k0_ + kk + 1);
+    for (int a = 0; a < 3; ++a) lo[static_cast<size_t>(a)] += kCellInset * o_.cell, hi[static_cast<size_t>(a)] -= kCellInset * o_.cell;
+    std::array<uint32_t, 12> verts;
+    verts.fill(~0u);
+    for (int p = 0; p < count; ++p) {
+      std::vector<const Crossing*> xs;
+      for (int e = 0; e < 12; ++e) {
+        if (patch[static_cast<size_t>(e)] != p) continue;
+        int c = edge_corner(e);
+        int32_t s = slot_[3 * corner(i + (c & 1), j + ((c >> 1) & 1), kk + (c >> 2)) + static_cast<size_t>(e / 4)];
+        xs.push_back(&xs_[static_cast<size_t>(s)].x);
+      }
+      Vec q = qef_vertex(xs, lo, hi);
+      uint32_t id = static_cast<uint32_t>(out_.mesh.vertices.size());
+      out_.mesh.vertices.push_back({static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2])});
+      for (int e = 0; e < 12; ++e)
+        if (patch[static_cast<size_t>(e)] == p) verts[static_cast<size_t>(e)] = id;
+    }
+    L.slot[static_cast<size_t>(i) + static_cast<size_t>(n_[0]) * static_cast<size_t>(j)] = static_cast<int32_t>(L.verts.size());
+    L.verts.push_back(verts);
+  }
+
+  // The vertex of the patch of cell (i, j, kk) (kk = -1: the layer below the
+  // slab) that holds local edge e.
+  uint32_t vertex(int i, int j, int kk, int e) const {
+    const CellLayer& L = kk < 0 ? prev_ : cells_[static_cast<size_t>(kk)];
+    int32_t s = L.slot[static_cast<size_t>(i) + static_cast<size_t>(n_[0]) * static_cast<size_t>(j)];
+    return L.verts[static_cast<size_t>(s)][static_cast<size_t>(e)];
+  }
+
+  // A quad around each crossing edge whose four cells are in this slab or
+  // the layer below (x and y edges of the top corner layer wait for the
+  // next slab).
+  bool make_quads(int layers) {
+    for (const EdgeCrossing& x : xs_) {
+      if (x.axis < 2 && x.kk == layers) continue;
+      int a = x.axis, b = (a + 1) % 3, c = (a + 2) % 3;
+      std::array<uint32_t, 4> q;
+      constexpr int kRing[4][2] = {{-1, -1}, {0, -1}, {0, 0}, {-1, 0}};  // counter-clockwise seen from +a
+      for (int r = 0; r < 4; ++r) {
+        std::array<int, 3> at = {x.i, x.j, x.kk};
+        at[static_cast<size_t>(b)] += kRing[r][0];
+        at[static_cast<size_t>(c)] += kRing[r][1];
+        q[static_cast<size_t>(r)] = vertex(at[0], at[1], at[2], edge_id(a, -kRing[r][0], -kRing[r][1]));
+      }
+      if (!(vals_[corner(x.i, x.j, x.kk)] < 0)) std::swap(q[1], q[3]);  // inside above: the normal points to -a
+      if (!add_quad(q)) return false;
+    }
+    return true;
+  }
+
+  Vec vec(uint32_t v) const {
+    const auto& p = out_.mesh.vertices[v];
+    return {p[0], p[1], p[2]};
+  }
+
+  bool add_quad(const std::array<uint32_t, 4>& q) {
+    auto& tris = out_.mesh.triangles;
+    if (tris.size() + 2 > o_.max_triangles) {
+      out_.error = "the mesh would have more than " + std::to_string(o_.max_triangles) +
+                   " triangles: lower the resolution (or raise the cell size) or mesh a smaller box";
+      return false;
+    }
+    Vec p0 = vec(q[0]), p1 = vec(q[1]), p2 = vec(q[2]), p3 = vec(q[3]);
+    double split02 = std::min(quality(p0, p1, p2), quality(p0, p2, p3));
+    double split13 = std::min(quality(p0, p1, p3), quality(p1, p2, p3));
+    if (split02 >= split13) {
+      tris.push_back({q[0], q[1], q[2]});
+      tris.push_back({q[0], q[2], q[3]});
+    } else {
+      tris.push_back({q[0], q[1], q[3]});
+      tris.push_back({q[1], q[2], q[3]});
+    }
+    return true;
+  }
+
+  Sampler& sampler_;
+  const MeshOptions& o_;
+  std::array<int, 3> n_;
+  Vec origin_;
+  MeshResult& out_;
+  int k0_ = 0, k_top_ = 0;
+  std::vector<double> vals_;
+  std::vector<int32_t> slot_;  // per slab corner and axis: the index in xs_, -1 for no crossing
+  std::vector<EdgeCrossing> xs_;
+  std::vector<CellLayer> cells_;
+  CellLayer prev_;
+};
+
+}  // namespace
+
+std::array<int, 3> mesh_cells(const std::array<double, 3>& lo, const std::array<double, 3>& hi, double cell) {
+  std::array<int, 3> n{};
+  for (size_t a = 0; a < 3; ++a) {
+    double c = std::ceil((hi[a] - lo[a]) / cell - 1e-9);
+    n[a] = !(c <= kMaxCellsPerAxis) ? kMaxCellsPerAxis + 1 : std::max(1, static_cast<int>(c));
+  }
+  return n;
+}
+
+MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
+  MeshResult r;
+  r.cells = mesh_cells(o.lo, o.hi, o.cell);
+  for (size_t a = 0; a < 3; ++a)
+    if (r.cells[a] > kMaxCellsPerAxis) {
+      r.error = "the grid would have more than " + std::to_string(kMaxCellsPerAxis) + " cells along an axis";
+      return r;
+    }
+  Vec box_lo, box_hi;
+  for (size_t a = 0; a < 3; ++a) {
+    double centre = (o.lo[a] + o.hi[a]) / 2, half = r.cells[a] * o.cell / 2;
+    r.origin[a] = centre - half;
+    box_lo[a] = r.origin[a] + o.cell / 2;
+    box_hi[a] = centre + half - o.cell / 2;
+  }
+  unsigned threads = o.threads ? o.threads : std::clamp(std::thread::hardware_concurrency(), 1u, 256u);
+  std::unique_ptr<Sampler> sampler;
+  if (o.use_double) sampler = std::make_unique<TypedSampler<double>>(scene, o, threads, box_lo, box_hi);
+  else sampler = std::make_unique<TypedSampler<float>>(scene, o, threads, box_lo, box_hi);
+  Mesher m(*sampler, o, r.cells, r.origin, r);
+  if (!m.run()) r.mesh = {};
+  r.evaluations = sampler->evaluations;
+  return r;
+}
+
+MeshCheck check_mesh(const Mesh& mesh) {
+  MeshCheck c;
+  std::vector<uint64_t> edges;
+  std::vector<std::array<uint32_t, 3>> wedges;  // (vertex, from, to) per triangle corner
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = t[static_cast<size_t>(k)], b = t[static_cast<size_t>((k + 1) % 3)], d = t[static_cast<size_t>((k + 2) % 3)];
+      edges.push_back(uint64_t{a} << 32 | b);
+      wedges.push_back({a, b, d});
+    }
+  std::sort(edges.begin(), edges.end());
+  size_t undirected = 0;
+  for (size_t i = 0; i < edges.size(); ++i) {
+    uint64_t e = edges[i], rev = (e << 32) | (e >> 32);
+    if (i + 1 < edges.size() && edges[i + 1] == e) ++c.overused_edges;
+    if (!std::binary_search(edges.begin(), edges.end(), rev)) ++c.boundary_edges, ++undirected;
+    else if ((e >> 32) < (e & 0xffffffffu)) ++undirected;
+  }
+  std::sort(wedges.begin(), wedges.end());
+  std::vector<bool> used(mesh.vertices.size(), false);
+  for (size_t i = 0; i < wedges.size();) {
+    size_t j = i;
+    while (j < wedges.size() && wedges[j][0] == wedges[i][0]) ++j;
+    used[wedges[i][0]] = true;
+    // Follow from -> to around the vertex: one cycle through every wedge.
+    size_t seen = 1;
+    uint32_t start = wedges[i][1], at = wedges[i][2];
+    while (at != start && seen <= j - i) {
+      auto it = std::lower_bound(wedges.begin() + static_cast<std::ptrdiff_t>(i), wedges.begin() + static_cast<std::ptrdiff_t>(j),
+                                 std::array<uint32_t, 3>{wedges[i][0], at, 0});
+      if (it == wedges.begin() + static_cast<std::ptrdiff_t>(j) || (*it)[1] != at) break;
+      at = (*it)[2];
+      ++seen;
+    }
+    if (seen != j - i) ++c.fan_vertices;
+    i = j;
+  }
+  size_t v_used = 0;
+  for (bool u : used) v_used += u;
+  c.unused_vertices = mesh.vertices.size() - v_used;
+  c.euler = static_cast<long long>(v_used) - static_cast<long long>(undirected) + static_cast<long long>(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    auto v = [&](size_t k) {
+      const auto& p = mesh.vertices[t[k]];
+      return Vec{p[0], p[1], p[2]};
+    };
+    Vec a = v(0), b = v(1), d = v(2);
+    double area = cross_norm(a, b, d) / 2;
+    c.area += area;
+    c.degenerate += area == 0;
+    c.volume += (a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0]) + a[2] * (b[0] * d[1] - b[1] * d[0])) / 6;
+  }
+  return c;
+}
+
+}  // namespace sdf
