@@ -116,8 +116,9 @@ struct UnionFind {
 };
 
 // The patches of a cell: patch[e] for each crossing edge (-1 elsewhere),
-// numbered from 0; returns their count.
-int cell_patches(const std::array<double, 8>& v, std::array<int, 12>& patch) {
+// numbered from 0; returns their count. An ambiguous face (a, s) whose bit
+// 2a + s is set in flips is paired against the asymptotic decider.
+int cell_patches(const std::array<double, 8>& v, std::array<int, 12>& patch, int flips) {
   auto inside = [&](int corner) { return v[corner] < 0; };
   auto crosses = [&](int e) { return inside(edge_corner(e)) != inside(edge_corner(e) | (1 << (e / 4))); };
   UnionFind uf;
@@ -136,7 +137,7 @@ int cell_patches(const std::array<double, 8>& v, std::array<int, 12>& patch) {
           if (on) pair[k++] = e;
         uf.join(pair[0], pair[1]);
       } else if (n == 4) {
-        if (diagonal_joined(at(0, 0), at(1, 0), at(0, 1), at(1, 1))) {
+        if (diagonal_joined(at(0, 0), at(1, 0), at(0, 1), at(1, 1)) != (((flips >> (2 * a + s)) & 1) != 0)) {
           uf.join(eb0, ec1);  // around corner 10
           uf.join(eb1, ec0);  // around corner 01
         } else {
@@ -287,28 +288,40 @@ class Mesher {
     return {origin_[0] + i * o_.cell, origin_[1] + j * o_.cell, origin_[2] + k * o_.cell};
   }
 
-  // The corner values of layers k0..k1 into vals_ (layer 0 carried over
-  // from the slab below).
+  // The value at corner (i, j, k), k global, of the layers held.
+  double val(int i, int j, int k) const {
+    return vals_[static_cast<size_t>(i) + cx() * (static_cast<size_t>(j) + cy() * static_cast<size_t>(k - kb_))];
+  }
+
+  // The corner values of layers k0 - 1 .. k1 + 1 (within the grid) into
+  // vals_: the slab's cells and one layer of cells either side, whose base
+  // patches decide the faces they share with the slab (face_flips). Layers
+  // the slab below held are carried over.
   void sample(int k0, int k1) {
     size_t layer = cx() * cy();
-    int from = 0;
-    if (k0 > 0) {
-      std::copy(vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k_top_)),
-                vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k_top_ + 1)), vals_.begin());
-      from = 1;
-    }
+    int kb = std::max(0, k0 - 1), ke = std::min(n_[2], k1 + 1);
+    std::vector<double> held(layer * static_cast<size_t>(ke - kb + 1));
     std::vector<double> x, y, z, v;
-    for (int kk = from; kk <= k1 - k0; ++kk)
+    std::vector<int> fresh;
+    for (int k = kb; k <= ke; ++k) {
+      if (!vals_.empty() && k >= kb_ && k <= ke_) {
+        auto from = vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k - kb_));
+        std::copy(from, from + static_cast<std::ptrdiff_t>(layer), held.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(k - kb)));
+        continue;
+      }
+      fresh.push_back(k);
       for (int j = 0; j <= n_[1]; ++j)
         for (int i = 0; i <= n_[0]; ++i) {
-          Vec p = point(i, j, k0 + kk);
+          Vec p = point(i, j, k);
           x.push_back(p[0]), y.push_back(p[1]), z.push_back(p[2]);
         }
+    }
     sampler_.eval(x, y, z, v);
-    vals_.resize(layer * static_cast<size_t>(k1 - k0 + 1));
-    std::copy(v.begin(), v.end(), vals_.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(from)));
-    k0_ = k0;
-    k_top_ = k1 - k0;
+    for (size_t f = 0; f < fresh.size(); ++f)
+      std::copy(v.begin() + static_cast<std::ptrdiff_t>(layer * f), v.begin() + static_cast<std::ptrdiff_t>(layer * (f + 1)),
+                held.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(fresh[f] - kb)));
+    vals_ = std::move(held);
+    kb_ = kb, ke_ = ke, k0_ = k0;
   }
 
   // Every edge of the slab where the sign changes: its crossing, refined,
@@ -324,7 +337,7 @@ class Mesher {
             if (at[a] >= lim[a]) continue;
             std::array<int, 3> up = at;
             ++up[a];
-            double va = vals_[corner(i, j, kk)], vb = vals_[corner(up[0], up[1], up[2])];
+            double va = val(i, j, k0_ + kk), vb = val(up[0], up[1], k0_ + up[2]);
             if ((va < 0) == (vb < 0)) continue;
             slot_[3 * corner(i, j, kk) + static_cast<size_t>(a)] = static_cast<int32_t>(xs_.size());
             xs_.push_back({.i = i, .j = j, .kk = kk, .axis = a, .x = {}});
@@ -349,8 +362,8 @@ class Mesher {
     };
     for (size_t i = 0; i < n; ++i) {
       const EdgeCrossing& e = xs_[i];
-      fl[i] = vals_[corner(e.i, e.j, e.kk)];
-      fh[i] = vals_[corner(e.i + (e.axis == 0), e.j + (e.axis == 1), e.kk + (e.axis == 2))];
+      fl[i] = val(e.i, e.j, k0_ + e.kk);
+      fh[i] = val(e.i + (e.axis == 0), e.j + (e.axis == 1), k0_ + e.kk + (e.axis == 2));
     }
     for (int step = 0; step < kRefineSteps; ++step) {
       for (size_t i = 0; i < n; ++i) {
@@ -403,16 +416,49 @@ class Mesher {
     }
   }
 
-  void make_cell(CellLayer& L, int i, int j, int kk) {
+  std::array<double, 8> cell_values(int i, int j, int k) const {
     std::array<double, 8> v;
-    int neg = 0;
-    for (int c = 0; c < 8; ++c) {
-      v[static_cast<size_t>(c)] = vals_[corner(i + (c & 1), j + ((c >> 1) & 1), kk + (c >> 2))];
-      neg += v[static_cast<size_t>(c)] < 0;
+    for (int c = 0; c < 8; ++c) v[static_cast<size_t>(c)] = val(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+    return v;
+  }
+
+  // The faces of cell (i, j, k) whose pairing is flipped from the asymptotic
+  // decider's (bit 2a + s): an ambiguous face where, with every face paired
+  // by the decider (the base patches), one patch holds both of the face's
+  // pairs in this cell and one in the cell across. Dual contouring would
+  // join those two vertices by a doubled edge (four triangles); the other
+  // pairing splits each of those patches in two (the pairs are oriented
+  // alike, so rewiring them cuts the cycle), and both cells compute the same
+  // flip from the same base patches.
+  int face_flips(int i, int j, int k, const std::array<double, 8>& v) const {
+    int flips = 0;
+    std::array<int, 12> here, there;
+    bool have_here = false;
+    for (int a = 0; a < 3; ++a) {
+      int b = (a + 1) % 3, c = (a + 2) % 3;
+      for (int s = 0; s < 2; ++s) {
+        auto inside = [&](int u, int w) { return v[static_cast<size_t>((s << a) | (u << b) | (w << c))] < 0; };
+        if (inside(0, 0) != inside(1, 1) || inside(1, 0) != inside(0, 1) || inside(0, 0) == inside(1, 0)) continue;
+        std::array<int, 3> n = {i, j, k};
+        n[static_cast<size_t>(a)] += 2 * s - 1;
+        if (n[static_cast<size_t>(a)] < 0 || n[static_cast<size_t>(a)] >= n_[static_cast<size_t>(a)]) continue;
+        if (!have_here) cell_patches(v, here, 0), have_here = true;
+        if (here[static_cast<size_t>(edge_id(b, 0, s))] != here[static_cast<size_t>(edge_id(b, 1, s))]) continue;
+        cell_patches(cell_values(n[0], n[1], n[2]), there, 0);
+        if (there[static_cast<size_t>(edge_id(b, 0, 1 - s))] == there[static_cast<size_t>(edge_id(b, 1, 1 - s))])
+          flips |= 1 << (2 * a + s);
+      }
     }
+    return flips;
+  }
+
+  void make_cell(CellLayer& L, int i, int j, int kk) {
+    std::array<double, 8> v = cell_values(i, j, k0_ + kk);
+    int neg = 0;
+    for (double x : v) neg += x < 0;
     if (neg == 0 || neg == 8) return;
     std::array<int, 12> patch;
-    int count = cell_patches(v, patch);
+    int count = cell_patches(v, patch, face_flips(i, j, k0_ + kk, v));
     Vec lo = point(i, j, k0_ + kk), hi = point(i + 1, j + 1, k0_ + kk + 1);
     for (int a = 0; a < 3; ++a) lo[static_cast<size_t>(a)] += kCellInset * o_.cell, hi[static_cast<size_t>(a)] -= kCellInset * o_.cell;
     std::array<uint32_t, 12> verts;
@@ -458,7 +504,7 @@ class Mesher {
         at[static_cast<size_t>(c)] += kRing[r][1];
         q[static_cast<size_t>(r)] = vertex(at[0], at[1], at[2], edge_id(a, -kRing[r][0], -kRing[r][1]));
       }
-      if (!(vals_[corner(x.i, x.j, x.kk)] < 0)) std::swap(q[1], q[3]);  // inside above: the normal points to -a
+      if (!(val(x.i, x.j, k0_ + x.kk) < 0)) std::swap(q[1], q[3]);  // inside above: the normal points to -a
       if (!add_quad(q)) return false;
     }
     return true;
@@ -494,8 +540,8 @@ class Mesher {
   std::array<int, 3> n_;
   Vec origin_;
   MeshResult& out_;
-  int k0_ = 0, k_top_ = 0;
-  std::vector<double> vals_;
+  int k0_ = 0, kb_ = 0, ke_ = -1;  // the slab's first cell layer; the corner layers held
+  std::vector<double> vals_;  // corner layers kb_..ke_
   std::vector<int32_t> slot_;  // per slab corner and axis: the index in xs_, -1 for no crossing
   std::vector<EdgeCrossing> xs_;
   std::vector<CellLayer> cells_;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -33,8 +34,8 @@ constexpr int kPadCells = 2;
 
 struct MeshArgs {
   std::string scene, out, bounds;
-  int resolution = 0;
-  double cell = 0;
+  std::optional<int> resolution;
+  std::optional<double> cell;
   double time = 0;
   std::vector<std::string> sets;
   bool use_double = false;
@@ -65,9 +66,9 @@ void check_args(const MeshArgs& a) {
     throw UsageError{"-o: the output's extension names its format: .stl (binary), .obj or .ply (binary), got '" + a.out + "'"};
   refuse_input_as_output(a.scene, a.out);
   if (a.resolution && a.cell) throw UsageError{"give --resolution or --cell, not both"};
-  if (a.resolution < 0 || a.resolution > kMaxCellsPerAxis)
+  if (a.resolution && (*a.resolution < 1 || *a.resolution > kMaxCellsPerAxis))
     throw UsageError{"--resolution must be from 1 to " + std::to_string(kMaxCellsPerAxis) + " cells"};
-  if (a.cell < 0 || !std::isfinite(a.cell)) throw UsageError{"--cell must be a positive finite size"};
+  if (a.cell && !(*a.cell > 0 && *a.cell <= 1e30)) throw UsageError{"--cell must be a positive finite size"};
   check_time(a.time);
 }
 
@@ -75,7 +76,8 @@ void check_args(const MeshArgs& a) {
 void scene_bounds(const Scene& s, const FrameInputs& in, Vec& lo, Vec& hi) {
   render::Framing f = render::frame_scene(s, in, 1.0);
   if (!f.found)
-    throw UsageError{"the scene has no finite part to mesh (the framing search found none): pass --bounds X0,Y0,Z0:X1,Y1,Z1"};
+    throw UsageError{"the framing search found no finite part to mesh (the scene is empty, or all infinite, such as rays "
+                     "from the origin): pass --bounds X0,Y0,Z0:X1,Y1,Z1"};
   if (f.infinite)
     throw UsageError{"the scene is infinite (a surface such as a plane reaches the search's edge, " +
                      std::to_string(static_cast<int>(render::kSearchRadius)) +
@@ -113,7 +115,7 @@ MeshOptions mesh_options(const MeshArgs& a, const Scene& s, const std::vector<do
   if (given) parse_bounds(a.bounds, o.lo, o.hi);
   else scene_bounds(s, FrameInputs{.time = a.time, .params = params}, o.lo, o.hi);
   double longest = std::max({o.hi[0] - o.lo[0], o.hi[1] - o.lo[1], o.hi[2] - o.lo[2]});
-  o.cell = a.cell ? a.cell : longest / (a.resolution ? a.resolution : kDefaultResolution);
+  o.cell = a.cell ? *a.cell : longest / a.resolution.value_or(kDefaultResolution);
   if (!given)
     for (int k = 0; k < 3; ++k) o.lo[k] -= kPadCells * o.cell, o.hi[k] += kPadCells * o.cell;
   std::array<int, 3> n = mesh_cells(o.lo, o.hi, o.cell);

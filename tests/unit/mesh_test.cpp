@@ -169,9 +169,78 @@ double max_field_at_vertices(const Scene& s, const Mesh& m) {
   return worst;
 }
 
+// How far the surface can be from the mesh's vertices, where f is no true
+// distance (a warped field overstates it): the largest over the vertices of
+// the smallest step d (in cells, from kSteps) at which the field changes
+// sign from f(v) at v + d u, for u one of the 26 directions to a cube's
+// faces, edges and corners or the field's gradient direction at v (either
+// way): the surface then lies within d of v.
+double max_surface_distance(const Scene& s, const Mesh& m, double cell) {
+  static constexpr double kSteps[] = {0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1, 1.5, 2};
+  std::vector<std::array<double, 3>> dirs;
+  for (int a = -1; a <= 1; ++a)
+    for (int b = -1; b <= 1; ++b)
+      for (int c = -1; c <= 1; ++c) {
+        double l = std::sqrt(a * a + b * b + c * c);
+        if (l > 0) dirs.push_back({a / l, b / l, c / l});
+      }
+  dirs.resize(28);  // and the gradient's two directions, per vertex
+  Tape tape = make_tape(s.ir, s.distance());
+  Evaluator<double> ev(tape);
+  for (size_t k = 0; k < s.params.size(); ++k) ev.set_param(k, s.params[k].value);
+  std::vector<double> far(m.vertices.size(), -1), at(m.vertices.size());
+  std::vector<double> x, y, z, d;
+  for (const auto& v : m.vertices) x.push_back(v[0]), y.push_back(v[1]), z.push_back(v[2]);
+  ev.eval(x.data(), y.data(), z.data(), x.size(), at.data());
+  std::vector<std::array<double, 3>> grad(m.vertices.size());
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    constexpr double h = 1e-6;
+    double l = 0;
+    for (int a = 0; a < 3; ++a) {
+      std::array<double, 3> p = {m.vertices[i][0], m.vertices[i][1], m.vertices[i][2]}, q = p;
+      p[a] += h, q[a] -= h;
+      grad[i][a] = ev.eval_one(p[0], p[1], p[2]) - ev.eval_one(q[0], q[1], q[2]);
+      l += grad[i][a] * grad[i][a];
+    }
+    for (double& g : grad[i]) g = l > 0 ? g / std::sqrt(l) : 0;
+  }
+  for (double step : kSteps) {
+    std::vector<size_t> open;
+    x.clear(), y.clear(), z.clear();
+    for (size_t i = 0; i < m.vertices.size(); ++i) {
+      if (far[i] >= 0 || at[i] == 0) {
+        if (at[i] == 0) far[i] = 0;
+        continue;
+      }
+      open.push_back(i);
+      dirs[26] = grad[i];
+      dirs[27] = {-grad[i][0], -grad[i][1], -grad[i][2]};
+      for (const auto& u : dirs) {
+        x.push_back(m.vertices[i][0] + step * cell * u[0]);
+        y.push_back(m.vertices[i][1] + step * cell * u[1]);
+        z.push_back(m.vertices[i][2] + step * cell * u[2]);
+      }
+    }
+    d.resize(x.size());
+    ev.eval(x.data(), y.data(), z.data(), x.size(), d.data());
+    for (size_t o = 0; o < open.size(); ++o)
+      for (size_t k = 0; k < dirs.size(); ++k)
+        if ((d[o * dirs.size() + k] < 0) != (at[open[o]] < 0)) far[open[o]] = step;
+  }
+  double worst = 0;
+  for (double f : far) worst = std::max(worst, f < 0 ? INFINITY : f);
+  return worst;
+}
+
 // The bound on |f(v)| / cell stated in the README (measured worst over these
 // shapes and examples: see MeshShapes).
 constexpr double kVertexFieldBound = 0.1;
+// For the examples, whose fields are not all true distances: the surface
+// within this many cells of every vertex (max_surface_distance). A vertex
+// lies in a cell the surface crosses, so sqrt(3) cells holds for any
+// placement; the QEF does better except where a patch holds both sides of a
+// wall thinner than a cell (arms_noisy's twisted arms: 0.75 cells).
+constexpr double kVertexSurfaceBound = 1.0;
 
 struct Shape {
   const char* name;
@@ -219,6 +288,300 @@ TEST(MeshShapes, ClosedOrientedAndWithinOnePercentAtTheDefaultResolution) {
     std::printf("%-10s %zu triangles, volume %+.4f%%, area %+.4f%%, max |f(v)| %.4f cells\n", sh.name,
                 m.mesh.triangles.size(), 100 * (c.volume / sh.volume - 1), 100 * (c.area / sh.area - 1), worst / m.cell);
   }
+}
+
+// The box's twelve edges and eight corners: the vertices in the cells an
+// edge runs through lie on it (dual contouring's QEF finds the edge, where
+// marching cubes would cut the corner off), and a vertex sits on each corner.
+TEST(MeshShapes, BoxKeepsItsSharpEdgesAndCorners) {
+  const std::array<double, 3> half = {0.8, 0.5, 0.3};
+  Meshed m = mesh_cli("scene = box(vec3(0.8, 0.5, 0.3))\n");
+  ASSERT_FALSE(m.mesh.vertices.empty());
+  double worst_edge = 0, worst_corner = 0;
+  size_t on_edges = 0;
+  for (const auto& v : m.mesh.vertices) {
+    std::array<int, 3> cell;
+    for (int a = 0; a < 3; ++a) cell[a] = static_cast<int>(std::floor((v[a] - m.origin[a]) / m.cell));
+    for (int a = 0; a < 3; ++a) {  // edges along axis a
+      int b = (a + 1) % 3, c = (a + 2) % 3;
+      for (double sb : {-1.0, 1.0})
+        for (double sc : {-1.0, 1.0}) {
+          double eb = sb * half[b], ec = sc * half[c];
+          auto holds = [&](int axis, double x) {
+            double lo = m.origin[axis] + cell[axis] * m.cell;
+            return x >= lo && x < lo + m.cell;
+          };
+          if (!holds(b, eb) || !holds(c, ec) || std::fabs(v[a]) > half[a]) continue;
+          ++on_edges;
+          worst_edge = std::max(worst_edge, std::hypot(v[b] - eb, v[c] - ec));
+        }
+    }
+  }
+  for (int corner = 0; corner < 8; ++corner) {
+    double nearest = INFINITY;
+    for (const auto& v : m.mesh.vertices) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += std::pow(v[a] - ((corner >> a) & 1 ? half[a] : -half[a]), 2);
+      nearest = std::min(nearest, std::sqrt(d2));
+    }
+    worst_corner = std::max(worst_corner, nearest);
+  }
+  // One vertex per edge cell: about the edges' total length in cells.
+  double edge_cells = 4 * (2 * half[0] + 2 * half[1] + 2 * half[2]) / m.cell;
+  EXPECT_GT(static_cast<double>(on_edges), 0.9 * edge_cells);
+  EXPECT_LT(worst_edge, 0.5 * m.cell);
+  EXPECT_LT(worst_corner, 0.5 * m.cell);
+  std::printf("box: %zu vertices in edge cells, farthest from its edge %.2e cells; farthest corner vertex %.2e cells\n",
+              on_edges, worst_edge / m.cell, worst_corner / m.cell);
+}
+
+// The volume inside f < 0 over the grid's box, by one jittered sample per
+// mesh cell (double interpreter): independent of the mesher.
+double sampled_volume(const Scene& s, const Meshed& m) {
+  Tape tape = make_tape(s.ir, s.distance());
+  Evaluator<double> ev(tape);
+  for (size_t k = 0; k < s.params.size(); ++k) ev.set_param(k, s.params[k].value);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  size_t inside = 0, total = 0;
+  std::vector<double> x, y, z, d;
+  for (int k = 0; k < m.cells[2]; ++k) {
+    x.clear(), y.clear(), z.clear();
+    for (int j = 0; j < m.cells[1]; ++j)
+      for (int i = 0; i < m.cells[0]; ++i) {
+        x.push_back(m.origin[0] + (i + u(rng)) * m.cell);
+        y.push_back(m.origin[1] + (j + u(rng)) * m.cell);
+        z.push_back(m.origin[2] + (k + u(rng)) * m.cell);
+      }
+    d.resize(x.size());
+    ev.eval(x.data(), y.data(), z.data(), x.size(), d.data());
+    for (double f : d) inside += f < 0;
+    total += d.size();
+  }
+  return static_cast<double>(inside) * std::pow(m.cell, 3);
+}
+
+// Every example the command meshes without --bounds (the others are refused
+// as infinite, with the advice to pass --bounds).
+TEST(MeshExamples, EveryFiniteExampleIsClosedManifoldAndHoldsItsVolume) {
+  size_t meshed = 0;
+  for (const fs::path& p : test::files_under(fs::path(test::source_dir()) / "examples", ".sdf")) {
+    TempDir dir;
+    std::string err;
+    int rc = run_sdfc("mesh " + p.string() + " -o " + (dir.path / "m.ply").string(), nullptr, &err);
+    if (rc == 2 && err.find("pass --bounds") != std::string::npos) continue;
+    ASSERT_EQ(rc, 0) << p << ": " << err;
+    ++meshed;
+    Meshed m;
+    size_t at = err.find("grid ");
+    ASSERT_NE(at, std::string::npos);
+    ASSERT_EQ(std::sscanf(err.c_str() + at, "grid %dx%dx%d cells of %lf from (%lf, %lf, %lf)", &m.cells[0], &m.cells[1],
+                          &m.cells[2], &m.cell, &m.origin[0], &m.origin[1], &m.origin[2]),
+              7);
+    m.mesh = read_ply(test::read_file(dir.path / "m.ply"));
+    MeshCheck c = check_mesh(m.mesh);
+    expect_closed_manifold(c, p.string());
+    Compilation comp = compile_ok(test::read_file(p), p.string());
+    double reference = sampled_volume(*comp.scene, m);
+    EXPECT_NEAR(c.volume / reference, 1, 0.01) << p;
+    double worst = max_field_at_vertices(*comp.scene, m.mesh);
+    double far = max_surface_distance(*comp.scene, m.mesh, m.cell);
+    EXPECT_LE(far, kVertexSurfaceBound) << p;
+    std::printf("%-20s %zu triangles, volume %.5f against sampled %.5f (%+.3f%%), max |f(v)| %.4f cells, surface within %.2f cells\n",
+                p.filename().c_str(), m.mesh.triangles.size(), c.volume, reference, 100 * (c.volume / reference - 1),
+                worst / m.cell, far);
+  }
+  EXPECT_GE(meshed, 3u);  // arms_noisy, field, monster when written
+}
+
+// ---- the files
+
+Mesh small_sphere() {
+  Compilation c = compile_ok("scene = sphere(1.0)\n");
+  MeshResult r = mesh_scene(*c.scene, {.lo = {-1.2, -1.2, -1.2}, .hi = {1.2, 1.2, 1.2}, .cell = 0.2});
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  return r.mesh;
+}
+
+std::string file_of(const Mesh& m, MeshFormat f) {
+  std::string out;
+  size_t pieces = 0;
+  EXPECT_TRUE(write_mesh(m, f, [&](std::string_view b) { return out += b, ++pieces, true; }));
+  EXPECT_GE(pieces, 1u);
+  return out;
+}
+
+TEST(MeshFiles, PlyObjAndStlReadBackEqualToTheMesh) {
+  Mesh m = small_sphere();
+  ASSERT_GT(m.triangles.size(), 100u);
+  ASSERT_TRUE(check_mesh(m).manifold());
+  for (MeshFormat f : {MeshFormat::Ply, MeshFormat::Obj}) {
+    Mesh back = f == MeshFormat::Ply ? read_ply(file_of(m, f)) : read_obj(file_of(m, f));
+    EXPECT_EQ(back.vertices, m.vertices) << mesh_format_name(f);
+    EXPECT_EQ(back.triangles, m.triangles) << mesh_format_name(f);
+  }
+  std::vector<std::array<float, 9>> stl = read_stl(file_of(m, MeshFormat::Stl));
+  ASSERT_EQ(stl.size(), m.triangles.size());
+  for (size_t i = 0; i < stl.size(); ++i)
+    for (int k = 0; k < 9; ++k) EXPECT_EQ(stl[i][k], m.vertices[m.triangles[i][k / 3]][k % 3]);
+}
+
+TEST(MeshFiles, TheFormatComesFromTheExtension) {
+  EXPECT_EQ(mesh_format_for("a.stl"), MeshFormat::Stl);
+  EXPECT_EQ(mesh_format_for("dir.x/A.STL"), MeshFormat::Stl);
+  EXPECT_EQ(mesh_format_for("a.obj"), MeshFormat::Obj);
+  EXPECT_EQ(mesh_format_for("a.Ply"), MeshFormat::Ply);
+  EXPECT_EQ(mesh_format_for("a.off"), std::nullopt);
+  EXPECT_EQ(mesh_format_for("stl"), std::nullopt);
+  EXPECT_EQ(mesh_format_for("a.stl/b"), std::nullopt);
+  EXPECT_EQ(mesh_format_for("-"), std::nullopt);
+}
+
+TEST(MeshFiles, ASinkThatFailsStopsTheWrite) {
+  Mesh m = small_sphere();
+  for (MeshFormat f : {MeshFormat::Ply, MeshFormat::Obj, MeshFormat::Stl})
+    EXPECT_FALSE(write_mesh(m, f, [](std::string_view) { return false; })) << mesh_format_name(f);
+}
+
+// ---- limits and options of the mesher itself
+
+TEST(MeshLimits, AMeshOverTheTriangleLimitIsAnErrorNotAMesh) {
+  Compilation c = compile_ok("scene = sphere(1.0)\n");
+  MeshResult r = mesh_scene(*c.scene, {.lo = {-1.2, -1.2, -1.2}, .hi = {1.2, 1.2, 1.2}, .cell = 0.1, .max_triangles = 500});
+  EXPECT_NE(r.error.find("more than 500 triangles"), std::string::npos) << r.error;
+  EXPECT_TRUE(r.mesh.triangles.empty());
+  MeshResult g = mesh_scene(*c.scene, {.lo = {0, 0, 0}, .hi = {1, 1, 1}, .cell = 1e-4});
+  EXPECT_NE(g.error.find("cells along an axis"), std::string::npos) << g.error;
+}
+
+// Whatever the thread count and slab size, the same mesh; double too is
+// closed.
+TEST(MeshLimits, ThreadsAndPrecisionKeepTheMeshClosed) {
+  Compilation c = compile_ok("scene = smooth_union(torus(0.8, 0.25), box(vec3(0.3, 0.6, 0.3)), k: 0.1)\n");
+  MeshOptions o{.lo = {-1.2, -1, -1.2}, .hi = {1.2, 1, 1.2}, .cell = 0.03, .threads = 1};
+  MeshResult one = mesh_scene(*c.scene, o);
+  o.threads = 3;
+  MeshResult three = mesh_scene(*c.scene, o);
+  EXPECT_EQ(one.mesh.vertices, three.mesh.vertices);
+  EXPECT_EQ(one.mesh.triangles, three.mesh.triangles);
+  EXPECT_TRUE(check_mesh(one.mesh).manifold());
+  o.use_double = true;
+  MeshResult d = mesh_scene(*c.scene, o);
+  MeshCheck cd = check_mesh(d.mesh), cf = check_mesh(one.mesh);
+  EXPECT_TRUE(cd.manifold());
+  EXPECT_NEAR(cd.volume / cf.volume, 1, 1e-4);
+}
+
+// Saddles finer than the grid: a gyroid sheet and noise at a coarse
+// resolution give many ambiguous faces, where one patch can meet a face twice
+// on both of its sides (the face flips of mesh.cpp); still closed and
+// manifold at every resolution tried.
+TEST(MeshLimits, SaddlesBelowTheCellSizeStayManifold) {
+  Compilation c = compile_ok(
+      "let g = sin(7 * p.x) * cos(7 * p.y) + sin(7 * p.y) * cos(7 * p.z) + sin(7 * p.z) * cos(7 * p.x)\n"
+      "scene = intersect(g + 0.3 * noise(5 * p), sphere(1.0))\n");
+  size_t triangles = 0;
+  for (double cell : {0.3, 0.21, 0.15, 0.11, 0.08, 0.05}) {
+    MeshResult r = mesh_scene(*c.scene, {.lo = {-1.1, -1.1, -1.1}, .hi = {1.1, 1.1, 1.1}, .cell = cell});
+    MeshCheck k = check_mesh(r.mesh);
+    EXPECT_TRUE(k.closed()) << cell;
+    EXPECT_EQ(k.fan_vertices, 0u) << cell;
+    EXPECT_EQ(k.degenerate, 0u) << cell;
+    EXPECT_GT(k.volume, 0) << cell;
+    triangles += r.mesh.triangles.size();
+  }
+  EXPECT_GT(triangles, 10000u);
+}
+
+// Bounds that cut the surface: the cut is capped, the mesh stays closed.
+TEST(MeshLimits, BoundsThatCutTheSurfaceCapIt) {
+  Compilation c = compile_ok("scene = sphere(1.0)\n");
+  MeshResult r = mesh_scene(*c.scene, {.lo = {-1.2, -1.2, -1.2}, .hi = {1.2, 1.2, 0}, .cell = 0.04});
+  MeshCheck k = check_mesh(r.mesh);
+  EXPECT_TRUE(k.manifold());
+  EXPECT_EQ(k.euler, 2);
+  // The cap lies half a cell inside the box's top: the sphere below z = -0.02.
+  double h = 1 + 0.02, cap = kPi * h * h * (3 - h) / 3;
+  EXPECT_NEAR(k.volume / (4.0 / 3 * kPi - cap), 1, 0.01);
+}
+
+// ---- the command line
+
+struct Cli {
+  TempDir dir;
+  int rc = 0;
+  std::string err;
+  int run(const std::string& scene_text, const std::string& args) {
+    test::write_file(dir.path / "s.sdf", scene_text);
+    rc = run_sdfc("mesh " + (dir.path / "s.sdf").string() + " " + args, nullptr, &err);
+    return rc;
+  }
+  std::string at(const std::string& name) const { return (dir.path / name).string(); }
+};
+
+TEST(MeshCli, UsageErrorsLeaveNoFile) {
+  struct Case {
+    std::string args, says;
+  };
+  const std::string sphere = "scene = sphere(1.0)\n";
+  for (const Case& k : std::vector<Case>{
+           {"-o OUT.xyz", "extension names its format"},
+           {"-o OUT", "extension names its format"},
+           {"-o OUT.stl --resolution 64 --cell 0.1", "not both"},
+           {"-o OUT.stl --resolution 0", "--resolution must be"},
+           {"-o OUT.stl --resolution 9000", "--resolution must be"},
+           {"-o OUT.stl --cell -1", "--cell must be"},
+           {"-o OUT.stl --bounds 0,0,0:1e-5,1e-5,1e-5 --cell 1e-9", "cells along an axis"},
+           {"-o OUT.stl --bounds 1,2,3", "no ':'"},
+           {"-o OUT.stl --bounds 1,1,1:0,2,2", "below the second"},
+           {"-o OUT.stl --bounds a,0,0:1,1,1", "the first corner"},
+           {"-o OUT.stl --bounds 0,0,0:1,1,inf", "finite"},
+           {"-o OUT.stl --set nothing=1", "no param"},
+       }) {
+    Cli c;
+    std::string args = k.args;
+    args.replace(args.find("OUT"), 3, c.at("out"));
+    EXPECT_EQ(c.run(sphere, args), 2) << k.args << ": " << c.err;
+    EXPECT_NE(c.err.find(k.says), std::string::npos) << k.args << ": " << c.err;
+    EXPECT_EQ(c.dir.names(), std::vector<std::string>{"s.sdf"}) << k.args;
+  }
+}
+
+TEST(MeshCli, AnInfiniteSceneNeedsBoundsAndIsCappedWithThem) {
+  Cli c;
+  EXPECT_EQ(c.run("scene = union(sphere(0.5), plane(vec3(0, 1, 0), 1))\n", "-o " + c.at("m.stl")), 2);
+  EXPECT_NE(c.err.find("infinite"), std::string::npos) << c.err;
+  EXPECT_NE(c.err.find("pass --bounds"), std::string::npos) << c.err;
+  EXPECT_EQ(c.dir.names(), std::vector<std::string>{"s.sdf"});
+  EXPECT_EQ(c.run("scene = union(sphere(0.5), plane(vec3(0, 1, 0), 1))\n", "-o " + c.at("m.obj") + " --bounds -2,-2,-2:2,1,2 --resolution 40"), 0) << c.err;
+  Mesh m = read_obj(test::read_file(c.at("m.obj")));
+  EXPECT_TRUE(check_mesh(m).manifold());
+}
+
+TEST(MeshCli, NeverOverTheInputAndNotIntoAMissingFolder) {
+  Cli c;
+  test::write_file(c.dir.path / "scene.stl", "scene = sphere(1.0)\n");
+  EXPECT_EQ(run_sdfc("mesh " + c.at("scene.stl") + " -o " + c.at("scene.stl"), nullptr, &c.err), 2);
+  EXPECT_NE(c.err.find("over the input"), std::string::npos) << c.err;
+  EXPECT_EQ(test::read_file(c.dir.path / "scene.stl"), "scene = sphere(1.0)\n");
+  EXPECT_EQ(c.run("scene = sphere(1.0)\n", "-o " + c.at("no/such/dir/m.stl")), 1) << c.err;
+  EXPECT_EQ(c.run("scene = sphre(1.0)\n", "-o " + c.at("m.stl")), 1) << c.err;
+  EXPECT_EQ(c.dir.names(), (std::vector<std::string>{"s.sdf", "scene.stl"}));
+}
+
+TEST(MeshCli, ReportsTrianglesVerticesAndTime) {
+  Cli c;
+  ASSERT_EQ(c.run("param r = 0.5 in [0.1, 2]\nscene = sphere(r)\n", "-o " + c.at("m.stl") + " --resolution 32 --set r=1.5"), 0) << c.err;
+  size_t tris = 0, verts = 0;
+  double seconds = -1;
+  ASSERT_EQ(std::sscanf(c.err.c_str() + c.err.find("m.stl: ") + 7, "%zu triangles, %zu vertices", &tris, &verts), 2) << c.err;
+  ASSERT_EQ(std::sscanf(c.err.c_str() + c.err.rfind("; ") + 2, "%lf s", &seconds), 1) << c.err;
+  EXPECT_GE(seconds, 0);
+  std::vector<std::array<float, 9>> stl = read_stl(test::read_file(c.at("m.stl")));
+  EXPECT_EQ(stl.size(), tris);
+  float far = 0;
+  for (const auto& t : stl) far = std::max(far, std::fabs(t[0]));
+  EXPECT_NEAR(far, 1.5, 0.05);  // --set reached the mesher
 }
 
 }  // namespace
