@@ -126,6 +126,21 @@ target_compile_definitions(sdfc_loop_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SO
 
 # Benchmarks of issue 13's parts (programs, not tests: BENCHMARKS.md).
 # ---- mesh bench ----
+# Mesh export time and triangles per example and resolution (see BENCHMARKS.md).
+add_executable(sdfc_mesh_bench bench/mesh_bench.cpp)
+target_compile_options(sdfc_mesh_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_mesh_bench PRIVATE sdfc_compiler sdfc_render)
+target_compile_definitions(sdfc_mesh_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# libfive's mesher on the same shapes, only against a libfive built apart:
+# -DSDFC_LIBFIVE_DIR=<its source folder>, with its build in <that>/../build.
+set(SDFC_LIBFIVE_DIR "" CACHE PATH "a libfive source tree (built in ../build) for sdfc_libfive_bench")
+if(SDFC_LIBFIVE_DIR)
+  find_library(SDFC_LIBFIVE_LIB five PATHS ${SDFC_LIBFIVE_DIR}/../build/libfive/src REQUIRED NO_DEFAULT_PATH)
+  find_package(Eigen3 REQUIRED NO_MODULE)
+  add_executable(sdfc_libfive_bench bench/libfive_mesh_bench.cpp)
+  target_include_directories(sdfc_libfive_bench PRIVATE ${SDFC_LIBFIVE_DIR}/libfive/include)
+  target_link_libraries(sdfc_libfive_bench PRIVATE ${SDFC_LIBFIVE_LIB} Eigen3::Eigen sdfc_compiler)
+endif()
 
 
 # ---- viewer bench ----
