@@ -584,16 +584,14 @@ MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
   return r;
 }
 
-MeshCheck check_mesh(const Mesh& mesh) {
-  MeshCheck c;
+namespace {
+
+// Each directed edge once, and its reverse once: boundary and overused
+// edges; returns the undirected edge count.
+size_t count_edges(const Mesh& mesh, MeshCheck& c) {
   std::vector<uint64_t> edges;
-  std::vector<std::array<uint32_t, 3>> wedges;  // (vertex, from, to) per triangle corner
   for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t a = t[static_cast<size_t>(k)], b = t[static_cast<size_t>((k + 1) % 3)], d = t[static_cast<size_t>((k + 2) % 3)];
-      edges.push_back(uint64_t{a} << 32 | b);
-      wedges.push_back({a, b, d});
-    }
+    for (size_t k = 0; k < 3; ++k) edges.push_back(uint64_t{t[k]} << 32 | t[(k + 1) % 3]);
   std::sort(edges.begin(), edges.end());
   size_t undirected = 0;
   for (size_t i = 0; i < edges.size(); ++i) {
@@ -602,29 +600,44 @@ MeshCheck check_mesh(const Mesh& mesh) {
     if (!std::binary_search(edges.begin(), edges.end(), rev)) ++c.boundary_edges, ++undirected;
     else if ((e >> 32) < (e & 0xffffffffu)) ++undirected;
   }
+  return undirected;
+}
+
+// Around each vertex its wedges (from -> to, one per triangle corner) must
+// form one cycle: fan_vertices counts those that do not; returns the used
+// vertex count.
+size_t count_fans(const Mesh& mesh, MeshCheck& c) {
+  std::vector<std::array<uint32_t, 3>> wedges;  // (vertex, from, to)
+  for (const auto& t : mesh.triangles)
+    for (size_t k = 0; k < 3; ++k) wedges.push_back({t[k], t[(k + 1) % 3], t[(k + 2) % 3]});
   std::sort(wedges.begin(), wedges.end());
-  std::vector<bool> used(mesh.vertices.size(), false);
+  size_t used = 0;
   for (size_t i = 0; i < wedges.size();) {
     size_t j = i;
     while (j < wedges.size() && wedges[j][0] == wedges[i][0]) ++j;
-    used[wedges[i][0]] = true;
-    // Follow from -> to around the vertex: one cycle through every wedge.
+    ++used;
+    auto first = wedges.begin() + static_cast<std::ptrdiff_t>(i), last = wedges.begin() + static_cast<std::ptrdiff_t>(j);
     size_t seen = 1;
     uint32_t start = wedges[i][1], at = wedges[i][2];
     while (at != start && seen <= j - i) {
-      auto it = std::lower_bound(wedges.begin() + static_cast<std::ptrdiff_t>(i), wedges.begin() + static_cast<std::ptrdiff_t>(j),
-                                 std::array<uint32_t, 3>{wedges[i][0], at, 0});
-      if (it == wedges.begin() + static_cast<std::ptrdiff_t>(j) || (*it)[1] != at) break;
+      auto it = std::lower_bound(first, last, std::array<uint32_t, 3>{wedges[i][0], at, 0});
+      if (it == last || (*it)[1] != at) break;
       at = (*it)[2];
       ++seen;
     }
     if (seen != j - i) ++c.fan_vertices;
     i = j;
   }
-  size_t v_used = 0;
-  for (bool u : used) v_used += u;
-  c.unused_vertices = mesh.vertices.size() - v_used;
-  c.euler = static_cast<long long>(v_used) - static_cast<long long>(undirected) + static_cast<long long>(mesh.triangles.size());
+  return used;
+}
+
+}  // namespace
+
+MeshCheck check_mesh(const Mesh& mesh) {
+  MeshCheck c;
+  size_t edges = count_edges(mesh, c), used = count_fans(mesh, c);
+  c.unused_vertices = mesh.vertices.size() - used;
+  c.euler = static_cast<long long>(used) - static_cast<long long>(edges) + static_cast<long long>(mesh.triangles.size());
   for (const auto& t : mesh.triangles) {
     auto v = [&](size_t k) {
       const auto& p = mesh.vertices[t[k]];

@@ -443,6 +443,42 @@ TEST(MeshFiles, ASinkThatFailsStopsTheWrite) {
     EXPECT_FALSE(write_mesh(m, f, [](std::string_view) { return false; })) << mesh_format_name(f);
 }
 
+// check_mesh finds what the other tests rely on it to find.
+TEST(MeshFiles, CheckMeshFindsHolesFlipsPinchesAndDegenerates) {
+  auto tetra = [](float dx, uint32_t base, Mesh& m) {
+    for (auto v : {std::array<float, 3>{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}) m.vertices.push_back({v[0] + dx, v[1], v[2]});
+    for (auto t : {std::array<uint32_t, 3>{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}}) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  };
+  Mesh good;
+  tetra(0, 0, good);
+  MeshCheck c = check_mesh(good);
+  EXPECT_TRUE(c.manifold());
+  EXPECT_EQ(c.euler, 2);
+  EXPECT_NEAR(c.volume, 1.0 / 6, 1e-7);
+  Mesh hole = good;
+  hole.triangles.pop_back();
+  EXPECT_EQ(check_mesh(hole).boundary_edges, 3u);
+  Mesh flip = good;
+  std::swap(flip.triangles[0][1], flip.triangles[0][2]);
+  EXPECT_FALSE(check_mesh(flip).closed());
+  Mesh twice = good;
+  twice.triangles.push_back(good.triangles[0]);
+  EXPECT_GT(check_mesh(twice).overused_edges, 0u);
+  Mesh pinch = good;  // a second tetrahedron sharing vertex 1 only
+  tetra(1, 4, pinch);
+  for (auto& t : pinch.triangles)
+    for (uint32_t& v : t) v = v == 4 ? 1 : v;
+  MeshCheck p = check_mesh(pinch);
+  EXPECT_TRUE(p.closed());
+  EXPECT_EQ(p.fan_vertices, 1u);
+  EXPECT_EQ(p.unused_vertices, 1u);
+  Mesh flat = good;
+  flat.vertices[3] = {0.5f, 0.5f, 0};
+  flat.vertices[2] = {0, 1, 0};
+  flat.triangles.push_back({0, 1, 1});
+  EXPECT_GE(check_mesh(flat).degenerate, 1u);
+}
+
 // ---- limits and options of the mesher itself
 
 TEST(MeshLimits, AMeshOverTheTriangleLimitIsAnErrorNotAMesh) {
