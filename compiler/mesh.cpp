@@ -47,7 +47,7 @@ template <class T>
 class TypedSampler final : public Sampler {
  public:
   TypedSampler(const Scene& scene, const MeshOptions& o, unsigned threads, const Vec& box_lo, const Vec& box_hi)
-      : tape_(make_tape(scene.ir, scene.distance())), box_lo_(box_lo), box_hi_(box_hi) {
+      : tape_(make_tape(scene.ir, scene.distance())), bufs_(threads), box_lo_(box_lo), box_hi_(box_hi) {
     for (unsigned i = 0; i < threads; ++i) {
       evs_.push_back(std::make_unique<Evaluator<T>>(tape_));
       evs_.back()->set_time(o.time);
@@ -63,10 +63,13 @@ class TypedSampler final : public Sampler {
     evaluations += n;
     run_threads(parts, [&](size_t t) {
       size_t a = n * t / parts, b = n * (t + 1) / parts;
-      std::vector<T> px(x.begin() + a, x.begin() + b), py(y.begin() + a, y.begin() + b), pz(z.begin() + a, z.begin() + b);
-      std::vector<T> d(b - a);
-      evs_[t]->eval(px.data(), py.data(), pz.data(), b - a, d.data());
-      for (size_t i = a; i < b; ++i) out[i] = clip(static_cast<double>(d[i - a]), {x[i], y[i], z[i]});
+      Buffers& u = bufs_[t];  // kept between calls: no fresh pages each slab
+      u.x.assign(x.begin() + static_cast<std::ptrdiff_t>(a), x.begin() + static_cast<std::ptrdiff_t>(b));
+      u.y.assign(y.begin() + static_cast<std::ptrdiff_t>(a), y.begin() + static_cast<std::ptrdiff_t>(b));
+      u.z.assign(z.begin() + static_cast<std::ptrdiff_t>(a), z.begin() + static_cast<std::ptrdiff_t>(b));
+      u.d.resize(b - a);
+      evs_[t]->eval(u.x.data(), u.y.data(), u.z.data(), b - a, u.d.data());
+      for (size_t i = a; i < b; ++i) out[i] = clip(static_cast<double>(u.d[i - a]), {x[i], y[i], z[i]});
     });
   }
 
@@ -83,8 +86,12 @@ class TypedSampler final : public Sampler {
     return std::isnan(f) ? std::max(box, 1.0) : std::max(f, box);
   }
 
+  struct Buffers {
+    std::vector<T> x, y, z, d;
+  };
   Tape tape_;
   std::vector<std::unique_ptr<Evaluator<T>>> evs_;
+  std::vector<Buffers> bufs_;
   Vec box_lo_, box_hi_;
 };
 
@@ -300,8 +307,10 @@ class Mesher {
   void sample(int k0, int k1) {
     size_t layer = cx() * cy();
     int kb = std::max(0, k0 - 1), ke = std::min(n_[2], k1 + 1);
-    std::vector<double> held(layer * static_cast<size_t>(ke - kb + 1));
-    std::vector<double> x, y, z, v;
+    std::vector<double>& held = spare_;
+    held.resize(layer * static_cast<size_t>(ke - kb + 1));
+    std::vector<double>&x = px_, &y = py_, &z = pz_, &v = pf_;
+    x.clear(), y.clear(), z.clear();
     std::vector<int> fresh;
     for (int k = kb; k <= ke; ++k) {
       if (!vals_.empty() && k >= kb_ && k <= ke_) {
@@ -320,7 +329,7 @@ class Mesher {
     for (size_t f = 0; f < fresh.size(); ++f)
       std::copy(v.begin() + static_cast<std::ptrdiff_t>(layer * f), v.begin() + static_cast<std::ptrdiff_t>(layer * (f + 1)),
                 held.begin() + static_cast<std::ptrdiff_t>(layer * static_cast<size_t>(fresh[f] - kb)));
-    vals_ = std::move(held);
+    std::swap(vals_, spare_);
     kb_ = kb, ke_ = ke, k0_ = k0;
   }
 
@@ -355,7 +364,9 @@ class Mesher {
 
   void refine() {
     size_t n = xs_.size();
-    std::vector<double> tl(n, 0), th(n, 1), fl(n), fh(n), x(n), y(n), z(n), f;
+    std::vector<double> tl(n, 0), th(n, 1), fl(n), fh(n);
+    std::vector<double>&x = px_, &y = py_, &z = pz_, &f = pf_;
+    x.resize(n), y.resize(n), z.resize(n);
     auto interp = [&](size_t i) {
       double t = tl[i] + (th[i] - tl[i]) * fl[i] / (fl[i] - fh[i]);
       return std::isfinite(t) ? std::clamp(t, tl[i], th[i]) : (tl[i] + th[i]) / 2;
@@ -384,7 +395,8 @@ class Mesher {
   void normals() {
     size_t n = xs_.size();
     double h = kNormalStep * o_.cell;
-    std::vector<double> x(6 * n), y(6 * n), z(6 * n), f;
+    std::vector<double>&x = px_, &y = py_, &z = pz_, &f = pf_;
+    x.resize(6 * n), y.resize(6 * n), z.resize(6 * n);
     for (size_t i = 0; i < n; ++i)
       for (int t = 0; t < 6; ++t) {
         Vec p = xs_[i].x.p;
@@ -542,6 +554,7 @@ class Mesher {
   MeshResult& out_;
   int k0_ = 0, kb_ = 0, ke_ = -1;  // the slab's first cell layer; the corner layers held
   std::vector<double> vals_;  // corner layers kb_..ke_
+  std::vector<double> spare_, px_, py_, pz_, pf_;  // buffers kept between slabs
   std::vector<int32_t> slot_;  // per slab corner and axis: the index in xs_, -1 for no crossing
   std::vector<EdgeCrossing> xs_;
   std::vector<CellLayer> cells_;
