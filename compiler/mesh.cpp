@@ -243,6 +243,7 @@ Vec qef_vertex(const std::vector<const Crossing*>& xs, const Vec& lo, const Vec&
 struct CellLayer {
   std::vector<int32_t> slot;  // per cell (i + nx * j); -1: no crossing
   std::vector<std::array<uint32_t, 12>> verts;
+  std::vector<std::array<float, 3>> points;  // the layer's vertices until numbered in the mesh
 };
 
 struct EdgeCrossing {
@@ -267,12 +268,13 @@ double quality(const Vec& a, const Vec& b, const Vec& c) {
 
 class Mesher {
  public:
-  Mesher(Sampler& sampler, const MeshOptions& o, const std::array<int, 3>& n, const Vec& origin, MeshResult& out)
-      : sampler_(sampler), o_(o), n_(n), origin_(origin), out_(out) {}
+  Mesher(Sampler& sampler, const MeshOptions& o, unsigned threads, const std::array<int, 3>& n, const Vec& origin,
+         MeshResult& out)
+      : sampler_(sampler), o_(o), threads_(threads), n_(n), origin_(origin), out_(out) {}
 
   bool run() {
     size_t layer = static_cast<size_t>(n_[0] + 1) * static_cast<size_t>(n_[1] + 1);
-    int slab = static_cast<int>(std::clamp<size_t>(kSlabPoints / layer, 1, static_cast<size_t>(n_[2])));
+    int slab = static_cast<int>(std::clamp<size_t>(o_.slab_points / layer, 1, static_cast<size_t>(n_[2])));
     for (int k0 = 0; k0 < n_[2]; k0 += slab) {
       int k1 = std::min(n_[2], k0 + slab);
       sample(k0, k1);
@@ -417,14 +419,27 @@ class Mesher {
   }
 
   // Each cell of the slab with crossings: its patches and their vertices.
+  // The layers in parallel (threads_ at a time), each numbering its
+  // vertices from 0; then numbered on in layer order, so the mesh is the
+  // same whatever the thread count.
   void make_cells(int layers) {
     cells_.assign(static_cast<size_t>(layers), {});
     size_t per = static_cast<size_t>(n_[0]) * static_cast<size_t>(n_[1]);
-    for (int kk = 0; kk < layers; ++kk) {
-      CellLayer& L = cells_[static_cast<size_t>(kk)];
-      L.slot.assign(per, -1);
-      for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0; i < n_[0]; ++i) make_cell(L, i, j, kk);
+    size_t parts = std::min<size_t>(threads_, static_cast<size_t>(layers));
+    run_threads(parts, [&](size_t t) {
+      for (size_t kk = t; kk < static_cast<size_t>(layers); kk += parts) {
+        CellLayer& L = cells_[kk];
+        L.slot.assign(per, -1);
+        for (int j = 0; j < n_[1]; ++j)
+          for (int i = 0; i < n_[0]; ++i) make_cell(L, i, j, static_cast<int>(kk));
+      }
+    });
+    for (CellLayer& L : cells_) {
+      uint32_t base = static_cast<uint32_t>(out_.mesh.vertices.size());
+      out_.mesh.vertices.insert(out_.mesh.vertices.end(), L.points.begin(), L.points.end());
+      for (auto& verts : L.verts)
+        for (uint32_t& v : verts) v = v == ~0u ? v : v + base;
+      L.points = {};
     }
   }
 
@@ -484,8 +499,8 @@ class Mesher {
         xs.push_back(&xs_[static_cast<size_t>(s)].x);
       }
       Vec q = qef_vertex(xs, lo, hi);
-      uint32_t id = static_cast<uint32_t>(out_.mesh.vertices.size());
-      out_.mesh.vertices.push_back({static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2])});
+      uint32_t id = static_cast<uint32_t>(L.points.size());
+      L.points.push_back({static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2])});
       for (int e = 0; e < 12; ++e)
         if (patch[static_cast<size_t>(e)] == p) verts[static_cast<size_t>(e)] = id;
     }
@@ -549,6 +564,7 @@ class Mesher {
 
   Sampler& sampler_;
   const MeshOptions& o_;
+  unsigned threads_;
   std::array<int, 3> n_;
   Vec origin_;
   MeshResult& out_;
@@ -591,7 +607,7 @@ MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
   std::unique_ptr<Sampler> sampler;
   if (o.use_double) sampler = std::make_unique<TypedSampler<double>>(scene, o, threads, box_lo, box_hi);
   else sampler = std::make_unique<TypedSampler<float>>(scene, o, threads, box_lo, box_hi);
-  Mesher m(*sampler, o, r.cells, r.origin, r);
+  Mesher m(*sampler, o, threads, r.cells, r.origin, r);
   if (!m.run()) r.mesh = {};
   r.evaluations = sampler->evaluations;
   return r;

@@ -65,6 +65,7 @@ struct MeshOptions {
   bool use_double = false;
   unsigned threads = 0;              // 0: every core
   size_t max_triangles = kMaxTriangles;
+  size_t slab_points = kSlabPoints;  // corner values sampled at a time (at least a layer)
   // Called after each slab with the share of the grid done (0..1].
   std::function<void(double)> progress = {};
 };

@@ -490,8 +490,8 @@ TEST(MeshLimits, AMeshOverTheTriangleLimitIsAnErrorNotAMesh) {
   EXPECT_NE(g.error.find("cells along an axis"), std::string::npos) << g.error;
 }
 
-// Whatever the thread count and slab size, the same mesh; double too is
-// closed.
+// Whatever the thread count, the same mesh; whatever the slab size, the same
+// triangles (numbered in another order); double too is closed.
 TEST(MeshLimits, ThreadsAndPrecisionKeepTheMeshClosed) {
   Compilation c = compile_ok("scene = smooth_union(torus(0.8, 0.25), box(vec3(0.3, 0.6, 0.3)), k: 0.1)\n");
   MeshOptions o{.lo = {-1.2, -1, -1.2}, .hi = {1.2, 1, 1.2}, .cell = 0.03, .threads = 1};
@@ -500,6 +500,15 @@ TEST(MeshLimits, ThreadsAndPrecisionKeepTheMeshClosed) {
   MeshResult three = mesh_scene(*c.scene, o);
   EXPECT_EQ(one.mesh.vertices, three.mesh.vertices);
   EXPECT_EQ(one.mesh.triangles, three.mesh.triangles);
+  for (size_t slab : {size_t{1}, size_t{20000}}) {  // a layer of corners at a time, and a few layers
+    MeshOptions sl = o;
+    sl.slab_points = slab;
+    MeshResult r = mesh_scene(*c.scene, sl);
+    EXPECT_EQ(r.mesh.triangles.size(), three.mesh.triangles.size()) << slab;
+    MeshCheck k = check_mesh(r.mesh);
+    EXPECT_TRUE(k.manifold()) << slab;
+    EXPECT_NEAR(k.volume, check_mesh(three.mesh).volume, 1e-9) << slab;
+  }
   EXPECT_TRUE(check_mesh(one.mesh).manifold());
   o.use_double = true;
   MeshResult d = mesh_scene(*c.scene, o);
