@@ -25,13 +25,24 @@
 // so the normal points from inside to outside, split into the two triangles
 // of better shape (the larger smallest quality).
 //
+// A face where, with every face paired by the decider, one patch holds both
+// of the face's pairs in the cell on each side (a saddle finer than a cell)
+// is paired the other way instead: the dual mesh would otherwise join those
+// two vertices by an edge of four triangles, and the other pairing cuts each
+// of the two patches in two. Both cells decide it from both cells' patches
+// under the decider alone, so they agree; the corner layers sampled reach
+// one cell layer beyond the slab on either side for that.
+//
 // Guarantees, for any field: every crossing edge lies inside the grid and has
-// its four cells, so every mesh edge is shared by exactly two triangles, once
-// in each direction (closed and consistently oriented, outward normals);
-// patch vertices make vertex stars single disks except where one patch meets
-// the same face twice on both of its sides (a thin saddle below the cell
-// size: check_mesh counts such vertices). Vertices of different cells are
-// distinct points (each lies strictly inside its cell).
+// its four cells, so it gives its quad, and every mesh edge is used as often
+// in one direction as in the other (closed, consistently oriented, outward
+// normals). Exactly once each way, with a single disk of triangles around
+// each vertex, follows from one vertex per patch and the face flips; that
+// the flips never need a second round (two flips in one cell merging what
+// each split) is not proven: check_mesh counts overused edges and vertices
+// with more than one fan, and the tests find none. Vertices of different cells are
+// distinct points (each lies strictly inside its cell). The mesh is the same
+// whatever the thread count.
 #pragma once
 #include <array>
 #include <cstddef>
