@@ -164,11 +164,11 @@ Command add_mesh_command(CLI::App& app) {
                    "X0,Y0,Z0:X1,Y1,Z1: the box to mesh (default: the scene's finite part, padded by two cells; needed for an infinite scene)");
   mesh->add_option("--resolution", a->resolution,
                    "cells along the box's longest side (default " + std::to_string(kDefaultResolution) + ")");
-  mesh->add_option("--cell", a->cell, "the cells' edge length, instead of --resolution");
+  mesh->add_option("--cell", a->cell, "the cells' edge length, instead of --resolution")->transform(number_flag());
   mesh->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
   mesh->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");
   mesh->add_flag("--double", a->use_double, "sample the field in double precision (default float, as the shader)");
-  mesh->add_option("--threads", a->threads, "threads sampling the field (default: every core)")->check(CLI::Range(1u, 256u));
+  mesh->add_option("--threads", a->threads, "threads sampling the field and making the cells (default: every core)")->check(CLI::Range(1u, 256u));
   add_import_flag(mesh);
   return {mesh, [a] { return cmd_mesh(*a); }};
 }
