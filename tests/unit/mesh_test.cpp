@@ -629,5 +629,19 @@ TEST(MeshCli, ReportsTrianglesVerticesAndTime) {
   EXPECT_NEAR(far, 1.5, 0.05);  // --set reached the mesher
 }
 
+// A run of over two seconds says how far it is (plain lines: stderr is a
+// pipe here); a shorter one may say nothing. The report's time decides which
+// is asserted.
+TEST(MeshCli, LongRunsReportProgress) {
+  Cli c;
+  ASSERT_EQ(c.run("scene = sphere(1.0)\n", "-o " + c.at("m.ply") + " --resolution 200"), 0) << c.err;
+  double seconds = -1;
+  ASSERT_EQ(std::sscanf(c.err.c_str() + c.err.rfind("; ") + 2, "%lf s", &seconds), 1) << c.err;
+  if (seconds > 2) {
+    EXPECT_NE(c.err.find("sdfc: meshing "), std::string::npos) << c.err;
+  }
+  EXPECT_EQ(c.err.find('\r'), std::string::npos) << "no redrawing off a terminal";
+}
+
 }  // namespace
 }  // namespace sdf
