@@ -279,6 +279,7 @@ class Mesher {
       int k1 = std::min(n_[2], k0 + slab);
       sample(k0, k1);
       find_crossings(k1 - k0);
+      decide_flips(k1 - k0);
       make_cells(k1 - k0);
       if (!make_quads(k1 - k0)) return false;
       prev_ = std::move(cells_.back());
@@ -303,9 +304,9 @@ class Mesher {
   }
 
   // The corner values of layers k0 - 1 .. k1 + 1 (within the grid) into
-  // vals_: the slab's cells and one layer of cells either side, whose base
-  // patches decide the faces they share with the slab (face_flips). Layers
-  // the slab below held are carried over.
+  // vals_: the slab's cells and the layer of cells above, whose patches
+  // decide the faces they share with the slab (decide_flips). Layers the
+  // slab below held are carried over.
   void sample(int k0, int k1) {
     size_t layer = cx() * cy();
     int kb = std::max(0, k0 - 1), ke = std::min(n_[2], k1 + 1);
@@ -449,34 +450,71 @@ class Mesher {
     return v;
   }
 
-  // The faces of cell (i, j, k) whose pairing is flipped from the asymptotic
-  // decider's (bit 2a + s): an ambiguous face where, with every face paired
-  // by the decider (the base patches), one patch holds both of the face's
-  // pairs in this cell and one in the cell across. Dual contouring would
-  // join those two vertices by a doubled edge (four triangles); the other
-  // pairing splits each of those patches in two (the pairs are oriented
-  // alike, so rewiring them cuts the cycle), and both cells compute the same
-  // flip from the same base patches.
-  int face_flips(int i, int j, int k, const std::array<double, 8>& v) const {
-    int flips = 0;
-    std::array<int, 12> here, there;
-    bool have_here = false;
-    for (int a = 0; a < 3; ++a) {
-      int b = (a + 1) % 3, c = (a + 2) % 3;
-      for (int s = 0; s < 2; ++s) {
-        auto inside = [&](int u, int w) { return v[static_cast<size_t>((s << a) | (u << b) | (w << c))] < 0; };
-        if (inside(0, 0) != inside(1, 1) || inside(1, 0) != inside(0, 1) || inside(0, 0) == inside(1, 0)) continue;
-        std::array<int, 3> n = {i, j, k};
-        n[static_cast<size_t>(a)] += 2 * s - 1;
-        if (n[static_cast<size_t>(a)] < 0 || n[static_cast<size_t>(a)] >= n_[static_cast<size_t>(a)]) continue;
-        if (!have_here) cell_patches(v, here, 0), have_here = true;
-        if (here[static_cast<size_t>(edge_id(b, 0, s))] != here[static_cast<size_t>(edge_id(b, 1, s))]) continue;
-        cell_patches(cell_values(n[0], n[1], n[2]), there, 0);
-        if (there[static_cast<size_t>(edge_id(b, 0, 1 - s))] == there[static_cast<size_t>(edge_id(b, 1, 1 - s))])
-          flips |= 1 << (2 * a + s);
+  // Whether face (a, s) of the cell with these corner values has four
+  // crossings.
+  static bool ambiguous(const std::array<double, 8>& v, int a, int s) {
+    int b = (a + 1) % 3, c = (a + 2) % 3;
+    auto inside = [&](int u, int w) { return v[static_cast<size_t>((s << a) | (u << b) | (w << c))] < 0; };
+    return inside(0, 0) == inside(1, 1) && inside(1, 0) == inside(0, 1) && inside(0, 0) != inside(1, 0);
+  }
+
+  // The flips of cell (i, j, k) (bit 2a + s: face (a, s) paired against the
+  // decider); layers k0_ .. k0_ + layers, the top one only within the grid.
+  int& mask(int i, int j, int k) {
+    return masks_[static_cast<size_t>(i) + static_cast<size_t>(n_[0]) * (static_cast<size_t>(j) + static_cast<size_t>(n_[1]) * static_cast<size_t>(k - k0_))];
+  }
+
+  // Whether one patch of cell (i, j, k) holds both pairs of its face (a, s),
+  // with the cell's flips as they stand.
+  bool joins_both(int i, int j, int k, int a, int s) {
+    std::array<int, 12> patch;
+    cell_patches(cell_values(i, j, k), patch, mask(i, j, k));
+    int b = (a + 1) % 3;
+    return patch[static_cast<size_t>(edge_id(b, 0, s))] == patch[static_cast<size_t>(edge_id(b, 1, s))];
+  }
+
+  // The face flips of the slab's cells. A face is flipped where one patch
+  // holds both of its pairs in the cell on each side: dual contouring would
+  // join those two vertices by an edge of four triangles. The pairs of a
+  // face are oriented alike around the patch's cycle, so pairing them the
+  // other way always cuts that cycle in two on both sides: flips only split
+  // patches, never join them. Repeated until no face needs one, which ends
+  // (at most four patches a cell); a face decided here stays right when the
+  // slab above splits its cells further, and the faces shared with the
+  // layer below were decided by the slab below. The masks of the layer above
+  // the slab (its bottom faces' flips) carry over to the next slab.
+  void decide_flips(int layers) {
+    size_t per = static_cast<size_t>(n_[0]) * static_cast<size_t>(n_[1]);
+    int top = std::min(layers, n_[2] - k0_ - 1);  // the highest layer held, relative
+    std::vector<int> carried = std::move(next_masks_);
+    masks_.assign(per * static_cast<size_t>(top + 1), 0);
+    if (!carried.empty()) std::copy(carried.begin(), carried.end(), masks_.begin());
+    struct Face {
+      int i, j, k, a;  // the face (a, 1) of cell (i, j, k), shared with the next cell along a
+    };
+    std::vector<Face> faces;
+    for (int kk = 0; kk <= top; ++kk)
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          std::array<double, 8> v = cell_values(i, j, k0_ + kk);
+          std::array<int, 3> at = {i, j, kk}, lim = {n_[0], n_[1], top + 1};
+          for (int a = 0; a < 3; ++a)
+            if (at[static_cast<size_t>(a)] + 1 < lim[static_cast<size_t>(a)] && (a < 2 ? kk < layers : true) && ambiguous(v, a, 1))
+              faces.push_back({i, j, k0_ + kk, a});
+        }
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const Face& f : faces) {
+        std::array<int, 3> n = {f.i, f.j, f.k};
+        ++n[static_cast<size_t>(f.a)];
+        if (!joins_both(f.i, f.j, f.k, f.a, 1) || !joins_both(n[0], n[1], n[2], f.a, 0)) continue;
+        mask(f.i, f.j, f.k) ^= 1 << (2 * f.a + 1);
+        mask(n[0], n[1], n[2]) ^= 1 << (2 * f.a);
+        changed = true;
       }
     }
-    return flips;
+    if (top == layers)
+      next_masks_.assign(masks_.begin() + static_cast<std::ptrdiff_t>(per * static_cast<size_t>(layers)), masks_.end());
   }
 
   void make_cell(CellLayer& L, int i, int j, int kk) {
@@ -485,7 +523,7 @@ class Mesher {
     for (double x : v) neg += x < 0;
     if (neg == 0 || neg == 8) return;
     std::array<int, 12> patch;
-    int count = cell_patches(v, patch, face_flips(i, j, k0_ + kk, v));
+    int count = cell_patches(v, patch, mask(i, j, k0_ + kk));
     Vec lo = point(i, j, k0_ + kk), hi = point(i + 1, j + 1, k0_ + kk + 1);
     for (int a = 0; a < 3; ++a) lo[static_cast<size_t>(a)] += kCellInset * o_.cell, hi[static_cast<size_t>(a)] -= kCellInset * o_.cell;
     std::array<uint32_t, 12> verts;
@@ -570,6 +608,7 @@ class Mesher {
   MeshResult& out_;
   int k0_ = 0, kb_ = 0, ke_ = -1;  // the slab's first cell layer; the corner layers held
   std::vector<double> vals_;  // corner layers kb_..ke_
+  std::vector<int> masks_, next_masks_;  // face flips of the slab's cells (and the layer above); the layer above's, carried
   std::vector<double> spare_, px_, py_, pz_, pf_;  // buffers kept between slabs
   std::vector<int32_t> slot_;  // per slab corner and axis: the index in xs_, -1 for no crossing
   std::vector<EdgeCrossing> xs_;

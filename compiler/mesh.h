@@ -25,24 +25,25 @@
 // so the normal points from inside to outside, split into the two triangles
 // of better shape (the larger smallest quality).
 //
-// A face where, with every face paired by the decider, one patch holds both
-// of the face's pairs in the cell on each side (a saddle finer than a cell)
-// is paired the other way instead: the dual mesh would otherwise join those
-// two vertices by an edge of four triangles, and the other pairing cuts each
-// of the two patches in two. Both cells decide it from both cells' patches
-// under the decider alone, so they agree; the corner layers sampled reach
-// one cell layer beyond the slab on either side for that.
+// A face where one patch holds both of the face's pairs in the cell on each
+// side (a saddle finer than a cell) is paired the other way instead (a face
+// flip): the dual mesh would otherwise join those two vertices by an edge
+// of four triangles. The two pairs are oriented alike around the patch's
+// cycle, so the other pairing always cuts it in two, on both sides: flips
+// only split patches. They are repeated until no face needs one (this ends:
+// at most four patches a cell), per slab, with the layer of cells above the
+// slab; the faces a slab shares with the one below were decided there and
+// stay right as cells split further. Both cells of a face read one flip bit.
 //
 // Guarantees, for any field: every crossing edge lies inside the grid and has
 // its four cells, so it gives its quad, and every mesh edge is used as often
 // in one direction as in the other (closed, consistently oriented, outward
-// normals). Exactly once each way, with a single disk of triangles around
-// each vertex, follows from one vertex per patch and the face flips; that
-// the flips never need a second round (two flips in one cell merging what
-// each split) is not proven: check_mesh counts overused edges and vertices
-// with more than one fan, and the tests find none. Vertices of different cells are
-// distinct points (each lies strictly inside its cell). The mesh is the same
-// whatever the thread count.
+// normals). With one vertex per patch and no face left to flip, each dual
+// edge joins two patches through one pair of one face: exactly two
+// triangles an edge, once each way, and one fan of triangles around each
+// vertex (check_mesh counts any exception; the tests find none). Vertices of
+// different cells are distinct points (each lies strictly inside its cell).
+// The mesh is the same whatever the thread count.
 #pragma once
 #include <array>
 #include <cstddef>

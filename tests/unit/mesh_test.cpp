@@ -538,6 +538,26 @@ TEST(MeshLimits, SaddlesBelowTheCellSizeStayManifold) {
   EXPECT_GT(triangles, 10000u);
 }
 
+// Noise fields cut by a sphere, at coarse grids: one round of face flips
+// left a doubled edge in 4 of these 30 meshes (two flips in one cell joined
+// what each had split); flipping until no face needs it leaves none.
+TEST(MeshLimits, NoisyFieldsAtCoarseGridsStayManifold) {
+  size_t meshes = 0;
+  for (int f = 0; f < 6; ++f) {
+    std::string text = "scene = intersect(noise(" + std::to_string(3 + 2 * f) + " * p + vec3(" + std::to_string(f) +
+                       ", 0.3, 0.7)) + 0.1 * noise(17 * p) - 0." + std::to_string(f) + ", sphere(1.0))\n";
+    Compilation c = compile_ok(text);
+    for (double cell : {0.13, 0.09, 0.07, 0.045, 0.031}) {
+      MeshResult r = mesh_scene(*c.scene, {.lo = {-1.1, -1.1, -1.1}, .hi = {1.1, 1.1, 1.1}, .cell = cell});
+      MeshCheck k = check_mesh(r.mesh);
+      EXPECT_TRUE(k.manifold()) << "field " << f << " cell " << cell << ": " << k.overused_edges << " overused edges, "
+                                << k.fan_vertices << " vertices of several fans";
+      meshes += !r.mesh.triangles.empty();
+    }
+  }
+  EXPECT_EQ(meshes, 30u);
+}
+
 // Bounds that cut the surface: the cut is capped, the mesh stays closed.
 TEST(MeshLimits, BoundsThatCutTheSurfaceCapIt) {
   Compilation c = compile_ok("scene = sphere(1.0)\n");
