@@ -164,6 +164,8 @@ sdfc_embed_glsl(viewer_templates.h viewer_templates viewer:runtime/render/viewer
 target_sources(sdfc_render PRIVATE runtime/render/viewer.cpp)
 
 # ---- mesh: sdfc mesh ----
+# The mesher (dual contouring on the batch interpreter) and its file writers.
+target_sources(sdfc_compiler PRIVATE compiler/mesh.cpp compiler/mesh_io.cpp)
 
 
 # ---- editors: TextMate grammar, check --format json ----
