@@ -164,6 +164,83 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 
 
 # ---- install: libsdfc, man page, CMake package, pkg-config ----
+# `cmake --install build --prefix P`: bin/sdfc, share/man/man1/sdfc.1,
+# lib/libsdfc.so with include/sdfc/*.h, lib/cmake/sdfc (find_package(sdfc):
+# sdfc::sdfc) and lib/pkgconfig/sdfc.pc.
+#
+# libsdfc is a shared library: a program links it alone, while glslang, EGL,
+# libpng and glm stay its private business (static glslang would otherwise
+# have to be found and linked, in the right order, by every consumer). Only
+# the API of include/sdfc/ is exported: the library's own code is built with
+# hidden visibility, the static layers it links are kept local
+# (--exclude-libs) and a version script exports sdfc::* alone (the standard
+# library's template instances too stay inside), so the layers are built position-independent (they are
+# the same objects the sdfc binary links; -fno-semantic-interposition keeps
+# -fPIC from blocking inlining within a layer).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime PROPERTIES POSITION_INDEPENDENT_CODE ON)
+foreach(layer sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+  target_compile_options(${layer} PRIVATE -fno-semantic-interposition)
+endforeach()
+add_library(sdfc_lib SHARED compiler/api/scene.cpp compiler/api/render.cpp compiler/driver/input.cpp)
+add_library(sdfc::sdfc ALIAS sdfc_lib)
+set_target_properties(sdfc_lib PROPERTIES OUTPUT_NAME sdfc EXPORT_NAME sdfc
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(sdfc_lib
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/compiler/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/api ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
+target_compile_definitions(sdfc_lib PRIVATE SDFC_BUILDING_LIBRARY)
+target_compile_options(sdfc_lib PRIVATE ${SDFC_WARNINGS})
+target_compile_features(sdfc_lib INTERFACE cxx_std_17)
+target_link_libraries(sdfc_lib PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_options(sdfc_lib PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/compiler/api/libsdfc.map)
+set_property(TARGET sdfc_lib APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compiler/api/libsdfc.map)
+# A sanitizer build's library needs the sanitizers' runtime in the program
+# that loads it (ASan must come first): the package carries the -fsanitize
+# flags of this build as link options, and sdfc.pc in Libs.
+string(REGEX MATCHALL "-fsanitize=[^ ]+" SDFC_SANITIZE_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${CMAKE_BUILD_TYPE}}")
+target_link_options(sdfc_lib INTERFACE ${SDFC_SANITIZE_FLAGS})
+list(JOIN SDFC_SANITIZE_FLAGS " " SDFC_PC_LIBS_EXTRA)
+
+# The man page, written at build time by the built binary from its option tables.
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1
+  COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0 $<TARGET_FILE:sdfc> man -o ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1
+  DEPENDS sdfc COMMENT "Writing the man page sdfc.1 with sdfc man")
+add_custom_target(sdfc_man ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1)
+
+install(TARGETS sdfc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS sdfc_lib EXPORT sdfcTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY compiler/include/sdfc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(EXPORT sdfcTargets NAMESPACE sdfc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
+configure_package_config_file(compiler/cmake/sdfcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sdfcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
+configure_file(compiler/sdfc.pc.in ${CMAKE_CURRENT_BINARY_DIR}/sdfc.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# tests/unit/install_test.cpp: the API in process (sdfc_tests links libsdfc),
+# and this build tree installed into a temporary prefix. Deferred: tests/ is
+# added below.
+function(sdfc_install_test_setup)
+  if(NOT TARGET sdfc_tests)
+    return()
+  endif()
+  # The library's file alone, and its headers and the paths for this one
+  # source: the other tests' compile lines stay as they are.
+  add_dependencies(sdfc_tests sdfc_lib sdfc_man)
+  target_link_libraries(sdfc_tests PRIVATE $<TARGET_FILE:sdfc_lib>)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tests/unit/install_test.cpp
+    DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests PROPERTIES
+    INCLUDE_DIRECTORIES ${CMAKE_CURRENT_SOURCE_DIR}/compiler/include
+    COMPILE_DEFINITIONS "SDFC_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";SDFC_CXX_COMPILER=\"${CMAKE_CXX_COMPILER}\";SDFC_CMAKE=\"${CMAKE_COMMAND}\"")
+endfunction()
+cmake_language(DEFER CALL sdfc_install_test_setup)
 
 
 # The gallery: every example rendered and examples/README.md written by one
