@@ -152,9 +152,9 @@ std::string base_name(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-// The targets emit_target gives distinct output for. (Issue 13: the
-// targets part adds the others; until then they would be gl330 in disguise.)
-bool emitted(Target t) { return t == Target::Gl330; }
+sdf::render::TargetShader of_target(const sdf::Scene& s, const std::string& name, Target target) {
+  return sdf::render::emit_target(s, sdf::render::scene_settings(s), internal_target(target), {.scene_name = name});
+}
 
 }  // namespace
 
@@ -166,14 +166,22 @@ std::optional<Target> parse_target(std::string_view name) {
 
 const char* target_name(Target target) { return sdf::render::target_name(internal_target(target)); }
 
+// A target emit_target does not know yet gives gl330's text (issue 13: the
+// targets part adds shadertoy, webgl2, vulkan and library): that is told
+// here by comparing, so this build says so instead of mislabelling gl330.
+// gl330 is checked by glslang here; the other targets come as emit_target
+// gives them.
 Shader emit(const Scene& scene, Target target) {
-  if (!emitted(target)) return {.error = std::string("this build of libsdfc does not emit the ") + target_name(target) + " target yet"};
   const sdf::Scene& s = *scene.impl().c.scene;
-  sdf::render::TargetShader t =
-      sdf::render::emit_target(s, sdf::render::scene_settings(s), internal_target(target), {.scene_name = base_name(scene.name())});
+  std::string name = base_name(scene.name());
+  sdf::render::TargetShader t = of_target(s, name, target);
+  if (target != Target::Gl330 && t.source == of_target(s, name, Target::Gl330).source)
+    return {.error = std::string("this build of libsdfc does not emit the ") + target_name(target) + " target yet"};
+  if (target == Target::Gl330) {
+    sdf::GlslCheck check = sdf::validate_glsl(t.source, t.stage);
+    if (!check.ok) return {.error = "internal error: glslang rejected the generated shader:\n" + check.log};
+  }
   bool vertex = t.stage == sdf::ShaderStage::Vertex;
-  sdf::GlslCheck check = sdf::validate_glsl(t.source, t.stage);
-  if (!check.ok) return {.error = "internal error: glslang rejected the generated shader:\n" + check.log};
   Shader out{.error = {}, .source = std::move(t.source), .stage = vertex ? "vertex" : "fragment", .uniforms = {}};
   for (const sdf::UniformValue& u : t.defaults)
     out.uniforms.push_back({.name = u.name, .size = u.size, .integer = u.integer, .value = {u.v[0], u.v[1], u.v[2], u.v[3]}});

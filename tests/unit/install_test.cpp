@@ -212,7 +212,7 @@ TEST(Api, EvaluateTakesTimeAndParamsAndRejectsBadOnes) {
 }
 
 // gl330 is `sdfc glsl`'s output, byte for byte; every other target by name
-// either emits a shader glslang accepts or says this build lacks it.
+// either emits a shader of its own or says this build lacks it.
 TEST(Api, EmitsTheGlslCommandsShader) {
   TempDir dir("emit");
   write_file(dir.path / "field.sdf", read_file(source_dir() + "/examples/field.sdf"));
@@ -230,8 +230,8 @@ TEST(Api, EmitsTheGlslCommandsShader) {
     ASSERT_TRUE(t) << name;
     EXPECT_STREQ(sdfc::target_name(*t), name);
     sdfc::Shader s = sdfc::emit(*c.scene, name);
-    if (s.ok()) EXPECT_FALSE(s.source.empty()) << name;
-    else EXPECT_NE(s.error.find(name), std::string::npos) << s.error;
+    if (s.ok()) EXPECT_TRUE(*t == sdfc::Target::Gl330 || s.source != sh.source) << name << " is gl330's text";
+    else EXPECT_NE(s.error.find(std::string(name) + " target yet"), std::string::npos) << s.error;
   }
   sdfc::Shader bad = sdfc::emit(*c.scene, "metal");
   EXPECT_NE(bad.error.find("unknown target 'metal'"), std::string::npos) << bad.error;

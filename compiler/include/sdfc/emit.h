@@ -38,8 +38,8 @@ struct Shader {
   bool ok() const { return error.empty(); }
 };
 
-// Errors: a target this build does not emit yet, or one glslang rejects (an
-// internal error of sdfc, with glslang's log).
+// Errors: a target this build does not emit yet, or a gl330 shader glslang
+// rejects (an internal error of sdfc, with glslang's log).
 SDFC_API Shader emit(const Scene& scene, Target target = Target::Gl330);
 // By name; an unknown name is an error that lists the known ones.
 SDFC_API Shader emit(const Scene& scene, std::string_view target);
