@@ -161,6 +161,28 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 
 
 # ---- editors: TextMate grammar, check --format json ----
+# The TextMate grammar is generated from the tables (compiler/tmlanguage.h);
+# `editor-grammar` rewrites the committed editors/sdf.tmLanguage.json, which
+# tests/unit/editors_test.cpp compares with the generator's output.
+target_sources(sdfc_compiler PRIVATE compiler/tmlanguage.cpp)
+add_executable(sdfc_tmlanguage editors/generate.cpp)
+target_include_directories(sdfc_tmlanguage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler)
+target_compile_options(sdfc_tmlanguage PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_compiler)
+add_custom_target(editor-grammar
+  COMMAND sdfc_tmlanguage ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage.json
+  DEPENDS sdfc_tmlanguage
+  COMMENT "Writing editors/sdf.tmLanguage.json")
+# The tests read the grammar with Oniguruma, TextMate's regex engine
+# (libonig-dev); sdfc_tests is made in tests/, after this block.
+if(SDFC_BUILD_TESTS)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(ONIGURUMA REQUIRED IMPORTED_TARGET oniguruma)
+  function(sdfc_editors_test_libs)
+    target_link_libraries(sdfc_tests PRIVATE PkgConfig::ONIGURUMA)
+  endfunction()
+  cmake_language(DEFER CALL sdfc_editors_test_libs)
+endif()
 
 
 # ---- install: libsdfc, man page, CMake package, pkg-config ----

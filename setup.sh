@@ -14,7 +14,7 @@ cd "$(dirname "$0")"
 PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev
   glslang-dev glslang-tools spirv-tools
   libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
-  gnuplot-nox
+  gnuplot-nox libonig-dev
   chromium"
 
 missing=""

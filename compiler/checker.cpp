@@ -1884,4 +1884,6 @@ std::optional<Scene> check(const ast::Program& prog, const Source& src, DiagSink
   return c.run(prog);
 }
 
+std::vector<std::string_view> input_names() { return {std::begin(kInputs), std::end(kInputs)}; }
+
 }  // namespace sdf

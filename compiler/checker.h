@@ -10,6 +10,8 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "ast.h"
 #include "diagnostics.h"
@@ -32,5 +34,8 @@ struct CheckLimits {
 
 std::optional<Scene> check(const ast::Program& prog, const Source& src, DiagSink& sink, CheckLimits limits = {},
                            IrLimits ir_limits = {});
+// The names a scene reads without defining them: the point, the time, the
+// constants and the cell index ("p", "t", "PI", ...), for the editor grammar.
+std::vector<std::string_view> input_names();
 
 }  // namespace sdf

@@ -1,6 +1,7 @@
 #include "diagnostics.h"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace sdf {
 
@@ -203,6 +204,67 @@ std::string render_all(const Source& src, const DiagSink& sink, bool colour) {
   for (const Diagnostic& d : sink.all()) out += render_diagnostic(src, d, colour);
   if (int n = sink.dropped_warnings(); n > 0)
     out += "... and " + std::to_string(n) + " more warning" + (n == 1 ? "" : "s") + "\n";
+  return out;
+}
+
+std::string json_string(std::string_view text) {
+  std::string out = "\"";
+  for (size_t i = 0; i < text.size(); i += char_length(text, i)) {
+    auto u = static_cast<unsigned char>(text[i]);
+    char buf[8];
+    if (u == '"' || u == '\\') out += {'\\', text[i]};
+    else if (u == '\n') out += "\\n";
+    else if (u == '\t') out += "\\t";
+    else if (u == '\r') out += "\\r";
+    else if (u < 0x20 || u == 0x7F) { std::snprintf(buf, sizeof buf, "\\u%04x", u); out += buf; }
+    else if (u >= 0x80 && char_length(text, i) == 1) out += "\\ufffd";  // not UTF-8
+    else out += text.substr(i, char_length(text, i));
+  }
+  return out + "\"";
+}
+
+// "file":...,"line":...,...,"end_offset":... of a span, in the file holding it.
+static std::string json_location(const Source& all, Span global) {
+  size_t file = all.file_index(global.begin);
+  const SourceFile& src = all.file(file);
+  uint32_t begin = global.begin - all.base(file), end = std::max(global.end, global.begin) - all.base(file);
+  LineCol a = src.line_col(begin), b = src.line_col(end);
+  return "\"file\":" + json_string(src.name()) + ",\"line\":" + std::to_string(a.line) +
+         ",\"column\":" + std::to_string(a.col) + ",\"end_line\":" + std::to_string(b.line) +
+         ",\"end_column\":" + std::to_string(b.col) + ",\"offset\":" + std::to_string(begin) +
+         ",\"end_offset\":" + std::to_string(end);
+}
+
+static std::string json_notes(const Source& src, const Diagnostic& d) {
+  std::vector<std::string> notes;
+  for (size_t file = src.file_index(d.span.begin); file != 0;) {
+    Span at = src.imported_at(file);
+    notes.push_back("{\"message\":" + json_string(src.file(file).name() + " is imported here") + "," +
+                    json_location(src, at) + "}");
+    file = src.file_index(at.begin);
+  }
+  for (const Note& n : d.notes)
+    notes.push_back("{\"message\":" + json_string(n.message) + (n.has_span ? "," + json_location(src, n.span) : "") + "}");
+  std::string out = "[";
+  for (const std::string& n : notes) out += (out.size() > 1 ? "," : "") + n;
+  return out + "]";
+}
+
+std::string render_diagnostic_json(const Source& src, const Diagnostic& d) {
+  const DiagInfo& info = diag_info(d.id);
+  const char* sev = info.severity == Severity::Error ? "error" : info.severity == Severity::Warning ? "warning" : "note";
+  std::string out = std::string("{\"severity\":\"") + sev + "\",\"id\":\"" + info.code + "\",\"slug\":" +
+                    json_string(info.slug) + ",\"message\":" + json_string(d.message) + "," + json_location(src, d.span) +
+                    ",\"notes\":" + json_notes(src, d) + ",\"help\":" + (d.help.empty() ? "null" : json_string(d.help)) +
+                    ",\"fixes\":[";
+  for (size_t i = 0; i < d.fixes.size(); ++i)
+    out += (i ? ",{" : "{") + json_location(src, d.fixes[i].span) + ",\"text\":" + json_string(d.fixes[i].text) + "}";
+  return out + "]}\n";
+}
+
+std::string render_all_json(const Source& src, const DiagSink& sink) {
+  std::string out;
+  for (const Diagnostic& d : sink.all()) out += render_diagnostic_json(src, d);
   return out;
 }
 

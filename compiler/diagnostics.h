@@ -94,6 +94,28 @@ std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colou
 // Renders every diagnostic of the sink, then "... and N more warnings" when
 // some were dropped.
 std::string render_all(const Source& src, const DiagSink& sink, bool colour);
+// Renders one diagnostic as one line of JSON, for editors and CI (`sdfc check
+// --format json`), ending in a newline:
+//   {"severity":"error","id":"E0201","slug":"...","message":"...",
+//    "file":"scene.sdf","line":3,"column":7,"end_line":3,"end_column":13,
+//    "offset":40,"end_offset":46,"notes":[...],"help":"..." or null,
+//    "fixes":[{"file":...,"line":...,...,"text":"..."}]}
+// Lines and columns are 1-based and counted as in the text rendering
+// (columns in characters: UTF-8 code points, a tab one); the end is
+// exclusive (the character after the span). offset and end_offset are byte
+// offsets in the named file. Each note has "message" and, when it has a
+// span, the same location fields; a diagnostic in an imported file first
+// gets one note per import that brought the file in ("FILE is imported
+// here"), nearest first, as the text rendering does. Strings are escaped as
+// JSON requires (quotes, backslashes, control characters as \uXXXX);
+// non-ASCII text stays UTF-8, and a byte that is not UTF-8 becomes U+FFFD.
+std::string render_diagnostic_json(const Source& src, const Diagnostic& d);
+// Every diagnostic of the sink, one line each (dropped warnings are not
+// listed: DiagSink::dropped_warnings says how many).
+std::string render_all_json(const Source& src, const DiagSink& sink);
+// A JSON string literal of text, escaped as above.
+std::string json_string(std::string_view text);
+
 // The source with the diagnostic's fix-its applied (for tests and tools).
 std::string apply_fixes(std::string_view text, const Diagnostic& d);
 

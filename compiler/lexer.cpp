@@ -74,6 +74,16 @@ constexpr Keyword kKeywords[] = {
     {"fix", Tok::KwFix},
 };
 
+}  // namespace
+
+std::vector<std::string_view> keyword_texts() {
+  std::vector<std::string_view> words;
+  for (const Keyword& k : kKeywords) words.push_back(k.text);
+  return words;
+}
+
+namespace {
+
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool is_ident(char c) { return is_ident_start(c) || is_digit(c); }

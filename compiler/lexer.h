@@ -25,6 +25,9 @@ enum class Tok {
 };
 
 const char* tok_name(Tok t);  // "')'", "a number", ...
+// The reserved words, in the lexer's table order ("let", "fn", ...): what the
+// editor grammar (compiler/tmlanguage.h) highlights as keywords.
+std::vector<std::string_view> keyword_texts();
 
 struct Token {
   Tok kind;

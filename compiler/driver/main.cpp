@@ -441,9 +441,24 @@ int eval_points(const Scene& scene, const EvalArgs& args, const EvalIo& io) {
   return kInputError;
 }
 
-int cmd_check(const std::string& path) {
-  auto c = load(path);
-  return c ? kOk : kInputError;
+// --format json writes the diagnostics as JSON lines (diagnostics.h) on
+// standard output, where a tool reading them finds nothing else: stderr keeps
+// what is said to a person (a file that cannot be read, how many warnings
+// were not listed). The exit status is the text form's.
+int cmd_check(const std::string& path, const std::string& format) {
+  if (format == "text") return load(path) ? kOk : kInputError;
+  std::string text, why;
+  if (!read_file(path, text, why)) {
+    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", path.c_str(), why.c_str());
+    return kInputError;
+  }
+  CompileOptions options;
+  options.imports = {.search_dirs = import_dirs(), .reader = read_import, .main_identity = file_identity(path)};
+  Compilation c = compile(path == "-" ? "<stdin>" : path, std::move(text), options);
+  std::fputs(render_all_json(*c.source, c.diags).c_str(), stdout);
+  if (int n = c.diags.dropped_warnings(); n > 0)
+    std::fprintf(stderr, "sdfc: %d more warning%s not listed\n", n, n == 1 ? "" : "s");
+  return c.diags.has_errors() ? kInputError : kOk;
 }
 
 int cmd_dump(const std::string& path, const std::string& stage, double half) {
@@ -514,9 +529,13 @@ int run(int argc, char** argv) {
   app.set_version_flag("--version", std::string("sdfc ") + SDFC_VERSION);
   app.require_subcommand(1);
 
-  std::string check_path;
-  auto* check = app.add_subcommand("check", "Parse and check a scene; diagnostics on stderr");
+  std::string check_path, check_format = "text";
+  auto* check = app.add_subcommand("check", "Parse and check a scene; diagnostics on stderr, or as JSON lines on stdout");
   check->add_option("SCENE", check_path, "the .sdf file ('-' for standard input)")->required();
+  check->add_option("--format", check_format,
+                    "text (for people, on stderr) or json (one object per diagnostic and line, on stdout, for editors and CI)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
 
   std::string dump_path, stage = "ir";
   auto* dump = app.add_subcommand("dump", "Print a stage of the compilation as text");
@@ -622,7 +641,7 @@ int run(int argc, char** argv) {
     return code == 0 ? kOk : kUsage;
   }
   try {
-    if (*check) return cmd_check(check_path);
+    if (*check) return cmd_check(check_path, check_format);
     if (*dump) return cmd_dump(dump_path, stage, dump_half);
     if (*aud) return cmd_audit(aa);
     if (*eval) return cmd_eval(ea, eio);
