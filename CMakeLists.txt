@@ -162,8 +162,9 @@ target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_r
 
 # ---- editors: TextMate grammar, check --format json ----
 # The TextMate grammar is generated from the tables (compiler/tmlanguage.h);
-# `editor-grammar` rewrites the committed editors/sdf.tmLanguage.json, which
-# tests/unit/editors_test.cpp compares with the generator's output.
+# `editor-grammar` rewrites the committed editors/sdf.tmLanguage.json and its
+# property-list twin editors/sdf.tmLanguage, which tests/unit/editors_test.cpp
+# compare with the generator's output.
 target_sources(sdfc_compiler PRIVATE compiler/tmlanguage.cpp)
 add_executable(sdfc_tmlanguage editors/generate.cpp)
 target_include_directories(sdfc_tmlanguage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler)
@@ -171,8 +172,9 @@ target_compile_options(sdfc_tmlanguage PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_compiler)
 add_custom_target(editor-grammar
   COMMAND sdfc_tmlanguage ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage.json
+  COMMAND sdfc_tmlanguage --plist ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage
   DEPENDS sdfc_tmlanguage
-  COMMENT "Writing editors/sdf.tmLanguage.json")
+  COMMENT "Writing editors/sdf.tmLanguage.json and editors/sdf.tmLanguage")
 # The tests read the grammar with Oniguruma, TextMate's regex engine
 # (libonig-dev); sdfc_tests is made in tests/, after this block.
 if(SDFC_BUILD_TESTS)

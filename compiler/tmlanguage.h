@@ -4,8 +4,9 @@
 // compiler itself uses: the lexer's keywords, the built-ins' table, the
 // checker's input names and the settings blocks' entries. Gives
 // editors/sdf.tmLanguage.json (scopeName source.sdf), the grammar VS Code,
-// Sublime Text and GitHub's highlighter read, as deterministic JSON text.
-// The committed file is this function's output: a test compares the two, so
+// Sublime Text and GitHub's highlighter read, as deterministic JSON text,
+// and editors/sdf.tmLanguage, the same as a property list.
+// The committed files are these functions' output: a test compares the two, so
 // a new keyword, built-in or block entry cannot reach a release without the
 // grammar knowing it (regenerate with `cmake --build build --target
 // editor-grammar`).
@@ -32,5 +33,8 @@ GrammarWords grammar_words(std::string_view ebnf);
 // The grammar as JSON, two-space indented, ending in a newline. Keywords are
 // the lexer's (compiler/lexer.h) and the ebnf's keyword line together.
 std::string tmlanguage_json(std::string_view ebnf);
+// The same grammar as an XML property list (editors/sdf.tmLanguage), the
+// form Sublime Text and TextMate itself load.
+std::string tmlanguage_plist(std::string_view ebnf);
 
 }  // namespace sdf

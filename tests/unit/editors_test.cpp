@@ -377,6 +377,21 @@ TEST(EditorGrammar, CommittedFileIsTheGeneratorsOutput) {
          "entry was added or changed): regenerate it with `cmake --build build --target editor-grammar` and commit it";
 }
 
+// The property list (Sublime Text's form) is the same grammar: the
+// generator's output, holding every regex of the JSON, XML-escaped.
+TEST(EditorGrammar, PlistIsTheSameGrammar) {
+  std::string plist = read_file(fs::path(source_dir()) / "editors/sdf.tmLanguage");
+  EXPECT_TRUE(plist == tmlanguage_plist(ebnf()))
+      << "editors/sdf.tmLanguage is stale: regenerate it with `cmake --build build --target editor-grammar`";
+  Scanner s(committed_grammar());
+  s.each_regex([&](const std::string& where, const std::string& pattern) {
+    std::string xml;
+    for (char c : pattern) xml += c == '<' ? std::string("&lt;") : c == '>' ? std::string("&gt;") : c == '&' ? std::string("&amp;") : std::string(1, c);
+    EXPECT_NE(plist.find("<string>" + xml + "</string>"), std::string::npos) << where;
+  });
+  EXPECT_EQ(plist.find("<?xml"), 0u);
+}
+
 TEST(EditorGrammar, EbnfKeywordsAreTheLexers) {
   GrammarWords g = grammar_words(ebnf());
   std::set<std::string> ebnf_words(g.keywords.begin(), g.keywords.end()), lexer_words;
