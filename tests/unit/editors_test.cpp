@@ -16,6 +16,7 @@
 #include <oniguruma.h>
 #undef re_registers
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <set>
@@ -682,6 +683,21 @@ TEST_F(CheckJson, WarningsExitZeroNotesAndFixIts) {
   EXPECT_TRUE(check_json(put("fixed.sdf", text), 0).empty()) << text;
   // a diagnostic without a help line has null there
   EXPECT_EQ(w[0].at("help").kind, JValue::Kind::Null);
+}
+
+// Past the sink's 50 warnings the rest are counted: on stderr, so that
+// stdout stays JSON lines only.
+TEST_F(CheckJson, DroppedWarningsAreCountedOnStderr) {
+  std::string text, sum = "1";
+  for (int i = 0; i < DiagSink::max_warnings + 10; ++i) {
+    text += "let a" + std::to_string(i) + " = 1e-50\n";
+    sum += " + a" + std::to_string(i);
+  }
+  std::string path = put("many.sdf", text + "scene = sphere(" + sum + ")\n"), out, err;
+  EXPECT_EQ(run_sdfc("check --format json " + quoted(path), &out, &err), 0);
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), DiagSink::max_warnings);
+  EXPECT_NE(err.find("10 more warnings not listed"), std::string::npos) << err;
+  EXPECT_EQ(check_json(path, 0).size(), static_cast<size_t>(DiagSink::max_warnings));
 }
 
 TEST_F(CheckJson, ImportedFilesNameTheirFile) {
