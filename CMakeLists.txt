@@ -178,10 +178,11 @@ add_custom_target(editor-grammar
 # The tests read the grammar with Oniguruma, TextMate's regex engine
 # (libonig-dev); sdfc_tests is made in tests/, after this block.
 if(SDFC_BUILD_TESTS)
-  find_package(PkgConfig REQUIRED)
-  pkg_check_modules(ONIGURUMA REQUIRED IMPORTED_TARGET oniguruma)
+  find_path(SDFC_ONIG_INCLUDE_DIR oniguruma.h REQUIRED)
+  find_library(SDFC_ONIG_LIBRARY onig REQUIRED)
   function(sdfc_editors_test_libs)
-    target_link_libraries(sdfc_tests PRIVATE PkgConfig::ONIGURUMA)
+    target_include_directories(sdfc_tests PRIVATE ${SDFC_ONIG_INCLUDE_DIR})
+    target_link_libraries(sdfc_tests PRIVATE ${SDFC_ONIG_LIBRARY})
   endfunction()
   cmake_language(DEFER CALL sdfc_editors_test_libs)
 endif()
