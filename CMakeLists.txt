@@ -169,6 +169,31 @@ target_sources(sdfc_compiler PRIVATE compiler/mesh.cpp compiler/mesh_io.cpp)
 
 
 # ---- editors: TextMate grammar, check --format json ----
+# The TextMate grammar is generated from the tables (compiler/tmlanguage.h);
+# `editor-grammar` rewrites the committed editors/sdf.tmLanguage.json and its
+# property-list twin editors/sdf.tmLanguage, which tests/unit/editors_test.cpp
+# compare with the generator's output.
+target_sources(sdfc_compiler PRIVATE compiler/tmlanguage.cpp)
+add_executable(sdfc_tmlanguage editors/generate.cpp)
+target_include_directories(sdfc_tmlanguage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler)
+target_compile_options(sdfc_tmlanguage PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_compiler)
+add_custom_target(editor-grammar
+  COMMAND sdfc_tmlanguage ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage.json
+  COMMAND sdfc_tmlanguage --plist ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage
+  DEPENDS sdfc_tmlanguage
+  COMMENT "Writing editors/sdf.tmLanguage.json and editors/sdf.tmLanguage")
+# The tests read the grammar with Oniguruma, TextMate's regex engine
+# (libonig-dev); sdfc_tests is made in tests/, after this block.
+if(SDFC_BUILD_TESTS)
+  find_path(SDFC_ONIG_INCLUDE_DIR oniguruma.h REQUIRED)
+  find_library(SDFC_ONIG_LIBRARY onig REQUIRED)
+  function(sdfc_editors_test_libs)
+    target_include_directories(sdfc_tests PRIVATE ${SDFC_ONIG_INCLUDE_DIR})
+    target_link_libraries(sdfc_tests PRIVATE ${SDFC_ONIG_LIBRARY})
+  endfunction()
+  cmake_language(DEFER CALL sdfc_editors_test_libs)
+endif()
 
 
 # ---- install: libsdfc, man page, CMake package, pkg-config ----

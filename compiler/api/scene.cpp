@@ -166,21 +166,13 @@ std::optional<Target> parse_target(std::string_view name) {
 
 const char* target_name(Target target) { return sdf::render::target_name(internal_target(target)); }
 
-// A target emit_target does not know yet gives gl330's text (issue 13: the
-// targets part adds shadertoy, webgl2, vulkan and library): that is told
-// here by comparing, so this build says so instead of mislabelling gl330.
-// gl330 is checked by glslang here; the other targets come as emit_target
-// gives them.
+// Every target is checked by glslang for its own profile (targets.h
+// validate_target: Shadertoy in its harness, the library with a stub main).
 Shader emit(const Scene& scene, Target target) {
   const sdf::Scene& s = *scene.impl().c.scene;
-  std::string name = base_name(scene.name());
-  sdf::render::TargetShader t = of_target(s, name, target);
-  if (target != Target::Gl330 && t.source == of_target(s, name, Target::Gl330).source)
-    return {.error = std::string("this build of libsdfc does not emit the ") + target_name(target) + " target yet"};
-  if (target == Target::Gl330) {
-    sdf::GlslCheck check = sdf::validate_glsl(t.source, t.stage);
-    if (!check.ok) return {.error = "internal error: glslang rejected the generated shader:\n" + check.log};
-  }
+  sdf::render::TargetShader t = of_target(s, base_name(scene.name()), target);
+  if (sdf::GlslCheck check = sdf::render::validate_target(t); !check.ok)
+    return {.error = "internal error: glslang rejected the generated shader:\n" + check.log};
   bool vertex = t.stage == sdf::ShaderStage::Vertex;
   Shader out{.error = {}, .source = std::move(t.source), .stage = vertex ? "vertex" : "fragment", .uniforms = {}};
   for (const sdf::UniformValue& u : t.defaults)
