@@ -163,11 +163,13 @@ TEST_P(TargetExamples, EachTargetHasItsHostsShape) {
   EXPECT_FALSE(has_line_starting(toy, "out "));
   EXPECT_NE(toy.find("void mainImage(out vec4 fragColor, in vec2 fragCoord) {"), std::string::npos);
   EXPECT_EQ(toy.find("void main()"), std::string::npos);
-  for (const ParamInfo& p : s.params)
-    if (toy.find("u_" + p.name) != std::string::npos)
+  for (const ParamInfo& p : s.params) {
+    if (toy.find("u_" + p.name) != std::string::npos) {
       EXPECT_TRUE(std::regex_search(toy, std::regex("\nconst float u_" + p.name + " = [^;]+;  // param " + p.name +
                                                     " = [^ ]+ in \\[")))
           << p.name;
+    }
+  }
   EXPECT_NE(toy.find("\nconst vec3 uEye = vec3("), std::string::npos);
 
   std::string web = target_of(s, Target::Webgl2).source;
@@ -191,9 +193,11 @@ TEST_P(TargetExamples, EachTargetHasItsHostsShape) {
   EXPECT_EQ(lib.find("sdf_march"), std::string::npos);
   EXPECT_EQ(lib.find("iResolution"), std::string::npos);
   EXPECT_TRUE(has_line_starting(lib, "float map(vec3 p) {"));
-  for (const Root& r : s.roots)
-    if (r.name.rfind("material.", 0) == 0)
+  for (const Root& r : s.roots) {
+    if (r.name.rfind("material.", 0) == 0) {
       EXPECT_NE(lib.find(" " + root_function_name(r.name) + "(vec3 p) {"), std::string::npos) << r.name;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, TargetExamples, testing::ValuesIn(files_under(source_dir() + "/examples", ".sdf")),
