@@ -25,4 +25,8 @@ Command add_man_command(CLI::App& app);
 // The scene-reading commands take -I (main.cpp).
 void add_import_flag(CLI::App* cmd);
 
+// The check of a floating-point flag (--time, --cell...): read as sdfc reads
+// every number (main.cpp).
+CLI::Validator number_flag();
+
 }  // namespace sdf::driver

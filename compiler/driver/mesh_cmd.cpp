@@ -24,9 +24,6 @@
 
 namespace sdf::driver {
 
-// main.cpp's check for a number flag (read as sdfc reads every number).
-CLI::Validator number_flag();
-
 namespace {
 
 constexpr int kDefaultResolution = 128;
