@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "interp.h"
+#include "parallel.h"
 #include "tape.h"
 
 namespace sdf {
@@ -15,24 +16,6 @@ namespace {
 using Vec = std::array<double, 3>;
 
 // ---- sampling: the field max(f, box) at many points, shared by the threads
-
-void run_threads(size_t n, const std::function<void(size_t)>& work) {
-  std::vector<std::exception_ptr> failed(n);
-  auto guarded = [&](size_t i) {
-    try {
-      work(i);
-    } catch (...) {
-      failed[i] = std::current_exception();
-    }
-  };
-  {
-    std::vector<std::jthread> threads;
-    for (size_t i = 1; i < n; ++i) threads.emplace_back(guarded, i);
-    guarded(0);
-  }
-  for (std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
-}
 
 class Sampler {
  public:
@@ -61,7 +44,7 @@ class TypedSampler final : public Sampler {
     size_t n = x.size(), parts = std::min(evs_.size(), std::max<size_t>(1, n / 4096));
     out.resize(n);
     evaluations += n;
-    run_threads(parts, [&](size_t t) {
+    run_parallel(parts, [&](size_t t) {
       size_t a = n * t / parts, b = n * (t + 1) / parts;
       Buffers& u = bufs_[t];  // kept between calls: no fresh pages each slab
       u.x.assign(x.begin() + static_cast<std::ptrdiff_t>(a), x.begin() + static_cast<std::ptrdiff_t>(b));
@@ -427,7 +410,7 @@ class Mesher {
     cells_.assign(static_cast<size_t>(layers), {});
     size_t per = static_cast<size_t>(n_[0]) * static_cast<size_t>(n_[1]);
     size_t parts = std::min<size_t>(threads_, static_cast<size_t>(layers));
-    run_threads(parts, [&](size_t t) {
+    run_parallel(parts, [&](size_t t) {
       for (size_t kk = t; kk < static_cast<size_t>(layers); kk += parts) {
         CellLayer& L = cells_[kk];
         L.slot.assign(per, -1);

@@ -27,6 +27,7 @@
 #include "instancing.h"
 #include "ir_dump.h"
 #include "knobs.h"
+#include "parallel.h"
 #include "interp.h"
 #include "audit_cmd.h"
 #include "render_cmd.h"
@@ -337,26 +338,6 @@ void split_chunk(std::string_view chunk, size_t first_byte, size_t stride, std::
     pieces[i].lines = 0;
     at = end;
   }
-}
-
-// Runs work(i) for i < n, on n - 1 new threads and this one; an exception
-// (bad_alloc) in any is rethrown here once all have ended.
-void run_parallel(size_t n, const std::function<void(size_t)>& work) {
-  std::vector<std::exception_ptr> failed(n);
-  auto guarded = [&](size_t i) {
-    try {
-      work(i);
-    } catch (...) {
-      failed[i] = std::current_exception();
-    }
-  };
-  {
-    std::vector<std::jthread> threads;
-    for (size_t i = 1; i < n; ++i) threads.emplace_back(guarded, i);
-    guarded(0);
-  }
-  for (std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
 }
 
 template <class T>
