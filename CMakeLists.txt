@@ -183,17 +183,7 @@ add_custom_target(editor-grammar
   COMMAND sdfc_tmlanguage --plist ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage
   DEPENDS sdfc_tmlanguage
   COMMENT "Writing editors/sdf.tmLanguage.json and editors/sdf.tmLanguage")
-# The tests read the grammar with Oniguruma, TextMate's regex engine
-# (libonig-dev); sdfc_tests is made in tests/, after this block.
-if(SDFC_BUILD_TESTS)
-  find_path(SDFC_ONIG_INCLUDE_DIR oniguruma.h REQUIRED)
-  find_library(SDFC_ONIG_LIBRARY onig REQUIRED)
-  function(sdfc_editors_test_libs)
-    target_include_directories(sdfc_tests PRIVATE ${SDFC_ONIG_INCLUDE_DIR})
-    target_link_libraries(sdfc_tests PRIVATE ${SDFC_ONIG_LIBRARY})
-  endfunction()
-  cmake_language(DEFER CALL sdfc_editors_test_libs)
-endif()
+# The tests read the grammar with Oniguruma: tests/CMakeLists.txt sdfc_editors_tests.
 
 
 # ---- install: libsdfc, man page, CMake package, pkg-config ----

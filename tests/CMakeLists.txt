@@ -57,7 +57,6 @@ add_executable(sdfc_tests
   unit/viewer_test.cpp
   unit/mesh_test.cpp
   unit/install_test.cpp
-  unit/editors_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source),
 # and its input reader, which the import tests hand to the compiler.
@@ -71,6 +70,24 @@ target_compile_definitions(sdfc_tests PRIVATE
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
 add_dependencies(sdfc_tests sdfc)
 gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120)
+
+# The editor grammar's tests read it with Oniguruma (TextMate's regex engine),
+# in a binary of their own: libonig exports the POSIX regcomp/regexec, which
+# would take the place of glibc's for Mesa's driconf in a process that makes
+# GL contexts (under ASan, whose regexec interceptor reaches glibc's, Mesa
+# then waits forever on a lock of a regex glibc did not compile).
+find_path(SDFC_ONIG_INCLUDE_DIR oniguruma.h REQUIRED)
+find_library(SDFC_ONIG_LIBRARY onig REQUIRED)
+add_executable(sdfc_editors_tests unit/editors_test.cpp unit/test_util.cpp)
+target_include_directories(sdfc_editors_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver ${SDFC_ONIG_INCLUDE_DIR})
+target_compile_options(sdfc_editors_tests PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_editors_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime ${SDFC_ONIG_LIBRARY}
+  GTest::gtest_main)
+target_compile_definitions(sdfc_editors_tests PRIVATE
+  SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SDFC_BINARY="$<TARGET_FILE:sdfc>")
+add_dependencies(sdfc_editors_tests sdfc)
+gtest_discover_tests(sdfc_editors_tests DISCOVERY_TIMEOUT 120)
 
 # The throughput benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_bench bench/eval_bench.cpp)
