@@ -69,7 +69,8 @@ target_compile_definitions(sdfc_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
 add_dependencies(sdfc_tests sdfc)
-gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120)
+# A test that hangs fails after 15 minutes instead of holding CI to its limit.
+gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
 # The editor grammar's tests read it with Oniguruma (TextMate's regex engine),
 # in a binary of their own: libonig exports the POSIX regcomp/regexec, which
@@ -87,7 +88,7 @@ target_compile_definitions(sdfc_editors_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
 add_dependencies(sdfc_editors_tests sdfc)
-gtest_discover_tests(sdfc_editors_tests DISCOVERY_TIMEOUT 120)
+gtest_discover_tests(sdfc_editors_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
 # The throughput benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_bench bench/eval_bench.cpp)
