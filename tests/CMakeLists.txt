@@ -158,6 +158,10 @@ if(SDFC_LIBFIVE_DIR)
   add_executable(sdfc_libfive_bench bench/libfive_mesh_bench.cpp)
   target_include_directories(sdfc_libfive_bench PRIVATE ${SDFC_LIBFIVE_DIR}/libfive/include)
   target_link_libraries(sdfc_libfive_bench PRIVATE ${SDFC_LIBFIVE_LIB} Eigen3::Eigen sdfc_compiler)
+  # libfive builds itself with -march=native, and Eigen's alignment follows
+  # the instruction set: its headers must be read here the same way (else
+  # a heap error in the first mesh).
+  target_compile_options(sdfc_libfive_bench PRIVATE -march=native)
 endif()
 
 
