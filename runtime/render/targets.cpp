@@ -20,12 +20,6 @@ constexpr std::array<std::pair<std::string_view, Target>, 5> kTargets = {{
 
 constexpr const char* kVulkanBlock = "layout(std140, set = 0, binding = 0) uniform SdfUniforms";
 
-FrameInputs default_frame(const Scene& scene) {
-  FrameInputs in;
-  for (const ParamInfo& p : scene.params) in.params.push_back(p.value);
-  return in;
-}
-
 // The value of a uniform of a self-contained shader at t = 0, the params'
 // defaults and these settings (Resolution: none, the host's).
 std::optional<UniformValue> default_value(const Scene& scene, const RenderSettings& settings, const UniformDecl& d) {
@@ -183,6 +177,12 @@ std::string target_names() {
   std::string s;
   for (const auto& [n, t] : kTargets) s += (s.empty() ? "" : "|") + std::string(n);
   return s;
+}
+
+FrameInputs default_frame(const Scene& scene) {
+  FrameInputs in;
+  for (const ParamInfo& p : scene.params) in.params.push_back(p.value);
+  return in;
 }
 
 RenderSettings scene_settings(const Scene& scene) {

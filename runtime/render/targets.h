@@ -83,6 +83,8 @@ struct TargetShader {
 // The scene's settings at t = 0 with the params' defaults (its blocks over
 // the render defaults).
 RenderSettings scene_settings(const Scene& scene);
+// The frame at t = 0 with the params' defaults (no settings callback).
+FrameInputs default_frame(const Scene& scene);
 
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options = {});

@@ -108,12 +108,6 @@ std::string json_camera(const Camera& c, const Vec3& origin) {
          ",\"fov\":" + json_number(c.fov) + ",\"origin\":" + json_array(origin) + "}";
 }
 
-FrameInputs default_frame(const Scene& scene) {
-  FrameInputs frame;
-  for (const ParamInfo& p : scene.params) frame.params.push_back(p.value);
-  return frame;
-}
-
 // The settings `sdfc render` uses at its default size (1280x720) with no
 // flags: the scene's blocks, the framed camera when the scene has none.
 RenderSettings render_defaults(const Scene& scene) {
