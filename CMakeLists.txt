@@ -65,6 +65,7 @@ set(SDFC_FP_FLAGS -ffp-contract=off -fno-fast-math)
 add_library(sdfc_compiler STATIC
   compiler/source.cpp
   compiler/diagnostics.cpp
+  compiler/escape.cpp
   compiler/lexer.cpp
   compiler/parser.cpp
   compiler/ast_dump.cpp

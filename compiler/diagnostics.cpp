@@ -38,7 +38,8 @@ Diagnostic* DiagSink::report(DiagId id, Span span, std::string message) {
   return &diags_.back();
 }
 
-static std::string location(const Source& src, uint32_t offset) { return src.location(offset); }
+// FILE:LINE:COL, the file name as a terminal may show it.
+static std::string location(const Source& src, uint32_t offset) { return terminal_text(src.location(offset)); }
 
 // How one character of a source line is shown: '?' for a control character
 // or a byte that is not valid UTF-8, anything else (a tab too) as itself.
@@ -149,7 +150,7 @@ static void render_fixed_line(const Source& src, uint32_t line, const std::vecto
 static void render_help(const Source& src, const Diagnostic& d, bool colour, std::string& out) {
   if (d.help.empty()) return;
   out += colour ? "  \x1b[1;36mhelp\x1b[0m: " : "  help: ";
-  out += d.help + "\n";
+  out += terminal_text(d.help) + "\n";
   if (src.text().empty()) return;
   std::vector<const FixIt*> fixes;
   for (const FixIt& f : d.fixes)
@@ -169,7 +170,7 @@ static void render_help(const Source& src, const Diagnostic& d, bool colour, std
 static void import_chain(const Source& src, uint32_t offset, std::string& out) {
   for (size_t file = src.file_index(offset); file != 0;) {
     Span at = src.imported_at(file);
-    out += "  note: " + src.file(file).name() + " is imported at " + location(src, at.begin) + "\n";
+    out += "  note: " + terminal_text(src.file(file).name()) + " is imported at " + location(src, at.begin) + "\n";
     file = src.file_index(at.begin);
   }
 }
@@ -182,17 +183,17 @@ std::string render_diagnostic(const Source& src, const Diagnostic& d, bool colou
   if (colour) out += col;
   out += std::string(sev) + "[" + info.code + "]";
   if (colour) out += "\x1b[0m\x1b[1m";
-  out += ": " + d.message;
+  out += ": " + terminal_text(d.message);
   if (colour) out += "\x1b[0m";
   out += "\n";
   render_excerpt(src, d.span, colour, out);
   import_chain(src, d.span.begin, out);
   for (const Note& n : d.notes) {
     if (n.has_span) {
-      out += location(src, n.span.begin) + ": note: " + n.message + "\n";
+      out += location(src, n.span.begin) + ": note: " + terminal_text(n.message) + "\n";
       render_excerpt(src, n.span, colour, out);
     } else {
-      out += "  note: " + n.message + "\n";
+      out += "  note: " + terminal_text(n.message) + "\n";
     }
   }
   render_help(src, d, colour, out);
@@ -205,22 +206,6 @@ std::string render_all(const Source& src, const DiagSink& sink, bool colour) {
   if (int n = sink.dropped_warnings(); n > 0)
     out += "... and " + std::to_string(n) + " more warning" + (n == 1 ? "" : "s") + "\n";
   return out;
-}
-
-std::string json_string(std::string_view text) {
-  std::string out = "\"";
-  for (size_t i = 0; i < text.size(); i += char_length(text, i)) {
-    auto u = static_cast<unsigned char>(text[i]);
-    char buf[8];
-    if (u == '"' || u == '\\') out += {'\\', text[i]};
-    else if (u == '\n') out += "\\n";
-    else if (u == '\t') out += "\\t";
-    else if (u == '\r') out += "\\r";
-    else if (u < 0x20 || u == 0x7F) { std::snprintf(buf, sizeof buf, "\\u%04x", u); out += buf; }
-    else if (u >= 0x80 && char_length(text, i) == 1) out += "\\ufffd";  // not UTF-8
-    else out += text.substr(i, char_length(text, i));
-  }
-  return out + "\"";
 }
 
 // "file":...,"line":...,...,"end_offset":... of a span, in the file holding it.

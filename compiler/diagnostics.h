@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "escape.h"
 #include "source.h"
 
 namespace sdf {
@@ -106,15 +107,13 @@ std::string render_all(const Source& src, const DiagSink& sink, bool colour);
 // offsets in the named file. Each note has "message" and, when it has a
 // span, the same location fields; a diagnostic in an imported file first
 // gets one note per import that brought the file in ("FILE is imported
-// here"), nearest first, as the text rendering does. Strings are escaped as
-// JSON requires (quotes, backslashes, control characters as \uXXXX);
-// non-ASCII text stays UTF-8, and a byte that is not UTF-8 becomes U+FFFD.
+// here"), nearest first, as the text rendering does. Strings are escape.h's
+// json_string: non-ASCII text stays UTF-8, a byte that is not UTF-8 becomes
+// U+FFFD.
 std::string render_diagnostic_json(const Source& src, const Diagnostic& d);
 // Every diagnostic of the sink, one line each (dropped warnings are not
 // listed: DiagSink::dropped_warnings says how many).
 std::string render_all_json(const Source& src, const DiagSink& sink);
-// A JSON string literal of text, escaped as above.
-std::string json_string(std::string_view text);
 
 // The source with the diagnostic's fix-its applied (for tests and tools).
 std::string apply_fixes(std::string_view text, const Diagnostic& d);

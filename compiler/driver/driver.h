@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "compile.h"
+#include "escape.h"
 #include "glsl.h"
 #include "glsl_validate.h"
 #include "output.h"
@@ -60,8 +61,10 @@ void check_point_source(const EvalArgs& args);
 template <class T>
 std::optional<Points<T>> gather_points(const EvalArgs& args);
 
-// "standard output" for "-", else the path in quotes.
+// "standard output" for "-", else the path in quotes, as a terminal may
+// show it (escape.h terminal_text).
 std::string shown(const std::string& path);
+std::string shown_input(const std::string& path);  // "-" is standard input
 std::string base_name(const std::string& path);
 // sdfc never writes over its input scene: a usage error.
 void refuse_input_as_output(const std::string& scene, const std::string& out);

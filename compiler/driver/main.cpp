@@ -69,7 +69,7 @@ bool colour_stderr() { return isatty(2) && !std::getenv("NO_COLOR"); }
 std::optional<Compilation> load(const std::string& path, bool need_scene) {
   std::string text, why;
   if (!read_file(path, text, why)) {
-    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", path.c_str(), why.c_str());
+    std::fprintf(stderr, "sdfc: error: cannot read %s: %s\n", shown_input(path).c_str(), why.c_str());
     return std::nullopt;
   }
   CompileOptions options;
@@ -145,18 +145,18 @@ std::optional<Points<T>> gather_points(const EvalArgs& args) {
   if (read_file(args.points, text, why, kMaxPointsBytes) && text.size() > kMaxPointsBytes)
     why = "it is larger than the limit of " + std::to_string(kMaxPointsBytes >> 20) + " MiB for a points file";
   if (!why.empty()) {
-    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
+    std::fprintf(stderr, "sdfc: error: cannot read %s: %s\n", shown_input(args.points).c_str(), why.c_str());
     return std::nullopt;
   }
   PointsError err;
   auto parsed = parse_points<T>(text, err);
   if (!parsed)
-    std::fprintf(stderr, "%s:%zu:%zu: error: %s\n", args.points == "-" ? "<stdin>" : args.points.c_str(), err.line,
-                 err.col, err.message.c_str());
+    std::fprintf(stderr, "%s\n", terminal_text(points_error_text(args.points == "-" ? "<stdin>" : args.points, err)).c_str());
   return parsed;
 }
 
-std::string shown(const std::string& path) { return path == "-" ? "standard output" : "'" + path + "'"; }
+std::string shown(const std::string& path) { return path == "-" ? "standard output" : "'" + terminal_text(path) + "'"; }
+std::string shown_input(const std::string& path) { return path == "-" ? "standard input" : "'" + terminal_text(path) + "'"; }
 
 // The output at path, opened by output.h's rules; nullptr after a message.
 std::unique_ptr<Output> open_or_say(const std::string& path) {
@@ -367,7 +367,7 @@ int stream_points(EvalRun<T>& run, PointReader& in, const std::string& name, Poi
     for (EvalPiece<T>& p : run.pieces) {  // a chunk with an error writes nothing
       if (p.error) {
         if (p.error->line) p.error->line += line_base;
-        std::fprintf(stderr, "%s\n", points_error_text(name, *p.error).c_str());
+        std::fprintf(stderr, "%s\n", terminal_text(points_error_text(name, *p.error)).c_str());
         return kInputError;
       }
       line_base += p.lines;
@@ -376,7 +376,7 @@ int stream_points(EvalRun<T>& run, PointReader& in, const std::string& name, Poi
       if (!out.write(p.out)) return kInputError;
   }
   if (in.error()) {
-    std::fprintf(stderr, "%s\n", points_error_text(name, *in.error()).c_str());
+    std::fprintf(stderr, "%s\n", terminal_text(points_error_text(name, *in.error())).c_str());
     return kInputError;
   }
   return kOk;
@@ -394,7 +394,7 @@ int eval_points(const Scene& scene, const EvalArgs& args, const EvalIo& io) {
   std::unique_ptr<PointReader> in;
   std::string name = args.points == "-" ? "<stdin>" : args.points, why;
   if (!args.points.empty() && !(in = PointReader::open(args.points, in_format, why))) {
-    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", args.points.c_str(), why.c_str());
+    std::fprintf(stderr, "sdfc: error: cannot read %s: %s\n", shown_input(args.points).c_str(), why.c_str());
     return kInputError;
   }
   std::optional<size_t> count = in ? in->count() : std::optional<size_t>(args.at.size());
@@ -430,7 +430,7 @@ int cmd_check(const std::string& path, const std::string& format) {
   if (format == "text") return load(path) ? kOk : kInputError;
   std::string text, why;
   if (!read_file(path, text, why)) {
-    std::fprintf(stderr, "sdfc: error: cannot read '%s': %s\n", path.c_str(), why.c_str());
+    std::fprintf(stderr, "sdfc: error: cannot read %s: %s\n", shown_input(path).c_str(), why.c_str());
     return kInputError;
   }
   CompileOptions options;
@@ -635,10 +635,10 @@ int run(int argc, char** argv) {
     for (const Command& c : commands)
       if (c.sub && *c.sub) return c.run();
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
+    std::fprintf(stderr, "sdfc: error: %s\n", terminal_text(e.message).c_str());
     return kUsage;
   } catch (const OutputError& e) {
-    std::fprintf(stderr, "sdfc: error: %s\n", e.message.c_str());
+    std::fprintf(stderr, "sdfc: error: %s\n", terminal_text(e.message).c_str());
     return kInputError;
   }
   return kUsage;

@@ -200,9 +200,122 @@ int remove_stale_temp_files(int dir_fd, std::time_t cutoff) {
   return removed;
 }
 
+// The staged folder, for the signal handler (as a Slot).
+Slot g_staged;
+
+// Removes the files in the folder `name` of parent_fd (it holds no folders),
+// then the folder; never follows a link. Async-signal-safe: openat,
+// getdents64, lseek, unlinkat and close only. Scans again until a pass
+// removes nothing (entries removed during a scan may hide others from it).
+void remove_folder_now(int parent_fd, const char* name) {
+  int fd = ::openat(parent_fd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  for (bool removed = fd >= 0; removed;) {
+    removed = false;
+    alignas(8) char buf[4096];
+    ::lseek(fd, 0, SEEK_SET);
+    for (ssize_t n; (n = ::getdents64(fd, buf, sizeof buf)) > 0;)
+      for (ssize_t at = 0; at < n; at += reinterpret_cast<struct dirent64*>(buf + at)->d_reclen) {
+        const char* entry = reinterpret_cast<struct dirent64*>(buf + at)->d_name;
+        if (std::strcmp(entry, ".") != 0 && std::strcmp(entry, "..") != 0) removed |= ::unlinkat(fd, entry, 0) == 0;
+      }
+  }
+  if (fd >= 0) ::close(fd);
+  ::unlinkat(parent_fd, name, AT_REMOVEDIR);
+}
+
 void remove_temp_files_now() {
   for (Slot& s : g_slots)
     if (s.used.load() == 1) ::unlinkat(s.dir_fd, s.name, 0);
+  if (g_staged.used.load() == 1) remove_folder_now(g_staged.dir_fd, g_staged.name);
+}
+
+// ---- StagedFolder
+
+std::unique_ptr<StagedFolder> open_staged_folder(const std::string& target, std::string& why, const TempNames& names) {
+  std::unique_ptr<StagedFolder> f(new StagedFolder());
+  f->target_ = target;
+  while (f->target_.size() > 1 && f->target_.back() == '/') f->target_.pop_back();
+  std::string base = base_of(f->target_), dir = dir_of(f->target_);
+  struct stat st;
+  if (base.empty() || base == "." || base == "..") return why = "'" + target + "' does not name a folder of its own", nullptr;
+  if (::stat(f->target_.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) return why = "it is not a folder", nullptr;
+  f->parent_fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (f->parent_fd_ < 0) return why = std::strerror(errno), nullptr;
+  int expected = 0;
+  if (!g_staged.used.compare_exchange_strong(expected, 2)) return why = "another staged folder is open", nullptr;
+  for (int i = 0; i < kAttempts && f->name_.empty(); ++i) {
+    std::string name = temp_name(base, names());
+    if (::mkdirat(f->parent_fd_, name.c_str(), 0700) == 0) f->name_ = name;
+    else if (errno != EEXIST) break;
+  }
+  if (f->name_.empty()) {
+    why = std::strerror(errno);
+    g_staged.used.store(0);
+    return nullptr;
+  }
+  g_staged.dir_fd = f->parent_fd_;
+  std::memcpy(g_staged.name, f->name_.c_str(), f->name_.size() + 1);
+  g_staged.used.store(1);
+  f->path_ = dir + "/" + f->name_;
+  return f;
+}
+
+StagedFolder::~StagedFolder() {
+  if (!name_.empty() && !committed_) remove_now();
+  if (parent_fd_ >= 0) ::close(parent_fd_);
+}
+
+void StagedFolder::remove_now() {
+  g_staged.used.store(0);
+  remove_folder_now(parent_fd_, name_.c_str());
+}
+
+bool StagedFolder::fail(const char* what) {
+  why_ = what ? what : std::strerror(errno);
+  return false;
+}
+
+// Each file of the staged folder renamed into target_fd, then the dropped
+// names removed there, then the (empty) staged folder.
+bool StagedFolder::move_files_into(int target_fd) {
+  DIR* d = ::fdopendir(::openat(parent_fd_, name_.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC));
+  if (!d) return fail(nullptr);
+  std::vector<std::string> files;
+  while (struct dirent* e = ::readdir(d))
+    if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) files.push_back(e->d_name);
+  std::sort(files.begin(), files.end());
+  int staged_fd = ::dirfd(d);
+  bool ok = true;
+  for (const std::string& f : files) ok = ok && ::renameat(staged_fd, f.c_str(), target_fd, f.c_str()) == 0;
+  if (!ok) fail(nullptr);
+  ::closedir(d);
+  for (const std::string& n : dropped_)
+    if (ok && std::find(files.begin(), files.end(), n) == files.end()) ::unlinkat(target_fd, n.c_str(), 0);
+  ::fsync(target_fd);
+  return ok;
+}
+
+bool StagedFolder::commit() {
+  sigset_t hold, old;
+  sigemptyset(&hold);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&hold, sig);
+  ::pthread_sigmask(SIG_BLOCK, &hold, &old);
+  std::string base = base_of(target_);
+  bool ok = true;
+  if (::renameat2(parent_fd_, name_.c_str(), parent_fd_, base.c_str(), RENAME_NOREPLACE) == 0) {
+    g_staged.used.store(0);
+    ::fsync(parent_fd_);
+  } else if (errno != EEXIST && errno != ENOTEMPTY) {
+    ok = fail(nullptr);
+  } else {
+    int target_fd = ::openat(parent_fd_, base.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    ok = target_fd >= 0 ? move_files_into(target_fd) : fail(nullptr);
+    if (target_fd >= 0) ::close(target_fd);
+    if (ok) remove_now();
+  }
+  committed_ = ok;
+  ::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  return ok;
 }
 
 bool names_same_file(const std::string& input, const std::string& output) {

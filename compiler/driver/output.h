@@ -31,6 +31,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace sdf {
 
@@ -69,6 +70,49 @@ class Output {
 // directory is missing or unwritable, the path is a directory...).
 std::unique_ptr<Output> open_output(const std::string& path, std::string& why,
                                     const TempNames& names = random_temp_suffix);
+
+// A set of files that appears whole or not at all (sdfc tradeoff's tables,
+// images and plots). The files are written into a new folder beside the
+// target folder, named by the scheme above (temp_name of the target's name)
+// and created 0700; the target is not touched until commit(), which renames
+// the folder to the target when the target does not exist, and otherwise
+// renames each file into the target (replacing a file of the same name; a
+// link there is replaced, never followed) with SIGINT, SIGTERM and SIGHUP
+// held, so a signal cannot stop it half way. remove_on_commit() names target
+// files that the new set leaves out and that must not outlive it (an old plot
+// beside new tables). The folder and what is in it are removed by
+// ~StagedFolder when not committed, and by remove_temp_files_now().
+class StagedFolder {
+ public:
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  // The folder to write the files in.
+  const std::string& path() const { return path_; }
+  void remove_on_commit(std::string name) { dropped_.push_back(std::move(name)); }
+  // Puts the set in place; false and why() on error.
+  bool commit();
+  const std::string& why() const { return why_; }
+
+ private:
+  friend std::unique_ptr<StagedFolder> open_staged_folder(const std::string&, std::string&, const TempNames&);
+  StagedFolder() = default;
+  bool fail(const char* what);
+  bool move_files_into(int target_fd);
+  void remove_now();
+
+  int parent_fd_ = -1;
+  bool committed_ = false;
+  std::string target_, name_, path_, why_;
+  std::vector<std::string> dropped_;
+};
+
+// Makes the staged folder for target (a folder that may not exist yet; its
+// parent must); nullptr and why on failure (the parent is missing or
+// unwritable, target is not a folder). One staged folder at a time.
+std::unique_ptr<StagedFolder> open_staged_folder(const std::string& target, std::string& why,
+                                                 const TempNames& names = random_temp_suffix);
 
 // Whether writing output would write over input: output names an existing
 // regular file that is input (the same device and inode, links followed), or

@@ -368,7 +368,7 @@ class Progress {
       shown_ = true;
     } else {
       std::snprintf(buf, sizeof buf, "sdfc: frame %zu of %zu written (%s), %.2f frames/s, about %.0f s left\n", done_, total_,
-                    path.c_str(), rate, left);
+                    terminal_text(path).c_str(), rate, left);
     }
     std::fputs(buf, stderr);
     if (tty_ && done_ == total_) std::fputs("\n", stderr), shown_ = false;
@@ -615,7 +615,7 @@ int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, siz
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (job.a.verbose) {
     progress.interrupt();
-    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", path.c_str(), job.w,
+    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", terminal_text(path).c_str(), job.w,
                  job.h, time, ms, magenta_pixels(*img));
   }
   report_frame(job, drawer, s, in, *img, said, progress);
@@ -873,7 +873,8 @@ std::string located(const Compilation& c, const std::string& trace) {
       continue;
     }
     std::string_view expr = text.substr(begin - base, std::min<size_t>(stop - begin, 40));
-    out += "at " + c.source->location(static_cast<uint32_t>(begin)) + " '" + std::string(expr.substr(0, expr.find('\n'))) + "'";
+    out += "at " + terminal_text(c.source->location(static_cast<uint32_t>(begin))) + " '" +
+           terminal_text(expr.substr(0, expr.find('\n'))) + "'";
     at = static_cast<size_t>(end - trace.c_str());
   }
   return out + trace.substr(at);

@@ -203,12 +203,12 @@ double evals_per_pixel(const Drawn& d, const render::RenderSettings& s, const Sc
 // being drawn is shown in place first.
 
 void progress_start(size_t i, size_t n, const std::string& label) {
-  if (isatty(2)) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, label.c_str());
+  if (isatty(2)) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, terminal_text(label).c_str());
 }
 
 void progress(size_t i, size_t n, const Row& r) {
   std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.1f ms, %.2f dB, %.2f%% hit/miss differ\n", isatty(2) ? "\r\033[K" : "", i,
-               n, r.label.c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch);
+               n, terminal_text(r.label).c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch);
 }
 
 // The Pareto front: the configs no faster config matches in PSNR (the
@@ -236,7 +236,7 @@ std::string csv_of(const std::vector<Row>& rows) {
       "config,backend,runs,aa,time_ms,pareto,psnr_db,psnr_ref_aa_db,mismatch,depth_err_mean,depth_err_max,overshoot,"
       "steps_mean,steps_p99,evals_per_pixel,evals_kind\n";
   for (const Row& r : rows)
-    out += r.label + "," + r.backend + "," + std::to_string(r.runs) + "," + std::to_string(r.aa) + "," + fmt("%.3f", r.ms) +
+    out += csv_field(r.label) + "," + csv_field(r.backend) + "," + std::to_string(r.runs) + "," + std::to_string(r.aa) + "," + fmt("%.3f", r.ms) +
            "," + (r.reference ? "" : r.pareto ? "yes" : "no") + "," + fmt("%.3f", r.m.psnr) + "," +
            fmt("%.3f", r.m.psnr_ref_aa) + "," + fmt("%.6f", r.m.mismatch) + "," + fmt("%.6g", r.m.depth_mean) + "," +
            fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," + fmt("%.2f", r.m.steps_mean) + "," +
@@ -245,16 +245,17 @@ std::string csv_of(const std::vector<Row>& rows) {
 }
 
 std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
-  std::string out = "# sdfc tradeoff: " + b.name + "\n\n";
-  out += "`sdfc tradeoff " + b.a.scene + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) + " --backend " +
-         (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs) + "`. Errors are against the reference " +
+  std::string out = "# sdfc tradeoff: " + markdown_text(b.name) + "\n\n";
+  out += markdown_code("sdfc tradeoff " + b.a.scene + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) +
+                       " --backend " + (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs)) +
+         ". Errors are against the reference " +
          "(`--quality reference`: the CPU renderer in double, drawn once per aa the configs use). Time: the median " +
          "wall-clock time of " + std::to_string(b.a.runs) +
          " draws (image read back included; the reference's is one draw on the CPU).\n\n";
   out += "| config | aa | time (ms) | PSNR (dB) | PSNR vs ref aa (dB) | hit/miss differ | depth error mean | depth error max | "
          "overshoot | steps mean | steps p99 | evals/pixel | Pareto |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|\n";
   for (const Row& r : rows)
-    out += "| " + r.label + (r.reference ? " (" + r.backend + ")" : "") + " | " + std::to_string(r.aa) + " | " +
+    out += "| " + markdown_text(r.label) + (r.reference ? " (" + r.backend + ")" : "") + " | " + std::to_string(r.aa) + " | " +
            fmt("%.1f", r.ms) + " | " + fmt("%.2f", r.m.psnr) + " | " + fmt("%.2f", r.m.psnr_ref_aa) + " | " +
            fmt("%.3f%%", 100 * r.m.mismatch) + " | " + fmt("%.2e", r.m.depth_mean) + " | " + fmt("%.2e", r.m.depth_max) +
            " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) + " | " +
@@ -272,26 +273,19 @@ std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
   return out;
 }
 
-// gnuplot takes label text in double quotes.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) out += ch == '"' || ch == '\\' ? '_' : ch;
-  return out + "\"";
-}
-
 std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
   std::string data, front;
   std::vector<const Row*> on;
   for (const Row& r : rows) {
     if (r.reference) continue;
-    data += quoted(r.label + " (aa " + std::to_string(r.aa) + ")") + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
+    data += gnuplot_datum(r.label + " (aa " + std::to_string(r.aa) + ")") + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
     if (r.pareto) on.push_back(&r);
   }
   std::sort(on.begin(), on.end(), [](const Row* x, const Row* y) { return x->ms < y->ms; });
   for (const Row* r : on) front += fmt("%.3f", r->ms) + " " + fmt("%.3f", r->m.psnr) + "\n";
   return "# sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png\n"
          "set terminal pngcairo noenhanced size 900,600 font 'sans,10'\n$data << EOD\n" + data + "EOD\n$front << EOD\n" + front +
-         "EOD\nset title " + quoted(b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " +
+         "EOD\nset title " + gnuplot_string(b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " +
                                     (b.cpu ? "CPU" : "GL") + " renderer: error against time") +
          "\nset xlabel 'median frame time (ms, wall clock)'\nset ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'\n"
          "set grid\nset key bottom right\nset offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1\n"
@@ -313,8 +307,8 @@ std::string contact_script(const Bench& b, const std::vector<Row>& rows) {
     const Row& r = rows[i];
     double x = double(i % cols) / double(cols), y = 1.0 - double(i / cols + 1) / double(lines);
     s += "set origin " + fmt("%.4f", x) + "," + fmt("%.4f", y) + "\nset size ratio -1 " + fmt("%.4f", 1.0 / double(cols)) +
-         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + quoted(r.label + (r.reference ? " (CPU, double, aa " : " (aa ") + std::to_string(r.aa) + ")") +
-         ".\"\\n\"." + quoted(fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)) + "\nplot " + quoted(r.file) +
+         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + gnuplot_string(r.label + (r.reference ? " (CPU, double, aa " : " (aa ") + std::to_string(r.aa) + ")") +
+         ".\"\\n\"." + gnuplot_string(fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)) + "\nplot " + gnuplot_string(r.file) +
          " binary filetype=png with rgbimage\n";
   }
   return s + "unset multiplot\n";
@@ -362,35 +356,42 @@ bool write_png_file(const std::string& path, const Image& img) {
   return ok;
 }
 
-// The plots, each script kept beside its PNG.
-bool write_plots(const std::string& dir, const Bench& b, const std::vector<Row>& rows) {
-  bool ok = true;
+// The plots, each script kept beside its PNG. Without gnuplot the scripts
+// are kept and the set goes in place without plots (an old run's plots are
+// removed, never left beside new tables). False when a file could not be
+// written: then nothing goes in place.
+bool write_plots(StagedFolder& dir, const Bench& b, const std::vector<Row>& rows, bool& plotted) {
+  plotted = false;
   for (auto [name, script] : {std::pair{"pareto", pareto_script(b, rows)}, std::pair{"contact", contact_script(b, rows)}}) {
     std::string gp = std::string(name) + ".gp", png, why;
-    if (!write_output(dir + "/" + gp, script)) return false;
-    if (!run_gnuplot(dir, gp, png, why)) {
-      std::fprintf(stderr, "sdfc: error: cannot draw %s/%s.png: %s; the tables and images are written\n", dir.c_str(), name, why.c_str());
-      return false;
+    if (!write_output(dir.path() + "/" + gp, script)) return false;
+    if (!run_gnuplot(dir.path(), gp, png, why)) {
+      std::fprintf(stderr, "sdfc: error: cannot draw %s.png: %s; the tables, images and scripts are written\n", name, why.c_str());
+      for (const char* old : {"pareto.png", "contact.png"}) dir.remove_on_commit(old);
+      return true;
     }
-    ok = write_output(dir + "/" + name + ".png", png) && ok;
+    if (!write_output(dir.path() + "/" + name + ".png", png)) return false;
   }
-  return ok;
+  return plotted = true;
 }
 
-// The output folder, made (with its parents) when missing; refused when it
-// is something else.
-std::string output_dir(const TradeoffArgs& a) {
+// The output folder (default ./tradeoff-SCENE), its parents made when
+// missing; its files are staged beside it and put in place together.
+std::unique_ptr<StagedFolder> output_dir(const TradeoffArgs& a) {
   std::string dir = a.out;
   if (dir.empty()) {
     std::string stem = std::filesystem::path(a.scene == "-" ? "stdin" : a.scene).stem().string();
     dir = "tradeoff-" + stem;
   }
   std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) throw OutputError{"'" + dir + "' is not a folder"};
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw OutputError{"cannot make the folder '" + dir + "': " + ec.message()};
-  if (::access(dir.c_str(), W_OK | X_OK) != 0) throw OutputError{"cannot write in '" + dir + "': " + std::strerror(errno)};
-  return dir;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) throw OutputError{shown(dir) + " is not a folder"};
+  std::filesystem::path parent = std::filesystem::path(dir).lexically_normal().parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) throw OutputError{"cannot make the folder " + shown(parent.string()) + ": " + ec.message()};
+  std::string why;
+  auto staged = open_staged_folder(dir, why);
+  if (!staged) throw OutputError{"cannot write in " + shown(dir) + ": " + why};
+  return staged;
 }
 
 // ref: the reference at the config's aa; ref_full: at the reference's own.
@@ -409,7 +410,8 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   render::RenderSettings ref_settings = settings_for(b, ref_config);
   std::vector<render::RenderSettings> settings;
   for (const Config& c : configs) settings.push_back(settings_for(b, c));  // every config checked before any work
-  std::string dir = output_dir(b.a);
+  std::unique_ptr<StagedFolder> staged = output_dir(b.a);
+  const std::string& dir = staged->path();
   Drawn ref;
   progress_start(0, configs.size(), ref_config.label);
   if (int rc = draw_config(b, ref_settings, true, 1, ref)) return rc;
@@ -438,7 +440,14 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   ok = write_output(dir + "/tradeoff.csv", csv_of(rows)) && ok;
   ok = write_output(dir + "/tradeoff.md", markdown_of(b, rows)) && ok;
   if (!ok) return kInputError;
-  return write_plots(dir, b, rows) ? kOk : kInputError;
+  bool plotted = false;
+  if (!write_plots(*staged, b, rows, plotted)) return kInputError;
+  if (int sig = cancel_signal()) return std::fprintf(stderr, "sdfc: interrupted by signal %d: no output written\n", sig), 128 + sig;
+  if (!staged->commit()) {
+    std::fprintf(stderr, "sdfc: error: cannot put the outputs in place: %s\n", staged->why().c_str());
+    return kInputError;
+  }
+  return plotted ? kOk : kInputError;
 }
 
 }  // namespace

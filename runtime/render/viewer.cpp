@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "escape.h"
 #include "framing.h"
 #include "relative.h"
 #include "step_bounds.h"
@@ -18,29 +19,6 @@ constexpr std::array<View, 3> kViews = {View::Shaded, View::Steps, View::Normals
 // The size the scene is drawn for: sdfc render's default. The framing's
 // aspect and the fbm detail (detail.h) are chosen for it.
 constexpr int kPageWidth = 1280, kPageHeight = 720;
-
-// JSON text of a string, safe inside <script>: "</" is written "<\/".
-std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  for (size_t i = 0; i < s.size(); ++i) {
-    char c = s[i];
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else if (c == '/' && i > 0 && s[i - 1] == '<') {
-      out += "\\/";
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
 
 // A number as JSON: enough digits to give back the same double (17) or the
 // same float (9); null for a value that is not finite (JSON has none).
@@ -123,17 +101,6 @@ void replace_all(std::string& text, std::string_view key, const std::string& wit
     text.replace(at, key.size(), with);
 }
 
-std::string html_escape(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
@@ -152,7 +119,7 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";
   std::string page = viewer_templates::kViewer;
-  replace_all(page, "<!--SDF_TITLE-->", html_escape(options.scene_name));
+  replace_all(page, "<!--SDF_TITLE-->", html_text(options.scene_name));
   replace_all(page, "/*SDF_DATA*/null", data);
   return page;
 }

@@ -612,8 +612,9 @@ class CheckJson : public testing::Test {
     }
     return heads;
   }
+  // The text form shows the file's name as a terminal may (escape.h), JSON as it is.
   static std::string head(const JValue& d) {
-    return d.at("file").text + ":" + std::to_string(static_cast<int>(d.at("line").number)) + ":" +
+    return terminal_text(d.at("file").text) + ":" + std::to_string(static_cast<int>(d.at("line").number)) + ":" +
            std::to_string(static_cast<int>(d.at("column").number)) + ": " + d.at("severity").text + "[" + d.at("id").text + "]";
   }
   // The JSON and the text form name the same diagnostics at the same places.

@@ -245,6 +245,35 @@ TEST(TradeoffGpu, WithoutGnuplotTheTablesAreWrittenAndTheErrorNamesThePackage) {
   fs::remove_all(dir);
 }
 
+// A run's files appear together: a run stopped while gnuplot draws (a
+// stand-in gnuplot that sends SIGINT to sdfc) leaves the old run's set as it
+// was and no staged folder; a finished run replaces the set, keeping files
+// of the user's; without gnuplot the old plots go with the old tables.
+TEST(TradeoffGpu, AnInterruptedRunLeavesTheOldSetWhole) {
+  fs::path dir = fresh_dir("whole"), bin = fresh_dir("whole_bin");
+  std::string args = "tradeoff " + example("columns.sdf") + " --size 16x9 --runs 1 --backend cpu -o " + dir.string(), err;
+  ASSERT_EQ(run_sdfc(args, nullptr, &err), 0) << err;
+  std::string csv = read_file(dir / "tradeoff.csv"), plot = read_file(dir / "pareto.png");
+  write_file(dir / "notes.txt", "mine");
+  fs::create_directories(bin);
+  write_file(bin / "gnuplot", "#!/bin/sh\nkill -INT $PPID\nsleep 5\nexit 1\n");
+  fs::permissions(bin / "gnuplot", fs::perms::owner_all);
+  EXPECT_EQ(run_sdfc(args + " --knob steps=16,32", nullptr, &err, "PATH=" + bin.string() + ":/usr/bin:/bin"), 130) << err;
+  EXPECT_EQ(read_file(dir / "tradeoff.csv"), csv) << "the old table was replaced by an interrupted run";
+  EXPECT_EQ(read_file(dir / "pareto.png"), plot);
+  EXPECT_FALSE(fs::exists(dir / "steps=16.png"));
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("." + dir.filename().string() + ".sdfc-"), std::string::npos) << e.path();
+  EXPECT_EQ(run_sdfc(args + " --knob steps=16,32", nullptr, &err, "PATH=/nonexistent"), 1) << err;
+  EXPECT_TRUE(fs::exists(dir / "steps=16.png"));
+  EXPECT_NE(read_file(dir / "tradeoff.csv"), csv);
+  EXPECT_FALSE(fs::exists(dir / "pareto.png")) << "an old plot beside new tables";
+  EXPECT_TRUE(fs::exists(dir / "pareto.gp"));
+  EXPECT_EQ(read_file(dir / "notes.txt"), "mine");
+  fs::remove_all(dir);
+  fs::remove_all(bin);
+}
+
 TEST(TradeoffGpu, ConfigLimitJustUnder) {
   fs::path dir = fresh_dir("limit");
   std::string values;
