@@ -5,25 +5,12 @@
 
 #include <sys/resource.h>
 
-#include <chrono>
 #include <ctime>
 
 #include "test_util.h"
 
 namespace sdf::test {
 namespace {
-
-// CPU seconds used by the finished child processes so far (steadier than
-// wall time on a loaded machine).
-double children_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_CHILDREN, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // In-process checks are timed in this process's CPU time: steadier than wall
 // time when other tests run beside this one (ctest -j2 on two cores).
@@ -117,13 +104,13 @@ int shell(const std::string& cmd, std::string& err) {
 TEST(BoundedWork, EndlessInputsStopAtTheSizeLimit) {
   for (std::string cmd : {sdfc_under_memory_cap("check /dev/zero"), "yes | " + sdfc_under_memory_cap("check -"),
                           "yes 'let a = 1' | " + sdfc_under_memory_cap("eval - --at 0,0,0")}) {
-    auto t0 = std::chrono::steady_clock::now();
+    double cpu0 = children_cpu_seconds();
     std::string err;
     EXPECT_EQ(shell(cmd, err), 1) << cmd << "\n" << err;
     EXPECT_NE(err.find("error[E0002]"), std::string::npos) << cmd << "\n" << err;
     EXPECT_NE(err.find("source size limit is 4194304 bytes"), std::string::npos) << err;
     EXPECT_EQ(err.find("internal error"), std::string::npos) << err;
-    EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown) << cmd;
+    EXPECT_LT(children_cpu_seconds() - cpu0, 2.0 * kSlowdown) << cmd;  // sdfc and the writer together
   }
 }
 
@@ -150,9 +137,9 @@ TEST(BoundedWork, ABlockOfManyLetsChecksInLinearTime) {
   std::string text = "scene = {\nlet a0 = p.x\n";
   for (int i = 1; i < 60000; ++i) text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + "\n";
   text += "let a7 = 1\nsphere(1) + 0 * a59999 }\n";
-  auto t0 = std::chrono::steady_clock::now();
+  double t0 = cpu_now();
   Compilation c = compile("block.sdf", text);
-  EXPECT_LT(seconds_since(t0), 2.0 * kSlowdown);
+  EXPECT_LT(cpu_since(t0), 2.0 * kSlowdown);
   EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0303"});  // the second a7, on its line
   ASSERT_FALSE(c.diags.all().empty());
   EXPECT_EQ(c.source->line_col(c.diags.all()[0].span.begin).line, 60002u);

@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <random>
@@ -366,17 +365,16 @@ TEST(GridScale, TenThousandMembersInBoundedTime) {
   const Scene& s = *c.scene;
   std::vector<NodeId> members = union_members(s);
   ASSERT_EQ(members.size(), 10000u);
-  auto t0 = std::chrono::steady_clock::now();
   std::clock_t c0 = std::clock();
   std::vector<MemberBox> boxes = member_boxes(s.ir, members, Box::cube(50), kThreshold);
   std::clock_t c1 = std::clock();
-  auto t1 = std::chrono::steady_clock::now();
   std::optional<Grid> g = build_grid(boxes, kThreshold);
-  auto t2 = std::chrono::steady_clock::now();
+  std::clock_t c2 = std::clock();
   ASSERT_TRUE(g.has_value());
-  double boxes_s = std::chrono::duration<double>(t1 - t0).count(), grid_s = std::chrono::duration<double>(t2 - t1).count();
-  std::printf("[ 10k members ] member_boxes %.3f s (%.3f s CPU on all threads), build_grid %.3f s\n%s", boxes_s,
-              static_cast<double>(c1 - c0) / CLOCKS_PER_SEC, grid_s, dump_grid(*g, members.size()).c_str());
+  // CPU time (of all threads): steady on a loaded machine, unlike wall time.
+  double boxes_s = static_cast<double>(c1 - c0) / CLOCKS_PER_SEC, grid_s = static_cast<double>(c2 - c1) / CLOCKS_PER_SEC;
+  std::printf("[ 10k members ] member_boxes %.3f s CPU (all threads), build_grid %.3f s CPU\n%s", boxes_s, grid_s,
+              dump_grid(*g, members.size()).c_str());
   EXPECT_LT(boxes_s + grid_s, 30.0 * kSlowdown);
   std::vector<std::array<float, 3>> pts = sample_points(boxes, 50, 4000, 2);
   Values v = evaluate(s, members, pts);

@@ -203,14 +203,17 @@ TEST(Limits, FrameCount) {
 }
 
 // Ctrl-C during an animation stops between tiles, with exit 130; every frame
-// on disk is whole, and the one being drawn leaves no temporary file.
+// on disk is whole, and the one being drawn leaves no temporary file. The
+// signal is sent once the first frame is on disk (however slow the machine),
+// and the render is then still drawing: 5,000 frames take minutes.
 TEST(SafeOutput, CtrlCStopsAnAnimationBetweenTiles) {
   auto dir = std::filesystem::temp_directory_path() / ("sdfc_int_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string scene = source_dir() + "/examples/columns_detail.sdf";
   std::string cmd = std::string(SDFC_BINARY) + " render " + scene + " -o " + (dir / "f_%04d.png").string() +
                     " --frames 5000 --size 320x180 2>" + (dir / "err.txt").string() +
-                    " & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo $? > " + (dir / "rc.txt").string();
+                    " & pid=$!; while [ ! -e " + (dir / "f_0000.png").string() + " ] && kill -0 $pid 2>/dev/null; do sleep 0.05; done; " +
+                    "kill -INT $pid; wait $pid; echo $? > " + (dir / "rc.txt").string();
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::string rc = read_file(dir / "rc.txt"), err = read_file(dir / "err.txt");
   if (rc == "3\n") GTEST_SKIP() << "no GL context here: " << err;

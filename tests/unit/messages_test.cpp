@@ -294,20 +294,14 @@ TEST(Messages, TheSinkKeepsFiftyWarningsAndCountsTheRest) {
   EXPECT_NE(text.find("\n... and 30 more warnings\n"), std::string::npos);
 }
 
-double child_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_CHILDREN, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
 TEST(Messages, TwoHundredThousandUnusedLetsPrintFiftyWarnings) {
   std::string text;
   for (int i = 0; i < 200000; ++i) text += "let a" + std::to_string(i) + " = " + std::to_string(i) + "\n";
   text += "scene = sphere(1)\n";
   std::string path = temp_file("unused.sdf", text), err;
-  double before = child_cpu_seconds();
+  double before = children_cpu_seconds();
   EXPECT_EQ(run_sdfc("check " + path, nullptr, &err), 0);
-  double cpu = child_cpu_seconds() - before;
+  double cpu = children_cpu_seconds() - before;
   size_t shown = 0;
   for (size_t at = err.find("warning[W0002]"); at != std::string::npos; at = err.find("warning[W0002]", at + 1)) ++shown;
   EXPECT_EQ(shown, 50u);

@@ -192,6 +192,62 @@ TEST(OutputModule, StaleTempFilesAreRemovedFreshAndForeignOnesKept) {
   EXPECT_EQ(read_file(dir / "victim"), "precious");
 }
 
+// A staged folder: nothing of the set in the target until commit(); then the
+// whole set, into a new folder by one rename or into an old one file by file
+// (files the set leaves out and names to drop removed, others kept).
+TEST(OutputModule, AStagedFolderAppearsWholeOrNotAtAll) {
+  TempDir dir("staged");
+  std::string why;
+  {
+    auto f = open_staged_folder(dir / "new", why, scripted({"AAAAAAAA"}));
+    ASSERT_TRUE(f) << why;
+    EXPECT_EQ(f->path(), dir / temp_name("new", "AAAAAAAA"));
+    write_file(f->path() + "/a.csv", "1");
+    EXPECT_FALSE(fs::exists(dir / "new"));
+    ASSERT_TRUE(f->commit()) << f->why();
+  }
+  EXPECT_EQ(names_in(dir.path), std::vector<std::string>{"new"});
+  EXPECT_EQ(read_file(dir / "new/a.csv"), "1");
+  write_file(dir / "new/plot.png", "old plot");
+  write_file(dir / "new/mine.txt", "the user's");
+  {
+    auto f = open_staged_folder(dir / "new/", why);
+    ASSERT_TRUE(f) << why;
+    write_file(f->path() + "/a.csv", "2");
+    f->remove_on_commit("plot.png");
+    EXPECT_EQ(read_file(dir / "new/a.csv"), "1");
+    ASSERT_TRUE(f->commit()) << f->why();
+  }
+  EXPECT_EQ(names_in(dir.path), std::vector<std::string>{"new"}) << "the staged folder is gone";
+  EXPECT_EQ(names_in(dir.path / "new"), (std::vector<std::string>{"a.csv", "mine.txt"}));
+  EXPECT_EQ(read_file(dir / "new/a.csv"), "2");
+  {
+    auto f = open_staged_folder(dir / "new", why);
+    ASSERT_TRUE(f) << why;
+    write_file(f->path() + "/a.csv", "3");
+  }  // not committed
+  EXPECT_EQ(names_in(dir.path), std::vector<std::string>{"new"});
+  EXPECT_EQ(read_file(dir / "new/a.csv"), "2");
+  write_file(dir / "file", "x");
+  EXPECT_FALSE(open_staged_folder(dir / "file", why));
+  EXPECT_FALSE(open_staged_folder(dir / "missing/deeper", why));
+}
+
+// The signal handler's clean-up (remove_temp_files_now) removes a staged
+// folder and what was written in it, and leaves the target as it was.
+TEST(OutputModule, ASignalRemovesAStagedFolder) {
+  TempDir dir("staged_signal");
+  write_file(dir / "old.txt", "old");
+  std::string why;
+  auto f = open_staged_folder(dir / "set", why);
+  ASSERT_TRUE(f) << why;
+  for (int i = 0; i < 300; ++i) write_file(f->path() + "/f" + std::to_string(i), "x");  // more than one getdents64 buffer
+  auto out = open_output(f->path() + "/writing.png", why);
+  ASSERT_TRUE(out && out->write("half"));
+  remove_temp_files_now();
+  EXPECT_EQ(names_in(dir.path), std::vector<std::string>{"old.txt"});
+}
+
 TEST(OutputModule, ASocketIsWrittenDirectly) {
   TempDir dir("socket");
   std::string path = dir / "sock";
@@ -389,7 +445,7 @@ TEST(Output, AnUnwritableOutputIsFoundBeforeRendering) {
   fs::create_directories(dir.path / "ro");
   write_file(dir / "file", "x");
   std::string bin = SDFC_BINARY, heavy = example("columns_detail.sdf"), out, err;
-  auto t0 = std::chrono::steady_clock::now();
+  double cpu0 = children_cpu_seconds();
   EXPECT_EQ(run_sdfc("render " + heavy + " -o " + (dir / "file/out.png") + " --size 4096x4096 -v", nullptr, &err), 1);
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one message, and no GL context made: " << err;
   EXPECT_NE(err.find("cannot write"), std::string::npos) << err;
@@ -397,8 +453,8 @@ TEST(Output, AnUnwritableOutputIsFoundBeforeRendering) {
                        (dir / "ro") + " || exit 77\n" + bin + " render " + heavy + " -o " + (dir / "ro/out.png") +
                        " --size 4096x4096 -v; echo \"rc $?\"\n";
   int rc = in_private_mounts(script, out);
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 5.0) << "a 4096x4096 render of this scene takes over 10 s: the check came after it";
+  double s = children_cpu_seconds() - cpu0;
+  EXPECT_LT(s, 5.0 * kSlowdown) << "a 4096x4096 render of this scene takes over 10 s of CPU: the check came after it";
   if (rc == 77) GTEST_SKIP() << kNoMounts;
   EXPECT_NE(out.find("Read-only file system\nrc 1"), std::string::npos) << out;
   EXPECT_TRUE(names_in(dir.path / "ro").empty());

@@ -47,6 +47,11 @@ GlslShader probe_shader(const Scene& s, bool gradient = false);
 // render settings.
 std::vector<UniformValue> default_uniforms(const Scene& s, const GlslShader& shader, double time = 0);
 
+// CPU seconds used so far by the finished child processes (those waited for,
+// and theirs): what tests bound instead of wall time, which a loaded machine
+// stretches.
+double children_cpu_seconds();
+
 // Runs the sdfc binary with arguments (shell-quoted by the caller) and
 // captures stdout; returns the exit status.
 // env, when given, is prefixed to the command: "NAME=value ...".
