@@ -15,6 +15,7 @@
 #include <cstring>
 #include <exception>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <thread>
 
@@ -646,6 +647,27 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+namespace {
+
+// Every command's standard output, CLI11's --help and --version included
+// (std::cout writes through stdio's buffer), is checked once at the end: a
+// write that failed on the way (the stream's error flag), the last buffered
+// bytes and the close. A failed write is an error however well the rest went:
+// exit 1, unless the command had already failed. A close that fails with
+// EBADF after no failed write is a standard output that was never open and
+// never written to: not an error.
+int finish_stdout(int rc) {
+  bool failed = std::ferror(stdout) || !std::cout.good();
+  int why = failed ? errno : 0;
+  if (std::fflush(stdout) != 0) failed = true, why = errno;
+  if (std::fclose(stdout) != 0 && !failed && errno != EBADF) failed = true, why = errno;
+  if (!failed) return rc;
+  std::fprintf(stderr, "sdfc: error: cannot write standard output: %s\n", why ? std::strerror(why) : "a write failed");
+  return rc == kOk ? kInputError : rc;
+}
+
+}  // namespace
+
 // Exit 70 is only for a generated shader that glslang or the driver rejects
 // (and for a bug that throws); running out of memory on an input is an input
 // error, and so is an output that cannot take the last buffered bytes.
@@ -663,9 +685,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sdfc: internal error: %s\n", e.what());
     return kInternal;
   }
-  if (std::fflush(stdout) != 0 && rc == kOk) {
-    std::fprintf(stderr, "sdfc: error: cannot write standard output: %s\n", std::strerror(errno));
-    return kInputError;
-  }
-  return rc;
+  return finish_stdout(rc);
 }

@@ -33,6 +33,32 @@ TEST(Cli, ExitStatuses) {
   }
 }
 
+// Every command that prints: its standard output on /dev/full (every write
+// fails with ENOSPC) is an error, exit 1 with the reason; the same command
+// on /dev/null succeeds, so the failure is the output's.
+TEST(Cli, EveryCommandFailsWhenStandardOutputCannotBeWritten) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  std::string scene = example("arms.sdf"), warned = temp_file("warned.sdf", "let unused = 1\nscene = sphere(1)\n");
+  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man",
+                           "check --format json " + warned, "dump " + scene, "dump --stage ast " + scene,
+                           "dump --stage tape " + scene, "dump --stage lipschitz " + scene, "dump --stage bounds " + scene,
+                           "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "glsl " + scene,
+                           "glsl " + scene + " -o -", "html " + scene + " -o -"}) {
+    std::string err;
+    EXPECT_EQ(run_sdfc(args + " > /dev/null", nullptr, &err), 0) << args << "\n" << err;
+    EXPECT_EQ(run_sdfc(args + " > /dev/full", nullptr, &err), 1) << args;
+    EXPECT_NE(err.find("sdfc: error: cannot write standard output: No space left on device"), std::string::npos)
+        << args << "\n" << err;
+  }
+}
+
+// A command that printed nothing has nothing to fail on, even with standard
+// output closed.
+TEST(Cli, NothingWrittenToAClosedStandardOutputIsNoError) {
+  EXPECT_EQ(run_sdfc("check " + example("arms.sdf") + " >&-"), 0);
+  EXPECT_EQ(run_sdfc("check " + example("arms.sdf") + " > /dev/full"), 0);
+}
+
 TEST(Cli, DiagnosticsGoToStderrWithLocation) {
   std::string out, err;
   std::string path = temp_file("typo.sdf", "let r = 1\nscene = sphere(rr)\n");
