@@ -24,7 +24,7 @@ FrameInputs inputs(const Scene& s, double time, const std::vector<std::string>& 
 int cmd_audit(const AuditArgs& args) {
   check_time(args.time);
   if (args.samples < 1 || args.samples > 10000000) throw UsageError{"--samples must be from 1 to 10000000"};
-  if (!(args.half >= 0) || !(args.half <= 1e30)) throw UsageError{"--half must be from 0 to 1e30"};
+  if (args.half > 1e30) throw UsageError{"--half must be above 0 and at most 1e30"};
   auto c = load(args.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;

@@ -11,7 +11,7 @@ struct AuditArgs {
   double time = 0;
   std::vector<std::string> sets;
   size_t samples = 20000;
-  double half = 0;  // > 0: the cube [-half, half]^3 instead of the scene's bounds
+  double half = 0;  // 0: not given; else (> 0, as --half checks) the cube [-half, half]^3 instead of the scene's bounds
 };
 
 // Exit 0 when every sample is within the derived bound, 70 (a bug in the

@@ -26,7 +26,12 @@ Command add_man_command(CLI::App& app);
 void add_import_flag(CLI::App* cmd);
 
 // The check of a floating-point flag (--time, --cell...): read as sdfc reads
-// every number (main.cpp).
-CLI::Validator number_flag();
+// every number (main.cpp). With positive, the number must also be above 0
+// (a size such as --half).
+CLI::Validator number_flag(bool positive = false);
+// The check of a whole-number flag (--threads, --frames, --samples...): plain
+// decimal digits (plain_count in driver.h), so CLI11 never sees a sign, a
+// space, hexadecimal or a number that would wrap around.
+CLI::Validator count_flag();
 
 }  // namespace sdf::driver

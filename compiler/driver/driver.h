@@ -35,9 +35,22 @@ bool colour_stderr();
 // (with need_scene false, a scene that parsed is returned despite errors).
 std::optional<Compilation> load(const std::string& path, bool need_scene = true);
 
-// The scene's param values with --set NAME=V applied; unknown names and
-// out-of-range values are usage errors.
+// The scene's param values with --set NAME=V applied; unknown names,
+// out-of-range values and a name set twice are usage errors.
 std::vector<double> param_values(const Scene& scene, const std::vector<std::string>& sets);
+// A NAME given twice among --set NAME=V (params or render knobs) is a usage
+// error naming both: the last one winning would hide a typo in a script.
+void refuse_repeated_sets(const std::vector<std::string>& sets);
+
+// A whole number written as plain decimal digits, as sizes, pixels and counts
+// on the command line are: no sign, no space, no exponent, no hexadecimal,
+// read by read_number (source.h) as a T (int or long). nullopt for any other
+// text and for a number beyond a T (so nothing wraps around), with what is
+// wrong in *why when given: read_number's message ("'1.5' is not a whole
+// number", "... is beyond the range of a long") or "'+1' is not in plain
+// decimal digits ...".
+template <class T>
+std::optional<T> plain_count(std::string_view text, std::string* why = nullptr);
 
 // --time, like --set, is a finite number that fits a float (the shader's
 // time); otherwise a usage error naming what.

@@ -112,6 +112,7 @@ Command add_glsl_command(CLI::App& app) {
   glsl->add_flag("--spirv", a->spirv, "with --target vulkan: write SPIR-V compiled by glslang (needs -o OUT.spv)");
   glsl->add_flag("--vertex", a->vertex, "write the fullscreen-triangle vertex shader instead (gl330, webgl2)");
   glsl->add_option("--shader-budget", a->budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")
+      ->transform(count_flag())
       ->capture_default_str();
   add_import_flag(glsl);
   return {glsl, [a] { return cmd_glsl(*a); }};

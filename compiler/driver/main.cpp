@@ -86,8 +86,35 @@ std::optional<Compilation> load(const std::string& path, bool need_scene) {
   return c;
 }
 
-// Applies --set NAME=V; unknown names and out-of-range values are usage errors.
+void refuse_repeated_sets(const std::vector<std::string>& sets) {
+  for (size_t i = 0; i < sets.size(); ++i) {
+    std::string_view name = std::string_view(sets[i]).substr(0, sets[i].find('='));
+    for (size_t j = 0; j < i; ++j)
+      if (std::string_view(sets[j]).substr(0, sets[j].find('=')) == name)
+        throw UsageError{"--set " + sets[j] + " and --set " + sets[i] + " both set '" + std::string(name) +
+                         "': give each name once"};
+  }
+}
+
+template <class T>
+std::optional<T> plain_count(std::string_view text, std::string* why) {
+  NumberRead<T> r = read_number<T>(text);
+  std::string wrong;
+  if (r.fault != NumberFault::None) wrong = number_fault_text<T>(text, r.fault);
+  else if (text.find_first_not_of("0123456789") != std::string_view::npos)
+    wrong = "'" + std::string(text) + "' is not in plain decimal digits (no sign, space or exponent)";
+  if (why) *why = wrong;
+  if (!wrong.empty()) return std::nullopt;
+  return r.value;
+}
+
+template std::optional<int> plain_count<int>(std::string_view, std::string*);
+template std::optional<long> plain_count<long>(std::string_view, std::string*);
+
+// Applies --set NAME=V; unknown names, out-of-range values and a name set
+// twice are usage errors.
 std::vector<double> param_values(const Scene& scene, const std::vector<std::string>& sets) {
+  refuse_repeated_sets(sets);
   std::vector<double> values;
   for (const ParamInfo& p : scene.params) values.push_back(p.value);
   for (const std::string& s : sets) {
@@ -182,17 +209,29 @@ bool write_output(const std::string& path, std::string_view text) {
 // underflow into 0 and rejects the rest with read_number's message. It
 // hands CLI11, which reads with strtold, the value in hexadecimal, which
 // strtold reads exactly.
-CLI::Validator number_flag() {
+CLI::Validator number_flag(bool positive) {
   return CLI::Validator(
-      [](std::string& text) {
+      [positive](std::string& text) {
         NumberRead<double> r = read_number<double>(text);
         if (r.fault != NumberFault::None) return number_fault_text<double>(text, r.fault);
+        if (positive && !(r.value > 0)) return "'" + text + "' is not a positive number";
         char buf[40];
         std::snprintf(buf, sizeof buf, "%a", r.value);
         text = buf;
         return std::string();
       },
       "");  // no name of its own in --help: the flag is still FLOAT
+}
+
+// The digits are left as they are: CLI11 reads plain decimal exactly.
+CLI::Validator count_flag() {
+  return CLI::Validator(
+      [](std::string& text) {
+        std::string why;
+        plain_count<long>(text, &why);
+        return why;
+      },
+      "");  // the flag stays UINT or INT in --help
 }
 
 // --time, like --set, is a finite number; the shader's time is a float, so
@@ -493,6 +532,7 @@ constexpr const char* kQualityHelp =
 void add_shader_budget(CLI::App* cmd, size_t& budget) {
   cmd->add_option("--shader-budget", budget,
                   "the most lines of map() (helpers inlined) to compile: about a minute on llvmpipe; 0 for no limit")
+      ->transform(count_flag())
       ->check(CLI::Range(size_t{0}, size_t{1000000000}))
       ->capture_default_str();
 }
@@ -525,7 +565,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"ast", "ir", "ranges", "lipschitz", "bounds", "tape"}))
       ->capture_default_str();
   double dump_half = 0;
-  dump->add_option("--half", dump_half, "lipschitz: bounds over the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)");
+  dump->add_option("--half", dump_half, "lipschitz: bounds over the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)")
+      ->transform(number_flag(true));
   dump->add_option("SCENE", dump_path, "the .sdf file ('-' for standard input)")->required();
 
   EvalArgs ea;
@@ -541,15 +582,18 @@ int run(int argc, char** argv) {
   eval->add_option("--input-format", eio.input_format, "the points' format, over --format");
   eval->add_option("--output-format", eio.output_format, "the output's format, over --format (npy writes an (N,) array of the evaluation's type)");
   eval->add_option("-o,--output", eio.output, "the output file (default: standard output; a name ending .npy writes npy)");
-  eval->add_option("--threads", eio.threads, "threads evaluating (default: every core)")->check(CLI::PositiveNumber);
+  eval->add_option("--threads", eio.threads, "threads evaluating (default: every core)")
+      ->transform(count_flag())
+      ->check(CLI::PositiveNumber);
 
   AuditArgs aa;
   auto* aud = app.add_subcommand("audit", "Sample the distance's gradient over the scene's bounds against its derived Lipschitz bound");
   aud->add_option("SCENE", aa.scene, "the .sdf file ('-' for standard input)")->required();
   aud->add_option("--time", aa.time, "the time t")->transform(number_flag())->capture_default_str();
   aud->add_option("--set", aa.sets, "set a param: NAME=VALUE (repeatable)");
-  aud->add_option("--samples", aa.samples, "how many points to sample")->capture_default_str();
-  aud->add_option("--half", aa.half, "sample the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)");
+  aud->add_option("--samples", aa.samples, "how many points to sample")->transform(count_flag())->capture_default_str();
+  aud->add_option("--half", aa.half, "sample the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)")
+      ->transform(number_flag(true));
 
   auto* list = app.add_subcommand("builtins", "List the built-in functions with their parameters, and the render blocks' entries");
   auto* knobs = app.add_subcommand("knobs", "List every render knob: its range, default and each --quality preset's value");
@@ -560,7 +604,9 @@ int run(int argc, char** argv) {
   rend->add_option("-o,--output", ra.out, "the PNG to write ('-' for standard output)")->required();
   rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
   rend->add_option("--time", ra.time, "the time t (of the first frame)")->transform(number_flag())->capture_default_str();
-  rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")->capture_default_str();
+  rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")
+      ->transform(count_flag())
+      ->capture_default_str();
   rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")
       ->transform(number_flag())
       ->capture_default_str();
@@ -574,7 +620,8 @@ int run(int argc, char** argv) {
                  "steps, overshot or are not finite, and the time");
   add_shader_budget(rend, ra.shader_budget);
   add_camera_flags(rend, ra.camera);
-  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)");
+  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)")
+      ->transform(count_flag());
   rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material, stats or ray")->capture_default_str();
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
 
@@ -607,7 +654,9 @@ int run(int argc, char** argv) {
   trade->add_option("--size", xa.size, "WIDTHxHEIGHT")->capture_default_str();
   trade->add_option("--backend", xa.backend, "gl or cpu: the renderer measured (the reference is always the CPU's, in double)")->capture_default_str();
   trade->add_option("-o,--output", xa.out, "the folder of the outputs (default: ./tradeoff-SCENE)");
-  trade->add_option("--runs", xa.runs, "draws timed per config; the median is reported")->capture_default_str();
+  trade->add_option("--runs", xa.runs, "draws timed per config; the median is reported")
+      ->transform(count_flag())
+      ->capture_default_str();
   trade->add_option("--time", xa.time, "the time t")->transform(number_flag())->capture_default_str();
   trade->add_option("--set", xa.sets, "set a param: NAME=VALUE (repeatable)");
   add_shader_budget(trade, xa.shader_budget);

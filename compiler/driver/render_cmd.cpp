@@ -91,8 +91,6 @@ std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
 
 namespace {
 
-constexpr int kMaxFrames = 100000;
-
 // SIGINT, SIGTERM and SIGHUP. While a render draws its tiles, the first one
 // asks it to stop after the tile (cmd_render then removes its temporary file
 // and returns 128 + N); at any other time, or at a second signal, the handler
@@ -137,16 +135,18 @@ bool valid_frame_pattern(const std::string& p) {
 
 }  // namespace
 
-// --size WxH; each side 1..16384 and at most 64 Mpixels, checked before any
-// allocation.
+// --size WxH: two plain decimal numbers (plain_count), each side 1..16384
+// and at most 64 Mpixels, checked before any allocation.
 std::pair<int, int> parse_size(const std::string& s) {
-  unsigned long w = 0, h = 0;
-  char x = 0, rest = 0;
-  if (std::sscanf(s.c_str(), "%lu%c%lu%c", &w, &x, &h, &rest) != 3 || x != 'x')
-    throw UsageError{"--size expects WIDTHxHEIGHT, as in 1280x720, got '" + s + "'"};
-  if (w < 1 || h < 1 || w > 16384 || h > 16384 || w * h > (64ul << 20))
-    throw UsageError{"--size " + s + " is out of range: each side from 1 to 16384, at most 64 Mpixels in all"};
-  return {static_cast<int>(w), static_cast<int>(h)};
+  size_t x = s.find('x');
+  std::optional<long> w = plain_count<long>(std::string_view(s).substr(0, x));
+  std::optional<long> h = x == std::string::npos ? std::nullopt : plain_count<long>(std::string_view(s).substr(x + 1));
+  if (!w || !h)
+    throw UsageError{"--size expects WIDTHxHEIGHT, two whole numbers in plain decimal digits, as in 1280x720, got '" + s + "'"};
+  if (*w < 1 || *h < 1 || *w > kMaxImageSide || *h > kMaxImageSide || *w * *h > kMaxImagePixels)
+    throw UsageError{"--size " + s + " is out of range: each side from 1 to " + std::to_string(kMaxImageSide) +
+                     ", at most " + std::to_string(kMaxImagePixels >> 20) + " Mpixels in all"};
+  return {static_cast<int>(*w), static_cast<int>(*h)};
 }
 
 namespace {
@@ -255,17 +255,17 @@ struct Shard {
   int index = 0, count = 1;
 };
 
-// --shard I/N: two decimal integers, 0 <= I < N <= kMaxFrames.
+// --shard I/N: two plain decimal numbers (plain_count), 0 <= I < N <= kMaxFrames.
 Shard parse_shard(const std::string& text) {
   if (text.empty()) return {};
   std::string usage = "--shard expects I/N, this machine's index from 0 and the number of machines, as in 0/4; got '" + text + "'";
   size_t slash = text.find('/');
   if (slash == std::string::npos) throw UsageError{usage};
   auto number = [&](std::string_view part) {
-    NumberRead<int> r = read_number<int>(part);
-    if (r.fault != NumberFault::None || part[0] == '-' || part[0] == '+')
-      throw UsageError{usage + (r.fault == NumberFault::None ? "" : ": " + number_fault_text<int>(part, r.fault))};
-    return r.value;
+    std::string why;
+    std::optional<int> v = plain_count<int>(part, &why);
+    if (!v) throw UsageError{usage + ": " + why};
+    return *v;
   };
   Shard s{number(std::string_view(text).substr(0, slash)), number(std::string_view(text).substr(slash + 1))};
   if (s.count < 1 || s.count > kMaxFrames)
@@ -666,6 +666,7 @@ std::pair<const render::Knob*, double> parse_knob_set(const std::string& set, si
 
 render::KnobChoice parse_knob_args(const std::string& quality, const std::vector<std::string>& sets,
                          std::vector<std::string>& param_sets) {
+  refuse_repeated_sets(sets);
   render::KnobChoice out;
   if (!quality.empty()) {
     render::Quality q;
@@ -834,18 +835,19 @@ int cmd_render(const RenderArgs& a) {
   return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
 }
 
-// --pixel X,Y: two integers, inside the image.
+// --pixel X,Y: two plain decimal numbers (plain_count), inside the image.
 std::pair<int, int> parse_pixel(const std::string& text, int w, int h) {
   std::string usage = "--pixel expects X,Y, two whole numbers (x from the left, y from the top, from 0), got '" + text + "'";
   size_t comma = text.find(',');
   if (comma == std::string::npos) throw UsageError{usage};
   auto number = [&](std::string_view part) {
-    NumberRead<long> r = read_number<long>(part);
-    if (r.fault != NumberFault::None) throw UsageError{usage + ": " + number_fault_text<long>(part, r.fault)};
-    return r.value;
+    std::string why;
+    std::optional<long> v = plain_count<long>(part, &why);
+    if (!v) throw UsageError{usage + ": " + why};
+    return *v;
   };
   long x = number(std::string_view(text).substr(0, comma)), y = number(std::string_view(text).substr(comma + 1));
-  if (x < 0 || y < 0 || x >= w || y >= h)
+  if (x >= w || y >= h)
     throw UsageError{"--pixel " + text + " is outside the " + std::to_string(w) + "x" + std::to_string(h) +
                      " image: x from 0 to " + std::to_string(w - 1) + ", y from 0 to " + std::to_string(h - 1)};
   return {static_cast<int>(x), static_cast<int>(y)};

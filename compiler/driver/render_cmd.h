@@ -42,6 +42,13 @@ namespace sdf::driver {
 
 void catch_signals();
 
+// The command line's image and animation limits (README.md's limits table
+// quotes them; tests/unit/readme_test.cpp holds it to them): each side of
+// --size, the pixels of one image, and --frames.
+inline constexpr long kMaxImageSide = 16384;
+inline constexpr long kMaxImagePixels = 64l << 20;
+inline constexpr int kMaxFrames = 100000;
+
 // The camera flags, as written; empty when not given.
 struct CameraArgs {
   std::string eye, target, up, fov;
@@ -91,7 +98,8 @@ int cmd_probe(const ProbeArgs& args);
 
 // ---- What render shares with the commands that draw many frames (tradeoff).
 
-// --size WxH: each side 1..16384, at most 64 Mpixels; else a usage error.
+// --size WxH: two plain decimal numbers, each side 1..kMaxImageSide, at most
+// kMaxImagePixels; else a usage error.
 std::pair<int, int> parse_size(const std::string& s);
 // A camera the march can use (eye and target apart, up usable); else a usage error.
 void check_camera(const render::Camera& c);

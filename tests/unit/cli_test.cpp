@@ -59,6 +59,30 @@ TEST(Cli, NothingWrittenToAClosedStandardOutputIsNoError) {
   EXPECT_EQ(run_sdfc("check " + example("arms.sdf") + " > /dev/full"), 0);
 }
 
+// Counts, --set and --half are read strictly: a repeated name, a sign, a
+// space, hexadecimal or a wrap-around is a usage error naming the flag.
+TEST(Cli, FlagNumbersAreStrict) {
+  std::string scene = temp_file("strict.sdf", "param r = 1 in [0, 2]\nscene = sphere(r)\n"), err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=1 --set r=2 --at 0,0,0", nullptr, &err), 2);
+  EXPECT_NE(err.find("--set r=1 and --set r=2 both set 'r'"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=1 --set r=1 --at 0,0,0"), 2) << "the same value twice too";
+  for (const char* bad : {"-1", "+2", "' 2'", "'2 '", "0x2", "1e1", "2.0", "18446744073709551617", "''"}) {
+    EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --threads " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--threads"), std::string::npos) << bad << "\n" << err;
+    EXPECT_EQ(run_sdfc("audit " + scene + " --samples " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--samples"), std::string::npos) << bad << "\n" << err;
+  }
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --threads 02"), 0) << "plain digits";
+  for (const char* bad : {"0", "-0", "-1", "nan", "inf", "1e400", "0x1p1", "''"}) {
+    EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--half"), std::string::npos) << bad << "\n" << err;
+    EXPECT_EQ(run_sdfc("dump --stage lipschitz " + scene + " --half " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--half"), std::string::npos) << bad << "\n" << err;
+  }
+  EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half 1e-300"), 0);
+  EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half 2e30", nullptr, &err), 2);
+}
+
 TEST(Cli, DiagnosticsGoToStderrWithLocation) {
   std::string out, err;
   std::string path = temp_file("typo.sdf", "let r = 1\nscene = sphere(rr)\n");

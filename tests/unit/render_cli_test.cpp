@@ -64,10 +64,11 @@ TEST(RenderCli, FovAaViewShardAndBackendValues) {
     expect_usage(r + "--fov " + fov, "--fov expects the vertical field of view in degrees");
   expect_usage(r + "--aa 0", "--aa must be from 1 to 8 (N x N samples per pixel), got 0");
   expect_usage(r + "--aa 9", "--aa must be from 1 to 8");
-  EXPECT_EQ(run_sdfc(r + "--aa two"), 2);
+  for (const char* bad : {"two", "+2", "' 2'", "0x2", "2e0", "4294967298"}) expect_usage(r + "--aa " + bad, "--aa");
+  for (const char* bad : {"-1", "+2", "0x2", "1e1", "4294967298"}) expect_usage(r + "--frames " + bad, "--frames");
   expect_usage(r + "--view bogus",
                "--view must be one of shaded, steps, normals, depth, ao, shadow, material, stats, ray; got 'bogus'");
-  for (const char* bad : {"1", "a/b", "1/", "/4", "-1/4", "1/2/3", "1.5/4"})
+  for (const char* bad : {"1", "a/b", "1/", "/4", "-1/4", "1/2/3", "1.5/4", "+1/4", "1/+4", "' 1/4'", "0x1/4"})
     expect_usage(r + "--shard " + bad, "--shard expects I/N");
   expect_usage(r + "--shard 4/4", "the index I must be from 0 to N - 1 = 3");
   expect_usage(r + "--shard 0/0", "the number of machines N must be from 1 to 100000");
@@ -85,9 +86,17 @@ TEST(RenderCli, TraceValidatesItsArguments) {
   EXPECT_EQ(run_sdfc(t), 2);  // --pixel is required
   expect_usage(t + "--pixel 320,10 --size 320x180", "--pixel 320,10 is outside the 320x180 image: x from 0 to 319, y from 0 to 179");
   expect_usage(t + "--pixel 10,180 --size 320x180", "is outside the 320x180 image");
-  expect_usage(t + "--pixel -1,0", "is outside the 1280x720 image");
-  for (const char* bad : {"1.5,2", "1", "1,2,3", "a,b", ",2"}) expect_usage(t + "--pixel " + bad, "--pixel expects X,Y");
+  for (const char* bad : {"1.5,2", "1", "1,2,3", "a,b", ",2", "-1,0", "+1,+1", "' 1,1'", "1,0x1", "1e0,1", "-0,0"})
+    expect_usage(t + "--pixel " + bad, "--pixel expects X,Y");
   expect_usage(t + "--pixel 1,1 --size 0x5", "--size 0x5 is out of range");
+  // Sizes are plain decimal: no sign, space or exponent, nothing that wraps
+  // around to a small number.
+  for (const char* bad : {"-18446744073709551615x10", "18446744073709551617x10", "' 10x10'", "'10x10 '", "+10x10",
+                          "10x+10", "10x10x", "10X10", "1e1x10", "0x10x10", "x10", "10x", "''"})
+    expect_usage(t + "--pixel 1,1 --size " + bad, "--size expects WIDTHxHEIGHT");
+  expect_usage(t + "--pixel 1,1 --size 16385x1", "each side from 1 to 16384, at most 64 Mpixels in all");
+  expect_usage(t + "--pixel 1,1 --size 16384x4097", "at most 64 Mpixels");
+  expect_usage(t + "--pixel 1,1 --set render.steps=10 --set render.steps=20", "both set 'render.steps'");
   expect_usage(t + "--pixel 1,1 --eye 1,2", "--eye expects X,Y,Z");
   expect_usage(t + "--pixel 1,1 --fov 200", "--fov expects");
   expect_usage(t + "--pixel 1,1 --set r=1", "the scene has no param 'r'");
