@@ -18,6 +18,7 @@ add_executable(sdfc_tests
   unit/glsl_test.cpp
   unit/gl_test.cpp
   unit/limits_test.cpp
+  unit/readme_test.cpp
   unit/output_test.cpp
   unit/bounded_work_test.cpp
   unit/messages_test.cpp
