@@ -545,6 +545,17 @@ void add_camera_flags(CLI::App* cmd, CameraArgs& c) {
   cmd->add_option("--fov", c.fov, "the vertical field of view in degrees (default 58.1: a focal length of 1.8)");
 }
 
+// An option given an empty value (`--bounds ""`, `--eye ""`, `-o ""`) is a
+// usage error naming it: empty would otherwise read as "not given".
+void refuse_empty_values(const CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands())
+    for (const CLI::Option* opt : sub->get_options())
+      for (const std::string& value : opt->results())
+        if (value.empty() && opt->count() > 0)
+          throw UsageError{(opt->get_lnames().empty() ? opt->get_name(true) : "--" + opt->get_lnames()[0]) +
+                           " needs a value, got ''"};
+}
+
 int run(int argc, char** argv) {
   catch_signals();
   CLI::App app{"sdfc: a compiler for signed distance field scenes"};
@@ -672,6 +683,7 @@ int run(int argc, char** argv) {
     return code == 0 ? kOk : kUsage;
   }
   try {
+    refuse_empty_values(app);
     if (*check) return cmd_check(check_path, check_format);
     if (*dump) return cmd_dump(dump_path, stage, dump_half);
     if (*aud) return cmd_audit(aa);

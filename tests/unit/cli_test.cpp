@@ -83,6 +83,27 @@ TEST(Cli, FlagNumbersAreStrict) {
   EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half 2e30", nullptr, &err), 2);
 }
 
+// An empty value would otherwise read as "not given" (mesh's --bounds then
+// framed the scene itself): a usage error naming the option, no file made.
+TEST(Cli, EmptyValuesAreUsageErrors) {
+  std::string scene = example("arms.sdf"), out = temp_file("empty_out.stl", "");
+  std::filesystem::remove(out);
+  for (const auto& [args, name] : std::vector<std::pair<std::string, std::string>>{
+           {"mesh " + scene + " -o " + out + " --bounds ''", "--bounds"},
+           {"render " + scene + " -o " + out + " --eye ''", "--eye"},
+           {"render " + scene + " -o ''", "--output"},
+           {"render " + scene + " -o " + out + " --shard ''", "--shard"},
+           {"render " + scene + " -o " + out + " --quality ''", "--quality"},
+           {"eval " + scene + " --at ''", "--at"},
+           {"eval " + scene + " --at 0,0,0 -o ''", "--output"},
+           {"check ''", "SCENE"}}) {
+    std::string err;
+    EXPECT_EQ(run_sdfc(args, nullptr, &err), 2) << args;
+    EXPECT_NE(err.find("sdfc: error: " + name + " needs a value, got ''"), std::string::npos) << args << "\n" << err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
 TEST(Cli, DiagnosticsGoToStderrWithLocation) {
   std::string out, err;
   std::string path = temp_file("typo.sdf", "let r = 1\nscene = sphere(rr)\n");

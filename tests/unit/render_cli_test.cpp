@@ -92,7 +92,7 @@ TEST(RenderCli, TraceValidatesItsArguments) {
   // Sizes are plain decimal: no sign, space or exponent, nothing that wraps
   // around to a small number.
   for (const char* bad : {"-18446744073709551615x10", "18446744073709551617x10", "' 10x10'", "'10x10 '", "+10x10",
-                          "10x+10", "10x10x", "10X10", "1e1x10", "0x10x10", "x10", "10x", "''"})
+                          "10x+10", "10x10x", "10X10", "1e1x10", "0x10x10", "x10", "10x"})
     expect_usage(t + "--pixel 1,1 --size " + bad, "--size expects WIDTHxHEIGHT");
   expect_usage(t + "--pixel 1,1 --size 16385x1", "each side from 1 to 16384, at most 64 Mpixels in all");
   expect_usage(t + "--pixel 1,1 --size 16384x4097", "at most 64 Mpixels");
