@@ -33,6 +33,77 @@ TEST(Cli, ExitStatuses) {
   }
 }
 
+// Every command that prints: its standard output on /dev/full (every write
+// fails with ENOSPC) is an error, exit 1 with the reason; the same command
+// on /dev/null succeeds, so the failure is the output's.
+TEST(Cli, EveryCommandFailsWhenStandardOutputCannotBeWritten) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  std::string scene = example("arms.sdf"), warned = temp_file("warned.sdf", "let unused = 1\nscene = sphere(1)\n");
+  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man",
+                           "check --format json " + warned, "dump " + scene, "dump --stage ast " + scene,
+                           "dump --stage tape " + scene, "dump --stage lipschitz " + scene, "dump --stage bounds " + scene,
+                           "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "glsl " + scene,
+                           "glsl " + scene + " -o -", "html " + scene + " -o -"}) {
+    std::string err;
+    EXPECT_EQ(run_sdfc(args + " > /dev/null", nullptr, &err), 0) << args << "\n" << err;
+    EXPECT_EQ(run_sdfc(args + " > /dev/full", nullptr, &err), 1) << args;
+    EXPECT_NE(err.find("sdfc: error: cannot write standard output: No space left on device"), std::string::npos)
+        << args << "\n" << err;
+  }
+}
+
+// A command that printed nothing has nothing to fail on, even with standard
+// output closed.
+TEST(Cli, NothingWrittenToAClosedStandardOutputIsNoError) {
+  EXPECT_EQ(run_sdfc("check " + example("arms.sdf") + " >&-"), 0);
+  EXPECT_EQ(run_sdfc("check " + example("arms.sdf") + " > /dev/full"), 0);
+}
+
+// Counts, --set and --half are read strictly: a repeated name, a sign, a
+// space, hexadecimal or a wrap-around is a usage error naming the flag.
+TEST(Cli, FlagNumbersAreStrict) {
+  std::string scene = temp_file("strict.sdf", "param r = 1 in [0, 2]\nscene = sphere(r)\n"), err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=1 --set r=2 --at 0,0,0", nullptr, &err), 2);
+  EXPECT_NE(err.find("--set r=1 and --set r=2 both set 'r'"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("eval " + scene + " --set r=1 --set r=1 --at 0,0,0"), 2) << "the same value twice too";
+  for (const char* bad : {"-1", "+2", "' 2'", "'2 '", "0x2", "1e1", "2.0", "18446744073709551617", "''"}) {
+    EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --threads " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--threads"), std::string::npos) << bad << "\n" << err;
+    EXPECT_EQ(run_sdfc("audit " + scene + " --samples " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--samples"), std::string::npos) << bad << "\n" << err;
+  }
+  EXPECT_EQ(run_sdfc("eval " + scene + " --at 0,0,0 --threads 02"), 0) << "plain digits";
+  for (const char* bad : {"0", "-0", "-1", "nan", "inf", "1e400", "0x1p1", "''"}) {
+    EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--half"), std::string::npos) << bad << "\n" << err;
+    EXPECT_EQ(run_sdfc("dump --stage lipschitz " + scene + " --half " + bad, nullptr, &err), 2) << bad;
+    EXPECT_NE(err.find("--half"), std::string::npos) << bad << "\n" << err;
+  }
+  EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half 1e-300"), 0);
+  EXPECT_EQ(run_sdfc("audit " + scene + " --samples 10 --half 2e30", nullptr, &err), 2);
+}
+
+// An empty value would otherwise read as "not given" (mesh's --bounds then
+// framed the scene itself): a usage error naming the option, no file made.
+TEST(Cli, EmptyValuesAreUsageErrors) {
+  std::string scene = example("arms.sdf"), out = temp_file("empty_out.stl", "");
+  std::filesystem::remove(out);
+  for (const auto& [args, name] : std::vector<std::pair<std::string, std::string>>{
+           {"mesh " + scene + " -o " + out + " --bounds ''", "--bounds"},
+           {"render " + scene + " -o " + out + " --eye ''", "--eye"},
+           {"render " + scene + " -o ''", "--output"},
+           {"render " + scene + " -o " + out + " --shard ''", "--shard"},
+           {"render " + scene + " -o " + out + " --quality ''", "--quality"},
+           {"eval " + scene + " --at ''", "--at"},
+           {"eval " + scene + " --at 0,0,0 -o ''", "--output"},
+           {"check ''", "SCENE"}}) {
+    std::string err;
+    EXPECT_EQ(run_sdfc(args, nullptr, &err), 2) << args;
+    EXPECT_NE(err.find("sdfc: error: " + name + " needs a value, got ''"), std::string::npos) << args << "\n" << err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << args;
+  }
+}
+
 TEST(Cli, DiagnosticsGoToStderrWithLocation) {
   std::string out, err;
   std::string path = temp_file("typo.sdf", "let r = 1\nscene = sphere(rr)\n");
