@@ -17,6 +17,10 @@
 namespace sdf {
 namespace {
 
+// The deepest an emitted expression nests one op in another (instanced_map's
+// min of the spine's operands; an SSA line nests none).
+constexpr size_t kMaxNesting = 64;
+
 // The text between "//@helper NAME" and the next marker in helpers.glsl.
 std::string helper(std::string_view name) {
   std::string_view all = glsl_templates::kHelpers;
@@ -391,16 +395,37 @@ class Emitter {
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
     ssa_lines(plan.rest, 0);
-    std::string value;
-    for (NodeId n : plan.rest) value = value.empty() ? operand(n) : "min(" + value + ", " + operand(n) + ")";
+    std::vector<std::string> terms;
+    for (NodeId n : plan.rest) terms.push_back(operand(n));
     for (size_t k = 0; k < plan.groups.size(); ++k) {
       std::string g = "g" + std::to_string(k);
       // tagged with a member, so the shader budget counts the group's inlined statements
       line("  float " + g + " = sdf_group_" + std::to_string(k) + "(p);", static_cast<int>(plan.groups[k].group.members[0]));
-      value = value.empty() ? g : "min(" + value + ", " + g + ")";
+      terms.push_back(g);
     }
-    line("  return " + value + ";");
+    line("  return " + min_of(terms) + ";");
     line("}");
+  }
+
+  // The min of terms, left to right, as one expression nested at most
+  // kMaxNesting deep: each time that depth is reached, the min so far goes
+  // into a statement of its own (float m0, m1, ...) and the next one starts
+  // from it. glslang's parser has a bounded stack (bison's 10,000 entries):
+  // a min nested some thousands deep is "memory exhausted".
+  std::string min_of(const std::vector<std::string>& terms) {
+    std::string value;
+    size_t depth = 0, partials = 0;
+    for (const std::string& t : terms) {
+      if (depth == kMaxNesting) {
+        std::string m = "m" + std::to_string(partials++);
+        line("  float " + m + " = " + value + ";");
+        value = m;
+        depth = 1;
+      }
+      value = value.empty() ? t : "min(" + value + ", " + t + ")";
+      ++depth;
+    }
+    return value;
   }
 
   // The texel at index `at` (an int expression) of group k's table.

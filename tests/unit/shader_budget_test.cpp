@@ -10,8 +10,12 @@
 #include <filesystem>
 
 #include "glsl.h"
+#include "instancing.h"
 #include "shader_budget.h"
 #include "relative.h"
+#include "render_test_util.h"
+#include "tape.h"
+#include "targets.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -217,6 +221,115 @@ TEST(ShaderBudget, GpuProbeShowsProgressForASlowCompile) {
   EXPECT_NEAR(std::stod(out), std::stod(cpu), 1e-4);
   ASSERT_EQ(run_sdfc("probe " + temp_scene("quick.sdf", spheres(3)) + " --at 5,5,5", &out, &err), 0);
   EXPECT_FALSE(has(err, "compiling the shader")) << err;
+}
+
+// Unions of 20,000 members, written small with nested loops (a loop runs at
+// most 1024 times): boxes apart on a grid, which instancing takes as one
+// group (instancing.h); boxes piled on one another beside 100 spheres apart,
+// where the boxes' group falls back to straight-line code and gl330's map()
+// takes the min of its 20,000 members and the spheres' instanced group (a
+// min once nested 20,000 deep, which glslang's parser ran out of stack on);
+// and spheres whose union is intersected with a ball, which instancing does
+// not take (no min-spine).
+std::string boxes_apart() {
+  return "scene = union(for i in 0..20 { union(for j in 0..1000 { translate(box(vec3(0.1)), vec3(i, 0, j * 0.3)) }) })\n";
+}
+std::string boxes_piled() {
+  return "scene = union(union(for i in 0..100 { translate(sphere(0.3), vec3(i, 0, 0)) }),\n"
+         "  union(for i in 0..20 { union(for j in 0..1000 {\n"
+         "    translate(box(vec3(0.1 + 0.001 * j)), vec3(i * 0.01, 0, j * 0.001)) }) }))\n";
+}
+std::string spheres_bounded() {
+  return "scene = intersect(union(for i in 0..20 { union(for j in 0..1000 {\n"
+         "  translate(sphere(0.05 + 0.0001 * j), vec3(sin(j * 1.3) * 2, cos(j * 0.7) * 2 + 0.01 * i, sin(j * 0.37) * 2)) }) }),\n"
+         "  sphere(10))\n";
+}
+
+std::vector<std::string> target_names() {
+  std::vector<std::string> names;
+  std::string all = render::target_names();
+  for (size_t at = 0; at <= all.size();) {
+    size_t bar = std::min(all.find('|', at), all.size());
+    names.push_back(all.substr(at, bar - at));
+    at = bar + 1;
+  }
+  return names;
+}
+
+// Every target of each 20,000-member union passes glslang (glsl validates
+// what it writes: exit 70 and "internal compiler error" when glslang rejects
+// it); the piled boxes' gl330 map() does take the min of an instanced group
+// and straight-line members, in statements.
+TEST(ShaderBudget, UnionsOf20000MembersPassGlslangOnEveryTarget) {
+  std::vector<std::string> targets = target_names();
+  ASSERT_EQ(targets.size(), 5u);
+  std::filesystem::path frag = temp_path("large.frag");
+  for (const auto& [name, text] : {std::pair{"apart", boxes_apart()}, {"piled", boxes_piled()}, {"bounded", spheres_bounded()}}) {
+    Compilation c = compile_ok(text);
+    ASSERT_GE(c.scene->ir.size(), 20000u) << name;
+    std::string scene = temp_scene(std::string(name) + ".sdf", text);
+    for (const std::string& t : targets) {
+      std::string out, err;
+      EXPECT_EQ(run_sdfc("glsl --target " + t + " " + scene + " -o " + frag.string(), &out, &err), 0)
+          << name << " " << t << ": " << err.substr(0, 2000);
+      EXPECT_FALSE(has(err, "internal compiler error")) << name << " " << t;
+      if (std::string(name) == "piled" && t == "gl330") {
+        std::string src = read_file(frag);
+        EXPECT_TRUE(has(src, "float g0 = sdf_group_0(p);")) << "the spheres are instanced";
+        EXPECT_TRUE(has(src, "float m300 = min(")) << "the min of 20,000 members in statements";
+      }
+    }
+  }
+  std::filesystem::remove(frag);
+}
+
+// The min written in statements is the min of the same members: on llvmpipe
+// the probe with 99 spheres instanced and 300 piled boxes straight-line
+// (four statements of at most 64 operands, then the return's) equals the float interpreter
+// wherever the distance is below the group's threshold, and is never above it.
+TEST(ShaderBudgetGpu, MinInStatementsEqualsTheInterpreter) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(
+      "scene = union(union(for i in 0..100 { translate(sphere(0.3), vec3(i * 0.5, 0, 0)) }),\n"
+      "  union(for i in 0..3 { union(for j in 0..100 { translate(box(vec3(0.1 + 0.001 * j)), vec3(i * 0.01, 0, j * 0.001)) }) }))\n");
+  InstancePlan plan = plan_instancing(*c.scene);
+  ASSERT_EQ(plan.groups.size(), 1u);
+  ASSERT_GE(plan.rest.size(), 300u);
+  GlslShader frag = emit_fragment(*c.scene, gl::probe_main(false), {.instancing = &plan});
+  ASSERT_TRUE(has(frag.source, "float m3 = min(")) << "the min in statements";
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 51), h(-1, 1);
+  std::vector<float> xyz, x, y, z;
+  for (int i = 0; i < 100000; ++i) x.push_back(u(rng)), y.push_back(h(rng)), z.push_back(h(rng));
+  for (size_t i = 0; i < x.size(); ++i) xyz.insert(xyz.end(), {x[i], y[i], z[i]});
+  std::string log;
+  auto gpu = gl::probe(*render_context(), emit_vertex(), {frag.source, frag.interface, default_uniforms(*c.scene, frag)}, xyz, 1, log);
+  ASSERT_TRUE(gpu) << log;
+  std::vector<float> cpu(x.size());
+  Tape tape = make_tape(c.scene->ir, c.scene->distance());
+  Evaluator<float>(tape).eval(x.data(), y.data(), z.data(), x.size(), cpu.data());
+  size_t below = 0, differ = 0, above = 0;
+  for (size_t i = 0; i < cpu.size(); ++i) {
+    double tol = std::max(2e-6, 4e-6 * std::fabs(cpu[i]));
+    above += (*gpu)[i] > cpu[i] + tol;
+    if (cpu[i] >= plan.groups[0].grid.threshold) continue;
+    ++below;
+    differ += std::fabs((*gpu)[i] - cpu[i]) > tol;
+  }
+  EXPECT_GT(below, 10000u);
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(above, 0u);
+}
+
+// render --shader-budget 0 of the piled boxes gets past the checks before GL
+// (the budget, glslang) to the output, which it cannot write, so that no
+// test waits minutes for llvmpipe: exit 1 for the output, never 70.
+TEST(ShaderBudget, RenderWithoutABudgetPassesGlslangForA20000MemberUnion) {
+  std::string scene = temp_scene("piled_render.sdf", boxes_piled()), out, err;
+  std::string png = (temp_path("no_such_folder") / "x.png").string();
+  EXPECT_EQ(run_sdfc("render --shader-budget 0 --size 8x8 " + scene + " -o " + png, &out, &err), 1) << err.substr(0, 2000);
+  EXPECT_TRUE(has(err, "cannot write '" + png + "'")) << err.substr(0, 2000);
+  EXPECT_FALSE(has(err, "internal compiler error")) << err.substr(0, 2000);
 }
 
 }  // namespace
