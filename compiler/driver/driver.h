@@ -73,9 +73,14 @@ bool write_output(const std::string& path, std::string_view text);
 // Every shader sdfc writes or draws has passed glslang first; one it rejects
 // is an internal compiler error (printed here).
 bool validated(const std::string& text, ShaderStage stage);
+// What a command does with its shader, for the budget: glsl writes it for
+// whoever compiles it (Written), html writes it into a page that compiles it
+// in a browser (Page), render and probe compile it here (Compiled).
+enum class ShaderUse { Written, Page, Compiled };
 // The shader budget (compiler/shader_budget.h), before any GL work: over the
-// hard limit render and probe refuse the scene (false); glsl, which compiles
-// nothing, only warns.
-bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles);
+// hard limit html, render and probe refuse the scene (false, after an
+// error); glsl only warns. Above the soft limit a warning; for a compile
+// here expected to take more than a second, a progress line.
+bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, ShaderUse use);
 
 }  // namespace sdf::driver

@@ -86,7 +86,7 @@ int cmd_glsl(const GlslArgs& a) {
   const Scene& s = *c->scene;
   render::TargetShader t = render::emit_target(s, render::scene_settings(s), target,
                                                {.scene_name = base_name(a.scene), .view = view});
-  within_budget(s, t.shader, a.budget, false);
+  within_budget(s, t.shader, a.budget, ShaderUse::Written);
   GlslCheck check = render::validate_target(t);
   if (!check.ok) {
     std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated %s shader:\n%s",

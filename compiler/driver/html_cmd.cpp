@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "driver.h"
+#include "shader_budget.h"
 #include "viewer.h"
 
 namespace sdf::driver {
@@ -11,13 +12,23 @@ namespace {
 
 struct HtmlArgs {
   std::string scene, out;
+  size_t budget = kHardInlinedLines;
 };
 
 int cmd_html(const HtmlArgs& a) {
   refuse_input_as_output(a.scene, a.out);
   auto c = load(a.scene);
   if (!c) return kInputError;
-  std::string page = render::viewer_page(*c->scene, {.scene_name = base_name(a.scene)});
+  // The views share map() and its call count (render/shader.h march_main),
+  // so the first view's verdict is every view's: checked, and warned, once.
+  bool checked = false;
+  auto accept = [&](const Scene& drawn, const GlslShader& frag) {
+    if (checked) return true;
+    checked = true;
+    return within_budget(drawn, frag, a.budget, ShaderUse::Page);
+  };
+  std::string page = render::viewer_page(*c->scene, {.scene_name = base_name(a.scene), .accept_shader = accept});
+  if (page.empty()) return kInputError;
   return write_output(a.out, page) ? kOk : kInputError;
 }
 
@@ -28,6 +39,9 @@ Command add_html_command(CLI::App& app) {
   auto* html = app.add_subcommand("html", "Write a self-contained HTML page that renders the scene with WebGL2");
   html->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)")->required();
   html->add_option("-o,--output", a->out, "the HTML file to write ('-' for standard output)")->required();
+  html->add_option("--shader-budget", a->budget,
+                   "refuse a scene whose map() has more lines than this, as render does (0 for no limit)")
+      ->capture_default_str();
   add_import_flag(html);
   return {html, [a] { return cmd_html(*a); }};
 }

@@ -225,22 +225,20 @@ bool validated(const std::string& text, ShaderStage stage) {
   return check.ok;
 }
 
-// The shader budget (compiler/shader_budget.h), before any GL work: over the
-// hard limit render and probe refuse the scene (false); glsl, which compiles
-// nothing, only warns. Above the soft limit a warning; when the compile is
-// expected to take more than a second, a progress line.
-bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, bool compiles) {
+// The shader budget: over the hard limit a refusal or, for glsl, a warning
+// that names the commands that refuse it.
+bool within_budget(const Scene& s, const GlslShader& frag, size_t budget, ShaderUse use) {
   BudgetCheck b = check_shader_budget(measure_shader(s, frag), budget);
-  if (b.verdict == BudgetVerdict::OverHard && compiles) {
+  if (b.verdict == BudgetVerdict::OverHard && use != ShaderUse::Written) {
     std::fprintf(stderr, "sdfc: error: %s\n", budget_error(b).c_str());
     return false;
   }
   if (b.verdict == BudgetVerdict::OverHard)
-    std::fprintf(stderr, "sdfc: warning: %s; render refuses shaders over %zu lines, probe those it expects to take as long (--shader-budget)\n",
+    std::fprintf(stderr, "sdfc: warning: %s; render and html refuse shaders over %zu lines, probe those it expects to take as long (--shader-budget)\n",
                  budget_warning(b).c_str(), budget);
   else if (b.verdict == BudgetVerdict::OverSoft)
     std::fprintf(stderr, "sdfc: warning: %s\n", budget_warning(b).c_str());
-  if (compiles && b.estimate_s > kProgressSeconds) std::fprintf(stderr, "sdfc: %s\n", compile_progress(b).c_str());
+  if (use == ShaderUse::Compiled && b.estimate_s > kProgressSeconds) std::fprintf(stderr, "sdfc: %s\n", compile_progress(b).c_str());
   return true;
 }
 

@@ -439,7 +439,7 @@ class GlDrawer : public FrameDrawer {
     p.view = render::view_name(s.view);
     p.frag = emit_fragment(scene_, main,
                            {.scene_name = name_, .instancing = &plan(s), .loop_budget = render::instance_list_budget(s, &scene_)});
-    if (budget && !within_budget(scene_, p.frag, budget, true)) p.rc = kInputError;
+    if (budget && !within_budget(scene_, p.frag, budget, ShaderUse::Compiled)) p.rc = kInputError;
     else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
     return p;
   }
@@ -917,7 +917,7 @@ int cmd_probe(const ProbeArgs& a) {
   auto pts = gather_points<float>(a.points);
   if (!pts) return kInputError;
   GlslShader frag = emit_fragment(s, gl::probe_main(a.gradient), {.scene_name = base_name(a.points.scene)});
-  if (!within_budget(s, frag, a.shader_budget, true)) return kInputError;
+  if (!within_budget(s, frag, a.shader_budget, ShaderUse::Compiled)) return kInputError;
   std::string vert = emit_vertex();
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
   auto ctx = open_gl(backend, a.verbose);

@@ -26,16 +26,23 @@
 // returns all of it. The page names no URL and loads nothing: one file.
 // Deterministic: the same scene gives the same bytes.
 #pragma once
+#include <functional>
 #include <string>
 
+#include "glsl.h"
 #include "scene.h"
 
 namespace sdf::render {
 
 struct ViewerOptions {
   std::string scene_name = "scene";  // the page's title and the shaders' header comment
+  // Called with the scene as drawn and each view's fragment shader before
+  // it goes into the page (sdfc html checks the shader budget here); once it
+  // returns false no further view is emitted and viewer_page returns "".
+  std::function<bool(const Scene& drawn, const GlslShader& shader)> accept_shader = {};
 };
 
+// The page, or "" when accept_shader refused a view's shader.
 std::string viewer_page(const Scene& scene, const ViewerOptions& options = {});
 
 }  // namespace sdf::render

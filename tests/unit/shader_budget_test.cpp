@@ -183,7 +183,7 @@ TEST(ShaderBudget, GlslOnlyWarns) {
   std::string out, err;
   EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string() + " --shader-budget " + std::to_string(lines - 1), &out, &err), 0);
   EXPECT_TRUE(has(err, "warning")) << err;
-  EXPECT_TRUE(has(err, "render refuses shaders over " + std::to_string(lines - 1) + " lines")) << err;
+  EXPECT_TRUE(has(err, "render and html refuse shaders over " + std::to_string(lines - 1) + " lines")) << err;
   EXPECT_TRUE(std::filesystem::exists(frag));
   EXPECT_EQ(run_sdfc("glsl " + scene + " -o " + frag.string(), &out, &err), 0);
   EXPECT_TRUE(err.empty()) << err;
@@ -330,6 +330,41 @@ TEST(ShaderBudget, RenderWithoutABudgetPassesGlslangForA20000MemberUnion) {
   EXPECT_EQ(run_sdfc("render --shader-budget 0 --size 8x8 " + scene + " -o " + png, &out, &err), 1) << err.substr(0, 2000);
   EXPECT_TRUE(has(err, "cannot write '" + png + "'")) << err.substr(0, 2000);
   EXPECT_FALSE(has(err, "internal compiler error")) << err.substr(0, 2000);
+}
+
+// The lines of map() a command's budget error names.
+size_t lines_in_error(const std::string& err) {
+  std::string key = "too large to compile in reasonable time: ";
+  size_t at = err.find(key);
+  return at == std::string::npos ? 0 : std::stoul(err.substr(at + key.size()));
+}
+
+// html writes a page a browser compiles with its own shader compiler:
+// refused over the budget as render is, with no page written; exactly at it,
+// and with no budget (0), written.
+TEST(ShaderBudget, HtmlRefusesAShaderOverTheBudget) {
+  std::string scene = temp_scene("three_html.sdf", spheres(3)), out, err;
+  std::filesystem::path page = temp_path("three.html");
+  std::filesystem::remove(page);
+  EXPECT_EQ(run_sdfc("html " + scene + " -o " + page.string() + " --shader-budget 1", &out, &err), 1);
+  size_t lines = lines_in_error(err);
+  ASSERT_GT(lines, 1u) << err;
+  EXPECT_TRUE(has(err, "the budget is 1 lines")) << err;
+  EXPECT_FALSE(std::filesystem::exists(page));
+  EXPECT_EQ(run_sdfc("html " + scene + " -o " + page.string() + " --shader-budget " + std::to_string(lines - 1), &out, &err), 1);
+  EXPECT_FALSE(std::filesystem::exists(page));
+  EXPECT_EQ(run_sdfc("html " + scene + " -o " + page.string() + " --shader-budget " + std::to_string(lines), &out, &err), 0) << err;
+  EXPECT_TRUE(std::filesystem::exists(page));
+  std::filesystem::remove(page);
+  // The 20,000 piled boxes: over the default budget, and written without one.
+  std::string large = temp_scene("piled_html.sdf", boxes_piled());
+  EXPECT_EQ(run_sdfc("html " + large + " -o " + page.string(), &out, &err), 1);
+  EXPECT_GT(lines_in_error(err), kHardInlinedLines) << err;
+  EXPECT_TRUE(has(err, "the budget is " + std::to_string(kHardInlinedLines) + " lines")) << err;
+  EXPECT_FALSE(std::filesystem::exists(page));
+  EXPECT_EQ(run_sdfc("html " + large + " -o " + page.string() + " --shader-budget 0", &out, &err), 0) << err;
+  EXPECT_TRUE(std::filesystem::exists(page));
+  std::filesystem::remove(page);
 }
 
 }  // namespace
