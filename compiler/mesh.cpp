@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <thread>
@@ -24,6 +25,7 @@ class Sampler {
   virtual void eval(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
                     std::vector<double>& out) = 0;
   size_t evaluations = 0;
+  size_t nan = 0, inside = 0;  // evaluations where the scene's field was NaN, and negative (before the box)
 };
 
 template <class T>
@@ -44,6 +46,7 @@ class TypedSampler final : public Sampler {
     size_t n = x.size(), parts = std::min(evs_.size(), std::max<size_t>(1, n / 4096));
     out.resize(n);
     evaluations += n;
+    std::vector<size_t> nan(parts), inside(parts);
     run_parallel(parts, [&](size_t t) {
       size_t a = n * t / parts, b = n * (t + 1) / parts;
       Buffers& u = bufs_[t];  // kept between calls: no fresh pages each slab
@@ -52,8 +55,13 @@ class TypedSampler final : public Sampler {
       u.z.assign(z.begin() + static_cast<std::ptrdiff_t>(a), z.begin() + static_cast<std::ptrdiff_t>(b));
       u.d.resize(b - a);
       evs_[t]->eval(u.x.data(), u.y.data(), u.z.data(), b - a, u.d.data());
-      for (size_t i = a; i < b; ++i) out[i] = clip(static_cast<double>(u.d[i - a]), {x[i], y[i], z[i]});
+      for (size_t i = a; i < b; ++i) {
+        double f = static_cast<double>(u.d[i - a]);
+        nan[t] += std::isnan(f), inside[t] += f < 0;
+        out[i] = clip(f, {x[i], y[i], z[i]});
+      }
     });
+    for (size_t t = 0; t < parts; ++t) this->nan += nan[t], this->inside += inside[t];
   }
 
  private:
@@ -599,6 +607,28 @@ class Mesher {
   CellLayer prev_;
 };
 
+// Why a mesh made without error is no mesh: empty (what the field did at the
+// grid's corners, all of them sampled when no edge crossed), or with a vertex
+// that is not finite; empty when it is a mesh.
+std::string why_unusable(const MeshResult& r, const Sampler& s, double cell) {
+  char grid[96];
+  std::snprintf(grid, sizeof grid, "%dx%dx%d grid of cells of %.6g", r.cells[0], r.cells[1], r.cells[2], cell);
+  std::string corners = std::to_string(s.evaluations) + " corners of the " + grid;
+  if (r.mesh.triangles.empty() && s.nan == s.evaluations)
+    return "no surface to mesh: the field is NaN at every one of the " + corners;
+  if (r.mesh.triangles.empty() && s.inside == 0)
+    return "no surface to mesh: the field is not negative at any of the " + corners +
+           (s.nan ? " (NaN at " + std::to_string(s.nan) + ")" : std::string()) +
+           ": nothing inside lies in the box, or it is thinner than a cell (a finer grid would find it)";
+  if (r.mesh.triangles.empty())
+    return "no surface to mesh: the field is negative only at corners on the faces of the " + std::string(grid) +
+           ", which the box's cap keeps outside: the grid is too coarse for the shape (a finer grid would mesh it)";
+  for (const auto& v : r.mesh.vertices)
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+      return "a vertex of the mesh is not finite (the box's coordinates do not fit a float)";
+  return {};
+}
+
 }  // namespace
 
 std::array<int, 3> mesh_cells(const std::array<double, 3>& lo, const std::array<double, 3>& hi, double cell) {
@@ -632,6 +662,8 @@ MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
   Mesher m(*sampler, o, threads, r.cells, r.origin, r);
   if (!m.run()) r.mesh = {};
   r.evaluations = sampler->evaluations;
+  if (r.error.empty()) r.error = why_unusable(r, *sampler, o.cell);
+  if (!r.error.empty()) r.mesh = {};
   return r;
 }
 

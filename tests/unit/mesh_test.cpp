@@ -612,6 +612,42 @@ TEST(MeshCli, UsageErrorsLeaveNoFile) {
   }
 }
 
+// No surface in the grid is an error with what the field did, never an
+// empty file: exit 1, the old file kept, no temporary file left.
+TEST(MeshCli, AnEmptyMeshIsRefusedWithItsReason) {
+  struct Case {
+    std::string scene, args, says;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"scene = sqrt(-1 - length(p))\n", "--bounds -1,-1,-1:1,1,1", "NaN at every one of the 2146689 corners"},
+           {"scene = sphere(1.0)\n", "--resolution 1", "not negative at any of the 216 corners of the 5x5x5 grid"},
+           {"scene = box(vec3(100000, 0.5, 0.5))\n", "--bounds -110000,-1,-1:110000,1,1", "thinner than a cell"},
+           {"scene = sphere(10.0)\n", "--bounds -1,-1,-1:1,1,1 --resolution 1", "too coarse for the shape"},
+           {"scene = sphere(1.0)\n", "--bounds 2,2,2:3,3,3", "nothing inside lies in the box"},
+       }) {
+    Cli c;
+    test::write_file(c.dir.path / "m.stl", "the old file");
+    EXPECT_EQ(c.run(k.scene, "-o " + c.at("m.stl") + " " + k.args), 1) << k.args << ": " << c.err;
+    EXPECT_NE(c.err.find("sdfc: error: no surface to mesh: "), std::string::npos) << k.args << ": " << c.err;
+    EXPECT_NE(c.err.find(k.says), std::string::npos) << k.args << ": " << c.err;
+    EXPECT_EQ(c.err.find("triangles,"), std::string::npos) << "no report of a mesh: " << c.err;
+    EXPECT_EQ(test::read_file(c.dir.path / "m.stl"), "the old file") << k.args;
+    EXPECT_EQ(c.dir.names(), (std::vector<std::string>{"m.stl", "s.sdf"})) << k.args;
+  }
+}
+
+// The library says so too: an error and no triangles, not an empty mesh.
+TEST(MeshLimits, AnEmptyGridIsAnErrorNotAnEmptyMesh) {
+  Compilation c = compile_ok("scene = sphere(0.01)\n");
+  MeshResult r = mesh_scene(*c.scene, {.lo = {-0.9, -0.9, -0.9}, .hi = {1.1, 1.1, 1.1}, .cell = 0.5});  // no corner at the centre
+  EXPECT_NE(r.error.find("not negative at any of the 125 corners of the 4x4x4 grid of cells of 0.5"), std::string::npos)
+      << r.error;
+  EXPECT_TRUE(r.mesh.vertices.empty());
+  MeshResult fine = mesh_scene(*c.scene, {.lo = {-0.02, -0.02, -0.02}, .hi = {0.02, 0.02, 0.02}, .cell = 0.002});
+  EXPECT_TRUE(fine.error.empty()) << fine.error;
+  EXPECT_TRUE(check_mesh(fine.mesh).manifold());
+}
+
 TEST(MeshCli, AnInfiniteSceneNeedsBoundsAndIsCappedWithThem) {
   Cli c;
   EXPECT_EQ(c.run("scene = union(sphere(0.5), plane(vec3(0, 1, 0), 1))\n", "-o " + c.at("m.stl")), 2);
