@@ -46,7 +46,7 @@ class TypedSampler final : public Sampler {
     size_t n = x.size(), parts = std::min(evs_.size(), std::max<size_t>(1, n / 4096));
     out.resize(n);
     evaluations += n;
-    std::vector<size_t> nan(parts), inside(parts);
+    std::vector<size_t> nans(parts), insides(parts);
     run_parallel(parts, [&](size_t t) {
       size_t a = n * t / parts, b = n * (t + 1) / parts;
       Buffers& u = bufs_[t];  // kept between calls: no fresh pages each slab
@@ -57,11 +57,11 @@ class TypedSampler final : public Sampler {
       evs_[t]->eval(u.x.data(), u.y.data(), u.z.data(), b - a, u.d.data());
       for (size_t i = a; i < b; ++i) {
         double f = static_cast<double>(u.d[i - a]);
-        nan[t] += std::isnan(f), inside[t] += f < 0;
+        nans[t] += std::isnan(f), insides[t] += f < 0;
         out[i] = clip(f, {x[i], y[i], z[i]});
       }
     });
-    for (size_t t = 0; t < parts; ++t) this->nan += nan[t], this->inside += inside[t];
+    for (size_t t = 0; t < parts; ++t) nan += nans[t], inside += insides[t];
   }
 
  private:
@@ -635,7 +635,7 @@ std::array<int, 3> mesh_cells(const std::array<double, 3>& lo, const std::array<
   std::array<int, 3> n{};
   for (size_t a = 0; a < 3; ++a) {
     double c = std::ceil((hi[a] - lo[a]) / cell - 1e-9);
-    n[a] = !(c <= kMaxCellsPerAxis) ? kMaxCellsPerAxis + 1 : std::max(1, static_cast<int>(c));
+    n[a] = !(c <= kMaxGridCellsPerAxis) ? kMaxGridCellsPerAxis + 1 : std::max(1, static_cast<int>(c));
   }
   return n;
 }
@@ -644,8 +644,8 @@ MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
   MeshResult r;
   r.cells = mesh_cells(o.lo, o.hi, o.cell);
   for (size_t a = 0; a < 3; ++a)
-    if (r.cells[a] > kMaxCellsPerAxis) {
-      r.error = "the grid would have more than " + std::to_string(kMaxCellsPerAxis) + " cells along an axis";
+    if (r.cells[a] > kMaxGridCellsPerAxis) {
+      r.error = "the grid would have more than " + std::to_string(kMaxGridCellsPerAxis) + " cells along an axis";
       return r;
     }
   Vec box_lo, box_hi;

@@ -60,7 +60,9 @@ inline constexpr int kRefineSteps = 2;
 inline constexpr double kNormalStep = 0.01;      // cells
 inline constexpr double kQefTruncation = 0.05;   // of the largest eigenvalue
 inline constexpr double kCellInset = 1e-3;       // cells
-inline constexpr int kMaxCellsPerAxis = 2048;
+inline constexpr int kMaxCellsPerAxis = 2048;  // along an axis of the box a caller asks for
+inline constexpr int kMaxPadCells = 2;         // the cells a caller may pad that box with on each side
+inline constexpr int kMaxGridCellsPerAxis = kMaxCellsPerAxis + 2 * kMaxPadCells;  // the grid meshed
 inline constexpr size_t kMaxTriangles = size_t{1} << 25;  // 33.5 M: about 1.6 GB of STL
 inline constexpr size_t kSlabPoints = size_t{1} << 20;   // corner values sampled at a time
 
@@ -87,11 +89,11 @@ struct MeshResult {
   std::array<int, 3> cells{};     // the grid
   std::array<double, 3> origin{}; // its lowest corner
   size_t evaluations = 0;         // field evaluations
-  std::string error;              // not empty: no mesh (over max_triangles, a grid over kMaxCellsPerAxis)
+  std::string error;              // not empty: no mesh (over max_triangles, a grid over kMaxGridCellsPerAxis, no surface)
 };
 
 // The grid cells along each axis for a box and cell size (at least 1); an
-// axis over kMaxCellsPerAxis gives that limit + 1.
+// axis over kMaxGridCellsPerAxis gives that limit + 1.
 std::array<int, 3> mesh_cells(const std::array<double, 3>& lo, const std::array<double, 3>& hi, double cell);
 
 MeshResult mesh_scene(const Scene& scene, const MeshOptions& options);

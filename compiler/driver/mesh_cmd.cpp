@@ -5,7 +5,8 @@
 // it (runtime/render/framing.h) padded by kPadCells cells on every side; a
 // scene with an infinite part (a plane) or nothing finite needs --bounds.
 // The cell: --cell, or the longest side of the (unpadded) box over
-// --resolution (default kDefaultResolution). On stderr: a progress line for
+// --resolution (default kDefaultResolution); either way at most
+// kMaxCellsPerAxis cells along a side of the unpadded box. On stderr: a progress line for
 // runs over a second (redrawn on a terminal), then the triangles, vertices,
 // grid and time.
 #include <unistd.h>
@@ -21,13 +22,14 @@
 #include "framing.h"
 #include "mesh.h"
 #include "mesh_io.h"
+#include "source.h"
 
 namespace sdf::driver {
 
 namespace {
 
 constexpr int kDefaultResolution = 128;
-constexpr int kPadCells = 2;
+constexpr int kPadCells = kMaxPadCells;
 
 struct MeshArgs {
   std::string scene, out, bounds;
@@ -65,8 +67,22 @@ void check_args(const MeshArgs& a) {
   if (a.resolution && a.cell) throw UsageError{"give --resolution or --cell, not both"};
   if (a.resolution && (*a.resolution < 1 || *a.resolution > kMaxCellsPerAxis))
     throw UsageError{"--resolution must be from 1 to " + std::to_string(kMaxCellsPerAxis) + " cells"};
-  if (a.cell && !(*a.cell > 0 && *a.cell <= 1e30)) throw UsageError{"--cell must be a positive finite size"};
+  if (a.cell && !(*a.cell > 0)) throw UsageError{"--cell must be positive, got " + number_text(*a.cell)};
+  if (a.cell && *a.cell > 1e30) throw UsageError{"--cell " + number_text(*a.cell) + " is too large: at most 1e30, as --bounds"};
   check_time(a.time);
+}
+
+// --cell's grid over the box (before any padding) within kMaxCellsPerAxis
+// cells a side, as --resolution's is by its range; else a usage error.
+void check_cell_count(const Vec& lo, const Vec& hi, double cell) {
+  std::array<int, 3> n = mesh_cells(lo, hi, cell);
+  for (int k = 0; k < 3; ++k) {
+    if (n[k] <= kMaxCellsPerAxis) continue;
+    char side[48];
+    std::snprintf(side, sizeof side, "%.6g", hi[k] - lo[k]);
+    throw UsageError{"--cell " + number_text(cell) + " gives more than " + std::to_string(kMaxCellsPerAxis) +
+                     " cells along the box's " + "xyz"[k] + " side (" + side + " long): give a larger cell or a smaller box"};
+  }
 }
 
 // The scene's finite part, or a usage error saying to pass --bounds.
@@ -113,12 +129,9 @@ MeshOptions mesh_options(const MeshArgs& a, const Scene& s, const std::vector<do
   else scene_bounds(s, FrameInputs{.time = a.time, .params = params}, o.lo, o.hi);
   double longest = std::max({o.hi[0] - o.lo[0], o.hi[1] - o.lo[1], o.hi[2] - o.lo[2]});
   o.cell = a.cell ? *a.cell : longest / a.resolution.value_or(kDefaultResolution);
+  if (a.cell) check_cell_count(o.lo, o.hi, o.cell);
   if (!given)
     for (int k = 0; k < 3; ++k) o.lo[k] -= kPadCells * o.cell, o.hi[k] += kPadCells * o.cell;
-  std::array<int, 3> n = mesh_cells(o.lo, o.hi, o.cell);
-  if (std::max({n[0], n[1], n[2]}) > kMaxCellsPerAxis)
-    throw UsageError{"--cell " + std::to_string(o.cell) + " gives more than " + std::to_string(kMaxCellsPerAxis) +
-                     " cells along an axis of the box: give a larger cell or a smaller box"};
   return o;
 }
 

@@ -595,8 +595,13 @@ TEST(MeshCli, UsageErrorsLeaveNoFile) {
            {"-o OUT.stl --resolution 64 --cell 0.1", "not both"},
            {"-o OUT.stl --resolution 0", "--resolution must be"},
            {"-o OUT.stl --resolution 9000", "--resolution must be"},
-           {"-o OUT.stl --cell -1", "--cell must be"},
-           {"-o OUT.stl --bounds 0,0,0:1e-5,1e-5,1e-5 --cell 1e-9", "cells along an axis"},
+           {"-o OUT.stl --resolution 2049", "--resolution must be from 1 to 2048 cells"},
+           {"-o OUT.stl --cell -1", "--cell must be positive, got -1"},
+           {"-o OUT.stl --cell 0", "--cell must be positive, got 0"},
+           {"-o OUT.stl --cell 1e300", "--cell 1e+300 is too large: at most 1e30"},
+           {"-o OUT.stl --bounds 0,0,0:1e-5,1e-5,1e-5 --cell 1e-9",
+            "--cell 1e-09 gives more than 2048 cells along the box's x side (1e-05 long)"},
+           {"-o OUT.stl --bounds 0,0,0:0.01,2,0.01 --cell 0.000976", "more than 2048 cells along the box's y side (2 long)"},
            {"-o OUT.stl --bounds 1,2,3", "no ':'"},
            {"-o OUT.stl --bounds 1,1,1:0,2,2", "below the second"},
            {"-o OUT.stl --bounds a,0,0:1,1,1", "the first corner"},
@@ -646,6 +651,30 @@ TEST(MeshLimits, AnEmptyGridIsAnErrorNotAnEmptyMesh) {
   MeshResult fine = mesh_scene(*c.scene, {.lo = {-0.02, -0.02, -0.02}, .hi = {0.02, 0.02, 0.02}, .cell = 0.002});
   EXPECT_TRUE(fine.error.empty()) << fine.error;
   EXPECT_TRUE(check_mesh(fine.mesh).manifold());
+}
+
+// The grid's cells from the report: grid NXxNYxNZ.
+std::array<int, 3> reported_grid(const std::string& err) {
+  std::array<int, 3> n{};
+  size_t at = err.find("grid ");
+  EXPECT_NE(at, std::string::npos) << err;
+  int read = at == std::string::npos ? 0 : std::sscanf(err.c_str() + at, "grid %dx%dx%d", &n[0], &n[1], &n[2]);
+  EXPECT_EQ(read, 3) << err;
+  return n;
+}
+
+// The documented maximum, 2048 cells along the box's longest side, is
+// accepted from --resolution and from --cell, the framed box's padding of
+// two cells a side on top (one over: the usage errors above).
+TEST(MeshCli, TheMaximumOf2048CellsIsAccepted) {
+  Cli c;
+  ASSERT_EQ(c.run("scene = box(vec3(1, 0.004, 0.004))\n", "-o " + c.at("m.ply") + " --resolution 2048"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[0], 2048 + 4) << c.err;
+  EXPECT_TRUE(check_mesh(read_ply(test::read_file(c.at("m.ply")))).manifold());
+  ASSERT_EQ(c.run("scene = box(vec3(0.0025, 1, 0.0025))\n", "-o " + c.at("m.ply") + " --bounds -0.005,-1,-0.005:0.005,1,0.005 --cell 0.0009765625"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
+  ASSERT_EQ(c.run("scene = box(vec3(0.0025, 1, 0.0025))\n", "-o " + c.at("m.ply") + " --bounds -0.005,-1,-0.005:0.005,1,0.005 --resolution 2048"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
 }
 
 TEST(MeshCli, AnInfiniteSceneNeedsBoundsAndIsCappedWithThem) {
