@@ -108,15 +108,19 @@ bool write_ply(const Mesh& m, Writer& w) {
 
 }  // namespace
 
+std::optional<MeshFormat> mesh_format_named(std::string_view name) {
+  std::string low(name);
+  for (char& ch : low) ch = static_cast<char>(ch >= 'A' && ch <= 'Z' ? ch - 'A' + 'a' : ch);
+  if (low == "stl") return MeshFormat::Stl;
+  if (low == "obj") return MeshFormat::Obj;
+  if (low == "ply") return MeshFormat::Ply;
+  return std::nullopt;
+}
+
 std::optional<MeshFormat> mesh_format_for(std::string_view path) {
   size_t dot = path.find_last_of('.');
   if (dot == std::string_view::npos || path.find('/', dot) != std::string_view::npos) return std::nullopt;
-  std::string ext(path.substr(dot + 1));
-  for (char& ch : ext) ch = static_cast<char>(ch >= 'A' && ch <= 'Z' ? ch - 'A' + 'a' : ch);
-  if (ext == "stl") return MeshFormat::Stl;
-  if (ext == "obj") return MeshFormat::Obj;
-  if (ext == "ply") return MeshFormat::Ply;
-  return std::nullopt;
+  return mesh_format_named(path.substr(dot + 1));
 }
 
 const char* mesh_format_name(MeshFormat f) {

@@ -21,8 +21,11 @@ namespace sdf {
 
 enum class MeshFormat { Stl, Obj, Ply };
 
+// The format a name names ("stl", "obj", "ply", any case); nullopt for any
+// other.
+std::optional<MeshFormat> mesh_format_named(std::string_view name);
 // The format a path's extension names (.stl, .obj, .ply, any case); nullopt
-// for any other.
+// for any other, and for a path without an extension ("-", "/dev/null").
 std::optional<MeshFormat> mesh_format_for(std::string_view path);
 const char* mesh_format_name(MeshFormat f);  // "STL", "OBJ", "PLY"
 

@@ -1,5 +1,8 @@
 // sdfc mesh: a triangle mesh of the scene's surface (compiler/mesh.h) to an
-// STL, OBJ or PLY file (compiler/mesh_io.h), the format from -o's extension.
+// STL, OBJ or PLY file (compiler/mesh_io.h), standard output or a device.
+// The format: --format, else -o's extension; with neither ("-", /dev/null,
+// a name without .stl, .obj or .ply), or a --format that names another
+// format than the extension, a usage error.
 //
 // The box: --bounds, or the scene's finite part as the framing search finds
 // it (runtime/render/framing.h) padded by kPadCells cells on every side; a
@@ -32,7 +35,7 @@ constexpr int kDefaultResolution = 128;
 constexpr int kPadCells = kMaxPadCells;
 
 struct MeshArgs {
-  std::string scene, out, bounds;
+  std::string scene, out, format, bounds;
   std::optional<int> resolution;
   std::optional<double> cell;
   double time = 0;
@@ -60,9 +63,20 @@ void parse_bounds(const std::string& text, Vec& lo, Vec& hi) {
   }
 }
 
+// The file's format from --format and -o's extension (see the header).
+MeshFormat output_format(const MeshArgs& a) {
+  std::optional<MeshFormat> named = mesh_format_named(a.format), by_ext = mesh_format_for(a.out);
+  if (named && by_ext && *named != *by_ext)
+    throw UsageError{"--format " + a.format + " disagrees with -o " + shown(a.out) + ", whose extension names " +
+                     mesh_format_name(*by_ext) + ": give one format (or a name without .stl, .obj or .ply)"};
+  if (named) return *named;
+  if (by_ext) return *by_ext;
+  if (a.out == "-") throw UsageError{"-o -: standard output has no extension to name the format: add --format stl, obj or ply"};
+  throw UsageError{"-o " + shown(a.out) + ": no .stl, .obj or .ply extension names the format: add --format stl, obj or ply"};
+}
+
 void check_args(const MeshArgs& a) {
-  if (!mesh_format_for(a.out))
-    throw UsageError{"-o: the output's extension names its format: .stl (binary), .obj or .ply (binary), got '" + a.out + "'"};
+  output_format(a);
   refuse_input_as_output(a.scene, a.out);
   if (a.resolution && a.cell) throw UsageError{"give --resolution or --cell, not both"};
   if (a.resolution && (*a.resolution < 1 || *a.resolution > kMaxCellsPerAxis))
@@ -151,14 +165,14 @@ int cmd_mesh(const MeshArgs& a) {
     std::fprintf(stderr, "sdfc: error: %s\n", r.error.c_str());
     return kInputError;
   }
-  MeshFormat format = *mesh_format_for(a.out);
+  MeshFormat format = output_format(a);
   bool ok = write_mesh(r.mesh, format, [&](std::string_view b) { return out->write(b); }) && out->commit();
   if (!ok) {
     std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(a.out).c_str(), out->why().c_str());
     return kInputError;
   }
   std::fprintf(stderr, "sdfc: %s: %zu triangles, %zu vertices; grid %dx%dx%d cells of %.6g from (%.6g, %.6g, %.6g); %zu evaluations in %s; %.2f s\n",
-               a.out.c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
+               a.out == "-" ? "standard output" : a.out.c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
                r.origin[0], r.origin[1], r.origin[2], r.evaluations, a.use_double ? "double" : "float", progress.seconds());
   return kOk;
 }
@@ -169,11 +183,15 @@ Command add_mesh_command(CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
   auto* mesh = app.add_subcommand("mesh", "Write a triangle mesh of the scene's surface (STL, OBJ or PLY: dual contouring)");
   mesh->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)")->required();
-  mesh->add_option("-o,--output", a->out, "the mesh file: .stl (binary), .obj or .ply (binary little-endian)")->required();
+  mesh->add_option("-o,--output", a->out,
+                   "the mesh file: .stl (binary), .obj or .ply (binary little-endian); '-' for standard output, or a device, with --format")
+      ->required();
+  mesh->add_option("--format", a->format, "stl, obj or ply: the file's format (default: -o's extension, which must agree)")
+      ->check(CLI::IsMember({"stl", "obj", "ply"}, CLI::ignore_case));
   mesh->add_option("--bounds", a->bounds,
                    "X0,Y0,Z0:X1,Y1,Z1: the box to mesh (default: the scene's finite part, padded by two cells; needed for an infinite scene)");
   mesh->add_option("--resolution", a->resolution,
-                   "cells along the box's longest side (default " + std::to_string(kDefaultResolution) + ")");
+                   "cells along the box's longest side (1 to " + std::to_string(kMaxCellsPerAxis) + ", default " + std::to_string(kDefaultResolution) + ")");
   mesh->add_option("--cell", a->cell, "the cells' edge length, instead of --resolution")->transform(number_flag());
   mesh->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
   mesh->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");

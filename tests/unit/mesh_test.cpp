@@ -426,7 +426,13 @@ TEST(MeshFiles, PlyObjAndStlReadBackEqualToTheMesh) {
     for (int k = 0; k < 9; ++k) EXPECT_EQ(stl[i][k], m.vertices[m.triangles[i][k / 3]][k % 3]);
 }
 
-TEST(MeshFiles, TheFormatComesFromTheExtension) {
+TEST(MeshFiles, TheFormatComesFromItsNameOrTheExtension) {
+  EXPECT_EQ(mesh_format_named("stl"), MeshFormat::Stl);
+  EXPECT_EQ(mesh_format_named("OBJ"), MeshFormat::Obj);
+  EXPECT_EQ(mesh_format_named("Ply"), MeshFormat::Ply);
+  EXPECT_EQ(mesh_format_named(""), std::nullopt);
+  EXPECT_EQ(mesh_format_named(".stl"), std::nullopt);
+  EXPECT_EQ(mesh_format_for("/dev/null"), std::nullopt);
   EXPECT_EQ(mesh_format_for("a.stl"), MeshFormat::Stl);
   EXPECT_EQ(mesh_format_for("dir.x/A.STL"), MeshFormat::Stl);
   EXPECT_EQ(mesh_format_for("a.obj"), MeshFormat::Obj);
@@ -590,8 +596,10 @@ TEST(MeshCli, UsageErrorsLeaveNoFile) {
   };
   const std::string sphere = "scene = sphere(1.0)\n";
   for (const Case& k : std::vector<Case>{
-           {"-o OUT.xyz", "extension names its format"},
-           {"-o OUT", "extension names its format"},
+           {"-o OUT.xyz", "no .stl, .obj or .ply extension names the format: add --format"},
+           {"-o OUT", "no .stl, .obj or .ply extension names the format: add --format"},
+           {"-o OUT.stl --format obj", "--format obj disagrees with -o"},
+           {"-o OUT.ply --format off", "--format"},
            {"-o OUT.stl --resolution 64 --cell 0.1", "not both"},
            {"-o OUT.stl --resolution 0", "--resolution must be"},
            {"-o OUT.stl --resolution 9000", "--resolution must be"},
@@ -675,6 +683,48 @@ TEST(MeshCli, TheMaximumOf2048CellsIsAccepted) {
   EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
   ASSERT_EQ(c.run("scene = box(vec3(0.0025, 1, 0.0025))\n", "-o " + c.at("m.ply") + " --bounds -0.005,-1,-0.005:0.005,1,0.005 --resolution 2048"), 0) << c.err;
   EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
+}
+
+// -o - and devices, as every command writes them, with --format; the
+// scene from standard input too.
+TEST(MeshCli, WritesStandardOutputAndDevicesInTheFormatGiven) {
+  Cli c;
+  test::write_file(c.dir.path / "s.sdf", "scene = sphere(1.0)\n");
+  std::string scene = c.at("s.sdf"), out;
+  auto mesh = [&](const std::string& args) { return run_sdfc("mesh " + args + " --resolution 16", &out, &c.err); };
+  ASSERT_EQ(mesh("- -o - --format obj < " + scene), 0) << c.err;
+  Mesh obj = read_obj(out);
+  EXPECT_TRUE(check_mesh(obj).manifold());
+  EXPECT_NE(c.err.find("sdfc: standard output: " + std::to_string(obj.triangles.size()) + " triangles"), std::string::npos) << c.err;
+  ASSERT_EQ(mesh(scene + " -o - --format PLY"), 0) << c.err;
+  EXPECT_EQ(read_ply(out).triangles, obj.triangles);
+  ASSERT_EQ(mesh(scene + " -o - --format stl"), 0) << c.err;
+  EXPECT_EQ(read_stl(out).size(), obj.triangles.size());
+  ASSERT_EQ(mesh(scene + " -o " + c.at("m.bin") + " --format ply"), 0) << c.err;  // a name of the user's: --format says
+  EXPECT_EQ(read_ply(test::read_file(c.at("m.bin"))).triangles, obj.triangles);
+  ASSERT_EQ(mesh(scene + " -o " + c.at("m.OBJ") + " --format obj"), 0) << c.err;  // agreeing
+  EXPECT_EQ(read_obj(test::read_file(c.at("m.OBJ"))).triangles, obj.triangles);
+  EXPECT_EQ(mesh(scene + " -o /dev/null --format stl"), 0) << c.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(mesh(scene + " -o /dev/full --format stl"), 1) << c.err;
+  EXPECT_NE(c.err.find("cannot write '/dev/full': No space left on device"), std::string::npos) << c.err;
+  EXPECT_EQ(mesh(scene + " -o - --format obj > /dev/full"), 1) << c.err;
+  EXPECT_NE(c.err.find("cannot write standard output"), std::string::npos) << c.err;
+}
+
+TEST(MeshCli, StandardOutputAndDevicesNeedAFormat) {
+  Cli c;
+  std::string out;
+  test::write_file(c.dir.path / "s.sdf", "scene = sphere(1.0)\n");
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o -", &out, &c.err), 2);
+  EXPECT_NE(c.err.find("standard output has no extension to name the format: add --format stl, obj or ply"), std::string::npos) << c.err;
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o /dev/null", &out, &c.err), 2);
+  EXPECT_NE(c.err.find("-o '/dev/null': no .stl, .obj or .ply extension names the format"), std::string::npos) << c.err;
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o - --format obj --resolution 1", &out, &c.err), 1);  // no surface
+  EXPECT_NE(c.err.find("no surface to mesh"), std::string::npos) << c.err;
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(c.dir.names(), std::vector<std::string>{"s.sdf"});
 }
 
 TEST(MeshCli, AnInfiniteSceneNeedsBoundsAndIsCappedWithThem) {
