@@ -1,11 +1,15 @@
 // sdfc mesh: a triangle mesh of the scene's surface (compiler/mesh.h) to an
-// STL, OBJ or PLY file (compiler/mesh_io.h), the format from -o's extension.
+// STL, OBJ or PLY file (compiler/mesh_io.h), standard output or a device.
+// The format: --format, else -o's extension; with neither ("-", /dev/null,
+// a name without .stl, .obj or .ply), or a --format that names another
+// format than the extension, a usage error.
 //
 // The box: --bounds, or the scene's finite part as the framing search finds
 // it (runtime/render/framing.h) padded by kPadCells cells on every side; a
 // scene with an infinite part (a plane) or nothing finite needs --bounds.
 // The cell: --cell, or the longest side of the (unpadded) box over
-// --resolution (default kDefaultResolution). On stderr: a progress line for
+// --resolution (default kDefaultResolution); either way at most
+// kMaxCellsPerAxis cells along a side of the unpadded box. On stderr: a progress line for
 // runs over a second (redrawn on a terminal), then the triangles, vertices,
 // grid and time.
 #include <unistd.h>
@@ -21,16 +25,17 @@
 #include "framing.h"
 #include "mesh.h"
 #include "mesh_io.h"
+#include "source.h"
 
 namespace sdf::driver {
 
 namespace {
 
 constexpr int kDefaultResolution = 128;
-constexpr int kPadCells = 2;
+constexpr int kPadCells = kMaxPadCells;
 
 struct MeshArgs {
-  std::string scene, out, bounds;
+  std::string scene, out, format, bounds;
   std::optional<int> resolution;
   std::optional<double> cell;
   double time = 0;
@@ -58,15 +63,40 @@ void parse_bounds(const std::string& text, Vec& lo, Vec& hi) {
   }
 }
 
+// The file's format from --format and -o's extension (see the header).
+MeshFormat output_format(const MeshArgs& a) {
+  std::optional<MeshFormat> named = mesh_format_named(a.format), by_ext = mesh_format_for(a.out);
+  if (named && by_ext && *named != *by_ext)
+    throw UsageError{"--format " + a.format + " disagrees with -o " + shown(a.out) + ", whose extension names " +
+                     mesh_format_name(*by_ext) + ": give one format (or a name without .stl, .obj or .ply)"};
+  if (named) return *named;
+  if (by_ext) return *by_ext;
+  if (a.out == "-") throw UsageError{"-o -: standard output has no extension to name the format: add --format stl, obj or ply"};
+  throw UsageError{"-o " + shown(a.out) + ": no .stl, .obj or .ply extension names the format: add --format stl, obj or ply"};
+}
+
 void check_args(const MeshArgs& a) {
-  if (!mesh_format_for(a.out))
-    throw UsageError{"-o: the output's extension names its format: .stl (binary), .obj or .ply (binary), got '" + a.out + "'"};
+  output_format(a);
   refuse_input_as_output(a.scene, a.out);
   if (a.resolution && a.cell) throw UsageError{"give --resolution or --cell, not both"};
   if (a.resolution && (*a.resolution < 1 || *a.resolution > kMaxCellsPerAxis))
     throw UsageError{"--resolution must be from 1 to " + std::to_string(kMaxCellsPerAxis) + " cells"};
-  if (a.cell && !(*a.cell > 0 && *a.cell <= 1e30)) throw UsageError{"--cell must be a positive finite size"};
+  if (a.cell && !(*a.cell > 0)) throw UsageError{"--cell must be positive, got " + number_text(*a.cell)};
+  if (a.cell && *a.cell > 1e30) throw UsageError{"--cell " + number_text(*a.cell) + " is too large: at most 1e30, as --bounds"};
   check_time(a.time);
+}
+
+// --cell's grid over the box (before any padding) within kMaxCellsPerAxis
+// cells a side, as --resolution's is by its range; else a usage error.
+void check_cell_count(const Vec& lo, const Vec& hi, double cell) {
+  std::array<int, 3> n = mesh_cells(lo, hi, cell);
+  for (int k = 0; k < 3; ++k) {
+    if (n[k] <= kMaxCellsPerAxis) continue;
+    char side[48];
+    std::snprintf(side, sizeof side, "%.6g", hi[k] - lo[k]);
+    throw UsageError{"--cell " + number_text(cell) + " gives more than " + std::to_string(kMaxCellsPerAxis) +
+                     " cells along the box's " + "xyz"[k] + " side (" + side + " long): give a larger cell or a smaller box"};
+  }
 }
 
 // The scene's finite part, or a usage error saying to pass --bounds.
@@ -113,12 +143,9 @@ MeshOptions mesh_options(const MeshArgs& a, const Scene& s, const std::vector<do
   else scene_bounds(s, FrameInputs{.time = a.time, .params = params}, o.lo, o.hi);
   double longest = std::max({o.hi[0] - o.lo[0], o.hi[1] - o.lo[1], o.hi[2] - o.lo[2]});
   o.cell = a.cell ? *a.cell : longest / a.resolution.value_or(kDefaultResolution);
+  if (a.cell) check_cell_count(o.lo, o.hi, o.cell);
   if (!given)
     for (int k = 0; k < 3; ++k) o.lo[k] -= kPadCells * o.cell, o.hi[k] += kPadCells * o.cell;
-  std::array<int, 3> n = mesh_cells(o.lo, o.hi, o.cell);
-  if (std::max({n[0], n[1], n[2]}) > kMaxCellsPerAxis)
-    throw UsageError{"--cell " + std::to_string(o.cell) + " gives more than " + std::to_string(kMaxCellsPerAxis) +
-                     " cells along an axis of the box: give a larger cell or a smaller box"};
   return o;
 }
 
@@ -138,14 +165,14 @@ int cmd_mesh(const MeshArgs& a) {
     std::fprintf(stderr, "sdfc: error: %s\n", r.error.c_str());
     return kInputError;
   }
-  MeshFormat format = *mesh_format_for(a.out);
+  MeshFormat format = output_format(a);
   bool ok = write_mesh(r.mesh, format, [&](std::string_view b) { return out->write(b); }) && out->commit();
   if (!ok) {
     std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(a.out).c_str(), out->why().c_str());
     return kInputError;
   }
   std::fprintf(stderr, "sdfc: %s: %zu triangles, %zu vertices; grid %dx%dx%d cells of %.6g from (%.6g, %.6g, %.6g); %zu evaluations in %s; %.2f s\n",
-               a.out.c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
+               a.out == "-" ? "standard output" : a.out.c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
                r.origin[0], r.origin[1], r.origin[2], r.evaluations, a.use_double ? "double" : "float", progress.seconds());
   return kOk;
 }
@@ -156,11 +183,15 @@ Command add_mesh_command(CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
   auto* mesh = app.add_subcommand("mesh", "Write a triangle mesh of the scene's surface (STL, OBJ or PLY: dual contouring)");
   mesh->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)")->required();
-  mesh->add_option("-o,--output", a->out, "the mesh file: .stl (binary), .obj or .ply (binary little-endian)")->required();
+  mesh->add_option("-o,--output", a->out,
+                   "the mesh file: .stl (binary), .obj or .ply (binary little-endian); '-' for standard output, or a device, with --format")
+      ->required();
+  mesh->add_option("--format", a->format, "stl, obj or ply: the file's format (default: -o's extension, which must agree)")
+      ->check(CLI::IsMember({"stl", "obj", "ply"}, CLI::ignore_case));
   mesh->add_option("--bounds", a->bounds,
                    "X0,Y0,Z0:X1,Y1,Z1: the box to mesh (default: the scene's finite part, padded by two cells; needed for an infinite scene)");
   mesh->add_option("--resolution", a->resolution,
-                   "cells along the box's longest side (default " + std::to_string(kDefaultResolution) + ")");
+                   "cells along the box's longest side (1 to " + std::to_string(kMaxCellsPerAxis) + ", default " + std::to_string(kDefaultResolution) + ")");
   mesh->add_option("--cell", a->cell, "the cells' edge length, instead of --resolution")->transform(number_flag());
   mesh->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
   mesh->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");

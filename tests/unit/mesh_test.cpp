@@ -426,7 +426,13 @@ TEST(MeshFiles, PlyObjAndStlReadBackEqualToTheMesh) {
     for (int k = 0; k < 9; ++k) EXPECT_EQ(stl[i][k], m.vertices[m.triangles[i][k / 3]][k % 3]);
 }
 
-TEST(MeshFiles, TheFormatComesFromTheExtension) {
+TEST(MeshFiles, TheFormatComesFromItsNameOrTheExtension) {
+  EXPECT_EQ(mesh_format_named("stl"), MeshFormat::Stl);
+  EXPECT_EQ(mesh_format_named("OBJ"), MeshFormat::Obj);
+  EXPECT_EQ(mesh_format_named("Ply"), MeshFormat::Ply);
+  EXPECT_EQ(mesh_format_named(""), std::nullopt);
+  EXPECT_EQ(mesh_format_named(".stl"), std::nullopt);
+  EXPECT_EQ(mesh_format_for("/dev/null"), std::nullopt);
   EXPECT_EQ(mesh_format_for("a.stl"), MeshFormat::Stl);
   EXPECT_EQ(mesh_format_for("dir.x/A.STL"), MeshFormat::Stl);
   EXPECT_EQ(mesh_format_for("a.obj"), MeshFormat::Obj);
@@ -590,13 +596,20 @@ TEST(MeshCli, UsageErrorsLeaveNoFile) {
   };
   const std::string sphere = "scene = sphere(1.0)\n";
   for (const Case& k : std::vector<Case>{
-           {"-o OUT.xyz", "extension names its format"},
-           {"-o OUT", "extension names its format"},
+           {"-o OUT.xyz", "no .stl, .obj or .ply extension names the format: add --format"},
+           {"-o OUT", "no .stl, .obj or .ply extension names the format: add --format"},
+           {"-o OUT.stl --format obj", "--format obj disagrees with -o"},
+           {"-o OUT.ply --format off", "--format"},
            {"-o OUT.stl --resolution 64 --cell 0.1", "not both"},
            {"-o OUT.stl --resolution 0", "--resolution must be"},
            {"-o OUT.stl --resolution 9000", "--resolution must be"},
-           {"-o OUT.stl --cell -1", "--cell must be"},
-           {"-o OUT.stl --bounds 0,0,0:1e-5,1e-5,1e-5 --cell 1e-9", "cells along an axis"},
+           {"-o OUT.stl --resolution 2049", "--resolution must be from 1 to 2048 cells"},
+           {"-o OUT.stl --cell -1", "--cell must be positive, got -1"},
+           {"-o OUT.stl --cell 0", "--cell must be positive, got 0"},
+           {"-o OUT.stl --cell 1e300", "--cell 1e+300 is too large: at most 1e30"},
+           {"-o OUT.stl --bounds 0,0,0:1e-5,1e-5,1e-5 --cell 1e-9",
+            "--cell 1e-09 gives more than 2048 cells along the box's x side (1e-05 long)"},
+           {"-o OUT.stl --bounds 0,0,0:0.01,2,0.01 --cell 0.000976", "more than 2048 cells along the box's y side (2 long)"},
            {"-o OUT.stl --bounds 1,2,3", "no ':'"},
            {"-o OUT.stl --bounds 1,1,1:0,2,2", "below the second"},
            {"-o OUT.stl --bounds a,0,0:1,1,1", "the first corner"},
@@ -610,6 +623,108 @@ TEST(MeshCli, UsageErrorsLeaveNoFile) {
     EXPECT_NE(c.err.find(k.says), std::string::npos) << k.args << ": " << c.err;
     EXPECT_EQ(c.dir.names(), std::vector<std::string>{"s.sdf"}) << k.args;
   }
+}
+
+// No surface in the grid is an error with what the field did, never an
+// empty file: exit 1, the old file kept, no temporary file left.
+TEST(MeshCli, AnEmptyMeshIsRefusedWithItsReason) {
+  struct Case {
+    std::string scene, args, says;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"scene = sqrt(-1 - length(p))\n", "--bounds -1,-1,-1:1,1,1", "NaN at every one of the 2146689 corners"},
+           {"scene = sphere(1.0)\n", "--resolution 1", "not negative at any of the 216 corners of the 5x5x5 grid"},
+           {"scene = box(vec3(100000, 0.5, 0.5))\n", "--bounds -110000,-1,-1:110000,1,1", "thinner than a cell"},
+           {"scene = sphere(10.0)\n", "--bounds -1,-1,-1:1,1,1 --resolution 1", "too coarse for the shape"},
+           {"scene = sphere(1.0)\n", "--bounds 2,2,2:3,3,3", "nothing inside lies in the box"},
+       }) {
+    Cli c;
+    test::write_file(c.dir.path / "m.stl", "the old file");
+    EXPECT_EQ(c.run(k.scene, "-o " + c.at("m.stl") + " " + k.args), 1) << k.args << ": " << c.err;
+    EXPECT_NE(c.err.find("sdfc: error: no surface to mesh: "), std::string::npos) << k.args << ": " << c.err;
+    EXPECT_NE(c.err.find(k.says), std::string::npos) << k.args << ": " << c.err;
+    EXPECT_EQ(c.err.find("triangles,"), std::string::npos) << "no report of a mesh: " << c.err;
+    EXPECT_EQ(test::read_file(c.dir.path / "m.stl"), "the old file") << k.args;
+    EXPECT_EQ(c.dir.names(), (std::vector<std::string>{"m.stl", "s.sdf"})) << k.args;
+  }
+}
+
+// The library says so too: an error and no triangles, not an empty mesh.
+TEST(MeshLimits, AnEmptyGridIsAnErrorNotAnEmptyMesh) {
+  Compilation c = compile_ok("scene = sphere(0.01)\n");
+  MeshResult r = mesh_scene(*c.scene, {.lo = {-0.9, -0.9, -0.9}, .hi = {1.1, 1.1, 1.1}, .cell = 0.5});  // no corner at the centre
+  EXPECT_NE(r.error.find("not negative at any of the 125 corners of the 4x4x4 grid of cells of 0.5"), std::string::npos)
+      << r.error;
+  EXPECT_TRUE(r.mesh.vertices.empty());
+  MeshResult fine = mesh_scene(*c.scene, {.lo = {-0.02, -0.02, -0.02}, .hi = {0.02, 0.02, 0.02}, .cell = 0.002});
+  EXPECT_TRUE(fine.error.empty()) << fine.error;
+  EXPECT_TRUE(check_mesh(fine.mesh).manifold());
+}
+
+// The grid's cells from the report: grid NXxNYxNZ.
+std::array<int, 3> reported_grid(const std::string& err) {
+  std::array<int, 3> n{};
+  size_t at = err.find("grid ");
+  EXPECT_NE(at, std::string::npos) << err;
+  int read = at == std::string::npos ? 0 : std::sscanf(err.c_str() + at, "grid %dx%dx%d", &n[0], &n[1], &n[2]);
+  EXPECT_EQ(read, 3) << err;
+  return n;
+}
+
+// The documented maximum, 2048 cells along the box's longest side, is
+// accepted from --resolution and from --cell, the framed box's padding of
+// two cells a side on top (one over: the usage errors above).
+TEST(MeshCli, TheMaximumOf2048CellsIsAccepted) {
+  Cli c;
+  ASSERT_EQ(c.run("scene = box(vec3(1, 0.004, 0.004))\n", "-o " + c.at("m.ply") + " --resolution 2048"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[0], 2048 + 4) << c.err;
+  EXPECT_TRUE(check_mesh(read_ply(test::read_file(c.at("m.ply")))).manifold());
+  ASSERT_EQ(c.run("scene = box(vec3(0.0025, 1, 0.0025))\n", "-o " + c.at("m.ply") + " --bounds -0.005,-1,-0.005:0.005,1,0.005 --cell 0.0009765625"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
+  ASSERT_EQ(c.run("scene = box(vec3(0.0025, 1, 0.0025))\n", "-o " + c.at("m.ply") + " --bounds -0.005,-1,-0.005:0.005,1,0.005 --resolution 2048"), 0) << c.err;
+  EXPECT_EQ(reported_grid(c.err)[1], 2048) << c.err;
+}
+
+// -o - and devices, as every command writes them, with --format; the
+// scene from standard input too.
+TEST(MeshCli, WritesStandardOutputAndDevicesInTheFormatGiven) {
+  Cli c;
+  test::write_file(c.dir.path / "s.sdf", "scene = sphere(1.0)\n");
+  std::string scene = c.at("s.sdf"), out;
+  auto mesh = [&](const std::string& args) { return run_sdfc("mesh " + args + " --resolution 16", &out, &c.err); };
+  ASSERT_EQ(mesh("- -o - --format obj < " + scene), 0) << c.err;
+  Mesh obj = read_obj(out);
+  EXPECT_TRUE(check_mesh(obj).manifold());
+  EXPECT_NE(c.err.find("sdfc: standard output: " + std::to_string(obj.triangles.size()) + " triangles"), std::string::npos) << c.err;
+  ASSERT_EQ(mesh(scene + " -o - --format PLY"), 0) << c.err;
+  EXPECT_EQ(read_ply(out).triangles, obj.triangles);
+  ASSERT_EQ(mesh(scene + " -o - --format stl"), 0) << c.err;
+  EXPECT_EQ(read_stl(out).size(), obj.triangles.size());
+  ASSERT_EQ(mesh(scene + " -o " + c.at("m.bin") + " --format ply"), 0) << c.err;  // a name of the user's: --format says
+  EXPECT_EQ(read_ply(test::read_file(c.at("m.bin"))).triangles, obj.triangles);
+  ASSERT_EQ(mesh(scene + " -o " + c.at("m.OBJ") + " --format obj"), 0) << c.err;  // agreeing
+  EXPECT_EQ(read_obj(test::read_file(c.at("m.OBJ"))).triangles, obj.triangles);
+  EXPECT_EQ(mesh(scene + " -o /dev/null --format stl"), 0) << c.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(mesh(scene + " -o /dev/full --format stl"), 1) << c.err;
+  EXPECT_NE(c.err.find("cannot write '/dev/full': No space left on device"), std::string::npos) << c.err;
+  EXPECT_EQ(mesh(scene + " -o - --format obj > /dev/full"), 1) << c.err;
+  EXPECT_NE(c.err.find("cannot write standard output"), std::string::npos) << c.err;
+}
+
+TEST(MeshCli, StandardOutputAndDevicesNeedAFormat) {
+  Cli c;
+  std::string out;
+  test::write_file(c.dir.path / "s.sdf", "scene = sphere(1.0)\n");
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o -", &out, &c.err), 2);
+  EXPECT_NE(c.err.find("standard output has no extension to name the format: add --format stl, obj or ply"), std::string::npos) << c.err;
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o /dev/null", &out, &c.err), 2);
+  EXPECT_NE(c.err.find("-o '/dev/null': no .stl, .obj or .ply extension names the format"), std::string::npos) << c.err;
+  EXPECT_EQ(run_sdfc("mesh " + c.at("s.sdf") + " -o - --format obj --resolution 1", &out, &c.err), 1);  // no surface
+  EXPECT_NE(c.err.find("no surface to mesh"), std::string::npos) << c.err;
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(c.dir.names(), std::vector<std::string>{"s.sdf"});
 }
 
 TEST(MeshCli, AnInfiniteSceneNeedsBoundsAndIsCappedWithThem) {
