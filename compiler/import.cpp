@@ -1,6 +1,7 @@
 #include "import.h"
 
 #include <algorithm>
+#include <optional>
 #include <set>
 
 namespace sdf {
@@ -45,7 +46,7 @@ class Loader {
   }
 
   // Replaces the imports of one file's program, found in folder dir.
-  void resolve(ast::Program& prog, const std::string& dir) {
+  void resolve(ast::Program& prog, const std::optional<std::string>& dir) {
     std::vector<Stmt> out;
     for (Stmt& s : prog.stmts) {
       if (s.kind != StmtKind::Import) out.push_back(std::move(s));
@@ -63,7 +64,7 @@ class Loader {
 
   void error(DiagId id, const Stmt& imp, std::string message) { sink_.report(id, imp.name_span, std::move(message)); }
 
-  void bring(const Stmt& imp, const std::string& dir, std::vector<Stmt>& out) {
+  void bring(const Stmt& imp, const std::optional<std::string>& dir, std::vector<Stmt>& out) {
     if (imp.name.empty()) return error(DiagId::E0232, imp, "an empty path: write the file to import, as in 'import \"shapes.sdf\"'");
     if (!opt_.reader) return error(DiagId::E0232, imp, "this compilation reads no files, so it cannot import '" + imp.name + "'");
     Found f;
@@ -72,7 +73,7 @@ class Loader {
     if (!src_.add_file(f.path, std::move(f.file.text), imp.name_span, index))
       return error(DiagId::E0006, imp, "the imported files are too large all together");
     ast::Program prog;
-    if (!parse_file(index, prog)) return;
+    if (!parse_file(imp, index, prog)) return;
     chain_.push_back({f.identity, f.path});
     resolve(prog, folder_of(f.path));
     chain_.pop_back();
@@ -80,16 +81,18 @@ class Loader {
       if (brought(s)) out.push_back(std::move(s));
   }
 
-  // The places looked at, in order: beside the importing file, then each
-  // search folder; an absolute path only as it is.
-  std::vector<std::string> places(const std::string& path, const std::string& dir) const {
+  // The places looked at, in order: beside the importing file (dir, none for
+  // a main text that is no file's), then each search folder; an absolute path
+  // only as it is.
+  std::vector<std::string> places(const std::string& path, const std::optional<std::string>& dir) const {
     if (path.front() == '/') return {path};
-    std::vector<std::string> out{joined(dir, path)};
+    std::vector<std::string> out;
+    if (dir) out.push_back(joined(*dir, path));
     for (const std::string& d : opt_.search_dirs) out.push_back(joined(d, path));
     return out;
   }
 
-  bool find(const Stmt& imp, const std::string& dir, Found& f) {
+  bool find(const Stmt& imp, const std::optional<std::string>& dir, Found& f) {
     std::vector<std::string> looked = places(imp.name, dir);
     for (const std::string& p : looked) {
       f = {.path = p, .file = opt_.reader(p, limits_.max_source_bytes), .identity = {}};
@@ -104,7 +107,15 @@ class Loader {
         case ImportedFile::Status::Unreadable:
           error(DiagId::E0004, imp, "cannot read '" + p + "': " + f.file.why);
           return false;
+        case ImportedFile::Status::Outside:
+          error(DiagId::E0007, imp, "cannot import '" + p + "': " + f.file.why);
+          return false;
       }
+    }
+    if (looked.empty()) {
+      error(DiagId::E0003, imp, "cannot find '" + imp.name + "': a text compiled from no file has no folder of its own, "
+                                "and no folder to import from was given");
+      return false;
     }
     std::string list;
     for (size_t i = 0; i < looked.size(); ++i)
@@ -150,33 +161,59 @@ class Loader {
     return true;
   }
 
-  // Checks, lexes and parses file index; its spans move to the file's base.
-  bool parse_file(size_t index, ast::Program& prog) {
-    const SourceFile& file = src_.file(index);
+  // Checks, lexes and parses file index. An imported file's lines are shown
+  // only when it is a scene: diagnostics in a file that is not UTF-8 text
+  // named *.sdf, and that does not lex and parse, are one E0008 at the
+  // import, naming the file and its first error's place, never its text.
+  bool parse_file(const Stmt& imp, size_t index, ast::Program& prog) {
+    DiagSink found = read_text(index, prog);
+    const std::vector<Diagnostic>& all = found.all();
+    auto first = all.end();  // the error that comes first in the file
+    for (auto it = all.begin(); it != all.end(); ++it)
+      if (it->severity() == Severity::Error && (first == all.end() || it->span.begin < first->span.begin)) first = it;
+    if (first == all.end() || (named_as_scene(src_.file(index).name()) && first->id != DiagId::E0001)) {
+      for (const Diagnostic& d : all)
+        if (Diagnostic* n = sink_.report(d.id, d.span, d.message)) *n = d;
+      return !found.has_errors();
+    }
+    error(DiagId::E0008, imp, "'" + src_.file(index).name() + "' is not a scene: its first error is " +
+                                  diag_info(first->id).code + " (" + diag_info(first->id).summary + ") at " +
+                                  src_.location(first->span.begin) +
+                                  "; only UTF-8 text named *.sdf has its lines shown");
+    return false;
+  }
+
+  // The diagnostics of file index's text, at their offsets in the Source;
+  // prog's spans too.
+  DiagSink read_text(size_t index, ast::Program& prog) const {
     uint32_t base = src_.base(index);
-    std::string_view t = file.text();
+    std::string_view t = src_.file(index).text();
+    DiagSink found;
     if (size_t bad = first_invalid_utf8(t); bad != t.size()) {
       auto at = static_cast<uint32_t>(base + bad);
-      sink_.report(DiagId::E0001, {at, at + 1},
+      found.report(DiagId::E0001, {at, at + 1},
                    t[bad] == '\0' ? "a NUL byte: this looks like a binary file, not a scene"
                                   : "invalid UTF-8: the file must be UTF-8 text");
-      return false;
+      return found;
     }
     DiagSink local;
     std::vector<Token> tokens = lex(t, local, limits_.lex);
     for (Token& tok : tokens) tok.span = moved(tok.span, base);
-    for (const Diagnostic& d : local.all()) {
-      Diagnostic* n = sink_.report(d.id, moved(d.span, base), d.message);
-      if (!n) continue;
-      for (Note note : d.notes) n->notes.push_back({moved(note.span, base), note.message, note.has_span});
-    }
-    bool lexed = !local.has_errors();
-    int before = sink_.error_count();
-    prog = parse(tokens, sink_, limits_.parse);
-    return lexed && sink_.error_count() == before;
+    for (const Diagnostic& d : local.all())
+      if (Diagnostic* n = found.report(d.id, moved(d.span, base), d.message)) *n = moved(d, base);
+    prog = parse(tokens, found, limits_.parse);
+    return found;
   }
 
+  static bool named_as_scene(const std::string& name) { return name.size() > 4 && name.ends_with(".sdf"); }
+
   static Span moved(Span s, uint32_t base) { return {s.begin + base, s.end + base}; }
+  static Diagnostic moved(Diagnostic d, uint32_t base) {
+    d.span = moved(d.span, base);
+    for (Note& n : d.notes) n.span = moved(n.span, base);
+    for (FixIt& f : d.fixes) f.span = moved(f.span, base);
+    return d;
+  }
 
   Source& src_;
   DiagSink& sink_;
@@ -197,7 +234,9 @@ bool has_imports(const ast::Program& prog) {
 void resolve_imports(ast::Program& prog, Source& src, DiagSink& sink, const ImportOptions& options,
                      const FileLimits& limits) {
   if (!has_imports(prog)) return;
-  Loader(src, sink, options, limits).resolve(prog, folder_of(src.name()));
+  std::optional<std::string> dir;
+  if (options.main_has_folder) dir = folder_of(src.name());
+  Loader(src, sink, options, limits).resolve(prog, dir);
 }
 
 }  // namespace sdf

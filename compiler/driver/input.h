@@ -7,6 +7,7 @@
 #pragma once
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "import.h"
 
@@ -19,7 +20,8 @@ inline constexpr size_t kMaxPointsBytes = size_t{64} << 20;  // 64 MiB
 // Reads path into out. On success out holds the whole input, or, when the
 // input is longer than max_bytes, its first max_bytes + 1 bytes (test
 // out.size() > max_bytes). On failure (cannot open, read error) returns false
-// with why set to the system's reason.
+// with why set to the system's reason; a path holding a NUL byte fails so
+// without being opened.
 bool read_input(const std::string& path, size_t max_bytes, std::string& out, std::string& why);
 
 // The reader of imported scene files (import.h's ImportReader), by the same
@@ -28,9 +30,21 @@ bool read_input(const std::string& path, size_t max_bytes, std::string& out, std
 // NotRegular without being read or waited on, and opened without blocking and
 // looked at again (fstat), so a file swapped for a FIFO in between is caught
 // too. A path that does not exist (or passes through a non-folder) is Missing;
-// any other failure is Unreadable with the system's reason. The identity is
-// the file's device and inode.
+// a path holding a NUL byte is Unreadable without being looked at (the system
+// would read only the part before the NUL); any other failure is Unreadable
+// with the system's reason. The identity is the file's device and inode.
 ImportedFile read_import(const std::string& path, size_t max_bytes);
+
+// A reader by read_import's rules that reads only files inside the folders
+// roots (each taken with its links resolved; one that does not exist holds
+// nothing). A path is made absolute and normal ("a/../b" is "b") and, when
+// it is not inside a root by name, is Outside without the file system being
+// asked about it. Otherwise it is opened one component at a time from its
+// root, following no link; at a link the walk starts again from the link's
+// target, which must be inside a root too, so a link inside a root that
+// points outside is Outside, and a folder swapped for a link meanwhile
+// cannot lead the walk out either.
+ImportReader confined_import_reader(const std::vector<std::string>& roots);
 
 // The identity read_import gives the file at path; empty when it cannot be
 // looked at (standard input).

@@ -157,10 +157,9 @@ TEST_F(Import, ErrorsInAnImportedFileNameItsFileAndLine) {
                          "   |         ^^^^^^\n"
                          "  note: " + path("lib/shapes.sdf") + " is imported at " + path("mid.sdf") + ":1:8\n"
                          "  note: " + path("mid.sdf") + " is imported at " + path("main.sdf") + ":1:8\n");
-  // lexical and syntax errors, and bytes that are not UTF-8, are located in the file too
+  // lexical and syntax errors in a file named *.sdf are located in the file too
   for (auto [text, id, where] : {std::tuple{"let y = 1\nlet x = 2 # 3\n", "E0101", ":2:11"},
-                                 std::tuple{"let x = 1\n\nlet y = )\n", "E0201", ":3:9"},
-                                 std::tuple{"let x = 1 // caf\xC3\n", "E0001", ":1:17"}}) {
+                                 std::tuple{"let x = 1\n\nlet y = )\n", "E0201", ":3:9"}}) {
     put("lib/shapes.sdf", text);
     Compilation e = build("main.sdf");
     ASSERT_FALSE(e.diags.all().empty()) << text;
@@ -168,6 +167,40 @@ TEST_F(Import, ErrorsInAnImportedFileNameItsFileAndLine) {
     EXPECT_EQ(c.source->location(0), path("main.sdf") + ":1:1");
     EXPECT_EQ(e.source->location(e.diags.all()[0].span.begin), path("lib/shapes.sdf") + where) << rendered(e);
   }
+}
+
+// A file that is not a scene (not UTF-8 text named *.sdf, and it does not
+// parse) is named with its first error's place, and none of its text shown.
+TEST_F(Import, AFileThatIsNotASceneIsNamedNotQuoted) {
+  const std::string secret = "root:$6$Kx9fQ2:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n";
+  put("shadow", secret);
+  put("notes.txt", "hello world\n");
+  put("blob.sdf", std::string("let k = 1\n\0\x01\x02", 13));
+  put("latin1.sdf", "let k = 1 // caf\xE9\n");
+  struct Case { std::string file, first; };
+  for (const Case& k : {Case{"shadow", path("shadow") + ":1:"}, Case{"notes.txt", path("notes.txt") + ":1:"},
+                        Case{"blob.sdf", path("blob.sdf") + ":2:1"}, Case{"latin1.sdf", path("latin1.sdf") + ":1:17"}}) {
+    put("main.sdf", "\nimport \"" + k.file + "\"\nscene = sphere(1)\n");
+    Compilation c = build("main.sdf");
+    ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0008"}) << k.file << "\n" << rendered(c);
+    const Diagnostic& d = c.diags.all()[0];
+    EXPECT_EQ(c.source->location(d.span.begin), path("main.sdf") + ":2:8") << "at the import";
+    EXPECT_NE(d.message.find("'" + path(k.file) + "' is not a scene: its first error is E0"), std::string::npos) << d.message;
+    EXPECT_NE(d.message.find(" at " + k.first), std::string::npos) << d.message;
+    std::string text = rendered(c);
+    for (size_t at; (at = text.find(dir_.string())) != std::string::npos;) text.erase(at, dir_.string().size());
+    EXPECT_EQ(text.find(" 1 | "), std::string::npos) << "no line of the file: " << text;
+    for (const char* part : {"Kx9fQ2", "root", "daemon", "hello", "let k"}) EXPECT_EQ(text.find(part), std::string::npos) << text;
+  }
+  // text that parses is a scene whatever its name; a scene file's errors are quoted
+  put("shapes.txt", "let ball = sphere(1)\n");
+  put("main.sdf", "import \"shapes.txt\"\nscene = ball\n");
+  expect_same_field(build("main.sdf"), "scene = sphere(1)\n");
+  put("typo.sdf", "let ball = sphere(1\n");
+  put("main.sdf", "import \"typo.sdf\"\nscene = ball\n");
+  Compilation typo = build("main.sdf");
+  ASSERT_FALSE(typo.diags.all().empty());
+  EXPECT_NE(rendered(typo).find(" 1 | let ball = sphere(1"), std::string::npos) << rendered(typo);
 }
 
 TEST_F(Import, ALibrarysSceneAndSettingsStayBehindItsMaterialsComeAlong) {
@@ -216,6 +249,78 @@ TEST_F(Import, StringsAndPathsAreChecked) {
   put("café.sdf", "let k = sphere(1)\n");
   put("main.sdf", "import \"café.sdf\"\nscene = k\n");
   expect_same_field(build("main.sdf"), "scene = sphere(1)\n");
+}
+
+// A reader confined to roots (input.h confined_import_reader): what is
+// inside them, by name and with links resolved, and nothing else.
+TEST_F(Import, AConfinedReaderReadsOnlyInsideItsRoots) {
+  put("root/lib/ball.sdf", "let ball = sphere(0.5)\n");
+  put("outside/secret.sdf", "let ball = sphere(7)\n");  // a scene: only the rule keeps it out
+  fs::create_directory_symlink(path("outside"), path("root/out"));
+  fs::create_symlink(path("outside/secret.sdf"), path("root/secret.sdf"));
+  fs::create_symlink(path("root/lib/ball.sdf"), path("root/inner.sdf"));
+  fs::create_directory_symlink(path("root"), path("rootlink"));
+  auto confined = [&](const std::string& main_rel, const std::string& import, std::vector<std::string> roots) {
+    put(main_rel, "import \"" + import + "\"\nscene = ball\n");
+    CompileOptions o;
+    o.imports.reader = confined_import_reader(roots);
+    return compile(path(main_rel), read_file(path(main_rel)), o);
+  };
+  const std::vector<std::string> root{path("root")};
+  expect_same_field(confined("root/main.sdf", "lib/ball.sdf", root), "scene = sphere(0.5)\n");
+  expect_same_field(confined("root/main.sdf", path("root/lib/ball.sdf"), root), "scene = sphere(0.5)\n");
+  expect_same_field(confined("root/main.sdf", "inner.sdf", root), "scene = sphere(0.5)\n");  // a link that stays inside
+  expect_same_field(confined("root/main.sdf", "lib/../lib/ball.sdf", root), "scene = sphere(0.5)\n");
+  // the root named through a link, and the scene's path through it too
+  expect_same_field(confined("rootlink/main.sdf", "lib/ball.sdf", {path("rootlink")}), "scene = sphere(0.5)\n");
+  // a path that reaches the root only through a link outside it is outside: nothing there is looked at
+  EXPECT_EQ(diag_codes(confined("rootlink/main.sdf", "lib/ball.sdf", root)), std::vector<std::string>{"E0007"});
+  for (const std::string& bad : {std::string("../outside/secret.sdf"), path("outside/secret.sdf"), std::string("secret.sdf"),
+                                 std::string("out/secret.sdf"), std::string("lib/../../outside/secret.sdf"), std::string("/etc/passwd")}) {
+    Compilation c = confined("root/main.sdf", bad, root);
+    ASSERT_EQ(diag_codes(c), std::vector<std::string>{"E0007"}) << bad << "\n" << rendered(c);
+    EXPECT_EQ(c.source->location(c.diags.all()[0].span.begin), path("root/main.sdf") + ":1:8");
+    EXPECT_NE(c.diags.all()[0].message.find("leads outside the folders this compilation may import from"), std::string::npos);
+    EXPECT_EQ(c.source->file_count(), 1u) << "nothing read";
+  }
+  EXPECT_EQ(diag_codes(confined("root/main.sdf", "lib/none.sdf", root)), std::vector<std::string>{"E0003"});
+  EXPECT_EQ(diag_codes(confined("root/main.sdf", "lib", root)), std::vector<std::string>{"E0004"});
+  ASSERT_EQ(::mkfifo(path("root/pipe.sdf").c_str(), 0600), 0);
+  EXPECT_EQ(diag_codes(confined("root/main.sdf", "pipe.sdf", root)), std::vector<std::string>{"E0004"}) << "not opened";
+  // no root, or one that does not exist, holds nothing
+  EXPECT_EQ(diag_codes(confined("root/main.sdf", "lib/ball.sdf", {})), std::vector<std::string>{"E0007"});
+  EXPECT_EQ(diag_codes(confined("root/main.sdf", "lib/ball.sdf", {path("nowhere")})), std::vector<std::string>{"E0007"});
+}
+
+// The system would read only the part of a path before a NUL byte.
+TEST_F(Import, APathWithANulByteIsRefusedUnread) {
+  put("lib.sdf", "let k = 1\n");
+  std::string nul = path("lib.sdf") + std::string("\0.txt", 5);
+  for (const ImportReader& reader : {ImportReader(read_import), confined_import_reader({dir_.string()})}) {
+    ImportedFile f = reader(nul, 1000);
+    EXPECT_EQ(f.status, ImportedFile::Status::Unreadable);
+    EXPECT_EQ(f.why, "the path holds a NUL byte");
+    EXPECT_TRUE(f.text.empty());
+    EXPECT_EQ(reader(path("lib.sdf"), 1000).text, "let k = 1\n");
+  }
+  std::string text, why;
+  EXPECT_FALSE(read_input(nul, 1000, text, why));
+  EXPECT_EQ(why, "the path holds a NUL byte");
+}
+
+// A main text that is no file's looks for its relative imports only in the
+// search folders, never beside its name.
+TEST_F(Import, ATextOfNoFileImportsOnlyFromTheSearchFolders) {
+  put("inc/ball.sdf", "let ball = sphere(0.5)\n");
+  put("ball.sdf", "let ball = sphere(9)\n");
+  CompileOptions o;
+  o.imports.reader = read_import;
+  o.imports.main_has_folder = false;
+  Compilation none = compile(path("main.sdf"), "import \"ball.sdf\"\nscene = ball\n", o);
+  ASSERT_EQ(diag_codes(none), std::vector<std::string>{"E0003"});
+  EXPECT_NE(none.diags.all()[0].message.find("no folder of its own"), std::string::npos) << none.diags.all()[0].message;
+  o.imports.search_dirs = {path("inc")};
+  expect_same_field(compile(path("main.sdf"), "import \"ball.sdf\"\nscene = ball\n", o), "scene = sphere(0.5)\n");
 }
 
 // Each limit just under (compiles) and just over (E0006 or E0002 at the import).
