@@ -59,21 +59,57 @@ Compiled compiled_of(sdf::Compilation c, std::string name) {
 
 }  // namespace
 
-Compiled compile(std::string_view text, const CompileOptions& options) {
+namespace {
+
+// A Compiled holding one error of the call itself (no id, no place).
+Compiled call_error(const std::string& file, const std::string& message) {
+  Compiled out;
+  out.diagnostics.push_back({.severity = Severity::Error, .id = "", .message = message, .file = file, .line = 0,
+                             .column = 0, .rendered = file + ": error: " + message + "\n"});
+  return out;
+}
+
+// The import rules of options for a main text found in folder (none: the
+// text is no file's).
+sdf::ImportOptions import_options(const CompileOptions& options, const std::optional<std::string>& folder) {
+  sdf::ImportOptions o{.search_dirs = options.import_dirs, .reader = {}, .main_identity = {},
+                       .main_has_folder = folder.has_value()};
+  std::vector<std::string> roots = options.import_dirs;
+  if (folder) roots.push_back(folder->empty() ? "." : *folder);
+  switch (options.imports) {
+    case Imports::Confined: o.reader = sdf::confined_import_reader(roots); break;
+    case Imports::None: break;
+    case Imports::Anywhere: o.reader = sdf::read_import; break;
+  }
+  return o;
+}
+
+Compiled compile_in(std::string_view text, const CompileOptions& options, const std::optional<std::string>& folder) {
+  for (const std::string& dir : options.import_dirs)
+    if (dir.find('\0') != std::string::npos) return call_error(options.name, "an import folder holds a NUL byte");
   sdf::CompileOptions o;
-  o.imports = {.search_dirs = options.import_dirs, .reader = sdf::read_import, .main_identity = sdf::file_identity(options.name)};
+  o.imports = import_options(options, folder);
+  if (folder) o.imports.main_identity = sdf::file_identity(options.name);
   return compiled_of(sdf::compile(options.name, std::string(text), o), options.name);
 }
 
-Compiled compile_file(const std::string& path, const std::vector<std::string>& import_dirs) {
+// The folder of a file's path as given ("" for the working directory's).
+std::string folder_of(const std::string& path) {
+  size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "" : slash == 0 ? "/" : path.substr(0, slash);
+}
+
+}  // namespace
+
+Compiled compile(std::string_view text, const CompileOptions& options) { return compile_in(text, options, std::nullopt); }
+
+Compiled compile_file(const std::string& path, const std::vector<std::string>& import_dirs, Imports imports) {
+  if (size_t nul = path.find('\0'); nul != std::string::npos)  // the system would open the path before the NUL
+    return call_error(path.substr(0, nul) + "\\0...", "the path holds a NUL byte, so it names no file");
   std::string text, why;
-  if (!sdf::read_input(path, sdf::CompileOptions{}.max_source_bytes, text, why)) {
-    Compiled out;
-    out.diagnostics.push_back({.severity = Severity::Error, .id = "", .message = "cannot read '" + path + "': " + why,
-                               .file = path, .line = 0, .column = 0, .rendered = path + ": error: cannot read it: " + why + "\n"});
-    return out;
-  }
-  return compile(text, {.name = path, .import_dirs = import_dirs});
+  if (!sdf::read_input(path, sdf::CompileOptions{}.max_source_bytes, text, why))
+    return call_error(path, "cannot read '" + path + "': " + why);
+  return compile_in(text, {.name = path, .import_dirs = import_dirs, .imports = imports}, folder_of(path));
 }
 
 // ---- Frames.

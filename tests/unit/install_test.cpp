@@ -160,6 +160,95 @@ TEST(Api, CompileFileReadsImportsAndSaysWhyItCannotRead) {
   EXPECT_NE(missing.diagnostics[0].message.find("cannot read"), std::string::npos);
 }
 
+// The ids of a Compiled's diagnostics, in order.
+std::vector<std::string> ids_of(const sdfc::Compiled& c) {
+  std::vector<std::string> out;
+  for (const sdfc::Diagnostic& d : c.diagnostics) out.push_back(d.id);
+  return out;
+}
+
+// A host's imports (issue 22): confined by default to the scene's folder and
+// import_dirs, links resolved; off; or anywhere, as the sdfc command.
+TEST(Api, ImportsAreConfinedByDefaultAndCanBeTurnedOff) {
+  TempDir dir("confine");
+  fs::create_directories(dir.path / "scenes/lib");
+  fs::create_directories(dir.path / "private");
+  write_file(dir.path / "scenes/lib/ball.sdf", "fn ball(r) = sphere(r)\n");
+  write_file(dir.path / "private/ball.sdf", "fn ball(r) = box(vec3(r))\n");
+  fs::create_symlink(dir.path / "private/ball.sdf", dir.path / "scenes/link.sdf");
+  std::string main = (dir.path / "scenes/main.sdf").string();
+  auto with = [&](const std::string& import, sdfc::Imports imports, std::vector<std::string> dirs = {}) {
+    write_file(main, "import \"" + import + "\"\nscene = ball(1)\n");
+    return sdfc::compile_file(main, dirs, imports);
+  };
+  EXPECT_TRUE(with("lib/ball.sdf", sdfc::Imports::Confined).ok());
+  for (const std::string& outside : {std::string("../private/ball.sdf"), (dir.path / "private/ball.sdf").string(),
+                                     std::string("link.sdf")}) {
+    sdfc::Compiled c = with(outside, sdfc::Imports::Confined);
+    ASSERT_EQ(ids_of(c), std::vector<std::string>{"E0007"}) << outside;
+    EXPECT_EQ(c.diagnostics[0].file, main);
+    EXPECT_EQ(c.diagnostics[0].line, 1);
+    EXPECT_TRUE(with(outside, sdfc::Imports::Anywhere).ok()) << outside;
+    // a folder given to import from is a root too
+    EXPECT_TRUE(with(outside, sdfc::Imports::Confined, {(dir.path / "private").string()}).ok()) << outside;
+  }
+  EXPECT_EQ(ids_of(with("lib/ball.sdf", sdfc::Imports::None)), std::vector<std::string>{"E0232"});
+  // the default of compile_file and of CompileOptions
+  write_file(main, "import \"../private/ball.sdf\"\nscene = ball(1)\n");
+  EXPECT_EQ(ids_of(sdfc::compile_file(main)), std::vector<std::string>{"E0007"});
+  sdfc::CompileOptions o{.name = main, .import_dirs = {(dir.path / "scenes").string()}};
+  EXPECT_EQ(ids_of(sdfc::compile(read_file(main), o)), std::vector<std::string>{"E0007"});
+}
+
+// compile(text) reads no folder of its own: not the working directory's, not
+// its name's; only import_dirs.
+TEST(Api, TextImportsOnlyFromImportDirs) {
+  TempDir dir("text");
+  write_file(dir.path / "ball.sdf", "fn ball(r) = sphere(r)\n");
+  fs::path cwd = fs::current_path();
+  fs::current_path(dir.path);
+  const char* text = "import \"ball.sdf\"\nscene = ball(1)\n";
+  sdfc::Compiled plain = sdfc::compile(text, {.imports = sdfc::Imports::Anywhere});
+  sdfc::Compiled named = sdfc::compile(text, {.name = (dir.path / "main.sdf").string(), .imports = sdfc::Imports::Anywhere});
+  fs::current_path(cwd);
+  EXPECT_EQ(ids_of(plain), std::vector<std::string>{"E0003"});
+  EXPECT_EQ(ids_of(named), std::vector<std::string>{"E0003"});
+  for (sdfc::Imports imports : {sdfc::Imports::Confined, sdfc::Imports::Anywhere})
+    EXPECT_TRUE(sdfc::compile(text, {.import_dirs = {dir.path.string()}, .imports = imports}).ok());
+  sdfc::Compiled nul = sdfc::compile(text, {.import_dirs = {dir.path.string() + std::string("\0/x", 3)}});
+  ASSERT_EQ(nul.diagnostics.size(), 1u);
+  EXPECT_NE(nul.diagnostics[0].message.find("NUL"), std::string::npos);
+}
+
+// A NUL byte cuts a path where the system reads it: such a path names no file.
+TEST(Api, APathWithANulByteIsRefused) {
+  TempDir dir("nul");
+  write_file(dir.path / "scene.txt", "scene = sphere(1)\n");  // a scene at the path before the NUL
+  for (const std::string& path : {(dir.path / "scene.txt").string() + std::string("\0.sdf", 5),
+                                  std::string("/etc/passwd\0.sdf", 16)}) {
+    sdfc::Compiled c = sdfc::compile_file(path);
+    EXPECT_FALSE(c.ok());
+    ASSERT_EQ(c.diagnostics.size(), 1u);
+    EXPECT_EQ(c.diagnostics[0].id, "");
+    EXPECT_NE(c.diagnostics[0].message.find("NUL byte"), std::string::npos) << c.diagnostics[0].message;
+    EXPECT_EQ(c.diagnostics[0].rendered.find('\0'), std::string::npos);
+  }
+  EXPECT_TRUE(sdfc::compile_file((dir.path / "scene.txt").string()).ok());
+}
+
+// An imported file that is not a scene is named, not quoted (a shadow file's
+// password field was printed before).
+TEST(Api, AnImportThatIsNotASceneIsNotQuoted) {
+  TempDir dir("quote");
+  write_file(dir.path / "shadow", "root:$6$Kx9fQ2:19000:0:99999:7:::\n");
+  write_file(dir.path / "main.sdf", "import \"shadow\"\nscene = sphere(1)\n");
+  sdfc::Compiled c = sdfc::compile_file((dir.path / "main.sdf").string());
+  ASSERT_EQ(ids_of(c), std::vector<std::string>{"E0008"});
+  EXPECT_EQ(c.diagnostics[0].file, (dir.path / "main.sdf").string());
+  EXPECT_EQ(c.diagnostics[0].rendered.find("Kx9fQ2"), std::string::npos) << c.diagnostics[0].rendered;
+  EXPECT_NE(c.diagnostics[0].message.find((dir.path / "shadow").string() + ":1:"), std::string::npos) << c.diagnostics[0].message;
+}
+
 // Bit for bit the interpreter's values, float and double, on every example.
 TEST(Api, EvaluateIsTheInterpreter) {
   std::mt19937 rng(13);

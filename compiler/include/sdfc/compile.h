@@ -73,12 +73,29 @@ class SDFC_API Scene {
   std::shared_ptr<const Impl> impl_;
 };
 
+// Which files an `import` in a scene may read. A host compiling scenes it
+// does not trust keeps the default, Confined, or takes None.
+enum class Imports {
+  // Only files inside import_dirs, and for compile_file inside the scene
+  // file's folder, compared with every symbolic link resolved: `../`, an
+  // absolute path elsewhere or a link pointing outside is error E0007 at the
+  // import, and no file outside those folders is opened.
+  Confined,
+  // No file at all: every import is error E0232.
+  None,
+  // Any path the process can read, links followed: the sdfc command's rule.
+  Anywhere,
+};
+
 struct CompileOptions {
-  // The file name diagnostics give (and imports resolve against, when the
-  // text was read from a file).
+  // The file name diagnostics give. compile() reads no file by it: the
+  // relative imports of the text are looked for only in import_dirs.
   std::string name = "<string>";
-  // Folders to look for imported files in, after the importing file's own.
+  // Folders to look for imported files in, in order, after the importing
+  // file's own (an imported file's, or compile_file's scene's). A folder
+  // holding a NUL byte is an error of the call.
   std::vector<std::string> import_dirs = {};
+  Imports imports = Imports::Confined;
 };
 
 struct Compiled {
@@ -87,14 +104,19 @@ struct Compiled {
   bool ok() const { return scene.has_value(); }
 };
 
-// Compiles scene text. Imports are read from the file system (relative to
-// options.name's folder, then import_dirs).
+// Compiles scene text. Imports are read from the file system as
+// options.imports allows, a relative one only from import_dirs. An imported
+// file's lines are quoted in diagnostics only when it is a scene (it parses,
+// or it is UTF-8 text named *.sdf); any other is error E0008 naming the file
+// and its first error's line and column.
 SDFC_API Compiled compile(std::string_view text, const CompileOptions& options = {});
 // Reads the file at path (one byte past the compiler's source limit at most,
 // so an oversized file gets the compiler's error) and compiles it with
-// name = path. A file that cannot be read gives one error diagnostic with an
-// empty id, the path as file, line 0 and the system's reason.
-SDFC_API Compiled compile_file(const std::string& path, const std::vector<std::string>& import_dirs = {});
+// name = path, its relative imports looked for beside it first. A file that
+// cannot be read, or a path holding a NUL byte, gives one error diagnostic
+// with an empty id, the path as file, line 0 and the reason.
+SDFC_API Compiled compile_file(const std::string& path, const std::vector<std::string>& import_dirs = {},
+                               Imports imports = Imports::Confined);
 
 // "sdfc 0.1.0"'s number.
 SDFC_API const char* version();
