@@ -1,5 +1,6 @@
 // sdfc html: the self-contained browser viewer (runtime/render/viewer.h), one
 // HTML file that renders the scene with WebGL2.
+#include <cstdio>
 #include <string>
 
 #include "commands.h"
@@ -20,15 +21,23 @@ int cmd_html(const HtmlArgs& a) {
   auto c = load(a.scene);
   if (!c) return kInputError;
   // The views share map() and its call count (render/shader.h march_main),
-  // so the first view's verdict is every view's: checked, and warned, once.
+  // so the first view's budget verdict is every view's: checked, and warned,
+  // once. Every view's shader passes glslang (WebGL2's profile) first, as
+  // every shader sdfc writes.
   bool checked = false;
-  auto accept = [&](const Scene& drawn, const GlslShader& frag) {
-    if (checked) return true;
+  int rc = kInputError;
+  auto accept = [&](const Scene& drawn, const render::TargetShader& t) {
+    if (!checked && !within_budget(drawn, t.shader, a.budget, ShaderUse::Page)) return false;
     checked = true;
-    return within_budget(drawn, frag, a.budget, ShaderUse::Page);
+    GlslCheck check = render::validate_target(t);
+    if (!check.ok) {
+      std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the page's webgl2 shader:\n%s", check.log.c_str());
+      rc = kInternal;
+    }
+    return check.ok;
   };
   std::string page = render::viewer_page(*c->scene, {.scene_name = base_name(a.scene), .accept_shader = accept});
-  if (page.empty()) return kInputError;
+  if (page.empty()) return rc;
   return write_output(a.out, page) ? kOk : kInputError;
 }
 

@@ -172,7 +172,7 @@ int cmd_mesh(const MeshArgs& a) {
     return kInputError;
   }
   std::fprintf(stderr, "sdfc: %s: %zu triangles, %zu vertices; grid %dx%dx%d cells of %.6g from (%.6g, %.6g, %.6g); %zu evaluations in %s; %.2f s\n",
-               a.out == "-" ? "standard output" : a.out.c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
+               a.out == "-" ? "standard output" : terminal_text(a.out).c_str(), r.mesh.triangles.size(), r.mesh.vertices.size(), r.cells[0], r.cells[1], r.cells[2], o.cell,
                r.origin[0], r.origin[1], r.origin[2], r.evaluations, a.use_double ? "double" : "float", progress.seconds());
   return kOk;
 }
@@ -191,12 +191,15 @@ Command add_mesh_command(CLI::App& app) {
   mesh->add_option("--bounds", a->bounds,
                    "X0,Y0,Z0:X1,Y1,Z1: the box to mesh (default: the scene's finite part, padded by two cells; needed for an infinite scene)");
   mesh->add_option("--resolution", a->resolution,
-                   "cells along the box's longest side (1 to " + std::to_string(kMaxCellsPerAxis) + ", default " + std::to_string(kDefaultResolution) + ")");
+                   "cells along the box's longest side (1 to " + std::to_string(kMaxCellsPerAxis) + ", default " + std::to_string(kDefaultResolution) + ")")
+      ->transform(count_flag());
   mesh->add_option("--cell", a->cell, "the cells' edge length, instead of --resolution")->transform(number_flag());
   mesh->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
   mesh->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");
   mesh->add_flag("--double", a->use_double, "sample the field in double precision (default float, as the shader)");
-  mesh->add_option("--threads", a->threads, "threads sampling the field and making the cells (default: every core)")->check(CLI::Range(1u, 256u));
+  mesh->add_option("--threads", a->threads, "threads sampling the field and making the cells (default: every core)")
+      ->transform(count_flag())
+      ->check(CLI::Range(1u, 256u));
   add_import_flag(mesh);
   return {mesh, [a] { return cmd_mesh(*a); }};
 }

@@ -114,7 +114,7 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
                      ",\"views\":[";
   for (size_t i = 0; i < kViews.size(); ++i) {
     TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
-    if (options.accept_shader && !options.accept_shader(drawn, t.shader)) return "";
+    if (options.accept_shader && !options.accept_shader(drawn, t)) return "";
     data += (i ? "," : "") + json_view(kViews[i], t);
   }
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +

@@ -30,16 +30,18 @@
 #include <string>
 
 #include "glsl.h"
+#include "targets.h"
 #include "scene.h"
 
 namespace sdf::render {
 
 struct ViewerOptions {
   std::string scene_name = "scene";  // the page's title and the shaders' header comment
-  // Called with the scene as drawn and each view's fragment shader before
-  // it goes into the page (sdfc html checks the shader budget here); once it
-  // returns false no further view is emitted and viewer_page returns "".
-  std::function<bool(const Scene& drawn, const GlslShader& shader)> accept_shader = {};
+  // Called with the scene as drawn and each view's target shader before it
+  // goes into the page (sdfc html checks the shader budget and glslang's
+  // verdict here); once it returns false no further view is emitted and
+  // viewer_page returns "".
+  std::function<bool(const Scene& drawn, const TargetShader& shader)> accept_shader = {};
 };
 
 // The page, or "" when accept_shader refused a view's shader.

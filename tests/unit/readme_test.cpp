@@ -91,7 +91,7 @@ std::vector<Expected> expected_rows() {
       {"errors reported", {DiagSink::max_errors}, "E0204"},
       {"warnings printed", {DiagSink::max_warnings}, ""},
       {"points file", {mib(kMaxPointsLine), mib(kMaxPointsBytes)}, "exit 1"},
-      {"shader size for `render` and `probe`", {static_cast<long long>(kHardInlinedLines)}, "exit 1"},
+      {"shader size for `render`, `probe` and `html`", {static_cast<long long>(kHardInlinedLines)}, "exit 1"},
       {"image size", {driver::kMaxImageSide, driver::kMaxImagePixels >> 20}, "exit 2"},
       {"frames of an animation", {driver::kMaxFrames}, "exit 2"},
       {"raymarch steps per pixel",
