@@ -1,17 +1,35 @@
 // GLSL helpers for the core ops whose GLSL built-in is not pinned down the
 // way ops.def pins it. Each one is the very formula of the C++ helper of the
 // same name in compiler/ops.h. The emitter copies only those a scene uses.
+// Two spell out what the C++ gets from the C library: cpu::pow is C's pow for
+// x >= 0, but GLSL leaves pow(0, y <= 0) undefined and llvmpipe's
+// exp2(y * log2(x)) misses C at infinities and NaN, so sdf_pow takes each
+// edge in C's order (x < 0, y = 0, x = 1, a NaN, x = +-0 with a denormal as
+// +-0, as flushed) before the built-in; sdf_atan2 gives NaN for a NaN, which
+// llvmpipe's atan turns into 0 or pi/2.
 //@helper sdf_mod
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
 //@helper sdf_pow
-float sdf_pow(float x, float y) { return x < 0.0 ? uintBitsToFloat(0x7fc00000u) : pow(x, y); }
+float sdf_pow(float x, float y) {
+  uint bx = floatBitsToUint(x), ax = bx & 0x7fffffffu, ay = floatBitsToUint(y) & 0x7fffffffu;
+  bool zero = (ax & 0x7f800000u) == 0u, odd = ay < 0x4b800000u && fract(abs(y) * 0.5) == 0.5;
+  if ((bx >> 31) != 0u && !zero && ax <= 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
+  if (ay == 0u || bx == 0x3f800000u) return 1.0;
+  if (ax > 0x7f800000u || ay > 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
+  if (zero) return uintBitsToFloat((y < 0.0 ? 0x7f800000u : 0u) | (odd ? bx & 0x80000000u : 0u));
+  return pow(x, y);
+}
 //@helper sdf_step
 float sdf_step(float e, float x) {
   bool nan = (floatBitsToUint(e) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
   return nan ? 1.0 : step(e, x);
 }
 //@helper sdf_atan2
-float sdf_atan2(float y, float x) { return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x); }
+float sdf_atan2(float y, float x) {
+  bool nan = (floatBitsToUint(y) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
+  if (nan) return uintBitsToFloat(0x7fc00000u);
+  return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x);
+}
 //@helper sdf_noise
 uint sdf_lattice(float f) {
   uint u = floatBitsToUint(f);

@@ -8,7 +8,11 @@ out vec4 fragColor;
 
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
 
-float sdf_atan2(float y, float x) { return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x); }
+float sdf_atan2(float y, float x) {
+  bool nan = (floatBitsToUint(y) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;
+  if (nan) return uintBitsToFloat(0x7fc00000u);
+  return (x == 0.0 && y == 0.0) ? 0.0 : atan(y, x);
+}
 
 float sdf_step(float e, float x) {
   bool nan = (floatBitsToUint(e) & 0x7fffffffu) > 0x7f800000u || (floatBitsToUint(x) & 0x7fffffffu) > 0x7f800000u;

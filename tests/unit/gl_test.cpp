@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <span>
 
 #include "gl_context.h"
 #include "gl_util.h"
@@ -163,6 +164,48 @@ TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
     EXPECT_GT(a.n, 100u) << name << ": its GPU domain left too few points";
     std::printf("[ op %-6s ] %zu points: largest error %.3g absolute, %.3g ULP\n", name.c_str(), a.n, a.max_abs, a.max_ulps);
     EXPECT_EQ(a.over, 0u) << name;
+  }
+}
+
+// The edges of every op, outside its GPU domain too: zeros of either sign,
+// infinities, NaN, tiny and huge operands. GLSL leaves many of these undefined
+// (pow(0, y <= 0), atan of a NaN), so ops.def pins each one and the sdf_
+// helpers compute the pinned value. The shader and the float interpreter must
+// give the same class (NaN, +inf, -inf, finite) everywhere, and where an
+// operand is a zero, an infinity or a NaN and both are finite, values within
+// the op's tolerance columns. (Large finite operands outside the domain, such
+// as sin(1e20), may differ in value: the domain column says so.)
+TEST(GpuOps, EdgesAgreeWithTheInterpreter) {
+  REQUIRE_GL();
+  const float edges[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -2.5f, 3.0f, 1e-30f, 1e20f, -1e20f, 1e30f, -1e30f,
+                         INFINITY, -INFINITY, NAN};
+  auto special = [](float v) { return v == 0 || !std::isfinite(v); };
+  auto kind = [](float v) { return std::isnan(v) ? 0 : v == INFINITY ? 1 : v == -INFINITY ? 2 : 3; };
+  for (int i = 0; i < kOpCount; ++i) {
+    const OpInfo& info = kOpInfo[i];
+    if (info.leaf) continue;
+    std::vector<float> xyz;
+    for (float a : edges)
+      for (float b : info.arity > 1 ? std::span(edges) : std::span(edges, 1))
+        for (float c : info.arity > 2 ? std::span(edges) : std::span(edges, 1)) xyz.insert(xyz.end(), {a, b, c});
+    Scene s{.ir = Ir{}, .roots = {{.name = "distance"}}, .params = {}, .node_span = {}};
+    NodeId x = s.ir.input(Op::X), y = s.ir.input(Op::Y), z = s.ir.input(Op::Z);
+    s.roots[0].nodes[0] = s.ir.make(static_cast<Op>(i), x, y, z);
+    std::vector<float> gpu = gpu_distances(s, xyz), cpu = cpu_distances(s, xyz);
+    ASSERT_EQ(gpu.size(), cpu.size()) << info.name;
+    size_t wrong = 0;
+    double abs_tol = std::max(info.gpu_abs, 1e-37);
+    for (size_t k = 0; k < cpu.size(); ++k) {
+      const float* o = &xyz[3 * k];
+      bool edge = special(o[0]) || (info.arity > 1 && special(o[1])) || (info.arity > 2 && special(o[2]));
+      bool ok = kind(gpu[k]) == kind(cpu[k]);
+      if (ok && edge && std::isfinite(cpu[k]))
+        ok = std::fabs(double(gpu[k]) - cpu[k]) <= std::max(abs_tol, info.gpu_ulps * ulp(cpu[k]));
+      if (!ok && ++wrong <= 6)
+        ADD_FAILURE() << info.name << "(" << o[0] << ", " << o[1] << ", " << o[2] << "): shader " << gpu[k]
+                      << ", interpreter " << cpu[k];
+    }
+    EXPECT_EQ(wrong, 0u) << info.name << ": " << wrong << " of " << cpu.size() << " edge inputs disagree";
   }
 }
 

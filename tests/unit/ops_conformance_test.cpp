@@ -16,6 +16,28 @@
 namespace sdf {
 namespace {
 
+// pow at its edges, as ops.def pins them (what the shader's sdf_pow spells
+// out): NaN for x < 0 before anything else; 1 for y = 0 and for x = 1, even
+// with a NaN; then a NaN is NaN; at x = +-0, +inf for y < 0 and +0 for y > 0,
+// negated for -0 when y is an odd integer. Zeros by their bits: a denormal
+// under DAZ goes to libm's pow, as in the float interpreter.
+template <class T>
+bool zero_bits(T v) {
+  using U = std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>;
+  return (std::bit_cast<U>(v) << 1) == 0;
+}
+template <class T>
+T pow_edges(T a, T b) {
+  if (a < 0) return T(NAN);
+  if (zero_bits(b) || a == 1) return T(1);
+  if (std::isnan(a) || std::isnan(b)) return T(NAN);
+  if (zero_bits(a)) {
+    T r = b < 0 ? T(INFINITY) : T(0);
+    return std::signbit(a) && std::fmod(std::fabs(b), T(2)) == 1 ? -r : r;
+  }
+  return std::pow(a, b);
+}
+
 // An independent statement of each op's semantics (see ops.def for why each
 // choice is the one GLSL makes or the one pinned), computed in T.
 template <class T>
@@ -39,8 +61,8 @@ T reference(const std::string& op, T a, T b, T c = 0) {
   if (op == "min") return std::isnan(a) ? b : std::isnan(b) ? a : (b < a ? b : a);
   if (op == "max") return std::isnan(a) ? b : std::isnan(b) ? a : (b > a ? b : a);
   if (op == "mod") return a - b * std::floor(a / b);
-  if (op == "pow") return a < 0 ? T(NAN) : std::pow(a, b);
-  if (op == "atan2") return a == 0 && b == 0 ? T(0) : std::atan2(a, b);
+  if (op == "pow") return pow_edges(a, b);
+  if (op == "atan2") return std::isnan(a) || std::isnan(b) ? T(NAN) : a == 0 && b == 0 ? T(0) : std::atan2(a, b);
   if (op == "step") return b < a ? T(0) : T(1);
   if (op == "less") return !std::isnan(a) && !std::isnan(b) && a < b ? T(1) : T(0);
   if (op == "lesseq") return !std::isnan(a) && !std::isnan(b) && !(b < a) ? T(1) : T(0);
