@@ -26,6 +26,7 @@ add_executable(sdfc_tests
   unit/roots_test.cpp
   unit/blocks_test.cpp
   unit/render_cpu_test.cpp
+  unit/scene_differential_test.cpp
   unit/render_lighting_test.cpp
   unit/framing_test.cpp
   unit/render_cli_test.cpp
