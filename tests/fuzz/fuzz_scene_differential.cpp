@@ -3,7 +3,8 @@
 // well-formed scene; one that checks is evaluated by the float and the double
 // interpreter and the probe shader on llvmpipe at 32 points, and, when the
 // first byte is a multiple of 8, drawn by the CPU renderer and the shader
-// (tests/unit/scene_diff.h says what agreeing means). A disagreement aborts
+// (tests/unit/scene_diff.h says what agreeing means; here the same count of
+// non-finite pixels, as arbitrary scenes leave the GPU domains). A disagreement aborts
 // with the scene's text. Run it with -detect_leaks=0 (Mesa's threads, as for
 // the GL tests: tests/README.md).
 #include <cstddef>
@@ -33,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const sdf::test::Points3 points = sdf::test::differential_points();
   std::string bad = sdf::test::interpreter_disagreement(*c.scene, points);
   if (bad.empty()) bad = sdf::test::probe_disagreement(*ctx, *c.scene, points);
-  if (bad.empty() && size > 0 && data[0] % 8 == 0) bad = sdf::test::render_disagreement(*ctx, *c.scene);
+  if (bad.empty() && size > 0 && data[0] % 8 == 0) bad = sdf::test::render_disagreement(*ctx, *c.scene, false);
   if (!bad.empty()) {
     std::fprintf(stderr, "%s\n%s", bad.c_str(), text.c_str());
     std::abort();

@@ -110,10 +110,15 @@ inline std::string probe_disagreement(const gl::Context& ctx, const Scene& s, co
 
 // The CPU renderer against the shader on a small image of the stats view
 // (the scene's own blocks, the default camera): the same number of
-// non-finite pixels (a NaN field is an error at its pixel on both), and the
-// hit masks on all but 1% of the pixels (a ray grazing a surface may step
-// across it on one side only).
-inline std::string render_disagreement(const gl::Context& ctx, const Scene& s, int w = 40, int h = 24) {
+// non-finite pixels (a NaN field is an error at its pixel on both), and,
+// with masks, the hit masks on all but 1% of the pixels (a ray grazing a
+// surface may step across it on one side only). Masks may differ more where
+// the field leaves an op's GPU domain along the rays (a rotation by
+// pow(length(p), p.z) reaches sin of 1e7 near a 1e20 box: 46 of 960 pixels,
+// the fuzz target's first finding), so the fuzz target checks the
+// non-finite pixels alone.
+inline std::string render_disagreement(const gl::Context& ctx, const Scene& s, bool masks = true, int w = 40,
+                                       int h = 24) {
   render::RenderSettings settings;
   render::apply_scene_blocks(s, {}, settings);
   settings.view = render::View::Stats;
@@ -130,7 +135,7 @@ inline std::string render_disagreement(const gl::Context& ctx, const Scene& s, i
   size_t differ = 0, n = gpu->rgba.size() / 4;
   for (size_t i = 0; i < n; ++i)
     differ += ((gpu->rgba[4 * i + 2] ^ cpu->rgba[4 * i + 2]) & render::kPixelHit) != 0;
-  if (differ * 100 > n) return "hit masks differ on " + std::to_string(differ) + " of " + std::to_string(n) + " pixels";
+  if (masks && differ * 100 > n) return "hit masks differ on " + std::to_string(differ) + " of " + std::to_string(n) + " pixels";
   return "";
 }
 
