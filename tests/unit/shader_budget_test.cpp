@@ -260,7 +260,7 @@ std::vector<std::string> target_names() {
 // what it writes: exit 70 and "internal compiler error" when glslang rejects
 // it); the piled boxes' gl330 map() does take the min of an instanced group
 // and straight-line members, in statements.
-TEST(ShaderBudget, UnionsOf20000MembersPassGlslangOnEveryTarget) {
+TEST(ShaderBudgetSlow, UnionsOf20000MembersPassGlslangOnEveryTarget) {
   std::vector<std::string> targets = target_names();
   ASSERT_EQ(targets.size(), 5u);
   std::filesystem::path frag = temp_path("large.frag");
@@ -324,7 +324,7 @@ TEST(ShaderBudgetGpu, MinInStatementsEqualsTheInterpreter) {
 // render --shader-budget 0 of the piled boxes gets past the checks before GL
 // (the budget, glslang) to the output, which it cannot write, so that no
 // test waits minutes for llvmpipe: exit 1 for the output, never 70.
-TEST(ShaderBudget, RenderWithoutABudgetPassesGlslangForA20000MemberUnion) {
+TEST(ShaderBudgetSlow, RenderWithoutABudgetPassesGlslangForA20000MemberUnion) {
   std::string scene = temp_scene("piled_render.sdf", boxes_piled()), out, err;
   std::string png = (temp_path("no_such_folder") / "x.png").string();
   EXPECT_EQ(run_sdfc("render --shader-budget 0 --size 8x8 " + scene + " -o " + png, &out, &err), 1) << err.substr(0, 2000);
@@ -342,7 +342,7 @@ size_t lines_in_error(const std::string& err) {
 // html writes a page a browser compiles with its own shader compiler:
 // refused over the budget as render is, with no page written; exactly at it,
 // and with no budget (0), written.
-TEST(ShaderBudget, HtmlRefusesAShaderOverTheBudget) {
+TEST(ShaderBudgetSlow, HtmlRefusesAShaderOverTheBudget) {
   std::string scene = temp_scene("three_html.sdf", spheres(3)), out, err;
   std::filesystem::path page = temp_path("three.html");
   std::filesystem::remove(page);
