@@ -80,7 +80,7 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
       double e = std::sqrt(ea);
       return a > 0 ? std::min(e, ea / std::sqrt(a)) : e;
     }
-    case Op::Sin: case Op::Cos: return std::min(ea, 2.0);
+    case Op::Sin: case Op::Cos: return std::isinf(ea) ? kInf : std::min(ea, 2.0);  // float's operand may be inf: sin NaN
     case Op::Exp: return std::exp(a) * std::expm1(ea);
     case Op::Exp2: return exp2_prop(a, ea);
     case Op::Log: return a - ea <= 0 ? kInf : -std::log1p(-ea / a);
@@ -100,6 +100,7 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
     }
     case Op::Atan2: {  // atan2(y = a, x = b): Lipschitz 1/radius, and a 2 pi cut along x < 0
       double radius = std::hypot(a, b), e = ea + eb;
+      if (std::isinf(e)) return kInf;  // float's operand may be NaN, and so the result
       if (radius <= e || (b < 0 && std::fabs(a) <= ea)) return 2 * M_PI;
       return e / (radius - e);
     }
@@ -110,6 +111,7 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
       // |d noise / d axis| <= 1.5 (the fade's slope) * 2 (corner spread) = 3;
       // past 2^23 the float lattice is not the double one: anything in [-1, 1].
       double big = 8388608.0;
+      if (std::isinf(ea + eb + C.error)) return kInf;  // float's operand may be inf or NaN: noise NaN
       if (std::fabs(a) > big || std::fabs(b) > big || std::fabs(C.value) > big) return 2.0;
       return 3 * (ea + eb + C.error) + 1e-6;
     }

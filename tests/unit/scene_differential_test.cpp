@@ -14,6 +14,7 @@
 #include "gl_util.h"
 #include "scene_diff.h"
 #include "scene_gen.h"
+#include "test_util.h"
 
 namespace sdf::test {
 namespace {
@@ -40,6 +41,16 @@ TEST(SceneDifferentialGpu, GeneratedScenesAgreeEverywhere) {
   std::printf("[ generated ] %d of 300 scenes checked, %d rendered, %d disagree\n", checked, rendered, failed);
   EXPECT_EQ(failed, 0);
   EXPECT_GE(checked, 150) << "the grammar makes too few well-formed scenes";
+}
+
+// The fuzz target's finding: pow(p.x, -2) at p.x = 1e-30 is 1e60, inf in
+// float, so the rotation's sin is NaN and the union drops that arm; the
+// error bound took sin to stay within 2 of double whatever its operand.
+TEST(SceneDifferential, AnOverflowedSinHasNoBound) {
+  std::string text = read_file(source_dir() + "/tests/fuzz/regressions/scene_diff_sin_of_overflow.sdf");
+  Compilation c = compile_ok(text);
+  ASSERT_TRUE(c.scene);
+  EXPECT_EQ(interpreter_disagreement(*c.scene, differential_points()), "");
 }
 
 }  // namespace
