@@ -235,6 +235,10 @@ std::unique_ptr<StagedFolder> open_staged_folder(const std::string& target, std:
   std::unique_ptr<StagedFolder> f(new StagedFolder());
   f->target_ = target;
   while (f->target_.size() > 1 && f->target_.back() == '/') f->target_.pop_back();
+  if (base_of(f->target_) == "." || base_of(f->target_) == "..") {  // -o . : the folder by its own name
+    char resolved[PATH_MAX];
+    if (::realpath(f->target_.c_str(), resolved)) f->target_ = resolved;
+  }
   std::string base = base_of(f->target_), dir = dir_of(f->target_);
   struct stat st;
   if (base.empty() || base == "." || base == "..") return why = "'" + target + "' does not name a folder of its own", nullptr;

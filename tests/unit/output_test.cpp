@@ -228,6 +228,13 @@ TEST(OutputModule, AStagedFolderAppearsWholeOrNotAtAll) {
   }  // not committed
   EXPECT_EQ(names_in(dir.path), std::vector<std::string>{"new"});
   EXPECT_EQ(read_file(dir / "new/a.csv"), "2");
+  {
+    auto f = open_staged_folder(dir / "new/.", why);  // the folder by its own name
+    ASSERT_TRUE(f) << why;
+    write_file(f->path() + "/b.csv", "4");
+    ASSERT_TRUE(f->commit()) << f->why();
+  }
+  EXPECT_EQ(read_file(dir / "new/b.csv"), "4");
   write_file(dir / "file", "x");
   EXPECT_FALSE(open_staged_folder(dir / "file", why));
   EXPECT_FALSE(open_staged_folder(dir / "missing/deeper", why));
