@@ -2,10 +2,14 @@ cmake_minimum_required(VERSION 3.25)
 project(sdfc VERSION 0.1.0 LANGUAGES CXX)
 
 # sdfc: a compiler for signed-distance-field scene files.
-# Layers: sdfc_compiler (front end, IR, interpreter, GLSL emitter; links no
-# GL), sdfc_glslang (shader validation), sdfc_render (the renderer: render
-# policy as GLSL and on the CPU; no GL), sdfc_runtime (headless GL, PNG) ->
-# sdfc (the command line).
+# Layers, one folder and one CMake library each, each above the ones before:
+# compiler/ sdfc_compiler (front end, IR, interpreter, GLSL emitter, the file
+# reader; links no GL), runtime/ sdfc_runtime (headless GL: contexts, tiled
+# drawing, the point probe), render/ sdfc_render (the render layer: the frame
+# plan and the renderer, GL and CPU, render policy as GLSL and on the CPU,
+# shader targets, glslang validation, PNG, the viewer), then the faces:
+# driver/ sdfc (the command line) and api/ sdfc_lib (libsdfc). Test oracles
+# (tests/oracle) and tools (editors/) are libraries of their own.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -51,7 +55,7 @@ endfunction()
 sdfc_embed_glsl(glsl_templates.h glsl_templates
   helpers:compiler/glsl/helpers.glsl fullscreen_vert:compiler/glsl/fullscreen.vert)
 sdfc_embed_glsl(gl_templates.h gl_templates probe:runtime/probe.glsl)
-sdfc_embed_glsl(render_templates.h render_templates march:runtime/render/march.glsl)
+sdfc_embed_glsl(render_templates.h render_templates march:render/march.glsl)
 
 # Strict warnings everywhere; the interpreter must agree with shaders bit for bit
 # where it can, so no FMA contraction and never -ffast-math.
@@ -83,13 +87,13 @@ add_library(sdfc_compiler STATIC
   compiler/glsl.cpp
   compiler/host_uniforms.cpp
   compiler/shader_budget.cpp
-  compiler/error_bound.cpp
   compiler/lipschitz.cpp
   compiler/prune.cpp
   compiler/instancing.cpp
   compiler/grid.cpp
   compiler/reroll.cpp
   compiler/import.cpp
+  compiler/input.cpp
 )
 # The interpreter's batch loop is built again for AVX2 and AVX-512 and chosen at
 # run time (compiler/interp_kernel.h); the rest of the binary stays baseline
@@ -112,57 +116,49 @@ target_compile_options(sdfc_compiler PUBLIC ${SDFC_FP_FLAGS})
 target_link_libraries(sdfc_compiler PUBLIC glm::glm)
 target_compile_definitions(sdfc_compiler PUBLIC SDFC_VERSION="${PROJECT_VERSION}")
 
-# glslang validation: its own library, so the compiler proper stays lean.
-add_library(sdfc_glslang STATIC compiler/glsl_validate.cpp)
-target_compile_options(sdfc_glslang PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_glslang PUBLIC glslang::glslang glslang::glslang-default-resource-limits Threads::Threads)
-
-# The renderer: render policy (camera, lights, march, views) as GLSL for the
-# GL runtime to draw and as the same algorithm on the CPU. Links no GL.
-add_library(sdfc_render STATIC runtime/render/settings.cpp runtime/render/shader.cpp runtime/render/cpu.cpp
-  runtime/render/framing.cpp runtime/render/scene_settings.cpp runtime/render/relative.cpp
-  runtime/render/knobs.cpp runtime/render/compare.cpp runtime/render/step_bounds.cpp runtime/render/audit.cpp
-  runtime/render/detail.cpp runtime/render/cells.cpp runtime/render/targets.cpp)
-target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/render PRIVATE ${SDFC_GEN})
-target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_render PUBLIC sdfc_compiler Threads::Threads)
-
 # The headless runtime: GL contexts (EGL, OSMesa when found, null), tiled
-# rendering into framebuffer objects, the point probe, PNG output.
+# rendering into framebuffer objects, the point probe. GL only.
 # EGL directly: FindOpenGL insists on libOpenGL too, which EGL-only use lacks.
 find_path(SDFC_EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
 find_library(SDFC_EGL_LIBRARY EGL REQUIRED)
-find_package(PNG REQUIRED)
 find_path(SDFC_OSMESA_INCLUDE_DIR GL/osmesa.h)  # optional: OSMesa is opened at run time
-add_library(sdfc_runtime STATIC runtime/gl_context.cpp runtime/gl_draw.cpp runtime/png_writer.cpp)
+add_library(sdfc_runtime STATIC runtime/gl_context.cpp runtime/gl_draw.cpp)
 target_include_directories(sdfc_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${SDFC_EGL_INCLUDE_DIR} ${SDFC_GEN})
 target_compile_options(sdfc_runtime PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_runtime PUBLIC sdfc_render ${SDFC_EGL_LIBRARY} PNG::PNG)
+target_link_libraries(sdfc_runtime PUBLIC sdfc_compiler ${SDFC_EGL_LIBRARY})
 if(SDFC_OSMESA_INCLUDE_DIR)
   target_compile_definitions(sdfc_runtime PRIVATE SDFC_HAVE_OSMESA)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp compiler/driver/audit_cmd.cpp
-  compiler/driver/glsl_cmd.cpp compiler/driver/html_cmd.cpp compiler/driver/mesh_cmd.cpp compiler/driver/man_cmd.cpp)
-target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
+# The render layer: the frame's plan and its renderer (GL through the
+# runtime, or the CPU), render policy (camera, lights, march, views) as GLSL
+# and as the same algorithm on the CPU, the shader targets and their
+# glslang validation (SPIR-V too), PNG output, the viewer page.
+find_package(PNG REQUIRED)
+add_library(sdfc_render STATIC render/settings.cpp render/shader.cpp render/cpu.cpp
+  render/framing.cpp render/scene_settings.cpp render/relative.cpp
+  render/knobs.cpp render/compare.cpp render/step_bounds.cpp render/audit.cpp
+  render/detail.cpp render/cells.cpp render/targets.cpp render/glsl_validate.cpp render/png_writer.cpp)
+target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render PRIVATE ${SDFC_GEN})
+target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_render PUBLIC sdfc_compiler sdfc_runtime Threads::Threads
+  glslang::glslang glslang::glslang-default-resource-limits glslang::SPIRV PRIVATE PNG::PNG)
+
+add_executable(sdfc driver/main.cpp driver/render_cmd.cpp driver/points.cpp driver/output.cpp driver/tradeoff_cmd.cpp driver/audit_cmd.cpp
+  driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp)
+target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime CLI11::CLI11)
+target_link_libraries(sdfc PRIVATE sdfc_render CLI11::CLI11)
 
 # Where scenes go (issue 13): each part adds its sources and rules in its own
 # block below (target_sources on the layers above, new targets, install rules).
 
-# ---- targets: shader targets, SPIR-V ----
-# SPIR-V for the vulkan target (sdfc glsl --spirv) through glslang's library.
-target_link_libraries(sdfc_glslang PUBLIC glslang::SPIRV)
-# The shader targets validate themselves (render/targets.h validate_target).
-target_link_libraries(sdfc_render PUBLIC sdfc_glslang)
-
 
 # ---- viewer: sdfc html ----
 # The page's template (HTML, CSS and JavaScript in one file) embedded as text.
-sdfc_embed_glsl(viewer_templates.h viewer_templates viewer:runtime/render/viewer.html)
-target_sources(sdfc_render PRIVATE runtime/render/viewer.cpp)
+sdfc_embed_glsl(viewer_templates.h viewer_templates viewer:render/viewer.html)
+target_sources(sdfc_render PRIVATE render/viewer.cpp)
 
 # ---- mesh: sdfc mesh ----
 # The mesher (dual contouring on the batch interpreter) and its file writers.
@@ -170,15 +166,27 @@ target_sources(sdfc_compiler PRIVATE compiler/mesh.cpp compiler/mesh_io.cpp)
 
 
 # ---- editors: TextMate grammar, check --format json ----
-# The TextMate grammar is generated from the tables (compiler/tmlanguage.h);
+# The TextMate grammar is generated from the tables (editors/tmlanguage.h);
 # `editor-grammar` rewrites the committed editors/sdf.tmLanguage.json and its
 # property-list twin editors/sdf.tmLanguage, which tests/unit/editors_test.cpp
 # compare with the generator's output.
-target_sources(sdfc_compiler PRIVATE compiler/tmlanguage.cpp)
+# A tool, not part of the production library: sdfc_editors (the generator)
+# and the sdfc_tmlanguage program that writes its output.
+add_library(sdfc_editors STATIC editors/tmlanguage.cpp)
+target_include_directories(sdfc_editors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/editors)
+target_compile_options(sdfc_editors PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_editors PUBLIC sdfc_compiler)
 add_executable(sdfc_tmlanguage editors/generate.cpp)
-target_include_directories(sdfc_tmlanguage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler)
 target_compile_options(sdfc_tmlanguage PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_compiler)
+target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_editors)
+
+# ---- oracle: the interpreter's error bound (tests/oracle/error_bound.h) ----
+# A test oracle, read by the tests, the fuzzers and the numerics benchmark;
+# not part of the production library.
+add_library(sdfc_oracle STATIC tests/oracle/error_bound.cpp)
+target_include_directories(sdfc_oracle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/oracle)
+target_compile_options(sdfc_oracle PRIVATE ${SDFC_WARNINGS} ${SDFC_FP_FLAGS})
+target_link_libraries(sdfc_oracle PUBLIC sdfc_compiler)
 add_custom_target(editor-grammar
   COMMAND sdfc_tmlanguage ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage.json
   COMMAND sdfc_tmlanguage --plist ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage
@@ -203,25 +211,25 @@ add_custom_target(editor-grammar
 # -fPIC from blocking inlining within a layer).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set_target_properties(sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime PROPERTIES POSITION_INDEPENDENT_CODE ON)
-foreach(layer sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+set_target_properties(sdfc_compiler sdfc_render sdfc_runtime PROPERTIES POSITION_INDEPENDENT_CODE ON)
+foreach(layer sdfc_compiler sdfc_render sdfc_runtime)
   target_compile_options(${layer} PRIVATE -fno-semantic-interposition)
 endforeach()
-add_library(sdfc_lib SHARED compiler/api/scene.cpp compiler/api/render.cpp compiler/driver/input.cpp)
+add_library(sdfc_lib SHARED api/scene.cpp api/render.cpp)
 add_library(sdfc::sdfc ALIAS sdfc_lib)
 set_target_properties(sdfc_lib PROPERTIES OUTPUT_NAME sdfc EXPORT_NAME sdfc
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 target_include_directories(sdfc_lib
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/compiler/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/api ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/api/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/api)
 target_compile_definitions(sdfc_lib PRIVATE SDFC_BUILDING_LIBRARY)
 target_compile_options(sdfc_lib PRIVATE ${SDFC_WARNINGS})
 target_compile_features(sdfc_lib INTERFACE cxx_std_17)
-target_link_libraries(sdfc_lib PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_lib PRIVATE sdfc_render)
 target_link_options(sdfc_lib PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/compiler/api/libsdfc.map)
-set_property(TARGET sdfc_lib APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compiler/api/libsdfc.map)
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/api/libsdfc.map)
+set_property(TARGET sdfc_lib APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/api/libsdfc.map)
 # A sanitizer build's library needs the sanitizers' runtime in the program
 # that loads it (ASan must come first): the package carries the -fsanitize
 # flags of this build as link options, and sdfc.pc in Libs.
@@ -237,15 +245,15 @@ add_custom_target(sdfc_man ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1)
 
 install(TARGETS sdfc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sdfc_lib EXPORT sdfcTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY compiler/include/sdfc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY api/include/sdfc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfc.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(EXPORT sdfcTargets NAMESPACE sdfc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
-configure_package_config_file(compiler/cmake/sdfcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfig.cmake
+configure_package_config_file(api/cmake/sdfcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sdfcConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/sdfcConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sdfc)
-configure_file(compiler/sdfc.pc.in ${CMAKE_CURRENT_BINARY_DIR}/sdfc.pc @ONLY)
+configure_file(api/sdfc.pc.in ${CMAKE_CURRENT_BINARY_DIR}/sdfc.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sdfc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # tests/unit/install_test.cpp: the API in process (sdfc_tests links libsdfc),
@@ -261,7 +269,7 @@ function(sdfc_install_test_setup)
   target_link_libraries(sdfc_tests PRIVATE $<TARGET_FILE:sdfc_lib>)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tests/unit/install_test.cpp
     DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests PROPERTIES
-    INCLUDE_DIRECTORIES ${CMAKE_CURRENT_SOURCE_DIR}/compiler/include
+    INCLUDE_DIRECTORIES ${CMAKE_CURRENT_SOURCE_DIR}/api/include
     COMPILE_DEFINITIONS "SDFC_BUILD_DIR=\"${CMAKE_BINARY_DIR}\";SDFC_CXX_COMPILER=\"${CMAKE_CXX_COMPILER}\";SDFC_CMAKE=\"${CMAKE_COMMAND}\"")
 endfunction()
 cmake_language(DEFER CALL sdfc_install_test_setup)

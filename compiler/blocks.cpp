@@ -15,7 +15,7 @@ EntryRange ints(double lo, double hi) { return {.lo = lo, .hi = hi}; }
 using B = BlockKind;
 using T = EntryType;
 
-// The defaults are runtime/render/settings.h's (blocks_test checks them).
+// The defaults are render/settings.h's (blocks_test checks them).
 std::vector<EntryDecl> make_entries() {
   return {
       {.block = B::Camera, .name = "eye", .type = T::Vec3, .def = {3.0, 2.2, 4.0}, .doc = "where the camera is"},
@@ -50,7 +50,7 @@ std::vector<EntryDecl> make_entries() {
       {.block = B::Background, .name = "fog_density", .type = T::Float, .range = kNonNeg, .def = {0.002},
        .doc = "fog = 1 - exp(-density * t^2) at ray length t"},
 
-      // The render block: every knob of runtime/render/knobs.h, in its order
+      // The render block: every knob of render/knobs.h, in its order
       // (knobs_test checks both agree); the presets change only some of them.
       {.block = B::Render, .name = "steps", .type = T::Int, .constant = true, .range = ints(1, 4096), .def = {192},
        .doc = "the march's step budget per ray"},

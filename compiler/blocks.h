@@ -7,7 +7,7 @@
 // default. The checker reads it to check entries and to name the roots it
 // makes of them, the diagnostics read it for "did you mean", and the docs
 // list it (describe()). The defaults are the renderer's
-// (runtime/render/settings.h); tests/unit/blocks_test.cpp checks they agree.
+// (render/settings.h); tests/unit/blocks_test.cpp checks they agree.
 //
 // Every entry given in a camera, light, background or render block becomes a
 // per-frame root of the scene named BLOCK.ENTRY ("camera.eye",

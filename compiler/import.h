@@ -5,7 +5,7 @@
 // the importing file (not beside a main text that is no file's), then in each
 // search folder in order (an absolute PATH only as it is); reads it through
 // the caller's reader (the compiler does no file I/O: the driver passes its
-// own, compiler/driver/input.h, which may confine imports to some folders);
+// own, compiler/input.h, which may confine imports to some folders);
 // adds it to the Source, so its spans and diagnostics name it; checks it as
 // the main input is checked (size limit, UTF-8, NUL bytes); lexes and parses
 // it; resolves its own imports; and puts its params, fns, lets and material

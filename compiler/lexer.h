@@ -26,7 +26,7 @@ enum class Tok {
 
 const char* tok_name(Tok t);  // "')'", "a number", ...
 // The reserved words, in the lexer's table order ("let", "fn", ...): what the
-// editor grammar (compiler/tmlanguage.h) highlights as keywords.
+// editor grammar (editors/tmlanguage.h) highlights as keywords.
 std::vector<std::string_view> keyword_texts();
 
 struct Token {

@@ -39,7 +39,7 @@ struct Root {
 // One octave of an fbm (builtins.cpp): the node of its term amplitude_i *
 // noise(q * lacunarity^i), that amplitude (its value when a constant, else
 // its node) and i, so a renderer can cap the octaves or fade them by level
-// of detail (runtime/render/detail.h) without recognising patterns in the IR.
+// of detail (render/detail.h) without recognising patterns in the IR.
 struct Octave {
   NodeId term = 0;
   NodeId amplitude = Ir::kNoNode;  // kNoNode when the amplitude is a constant

@@ -21,7 +21,7 @@
 // some 100 statements once inlined; BENCHMARKS.md). A hardware driver compiles
 // far faster; the budget is for the worst case sdfc is run on.
 //
-// The constants were measured with compiler/glsl/march.glsl (now runtime/render/march.glsl) as of this
+// The constants were measured with compiler/glsl/march.glsl (now render/march.glsl) as of this
 // module's commit: a template that calls map() a different number of times
 // moves the curve, so rerun the benchmark when it changes.
 #pragma once

@@ -1,5 +1,5 @@
 // sdfc_tmlanguage [--plist] GRAMMAR.ebnf: prints editors/sdf.tmLanguage.json,
-// or with --plist editors/sdf.tmLanguage (see compiler/tmlanguage.h). Run
+// or with --plist editors/sdf.tmLanguage (see editors/tmlanguage.h). Run
 // through `cmake --build build --target editor-grammar`, which writes the
 // committed files.
 #include <cstdio>

@@ -1,7 +1,7 @@
 // GL dispatch: drawing a generated shader with a GL context.
 //
 // This is the GL side of drawing only; what is drawn (camera, lighting, the
-// march) is the render home's (runtime/render/). render() draws a fragment
+// march) is the render home's (render/). render() draws a fragment
 // shader over a width x height framebuffer object
 // in tiles (one draw per tile, finished before the next, so no draw runs long
 // enough for a driver watchdog) and reads back RGBA8, top row first. probe()

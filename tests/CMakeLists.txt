@@ -61,13 +61,11 @@ add_executable(sdfc_tests
   unit/mesh_test.cpp
   unit/install_test.cpp
 )
-# The driver's output module is tested as a unit too (an injected name source),
-# and its input reader, which the import tests hand to the compiler.
-target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp
-  ${PROJECT_SOURCE_DIR}/compiler/driver/input.cpp)
-target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
+# The driver's output module is tested as a unit too (an injected name source).
+target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver/output.cpp)
+target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime GTest::gtest_main)
+target_link_libraries(sdfc_tests PRIVATE sdfc_render sdfc_oracle GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
@@ -83,9 +81,9 @@ gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 find_path(SDFC_ONIG_INCLUDE_DIR oniguruma.h REQUIRED)
 find_library(SDFC_ONIG_LIBRARY onig REQUIRED)
 add_executable(sdfc_editors_tests unit/editors_test.cpp unit/test_util.cpp)
-target_include_directories(sdfc_editors_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver ${SDFC_ONIG_INCLUDE_DIR})
+target_include_directories(sdfc_editors_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver ${SDFC_ONIG_INCLUDE_DIR})
 target_compile_options(sdfc_editors_tests PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_editors_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime ${SDFC_ONIG_LIBRARY}
+target_link_libraries(sdfc_editors_tests PRIVATE sdfc_render sdfc_editors ${SDFC_ONIG_LIBRARY}
   GTest::gtest_main)
 target_compile_definitions(sdfc_editors_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -102,25 +100,25 @@ target_compile_definitions(sdfc_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_
 # The backend and runtime benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_render_bench bench/render_bench.cpp)
 target_compile_options(sdfc_render_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_render_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_render_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_render_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The shader compile benchmark: a program, not a test (see BENCHMARKS.md).
 add_executable(sdfc_compile_bench bench/compile_bench.cpp)
 target_compile_options(sdfc_compile_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_compile_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_compile_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_compile_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # The numerics benchmark: float against double per example, and the far-from-origin renders (see BENCHMARKS.md).
 add_executable(sdfc_numerics_bench bench/numerics_bench.cpp)
 target_compile_options(sdfc_numerics_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_numerics_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_numerics_bench PRIVATE sdfc_render sdfc_oracle)
 target_compile_definitions(sdfc_numerics_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The scale benchmark: unions of 1 to 10,000 primitives, compile and frame times (see BENCHMARKS.md).
 add_executable(sdfc_scale_bench bench/scale_bench.cpp)
 target_compile_options(sdfc_scale_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_scale_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_scale_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_scale_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # The interpreter against a native C++ twin of one example (see BENCHMARKS.md).
@@ -136,13 +134,13 @@ target_compile_definitions(sdfc_native_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_
 # The step-count benchmark: derived local bounds against a global factor, over-relaxation against plain sphere tracing, at equal error (see BENCHMARKS.md).
 add_executable(sdfc_steps_bench bench/steps_bench.cpp)
 target_compile_options(sdfc_steps_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_steps_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_steps_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_steps_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The loop benchmark: where a loop stays a loop in the shader, unrolled against rolled (see BENCHMARKS.md).
 add_executable(sdfc_loop_bench bench/loop_bench.cpp)
 target_compile_options(sdfc_loop_bench PRIVATE ${SDFC_WARNINGS})
-target_link_libraries(sdfc_loop_bench PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(sdfc_loop_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_loop_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SDFC_BINARY="$<TARGET_FILE:sdfc>")
 
 # Benchmarks of issue 13's parts (programs, not tests: BENCHMARKS.md).

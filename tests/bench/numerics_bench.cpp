@@ -4,10 +4,10 @@
 // Table `errors` (the default): for each example, N points (default 20000,
 // a fixed seed) uniform over the scene's bounding region, grown by a quarter
 // of its size on each side: the bounds automatic framing finds
-// (runtime/render/framing.h), or [-4, 4]^3 when it finds nothing finite. The
+// (render/framing.h), or [-4, 4]^3 when it finds nothing finite. The
 // points are float numbers, so both interpreters see the same point. At each
 // point: the float and the double interpreter (compiler/interp.h), params at
-// their defaults and t = 0, and float_error_bound (compiler/error_bound.h).
+// their defaults and t = 0, and float_error_bound (tests/oracle/error_bound.h).
 // Printed per example, as a markdown table: the largest |float - double|,
 // where it was and the bound there; the largest |float - double| / bound
 // over the points (above 1 would be a bound that does not hold); the median
@@ -19,7 +19,7 @@
 // 4e7), the view direction the same. Per distance and backend (GL on this
 // machine's context, the CPU renderer): the share of pixels whose colour
 // differs by more than 8/255 in a channel from the origin render, with the
-// remedy (camera-relative evaluation, runtime/render/relative.h: what sdfc
+// remedy (camera-relative evaluation, render/relative.h: what sdfc
 // render does) and without it (the plain scene and the world-space eye), and
 // the non-finite pixels without it (the stats view).
 //

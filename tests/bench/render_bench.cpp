@@ -61,7 +61,7 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
     std::exit(1);
   }
   // As `sdfc render` draws it: about the render's origin, within its reach
-  // (runtime/render/relative.h).
+  // (render/relative.h).
   sdf::render::RenderSettings world;
   sdf::render::Vec3 o = sdf::render::render_origin(world);
   const sdf::Scene s = sdf::render::drawn_scene(*c.scene, world, {}, 360, o);

@@ -9,9 +9,10 @@ foreach(target fuzz_frontend fuzz_glsl fuzz_differential fuzz_ranges fuzz_lipsch
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(${target} PRIVATE sdfc_compiler)
 endforeach()
-target_link_libraries(fuzz_glsl PRIVATE sdfc_glslang sdfc_render sdfc_runtime)
+target_link_libraries(fuzz_glsl PRIVATE sdfc_render)
+target_link_libraries(fuzz_differential PRIVATE sdfc_oracle)
 # The generated-scene differential draws with GL (llvmpipe) and the CPU renderer.
-target_link_libraries(fuzz_scene_differential PRIVATE sdfc_render sdfc_runtime)
+target_link_libraries(fuzz_scene_differential PRIVATE sdfc_render)
 # The points readers are the driver's, not a library's.
-target_sources(fuzz_points PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/points.cpp)
-target_include_directories(fuzz_points PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
+target_sources(fuzz_points PRIVATE ${PROJECT_SOURCE_DIR}/driver/points.cpp)
+target_include_directories(fuzz_points PRIVATE ${PROJECT_SOURCE_DIR}/driver)

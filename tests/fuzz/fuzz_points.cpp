@@ -1,4 +1,4 @@
-// Fuzz target: the points readers of `sdfc eval` (compiler/driver/points.h).
+// Fuzz target: the points readers of `sdfc eval` (driver/points.h).
 // The first byte picks the precision and the reader; the rest is the input.
 // A finding is a crash, a hang or a sanitizer report, or a reader that
 // contradicts itself: text read whole and read as two pieces split at a line

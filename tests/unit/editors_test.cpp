@@ -1,5 +1,5 @@
 // Editor support: the TextMate grammar (editors/sdf.tmLanguage.json, made by
-// compiler/tmlanguage.h) and `sdfc check --format json` (diagnostics.h).
+// editors/tmlanguage.h) and `sdfc check --format json` (diagnostics.h).
 //
 // The grammar is read as an editor reads it: its regexes compiled by
 // Oniguruma, TextMate's own engine, and lines tokenized by a small scanner

@@ -1,6 +1,6 @@
 // The shader holds only what the scene and its settings need (shader.cpp,
 // glsl.cpp), and fbm's octaves are capped and faded by level of detail
-// (runtime/render/detail.h).
+// (render/detail.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>

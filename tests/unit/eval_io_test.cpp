@@ -1,4 +1,4 @@
-// `sdfc eval` streaming its points (compiler/driver/points.h and the eval
+// `sdfc eval` streaming its points (driver/points.h and the eval
 // command): binary formats in and out, npy read and written, bounded memory
 // for an input far larger than the cap, the same output on any number of
 // threads and across chunk boundaries, located errors for bad binary input.

@@ -7,8 +7,8 @@
 #include <cfloat>
 
 #include "interp.h"
-#include "render/cpu.h"
-#include "render/scene_settings.h"
+#include "cpu.h"
+#include "scene_settings.h"
 #include "render_test_util.h"
 #include "tape.h"
 #include "test_util.h"

@@ -1,7 +1,7 @@
 // Far from the origin (issue 9, item 4): a repeated scene seen 1e3, 1e5 and
 // 4e7 units along its repeat axis renders as it does at the origin, on GL
 // and on the CPU, because both draw the camera-relative scene
-// (runtime/render/relative.h); the plain scene seen from 4e7 is wrong (the
+// (render/relative.h); the plain scene seen from 4e7 is wrong (the
 // remedy matters). And the march's extremes: a camera inside a solid, rays
 // parallel to a plane, rays that never hit give no non-finite pixel and end
 // within the step budget. Real GL on llvmpipe (render_test_util.h).

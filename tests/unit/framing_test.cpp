@@ -1,4 +1,4 @@
-// Automatic framing (runtime/render/framing.h): the bounds it finds contain
+// Automatic framing (render/framing.h): the bounds it finds contain
 // the true bounds of shapes with known extents, infinite parts are left out,
 // and a scene moved 50 units away or scaled by 1e-2 or 1e2 fills the frame,
 // on the CPU (rays marched by the interpreter) and on GL. The render report

@@ -238,12 +238,12 @@ TEST(GpuBackends, EveryAvailableBackendAgreesWithTheInterpreter) {
 TEST(GpuOutput, PngIsEncodedWholeOrNotAtAll) {
   gl::Image img{4, 3, std::vector<uint8_t>(4 * 3 * 4, 200)};
   std::string bytes, why;
-  ASSERT_TRUE(gl::write_png(img, [&](std::string_view b) { return bytes.append(b), true; }, why)) << why;
+  ASSERT_TRUE(render::write_png(img, [&](std::string_view b) { return bytes.append(b), true; }, why)) << why;
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   EXPECT_EQ(bytes.compare(bytes.size() - 8, 4, "IEND"), 0);
   // a sink that refuses stops the encoding, and write_png says so
   size_t calls = 0;
-  EXPECT_FALSE(gl::write_png(img, [&](std::string_view) { return ++calls, false; }, why));
+  EXPECT_FALSE(render::write_png(img, [&](std::string_view) { return ++calls, false; }, why));
   EXPECT_EQ(calls, 1u);
 }
 

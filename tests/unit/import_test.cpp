@@ -1,5 +1,5 @@
 // Scenes as libraries: `import "file.sdf"` (compiler/import.h), read through
-// the driver's reader (compiler/driver/input.h). Files are written to a fresh
+// the driver's reader (compiler/input.h). Files are written to a fresh
 // temporary folder per test; the compiler runs as the driver runs it, and the
 // sdfc binary for the command line.
 #include <gtest/gtest.h>

@@ -399,7 +399,7 @@ TEST(Install, PutsTheBinaryLibraryHeadersManPageAndPackageFiles) {
   // library and its siblings.
   std::regex include(R"(#include\s*([<"])([^>"]+)[>"])");
   size_t headers = 0;
-  for (const fs::directory_entry& e : fs::directory_iterator(source_dir() + "/compiler/include/sdfc")) {
+  for (const fs::directory_entry& e : fs::directory_iterator(source_dir() + "/api/include/sdfc")) {
     fs::path installed = p / ("include/sdfc/" + e.path().filename().string());
     ASSERT_TRUE(fs::exists(installed)) << installed;
     std::string text = read_file(installed);

@@ -1,4 +1,4 @@
-// The render knobs and presets (runtime/render/knobs.h): one table that
+// The render knobs and presets (render/knobs.h): one table that
 // agrees with the checker's render block; every knob settable in the block
 // and by --set render.NAME=V with the same effect; bad names and values are
 // clear errors; the presets parse, are ordered by cost, fit llvmpipe's loop

@@ -1,4 +1,4 @@
-// The output module (compiler/driver/output.h) and the driver's use of it:
+// The output module (driver/output.h) and the driver's use of it:
 // safe replacement of files, direct writes to devices, FIFOs, sockets and
 // standard output, temporary files that never follow a planted link and never
 // outlive the run, and signals that stop a render and leave the old output.

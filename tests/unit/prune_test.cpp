@@ -1,5 +1,5 @@
 // Interval pruning of the tape (compiler/prune.h) and its cells
-// (runtime/render/cells.h): a pruned tape gives the full tape's bits at every
+// (render/cells.h): a pruned tape gives the full tape's bits at every
 // point of its box, in float and in double, on every example, random op trees
 // and unions of many primitives; it is short where only one primitive can win;
 // the CPU renderer's images are byte-identical with pruning on and off; the

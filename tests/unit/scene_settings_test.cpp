@@ -1,4 +1,4 @@
-// The scene's blocks as render settings (runtime/render/scene_settings.h):
+// The scene's blocks as render settings (render/scene_settings.h):
 // per-frame roots named BLOCK.ENTRY, evaluated at the frame's time and
 // params, override the defaults; lights replace the default lights.
 #include <gtest/gtest.h>

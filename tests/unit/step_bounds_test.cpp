@@ -1,4 +1,4 @@
-// The step field of a render (runtime/render/step_bounds.h): with the
+// The step field of a render (render/step_bounds.h): with the
 // derived bounds on, no example overshoots on either backend, nor a strong
 // twist, nor the noisy arms without their radius cut, while without them
 // (render.lipschitz = 1: plain sphere tracing) those overshoot; the

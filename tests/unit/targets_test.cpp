@@ -1,4 +1,4 @@
-// Shader targets (runtime/render/targets.h): every target of every example
+// Shader targets (render/targets.h): every target of every example
 // validates with glslang in process and standalone; no target but gl330
 // reads a host-computed uniform; each target has its host's shape; the
 // Shadertoy and WebGL2 sources draw the gl330 image on llvmpipe; sdfc glsl's

@@ -1,4 +1,4 @@
-// sdfc tradeoff: the metrics of runtime/render/compare.h on synthetic images,
+// sdfc tradeoff: the metrics of render/compare.h on synthetic images,
 // and the command end to end (its Gpu tests render with GL).
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// sdfc html (runtime/render/viewer.h): the page is one self-contained,
+// sdfc html (render/viewer.h): the page is one self-contained,
 // deterministic file; in headless Chromium (software WebGL2 on SwiftShader)
 // its canvas matches `sdfc render` of the same scene and camera (llvmpipe),
 // a param set through the test hook reaches the shader, and a shader that

@@ -6,13 +6,13 @@
 // driver::OutputError before any work, and return the exit status of
 // main.cpp's header.
 //
-// render's settings: the defaults of runtime/render/settings.h, then a
+// render's settings: the defaults of render/settings.h, then a
 // --quality preset other than reference, then the scene's blocks, then
 // --quality reference, then the command line (--set render.NAME=V, --eye,
-// --target, --up, --fov, --aa, --view); runtime/render/knobs.h says why.
+// --target, --up, --fov, --aa, --view); render/knobs.h says why.
 // --quality reference renders with the CPU renderer in double: it picks
 // --backend cpu when the backend is auto and refuses a GL backend. With no camera given by --eye, --target or the scene, the camera
-// is framed automatically (runtime/render/framing.h) at the animation's first
+// is framed automatically (render/framing.h) at the animation's first
 // frame (the same camera on every shard); --up and --fov alone are used by the
 // framing. The render report (framing.h) goes to stderr: in full with
 // --verbose, its warnings always. Animations print a progress line (redrawn

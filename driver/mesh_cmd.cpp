@@ -5,7 +5,7 @@
 // format than the extension, a usage error.
 //
 // The box: --bounds, or the scene's finite part as the framing search finds
-// it (runtime/render/framing.h) padded by kPadCells cells on every side; a
+// it (render/framing.h) padded by kPadCells cells on every side; a
 // scene with an infinite part (a plane) or nothing finite needs --bounds.
 // The cell: --cell, or the longest side of the (unpadded) box over
 // --resolution (default kDefaultResolution); either way at most

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <cmath>
 
-#include "render_templates.h"  // generated from runtime/render/*.glsl at configure time
+#include "render_templates.h"  // generated from render/*.glsl at configure time
 
 namespace sdf::render {
 namespace {

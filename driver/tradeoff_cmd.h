@@ -8,7 +8,7 @@
 // timed once, and once more at each other aa the configs use, since a
 // config's error is against the reference at its own aa: compare.h;
 // reference_aaN.png): tradeoff.md and tradeoff.csv (the median wall-clock time of
-// --runs draws, the metrics of runtime/render/compare.h, field evaluations
+// --runs draws, the metrics of render/compare.h, field evaluations
 // per pixel), each config's PNG, pareto.png (PSNR against time, the Pareto
 // front marked; pareto.gp is its gnuplot script, data included) and
 // contact.png (every image, labelled; contact.gp). The plots are drawn by

@@ -330,9 +330,9 @@ int interrupted(int sig, size_t frame, size_t frames, const std::string& path) {
   return 128 + sig;
 }
 
-bool write_png_to(Output& out, const std::string& path, const gl::Image& img) {
+bool write_png_to(Output& out, const std::string& path, const Image& img) {
   std::string why;
-  bool ok = gl::write_png(img, [&](std::string_view bytes) { return out.write(bytes); }, why) && out.commit();
+  bool ok = render::write_png(img, [&](std::string_view bytes) { return out.write(bytes); }, why) && out.commit();
   if (!ok) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(path).c_str(), (why.empty() ? out.why() : why).c_str());
   return ok;
 }
@@ -479,7 +479,7 @@ class GlDrawer : public FrameDrawer {
   bool verbose_ = false;
 };
 
-// The CPU backend (runtime/render/cpu.h), every view included; camera-relative
+// The CPU backend (render/cpu.h), every view included; camera-relative
 // as GlDrawer is.
 class CpuDrawer : public FrameDrawer {
  public:

@@ -1,4 +1,4 @@
-// The raymarcher: runtime/render/settings.h says what it owns. One algorithm,
+// The raymarcher: render/settings.h says what it owns. One algorithm,
 // implemented twice: here in GLSL and in cpu.cpp over the interpreter, step
 // by step with the same float operations in the same order (so the two
 // images agree; render_cpu_test.cpp checks it). Settings that bound loops or

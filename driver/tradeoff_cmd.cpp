@@ -351,7 +351,7 @@ bool write_png_file(const std::string& path, const Image& img) {
   auto out = open_or_say(path);
   if (!out) return false;
   std::string why;
-  bool ok = gl::write_png(img, [&](std::string_view bytes) { return out->write(bytes); }, why) && out->commit();
+  bool ok = render::write_png(img, [&](std::string_view bytes) { return out->write(bytes); }, why) && out->commit();
   if (!ok) std::fprintf(stderr, "sdfc: error: cannot write %s: %s\n", shown(path).c_str(), (why.empty() ? out->why() : why).c_str());
   return ok;
 }

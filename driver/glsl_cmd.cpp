@@ -1,4 +1,4 @@
-// sdfc glsl: the source of a shader target (runtime/render/targets.h),
+// sdfc glsl: the source of a shader target (render/targets.h),
 // validated by glslang for its profile, to a file or standard output; with
 // --spirv, the vulkan target compiled to SPIR-V in process, to a file.
 #include <fcntl.h>

@@ -1,5 +1,5 @@
 // sdfc audit and sdfc dump --stage lipschitz: the derived step bounds of a
-// scene (compiler/lipschitz.h) and their check by sampling (runtime/render/audit.h).
+// scene (compiler/lipschitz.h) and their check by sampling (render/audit.h).
 #pragma once
 #include <string>
 #include <vector>

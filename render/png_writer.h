@@ -1,16 +1,16 @@
 // PNG encoding with libpng. Takes an RGBA8 image; gives its PNG bytes, handed
 // in order to a sink as they are made (so a large image is never held twice in
 // memory). Where the bytes go, and how a file is replaced safely, is the
-// driver's output module's business (compiler/driver/output.h).
+// driver's output module's business (driver/output.h).
 #pragma once
 #include <cstddef>
 #include <functional>
 #include <string>
 #include <string_view>
 
-#include "gl_draw.h"
+#include "image.h"
 
-namespace sdf::gl {
+namespace sdf::render {
 
 // Called with each run of bytes; returns false to stop (the error is the sink's).
 using ByteSink = std::function<bool(std::string_view bytes)>;
@@ -19,4 +19,4 @@ using ByteSink = std::function<bool(std::string_view bytes)>;
 // left empty: the sink knows its own error).
 bool write_png(const Image& image, const ByteSink& sink, std::string& why);
 
-}  // namespace sdf::gl
+}  // namespace sdf::render

@@ -520,7 +520,7 @@ int cmd_builtins() {
   return kOk;
 }
 
-// --set and --quality of render and trace (runtime/render/knobs.h).
+// --set and --quality of render and trace (render/knobs.h).
 constexpr const char* kSetHelp = "set a param: NAME=VALUE, or a render knob: render.NAME=VALUE (sdfc knobs lists them; repeatable)";
 constexpr const char* kQualityHelp =
     "a preset of the render knobs: draft, default, high or reference (the CPU renderer in double; the scene's render "

@@ -1,4 +1,4 @@
-// sdfc html: the self-contained browser viewer (runtime/render/viewer.h), one
+// sdfc html: the self-contained browser viewer (render/viewer.h), one
 // HTML file that renders the scene with WebGL2.
 #include <cstdio>
 #include <string>

@@ -2,7 +2,7 @@
 
 #include <png.h>
 
-namespace sdf::gl {
+namespace sdf::render {
 
 namespace {
 
@@ -50,4 +50,4 @@ bool write_png(const Image& image, const ByteSink& sink, std::string& why) {
   return !state.refused;
 }
 
-}  // namespace sdf::gl
+}  // namespace sdf::render
