@@ -139,7 +139,7 @@ find_package(PNG REQUIRED)
 add_library(sdfc_render STATIC render/settings.cpp render/shader.cpp render/cpu.cpp
   render/framing.cpp render/scene_settings.cpp render/relative.cpp
   render/knobs.cpp render/compare.cpp render/step_bounds.cpp render/audit.cpp
-  render/detail.cpp render/cells.cpp render/targets.cpp render/glsl_validate.cpp render/png_writer.cpp)
+  render/detail.cpp render/cells.cpp render/targets.cpp render/frame.cpp render/renderer.cpp render/glsl_validate.cpp render/png_writer.cpp)
 target_include_directories(sdfc_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render PRIVATE ${SDFC_GEN})
 target_compile_options(sdfc_render PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_render PUBLIC sdfc_compiler sdfc_runtime Threads::Threads

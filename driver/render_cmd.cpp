@@ -18,6 +18,8 @@
 #include <unordered_map>
 
 #include "cpu.h"
+#include "frame.h"
+#include "renderer.h"
 #include "framing.h"
 #include "gl_context.h"
 #include "gl_draw.h"
@@ -143,9 +145,8 @@ std::pair<int, int> parse_size(const std::string& s) {
   std::optional<long> h = x == std::string::npos ? std::nullopt : plain_count<long>(std::string_view(s).substr(x + 1));
   if (!w || !h)
     throw UsageError{"--size expects WIDTHxHEIGHT, two whole numbers in plain decimal digits, as in 1280x720, got '" + s + "'"};
-  if (*w < 1 || *h < 1 || *w > kMaxImageSide || *h > kMaxImageSide || *w * *h > kMaxImagePixels)
-    throw UsageError{"--size " + s + " is out of range: each side from 1 to " + std::to_string(kMaxImageSide) +
-                     ", at most " + std::to_string(kMaxImagePixels >> 20) + " Mpixels in all"};
+  if (std::string why = render::check_image_size(*w, *h); !why.empty())
+    throw UsageError{"--size " + s + " is out of range: " + why};
   return {static_cast<int>(*w), static_cast<int>(*h)};
 }
 
@@ -184,13 +185,8 @@ render::Vec3 parse_vec3(const char* flag, const std::string& text) {
   return v;
 }
 
-struct CameraFlags {
-  std::optional<render::Vec3> eye, target, up;
-  std::optional<double> fov;
-};
-
-CameraFlags parse_camera_flags(const CameraArgs& a) {
-  CameraFlags f;
+render::CameraChoice parse_camera_flags(const CameraArgs& a) {
+  render::CameraChoice f;
   if (!a.eye.empty()) f.eye = parse_vec3("--eye", a.eye);
   if (!a.target.empty()) f.target = parse_vec3("--target", a.target);
   if (!a.up.empty()) f.up = parse_vec3("--up", a.up);
@@ -202,16 +198,6 @@ CameraFlags parse_camera_flags(const CameraArgs& a) {
     f.fov = v;
   }
   return f;
-}
-
-// --eye or --target give the camera (no automatic framing); --up and --fov
-// alone shape the framed camera.
-void apply_camera(const CameraFlags& f, render::RenderSettings& s) {
-  if (f.eye) s.camera.eye = *f.eye;
-  if (f.target) s.camera.target = *f.target;
-  if (f.up) s.camera.up = *f.up;
-  if (f.fov) s.camera.fov = *f.fov;
-  if (f.eye || f.target) s.camera_given = true;
 }
 
 render::Vec3 minus(const render::Vec3& a, const render::Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -280,17 +266,6 @@ std::vector<int> shard_frames(int frames, Shard s) {
   std::vector<int> out;
   for (int f = s.index; f < frames; f += s.count) out.push_back(f);
   return out;
-}
-
-// The settings of one frame: the knobs' (knob_settings), then the camera
-// flags, --aa and --view.
-render::RenderSettings frame_settings(const Scene& scene, const FrameInputs& in, const render::KnobChoice& knobs,
-                                      const CameraFlags& camera, int aa, render::View view) {
-  render::RenderSettings s = render::knob_settings(scene, in, knobs);
-  apply_camera(camera, s);
-  if (aa) s.aa = aa;
-  s.view = view;
-  return s;
 }
 
 // ---- Outputs.
@@ -380,174 +355,21 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-// ---- The backends that draw a frame.
-
-// The GL backend: one program per kind of draw (the image's, and the stats
-// view's when the report needs it), compiled once and drawn for every frame.
-// It draws the camera-relative scene (relative.h) about one origin for every
-// frame; draw() takes the settings in world coordinates.
-class GlDrawer : public FrameDrawer {
- public:
-  GlDrawer(const Compilation& c, const Scene& relative, const render::Vec3& origin, const std::string& name, int w, int h)
-      : c_(c), scene_(relative), origin_(origin), name_(name), w_(w), h_(h), vert_(emit_vertex()) {}
-
-  // Emits and checks (shader budget, glslang) the shader of these settings,
-  // before any GL work; the exit status, after a message when not kOk.
-  int check(const render::RenderSettings& world, size_t budget) {
-    return program(render::relative_settings(world, origin_, scene_), budget).rc;
-  }
-  // The context every later draw uses; it must outlive this drawer.
-  void attach(const gl::Context& ctx) { ctx_ = &ctx; }
-  // With --verbose: per instanced group what it became (instancing.h) when a
-  // shader is made, and a line for each program compiled and linked (so a
-  // test can count them: one per kind of draw for the whole render).
-  void set_verbose(bool verbose) { verbose_ = verbose; }
-
-  std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
-    render::RenderSettings s = render::relative_settings(world, origin_, scene_);
-    Program& p = program(s, 0);
-    if (p.rc == kOk && !p.drawer) link(p);
-    if ((rc = p.rc) != kOk) return std::nullopt;
-    FrameInputs f = in;
-    f.setting = [&s](const UniformDecl& d) { return render::setting_value(s, d); };
-    std::vector<UniformValue> values = host_uniforms(p.frag.interface, scene_, f);
-    std::string log;
-    auto img = p.drawer->render(p.frag.interface, values, {.width = w_, .height = h_, .tile = 256, .cancel = &g_cancel}, log);
-    if (!img && !g_cancel.requested.load()) {
-      report_driver_log(c_, scene_, p.frag, log);
-      rc = kInternal;
-    }
-    return img;
-  }
-  bool has_stats_view(const render::RenderSettings&) const override { return true; }
-
- private:
-  struct Program {
-    std::string view;  // the view it draws, for the verbose line
-    GlslShader frag;
-    std::unique_ptr<gl::Drawer> drawer;  // linked at the first draw
-    int rc = kOk;
-  };
-  // Programs by their compile-time settings: the main's text and defines.
-  Program& program(const render::RenderSettings& s, size_t budget) {
-    ShaderMain main = render::march_main(s, scene_);
-    std::string key = std::string(main.text);
-    for (const std::string& d : main.defines) key += "\n#define " + d;
-    auto it = programs_.find(key);
-    if (it != programs_.end()) return it->second;
-    Program& p = programs_[key];
-    p.view = render::view_name(s.view);
-    p.frag = emit_fragment(scene_, main,
-                           {.scene_name = name_, .instancing = &plan(s), .loop_budget = render::instance_list_budget(s, &scene_)});
-    if (budget && !within_budget(scene_, p.frag, budget, ShaderUse::Compiled)) p.rc = kInputError;
-    else if (!validated(p.frag.source, ShaderStage::Fragment) || !validated(vert_, ShaderStage::Vertex)) p.rc = kInternal;
-    return p;
-  }
-  // The instancing of the scene's large unions within this shader's loop
-  // budget (render/shader.h), made once per budget.
-  const InstancePlan& plan(const render::RenderSettings& s) {
-    uint32_t budget = render::instance_list_budget(s, &scene_);
-    auto it = plans_.find(budget);
-    if (it != plans_.end()) return it->second;
-    InstancePlan& p = plans_[budget] = plan_instancing(scene_, {.list_budget = budget});
-    if (verbose_)
-      for (const std::string& n : p.notes) std::fprintf(stderr, "sdfc: %s\n", n.c_str());
-    return p;
-  }
-  void link(Program& p) {
-    std::string log;
-    auto t0 = std::chrono::steady_clock::now();
-    p.drawer = std::make_unique<gl::Drawer>(*ctx_, vert_, p.frag.source, log);
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (verbose_ && p.drawer->ok())
-      std::fprintf(stderr, "sdfc: GL program %zu compiled and linked (%s view, %zu bytes) in %.1f ms\n", ++linked_,
-                   p.view.c_str(), p.frag.source.size(), ms);
-    if (p.drawer->ok()) return;
-    report_driver_log(c_, scene_, p.frag, log);
-    p.rc = kInternal;
-  }
-  const gl::Context* ctx_ = nullptr;
-  const Compilation& c_;
-  const Scene& scene_;
-  render::Vec3 origin_;
-  std::string name_;
-  int w_, h_;
-  std::string vert_;
-  std::unordered_map<std::string, Program> programs_;
-  size_t linked_ = 0;
-  std::map<uint32_t, InstancePlan> plans_;
-  bool verbose_ = false;
-};
-
-// The CPU backend (render/cpu.h), every view included; camera-relative
-// as GlDrawer is.
-class CpuDrawer : public FrameDrawer {
- public:
-  CpuDrawer(const Scene& relative, const render::Vec3& origin, int w, int h, render::CpuCounters* counters = nullptr,
-            bool verbose = false)
-      : scene_(relative), origin_(origin), w_(w), h_(h), counters_(counters), verbose_(verbose) {}
-  std::optional<Image> draw(const render::RenderSettings& world, const FrameInputs& in, int& rc) override {
-    render::CpuCounters mine;
-    render::CpuOptions o{.width = w_, .height = h_, .cancel = &g_cancel, .counters = counters_ ? counters_ : &mine};
-    auto img = render::render_cpu(scene_, render::relative_settings(world, origin_, scene_), in, o);
-    if (img && verbose_) say_pruning(*o.counters);
-    rc = kOk;  // nullopt only when cancelled
-    return img;
-  }
-  // "pruning skipped 97.1% of the distance's instructions (412 cells, tapes
-  // of 9-1,800 of 60,001 instructions)", or why it did not prune.
-  static void say_pruning(const render::CpuCounters& k) {
-    auto n = [](uint64_t v) {
-      std::string s = std::to_string(v);
-      for (size_t i = s.size(); i > 3; i -= 3) s.insert(i - 3, ",");
-      return s;
-    };
-    if (k.cells == 0) {
-      std::fprintf(stderr, "sdfc: cpu: no pruning: the distance's %s instructions run at every point\n",
-                   n(k.full_tape).c_str());
-      return;
-    }
-    double skipped = k.full_instructions ? 100.0 * (1.0 - double(k.instructions) / double(k.full_instructions)) : 0;
-    std::fprintf(stderr, "sdfc: cpu: pruning skipped %.1f%% of the distance's instructions (%s cells, tapes of %s-%s of %s instructions)\n",
-                 skipped, n(k.cells).c_str(), n(k.shortest_tape).c_str(), n(k.longest_tape).c_str(), n(k.full_tape).c_str());
-  }
-  bool has_stats_view(const render::RenderSettings&) const override { return true; }
-
- private:
-  const Scene& scene_;
-  render::Vec3 origin_;
-  int w_, h_;
-  render::CpuCounters* counters_;
-  bool verbose_;
-};
-
 // ---- The frame loop.
 
-// What stays the same over the frames of one render.
+// What stays the same over the frames of one render: its plan (frame.h).
 struct Job {
   const RenderArgs& a;
   const Compilation& c;
-  std::vector<double> params;
-  CameraFlags camera;
-  int aa;
-  render::View view;
-  render::Precision precision;
-  int w, h;
-  std::optional<render::Framing> framing;  // when no camera was given
-  Evaluator<double>* eye_field;            // the distance, for the camera-inside test
-  render::KnobChoice knobs;
-  // The render's origin (its first frame's eye) and the scene about it
-  // (relative.h): what both backends draw.
-  render::Vec3 origin{};
-  std::optional<Scene> relative{};
-  render::StepReport steps{};  // how the relative scene's parts are stepped (step_bounds.h)
+  render::FramePlan plan;
+  Evaluator<double>* eye_field;  // the distance, for the camera-inside test
 };
 
-render::RenderSettings settings_of(const Job& job, const FrameInputs& in) {
-  render::RenderSettings s = frame_settings(*job.c.scene, in, job.knobs, job.camera, job.aa, job.view);
-  if (!s.camera_given && job.framing) render::fit_settings(*job.framing, s);
-  if (job.precision == render::Precision::Double) s.precision = job.precision;  // --quality reference is double already
-  return s;
+int failed(const Job& job, const render::FrameFailure& f) { return say_failure(job.c, job.plan, f); }
+
+render::RendererOptions renderer_options(const Job& job) {
+  return {.scene_name = base_name(job.a.scene), .shader_budget = job.a.shader_budget, .cancel = &g_cancel,
+          .verbose = job.a.verbose, .say = say_line};
 }
 
 // The step bounds in the report: every part with --verbose, a part left
@@ -566,25 +388,17 @@ struct Said {
   bool first = true, non_finite = false;
 };
 
-void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSettings& s, const FrameInputs& in,
+void report_frame(const Job& job, render::Renderer& renderer, const render::RenderSettings& s, const FrameInputs& in,
                   const Image& img, Said& said, Progress& progress) {
   bool full = job.a.verbose || said.first;
   std::optional<render::RenderStats> stats;
-  if (full && s.view != render::View::Stats && drawer.has_stats_view(s)) {
-    render::RenderSettings st = s;
-    st.view = render::View::Stats;
-    st.aa = 1;
-    int rc = kOk;
-    if (auto simg = drawer.draw(st, in, rc)) stats = render::stats_of(simg->rgba);
-  } else if (full && s.view == render::View::Stats && drawer.has_stats_view(s)) {
-    stats = render::stats_of(img.rgba);
-  }
+  if (full) stats = s.view == render::View::Stats ? render::stats_of(img.rgba) : renderer.stats(s, in);
   job.eye_field->set_time(in.time);
   double at_eye = job.eye_field->eval_one(s.camera.eye[0], s.camera.eye[1], s.camera.eye[2]);
   size_t magenta = s.view == render::View::Shaded ? magenta_pixels(img) : 0;
   render::Report r = render::render_report({.camera = s.camera,
                                             .camera_given = s.camera_given,
-                                            .framing = job.framing ? &*job.framing : nullptr,
+                                            .framing = job.plan.framing ? &*job.plan.framing : nullptr,
                                             .field_at_eye = at_eye,
                                             .stats = stats ? &*stats : nullptr,
                                             .magenta = magenta,
@@ -593,7 +407,7 @@ void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSetti
   progress.interrupt();
   if (job.a.verbose)
     for (size_t i = said.first ? 0 : 1; i < r.info.size(); ++i) std::fprintf(stderr, "sdfc: %s\n", r.info[i].c_str());
-  if (said.first) report_steps(job, job.steps);
+  if (said.first) report_steps(job, job.plan.steps);
   for (const std::string& w : r.warnings) {
     bool about_nan = w.find("non-finite") != std::string::npos;
     if (job.a.verbose || said.first || (about_nan && !said.non_finite)) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());
@@ -602,46 +416,36 @@ void report_frame(const Job& job, FrameDrawer& drawer, const render::RenderSetti
   said.first = false;
 }
 
-int render_frame(const Job& job, FrameDrawer& drawer, int frame, size_t nth, size_t count, const std::string& path,
+int render_frame(const Job& job, render::Renderer& r, int frame, size_t nth, size_t count, const std::string& path,
                  Output& out, Said& said, Progress& progress) {
   double time = job.a.time + frame / job.a.fps;
-  FrameInputs in{.time = time, .params = job.params};
-  render::RenderSettings s = settings_of(job, in);
+  FrameInputs in = job.plan.inputs(time);
+  render::RenderSettings s = job.plan.settings(in);
   auto t0 = std::chrono::steady_clock::now();
-  int rc = kOk;
-  auto img = drawer.draw(s, in, rc);
+  auto img = r.draw(s, in);
   if (int sig = g_cancel.requested.load()) return interrupted(sig, nth, count, path);
-  if (!img) return rc == kOk ? kInternal : rc;
+  if (!img) return failed(job, r.failure());
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (job.a.verbose) {
     progress.interrupt();
-    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", terminal_text(path).c_str(), job.w,
-                 job.h, time, ms, magenta_pixels(*img));
+    std::fprintf(stderr, "sdfc: %s: %dx%d at t = %g in %.1f ms, %zu non-finite (magenta) pixels\n", terminal_text(path).c_str(),
+                 job.plan.request.width, job.plan.request.height, time, ms, magenta_pixels(*img));
   }
-  report_frame(job, drawer, s, in, *img, said, progress);
+  report_frame(job, r, s, in, *img, said, progress);
   if (!write_png_to(out, path, *img)) return kInputError;
   progress.frame_done(path);
   return kOk;
 }
 
-// Framing at the animation's first frame, so every shard has the same camera.
-std::optional<render::Framing> frame_if_needed(const Job& job) {
-  FrameInputs first{.time = job.a.time, .params = job.params};
-  render::RenderSettings s = frame_settings(*job.c.scene, first, job.knobs, job.camera, job.aa, job.view);
-  check_camera(s.camera);  // framing keeps its direction and up
-  if (s.camera_given) return std::nullopt;
-  return render::frame_scene(*job.c.scene, first, static_cast<double>(job.w) / job.h, s.camera);
-}
-
 // first is the first frame's output, opened before any GL work.
-int run_frames(const Job& job, FrameDrawer& drawer, const std::vector<int>& frames, const std::vector<std::string>& paths,
+int run_frames(const Job& job, render::Renderer& r, const std::vector<int>& frames, const std::vector<std::string>& paths,
                std::unique_ptr<Output> first) {
   Said said;
   Progress progress(frames.size(), true);
   for (size_t i = 0; i < frames.size(); ++i) {
     auto out = i == 0 ? std::move(first) : open_or_say(paths[i]);
     if (!out) return kInputError;
-    if (int rc = render_frame(job, drawer, frames[i], i, frames.size(), paths[i], *out, said, progress)) return rc;
+    if (int rc = render_frame(job, r, frames[i], i, frames.size(), paths[i], *out, said, progress)) return rc;
   }
   return kOk;
 }
@@ -694,28 +498,27 @@ void catch_signals() {
     if (sig != SIGHUP || (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler != SIG_IGN)) ::sigaction(sig, &sa, nullptr);
 }
 
-std::unique_ptr<FrameDrawer> gl_drawer(const Compilation& c, const Scene& relative, const render::Vec3& origin,
-                                       const std::string& name, int w, int h, const render::RenderSettings& first,
-                                       size_t budget, const gl::Context& ctx, int& rc) {
-  auto d = std::make_unique<GlDrawer>(c, relative, origin, name, w, h);
-  if ((rc = d->check(first, budget)) != kOk) return nullptr;
-  d->attach(ctx);
-  return d;
-}
-
-std::unique_ptr<FrameDrawer> cpu_drawer(const Scene& relative, const render::Vec3& origin, int w, int h,
-                                        render::CpuCounters* counters) {
-  return std::make_unique<CpuDrawer>(relative, origin, w, h, counters);
-}
-
 int cancel_signal() { return g_cancel.requested.load(); }
+
+int say_failure(const Compilation& c, const render::FramePlan& plan, const render::FrameFailure& f) {
+  if (!f.driver_log.empty() && f.shader) {
+    report_driver_log(c, plan.drawn, *f.shader, f.driver_log);
+    return kInternal;
+  }
+  std::fprintf(stderr, "sdfc: %s%s", f.message.c_str(), !f.message.empty() && f.message.back() == '\n' ? "" : "\n");
+  return f.kind == render::FrameFailure::Kind::OverBudget ? kInputError : kInternal;
+}
+
+void say_line(const std::string& line) { std::fprintf(stderr, "sdfc: %s\n", line.c_str()); }
+
+Cancel& render_cancel() { return g_cancel; }
 
 namespace {
 
 // Everything render's flags say, checked before any file is read.
 struct RenderPlan {
   int w = 0, h = 0;
-  CameraFlags camera;
+  render::CameraChoice camera;
   int aa = 1;
   render::View view = render::View::Shaded;
   Shard shard;
@@ -767,26 +570,36 @@ RenderPlan plan_render(const RenderArgs& a) {
 
 // The GL backend's part: the shader checked, the first output opened, then
 // the context.
-int render_with_gl(const Job& job, gl::Backend backend, const render::RenderSettings& first_settings,
-                   const std::vector<int>& frames, const std::vector<std::string>& paths) {
-  std::unique_ptr<gl::Context> ctx;  // declared first: it must outlive the drawer's programs
-  GlDrawer drawer(job.c, *job.relative, job.origin, base_name(job.a.scene), job.w, job.h);
-  drawer.set_verbose(job.a.verbose);
-  if (int rc = drawer.check(first_settings, job.a.shader_budget)) return rc;
+int render_with_gl(const Job& job, gl::Backend backend, const std::vector<int>& frames, const std::vector<std::string>& paths) {
+  std::unique_ptr<gl::Context> ctx;  // declared first: it must outlive the renderer's programs
+  render::GlRenderer r(job.plan, renderer_options(job));
+  if (!r.prepare(job.plan.first)) return failed(job, r.failure());
   auto first = open_or_say(paths[0]);  // an unwritable output is found before any GL work
   if (!first) return kInputError;
   ctx = open_gl(backend, job.a.verbose);
   if (!ctx) return kNoGl;
-  drawer.attach(*ctx);
-  return run_frames(job, drawer, frames, paths, std::move(first));
+  r.attach(*ctx);
+  return run_frames(job, r, frames, paths, std::move(first));
 }
 
 // The CPU backend's part: no GL at all.
 int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::vector<std::string>& paths) {
   auto first = open_or_say(paths[0]);
   if (!first) return kInputError;
-  CpuDrawer drawer(*job.relative, job.origin, job.w, job.h, nullptr, job.a.verbose);
-  return run_frames(job, drawer, frames, paths, std::move(first));
+  render::CpuRenderer r(job.plan, renderer_options(job));
+  return run_frames(job, r, frames, paths, std::move(first));
+}
+
+// Everything a render's flags ask of its frames (frame.h); the camera the
+// flags and the scene give checked at the animation's first frame.
+render::FrameRequest frame_request(const RenderArgs& a, const RenderPlan& p, const Scene& s) {
+  render::FrameRequest r{.width = p.w, .height = p.h, .time = a.time + p.frames[0] / a.fps,
+                         .params = param_values(s, p.param_sets), .knobs = p.knobs, .camera = p.camera,
+                         .aa = p.aa ? std::optional<int>(p.aa) : std::nullopt, .view = p.view,
+                         .precision = p.precision == render::Precision::Double ? std::optional(p.precision) : std::nullopt,
+                         .framing_time = a.time};
+  check_camera(render::requested_settings(s, r, {.time = a.time, .params = r.params}).camera);  // framing keeps its direction and up
+  return r;
 }
 
 }  // namespace
@@ -815,24 +628,15 @@ int cmd_render(const RenderArgs& a) {
   const Scene& s = *c->scene;
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> eye_field(tape);
-  Job job{.a = a, .c = *c, .params = param_values(s, p.param_sets), .camera = p.camera, .aa = p.aa, .view = p.view,
-          .precision = p.precision, .w = p.w, .h = p.h, .framing = std::nullopt, .eye_field = &eye_field,
-          .knobs = p.knobs};
-  for (size_t i = 0; i < job.params.size(); ++i) eye_field.set_param(i, job.params[i]);
-  job.framing = frame_if_needed(job);
-  FrameInputs first_frame{.time = a.time + p.frames[0] / a.fps, .params = job.params};
-  render::RenderSettings first_settings = settings_of(job, first_frame);
-  warn_loop_budget(first_settings, s);
-  // Camera-relative evaluation, always: the shader works near 0 however far
-  // the camera is, and a repeat's offset is reduced on the host, in double
-  // (near the origin the origin is 0: the plain scene).
-  job.origin = render::render_origin(first_settings);
-  // fbm octaves capped and faded by the first frame's camera, about the
-  // origin, parts that over-estimate the distance stepped by their derived
-  // bound (step_bounds.h): what both backends draw.
-  job.relative = render::drawn_scene(s, first_settings, first_frame, job.h, job.origin, &job.steps);
+  render::FrameRequest request = frame_request(a, p, s);
+  for (size_t i = 0; i < request.params.size(); ++i) eye_field.set_param(i, request.params[i]);
+  // The plan: the camera framed at the animation's first frame (the same on
+  // every shard), the origin and the drawn scene at this shard's first
+  // frame: what both backends draw.
+  Job job{.a = a, .c = *c, .plan = render::plan_frame(s, request), .eye_field = &eye_field};
+  warn_loop_budget(job.plan.first, s);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
-  return render_with_gl(job, p.backend.gl, first_settings, p.frames, paths);
+  return render_with_gl(job, p.backend.gl, p.frames, paths);
 }
 
 // --pixel X,Y: two plain decimal numbers (plain_count), inside the image.
@@ -886,26 +690,22 @@ int cmd_trace(const TraceArgs& a) {
   auto [w, h] = parse_size(a.size);
   auto [x, y] = parse_pixel(a.pixel, w, h);
   check_time(a.time);
-  CameraFlags camera = parse_camera_flags(a.camera);
+  render::CameraChoice camera = parse_camera_flags(a.camera);
   std::vector<std::string> param_sets;
   render::KnobChoice knobs = parse_knob_args(a.quality, a.sets, param_sets);
   auto c = load(a.scene);
   if (!c) return kInputError;
   const Scene& s = *c->scene;
-  FrameInputs in{.time = a.time, .params = param_values(s, param_sets)};
-  render::RenderSettings settings = frame_settings(s, in, knobs, camera, 1, render::View::Shaded);
-  check_camera(settings.camera);
-  if (!settings.camera_given) {
-    render::Framing f = render::frame_scene(s, in, static_cast<double>(w) / h, settings.camera);
-    render::fit_settings(f, settings);
-    std::fprintf(stderr, "sdfc: %s\n", f.how.c_str());
-  }
+  render::FrameRequest request{.width = w, .height = h, .time = a.time, .params = param_values(s, param_sets),
+                               .knobs = knobs, .camera = camera, .aa = 1, .view = render::View::Shaded};
+  check_camera(render::requested_settings(s, request, {.time = a.time, .params = request.params}).camera);
   // As render draws it: about the render's origin (relative.h), so
   // positions print relative to it.
-  render::Vec3 origin = render::render_origin(settings);
-  Scene relative = render::drawn_scene(s, settings, in, h, origin);
-  std::string trace = render::trace_pixel(relative, render::relative_settings(settings, origin, relative), in, w, h, x, y);
-  if (origin != render::Vec3{0, 0, 0}) trace = "positions relative to the render's origin " + render::format_vec(origin) + " (near the eye)\n" + trace;
+  render::FramePlan plan = render::plan_frame(s, request);
+  if (plan.framing) std::fprintf(stderr, "sdfc: %s\n", plan.framing->how.c_str());
+  std::string trace = render::trace_pixel(plan.drawn, plan.drawn_settings(plan.first), plan.inputs(a.time), w, h, x, y);
+  if (plan.origin != render::Vec3{0, 0, 0})
+    trace = "positions relative to the render's origin " + render::format_vec(plan.origin) + " (near the eye)\n" + trace;
   return write_output("-", located(*c, trace)) ? kOk : kInputError;
 }
 

@@ -32,6 +32,8 @@
 #include <vector>
 
 #include "cpu.h"
+#include "frame.h"
+#include "renderer.h"
 #include "driver.h"
 #include "gl_context.h"
 #include "image.h"
@@ -45,8 +47,8 @@ void catch_signals();
 // The command line's image and animation limits (README.md's limits table
 // quotes them; tests/unit/readme_test.cpp holds it to them): each side of
 // --size, the pixels of one image, and --frames.
-inline constexpr long kMaxImageSide = 16384;
-inline constexpr long kMaxImagePixels = 64l << 20;
+using render::kMaxImageSide;  // the render layer's (frame.h)
+using render::kMaxImagePixels;
 inline constexpr int kMaxFrames = 100000;
 
 // The camera flags, as written; empty when not given.
@@ -106,25 +108,15 @@ void check_camera(const render::Camera& c);
 // A GL context, or nullptr after a message; verbose names the backend.
 std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose);
 
-// One backend drawing frames of a camera-relative scene (relative.h) about
-// origin at w x h; draw() takes the settings in world coordinates.
-class FrameDrawer {
- public:
-  virtual ~FrameDrawer() = default;
-  // The image of one frame; nullopt when cancelled (cancel_signal()) or
-  // after a failure, with its message printed and rc set.
-  virtual std::optional<Image> draw(const render::RenderSettings& settings, const FrameInputs& in, int& rc) = 0;
-  virtual bool has_stats_view(const render::RenderSettings& settings) const = 0;
-};
+// A draw's failure said on stderr (a GL driver's log with the scene's
+// expression behind its failing line); the exit status: kInputError for a
+// shader over the budget, kInternal else.
+int say_failure(const Compilation& c, const render::FramePlan& plan, const render::FrameFailure& f);
+// Prints a renderer's line as "sdfc: LINE".
+void say_line(const std::string& line);
 
-// The GL drawer, its shader for first checked (budget, glslang); nullptr
-// with rc after a message. c, relative and ctx must outlive it.
-std::unique_ptr<FrameDrawer> gl_drawer(const Compilation& c, const Scene& relative, const render::Vec3& origin,
-                                       const std::string& name, int w, int h, const render::RenderSettings& first,
-                                       size_t budget, const gl::Context& ctx, int& rc);
-// The CPU drawer; counters, when given, hold the last draw's.
-std::unique_ptr<FrameDrawer> cpu_drawer(const Scene& relative, const render::Vec3& origin, int w, int h,
-                                        render::CpuCounters* counters = nullptr);
+// The token a render's draws watch: the first signal sets it (catch_signals).
+Cancel& render_cancel();
 // The signal that asked a draw to stop, 0 when none did.
 int cancel_signal();
 

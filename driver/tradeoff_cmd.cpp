@@ -104,21 +104,21 @@ struct Bench {
   int w = 0, h = 0;
   bool cpu = false;
   FrameInputs in;
-  render::RenderSettings base{};  // defaults and the scene's blocks: the camera
-  std::optional<render::Framing> framing{};
+  std::optional<render::Framing> framing{};  // framed once for every config
   const gl::Context* ctx = nullptr;
 };
 
 // The preset (or the default with the knob), the scene's blocks in the
-// precedence of knobs.h, and the camera framed once.
-render::RenderSettings settings_for(const Bench& b, const Config& c) {
+// precedence of knobs.h, and the camera framed once (frame.h); its world
+// settings checked.
+render::FrameRequest request_for(const Bench& b, const Config& c) {
   render::KnobChoice choice{.quality = c.quality, .sets = {}};
   if (c.knob) choice.sets.push_back({c.knob, c.value});
-  render::RenderSettings s = render::knob_settings(*b.c.scene, b.in, choice);
-  if (b.framing) render::fit_settings(*b.framing, s);
-  std::string bad = render::check_settings(s);
+  render::FrameRequest r{.width = b.w, .height = b.h, .time = b.in.time, .params = b.in.params, .knobs = choice,
+                         .framing = b.framing};
+  std::string bad = render::check_settings(render::framed_settings(*b.c.scene, r, b.framing, b.in));
   if (!bad.empty()) throw UsageError{c.label + ": " + bad};
-  return s;
+  return r;
 }
 
 // One config drawn: its last shaded image, its ray readout, the time of
@@ -130,36 +130,40 @@ struct Drawn {
   uint64_t field_evals = 0;
 };
 
-std::optional<Image> draw_view(FrameDrawer& d, const render::RenderSettings& s, render::View view, const FrameInputs& in,
-                               int& rc) {
-  render::RenderSettings v = s;
-  v.view = view;
-  v.aa = 1;
-  return d.draw(v, in, rc);
+// The renderer of a plan: GL after its shader is checked; nullptr after
+// the failure is said (rc).
+std::unique_ptr<render::Renderer> renderer_for(const Bench& b, const render::FramePlan& plan, bool cpu,
+                                               render::CpuCounters& counters, int& rc) {
+  render::RendererOptions o{.scene_name = b.name, .shader_budget = b.a.shader_budget, .cancel = &render_cancel(),
+                            .say = say_line, .counters = &counters};
+  if (cpu) return std::make_unique<render::CpuRenderer>(plan, o);
+  auto gl = std::make_unique<render::GlRenderer>(plan, o);
+  if (!gl->prepare(plan.first)) return rc = say_failure(b.c, plan, gl->failure()), nullptr;
+  gl->attach(*b.ctx);
+  return gl;
 }
 
 // rc: kOk, or the status after a message (a failed shader, a signal).
-int draw_config(const Bench& b, const render::RenderSettings& s, bool cpu, int runs, Drawn& out) {
-  render::Vec3 origin = render::render_origin(s);
-  Scene rel = render::drawn_scene(*b.c.scene, s, b.in, b.h, origin);  // as sdfc render draws it
+int draw_config(const Bench& b, const render::FrameRequest& request, bool cpu, int runs, Drawn& out) {
+  render::FramePlan plan = render::plan_frame(*b.c.scene, request);  // as sdfc render draws it
+  const render::RenderSettings& s = plan.first;
   render::CpuCounters counters;
   int rc = kOk;
-  std::unique_ptr<FrameDrawer> d = cpu ? cpu_drawer(rel, origin, b.w, b.h, &counters)
-                                       : gl_drawer(b.c, rel, origin, b.name, b.w, b.h, s, b.a.shader_budget, *b.ctx, rc);
+  std::unique_ptr<render::Renderer> d = renderer_for(b, plan, cpu, counters, rc);
   if (!d) return rc;
-  auto stats = draw_view(*d, s, render::View::Stats, b.in, rc);
-  auto depth = stats ? draw_view(*d, s, render::View::Ray, b.in, rc) : std::nullopt;
-  std::optional<Image> img = depth && !cpu ? d->draw(s, b.in, rc) : depth;  // GL: the first draw compiles
+  auto stats = d->draw_view(s, render::View::Stats, b.in);
+  auto depth = stats ? d->draw_view(s, render::View::Ray, b.in) : std::nullopt;
+  std::optional<Image> img = depth && !cpu ? d->draw(s, b.in) : depth;  // GL: the first draw compiles
   for (int i = 0; i < runs && img; ++i) {
     auto t0 = std::chrono::steady_clock::now();
-    img = d->draw(s, b.in, rc);
+    img = d->draw(s, b.in);
     out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   if (int sig = cancel_signal()) {
     std::fprintf(stderr, "\nsdfc: interrupted by signal %d: no output written\n", sig);
     return 128 + sig;
   }
-  if (!img) return rc;
+  if (!img) return say_failure(b.c, plan, d->failure());
   out.shaded = std::move(*img);
   out.rays = render::rays_of_stats(*stats);
   std::vector<render::RayPixel> px = render::rays_of(depth->rgba, depth->width, depth->height, s.march.far);
@@ -407,18 +411,22 @@ Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const Drawn& ref_f
 
 int measure(const Bench& b, const std::vector<Config>& configs) {
   Config ref_config{.label = "reference", .quality = render::Quality::Reference};
-  render::RenderSettings ref_settings = settings_for(b, ref_config);
+  render::FrameRequest ref_request = request_for(b, ref_config);
+  std::vector<render::FrameRequest> requests;
+  for (const Config& c : configs) requests.push_back(request_for(b, c));  // every config checked before any work
+  auto settings_of = [&](const render::FrameRequest& r) { return render::framed_settings(*b.c.scene, r, b.framing, b.in); };
+  render::RenderSettings ref_settings = settings_of(ref_request);
   std::vector<render::RenderSettings> settings;
-  for (const Config& c : configs) settings.push_back(settings_for(b, c));  // every config checked before any work
+  for (const render::FrameRequest& r : requests) settings.push_back(settings_of(r));
   std::unique_ptr<StagedFolder> staged = output_dir(b.a);
   const std::string& dir = staged->path();
   Drawn ref;
   progress_start(0, configs.size(), ref_config.label);
-  if (int rc = draw_config(b, ref_settings, true, 1, ref)) return rc;
+  if (int rc = draw_config(b, ref_request, true, 1, ref)) return rc;
   std::map<int, Drawn> refs;
   for (const render::RenderSettings& s : settings) {
     if (s.aa == ref_settings.aa || refs.count(s.aa)) continue;
-    render::RenderSettings r = ref_settings;
+    render::FrameRequest r = ref_request;
     r.aa = s.aa;
     if (int rc = draw_config(b, r, true, 1, refs[s.aa])) return rc;
   }
@@ -429,7 +437,7 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
   std::vector<Drawn> drawn(configs.size());
   for (size_t i = 0; i < configs.size(); ++i) {
     progress_start(i + 1, configs.size(), configs[i].label);
-    if (int rc = draw_config(b, settings[i], b.cpu, b.a.runs, drawn[i])) return rc;
+    if (int rc = draw_config(b, requests[i], b.cpu, b.a.runs, drawn[i])) return rc;
     rows.push_back(row_of(configs[i], drawn[i], ref_at(settings[i].aa), ref, settings[i], b, b.cpu));
     progress(i + 1, configs.size(), rows.back());
   }
@@ -463,9 +471,10 @@ int cmd_tradeoff(const TradeoffArgs& a) {
   if (!c) return kInputError;
   Bench b{.a = a, .c = *c, .name = base_name(a.scene), .w = w, .h = h, .cpu = a.backend == "cpu",
           .in = {.time = a.time, .params = param_values(*c->scene, a.sets)}};
-  render::apply_scene_blocks(*c->scene, b.in, b.base);
-  check_camera(b.base.camera);
-  if (!b.base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, b.base.camera);
+  render::RenderSettings base;  // defaults and the scene's blocks: the camera
+  render::apply_scene_blocks(*c->scene, b.in, base);
+  check_camera(base.camera);
+  if (!base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, base.camera);
   std::unique_ptr<gl::Context> ctx;
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
   b.ctx = ctx.get();

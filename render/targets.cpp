@@ -179,18 +179,6 @@ std::string target_names() {
   return s;
 }
 
-FrameInputs default_frame(const Scene& scene) {
-  FrameInputs in;
-  for (const ParamInfo& p : scene.params) in.params.push_back(p.value);
-  return in;
-}
-
-RenderSettings scene_settings(const Scene& scene) {
-  RenderSettings settings;
-  apply_scene_blocks(scene, default_frame(scene), settings);
-  return settings;
-}
-
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options) {
   RenderSettings s = settings;

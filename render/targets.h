@@ -34,6 +34,7 @@
 #include <string_view>
 #include <vector>
 
+#include "frame.h"
 #include "glsl.h"
 #include "glsl_validate.h"
 #include "host_uniforms.h"
@@ -79,12 +80,6 @@ struct TargetShader {
   std::vector<BlockMember> block;
   uint32_t block_size = 0;
 };
-
-// The scene's settings at t = 0 with the params' defaults (its blocks over
-// the render defaults).
-RenderSettings scene_settings(const Scene& scene);
-// The frame at t = 0 with the params' defaults (no settings callback).
-FrameInputs default_frame(const Scene& scene);
 
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options = {});

@@ -60,6 +60,7 @@ add_executable(sdfc_tests
   unit/viewer_test.cpp
   unit/mesh_test.cpp
   unit/install_test.cpp
+  unit/frame_test.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver/output.cpp)

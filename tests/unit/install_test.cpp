@@ -347,6 +347,25 @@ TEST(Api, RendersOnTheCpuAsTheRenderCommandDoes) {
   EXPECT_GT(unlike_corner(img.rgba), img.rgba.size() / 4 / 10);
 }
 
+// One owner for the frame: the library's render and `sdfc render` draw
+// the same pixels on every example, on GL and on the CPU, the scenes
+// stepped by bounds (monster, hall, twisted_column) and framed ones too.
+TEST(ApiGpu, RendersEveryExampleAsTheRenderCommandDoes) {
+  TempDir dir("examples");
+  for (const fs::path& f : files_under(fs::path(source_dir()) / "examples", ".sdf")) {
+    sdfc::Compiled c = sdfc::compile(read_file(f));
+    ASSERT_TRUE(c.ok()) << f;
+    for (auto [backend, flag] : {std::pair{sdfc::Backend::Auto, "auto"}, std::pair{sdfc::Backend::Cpu, "cpu"}}) {
+      if (backend == sdfc::Backend::Cpu && f.stem() != "twisted_column" && f.stem() != "monster") continue;  // the CPU is slow
+      sdfc::Image img = sdfc::render(*c.scene, {.width = 64, .height = 36, .backend = backend});
+      ASSERT_TRUE(img.ok()) << f << ": " << img.error;
+      fs::path png = dir.path / (f.stem().string() + "_" + flag + ".png");
+      ASSERT_EQ(run_sdfc(std::string("render --backend ") + flag + " --size 64x36 " + f.string() + " -o " + png.string()), 0) << f;
+      EXPECT_EQ(rgb_differences(img.rgba, read_png(png).rgba), 0u) << f << " on " << flag;
+    }
+  }
+}
+
 TEST(Api, RenderRejectsBadSizesAndParams) {
   sdfc::Compiled c = sdfc::compile(kSphere);
   ASSERT_TRUE(c.ok());

@@ -10,6 +10,8 @@
 #include <memory>
 
 #include "cpu.h"
+#include "frame.h"
+#include "renderer.h"
 #include "gl_context.h"
 #include "gl_draw.h"
 #include "detail.h"
@@ -48,38 +50,57 @@ inline FrameInputs frame_of(const Scene& s, const render::RenderSettings& settin
   return in;
 }
 
-// A scene as the driver renders it: camera-relative about the eye
-// (relative.h); plain, when relative is false, for the tests that show why.
+// A scene as the driver renders it: its plan (frame.h) at these world
+// settings as given (no framing), camera-relative about the eye; fbm's
+// octaves as a render at this height draws them (detail.h), one sample of a
+// 64-row image when height is not given.
+inline render::FramePlan plan_of(const Scene& world, const render::RenderSettings& settings, int width, int height,
+                                 double time = 0) {
+  return render::plan_frame(world, {.width = width, .height = height > 0 ? height : 64, .time = time,
+                                    .settings = settings, .frame_camera = false});
+}
+
+// The scene and settings the renderer draws; plain, when relative is
+// false, for the tests that show why camera-relative evaluation matters.
 struct Drawn {
   Scene scene;
   render::RenderSettings settings;
 };
 inline Drawn as_drawn(const Scene& world, const render::RenderSettings& settings, bool relative, int height = 0) {
   if (!relative) return {world, settings};
-  // fbm's octaves as a render at this height draws them (detail.h); the
-  // footprint is one sample of a 64-row image when height is not given.
-  render::Vec3 o = render::render_origin(settings);
-  Scene rel = render::drawn_scene(world, settings, frame_of(world, settings), height > 0 ? height : 64, o);
-  render::RenderSettings rs = render::relative_settings(settings, o, rel);
-  return {std::move(rel), rs};
+  render::FramePlan plan = plan_of(world, settings, 64, height);
+  return {plan.drawn, plan.drawn_settings(plan.first)};
 }
 
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        bool relative = true) {
-  auto [s, settings] = as_drawn(world, world_settings, relative, h);
-  GlslShader frag = emit_fragment(s, render::march_main(settings, s));
-  std::vector<UniformValue> values = host_uniforms(frag.interface, s, frame_of(s, settings));
-  std::string log;
-  auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values},
-                        {.width = w, .height = h}, log);
-  EXPECT_TRUE(img) << log;
+  if (!relative) {
+    GlslShader frag = emit_fragment(world, render::march_main(world_settings, world));
+    std::vector<UniformValue> values = host_uniforms(frag.interface, world, frame_of(world, world_settings));
+    std::string log;
+    auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, {.width = w, .height = h}, log);
+    EXPECT_TRUE(img) << log;
+    return img ? *img : Image{};
+  }
+  render::FramePlan plan = plan_of(world, world_settings, w, h);
+  render::GlRenderer r(plan, {.shader_budget = 0});
+  r.attach(*render_context());
+  auto img = r.draw(plan.first, plan.inputs(0));
+  EXPECT_TRUE(img) << r.failure().message;
   return img ? *img : Image{};
 }
 
 inline Image cpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        render::CpuCounters* counters = nullptr, bool relative = true) {
-  auto [s, settings] = as_drawn(world, world_settings, relative, h);
-  auto img = render::render_cpu(s, settings, frame_of(s, settings), {.width = w, .height = h, .counters = counters});
+  if (!relative) {
+    auto img = render::render_cpu(world, world_settings, frame_of(world, world_settings),
+                                  {.width = w, .height = h, .counters = counters});
+    EXPECT_TRUE(img);
+    return img ? *img : Image{};
+  }
+  render::FramePlan plan = plan_of(world, world_settings, w, h);
+  render::CpuRenderer r(plan, {.counters = counters});
+  auto img = r.draw(plan.first, plan.inputs(0));
   EXPECT_TRUE(img);
   return img ? *img : Image{};
 }
