@@ -75,6 +75,11 @@ add_library(sdfc_compiler STATIC
   compiler/blocks.cpp
   compiler/scene.cpp
   compiler/checker.cpp
+  compiler/checker_eval.cpp
+  compiler/checker_iterate.cpp
+  compiler/checker_calls.cpp
+  compiler/checker_teach.cpp
+  compiler/checker_blocks.cpp
   compiler/hoist.cpp
   compiler/tape.cpp
   compiler/interp.cpp
