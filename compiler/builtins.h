@@ -75,22 +75,29 @@ class Lowering {
 
 using LowerFn = Value (*)(Lowering&);
 
+// What a built-in is, beyond its parameters: a row sets the ones that hold by
+// name, as in {.variadic = true}, so a new flag cannot shift a row's meaning.
+struct BuiltinFlags {
+  bool variadic = false;       // params[0] takes one or more values (and for loops)
+  bool componentwise = false;  // Any parameters must agree in size (floats broadcast)
+  // The result is the shape's exact signed distance where its arguments do
+  // not vary with the point: every "shape" but the ellipsoid (iq's bound).
+  // The checker marks such results (Ir::mark_exact); the 2D "profile"s mark
+  // themselves, at (p.x, p.y) alone, and are not flagged.
+  bool exact = false;
+};
+
 struct BuiltinDecl {
   const char* name;
   const char* group;  // for the docs: "math", "shape", "combine", ...
   std::vector<ParamDecl> params;
   const char* doc;
   LowerFn lower;
-  bool variadic = false;       // params[0] takes one or more values (and for loops)
-  bool componentwise = false;  // Any parameters must agree in size (floats broadcast)
+  BuiltinFlags flags = {};
 };
 
 const std::vector<BuiltinDecl>& builtins();
 const BuiltinDecl* find_builtin(std::string_view name);
-// The shape's value is its exact signed distance: every "shape" but the
-// ellipsoid (iq's bound). The checker marks such results (Ir::mark_exact);
-// the 2D "profile"s mark themselves, at (p.x, p.y) alone.
-bool exact_distance(const BuiltinDecl& decl);
 std::string signature(const BuiltinDecl& decl);  // "sphere(r: float >= 0)"
 const char* ptype_name(PType t);
 

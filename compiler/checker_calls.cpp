@@ -240,11 +240,11 @@ Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d)
   std::vector<std::string_view> names;
   for (const ParamDecl& p : d.params) names.push_back(p.name);
   std::vector<Slot> slots;
-  if (!bind_args(e, env, names, d.variadic, "'" + std::string(d.name) + "'", slots)) return Value::error();
+  if (!bind_args(e, env, names, d.flags.variadic, "'" + std::string(d.name) + "'", slots)) return Value::error();
   bool ok = true;
   for (size_t i = 0; i < d.params.size(); ++i) {
     if (!slots[i].values.empty() || !d.params[i].def.empty()) continue;
-    if (d.variadic && i == 0)
+    if (d.flags.variadic && i == 0)
       error(DiagId::E0404, e.span, std::string(d.name) + " needs at least one value: " + signature(d));
     else
       error(DiagId::E0404, e.span, "missing argument '" + std::string(d.params[i].name) + "' of " + signature(d));
@@ -258,14 +258,14 @@ Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d)
   for (size_t i = 0; i < d.params.size(); ++i) {
     PType t = d.params[i].type;
     bool lazy = t == PType::Shape || t == PType::Lazy || t == PType::Material;
-    if (d.variadic && i == 0) {
+    if (d.flags.variadic && i == 0) {
       for (size_t j = 0; j < L.rest_count(); ++j) vals.push_back(L.rest(j));
     } else if (!lazy) {
       vals.push_back(L.arg(i));
     }
   }
   if (L.poisoned()) return Value::error();
-  if (d.componentwise) {
+  if (d.flags.componentwise) {
     Type vec = Type::Float;
     for (const Value& v : vals) {
       if (v.type == Type::Float) continue;
@@ -286,7 +286,7 @@ Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d)
 // A primitive's distance is exact in its point where its arguments do not
 // vary with the point (sphere(p.x) is not a sphere's distance).
 void Checker::mark_exact(const BuiltinDecl& d, Lowering& L, const std::vector<Value>& args, const Value& r) {
-  if (!exact_distance(d) || r.type != Type::Float || !ir_.varies(r[0]) || op_info(ir_.node(r[0]).op).leaf) return;
+  if (!d.flags.exact || r.type != Type::Float || !ir_.varies(r[0]) || op_info(ir_.node(r[0]).op).leaf) return;
   for (const Value& v : args)
     for (int k = 0; k < v.size(); ++k)
       if (ir_.varies(v[k])) return;
@@ -304,7 +304,7 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     return Value::error();
   };
   if (p.type == PType::Bool) return is_condition(v, span, who) ? v : Value::error();
-  std::string cond = d.variadic && i == 0 ? "c" : text_at(span, "c");  // a variadic slot spans all its values
+  std::string cond = d.flags.variadic && i == 0 ? "c" : text_at(span, "c");  // a variadic slot spans all its values
   if (!is_number(v, span, who, "to pass it as 1 or 0, write select(" + cond + ", 1, 0)"))
     return Value::error();
   Value r = v;

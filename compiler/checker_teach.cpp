@@ -18,7 +18,7 @@ static bool is_number_literal(const Expr& e) {
 // smooth_union(a, b, 0.2), as iq's functions take k: a number last among a
 // combining call's shapes while none of its other parameters is given.
 bool Checker::positional_blend(const Expr& e, const BuiltinDecl& d) {
-  if (!d.variadic || d.params.size() < 2 || e.args.empty()) return false;
+  if (!d.flags.variadic || d.params.size() < 2 || e.args.empty()) return false;
   const ast::Arg& last = e.args.back();
   if (last.is_for || !last.name.empty() || !is_number_literal(*last.value)) return false;
   for (const ast::Arg& a : e.args)
@@ -36,7 +36,7 @@ bool Checker::positional_blend(const Expr& e, const BuiltinDecl& d) {
 // translate(s, 1, 0, 0): a vec2 or vec3 parameter given its components as
 // separate positional floats, where those are exactly the surplus arguments.
 bool Checker::split_vector(const Expr& e, const Env* env, const BuiltinDecl& d) {
-  if (d.variadic) return false;
+  if (d.flags.variadic) return false;
   std::vector<const ast::Arg*> pos;
   for (const ast::Arg& a : e.args) {
     if (a.is_for || !a.name.empty()) break;

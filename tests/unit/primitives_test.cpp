@@ -8,6 +8,7 @@
 #include <array>
 #include <random>
 
+#include "builtins.h"
 #include "error_bound.h"
 #include "tape.h"
 #include "test_util.h"
@@ -120,6 +121,75 @@ TEST(Primitives, EllipsoidHasTheRightSignAndZeroOnItsSurface) {
     dvec3 s = p / k;  // on the surface
     EXPECT_NEAR(ev.eval_one(s.x, s.y, s.z), 0, 1e-12);
   }
+}
+
+// A call of built-in d with every parameter given a sample of its type that
+// differs from parameter to parameter (a capsule's ends apart, a torus's
+// tube thinner than its ring, a rounding below the half-extents), in sizes
+// about the unit. Not the defaults: plane's would be the bare input p.y.
+std::string sample_call(const BuiltinDecl& d) {
+  std::string call = std::string(d.name) + "(";
+  for (size_t i = 0; i < d.params.size(); ++i) {
+    std::string a = number_text(0.9 - 0.25 * static_cast<double>(i)), v;
+    switch (d.params[i].type) {
+      case PType::Float: v = a; break;
+      case PType::Vec2: v = "vec2(" + a + ", 0.8)"; break;
+      case PType::Vec3: v = i == 0 ? "vec3(0.8, 0.9, 1)" : "vec3(-0.4, 0.3, 0.6)"; break;
+      case PType::Any:
+      case PType::Shape:
+      case PType::Lazy:
+      case PType::Material:
+      case PType::Bool: ADD_FAILURE() << d.name << ": no sample for a " << ptype_name(d.params[i].type);
+    }
+    call += (i ? ", " : "") + v;
+  }
+  return call + ")";
+}
+
+// The share of random points where the field behaves as an exact signed
+// distance there: its gradient (central differences) has length 1, and the
+// point p - f(p) * grad lies on the surface. A bound (the ellipsoid's) fails
+// both away from its surface; an exact field fails only within the step of
+// a kink.
+double exact_share(const Tape& tape) {
+  Evaluator<double> ev(tape);
+  auto f = [&](dvec3 p) { return ev.eval_one(p.x, p.y, p.z); };
+  const double h = 1e-6;
+  int exact = 0, n = 0;
+  for (dvec3 p : random_points(2000, 2, 5)) {
+    dvec3 g = dvec3(f(p + dvec3(h, 0, 0)) - f(p - dvec3(h, 0, 0)), f(p + dvec3(0, h, 0)) - f(p - dvec3(0, h, 0)),
+                    f(p + dvec3(0, 0, h)) - f(p - dvec3(0, 0, h))) / (2 * h);
+    bool unit = std::fabs(glm::length(g) - 1) < 1e-5;
+    exact += unit && std::fabs(f(p - f(p) * g)) < 1e-5;
+    ++n;
+  }
+  return static_cast<double>(exact) / n;
+}
+
+// The exact column of the built-in table, walked: every "shape" the table
+// calls exact is an exact distance where measured and is marked so by the
+// checker (Ir::mark_exact, which lipschitz.h trusts), and every other shape
+// is neither. A shape flagged wrongly, or one whose flag the checker
+// ignores, fails here.
+TEST(Primitives, TheExactColumnIsWhatTheFieldsMeasure) {
+  int exact = 0;
+  for (const BuiltinDecl& d : builtins()) {
+    if (std::string_view(d.group) != "shape") {
+      EXPECT_FALSE(d.flags.exact) << d.name << ": only a shape of p is marked by the checker";
+      continue;
+    }
+    std::string call = sample_call(d);
+    Compilation comp = compile_ok("scene = " + call + "\n");
+    ASSERT_TRUE(comp.scene) << call;
+    bool marked = comp.scene->ir.exact_point(comp.scene->distance()) != nullptr;
+    double share = exact_share(make_tape(comp.scene->ir, comp.scene->distance()));
+    EXPECT_EQ(marked, d.flags.exact) << call;
+    if (d.flags.exact) EXPECT_GT(share, 0.95) << call;
+    else EXPECT_LT(share, 0.5) << call;
+    exact += d.flags.exact;
+    std::printf("%-50s exact at %5.1f%% of the points%s\n", call.c_str(), 100 * share, d.flags.exact ? " (flagged)" : "");
+  }
+  EXPECT_GE(exact, 18);  // the shapes flagged when the column was made
 }
 
 // Evaluates two scenes at the same random points.
