@@ -365,7 +365,9 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
         if (x != std::floor(x) || x < 0 || x > p.hi)
           return bad("must be whole numbers from 0 to " + number_text(p.hi) + ", got " + number_text(x) + comp);
         break;
-      default: break;
+      case Check::None:     // returned above
+      case Check::NonZero:  // returned above
+      case Check::Const: break;
     }
   }
   return r;

@@ -139,7 +139,7 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
   for (NodeId h : hoisted_nodes(ir, {root})) hoisted[h] = 1;
   for (NodeId i = 0; i <= root; ++i) {
     const Node& n = nodes[i];
-    double r;
+    double r = 0;  // each case sets it: the switch names every op
     switch (n.op) {
       case Op::Const: r = n.value; break;
       case Op::X: r = x; break;
@@ -147,7 +147,13 @@ ErrorBound float_error_bound(const Ir& ir, NodeId root, const std::vector<double
       case Op::Z: r = z; break;
       case Op::Time: r = t; break;
       case Op::Param: r = params[static_cast<size_t>(n.value)]; break;
-      default: r = apply_op<double>(n.op, b[n.a].value, b[n.b].value, b[n.c].value); break;
+#define LEAF(name, str)
+#define OP(name, str, arity, comm, glsl, expr, acc, ulps, abs_tol, domain, range, lip) case Op::name:
+#include "ops.def"
+#undef LEAF
+#undef OP
+        r = apply_op<double>(n.op, b[n.a].value, b[n.b].value, b[n.c].value);
+        break;
     }
     int arity = op_info(n.op).arity;
     const ErrorBound none{0, 0};
