@@ -189,7 +189,8 @@ std::string base_name(const std::string& path) {
 }
 
 sdf::render::TargetShader of_target(const sdf::Scene& s, const std::string& name, Target target) {
-  return sdf::render::emit_target(s, sdf::render::scene_settings(s), internal_target(target), {.scene_name = name});
+  // What `sdfc glsl` writes: the target drawn as sdfc render draws (1280x720).
+  return sdf::render::emit_render_target(s, internal_target(target), {.scene_name = name});
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "driver.h"
+#include "render_cmd.h"
 #include "shader_budget.h"
 #include "targets.h"
 
@@ -17,7 +18,7 @@ namespace sdf::driver {
 namespace {
 
 struct GlslArgs {
-  std::string scene, out, target = "gl330", view;
+  std::string scene, out, target = "gl330", view, size = "1280x720";
   bool vertex = false, spirv = false;
   size_t budget = kHardInlinedLines;
 };
@@ -71,6 +72,7 @@ int cmd_glsl(const GlslArgs& a) {
   render::Target target = target_flag(a.target);
   std::optional<render::View> view = view_flag(a.view);
   check_spirv(a, target);
+  auto [w, h] = parse_size(a.size);
   if (a.scene.empty() && !a.vertex) throw UsageError{"glsl needs a SCENE (or --vertex)"};
   if (a.vertex && target != render::Target::Gl330 && target != render::Target::Webgl2)
     throw UsageError{"--vertex is for --target gl330 and webgl2 (" + a.target + " has no vertex shader of sdfc's)"};
@@ -82,11 +84,11 @@ int cmd_glsl(const GlslArgs& a) {
   }
   auto c = load(a.scene);
   if (!c) return kInputError;
-  // The target at the scene's settings at t = 0 with the params' defaults.
-  const Scene& s = *c->scene;
-  render::TargetShader t = render::emit_target(s, render::scene_settings(s), target,
-                                               {.scene_name = base_name(a.scene), .view = view});
-  within_budget(s, t.shader, a.budget, ShaderUse::Written);
+  // What sdfc render --size WxH draws at t = 0 with the params' defaults.
+  Scene drawn;
+  render::TargetShader t = render::emit_render_target(
+      *c->scene, target, {.width = w, .height = h, .view = view, .scene_name = base_name(a.scene)}, &drawn);
+  within_budget(drawn, t.shader, a.budget, ShaderUse::Written);
   GlslCheck check = render::validate_target(t);
   if (!check.ok) {
     std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated %s shader:\n%s",
@@ -109,6 +111,10 @@ Command add_glsl_command(CLI::App& app) {
                    "vulkan (GLSL 450, one uniform block), library (map() and the material functions only)")
       ->capture_default_str();
   glsl->add_option("--view", a->view, "the view the shader draws, as sdfc render's --view (default: the scene's)");
+  glsl->add_option("--size", a->size,
+                   "WIDTHxHEIGHT of the image the shader is planned for, as sdfc render's --size: the automatic "
+                   "framing's aspect and the fbm detail's height (the host may draw any size)")
+      ->capture_default_str();
   glsl->add_flag("--spirv", a->spirv, "with --target vulkan: write SPIR-V compiled by glslang (needs -o OUT.spv)");
   glsl->add_flag("--vertex", a->vertex, "write the fullscreen-triangle vertex shader instead (gl330, webgl2)");
   glsl->add_option("--shader-budget", a->budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")

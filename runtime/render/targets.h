@@ -78,6 +78,11 @@ struct TargetShader {
   };
   std::vector<BlockMember> block;
   uint32_t block_size = 0;
+  // emit_render_target: the render's origin, which the shader's positions,
+  // camera and lights are relative to (0 for library), and the camera in
+  // world coordinates; 0 and the settings' camera for emit_target.
+  Vec3 origin{};
+  Camera world_camera{};
 };
 
 // The scene's settings at t = 0 with the params' defaults (its blocks over
@@ -88,6 +93,33 @@ FrameInputs default_frame(const Scene& scene);
 
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options = {});
+
+// The frame a target is planned for, as sdfc render's first frame: its size
+// gives the automatic framing's aspect and the fbm detail's image height.
+struct TargetFrame {
+  int width = 1280, height = 720;
+  std::optional<View> view = std::nullopt;  // the settings' own when unset
+  std::string scene_name = "scene";
+};
+
+// A target that draws what `sdfc render --size WxH` draws with no flags at
+// t = 0 and the params' defaults: the knobs' settings (knob_settings), the
+// camera framed at the frame's aspect when the scene gives none
+// (framing.h), the scene as drawn (step_bounds.h drawn_scene: fbm detail for
+// the frame's height, about the render's origin, the step field) with the
+// relative settings (relative.h: the step scale of render.lipschitz, the
+// camera and lights about the origin). Every setting the render reads is in
+// the target: sdfc glsl, sdfc html and the tests call this.
+//
+// The library target is the scene about origin 0, so map() takes world
+// coordinates; what a host must add to draw render's image is exported
+// beside it: `const float SDF_STEP_SCALE` (every march step is
+// d * SDF_STEP_SCALE) always, and, when the scene is stepped by bounds,
+// `float map_step(vec3 p)`, the step field to march by in place of map()
+// (map() stays the distance, for normals and shading). `drawn`, when given,
+// receives the scene the target was emitted from (for the shader budget).
+TargetShader emit_render_target(const Scene& world, Target target, const TargetFrame& frame = {},
+                                Scene* drawn = nullptr);
 
 // The fullscreen-triangle vertex shader of a target (TargetShader::vertex).
 std::string target_vertex(Target target);

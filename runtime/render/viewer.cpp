@@ -5,9 +5,6 @@
 #include <cstdio>
 
 #include "escape.h"
-#include "framing.h"
-#include "relative.h"
-#include "step_bounds.h"
 #include "targets.h"
 #include "viewer_templates.h"
 
@@ -86,15 +83,6 @@ std::string json_camera(const Camera& c, const Vec3& origin) {
          ",\"fov\":" + json_number(c.fov) + ",\"origin\":" + json_array(origin) + "}";
 }
 
-// The settings `sdfc render` uses at its default size (1280x720) with no
-// flags: the scene's blocks, the framed camera when the scene has none.
-RenderSettings render_defaults(const Scene& scene) {
-  RenderSettings s = scene_settings(scene);
-  if (s.camera_given) return s;
-  fit_settings(frame_scene(scene, default_frame(scene), double(kPageWidth) / kPageHeight, s.camera), s);
-  return s;
-}
-
 // Every key in text replaced, left to right; nothing in `with` is searched.
 void replace_all(std::string& text, std::string_view key, const std::string& with) {
   for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + with.size()))
@@ -104,20 +92,19 @@ void replace_all(std::string& text, std::string_view key, const std::string& wit
 }  // namespace
 
 std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
-  // As sdfc render draws it (step_bounds.h drawn_scene): fbm detail for the
-  // default size, about the render's origin, the step field for the march.
-  RenderSettings world = render_defaults(scene);
-  Vec3 origin = render_origin(world);
-  Scene drawn = drawn_scene(scene, world, default_frame(scene), kPageHeight, origin);
-  RenderSettings settings = relative_settings(world, origin, drawn);
+  // As sdfc render draws it at its default size (targets.h emit_render_target).
   std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(target_vertex(Target::Webgl2)) +
                      ",\"views\":[";
+  TargetShader t;
   for (size_t i = 0; i < kViews.size(); ++i) {
-    TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
+    Scene drawn;
+    t = emit_render_target(scene, Target::Webgl2,
+                           {.width = kPageWidth, .height = kPageHeight, .view = kViews[i], .scene_name = options.scene_name},
+                           &drawn);
     if (options.accept_shader && !options.accept_shader(drawn, t)) return "";
     data += (i ? "," : "") + json_view(kViews[i], t);
   }
-  data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
+  data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(t.world_camera, t.origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";
   std::string page = viewer_templates::kViewer;
   replace_all(page, "<!--SDF_TITLE-->", html_text(options.scene_name));

@@ -3,9 +3,10 @@
 //
 // gl330 is the render shader sdfc itself draws; shadertoy, webgl2 and vulkan
 // are the same raymarcher for those hosts; library is map() and the helpers
-// it uses, for a host's own main(). The shader is at the scene's settings,
-// t = 0 and the params' defaults; `uniforms` lists the value of each uniform
-// a host sets there (camera, march and lighting settings, params).
+// it uses, for a host's own main(). The shader draws what `sdfc render` draws
+// at 1280x720 with no flags (its settings, framing, step field and fbm
+// detail), t = 0 and the params' defaults; `uniforms` lists the value of each
+// uniform a host sets there (camera, march and lighting settings, params).
 #pragma once
 #include <optional>
 #include <string>
