@@ -9,12 +9,14 @@ cd "$(dirname "$0")"
 # glslangValidator the tests cross-check with); Mesa's EGL, llvmpipe and OSMesa
 # for headless rendering without a GPU; libpng for the images; gnuplot
 # (gnuplot-nox) draws sdfc tradeoff's plots; spirv-tools' spirv-val checks the
-# Vulkan target's SPIR-V; Chromium (headless, software WebGL2) runs the
-# viewer tests.
+# Vulkan target's SPIR-V, and Mesa's lavapipe (mesa-vulkan-drivers) with the
+# Vulkan loader and headers draws it in the target tests; Chromium (headless,
+# software WebGL2) runs the viewer and target tests.
 PACKAGES="g++ cmake make libglm-dev libcli11-dev libgtest-dev
   glslang-dev glslang-tools spirv-tools
   libegl-dev libegl1 libegl-mesa0 libgl-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
   gnuplot-nox pkg-config groff-base libonig-dev
+  mesa-vulkan-drivers libvulkan-dev libvulkan1
   chromium"
 
 missing=""

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(sdfc_tests
   unit/test_util.cpp
   unit/gl_util.cpp
+  unit/browser_util.cpp
   unit/lexer_test.cpp
   unit/parser_test.cpp
   unit/grammar_test.cpp
@@ -72,6 +73,15 @@ target_compile_definitions(sdfc_tests PRIVATE
   SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SDFC_BINARY="$<TARGET_FILE:sdfc>")
 add_dependencies(sdfc_tests sdfc)
+# The vulkan target is drawn on Mesa's lavapipe by a small host of the tests'
+# own (unit/vulkan_util.h) where the Vulkan loader and headers are installed
+# (setup.sh installs them); without them those tests say so and skip.
+find_package(Vulkan)
+if(Vulkan_FOUND)
+  target_sources(sdfc_tests PRIVATE unit/vulkan_util.cpp)
+  target_link_libraries(sdfc_tests PRIVATE Vulkan::Vulkan)
+  set_source_files_properties(unit/targets_test.cpp PROPERTIES COMPILE_DEFINITIONS SDFC_HAVE_VULKAN=1)
+endif()
 # A test that hangs fails after 15 minutes instead of holding CI to its limit.
 gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 

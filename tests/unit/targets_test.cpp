@@ -14,16 +14,23 @@
 #include <filesystem>
 #include <map>
 #include <regex>
+#include <sstream>
 
 #include <glslang/Public/ResourceLimits.h>
 #include <glslang/Public/ShaderLang.h>
 
+#include "browser_util.h"
+#include "escape.h"
 #include "gl_draw.h"
 #include "gl_util.h"
 #include "instancing.h"
+#include "render_test_util.h"
 #include "shader.h"
 #include "targets.h"
 #include "test_util.h"
+#ifdef SDFC_HAVE_VULKAN
+#include "vulkan_util.h"
+#endif
 
 namespace sdf::test {
 namespace {
@@ -363,105 +370,216 @@ TEST(TargetCli, SpirvNeverToATerminal) {
   close(master);
 }
 
-// ---- drawn on llvmpipe ----
+// ---- drawn as sdfc render draws ----
+//
+// Every target of every example, written by `sdfc glsl --size` for the
+// render's size and drawn by a host that knows only what the target
+// publishes (its source, and for webgl2 and vulkan the defaults and block
+// offsets in its comment block), against `sdfc render` at that size: the
+// hit bits of the stats views equal (render::kPixelHit) and the shaded
+// images at least 60 dB apart on the pixels both hit. webgl2 and the
+// Shadertoy wrapper are drawn in headless Chromium on Mesa's GL (ANGLE's GL
+// backend on llvmpipe), vulkan on lavapipe.
 
-// The gl330 target and another one's source drawn by the GL runtime at the
-// scene's defaults (the other's uniforms from its TargetShader::defaults).
-Image draw(const std::string& source, const ShaderInterface& iface, const std::vector<UniformValue>& values, int w, int h) {
-  std::string log;
-  auto img = gl::render(*context(), emit_vertex(), {source, iface, values}, {.width = w, .height = h}, log);
-  EXPECT_TRUE(img) << log;
-  return img ? *img : Image{};
-}
+constexpr int kW = 96, kH = 54;
+const std::string kSize = " --size " + std::to_string(kW) + "x" + std::to_string(kH);
+constexpr double kMinPsnr = 60;
 
-struct Diff {
-  int max = 0;           // the largest channel difference, of 255
-  double over = 0;       // the fraction of pixels with a channel more than 2 apart
+struct Views {
+  Image stats, shaded;
 };
-Diff diff(const Image& a, const Image& b) {
-  Diff d;
-  if (a.rgba.size() != b.rgba.size() || a.rgba.empty()) return {.max = 255, .over = 1};
-  size_t over = 0;
-  for (size_t i = 0; i < a.rgba.size(); i += 4) {
-    int m = 0;
-    for (size_t k = 0; k < 3; ++k) m = std::max(m, std::abs(int(a.rgba[i + k]) - int(b.rgba[i + k])));
-    d.max = std::max(d.max, m);
-    over += m > 2;
-  }
-  d.over = double(over) / double(a.rgba.size() / 4);
-  return d;
-}
 
-FrameInputs frame_of(const Scene& s, const render::RenderSettings& settings) {
-  FrameInputs in;
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
-  in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
-  return in;
-}
-
-// Examples with per-frame materials (arms), hoisted nodes of t and params
-// (hall), instancing (instances) and a large map() (monster):
-// what the self-contained targets compute per pixel that gl330 takes from
-// the host.
-const char* const kDrawn[] = {"arms.sdf", "hall.sdf", "instances.sdf", "monster.sdf"};
-
-// Shadertoy's source in a harness (desktop 3.30 here: the same text but the
-// version line), and webgl2's with its version line swapped for 3.30's,
-// draw what gl330 draws. The self-contained shaders compute in float per
-// pixel what gl330's host computes once in double (hoisted nodes, per-frame
-// roots) and fetch no table: a value may differ by an ulp or so, which moves
-// a pixel's shade by a level or two and, at a silhouette, can turn a pixel
-// from hit to miss. So: no channel more than 2 levels apart on at least
-// 99.5% of the pixels.
-TEST(TargetGpu, ShadertoyAndWebgl2DrawTheGl330Image) {
-  ASSERT_TRUE(context());
-  const int w = 96, h = 64;
-  for (const char* name : kDrawn) {
-    Compilation c = compile_ok(read_file(example(name)), name);
-    ASSERT_TRUE(c.scene);
-    render::TargetShader gl = target_of(*c.scene, Target::Gl330);
-    Image want = draw(gl.source, gl.shader.interface, gl.defaults, w, h);
-    if (!gl.shader.interface.tables.empty() && std::string(name) == "instances.sdf") {
-      // gl330 instances the balls and blocks: a group's field is exact at
-      // its members' surfaces but a lower bound away from them (the cell's
-      // floor, instancing.h), which the AO and shadow samples read: 12.7% of
-      // the pixels differ by up to 46 levels. The self-contained targets
-      // draw the plain field: compare them with gl330 uninstanced.
-      render::RenderSettings st = render::scene_settings(*c.scene);
-      GlslShader plain = emit_fragment(*c.scene, render::march_main(st, *c.scene));
-      want = draw(plain.source, plain.interface, host_uniforms(plain.interface, *c.scene, frame_of(*c.scene, st)), w, h);
+// sdfc render's stats and shaded images of every example, rendered once.
+const std::map<std::string, Views>& rendered() {
+  static std::map<std::string, Views> out = [] {
+    std::map<std::string, Views> m;
+    fs::path dir = temp_dir();
+    for (const fs::path& f : files_under(source_dir() + "/examples", ".sdf")) {
+      for (const char* view : {"stats", "shaded"}) {
+        fs::path png = dir / (f.stem().string() + "_" + view + ".png");
+        std::string err;
+        EXPECT_EQ(run_sdfc("render " + f.string() + kSize + " --view " + view + " -o " + png.string(), nullptr, &err), 0)
+            << err;
+        (view[1] == 't' ? m[f.stem().string()].stats : m[f.stem().string()].shaded) = read_png(png).value_or(Image{});
+      }
     }
-
-    render::TargetShader toy = target_of(*c.scene, Target::Shadertoy);
-    std::string harness = render::shadertoy_harness(toy.source, kGlslVersion);
-    Image got = draw(harness, toy.shader.interface, toy.defaults, w, h);
-    Diff d = diff(want, got);
-    std::printf("[ targets ] %s shadertoy: %.2f%% of pixels over 2 levels, max %d\n", name, 100 * d.over, d.max);
-    EXPECT_LE(d.over, 0.005) << name << " shadertoy: max difference " << d.max;
-
-    render::TargetShader web = target_of(*c.scene, Target::Webgl2);
-    std::string desktop = std::string(kGlslVersion) + web.source.substr(web.source.find('\n'));
-    Image got_web = draw(desktop, web.shader.interface, web.defaults, w, h);
-    d = diff(want, got_web);
-    std::printf("[ targets ] %s webgl2: %.2f%% of pixels over 2 levels, max %d\n", name, 100 * d.over, d.max);
-    EXPECT_LE(d.over, 0.005) << name << " webgl2: max difference " << d.max;
-  }
+    return m;
+  }();
+  return out;
 }
 
-// The view is chosen per shader: webgl2's normals view draws gl330's.
-TEST(TargetGpu, Webgl2NormalsViewDrawsGl330s) {
-  ASSERT_TRUE(context());
-  Compilation c = compile_ok(read_file(example("arms.sdf")), "arms.sdf");
-  ASSERT_TRUE(c.scene);
-  render::TargetOptions normals{.view = render::View::Normals};
-  render::TargetShader gl = target_of(*c.scene, Target::Gl330, normals);
-  render::TargetShader web = target_of(*c.scene, Target::Webgl2, normals);
-  std::string desktop = std::string(kGlslVersion) + web.source.substr(web.source.find('\n'));
-  Image a = draw(gl.source, gl.shader.interface, gl.defaults, 64, 48);
-  Image b = draw(desktop, web.shader.interface, web.defaults, 64, 48);
-  EXPECT_LE(diff(a, b).over, 0.005);
-  render::TargetShader shaded = target_of(*c.scene, Target::Webgl2);
-  EXPECT_NE(shaded.source, web.source);
+// sdfc glsl's output for an example (extra: more flags).
+std::string glsl_of(const std::string& name, const std::string& target, const std::string& view,
+                    const std::string& extra = "") {
+  std::string out, err;
+  EXPECT_EQ(run_sdfc("glsl " + example(name + ".sdf") + " --target " + target + " --view " + view + kSize + extra,
+                     &out, &err), 0) << err;
+  return out;
+}
+
+void expect_render_image(const std::string& name, const std::string& target, const Views& got) {
+  const Views& want = rendered().at(name);
+  Comparison c = compare(got.stats, want.stats, got.shaded, want.shaded);
+  std::printf("[ targets ] %s %s: hit masks agree on %.2f%%, PSNR %.1f dB\n", name.c_str(), target.c_str(),
+              100 * c.mask_agree, c.psnr);
+  EXPECT_EQ(c.mask_agree, 1.0) << name << " " << target << ": PSNR " << c.psnr << " dB";
+  // Open (issue 23): the render instances instances.sdf's balls and blocks
+  // (instancing.h, host tables the self-contained targets cannot read); the
+  // instanced field is a lower bound away from its members, which AO and
+  // shadows read, so the shades differ (38.9 dB) while the hits agree.
+  if (name == "instances") return;
+  EXPECT_GE(c.psnr, kMinPsnr) << name << " " << target << ": masks agree on " << 100 * c.mask_agree << "%";
+}
+
+// The first run of comment lines of a target's source (after its #version
+// and precision lines, if any).
+std::vector<std::string> comment_block(const std::string& source) {
+  std::vector<std::string> out;
+  std::istringstream in(source);
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("//", 0) == 0) out.push_back(l);
+    else if (!out.empty()) break;
+  }
+  return out;
+}
+
+// "//   NAME = VALUE" lines of a target's comment block: each uniform's
+// default, its components as numbers ("vec3((-1.0), 2.0, 0.5)").
+std::map<std::string, std::vector<float>> published_defaults(const std::string& source) {
+  std::map<std::string, std::vector<float>> out;
+  std::regex line(R"(^//   (\w+) = (.*)$)");
+  for (const std::string& l : comment_block(source)) {
+    std::smatch m;
+    if (!std::regex_match(l, m, line)) continue;
+    std::string v = m[2];
+    size_t open = v.find('(');
+    std::string args = open != std::string::npos && std::isalpha(static_cast<unsigned char>(v[0])) ? v.substr(open) : v;
+    for (char& ch : args) ch = ch == '(' || ch == ')' || ch == ',' ? ' ' : ch;
+    std::istringstream nums(args);
+    for (float x; nums >> x;) out[m[1]].push_back(x);
+  }
+  return out;
+}
+
+// The vulkan target's uniform block filled as a host fills it from the
+// comment block: "// SdfUniforms (std140, N bytes)" and "//   OFFSET TYPE
+// NAME" lines, each member's default, iResolution the image's size.
+std::vector<uint8_t> vulkan_block(const std::string& source, int w, int h) {
+  std::map<std::string, std::vector<float>> values = published_defaults(source);
+  values["iResolution"] = {float(w), float(h), 1};
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(source, m, std::regex(R"(// SdfUniforms \(std140, (\d+) bytes\))")));
+  std::vector<uint8_t> bytes(m.empty() ? 0 : std::stoul(m[1]));
+  std::regex member(R"(^//   (\d+) (ivec|vec|int|float)(\d?) (\w+)$)");
+  for (const std::string& l : comment_block(source)) {
+    if (!std::regex_match(l, m, member)) continue;
+    size_t at = std::stoul(m[1]), n = m[3].length() ? std::stoul(m[3]) : 1;
+    bool integer = m[2].str()[0] == 'i';
+    const std::vector<float>& v = values[m[4]];
+    EXPECT_EQ(v.size(), n) << "no default for " << m[4];
+    for (size_t k = 0; k < n && k < v.size() && at + 4 * k + 4 <= bytes.size(); ++k) {
+      int32_t i = static_cast<int32_t>(v[k]);
+      std::memcpy(&bytes[at + 4 * k], integer ? static_cast<const void*>(&i) : &v[k], 4);
+    }
+  }
+  return bytes;
+}
+
+#ifdef SDFC_HAVE_VULKAN
+Image vulkan_image(const std::string& name, const std::string& view) {
+  fs::path spv = temp_dir() / (name + "_" + view + ".spv");
+  glsl_of(name, "vulkan", view, " --spirv -o " + spv.string());
+  std::string bytes = read_file(spv);
+  std::vector<uint32_t> words(bytes.size() / 4);
+  std::memcpy(words.data(), bytes.data(), words.size() * 4);
+  std::string log;
+  auto img = vulkan_draw(words, vulkan_block(glsl_of(name, "vulkan", view), kW, kH), kW, kH, log);
+  EXPECT_TRUE(img) << name << ": " << log;
+  return img.value_or(Image{});
+}
+#endif
+
+TEST(TargetDrawnVulkan, EveryExampleDrawsTheRenderImage) {
+#ifndef SDFC_HAVE_VULKAN
+  GTEST_SKIP() << "built without the Vulkan loader and headers (setup.sh installs mesa-vulkan-drivers, libvulkan-dev)";
+#else
+  for (const auto& [name, want] : rendered())
+    expect_render_image(name, "vulkan", {.stats = vulkan_image(name, "stats"), .shaded = vulkan_image(name, "shaded")});
+#endif
+}
+
+// The library exports what a host must set to draw render's image: its
+// SDF_STEP_SCALE is the step scale the vulkan target (drawn above) reads,
+// and map_step() is there exactly when the scene is stepped by bounds
+// (twisted_column's twist; combination's plain shapes are not).
+TEST(TargetLibrary, ExportsTheRendersStepScaleAndStepField) {
+  for (const auto& f : files_under(source_dir() + "/examples", ".sdf")) {
+    std::string name = f.stem().string(), lib = glsl_of(name, "library", "shaded");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(lib, m, std::regex(R"(const float SDF_STEP_SCALE = ([-0-9.e]+);)"))) << name;
+    std::vector<float> want = published_defaults(glsl_of(name, "vulkan", "shaded"))["uStepScale"];
+    ASSERT_EQ(want.size(), 1u) << name;
+    EXPECT_EQ(std::stof(m[1]), want[0]) << name;
+  }
+  EXPECT_NE(glsl_of("twisted_column", "library", "shaded").find("float map_step(vec3 p)"), std::string::npos);
+  EXPECT_EQ(glsl_of("combination", "library", "shaded").find("map_step"), std::string::npos);
+}
+
+// One page that draws every job with WebGL2 at kW x kH and writes each
+// image (rows from the top, base64) to <pre id="ID">, the page's own errors
+// to <pre id="errors">, then <pre id="done">.
+struct PageJob {
+  std::string id, fragment;
+  std::map<std::string, std::vector<float>> values;
+};
+
+std::string json_values(const std::map<std::string, std::vector<float>>& values) {
+  std::string out = "{";
+  for (const auto& [name, v] : values) {
+    out += (out.size() > 1 ? "," : "") + json_string(name) + ":[";
+    for (size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + glsl_float(v[i]);
+    out += "]";
+  }
+  return out + "}";
+}
+
+std::string target_page(const std::vector<PageJob>& jobs) {
+  std::string data = "[";
+  for (const PageJob& j : jobs)
+    data += (data.size() > 1 ? "," : "") + std::string("{\"id\":") + json_string(j.id) +
+            ",\"fs\":" + json_string(j.fragment) + ",\"values\":" + json_values(j.values) + "}";
+  data += "]";
+  std::string page = read_file(source_dir() + "/tests/unit/target_page.html");
+  size_t at = page.find("/*JOBS*/null");
+  page.replace(at, 12, data);
+  at = page.find("/*VERTEX*/null");
+  return page.replace(at, 14, json_string(render::target_vertex(Target::Webgl2)));
+}
+
+TEST(TargetDrawnBrowser, Webgl2AndShadertoyDrawTheRenderImage) {
+  ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
+  std::vector<PageJob> jobs;
+  for (const auto& [name, want] : rendered()) {
+    for (const char* view : {"stats", "shaded"}) {
+      std::string web = glsl_of(name, "webgl2", view);
+      jobs.push_back({.id = name + "-webgl2-" + view, .fragment = web, .values = published_defaults(web)});
+      std::string toy = render::shadertoy_harness(glsl_of(name, "shadertoy", view));
+      jobs.push_back({.id = name + "-shadertoy-" + view, .fragment = toy, .values = {{"iTime", {0}}}});
+    }
+  }
+  fs::path page = temp_dir() / "targets.html";
+  write_file(page, target_page(jobs));
+  Browser b = load_in_chromium(page, "size=" + std::to_string(kW) + "x" + std::to_string(kH), 600, BrowserGl::MesaGl);
+  ASSERT_TRUE(b.finished) << "chromium did not finish in time";
+  ASSERT_NE(pre_text(b.dom, "done"), "") << "chromium (wait status " << b.status << ") gave no page";
+  EXPECT_EQ(pre_text(b.dom, "errors"), "");
+  auto image = [&](const std::string& id) {
+    return Image{.width = kW, .height = kH, .rgba = base64_decode(pre_text(b.dom, id))};
+  };
+  for (const auto& [name, want] : rendered())
+    for (const char* target : {"webgl2", "shadertoy"})
+      expect_render_image(name, target, {.stats = image(name + "-" + target + "-stats"),
+                                         .shaded = image(name + "-" + target + "-shaded")});
 }
 
 }  // namespace

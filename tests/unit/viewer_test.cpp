@@ -18,6 +18,7 @@
 #include <thread>
 #include <cctype>
 
+#include "browser_util.h"
 #include "render_test_util.h"
 #include "test_util.h"
 #include "viewer.h"
@@ -117,103 +118,6 @@ TEST(ViewerCli, BadSceneGivesLocatedDiagnosticsAndNoFile) {
 }
 
 // ---- Headless Chromium.
-
-struct Browser {
-  bool finished = false;  // exited within the time limit
-  int status = -1;        // its exit status (waitpid's), when it finished
-  std::string dom;  // the page's own results (the browser's log is not read: it says what Chromium likes)
-};
-
-std::string chromium_binary() {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  for (std::string dir; std::getline(dirs, dir, ':');)
-    if (!dir.empty() && access((dir + "/chromium").c_str(), X_OK) == 0) return dir + "/chromium";
-  return {};
-}
-
-// Loads page#fragment in headless Chromium with software WebGL2 and a
-// fresh profile; the process group is killed after timeout_s.
-Browser load_in_chromium(const fs::path& page, const std::string& fragment, double timeout_s = 90) {
-  fs::path d = fresh_dir("chromium");
-  fs::path out = d / "dom.html", err = d / "stderr.txt";
-  std::string url = "file://" + fs::absolute(page).string() + "#" + fragment;
-  std::string profile = "--user-data-dir=" + (d / "profile").string();
-  std::string bin = chromium_binary();
-  std::fflush(nullptr);  // else the child writes our buffered output again
-  pid_t pid = fork();
-  if (pid == 0) {
-    setpgid(0, 0);
-    if (!freopen(out.c_str(), "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
-    execl(bin.c_str(), bin.c_str(), "--headless", "--no-sandbox", "--disable-gpu-sandbox", "--use-angle=swiftshader",
-          "--enable-unsafe-swiftshader", "--enable-logging=stderr", "--v=0", "--mute-audio", profile.c_str(),
-          "--dump-dom", url.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  Browser b;
-  auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s * kSlowdown);
-  int status = 0;
-  while (pid > 0) {
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      b.finished = true;
-      b.status = status;
-      break;
-    }
-    if (std::chrono::steady_clock::now() > until) {
-      kill(-pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (pid > 0) kill(-pid, SIGKILL);  // its helpers, if any outlived it
-  b.dom = read_file(out);
-  fs::remove_all(d);
-  return b;
-}
-
-// The text of <pre id="ID"> (by search: std::regex recurses per character
-// and overflows the stack on a frame's base64).
-std::string pre_text(const std::string& dom, const std::string& id) {
-  size_t at = dom.find("<pre id=\"" + id + "\"");
-  if (at == std::string::npos) return {};
-  size_t begin = dom.find('>', at) + 1, end = dom.find("</pre>", begin);
-  return end == std::string::npos ? std::string() : dom.substr(begin, end - begin);
-}
-
-std::vector<uint8_t> base64_decode(const std::string& text) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    return c == '+' ? 62 : c == '/' ? 63 : -1;
-  };
-  std::vector<uint8_t> out;
-  uint32_t acc = 0;
-  int bits = 0;
-  for (char c : text) {
-    int v = value(c);
-    if (v < 0) continue;
-    acc = (acc << 6) | static_cast<uint32_t>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<uint8_t>(acc >> bits));
-    }
-  }
-  return out;
-}
-
-std::optional<Image> read_png(const fs::path& path) {
-  png_image png{};
-  png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&png, path.c_str())) return std::nullopt;
-  png.format = PNG_FORMAT_RGBA;
-  Image img{.width = static_cast<int>(png.width), .height = static_cast<int>(png.height), .rgba = {}};
-  img.rgba.resize(PNG_IMAGE_SIZE(png));
-  if (!png_image_finish_read(&png, nullptr, img.rgba.data(), 0, nullptr)) return std::nullopt;
-  return img;
-}
 
 // The hit mask of a normals view: sky is black there, a hit never is
 // (n * 0.5 + 0.5 of a unit vector has a component of at least 0.21).
