@@ -93,22 +93,17 @@ void replace_all(std::string& text, std::string_view key, const std::string& wit
 }  // namespace
 
 std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
-  // As sdfc render draws it (frame.h): the scene's blocks, the framed camera
-  // when the scene has none, fbm detail for the page's size, about the
-  // render's origin, the step field for the march.
-  FramePlan plan = plan_frame(scene, {.width = kPageWidth, .height = kPageHeight, .settings = scene_settings(scene)});
-  const RenderSettings& world = plan.first;
-  const Vec3& origin = plan.origin;
-  const Scene& drawn = plan.drawn;
-  RenderSettings settings = plan.drawn_settings(world);
+  // As sdfc render draws it at its default size: one plan (frame.h), a
+  // target per view from it (targets.h).
+  FramePlan plan = target_plan(scene, Target::Webgl2, {.width = kPageWidth, .height = kPageHeight});
   std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(target_vertex(Target::Webgl2)) +
                      ",\"views\":[";
   for (size_t i = 0; i < kViews.size(); ++i) {
-    TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
-    if (options.accept_shader && !options.accept_shader(drawn, t)) return "";
+    TargetShader t = emit_planned_target(plan, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
+    if (options.accept_shader && !options.accept_shader(plan.drawn, t)) return "";
     data += (i ? "," : "") + json_view(kViews[i], t);
   }
-  data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
+  data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(plan.first.camera, plan.origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";
   std::string page = viewer_templates::kViewer;
   replace_all(page, "<!--SDF_TITLE-->", html_text(options.scene_name));
