@@ -50,6 +50,10 @@ class Evaluator {
   }
   // Sets param `index` (as numbered in the Scene); params default to 0.
   void set_param(size_t index, double value);
+  // Every param at once, by index (Scene::param_defaults, a frame's params).
+  void set_params(const std::vector<double>& values) {
+    for (size_t i = 0; i < values.size(); ++i) set_param(i, values[i]);
+  }
 
   // The tape's first result at n points given as three arrays; writes n
   // values to out.

@@ -24,6 +24,12 @@ std::vector<NodeId> Scene::root_nodes() const {
   return out;
 }
 
+std::vector<double> Scene::param_defaults() const {
+  std::vector<double> values;
+  for (const ParamInfo& p : params) values.push_back(p.value);
+  return values;
+}
+
 std::vector<std::string> Scene::param_names() const {
   std::vector<std::string> names;
   for (const ParamInfo& p : params) names.push_back(p.name);

@@ -69,6 +69,9 @@ struct Scene {
   // Every component node of every root, in order: for compact() and tapes.
   std::vector<NodeId> root_nodes() const;
   std::vector<std::string> param_names() const;
+  // The params' default values, by index: the scene's default frame
+  // (render/frame.h default_frame) and every evaluator's starting values.
+  std::vector<double> param_defaults() const;
   bool uses_time() const;
 };
 

@@ -85,10 +85,9 @@ int cmd_glsl(const GlslArgs& a) {
   auto c = load(a.scene);
   if (!c) return kInputError;
   // What sdfc render --size WxH draws at t = 0 with the params' defaults.
-  Scene drawn;
-  render::TargetShader t = render::emit_render_target(
-      *c->scene, target, {.width = w, .height = h, .view = view, .scene_name = base_name(a.scene)}, &drawn);
-  within_budget(drawn, t.shader, a.budget, ShaderUse::Written);
+  render::FramePlan plan = render::target_plan(*c->scene, target, {.width = w, .height = h, .view = view});
+  render::TargetShader t = render::emit_planned_target(plan, target, {.scene_name = base_name(a.scene), .view = view});
+  within_budget(plan.drawn, t.shader, a.budget, ShaderUse::Written);
   GlslCheck check = render::validate_target(t);
   if (!check.ok) {
     std::fprintf(stderr, "sdfc: internal compiler error: glslang rejected the generated %s shader:\n%s",

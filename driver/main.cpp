@@ -115,8 +115,7 @@ template std::optional<long> plain_count<long>(std::string_view, std::string*);
 // twice are usage errors.
 std::vector<double> param_values(const Scene& scene, const std::vector<std::string>& sets) {
   refuse_repeated_sets(sets);
-  std::vector<double> values;
-  for (const ParamInfo& p : scene.params) values.push_back(p.value);
+  std::vector<double> values = scene.param_defaults();
   for (const std::string& s : sets) {
     size_t eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw UsageError{"--set expects NAME=VALUE, got '" + s + "'"};

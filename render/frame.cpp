@@ -13,9 +13,7 @@ std::string check_image_size(long w, long h) {
 }
 
 FrameInputs default_frame(const Scene& scene) {
-  FrameInputs in;
-  for (const ParamInfo& p : scene.params) in.params.push_back(p.value);
-  return in;
+  return {.params = scene.param_defaults()};
 }
 
 RenderSettings scene_settings(const Scene& scene) {
@@ -66,7 +64,16 @@ FramePlan plan_frame(const Scene& scene, const FrameRequest& request) {
   // Camera-relative evaluation, always: the shader works near 0 however far
   // the camera is (near the origin the origin is 0: the plain scene).
   p.origin = request.origin ? *request.origin : render_origin(p.first);
-  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps);
+  if (!request.keep_distance) {
+    p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps);
+    return p;
+  }
+  // drawn_scene's steps with the distance carried through as a root
+  // (bounded_scene replaces roots[0] only).
+  double reach = render_reach(p.first, p.origin);
+  Scene rel = relative_scene(detail_scene(scene, p.first, request.height, first), p.origin, reach);
+  rel.roots.push_back(Root{.name = "distance.plain", .type = Type::Float, .nodes = {rel.distance(), 0, 0}});
+  p.drawn = bounded_scene(rel, p.first, first, reach, &p.steps);
   return p;
 }
 

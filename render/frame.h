@@ -89,6 +89,10 @@ struct FrameRequest {
   // Given: this origin instead of the first frame's eye on a grid (the
   // library target is drawn about 0, in world coordinates).
   std::optional<Vec3> origin = std::nullopt;
+  // True: the drawn scene keeps the distance itself as its last root
+  // (roots[0] is the step field the march steps by), for the library
+  // target's map() beside map_step().
+  bool keep_distance = false;
 };
 
 struct FramePlan {

@@ -3,14 +3,10 @@
 #include <algorithm>
 #include <array>
 
-#include "detail.h"
-#include "framing.h"
 #include "instancing.h"
-#include "knobs.h"
 #include "relative.h"
 #include "scene_settings.h"
 #include "shader.h"
-#include "step_bounds.h"
 
 namespace sdf::render {
 
@@ -174,28 +170,15 @@ TargetShader emit_self_contained(const Scene& scene, const RenderSettings& setti
   return out;
 }
 
-// The settings of render's first frame at this size with no flags: the
-// knobs' at the defaults, the camera framed when the scene gives none.
-RenderSettings first_frame_settings(const Scene& world, const TargetFrame& frame) {
-  RenderSettings s = knob_settings(world, default_frame(world), {});
-  if (frame.view) s.view = *frame.view;
-  if (!s.camera_given)
-    fit_settings(frame_scene(world, default_frame(world), double(frame.width) / frame.height, s.camera), s);
-  return s;
-}
-
-// The library's scene: drawn about origin 0 (world coordinates) with its
-// plain distance as map() and, when the scene is stepped by bounds, the step
-// field as the root kStepRoot (map_step). bounded_scene replaces roots[0]
-// only, so the distance is carried through it as that extra root.
-Scene library_scene(const Scene& world, const RenderSettings& settings, int height) {
-  Vec3 origin{0, 0, 0};
-  double reach = render_reach(settings, origin);
-  Scene rel = relative_scene(detail_scene(world, settings, height, default_frame(world)), origin, reach);
-  rel.roots.push_back(Root{.name = kStepRoot, .type = Type::Float, .nodes = {rel.distance(), 0, 0}});
-  Scene out = bounded_scene(rel, settings, default_frame(world), reach);
-  std::swap(out.roots[0].nodes[0], out.roots.back().nodes[0]);
-  if (out.roots[0].nodes[0] == out.roots.back().nodes[0]) out.roots.pop_back();
+// The library's scene: the plan's, drawn about origin 0 (world
+// coordinates), with its plain distance as map() and, when the scene is
+// stepped by bounds, the step field as the root kStepRoot (map_step).
+Scene library_scene(const FramePlan& plan) {
+  Scene out = plan.drawn;
+  Root& kept = out.roots.back();  // FrameRequest::keep_distance: the plain distance
+  std::swap(out.roots[0].nodes[0], kept.nodes[0]);
+  kept.name = kStepRoot;
+  if (out.roots[0].nodes[0] == kept.nodes[0]) out.roots.pop_back();
   return out;
 }
 
@@ -209,25 +192,29 @@ void insert_step_scale(TargetShader& t, const RenderSettings& settings, bool ste
 
 }  // namespace
 
-TargetShader emit_render_target(const Scene& world, Target target, const TargetFrame& frame, Scene* drawn_out) {
-  RenderSettings first = first_frame_settings(world, frame);
-  TargetOptions options{.scene_name = frame.scene_name, .view = frame.view};
+FramePlan target_plan(const Scene& world, Target target, const TargetFrame& frame) {
+  bool library = target == Target::Library;
+  return plan_frame(world, {.width = frame.width, .height = frame.height, .view = frame.view,
+                            .origin = library ? std::optional<Vec3>(Vec3{0, 0, 0}) : std::nullopt, .keep_distance = library});
+}
+
+TargetShader emit_planned_target(const FramePlan& plan, Target target, const TargetOptions& options) {
   if (target == Target::Library) {
-    Scene lib = library_scene(world, first, frame.height);
-    RenderSettings settings = relative_settings(first, {0, 0, 0}, lib);
+    Scene lib = library_scene(plan);
+    RenderSettings settings = relative_settings(plan.first, plan.origin, lib);
     TargetShader t = emit_target(lib, settings, target, options);
     insert_step_scale(t, settings, lib.find_root(kStepRoot) != nullptr);
-    t.world_camera = first.camera;
-    if (drawn_out) *drawn_out = std::move(lib);
+    t.world_camera = plan.first.camera;
     return t;
   }
-  Vec3 origin = render_origin(first);
-  Scene drawn = drawn_scene(world, first, default_frame(world), frame.height, origin);
-  TargetShader t = emit_target(drawn, relative_settings(first, origin, drawn), target, options);
-  t.origin = origin;
-  t.world_camera = first.camera;
-  if (drawn_out) *drawn_out = std::move(drawn);
+  TargetShader t = emit_target(plan.drawn, plan.drawn_settings(plan.first), target, options);
+  t.origin = plan.origin;
+  t.world_camera = plan.first.camera;
   return t;
+}
+
+TargetShader emit_render_target(const Scene& world, Target target, const TargetFrame& frame) {
+  return emit_planned_target(target_plan(world, target, frame), target, {.scene_name = frame.scene_name, .view = frame.view});
 }
 
 std::optional<Target> parse_target(std::string_view name) {

@@ -111,10 +111,14 @@ struct TargetFrame {
 // beside it: `const float SDF_STEP_SCALE` (every march step is
 // d * SDF_STEP_SCALE) always, and, when the scene is stepped by bounds,
 // `float map_step(vec3 p)`, the step field to march by in place of map()
-// (map() stays the distance, for normals and shading). `drawn`, when given,
-// receives the scene the target was emitted from (for the shader budget).
-TargetShader emit_render_target(const Scene& world, Target target, const TargetFrame& frame = {},
-                                Scene* drawn = nullptr);
+// (map() stays the distance, for normals and shading).
+TargetShader emit_render_target(const Scene& world, Target target, const TargetFrame& frame = {});
+// The same in two steps, for a caller that emits several targets of one
+// frame (the viewer's views) or needs the drawn scene (the shader budget):
+// the plan of render's first frame for this target (the library's about 0,
+// keeping the plain distance), and the target emitted from it.
+FramePlan target_plan(const Scene& world, Target target, const TargetFrame& frame = {});
+TargetShader emit_planned_target(const FramePlan& plan, Target target, const TargetOptions& options = {});
 
 // The fullscreen-triangle vertex shader of a target (TargetShader::vertex).
 std::string target_vertex(Target target);

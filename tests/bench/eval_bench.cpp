@@ -45,7 +45,7 @@ double eval_rate(const sdf::Scene& s, const sdf::Tape& tape, const std::vector<d
     z[i] = static_cast<T>(xyz[3 * i + 2]);
   }
   sdf::Evaluator<T> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   std::vector<double> times;
   for (int r = 0; r < runs; ++r) {
     auto t0 = Clock::now();

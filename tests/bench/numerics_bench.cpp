@@ -119,8 +119,7 @@ std::optional<sdf::Scene> load(const fs::path& path) {
 }
 
 std::vector<double> default_params(const sdf::Scene& s) {
-  std::vector<double> v;
-  for (const auto& p : s.params) v.push_back(p.value);
+  std::vector<double> v = s.param_defaults();
   return v;
 }
 
@@ -157,7 +156,7 @@ std::vector<T> evaluate(const sdf::Scene& s, const sdf::Tape& tape, const std::v
     x[i] = static_cast<T>(pts[i][0]), y[i] = static_cast<T>(pts[i][1]), z[i] = static_cast<T>(pts[i][2]);
   sdf::Evaluator<T> ev(tape);
   ev.set_time(0);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   ev.eval(x.data(), y.data(), z.data(), n, out.data());
   return out;
 }

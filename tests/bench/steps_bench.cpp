@@ -68,7 +68,7 @@ constexpr double kRelaxGrid[] = {1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0};
 
 FrameInputs frame_of(const Scene& s, const RenderSettings& settings) {
   FrameInputs in;
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  in.params = s.param_defaults();
   in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
   return in;
 }

@@ -26,7 +26,7 @@ void check(const sdf::Scene& s, const sdf::Box& box, std::mt19937& rng, const st
   for (sdf::NodeId i = 0; i < s.ir.size(); ++i) all.push_back(i);
   sdf::Tape tape = sdf::make_tape(s.ir, all);
   sdf::Evaluator<double> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   std::vector<double> hi(all.size()), lo(all.size());
   std::vector<double*> phi, plo;
   for (size_t i = 0; i < all.size(); ++i) phi.push_back(&hi[i]), plo.push_back(&lo[i]);

@@ -24,7 +24,7 @@ void check(const sdf::Scene& s, const std::vector<std::array<double, 3>>& pts, c
   for (sdf::NodeId i = 0; i < s.ir.size(); ++i) all.push_back(i);
   sdf::Tape tape = sdf::make_tape(s.ir, all);
   sdf::Evaluator<T> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   std::vector<T> out(all.size());
   std::vector<T*> outs;
   for (T& o : out) outs.push_back(&o);

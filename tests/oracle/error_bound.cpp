@@ -168,12 +168,9 @@ BoundCheck check_float_bound(const Scene& s, const std::vector<std::array<double
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
-  std::vector<double> params;
-  for (size_t i = 0; i < s.params.size(); ++i) {
-    params.push_back(s.params[i].value);
-    ef.set_param(i, params.back());
-    ed.set_param(i, params.back());
-  }
+  std::vector<double> params = s.param_defaults();
+  ef.set_params(params);
+  ed.set_params(params);
   BoundCheck out;
   size_t bounded = 0;
   for (auto [x, y, z] : points) {

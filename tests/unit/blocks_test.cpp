@@ -98,7 +98,7 @@ std::vector<double> root_at(const Scene& s, const std::string& name, double x = 
   if (!r) return {};
   Tape tape = make_tape(s.ir, std::vector<NodeId>(r->nodes.begin(), r->nodes.begin() + r->size()));
   Evaluator<double> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   for (auto [i, v] : params) ev.set_param(i, v);
   ev.set_time(t);
   double out[3] = {0, 0, 0};

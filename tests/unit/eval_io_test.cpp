@@ -83,7 +83,7 @@ std::vector<float> interpreted(const std::string& scene_path, const std::vector<
   Compilation c = compile_ok(read_file(scene_path), scene_path);
   Tape tape = make_tape(c.scene->ir, c.scene->distance());
   Evaluator<float> ev(tape);
-  for (size_t i = 0; i < c.scene->params.size(); ++i) ev.set_param(i, c.scene->params[i].value);
+  ev.set_params(c.scene->param_defaults());
   size_t n = p.size() / 3;
   std::vector<float> x(n), y(n), z(n), d(n);
   for (size_t i = 0; i < n; ++i) x[i] = p[3 * i], y[i] = p[3 * i + 1], z[i] = p[3 * i + 2];

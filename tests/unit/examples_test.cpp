@@ -26,10 +26,8 @@ TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
   Tape tape = make_tape(c.scene->ir, c.scene->distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
-  for (size_t i = 0; i < c.scene->params.size(); ++i) {
-    ef.set_param(i, c.scene->params[i].value);
-    ed.set_param(i, c.scene->params[i].value);
-  }
+  ef.set_params(c.scene->param_defaults());
+  ed.set_params(c.scene->param_defaults());
   // the origin and the axes, where lengths vanish and atan2 meets (0, 0)
   for (auto [x, y, z] : {std::array<double, 3>{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0}}) {
     ASSERT_TRUE(std::isfinite(ed.eval_one(x, y, z))) << x << " " << y << " " << z;

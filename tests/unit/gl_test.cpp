@@ -37,7 +37,7 @@ float ulp(float v) {
 std::vector<float> test_points(const Scene& s, size_t n) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-2.5, 2.5);
   std::vector<float> xyz;

@@ -39,7 +39,7 @@ std::vector<float> gpu_distances(const Scene& s, const std::vector<float>& xyz) 
 std::vector<float> cpu_distances(const Scene& s, const std::vector<float>& xyz) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   size_t n = xyz.size() / 3;
   std::vector<float> x(n), y(n), z(n), out(n);
   for (size_t i = 0; i < n; ++i) x[i] = xyz[3 * i], y[i] = xyz[3 * i + 1], z[i] = xyz[3 * i + 2];

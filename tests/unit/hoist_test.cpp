@@ -24,7 +24,7 @@ const char* kMoving = "scene = translate(sphere(1), vec3(0, sin(t), 0))\n";
 float cpu_distance(const Scene& s, float x, float y, float z, double t) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ev(tape);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   ev.set_time(t);
   return ev.eval_one(x, y, z);
 }

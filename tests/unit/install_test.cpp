@@ -268,10 +268,8 @@ TEST(Api, EvaluateIsTheInterpreter) {
     Tape tape = make_tape(inner.scene->ir, inner.scene->distance());
     Evaluator<float> ef(tape);
     Evaluator<double> ed(tape);
-    for (size_t i = 0; i < inner.scene->params.size(); ++i) {
-      ef.set_param(i, inner.scene->params[i].value);
-      ed.set_param(i, inner.scene->params[i].value);
-    }
+    ef.set_params(inner.scene->param_defaults());
+    ed.set_params(inner.scene->param_defaults());
     std::vector<float> df(300);
     std::vector<double> dd(300);
     ASSERT_TRUE(sdfc::evaluate(*c.scene, xyzf.data(), 300, df.data()).ok());

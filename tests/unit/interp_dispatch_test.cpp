@@ -164,8 +164,7 @@ TEST(InterpDispatch, EveryExampleGivesTheSameBitsOnEveryBuild) {
     Compilation c = compile_ok(read_file(f), f.filename().string());
     ASSERT_TRUE(c.scene) << f;
     Tape tape = make_tape(c.scene->ir, c.scene->root_nodes());
-    std::vector<double> params;
-    for (const auto& p : c.scene->params) params.push_back(p.value);
+    std::vector<double> params = c.scene->param_defaults();
     expect_same_bits<float>(tape, points, f.filename().string() + " (float)", params);
     expect_same_bits<double>(tape, points, f.filename().string() + " (double)", params);
   }

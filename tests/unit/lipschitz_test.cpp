@@ -143,7 +143,7 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
     Compilation c = compile_ok(read_file(path), path.filename().string());
     const Scene& s = *c.scene;
     FrameInputs in;
-    for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+    in.params = s.param_defaults();
     Box box = render::audit_bounds(s, in).box();  // the framed region and a quarter, as sdfc audit samples
     Lipschitz l = lipschitz(s.ir, box);
     Sampled got = sample(s.ir, l, points_in(rng, box, 300), 1e-5, in.params);

@@ -160,7 +160,7 @@ Meshed mesh_cli(const std::string& scene_text, const std::string& args = "") {
 double max_field_at_vertices(const Scene& s, const Mesh& m) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
-  for (size_t k = 0; k < s.params.size(); ++k) ev.set_param(k, s.params[k].value);
+  ev.set_params(s.param_defaults());
   std::vector<double> x, y, z, d(m.vertices.size());
   for (const auto& v : m.vertices) x.push_back(v[0]), y.push_back(v[1]), z.push_back(v[2]);
   ev.eval(x.data(), y.data(), z.data(), x.size(), d.data());
@@ -187,7 +187,7 @@ double max_surface_distance(const Scene& s, const Mesh& m, double cell) {
   dirs.resize(28);  // and the gradient's two directions, per vertex
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
-  for (size_t k = 0; k < s.params.size(); ++k) ev.set_param(k, s.params[k].value);
+  ev.set_params(s.param_defaults());
   std::vector<double> far(m.vertices.size(), -1), at(m.vertices.size());
   std::vector<double> x, y, z, d;
   for (const auto& v : m.vertices) x.push_back(v[0]), y.push_back(v[1]), z.push_back(v[2]);
@@ -340,7 +340,7 @@ TEST(MeshShapes, BoxKeepsItsSharpEdgesAndCorners) {
 double sampled_volume(const Scene& s, const Meshed& m) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
-  for (size_t k = 0; k < s.params.size(); ++k) ev.set_param(k, s.params[k].value);
+  ev.set_params(s.param_defaults());
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   size_t inside = 0, total = 0;

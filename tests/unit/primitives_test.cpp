@@ -281,8 +281,7 @@ TEST(ErrorBound, FloatStaysWithinTheBoundOnEveryExample) {
     Compilation c = compile_ok(read_file(path));
     ASSERT_TRUE(c.scene);
     const Scene& s = *c.scene;
-    std::vector<double> params;
-    for (const ParamInfo& pi : s.params) params.push_back(pi.value);
+    std::vector<double> params = s.param_defaults();
     ErrorBound b = float_error_bound(s.ir, s.distance(), params, 0.3, -0.2, 0.1, 0);
     EXPECT_NEAR(b.value, eval_at(s, 0.3, -0.2, 0.1, true), 1e-12) << path;  // the bound walks the same field
     BoundCheck check = check_float_bound(s, points);

@@ -115,7 +115,7 @@ double check_boxes(const Tape& full, const Frame& f, std::mt19937& rng, int boxe
 
 Frame defaults(const Scene& s) {
   Frame f{.params = {}, .time = 0.7};
-  for (const ParamInfo& p : s.params) f.params.push_back(p.value);
+  f.params = s.param_defaults();
   return f;
 }
 

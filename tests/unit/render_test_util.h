@@ -45,7 +45,7 @@ inline std::vector<float> gpu_probe(const Scene& s, const std::vector<float>& xy
 
 inline FrameInputs frame_of(const Scene& s, const render::RenderSettings& settings, double time = 0) {
   FrameInputs in{.time = time};
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  in.params = s.param_defaults();
   in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
   return in;
 }

@@ -45,7 +45,7 @@ inline int value_class(double v) { return std::isnan(v) ? 0 : v == INFINITY ? 1 
 // The params at their defaults, t = 0, settings for the rest.
 inline FrameInputs differential_frame(const Scene& s, const render::RenderSettings& settings) {
   FrameInputs in{.time = 0};
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  in.params = s.param_defaults();
   in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
   return in;
 }
@@ -59,9 +59,9 @@ inline std::string interpreter_disagreement(const Scene& s, const Points3& pts) 
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
   Evaluator<double> ed(tape);
-  std::vector<double> params;
-  for (size_t i = 0; i < s.params.size(); ++i) params.push_back(s.params[i].value);
-  for (size_t i = 0; i < params.size(); ++i) ef.set_param(i, params[i]), ed.set_param(i, params[i]);
+  std::vector<double> params = s.param_defaults();
+  ef.set_params(params);
+  ed.set_params(params);
   for (auto [x, y, z] : pts) {
     float f = ef.eval_one(float(x), float(y), float(z));
     double d = ed.eval_one(x, y, z);
@@ -91,8 +91,8 @@ inline std::string probe_disagreement(const gl::Context& ctx, const Scene& s, co
   if (!gpu || gpu->size() != pts.size()) return "the probe gave no distances: " + log;
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<float> ef(tape);
-  std::vector<double> params;
-  for (size_t i = 0; i < s.params.size(); ++i) params.push_back(s.params[i].value), ef.set_param(i, params[i]);
+  std::vector<double> params = s.param_defaults();
+  ef.set_params(params);
   for (size_t i = 0; i < pts.size(); ++i) {
     auto [x, y, z] = pts[i];
     float cpu = ef.eval_one(float(x), float(y), float(z)), g = (*gpu)[i];

@@ -65,12 +65,12 @@ double eval_at(const Scene& s, double x, double y, double z, bool use_double, do
   if (use_double) {
     Evaluator<double> ev(tape);
     ev.set_time(time);
-    for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+    ev.set_params(s.param_defaults());
     return ev.eval_one(x, y, z);
   }
   Evaluator<float> ev(tape);
   ev.set_time(time);
-  for (size_t i = 0; i < s.params.size(); ++i) ev.set_param(i, s.params[i].value);
+  ev.set_params(s.param_defaults());
   return ev.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
 }
 
@@ -98,7 +98,7 @@ GlslShader probe_shader(const Scene& s, bool gradient) { return emit_fragment(s,
 
 std::vector<UniformValue> default_uniforms(const Scene& s, const GlslShader& shader, double time) {
   FrameInputs in{.time = time};
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
+  in.params = s.param_defaults();
   render::RenderSettings settings;
   in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
   return host_uniforms(shader.interface, s, in);
