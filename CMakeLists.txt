@@ -143,7 +143,10 @@ if(SDFC_OSMESA_INCLUDE_DIR)
   target_link_libraries(sdfc_runtime PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-add_executable(sdfc compiler/driver/main.cpp compiler/driver/render_cmd.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp compiler/driver/tradeoff_cmd.cpp compiler/driver/audit_cmd.cpp
+# One file per command (compiler/driver/commands.h's table), beside what they share.
+add_executable(sdfc compiler/driver/main.cpp compiler/driver/driver.cpp compiler/driver/input.cpp compiler/driver/points.cpp compiler/driver/output.cpp
+  compiler/driver/check_cmd.cpp compiler/driver/dump_cmd.cpp compiler/driver/eval_cmd.cpp compiler/driver/audit_cmd.cpp
+  compiler/driver/builtins_cmd.cpp compiler/driver/knobs_cmd.cpp compiler/driver/render_cmd.cpp compiler/driver/tradeoff_cmd.cpp
   compiler/driver/glsl_cmd.cpp compiler/driver/html_cmd.cpp compiler/driver/mesh_cmd.cpp compiler/driver/man_cmd.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})

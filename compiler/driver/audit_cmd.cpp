@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "audit.h"
+#include "commands.h"
 #include "framing.h"
 #include "render_cmd.h"
 #include "driver.h"
@@ -66,6 +67,19 @@ int cmd_dump_bounds(const std::string& path) {
   render::RenderSettings settings;
   InstancePlan plan = plan_instancing(s, {.list_budget = render::instance_list_budget(settings, &s)});
   return write_output("-", dump_instancing(s, plan)) ? kOk : kInputError;
+}
+
+Command add_audit_command(CLI::App& app) {
+  auto a = std::make_shared<AuditArgs>();
+  auto* aud = app.add_subcommand("audit", "Sample the distance's gradient over the scene's bounds against its derived Lipschitz bound");
+  aud->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)")->required();
+  aud->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
+  aud->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");
+  aud->add_option("--samples", a->samples, "how many points to sample")->transform(count_flag())->capture_default_str();
+  aud->add_option("--half", a->half, "sample the cube [-H, H]^3 (default: the scene's finite part, widened by a quarter)")
+      ->transform(number_flag(true));
+  add_import_flag(aud);
+  return {aud, [a] { return cmd_audit(*a); }};
 }
 
 }  // namespace sdf::driver

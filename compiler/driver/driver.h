@@ -1,8 +1,8 @@
 // What the driver's commands share: exit statuses, the two errors a command
 // throws before any work, loading a scene with its diagnostics, --set and
 // --time, points from --at or --points, the shader checks every drawn or
-// written shader passes, and writing through output.h. Defined in main.cpp;
-// the render, probe and trace commands (render_cmd.h) use them too.
+// written shader passes, and writing through output.h. Defined in
+// driver.cpp; every command's file (commands.h) uses them.
 #pragma once
 #include <memory>
 #include <optional>
@@ -32,6 +32,10 @@ struct OutputError {
 
 bool colour_stderr();
 
+// Reads and compiles a scene file ('-' is standard input), its imports found
+// beside it and then in the folders of -I; nullopt after a message when the
+// file cannot be read. The diagnostics are left in the compilation.
+std::optional<Compilation> compile_file(const std::string& path);
 // Compiles a scene file and prints its diagnostics; nullopt on any error
 // (with need_scene false, a scene that parsed is returned despite errors).
 std::optional<Compilation> load(const std::string& path, bool need_scene = true);

@@ -17,6 +17,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "commands.h"
 #include "cpu.h"
 #include "framing.h"
 #include "gl_context.h"
@@ -945,6 +946,90 @@ int cmd_probe(const ProbeArgs& a) {
     }
   }
   return write_output("-", out) ? kOk : kInputError;
+}
+
+// ---- Registration of render, trace and probe (commands.h)
+
+namespace {
+
+// --set and --quality of render and trace (runtime/render/knobs.h).
+constexpr const char* kSetHelp = "set a param: NAME=VALUE, or a render knob: render.NAME=VALUE (sdfc knobs lists them; repeatable)";
+constexpr const char* kQualityHelp =
+    "a preset of the render knobs: draft, default, high or reference (the CPU renderer in double; the scene's render "
+    "block beats every preset but reference, --set render.NAME beats all)";
+
+// --eye, --target, --up and --fov of render and trace.
+void add_camera_flags(CLI::App* cmd, CameraArgs& c) {
+  cmd->add_option("--eye", c.eye, "X,Y,Z: the camera's position (overrides the scene's camera; no automatic framing)");
+  cmd->add_option("--target", c.target, "X,Y,Z: the point the camera looks at (no automatic framing)");
+  cmd->add_option("--up", c.up, "X,Y,Z: the camera's up direction (default 0,1,0)");
+  cmd->add_option("--fov", c.fov, "the vertical field of view in degrees (default 58.1: a focal length of 1.8)");
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  RenderArgs& ra = *a;
+  auto* rend = app.add_subcommand("render", "Render the scene to a PNG with the headless GL runtime");
+  rend->add_option("SCENE", ra.scene, "the .sdf file ('-' for standard input)")->required();
+  rend->add_option("-o,--output", ra.out, "the PNG to write ('-' for standard output)")->required();
+  rend->add_option("--size", ra.size, "WIDTHxHEIGHT")->capture_default_str();
+  rend->add_option("--time", ra.time, "the time t (of the first frame)")->transform(number_flag())->capture_default_str();
+  rend->add_option("--frames", ra.frames, "render an animation of this many frames (-o holds a %04d)")
+      ->transform(count_flag())
+      ->capture_default_str();
+  rend->add_option("--fps", ra.fps, "frames per second of the animation: frame i is at t = time + i / fps")
+      ->transform(number_flag())
+      ->capture_default_str();
+  rend->add_option("--set", ra.sets, kSetHelp);
+  rend->add_option("--quality", ra.quality, kQualityHelp);
+  rend->add_option("--backend", ra.backend, "auto, egl-device, egl-surfaceless, osmesa or cpu")->capture_default_str();
+  rend->add_option("--precision", ra.precision, "float, or double (the CPU renderer's reference arithmetic; --backend cpu)")
+      ->capture_default_str();
+  rend->add_flag("-v,--verbose", ra.verbose,
+                 "the render report: GL backend, where the camera is and why, the share of pixels that hit, ran out of "
+                 "steps, overshot or are not finite, and the time");
+  add_shader_budget(rend, ra.shader_budget);
+  add_camera_flags(rend, ra.camera);
+  rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)")
+      ->transform(count_flag());
+  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material, stats or ray")->capture_default_str();
+  rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
+  add_import_flag(rend);
+  return {rend, [a] { return cmd_render(*a); }};
+}
+
+Command add_trace_command(CLI::App& app) {
+  auto a = std::make_shared<TraceArgs>();
+  TraceArgs& ta = *a;
+  auto* trace = app.add_subcommand("trace", "Replay one pixel's march on the CPU: each step, then the lighting terms");
+  trace->add_option("SCENE", ta.scene, "the .sdf file ('-' for standard input)")->required();
+  trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
+  trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();
+  trace->add_option("--time", ta.time, "the time t")->transform(number_flag())->capture_default_str();
+  trace->add_option("--set", ta.sets, kSetHelp);
+  trace->add_option("--quality", ta.quality, kQualityHelp);
+  add_camera_flags(trace, ta.camera);
+  add_import_flag(trace);
+  return {trace, [a] { return cmd_trace(*a); }};
+}
+
+Command add_probe_command(CLI::App& app) {
+  auto a = std::make_shared<ProbeArgs>();
+  ProbeArgs& pa = *a;
+  auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
+  prob->add_option("SCENE", pa.points.scene, "the .sdf file ('-' for standard input)")->required();
+  prob->add_option("--time", pa.points.time, "the time t")->transform(number_flag())->capture_default_str();
+  prob->add_option("--set", pa.points.sets, "set a param: NAME=VALUE (repeatable)");
+  prob->add_option("--at", pa.points.at, "points X,Y,Z (one or more)")->expected(1, -1);
+  prob->add_option("--points", pa.points.points, "a file of points, three numbers per line ('-' for standard input)");
+  prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
+  prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
+  prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
+  add_shader_budget(prob, pa.shader_budget);
+  add_import_flag(prob);
+  return {prob, [a] { return cmd_probe(*a); }};
 }
 
 }  // namespace sdf::driver

@@ -1,8 +1,8 @@
 // The commands that draw: `sdfc render` (a PNG or an animation of PNGs, with
 // the headless GL runtime or, with --backend cpu, the CPU renderer), `sdfc
 // probe` (the scene's distance at points, computed by the GPU shader) and
-// `sdfc trace` (one pixel's march replayed on the CPU). main.cpp defines
-// their arguments and calls them; they throw driver::UsageError and
+// `sdfc trace` (one pixel's march replayed on the CPU). Their registrations
+// (commands.h) define their arguments; they throw driver::UsageError and
 // driver::OutputError before any work, and return the exit status of
 // main.cpp's header.
 //

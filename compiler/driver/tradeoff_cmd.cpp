@@ -15,6 +15,7 @@
 #include <map>
 #include <set>
 
+#include "commands.h"
 #include "compare.h"
 #include "framing.h"
 #include "png_writer.h"
@@ -470,6 +471,25 @@ int cmd_tradeoff(const TradeoffArgs& a) {
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
   b.ctx = ctx.get();
   return measure(b, configs);
+}
+
+Command add_tradeoff_command(CLI::App& app) {
+  auto a = std::make_shared<TradeoffArgs>();
+  TradeoffArgs& xa = *a;
+  auto* trade = app.add_subcommand("tradeoff", "Measure speed against accuracy: the presets or knob values against the reference");
+  trade->add_option("SCENE", xa.scene, "the .sdf file ('-' for standard input)")->required();
+  trade->add_option("--knob", xa.knobs, "NAME=V1,V2,...: each value on the default preset instead of the presets (repeatable: one sweep each)");
+  trade->add_option("--size", xa.size, "WIDTHxHEIGHT")->capture_default_str();
+  trade->add_option("--backend", xa.backend, "gl or cpu: the renderer measured (the reference is always the CPU's, in double)")->capture_default_str();
+  trade->add_option("-o,--output", xa.out, "the folder of the outputs (default: ./tradeoff-SCENE)");
+  trade->add_option("--runs", xa.runs, "draws timed per config; the median is reported")
+      ->transform(count_flag())
+      ->capture_default_str();
+  trade->add_option("--time", xa.time, "the time t")->transform(number_flag())->capture_default_str();
+  trade->add_option("--set", xa.sets, "set a param: NAME=VALUE (repeatable)");
+  add_shader_budget(trade, xa.shader_budget);
+  add_import_flag(trade);
+  return {trade, [a] { return cmd_tradeoff(*a); }};
 }
 
 }  // namespace sdf::driver
