@@ -5,8 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <thread>
 #include <utility>
+
+#include "parallel.h"
 
 namespace sdf {
 namespace {
@@ -18,8 +19,7 @@ constexpr double kZoomLeaf = 1.0 / 4;    // zooming passes: cells a quarter of t
 constexpr double kZoomed = 0.25;         // zooming ends once no axis shrinks by this share
 constexpr double kAlong = 1.0 / 32;      // the pass by faces: cells a 32nd of the box along the face's axis,
 constexpr double kAcross = 1.0 / 4;      // and a quarter across it
-constexpr size_t kMembersPerThread = 256;  // fewer: one thread
-constexpr size_t kMaxThreads = 64;
+constexpr size_t kMembersPerThread = 256;  // a worker for every 256 members (parallel.h worker_count)
 
 // The float at or below v, and at or above it: a float box that holds the
 // double one.
@@ -299,26 +299,22 @@ MemberBox member_box(MemberProgram& prog, const Cell& reach, double m, uint32_t 
 
 }  // namespace
 
-// Members are independent: they are shared among the hardware's threads in
-// interleaved order (so each gets as many large and small ones), and each
-// thread keeps its own scratch.
+// Members are independent: they are shared among the workers in interleaved
+// order (so each gets as many large and small ones), and each
+// worker keeps its own scratch.
 std::vector<MemberBox> member_boxes(const Ir& ir, const std::vector<NodeId>& members, const Box& reach,
                                     double threshold, const GridLimits& limits) {
   Cell all{{reach.x.lo, reach.y.lo, reach.z.lo}, {reach.x.hi, reach.y.hi, reach.z.hi}};
   std::vector<MemberBox> out(members.size(), to_member_box(all.lo, all.hi));
   if (!(reach.x.finite() && reach.y.finite() && reach.z.finite())) return out;
-  size_t threads = members.size() < kMembersPerThread ? 1 : std::clamp<size_t>(std::thread::hardware_concurrency(), 1, kMaxThreads);
-  auto work = [&](size_t first) {
+  size_t threads = worker_count(members.size() / kMembersPerThread);
+  run_parallel(threads, [&](size_t first) {
     std::vector<uint32_t> slot_of(ir.size(), Ir::kNoNode);
     for (size_t i = first; i < members.size(); i += threads) {
       MemberProgram prog(ir, members[i], reach, slot_of);
       out[i] = member_box(prog, all, threshold, limits.max_bisection);
     }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& t : pool) t.join();
+  });
   return out;
 }
 

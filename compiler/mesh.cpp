@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
-#include <thread>
 
 #include "interp.h"
 #include "parallel.h"
@@ -43,7 +42,7 @@ class TypedSampler final : public Sampler {
 
   void eval(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
             std::vector<double>& out) override {
-    size_t n = x.size(), parts = std::min(evs_.size(), std::max<size_t>(1, n / 4096));
+    size_t n = x.size(), parts = worker_count(n / 4096, static_cast<unsigned>(evs_.size()));
     out.resize(n);
     evaluations += n;
     std::vector<size_t> nans(parts), insides(parts);
@@ -417,7 +416,7 @@ class Mesher {
   void make_cells(int layers) {
     cells_.assign(static_cast<size_t>(layers), {});
     size_t per = static_cast<size_t>(n_[0]) * static_cast<size_t>(n_[1]);
-    size_t parts = std::min<size_t>(threads_, static_cast<size_t>(layers));
+    size_t parts = worker_count(static_cast<size_t>(layers), threads_);
     run_parallel(parts, [&](size_t t) {
       for (size_t kk = t; kk < static_cast<size_t>(layers); kk += parts) {
         CellLayer& L = cells_[kk];
@@ -655,7 +654,8 @@ MeshResult mesh_scene(const Scene& scene, const MeshOptions& o) {
     box_lo[a] = r.origin[a] + o.cell / 2;
     box_hi[a] = centre + half - o.cell / 2;
   }
-  unsigned threads = o.threads ? o.threads : std::clamp(std::thread::hardware_concurrency(), 1u, 256u);
+  // A slab's layers and points are shared by the workers: at most a worker a layer.
+  auto threads = static_cast<unsigned>(worker_count(static_cast<size_t>(r.cells[2]) + 1, o.threads));
   std::unique_ptr<Sampler> sampler;
   if (o.use_double) sampler = std::make_unique<TypedSampler<double>>(scene, o, threads, box_lo, box_hi);
   else sampler = std::make_unique<TypedSampler<float>>(scene, o, threads, box_lo, box_hi);

@@ -77,7 +77,7 @@ struct MeshOptions {
   double time = 0;
   std::vector<double> params = {};   // one per scene param; empty: the defaults
   bool use_double = false;
-  unsigned threads = 0;              // 0: every core
+  unsigned threads = 0;              // 0: every core (parallel.h worker_count)
   size_t max_triangles = kMaxTriangles;
   size_t slab_points = kSlabPoints;  // corner values sampled at a time (at least a layer)
   // Called after each slab with the share of the grid done (0..1].

@@ -47,6 +47,7 @@ add_executable(sdfc_tests
   unit/prune_test.cpp
   unit/instancing_test.cpp
   unit/grid_test.cpp
+  unit/parallel_test.cpp
   unit/eval_io_test.cpp
   unit/march_accel_test.cpp
   unit/cells_test.cpp

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 #include "commands.h"
 #include "driver.h"
@@ -25,9 +24,6 @@ struct EvalIo {
   unsigned threads = 0;  // 0: every core
 };
 
-// At most this many threads for eval (each holds an evaluator and its share
-// of a chunk).
-constexpr unsigned kMaxEvalThreads = 256;
 // The input bytes read at a time, shared by the threads: memory stays a few
 // times this whatever the input's size.
 constexpr size_t kEvalChunkBytes = size_t{4} << 20;
@@ -47,11 +43,13 @@ PointFormat output_format(const EvalIo& io) {
   return io.output.size() > 4 && io.output.ends_with(".npy") ? PointFormat::Npy : PointFormat::Text;
 }
 
-unsigned eval_threads(const EvalIo& io) {
-  if (io.threads > kMaxEvalThreads)
-    throw UsageError{"--threads " + std::to_string(io.threads) + " is over the limit of " + std::to_string(kMaxEvalThreads)};
-  if (io.threads) return io.threads;
-  return std::clamp(std::thread::hardware_concurrency(), 1u, kMaxEvalThreads);
+// Each worker holds an evaluator and its share of a chunk (parallel.h
+// worker_count's bound): a streamed chunk is split into a piece a worker,
+// points from --at are one piece.
+unsigned eval_threads(const EvalIo& io, bool streamed) {
+  if (io.threads > kMaxWorkers)
+    throw UsageError{"--threads " + std::to_string(io.threads) + " is over the limit of " + std::to_string(kMaxWorkers)};
+  return static_cast<unsigned>(worker_count(streamed ? kMaxWorkers : 1, io.threads));
 }
 
 // One thread's share of a chunk: its bytes in, its encoded distances out.
@@ -151,7 +149,7 @@ int eval_points(const Scene& scene, const EvalArgs& args, const EvalIo& io) {
   PointFormat format = output_format(io);
   std::optional<PointFormat> in_format = format_flag(io.input_format, "--input-format");
   if (!in_format) in_format = format_flag(io.format, "--format");
-  unsigned threads = eval_threads(io);
+  unsigned threads = eval_threads(io, !args.points.empty());
   refuse_input_as_output(args.scene, io.output);
   if (!args.points.empty()) refuse_input_as_output(args.points, io.output);
   std::unique_ptr<PointReader> in;

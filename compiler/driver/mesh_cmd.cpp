@@ -25,6 +25,7 @@
 #include "framing.h"
 #include "mesh.h"
 #include "mesh_io.h"
+#include "parallel.h"
 #include "source.h"
 
 namespace sdf::driver {
@@ -199,7 +200,7 @@ Command add_mesh_command(CLI::App& app) {
   mesh->add_flag("--double", a->use_double, "sample the field in double precision (default float, as the shader)");
   mesh->add_option("--threads", a->threads, "threads sampling the field and making the cells (default: every core)")
       ->transform(count_flag())
-      ->check(CLI::Range(1u, 256u));
+      ->check(CLI::Range(1u, kMaxWorkers));
   add_import_flag(mesh);
   return {mesh, [a] { return cmd_mesh(*a); }};
 }

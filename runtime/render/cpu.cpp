@@ -4,11 +4,11 @@
 #include <atomic>
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 #include "cells.h"
 #include "cpu_steps.h"
 #include "interp.h"
+#include "parallel.h"
 #include "relative.h"
 #include "shader.h"
 #include "tape.h"
@@ -615,6 +615,20 @@ std::string trace_in(const Scene& scene, const RenderSettings& settings, const F
 }
 
 
+// While a render's workers draw, a signal asks them to stop (image.h);
+// disarmed however they end, an exception included.
+struct Armed {
+  explicit Armed(Cancel* c) : cancel(c) {
+    if (cancel) cancel->armed.store(1);
+  }
+  ~Armed() {
+    if (cancel) cancel->armed.store(0);
+  }
+  Armed(const Armed&) = delete;
+  Armed& operator=(const Armed&) = delete;
+  Cancel* cancel;
+};
+
 template <class T>
 std::optional<Image> render_in(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame,
                                const CpuOptions& opt) {
@@ -628,13 +642,11 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
   Image img{o.width, o.height, std::vector<uint8_t>(pixels * 4)};
   int tiles_x = (o.width + kTile - 1) / kTile, tiles_y = (o.height + kTile - 1) / kTile;
   int tiles = tiles_x * tiles_y;
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, tiles));
+  size_t threads = worker_count(static_cast<size_t>(tiles), static_cast<unsigned>(std::max(0, o.threads)));
   std::atomic<int> next{0};
   std::atomic<bool> stopped{false};
   std::atomic<uint64_t> evals{0}, steps{0}, executed{0}, full{0};
-  if (o.cancel) o.cancel->armed.store(1);
-  auto work = [&] {
+  auto work = [&](size_t) {
     Worker<T> worker(job);
     for (int t; (t = next.fetch_add(1)) < tiles;) {
       if (o.cancel && o.cancel->requested.load() != 0) {
@@ -648,11 +660,10 @@ std::optional<Image> render_in(const Scene& scene, const RenderSettings& setting
     executed += worker.instructions.executed;
     full += worker.instructions.full;
   };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (o.cancel) o.cancel->armed.store(0);
+  {
+    Armed armed(o.cancel);
+    run_parallel(threads, work);
+  }
   if (stopped) return std::nullopt;
   if (o.counters) {
     *o.counters = {.field_evals = evals.load(), .primary_steps = steps.load(), .instructions = executed.load(),

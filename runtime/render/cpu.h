@@ -44,7 +44,7 @@ struct CpuCounters {
 
 struct CpuOptions {
   int width = 1280, height = 720;
-  int threads = 0;  // 0: every core
+  int threads = 0;  // 0: every core; as many as parallel.h worker_count allows
   Cancel* cancel = nullptr;
   CpuCounters* counters = nullptr;  // when given, filled
   // Evaluate the distance with its tape pruned per cell of space (cells.h)
