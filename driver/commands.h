@@ -1,5 +1,5 @@
 // The commands of sdfc, one table. Each command is a file of its own,
-// driver/NAME_cmd.cpp (render, trace and probe share render_cmd.cpp),
+// driver/NAME_cmd.cpp,
 // that exposes one registration function: it adds its subcommand and options
 // (-I last, where the command reads a scene) to the app and gives back what
 // main.cpp runs when that subcommand was given. The run function throws

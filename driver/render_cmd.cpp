@@ -36,18 +36,7 @@
 #include "tape.h"
 
 namespace sdf::driver {
-namespace {
 
-// The host's uniform values for one frame (host_uniforms.h); settings are
-// the renderer's.
-std::vector<UniformValue> uniforms(const Scene& scene, const GlslShader& frag, const std::vector<double>& values,
-                                   double time, const render::RenderSettings* settings = nullptr) {
-  FrameInputs in{.time = time, .params = values};
-  if (settings) in.setting = [settings](const UniformDecl& d) { return render::setting_value(*settings, d); };
-  return host_uniforms(frag.interface, scene, in);
-}
-
-// The GL backends; render also takes "cpu" (parse_render_backend).
 gl::Backend parse_backend(const std::string& name) {
   if (name == "auto") return gl::Backend::Auto;
   if (name == "egl-device") return gl::Backend::EglDevice;
@@ -56,6 +45,8 @@ gl::Backend parse_backend(const std::string& name) {
   if (name == "cpu") throw UsageError{"--backend cpu is for render; probe computes with the GPU shader (sdfc eval is the CPU's)"};
   throw UsageError{"--backend must be auto, egl-device, egl-surfaceless or osmesa, got '" + name + "'"};
 }
+
+namespace {
 
 struct BackendChoice {
   bool cpu = false;
@@ -68,9 +59,8 @@ BackendChoice parse_render_backend(const std::string& name) {
   throw UsageError{"--backend must be auto, egl-device, egl-surfaceless, osmesa or cpu, got '" + name + "'"};
 }
 
-// A shader the driver rejects, in the scene's terms where the line table can
-// tell: "0:LINE(COL): ..." names a line of map(), whose IR node has a span.
-// scene is the one the shader was emitted from (a render's is camera-relative).
+}  // namespace
+
 void report_driver_log(const Compilation& c, const Scene& scene, const GlslShader& shader, const std::string& log) {
   std::fprintf(stderr, "sdfc: internal compiler error: the GL driver rejected the generated shader:\n%s\n", log.c_str());
   std::optional<Span> span = span_of_driver_log(scene, shader, log);
@@ -78,8 +68,6 @@ void report_driver_log(const Compilation& c, const Scene& scene, const GlslShade
   std::string where = c.source->location(span->begin);
   std::fprintf(stderr, "%s: note: the failing GLSL line comes from this expression\n", where.c_str());
 }
-
-}  // namespace
 
 std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose) {
   std::string why;
@@ -186,6 +174,8 @@ render::Vec3 parse_vec3(const char* flag, const std::string& text) {
   return v;
 }
 
+}  // namespace
+
 render::CameraChoice parse_camera_flags(const CameraArgs& a) {
   render::CameraChoice f;
   if (!a.eye.empty()) f.eye = parse_vec3("--eye", a.eye);
@@ -200,6 +190,8 @@ render::CameraChoice parse_camera_flags(const CameraArgs& a) {
   }
   return f;
 }
+
+namespace {
 
 render::Vec3 minus(const render::Vec3& a, const render::Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double length(const render::Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
@@ -640,133 +632,20 @@ int cmd_render(const RenderArgs& a) {
   return render_with_gl(job, p.backend.gl, p.frames, paths);
 }
 
-// --pixel X,Y: two plain decimal numbers (plain_count), inside the image.
-std::pair<int, int> parse_pixel(const std::string& text, int w, int h) {
-  std::string usage = "--pixel expects X,Y, two whole numbers (x from the left, y from the top, from 0), got '" + text + "'";
-  size_t comma = text.find(',');
-  if (comma == std::string::npos) throw UsageError{usage};
-  auto number = [&](std::string_view part) {
-    std::string why;
-    std::optional<long> v = plain_count<long>(part, &why);
-    if (!v) throw UsageError{usage + ": " + why};
-    return *v;
-  };
-  long x = number(std::string_view(text).substr(0, comma)), y = number(std::string_view(text).substr(comma + 1));
-  if (x >= w || y >= h)
-    throw UsageError{"--pixel " + text + " is outside the " + std::to_string(w) + "x" + std::to_string(h) +
-                     " image: x from 0 to " + std::to_string(w - 1) + ", y from 0 to " + std::to_string(h - 1)};
-  return {static_cast<int>(x), static_cast<int>(y)};
-}
-
-// trace_pixel names scene spans as "at bytes A..B"; the user reads them as
-// FILE:LINE:COL and the expression's text.
-std::string located(const Compilation& c, const std::string& trace) {
-  std::string out;
-  const std::string key = "at bytes ";
-  size_t at = 0;
-  for (size_t k; (k = trace.find(key, at)) != std::string::npos;) {
-    out.append(trace, at, k - at);
-    size_t a = k + key.size();
-    char* end = nullptr;
-    unsigned long begin = std::strtoul(trace.c_str() + a, &end, 10);
-    unsigned long stop = (end[0] == '.' && end[1] == '.') ? std::strtoul(end + 2, &end, 10) : begin;
-    // the span may lie in an imported file: its text, from its base
-    size_t file = begin <= UINT32_MAX ? c.source->file_index(static_cast<uint32_t>(begin)) : 0;
-    std::string_view text = c.source->file(file).text();
-    size_t base = c.source->base(file);
-    if (begin > stop || stop - base > text.size()) {
-      out += key;
-      at = a;
-      continue;
-    }
-    std::string_view expr = text.substr(begin - base, std::min<size_t>(stop - begin, 40));
-    out += "at " + terminal_text(c.source->location(static_cast<uint32_t>(begin))) + " '" +
-           terminal_text(expr.substr(0, expr.find('\n'))) + "'";
-    at = static_cast<size_t>(end - trace.c_str());
-  }
-  return out + trace.substr(at);
-}
-
-int cmd_trace(const TraceArgs& a) {
-  auto [w, h] = parse_size(a.size);
-  auto [x, y] = parse_pixel(a.pixel, w, h);
-  check_time(a.time);
-  render::CameraChoice camera = parse_camera_flags(a.camera);
-  std::vector<std::string> param_sets;
-  render::KnobChoice knobs = parse_knob_args(a.quality, a.sets, param_sets);
-  auto c = load(a.scene);
-  if (!c) return kInputError;
-  const Scene& s = *c->scene;
-  render::FrameRequest request{.width = w, .height = h, .time = a.time, .params = param_values(s, param_sets),
-                               .knobs = knobs, .camera = camera, .aa = 1, .view = render::View::Shaded};
-  check_camera(render::requested_settings(s, request, {.time = a.time, .params = request.params}).camera);
-  // As render draws it: about the render's origin (relative.h), so
-  // positions print relative to it.
-  render::FramePlan plan = render::plan_frame(s, request);
-  if (plan.framing) std::fprintf(stderr, "sdfc: %s\n", plan.framing->how.c_str());
-  std::string trace = render::trace_pixel(plan.drawn, plan.drawn_settings(plan.first), plan.inputs(a.time), w, h, x, y);
-  if (plan.origin != render::Vec3{0, 0, 0})
-    trace = "positions relative to the render's origin " + render::format_vec(plan.origin) + " (near the eye)\n" + trace;
-  return write_output("-", located(*c, trace)) ? kOk : kInputError;
-}
-
-int cmd_probe(const ProbeArgs& a) {
-  check_point_source(a.points);
-  check_time(a.points.time);
-  gl::Backend backend = parse_backend(a.backend);
-  auto c = load(a.points.scene);
-  if (!c) return kInputError;
-  const Scene& s = *c->scene;
-  std::vector<double> values = param_values(s, a.points.sets);
-  auto pts = gather_points<float>(a.points);
-  if (!pts) return kInputError;
-  GlslShader frag = emit_fragment(s, gl::probe_main(a.gradient), {.scene_name = base_name(a.points.scene)});
-  if (!within_budget(s, frag, a.shader_budget, ShaderUse::Compiled)) return kInputError;
-  std::string vert = emit_vertex();
-  if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return kInternal;
-  auto ctx = open_gl(backend, a.verbose);
-  if (!ctx) return kNoGl;
-  std::vector<float> xyz;
-  xyz.reserve(pts->size() * 3);
-  for (size_t i = 0; i < pts->size(); ++i) xyz.insert(xyz.end(), {pts->x[i], pts->y[i], pts->z[i]});
-  std::string log;
-  int channels = a.gradient ? 4 : 1;
-  std::vector<UniformValue> host = uniforms(s, frag, values, a.points.time);
-  auto d = gl::probe(*ctx, vert, {frag.source, frag.interface, host}, xyz, channels, log);
-  if (!d) {
-    report_driver_log(*c, s, frag, log);
-    return kInternal;
-  }
-  std::string out;
-  out.reserve(d->size() * 16);
-  for (size_t i = 0; i < d->size(); i += static_cast<size_t>(channels)) {
-    for (int k = 0; k < channels; ++k) {
-      format_distance((*d)[i + static_cast<size_t>(k)], out);
-      if (k + 1 < channels) out.back() = ' ';
-    }
-  }
-  return write_output("-", out) ? kOk : kInputError;
-}
-
-// ---- Registration of render, trace and probe (commands.h)
-
-namespace {
+// ---- Registration of render (commands.h)
 
 // --set and --quality of render and trace (render/knobs.h).
-constexpr const char* kSetHelp = "set a param: NAME=VALUE, or a render knob: render.NAME=VALUE (sdfc knobs lists them; repeatable)";
-constexpr const char* kQualityHelp =
+const char* const kSetHelp = "set a param: NAME=VALUE, or a render knob: render.NAME=VALUE (sdfc knobs lists them; repeatable)";
+const char* const kQualityHelp =
     "a preset of the render knobs: draft, default, high or reference (the CPU renderer in double; the scene's render "
     "block beats every preset but reference, --set render.NAME beats all)";
 
-// --eye, --target, --up and --fov of render and trace.
 void add_camera_flags(CLI::App* cmd, CameraArgs& c) {
   cmd->add_option("--eye", c.eye, "X,Y,Z: the camera's position (overrides the scene's camera; no automatic framing)");
   cmd->add_option("--target", c.target, "X,Y,Z: the point the camera looks at (no automatic framing)");
   cmd->add_option("--up", c.up, "X,Y,Z: the camera's up direction (default 0,1,0)");
   cmd->add_option("--fov", c.fov, "the vertical field of view in degrees (default 58.1: a focal length of 1.8)");
 }
-
-}  // namespace
 
 Command add_render_command(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
@@ -798,38 +677,6 @@ Command add_render_command(CLI::App& app) {
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
   add_import_flag(rend);
   return {rend, [a] { return cmd_render(*a); }};
-}
-
-Command add_trace_command(CLI::App& app) {
-  auto a = std::make_shared<TraceArgs>();
-  TraceArgs& ta = *a;
-  auto* trace = app.add_subcommand("trace", "Replay one pixel's march on the CPU: each step, then the lighting terms");
-  trace->add_option("SCENE", ta.scene, "the .sdf file ('-' for standard input)")->required();
-  trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
-  trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();
-  trace->add_option("--time", ta.time, "the time t")->transform(number_flag())->capture_default_str();
-  trace->add_option("--set", ta.sets, kSetHelp);
-  trace->add_option("--quality", ta.quality, kQualityHelp);
-  add_camera_flags(trace, ta.camera);
-  add_import_flag(trace);
-  return {trace, [a] { return cmd_trace(*a); }};
-}
-
-Command add_probe_command(CLI::App& app) {
-  auto a = std::make_shared<ProbeArgs>();
-  ProbeArgs& pa = *a;
-  auto* prob = app.add_subcommand("probe", "Evaluate the scene's distance at points with the GPU shader");
-  prob->add_option("SCENE", pa.points.scene, "the .sdf file ('-' for standard input)")->required();
-  prob->add_option("--time", pa.points.time, "the time t")->transform(number_flag())->capture_default_str();
-  prob->add_option("--set", pa.points.sets, "set a param: NAME=VALUE (repeatable)");
-  prob->add_option("--at", pa.points.at, "points X,Y,Z (one or more)")->expected(1, -1);
-  prob->add_option("--points", pa.points.points, "a file of points, three numbers per line ('-' for standard input)");
-  prob->add_flag("--gradient", pa.gradient, "also print the central-difference gradient: D GX GY GZ per line");
-  prob->add_option("--backend", pa.backend, "auto, egl-device, egl-surfaceless or osmesa")->capture_default_str();
-  prob->add_flag("-v,--verbose", pa.verbose, "say which GL backend and renderer were used");
-  add_shader_budget(prob, pa.shader_budget);
-  add_import_flag(prob);
-  return {prob, [a] { return cmd_probe(*a); }};
 }
 
 }  // namespace sdf::driver

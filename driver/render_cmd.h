@@ -31,6 +31,8 @@
 #include <utility>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "cpu.h"
 #include "frame.h"
 #include "renderer.h"
@@ -77,26 +79,9 @@ struct RenderArgs {
 
 int cmd_render(const RenderArgs& args);
 
-struct TraceArgs {
-  std::string scene, pixel, size = "1280x720", quality;
-  double time = 0;
-  std::vector<std::string> sets;
-  CameraArgs camera;
-};
-
-int cmd_trace(const TraceArgs& args);
-
-// trace's text with each "at bytes B..E" spelled FILE:LINE:COL 'text'.
+// trace's text with each "at bytes B..E" spelled FILE:LINE:COL 'text'
+// (trace_cmd.cpp; audit's too).
 std::string located(const Compilation& c, const std::string& trace);
-
-struct ProbeArgs {
-  EvalArgs points;
-  bool gradient = false, verbose = false;
-  std::string backend = "auto";
-  size_t shader_budget = kHardInlinedLines;
-};
-
-int cmd_probe(const ProbeArgs& args);
 
 // ---- What render shares with the commands that draw many frames (tradeoff).
 
@@ -105,6 +90,19 @@ int cmd_probe(const ProbeArgs& args);
 std::pair<int, int> parse_size(const std::string& s);
 // A camera the march can use (eye and target apart, up usable); else a usage error.
 void check_camera(const render::Camera& c);
+// The camera flags as data (frame.h); a bad one is a usage error.
+render::CameraChoice parse_camera_flags(const CameraArgs& a);
+// --eye, --target, --up and --fov of render and trace.
+void add_camera_flags(CLI::App* cmd, CameraArgs& c);
+// The help of --set and --quality, render's and trace's.
+extern const char* const kSetHelp;
+extern const char* const kQualityHelp;
+// The GL backends by name (render also takes "cpu"); else a usage error.
+gl::Backend parse_backend(const std::string& name);
+// A shader the GL driver rejects, in the scene's terms where the line table
+// can tell: "0:LINE(COL): ..." names a line of map(), whose IR node has a
+// span. scene is the one the shader was emitted from (a render's drawn one).
+void report_driver_log(const Compilation& c, const Scene& scene, const GlslShader& shader, const std::string& log);
 // A GL context, or nullptr after a message; verbose names the backend.
 std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose);
 
