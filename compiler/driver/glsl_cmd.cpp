@@ -31,7 +31,23 @@ std::optional<render::View> view_flag(const std::string& name) {
   if (name.empty()) return std::nullopt;
   render::View v{};
   if (render::parse_view(name, v)) return v;
-  throw UsageError{"--view must be a view of sdfc render (shaded, steps, normals, ...); got '" + name + "'"};
+  throw UsageError{"--view must be one of sdfc render's views, " + render::view_names() + "; got '" + name + "'"};
+}
+
+// --target's help, from the targets' table: "gl330 (sdfc's own render shader), ...".
+std::string target_help() {
+  std::string help;
+  for (const render::TargetInfo& t : render::kTargets)
+    help += (help.empty() ? "" : ", ") + std::string(t.name) + " (" + t.description + ")";
+  return help;
+}
+
+// The targets with a vertex shader of sdfc's, for --vertex's help: "gl330, webgl2".
+std::string vertex_targets() {
+  std::string names;
+  for (const render::TargetInfo& t : render::kTargets)
+    if (t.vertex) names += (names.empty() ? "" : ", ") + std::string(t.name);
+  return names;
 }
 
 // Whether path names a terminal (binary output must never go to one).
@@ -104,13 +120,10 @@ Command add_glsl_command(CLI::App& app) {
   auto* glsl = app.add_subcommand("glsl", "Write the scene's GLSL fragment shader for a target (validated by glslang)");
   glsl->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)");
   glsl->add_option("-o,--output", a->out, "the output file (default: standard output)");
-  glsl->add_option("--target", a->target,
-                   "gl330 (sdfc's own render shader), shadertoy (paste-ready), webgl2 (#version 300 es), "
-                   "vulkan (GLSL 450, one uniform block), library (map() and the material functions only)")
-      ->capture_default_str();
+  glsl->add_option("--target", a->target, target_help())->capture_default_str();
   glsl->add_option("--view", a->view, "the view the shader draws, as sdfc render's --view (default: the scene's)");
   glsl->add_flag("--spirv", a->spirv, "with --target vulkan: write SPIR-V compiled by glslang (needs -o OUT.spv)");
-  glsl->add_flag("--vertex", a->vertex, "write the fullscreen-triangle vertex shader instead (gl330, webgl2)");
+  glsl->add_flag("--vertex", a->vertex, "write the fullscreen-triangle vertex shader instead (" + vertex_targets() + ")");
   glsl->add_option("--shader-budget", a->budget, "warn when map() has more lines than render and probe allow (their --shader-budget)")
       ->transform(count_flag())
       ->capture_default_str();

@@ -631,7 +631,7 @@ int run(int argc, char** argv) {
   add_camera_flags(rend, ra.camera);
   rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)")
       ->transform(count_flag());
-  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material, stats or ray")->capture_default_str();
+  rend->add_option("--view", ra.view, view_help())->capture_default_str();
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
 
   TraceArgs ta;

@@ -232,6 +232,16 @@ void check_camera(const render::Camera& c) {
                      " to " + format_vec(c.target) + ": give another --up"};
 }
 
+std::string view_help() {
+  std::string help;
+  size_t n = std::size(render::kViews);
+  for (size_t i = 0; i < n; ++i) {
+    const render::ViewInfo& v = render::kViews[i];
+    help += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + v.name + " (" + v.description + ")";
+  }
+  return help;
+}
+
 namespace {
 
 // Not given: 0, the scene's render { aa } (else 1).
@@ -245,10 +255,7 @@ int parse_aa(std::optional<int> given) {
 render::View parse_view_flag(const std::string& name) {
   render::View v;
   if (render::parse_view(name, v)) return v;
-  std::string all;
-  for (int i = 0; i <= static_cast<int>(render::View::Ray); ++i)
-    all += std::string(i ? ", " : "") + render::view_name(static_cast<render::View>(i));
-  throw UsageError{"--view must be one of " + all + "; got '" + name + "'"};
+  throw UsageError{"--view must be one of " + render::view_names() + "; got '" + name + "'"};
 }
 
 struct Shard {

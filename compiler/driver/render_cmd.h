@@ -75,6 +75,10 @@ struct RenderArgs {
 
 int cmd_render(const RenderArgs& args);
 
+// --view's help text, from the views' table (runtime/render/views.def):
+// "shaded (the lit image), steps (...), ... or ray (...)".
+std::string view_help();
+
 struct TraceArgs {
   std::string scene, pixel, size = "1280x720", quality;
   double time = 0;

@@ -7,19 +7,24 @@
 
 namespace sdf::render {
 
-namespace {
-constexpr const char* kViewNames[] = {"shaded", "steps", "normals", "depth", "ao", "shadow", "material", "stats", "ray"};
-}
+// kViews and the enum are expanded from the same rows, so row i is View(i).
+const ViewInfo& view_info(View v) { return kViews[static_cast<size_t>(v)]; }
 
-const char* view_name(View v) { return kViewNames[static_cast<int>(v)]; }
+const char* view_name(View v) { return view_info(v).name; }
 
 bool parse_view(const std::string& name, View& out) {
-  for (int i = 0; i < static_cast<int>(std::size(kViewNames)); ++i)
-    if (name == kViewNames[i]) {
-      out = static_cast<View>(i);
+  for (const ViewInfo& row : kViews)
+    if (name == row.name) {
+      out = row.view;
       return true;
     }
   return false;
+}
+
+std::string view_names() {
+  std::string s;
+  for (const ViewInfo& row : kViews) s += (s.empty() ? "" : ", ") + std::string(row.name);
+  return s;
 }
 
 std::vector<Light> default_lights() {

@@ -113,9 +113,37 @@ struct Lighting {
   double gamma = 2.2;
 };
 
-enum class View : uint8_t { Shaded, Steps, Normals, Depth, Ao, Shadow, Material, Stats, Ray };
-const char* view_name(View v);
+// What a render draws per pixel: one row of views.def each.
+enum class View : uint8_t {
+#define VIEW(e, ...) e,
+#include "views.def"
+#undef VIEW
+};
+
+// A view's row of views.def (the columns are explained there).
+struct ViewInfo {
+  View view;
+  const char* name;
+  const char* define;
+  bool viewer;
+  bool readout;
+  bool surface;
+  const char* description;
+};
+
+// Every view, in the View enum's order: kViews[i].view is View(i).
+inline constexpr ViewInfo kViews[] = {
+#define VIEW(e, ...) ViewInfo{.view = View::e, __VA_ARGS__},
+#include "views.def"
+#undef VIEW
+};
+
+const ViewInfo& view_info(View v);
+const char* view_name(View v);  // "shaded", ...
+// The view named `name` (a row's name, exactly); false for another name.
 bool parse_view(const std::string& name, View& out);
+// Every view's name in the table's order, joined by ", " ("shaded, steps, ...").
+std::string view_names();
 
 // The renderer uses the first kMaxLights lights.
 inline constexpr size_t kMaxLights = 8;

@@ -42,17 +42,12 @@ std::string material_call(const Scene* scene, int root, const char* fallback, bo
   return scene->is_field(r) || self_contained ? root_function_name(r.name) + "(p)" : root_uniform_name(r.name);
 }
 
-constexpr const char* kViewDefines[] = {"SDF_VIEW_SHADED", "SDF_VIEW_STEPS",  "SDF_VIEW_NORMALS",
-                                        "SDF_VIEW_DEPTH",  "SDF_VIEW_AO",     "SDF_VIEW_SHADOW",
-                                        "SDF_VIEW_MATERIAL", "SDF_VIEW_STATS", "SDF_VIEW_RAY"};
-
 std::vector<std::string> defines(const RenderSettings& s, const Scene* scene, bool self_contained = false) {
   LoopBounds b = loop_bounds(s, scene);
   MaterialRoots m = scene ? material_roots(*scene) : MaterialRoots{};
   std::vector<std::string> d = {"SDF_MAX_STEPS " + std::to_string(std::max(1, s.march.max_steps)),
                                 "SDF_NAN_COLOR " + glsl_vec3(kNanColor)};
-  for (int v = 0; v < static_cast<int>(std::size(kViewDefines)); ++v)
-    d.push_back(std::string(kViewDefines[v]) + " " + std::to_string(v));
+  for (const ViewInfo& v : kViews) d.push_back(std::string(v.define) + " " + std::to_string(static_cast<int>(v.view)));
   d.push_back("SDF_VIEW " + std::to_string(static_cast<int>(s.view)));
   if (s.march.method == MarchMethod::Accelerated) d.push_back("SDF_MARCH_ACCELERATED 1");
   d.push_back("SDF_AA " + std::to_string(std::max(1, s.aa)));
@@ -316,8 +311,8 @@ bool shadows_vary(const Scene* scene, size_t light) {
 LoopBounds loop_bounds(const RenderSettings& s, const Scene* scene) {
   LoopBounds b;
   int aa = std::max(1, s.aa);
-  b.samples = s.view == View::Stats || s.view == View::Ray ? 1 : aa * aa;
-  b.surface = s.view != View::Steps && s.view != View::Depth && s.view != View::Ray;
+  b.samples = view_info(s.view).readout ? 1 : aa * aa;
+  b.surface = view_info(s.view).surface;
   b.normal_taps = s.lighting.normal_taps == 4 ? 4 : 6;
   b.ao_samples = s.lighting.ao ? std::max(0, s.lighting.ao_samples) : 0;
   b.shadow_steps = s.lighting.shadows ? std::max(0, s.lighting.shadow_steps) : 0;

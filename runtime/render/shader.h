@@ -68,10 +68,10 @@ MaterialRoots material_roots(const Scene& scene);
 
 // The shader's loop bounds, as march.glsl's defines give them.
 struct LoopBounds {
-  int samples = 1;           // per pixel: aa^2, 1 in the stats and ray views
+  int samples = 1;           // per pixel: aa^2, 1 in a readout view (views.def: stats, ray)
   int normal_taps = 6, ao_samples = 0, shadow_steps = 0;  // 0: off
   int lights = 0, shadow_lights = 0;
-  bool surface = true;       // the view shades hits (normals, AO, shadows): all but steps, depth and ray
+  bool surface = true;       // the view shades hits (normals, AO, shadows): its views.def row's surface
   bool bump = false;
   int secondary() const { return normal_taps + ao_samples + shadow_lights * shadow_steps; }
 };

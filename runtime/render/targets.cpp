@@ -1,7 +1,6 @@
 #include "targets.h"
 
 #include <algorithm>
-#include <array>
 
 #include "instancing.h"
 #include "scene_settings.h"
@@ -10,14 +9,6 @@
 namespace sdf::render {
 
 namespace {
-constexpr std::array<std::pair<std::string_view, Target>, 5> kTargets = {{
-    {"gl330", Target::Gl330},
-    {"shadertoy", Target::Shadertoy},
-    {"webgl2", Target::Webgl2},
-    {"vulkan", Target::Vulkan},
-    {"library", Target::Library},
-}};
-
 constexpr const char* kVulkanBlock = "layout(std140, set = 0, binding = 0) uniform SdfUniforms";
 
 // The value of a uniform of a self-contained shader at t = 0, the params'
@@ -87,15 +78,6 @@ ShaderMain target_main(Target target, const Scene& scene, const RenderSettings& 
   return march_main(settings, scene, {.self_contained = true, .entry = entry});
 }
 
-GlslProfile profile_of(Target target) {
-  switch (target) {
-    case Target::Gl330: case Target::Library: return GlslProfile::Gl330;
-    case Target::Shadertoy: case Target::Webgl2: return GlslProfile::Es300;
-    case Target::Vulkan: return GlslProfile::Vulkan10;
-  }
-  return GlslProfile::Gl330;
-}
-
 // std140: a scalar is 4 bytes at 4, a vec2 8 at 8, a vec3 12 at 16, a vec4
 // 16 at 16; the block's size is where its last member ends.
 void lay_out_block(TargetShader& t) {
@@ -161,21 +143,20 @@ TargetShader emit_self_contained(const Scene& scene, const RenderSettings& setti
 
 }  // namespace
 
+// kTargets and the enum are expanded from the same rows, so row i is Target(i).
+const TargetInfo& target_info(Target t) { return kTargets[static_cast<size_t>(t)]; }
+
 std::optional<Target> parse_target(std::string_view name) {
-  for (const auto& [n, t] : kTargets)
-    if (n == name) return t;
+  for (const TargetInfo& row : kTargets)
+    if (name == row.name) return row.target;
   return std::nullopt;
 }
 
-const char* target_name(Target t) {
-  for (const auto& [n, tt] : kTargets)
-    if (tt == t) return n.data();
-  return "?";
-}
+const char* target_name(Target t) { return target_info(t).name; }
 
 std::string target_names() {
   std::string s;
-  for (const auto& [n, t] : kTargets) s += (s.empty() ? "" : "|") + std::string(n);
+  for (const TargetInfo& row : kTargets) s += (s.empty() ? "" : "|") + std::string(row.name);
   return s;
 }
 
@@ -197,17 +178,17 @@ TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Tar
   if (options.view) s.view = *options.view;
   TargetShader out = target == Target::Gl330 ? emit_gl330(scene, s, options) : emit_self_contained(scene, s, target, options);
   out.target = target;
-  out.profile = profile_of(target);
+  out.profile = target_info(target).profile;
   out.source = out.shader.source;
   out.vertex = target_vertex(target);
   return out;
 }
 
 std::string target_vertex(Target target) {
+  if (!target_info(target).vertex) return "";
   std::string v = emit_vertex();
-  if (target == Target::Gl330) return v;
-  if (target == Target::Webgl2) return "#version 300 es\n" + v.substr(v.find('\n') + 1);
-  return "";
+  if (target_info(target).profile == GlslProfile::Es300) return "#version 300 es\n" + v.substr(v.find('\n') + 1);
+  return v;
 }
 
 std::string shadertoy_harness(const std::string& source, const std::string& version) {

@@ -41,12 +41,34 @@
 
 namespace sdf::render {
 
-enum class Target { Gl330, Shadertoy, Webgl2, Vulkan, Library };
+// A shader target: one row of targets.def each.
+enum class Target {
+#define TARGET(e, ...) e,
+#include "targets.def"
+#undef TARGET
+};
 
-// "gl330", "shadertoy", "webgl2", "vulkan", "library"; nullopt for another name.
+// A target's row of targets.def (the columns are explained there).
+struct TargetInfo {
+  Target target;
+  const char* name;
+  const char* description;
+  GlslProfile profile;
+  bool vertex;
+};
+
+// Every target, in the Target enum's order: kTargets[i].target is Target(i).
+inline constexpr TargetInfo kTargets[] = {
+#define TARGET(e, ...) TargetInfo{.target = Target::e, __VA_ARGS__},
+#include "targets.def"
+#undef TARGET
+};
+
+const TargetInfo& target_info(Target t);
+// A row's name ("gl330", "shadertoy", ...), exactly; nullopt for another name.
 std::optional<Target> parse_target(std::string_view name);
 const char* target_name(Target t);
-// "gl330|shadertoy|webgl2|vulkan|library"
+// Every target's name in the table's order, joined by '|' ("gl330|shadertoy|...").
 std::string target_names();
 
 struct TargetOptions {
@@ -66,8 +88,8 @@ struct TargetShader {
   // and the params' defaults: the defaults a host starts from. Covers every
   // declared uniform but iResolution (and, for gl330, the tables).
   std::vector<UniformValue> defaults;
-  // The fullscreen-triangle vertex shader in this target's GLSL (gl330,
-  // webgl2); "" for the others.
+  // The fullscreen-triangle vertex shader in this target's GLSL (the
+  // targets whose row has vertex: gl330, webgl2); "" for the others.
   std::string vertex;
   // vulkan: each member of the uniform block at its std140 byte offset, in
   // the block's order, and the block's size (the bytes a host's buffer must
@@ -89,7 +111,8 @@ FrameInputs default_frame(const Scene& scene);
 TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Target target,
                          const TargetOptions& options = {});
 
-// The fullscreen-triangle vertex shader of a target (TargetShader::vertex).
+// The fullscreen-triangle vertex shader of a target (TargetShader::vertex);
+// "" for a target whose row has no vertex.
 std::string target_vertex(Target target);
 
 // What glslang checks for a target, in its profile: the source itself;

@@ -1,6 +1,5 @@
 #include "viewer.h"
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -14,8 +13,6 @@
 namespace sdf::render {
 namespace {
 
-// The views the page offers, a program each.
-constexpr std::array<View, 3> kViews = {View::Shaded, View::Steps, View::Normals};
 // The size the scene is drawn for: sdfc render's default. The framing's
 // aspect and the fbm detail (detail.h) are chosen for it.
 constexpr int kPageWidth = 1280, kPageHeight = 720;
@@ -112,10 +109,13 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
   RenderSettings settings = relative_settings(world, origin, drawn);
   std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(target_vertex(Target::Webgl2)) +
                      ",\"views\":[";
-  for (size_t i = 0; i < kViews.size(); ++i) {
-    TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
+  bool first = true;
+  for (const ViewInfo& v : kViews) {  // the views the page offers (views.def's viewer column), a program each
+    if (!v.viewer) continue;
+    TargetShader t = emit_target(drawn, settings, Target::Webgl2, {.scene_name = options.scene_name, .view = v.view});
     if (options.accept_shader && !options.accept_shader(drawn, t)) return "";
-    data += (i ? "," : "") + json_view(kViews[i], t);
+    data += (first ? "" : ",") + json_view(v.view, t);
+    first = false;
   }
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(world.camera, origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";

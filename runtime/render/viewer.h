@@ -3,7 +3,8 @@
 //
 // The page is viewer.html (embedded at configure time) with the scene's data
 // as one JSON object: the fragment shader of each view the page offers
-// (shaded, steps, normals: a program each, compiled when first chosen), the
+// (views.def's viewer column: shaded, steps, normals; a program each,
+// compiled when first chosen), the
 // fullscreen-triangle vertex shader, each view's uniforms with their sources
 // and the values a host starts from (TargetShader::defaults), the params with
 // their ranges, the camera `sdfc render` would use at its default size (the

@@ -19,6 +19,7 @@
 #include "input.h"
 #include "interp.h"
 #include "tape.h"
+#include "targets.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -569,6 +570,25 @@ TEST(Install, ManPageListsEveryOptionOfHelp) {
   EXPECT_EQ(read_file(dir.path / "err"), "");
   EXPECT_NE(out.find("COMMANDS"), std::string::npos);
   EXPECT_NE(out.find("--shader-budget"), std::string::npos);
+}
+
+// The man page describes every view of render's --view and every target of
+// glsl's --target as their tables do (runtime/render/views.def, targets.def),
+// in the section of its command.
+TEST(Install, ManPageDescribesEveryViewAndTarget) {
+  std::string page;
+  ASSERT_EQ(run_sdfc("man", &page), 0);
+  std::string text = unroff(page);
+  auto section = [&text](const std::string& cmd) {
+    size_t at = text.find("\n.SS \"" + cmd + "\"\n");
+    EXPECT_NE(at, std::string::npos) << cmd;
+    return at == std::string::npos ? std::string() : text.substr(at, text.find("\n.SS", at + 4) - at);
+  };
+  std::string render_section = section("render"), glsl_section = section("glsl");
+  for (const render::ViewInfo& v : render::kViews)
+    EXPECT_NE(render_section.find(std::string(v.name) + " (" + v.description + ")"), std::string::npos) << v.name;
+  for (const render::TargetInfo& t : render::kTargets)
+    EXPECT_NE(glsl_section.find(std::string(t.name) + " (" + t.description + ")"), std::string::npos) << t.name;
 }
 
 }  // namespace

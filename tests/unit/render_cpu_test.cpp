@@ -59,20 +59,43 @@ INSTANTIATE_TEST_SUITE_P(Examples, GpuRenderParity,
                          testing::ValuesIn(files_under(std::filesystem::path(source_dir()) / "examples", ".sdf")),
                          [](const testing::TestParamInfo<std::filesystem::path>& i) { return i.param.stem().string(); });
 
-// Every view and the lighting switches, on one scene: the two agree there
-// too (a view the CPU did not implement as the shader does would show).
+constexpr const char* kViewScene =
+    "scene = union(smooth_union(sphere(0.6), translate(box(vec3(0.4)), vec3(0.6, 0.2, 0)), k: 0.2), "
+    "plane(vec3(0, 1, 0), 0.6))\n";
+
+// The class bits of pixel i of a readout view's image (settings.h: B in
+// the stats view, A in the ray view).
+uint8_t pixel_class(render::View v, const Image& img, size_t i) { return img.rgba[i * 4 + (v == render::View::Stats ? 2 : 3)]; }
+
+// The share of pixels whose hit bit agrees between two images of readout view v.
+double hits_agree(render::View v, const Image& a, const Image& b) {
+  size_t n = a.rgba.size() / 4, same = 0;
+  for (size_t i = 0; i < n; ++i) same += (pixel_class(v, a, i) & render::kPixelHit) == (pixel_class(v, b, i) & render::kPixelHit);
+  return n ? double(same) / double(n) : 0;
+}
+
+// Every view of the table and the lighting switches, on one scene: the two
+// agree there too (a view the CPU did not implement as the shader does
+// would show): a picture within 40 dB, a readout's hit bits on 99.9% of the
+// pixels (its steps and t are compared on the examples above and in
+// render_double_test.cpp).
 TEST(GpuRenderParity, EveryViewAndSwitch) {
   REQUIRE_RENDER_GL();
-  Compilation c = compile_ok(
-      "scene = union(smooth_union(sphere(0.6), translate(box(vec3(0.4)), vec3(0.6, 0.2, 0)), k: 0.2), "
-      "plane(vec3(0, 1, 0), 0.6))\n");
+  Compilation c = compile_ok(kViewScene);
   ASSERT_TRUE(c.scene);
-  std::vector<render::RenderSettings> cases;
-  for (render::View v : {render::View::Shaded, render::View::Steps, render::View::Normals, render::View::Depth,
-                         render::View::Ao, render::View::Shadow, render::View::Material}) {
+  for (const render::ViewInfo& v : render::kViews) {
+    if (!v.readout) continue;
     render::RenderSettings st;
-    st.view = v;
-    cases.push_back(st);
+    st.view = v.view;
+    double agree = hits_agree(v.view, gpu_image(*c.scene, st, 96, 54), cpu_image(*c.scene, st, 96, 54));
+    std::printf("[ parity ] view %-8s hit bits agree on %.3f%% of pixels\n", v.name, 100 * agree);
+    EXPECT_GE(agree, 0.999) << v.name;
+  }
+  std::vector<render::RenderSettings> cases;
+  for (const render::ViewInfo& v : render::kViews) {
+    render::RenderSettings st;
+    st.view = v.view;
+    if (!v.readout) cases.push_back(st);
   }
   render::RenderSettings off;
   off.lighting.ao = off.lighting.shadows = off.lighting.specular = off.lighting.fog = false;
@@ -93,6 +116,66 @@ TEST(GpuRenderParity, EveryViewAndSwitch) {
     double p = psnr(g, k);
     std::printf("[ parity ] view %-8s aa %d: PSNR %.1f dB\n", render::view_name(st.view), st.aa, p);
     EXPECT_GE(p, 40.0) << render::view_name(st.view);
+  }
+}
+
+// ---- the views' table (runtime/render/views.def) ----
+
+// Every row's name parses back to it, the render shader defines every
+// row's macro, and march.glsl has a branch of its own for it (the shader
+// keeps only the branch of its view: shader.cpp resolves the #ifs).
+TEST(RenderViews, EveryRowParsesBackAndHasItsBranchInTheShader) {
+  Compilation c = compile_ok(kViewScene);
+  ASSERT_TRUE(c.scene);
+  std::string shader = emit_fragment(*c.scene, render::march_main({}, *c.scene)).source;
+  std::string march = read_file(std::filesystem::path(source_dir()) / "runtime/render/march.glsl");
+  for (const render::ViewInfo& v : render::kViews) {
+    render::View back = v.view == render::View::Shaded ? render::View::Ray : render::View::Shaded;
+    ASSERT_TRUE(render::parse_view(v.name, back)) << v.name;
+    EXPECT_EQ(back, v.view) << v.name;
+    EXPECT_STREQ(render::view_name(v.view), v.name);
+    EXPECT_NE(render::view_names().find(v.name), std::string::npos) << v.name;
+    std::string define = std::string("#define ") + v.define + " " + std::to_string(static_cast<int>(v.view)) + "\n";
+    EXPECT_NE(shader.find(define), std::string::npos) << define;
+    EXPECT_NE(march.find(std::string("SDF_VIEW == ") + v.define), std::string::npos) << v.name << ": no branch in march.glsl";
+  }
+  render::View unchanged = render::View::Depth;
+  EXPECT_FALSE(render::parse_view("Shaded", unchanged));
+  EXPECT_FALSE(render::parse_view("", unchanged));
+  EXPECT_EQ(unchanged, render::View::Depth);
+}
+
+// Every row renders on the CPU renderer: an image of its own (no two views
+// draw the same pixels); a readout view marches one sample per pixel
+// whatever the aa, and its class bits decode to some hits and some misses;
+// a picture view marches aa x aa.
+TEST(RenderViews, EveryRowRendersOnTheCpu) {
+  Compilation c = compile_ok(kViewScene);
+  ASSERT_TRUE(c.scene);
+  const int w = 48, h = 27;
+  std::vector<Image> drawn;
+  for (const render::ViewInfo& v : render::kViews) {
+    render::RenderSettings st;
+    st.view = v.view;
+    Image img = cpu_image(*c.scene, st, w, h);
+    ASSERT_EQ(img.rgba.size(), size_t(w * h * 4)) << v.name;
+    for (const Image& other : drawn) EXPECT_NE(img.rgba, other.rgba) << v.name << " draws another view's image";
+    // The primary rays' steps at aa 2 against aa 1: about 4 times as many
+    // with 4 samples a pixel, about as many with one (the first sample's).
+    render::RenderSettings aa = st;
+    aa.aa = 2;
+    render::CpuCounters one, four;
+    cpu_image(*c.scene, st, w, h, &one);
+    cpu_image(*c.scene, aa, w, h, &four);
+    double ratio = double(four.primary_steps) / double(std::max<uint64_t>(1, one.primary_steps));
+    EXPECT_TRUE(v.readout ? ratio < 1.5 : ratio > 3) << v.name << ": " << ratio << " times the steps at aa 2";
+    if (v.readout) {
+      size_t hit = 0;
+      for (size_t i = 0; i < size_t(w * h); ++i) hit += (pixel_class(v.view, img, i) & render::kPixelHit) != 0;
+      EXPECT_GT(hit, 0u) << v.name;
+      EXPECT_LT(hit, size_t(w * h)) << v.name;
+    }
+    drawn.push_back(img);
   }
 }
 

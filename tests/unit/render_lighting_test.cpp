@@ -395,14 +395,14 @@ TEST(LoopBudget, WorstCaseIterationsFollowTheSettings) {
   EXPECT_NE(sh.source.find("#define SDF_SECONDARY 43"), std::string::npos);
 }
 
-// Every view and switch gives a shader glslang accepts (llvmpipe is lenient;
+// Every view of the table and every switch gives a shader glslang accepts (llvmpipe is lenient;
 // other drivers follow the specification), with two copies of map().
 TEST(RenderShader, EveryVariantPassesGlslang) {
   Scene s = with_material(scene_of(kBoxOnPlane), true);
   std::vector<render::RenderSettings> variants;
-  for (int v = 0; v <= static_cast<int>(render::View::Ray); ++v) {
+  for (const render::ViewInfo& v : render::kViews) {
     render::RenderSettings st;
-    st.view = static_cast<render::View>(v);
+    st.view = v.view;
     variants.push_back(st);
   }
   render::RenderSettings off;

@@ -31,7 +31,13 @@ namespace {
 using render::Target;
 namespace fs = std::filesystem;
 
-constexpr Target kAll[] = {Target::Gl330, Target::Shadertoy, Target::Webgl2, Target::Vulkan, Target::Library};
+// Every target of the table (runtime/render/targets.def), in its order.
+std::vector<Target> all_targets() {
+  std::vector<Target> all;
+  for (const render::TargetInfo& t : render::kTargets) all.push_back(t.target);
+  return all;
+}
+const std::vector<Target> kAll = all_targets();
 
 std::string example(const std::string& name) { return source_dir() + "/examples/" + name; }
 
@@ -134,7 +140,8 @@ TEST(TargetSelfContained, NoHostComputedUniformWhateverTheScene) {
 TEST_P(TargetExamples, DefaultsCoverEveryUniform) {
   Compilation c = compile_ok(read_file(GetParam()), GetParam().filename().string());
   ASSERT_TRUE(c.scene);
-  for (Target t : {Target::Webgl2, Target::Vulkan, Target::Library, Target::Shadertoy}) {
+  for (Target t : kAll) {
+    if (t == Target::Gl330) continue;  // the render shader byte for byte: no defaults comment
     render::TargetShader sh = target_of(*c.scene, t);
     std::map<std::string, int> seen;
     for (const UniformValue& v : sh.defaults) ++seen[v.name];
@@ -217,11 +224,12 @@ int shell(const std::string& cmd, std::string* out = nullptr) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-// glslangValidator's flags for a target's validation source.
+// glslangValidator's flags for a target's validation source, by its profile
+// (the version line says the rest).
 std::string validator_flags(Target t) {
-  switch (t) {
-    case Target::Vulkan: return "-V --target-env vulkan1.0 -S frag -o /dev/null";
-    case Target::Gl330: case Target::Shadertoy: case Target::Webgl2: case Target::Library: return "-S frag";
+  switch (render::target_info(t).profile) {
+    case GlslProfile::Vulkan10: return "-V --target-env vulkan1.0 -S frag -o /dev/null";
+    case GlslProfile::Gl330: case GlslProfile::Es300: return "-S frag";
   }
   return "";
 }
@@ -297,12 +305,24 @@ TEST(TargetTools, VulkanBlockOffsetsAreGlslangs) {
   }
 }
 
-// The webgl2 target's vertex shader is ES 3.00 too.
-TEST(TargetTools, Webgl2VertexShaderValidates) {
-  std::string v = render::target_vertex(Target::Webgl2);
-  EXPECT_EQ(v.rfind("#version 300 es\n", 0), 0u);
-  GlslCheck c = validate_glsl(v, ShaderStage::Vertex, GlslProfile::Es300);
-  EXPECT_TRUE(c.ok) << c.log;
+// A target whose row has a vertex shader gets one that validates in the
+// target's profile (webgl2's is ES 3.00 too), and `sdfc glsl --vertex`
+// writes it; the others have none, and --vertex is a usage error for them.
+TEST(TargetTools, EveryVertexShaderOfTheTableValidates) {
+  for (const render::TargetInfo& row : render::kTargets) {
+    std::string v = render::target_vertex(row.target), out, err;
+    int rc = run_sdfc(std::string("glsl --vertex --target ") + row.name, &out, &err);
+    if (!row.vertex) {
+      EXPECT_EQ(v, "") << row.name;
+      EXPECT_EQ(rc, 2) << row.name << ": " << err;
+      continue;
+    }
+    GlslCheck c = validate_glsl(v, ShaderStage::Vertex, row.profile);
+    EXPECT_TRUE(c.ok) << row.name << ":\n" << c.log;
+    EXPECT_EQ(rc, 0) << row.name << ": " << err;
+    EXPECT_EQ(out, v) << row.name;
+  }
+  EXPECT_EQ(render::target_vertex(Target::Webgl2).rfind("#version 300 es\n", 0), 0u);
 }
 
 // An emitted shader's fault is found: a Vulkan source with a loose uniform,
@@ -321,11 +341,16 @@ TEST(TargetTools, ProfilesRejectWhatTheirHostsReject) {
 // ---- the command line ----
 
 TEST(TargetCli, TargetNamesAndUsageErrors) {
-  for (Target t : kAll) EXPECT_EQ(render::parse_target(render::target_name(t)), t);
-  EXPECT_FALSE(render::parse_target("gl"));
   std::string out, err;
   EXPECT_EQ(run_sdfc("glsl " + example("arms.sdf") + " --target metal", &out, &err), 2);
-  EXPECT_NE(err.find("gl330|shadertoy|webgl2|vulkan|library"), std::string::npos) << err;
+  for (const render::TargetInfo& row : render::kTargets) {
+    EXPECT_EQ(render::parse_target(row.name), row.target);
+    EXPECT_STREQ(render::target_name(row.target), row.name);
+    EXPECT_NE(err.find(row.name), std::string::npos) << err;
+    EXPECT_EQ(target_of(*compile_ok("scene = sphere(1)\n").scene, row.target).profile, row.profile) << row.name;
+  }
+  EXPECT_FALSE(render::parse_target("gl"));
+  EXPECT_FALSE(render::parse_target("GL330"));
   EXPECT_NE(err.find("'metal'"), std::string::npos) << err;
   EXPECT_TRUE(out.empty());
   fs::path spv = temp_dir() / "x.spv";

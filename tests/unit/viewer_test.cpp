@@ -75,8 +75,10 @@ TEST(ViewerPage, CarriesParamsViewsAndTime) {
   std::string page = render::viewer_page(*c.scene, {.scene_name = "p.sdf"});
   EXPECT_NE(page.find(R"({"name":"r","value":0.5,"lo":0.10000000000000001,"hi":2})"), std::string::npos);
   EXPECT_NE(page.find(R"("time":true)"), std::string::npos);
-  for (const char* view : {R"("name":"shaded")", R"("name":"steps")", R"("name":"normals")"})
-    EXPECT_NE(page.find(view), std::string::npos) << view;
+  for (const render::ViewInfo& v : render::kViews) {  // the table's viewer views, and no other
+    std::string entry = "{\"name\":\"" + std::string(v.name) + "\",\"source\":";
+    EXPECT_EQ(page.find(entry) != std::string::npos, v.viewer) << v.name;
+  }
   EXPECT_NE(page.find("<title>p.sdf - sdfc</title>"), std::string::npos);
   EXPECT_NE(page.find("<h1>p.sdf</h1>"), std::string::npos);
   EXPECT_EQ(page.find("SDF_TITLE"), std::string::npos);
@@ -294,6 +296,31 @@ TEST(ViewerBrowserGpu, CanvasMatchesRender) {
     expect_agrees(name, agreement(page, ref));
     fs::remove_all(d);
   }
+}
+
+// Every view the table puts in the page (views.def's viewer column)
+// compiles and draws in the browser: no error, a whole frame, not one colour.
+TEST(ViewerBrowserGpu, EveryViewerViewDraws) {
+  ASSERT_FALSE(chromium_binary().empty()) << "no chromium on PATH (setup.sh installs it)";
+  fs::path d = fresh_dir("views");
+  fs::path page = d / "page.html";
+  ASSERT_EQ(run_sdfc("html " + example("combination") + " -o " + page.string()), 0);
+  std::string names;
+  for (const render::ViewInfo& v : render::kViews)
+    if (v.viewer) names += (names.empty() ? "" : ",") + std::string(v.name);
+  Browser b = load_in_chromium(page, "test=" + kSize + "&views=" + names);
+  EXPECT_TRUE(b.finished) << "chromium did not finish in time: " << b.dom.substr(0, 400);
+  EXPECT_EQ(pre_text(b.dom, "errors"), "");
+  EXPECT_EQ(pre_text(b.dom, "done"), "errors=0");
+  for (const render::ViewInfo& v : render::kViews) {
+    if (!v.viewer) continue;
+    std::vector<uint8_t> rgba = base64_decode(pre_text(b.dom, std::string("result-") + v.name));
+    ASSERT_EQ(rgba.size(), size_t(kW * kH * 4)) << v.name;
+    bool one_colour = true;
+    for (size_t i = 4; i < rgba.size() && one_colour; ++i) one_colour = rgba[i] == rgba[i % 4];
+    EXPECT_FALSE(one_colour) << v.name;
+  }
+  fs::remove_all(d);
 }
 
 // R3-4: a scene named as markup that would switch the tokenizer of the
