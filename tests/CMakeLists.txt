@@ -60,12 +60,14 @@ add_executable(sdfc_tests
   unit/viewer_test.cpp
   unit/mesh_test.cpp
   unit/install_test.cpp
+  unit/fuzz_dict_test.cpp
+  fuzz/dictionary.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source),
 # and its input reader, which the import tests hand to the compiler.
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver/output.cpp
   ${PROJECT_SOURCE_DIR}/compiler/driver/input.cpp)
-target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver)
+target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/compiler/driver ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_compiler sdfc_glslang sdfc_render sdfc_runtime GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE
@@ -74,6 +76,17 @@ target_compile_definitions(sdfc_tests PRIVATE
 add_dependencies(sdfc_tests sdfc)
 # A test that hangs fails after 15 minutes instead of holding CI to its limit.
 gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+
+# The fuzzers' dictionary is generated from the language's tables
+# (fuzz/dictionary.h): `fuzz-dict` rewrites the committed fuzz/sdf.dict, which
+# unit/fuzz_dict_test.cpp compares with the generator's output.
+add_executable(sdfc_fuzz_dict fuzz/write_dict.cpp fuzz/dictionary.cpp)
+target_compile_options(sdfc_fuzz_dict PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_fuzz_dict PRIVATE sdfc_compiler)
+add_custom_target(fuzz-dict
+  COMMAND sdfc_fuzz_dict > ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/sdf.dict
+  DEPENDS sdfc_fuzz_dict
+  COMMENT "Writing tests/fuzz/sdf.dict")
 
 # The editor grammar's tests read it with Oniguruma (TextMate's regex engine),
 # in a binary of their own: libonig exports the POSIX regcomp/regexec, which
