@@ -211,6 +211,16 @@ void check_camera(const render::Camera& c) {
                      " to " + format_vec(c.target) + ": give another --up"};
 }
 
+std::string view_help() {
+  std::string help;
+  size_t n = std::size(render::kViews);
+  for (size_t i = 0; i < n; ++i) {
+    const render::ViewInfo& v = render::kViews[i];
+    help += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + v.name + " (" + v.description + ")";
+  }
+  return help;
+}
+
 namespace {
 
 // Not given: 0, the scene's render { aa } (else 1).
@@ -224,10 +234,7 @@ int parse_aa(std::optional<int> given) {
 render::View parse_view_flag(const std::string& name) {
   render::View v;
   if (render::parse_view(name, v)) return v;
-  std::string all;
-  for (int i = 0; i <= static_cast<int>(render::View::Ray); ++i)
-    all += std::string(i ? ", " : "") + render::view_name(static_cast<render::View>(i));
-  throw UsageError{"--view must be one of " + all + "; got '" + name + "'"};
+  throw UsageError{"--view must be one of " + render::view_names() + "; got '" + name + "'"};
 }
 
 struct Shard {
@@ -673,7 +680,7 @@ Command add_render_command(CLI::App& app) {
   add_camera_flags(rend, ra.camera);
   rend->add_option("--aa", ra.aa, "anti-aliasing: N x N samples per pixel, 1 to 8 (default: the scene's render { aa }, else 1)")
       ->transform(count_flag());
-  rend->add_option("--view", ra.view, "shaded, steps, normals, depth, ao, shadow, material, stats or ray")->capture_default_str();
+  rend->add_option("--view", ra.view, view_help())->capture_default_str();
   rend->add_option("--shard", ra.shard, "I/N: render only the frames f with f % N == I (0 <= I < N), names unchanged");
   add_import_flag(rend);
   return {rend, [a] { return cmd_render(*a); }};

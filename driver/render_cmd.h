@@ -79,6 +79,10 @@ struct RenderArgs {
 
 int cmd_render(const RenderArgs& args);
 
+// --view's help text, from the views' table (render/views.def):
+// "shaded (the lit image), steps (...), ... or ray (...)".
+std::string view_help();
+
 // trace's text with each "at bytes B..E" spelled FILE:LINE:COL 'text'
 // (trace_cmd.cpp; audit's too).
 std::string located(const Compilation& c, const std::string& trace);

@@ -1,7 +1,6 @@
 #include "targets.h"
 
 #include <algorithm>
-#include <array>
 
 #include "instancing.h"
 #include "relative.h"
@@ -11,14 +10,6 @@
 namespace sdf::render {
 
 namespace {
-constexpr std::array<std::pair<std::string_view, Target>, 5> kTargets = {{
-    {"gl330", Target::Gl330},
-    {"shadertoy", Target::Shadertoy},
-    {"webgl2", Target::Webgl2},
-    {"vulkan", Target::Vulkan},
-    {"library", Target::Library},
-}};
-
 // The library's root of the step field (map_step), when the scene is
 // stepped by bounds.
 constexpr const char* kStepRoot = "step";
@@ -91,15 +82,6 @@ ShaderMain target_main(Target target, const Scene& scene, const RenderSettings& 
                      : target == Target::Vulkan  ? MarchEntry::MainImageFlipped
                                                  : MarchEntry::Main;
   return march_main(settings, scene, {.self_contained = true, .entry = entry});
-}
-
-GlslProfile profile_of(Target target) {
-  switch (target) {
-    case Target::Gl330: case Target::Library: return GlslProfile::Gl330;
-    case Target::Shadertoy: case Target::Webgl2: return GlslProfile::Es300;
-    case Target::Vulkan: return GlslProfile::Vulkan10;
-  }
-  return GlslProfile::Gl330;
 }
 
 // std140: a scalar is 4 bytes at 4, a vec2 8 at 8, a vec3 12 at 16, a vec4
@@ -217,21 +199,20 @@ TargetShader emit_render_target(const Scene& world, Target target, const TargetF
   return emit_planned_target(target_plan(world, target, frame), target, {.scene_name = frame.scene_name, .view = frame.view});
 }
 
+// kTargets and the enum are expanded from the same rows, so row i is Target(i).
+const TargetInfo& target_info(Target t) { return kTargets[static_cast<size_t>(t)]; }
+
 std::optional<Target> parse_target(std::string_view name) {
-  for (const auto& [n, t] : kTargets)
-    if (n == name) return t;
+  for (const TargetInfo& row : kTargets)
+    if (name == row.name) return row.target;
   return std::nullopt;
 }
 
-const char* target_name(Target t) {
-  for (const auto& [n, tt] : kTargets)
-    if (tt == t) return n.data();
-  return "?";
-}
+const char* target_name(Target t) { return target_info(t).name; }
 
 std::string target_names() {
   std::string s;
-  for (const auto& [n, t] : kTargets) s += (s.empty() ? "" : "|") + std::string(n);
+  for (const TargetInfo& row : kTargets) s += (s.empty() ? "" : "|") + std::string(row.name);
   return s;
 }
 
@@ -241,7 +222,7 @@ TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Tar
   if (options.view) s.view = *options.view;
   TargetShader out = target == Target::Gl330 ? emit_gl330(scene, s, options) : emit_self_contained(scene, s, target, options);
   out.target = target;
-  out.profile = profile_of(target);
+  out.profile = target_info(target).profile;
   out.source = out.shader.source;
   out.vertex = target_vertex(target);
   out.world_camera = s.camera;
@@ -249,10 +230,10 @@ TargetShader emit_target(const Scene& scene, const RenderSettings& settings, Tar
 }
 
 std::string target_vertex(Target target) {
+  if (!target_info(target).vertex) return "";
   std::string v = emit_vertex();
-  if (target == Target::Gl330) return v;
-  if (target == Target::Webgl2) return "#version 300 es\n" + v.substr(v.find('\n') + 1);
-  return "";
+  if (target_info(target).profile == GlslProfile::Es300) return "#version 300 es\n" + v.substr(v.find('\n') + 1);
+  return v;
 }
 
 std::string shadertoy_harness(const std::string& source, const std::string& version) {

@@ -1,6 +1,5 @@
 #include "viewer.h"
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -12,8 +11,6 @@
 namespace sdf::render {
 namespace {
 
-// The views the page offers, a program each.
-constexpr std::array<View, 3> kViews = {View::Shaded, View::Steps, View::Normals};
 // The size the scene is drawn for: sdfc render's default. The framing's
 // aspect and the fbm detail (detail.h) are chosen for it.
 constexpr int kPageWidth = 1280, kPageHeight = 720;
@@ -98,10 +95,13 @@ std::string viewer_page(const Scene& scene, const ViewerOptions& options) {
   FramePlan plan = target_plan(scene, Target::Webgl2, {.width = kPageWidth, .height = kPageHeight});
   std::string data = "{\"name\":" + json_string(options.scene_name) + ",\"vertex\":" + json_string(target_vertex(Target::Webgl2)) +
                      ",\"views\":[";
-  for (size_t i = 0; i < kViews.size(); ++i) {
-    TargetShader t = emit_planned_target(plan, Target::Webgl2, {.scene_name = options.scene_name, .view = kViews[i]});
+  bool first = true;
+  for (const ViewInfo& v : kViews) {  // the views the page offers (views.def's viewer column), a program each
+    if (!v.viewer) continue;
+    TargetShader t = emit_planned_target(plan, Target::Webgl2, {.scene_name = options.scene_name, .view = v.view});
     if (options.accept_shader && !options.accept_shader(plan.drawn, t)) return "";
-    data += (i ? "," : "") + json_view(kViews[i], t);
+    data += (first ? "" : ",") + json_view(v.view, t);
+    first = false;
   }
   data += "],\"params\":" + json_params(scene) + ",\"camera\":" + json_camera(plan.first.camera, plan.origin) +
           ",\"time\":" + (scene.uses_time() ? "true" : "false") + "}";

@@ -63,10 +63,12 @@ add_executable(sdfc_tests
   unit/mesh_test.cpp
   unit/install_test.cpp
   unit/frame_test.cpp
+  unit/fuzz_dict_test.cpp
+  fuzz/dictionary.cpp
 )
 # The driver's output module is tested as a unit too (an injected name source).
 target_sources(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver/output.cpp)
-target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver)
+target_include_directories(sdfc_tests PRIVATE ${PROJECT_SOURCE_DIR}/driver ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 target_compile_options(sdfc_tests PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tests PRIVATE sdfc_render sdfc_oracle GTest::gtest_main)
 target_compile_definitions(sdfc_tests PRIVATE
@@ -84,6 +86,17 @@ if(Vulkan_FOUND)
 endif()
 # A test that hangs fails after 15 minutes instead of holding CI to its limit.
 gtest_discover_tests(sdfc_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+
+# The fuzzers' dictionary is generated from the language's tables
+# (fuzz/dictionary.h): `fuzz-dict` rewrites the committed fuzz/sdf.dict, which
+# unit/fuzz_dict_test.cpp compares with the generator's output.
+add_executable(sdfc_fuzz_dict fuzz/write_dict.cpp fuzz/dictionary.cpp)
+target_compile_options(sdfc_fuzz_dict PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_fuzz_dict PRIVATE sdfc_compiler)
+add_custom_target(fuzz-dict
+  COMMAND sdfc_fuzz_dict > ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/sdf.dict
+  DEPENDS sdfc_fuzz_dict
+  COMMENT "Writing tests/fuzz/sdf.dict")
 
 # The editor grammar's tests read it with Oniguruma (TextMate's regex engine),
 # in a binary of their own: libonig exports the POSIX regcomp/regexec, which
