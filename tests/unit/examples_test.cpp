@@ -1,11 +1,14 @@
 // Every example checks cleanly, evaluates to finite distances in float and
-// double that agree, and matches its golden IR dump (tests/golden/NAME.ir).
-// Regenerate the goldens after an intended change with SDFC_UPDATE_GOLDEN=1.
+// double that agree and dumps deterministically; the few of goldens.h match
+// their golden IR dump (tests/golden/NAME.ir). Regenerate the goldens after
+// an intended change with SDFC_UPDATE_GOLDEN=1.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cstdlib>
+#include <set>
 
+#include "goldens.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -48,7 +51,10 @@ TEST_P(ExampleTest, EvaluatesFiniteAndFloatAgreesWithDouble) {
   std::printf("[ largest float-double difference ] %s: %.3g\n", GetParam().filename().c_str(), worst);
 }
 
-TEST_P(ExampleTest, MatchesItsGoldenIr) {
+// The examples with whole goldens (goldens.h).
+class GoldenExample : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GoldenExample, MatchesItsGoldenIr) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
   std::string ir = dump_ir(c.scene->ir, c.scene->distance(), c.scene->param_names());
@@ -73,12 +79,20 @@ std::string name_of(const testing::TestParamInfo<std::filesystem::path>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Examples, ExampleTest, testing::ValuesIn(files_under(source_dir() + "/examples", ".sdf")),
                          name_of);
+INSTANTIATE_TEST_SUITE_P(Examples, GoldenExample, testing::ValuesIn(golden_examples()), name_of);
 
-TEST(Examples, EveryGoldenHasItsExample) {
-  for (const auto& g : files_under(source_dir() + "/tests/golden", ".ir"))
-    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(source_dir()) / "examples" /
-                                        g.filename().replace_extension(".sdf")))
-        << g;
+// The golden folder holds the whole goldens of goldens.h and no other: an
+// example taken off the list takes its goldens with it.
+TEST(Examples, TheGoldensAreTheListedExamples) {
+  std::set<std::string> want, got;
+  for (const auto& e : golden_examples()) EXPECT_TRUE(std::filesystem::exists(e)) << e;
+  for (const char* name : kGoldenExamples) {
+    want.insert(std::string(name) + ".ir");
+    want.insert(std::string(name) + ".frag");
+  }
+  for (const char* ext : {".ir", ".frag"})
+    for (const auto& g : files_under(source_dir() + "/tests/golden", ext)) got.insert(g.filename().string());
+  EXPECT_EQ(got, want);
 }
 
 // The gallery (examples/README.md, written by examples/gallery.sh) shows

@@ -1,9 +1,10 @@
 // The GLSL emitter, without a GPU: every example's shader passes glslang (the
-// library, and the standalone glslangValidator as an independent check),
-// matches its golden (tests/golden/NAME.frag: the scene's part of the shader,
-// up to the main's marker line; the main's part has one golden per main,
-// tests/golden/main_NAME.glsl), holds only what its scene needs, and every op
-// of the table has a spelling that compiles.
+// library, and the standalone glslangValidator as an independent check) and
+// ends with its main's golden (one per main, tests/golden/main_NAME.glsl);
+// the few examples of goldens.h match their golden (tests/golden/NAME.frag:
+// the scene's part of the shader, up to the main's marker line); a shader
+// holds only what its scene needs, and every op of the table has a spelling
+// that compiles.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include "gl_draw.h"
 #include "glsl.h"
 #include "glsl_validate.h"
+#include "goldens.h"
 #include "shader.h"
 #include "test_util.h"
 
@@ -83,11 +85,17 @@ void check_golden(const std::filesystem::path& golden, const std::string& text, 
   EXPECT_EQ(read_file(golden), text) << what << " changed; if intended, regenerate the goldens";
 }
 
-TEST_P(GlslExample, MatchesItsGolden) {
+// Only the examples of goldens.h have a whole golden.
+class GlslGolden : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GlslGolden, MatchesItsGolden) {
   std::string frag = split_at_main(render_shader_of(GetParam()).source, "render").first;
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
   check_golden(golden, frag, "the GLSL of " + GetParam().string());
 }
+
+INSTANTIATE_TEST_SUITE_P(Examples, GlslGolden, testing::ValuesIn(golden_examples()),
+                         [](const auto& p) { return p.param.stem().string(); });
 
 // Every example ends with the same main's part, pinned once per main.
 TEST_P(GlslExample, EndsWithItsMainsGolden) {

@@ -10,6 +10,16 @@
 //                                   a root's components (scene.h) at the
 //                                   point (default 0, 0, 0), float and double
 //   // no root: NAME                the scene has no such root
+//   // glsl-contains: TEXT          the scene's part of the gl330 shader (what
+//                                   `sdfc render` draws: its uniforms, helpers,
+//                                   map() and other functions, before the
+//                                   main's marker) holds TEXT
+//   // ir-contains: TEXT            the IR dump (`sdfc dump --stage ir`)
+//                                   holds TEXT
+//
+// TEXT runs to the end of the line; `\n` in it is a line break, so a case
+// can pin a function's first lines (SSA names are local to each function:
+// glsl.h). These pin what a whole-output golden would, one fact at a time.
 //
 // A file may import others; files in a folder named lib are such libraries,
 // not cases (they need no scene).
@@ -25,7 +35,9 @@
 #include <sstream>
 
 #include "input.h"
+#include "ir_dump.h"
 #include "tape.h"
+#include "targets.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -44,14 +56,27 @@ struct RootExpect {
   double tol;
 };
 
+// A string the shader or the IR dump must contain.
+struct TextExpect {
+  int line;
+  std::string text;
+};
+
 struct Expectations {
   std::vector<PointExpect> points;
+  std::vector<TextExpect> glsl, ir;
   std::vector<RootExpect> roots;
   std::vector<std::string> no_roots;
   std::multiset<std::pair<int, std::string>> diags;  // (line, id)
   std::vector<std::pair<std::string, double>> sets;
   double time = 0;
 };
+
+// TEXT with each `\n` a line break.
+std::string unescape_newlines(std::string text) {
+  for (size_t at = 0; (at = text.find("\\n", at)) != std::string::npos; ++at) text.replace(at, 2, "\n");
+  return text;
+}
 
 Expectations parse_expectations(const std::string& text) {
   Expectations e;
@@ -63,6 +88,7 @@ Expectations parse_expectations(const std::string& text) {
   static const std::regex root_re(
       R"(//\s*root:\s*([\w.]+)(?:\s+at\s+([-+.\deE]+)\s*,\s*([-+.\deE]+)\s*,\s*([-+.\deE]+))?\s*->\s*([-+.\deE]+(?:\s*,\s*[-+.\deE]+)*)(\s*~\s*([-+.\deE]+))?)");
   static const std::regex no_root_re(R"(//\s*no root:\s*([\w.]+))");
+  static const std::regex contains_re(R"(//\s*(glsl|ir)-contains:\s*(.*\S))");
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -87,6 +113,8 @@ Expectations parse_expectations(const std::string& text) {
       e.roots.push_back(r);
     }
     if (std::regex_search(line, m, no_root_re)) e.no_roots.push_back(m[1]);
+    if (std::regex_search(line, m, contains_re))
+      (m[1] == "glsl" ? e.glsl : e.ir).push_back({n, unescape_newlines(m[2])});
   }
   return e;
 }
@@ -130,6 +158,23 @@ void check_root(const Scene& s, const Expectations& want, const RootExpect& re, 
   }
 }
 
+// The glsl-contains and ir-contains lines against the gl330 shader's scene
+// part and the IR dump.
+void check_texts(const Scene& s, const Expectations& want, const std::string& path) {
+  if (!want.glsl.empty()) {
+    std::string source = render::emit_target(s, render::scene_settings(s), render::Target::Gl330).source;
+    std::string part = source.substr(0, source.find(main_marker("render")));
+    for (const TextExpect& t : want.glsl)
+      EXPECT_NE(part.find(t.text), std::string::npos) << path << ":" << t.line << ": the gl330 shader has no\n"
+                                                      << t.text << "\nin\n" << part;
+  }
+  if (want.ir.empty()) return;
+  std::string ir = dump_ir(s);
+  for (const TextExpect& t : want.ir)
+    EXPECT_NE(ir.find(t.text), std::string::npos) << path << ":" << t.line << ": the IR dump has no\n"
+                                                  << t.text << "\nin\n" << ir;
+}
+
 class LangTest : public testing::TestWithParam<std::filesystem::path> {};
 
 TEST_P(LangTest, MeetsItsAnnotations) {
@@ -148,7 +193,9 @@ TEST_P(LangTest, MeetsItsAnnotations) {
     rendered += render_diagnostic(*c.source, d, false);
   }
   EXPECT_EQ(got, want.diags) << "diagnostics of " << path << ":\n" << rendered;
-  if (want.points.empty() && want.roots.empty() && want.no_roots.empty()) return;
+  bool compiles = !want.points.empty() || !want.roots.empty() || !want.no_roots.empty() || !want.glsl.empty() ||
+                  !want.ir.empty();
+  if (!compiles) return;
   ASSERT_TRUE(c.scene) << path << " expects distances but does not compile:\n" << rendered;
 
   const Scene& s = *c.scene;
@@ -171,6 +218,7 @@ TEST_P(LangTest, MeetsItsAnnotations) {
   }
   for (const std::string& name : want.no_roots) EXPECT_EQ(s.find_root(name), nullptr) << path << ": root " << name;
   for (const RootExpect& re : want.roots) check_root(s, want, re, path.string());
+  check_texts(s, want, path.string());
 }
 
 // files_under leaves out the libraries (in folders named lib) that cases import.
@@ -188,7 +236,8 @@ INSTANTIATE_TEST_SUITE_P(Lang, LangTest, testing::ValuesIn(lang_files()), test_n
 TEST(LangSuite, HasFilesForEveryFeatureFolder) {
   // tests/README.md lists the folders; each must hold at least one case.
   for (const char* dir : {"syntax", "names", "types", "values", "shapes", "combine", "instance", "repeat",
-                          "distort", "detail", "functions", "loops", "params", "errors", "blocks", "materials", "import"})
+                          "distort", "detail", "functions", "loops", "params", "errors", "blocks", "materials", "import",
+                          "emit"})
     EXPECT_FALSE(files_under(source_dir() + "/tests/lang/" + dir, ".sdf").empty()) << dir;
 }
 
