@@ -87,7 +87,11 @@ class Emitter {
     }
     if (!o_.self_contained) hoisted_ = hoisted_nodes(s_.ir, fields);
     is_hoisted_.assign(s_.ir.size(), 0);
-    for (NodeId h : hoisted_) is_hoisted_[h] = 1;
+    hoisted_ordinal_.assign(s_.ir.size(), 0);
+    for (size_t k = 0; k < hoisted_.size(); ++k) {
+      is_hoisted_[hoisted_[k]] = 1;
+      hoisted_ordinal_[hoisted_[k]] = static_cast<uint32_t>(k);
+    }
     live_ = per_point_nodes(s_.ir, fields, hoisted_);
   }
 
@@ -171,7 +175,7 @@ class Emitter {
                .comment = r.name + ", computed once per frame"});
     }
     for (NodeId h : hoisted_)
-      uniform({.name = hoisted_uniform_name(h),
+      uniform({.name = hoisted_uniform_name(hoisted_ordinal_[h]),
                .type = "float",
                .source = UniformSource::Hoisted,
                .index = h,
@@ -230,7 +234,7 @@ class Emitter {
   }
 
   std::string operand(NodeId id) const {
-    if (is_hoisted_[id]) return hoisted_uniform_name(id);
+    if (is_hoisted_[id]) return hoisted_uniform_name(hoisted_ordinal_[id]);
     const Node& n = s_.ir.node(id);
     switch (n.op) {
       case Op::Const: return glsl_float(n.value);
@@ -246,7 +250,21 @@ class Emitter {
 #undef OP
         break;
     }
-    return "v" + std::to_string(id);
+    return "v" + std::to_string(local_[id]);
+  }
+
+  // The SSA names are local to the function being emitted: v0, v1, ... in
+  // the order its lines define them, so a node added to one function or to
+  // the IR elsewhere renames nothing in another (golden diffs stay local).
+  void begin_function() {
+    local_.assign(s_.ir.size(), -1);
+    next_local_ = 0;
+    function_loops_ = 0;
+  }
+  // The name of a value the next line defines.
+  std::string define(NodeId id) {
+    local_[id] = next_local_++;
+    return "v" + std::to_string(local_[id]);
   }
 
   std::string spell(const Node& n) const {
@@ -282,7 +300,7 @@ class Emitter {
     }
     for (size_t i = 0; i < nodes.size(); ++i) {
       if (in_loop[i] < 0 && live[i] && !is_hoisted_[i] && !op_info(nodes[i].op).leaf)
-        line("  float v" + std::to_string(i) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
+        line("  float " + define(static_cast<NodeId>(i)) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
       for (auto [it, end] = after.equal_range(static_cast<NodeId>(i)); it != end; ++it) loop_lines(it->second);
     }
   }
@@ -344,7 +362,7 @@ class Emitter {
   // from the table, the results under the names the code after it reads.
   void loop_lines(size_t k) {
     const RolledLoop& l = loops_[k].loop;
-    std::string L = std::to_string(k), n = std::to_string(l.trips);
+    std::string L = std::to_string(function_loops_++), n = std::to_string(l.trips);
     size_t texels = (l.constants.size() + 3) / 4;
     std::map<std::pair<NodeId, int>, std::string> slot;
     for (size_t c = 0; c < l.constants.size(); ++c)
@@ -355,7 +373,8 @@ class Emitter {
       if (auto it = slot.find({user, op}); it != slot.end()) return it->second;
       for (size_t j = 0; j < l.state_in.size(); ++j)
         if (l.state_in[j] == id) return state(j);
-      if (std::binary_search(l.body.begin(), l.body.end(), id)) return "w" + std::to_string(id);
+      if (auto at = std::lower_bound(l.body.begin(), l.body.end(), id); at != l.body.end() && *at == id)
+        return "w" + std::to_string(at - l.body.begin());
       return operand(id);
     };
     line("  for (int i = 0; i < " + n + "; i++) {");
@@ -363,16 +382,17 @@ class Emitter {
       std::string at = std::to_string(loops_[k].texel) + " + i * " + std::to_string(texels) + " + " + std::to_string(t);
       line("    vec4 k" + L + "_" + std::to_string(t) + " = " + fetch_from("sdf_loops", at) + ";");
     }
-    for (NodeId b : l.body) {
+    for (size_t j = 0; j < l.body.size(); ++j) {
+      NodeId b = l.body[j];
       const Node& nd = s_.ir.node(b);
-      line("    float w" + std::to_string(b) + " = " + spell(nd.op, {ref(b, 0, nd.a), ref(b, 1, nd.b), ref(b, 2, nd.c)}) + ";",
-           static_cast<int>(b));
+      std::string value = spell(nd.op, {ref(b, 0, nd.a), ref(b, 1, nd.b), ref(b, 2, nd.c)});
+      line("    float w" + std::to_string(j) + " = " + value + ";", static_cast<int>(b));
     }
     for (size_t j = 0; j < l.state_in.size(); ++j) line("    " + state(j) + " = " + ref(Ir::kNoNode, -1, l.next[j]) + ";");
     line("  }");
     for (size_t j = 0; j < l.state_out.size(); ++j)
       if (l.state_out[j] != l.state_in[j])
-        line("  float v" + std::to_string(l.state_out[j]) + " = " + state(j) + ";", static_cast<int>(l.state_out[j]));
+        line("  float " + define(l.state_out[j]) + " = " + state(j) + ";", static_cast<int>(l.state_out[j]));
   }
 
   // One function over the nodes the root reaches below its hoisted nodes
@@ -380,6 +400,7 @@ class Emitter {
   void function(const Root& r) {
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
+    begin_function();
     ssa_lines(std::vector<NodeId>(r.nodes.begin(), r.nodes.begin() + r.size()), static_cast<size_t>(&r - s_.roots.data()));
     std::string value;
     for (int k = 0; k < r.size(); ++k) value += (k ? ", " : "") + operand(r.nodes[static_cast<size_t>(k)]);
@@ -395,6 +416,7 @@ class Emitter {
     for (size_t k = 0; k < plan.groups.size(); ++k) group_functions(k);
     line("");
     line(glsl_type(r.type) + " " + root_function_name(r.name) + "(vec3 p) {");
+    begin_function();
     ssa_lines(plan.rest, 0);
     std::vector<std::string> terms;
     for (NodeId n : plan.rest) terms.push_back(operand(n));
@@ -512,6 +534,10 @@ class Emitter {
   GlslShader out_;
   std::vector<NodeId> hoisted_;   // of the emitted field roots
   std::vector<char> is_hoisted_;  // by node id
+  std::vector<uint32_t> hoisted_ordinal_;  // by node id: its place in hoisted_, for its uniform's name
+  std::vector<int> local_;        // by node id: its SSA name's number in the function being emitted, or -1
+  int next_local_ = 0;
+  size_t function_loops_ = 0;     // the rolled loops written so far in the function being emitted
   std::vector<char> live_;        // by node id: what the emitted functions reach per point
   struct PlannedLoop {
     size_t root = 0;   // the function's root
@@ -565,7 +591,7 @@ std::string root_function_name(const std::string& root) {
 }
 std::string root_uniform_name(const std::string& root) { return "r_" + dotted_to_ident(root); }
 std::string param_uniform_name(const std::string& param) { return "u_" + param; }
-std::string hoisted_uniform_name(uint32_t node) { return "h_" + std::to_string(node); }
+std::string hoisted_uniform_name(uint32_t ordinal) { return "h_" + std::to_string(ordinal); }
 
 const UniformDecl* ShaderInterface::find(UniformSource source, uint32_t index) const {
   for (const UniformDecl& u : uniforms)

@@ -5,16 +5,20 @@
 // the render home's raymarcher, the runtime's probe); gives GLSL 3.30 core
 // source and its interface as data. The source holds the scene's part: the
 // uniforms (resolution, time, one per param that the emitted functions read
-// per point, one per per-frame root the main reads, one `h_ID` per hoisted
-// node of the emitted field roots: hoist.h), the helpers of ops.def that the
-// emitted functions compute per point and nothing else, one function per
-// field root (`float map(vec3 p)` for the distance, `vec3 map_color(vec3 p)`
-// for a root "color", ...) as straight-line SSA named after IR node ids over
-// the nodes that root reaches below its hoisted nodes; then a marker line and the main's part: its
-// defines, its uniforms and its text. Output is deterministic
-// byte for byte. The emitter shares only the IR and the op table with the
-// interpreter. The line table maps each SSA line back to its IR node (and so
-// to the scene's source). By default GLSL 3.30 core for sdfc's own runtime;
+// per point, one per per-frame root the main reads, one `h_K` per hoisted
+// node of the emitted field roots, K its place among them: hoist.h), the
+// helpers of ops.def that the emitted functions compute per point and nothing
+// else, one function per field root (`float map(vec3 p)` for the distance,
+// `vec3 map_color(vec3 p)` for a root "color", ...) as straight-line SSA over
+// the nodes that root reaches below its hoisted nodes; then a marker line and
+// the main's part: its defines, its uniforms and its text. The SSA names are
+// local to each function, dense in the order its lines define them (v0, v1,
+// ...; a rolled loop's body w0, w1, ... and its state sL_J, L the loop's place
+// in the function), so a node added elsewhere renames nothing in a function
+// that does not compute it. Output is deterministic byte for byte. The
+// emitter shares only the IR and the op table with the interpreter. The line
+// table maps each SSA line back to its IR node (and so to the scene's
+// source). By default GLSL 3.30 core for sdfc's own runtime;
 // GlslOptions shape it for another host (render/targets.h): its version and
 // precision lines, each uniform loose, in one block, a const or left out, no
 // main part, and self-contained (nothing the host must compute).
@@ -169,8 +173,9 @@ std::string main_marker(const std::string& main_name);
 std::string root_function_name(const std::string& root);
 // The uniform holding a per-frame root: "r_" and the name with '.' as '_'.
 std::string root_uniform_name(const std::string& root);
-// The uniform of a hoisted node: "h_" and its id.
-std::string hoisted_uniform_name(uint32_t node);
+// The uniform of the hoisted node at `ordinal` among a shader's hoisted
+// nodes (in id order): "h_" and the ordinal. Its UniformDecl's index is the node.
+std::string hoisted_uniform_name(uint32_t ordinal);
 // The uniform of a param.
 std::string param_uniform_name(const std::string& param);
 

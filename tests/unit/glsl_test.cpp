@@ -141,6 +141,30 @@ TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
   EXPECT_EQ(r.find("sdf_atan2"), std::string::npos);
 }
 
+// The text of the function that opens with `head`, up to its closing brace.
+std::string function_text(const std::string& src, const std::string& head) {
+  size_t a = src.find(head);
+  if (a == std::string::npos) return {};
+  return src.substr(a, src.find("\n}\n", a) - a);
+}
+
+// SSA names are local to each function: a node added to the distance
+// renames nothing in a material root's function, though it moves every
+// later IR node's id.
+TEST(Glsl, NamesAreLocalToEachFunction) {
+  std::string material = "material m { color = vec3(0.5 + 0.5 * sin(8 * p.y), 0.2, 0.3) }\n";
+  Compilation a = compile_ok(material + "scene = paint(sphere(1), m)\n");
+  Compilation b = compile_ok(material + "scene = paint(sphere(1) + 0.1 * sin(3 * p.x), m)\n");
+  ASSERT_TRUE(a.scene && b.scene);
+  ASSERT_NE(a.scene->find_root("material.color")->nodes[0], b.scene->find_root("material.color")->nodes[0]);
+  std::string sa = render_shader(*a.scene).source, sb = render_shader(*b.scene).source;
+  std::string color = "vec3 map_material_color(vec3 p) {";
+  ASSERT_FALSE(function_text(sa, color).empty()) << sa;
+  EXPECT_EQ(function_text(sa, color), function_text(sb, color));
+  EXPECT_NE(function_text(sa, "float map(vec3 p) {"), function_text(sb, "float map(vec3 p) {"));
+  EXPECT_NE(function_text(sb, "float map(vec3 p) {").find("float v0 = "), std::string::npos);
+}
+
 TEST(Glsl, FloatLiteralsRoundTrip) {
   EXPECT_EQ(glsl_float(1), "1.0");
   EXPECT_EQ(glsl_float(-0.5), "(-0.5)");

@@ -59,7 +59,8 @@ TEST(Hoist, TimeOnlySubexpressionIsOneUniformAndNotInMap) {
   GlslShader sh = probe_shader(s);
   auto hu = hoisted_uniforms(sh);
   ASSERT_EQ(hu.size(), 1u);
-  EXPECT_EQ(hu[0]->name, hoisted_uniform_name(h[0]));
+  EXPECT_EQ(hu[0]->name, hoisted_uniform_name(0));  // named by its place among the hoisted nodes
+  EXPECT_EQ(hu[0]->index, h[0]);                   // which the host computes
   EXPECT_NE(hu[0]->comment.find("sin"), std::string::npos) << hu[0]->comment;
   std::string body = map_body(sh);
   EXPECT_NE(body.find(hu[0]->name), std::string::npos) << body;
