@@ -1,9 +1,10 @@
 // The GLSL emitter, without a GPU: every example's shader passes glslang (the
-// library, and the standalone glslangValidator as an independent check),
-// matches its golden (tests/golden/NAME.frag: the scene's part of the shader,
-// up to the main's marker line; the main's part has one golden per main,
-// tests/golden/main_NAME.glsl), holds only what its scene needs, and every op
-// of the table has a spelling that compiles.
+// library, and the standalone glslangValidator as an independent check) and
+// ends with its main's golden (one per main, tests/golden/main_NAME.glsl);
+// the few examples of goldens.h match their golden (tests/golden/NAME.frag:
+// the scene's part of the shader, up to the main's marker line); a shader
+// holds only what its scene needs, and every op of the table has a spelling
+// that compiles.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include "gl_draw.h"
 #include "glsl.h"
 #include "glsl_validate.h"
+#include "goldens.h"
 #include "shader.h"
 #include "test_util.h"
 
@@ -83,11 +85,17 @@ void check_golden(const std::filesystem::path& golden, const std::string& text, 
   EXPECT_EQ(read_file(golden), text) << what << " changed; if intended, regenerate the goldens";
 }
 
-TEST_P(GlslExample, MatchesItsGolden) {
+// Only the examples of goldens.h have a whole golden.
+class GlslGolden : public testing::TestWithParam<std::filesystem::path> {};
+
+TEST_P(GlslGolden, MatchesItsGolden) {
   std::string frag = split_at_main(render_shader_of(GetParam()).source, "render").first;
   auto golden = std::filesystem::path(source_dir()) / "tests/golden" / GetParam().filename().replace_extension(".frag");
   check_golden(golden, frag, "the GLSL of " + GetParam().string());
 }
+
+INSTANTIATE_TEST_SUITE_P(Examples, GlslGolden, testing::ValuesIn(golden_examples()),
+                         [](const auto& p) { return p.param.stem().string(); });
 
 // Every example ends with the same main's part, pinned once per main.
 TEST_P(GlslExample, EndsWithItsMainsGolden) {
@@ -131,6 +139,30 @@ TEST(Glsl, EmitsOnlyWhatTheSceneUses) {
   EXPECT_NE(map_body(r).find("h_"), std::string::npos);
   EXPECT_EQ(r.find("uniform float u_r;"), std::string::npos);  // r only reaches the hoisted node: no uniform
   EXPECT_EQ(r.find("sdf_atan2"), std::string::npos);
+}
+
+// The text of the function that opens with `head`, up to its closing brace.
+std::string function_text(const std::string& src, const std::string& head) {
+  size_t a = src.find(head);
+  if (a == std::string::npos) return {};
+  return src.substr(a, src.find("\n}\n", a) - a);
+}
+
+// SSA names are local to each function: a node added to the distance
+// renames nothing in a material root's function, though it moves every
+// later IR node's id.
+TEST(Glsl, NamesAreLocalToEachFunction) {
+  std::string material = "material m { color = vec3(0.5 + 0.5 * sin(8 * p.y), 0.2, 0.3) }\n";
+  Compilation a = compile_ok(material + "scene = paint(sphere(1), m)\n");
+  Compilation b = compile_ok(material + "scene = paint(sphere(1) + 0.1 * sin(3 * p.x), m)\n");
+  ASSERT_TRUE(a.scene && b.scene);
+  ASSERT_NE(a.scene->find_root("material.color")->nodes[0], b.scene->find_root("material.color")->nodes[0]);
+  std::string sa = render_shader(*a.scene).source, sb = render_shader(*b.scene).source;
+  std::string color = "vec3 map_material_color(vec3 p) {";
+  ASSERT_FALSE(function_text(sa, color).empty()) << sa;
+  EXPECT_EQ(function_text(sa, color), function_text(sb, color));
+  EXPECT_NE(function_text(sa, "float map(vec3 p) {"), function_text(sb, "float map(vec3 p) {"));
+  EXPECT_NE(function_text(sb, "float map(vec3 p) {").find("float v0 = "), std::string::npos);
 }
 
 TEST(Glsl, FloatLiteralsRoundTrip) {
