@@ -1,12 +1,14 @@
 // sdfc_compile_bench: how llvmpipe's cold shader compile grows with the
 // emitted shader. Generates scenes of growing size in three shapes (a union
 // of n distinct spheres, a chain of n smooth unions of boxes, a max of n
-// fbm calls), emits the render shader as `sdfc render` does, and times, with
-// Mesa's on-disk shader cache disabled (MESA_SHADER_CACHE_DISABLE=true, set
-// here before the GL context is made):
+// fbm calls), emits the render shader as `sdfc render` does (render/frame.h
+// plan_frame, frame_shader), and times, with Mesa's on-disk shader cache
+// disabled (MESA_SHADER_CACHE_DISABLE=true, set here before the GL context
+// is made):
 //   - glCompileShader + glLinkProgram alone (the GLSL front end and NIR);
-//   - gl::render of a 16x16 image, which compiles and links again and then
-//     draws: llvmpipe JITs the fragment shader with LLVM at the first draw.
+//   - a fresh GL renderer's draw of a 16x16 image (render/renderer.h), which
+//     compiles and links again and then draws: llvmpipe JITs the fragment
+//     shader with LLVM at the first draw.
 // Times are CPU seconds of the whole process (CLOCK_PROCESS_CPUTIME_ID), so
 // other load on the machine changes them little, with the calling thread's
 // share (CLOCK_THREAD_CPUTIME_ID: llvmpipe compiles on the thread that
@@ -29,11 +31,10 @@
 #include <vector>
 
 #include "compile.h"
+#include "frame.h"
 #include "gl_context.h"
 #include "glsl.h"
-#include "gl_draw.h"
-#include "host_uniforms.h"
-#include "shader.h"
+#include "renderer.h"
 #include "shader_budget.h"
 
 namespace {
@@ -99,16 +100,25 @@ Row measure(const sdf::gl::Context& ctx, const std::string& family, int n) {
     std::fprintf(stderr, "sdfc_compile_bench: the %s scene of size %d does not compile\n", family.c_str(), n);
     std::exit(1);
   }
-  const sdf::render::RenderSettings settings;
-  sdf::GlslShader frag = sdf::emit_fragment(*c.scene, sdf::render::march_main(settings), {.scene_name = family});
-  std::string vert = sdf::emit_vertex(), log;
-  sdf::FrameInputs in{.setting = [&](const sdf::UniformDecl& d) { return sdf::render::setting_value(settings, d); }};
-  for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
-  std::vector<sdf::UniformValue> values = sdf::host_uniforms(frag.interface, *c.scene, in);
-  Row r{family, n, sdf::measure_shader(*c.scene, frag), {}, {}};
+  // The shader of `sdfc render` at its default size (fbm's octaves for its
+  // 720 rows) and default settings, no framing (render/frame.h); drawn over
+  // 16x16, so that the draw costs little beside llvmpipe's JIT.
+  const sdf::render::FramePlan plan =
+      sdf::render::plan_frame(*c.scene, {.settings = sdf::render::RenderSettings{}, .frame_camera = false});
+  sdf::render::FramePlan small = plan;
+  small.request.width = small.request.height = 16;
+  sdf::GlslShader frag = sdf::render::frame_shader(plan, plan.drawn_settings(plan.first), family).frag;
+  std::string vert = sdf::emit_vertex();
+  Row r{family, n, sdf::measure_shader(plan.drawn, frag), {}, {}};
   bool linked = false, drawn = false;
   r.link = timed([&] { linked = compile_and_link(ctx.api(), vert, frag.source); });
-  r.render = timed([&] { drawn = sdf::gl::render(ctx, vert, {frag.source, frag.interface, values}, {.width = 16, .height = 16, .tile = 256}, log).has_value(); });
+  // A fresh renderer: it compiles and links again, then draws (the shader
+  // is emitted and checked by glslang before the clock).
+  sdf::render::GlRenderer gl(small, {.scene_name = family, .shader_budget = 0});
+  gl.attach(ctx);
+  bool prepared = gl.prepare(small.first);
+  r.render = timed([&] { drawn = prepared && gl.draw(small.first, small.inputs(0)).has_value(); });
+  std::string log = gl.failure().message;
   if (!linked || !drawn) {
     std::fprintf(stderr, "sdfc_compile_bench: the driver rejected the %s shader of size %d: %s\n", family.c_str(), n,
                  log.c_str());

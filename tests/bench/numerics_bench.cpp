@@ -47,12 +47,14 @@
 #include "compile.h"
 #include "cpu.h"
 #include "error_bound.h"
+#include "frame.h"
 #include "framing.h"
 #include "gl_context.h"
 #include "gl_draw.h"
 #include "host_uniforms.h"
 #include "interp.h"
 #include "relative.h"
+#include "renderer.h"
 #include "shader.h"
 #include "tape.h"
 
@@ -232,13 +234,10 @@ sdf::render::RenderSettings far_settings(double x, sdf::render::View view) {
   return s;
 }
 
-// One render: relative, as sdfc render draws it; else the plain scene. ctx
-// null: the CPU renderer.
-sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const sdf::render::RenderSettings& st,
-                     bool relative) {
-  sdf::render::Vec3 o = relative ? sdf::render::render_origin(st) : sdf::render::Vec3{0, 0, 0};
-  sdf::Scene s = relative ? sdf::render::relative_scene(world, o, sdf::render::render_reach(st, o)) : world;
-  sdf::render::RenderSettings rs = sdf::render::relative_settings(st, o, s);
+// One render of the plain scene, without the remedy (no origin, no plan:
+// what sdfc render never draws). ctx null: the CPU renderer.
+sdf::Image plain_image(const sdf::gl::Context* ctx, const sdf::Scene& s, const sdf::render::RenderSettings& st) {
+  sdf::render::RenderSettings rs = sdf::render::relative_settings(st, {0, 0, 0}, s);
   sdf::FrameInputs in{.time = 0};
   in.setting = [&rs](const sdf::UniformDecl& d) { return sdf::render::setting_value(rs, d); };
   if (!ctx) return *sdf::render::render_cpu(s, rs, in, {.width = kFarW, .height = kFarH});
@@ -247,6 +246,21 @@ sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const
   std::string log;
   auto img = sdf::gl::render(*ctx, sdf::emit_vertex(), {frag.source, frag.interface, u}, {.width = kFarW, .height = kFarH}, log);
   if (!img) std::fprintf(stderr, "sdfc_numerics_bench: GL render failed: %s\n", log.c_str());
+  return img ? *img : sdf::Image{};
+}
+
+// One render: relative, as sdfc render draws it (render/frame.h, these
+// settings as they are); else the plain scene. ctx null: the CPU renderer.
+sdf::Image far_image(const sdf::gl::Context* ctx, const sdf::Scene& world, const sdf::render::RenderSettings& st,
+                     bool relative) {
+  if (!relative) return plain_image(ctx, world, st);
+  sdf::render::FramePlan plan =
+      sdf::render::plan_frame(world, {.width = kFarW, .height = kFarH, .settings = st, .frame_camera = false});
+  if (!ctx) return *sdf::render::CpuRenderer(plan).draw(plan.first, plan.inputs(0));
+  sdf::render::GlRenderer r(plan, {.shader_budget = 0});
+  r.attach(*ctx);
+  auto img = r.draw(plan.first, plan.inputs(0));
+  if (!img) std::fprintf(stderr, "sdfc_numerics_bench: GL render failed: %s\n", r.failure().message.c_str());
   return img ? *img : sdf::Image{};
 }
 

@@ -1,9 +1,13 @@
 // sdfc_render_bench: the GLSL backend and the headless runtime on every
-// example: time from scene text to validated GLSL (lex, parse, check, emit,
-// glslang), the shader's size, and render times at 640x360 and 1280x720 with
-// the GL context the runtime picks (llvmpipe where there is no GPU). The
-// first render of a shader includes the driver's compile; the figure given is
-// the median of --runs renders after it (the cold one is given apart).
+// example, each drawn as `sdfc render` draws it (render/frame.h plan_frame,
+// render/renderer.h) at the default settings, no framing: time from scene
+// text to validated GLSL (lex, parse, check, plan the frame, emit, glslang),
+// the shader's size, and render times at 640x360 and 1280x720 with the GL
+// context the runtime picks (llvmpipe where there is no GPU). Each render is
+// a fresh renderer's draw: the driver's compile and link, then the draw. The
+// first render of a shader includes the driver's cold compile; the figure
+// given is the median of --runs renders after it (the cold one is given
+// apart).
 // The second table sets the two backends of the renderer side by side at
 // --size (default 640x360), default settings: GL ms per frame, the CPU
 // backend's (render_cpu, every core) and their ratio, measured in the same
@@ -23,24 +27,18 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "compile.h"
+#include "frame.h"
 #include "gl_context.h"
-#include "glsl.h"
 #include "glsl_validate.h"
-#include "gl_draw.h"
-#include "host_uniforms.h"
-#include "cpu.h"
-#include "detail.h"
 #include "knobs.h"
-#include "relative.h"
-#include "step_bounds.h"
-#include "scene_settings.h"
-#include "shader.h"
+#include "renderer.h"
 
 namespace {
 
@@ -53,6 +51,35 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+// As `sdfc render` draws the scene (render/frame.h) at these world settings
+// as they are (no framing), at w x h.
+sdf::render::FramePlan plan_of(const sdf::Scene& world, const sdf::render::RenderSettings& settings, int w, int h) {
+  return sdf::render::plan_frame(world, {.width = w, .height = h, .settings = settings, .frame_camera = false});
+}
+
+// One GL draw of the plan's frame at these settings by a fresh renderer, so
+// the driver's compile and link are in every figure as in the first; the
+// shader is emitted and checked by glslang before the clock starts. The
+// milliseconds, and the image in *img when given; exits when it fails.
+double timed_gl(const sdf::gl::Context& ctx, const sdf::render::FramePlan& plan, const sdf::render::RenderSettings& st,
+                const std::string& name, sdf::Image* img = nullptr) {
+  sdf::render::GlRenderer r(plan, {.shader_budget = 0});
+  r.attach(ctx);
+  std::optional<sdf::Image> out;
+  Clock::time_point t0{};
+  if (r.prepare(st)) {
+    t0 = Clock::now();
+    out = r.draw(st, plan.inputs(0));
+  }
+  double ms = ms_since(t0);
+  if (!out) {
+    std::fprintf(stderr, "sdfc_render_bench: %s: %s\n", name.c_str(), r.failure().message.c_str());
+    std::exit(1);
+  }
+  if (img) *img = std::move(*out);
+  return ms;
+}
+
 // GL against the CPU backend on one example, one table row.
 void backends_row(const sdf::gl::Context& ctx, const std::string& name, const std::string& text, int runs, int w, int h) {
   sdf::Compilation c = sdf::compile(name + ".sdf", text);
@@ -60,40 +87,20 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
     std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
     std::exit(1);
   }
-  // As `sdfc render` draws it: about the render's origin, within its reach
-  // (render/relative.h).
-  sdf::render::RenderSettings world;
-  sdf::render::Vec3 o = sdf::render::render_origin(world);
-  const sdf::Scene s = sdf::render::drawn_scene(*c.scene, world, {}, 360, o);
-  sdf::render::RenderSettings shaded = sdf::render::relative_settings(world, o, s), stats = shaded;
+  const sdf::render::FramePlan plan = plan_of(*c.scene, sdf::render::RenderSettings{}, w, h);
+  sdf::render::RenderSettings stats = plan.first;
   stats.view = sdf::render::View::Stats;
-  auto frame = [&](const sdf::render::RenderSettings& st) {
-    sdf::FrameInputs in{.setting = [st](const sdf::UniformDecl& d) { return sdf::render::setting_value(st, d); }};
-    for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
-    return in;
-  };
-  auto gl_render = [&](const sdf::render::RenderSettings& st) {
-    sdf::GlslShader frag = sdf::emit_fragment(s, sdf::render::march_main(st, s));
-    std::vector<sdf::UniformValue> u = sdf::host_uniforms(frag.interface, s, frame(st));
-    std::string log;
-    auto img = sdf::gl::render(ctx, sdf::emit_vertex(), {frag.source, frag.interface, u}, {.width = w, .height = h}, log);
-    if (!img) {
-      std::fprintf(stderr, "sdfc_render_bench: %s: %s\n", name.c_str(), log.c_str());
-      std::exit(1);
-    }
-    return *img;
-  };
-  sdf::render::RenderStats st = sdf::render::stats_of(gl_render(stats).rgba);
-  gl_render(shaded);  // the driver's compile
+  sdf::Image stats_img;
+  timed_gl(ctx, plan, stats, name, &stats_img);
+  sdf::render::RenderStats st = sdf::render::stats_of(stats_img.rgba);
+  timed_gl(ctx, plan, plan.first, name);  // the driver's compile
   std::vector<double> gl_ms, cpu_ms;
   sdf::render::CpuCounters counters;
-  sdf::FrameInputs in = frame(shaded);
+  sdf::render::CpuRenderer cpu(plan, {.counters = &counters});
   for (int r = 0; r < runs; ++r) {
+    gl_ms.push_back(timed_gl(ctx, plan, plan.first, name));
     auto t0 = Clock::now();
-    gl_render(shaded);
-    gl_ms.push_back(ms_since(t0));
-    t0 = Clock::now();
-    sdf::render::render_cpu(s, shaded, in, {.width = w, .height = h, .counters = &counters});
+    cpu.draw(plan.first, plan.inputs(0));
     cpu_ms.push_back(ms_since(t0));
   }
   double g = median(gl_ms), k = median(cpu_ms), px = double(w) * double(h);
@@ -102,16 +109,22 @@ void backends_row(const sdf::gl::Context& ctx, const std::string& name, const st
   std::fflush(stdout);
 }
 
+// The size of the render shader of the scene at these world settings, as
+// the example draws it at h rows (the width does not change the shader):
+// " bytes (lines) |".
+void print_shader_size(const sdf::Scene& s, const sdf::render::RenderSettings& r, int h) {
+  sdf::render::FramePlan plan = plan_of(s, r, h, h);
+  sdf::GlslShader g = sdf::render::frame_shader(plan, plan.drawn_settings(plan.first), "scene").frag;
+  std::printf(" %zu (%zu) |", g.source.size(), g.line_node.size());
+}
+
 // One row of --table shaders: the render shader's size as the example
 // draws it, all terms on, then each off alone, then all off.
 void shaders_row(const std::string& name, const std::string& text, int h) {
   sdf::Compilation c = sdf::compile(name + ".sdf", text);
   if (!c.scene) return;
   const sdf::Scene& s = *c.scene;
-  sdf::FrameInputs in;
-  for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
-  sdf::render::RenderSettings base;
-  sdf::render::apply_scene_blocks(s, in, base);
+  const sdf::render::RenderSettings base = sdf::render::scene_settings(s);
   using Off = void (*)(sdf::render::RenderSettings&);
   const Off offs[] = {
       [](sdf::render::RenderSettings&) {},
@@ -129,9 +142,7 @@ void shaders_row(const std::string& name, const std::string& text, int h) {
   for (Off off : offs) {
     sdf::render::RenderSettings r = base;
     off(r);
-    sdf::Scene d = sdf::render::detail_scene(s, r, h, in);
-    sdf::GlslShader g = sdf::emit_fragment(d, sdf::render::march_main(r, d));
-    std::printf(" %zu (%zu) |", g.source.size(), g.line_node.size());
+    print_shader_size(s, r, h);
   }
   std::printf("\n");
 }
@@ -153,12 +164,42 @@ void presets_row(const std::string& name, const std::string& text, int h) {
   for (const sdf::ParamInfo& p : s.params) in.params.push_back(p.value);
   std::printf("| %s |", name.c_str());
   for (auto q : {sdf::render::Quality::Draft, sdf::render::Quality::Default, sdf::render::Quality::High}) {
-    sdf::render::RenderSettings r = sdf::render::knob_settings(s, in, {.quality = q, .sets = {}});
-    sdf::Scene d = sdf::render::detail_scene(s, r, h, in);
-    sdf::GlslShader g = sdf::emit_fragment(d, sdf::render::march_main(r, d));
-    std::printf(" %zu (%zu) |", g.source.size(), g.line_node.size());
+    print_shader_size(s, sdf::render::knob_settings(s, in, {.quality = q, .sets = {}}), h);
   }
   std::printf("\n");
+}
+
+// One row of the front table: scene text to validated GLSL, then the GL
+// renders at 640x360 (the first one cold) and 1280x720.
+void front_row(const sdf::gl::Context& ctx, const std::string& name, const std::string& text, int runs) {
+  std::optional<sdf::Compilation> c;
+  std::optional<sdf::render::FramePlan> small;
+  size_t bytes = 0;
+  std::vector<double> front;
+  for (int r = 0; r < runs; ++r) {
+    auto t0 = Clock::now();
+    c = sdf::compile(name + ".sdf", text);
+    if (!c->scene) {
+      std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
+      std::exit(1);
+    }
+    small = plan_of(*c->scene, {}, 640, 360);
+    sdf::GlslShader frag = sdf::render::frame_shader(*small, small->drawn_settings(small->first), name + ".sdf").frag;
+    if (!sdf::validate_glsl(frag.source, sdf::ShaderStage::Fragment).ok) {
+      std::fprintf(stderr, "sdfc_render_bench: glslang rejects %s\n", name.c_str());
+      std::exit(1);
+    }
+    front.push_back(ms_since(t0));
+    bytes = frag.source.size();
+  }
+  const sdf::render::FramePlan large = plan_of(*c->scene, {}, 1280, 720);
+  double cold = timed_gl(ctx, *small, small->first, name);
+  std::vector<double> small_ms, large_ms;
+  for (int r = 0; r < runs; ++r) small_ms.push_back(timed_gl(ctx, *small, small->first, name));
+  for (int r = 0; r < runs; ++r) large_ms.push_back(timed_gl(ctx, large, large.first, name));
+  std::printf("| %s | %.2f | %zu | %.1f | %.1f | %.1f |\n", name.c_str(), median(front), bytes, cold, median(small_ms),
+              median(large_ms));
+  std::fflush(stdout);
 }
 
 int main(int argc, char** argv) {
@@ -200,57 +241,19 @@ int main(int argc, char** argv) {
   }
   std::printf("sdfc_render_bench: %s; %u hardware threads; medians of %d runs\n\n", ctx->describe().c_str(),
               std::thread::hardware_concurrency(), runs);
+  // The front table first: its cold render compiles the shader that the
+  // backends table draws too (Mesa's shader cache would have it after).
+  if (table == "front" || table == "all") {
+    std::printf("| example | text -> validated GLSL ms | shader bytes | 640x360 ms (cold) | 640x360 ms | 1280x720 ms |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|\n");
+    for (const std::string& name : names) front_row(*ctx, name, example_text(dir, name), runs);
+    std::printf("\n");
+  }
   if (table == "backends" || table == "all") {
     std::printf("Backends at %dx%d, default settings:\n\n", bw, bh);
     std::printf("| example | GL ms | CPU ms | CPU / GL | mean steps | max steps | field evals / pixel |\n");
     std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
     for (const std::string& name : names) backends_row(*ctx, name, example_text(dir, name), runs, bw, bh);
-    std::printf("\n");
-  }
-  if (table != "front" && table != "all") return 0;
-  std::printf("| example | text -> validated GLSL ms | shader bytes | 640x360 ms (cold) | 640x360 ms | 1280x720 ms |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|\n");
-  std::string vert = sdf::emit_vertex();
-  for (const std::string& name : names) {
-    std::string text = example_text(dir, name);
-    sdf::GlslShader frag;
-    std::vector<double> front;
-    std::vector<sdf::UniformValue> u;
-    const sdf::render::RenderSettings settings;
-    for (int r = 0; r < runs; ++r) {
-      auto t0 = Clock::now();
-      sdf::Compilation c = sdf::compile(name + ".sdf", text);
-      if (!c.scene) {
-        std::fprintf(stderr, "sdfc_render_bench: %s does not compile\n", name.c_str());
-        return 1;
-      }
-      frag = sdf::emit_fragment(*c.scene, sdf::render::march_main(settings), {.scene_name = name + ".sdf"});
-      if (!sdf::validate_glsl(frag.source, sdf::ShaderStage::Fragment).ok) {
-        std::fprintf(stderr, "sdfc_render_bench: glslang rejects %s\n", name.c_str());
-        return 1;
-      }
-      front.push_back(ms_since(t0));
-      sdf::FrameInputs in{.setting = [&](const sdf::UniformDecl& d) { return sdf::render::setting_value(settings, d); }};
-      for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
-      u = sdf::host_uniforms(frag.interface, *c.scene, in);
-    }
-    auto time_render = [&](int w, int h) {
-      std::string log;
-      auto t0 = Clock::now();
-      auto img = sdf::gl::render(*ctx, vert, {frag.source, frag.interface, u}, {.width = w, .height = h, .tile = 256}, log);
-      if (!img) {
-        std::fprintf(stderr, "sdfc_render_bench: %s: %s\n", name.c_str(), log.c_str());
-        std::exit(1);
-      }
-      return ms_since(t0);
-    };
-    double cold = time_render(640, 360);
-    std::vector<double> small, large;
-    for (int r = 0; r < runs; ++r) small.push_back(time_render(640, 360));
-    for (int r = 0; r < runs; ++r) large.push_back(time_render(1280, 720));
-    std::printf("| %s | %.2f | %zu | %.1f | %.1f | %.1f |\n", name.c_str(), median(front), frag.source.size(), cold, median(small),
-                median(large));
-    std::fflush(stdout);
   }
   return 0;
 }

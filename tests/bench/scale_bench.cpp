@@ -66,9 +66,8 @@
 
 #include "compile.h"
 #include "cpu.h"
-#include "knobs.h"
-#include "relative.h"
-#include "step_bounds.h"
+#include "frame.h"
+#include "renderer.h"
 
 namespace {
 
@@ -277,14 +276,10 @@ std::optional<double> map_evals_per_pixel(const std::string& text, int w, int h,
     sdf::Compilation c = sdf::compile("scale.sdf", text);
     double per_px = -1;
     if (c.scene) {
-      sdf::FrameInputs in;
-      for (const sdf::ParamInfo& p : c.scene->params) in.params.push_back(p.value);
-      sdf::render::RenderSettings world = sdf::render::knob_settings(*c.scene, in, {});
-      sdf::render::Vec3 o = sdf::render::render_origin(world);
-      const sdf::Scene s = sdf::render::drawn_scene(*c.scene, world, in, h, o);
+      // The knobs' settings as they are: the camera is not framed.
+      const sdf::render::FramePlan plan = sdf::render::plan_frame(*c.scene, {.width = w, .height = h, .frame_camera = false});
       sdf::render::CpuCounters counters;
-      sdf::render::render_cpu(s, sdf::render::relative_settings(world, o, s), in,
-                              {.width = w, .height = h, .counters = &counters});
+      sdf::render::CpuRenderer(plan, {.counters = &counters}).draw(plan.first, plan.inputs(0));
       per_px = static_cast<double>(counters.field_evals) / (double(w) * double(h));
     }
     ssize_t n = write(fds[1], &per_px, sizeof per_px);

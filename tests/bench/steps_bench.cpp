@@ -3,7 +3,7 @@
 // examples.
 //
 // Takes the examples (or those named), each drawn as `sdfc render` draws it
-// (drawn_scene, step_bounds.h, then relative_settings) by
+// (render/frame.h plan_frame: the drawn scene, step_bounds.h) by
 // the CPU renderer at --size (default 320x180, one sample per pixel, so the
 // figures are deterministic), and the reference of `sdfc tradeoff`
 // (--quality reference: double, 4096 steps, hit 1e-5) drawn once, also at
@@ -48,12 +48,7 @@
 #include "compare.h"
 #include "compile.h"
 #include "cpu.h"
-#include "detail.h"
-#include "framing.h"
-#include "knobs.h"
-#include "relative.h"
-#include "shader.h"
-#include "step_bounds.h"
+#include "frame.h"
 
 namespace {
 
@@ -66,13 +61,6 @@ constexpr double kTolPsnr = 0.5;         // dB
 constexpr double kGlobalGrid[] = {1, 1.1, 1.25, 1.5, 1.75, 2, 2.5, 3, 4, 5, 6, 8, 10, 12, 16};
 constexpr double kRelaxGrid[] = {1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0};
 
-FrameInputs frame_of(const Scene& s, const RenderSettings& settings) {
-  FrameInputs in;
-  for (const ParamInfo& p : s.params) in.params.push_back(p.value);
-  in.setting = [settings](const UniformDecl& d) { return render::setting_value(settings, d); };
-  return in;
-}
-
 // One render: the shaded image, the rays (exact t, class bits), the mean
 // primary steps per ray (one sample per pixel) and the step report.
 struct Shot {
@@ -83,17 +71,19 @@ struct Shot {
   Metrics m{};
 };
 
-// As `sdfc render` draws it, at one sample per pixel.
+// As `sdfc render` draws it (render/frame.h), at one sample per pixel. The
+// CPU renderer's draw is called below the Renderer for the rays it reads
+// out (RendererOptions has no readout).
 Shot draw(const Scene& world, RenderSettings st, int w, int h) {
   st.aa = 1;
   st.view = render::View::Shaded;
+  render::FramePlan plan = render::plan_frame(world, {.width = w, .height = h, .settings = st, .frame_camera = false});
   Shot out;
-  render::Vec3 o = render::render_origin(st);
-  Scene rel = render::drawn_scene(world, st, frame_of(world, st), h, o, &out.report);
-  RenderSettings rs = render::relative_settings(st, o, rel);
+  out.report = plan.steps;
   render::CpuCounters counters;
   std::vector<render::RayPixel> px;
-  auto img = render::render_cpu(rel, rs, frame_of(rel, rs), {.width = w, .height = h, .counters = &counters, .rays = &px});
+  auto img = render::render_cpu(plan.drawn, plan.drawn_settings(plan.first), plan.inputs(0),
+                                {.width = w, .height = h, .counters = &counters, .rays = &px});
   out.shaded = std::move(*img);  // nullopt only when cancelled: there is no cancel here
   out.rays = {.width = w, .height = h, .cls = {}, .steps = std::vector<uint32_t>(px.size(), 0), .t = {}};
   for (const render::RayPixel& p : px) out.rays.cls.push_back(p.cls), out.rays.t.push_back(p.t);
@@ -133,12 +123,10 @@ Shot measured(const Example& e, const RenderSettings& st) {
 
 // The example's settings as `sdfc tradeoff` makes them (the default
 // preset, or the reference), the camera framed once as the driver does.
-RenderSettings settings_of(const Scene& s, const std::optional<render::Framing>& framing, bool reference) {
-  render::KnobChoice choice;
-  if (reference) choice.quality = render::Quality::Reference;
-  RenderSettings st = render::knob_settings(s, frame_of(s, RenderSettings{}), choice);
-  if (framing) render::fit_settings(*framing, st);
-  return st;
+RenderSettings settings_of(const Scene& s, const render::FramePlan& framed, bool reference) {
+  render::FrameRequest r = framed.request;
+  if (reference) r.knobs.quality = render::Quality::Reference;
+  return render::framed_settings(s, r, framed.framing, framed.inputs(0));
 }
 
 // A scene that is not an example, measured beside them: the strong twist of
@@ -152,11 +140,9 @@ std::optional<Example> load(const std::string& name, const std::string& text, in
   Example e{.name = name, .c = compile(name + ".sdf", text), .base = {}, .ref = {}, .w = w, .h = h};
   if (!e.c.scene) return std::nullopt;
   const Scene& s = *e.c.scene;
-  RenderSettings plain = render::knob_settings(s, frame_of(s, RenderSettings{}), {});
-  std::optional<render::Framing> framing;
-  if (!plain.camera_given) framing = render::frame_scene(s, frame_of(s, plain), double(w) / h, plain.camera);
-  e.base = settings_of(s, framing, false);
-  e.ref = draw(s, settings_of(s, framing, true), w, h);
+  render::FramePlan framed = render::plan_frame(s, {.width = w, .height = h});
+  e.base = settings_of(s, framed, false);
+  e.ref = draw(s, settings_of(s, framed, true), w, h);
   return e;
 }
 
