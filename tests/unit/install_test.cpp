@@ -4,7 +4,6 @@
 // example configured, built and run against the installed CMake package, the
 // same program built with pkg-config, and the man page against --help.
 #include <gtest/gtest.h>
-#include <png.h>
 #include <sdfc/sdfc.h>
 #include <unistd.h>
 
@@ -42,44 +41,15 @@ int shell(const std::string& cmd, std::string* out = nullptr, bool both = false)
 
 bool have(const std::string& tool) { return shell("command -v " + tool + " >/dev/null 2>&1") == 0; }
 
-// A fresh folder under the temp dir, removed with the fixture.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    path = fs::temp_directory_path() / ("sdfc_install_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-// RGBA8 pixels of a PNG (libpng's simplified API); empty on failure.
-struct Pixels {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgba;
-};
-Pixels read_png(const fs::path& p) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  Pixels out;
-  if (!png_image_begin_read_from_file(&img, p.c_str())) return out;
-  img.format = PNG_FORMAT_RGBA;
-  out.rgba.resize(PNG_IMAGE_SIZE(img));
-  if (!png_image_finish_read(&img, nullptr, out.rgba.data(), 0, nullptr)) return {};
-  out.width = static_cast<int>(img.width);
-  out.height = static_cast<int>(img.height);
-  return out;
-}
-
 // A binary PPM (P6) as RGBA with alpha 255; empty on failure.
-Pixels read_ppm(const fs::path& p) {
+Image read_ppm(const fs::path& p) {
   std::string text = read_file(p);
   std::istringstream in(text);
   std::string magic;
   int w = 0, h = 0, max = 0;
   in >> magic >> w >> h >> max;
   in.get();
-  Pixels out;
+  Image out;
   size_t at = static_cast<size_t>(in.tellg());
   if (magic != "P6" || max != 255 || w <= 0 || h <= 0 || text.size() - at != size_t(w) * h * 3) return out;
   out.width = w;
@@ -342,7 +312,7 @@ TEST(Api, RendersOnTheCpuAsTheRenderCommandDoes) {
   ASSERT_EQ(run_sdfc("render --backend cpu --size 64x48 " + (dir.path / "sphere.sdf").string() + " -o " +
                      (dir.path / "cli.png").string()),
             0);
-  Pixels cli = read_png(dir.path / "cli.png");
+  Image cli = read_png(dir.path / "cli.png").value_or(Image{});
   EXPECT_EQ(rgb_differences(img.rgba, cli.rgba), 0u);
   EXPECT_GT(unlike_corner(img.rgba), img.rgba.size() / 4 / 10);
 }
@@ -361,7 +331,7 @@ TEST(ApiGpu, RendersEveryExampleAsTheRenderCommandDoes) {
       ASSERT_TRUE(img.ok()) << f << ": " << img.error;
       fs::path png = dir.path / (f.stem().string() + "_" + flag + ".png");
       ASSERT_EQ(run_sdfc(std::string("render --backend ") + flag + " --size 64x36 " + f.string() + " -o " + png.string()), 0) << f;
-      EXPECT_EQ(rgb_differences(img.rgba, read_png(png).rgba), 0u) << f << " on " << flag;
+      EXPECT_EQ(rgb_differences(img.rgba, read_png(png).value_or(Image{}).rgba), 0u) << f << " on " << flag;
     }
   }
 }
@@ -465,13 +435,13 @@ void check_embed_output(const std::string& out, const fs::path& dir, bool gl) {
     EXPECT_EQ(shell("glslangValidator -S frag " + (dir / "sphere.frag").string() + " >/dev/null"), 0);
   }
   // The image: its size, something hit, and `sdfc render`'s pixels.
-  Pixels ppm = read_ppm(dir / "sphere.ppm");
+  Image ppm = read_ppm(dir / "sphere.ppm");
   ASSERT_EQ(ppm.width, 64);
   ASSERT_EQ(ppm.height, 48);
   EXPECT_GT(unlike_corner(ppm.rgba), size_t{64 * 48 / 10});
   std::string backend = gl ? "" : " --backend cpu";
   ASSERT_EQ(run_sdfc("render --size 64x48" + backend + " " + sphere + " -o " + (dir / "cli.png").string()), 0);
-  EXPECT_EQ(rgb_differences(ppm.rgba, read_png(dir / "cli.png").rgba), 0u);
+  EXPECT_EQ(rgb_differences(ppm.rgba, read_png(dir / "cli.png").value_or(Image{}).rgba), 0u);
   EXPECT_NE(out.find(gl ? "image 64x48 by EGL" : "image 64x48 by cpu"), std::string::npos) << out;
 }
 

@@ -21,17 +21,6 @@ using render::Knob;
 using render::KnobKind;
 using render::Quality;
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("sdfc_knobs_" + std::to_string(::getpid()) + "_" + name)) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
 // A scene every knob shows on: a bumpy shiny sphere and a box on a plane
 // under the default key light (shadows) and sky fill, with fog.
 const char* kScene = R"(material bumpy { color = vec3(0.8, 0.6, 0.5); bump = 0.03 * sin(30 * p.x); specular = 0.8 }

@@ -26,26 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::compile_ok;
 using test::run_sdfc;
+using test::TempDir;
 
 constexpr double kPi = std::numbers::pi;
-
-// A folder of its own per test, removed after.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("sdfc_mesh_test_" + std::to_string(getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(path)) out.push_back(e.path().filename().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-};
 
 // ---- small readers of the three formats
 

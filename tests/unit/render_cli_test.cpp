@@ -14,17 +14,6 @@
 namespace sdf::test {
 namespace {
 
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() / ("sdfc_rcli_" + std::to_string(::getpid()) + "_" + name)) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
 std::string sphere_scene(const TempDir& d) {
   std::string p = d / "s.sdf";
   write_file(p, "scene = sphere(1)\n");

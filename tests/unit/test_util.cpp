@@ -4,8 +4,10 @@
 #include "shader.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -34,6 +36,39 @@ std::string read_file(const std::filesystem::path& p) {
 void write_file(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
   f << text;
+}
+
+TempDir::TempDir(const std::string& tag) {
+  const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = "sdfc_" + (tag.empty() ? std::string() : tag + "_") + std::to_string(::getpid());
+  if (t) name += std::string("_") + t->test_suite_name() + "_" + t->name();
+  std::replace(name.begin(), name.end(), '/', '_');  // a parameterized test's name
+  path = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(path);
+  std::filesystem::create_directories(path);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;  // a destructor does not throw
+  std::filesystem::remove_all(path, ec);
+}
+
+std::vector<std::string> TempDir::names() const {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(path)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<Image> read_png(const std::filesystem::path& p) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&png, p.c_str())) return std::nullopt;
+  png.format = PNG_FORMAT_RGBA;
+  Image img{.width = static_cast<int>(png.width), .height = static_cast<int>(png.height), .rgba = {}};
+  img.rgba.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, img.rgba.data(), 0, nullptr)) return std::nullopt;
+  return img;
 }
 
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext) {

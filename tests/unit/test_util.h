@@ -6,9 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "compile.h"
 #include "glsl.h"
 #include "host_uniforms.h"
+#include "image.h"
 #include "interp.h"
 
 namespace sdf::test {
@@ -27,6 +30,25 @@ inline constexpr double kSlowdown = 1;
 std::string source_dir();
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
+// A fresh folder of the test's own under the temp dir, named by the tag,
+// the process id and the running test's name; it is made empty at the
+// start and removed, with everything in it, at the end of its scope.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& tag = "");
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  // The path of a file in it, as text.
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+  // The names of the files and folders in it, sorted.
+  std::vector<std::string> names() const;
+};
+
+// The RGBA8 pixels of a PNG file (libpng's simplified API); nullopt when
+// the file cannot be read as a PNG.
+std::optional<Image> read_png(const std::filesystem::path& p);
+
 // All files under dir (recursively) with the extension, sorted; not those in a
 // folder named lib (libraries that scenes import: examples/lib, tests/lang/*/lib).
 std::vector<std::filesystem::path> files_under(const std::filesystem::path& dir, const std::string& ext);

@@ -4,7 +4,6 @@
 // a param set through the test hook reaches the shader, and a shader that
 // fails to compile shows on the page.
 #include <gtest/gtest.h>
-#include <png.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -202,17 +201,6 @@ std::vector<uint8_t> base64_decode(const std::string& text) {
     }
   }
   return out;
-}
-
-std::optional<Image> read_png(const fs::path& path) {
-  png_image png{};
-  png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&png, path.c_str())) return std::nullopt;
-  png.format = PNG_FORMAT_RGBA;
-  Image img{.width = static_cast<int>(png.width), .height = static_cast<int>(png.height), .rgba = {}};
-  img.rgba.resize(PNG_IMAGE_SIZE(png));
-  if (!png_image_finish_read(&png, nullptr, img.rgba.data(), 0, nullptr)) return std::nullopt;
-  return img;
 }
 
 // The hit mask of a normals view: sky is black there, a hit never is
