@@ -7,9 +7,10 @@
 
 #include <cmath>
 
+#include "frame.h"
 #include "framing.h"
 #include "gl_context.h"
-#include "gl_draw.h"
+#include "renderer.h"
 #include "shader.h"
 #include "tape.h"
 #include "test_util.h"
@@ -165,13 +166,13 @@ bool shader_reads(const render::RenderSettings& a, const render::RenderSettings&
   return false;
 }
 
+// As `sdfc render` draws the scene (frame.h) at these settings as they are.
 std::optional<Image> draw(const gl::Context& ctx, const Scene& s, const render::RenderSettings& st) {
-  GlslShader frag = emit_fragment(s, render::march_main(st), {.scene_name = "framing"});
-  FrameInputs in{.setting = [&](const UniformDecl& d) { return render::setting_value(st, d); }};
-  std::vector<UniformValue> values = host_uniforms(frag.interface, s, in);
-  std::string log;
-  auto img = gl::render(ctx, emit_vertex(), {frag.source, frag.interface, values}, {.width = kW, .height = kH}, log);
-  EXPECT_TRUE(img.has_value()) << log;
+  render::FramePlan plan = render::plan_frame(s, {.width = kW, .height = kH, .settings = st, .frame_camera = false});
+  render::GlRenderer r(plan, {.scene_name = "framing", .shader_budget = 0});
+  r.attach(ctx);
+  auto img = r.draw(plan.first, plan.inputs(0));
+  EXPECT_TRUE(img.has_value()) << r.failure().message;
   return img;
 }
 

@@ -15,9 +15,11 @@
 
 #include "cpu.h"
 #include "error_bound.h"
+#include "frame.h"
 #include "gl_draw.h"
 #include "glsl.h"
 #include "host_uniforms.h"
+#include "renderer.h"
 #include "scene_settings.h"
 #include "shader.h"
 #include "tape.h"
@@ -108,8 +110,9 @@ inline std::string probe_disagreement(const gl::Context& ctx, const Scene& s, co
   return "";
 }
 
-// The CPU renderer against the shader on a small image of the stats view
-// (the scene's own blocks, the default camera): the same number of
+// The CPU renderer against the shader on a small image of the stats view,
+// each as `sdfc render` draws it (the scene's own blocks, the default
+// camera): the same number of
 // non-finite pixels (a NaN field is an error at its pixel on both), and,
 // with masks, the hit masks on all but 1% of the pixels (a ray grazing a
 // surface may step across it on one side only). Masks may differ more where
@@ -119,16 +122,15 @@ inline std::string probe_disagreement(const gl::Context& ctx, const Scene& s, co
 // non-finite pixels alone.
 inline std::string render_disagreement(const gl::Context& ctx, const Scene& s, bool masks = true, int w = 40,
                                        int h = 24) {
-  render::RenderSettings settings;
-  render::apply_scene_blocks(s, {}, settings);
+  render::RenderSettings settings = render::scene_settings(s);
   settings.view = render::View::Stats;
-  FrameInputs frame = differential_frame(s, settings);
-  GlslShader frag = emit_fragment(s, render::march_main(settings, s));
-  std::string log;
-  auto gpu = gl::render(ctx, emit_vertex(), {frag.source, frag.interface, host_uniforms(frag.interface, s, frame)},
-                        {.width = w, .height = h}, log);
-  auto cpu = render::render_cpu(s, settings, frame, {.width = w, .height = h});
-  if (!gpu || !cpu || gpu->rgba.size() != cpu->rgba.size()) return "no image: " + log;
+  // As `sdfc render` draws it (frame.h), the default camera not framed.
+  render::FramePlan plan = render::plan_frame(s, {.width = w, .height = h, .settings = settings, .frame_camera = false});
+  render::GlRenderer gl(plan, {.shader_budget = 0});
+  gl.attach(ctx);
+  auto gpu = gl.draw(plan.first, plan.inputs(0));
+  auto cpu = render::CpuRenderer(plan).draw(plan.first, plan.inputs(0));
+  if (!gpu || !cpu || gpu->rgba.size() != cpu->rgba.size()) return "no image: " + gl.failure().message;
   render::RenderStats g = render::stats_of(gpu->rgba), c = render::stats_of(cpu->rgba);
   if (g.non_finite != c.non_finite)
     return "non-finite pixels: shader " + std::to_string(g.non_finite) + ", CPU " + std::to_string(c.non_finite);
