@@ -100,15 +100,4 @@ std::vector<uint8_t> base64_decode(const std::string& text) {
   return out;
 }
 
-std::optional<Image> read_png(const fs::path& path) {
-  png_image png{};
-  png.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&png, path.c_str())) return std::nullopt;
-  png.format = PNG_FORMAT_RGBA;
-  Image img{.width = static_cast<int>(png.width), .height = static_cast<int>(png.height), .rgba = {}};
-  img.rgba.resize(PNG_IMAGE_SIZE(png));
-  if (!png_image_finish_read(&png, nullptr, img.rgba.data(), 0, nullptr)) return std::nullopt;
-  return img;
-}
-
 }  // namespace sdf::test

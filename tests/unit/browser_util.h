@@ -12,6 +12,8 @@
 
 #include "image.h"
 
+#include "test_util.h"
+
 namespace sdf::test {
 
 struct Browser {
@@ -39,6 +41,5 @@ std::string pre_text(const std::string& dom, const std::string& id);
 
 std::vector<uint8_t> base64_decode(const std::string& text);
 
-std::optional<Image> read_png(const std::filesystem::path& path);
 
 }  // namespace sdf::test

@@ -4,7 +4,6 @@
 // a param set through the test hook reaches the shader, and a shader that
 // fails to compile shows on the page.
 #include <gtest/gtest.h>
-#include <png.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
