@@ -130,8 +130,8 @@ std::optional<Image> GlRenderer::draw(const RenderSettings& world, const FrameIn
 
 std::optional<Image> CpuRenderer::draw(const RenderSettings& world, const FrameInputs& in) {
   CpuCounters mine;
-  CpuOptions co{.width = plan_.request.width, .height = plan_.request.height, .cancel = o_.cancel,
-                .counters = o_.counters ? o_.counters : &mine};
+  CpuOptions co{.width = plan_.request.width, .height = plan_.request.height, .threads = o_.threads, .cancel = o_.cancel,
+                .counters = o_.counters ? o_.counters : &mine, .prune = o_.prune, .prune_from = o_.prune_from, .rays = o_.rays};
   auto img = render_cpu(plan_.drawn, plan_.drawn_settings(world), in, co);
   if (!img) {
     fail(FrameFailure::Kind::Cancelled);  // nullopt only when cancelled

@@ -37,6 +37,11 @@ struct RendererOptions {
   bool verbose = false;
   std::function<void(const std::string&)> say = nullptr;
   CpuCounters* counters = nullptr;  // CPU: when given, the last draw's
+  // CPU: the rest of cpu.h's CpuOptions (threads, pruning, the ray readout).
+  int threads = 0;
+  bool prune = true;
+  size_t prune_from = kPruneFromTape;
+  std::vector<RayPixel>* rays = nullptr;
 };
 
 // Why a draw gave no image.

@@ -55,7 +55,7 @@ uniform vec3 uLightInfo0;  // light: kind (0 directional, 1 point, 2 sky), softn
 uniform vec3 uLightVec1;  // light: direction towards it, or its position
 uniform vec3 uLightColor1;  // light: colour times intensity
 uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softness, shadows
-// The raymarcher: runtime/render/settings.h says what it owns. One algorithm,
+// The raymarcher: render/settings.h says what it owns. One algorithm,
 // implemented twice: here in GLSL and in cpu.cpp over the interpreter, step
 // by step with the same float operations in the same order (so the two
 // images agree; render_cpu_test.cpp checks it). Settings that bound loops or

@@ -2,7 +2,7 @@
 // plan's steps (framing, its time, the origin, the drawn scene), the
 // renderer's program cache and its failures as data. That the faces which
 // call it draw the same pixels (`sdfc render` and the library's render) is
-// install_test.cpp's ApiGpu.
+// install_test.cpp's ApiGpuSlow.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -20,10 +20,10 @@ Compilation example(const std::string& name) {
   return compile_ok(read_file(std::filesystem::path(source_dir()) / "examples" / (name + ".sdf")));
 }
 
-// monster has no camera block: the plan frames it at the request's aspect
-// and fits every frame's settings; a camera flag turns framing off.
+// A scene without a camera block: the plan frames it at the request's
+// aspect and fits every frame's settings; a camera flag turns framing off.
 TEST(FramePlan, FramesAtTheRequestsAspectUnlessACameraIsGiven) {
-  Compilation c = example("monster");
+  Compilation c = compile_ok("scene = min(box(vec3(4, 1, 1)), sphere(1.5))");
   render::FramePlan wide = render::plan_frame(*c.scene, {.width = 400, .height = 100});
   render::FramePlan tall = render::plan_frame(*c.scene, {.width = 100, .height = 400});
   ASSERT_TRUE(wide.framing && tall.framing);
@@ -50,21 +50,24 @@ TEST(FramePlan, SettingsGivenAsTheyAreAndParamsDefaulted) {
 }
 
 // A camera far from 0: the origin is its eye on the 64-unit grid and the
-// drawn settings are about it; near 0 the origin is 0 and the scene plain.
+// drawn scene and settings are about it; near 0 the origin is 0.
 TEST(FramePlan, TheOriginIsTheFirstEyeOnItsGrid) {
-  Compilation c = compile_ok("sphere(1)");
+  Compilation c = compile_ok("scene = sphere(1)");
   render::FramePlan far = render::plan_frame(*c.scene, {.camera = {.eye = render::Vec3{1000, 0, 3}, .target = render::Vec3{1000, 0, 0}}});
   EXPECT_EQ(far.origin, (render::Vec3{1024, 0, 0}));
   EXPECT_EQ(far.drawn_settings(far.first).camera.eye, (render::Vec3{-24, 0, 3}));
   render::FramePlan near = render::plan_frame(*c.scene, {.camera = {.eye = render::Vec3{0, 0, 3}}});
   EXPECT_EQ(near.origin, (render::Vec3{0, 0, 0}));
-  EXPECT_EQ(near.drawn.ir.size(), c.scene->ir.size());
+  for (double x : {-2.0, 0.0, 0.5, 3.0}) {
+    EXPECT_EQ(eval_at(near.drawn, x, 0.25, 1, true), eval_at(*c.scene, x, 0.25, 1, true)) << x;  // about 0: the same field
+    EXPECT_EQ(eval_at(far.drawn, x - 1024, 0.25, 1, true), eval_at(*c.scene, x, 0.25, 1, true)) << x;  // about the origin
+  }
 }
 
 // An animation's shards frame at its first frame: framing_time decides the
 // camera, time the drawn scene's frame.
 TEST(FramePlan, FramingTimeIsTheCamerasTime) {
-  Compilation c = compile_ok("param r = 1 in [0.5, 8]\nsphere(r + t)");
+  Compilation c = compile_ok("param r = 1 in [0.5, 8]\nscene = sphere(r + t)");
   render::FramePlan at0 = render::plan_frame(*c.scene, {.time = 0});
   render::FramePlan at3 = render::plan_frame(*c.scene, {.time = 3});
   render::FramePlan shard = render::plan_frame(*c.scene, {.time = 3, .framing_time = 0.0});

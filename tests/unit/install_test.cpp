@@ -319,7 +319,7 @@ TEST(Api, RendersOnTheCpuAsTheRenderCommandDoes) {
 // One owner for the frame: the library's render and `sdfc render` draw
 // the same pixels on every example, on GL and on the CPU, the scenes
 // stepped by bounds (monster, hall, twisted_column) and framed ones too.
-TEST(ApiGpu, RendersEveryExampleAsTheRenderCommandDoes) {
+TEST(ApiGpuSlow, RendersEveryExampleAsTheRenderCommandDoes) {
   TempDir dir("examples");
   for (const fs::path& f : files_under(fs::path(source_dir()) / "examples", ".sdf")) {
     sdfc::Compiled c = sdfc::compile(read_file(f));
