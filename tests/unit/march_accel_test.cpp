@@ -173,7 +173,7 @@ TEST_P(GpuMarchAccel, ShaderAndCpuStepAlike) {
   Compilation c = compile_ok(read_file(GetParam()));
   ASSERT_TRUE(c.scene);
   render::RenderSettings st = accelerated(stats_settings(*c.scene));
-  Image g = gpu_image(*c.scene, st, 96, 54), k = cpu_image(*c.scene, st, 96, 54);
+  Image g = gpu_image(*c.scene, st, 96, 54, true, false), k = cpu_image(*c.scene, st, 96, 54);
   render::RenderStats gs = render::stats_of(g.rgba), ks = render::stats_of(k.rgba);
   double diff = std::fabs(double(gs.total_steps) - double(ks.total_steps)) / std::max(1.0, double(gs.total_steps));
   std::printf("[ accel parity ] %-18s steps GPU %llu CPU %llu, hit masks agree on %.3f%%\n", GetParam().stem().c_str(),

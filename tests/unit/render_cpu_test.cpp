@@ -37,8 +37,10 @@ TEST_P(GpuRenderParity, CpuImageMatchesTheShader) {
     for (int i = 0; i < 3; ++i) shaded.camera.eye[size_t(i)] *= 0.5;
     stats.camera = shaded.camera;
   }
-  Image gs = gpu_image(s, stats, 160, 90), cs = cpu_image(s, stats, 160, 90);
-  Image gi = gpu_image(s, shaded, 160, 90), ci = cpu_image(s, shaded, 160, 90);
+  // One field on both sides: the CPU renderer does not instance large
+  // unions (instancing_test.cpp bounds what instancing changes on GL).
+  Image gs = gpu_image(s, stats, 160, 90, true, false), cs = cpu_image(s, stats, 160, 90);
+  Image gi = gpu_image(s, shaded, 160, 90, true, false), ci = cpu_image(s, shaded, 160, 90);
   ASSERT_EQ(gs.rgba.size(), cs.rgba.size());
   ASSERT_EQ(gi.rgba.size(), ci.rgba.size());
   Comparison cmp = compare(gs, cs, gi, ci);

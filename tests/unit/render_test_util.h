@@ -72,8 +72,12 @@ inline Drawn as_drawn(const Scene& world, const render::RenderSettings& settings
   return {plan.drawn, plan.drawn_settings(plan.first)};
 }
 
+// instanced false: the scene's large unions as straight-line code, the
+// field the CPU renderer marches (it does not instance), for the tests that
+// compare the two implementations of the march on one field; `sdfc render`
+// instances them on GL.
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
-                       bool relative = true) {
+                       bool relative = true, bool instanced = true) {
   if (!relative) {
     GlslShader frag = emit_fragment(world, render::march_main(world_settings, world));
     std::vector<UniformValue> values = host_uniforms(frag.interface, world, frame_of(world, world_settings));
@@ -83,6 +87,18 @@ inline Image gpu_image(const Scene& world, const render::RenderSettings& world_s
     return img ? *img : Image{};
   }
   render::FramePlan plan = plan_of(world, world_settings, w, h);
+  if (!instanced) {
+    render::RenderSettings drawn = plan.drawn_settings(plan.first);
+    InstancePlan none;
+    GlslShader frag = render::frame_shader(plan, drawn, "scene", &none).frag;
+    FrameInputs in = plan.inputs(0);
+    in.setting = [&drawn](const UniformDecl& d) { return render::setting_value(drawn, d); };
+    std::vector<UniformValue> values = host_uniforms(frag.interface, plan.drawn, in);
+    std::string log;
+    auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, {.width = w, .height = h}, log);
+    EXPECT_TRUE(img) << log;
+    return img ? *img : Image{};
+  }
   render::GlRenderer r(plan, {.shader_budget = 0});
   r.attach(*render_context());
   auto img = r.draw(plan.first, plan.inputs(0));

@@ -16,6 +16,7 @@
 #include "render_test_util.h"
 #include "tape.h"
 #include "targets.h"
+#include "frame.h"
 #include "test_util.h"
 
 namespace sdf::test {
@@ -37,12 +38,13 @@ ShaderSize size_of(const std::string& text, Main which = Main::Render) {
   return measure_shader(*c.scene, which == Main::Render ? render_shader(*c.scene) : probe_shader(*c.scene));
 }
 
-// The render shader as `sdfc render` measures it: of the scene as drawn,
-// within a render's reach (relative.h; lengths there are plain sqrt chains).
+// The render shader as `sdfc render` and `sdfc glsl` measure it, at their
+// default size: of the scene as drawn (frame.h: about the render's origin,
+// within its reach, where lengths are plain sqrt chains).
 ShaderSize drawn_size_of(const std::string& text) {
   Compilation c = compile_ok(text);
-  Scene drawn = render::relative_scene(*c.scene, {0, 0, 0}, 1e6);
-  return measure_shader(drawn, render_shader(drawn));
+  render::FramePlan plan = render::plan_frame(*c.scene);
+  return measure_shader(plan.drawn, render::frame_shader(plan, plan.drawn_settings(plan.first), "scene").frag);
 }
 
 std::filesystem::path temp_path(const std::string& name) {
@@ -194,13 +196,16 @@ TEST(ShaderBudget, GlslOnlyWarns) {
 TEST(ShaderBudget, WarnsJustOverTheSoftLimit) {
   int n = static_cast<int>(kSoftInlinedLines / 12);  // about 11 lines a sphere
   while (size_of(spheres(n + 1)).inlined_lines <= kSoftInlinedLines) ++n;
-  ASSERT_GT(size_of(spheres(n + 1)).inlined_lines, kSoftInlinedLines);
+  // glsl measures the drawn scene's shader, a few lines from the plain one
+  while (drawn_size_of(spheres(n + 1)).inlined_lines <= kSoftInlinedLines) ++n;
+  while (drawn_size_of(spheres(n)).inlined_lines > kSoftInlinedLines) --n;
+  ASSERT_GT(drawn_size_of(spheres(n + 1)).inlined_lines, kSoftInlinedLines);
   std::filesystem::path frag = temp_path("soft.frag");
   std::string out, err;
   EXPECT_EQ(run_sdfc("glsl " + temp_scene("under.sdf", spheres(n)) + " -o " + frag.string(), &out, &err), 0);
   EXPECT_FALSE(has(err, "warning")) << err;
   EXPECT_EQ(run_sdfc("glsl " + temp_scene("over.sdf", spheres(n + 1)) + " -o " + frag.string(), &out, &err), 0);
-  ShaderSize over = size_of(spheres(n + 1));
+  ShaderSize over = drawn_size_of(spheres(n + 1));
   EXPECT_TRUE(has(err, "warning: this shader has " + std::to_string(over.inlined_lines) + " lines")) << err;
   EXPECT_TRUE(has(err, describe_seconds(estimated_compile_seconds(over)))) << err;
   std::filesystem::remove(frag);
