@@ -22,6 +22,13 @@ namespace {
 // min of the spine's operands; an SSA line nests none).
 constexpr size_t kMaxNesting = 64;
 
+// The most texels one array of an embedded table holds (self-contained
+// shaders): 64 KB, the largest private variable WebGL's translator (ANGLE)
+// accepts.
+constexpr size_t kEmbeddedChunk = 4096;
+// Texels per source line of an embedded table.
+constexpr size_t kTexelsPerLine = 4;
+
 // The text between "//@helper NAME" and the next marker in helpers.glsl.
 std::string helper(std::string_view name) {
   std::string_view all = glsl_templates::kHelpers;
@@ -176,7 +183,7 @@ class Emitter {
                .source = UniformSource::Hoisted,
                .index = h,
                .comment = std::string(op_info(s_.ir.node(h).op).name) + " of t and params, once per frame in double"});
-    if (instanced())
+    if (instanced() && !o_.self_contained)
       for (size_t k = 0; k < o_.instancing->groups.size(); ++k) table(k);
     loop_table();
     if (!block_.empty() && o_.main_part) {
@@ -187,7 +194,7 @@ class Emitter {
     if (!o_.output.empty()) line(o_.output);
   }
 
-  bool instanced() const { return !o_.self_contained && o_.instancing && o_.instancing->active(); }
+  bool instanced() const { return o_.instancing && o_.instancing->active(); }
 
   // The texture of group k (instancing.h instance_table) and its uniform.
   void table(size_t k) {
@@ -429,8 +436,12 @@ class Emitter {
     return value;
   }
 
-  // The texel at index `at` (an int expression) of group k's table.
-  static std::string fetch(size_t k, const std::string& at) { return fetch_from("sdf_data_" + std::to_string(k), at); }
+  // The texel at index `at` (an int expression) of group k's table: its
+  // texture, or (self-contained) its embedded arrays.
+  std::string fetch(size_t k, const std::string& at) const {
+    if (o_.self_contained) return embedded_name(k) + "(" + at + ")";
+    return fetch_from("sdf_data_" + std::to_string(k), at);
+  }
   static std::string fetch_from(const std::string& table, const std::string& at) {
     return "texelFetch(" + table + ", ivec2((" + at + ") & " + std::to_string(kTableWidth - 1) + ", (" + at + ") >> " +
            std::to_string(static_cast<int>(std::log2(kTableWidth))) + "), 0)";
@@ -438,8 +449,42 @@ class Emitter {
 
   void group_functions(size_t k) {
     const PlannedGroup& g = o_.instancing->groups[k];
+    if (o_.self_contained) embedded_table(k, g);
     member_function(k, g);
     group_function(k, g);
+  }
+
+  static std::string embedded_name(size_t k) { return "sdf_table_" + std::to_string(k); }
+
+  // Self-contained: group k's table (instance_table without its padding)
+  // as global arrays (glsl.h: not const) of at most kEmbeddedChunk texels,
+  // the very floats the host would upload, and `vec4 sdf_table_K(int at)`,
+  // texel `at` of them.
+  void embedded_table(size_t k, const PlannedGroup& pg) {
+    std::vector<float> data = instance_table(pg);
+    size_t texels = table_layout(pg).texels;
+    auto chunk = [&](size_t c) {
+      return embedded_name(k) + "_" + std::to_string(c) + "[at" + (c ? " - " + std::to_string(c * kEmbeddedChunk) : "") + "]";
+    };
+    for (size_t begin = 0; begin < texels; begin += kEmbeddedChunk) {
+      size_t end = std::min(begin + kEmbeddedChunk, texels);
+      std::string n = std::to_string(end - begin), text;
+      line("");
+      line("vec4 " + embedded_name(k) + "_" + std::to_string(begin / kEmbeddedChunk) + "[" + n + "] = vec4[" + n + "](");
+      for (size_t u = begin; u < end; ++u) {
+        const float* v = &data[4 * u];
+        text += " vec4(" + glsl_float(v[0]) + ", " + glsl_float(v[1]) + ", " + glsl_float(v[2]) + ", " + glsl_float(v[3]) + ")" +
+                (u + 1 < end ? "," : "");
+        if ((u - begin) % kTexelsPerLine == kTexelsPerLine - 1 || u + 1 == end) line(" " + text), text.clear();
+      }
+      line(");");
+    }
+    line("");
+    line("vec4 " + embedded_name(k) + "(int at) {");
+    size_t last = (texels - 1) / kEmbeddedChunk;
+    for (size_t c = 0; c < last; ++c) line("  if (at < " + std::to_string((c + 1) * kEmbeddedChunk) + ") return " + chunk(c) + ";");
+    line("  return " + chunk(last) + ";");
+    line("}");
   }
 
   // float sdf_member_K(vec3 p, int i): the template with member i's slots.
@@ -449,6 +494,11 @@ class Emitter {
     TableLayout t = table_layout(pg);
     line("");
     line("float sdf_member_" + K + "(vec3 p, int i) {");
+    // the code of the shared nodes (t, params): none where they are hoisted
+    std::vector<NodeId> shared;
+    for (const TemplateNode& n : g.nodes)
+      if (n.shared != Ir::kNoNode) shared.push_back(n.shared);
+    ssa_lines(shared, SIZE_MAX);
     line("  int at = " + std::to_string(t.members) + " + i * " + std::to_string(pg.texels_per_member) + ";");
     for (size_t s = 0; s < pg.texels_per_member; ++s)
       line("  vec4 s" + std::to_string(s) + " = " + fetch(k, "at + " + std::to_string(s)) + ";");

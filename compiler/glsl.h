@@ -118,8 +118,14 @@ struct GlslOptions {
   // params and the main's settings, for a host with no sdfc interpreter.
   // No node is hoisted (t and params are read per point), a per-frame root
   // the main reads is a function like a field root (of p, which it does not
-  // read), and nothing reads a table: no instancing (instancing is ignored)
-  // and no rolled loops. No Root, Hoisted or Table uniform is declared.
+  // read), no loop is rolled, and each instanced group's table is in the
+  // source: the floats of instance_table() (without its padding) as global
+  // vec4 arrays `sdf_table_K_C` of at most 4,096 texels (64 KB, the largest
+  // private variable WebGL accepts), read by `vec4 sdf_table_K(int at)`
+  // where the render reads its texture. Not `const`: glslang copies a
+  // const array into a local at each index by a variable, and lavapipe's
+  // compile of those copies ran for over ten minutes on instances.sdf. No Root, Hoisted or Table
+  // uniform is declared.
   bool self_contained = false;
   // The version line ("" for none) and the lines after it (precision).
   std::string version = kGlslVersion;

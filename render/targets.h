@@ -6,7 +6,12 @@
 // roots, tables: host_uniforms.h). Every other target is self-contained
 // (GlslOptions::self_contained): its only inputs are resolution, time, the
 // params and the render settings (camera, march, lighting), so a host with
-// no sdfc interpreter can draw it.
+// no sdfc interpreter can draw it. Those with a march (shadertoy, webgl2,
+// vulkan) draw the large unions instanced as gl330 does (instancing.h: the
+// same groups, grids and lists), each group's table written in the source
+// as arrays (glsl.h GlslOptions::self_contained) instead of a
+// texture; a group whose table is over kMaxEmbeddedTexels stays
+// straight-line code there.
 //
 // - shadertoy: paste-ready. No #version, no uniform (iResolution and iTime
 //   are Shadertoy's own), `void mainImage(out vec4 fragColor, in vec2
@@ -43,6 +48,11 @@
 namespace sdf::render {
 
 enum class Target { Gl330, Shadertoy, Webgl2, Vulkan, Library };
+
+// The most texels of a group's table a self-contained target embeds (16
+// bytes each: 1 MB of the 16 MB of private data WebGL accepts in
+// all, about 2.4 MB of source).
+inline constexpr size_t kMaxEmbeddedTexels = 1 << 16;
 
 // "gl330", "shadertoy", "webgl2", "vulkan", "library"; nullopt for another name.
 std::optional<Target> parse_target(std::string_view name);

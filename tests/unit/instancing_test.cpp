@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 
@@ -190,6 +191,61 @@ TEST(InstancingGpu, EqualsThePlainDistanceBelowTheThreshold) {
   EXPECT_GT(below, 20000u);
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(above, 0u);
+}
+
+// A union of spheres 4 apart in rows of 50 whose height is a param's
+// (k * 0.5: computed per point in a self-contained shader, hoisted else).
+std::string spaced_spheres(int n) {
+  return "param k = 0.5 in [0, 1]\nscene = union(for i in 0.." + std::to_string(n) +
+         " {\n  translate(sphere(0.3 + 0.1 * mod(i, 3)), vec3(mod(i, 50) * 4 + 1, k * 0.5, floor(i / 50) * 4 + 1)) })\n";
+}
+
+// A self-contained shader (the shader targets') embeds a group's table in
+// arrays of at most 4,096 texels, the largest WebGL accepts, read through
+// one function; the ES 3.00 source validates.
+TEST(Instancing, EmbeddedTablesSplitIntoArrays) {
+  Compilation c = compile_ok(spaced_spheres(1000));
+  InstancePlan plan = plan_instancing(*c.scene);
+  ASSERT_EQ(plan.groups.size(), 1u);
+  ASSERT_GT(table_layout(plan.groups[0]).texels, 4096u);
+  GlslShader es = emit_fragment(*c.scene, gl::probe_main(false),
+                                {.instancing = &plan, .self_contained = true, .version = "#version 300 es",
+                                 .preamble = {"precision highp float;", "precision highp int;"}});
+  EXPECT_NE(es.source.find("\nvec4 sdf_table_0_0[4096] = vec4[4096]("), std::string::npos);
+  EXPECT_NE(es.source.find("\nvec4 sdf_table_0_1["), std::string::npos);
+  EXPECT_NE(es.source.find("  if (at < 4096) return sdf_table_0_0[at];\n  return sdf_table_0_1[at - 4096];\n"), std::string::npos);
+  EXPECT_EQ(es.source.find("sampler2D sdf_data"), std::string::npos);
+  GlslCheck check = validate_glsl(es.source, ShaderStage::Fragment, GlslProfile::Es300);
+  EXPECT_TRUE(check.ok) << check.log;
+}
+
+// On llvmpipe a self-contained shader's map() equals the one that reads
+// the table from a texture, bit for bit, with a template that reads a param.
+TEST(InstancingGpu, EmbeddedTablesEqualTheTextures) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(spaced_spheres(200));
+  InstancePlan plan = plan_instancing(*c.scene);
+  ASSERT_EQ(plan.groups.size(), 1u);
+  GlslShader embedded = emit_fragment(*c.scene, gl::probe_main(false), {.instancing = &plan, .self_contained = true});
+  EXPECT_EQ(embedded.source.find("sampler2D sdf_data"), std::string::npos);
+  EXPECT_NE(embedded.source.find(" = (u_k * 0.5);"), std::string::npos) << "the shared node computed in the member";
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> x(-1, 200), y(-1, 1.5), z(-1, 16);
+  std::vector<float> xyz;
+  for (int i = 0; i < 100000; ++i) xyz.insert(xyz.end(), {x(rng), y(rng), z(rng)});
+  std::string log;
+  auto got = gl::probe(*render_context(), emit_vertex(), {embedded.source, embedded.interface, default_uniforms(*c.scene, embedded)},
+                       xyz, 1, log);
+  ASSERT_TRUE(got) << log;
+  std::vector<float> want = instanced_probe(*c.scene, plan, xyz);
+  ASSERT_EQ(got->size(), want.size());
+  size_t differ = 0, near = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    differ += std::memcmp(&(*got)[i], &want[i], sizeof(float)) != 0;
+    near += want[i] < plan.groups[0].grid.threshold;
+  }
+  EXPECT_GT(near, 5000u);
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST(InstancingGpu, RendersTheSameHitMaskAsStraightLineCode) {

@@ -136,6 +136,47 @@ TEST(TargetSelfContained, NoHostComputedUniformWhateverTheScene) {
   EXPECT_NE(lib.find("\nuniform float u_k;"), std::string::npos);
 }
 
+// The floats of group k's table as a self-contained source embeds it: its
+// arrays sdf_table_K_0, sdf_table_K_1, ... in order.
+std::vector<float> embedded_floats(const std::string& source, size_t k) {
+  std::vector<float> out;
+  std::regex number(R"(-?[0-9][0-9.]*(e[-+]?[0-9]+)?)");
+  for (size_t c = 0;; ++c) {
+    size_t at = source.find("\nvec4 sdf_table_" + std::to_string(k) + "_" + std::to_string(c) + "[");
+    if (at == std::string::npos) return out;
+    at = source.find("](", at) + 2;
+    std::string body = std::regex_replace(source.substr(at, source.find("\n);", at) - at), std::regex("vec4\\("), " ");
+    for (std::sregex_iterator it(body.begin(), body.end(), number), end; it != end; ++it)
+      out.push_back(std::strtof(it->str().c_str(), nullptr));
+  }
+}
+
+// The targets with a march draw instances.sdf's unions instanced as gl330
+// does: each group's function, and its table in the source, the very floats
+// of gl330's texture. The library's map() is the plain union, and its header
+// says that the render's is not.
+TEST(TargetSelfContained, CarriesTheRendersInstancing) {
+  Compilation c = compile_ok(read_file(example("instances.sdf")), "instances.sdf");
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  render::RenderSettings settings = render::scene_settings(s);
+  InstancePlan plan = plan_instancing(s, {.list_budget = render::instance_list_budget(settings, &s)});
+  ASSERT_EQ(plan.groups.size(), 2u);
+  for (Target t : {Target::Shadertoy, Target::Webgl2, Target::Vulkan}) {
+    std::string source = target_of(s, t).source;
+    for (size_t k = 0; k < plan.groups.size(); ++k) {
+      std::vector<float> want = instance_table(plan.groups[k]);
+      want.resize(4 * table_layout(plan.groups[k]).texels);
+      EXPECT_EQ(embedded_floats(source, k), want) << render::target_name(t) << " group " << k;
+      std::string g = std::to_string(k);
+      EXPECT_NE(source.find("float g" + g + " = sdf_group_" + g + "(p);"), std::string::npos) << render::target_name(t);
+    }
+  }
+  std::string lib = render::emit_render_target(s, Target::Library).source;
+  EXPECT_EQ(lib.find("sdf_group_"), std::string::npos);
+  EXPECT_NE(lib.find("// sdfc render draws 2 large unions of this map() instanced"), std::string::npos);
+}
+
 // The defaults hold every declared uniform but iResolution, once each, and
 // (but for shadertoy, whose are consts) the source lists each in its comment.
 TEST_P(TargetExamples, DefaultsCoverEveryUniform) {
@@ -423,11 +464,6 @@ void expect_render_image(const std::string& name, const std::string& target, con
   std::printf("[ targets ] %s %s: hit masks agree on %.2f%%, PSNR %.1f dB\n", name.c_str(), target.c_str(),
               100 * c.mask_agree, c.psnr);
   EXPECT_EQ(c.mask_agree, 1.0) << name << " " << target << ": PSNR " << c.psnr << " dB";
-  // Open (issue 23): the render instances instances.sdf's balls and blocks
-  // (instancing.h, host tables the self-contained targets cannot read); the
-  // instanced field is a lower bound away from its members, which AO and
-  // shadows read, so the shades differ (38.9 dB) while the hits agree.
-  if (name == "instances") return;
   EXPECT_GE(c.psnr, kMinPsnr) << name << " " << target << ": masks agree on " << 100 * c.mask_agree << "%";
 }
 
