@@ -516,6 +516,7 @@ class Emitter {
     TableLayout t = table_layout(pg);
     line("");
     line("float sdf_member_" + K + "(vec3 p, int i) {");
+    begin_function();
     // the code of the shared nodes (t, params): none where they are hoisted
     std::vector<NodeId> shared;
     for (const TemplateNode& n : g.nodes)
