@@ -1,6 +1,5 @@
 #include "frame.h"
 
-#include "detail.h"
 #include "relative.h"
 #include "scene_settings.h"
 
@@ -54,7 +53,7 @@ FramePlan plan_frame(const Scene& scene, const FrameRequest& request) {
   FramePlan p;
   p.world = &scene;
   p.request = request;
-  if (p.request.params.empty()) p.request.params = default_frame(scene).params;
+  if (p.request.params.empty()) p.request.params = scene.param_defaults();
   FrameInputs first = p.inputs(request.time), framed = p.inputs(request.framing_time.value_or(request.time));
   RenderSettings s = requested_settings(scene, p.request, framed);
   if (!s.camera_given && request.frame_camera)
@@ -64,16 +63,7 @@ FramePlan plan_frame(const Scene& scene, const FrameRequest& request) {
   // Camera-relative evaluation, always: the shader works near 0 however far
   // the camera is (near the origin the origin is 0: the plain scene).
   p.origin = request.origin ? *request.origin : render_origin(p.first);
-  if (!request.keep_distance) {
-    p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps);
-    return p;
-  }
-  // drawn_scene's steps with the distance carried through as a root
-  // (bounded_scene replaces roots[0] only).
-  double reach = render_reach(p.first, p.origin);
-  Scene rel = relative_scene(detail_scene(scene, p.first, request.height, first), p.origin, reach);
-  rel.roots.push_back(Root{.name = "distance.plain", .type = Type::Float, .nodes = {rel.distance(), 0, 0}});
-  p.drawn = bounded_scene(rel, p.first, first, reach, &p.steps);
+  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps, request.keep_distance);
   return p;
 }
 

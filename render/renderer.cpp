@@ -19,7 +19,7 @@ std::optional<Image> Renderer::draw_view(const RenderSettings& world, View view,
 }
 
 std::optional<RenderStats> Renderer::stats(const RenderSettings& world, const FrameInputs& in) {
-  std::optional<Image> img = world.view == View::Stats ? draw(world, in) : draw_view(world, View::Stats, in);
+  std::optional<Image> img = draw_view(world, View::Stats, in);
   if (!img) return std::nullopt;
   return stats_of(img->rgba);
 }

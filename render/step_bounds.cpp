@@ -95,9 +95,11 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
 }
 
 Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
-                  const Vec3& origin, StepReport* report) {
+                  const Vec3& origin, StepReport* report, bool keep_distance) {
   double reach = render_reach(settings, origin);
   Scene rel = relative_scene(detail_scene(world, settings, height, frame), origin, reach);
+  // bounded_scene replaces roots[0] only: a root of the distance survives it
+  if (keep_distance) rel.roots.push_back(Root{.name = "distance.plain", .type = Type::Float, .nodes = {rel.distance(), 0, 0}});
   return bounded_scene(rel, settings, frame, reach, report);
 }
 

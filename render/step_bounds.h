@@ -63,9 +63,11 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
 // tradeoff, the tests and the benchmarks: its fbm octaves capped and faded
 // for this camera and image height (detail.h), then about `origin`
 // (relative.h, within render_reach of the settings), then its distance
-// replaced by the step field (above).
+// replaced by the step field (above). With keep_distance the distance
+// itself is carried through as the last root (the library target's map()
+// beside its step field).
 Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
-                  const Vec3& origin, StepReport* report = nullptr);
+                  const Vec3& origin, StepReport* report = nullptr, bool keep_distance = false);
 
 // "the distance is a lower bound of the distance (L <= 1): plain steps", or
 // one line per part, naming its span "at bytes B..E" (the driver's

@@ -76,28 +76,24 @@ inline Drawn as_drawn(const Scene& world, const render::RenderSettings& settings
 // field the CPU renderer marches (it does not instance), for the tests that
 // compare the two implementations of the march on one field; `sdfc render`
 // instances them on GL.
+// A render shader of scene s drawn at t = 0 with these settings, outside
+// the Renderer: for the tests that draw what render never draws.
+inline Image draw_shader(const Scene& s, const GlslShader& frag, const render::RenderSettings& settings, int w, int h) {
+  std::vector<UniformValue> values = host_uniforms(frag.interface, s, frame_of(s, settings));
+  std::string log;
+  auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, {.width = w, .height = h}, log);
+  EXPECT_TRUE(img) << log;
+  return img ? *img : Image{};
+}
+
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        bool relative = true, bool instanced = true) {
-  if (!relative) {
-    GlslShader frag = emit_fragment(world, render::march_main(world_settings, world));
-    std::vector<UniformValue> values = host_uniforms(frag.interface, world, frame_of(world, world_settings));
-    std::string log;
-    auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, {.width = w, .height = h}, log);
-    EXPECT_TRUE(img) << log;
-    return img ? *img : Image{};
-  }
+  if (!relative) return draw_shader(world, emit_fragment(world, render::march_main(world_settings, world)), world_settings, w, h);
   render::FramePlan plan = plan_of(world, world_settings, w, h);
   if (!instanced) {
     render::RenderSettings drawn = plan.drawn_settings(plan.first);
     InstancePlan none;
-    GlslShader frag = render::frame_shader(plan, drawn, "scene", &none).frag;
-    FrameInputs in = plan.inputs(0);
-    in.setting = [&drawn](const UniformDecl& d) { return render::setting_value(drawn, d); };
-    std::vector<UniformValue> values = host_uniforms(frag.interface, plan.drawn, in);
-    std::string log;
-    auto img = gl::render(*render_context(), emit_vertex(), {frag.source, frag.interface, values}, {.width = w, .height = h}, log);
-    EXPECT_TRUE(img) << log;
-    return img ? *img : Image{};
+    return draw_shader(plan.drawn, render::frame_shader(plan, drawn, "scene", &none).frag, drawn, w, h);
   }
   render::GlRenderer r(plan, {.shader_budget = 0});
   r.attach(*render_context());
