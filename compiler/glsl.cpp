@@ -82,7 +82,8 @@ class Emitter {
   // Root i gets a function: the distance, and the field roots the main reads
   // (self-contained: every root it reads).
   bool emitted(size_t i) const {
-    return i == 0 || (read(s_.roots[i]) && (s_.is_field(s_.roots[i]) || o_.self_contained));
+    if (i == 0) return m_.reads_distance;
+    return read(s_.roots[i]) && (s_.is_field(s_.roots[i]) || o_.self_contained);
   }
 
   // The hoisted nodes of the functions this shader holds (hoist.h).

@@ -88,6 +88,9 @@ struct ShaderMain {
   // The roots besides the distance that text reads: each field root gets its
   // function and each per-frame root its uniform; no other root is emitted.
   std::vector<std::string> roots = {};
+  // False: text never calls map() (a render that marches and shades by
+  // another root), so map() is not emitted.
+  bool reads_distance = true;
 };
 
 struct InstancePlan;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "source.h"
 
@@ -537,11 +538,50 @@ NodeId box_distance(Ir& ir, const double lo[3], const double hi[3]) {
 // min(max(g, q * big), q + margin + max(-q, 0) * big), which is g wherever
 // q < 0 by more than 1/big, q + margin wherever q > margin / big, and in
 // between something no larger than either (a float at a box's face).
+// 1 / cell_bound of the cell that holds p, as selects on p's coordinates
+// (a balanced tree per axis; a coordinate outside the box takes the
+// nearest cell).
+NodeId cell_inverse(Ir& ir, const BoundedPart& p) {
+  const Interval* axes[3] = {&p.box.x, &p.box.y, &p.box.z};
+  const Op coords[3] = {Op::X, Op::Y, Op::Z};
+  int n = p.grid;
+  std::vector<NodeId> below[3];  // below[a][i]: p's coordinate a < the edge after cell i
+  for (int a = 0; a < 3; ++a) {
+    NodeId c = ir.input(coords[a]);
+    double size = (axes[a]->hi - axes[a]->lo) / n;
+    for (int i = 0; i + 1 < n; ++i) below[a].push_back(ir.make(Op::Less, c, ir.constant(axes[a]->lo + size * (i + 1))));
+  }
+  // cells [from, to) along axis a, each a node already
+  std::function<NodeId(int, const std::vector<NodeId>&, int, int)> pick = [&](int a, const std::vector<NodeId>& v, int from, int to) {
+    if (to - from == 1) return v[static_cast<size_t>(from)];
+    int mid = (from + to) / 2;
+    return ir.make(Op::Select, below[a][static_cast<size_t>(mid - 1)], pick(a, v, from, mid), pick(a, v, mid, to));
+  };
+  std::vector<NodeId> plane;
+  for (int z = 0; z < n; ++z) {
+    std::vector<NodeId> row;
+    for (int y = 0; y < n; ++y) {
+      std::vector<NodeId> cells;
+      for (int x = 0; x < n; ++x) {
+        double l = p.cell_bound[static_cast<size_t>(x + n * (y + n * z))];
+        cells.push_back(ir.constant(l < INFINITY ? 1 / std::max(1.0, l) : 0));
+      }
+      row.push_back(pick(0, cells, 0, n));
+    }
+    plane.push_back(pick(1, row, 0, n));
+  }
+  return pick(2, plane, 0, n);
+}
+
 NodeId guarded(Ir& ir, const BoundedPart& p) {
   constexpr double kBig = 1e30;
   double lo[3] = {p.box.x.lo + p.margin, p.box.y.lo + p.margin, p.box.z.lo + p.margin};
   double hi[3] = {p.box.x.hi - p.margin, p.box.y.hi - p.margin, p.box.z.hi - p.margin};
   NodeId g = ir.make(Op::Mul, p.part, ir.constant(1 / p.bound));
+  if (p.grid > 0)
+    g = ir.make(Op::Max, g, ir.make(Op::Min, ir.make(Op::Mul, p.part, cell_inverse(ir, p)), ir.constant(p.reach)));
+  if (p.core != Ir::kNoNode)
+    g = ir.make(Op::Max, g, ir.make(Op::Mul, ir.make(Op::Add, p.core, ir.constant(p.offset)), ir.constant(1 / p.core_bound)));
   if (!(p.box.x.finite() && p.box.y.finite() && p.box.z.finite())) return g;
   NodeId q = box_distance(ir, lo, hi);
   NodeId big = ir.constant(kBig);
@@ -552,6 +592,30 @@ NodeId guarded(Ir& ir, const BoundedPart& p) {
 }
 
 }  // namespace
+
+// f = core + h with h >= lo: f <= 0 only where core + lo <= 0, so the
+// distance from p to f's surface (where f > 0) is at least the distance to
+// {core + lo <= 0}, at least (core(p) + lo) / L(core); inside (f < 0) the
+// same sum is negative and no larger in size than f / L(f) would be there
+// (core + lo <= f), so the larger of the two bounds is still a bound.
+bool shell_of(const Ir& ir, const Lipschitz& over, BoundedPart& part) {
+  const Node& n = ir.node(part.part);
+  if (n.op != Op::Add && n.op != Op::Sub) return false;
+  struct Split { NodeId core; double lo; };
+  std::vector<Split> splits;
+  const Interval& ra = over.range[n.a];
+  const Interval& rb = over.range[n.b];
+  if (rb.finite() && !rb.nan) splits.push_back({n.a, n.op == Op::Add ? rb.lo : -rb.hi});
+  if (n.op == Op::Add && ra.finite() && !ra.nan) splits.push_back({n.b, ra.lo});
+  bool found = false;
+  for (const Split& s : splits) {
+    double l = std::max(1.0, over.bound(s.core));
+    if (!(l < part.bound) || (found && !(l < part.core_bound))) continue;
+    part.core = s.core, part.offset = s.lo, part.core_bound = l;
+    found = true;
+  }
+  return found;
+}
 
 NodeId step_field(Ir& ir, NodeId distance, const std::vector<BoundedPart>& parts) {
   if (parts.empty()) return distance;

@@ -85,13 +85,36 @@ struct BoundedPart {
   double bound = 1;
   Box box;      // where the bound holds (the part's surface box, widened by 2 margins)
   double margin = 0;
+  // A shell (shell_of): the part is core + h with h >= offset over the box
+  // and core bounded by core_bound there, so its surface lies where core +
+  // offset <= 0 and (core + offset) / core_bound is a second lower bound of
+  // the distance to it, the longer one away from the shell (an exact
+  // shape displaced by a bounded fbm steps as the shape until it nears it).
+  NodeId core = Ir::kNoNode;
+  double offset = 0, core_bound = 1;
+  // Local bounds: the box split into grid^3 equal cells (x fastest), cell k
+  // bounded by cell_bound[k] over the cell widened by reach on every side.
+  // At p in cell k, min(part / cell_bound[k], reach) is a lower bound of the
+  // distance (the nearest surface point is either at least reach away, or
+  // the segment to it stays in the widened cell); the step takes the larger
+  // of it and part / bound. grid 0: none.
+  int grid = 0;
+  double reach = 0;
+  std::vector<double> cell_bound = {};
 };
+
+// The shell of `part` over a box whose bounds are `over` (BoundedPart): for
+// part = a + b, a - b (or b + a), the operand with the smaller bound as the
+// core when the other's range is finite and the core's bound is below the
+// part's; false when there is none.
+bool shell_of(const Ir& ir, const Lipschitz& over, BoundedPart& part);
 
 // The distance field for a sphere tracer from `distance`: min and max keep
 // their operands (each bounded on its own, so only the parts that
 // over-estimate are stepped carefully, and only where they are nearest), a
 // negation keeps its operand, and each part of `parts` becomes, inside its
-// box shrunk by one margin B1, part / bound, and outside B1 the distance to
+// box shrunk by one margin B1, part / bound (or, with a shell, the larger of
+// that and the shell's bound), and outside B1 the distance to
 // B1 plus the margin (which never exceeds the distance to the part's
 // surface, inside the box), written branch-free with min and max. Nodes are
 // added to ir; the new root is returned (distance itself when no part

@@ -408,6 +408,8 @@ void report_frame(const Job& job, render::Renderer& renderer, const render::Rend
   if (job.a.verbose)
     for (size_t i = said.first ? 0 : 1; i < r.info.size(); ++i) std::fprintf(stderr, "sdfc: %s\n", r.info[i].c_str());
   if (said.first) report_steps(job, job.plan.steps);
+  if (stats)
+    for (const std::string& w : render::out_of_steps_lines(job.plan.steps, *stats)) r.warnings.push_back(located(job.c, w));
   for (const std::string& w : r.warnings) {
     bool about_nan = w.find("non-finite") != std::string::npos;
     if (job.a.verbose || said.first || (about_nan && !said.non_finite)) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());

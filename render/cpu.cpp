@@ -11,6 +11,7 @@
 #include "parallel.h"
 #include "relative.h"
 #include "shader.h"
+#include "step_bounds.h"
 #include "tape.h"
 
 namespace sdf::render {
@@ -30,6 +31,9 @@ struct Job {
   LoopBounds b;
   int width, height;
   Tape dist;
+  // A stepped scene's (step_bounds.h kMarchRoot): the distance and the step
+  // in one tape, results 0 and 1; empty when the march steps by dist.
+  Tape march;
   // The material's field roots in one tape; slot[c] is the result holding
   // component c of (albedo r, g, b, specular, roughness), or -1: base's.
   Tape mat;
@@ -87,6 +91,7 @@ Job<T> make_job(const Scene& scene, const RenderSettings& settings, const FrameI
   take(roots.roughness, 4);
   if (!nodes.empty()) j.mat = make_tape(scene.ir, nodes);
   if (j.b.bump) j.bump = make_tape(scene.ir, scene.roots[static_cast<size_t>(roots.bump)].nodes[0]);
+  if (const Root* m = march_root(scene)) j.march = make_tape(scene.ir, std::vector<NodeId>{m->nodes[0], m->nodes[1]});
   return j;
 }
 
@@ -109,8 +114,8 @@ template <class T>
 class Worker {
  public:
   explicit Worker(const Job<T>& job)
-      : job_(job), m_(job.m), dist_(job.dist), mat_(job.mat), bump_(job.bump) {
-    for (Evaluator<T>* ev : {&dist_, &mat_, &bump_}) {
+      : job_(job), m_(job.m), dist_(job.dist), march_(job.march), mat_(job.mat), bump_(job.bump) {
+    for (Evaluator<T>* ev : {&dist_, &march_, &mat_, &bump_}) {
       ev->set_time(job.frame.time);
       for (size_t i = 0; i < job.frame.params.size(); ++i) ev->set_param(i, job.frame.params[i]);
     }
@@ -138,6 +143,22 @@ class Worker {
     }
     if (count) evals += n;
   }
+  // The distance at pts_ into out_ and the step value into step_ (the
+  // march's field: sdf_field).
+  void eval_field() {
+    if (job_.march.results.empty()) {
+      eval_points(dist_, true);
+      step_ = out_;
+      return;
+    }
+    size_t n = pts_.size();
+    x_.resize(n), y_.resize(n), z_.resize(n), out_.resize(n), step_.resize(n);
+    for (size_t i = 0; i < n; ++i) x_[i] = pts_[i].x, y_[i] = pts_[i].y, z_[i] = pts_[i].z;
+    T* outs[2] = {out_.data(), step_.data()};
+    march_.eval_all(x_.data(), y_.data(), z_.data(), n, outs);
+    instructions.executed += job_.march.code.size() * n, instructions.full += job_.march.code.size() * n;
+    evals += n;
+  }
   void make_rays(int x0, int y0, int w, int h);
   void march();
   void surfaces();
@@ -151,10 +172,10 @@ class Worker {
 
   const Job<T>& job_;
   const MarchValuesOf<T>& m_;
-  Evaluator<T> dist_, mat_, bump_;
+  Evaluator<T> dist_, march_, mat_, bump_;
   std::vector<Sample<T>> samples_;
   std::vector<Vec<T>> pts_;
-  std::vector<T> x_, y_, z_, out_;
+  std::vector<T> x_, y_, z_, out_, step_;
   Cells::Scratch<T> scratch_;
 };
 
@@ -192,11 +213,11 @@ void Worker<T>::march() {
       const Sample<T>& s = samples_[active[i]];
       pts_[i] = eye + s.rd * s.ray.t;
     }
-    eval_points(dist_, true);
+    eval_field();
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
       Ray<T>& r = samples_[active[i]].ray;
-      if (march_step(r, out_[i], m_, max_steps)) active[keep++] = active[i];
+      if (march_step(r, out_[i], step_[i], m_, max_steps)) active[keep++] = active[i];
       else march_finish(r, m_);
     }
     active.resize(keep);
@@ -302,13 +323,13 @@ void Worker<T>::shadows(const std::vector<uint32_t>& hits) {
       const Sample<T>& s = samples_[active[i]];
       pts_[i] = (eye + s.rd * s.ray.t) + s.l * s.ts;
     }
-    eval_points(dist_, true);
+    eval_field();
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
       Sample<T>& s = samples_[active[i]];
       T d = out_[i];
       s.res = gmin(s.res, s.k * d / s.ts);
-      s.ts += gmin(gmax(d, m_.shadow_min_step), m_.shadow_max_step);
+      s.ts += gmin(gmax(step_[i] * m_.step_scale, m_.shadow_min_step), m_.shadow_max_step);
       if (s.res >= T(0.001) && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
         active[keep++] = active[i];
         continue;
@@ -556,15 +577,20 @@ std::string trace_steps(const Job<T>& job, const Sample<T>& first) {
   for (bool go = true; go;) {
     Vec<T> p = eye + first.rd * r.t;
     nodes.at(p);
-    Evaluator<T> ev(job.dist);
+    bool stepped = !job.march.results.empty();
+    Evaluator<T> ev(stepped ? job.march : job.dist);
     ev.set_time(job.frame.time);
     for (size_t i = 0; i < job.frame.params.size(); ++i) ev.set_param(i, job.frame.params[i]);
-    T d = ev.eval_one(p.x, p.y, p.z);
+    T d = 0, v = 0;
+    T* outs[2] = {&d, &v};
+    if (stepped) ev.eval_all(&p.x, &p.y, &p.z, 1, outs);
+    else d = v = ev.eval_one(p.x, p.y, p.z);
     T t = r.t;
-    go = march_step(r, d, job.m, std::max(1, job.settings.march.max_steps));
+    go = march_step(r, d, v, job.m, std::max(1, job.settings.march.max_steps));
     std::string path;
     NodeId id = nodes.decider(path);
-    out += fmt("  step %3.0f  t %-12.7g d %-13.7g", r.steps, t, d) + path + "decided by " + nodes.describe(id) + "\n";
+    out += fmt("  step %3.0f  t %-12.7g d %-13.7g", r.steps, t, d) + (stepped ? fmt("step %-13.7g", v) : "") + path +
+           "decided by " + nodes.describe(id) + "\n";
   }
   march_finish(r, job.m);
   out += fmt("  %.0f steps, t %.7g:", r.steps, r.t);

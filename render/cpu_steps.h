@@ -62,21 +62,21 @@ inline bool not_finite(double v) {
 template <class T> constexpr T kFourUlps = T(4.8e-7f);
 template <> constexpr double kFourUlps<double> = 8.9e-16;
 
-// The state of sdf_march's loop for one ray.
+// The state of sdf_march's loop for one ray (r_prev: the previous step value).
 template <class T>
 struct Ray {
-  T t = 0, t_prev = 0, d_prev = 0, s_prev = 0, omega = 1;
-  T t_fail = 0, d_fail = -1;  // the accelerated march's last failed point and its distance
+  T t = 0, t_prev = 0, r_prev = 0, s_prev = 0, omega = 1;
+  T t_fail = 0, d_fail = -1, r_fail = -1;  // the accelerated march's last failed point: its distance and step value
   int i = 0, steps = 0, cls = 0;
 };
 
-// sdf_step: the step from t after distance d (method: RenderSettings's
+// sdf_step: the step from t after step value v (method: RenderSettings's
 // MarchMethod, as int).
 template <class T>
-T step_of(const Ray<T>& r, T d, const MarchValuesOf<T>& m, int i) {
-  T s = d * m.step_scale;
+T step_of(const Ray<T>& r, T v, const MarchValuesOf<T>& m, int i) {
+  T s = v * m.step_scale;
   if (m.method == 1 && i > 0) {
-    T rp = r.d_prev * m.step_scale;
+    T rp = r.r_prev * m.step_scale;
     T num = r.s_prev - rp + s, den = r.s_prev + rp - s;
     T q = den > T(0.0) ? gmin(gmax(num / den, T(0.0)), T(2.0)) : T(2.0);
     return gmax(s * (T(1.0) + (r.omega - T(1.0)) * q), m.min_step);
@@ -84,21 +84,22 @@ T step_of(const Ray<T>& r, T d, const MarchValuesOf<T>& m, int i) {
   return gmax(s * r.omega, m.min_step);
 }
 
-// One iteration of sdf_march's loop, d being map(ro + rd * t); false when
-// the loop ends (break, or its bound).
+// One iteration of sdf_march's loop, d being the distance at ro + rd * t
+// and v the step value there (sdf_field's x and y); false when the loop
+// ends (break, or its bound).
 template <class T>
-bool march_step(Ray<T>& r, T d, const MarchValuesOf<T>& m, int max_steps) {
+bool march_step(Ray<T>& r, T d, T v, const MarchValuesOf<T>& m, int max_steps) {
   int i = r.i++;
   r.steps = i + 1;
-  if (not_finite(d)) {
+  if (not_finite(d) || not_finite(v)) {
     r.cls |= kPixelNonFinite;
     return false;
   }
   if (i == 0 && d < T(0.0)) r.cls |= kPixelInside;
-  T plain_prev = gmax(r.d_prev * m.step_scale, m.min_step);
+  T plain_prev = gmax(r.r_prev * m.step_scale, m.min_step);
   if (r.omega > T(1.0) && i > 0 && r.s_prev > plain_prev &&
-      (d < T(0.0) || (std::fabs(r.d_prev) + std::fabs(d)) * m.step_scale < r.s_prev)) {
-    if (m.method == 1) r.t_fail = r.t, r.d_fail = d;
+      (v < T(0.0) || (std::fabs(r.r_prev) + std::fabs(v)) * m.step_scale < r.s_prev)) {
+    if (m.method == 1) r.t_fail = r.t, r.d_fail = d, r.r_fail = v;
     else r.omega = T(1.0);
     r.s_prev = plain_prev;
     r.t = r.t_prev + r.s_prev;
@@ -110,22 +111,23 @@ bool march_step(Ray<T>& r, T d, const MarchValuesOf<T>& m, int max_steps) {
     if (i > 0 && d < -eps) r.cls |= kPixelOvershoot;
     return false;
   }
-  if (m.method == 1 && r.d_fail > T(0.0) && r.t < r.t_fail && (d + r.d_fail) * m.step_scale >= r.t_fail - r.t) {
+  if (m.method == 1 && r.r_fail > T(0.0) && r.t < r.t_fail && (v + r.r_fail) * m.step_scale >= r.t_fail - r.t) {
     r.t_prev = r.t;
-    r.d_prev = d;
+    r.r_prev = v;
     r.s_prev = r.t_fail - r.t;
     r.t = r.t_fail;
     d = r.d_fail;
-    r.d_fail = T(-1.0);
+    v = r.r_fail;
+    r.d_fail = T(-1.0), r.r_fail = T(-1.0);
     eps = m.hit_eps * gmax(r.t, m.hit_floor);
     if (d < eps) {
       r.cls |= kPixelHit;
       return false;
     }
   }
-  T s = step_of(r, d, m, i);
+  T s = step_of(r, v, m, i);
   r.t_prev = r.t;
-  r.d_prev = d;
+  r.r_prev = v;
   r.s_prev = s;
   r.t = r.t + s;
   if (r.t > m.far) return false;

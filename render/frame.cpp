@@ -63,7 +63,7 @@ FramePlan plan_frame(const Scene& scene, const FrameRequest& request) {
   // Camera-relative evaluation, always: the shader works near 0 however far
   // the camera is (near the origin the origin is 0: the plain scene).
   p.origin = request.origin ? *request.origin : render_origin(p.first);
-  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps, request.keep_distance);
+  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps);
   return p;
 }
 
@@ -73,12 +73,17 @@ std::string shader_key(const ShaderMain& main) {
   return key;
 }
 
+InstancePlan drawn_instancing(const Scene& drawn, const InstanceOptions& options) {
+  if (march_root(drawn)) return {};
+  return plan_instancing(drawn, options);
+}
+
 FrameShader frame_shader(const FramePlan& plan, const RenderSettings& drawn, const std::string& scene_name,
                          const InstancePlan* instancing) {
   FrameShader f{.main = march_main(drawn, plan.drawn), .loop_budget = instance_list_budget(drawn, &plan.drawn)};
   f.key = shader_key(f.main);
   std::optional<InstancePlan> own;
-  if (!instancing) instancing = &own.emplace(plan_instancing(plan.drawn, {.list_budget = f.loop_budget}));
+  if (!instancing) instancing = &own.emplace(drawn_instancing(plan.drawn, {.list_budget = f.loop_budget}));
   f.frag = emit_fragment(plan.drawn, f.main, {.scene_name = scene_name, .instancing = instancing, .loop_budget = f.loop_budget});
   return f;
 }

@@ -89,10 +89,6 @@ struct FrameRequest {
   // Given: this origin instead of the first frame's eye on a grid (the
   // library target is drawn about 0, in world coordinates).
   std::optional<Vec3> origin = std::nullopt;
-  // True: the drawn scene keeps the distance itself as its last root
-  // (roots[0] is the step field the march steps by), for the library
-  // target's map() beside map_step().
-  bool keep_distance = false;
 };
 
 struct FramePlan {
@@ -127,6 +123,11 @@ RenderSettings framed_settings(const Scene& scene, const FrameRequest& request, 
 // Steps 1-4. The camera is not checked here: the caller checks the camera
 // of requested_settings() first where a flag can be wrong.
 FramePlan plan_frame(const Scene& scene, const FrameRequest& request = {});
+
+// The instancing of the drawn scene's large unions (instancing.h): none for
+// a stepped scene, whose map_march() writes every member (the instanced
+// loop is map()'s, which the march then does not call).
+InstancePlan drawn_instancing(const Scene& drawn, const InstanceOptions& options);
 
 // The shader of a frame: the march's main for these drawn settings, map()
 // emitted with the large unions instanced within its loop budget.

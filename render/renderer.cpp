@@ -59,7 +59,7 @@ GlRenderer::Program& GlRenderer::program(const RenderSettings& drawn, size_t bud
 const InstancePlan& GlRenderer::instancing(uint32_t budget) {
   auto it = instancing_.find(budget);
   if (it != instancing_.end()) return it->second;
-  InstancePlan& p = instancing_[budget] = plan_instancing(plan_.drawn, {.list_budget = budget});
+  InstancePlan& p = instancing_[budget] = drawn_instancing(plan_.drawn, {.list_budget = budget});
   if (o_.verbose)
     for (const std::string& n : p.notes) say(n);
   return p;

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "render_templates.h"  // generated from render/*.glsl at configure time
+#include "step_bounds.h"
 
 namespace sdf::render {
 namespace {
@@ -65,6 +66,7 @@ std::vector<std::string> defines(const RenderSettings& s, const Scene* scene, bo
     d.push_back("SDF_ROUGHNESS(p) " + material_call(scene, m.roughness, "uMatRoughness", self_contained));
   }
   if (b.bump) d.push_back("SDF_BUMP(p) " + material_call(scene, m.bump, "0.0", self_contained));
+  if (scene && march_root(*scene)) d.push_back("SDF_STEPPED 1");
   return d;
 }
 
@@ -384,6 +386,11 @@ ShaderMain march_main(const RenderSettings& s, const Scene& scene, const MarchOp
   bool spec = s.lighting.specular;
   for (int k : {r.color, spec ? r.specular : -1, spec ? r.roughness : -1, loop_bounds(s, &scene).bump ? r.bump : -1})
     if (k >= 0) m.roots.push_back(scene.roots[static_cast<size_t>(k)].name);
+  // A stepped scene marches and shades by map_march() alone (march.glsl).
+  if (march_root(scene)) {
+    m.roots.push_back(kMarchRoot);
+    m.reads_distance = false;
+  }
   return m;
 }
 

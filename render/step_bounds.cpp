@@ -14,6 +14,9 @@
 namespace sdf::render {
 namespace {
 
+constexpr int kGrid = 4;            // cells per axis of a part's local bounds
+constexpr double kLocalFrom = 1.5;  // a part's box bound from which they are worth their selects
+
 Scene part_scene(const Scene& scene, NodeId part) {
   Scene sub{.ir = scene.ir, .roots = {Root{.name = "distance", .type = Type::Float, .nodes = {part, 0, 0}}},
             .params = scene.params, .node_span = scene.node_span};
@@ -30,10 +33,43 @@ double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const
   return d;
 }
 
+// The part's bounds over kGrid^3 cells of its box, each widened by a cell
+// (BoundedPart::grid), when some cell's is well below the box's.
+void local_bounds(const Ir& ir, const FrameInputs& frame, BoundedPart& b) {
+  if (b.bound < kLocalFrom) return;
+  const Interval* axes[3] = {&b.box.x, &b.box.y, &b.box.z};
+  double cell[3], reach = 0;
+  for (int a = 0; a < 3; ++a) reach = std::max(reach, cell[a] = (axes[a]->hi - axes[a]->lo) / kGrid);
+  std::vector<double> bounds;
+  double least = INFINITY;
+  for (int z = 0; z < kGrid; ++z)
+    for (int y = 0; y < kGrid; ++y)
+      for (int x = 0; x < kGrid; ++x) {
+        int at[3] = {x, y, z};
+        Interval side[3];
+        for (int a = 0; a < 3; ++a)
+          side[a] = {axes[a]->lo + cell[a] * at[a] - reach, axes[a]->lo + cell[a] * (at[a] + 1) + reach};
+        Box box{side[0], side[1], side[2]};
+        box.with_params(frame.params);
+        bounds.push_back(std::min(b.bound, lipschitz(ir, box).bound(b.part)));
+        least = std::min(least, bounds.back());
+      }
+  if (!(least < 0.8 * b.bound)) return;
+  b.grid = kGrid;
+  b.reach = reach;
+  b.cell_bound = std::move(bounds);
+}
+
 // The part bounded in the box around its surface (a margin > 0), or over
 // the reach (no box).
-BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame) {
+BoundedPart over_reach(const Ir& ir, NodeId part, const Lipschitz& whole) {
   BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
+  shell_of(ir, whole, b);
+  return b;
+}
+
+BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame) {
+  BoundedPart b = over_reach(scene.ir, part, whole);
   // Outside its box the guard answers for the part: not where it may be NaN
   // (sdfc's NaN rule shows that as an error, which the box would hide).
   if (whole.range[part].nan) return b;
@@ -51,12 +87,12 @@ BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, 
   if (!(value_at(scene, part, frame, away) > 0)) return b;  // a solid that is outside its surface's box
   Box box{{lo[0], hi[0]}, {lo[1], hi[1]}, {lo[2], hi[2]}};
   box.with_params(frame.params);
-  double local = lipschitz(scene.ir, box).bound(part);
-  if (!(local < INFINITY)) return b;
-  b.bound = std::max(1.0, local);
-  b.box = box;
-  b.margin = margin;
-  return b;
+  Lipschitz near = lipschitz(scene.ir, box);
+  if (!(near.bound(part) < INFINITY)) return b;
+  BoundedPart in{.part = part, .bound = std::max(1.0, near.bound(part)), .box = box, .margin = margin};
+  shell_of(scene.ir, near, in);
+  local_bounds(scene.ir, frame, in);
+  return in;
 }
 
 }  // namespace
@@ -79,29 +115,32 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   if (over.empty()) return relative;
   std::vector<BoundedPart> parts;
   for (size_t i = 0; i < over.size(); ++i) {
-    BoundedPart b{.part = over[i], .bound = whole.bound(over[i]), .box = {}, .margin = 0};
-    if (i < kMaxBoundedParts) b = bound_part(relative, over[i], whole, frame);
+    BoundedPart b = i < kMaxBoundedParts ? bound_part(relative, over[i], whole, frame) : over_reach(ir, over[i], whole);
     StepPart said{.span = over[i] < relative.node_span.size() ? relative.node_span[over[i]] : Span{0, 0},
-                  .bound = b.bound, .guarded = b.margin > 0, .unbounded = !(b.bound <= kMaxStepBound),
-                  .lo = {b.box.x.lo, b.box.y.lo, b.box.z.lo}, .hi = {b.box.x.hi, b.box.y.hi, b.box.z.hi}};
+                  .bound = b.bound, .guarded = b.margin > 0, .unbounded = !(b.bound < INFINITY),
+                  .lo = {b.box.x.lo, b.box.y.lo, b.box.z.lo}, .hi = {b.box.x.hi, b.box.y.hi, b.box.z.hi},
+                  .shell = b.core != Ir::kNoNode, .core_bound = b.core_bound};
     r.parts.push_back(said);
     if (!said.unbounded) parts.push_back(b);
   }
   Ir grown = ir;
   NodeId root = step_field(grown, d, parts);
-  std::vector<NodeId> id(ir.size());
-  for (NodeId i = 0; i < ir.size(); ++i) id[i] = i;
-  return replayed_scene(relative, grown, id, root);
+  if (root == d) return relative;
+  Scene marched = relative;
+  marched.roots.push_back(Root{.name = kMarchRoot, .type = Type::Vec2, .nodes = {d, root, 0}});
+  std::vector<NodeId> id(grown.size());
+  for (NodeId i = 0; i < grown.size(); ++i) id[i] = i;
+  return replayed_scene(marched, grown, id);
 }
 
 Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
-                  const Vec3& origin, StepReport* report, bool keep_distance) {
+                  const Vec3& origin, StepReport* report) {
   double reach = render_reach(settings, origin);
   Scene rel = relative_scene(detail_scene(world, settings, height, frame), origin, reach);
-  // bounded_scene replaces roots[0] only: a root of the distance survives it
-  if (keep_distance) rel.roots.push_back(Root{.name = "distance.plain", .type = Type::Float, .nodes = {rel.distance(), 0, 0}});
   return bounded_scene(rel, settings, frame, reach, report);
 }
+
+const Root* march_root(const Scene& drawn) { return drawn.find_root(kMarchRoot); }
 
 namespace {
 std::string short_number(double v) {
@@ -125,13 +164,25 @@ std::vector<std::string> step_report_lines(const StepReport& r) {
   for (const StepPart& p : r.parts) {
     std::string line = "  " + where(p.span) + ": ";
     if (p.unbounded)
-      line += "L <= " + short_number(p.bound) + ", too loose to step by: left as it is (it may overshoot; measure it with " +
-              "sdfc audit and set render.lipschitz)";
+      line += "no finite bound: left as it is (it may overshoot; measure it with sdfc audit and set render.lipschitz)";
     else if (p.guarded) line += "L <= " + short_number(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
     else line += "L <= " + short_number(p.bound) + " over the reach (its surface is not finite)";
+    if (p.shell) line += "; away from its shell, L <= " + short_number(p.core_bound);
     out.push_back(line);
   }
   return out;
+}
+
+std::vector<std::string> out_of_steps_lines(const StepReport& r, const RenderStats& s) {
+  if (s.out_of_steps * 10 <= s.pixels) return {};
+  std::string parts;
+  for (const StepPart& p : r.parts)
+    if (!p.unbounded && p.bound > 1 + kUnitSlack)
+      parts += std::string(parts.empty() ? "" : "; ") + "at bytes " + std::to_string(p.span.begin) + ".." +
+               std::to_string(p.span.end) + " by L <= " + short_number(p.bound);
+  if (parts.empty()) return {};
+  return {"the march is stepped by the parts' own bounds (sound, and L times slower near them): " + parts +
+          "; raise render.steps, or loosen the part (a smaller twist, bend or displacement)"};
 }
 
 }  // namespace sdf::render

@@ -19,7 +19,7 @@ constexpr const char* kVulkanBlock = "layout(std140, set = 0, binding = 0) unifo
 // The render's instancing of a scene for these settings, as emit_gl330 and
 // frame_shader plan it (instancing.h).
 InstancePlan render_instancing(const Scene& scene, const RenderSettings& settings) {
-  return plan_instancing(scene, {.list_budget = instance_list_budget(settings, &scene)});
+  return drawn_instancing(scene, {.list_budget = instance_list_budget(settings, &scene)});
 }
 
 // The render's instancing for a self-contained target, whose source embeds
@@ -176,14 +176,12 @@ TargetShader emit_self_contained(const Scene& scene, const RenderSettings& setti
 }
 
 // The library's scene: the plan's, drawn about origin 0 (world
-// coordinates), with its plain distance as map() and, when the scene is
-// stepped by bounds, the step field as the root kStepRoot (map_step).
+// coordinates), with its distance as map() and, when the scene is stepped
+// by bounds, the step as the root kStepRoot (map_step).
 Scene library_scene(const FramePlan& plan) {
   Scene out = plan.drawn;
-  Root& kept = out.roots.back();  // FrameRequest::keep_distance: the plain distance
-  std::swap(out.roots[0].nodes[0], kept.nodes[0]);
-  kept.name = kStepRoot;
-  if (out.roots[0].nodes[0] == kept.nodes[0]) out.roots.pop_back();
+  for (Root& r : out.roots)
+    if (r.name == kMarchRoot) r = Root{.name = kStepRoot, .type = Type::Float, .nodes = {r.nodes[1], 0, 0}, .span = r.span};
   return out;
 }
 
@@ -192,7 +190,8 @@ Scene library_scene(const FramePlan& plan) {
 // writes plainly.
 void insert_step_scale(TargetShader& t, const RenderSettings& settings, bool stepped, size_t instanced) {
   std::vector<std::string> lines = {
-      std::string("// To draw what sdfc render draws, march by ") + (stepped ? "map_step(p)" : "map(p)") + " * SDF_STEP_SCALE:",
+      std::string("// To draw what sdfc render draws, step by ") + (stepped ? "map_step(p)" : "map(p)") +
+          " * SDF_STEP_SCALE; test hits and shade with map(p):",
       "const float SDF_STEP_SCALE = " + glsl_float(static_cast<float>(settings.march.step_scale)) + ";"};
   if (instanced)
     lines.insert(lines.end(), {"// sdfc render draws " + std::to_string(instanced) + " large union" + (instanced > 1 ? "s" : "") +
@@ -208,7 +207,7 @@ void insert_step_scale(TargetShader& t, const RenderSettings& settings, bool ste
 FramePlan target_plan(const Scene& world, Target target, const TargetFrame& frame) {
   bool library = target == Target::Library;
   return plan_frame(world, {.width = frame.width, .height = frame.height, .view = frame.view,
-                            .origin = library ? std::optional<Vec3>(Vec3{0, 0, 0}) : std::nullopt, .keep_distance = library});
+                            .origin = library ? std::optional<Vec3>(Vec3{0, 0, 0}) : std::nullopt});
 }
 
 TargetShader emit_planned_target(const FramePlan& plan, Target target, const TargetOptions& options) {

@@ -91,7 +91,8 @@ Walk walk(const std::function<double(double)>& f, int method, double relax) {
   w.ray.omega = relax;
   for (bool go = true; go;) {
     w.at.push_back(w.ray.t);
-    go = render::steps::march_step(w.ray, f(w.ray.t), m, 192);
+    double d = f(w.ray.t);
+    go = render::steps::march_step(w.ray, d, d, m, 192);
   }
   return w;
 }

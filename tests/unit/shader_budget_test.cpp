@@ -109,14 +109,16 @@ TEST(ShaderBudget, MeasureCountsMapLinesAndInlinedHelpers) {
 }
 
 // The mains' map_calls against their text: "map(" outside comments, less the
-// definition (the probe's two branches are #ifdef SDF_GRADIENT ... #else).
-size_t map_call_sites(const std::string& src) {
+// definition (the probe's two branches are #ifdef SDF_GRADIENT ... #else);
+// the render's calls are of sdf_field, which calls map() (or map_march())
+// once.
+size_t map_call_sites(const std::string& src, const std::string& name = "map(") {
   size_t n = 0, at = 0;
   while (at < src.size()) {
     size_t eol = std::min(src.find('\n', at), src.size());
     std::string line = src.substr(at, eol - at);
     line = line.substr(0, line.find("//"));
-    for (size_t k = line.find("map("); k != std::string::npos; k = line.find("map(", k + 1))
+    for (size_t k = line.find(name); k != std::string::npos; k = line.find(name, k + 1))
       n += (k == 0 || !(std::isalnum(static_cast<unsigned char>(line[k - 1])) || line[k - 1] == '_'));
     at = eol + 1;
   }
@@ -126,7 +128,8 @@ size_t map_call_sites(const std::string& src) {
 TEST(ShaderBudget, MapCallsMatchTheTemplates) {
   Compilation c = compile_ok(spheres(2));
   GlslShader render = render_shader(*c.scene);
-  EXPECT_EQ(map_call_sites(render.source), render.map_calls);
+  EXPECT_EQ(map_call_sites(render.source, "sdf_field("), render.map_calls);
+  EXPECT_EQ(map_call_sites(render.source), 1u);  // in sdf_field alone
   size_t probe_both = map_call_sites(probe_shader(*c.scene).source);
   EXPECT_EQ(probe_both, probe_shader(*c.scene).map_calls + probe_shader(*c.scene, true).map_calls);
   // The budget's limits are stated for the render shader at its defaults.

@@ -10,6 +10,8 @@
 #include "scene_settings.h"
 #include "render_test_util.h"
 #include "step_bounds.h"
+#include "interp.h"
+#include "tape.h"
 
 namespace sdf::test {
 namespace {
@@ -73,26 +75,75 @@ TEST(GpuStepBounds, AStrongTwistNoLongerOvershoots) {
   EXPECT_LT(with.gpu.out_of_steps, with.gpu.pixels / 100);
 }
 
+// The step value of a stepped scene at (x, y, z), in double.
+double step_at(const Scene& s, double x, double y, double z) {
+  const Root* m = render::march_root(s);
+  if (!m) return eval_at(s, x, y, z, true);
+  Tape tape = make_tape(s.ir, m->nodes[1]);
+  Evaluator<double> ev(tape);
+  return ev.eval_one(x, y, z);
+}
+
 // The seed's noisy arms without their radius cut: their turn grows with rr,
-// so the derived bound (sound) is too loose to step by; the render says so
-// rather than taking hundreds of times the steps.
-TEST(StepBounds, TheUncutNoisyArmsAreReportedTooLooseToStepBy) {
+// so the derived bound (sound) is large; the march is stepped by it however
+// large (no cap below it, where it would overshoot), and the report names
+// the part with its bound.
+TEST(StepBounds, TheUncutNoisyArmsAreSteppedByTheirOwnBound) {
   std::string arms = read_file(source_dir() + "/examples/arms_noisy.sdf");
   size_t cut = arms.find("intersect(star, sphere(1.1))");
   ASSERT_NE(cut, std::string::npos);
   arms.replace(cut, std::string("intersect(star, sphere(1.1))").size(), "star");
-  arms.replace(arms.find("render { lipschitz = 6 }"), std::string("render { lipschitz = 6 }").size(), "");
+  size_t hand = arms.find("render { lipschitz = 6 }");
+  if (hand != std::string::npos) arms.replace(hand, std::string("render { lipschitz = 6 }").size(), "");
   Compilation c = compile_ok(arms);
   render::RenderSettings st = settings_for(*c.scene);
   render::StepReport r;
-  render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), render::render_reach(st, {0, 0, 0}), &r);
+  Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), render::render_reach(st, {0, 0, 0}), &r);
   ASSERT_EQ(r.parts.size(), 1u);
-  EXPECT_TRUE(r.parts[0].unbounded);
-  EXPECT_GT(r.parts[0].bound, render::kMaxStepBound);
+  EXPECT_FALSE(r.parts[0].unbounded);
+  EXPECT_GT(r.parts[0].bound, 16);  // above the old cap, where the part was left as it is
+  ASSERT_NE(render::march_root(b), nullptr);
   std::string text;
   for (const std::string& line : render::step_report_lines(r)) text += line + "\n";
-  EXPECT_NE(text.find("too loose to step by"), std::string::npos) << text;
-  EXPECT_NE(text.find("render.lipschitz"), std::string::npos) << text;
+  EXPECT_NE(text.find("L <= "), std::string::npos) << text;
+  render::RenderStats slow{.pixels = 100, .out_of_steps = 20};
+  std::vector<std::string> w = render::out_of_steps_lines(r, slow);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("at bytes " + std::to_string(r.parts[0].span.begin)), std::string::npos) << w[0];
+  EXPECT_TRUE(render::out_of_steps_lines(r, {.pixels = 100, .out_of_steps = 10}).empty());
+}
+
+// The distance is the distance: a stepped scene's roots[0] is the field as
+// written, everywhere; only the march root's step differs from it, never
+// of the other sign.
+TEST(StepBounds, TheDistanceIsKeptAndTheStepIsBesideIt) {
+  Compilation c = compile_ok("scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), translate(sphere(0.5), vec3(3, 0, 0)))");
+  render::RenderSettings st;
+  Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50);
+  ASSERT_NE(render::march_root(b), nullptr);
+  for (double x = -4; x <= 4; x += 0.37)
+    for (double y = -2; y <= 2; y += 0.41) {
+      double d = eval_at(b, x, y, 0.1, true), s = step_at(b, x, y, 0.1);
+      EXPECT_EQ(d, eval_at(*c.scene, x, y, 0.1, true)) << x << " " << y;
+      EXPECT_EQ(s < 0, d < 0) << x << " " << y;
+    }
+}
+
+// A shape displaced by a bounded term steps as the shape away from it (the
+// shell's bound): the step is the larger of f / L and (core + lo) / L(core).
+TEST(StepBounds, ADisplacedShapeStepsByItsShellAwayFromIt) {
+  Compilation c = compile_ok("scene = sphere(1) + 0.2 * fbm(6 * p, octaves: 4)");
+  render::RenderSettings st;
+  render::StepReport r;
+  Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50, &r);
+  ASSERT_EQ(r.parts.size(), 1u);
+  EXPECT_TRUE(r.parts[0].shell);
+  EXPECT_GT(r.parts[0].bound, 2);
+  EXPECT_LE(r.parts[0].core_bound, 1 + 1e-9);
+  // 1 away from the sphere's surface the step is about the sphere's distance less the shell's depth
+  double s = step_at(b, 0, 2, 0), d = eval_at(b, 0, 2, 0, true);
+  EXPECT_GT(s, 0.5 * d);
+  EXPECT_LE(s, d);
 }
 
 TEST(StepBounds, OnlyTheOverEstimatingPartIsBoundedAndTheOverrideTurnsThemOff) {
@@ -104,12 +155,13 @@ TEST(StepBounds, OnlyTheOverEstimatingPartIsBoundedAndTheOverrideTurnsThemOff) {
   EXPECT_TRUE(r.parts[0].guarded);
   EXPECT_GT(r.parts[0].bound, 1.5);
   EXPECT_LT(r.parts[0].bound, r.whole);
-  EXPECT_NE(b.distance(), c.scene->distance());
-  // the sphere is untouched: far from the twist the step field is the sphere's distance
-  EXPECT_DOUBLE_EQ(eval_at(b, 3, 0.7, 0, true), eval_at(*c.scene, 3, 0.7, 0, true));
+  ASSERT_NE(render::march_root(b), nullptr);
+  // the sphere is untouched: far from the twist the step is the sphere's distance
+  EXPECT_DOUBLE_EQ(step_at(b, 3, 0.7, 0), eval_at(*c.scene, 3, 0.7, 0, true));
   st.march.lipschitz = 3;
   Scene o = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50, &r);
   EXPECT_TRUE(r.overridden);
+  EXPECT_EQ(render::march_root(o), nullptr);
   EXPECT_EQ(o.ir.size(), c.scene->ir.size());
   EXPECT_DOUBLE_EQ(render::relative_settings(st, {0, 0, 0}, o).march.step_scale, 1.0 / 3);
 }
