@@ -1,6 +1,7 @@
 #include "detail.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "interp.h"
@@ -46,6 +47,7 @@ class Rebuild {
       const Node& n = s_.ir.node(static_cast<NodeId>(i));
       id_[i] = copy(n);
       if (octave_[i] >= 0) id_[i] = rewrite(s_.octaves[static_cast<size_t>(octave_[i])], id_[i]);
+      keep_exact_mark(static_cast<NodeId>(i));
     }
     if (!changed_ || ir_.overflowed()) return std::nullopt;
     return replayed_scene(s_, ir_, id_);
@@ -68,6 +70,18 @@ class Rebuild {
         break;
     }
     return ir_.make(n.op, id_[n.a], id_[n.b], id_[n.c]);
+  }
+
+  // A primitive's exact mark (Ir::mark_exact) on its copy, as the relative
+  // replay keeps it: without it the Lipschitz pass bounds a box or a torus
+  // by its formula alone (up to 2), so a scene whose material bumps by fbm
+  // would step its exact primitives carefully.
+  void keep_exact_mark(NodeId old) {
+    const std::array<NodeId, 3>* point = s_.ir.exact_point(old);
+    if (!point) return;
+    std::array<NodeId, 3> q;
+    for (size_t k = 0; k < 3; ++k) q[k] = (*point)[k] == Ir::kNoNode ? Ir::kNoNode : id_[(*point)[k]];
+    ir_.mark_exact(id_[old], q);
   }
 
   // An octave's term: dropped by the cap or out of the fade's reach, else

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "audit.h"
+#include "detail.h"
 #include "interp.h"
 #include "lipschitz.h"
 #include "tape.h"
@@ -152,6 +153,22 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
     std::printf("%-24s distance L <= %-10.4g %-9s\n", path.filename().c_str(), l.bound(s.distance()),
                 exactness_name(l.cls[s.distance()]));
   }
+}
+
+// A material's bump never enters the distance's bound: the render's replay
+// for fbm's level of detail (detail_scene) keeps the primitives' exact marks,
+// so an exact box beside a bumped sphere stays exact with L = 1.
+TEST(Lipschitz, AMaterialsBumpLeavesTheDistanceExact) {
+  Compilation c = compile_ok(
+      "material rough { color = vec3(0.7); bump = 0.02 * fbm(p * 20, octaves: 3) }\n"
+      "scene = union(paint(sphere(1), rough), translate(box(vec3(0.5)), vec3(2, 0, 0)))");
+  render::RenderSettings settings;
+  settings.detail.max_octaves = 2;  // a replay that changes the IR
+  Scene d = render::detail_scene(*c.scene, settings, 90, 0.0);
+  ASSERT_NE(d.ir.size(), c.scene->ir.size());
+  Lipschitz l = lipschitz(d.ir, Box::cube(4));
+  EXPECT_NEAR(l.bound(d.distance()), 1.0, 1e-9);
+  EXPECT_EQ(l.cls[d.distance()], Exactness::Exact);
 }
 
 // Random trees over every op, leaves x, y, z, a param with a range and
