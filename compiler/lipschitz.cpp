@@ -86,23 +86,59 @@ double singular_bound(const std::vector<std::array<double, 3>>& rows) {
   return std::sqrt(s * std::pow(norm, 0.125)) * (1 + 1e-12);
 }
 
-// A bound on sigma_max of the matrix whose rows are the gradient boxes:
-// that of the mid-point matrix plus that of the radii (|J - mid| <= rad
-// elementwise, and sigma_max is monotonic on non-negative matrices).
-double rows_bound(const std::vector<const Gradient*>& rows) {
-  std::vector<std::array<double, 3>> mid, rad;
+// A bound on sigma_max of the matrix whose rows are the gradient boxes, the
+// least of three: that of the mid-point matrix plus that of the radii
+// (|J - mid| <= rad elementwise, and sigma_max is monotonic on non-negative
+// matrices); that of the entries' magnitudes (|J x| <= |J| |x| elementwise);
+// the root of the sum of the rows' squared lengths (the Frobenius norm).
+double block_bound(const std::vector<const Gradient*>& rows) {
+  std::vector<std::array<double, 3>> mid, rad, size;
+  double frobenius = 0;
+  bool finite = true;
   for (const Gradient* g : rows) {
-    std::array<double, 3> m{}, r{};
+    std::array<double, 3> m{}, r{}, a{};
     for (size_t j = 0; j < 3; ++j) {
       const Interval& c = g->g[j];
-      if (c.nan || !c.finite()) return INFINITY;
+      finite = finite && !c.nan && c.finite();
       m[j] = 0.5 * (c.lo + c.hi);
       r[j] = 0.5 * (c.hi - c.lo);
+      a[j] = mag(c);
     }
-    mid.push_back(m);
-    rad.push_back(r);
+    mid.push_back(m), rad.push_back(r), size.push_back(a);
+    frobenius += g->norm * g->norm;
   }
-  return singular_bound(mid) + singular_bound(rad);
+  double best = std::sqrt(frobenius);
+  if (finite) best = std::min({best, singular_bound(mid) + singular_bound(rad), singular_bound(size)});
+  return std::isnan(best) ? INFINITY : best;
+}
+
+// The columns (bit j: x, y, z) where a row's gradient may be non-zero.
+unsigned columns(const Gradient& g) {
+  unsigned m = 0;
+  for (size_t j = 0; j < 3; ++j)
+    if (g.g[j].nan || g.g[j].lo != 0 || g.g[j].hi != 0) m |= 1u << j;
+  return m;
+}
+
+// sigma_max of the rows' matrix: rows that share no column with the others
+// form a block of their own (J^T J = sum of g g^T is then block diagonal,
+// its largest eigenvalue the largest of the blocks'), each bounded by
+// block_bound.
+double rows_bound(const std::vector<const Gradient*>& rows) {
+  std::vector<unsigned> mask;
+  for (const Gradient* g : rows) mask.push_back(columns(*g));
+  for (size_t pass = 0; pass < 3; ++pass)  // join overlapping blocks' columns (3 columns: 3 passes suffice)
+    for (unsigned& a : mask)
+      for (unsigned b : mask)
+        if (a & b) a |= b;
+  double worst = 0;
+  for (unsigned block : std::vector<unsigned>{1, 2, 3, 4, 5, 6, 7}) {
+    std::vector<const Gradient*> in;
+    for (size_t i = 0; i < rows.size(); ++i)
+      if (mask[i] == block) in.push_back(rows[i]);
+    if (!in.empty()) worst = std::max(worst, block_bound(in));
+  }
+  return worst;
 }
 
 // sum of d_i * G_i over the operands that vary.
@@ -170,16 +206,16 @@ bool rotation_pair(const Ir& ir, NodeId r1, NodeId r2, NodeId& u, NodeId& v, Nod
   return s2 == s && c2 == c && u2 == u && v2 == v;
 }
 
-// The angle's atan2(v, u) where angle is it plus constants, modulo a
-// constant (polar's sector), or negated: slope 1 in the atan2 wherever it
-// is continuous.
-bool angle_of(const Ir& ir, NodeId a, NodeId& u, NodeId& v) {
+// The angle's atan2(v, u) where angle is it plus flat terms (constants, a
+// neighbour's piecewise constant offset), modulo a flat period (polar's
+// sector), or negated: slope 1 in the atan2 wherever it is continuous.
+bool angle_of(const Ir& ir, NodeId a, NodeId& u, NodeId& v, const Lipschitz& l) {
   for (;;) {
     const Node& n = ir.node(a);
     if (n.op == Op::Atan2) return v = n.a, u = n.b, true;
-    bool fixed_b = op_info(n.op).arity == 2 && !ir.varies(n.b);
-    if ((n.op == Op::Add || n.op == Op::Sub || n.op == Op::Mod) && fixed_b) a = n.a;
-    else if (n.op == Op::Add && !ir.varies(n.a)) a = n.b;
+    bool flat_b = op_info(n.op).arity == 2 && zero(l.grad[n.b]);
+    if ((n.op == Op::Add || n.op == Op::Sub || n.op == Op::Mod) && flat_b) a = n.a;
+    else if (n.op == Op::Add && zero(l.grad[n.a])) a = n.b;
     else if (n.op == Op::Neg) a = n.a;
     else return false;
   }
@@ -195,38 +231,112 @@ bool length_of(const Ir& ir, NodeId r, NodeId& u, NodeId& v) {
   return u = terms[0], v = terms[1], true;
 }
 
-// r1, r2 = (r cos a, r sin a) with r = |(u, v)| and a = atan2(v, u) plus
-// constants (polar): the point (u, v) turned by a piecewise constant
-// angle, so its rows are an orthogonal turn of (u, v)'s. Fills u, v.
-bool polar_pair(const Ir& ir, NodeId r1, NodeId r2, NodeId& u, NodeId& v) {
-  NodeId c, rc, s, rs;
-  if (!trig_product(ir, r1, c, rc) || !trig_product(ir, r2, s, rs)) return false;
-  if (ir.node(c).op == Op::Sin) std::swap(c, s), std::swap(rc, rs);
-  const Node &nc = ir.node(c), &ns = ir.node(s);
-  if (nc.op != Op::Cos || ns.op != Op::Sin || nc.a != ns.a || rc != rs) return false;
-  NodeId au, av;
-  if (!angle_of(ir, nc.a, au, av) || !length_of(ir, rc, u, v)) return false;
+// n = r trig(a) with r = |(u, v)| and a = atan2(v, u) (or atan2(u, v)) as
+// angle_of reads it: polar's coordinate, r cos(theta + f) = u cos f - v sin f
+// (and its kin) with f piecewise constant. Fills u, v and the trig node.
+bool polar_row(const Ir& ir, NodeId n, NodeId& u, NodeId& v, NodeId& trig, const Lipschitz& l) {
+  NodeId r, au, av;
+  if (!trig_product(ir, n, trig, r) || !length_of(ir, r, u, v)) return false;
+  if (!angle_of(ir, ir.node(trig).a, au, av, l)) return false;
   return (u == au && v == av) || (u == av && v == au);
 }
 
-// r less the constants added to it (a translation: the same gradient).
-NodeId moved(const Ir& ir, NodeId r) {
+// r1, r2 = (r cos a, r sin a), two polar rows at one angle: the point
+// (u, v) turned by a piecewise constant angle (an orthogonal map). Fills u, v.
+bool polar_pair(const Ir& ir, NodeId r1, NodeId r2, NodeId& u, NodeId& v, const Lipschitz& l) {
+  NodeId c, s, u2, v2;
+  if (!polar_row(ir, r1, u, v, c, l) || !polar_row(ir, r2, u2, v2, s, l)) return false;
+  if (ir.node(c).op == Op::Sin) std::swap(c, s);
+  const Node &nc = ir.node(c), &ns = ir.node(s);
+  return nc.op == Op::Cos && ns.op == Op::Sin && nc.a == ns.a && u == u2 && v == v2;
+}
+
+// The row under maps of one variable with slope at most 1 in magnitude: a
+// flat term added or taken away, neg, abs, min or max with a flat operand.
+// The rows' Jacobian is a diagonal of those slopes times that of the rows
+// under them, so its sigma_max is at most theirs.
+NodeId under(const Ir& ir, NodeId r, const Lipschitz& l) {
   for (;;) {
     const Node& n = ir.node(r);
-    if ((n.op == Op::Add || n.op == Op::Sub) && !ir.varies(n.b)) r = n.a;
-    else if (n.op == Op::Add && !ir.varies(n.a)) r = n.b;
+    bool two = op_info(n.op).arity == 2;
+    bool flat_a = two && zero(l.grad[n.a]), flat_b = two && zero(l.grad[n.b]);
+    bool passes = n.op == Op::Add || n.op == Op::Sub || n.op == Op::Min || n.op == Op::Max;
+    if (n.op == Op::Neg || n.op == Op::Abs) r = n.a;
+    else if (passes && flat_b && !flat_a) r = n.a;
+    else if (passes && flat_a && !flat_b) r = n.b;
     else return r;
   }
 }
 
+// A turn of rows (u, v) by a varying angle t: the rows are R(t) (J + a g^T)
+// with J the rows of u and v, g = grad t and a = (-v, u) (R' = R J90).
+struct Turn {
+  NodeId u, v, t;
+};
+
+// Rows reduced to what their sigma_max depends on: each row under its
+// slopes (under), then every polar pair and every turned pair replaced by
+// (u, v) (an orthogonal map of those rows, times the rank-one term of a
+// varying angle, recorded in turns), until none is left. Ids only fall, so
+// it ends.
+void reduce(const Ir& ir, std::vector<NodeId>& rows, std::vector<Turn>& turns, const Lipschitz& l) {
+  for (bool again = true; again;) {
+    again = false;
+    for (NodeId& r : rows) r = under(ir, r, l);
+    for (size_t i = 0; i < rows.size() && !again; ++i)
+      for (size_t k = 0; k < rows.size() && !again; ++k) {
+        NodeId u, v, t;
+        if (i == k) continue;
+        if (rotation_pair(ir, rows[i], rows[k], u, v, t)) {
+          if (!zero(l.grad[t])) turns.push_back({u, v, t});
+        } else if (!polar_pair(ir, rows[i], rows[k], u, v, l)) {
+          continue;
+        }
+        rows[i] = u, rows[k] = v, again = true;
+      }
+  }
+}
+
+// The interval of x . y for two gradient boxes.
+Interval dot(const Gradient& x, const Gradient& y) {
+  Interval s{0, 0, false};
+  for (size_t j = 0; j < 3; ++j) s = iv::add(s, iv::mul(x.g[j], y.g[j]));
+  return s;
+}
+
+// sigma_max of M + a g^T where sigma(M) <= s, |a| |g| <= beta and
+// (M^T a) . g <= gamma: for a unit x at angle phi to g, |(M + a g^T) x|^2 <=
+// s^2 + P cos^2 phi + Q sin 2 phi with P = beta^2 + 2 gamma and Q^2 = s^2
+// beta^2 - gamma^2, whose largest value over phi is below. With gamma = 0 (a
+// twist: grad t is orthogonal to u's and v's) and s = 1 it is (beta +
+// sqrt(beta^2 + 4)) / 2; it never exceeds s + beta (gamma <= s beta).
+double rank_one(double s, double beta, double gamma) {
+  gamma = std::clamp(gamma, 0.0, s * beta);
+  double b2 = beta * beta;
+  return std::sqrt(s * s + b2 / 2 + gamma + std::sqrt(b2 * b2 / 4 + b2 * (s * s + gamma)));
+}
+
+// sigma_max of the reduced rows with their turns: one turn by rank_one
+// (gamma = -v grad u . g + u grad v . g over the ranges), several by the
+// triangle inequality, s + the sum of their |a| |g|.
+double turned(double s, const std::vector<Turn>& turns, const Lipschitz& l) {
+  double sum = s;
+  for (const Turn& t : turns) {
+    double rho = std::hypot(mag(l.range[t.u]), mag(l.range[t.v]));
+    double beta = times(rho, l.grad[t.t].norm);
+    if (turns.size() == 1) {
+      const Gradient& g = l.grad[t.t];
+      Interval gamma = iv::add(iv::mul(iv::neg(l.range[t.v]), dot(l.grad[t.u], g)), iv::mul(l.range[t.u], dot(l.grad[t.v], g)));
+      return beta == 0 ? s : rank_one(s, beta, gamma.nan ? INFINITY : gamma.hi);
+    }
+    sum += beta;
+  }
+  return sum;
+}
+
 // The gradient of a function of the rows with partials forming a unit
 // vector: component j within sqrt(sum_i |G_ij|^2), the length within
-// sigma_max of the rows' matrix. A turned pair of rows (rotation_pair)
-// counts as the turn R(t) of (u, v): its rows are R (J_uv + w grad t^T)
-// with |w| = |(u, v)|, so sigma <= sigma(J_uv) + max|(u, v)| |grad t|, R
-// being orthogonal; a polar pair (polar_pair) is (u, v) turned by a
-// piecewise constant angle, sigma(J_uv); the stacked rows' sigma is at most
-// the root of the sum of the squares of their groups'.
+// sigma_max of the rows' matrix, taken of the rows reduced (reduce).
 Gradient unit(const Ir& ir, std::vector<NodeId> rows, const Lipschitz& l) {
   Gradient out;
   std::erase_if(rows, [&](NodeId r) { return zero(l.grad[r]); });
@@ -238,30 +348,12 @@ Gradient unit(const Ir& ir, std::vector<NodeId> rows, const Lipschitz& l) {
     out.g[j] = {-std::sqrt(s), std::sqrt(s), std::isnan(s)};
   }
   for (NodeId r : rows) n += l.grad[r].norm * l.grad[r].norm;
-  double groups = 0;
-  std::vector<const Gradient*> rest;
-  std::vector<char> used(rows.size(), 0);
-  for (size_t i = 0; i < rows.size(); ++i) {
-    for (size_t k = i + 1; k < rows.size() && !used[i]; ++k) {
-      NodeId u, v, t;
-      if (used[k]) continue;
-      double turn;
-      NodeId a = moved(ir, rows[i]), b = moved(ir, rows[k]);
-      if (rotation_pair(ir, a, b, u, v, t)) {
-        double rho = std::hypot(mag(l.range[u]), mag(l.range[v]));
-        turn = rows_bound({&l.grad[u], &l.grad[v]}) + times(rho, l.grad[t].norm);
-      } else if (polar_pair(ir, a, b, u, v)) {
-        turn = rows_bound({&l.grad[u], &l.grad[v]});
-      } else {
-        continue;
-      }
-      groups += turn * turn;
-      used[i] = used[k] = 1;
-    }
-    if (!used[i]) rest.push_back(&l.grad[rows[i]]);
-  }
-  double r = rest.empty() ? 0 : rows_bound(rest);
-  out.norm = std::min(std::sqrt(n), std::sqrt(groups + r * r));
+  std::vector<Turn> turns;
+  reduce(ir, rows, turns, l);
+  std::vector<const Gradient*> reduced;
+  for (NodeId r : rows)
+    if (!zero(l.grad[r])) reduced.push_back(&l.grad[r]);
+  out.norm = std::min(std::sqrt(n), turned(rows_bound(reduced), turns, l));
   if (std::isnan(out.norm)) out.norm = INFINITY;
   return out;
 }
@@ -341,6 +433,65 @@ bool smooth_blend(const Ir& ir, NodeId n, NodeId& a, NodeId& b) {
   return count == 2 && blend_weight(ir, h, a, b);
 }
 
+// The terms t_i of length(t_1, t_2, t_3) (the op, zero terms left out) or
+// of sqrt(t_1 * t_1 + ...).
+bool length_rows(const Ir& ir, NodeId n, std::vector<NodeId>& terms) {
+  const Node& m = ir.node(n);
+  if (m.op == Op::Sqrt) return length_terms(ir, m.a, terms);
+  if (m.op != Op::Length) return false;
+  for (NodeId t : {m.a, m.b, m.c})
+    if (!ir.is_const(t, 0)) terms.push_back(t);
+  return true;
+}
+
+// The leaves of a tree of max nodes, stopping at the nodes of `stop`.
+bool max_leaves(const Ir& ir, NodeId n, const std::vector<NodeId>& stop, std::vector<NodeId>& out) {
+  if (std::find(stop.begin(), stop.end(), n) != stop.end()) return out.push_back(n), true;
+  const Node& m = ir.node(n);
+  return m.op == Op::Max && max_leaves(ir, m.a, stop, out) && max_leaves(ir, m.b, stop, out);
+}
+
+// iq's box of q (builtins.cpp, box_q): length(max(q_i, 0)...) +
+// min(max(q_1, q_2, ...), 0). Fills the length's terms and the q_i.
+bool box_form(const Ir& ir, NodeId n, std::vector<NodeId>& terms, std::vector<NodeId>& q) {
+  const Node& add = ir.node(n);
+  if (add.op != Op::Add) return false;
+  for (NodeId len : {add.a, add.b}) {
+    const Node& in = ir.node(len == add.a ? add.b : add.a);
+    terms.clear(), q.clear();
+    if (in.op != Op::Min || !ir.is_const(in.b, 0) || !length_rows(ir, len, terms)) continue;
+    bool all = true;
+    for (NodeId t : terms) {
+      const Node& m = ir.node(t);
+      all = all && m.op == Op::Max && ir.is_const(m.b, 0);
+      if (all) q.push_back(m.a);
+    }
+    std::vector<NodeId> leaves;
+    if (!all || !max_leaves(ir, in.a, q, leaves)) continue;
+    bool same = std::all_of(q.begin(), q.end(), [&](NodeId x) { return std::find(leaves.begin(), leaves.end(), x) != leaves.end(); });
+    if (same) return true;
+  }
+  return false;
+}
+
+// a + (b - a) * w (lower_math.cpp, mix) with w flat and within [0, 1] (a
+// step's or a select's weight, city.sdf's kinds of building). Fills a, b.
+bool flat_mix(const Ir& ir, NodeId n, NodeId& a, NodeId& b, const Lipschitz& l) {
+  const Node& add = ir.node(n);
+  if (add.op != Op::Add) return false;
+  for (NodeId prod : {add.a, add.b}) {
+    a = prod == add.a ? add.b : add.a;
+    const Node& m = ir.node(prod);
+    if (m.op != Op::Mul) continue;
+    for (NodeId w : {m.a, m.b}) {
+      const Node& d = ir.node(w == m.a ? m.b : m.a);
+      const Interval& r = l.range[w];
+      if (zero(l.grad[w]) && !r.nan && r.lo >= 0 && r.hi <= 1 && d.op == Op::Sub && d.b == a) return b = d.a, true;
+    }
+  }
+  return false;
+}
+
 Gradient leaf_gradient(Op op) {
   Gradient g;
   int axis = op == Op::X ? 0 : op == Op::Y ? 1 : op == Op::Z ? 2 : -1;
@@ -357,6 +508,28 @@ Gradient primitive_gradient(const Ir& ir, const std::array<NodeId, 3>& q, const 
   for (NodeId c : q)
     if (c != Ir::kNoNode) rows.push_back(c);
   return unit(ir, rows, l);
+}
+
+// A polar row (polar_row), u cos f - v sin f or u sin f + v cos f with f
+// flat (or u and v swapped): component j within sqrt(U_j^2 + V_j^2), the
+// length within sigma_max of (u, v)'s rows.
+Gradient polar_gradient(const Gradient& u, const Gradient& v) {
+  Gradient out;
+  for (size_t j = 0; j < 3; ++j) {
+    double h = std::hypot(mag(u.g[j]), mag(v.g[j]));
+    out.g[j] = {-h, h, std::isnan(h)};
+  }
+  out.norm = rows_bound({&u, &v});
+  return out;
+}
+
+// iq's box (box_form): where some q_i > 0 the max is above 0, so the min is 0
+// around the point and the length's gradient is the box's; where every
+// q_i < 0 the length's terms are all 0 and the max's is. Either, then.
+Gradient box_gradient(const Ir& ir, const std::vector<NodeId>& terms, const std::vector<NodeId>& q, const Lipschitz& l) {
+  Gradient g = unit(ir, terms, l);
+  for (NodeId x : q) g = either(g, l.grad[x]);
+  return g;
 }
 
 Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l);
@@ -376,10 +549,14 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
   const Node& n = ir.node(id);
   const OpInfo& info = op_info(n.op);
   if (info.leaf) return leaf_gradient(n.op);
-  NodeId a, b;
+  NodeId a, b, trig;
   if (smooth_blend(ir, id, a, b)) return either(l.grad[a], l.grad[b]);
-  std::vector<NodeId> terms;
+  // a flat mix: (1 - w) grad a + w grad b, a convex combination (as a smooth min's)
+  if (flat_mix(ir, id, a, b, l)) return either(l.grad[a], l.grad[b]);
+  std::vector<NodeId> terms, q;
   if (n.op == Op::Sqrt && length_terms(ir, n.a, terms)) return unit(ir, terms, l);
+  if (polar_row(ir, id, a, b, trig, l)) return polar_gradient(l.grad[a], l.grad[b]);
+  if (box_form(ir, id, terms, q)) return box_gradient(ir, terms, q, l);
   const NodeId ids[3] = {n.a, n.b, n.c};
   std::vector<const Gradient*> ops;
   for (int k = 0; k < info.arity; ++k) ops.push_back(&l.grad[ids[k]]);
@@ -425,14 +602,35 @@ Interval leaf_range_in(const Ir& ir, NodeId id, const Box& box) {
 
 bool unit_bound(double l) { return l <= 1 + kUnitSlack; }
 
+// The least |grad c| over the box: c under maps of slope exactly 1 in
+// magnitude (neg, abs, a flat term added or taken away), then the length of
+// its gradient box's least magnitudes.
+double least_slope(const Ir& ir, NodeId c, const Lipschitz& l) {
+  for (;;) {
+    const Node& n = ir.node(c);
+    bool two = op_info(n.op).arity == 2, add = n.op == Op::Add || n.op == Op::Sub;
+    if (n.op == Op::Neg || n.op == Op::Abs) c = n.a;
+    else if (add && two && zero(l.grad[n.b]) && !zero(l.grad[n.a])) c = n.a;
+    else if (add && two && zero(l.grad[n.a]) && !zero(l.grad[n.b])) c = n.b;
+    else break;
+  }
+  double s = 0;
+  for (const Interval& g : l.grad[c].g) {
+    double least = g.nan || (g.lo <= 0 && g.hi >= 0) ? 0 : std::min(std::fabs(g.lo), std::fabs(g.hi));
+    s += least * least;
+  }
+  return std::sqrt(s);
+}
+
 // A primitive's mark is exact only at a point moved rigidly: a coordinate of
-// the point whose gradient is shorter than 1 over the whole box (the
+// the point whose gradient may be shorter than 1 somewhere in the box (the
 // coordinate of a non-uniform scale's p / v along a factor above the
-// smallest) makes it a bound even where the map's largest stretch is 1.
+// smallest, elongate's p - clamp(p, -h, h), a radial length beside a 3D
+// shape's slice) makes it a bound even where the map's largest stretch is 1.
 // Coordinates that do not vary (a profile's z = 0) are not moves.
-bool rigid_point(const std::array<NodeId, 3>& q, const Lipschitz& l) {
+bool rigid_point(const Ir& ir, const std::array<NodeId, 3>& q, const Lipschitz& l) {
   for (NodeId c : q)
-    if (c != Ir::kNoNode && !zero(l.grad[c]) && box_norm(l.grad[c]) < 1 - kUnitSlack) return false;
+    if (c != Ir::kNoNode && !zero(l.grad[c]) && least_slope(ir, c, l) < 1 - kUnitSlack) return false;
   return true;
 }
 
@@ -442,7 +640,7 @@ Exactness classify(const Ir& ir, NodeId id, const Lipschitz& l) {
   if (!unit_bound(b)) return Exactness::Over;
   const Node& n = ir.node(id);
   const std::array<NodeId, 3>* q = ir.exact_point(id);
-  bool exact = q && b >= 1 - kUnitSlack && rigid_point(*q, l);
+  bool exact = q && b >= 1 - kUnitSlack && rigid_point(ir, *q, l);
   if (n.op == Op::Min) exact = l.cls[n.a] == Exactness::Exact && l.cls[n.b] == Exactness::Exact;
   if (n.op == Op::Neg) exact = l.cls[n.a] == Exactness::Exact;
   if (n.op == Op::Sub && !ir.varies(n.b)) exact = exact || l.cls[n.a] == Exactness::Exact;

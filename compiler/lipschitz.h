@@ -15,15 +15,28 @@
 // keeps what the box loses: the gradient of length(p) is a unit vector, not
 // any vector of the unit cube. Where an op reads several varying operands
 // (length, noise), the length bound is |partials| times the largest
-// singular value of the operands' gradients (their mid-point matrix plus
-// their radii), so a length of a rigidly moved point is bounded by exactly 1.
-// Two forms the IR spells with several ops are recognised as what they are:
-// sqrt(a*a + b*b + ...), the length a render's ranges turn the length op
-// into, and iq's smooth min and max, whose gradient is a convex combination
-// of its operands' (so it keeps the larger bound, as min and max do).
+// singular value of the operands' gradients (the least of the mid-point
+// matrix plus the radii, the matrix of magnitudes and the rows' root sum of
+// squares, per block of rows that share no coordinate: a profile's distance
+// in (x, y) beside |z| - h is 1, not sqrt(2)), so a length of a rigidly
+// moved point is bounded by exactly 1. Before that the rows are reduced to
+// the point map they come from: through maps of one row with slope at most 1
+// (a flat term added, abs, neg, min or max with a flat operand: mirror's
+// fold, a box's max(q, 0)), and a pair turned by an angle, R(t) (u, v), to
+// (u, v) itself: exactly, R being orthogonal, for a constant angle or a
+// polar fold's piecewise constant one; for a varying angle (twist, bend)
+// with the rank-one term of R', whose largest singular value over the
+// ranges is taken in closed form ((k r + sqrt(k^2 r^2 + 4)) / 2 for a twist
+// by k at the box's radius r). Forms the IR spells with several ops are recognised as what
+// they are: sqrt(a*a + b*b + ...), the length a render's ranges turn the
+// length op into; iq's smooth min and max and a mix by a flat weight in
+// [0, 1], whose gradient is a convex combination of their operands' (so
+// they keep the larger bound, as min and max do); iq's box of q, whose
+// gradient is the length's outside and the largest q's inside; a polar
+// coordinate r cos(atan2(v, u) + f), a turn of (u, v) by a flat angle.
 //
-// Jumps: floor, sign and step are taken as piecewise constant and fract,
-// mod and repeat as slope 1 in their point, so the bound holds where their
+// Jumps: floor, sign and step (and anything of zero gradient: "flat") are
+// taken as piecewise constant and fract, mod and repeat as slope 1 in their point, so the bound holds where their
 // jumps fall where the field is continuous (a repeated shape that stays in
 // its cell, a sign that flips where a primitive's distance is 0). sdfc audit
 // measures the gradient by sampling and reports where it exceeds the bound.

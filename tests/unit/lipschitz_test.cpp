@@ -7,6 +7,7 @@
 // the distance over-estimates.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <random>
 
 #include "audit.h"
@@ -152,6 +153,115 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
     EXPECT_GT(got.checked, 300u) << path.filename();
     std::printf("%-24s distance L <= %-10.4g %-9s\n", path.filename().c_str(), l.bound(s.distance()),
                 exactness_name(l.cls[s.distance()]));
+  }
+}
+
+// Folds, polar repetition, moved profiles and a mix by a piecewise constant
+// weight: slope 1 wherever the field is continuous, so the derived bound is 1 and sdfc audit's sampled gradient
+// reaches it (ratio 1 within the sampling's rounding).
+TEST(Lipschitz, FoldsPolarAndMovedProfilesAreBoundedByOne) {
+  for (const char* text : {"polar(translate(sphere(0.2), vec3(1, 0, 0)), 4)",
+                           "polar(translate(box(vec3(0.2, 0.5, 0.3)), vec3(1, 0, 0)), 6, neighbours: 1)",
+                           "polar(translate(torus(0.3, 0.1), vec3(1, 0, 0)), 5, neighbours: 2)",
+                           "mirror(translate(sphere(0.5), vec3(1, 0, 0)), vec3(1, 0, 0))",
+                           "mirror(translate(box(vec3(0.3)), vec3(0, 0, 1)), vec3(0, 0, 1))",
+                           "repeat(sphere(0.3), vec3(1, 0, 1))", "repeat(box(vec3(0.2)), vec3(1, 1, 1), vec3(3, 3, 3))",
+                           "extrude(translate(circle(0.5), vec3(1, 0, 0)), 0.3)",
+                           "translate(extrude(rect(vec2(0.5, 0.2)), 0.3), vec3(1, 2, 0))",
+                           "revolve(translate(circle(0.25), vec3(0, 0.5, 0)), 1)",
+                           "translate(revolve(rect(vec2(0.25, 0.5)), 1), vec3(0, 1, 2))",
+                           "repeat(mix(sphere(0.3), box(vec3(0.3)), step(0.5, hash(cell))), vec3(1, 0, 1))"}) {
+    Compilation c = compile_ok(std::string("scene = ") + text);
+    render::Audit a = render::audit_scene(*c.scene, FrameInputs{}, 4000);
+    EXPECT_NEAR(a.derived, 1.0, 1e-9) << text;
+    EXPECT_FALSE(a.exceeded()) << text << ": sampled " << a.largest;
+    EXPECT_GT(a.largest, 0.999) << text;  // the bound is the field's constant
+  }
+}
+
+// The largest singular value of the Jacobian of f at p (central
+// differences, then power iteration on J^T J).
+double jacobian_sigma(const std::function<std::array<double, 3>(std::array<double, 3>)>& f, std::array<double, 3> p) {
+  double j[3][3];
+  for (size_t c = 0; c < 3; ++c) {
+    std::array<double, 3> a = p, b = p;
+    a[c] += 1e-6, b[c] -= 1e-6;
+    std::array<double, 3> fa = f(a), fb = f(b);
+    for (size_t r = 0; r < 3; ++r) j[r][c] = (fa[r] - fb[r]) / 2e-6;
+  }
+  std::array<double, 3> v = {0.6, 0.7, 0.4};
+  double lambda = 0;
+  for (int it = 0; it < 200; ++it) {
+    std::array<double, 3> jv{}, w{};
+    for (size_t r = 0; r < 3; ++r)
+      for (size_t c = 0; c < 3; ++c) jv[r] += j[r][c] * v[c];
+    for (size_t c = 0; c < 3; ++c)
+      for (size_t r = 0; r < 3; ++r) w[c] += j[r][c] * jv[r];
+    lambda = std::hypot(w[0], w[1], w[2]);
+    for (size_t c = 0; c < 3; ++c) v[c] = w[c] / lambda;
+  }
+  return std::sqrt(lambda);
+}
+
+// A twist's and a bend's point maps: the derived bound of a primitive at the
+// moved point is the Jacobian's largest singular value over the box, at its
+// true radius: (k r + sqrt(k^2 r^2 + 4)) / 2 for the twist, and no less than
+// the sampled one for the bend (its largest at the box's corners).
+TEST(Lipschitz, TwistAndBendTakeTheJacobiansLargestSingularValue) {
+  const double k = 4, a = 0.8, kr = k * std::hypot(a, a);
+  Box box{{-a, a}, {-2, 2}, {-a, a}};
+  Compilation twist = compile_ok("scene = twist(box(vec3(0.5, 2, 0.5)), 4)");
+  double derived = lipschitz(twist.scene->ir, box).bound(twist.scene->distance());
+  EXPECT_NEAR(derived, (kr + std::sqrt(kr * kr + 4)) / 2, 1e-9);
+  auto twisted = [&](std::array<double, 3> p) {  // rotate_y(p, k p.y)
+    double t = k * p[1], c = std::cos(t), s = std::sin(t);
+    return std::array<double, 3>{c * p[0] + s * p[2], p[1], c * p[2] - s * p[0]};
+  };
+  double sampled = 0;
+  for (double y = -2; y <= 2; y += 0.01) sampled = std::max(sampled, jacobian_sigma(twisted, {a, y, a}));
+  EXPECT_LE(sampled, derived * (1 + 1e-6));
+  EXPECT_GT(sampled, derived * 0.999);
+
+  const double kb = 0.5;
+  Compilation bend = compile_ok("scene = bend(box(vec3(2, 0.3, 0.3)), 0.5)");
+  Box bbox{{-2.5, 2.5}, {-1.3, 1.3}, {-1.3, 1.3}};
+  double bent_bound = lipschitz(bend.scene->ir, bbox).bound(bend.scene->distance());
+  auto bent = [&](std::array<double, 3> p) {  // rotate_z(p, k p.x)
+    double t = kb * p[0], c = std::cos(t), s = std::sin(t);
+    return std::array<double, 3>{c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]};
+  };
+  double worst = 0;
+  for (double x : {-2.5, 2.5})
+    for (double y : {-1.3, 1.3}) worst = std::max(worst, jacobian_sigma(bent, {x, y, 0}));
+  EXPECT_LE(worst, bent_bound * (1 + 1e-6));
+  EXPECT_LT(bent_bound, worst * 1.05);
+}
+
+// The rules above in combination (a twist of a polar fold, a bend of a
+// twist, folds of moved and turned shapes, profiles of unions): the central
+// differences never exceed the bound at any node, over a box that holds the
+// axis (where atan2 and the turns are worst).
+TEST(Lipschitz, FoldsAndTurnsComposedNeverExceedTheirBound) {
+  std::mt19937 rng(11);
+  for (const char* text : {"twist(polar(translate(box(vec3(0.2, 1, 0.1)), vec3(0.6, 0, 0)), 5, neighbours: 1), 2)",
+                           "bend(twist(box(vec3(0.3, 1.5, 0.3)), -3), 0.7)",
+                           "polar(twist(translate(box(vec3(0.1, 1, 0.1)), vec3(0.5, 0, 0.2)), 3), 3)",
+                           "translate(twist(translate(box(vec3(0.3, 1, 0.2)), vec3(0.4, 0, 0)), 2.5), vec3(0.3, 0, -0.5))",
+                           "mirror(bend(translate(box(vec3(0.5, 0.1, 0.2)), vec3(0.7, 0.3, 0)), 1.5), vec3(1, 0, 0))",
+                           "twist(mirror(translate(torus(0.4, 0.1), vec3(0.5, 0, 0)), vec3(1, 0, 0)), 1.5)",
+                           "rotate_y(twist(capsule(vec3(0, -1, 0.3), vec3(0, 1, -0.3), 0.2), 2), 0.6)",
+                           "revolve(union(translate(circle(0.2), vec3(0.3, 0.4, 0)), rect(vec2(0.1, 0.5))), 0.5)",
+                           "extrude(translate(polygon(vec2(0, 0), vec2(1, 0), vec2(0, 1)), vec3(-0.3, 0.2, 0)), 0.4)",
+                           "twist(extrude(translate(circle(0.3), vec3(0.4, 0, 0)), 1), 2)",
+                           "polar(smooth_union(translate(sphere(0.3), vec3(0.8, 0, 0)), translate(box(vec3(0.2)), vec3(1.2, 0.2, 0)), k: 0.2), 7)",
+                           "repeat(twist(box(vec3(0.2, 0.5, 0.2)), 3), vec3(1.5, 0, 1.5))"}) {
+    Compilation c = compile_ok(std::string("scene = ") + text);
+    Box box = Box::cube(1.6);
+    Lipschitz l = lipschitz(c.scene->ir, box);
+    EXPECT_LT(l.bound(c.scene->distance()), INFINITY) << text;
+    Sampled got = sample(c.scene->ir, l, points_in(rng, box, 1500), 1e-6);
+    EXPECT_TRUE(got.first.empty()) << text << ": " << got.first << "\n" << dump_lipschitz(c.scene->ir, l, {});
+    EXPECT_GT(got.checked, 1500u) << text;
   }
 }
 

@@ -348,9 +348,9 @@ TEST(Vocabulary, LipschitzClassesTheNonUniformScaleAsABound) {
   };
   EXPECT_EQ(cls("scale(sphere(1), vec3(2, 1, 0.5))"), Exactness::Bound);
   EXPECT_EQ(cls("scale(octahedron(1), vec3(1, 3, 1))"), Exactness::Bound);
-  // elongate's p - clamp(p, -h, h): intervals see the two clamps apart, so
-  // the bound is 2 (the true one is 1), and never a claim of exactness
-  EXPECT_NE(cls("elongate(sphere(1), vec3(1, 0, 0))", 2), Exactness::Exact);
+  // elongate's p - clamp(p, -h, h): slope 0 or 1 along the axis, so the
+  // bound is 1 (the matrix of magnitudes), and never a claim of exactness
+  EXPECT_NE(cls("elongate(sphere(1), vec3(1, 0, 0))"), Exactness::Exact);
   for (const char* s : {"hex_prism(vec2(0.8, 0.5))", "tri_prism(vec2(1, 0.4))", "capped_cone(0.8, 0.9, 0.3)",
                         "solid_angle(0.6, 1.2)", "link(0.5, 0.6, 0.2)", "octahedron(1.2)", "pyramid(1.5)",
                         "circle(1)", "rect(vec2(1, 2))", "round_rect(vec2(1), 0.2)", "segment2d(vec2(0), vec2(1))",
