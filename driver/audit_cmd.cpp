@@ -20,6 +20,24 @@ FrameInputs inputs(const Scene& s, double time, const std::vector<std::string>& 
   return FrameInputs{.time = time, .params = param_values(s, sets)};
 }
 
+// E0560 at the scene's render.lipschitz entry: the hunted pair, and the
+// smallest setting it leaves sound.
+void report_setting(const Compilation& c, const render::Audit& a) {
+  const Root* entry = c.scene->find_root("render.lipschitz");
+  std::string bound = number_text(a.setting);
+  if (a.step_scale != 1) bound += " (with step_scale " + number_text(a.step_scale) + ": d / " + number_text(a.setting_bound()) + ")";
+  Diagnostic d{.id = DiagId::E0560,
+               .span = entry ? entry->span : Span{},
+               .message = "render.lipschitz = " + bound + " is below a difference quotient of the distance, " +
+                          render::measured_text(a.hunted.value) + ", at " + render::format_vec(a.hunted.at()) +
+                          ": steps d / L can pass through the surface there"};
+  double least = std::ceil(a.hunted.value * a.step_scale * 1000) / 1000;
+  d.help = "set it to at least " + number_text(least) +
+           " (the audit finds a lower bound of the field's constant, so leave a margin), or remove it to step by the "
+           "derived bounds";
+  std::fputs(render_diagnostic(*c.source, d, colour_stderr()).c_str(), stderr);
+}
+
 }  // namespace
 
 int cmd_audit(const AuditArgs& args) {
@@ -31,7 +49,9 @@ int cmd_audit(const AuditArgs& args) {
   const Scene& s = *c->scene;
   render::Audit a = render::audit_scene(s, inputs(s, args.time, args.sets), args.samples, args.half);
   if (!write_output("-", render::audit_text(a))) return kInputError;
-  return a.exceeded() ? kInternal : kOk;
+  if (a.setting_too_low()) report_setting(*c, a);
+  if (a.exceeded()) return kInternal;
+  return a.setting_too_low() ? kInputError : kOk;
 }
 
 int cmd_dump_lipschitz(const std::string& path, double half) {
@@ -71,7 +91,7 @@ int cmd_dump_bounds(const std::string& path) {
 
 Command add_audit_command(CLI::App& app) {
   auto a = std::make_shared<AuditArgs>();
-  auto* aud = app.add_subcommand("audit", "Sample the distance's gradient over the scene's bounds against its derived Lipschitz bound");
+  auto* aud = app.add_subcommand("audit", "Sample and hunt the distance's gradient over the scene's bounds against its derived Lipschitz bound and the scene's render.lipschitz");
   aud->add_option("SCENE", a->scene, "the .sdf file ('-' for standard input)")->required();
   aud->add_option("--time", a->time, "the time t")->transform(number_flag())->capture_default_str();
   aud->add_option("--set", a->sets, "set a param: NAME=VALUE (repeatable)");

@@ -45,6 +45,7 @@ add_executable(sdfc_tests
   unit/emit_needed_test.cpp
   unit/lipschitz_test.cpp
   unit/step_bounds_test.cpp
+  unit/audit_test.cpp
   unit/prune_test.cpp
   unit/instancing_test.cpp
   unit/grid_test.cpp
