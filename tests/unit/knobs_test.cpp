@@ -8,7 +8,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "knobs.h"
 #include "render_test_util.h"
@@ -27,6 +29,34 @@ const char* kScene = R"(material bumpy { color = vec3(0.8, 0.6, 0.5); bump = 0.0
 camera { eye = vec3(0.3, 1.4, 3.4); target = vec3(0, 0.3, 0) }
 scene = union(paint(translate(sphere(0.6), vec3(-0.3, 0.6, 0)), bumpy), translate(box(vec3(0.3)), vec3(0.8, 0.3, -0.4)), plane())
 )";
+
+// A Markdown table row's cells, trimmed, without the outer bars.
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line.substr(1));
+  while (std::getline(in, cell, '|')) {
+    size_t a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+    out.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+  }
+  return out;
+}
+
+// The rows of every Markdown table in text whose first cell names a render
+// knob ("render.NAME", in backticks or not), in order, that name without
+// its backticks first.
+std::vector<std::vector<std::string>> knob_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.starts_with("|")) continue;
+    std::vector<std::string> row = cells(line);
+    std::string& name = row[0];
+    if (name.size() > 2 && name.front() == '`' && name.back() == '`') name = name.substr(1, name.size() - 2);
+    if (name.starts_with("render.")) rows.push_back(row);
+  }
+  return rows;
+}
 
 // A value of the knob other than its default, inside its range.
 double other_value(const Knob& k) {
@@ -303,6 +333,44 @@ TEST(KnobsCli, KnobsListsEveryKnobWithEachPresetsValue) {
       EXPECT_NE(line.find(" | " + reference + " | "), std::string::npos) << line;
     }
   }
+}
+
+// docs/rendering.md is true to the knob table: its table has the columns of
+// `sdfc knobs`, a row for every knob with the same cells (kind, range,
+// default, the presets' values, what it does), no row for a knob that does
+// not exist, and no second listing of the render block; the other blocks'
+// entries are listed as blocks.cpp describes them.
+TEST(KnobsDoc, RenderingMdHasEveryKnobAsTheCodeHasIt) {
+  std::string doc = read_file(source_dir() + "/docs/rendering.md");
+  std::string table = render::knob_table();
+  std::string header = table.substr(0, table.find('\n'));
+  EXPECT_NE(doc.find("\n" + header + "\n"), std::string::npos) << "docs/rendering.md lacks the knob table's header " << header;
+  std::vector<std::string> columns = cells(header);
+  std::map<std::string, std::vector<std::string>> documented;
+  for (const std::vector<std::string>& row : knob_rows(doc)) {
+    std::string name = row[0];
+    EXPECT_NE(render::find_knob(name.substr(7)), nullptr) << "docs/rendering.md has a row for " << name << ", which is no knob";
+    EXPECT_TRUE(documented.emplace(name, row).second) << "docs/rendering.md has two rows for " << name;
+  }
+  std::vector<std::vector<std::string>> code = knob_rows(table);
+  ASSERT_EQ(code.size(), render::knobs().size());
+  for (const std::vector<std::string>& row : code) {
+    auto it = documented.find(row[0]);
+    if (it == documented.end()) {
+      ADD_FAILURE() << "docs/rendering.md has no row for " << row[0];
+      continue;
+    }
+    ASSERT_EQ(it->second.size(), columns.size()) << row[0] << ": a row of another table";
+    for (size_t i = 1; i < columns.size(); ++i)
+      EXPECT_EQ(it->second[i], row[i]) << row[0] << ": the " << columns[i] << " in docs/rendering.md is not the code's";
+  }
+  // the render block once: no listing line of a render entry ("  steps: int ... (constant) -- ...")
+  std::istringstream in(doc);
+  for (std::string line; std::getline(in, line);)
+    EXPECT_EQ(line.find(" (constant) -- "), std::string::npos) << "a second listing of the render block: " << line;
+  for (const EntryDecl& e : block_entries())
+    if (e.block != BlockKind::Render)
+      EXPECT_NE(doc.find("\n  " + describe(e) + "\n"), std::string::npos) << "docs/rendering.md lists " << e.name << " otherwise";
 }
 
 }  // namespace
