@@ -8,14 +8,32 @@
 //  - an octave i >= settings.detail.max_octaves becomes 0 (the fbm stops at
 //    min(octaves, max_octaves); x + 0 folds, so the octave is gone);
 //  - with settings.detail.lod, the term is multiplied by
-//      w = clamp(|amplitude_i| / f(p) - 1, 0, 1),  f(p) = k * |p - eye|,
-//    k = 2 tan(fov / 2) / (image height * aa): f is one sample's footprint
-//    at p's distance from the eye. An octave counts fully where its
-//    amplitude is two footprints or more, not at all where it is one or
-//    less, and fades linearly between, so the field stays continuous;
+//      w = clamp(2 - 2 s, 0, 1),
+//      s = max(f * kFullWavelength / (2 lambda), min(f, kMinSlope * lambda) / a),
+//    f = k * |p - eye|, k = 2 tan(fov / 2) / (image height * aa): f is one
+//    sample's footprint at p's distance from the eye. lambda is the
+//    octave's wavelength in world units: the noise's cell (1) over the
+//    largest stretch of the noise's point (its Lipschitz bound over the
+//    unit noise's, lipschitz.h, over all space and the params' ranges). a is
+//    the octave's amplitude times the constant outer factor of its fbm: the
+//    product of the constants that scale the fbm's sum before it meets a
+//    non-constant (through negation, products and quotients with constants
+//    and sums with constants; the largest where the fbm is used twice), so
+//    `0.05 * fbm(q)` and `fbm(q, amplitude: 0.05)` fade alike.
+//    So an octave counts fully where its wavelength is kFullWavelength
+//    footprints or more, not at all where it is half that or less (detail
+//    finer than half a sample only aliases), linearly between; and it fades
+//    on its amplitude as well where both its displacement (a against f) and
+//    its slope (a / lambda against kMinSlope) are too small to see. The
+//    field stays continuous, and w is linear in |p - eye| where it is not
+//    0 or 1, so the faded field's Lipschitz bound (what the step bounds
+//    derive, after this) stays finite;
+//  - an octave whose wavelength is not finite by that bound (a twist's
+//    stretch has none over all space) or whose term is not amplitude *
+//    noise is only capped, never faded;
 //  - an octave that the fade can never reach at this render (a constant
-//    amplitude at most k times nearest_distance()) becomes 0 too: it is not
-//    emitted at all.
+//    amplitude whose w is 0 at nearest_distance(), hence beyond it) becomes
+//    0 too: it is not emitted at all.
 // The eye is the settings' (a constant, folded by Ir::make) unless the
 // scene's camera.eye root reads the time: then the LOD reads that root's
 // nodes, which the emitter hoists as per-frame uniforms and the CPU
@@ -30,6 +48,14 @@
 #include "settings.h"
 
 namespace sdf::render {
+
+// Where a fading octave counts fully: its wavelength in footprints. Chosen
+// by measuring (tests/bench/lod_bench.cpp): against a render at aa 4, 2 loses
+// 0.5 to 1.3 dB more than 1 near the camera, and 0.5 saves little more.
+inline constexpr double kFullWavelength = 1.0;
+// The slope (amplitude over wavelength) below which an octave smaller than
+// a footprint fades too: a tilt of the normal no 8-bit shading shows.
+inline constexpr double kMinSlope = 1.0 / 512;
 
 // One sample's footprint per unit of distance from the eye:
 // 2 tan(fov / 2) / (height * aa).

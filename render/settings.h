@@ -86,7 +86,7 @@ struct March {
 // Level of detail of the fbm displacement (compiler: the fbm built-in).
 struct Detail {
   int max_octaves = 16;  // no fbm sums more octaves than this
-  bool lod = true;       // drop octaves whose amplitude is below a pixel's footprint where they are evaluated
+  bool lod = true;       // fade octaves finer than a sample's footprint where they are evaluated (detail.h)
 };
 
 // The CPU renderer's arithmetic: float, the shader's (the default), or

@@ -43,6 +43,7 @@ add_executable(sdfc_tests
   unit/tradeoff_test.cpp
   unit/escape_test.cpp
   unit/emit_needed_test.cpp
+  unit/detail_test.cpp
   unit/lipschitz_test.cpp
   unit/step_bounds_test.cpp
   unit/prune_test.cpp

@@ -1,6 +1,5 @@
 // The shader holds only what the scene and its settings need (shader.cpp,
-// glsl.cpp), and fbm's octaves are capped and faded by level of detail
-// (render/detail.h).
+// glsl.cpp); fbm's level of detail (render/detail.h) is detail_test.cpp's.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -164,105 +163,6 @@ TEST(EmitNeededGpu, EveryTermOffRendersAsTheCpu) {
     EXPECT_GE(cmp.mask_agree, 0.99) << f.name;
     EXPECT_GE(cmp.psnr, 30.0) << f.name;
   }
-}
-
-// ---- fbm's octaves: the cap and the level of detail ----
-
-size_t count_op(const Scene& s, Op op) {
-  size_t n = 0;
-  std::vector<char> live = s.ir.reached(s.root_nodes());
-  for (size_t i = 0; i < live.size(); ++i) n += live[i] && s.ir.node(static_cast<NodeId>(i)).op == op;
-  return n;
-}
-
-Scene example(const char* name, render::RenderSettings& settings) {
-  Compilation c = compile_ok(read_file(std::filesystem::path(source_dir()) / "examples" / name));
-  EXPECT_TRUE(c.scene);
-  render::apply_scene_blocks(*c.scene, {}, settings);
-  return std::move(*c.scene);
-}
-
-TEST(Detail, OctaveCapStopsEveryFbm) {
-  render::RenderSettings s;
-  Scene scene = example("columns_detail.sdf", s);
-  ASSERT_EQ(scene.octaves.size(), 4u);  // fbm(8 * p, octaves: 4)
-  EXPECT_EQ(count_op(scene, Op::Noise), 4u);
-  s.detail.lod = false;
-  for (int cap : {0, 1, 3, 4, 16}) {
-    s.detail.max_octaves = cap;
-    Scene d = render::detail_scene(scene, s, 90, 0.0);
-    EXPECT_EQ(count_op(d, Op::Noise), static_cast<size_t>(std::min(cap, 4))) << cap;
-  }
-  s.detail.max_octaves = 4;  // nothing to cap, no LOD: the scene itself
-  EXPECT_EQ(render::detail_scene(scene, s, 90, 0.0).ir.size(), scene.ir.size());
-}
-
-// The fade: an octave counts fully at two footprints or more, not at all at
-// one or less, linearly between.
-TEST(Detail, OctavesFadeBetweenOneAndTwoFootprints) {
-  Compilation one = compile_ok("scene = p.y + fbm(p, octaves: 1, amplitude: 0.1)");
-  Compilation two = compile_ok("scene = p.y + fbm(p, octaves: 2, amplitude: 0.1)");
-  render::RenderSettings s;
-  s.camera.eye = {0, 0, 0};
-  s.camera.fov = 90;  // k = 2 / height
-  const int height = 100;
-  double k = render::footprint_per_distance(s, height);
-  EXPECT_NEAR(k, 0.02, 1e-12);
-  Scene d = render::detail_scene(*two.scene, s, height, 0.0);
-  // octave 1 has amplitude 0.05: full within 1.25 of the eye, gone beyond 2.5.
-  for (double dist : {0.5, 1.0, 1.5, 1.875, 2.2, 3.0, 6.0}) {
-    double x = dist * 0.6, y = dist * 0.8;
-    double v1 = eval_at(*one.scene, x, y, 0.3, true), v2 = eval_at(*two.scene, x, y, 0.3, true);
-    double r = std::hypot(dist, 0.3);
-    double w = std::clamp(2 - 2 * (k * r) / 0.05, 0.0, 1.0);
-    if (0.1 / (k * r) < 2) continue;  // octave 0 fades too there; not this check's point
-    EXPECT_NEAR(eval_at(d, x, y, 0.3, true), v1 + w * (v2 - v1), 1e-12) << dist;
-  }
-}
-
-render::RenderSettings far_camera(render::RenderSettings s, double factor) {
-  for (size_t i = 0; i < 3; ++i) s.camera.eye[i] = s.camera.target[i] + (s.camera.eye[i] - s.camera.target[i]) * factor;
-  return s;
-}
-
-TEST(Detail, FarCameraDropsOctavesItCannotSee) {
-  render::RenderSettings s;
-  Scene scene = example("columns_detail.sdf", s);
-  const int h = 90;
-  size_t near_noise = 0, far_noise = 0, lines_near = 0, lines_far = 0;
-  for (double factor : {1.0, 12.0}) {
-    render::RenderSettings f = far_camera(s, factor);
-    Scene d = render::detail_scene(scene, f, h, frame_of(scene, f));
-    size_t noise = count_op(d, Op::Noise), lines = drawn_shader(d, f).line_node.size();
-    std::printf("[ detail ] camera x%-4g nearest %.3f footprint/distance %.5f: %zu of 4 octaves, %zu shader lines\n", factor,
-                render::nearest_distance(scene, f, frame_of(scene, f)), render::footprint_per_distance(f, h), noise, lines);
-    (factor == 1.0 ? near_noise : far_noise) = noise;
-    (factor == 1.0 ? lines_near : lines_far) = lines;
-  }
-  EXPECT_EQ(near_noise, 4u);
-  EXPECT_LT(far_noise, near_noise);
-  EXPECT_LT(lines_far, lines_near);
-}
-
-// LOD on against off, far away: close images; and both backends agree with
-// LOD on, since both draw the same rebuilt scene.
-TEST(DetailGpu, LodKeepsTheImageAndTheBackendsAgree) {
-  REQUIRE_RENDER_GL();
-  render::RenderSettings s0;
-  Scene scene = example("columns_detail.sdf", s0);
-  render::RenderSettings on = far_camera(s0, 6.0), off = on;
-  off.detail.lod = false;
-  const int w = 160, h = 90;
-  Image img_on = gpu_image(scene, on, w, h), img_off = gpu_image(scene, off, w, h);
-  double p = psnr(img_on, img_off);
-  render::RenderSettings st = on;
-  st.view = render::View::Stats;
-  Comparison cmp = compare(gpu_image(scene, st, w, h), cpu_image(scene, st, w, h), img_on, cpu_image(scene, on, w, h));
-  std::printf("[ detail ] columns_detail x6: LOD on against off PSNR %.1f dB; GL against CPU with LOD: hit mask %.3f%%, "
-              "PSNR %.1f dB\n", p, 100 * cmp.mask_agree, cmp.psnr);
-  EXPECT_GE(p, 30.0);
-  EXPECT_GE(cmp.mask_agree, 0.999);
-  EXPECT_GE(cmp.psnr, 40.0);
 }
 
 }  // namespace
