@@ -163,6 +163,11 @@ target_compile_options(sdfc_steps_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_steps_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_steps_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The fbm level-of-detail benchmark: LOD on against off by distance (see BENCHMARKS.md).
+add_executable(sdfc_lod_bench bench/lod_bench.cpp)
+target_compile_options(sdfc_lod_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_lod_bench PRIVATE sdfc_render)
+
 # The loop benchmark: where a loop stays a loop in the shader, unrolled against rolled (see BENCHMARKS.md).
 add_executable(sdfc_loop_bench bench/loop_bench.cpp)
 target_compile_options(sdfc_loop_bench PRIVATE ${SDFC_WARNINGS})
