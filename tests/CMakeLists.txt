@@ -43,6 +43,7 @@ add_executable(sdfc_tests
   unit/tradeoff_test.cpp
   unit/escape_test.cpp
   unit/emit_needed_test.cpp
+  unit/detail_test.cpp
   unit/lipschitz_test.cpp
   unit/step_bounds_test.cpp
   unit/audit_test.cpp
@@ -162,6 +163,11 @@ add_executable(sdfc_steps_bench bench/steps_bench.cpp)
 target_compile_options(sdfc_steps_bench PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_steps_bench PRIVATE sdfc_render)
 target_compile_definitions(sdfc_steps_bench PRIVATE SDFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The fbm level-of-detail benchmark: LOD on against off by distance (see BENCHMARKS.md).
+add_executable(sdfc_lod_bench bench/lod_bench.cpp)
+target_compile_options(sdfc_lod_bench PRIVATE ${SDFC_WARNINGS})
+target_link_libraries(sdfc_lod_bench PRIVATE sdfc_render)
 
 # The loop benchmark: where a loop stays a loop in the shader, unrolled against rolled (see BENCHMARKS.md).
 add_executable(sdfc_loop_bench bench/loop_bench.cpp)
