@@ -97,6 +97,57 @@ TEST(TradeoffMetrics, StepsMeanAndNearestRankPercentile) {
   EXPECT_EQ(percentile({1, 2}, 0.5), 1);
 }
 
+// A ray that stops on another surface: both hit, |dt| / t above
+// kWrongSurfaceDepth; a hit within it is the same surface.
+TEST(TradeoffMetrics, WrongSurfaceAndOutOfSteps) {
+  Image img = flat(5, 1, 0);
+  RayReadout ref = rays(5, kPixelHit, 5, 2.0), got = ref;
+  got.t = {2.0, 2.0 * (1 + kWrongSurfaceDepth / 2), 2.0 * (1 + 5 * kWrongSurfaceDepth), 2.0 * (1 - 3 * kWrongSurfaceDepth), 9};
+  got.cls[4] = kPixelOutOfSteps;  // a miss: neither wrong nor compared
+  Metrics m = compare(img, got, img, ref, img);
+  EXPECT_DOUBLE_EQ(m.wrong_surface, 2.0 / 5);
+  EXPECT_DOUBLE_EQ(m.out_of_steps, 1.0 / 5);
+  EXPECT_DOUBLE_EQ(m.mismatch, 1.0 / 5);
+  EXPECT_EQ(compare(img, ref, img, ref, img).wrong_surface, 0);
+}
+
+constexpr double kC1 = (0.01 * 255) * (0.01 * 255), kC2 = (0.03 * 255) * (0.03 * 255);
+
+// SSIM by hand: flat windows compare by their means alone (no variance);
+// a checkerboard against flat grey loses the structure term.
+TEST(TradeoffMetrics, SsimOfFlatAndCheckeredWindows) {
+  EXPECT_DOUBLE_EQ(ssim(flat(8, 8, 120), flat(8, 8, 120)), 1.0);
+  EXPECT_NEAR(ssim(flat(8, 8, 120), flat(8, 8, 130)), (2.0 * 120 * 130 + kC1) / (120.0 * 120 + 130.0 * 130 + kC1), 1e-9);
+  Image checker = flat(8, 8, 0);
+  for (size_t i = 0; i < 64; ++i)
+    if ((i % 8 + i / 8) % 2) std::fill_n(&checker.rgba[i * 4], 3, uint8_t{255});
+  double m = 127.5, v = 127.5 * 127.5;
+  EXPECT_NEAR(ssim(checker, flat(8, 8, 128)), (2 * m * 128 + kC1) / (m * m + 128.0 * 128 + kC1) * kC2 / (v + kC2), 1e-9);
+}
+
+// Windows every 4 pixels: on 16 x 8 they start at x = 0, 4 and 8; the right
+// half off by 10 gives one identical window, one flat pair and one half.
+TEST(TradeoffMetrics, SsimIsTheMeanOverHalfOverlappingWindows) {
+  Image a = flat(16, 8, 120), b = a;
+  for (size_t y = 0; y < 8; ++y)
+    for (size_t x = 8; x < 16; ++x) std::fill_n(&b.rgba[(y * 16 + x) * 4], 3, uint8_t{130});
+  double flat_pair = (2.0 * 120 * 130 + kC1) / (120.0 * 120 + 130.0 * 130 + kC1);
+  double half = (2.0 * 120 * 125 + kC1) / (120.0 * 120 + 125.0 * 125 + kC1) * kC2 / (25 + kC2);
+  EXPECT_NEAR(ssim(a, b), (1 + half + flat_pair) / 3, 1e-9);
+  EXPECT_NEAR(compare(a, rays(128, 0, 1, 0), b, rays(128, 0, 1, 0), b).ssim, ssim(a, b), 1e-12);
+}
+
+TEST(TradeoffMetrics, DifferenceImageIsFourTimesTheLargestChannel) {
+  Image a = flat(3, 1, 100), b = a;
+  b.rgba[1] = 110;                    // pixel 0: G off by 10
+  b.rgba[4] = 0, b.rgba[6] = 90;      // pixel 1: R off by 100, B by 10
+  b.rgba[11] = 0;                     // pixel 2: alpha only
+  Image d = difference_image(a, b);
+  ASSERT_EQ(d.rgba.size(), 12u);
+  EXPECT_EQ((std::vector<uint8_t>(d.rgba.begin(), d.rgba.end())),
+            (std::vector<uint8_t>{40, 40, 40, 255, 255, 255, 255, 255, 0, 0, 0, 255}));
+}
+
 TEST(TradeoffMetrics, StatsViewDecodes) {
   Image s = flat(2, 1, 0);
   s.rgba = {44, 1, kPixelHit | kPixelOvershoot, 255, 3, 0, kPixelOutOfSteps, 255};
