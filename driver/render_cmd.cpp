@@ -605,14 +605,45 @@ render::FrameRequest frame_request(const RenderArgs& a, const RenderPlan& p, con
 }  // namespace
 
 // llvmpipe silently stops an invocation after 65,535 loop iterations in all.
-void warn_loop_budget(const render::RenderSettings& settings, const Scene& scene) {
+std::string loop_budget_warning(const render::RenderSettings& settings, const Scene& scene) {
   uint64_t loops = render::loop_iterations(settings, &scene);
-  if (loops > render::kLlvmpipeLoopLimit)
-    std::fprintf(stderr,
-                 "sdfc: warning: a pixel may take %llu loop iterations (aa^2 x (steps + normal taps + AO samples + "
-                 "lights x shadow steps ...)); llvmpipe silently stops a shader after %llu, so some pixels may be cut "
-                 "short: lower render { steps, aa, shadow_steps } or the lights\n",
-                 static_cast<unsigned long long>(loops), static_cast<unsigned long long>(render::kLlvmpipeLoopLimit));
+  if (loops <= render::kLlvmpipeLoopLimit) return "";
+  return "a pixel may take " + std::to_string(loops) +
+         " loop iterations (aa^2 x (steps + normal taps + AO samples + lights x shadow steps ...)); llvmpipe silently "
+         "stops a shader after " + std::to_string(render::kLlvmpipeLoopLimit) +
+         ", so some pixels may be cut short: lower render { steps, aa, shadow_steps } or the lights";
+}
+
+void warn_loop_budget(const render::RenderSettings& settings, const Scene& scene) {
+  std::string w = loop_budget_warning(settings, scene);
+  if (!w.empty()) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());
+}
+
+std::vector<std::string> step_warnings(const Compilation& c, const render::StepReport& steps) {
+  std::vector<std::string> out;
+  bool unbounded = false;
+  for (const render::StepPart& p : steps.parts) unbounded |= p.unbounded;
+  if (unbounded)
+    for (const std::string& line : render::step_report_lines(steps)) out.push_back(located(c, line));
+  return out;
+}
+
+std::vector<std::string> frame_warnings(const render::FramePlan& plan, const render::RenderSettings& s,
+                                        const Image& stats, const Image& shaded, bool gl) {
+  std::vector<std::string> out;
+  if (std::string w = gl ? loop_budget_warning(s, *plan.world) : ""; !w.empty()) out.push_back(w);
+  Tape tape = make_tape(plan.world->ir, plan.world->distance());
+  Evaluator<double> eye(tape);
+  for (size_t i = 0; i < plan.request.params.size(); ++i) eye.set_param(i, plan.request.params[i]);
+  eye.set_time(plan.request.time);
+  render::RenderStats st = render::stats_of(stats.rgba);
+  render::Report r = render::render_report({.camera = s.camera, .camera_given = s.camera_given,
+                                            .framing = plan.framing ? &*plan.framing : nullptr,
+                                            .field_at_eye = eye.eval_one(s.camera.eye[0], s.camera.eye[1], s.camera.eye[2]),
+                                            .stats = &st, .magenta = magenta_pixels(shaded),
+                                            .pixels = shaded.rgba.size() / 4, .far = s.march.far});
+  out.insert(out.end(), r.warnings.begin(), r.warnings.end());
+  return out;
 }
 
 int cmd_render(const RenderArgs& a) {

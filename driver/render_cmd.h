@@ -114,6 +114,17 @@ std::unique_ptr<gl::Context> open_gl(gl::Backend backend, bool verbose);
 // expression behind its failing line); the exit status: kInputError for a
 // shader over the budget, kInternal else.
 int say_failure(const Compilation& c, const render::FramePlan& plan, const render::FrameFailure& f);
+// The step report lines `sdfc render` prints as warnings without --verbose
+// (step_bounds.h step_report_lines, located): every line when a part is left
+// without a bound, else none.
+std::vector<std::string> step_warnings(const Compilation& c, const render::StepReport& steps);
+// The warnings `sdfc render` prints after a plan's first frame, without
+// "sdfc: warning: ": on GL the llvmpipe loop budget, then the render
+// report's (framing.h: the camera inside a solid, nothing seen, pixels out
+// of steps, non-finite pixels), from the frame's stats view and shaded image
+// drawn with the world settings s.
+std::vector<std::string> frame_warnings(const render::FramePlan& plan, const render::RenderSettings& s,
+                                        const Image& stats, const Image& shaded, bool gl);
 // Prints a renderer's line as "sdfc: LINE".
 void say_line(const std::string& line);
 

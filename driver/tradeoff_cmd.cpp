@@ -122,13 +122,19 @@ render::FrameRequest request_for(const Bench& b, const Config& c) {
   return r;
 }
 
-// One config drawn: its last shaded image, its ray readout, the time of
-// each timed draw, and the CPU's field evaluations (0 on GL).
+// One config measured: its plan and renderer (kept for the timing rounds;
+// neither moves once made), its last shaded image, its ray readout, the
+// time of each timed draw, the CPU's field evaluations (0 on GL) and the
+// warnings sdfc render would print for it.
 struct Drawn {
+  render::FramePlan plan;
+  render::CpuCounters counters;
+  std::unique_ptr<render::Renderer> renderer;
   Image shaded;
   render::RayReadout rays;
   std::vector<double> ms;
   uint64_t field_evals = 0;
+  std::vector<std::string> steps_said, warnings;
 };
 
 // The renderer of a plan: GL after its shader is checked; nullptr after
@@ -144,32 +150,44 @@ std::unique_ptr<render::Renderer> renderer_for(const Bench& b, const render::Fra
   return gl;
 }
 
-// rc: kOk, or the status after a message (a failed shader, a signal).
-int draw_config(const Bench& b, const render::FrameRequest& request, bool cpu, int runs, Drawn& out) {
-  render::FramePlan plan = render::plan_frame(*b.c.scene, request);  // as sdfc render draws it
-  const render::RenderSettings& s = plan.first;
-  render::CpuCounters counters;
+int interrupted(int sig) {
+  std::fprintf(stderr, "\nsdfc: interrupted by signal %d: no output written\n", sig);
+  return 128 + sig;
+}
+
+// One timed draw of the shaded image. rc: kOk, or the status after a
+// message (a failed draw, a signal).
+int time_draw(const Bench& b, Drawn& d) {
+  auto t0 = std::chrono::steady_clock::now();
+  std::optional<Image> img = d.renderer->draw(d.plan.first, b.in);
+  d.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (int sig = cancel_signal()) return interrupted(sig);
+  if (!img) return say_failure(b.c, d.plan, d.renderer->failure());
+  d.shaded = std::move(*img);
+  return kOk;
+}
+
+// Plans and draws a config: its stats and ray views, then its shaded image,
+// a warm-up draw (GL compiles at its first) or, with timed, the draw timed
+// (the reference, drawn once). rc as time_draw's.
+int prepare(const Bench& b, const render::FrameRequest& request, bool cpu, bool timed, Drawn& out) {
+  out.plan = render::plan_frame(*b.c.scene, request);  // as sdfc render draws it
+  const render::RenderSettings& s = out.plan.first;
   int rc = kOk;
-  std::unique_ptr<render::Renderer> d = renderer_for(b, plan, cpu, counters, rc);
-  if (!d) return rc;
-  auto stats = d->draw_view(s, render::View::Stats, b.in);
-  auto depth = stats ? d->draw_view(s, render::View::Ray, b.in) : std::nullopt;
-  std::optional<Image> img = depth && !cpu ? d->draw(s, b.in) : depth;  // GL: the first draw compiles
-  for (int i = 0; i < runs && img; ++i) {
-    auto t0 = std::chrono::steady_clock::now();
-    img = d->draw(s, b.in);
-    out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  if (int sig = cancel_signal()) {
-    std::fprintf(stderr, "\nsdfc: interrupted by signal %d: no output written\n", sig);
-    return 128 + sig;
-  }
-  if (!img) return say_failure(b.c, plan, d->failure());
-  out.shaded = std::move(*img);
+  out.renderer = renderer_for(b, out.plan, cpu, out.counters, rc);
+  if (!out.renderer) return rc;
+  auto stats = out.renderer->draw_view(s, render::View::Stats, b.in);
+  auto depth = stats ? out.renderer->draw_view(s, render::View::Ray, b.in) : std::nullopt;
+  if (int sig = cancel_signal()) return interrupted(sig);
+  if (!depth) return say_failure(b.c, out.plan, out.renderer->failure());
+  if (int rc2 = time_draw(b, out)) return rc2;
+  if (!timed) out.ms.clear();
   out.rays = render::rays_of_stats(*stats);
   std::vector<render::RayPixel> px = render::rays_of(depth->rgba, depth->width, depth->height, s.march.far);
   for (size_t i = 0; i < px.size() && i < out.rays.t.size(); ++i) out.rays.t[i] = px[i].t;
-  out.field_evals = counters.field_evals;
+  out.field_evals = out.counters.field_evals;  // the shaded draw's
+  out.steps_said = step_warnings(b.c, out.plan.steps);
+  out.warnings = frame_warnings(out.plan, s, *stats, out.shaded, !cpu);
   return kOk;
 }
 
@@ -180,12 +198,13 @@ double median(std::vector<double> v) {
 }
 
 struct Row {
-  std::string label, file, backend;
+  std::string label, file, diff, backend;
   int runs = 0, aa = 1;
-  double ms = 0;
+  double ms = 0, ms_min = 0, ms_max = 0;  // median, fastest and slowest timed draw
   render::Metrics m{};
   double evals = 0;
-  bool estimated = false, pareto = false, reference = false;
+  bool estimated = false, reference = false;
+  bool front_time = false, front_evals = false;
 };
 
 // Field evaluations per pixel: counted on the CPU; on GL estimated from the
@@ -204,28 +223,45 @@ double evals_per_pixel(const Drawn& d, const render::RenderSettings& s, const Sc
   return double(s.aa * s.aa) * sum / double(pixels);
 }
 
-// ---- Progress on stderr: one line per config; on a terminal the config
-// being drawn is shown in place first.
+// ---- Progress and warnings on stderr: one line per config; on a terminal
+// what is being drawn is shown in place first.
+
+const char* clear_line() { return isatty(2) ? "\r\033[K" : ""; }
 
 void progress_start(size_t i, size_t n, const std::string& label) {
   if (isatty(2)) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, terminal_text(label).c_str());
 }
 
 void progress(size_t i, size_t n, const Row& r) {
-  std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.1f ms, %.2f dB, %.2f%% hit/miss differ\n", isatty(2) ? "\r\033[K" : "", i,
-               n, terminal_text(r.label).c_str(), r.ms, r.m.psnr, 100 * r.m.mismatch);
+  std::fprintf(stderr, "%ssdfc: [%zu/%zu] %s: %.2f dB, SSIM %.4f, %.2f%% hit/miss differ, %.2f%% wrong surface%s\n",
+               clear_line(), i, n, terminal_text(r.label).c_str(), r.m.psnr, r.m.ssim, 100 * r.m.mismatch,
+               100 * r.m.wrong_surface, r.m.overshoot > 0 ? ", overshoots" : "");
 }
 
-// The Pareto front: the configs no faster config matches in PSNR (the
-// error: against the reference at the config's aa).
-void mark_pareto(std::vector<Row>& rows) {
-  std::vector<Row*> by_time;
-  for (Row& r : rows)
-    if (!r.reference) by_time.push_back(&r);
-  std::stable_sort(by_time.begin(), by_time.end(), [](const Row* a, const Row* b) { return a->ms < b->ms; });
-  double best = -1;
-  for (Row* r : by_time)
-    if (r->m.psnr > best) best = r->m.psnr, r->pareto = true;
+// The warnings of a config as sdfc render prints them: the step report once
+// per run (said holds what was printed), the report's warnings per config;
+// kept in `all` for tradeoff.md.
+void carry_warnings(const std::string& label, const Drawn& d, std::set<std::string>& said, std::vector<std::string>& all) {
+  for (const std::string& line : d.steps_said)
+    if (said.insert(line).second) all.push_back(line);
+  for (const std::string& w : d.warnings) all.push_back(label + ": " + w);
+}
+
+// The fronts (tradeoff_cmd.h): per aa, without the configs that overshoot.
+void mark_fronts(std::vector<Row>& rows) {
+  auto eligible = [](const Row& r) { return !r.reference && r.m.overshoot == 0; };
+  for (size_t i = 0; i < rows.size(); ++i) {
+    Row& x = rows[i];
+    if (!eligible(x)) continue;
+    x.front_time = x.front_evals = true;
+    for (size_t j = 0; j < rows.size(); ++j) {
+      const Row& y = rows[j];
+      bool as_accurate = y.m.psnr > x.m.psnr || (y.m.psnr == x.m.psnr && j < i);
+      if (j == i || !eligible(y) || y.aa != x.aa || !as_accurate) continue;
+      x.front_time = x.front_time && x.ms_max < y.ms_min;
+      x.front_evals = x.front_evals && x.evals < y.evals;
+    }
+  }
 }
 
 // ---- The outputs.
@@ -236,84 +272,136 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+std::string front_cell(const Row& r, bool on) { return r.reference ? "" : r.m.overshoot > 0 ? "overshoots" : on ? "yes" : "no"; }
+
 std::string csv_of(const std::vector<Row>& rows) {
   std::string out =
-      "config,backend,runs,aa,time_ms,pareto,psnr_db,psnr_ref_aa_db,mismatch,depth_err_mean,depth_err_max,overshoot,"
-      "steps_mean,steps_p99,evals_per_pixel,evals_kind\n";
+      "config,backend,runs,aa,time_ms,time_min_ms,time_max_ms,pareto,pareto_evals,psnr_db,ssim,psnr_ref_aa_db,mismatch,"
+      "wrong_surface,depth_err_mean,depth_err_max,overshoot,out_of_steps,steps_mean,steps_p99,evals_per_pixel,evals_kind\n";
   for (const Row& r : rows)
-    out += csv_field(r.label) + "," + csv_field(r.backend) + "," + std::to_string(r.runs) + "," + std::to_string(r.aa) + "," + fmt("%.3f", r.ms) +
-           "," + (r.reference ? "" : r.pareto ? "yes" : "no") + "," + fmt("%.3f", r.m.psnr) + "," +
-           fmt("%.3f", r.m.psnr_ref_aa) + "," + fmt("%.6f", r.m.mismatch) + "," + fmt("%.6g", r.m.depth_mean) + "," +
-           fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," + fmt("%.2f", r.m.steps_mean) + "," +
-           fmt("%.0f", r.m.steps_p99) + "," + fmt("%.1f", r.evals) + "," + (r.estimated ? "estimated" : "counted") + "\n";
+    out += csv_field(r.label) + "," + csv_field(r.backend) + "," + std::to_string(r.runs) + "," + std::to_string(r.aa) + "," +
+           fmt("%.3f", r.ms) + "," + fmt("%.3f", r.ms_min) + "," + fmt("%.3f", r.ms_max) + "," + front_cell(r, r.front_time) +
+           "," + front_cell(r, r.front_evals) + "," + fmt("%.3f", r.m.psnr) + "," + fmt("%.6f", r.m.ssim) + "," +
+           fmt("%.3f", r.m.psnr_ref_aa) + "," + fmt("%.6f", r.m.mismatch) + "," + fmt("%.6f", r.m.wrong_surface) + "," +
+           fmt("%.6g", r.m.depth_mean) + "," + fmt("%.6g", r.m.depth_max) + "," + fmt("%.6f", r.m.overshoot) + "," +
+           fmt("%.6f", r.m.out_of_steps) + "," + fmt("%.2f", r.m.steps_mean) + "," + fmt("%.0f", r.m.steps_p99) + "," +
+           fmt("%.1f", r.evals) + "," + (r.estimated ? "estimated" : "counted") + "\n";
   return out;
 }
 
-std::string markdown_of(const Bench& b, const std::vector<Row>& rows) {
+std::string markdown_row(const Row& r) {
+  return "| " + markdown_text(r.label) + (r.reference ? " (" + r.backend + ")" : "") + " | " + std::to_string(r.aa) + " | " +
+         fmt("%.1f", r.ms) + " | " + fmt("%.1f", r.ms_min) + ".." + fmt("%.1f", r.ms_max) + " | " + fmt("%.2f", r.m.psnr) +
+         " | " + fmt("%.4f", r.m.ssim) + " | " + fmt("%.2f", r.m.psnr_ref_aa) + " | " + fmt("%.3f%%", 100 * r.m.mismatch) +
+         " | " + fmt("%.3f%%", 100 * r.m.wrong_surface) + " | " + fmt("%.2e", r.m.depth_mean) + " | " +
+         fmt("%.2e", r.m.depth_max) + " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) +
+         " | " + fmt("%.0f", r.m.steps_p99) + " | " + fmt("%.1f", r.evals) + (r.estimated ? " (est.)" : "") + " | " +
+         front_cell(r, r.front_time) + " | " + front_cell(r, r.front_evals) + " |\n";
+}
+
+std::string markdown_of(const Bench& b, const std::vector<Row>& rows, const Convergence& conv,
+                        const std::vector<std::string>& warnings) {
   std::string out = "# sdfc tradeoff: " + markdown_text(b.name) + "\n\n";
   out += markdown_code("sdfc tradeoff " + b.a.scene + " --size " + std::to_string(b.w) + "x" + std::to_string(b.h) +
                        " --backend " + (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs)) +
-         ". Errors are against the reference " +
-         "(`--quality reference`: the CPU renderer in double, drawn once per aa the configs use). Time: the median " +
-         "wall-clock time of " + std::to_string(b.a.runs) +
-         " draws (image read back included; the reference's is one draw on the CPU).\n\n";
-  out += "| config | aa | time (ms) | PSNR (dB) | PSNR vs ref aa (dB) | hit/miss differ | depth error mean | depth error max | "
-         "overshoot | steps mean | steps p99 | evals/pixel | Pareto |\n|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|\n";
-  for (const Row& r : rows)
-    out += "| " + markdown_text(r.label) + (r.reference ? " (" + r.backend + ")" : "") + " | " + std::to_string(r.aa) + " | " +
-           fmt("%.1f", r.ms) + " | " + fmt("%.2f", r.m.psnr) + " | " + fmt("%.2f", r.m.psnr_ref_aa) + " | " +
-           fmt("%.3f%%", 100 * r.m.mismatch) + " | " + fmt("%.2e", r.m.depth_mean) + " | " + fmt("%.2e", r.m.depth_max) +
-           " | " + fmt("%.3f%%", 100 * r.m.overshoot) + " | " + fmt("%.1f", r.m.steps_mean) + " | " +
-           fmt("%.0f", r.m.steps_p99) + " | " + fmt("%.1f", r.evals) + (r.estimated ? " (est.)" : "") + " | " +
-           (r.reference ? "" : r.pareto ? "yes" : "") + " |\n";
+         ". Errors are against the reference (the CPU renderer in double on the raw field, plain sphere tracing by "
+         "the scene's derived global Lipschitz bound, hit 1e-5, drawn once per aa the configs use). Time: the median, "
+         "fastest and slowest wall-clock time of " + std::to_string(b.a.runs) +
+         " draws, timed round-robin over the configs after a warm-up draw each (image read back included; the "
+         "reference's is one draw on the CPU).\n\n";
+  out += (conv.converged ? "" : "**") + conv.line + (conv.converged ? "" : "**: its errors are a floor, not a measure") + "\n\n";
+  if (!warnings.empty()) {
+    out += "Warnings (as sdfc render prints them):\n\n";
+    for (const std::string& w : warnings) out += "- " + markdown_text(w) + "\n";
+    out += "\n";
+  }
+  out += "| config | aa | time (ms) | min..max (ms) | PSNR (dB) | SSIM | PSNR vs ref aa (dB) | hit/miss differ | wrong surface | "
+         "depth error mean | depth error max | overshoot | steps mean | steps p99 | evals/pixel | front (time) | front (evals) |\n"
+         "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|:-:|\n";
+  for (const Row& r : rows) out += markdown_row(r);
   out += "\nPSNR (the error): of the shaded RGB images, peak 255, 99 dB when identical, against the reference drawn at "
          "the config's own aa, so that it measures what the march, normal, AO, shadow and fbm knobs lose at equal "
-         "sampling (against another aa the edges' aliasing dominates and hides them). PSNR vs ref aa: against the "
+         "sampling (against another aa the edges' aliasing dominates and hides them). SSIM: the structural similarity "
+         "of the luma, 8x8 windows, against the same reference (1 when identical). PSNR vs ref aa: against the "
          "reference at its own aa (2), aliasing included: what aa buys. Hit/miss differ: the share of pixels that "
-         "hit where the reference misses or the other way. Depth error: |t - t_ref| / t_ref over the pixels both hit. "
-         "Overshoot: the share of pixels whose march stepped through the surface. Steps: primary steps per ray (the "
-         "first sample's). Evals/pixel: field evaluations per pixel, counted by the CPU renderer; (est.) on GL: primary "
-         "steps plus, per hit, the bound of the normal, AO and shadow loop, times the samples per pixel. Pareto: no "
-         "faster config has a higher PSNR.\n\n![PSNR against time](pareto.png)\n\n![the images](contact.png)\n";
+         "hit where the reference misses or the other way. Wrong surface: the share of pixels both hit whose "
+         "|t - t_ref| / t_ref exceeds 5%: the ray stopped on another surface (tunnelled, or short of it). Depth error: "
+         "|t - t_ref| / t_ref over the pixels both hit. Overshoot: the share of pixels whose march stepped through the "
+         "surface. Steps: primary steps per ray (the first sample's). Evals/pixel: field evaluations per pixel, "
+         "counted by the CPU renderer; (est.) on GL: primary steps plus, per hit, the bound of the normal, AO and "
+         "shadow loop, times the samples per pixel. Fronts, one per aa (one reference each): on time, no config at "
+         "least as accurate is within the spread of its time (its slowest draw is faster than their fastest); on "
+         "evals, none at least as accurate takes as few; a config that overshoots is on neither.\n\n"
+         "![PSNR against time and evaluations](pareto.png)\n\n![the images and their differences](contact.png)\n";
+  return out;
+}
+
+// The front of one measure (ms or evals) as gnuplot data: per aa a block of
+// points by the measure, blocks apart by a blank line (gnuplot breaks its
+// lines there).
+std::string front_data(const std::vector<Row>& rows, bool time) {
+  std::map<int, std::vector<const Row*>> by_aa;
+  for (const Row& r : rows)
+    if (time ? r.front_time : r.front_evals) by_aa[r.aa].push_back(&r);
+  std::string out;
+  for (auto& [aa, on] : by_aa) {
+    std::sort(on.begin(), on.end(), [&](const Row* x, const Row* y) { return time ? x->ms < y->ms : x->evals < y->evals; });
+    for (const Row* r : on) out += fmt("%.3f", time ? r->ms : r->evals) + " " + fmt("%.3f", r->m.psnr) + "\n";
+    out += "\n";
+  }
   return out;
 }
 
 std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
-  std::string data, front;
-  std::vector<const Row*> on;
+  std::string data;
   for (const Row& r : rows) {
     if (r.reference) continue;
-    data += gnuplot_datum(r.label + " (aa " + std::to_string(r.aa) + ")") + " " + fmt("%.3f", r.ms) + " " + fmt("%.3f", r.m.psnr) + "\n";
-    if (r.pareto) on.push_back(&r);
+    data += gnuplot_datum(r.label + " (aa " + std::to_string(r.aa) + ")" + (r.m.overshoot > 0 ? ", overshoots" : "")) + " " +
+            fmt("%.3f", r.ms) + " " + fmt("%.3f", r.ms_min) + " " + fmt("%.3f", r.ms_max) + " " + fmt("%.3f", r.m.psnr) +
+            " " + fmt("%.3f", r.evals) + "\n";
   }
-  std::sort(on.begin(), on.end(), [](const Row* x, const Row* y) { return x->ms < y->ms; });
-  for (const Row* r : on) front += fmt("%.3f", r->ms) + " " + fmt("%.3f", r->m.psnr) + "\n";
-  return "# sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png\n"
-         "set terminal pngcairo noenhanced size 900,600 font 'sans,10'\n$data << EOD\n" + data + "EOD\n$front << EOD\n" + front +
-         "EOD\nset title " + gnuplot_string(b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " +
-                                    (b.cpu ? "CPU" : "GL") + " renderer: error against time") +
-         "\nset xlabel 'median frame time (ms, wall clock)'\nset ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'\n"
+  std::string title = b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " + (b.cpu ? "CPU" : "GL") + " renderer";
+  auto plot = [](const char* front, const char* points, const char* x) {
+    return std::string("plot ") + front + " using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front (per aa)', \\\n" +
+           "     $data using " + points + " pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \\\n" +
+           "     $data using " + x + ":1 with labels offset char 0.8,0.8 left notitle\n";
+  };
+  return "# sdfc tradeoff: PSNR against frame time and against evaluations per pixel. Redraw with: gnuplot pareto.gp > "
+         "pareto.png\nset terminal pngcairo noenhanced size 1500,600 font 'sans,10'\n$data << EOD\n" + data +
+         "EOD\n$front << EOD\n" + front_data(rows, true) + "EOD\n$evals << EOD\n" + front_data(rows, false) +
+         "EOD\nset multiplot layout 1,2 title " + gnuplot_string(title) +
+         "\nset ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'\n"
          "set grid\nset key bottom right\nset offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1\n"
-         "plot $front using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front', \\\n"
-         "     $data using 2:3 with points pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \\\n"
-         "     $data using 2:3:1 with labels offset char 0.8,0.8 left notitle\n";
+         "set title 'error against time (bars: fastest to slowest draw)'\nset xlabel 'median frame time (ms, wall clock)'\n" +
+         plot("$front", "2:5:3:4 with xerrorbars", "2:5") +
+         "set title 'error against field evaluations'\nset xlabel 'field evaluations per pixel'\n" + plot("$evals", "6:5 with points", "6:5") +
+         "unset multiplot\n";
 }
 
-// Tiles of the images' size (at least 240 pixels wide), each titled with
-// its config, PSNR and time: four to a line.
+// Tiles of the images' size (at least 240 pixels wide), each image beside
+// its difference against its reference, titled with its config, PSNR and
+// time: two pairs to a line.
 std::string contact_script(const Bench& b, const std::vector<Row>& rows) {
-  size_t n = rows.size(), cols = std::min<size_t>(n, 4), lines = (n + cols - 1) / cols;
+  std::vector<std::pair<std::string, std::string>> tiles;  // file, title
+  for (const Row& r : rows) {
+    tiles.push_back({r.file, r.label + (r.reference ? " (CPU, double, aa " : " (aa ") + std::to_string(r.aa) + ")" +
+                                 "\n" + fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)});
+    tiles.push_back({r.diff, r.reference ? "against 2x stricter (aa 1), x4" : "difference x4" + fmt(", SSIM %.4f", r.m.ssim)});
+  }
+  size_t n = tiles.size(), cols = std::min<size_t>(n, 4), lines = (n + cols - 1) / cols;
   int tw = std::max(240, b.w), th = tw * b.h / b.w + 52, W = int(cols) * tw, H = int(lines) * th;
-  std::string s = "# sdfc tradeoff: the images, labelled. Redraw with: gnuplot contact.gp > contact.png\n"
+  std::string s = "# sdfc tradeoff: the images and their differences, labelled. Redraw with: gnuplot contact.gp > contact.png\n"
                   "set terminal pngcairo noenhanced size " + std::to_string(W) + "," + std::to_string(H) +
                   " font 'sans,9'\nset multiplot\nunset key\nunset tics\nunset border\nset autoscale fix\n"
                   "set lmargin 0.5\nset rmargin 0.5\nset bmargin 0.2\nset tmargin 3.4\n";
   for (size_t i = 0; i < n; ++i) {
-    const Row& r = rows[i];
     double x = double(i % cols) / double(cols), y = 1.0 - double(i / cols + 1) / double(lines);
+    const std::string& title = tiles[i].second;
+    size_t nl = title.find('\n');
+    std::string t = nl == std::string::npos ? gnuplot_string(title)
+                                            : gnuplot_string(title.substr(0, nl)) + ".\"\\n\"." + gnuplot_string(title.substr(nl + 1));
     s += "set origin " + fmt("%.4f", x) + "," + fmt("%.4f", y) + "\nset size ratio -1 " + fmt("%.4f", 1.0 / double(cols)) +
-         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + gnuplot_string(r.label + (r.reference ? " (CPU, double, aa " : " (aa ") + std::to_string(r.aa) + ")") +
-         ".\"\\n\"." + gnuplot_string(fmt("%.2f dB, ", r.m.psnr) + fmt("%.1f ms", r.ms)) + "\nplot " + gnuplot_string(r.file) +
+         "," + fmt("%.4f", 1.0 / double(lines)) + "\nset title " + t + "\nplot " + gnuplot_string(tiles[i].first) +
          " binary filetype=png with rgbimage\n";
   }
   return s + "unset multiplot\n";
@@ -400,57 +488,134 @@ std::unique_ptr<StagedFolder> output_dir(const TradeoffArgs& a) {
 }
 
 // ref: the reference at the config's aa; ref_full: at the reference's own.
-Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const Drawn& ref_full, const render::RenderSettings& s,
-           const Bench& b, bool cpu) {
-  Row r{.label = c.label, .file = slug(c.label) + ".png", .backend = cpu ? "cpu" : "gl", .runs = int(d.ms.size()),
-        .aa = s.aa, .ms = median(d.ms)};
+Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const Drawn& ref_full, const Bench& b, bool cpu) {
+  const render::RenderSettings& s = d.plan.first;
+  Row r{.label = c.label, .file = slug(c.label) + ".png", .diff = "diff_" + slug(c.label) + ".png",
+        .backend = cpu ? "cpu" : "gl", .aa = s.aa};
   r.m = render::compare(d.shaded, d.rays, ref.shaded, ref.rays, ref_full.shaded);
   r.evals = evals_per_pixel(d, s, *b.c.scene, cpu);
   r.estimated = !cpu;
   return r;
 }
 
-int measure(const Bench& b, const std::vector<Config>& configs) {
-  Config ref_config{.label = "reference", .quality = render::Quality::Reference};
-  render::FrameRequest ref_request = request_for(b, ref_config);
-  std::vector<render::FrameRequest> requests;
-  for (const Config& c : configs) requests.push_back(request_for(b, c));  // every config checked before any work
-  auto settings_of = [&](const render::FrameRequest& r) { return render::framed_settings(*b.c.scene, r, b.framing, b.in); };
-  render::RenderSettings ref_settings = settings_of(ref_request);
-  std::vector<render::RenderSettings> settings;
-  for (const render::FrameRequest& r : requests) settings.push_back(settings_of(r));
-  std::unique_ptr<StagedFolder> staged = output_dir(b.a);
-  const std::string& dir = staged->path();
-  Drawn ref;
-  progress_start(0, configs.size(), ref_config.label);
-  if (int rc = draw_config(b, ref_request, true, 1, ref)) return rc;
-  std::map<int, Drawn> refs;
-  for (const render::RenderSettings& s : settings) {
-    if (s.aa == ref_settings.aa || refs.count(s.aa)) continue;
-    render::FrameRequest r = ref_request;
-    r.aa = s.aa;
-    if (int rc = draw_config(b, r, true, 1, refs[s.aa])) return rc;
+void set_times(Row& r, const Drawn& d) {
+  r.runs = int(d.ms.size());
+  r.ms = median(d.ms);
+  r.ms_min = d.ms.empty() ? 0 : *std::min_element(d.ms.begin(), d.ms.end());
+  r.ms_max = d.ms.empty() ? 0 : *std::max_element(d.ms.begin(), d.ms.end());
+}
+
+// The request of the reference at aa.
+render::FrameRequest at_aa(render::FrameRequest r, const render::RenderSettings& s, int aa) {
+  r.settings = s;
+  r.settings->aa = aa;
+  return r;
+}
+
+// Everything drawn on the way, for the outputs.
+struct Measured {
+  std::map<int, std::unique_ptr<Drawn>> refs;  // the reference at each aa
+  std::unique_ptr<Drawn> stricter;            // at aa 1
+  std::vector<std::unique_ptr<Drawn>> drawn;  // the configs'
+  std::vector<Row> rows;
+  Convergence conv;
+  std::vector<std::string> warnings;
+  std::string fallback;
+};
+
+// The reference at its aa, at 1 and at every config's; the stricter one at
+// 1; the convergence line. rc as prepare's.
+int draw_references(const Bench& b, const render::FrameRequest& base, const ReferenceSettings& ref, const std::set<int>& aas,
+                    Measured& out, std::set<std::string>& said) {
+  for (int aa : aas) {
+    auto d = std::make_unique<Drawn>();
+    if (int rc = prepare(b, at_aa(base, ref.settings, aa), true, true, *d)) return rc;
+    carry_warnings("reference (aa " + std::to_string(aa) + ")", *d, said, out.warnings);
+    out.refs[aa] = std::move(d);
   }
-  auto ref_at = [&](int aa) -> const Drawn& { return aa == ref_settings.aa ? ref : refs.at(aa); };
-  std::vector<Row> rows{row_of(ref_config, ref, ref, ref, ref_settings, b, true)};
-  rows[0].reference = true;
-  progress(0, configs.size(), rows[0]);
-  std::vector<Drawn> drawn(configs.size());
+  out.stricter = std::make_unique<Drawn>();
+  if (int rc = prepare(b, at_aa(base, stricter_reference(ref.settings), 1), true, true, *out.stricter)) return rc;
+  const Drawn &one = *out.refs.at(1), &strict = *out.stricter;
+  out.conv = check_convergence(render::compare(one.shaded, one.rays, strict.shaded, strict.rays, strict.shaded), ref.bound);
+  std::fprintf(stderr, "%ssdfc: %s%s\n", clear_line(), out.conv.converged ? "" : "warning: ", terminal_text(out.conv.line).c_str());
+  return kOk;
+}
+
+// Every config prepared, then timed round-robin (--runs rounds), so that
+// a slow spell of the machine falls on every config alike.
+int draw_configs(const Bench& b, const std::vector<Config>& configs, const std::vector<render::FrameRequest>& requests,
+                 Measured& out) {
   for (size_t i = 0; i < configs.size(); ++i) {
     progress_start(i + 1, configs.size(), configs[i].label);
-    if (int rc = draw_config(b, requests[i], b.cpu, b.a.runs, drawn[i])) return rc;
-    rows.push_back(row_of(configs[i], drawn[i], ref_at(settings[i].aa), ref, settings[i], b, b.cpu));
-    progress(i + 1, configs.size(), rows.back());
+    out.drawn.push_back(std::make_unique<Drawn>());
+    if (int rc = prepare(b, requests[i], b.cpu, false, *out.drawn[i])) return rc;
   }
-  mark_pareto(rows);
-  bool ok = write_png_file(dir + "/" + rows[0].file, ref.shaded);
-  for (const auto& [aa, d] : refs) ok = write_png_file(dir + "/reference_aa" + std::to_string(aa) + ".png", d.shaded) && ok;
-  for (size_t i = 0; i < configs.size(); ++i) ok = write_png_file(dir + "/" + rows[i + 1].file, drawn[i].shaded) && ok;
-  ok = write_output(dir + "/tradeoff.csv", csv_of(rows)) && ok;
-  ok = write_output(dir + "/tradeoff.md", markdown_of(b, rows)) && ok;
+  for (int run = 0; run < b.a.runs; ++run)
+    for (size_t i = 0; i < configs.size(); ++i) {
+      if (isatty(2)) std::fprintf(stderr, "\rsdfc: timing: round %d/%d, %s\033[K", run + 1, b.a.runs, terminal_text(configs[i].label).c_str());
+      if (int rc = time_draw(b, *out.drawn[i])) return rc;
+    }
+  return kOk;
+}
+
+// The rows: the reference's, then each config's against the reference at
+// its aa; the fronts; every warning said.
+void make_rows(const Bench& b, const std::vector<Config>& configs, int ref_aa, Measured& out, std::set<std::string>& said) {
+  const Drawn& full = *out.refs.at(ref_aa);
+  out.rows.push_back(row_of({.label = "reference"}, full, full, full, b, true));
+  out.rows[0].reference = true;
+  out.rows[0].diff = "reference_diff.png";
+  set_times(out.rows[0], full);
+  progress(0, configs.size(), out.rows[0]);
+  for (size_t i = 0; i < configs.size(); ++i) {
+    const Drawn& d = *out.drawn[i];
+    out.rows.push_back(row_of(configs[i], d, *out.refs.at(d.plan.first.aa), full, b, b.cpu));
+    set_times(out.rows.back(), d);
+    progress(i + 1, configs.size(), out.rows.back());
+    carry_warnings(configs[i].label, d, said, out.warnings);
+  }
+  for (const std::string& w : out.warnings) std::fprintf(stderr, "sdfc: warning: %s\n", terminal_text(w).c_str());
+  mark_fronts(out.rows);
+}
+
+bool write_images(const std::string& dir, const Measured& m, int ref_aa) {
+  const Drawn& full = *m.refs.at(ref_aa);
+  bool ok = write_png_file(dir + "/" + m.rows[0].file, full.shaded);
+  for (const auto& [aa, d] : m.refs)
+    if (aa != ref_aa) ok = write_png_file(dir + "/reference_aa" + std::to_string(aa) + ".png", d->shaded) && ok;
+  ok = write_png_file(dir + "/" + m.rows[0].diff, render::difference_image(m.refs.at(1)->shaded, m.stricter->shaded)) && ok;
+  for (size_t i = 0; i < m.drawn.size(); ++i) {
+    const Drawn& d = *m.drawn[i];
+    ok = write_png_file(dir + "/" + m.rows[i + 1].file, d.shaded) && ok;
+    ok = write_png_file(dir + "/" + m.rows[i + 1].diff, render::difference_image(d.shaded, m.refs.at(d.plan.first.aa)->shaded)) && ok;
+  }
+  return ok;
+}
+
+int measure(const Bench& b, const std::vector<Config>& configs) {
+  std::vector<render::FrameRequest> requests;
+  for (const Config& c : configs) requests.push_back(request_for(b, c));  // every config checked before any work
+  render::FrameRequest base = request_for(b, {.label = "reference"});
+  ReferenceSettings ref = reference_settings(*b.c.scene, base);
+  if (!ref.fallback.empty()) std::fprintf(stderr, "sdfc: warning: %s\n", ref.fallback.c_str());
+  std::set<int> aas{1, ref.settings.aa};
+  for (const render::FrameRequest& r : requests) aas.insert(render::framed_settings(*b.c.scene, r, b.framing, b.in).aa);
+  std::unique_ptr<StagedFolder> staged = output_dir(b.a);
+  const std::string& dir = staged->path();
+  Measured m;
+  m.fallback = ref.fallback;
+  std::set<std::string> said;
+  progress_start(0, configs.size(), "reference");
+  if (int rc = draw_references(b, base, ref, aas, m, said)) return rc;
+  if (int rc = draw_configs(b, configs, requests, m)) return rc;
+  make_rows(b, configs, ref.settings.aa, m, said);
+  bool ok = write_images(dir, m, ref.settings.aa);
+  ok = write_output(dir + "/tradeoff.csv", csv_of(m.rows)) && ok;
+  if (!m.fallback.empty()) m.warnings.insert(m.warnings.begin(), m.fallback);
+  ok = write_output(dir + "/tradeoff.md", markdown_of(b, m.rows, m.conv, m.warnings)) && ok;
   if (!ok) return kInputError;
   bool plotted = false;
-  if (!write_plots(*staged, b, rows, plotted)) return kInputError;
+  if (!write_plots(*staged, b, m.rows, plotted)) return kInputError;
   if (int sig = cancel_signal()) return std::fprintf(stderr, "sdfc: interrupted by signal %d: no output written\n", sig), 128 + sig;
   if (!staged->commit()) {
     std::fprintf(stderr, "sdfc: error: cannot put the outputs in place: %s\n", staged->why().c_str());
@@ -460,6 +625,56 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
 }
 
 }  // namespace
+
+ReferenceSettings reference_settings(const Scene& scene, const render::FrameRequest& request) {
+  render::FrameRequest r = request;
+  r.settings = std::nullopt, r.aa = std::nullopt, r.view = std::nullopt, r.precision = std::nullopt;
+  // the derived bounds (lipschitz 0 beats the scene's own) give the bound over the reach
+  r.knobs = {.quality = render::Quality::Reference, .sets = {{render::find_knob("lipschitz"), 0.0}}};
+  render::FramePlan probe = render::plan_frame(scene, r);
+  ReferenceSettings out{.settings = render::requested_settings(scene, probe.request, probe.inputs(r.time))};
+  double whole = probe.steps.whole;
+  if (!(whole <= kMaxReferenceBound)) {
+    out.fallback = "the derived global bound of the distance over the render's reach is " +
+                   (std::isnan(whole) ? std::string("not a number") : std::isinf(whole) ? "infinite" : fmt("%.4g", whole)) +
+                   " (" + exactness_name(probe.steps.cls) + "; a ruler steps by at most " + fmt("%.0f", kMaxReferenceBound) +
+                   "): the reference steps by the derived per-part bounds instead (step_bounds.h), the machinery it "
+                   "measures; its convergence line says whether it can be trusted";
+    out.bound = 0;
+  } else {
+    out.bound = std::max(1.0, whole);
+  }
+  render::March& m = out.settings.march;
+  m.lipschitz = out.bound;
+  m.relax = 1;
+  m.method = render::MarchMethod::Relaxed;
+  m.step_scale = 1;
+  m.min_step = 0;
+  m.hit_eps = kReferenceHit;
+  m.max_steps = int(std::min(double(kMaxReferenceSteps), kReferenceSteps * std::ceil(std::max(1.0, out.bound))));
+  out.settings.precision = render::Precision::Double;
+  return out;
+}
+
+render::RenderSettings stricter_reference(const render::RenderSettings& reference) {
+  render::RenderSettings s = reference;
+  s.march.hit_eps /= 2;
+  s.march.max_steps *= 2;
+  s.march.step_scale /= 2;
+  return s;
+}
+
+Convergence check_convergence(const render::Metrics& m, double bound) {
+  Convergence c{.m = m, .converged = m.psnr >= kConvergedPsnr && m.overshoot == 0 && m.out_of_steps == 0};
+  c.line = std::string("reference: ") + (c.converged ? "converged" : "NOT converged") + fmt(": %.2f dB", m.psnr) +
+           fmt(", SSIM %.4f", m.ssim) +
+           " against a 2x stricter one (half the hit threshold, twice the steps, half the step scale; one sample per "
+           "pixel); its own overshoot " + fmt("%.3f%%", 100 * m.overshoot) +
+           fmt(", out of steps %.3f%%", 100 * m.out_of_steps) + fmt(", wrong surface %.3f%%", 100 * m.wrong_surface) +
+           fmt(", hit/miss differ %.3f%%", 100 * m.mismatch) + (bound >= 1 ? "; stepped by the global bound L = " + fmt("%.4g", bound) : "; stepped by the derived per-part bounds") +
+           (c.converged ? "" : " (converged: at least " + fmt("%.0f", kConvergedPsnr) + " dB, no pixel overshooting or out of steps)");
+  return c;
+}
 
 int cmd_tradeoff(const TradeoffArgs& a) {
   auto [w, h] = parse_size(a.size);
@@ -491,7 +706,7 @@ Command add_tradeoff_command(CLI::App& app) {
   trade->add_option("--size", xa.size, "WIDTHxHEIGHT")->capture_default_str();
   trade->add_option("--backend", xa.backend, "gl or cpu: the renderer measured (the reference is always the CPU's, in double)")->capture_default_str();
   trade->add_option("-o,--output", xa.out, "the folder of the outputs (default: ./tradeoff-SCENE)");
-  trade->add_option("--runs", xa.runs, "draws timed per config; the median is reported")
+  trade->add_option("--runs", xa.runs, "rounds of timed draws, round-robin over the configs after a warm-up draw each; the median and the spread (min..max) are reported")
       ->transform(count_flag())
       ->capture_default_str();
   trade->add_option("--time", xa.time, "the time t")->transform(number_flag())->capture_default_str();

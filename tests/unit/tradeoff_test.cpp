@@ -200,14 +200,15 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
-// The CSV without the columns that depend on the time (time_ms, pareto).
+// The CSV without the columns that depend on the time (time_ms, its
+// spread, pareto: the front on time).
 std::string without_times(const std::string& csv) {
   auto rows = csv_rows(csv);
   std::string out;
   for (auto& r : rows) {
     EXPECT_EQ(r.size(), rows[0].size());
     for (size_t i = 0; i < r.size(); ++i)
-      if (rows[0][i] != "time_ms" && rows[0][i] != "pareto") out += r[i] + ",";
+      if (!rows[0][i].starts_with("time_") && rows[0][i] != "pareto") out += r[i] + ",";
     out += "\n";
   }
   return out;
@@ -323,6 +324,86 @@ TEST(TradeoffGpu, AnInterruptedRunLeavesTheOldSetWhole) {
   EXPECT_EQ(read_file(dir / "notes.txt"), "mine");
   fs::remove_all(dir);
   fs::remove_all(bin);
+}
+
+// ---- The ruler: the reference's convergence, the wrong-surface column and
+// the fronts without an overshooting config (the CPU backend, small images).
+
+std::string scene_file(const std::string& name, const std::string& text) {
+  fs::path f = fs::temp_directory_path() / ("sdfc_tradeoff_" + std::to_string(::getpid()) + "_" + name + ".sdf");
+  write_file(f, text);
+  return f.string();
+}
+
+TEST(TradeoffRuler, TheReferencesConvergenceIsPrintedAndWritten) {
+  fs::path dir = fresh_dir("converged");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 48x27 --runs 2 --backend cpu -o " + dir.string(), nullptr, &err), 0)
+      << err;
+  EXPECT_NE(err.find("sdfc: reference: converged: "), std::string::npos) << err;
+  EXPECT_NE(err.find("stepped by the global bound L = 1"), std::string::npos) << err;  // a sphere and a plane: exact
+  EXPECT_NE(read_file(dir / "tradeoff.md").find("reference: converged: "), std::string::npos);
+  for (const char* f : {"reference_diff.png", "diff_draft.png", "diff_default.png", "diff_high.png"})
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+  EXPECT_NE(read_file(dir / "contact.gp").find("'diff_high.png'"), std::string::npos);
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  size_t lo = column(rows[0], "time_min_ms"), mid = column(rows[0], "time_ms"), hi = column(rows[0], "time_max_ms");
+  ASSERT_LT(std::max({lo, mid, hi}), rows[0].size());
+  for (size_t i = 2; i < rows.size(); ++i) {
+    EXPECT_LE(std::stod(rows[i][lo]), std::stod(rows[i][mid])) << rows[i][0];
+    EXPECT_LE(std::stod(rows[i][mid]), std::stod(rows[i][hi])) << rows[i][0];
+  }
+  fs::remove_all(dir);
+}
+
+// A thin plate whose field over-estimates by 3, in front of a wall. Stepped
+// as if it were exact (lipschitz=1) most rays that meet the plate tunnel to
+// the wall: hit/miss agrees everywhere and no step is marked as an
+// overshoot, so only the wrong-surface column sees it. Stepped by its bound
+// (lipschitz=3) none does. step_scale=2 overshoots and is on no front.
+TEST(TradeoffRuler, TheWrongSurfaceColumnSeesTunnellingAndAnOverstepperIsOnNoFront) {
+  std::string scene = scene_file("thin", "camera { eye = vec3(0.3, 0.4, 4); target = vec3(0, 0, 0) }\n"
+                                         "scene = union(3 * box(vec3(0.8, 0.8, 0.01)), plane(vec3(0, 0, 1), 1))\n");
+  fs::path dir = fresh_dir("tunnel");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + scene + " --size 48x27 --runs 1 --backend cpu --knob lipschitz=1,3 --knob step_scale=2 -o " +
+                         dir.string(),
+                     nullptr, &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("stepped by the global bound L = 3"), std::string::npos) << err;
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  ASSERT_EQ(rows.size(), 6u);  // header, reference, default, lipschitz=1, lipschitz=3, step_scale=2
+  size_t wrong = column(rows[0], "wrong_surface"), mismatch = column(rows[0], "mismatch"), over = column(rows[0], "overshoot");
+  size_t front = column(rows[0], "pareto"), evals = column(rows[0], "pareto_evals");
+  const auto &tunnels = rows[3], &sound = rows[4], &overstep = rows[5];
+  ASSERT_EQ(tunnels[0], "lipschitz=1");
+  EXPECT_GT(std::stod(tunnels[wrong]), 0.02);
+  EXPECT_EQ(std::stod(tunnels[mismatch]), 0);
+  EXPECT_EQ(std::stod(tunnels[over]), 0);
+  EXPECT_EQ(std::stod(sound[wrong]), 0);
+  ASSERT_EQ(overstep[0], "step_scale=2");
+  EXPECT_GT(std::stod(overstep[over]), 0);
+  EXPECT_EQ(overstep[front], "overshoots");
+  EXPECT_EQ(overstep[evals], "overshoots");
+  for (size_t i = 2; i < 5; ++i) EXPECT_NE(rows[i][front], "overshoots") << rows[i][0];
+  fs::remove_all(dir);
+  fs::remove(scene);
+}
+
+// No usable global bound (a division by a range through 0): the reference
+// steps by the per-part bounds, and says so loudly, with its convergence.
+TEST(TradeoffRuler, AFieldWithoutAFiniteBoundFallsBackAndSaysSo) {
+  std::string scene = scene_file("unbounded", "scene = sphere(0.5) / (0.5 + sin(p.x))\n");
+  fs::path dir = fresh_dir("unbounded");
+  std::string err;
+  EXPECT_EQ(run_sdfc("tradeoff " + scene + " --size 16x9 --runs 1 --backend cpu -o " + dir.string(), nullptr, &err), 0) << err;
+  EXPECT_NE(err.find("warning: the derived global bound of the distance over the render's reach is infinite"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("stepped by the derived per-part bounds"), std::string::npos) << err;
+  EXPECT_NE(read_file(dir / "tradeoff.md").find("is infinite"), std::string::npos);
+  fs::remove_all(dir);
+  fs::remove(scene);
 }
 
 TEST(TradeoffGpu, ConfigLimitJustUnder) {
