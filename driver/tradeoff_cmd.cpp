@@ -362,7 +362,7 @@ std::string pareto_script(const Bench& b, const std::vector<Row>& rows) {
   }
   std::string title = b.name + ", " + std::to_string(b.w) + "x" + std::to_string(b.h) + ", " + (b.cpu ? "CPU" : "GL") + " renderer";
   auto plot = [](const char* front, const char* points, const char* x) {
-    return std::string("plot ") + front + " using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front (per aa)', \\\n" +
+    return std::string("plot ") + front + " using 1:2 with linespoints lw 2 pt 6 ps 2.4 lc rgb '#d62728' title 'Pareto front (per aa)', \\\n" +
            "     $data using " + points + " pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \\\n" +
            "     $data using " + x + ":1 with labels offset char 0.8,0.8 left notitle\n";
   };
@@ -638,9 +638,11 @@ ReferenceSettings reference_settings(const Scene& scene, const render::FrameRequ
     out.fallback = "the derived global bound of the distance over the render's reach is " +
                    (std::isnan(whole) ? std::string("not a number") : std::isinf(whole) ? "infinite" : fmt("%.4g", whole)) +
                    " (" + exactness_name(probe.steps.cls) + "; a ruler steps by at most " + fmt("%.0f", kMaxReferenceBound) +
-                   "): the reference steps by the derived per-part bounds instead (step_bounds.h), the machinery it "
-                   "measures; its convergence line says whether it can be trusted";
-    out.bound = 0;
+                   "): the reference steps by the scene's own render.lipschitz where it sets one, else by the "
+                   "derived per-part bounds (step_bounds.h), the machinery it measures; its convergence line says "
+                   "whether it can be trusted";
+    r.knobs.sets.clear();
+    out.bound = render::requested_settings(scene, r, probe.inputs(r.time)).march.lipschitz;  // 0 when not set
   } else {
     out.bound = std::max(1.0, whole);
   }

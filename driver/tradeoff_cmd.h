@@ -77,8 +77,9 @@ int cmd_tradeoff(const TradeoffArgs& args);
 // a reach of tens of units: 976 on twisted_column.sdf, 5e9 on
 // arms_bulge.sdf, infinite on hall.sdf), a march by it would need that many
 // times the steps and never converge: the reference then steps by the
-// derived per-part bounds (render.lipschitz 0) with the same strict march,
-// and `fallback` says so (tradeoff warns; its convergence line says
+// scene's own render.lipschitz where it sets one (a hand-set bound, which
+// sdfc audit can check), else by the derived per-part bounds
+// (render.lipschitz 0), with the same strict march, and `fallback` says so (tradeoff warns; its convergence line says
 // whether the reference can be trusted). Refusing instead would leave a
 // third of the examples without a trade to measure.
 inline constexpr double kMaxReferenceBound = 64;
