@@ -673,7 +673,7 @@ Convergence check_convergence(const render::Metrics& m, double bound) {
            " against a 2x stricter one (half the hit threshold, twice the steps, half the step scale; one sample per "
            "pixel); its own overshoot " + fmt("%.3f%%", 100 * m.overshoot) +
            fmt(", out of steps %.3f%%", 100 * m.out_of_steps) + fmt(", wrong surface %.3f%%", 100 * m.wrong_surface) +
-           fmt(", hit/miss differ %.3f%%", 100 * m.mismatch) + (bound >= 1 ? "; stepped by the global bound L = " + fmt("%.4g", bound) : "; stepped by the derived per-part bounds") +
+           fmt(", hit/miss differ %.3f%%", 100 * m.mismatch) + (bound >= 1 ? "; stepped by render.lipschitz = " + fmt("%.4g", bound) : "; stepped by the derived per-part bounds") +
            (c.converged ? "" : " (converged: at least " + fmt("%.0f", kConvergedPsnr) + " dB, no pixel overshooting or out of steps)");
   return c;
 }

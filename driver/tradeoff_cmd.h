@@ -114,7 +114,7 @@ inline constexpr double kConvergedPsnr = 50;
 struct Convergence {
   render::Metrics m{};  // the reference's rays and image against the stricter one's
   bool converged = false;
-  std::string line{};   // "reference: converged: 71.35 dB (SSIM 1.0000) against a 2x stricter one, ..."
+  std::string line{};   // "reference: converged: 71.35 dB, SSIM 1.0000 against a 2x stricter one ...; stepped by render.lipschitz = 2.39"
 };
 Convergence check_convergence(const render::Metrics& reference_against_stricter, double bound);
 

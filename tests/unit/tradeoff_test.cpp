@@ -341,7 +341,7 @@ TEST(TradeoffRuler, TheReferencesConvergenceIsPrintedAndWritten) {
   ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 48x27 --runs 2 --backend cpu -o " + dir.string(), nullptr, &err), 0)
       << err;
   EXPECT_NE(err.find("sdfc: reference: converged: "), std::string::npos) << err;
-  EXPECT_NE(err.find("stepped by the global bound L = 1"), std::string::npos) << err;  // a sphere and a plane: exact
+  EXPECT_NE(err.find("stepped by render.lipschitz = 1"), std::string::npos) << err;  // a sphere and a plane: exact
   EXPECT_NE(read_file(dir / "tradeoff.md").find("reference: converged: "), std::string::npos);
   for (const char* f : {"reference_diff.png", "diff_draft.png", "diff_default.png", "diff_high.png"})
     EXPECT_GT(fs::file_size(dir / f), 0u) << f;
@@ -371,7 +371,7 @@ TEST(TradeoffRuler, TheWrongSurfaceColumnSeesTunnellingAndAnOverstepperIsOnNoFro
                      nullptr, &err),
             0)
       << err;
-  EXPECT_NE(err.find("stepped by the global bound L = 3"), std::string::npos) << err;
+  EXPECT_NE(err.find("stepped by render.lipschitz = 3"), std::string::npos) << err;
   auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
   ASSERT_EQ(rows.size(), 6u);  // header, reference, default, lipschitz=1, lipschitz=3, step_scale=2
   size_t wrong = column(rows[0], "wrong_surface"), mismatch = column(rows[0], "mismatch"), over = column(rows[0], "overshoot");
