@@ -97,6 +97,57 @@ TEST(TradeoffMetrics, StepsMeanAndNearestRankPercentile) {
   EXPECT_EQ(percentile({1, 2}, 0.5), 1);
 }
 
+// A ray that stops on another surface: both hit, |dt| / t above
+// kWrongSurfaceDepth; a hit within it is the same surface.
+TEST(TradeoffMetrics, WrongSurfaceAndOutOfSteps) {
+  Image img = flat(5, 1, 0);
+  RayReadout ref = rays(5, kPixelHit, 5, 2.0), got = ref;
+  got.t = {2.0, 2.0 * (1 + kWrongSurfaceDepth / 2), 2.0 * (1 + 5 * kWrongSurfaceDepth), 2.0 * (1 - 3 * kWrongSurfaceDepth), 9};
+  got.cls[4] = kPixelOutOfSteps;  // a miss: neither wrong nor compared
+  Metrics m = compare(img, got, img, ref, img);
+  EXPECT_DOUBLE_EQ(m.wrong_surface, 2.0 / 5);
+  EXPECT_DOUBLE_EQ(m.out_of_steps, 1.0 / 5);
+  EXPECT_DOUBLE_EQ(m.mismatch, 1.0 / 5);
+  EXPECT_EQ(compare(img, ref, img, ref, img).wrong_surface, 0);
+}
+
+constexpr double kC1 = (0.01 * 255) * (0.01 * 255), kC2 = (0.03 * 255) * (0.03 * 255);
+
+// SSIM by hand: flat windows compare by their means alone (no variance);
+// a checkerboard against flat grey loses the structure term.
+TEST(TradeoffMetrics, SsimOfFlatAndCheckeredWindows) {
+  EXPECT_DOUBLE_EQ(ssim(flat(8, 8, 120), flat(8, 8, 120)), 1.0);
+  EXPECT_NEAR(ssim(flat(8, 8, 120), flat(8, 8, 130)), (2.0 * 120 * 130 + kC1) / (120.0 * 120 + 130.0 * 130 + kC1), 1e-9);
+  Image checker = flat(8, 8, 0);
+  for (size_t i = 0; i < 64; ++i)
+    if ((i % 8 + i / 8) % 2) std::fill_n(&checker.rgba[i * 4], 3, uint8_t{255});
+  double m = 127.5, v = 127.5 * 127.5;
+  EXPECT_NEAR(ssim(checker, flat(8, 8, 128)), (2 * m * 128 + kC1) / (m * m + 128.0 * 128 + kC1) * kC2 / (v + kC2), 1e-9);
+}
+
+// Windows every 4 pixels: on 16 x 8 they start at x = 0, 4 and 8; the right
+// half off by 10 gives one identical window, one flat pair and one half.
+TEST(TradeoffMetrics, SsimIsTheMeanOverHalfOverlappingWindows) {
+  Image a = flat(16, 8, 120), b = a;
+  for (size_t y = 0; y < 8; ++y)
+    for (size_t x = 8; x < 16; ++x) std::fill_n(&b.rgba[(y * 16 + x) * 4], 3, uint8_t{130});
+  double flat_pair = (2.0 * 120 * 130 + kC1) / (120.0 * 120 + 130.0 * 130 + kC1);
+  double half = (2.0 * 120 * 125 + kC1) / (120.0 * 120 + 125.0 * 125 + kC1) * kC2 / (25 + kC2);
+  EXPECT_NEAR(ssim(a, b), (1 + half + flat_pair) / 3, 1e-9);
+  EXPECT_NEAR(compare(a, rays(128, 0, 1, 0), b, rays(128, 0, 1, 0), b).ssim, ssim(a, b), 1e-12);
+}
+
+TEST(TradeoffMetrics, DifferenceImageIsFourTimesTheLargestChannel) {
+  Image a = flat(3, 1, 100), b = a;
+  b.rgba[1] = 110;                    // pixel 0: G off by 10
+  b.rgba[4] = 0, b.rgba[6] = 90;      // pixel 1: R off by 100, B by 10
+  b.rgba[11] = 0;                     // pixel 2: alpha only
+  Image d = difference_image(a, b);
+  ASSERT_EQ(d.rgba.size(), 12u);
+  EXPECT_EQ((std::vector<uint8_t>(d.rgba.begin(), d.rgba.end())),
+            (std::vector<uint8_t>{40, 40, 40, 255, 255, 255, 255, 255, 0, 0, 0, 255}));
+}
+
 TEST(TradeoffMetrics, StatsViewDecodes) {
   Image s = flat(2, 1, 0);
   s.rgba = {44, 1, kPixelHit | kPixelOvershoot, 255, 3, 0, kPixelOutOfSteps, 255};
@@ -149,14 +200,15 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
-// The CSV without the columns that depend on the time (time_ms, pareto).
+// The CSV without the columns that depend on the time (time_ms, its
+// spread, pareto: the front on time).
 std::string without_times(const std::string& csv) {
   auto rows = csv_rows(csv);
   std::string out;
   for (auto& r : rows) {
     EXPECT_EQ(r.size(), rows[0].size());
     for (size_t i = 0; i < r.size(); ++i)
-      if (rows[0][i] != "time_ms" && rows[0][i] != "pareto") out += r[i] + ",";
+      if (!rows[0][i].starts_with("time_") && rows[0][i] != "pareto") out += r[i] + ",";
     out += "\n";
   }
   return out;
@@ -272,6 +324,86 @@ TEST(TradeoffGpu, AnInterruptedRunLeavesTheOldSetWhole) {
   EXPECT_EQ(read_file(dir / "notes.txt"), "mine");
   fs::remove_all(dir);
   fs::remove_all(bin);
+}
+
+// ---- The ruler: the reference's convergence, the wrong-surface column and
+// the fronts without an overshooting config (the CPU backend, small images).
+
+std::string scene_file(const std::string& name, const std::string& text) {
+  fs::path f = fs::temp_directory_path() / ("sdfc_tradeoff_" + std::to_string(::getpid()) + "_" + name + ".sdf");
+  write_file(f, text);
+  return f.string();
+}
+
+TEST(TradeoffRuler, TheReferencesConvergenceIsPrintedAndWritten) {
+  fs::path dir = fresh_dir("converged");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + small_scene() + " --size 48x27 --runs 2 --backend cpu -o " + dir.string(), nullptr, &err), 0)
+      << err;
+  EXPECT_NE(err.find("sdfc: reference: converged: "), std::string::npos) << err;
+  EXPECT_NE(err.find("stepped by render.lipschitz = 1"), std::string::npos) << err;  // a sphere and a plane: exact
+  EXPECT_NE(read_file(dir / "tradeoff.md").find("reference: converged: "), std::string::npos);
+  for (const char* f : {"reference_diff.png", "diff_draft.png", "diff_default.png", "diff_high.png"})
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+  EXPECT_NE(read_file(dir / "contact.gp").find("'diff_high.png'"), std::string::npos);
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  size_t lo = column(rows[0], "time_min_ms"), mid = column(rows[0], "time_ms"), hi = column(rows[0], "time_max_ms");
+  ASSERT_LT(std::max({lo, mid, hi}), rows[0].size());
+  for (size_t i = 2; i < rows.size(); ++i) {
+    EXPECT_LE(std::stod(rows[i][lo]), std::stod(rows[i][mid])) << rows[i][0];
+    EXPECT_LE(std::stod(rows[i][mid]), std::stod(rows[i][hi])) << rows[i][0];
+  }
+  fs::remove_all(dir);
+}
+
+// A thin plate whose field over-estimates by 3, in front of a wall. Stepped
+// as if it were exact (lipschitz=1) most rays that meet the plate tunnel to
+// the wall: hit/miss agrees everywhere and no step is marked as an
+// overshoot, so only the wrong-surface column sees it. Stepped by its bound
+// (lipschitz=3) none does. step_scale=2 overshoots and is on no front.
+TEST(TradeoffRuler, TheWrongSurfaceColumnSeesTunnellingAndAnOverstepperIsOnNoFront) {
+  std::string scene = scene_file("thin", "camera { eye = vec3(0.3, 0.4, 4); target = vec3(0, 0, 0) }\n"
+                                         "scene = union(3 * box(vec3(0.8, 0.8, 0.01)), plane(vec3(0, 0, 1), 1))\n");
+  fs::path dir = fresh_dir("tunnel");
+  std::string err;
+  ASSERT_EQ(run_sdfc("tradeoff " + scene + " --size 48x27 --runs 1 --backend cpu --knob lipschitz=1,3 --knob step_scale=2 -o " +
+                         dir.string(),
+                     nullptr, &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("stepped by render.lipschitz = 3"), std::string::npos) << err;
+  auto rows = csv_rows(read_file(dir / "tradeoff.csv"));
+  ASSERT_EQ(rows.size(), 6u);  // header, reference, default, lipschitz=1, lipschitz=3, step_scale=2
+  size_t wrong = column(rows[0], "wrong_surface"), mismatch = column(rows[0], "mismatch"), over = column(rows[0], "overshoot");
+  size_t front = column(rows[0], "pareto"), evals = column(rows[0], "pareto_evals");
+  const auto &tunnels = rows[3], &sound = rows[4], &overstep = rows[5];
+  ASSERT_EQ(tunnels[0], "lipschitz=1");
+  EXPECT_GT(std::stod(tunnels[wrong]), 0.02);
+  EXPECT_EQ(std::stod(tunnels[mismatch]), 0);
+  EXPECT_EQ(std::stod(tunnels[over]), 0);
+  EXPECT_EQ(std::stod(sound[wrong]), 0);
+  ASSERT_EQ(overstep[0], "step_scale=2");
+  EXPECT_GT(std::stod(overstep[over]), 0);
+  EXPECT_EQ(overstep[front], "overshoots");
+  EXPECT_EQ(overstep[evals], "overshoots");
+  for (size_t i = 2; i < 5; ++i) EXPECT_NE(rows[i][front], "overshoots") << rows[i][0];
+  fs::remove_all(dir);
+  fs::remove(scene);
+}
+
+// No usable global bound (a division by a range through 0): the reference
+// steps by the per-part bounds, and says so loudly, with its convergence.
+TEST(TradeoffRuler, AFieldWithoutAFiniteBoundFallsBackAndSaysSo) {
+  std::string scene = scene_file("unbounded", "scene = sphere(0.5) / (0.5 + sin(p.x))\n");
+  fs::path dir = fresh_dir("unbounded");
+  std::string err;
+  EXPECT_EQ(run_sdfc("tradeoff " + scene + " --size 16x9 --runs 1 --backend cpu -o " + dir.string(), nullptr, &err), 0) << err;
+  EXPECT_NE(err.find("warning: the derived global bound of the distance over the render's reach is infinite"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("stepped by the derived per-part bounds"), std::string::npos) << err;
+  EXPECT_NE(read_file(dir / "tradeoff.md").find("is infinite"), std::string::npos);
+  fs::remove_all(dir);
+  fs::remove(scene);
 }
 
 TEST(TradeoffGpu, ConfigLimitJustUnder) {
