@@ -25,6 +25,7 @@
 #include "shader.h"
 #include "knobs.h"
 #include "step_bounds.h"
+#include "tradeoff_sweep.h"
 
 extern char** environ;
 
@@ -462,6 +463,7 @@ int measure(const Bench& b, const std::vector<Config>& configs) {
 }  // namespace
 
 int cmd_tradeoff(const TradeoffArgs& a) {
+  if (sweep_asked(a)) return cmd_tradeoff_sweep(a);
   auto [w, h] = parse_size(a.size);
   if (a.runs < 1 || a.runs > kMaxTradeoffRuns)
     throw UsageError{"--runs must be from 1 to " + std::to_string(kMaxTradeoffRuns) + ", got " + std::to_string(a.runs)};
@@ -497,6 +499,7 @@ Command add_tradeoff_command(CLI::App& app) {
   trade->add_option("--time", xa.time, "the time t")->transform(number_flag())->capture_default_str();
   trade->add_option("--set", xa.sets, "set a param: NAME=VALUE (repeatable)");
   add_shader_budget(trade, xa.shader_budget);
+  add_sweep_flags(trade, xa);
   add_import_flag(trade);
   return {trade, [a] { return cmd_tradeoff(*a); }};
 }

@@ -36,6 +36,8 @@ struct TradeoffArgs {
   int runs = 5;
   double time = 0;
   size_t shader_budget = kHardInlinedLines;
+  bool sweep = false;    // --sweep (tradeoff_sweep.h)
+  double budget_ms = 0;  // --budget MS; 0: not given
 };
 
 int cmd_tradeoff(const TradeoffArgs& args);

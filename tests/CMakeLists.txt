@@ -41,6 +41,7 @@ add_executable(sdfc_tests
   unit/knobs_test.cpp
   unit/render_double_test.cpp
   unit/tradeoff_test.cpp
+  unit/tradeoff_sweep_test.cpp
   unit/escape_test.cpp
   unit/emit_needed_test.cpp
   unit/lipschitz_test.cpp
