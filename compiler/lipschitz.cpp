@@ -412,7 +412,7 @@ bool blend_weight(const Ir& ir, NodeId h, NodeId a, NodeId b) {
 
 // iq's smooth min(a, b) - h*h*k/4 (and max + ...): the operands of the hard
 // op when node n is one, with h as builtins.cpp's smooth() makes it.
-bool smooth_blend(const Ir& ir, NodeId n, NodeId& a, NodeId& b) {
+bool smooth_blend(const Ir& ir, NodeId n, NodeId& a, NodeId& b, NodeId* correction = nullptr) {
   const Node& s = ir.node(n);
   Op hard = s.op == Op::Sub ? Op::Min : s.op == Op::Add ? Op::Max : Op::Const;
   if (hard == Op::Const) return false;
@@ -421,6 +421,7 @@ bool smooth_blend(const Ir& ir, NodeId n, NodeId& a, NodeId& b) {
   if (ir.node(m).op != hard || (s.op == Op::Sub && m != s.a)) return false;
   a = ir.node(m).a;
   b = ir.node(m).b;
+  if (correction) *correction = corr;
   std::vector<NodeId> f;
   factors(ir, corr, f);
   NodeId h = Ir::kNoNode;
@@ -791,25 +792,45 @@ NodeId guarded(Ir& ir, const BoundedPart& p) {
 
 }  // namespace
 
-// f = core + h with h >= lo: f <= 0 only where core + lo <= 0, so the
+bool smooth_min_of(const Ir& ir, NodeId n, NodeId& a, NodeId& b, NodeId& correction) {
+  return ir.node(n).op == Op::Sub && smooth_blend(ir, n, a, b, &correction);
+}
+
+// f = core + h (the other terms of a sum) with h >= lo: f <= 0 only where core + lo <= 0, so the
 // distance from p to f's surface (where f > 0) is at least the distance to
 // {core + lo <= 0}, at least (core(p) + lo) / L(core); inside (f < 0) the
 // same sum is negative and no larger in size than f / L(f) would be there
 // (core + lo <= f), so the larger of the two bounds is still a bound.
+
+// The terms of a sum (through Add, Sub and Neg), each with its sign.
+void sum_terms(const Ir& ir, NodeId n, bool negative, std::vector<std::pair<NodeId, bool>>& out, int depth = 0) {
+  const Node& node = ir.node(n);
+  if (depth < 32 && (node.op == Op::Add || node.op == Op::Sub)) {
+    sum_terms(ir, node.a, negative, out, depth + 1);
+    sum_terms(ir, node.b, node.op == Op::Sub ? !negative : negative, out, depth + 1);
+  } else if (depth < 32 && node.op == Op::Neg) {
+    sum_terms(ir, node.a, !negative, out, depth + 1);
+  } else {
+    out.push_back({n, negative});
+  }
+}
+
 bool shell_of(const Ir& ir, const Lipschitz& over, BoundedPart& part) {
-  const Node& n = ir.node(part.part);
-  if (n.op != Op::Add && n.op != Op::Sub) return false;
-  struct Split { NodeId core; double lo; };
-  std::vector<Split> splits;
-  const Interval& ra = over.range[n.a];
-  const Interval& rb = over.range[n.b];
-  if (rb.finite() && !rb.nan) splits.push_back({n.a, n.op == Op::Add ? rb.lo : -rb.hi});
-  if (n.op == Op::Add && ra.finite() && !ra.nan) splits.push_back({n.b, ra.lo});
+  std::vector<std::pair<NodeId, bool>> terms;
+  sum_terms(ir, part.part, false, terms);
+  if (terms.size() < 2) return false;
   bool found = false;
-  for (const Split& s : splits) {
-    double l = std::max(1.0, over.bound(s.core));
-    if (!(l < part.bound) || (found && !(l < part.core_bound))) continue;
-    part.core = s.core, part.offset = s.lo, part.core_bound = l;
+  for (size_t i = 0; i < terms.size(); ++i) {
+    if (terms[i].second) continue;  // a core added, not subtracted
+    double lo = 0;
+    for (size_t j = 0; j < terms.size() && std::isfinite(lo); ++j) {
+      if (j == i) continue;
+      const Interval& r = over.range[terms[j].first];
+      lo = r.nan || !r.finite() ? -INFINITY : lo + (terms[j].second ? -r.hi : r.lo);
+    }
+    double l = std::max(1.0, over.bound(terms[i].first));
+    if (!std::isfinite(lo) || !(l < part.bound) || (found && !(l < part.core_bound))) continue;
+    part.core = terms[i].first, part.offset = lo, part.core_bound = l;
     found = true;
   }
   return found;

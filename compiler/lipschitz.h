@@ -116,6 +116,10 @@ struct BoundedPart {
   std::vector<double> cell_bound = {};
 };
 
+// Whether node n is iq's smooth min of a and b (builtins.cpp smooth): min(a,
+// b) - correction, the correction between 0 and k / 4.
+bool smooth_min_of(const Ir& ir, NodeId n, NodeId& a, NodeId& b, NodeId& correction);
+
 // The shell of `part` over a box whose bounds are `over` (BoundedPart): for
 // part = a + b, a - b (or b + a), the operand with the smaller bound as the
 // core when the other's range is finite and the core's bound is below the

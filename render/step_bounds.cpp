@@ -16,6 +16,7 @@ namespace {
 
 constexpr int kGrid = 4;            // cells per axis of a part's local bounds
 constexpr double kLocalFrom = 1.5;  // a part's box bound from which they are worth their selects
+constexpr double kWiden = 0.5;      // each cell widened by this many cells: the step's cap there
 
 Scene part_scene(const Scene& scene, NodeId part) {
   Scene sub{.ir = scene.ir, .roots = {Root{.name = "distance", .type = Type::Float, .nodes = {part, 0, 0}}},
@@ -33,13 +34,54 @@ double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const
   return d;
 }
 
-// The part's bounds over kGrid^3 cells of its box, each widened by a cell
-// (BoundedPart::grid), when some cell's is well below the box's.
+// The distance less `off` as the march may step it: mins, maxes and
+// negations kept, and a smooth min of a and b read as the min of a - c and
+// b - c, c the largest value of its correction (its surface lies where
+// min(a, b) <= c, so the union of those two surfaces' insides holds it,
+// and a step to the nearer of them is sound), or by the smooth min's own
+// bound, whichever is larger; a smooth min with no finite bound is a part.
+// Other nodes are parts: n - off.
+NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off) {
+  Node node = ir.node(n);
+  NodeId a = 0, b = 0, corr = 0;
+  if (node.op == Op::Min || node.op == Op::Max) {
+    NodeId x = skeleton(ir, l, node.a, off), y = skeleton(ir, l, node.b, off);
+    return x == node.a && y == node.b && off == 0 ? n : ir.make(node.op, x, y);
+  }
+  if (node.op == Op::Neg) {
+    NodeId x = skeleton(ir, l, node.a, -off);
+    return x == node.a && off == 0 ? n : ir.make(Op::Neg, x);
+  }
+  NodeId self = off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off));
+  if (n < l.range.size() && smooth_min_of(ir, n, a, b, corr) && l.range[corr].finite() && l.range[corr].hi >= 0 &&
+      l.bound(n) < INFINITY) {
+    double c = off + l.range[corr].hi;
+    NodeId opened = ir.make(Op::Min, skeleton(ir, l, a, c), skeleton(ir, l, b, c));
+    // within c of an operand's surface the opened bound is 0 or less: there
+    // the smooth min's own bound (its gradient is a convex combination of
+    // its operands') keeps the march moving
+    return ir.make(Op::Max, opened, ir.make(Op::Mul, self, ir.constant(1 / std::max(1.0, l.bound(n)))));
+  }
+  return self;
+}
+
+// Where the part came from in the scene: its own span, or (a part the
+// skeleton made, n - c) its operand's.
+Span span_of(const Scene& s, NodeId n) {
+  Span at = n < s.node_span.size() ? s.node_span[n] : Span{0, 0};
+  if (at.end > at.begin || s.ir.node(n).op != Op::Sub) return at;
+  NodeId a = s.ir.node(n).a;
+  return a < s.node_span.size() ? s.node_span[a] : at;
+}
+
+// The part's bounds over kGrid^3 cells of its box, each widened by kWiden
+// of the largest cell side (BoundedPart::grid), when some cell's is well
+// below the box's.
 void local_bounds(const Ir& ir, const FrameInputs& frame, BoundedPart& b) {
   if (b.bound < kLocalFrom) return;
   const Interval* axes[3] = {&b.box.x, &b.box.y, &b.box.z};
   double cell[3], reach = 0;
-  for (int a = 0; a < 3; ++a) reach = std::max(reach, cell[a] = (axes[a]->hi - axes[a]->lo) / kGrid);
+  for (int a = 0; a < 3; ++a) reach = std::max(reach, (cell[a] = (axes[a]->hi - axes[a]->lo) / kGrid) * kWiden);
   std::vector<double> bounds;
   double least = INFINITY;
   for (int z = 0; z < kGrid; ++z)
@@ -106,25 +148,36 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
     r.overridden = true;
     return relative;
   }
-  const Ir& ir = relative.ir;
   NodeId d = relative.distance();
-  Lipschitz whole = lipschitz(ir, Box::cube(std::min(reach, 1e30)).with_params(frame.params));
+  Box over_reach_box = Box::cube(std::min(reach, 1e30)).with_params(frame.params);
+  Lipschitz whole = lipschitz(relative.ir, over_reach_box);
   r.whole = whole.bound(d);
   r.cls = whole.cls[d];
-  std::vector<NodeId> over = over_parts(ir, d, whole);
-  if (over.empty()) return relative;
+  // The march's own spine (skeleton): the scene's, its smooth unions opened.
+  Scene work = relative;
+  NodeId spine = skeleton(work.ir, whole, d, 0);
+  if (spine != d) {
+    work.node_span.resize(work.ir.size(), Span{0, 0});
+    whole = lipschitz(work.ir, over_reach_box);
+  }
+  const Ir& ir = work.ir;
+  std::vector<NodeId> over = over_parts(ir, spine, whole);
+  if (over.empty() && spine == d) return relative;
   std::vector<BoundedPart> parts;
   for (size_t i = 0; i < over.size(); ++i) {
-    BoundedPart b = i < kMaxBoundedParts ? bound_part(relative, over[i], whole, frame) : over_reach(ir, over[i], whole);
-    StepPart said{.span = over[i] < relative.node_span.size() ? relative.node_span[over[i]] : Span{0, 0},
-                  .bound = b.bound, .guarded = b.margin > 0, .unbounded = !(b.bound < INFINITY),
-                  .lo = {b.box.x.lo, b.box.y.lo, b.box.z.lo}, .hi = {b.box.x.hi, b.box.y.hi, b.box.z.hi},
-                  .shell = b.core != Ir::kNoNode, .core_bound = b.core_bound};
+    BoundedPart b = i < kMaxBoundedParts ? bound_part(work, over[i], whole, frame) : over_reach(ir, over[i], whole);
+    StepPart said{.span = span_of(work, over[i]), .bound = b.bound, .guarded = b.margin > 0,
+                  .unbounded = !(b.bound < INFINITY), .lo = {b.box.x.lo, b.box.y.lo, b.box.z.lo},
+                  .hi = {b.box.x.hi, b.box.y.hi, b.box.z.hi}, .shell = b.core != Ir::kNoNode, .core_bound = b.core_bound, .grid = b.grid};
+    if (b.grid) {
+      said.cell_lo = *std::min_element(b.cell_bound.begin(), b.cell_bound.end());
+      said.cell_hi = *std::max_element(b.cell_bound.begin(), b.cell_bound.end());
+    }
     r.parts.push_back(said);
     if (!said.unbounded) parts.push_back(b);
   }
   Ir grown = ir;
-  NodeId root = step_field(grown, d, parts);
+  NodeId root = step_field(grown, spine, parts);
   if (root == d) return relative;
   Scene marched = relative;
   marched.roots.push_back(Root{.name = kMarchRoot, .type = Type::Vec2, .nodes = {d, root, 0}});
@@ -168,6 +221,9 @@ std::vector<std::string> step_report_lines(const StepReport& r) {
     else if (p.guarded) line += "L <= " + short_number(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
     else line += "L <= " + short_number(p.bound) + " over the reach (its surface is not finite)";
     if (p.shell) line += "; away from its shell, L <= " + short_number(p.core_bound);
+    if (p.grid)
+      line += "; over " + std::to_string(p.grid) + "^3 cells of its box, L <= " + short_number(p.cell_lo) + " to " +
+              short_number(p.cell_hi);
     out.push_back(line);
   }
   return out;

@@ -52,6 +52,8 @@ struct StepPart {
   Vec3 lo{}, hi{};       // its box, when guarded
   bool shell = false;    // stepped by its shell's bound away from it (lipschitz.h shell_of)
   double core_bound = 1;  // the shell's core's bound
+  int grid = 0;           // local bounds over grid^3 cells of its box (0: none)
+  double cell_lo = 0, cell_hi = 0;  // the least and largest of them
 };
 
 struct StepReport {

@@ -66,15 +66,18 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     length 1 / tan(fov / 2)), so rd = normalize(uv.x * right + uv.y * up +
 //     forward). SDF_AA x SDF_AA sub-samples per pixel on a regular grid at
 //     offsets (i + 0.5) / aa - 0.5, averaged in linear colour before gamma.
-//  2. Stepping (sdf_march). At most SDF_MAX_STEPS evaluations; each one
-//     counts as a step. Hit when d < uHitEps * max(t, uHitFloor) (the pixel's
-//     footprint). With r = d * uStepScale, a step is max(r * omega, uMinStep),
+//  2. Stepping (sdf_march). At most SDF_MAX_STEPS evaluations of
+//     sdf_field, each one a step: d the distance, v the step value (a lower
+//     bound of the distance where d over-estimates, render/step_bounds.h;
+//     d itself where it does not). Hit when the distance d < uHitEps *
+//     max(t, uHitFloor) (the pixel's footprint); every step is from v: with
+//     r = v * uStepScale, a step is max(r * omega, uMinStep),
 //     omega starting at uRelax (render.march 0: over-relaxation, Keinert et
 //     al. 2014); with SDF_MARCH_ACCELERATED (render.march 1: Balint and
 //     Valasek 2018), after the first step it is max(r * (1 + (omega - 1) *
 //     q), uMinStep), q = clamp((s - r_prev + r) / (s + r_prev - r), 0, 2)
 //     (2 where the denominator is not positive) from the previous step s
-//     and distance r_prev: where the surface is a plane, omega 2 and q <= 1
+//     and step value r_prev: where the surface is a plane, omega 2 and q <= 1
 //     give the largest step whose unbounding spheres still overlap. After a
 //     step longer than the plain one, when the distance is negative or the
 //     unbounding spheres stop overlapping ((|d_prev| + |d|) * uStepScale <
@@ -105,9 +108,11 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     ao = clamp(1 - uAoStrength * occ, 0, 1). An open surface has ao = 1.
 //  6. Soft shadows (SDF_SHADOW_STEPS per light, only for a light that casts
 //     them and faces the point). From p towards the light, t from
-//     uShadowStart: res = min(res, softness * h / t), t += clamp(h,
-//     uShadowMinStep, uShadowMaxStep), until res < 0.001 or t passes the
+//     uShadowStart: res = min(res, softness * h / t) with h the distance,
+//     t += clamp(v * uStepScale, uShadowMinStep, uShadowMaxStep) with v the
+//     step value, until res < 0.001 or t passes the
 //     light (uFar for a directional one); shadow = clamp(res, 0, 1).
+//     The normal, AO and the penumbra read the distance, never the step.
 //     Only the terms switched on are in the shader: AO's code and uniforms
 //     with SDF_AO_SAMPLES > 0, the shadows' with SDF_SHADOW_STEPS > 0 (0
 //     when no light casts one), the bump's with SDF_BUMP, the specular's
@@ -163,6 +168,15 @@ vec3 sdf_normalize(vec3 v) { return v / sdf_length(v); }
 float sdf_clamp01(float v) { return min(max(v, 0.0), 1.0); }
 vec3 sdf_mix(vec3 a, vec3 b, float f) { return a * (1.0 - f) + b * f; }
 
+// The field at p: x the distance, y the step the march advances by (a
+// lower bound of the distance that holds where the distance over-estimates:
+// render/step_bounds.h). A scene whose distance is its own step has no
+// map_march(); both are map() then.
+vec2 sdf_field(vec3 p) {
+  float d = map(p);
+  return vec2(d, d);
+}
+
 // Step 2: the primary ray.
 struct SdfRay {
   float t;
@@ -170,11 +184,11 @@ struct SdfRay {
   int cls;
 };
 
-// The step from t after distance d, d_prev a step s_prev before (step 2).
-float sdf_step(float d, float d_prev, float s_prev, int i, float omega) {
-  float s = d * uStepScale;
+// The step from t after step value r, r_prev a step s_prev before (step 2).
+float sdf_step(float r, float r_prev, float s_prev, int i, float omega) {
+  float s = r * uStepScale;
   if (i > 0) {
-    float rp = d_prev * uStepScale;
+    float rp = r_prev * uStepScale;
     float num = s_prev - rp + s, den = s_prev + rp - s;
     float q = den > 0.0 ? min(max(num / den, 0.0), 2.0) : 2.0;
     return max(s * (1.0 + (omega - 1.0) * q), uMinStep);
@@ -183,21 +197,23 @@ float sdf_step(float d, float d_prev, float s_prev, int i, float omega) {
 }
 
 SdfRay sdf_march(vec3 ro, vec3 rd) {
-  float t = 0.0, t_prev = 0.0, d_prev = 0.0, s_prev = 0.0, omega = uRelax;
-  float t_fail = 0.0, d_fail = -1.0;
+  float t = 0.0, t_prev = 0.0, r_prev = 0.0, s_prev = 0.0, omega = uRelax;
+  float t_fail = 0.0;
+  vec2 f_fail = vec2(-1.0);
   int steps = 0, cls = 0;
   for (int i = 0; i < SDF_MAX_STEPS; i++) {
-    float d = map(ro + rd * t);
+    vec2 f = sdf_field(ro + rd * t);
+    float d = f.x, r = f.y;
     steps = i + 1;
-    if (sdf_not_finite(d)) {
+    if (sdf_not_finite(d) || sdf_not_finite(r)) {
       cls |= SDF_NONFINITE;
       break;
     }
     if (i == 0 && d < 0.0) cls |= SDF_INSIDE;
-    float plain_prev = max(d_prev * uStepScale, uMinStep);
-    if (omega > 1.0 && i > 0 && s_prev > plain_prev && (d < 0.0 || (abs(d_prev) + abs(d)) * uStepScale < s_prev)) {
+    float plain_prev = max(r_prev * uStepScale, uMinStep);
+    if (omega > 1.0 && i > 0 && s_prev > plain_prev && (r < 0.0 || (abs(r_prev) + abs(r)) * uStepScale < s_prev)) {
       t_fail = t;
-      d_fail = d;
+      f_fail = f;
       s_prev = plain_prev;
       t = t_prev + s_prev;
       continue;
@@ -208,22 +224,23 @@ SdfRay sdf_march(vec3 ro, vec3 rd) {
       if (i > 0 && d < -eps) cls |= SDF_OVERSHOOT;
       break;
     }
-    if (d_fail > 0.0 && t < t_fail && (d + d_fail) * uStepScale >= t_fail - t) {
+    if (f_fail.y > 0.0 && t < t_fail && (r + f_fail.y) * uStepScale >= t_fail - t) {
       t_prev = t;
-      d_prev = d;
+      r_prev = r;
       s_prev = t_fail - t;
       t = t_fail;
-      d = d_fail;
-      d_fail = -1.0;
+      d = f_fail.x;
+      r = f_fail.y;
+      f_fail = vec2(-1.0);
       eps = uHitEps * max(t, uHitFloor);
       if (d < eps) {
         cls |= SDF_HIT;
         break;
       }
     }
-    float s = sdf_step(d, d_prev, s_prev, i, omega);
+    float s = sdf_step(r, r_prev, s_prev, i, omega);
     t_prev = t;
-    d_prev = d;
+    r_prev = r;
     s_prev = s;
     t = t + s;
     if (t > uFar) break;
@@ -305,7 +322,8 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
     else if (phase == 1) q = p + s.n * (float(j + 1) * uAoDelta);
     else if (phase == 2) q = p + l * ts;
     else break;
-    float d = map(q);
+    vec2 f = sdf_field(q);
+    float d = f.x;
     if (phase == 0) {
       g += sdf_tap(j) * d;
       if (++j < SDF_NORMAL_TAPS) continue;
@@ -324,7 +342,7 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
     }
     else {
       res = min(res, k * d / ts);
-      ts += min(max(d, uShadowMinStep), uShadowMaxStep);
+      ts += min(max(f.y * uStepScale, uShadowMinStep), uShadowMaxStep);
       if (res >= 0.001 && ts <= tmax && ++j < SDF_SHADOW_STEPS) continue;
       s.sh[light] = sdf_clamp01(res);
       light++;

@@ -251,7 +251,7 @@ TEST(EscapeCommands, TradeoffRunsNothingFromAName) {
       EXPECT_EQ(head[at - 1], '\\') << "markup outside the code span: " << head;
     EXPECT_NE(md.find("# sdfc tradeoff: " + markdown_text(name) + "\n"), std::string::npos) << md.substr(0, 200);
     std::string title = gnuplot_string(name + ", 16x9");
-    EXPECT_NE(read_file(d.path / "out" / "pareto.gp").find("set title " + title.substr(0, title.size() - 1)), std::string::npos);
+    EXPECT_NE(read_file(d.path / "out" / "pareto.gp").find(" title " + title.substr(0, title.size() - 1)), std::string::npos);
     EXPECT_TRUE(fs::exists(d.path / "out" / "pareto.png"));
     fs::remove(d.path / name);
   }

@@ -99,9 +99,13 @@ TEST(StepBounds, TheUncutNoisyArmsAreSteppedByTheirOwnBound) {
   render::RenderSettings st = settings_for(*c.scene);
   render::StepReport r;
   Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), render::render_reach(st, {0, 0, 0}), &r);
-  ASSERT_EQ(r.parts.size(), 1u);
-  EXPECT_FALSE(r.parts[0].unbounded);
-  EXPECT_GT(r.parts[0].bound, 16);  // above the old cap, where the part was left as it is
+  ASSERT_GE(r.parts.size(), 1u);  // the smooth union opened: each arm is a part
+  double largest = 0;
+  for (const render::StepPart& p : r.parts) {
+    EXPECT_FALSE(p.unbounded);
+    largest = std::max(largest, p.bound);
+  }
+  EXPECT_GT(largest, 16);  // above the old cap, where the part was left as it is
   ASSERT_NE(render::march_root(b), nullptr);
   std::string text;
   for (const std::string& line : render::step_report_lines(r)) text += line + "\n";
@@ -109,7 +113,8 @@ TEST(StepBounds, TheUncutNoisyArmsAreSteppedByTheirOwnBound) {
   render::RenderStats slow{.pixels = 100, .out_of_steps = 20};
   std::vector<std::string> w = render::out_of_steps_lines(r, slow);
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("at bytes " + std::to_string(r.parts[0].span.begin)), std::string::npos) << w[0];
+  for (const render::StepPart& p : r.parts)
+    EXPECT_NE(w[0].find("at bytes " + std::to_string(p.span.begin)), std::string::npos) << w[0];
   EXPECT_TRUE(render::out_of_steps_lines(r, {.pixels = 100, .out_of_steps = 10}).empty());
 }
 
@@ -144,6 +149,26 @@ TEST(StepBounds, ADisplacedShapeStepsByItsShellAwayFromIt) {
   double s = step_at(b, 0, 2, 0), d = eval_at(b, 0, 2, 0, true);
   EXPECT_GT(s, 0.5 * d);
   EXPECT_LE(s, d);
+}
+
+// A smooth union is opened: its surface lies where min(a, b) <= k / 4, so
+// the march steps by the nearer of a - k/4 and b - k/4, each bounded on its
+// own: near the sphere, far from the twist, the step is the sphere's
+// distance less k / 4.
+TEST(StepBounds, ASmoothUnionIsSteppedAsTheMinOfItsOperands) {
+  Compilation c = compile_ok(
+      "scene = smooth_union(twist(box(vec3(0.3, 1.4, 0.3)), 4), translate(sphere(0.5), vec3(3, 0, 0)), k: 0.2)");
+  render::RenderSettings st;
+  render::StepReport r;
+  Scene b = render::bounded_scene(*c.scene, st, frame_of(*c.scene, st), 50, &r);
+  ASSERT_EQ(r.parts.size(), 1u);  // the twist alone
+  EXPECT_TRUE(r.parts[0].guarded);
+  ASSERT_NE(render::march_root(b), nullptr);
+  double d = eval_at(b, 3, 0.9, 0, true), s = step_at(b, 3, 0.9, 0);
+  EXPECT_NEAR(s, 0.4 - 0.05, 1e-6);  // the correction's largest value, k / 4, as intervals round it outwards
+  EXPECT_LE(s, 0.4 - 0.05);
+  EXPECT_LE(s, d);
+  EXPECT_EQ(d, eval_at(*c.scene, 3, 0.9, 0, true));
 }
 
 TEST(StepBounds, OnlyTheOverEstimatingPartIsBoundedAndTheOverrideTurnsThemOff) {
