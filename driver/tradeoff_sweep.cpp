@@ -164,16 +164,29 @@ int timed_draw(const Bench& b, Trial& t) {
 
 // ---- The reference and the trials measured against it.
 
-// The reference at each aa: `--quality reference` with aa set.
+// The reference at each aa: tradeoff's (tradeoff_cmd.h reference_settings:
+// the raw field stepped by a sound global bound, small steps, in double)
+// with aa set, so the sweep is measured with the ruler tradeoff uses.
 struct References {
   std::map<int, Trial> at;
   const Trial& of(int aa) const { return at.at(aa); }
 };
 
+Trial reference_trial(const Bench& b, int aa) {
+  render::FrameRequest r{.width = b.w, .height = b.h, .time = b.in.time, .params = b.in.params, .framing = b.framing};
+  ReferenceSettings ref = reference_settings(*b.c.scene, r);
+  if (!ref.fallback.empty()) std::fprintf(stderr, "sdfc: warning: %s\n", terminal_text(ref.fallback).c_str());
+  ref.settings.aa = aa;
+  r.settings = ref.settings;
+  Trial t{.label = "reference", .knobs = ref.settings};
+  t.plan = std::make_unique<render::FramePlan>(render::plan_frame(*b.c.scene, r));
+  return t;
+}
+
 int draw_reference(const Bench& b, References& refs, int aa) {
   if (refs.at.count(aa)) return kOk;
   std::fprintf(stderr, "sdfc: the reference at aa %d...\n", aa);
-  auto it = refs.at.emplace(aa, plan_trial(b, {{render::find_knob("aa"), double(aa)}}, render::Quality::Reference)).first;
+  auto it = refs.at.emplace(aa, reference_trial(b, aa)).first;
   return open_trial(b, it->second, true);
 }
 
@@ -290,7 +303,8 @@ std::string sweep_table(const Bench& b, const std::vector<Trial>& trials) {
   std::string out = "# sdfc tradeoff --sweep: " + markdown_text(b.name) + "\n\n";
   out += markdown_code("sdfc tradeoff " + b.a.scene + " --sweep --size " + std::to_string(b.w) + "x" + std::to_string(b.h) +
                        " --backend " + (b.cpu ? "cpu" : "gl") + " --runs " + std::to_string(b.a.runs)) +
-         ": every preset knob moved alone from the default. PSNR against `--quality reference` at the row's aa; CPU ms: "
+         ": every preset knob moved alone from the default. PSNR against tradeoff's reference (a sound global bound, "
+         "small steps, double) at the row's aa; CPU ms: "
          "the median of " + std::to_string(b.a.runs) + " interleaved draws' process CPU time (every thread), wall ms its "
          "wall-clock median (fastest-slowest); dB per ms: dB gained per CPU ms spent. Ranked against the default: free "
          "(dB gained, no time spent), buys (most dB per ms first), saves (time saved, fewest dB lost per ms first), same "

@@ -325,8 +325,10 @@ int main(int argc, char** argv) {
     for (double g : kGlobalGrid) std::printf("%s%g", g == kGlobalGrid[0] ? "" : ", ", g);
     std::printf("} at equal error to the derived render, on the examples whose field over-estimates (some part's "
                 "derived bound > 1; the others are left out). 'derived bound': the distance's bound over the render's "
-                "reach / the largest bound a part is stepped by in its box; a part bounded by more than 16 (kMaxStepBound) "
-                "is left as it is. 'scene L': the example's own render.lipschitz, turned off in this column's render.\n\n");
+                "reach / the largest bound a part is stepped by (however large; only a part with no finite bound is left "
+                "as it is). The global L is the smallest at equal error on these pixels, not a bound known to be sound "
+                "(sdfc audit may hunt a larger difference quotient). 'scene L': the example's own render.lipschitz, "
+                "turned off in this column's render.\n\n");
     std::printf("| example | derived bound: reach / stepped by | scene L | derived steps | overshoot | hit/miss differ "
                 "| depth error | PSNR | global L | steps | overshoot | hit/miss differ | depth error | PSNR | global / "
                 "derived steps |\n");

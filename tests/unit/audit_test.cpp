@@ -85,7 +85,7 @@ TEST(AuditHunt, FindsTheExamplesSettingsTooLow) {
     for (size_t at = 0; at < text.size();) {
       size_t end = std::min(text.find('\n', at), text.size());
       std::string line = text.substr(at, end - at);
-      if (!(line.starts_with("render {") && line.find("lipschitz") != std::string::npos)) kept += line + "\n";
+      if (!line.starts_with("render {")) kept += line + "\n";  // the block is replaced below
       at = end + 1;
     }
     render::Audit a = audit_of(kept + "render { lipschitz = " + number_text(setting) + " }\n", 5000);

@@ -457,9 +457,14 @@ TEST_P(PresetOrder, ErrorFallsAndCostRisesFromDraftToReference) {
     ASSERT_EQ(r[0], order[i]);
     std::printf("  %-10s %10s %14s %10s\n", r[0].c_str(), r[psnr].c_str(), r[evals].c_str(), r[ms].c_str());
   }
+  // Two presets are compared against one reference: their own aa's when they
+  // share it, else the reference's own aa (psnr_ref_aa_db).
+  size_t aa = column(rows[0], "aa"), psnr_ref = column(rows[0], "psnr_ref_aa_db");
+  ASSERT_LT(std::max(aa, psnr_ref), rows[0].size());
   for (size_t i = 0; i + 1 < 4; ++i) {
     const auto &better = rows[at[i]], &worse = rows[at[i + 1]];
-    EXPECT_GT(std::stod(better[psnr]), std::stod(worse[psnr])) << better[0] << " against " << worse[0];
+    size_t by = better[aa] == worse[aa] ? psnr : psnr_ref;
+    EXPECT_GT(std::stod(better[by]), std::stod(worse[by])) << better[0] << " against " << worse[0];
     EXPECT_GT(std::stod(better[evals]), std::stod(worse[evals])) << better[0] << " against " << worse[0];
   }
 }
