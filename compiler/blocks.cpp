@@ -55,7 +55,7 @@ std::vector<EntryDecl> make_entries() {
       {.block = B::Render, .name = "steps", .type = T::Int, .constant = true, .range = ints(1, 4096), .def = {192},
        .doc = "the march's step budget per ray"},
       {.block = B::Render, .name = "hit", .type = T::Float, .constant = true, .range = {.lo = 0, .hi = 1, .lo_open = true},
-       .def = {3e-5}, .doc = "hit when d < hit * max(t, hit_floor)"},
+       .def = {4e-4}, .doc = "hit when d < hit * max(t, hit_floor)"},
       {.block = B::Render, .name = "hit_floor", .type = T::Float, .constant = true, .range = kNonNeg, .def = {0.1},
        .doc = "the ray length below which the hit threshold stops shrinking"},
       {.block = B::Render, .name = "relax", .type = T::Float, .constant = true, .range = {.lo = 1, .hi = 2}, .def = {1.9},

@@ -36,7 +36,7 @@ using Q = std::array<double, kQualities>;
 std::vector<Knob> rows() {
   return {
       SDF_KNOB("steps", march.max_steps, .preset = true, .quality = Q{96, 192, 384, 4096}),
-      SDF_KNOB("hit", march.hit_eps, .preset = true, .quality = Q{4e-4, 3e-5, 1.5e-5, 1e-5}),
+      SDF_KNOB("hit", march.hit_eps, .preset = true, .quality = Q{1.6e-3, 4e-4, 1e-4, 1e-5}),
       SDF_KNOB("hit_floor", march.hit_floor),
       SDF_KNOB("relax", march.relax, .preset = true, .quality = Q{1.9, 1.9, 1.9, 1}),
       SDF_KNOB("march", march.method, .preset = true, .quality = Q{1, 1, 1, 0}),

@@ -70,7 +70,7 @@ enum class MarchMethod : uint8_t {
 struct March {
   int max_steps = 192;    // compile-time loop bound
   double far = 40.0;      // ray length at which a ray is sky
-  double hit_eps = 3e-5;  // hit when d < hit_eps * max(t, hit_floor)
+  double hit_eps = 4e-4;  // hit when d < hit_eps * max(t, hit_floor)
   double hit_floor = 0.1;
   double min_step = 0.0;  // smallest step taken
   double relax = 1.9;     // the relaxation (1: plain sphere tracing; MarchMethod says how steps use it)

@@ -39,7 +39,8 @@ double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const
 // b - c, c the largest value of its correction (its surface lies where
 // min(a, b) <= c, so the union of those two surfaces' insides holds it,
 // and a step to the nearer of them is sound), or by the smooth min's own
-// bound, whichever is larger; a smooth min with no finite bound is a part.
+// bound, whichever is larger; a smooth min bounded by 1 needs neither, and
+// one with no finite bound is a part.
 // Other nodes are parts: n - off.
 NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off) {
   Node node = ir.node(n);
@@ -53,8 +54,8 @@ NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off) {
     return x == node.a && off == 0 ? n : ir.make(Op::Neg, x);
   }
   NodeId self = off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off));
-  if (n < l.range.size() && smooth_min_of(ir, n, a, b, corr) && l.range[corr].finite() && l.range[corr].hi >= 0 &&
-      l.bound(n) < INFINITY) {
+  if (n < l.range.size() && l.bound(n) > 1 + kUnitSlack && l.bound(n) < INFINITY && smooth_min_of(ir, n, a, b, corr) &&
+      l.range[corr].finite() && l.range[corr].hi >= 0) {
     double c = off + l.range[corr].hi;
     NodeId opened = ir.make(Op::Min, skeleton(ir, l, a, c), skeleton(ir, l, b, c));
     // within c of an operand's surface the opened bound is 0 or less: there

@@ -29,7 +29,8 @@
 // baseline's ((a) leaves the PSNR out: see equal_error). The output's header
 // says so.
 //
-// With no example named, twist4 (kTwist4) is measured after them.
+// With no example named, the outside scenes (kOutside: twist4, a bent
+// twist, an fbm rock, polar copies, moved profiles) are measured after them.
 //
 //   build/tests/sdfc_steps_bench [--size WxH] [--verbose] [--march-only] [EXAMPLE...]
 // (--march-only: table (b) alone).
@@ -129,12 +130,33 @@ RenderSettings settings_of(const Scene& s, const render::FramePlan& framed, bool
   return render::framed_settings(s, r, framed.framing, framed.inputs(0));
 }
 
-// A scene that is not an example, measured beside them: the strong twist of
+// Scenes that are not examples, measured beside them: the strong twist of
 // tests/unit/step_bounds_test.cpp, a small over-estimating part in a larger
-// scene (where one global bound pays for the part everywhere).
-constexpr const char* kTwist4 =
-    "camera { eye = vec3(2.2, 0.8, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
-    "scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), plane(vec3(0, 1, 0), 1.5))\n";
+// scene (where one global bound pays for the part everywhere), and one of
+// each class an outside check tried: a bend of a twist, an fbm rock, polar
+// copies and moved profiles.
+struct Outside {
+  const char* name;
+  const char* text;
+};
+constexpr Outside kOutside[] = {
+    {"twist4",
+     "camera { eye = vec3(2.2, 0.8, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
+     "scene = union(twist(box(vec3(0.3, 1.4, 0.3)), 4), plane(vec3(0, 1, 0), 1.5))\n"},
+    {"bent_twist",
+     "camera { eye = vec3(2.6, 1.0, 3.2); target = vec3(0, 0, 0); fov = 50 }\n"
+     "scene = union(bend(twist(box(vec3(1.6, 0.2, 0.2)), 2), 0.4), plane(vec3(0, 1, 0), 1.2))\n"},
+    {"fbm_rock",
+     "camera { eye = vec3(2.4, 1.2, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
+     "scene = union(sphere(1) + 0.15 * fbm(3 * p, octaves: 5), plane(vec3(0, 1, 0), 1.1))\n"},
+    {"polar",
+     "camera { eye = vec3(2.0, 1.6, 2.6); target = vec3(0, 0, 0); fov = 50 }\n"
+     "scene = union(polar(translate(box(vec3(0.15, 0.5, 0.1)), vec3(1, 0, 0)), 8), plane(vec3(0, 1, 0), 0.5))\n"},
+    {"profiles",
+     "camera { eye = vec3(2.4, 1.4, 3.0); target = vec3(0, 0, 0); fov = 50 }\n"
+     "scene = union(revolve(translate(circle(0.25), vec3(0, 0.5, 0)), 1), "
+     "translate(extrude(translate(circle(0.2), vec3(0.5, 0, 0)), 0.3), vec3(0, 0, 1.5)), plane(vec3(0, 1, 0), 0.8))\n"},
+};
 
 std::optional<Example> load(const std::string& name, const std::string& text, int w, int h) {
   Example e{.name = name, .c = compile(name + ".sdf", text), .base = {}, .ref = {}, .w = w, .h = h};
@@ -146,9 +168,10 @@ std::optional<Example> load(const std::string& name, const std::string& text, in
   return e;
 }
 
-// The example's text, or kTwist4 for "twist4".
+// The example's text, or an outside scene's (kOutside).
 std::string source_of(const std::filesystem::path& dir, const std::string& name) {
-  if (name == "twist4") return kTwist4;
+  for (const Outside& o : kOutside)
+    if (name == o.name) return o.text;
   std::ifstream f(dir / (name + ".sdf"));
   std::stringstream ss;
   ss << f.rdbuf();
@@ -306,7 +329,8 @@ int main(int argc, char** argv) {
     for (const auto& e : fs::directory_iterator(dir))
       if (e.path().extension() == ".sdf") names.push_back(e.path().stem().string());
   std::sort(names.begin(), names.end());
-  if (!named) names.push_back("twist4");
+  if (!named)
+    for (const Outside& o : kOutside) names.push_back(o.name);
   std::vector<Example> examples;
   auto t0 = std::chrono::steady_clock::now();
   for (const std::string& n : names) {

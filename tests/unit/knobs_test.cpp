@@ -202,7 +202,7 @@ TEST(Knobs, PresetsGiveWayToTheSceneButReferenceAndSetsDoNot) {
   EXPECT_FALSE(ref.lighting.fog) << "no preset sets a look knob: the scene's fog = 0 stays";
   const Knob* k = render::find_knob("steps");
   EXPECT_EQ(steps({.quality = Quality::Reference, .sets = {{k, 7}}}), 7) << "--set beats everything";
-  EXPECT_EQ(render::knob_settings(s, {}, {.quality = Quality::High, .sets = {}}).march.hit_eps, 1.5e-5) << "what the scene leaves";
+  EXPECT_EQ(render::knob_settings(s, {}, {.quality = Quality::High, .sets = {}}).march.hit_eps, 1e-4) << "what the scene leaves";
 }
 
 // The stats view: steps = 4 leaves rays out of steps that 192 finish, on

@@ -97,13 +97,12 @@ TEST(TradeoffSweep, OneRowPerKnobValueWithFiniteFigures) {
   std::string out, err;
   ASSERT_EQ(run_sdfc("tradeoff " + scene_file("ball") + " --sweep --size 12x8 --backend cpu --runs 1", &out, &err), 0) << err;
   expect_sweep_table(out, false);
-  // A looser hit threshold (draft's) takes the default away from the
-  // reference: the row's dB is below the default's (the finding, in
-  // small, which the default's threshold was re-tuned from).
+  // A tighter hit threshold brings the default closer to the reference: the
+  // row's dB is above the default's (the finding, in small).
   auto rows = table_rows(out);
-  auto row = std::find_if(rows.begin(), rows.end(), [](const auto& r) { return r[1] == "hit=0.0004"; });
+  auto row = std::find_if(rows.begin(), rows.end(), [](const auto& r) { return r[1] == "hit=1e-05"; });
   ASSERT_NE(row, rows.end());
-  EXPECT_LT(std::stod((*row)[3]), std::stod(rows[0][3]));
+  EXPECT_GT(std::stod((*row)[3]), std::stod(rows[0][3]));
 }
 
 // The stdout of --budget: the comment's figures and the block.
