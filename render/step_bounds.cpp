@@ -41,23 +41,51 @@ double value_at(const Scene& scene, NodeId part, const FrameInputs& frame, const
 // and a step to the nearer of them is sound), or by the smooth min's own
 // bound, whichever is larger; a smooth min bounded by 1 needs neither, and
 // one with no finite bound is a part.
-// Other nodes are parts: n - off.
-NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off) {
+// Other nodes are parts: n - off. Below kMaxSkeletonDepth nothing is
+// opened (a union of thousands of members is a chain of mins that deep).
+constexpr int kMaxSkeletonDepth = 256;
+
+// Whether n is a smooth min the skeleton opens.
+bool opens(const Ir& ir, const Lipschitz& l, NodeId n, NodeId& a, NodeId& b, NodeId& corr) {
+  return n < l.range.size() && l.bound(n) > 1 + kUnitSlack && l.bound(n) < INFINITY && smooth_min_of(ir, n, a, b, corr) &&
+         l.range[corr].finite() && l.range[corr].hi >= 0;
+}
+
+// Whether the spine below root (mins, maxes, negations, walked without
+// recursion) has a smooth min to open.
+bool has_opening(const Ir& ir, const Lipschitz& l, NodeId root) {
+  std::vector<NodeId> stack{root};
+  std::vector<char> seen(ir.size(), 0);
+  NodeId a = 0, b = 0, corr = 0;
+  while (!stack.empty()) {
+    NodeId id = stack.back();
+    stack.pop_back();
+    if (seen[id]) continue;
+    seen[id] = 1;
+    const Node& n = ir.node(id);
+    if (n.op == Op::Min || n.op == Op::Max) stack.insert(stack.end(), {n.a, n.b});
+    else if (n.op == Op::Neg) stack.push_back(n.a);
+    else if (opens(ir, l, id, a, b, corr)) return true;
+  }
+  return false;
+}
+
+NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off, int depth = 0) {
   Node node = ir.node(n);
   NodeId a = 0, b = 0, corr = 0;
+  NodeId self = off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off));
+  if (depth > kMaxSkeletonDepth) return self;
   if (node.op == Op::Min || node.op == Op::Max) {
-    NodeId x = skeleton(ir, l, node.a, off), y = skeleton(ir, l, node.b, off);
+    NodeId x = skeleton(ir, l, node.a, off, depth + 1), y = skeleton(ir, l, node.b, off, depth + 1);
     return x == node.a && y == node.b && off == 0 ? n : ir.make(node.op, x, y);
   }
   if (node.op == Op::Neg) {
-    NodeId x = skeleton(ir, l, node.a, -off);
+    NodeId x = skeleton(ir, l, node.a, -off, depth + 1);
     return x == node.a && off == 0 ? n : ir.make(Op::Neg, x);
   }
-  NodeId self = off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off));
-  if (n < l.range.size() && l.bound(n) > 1 + kUnitSlack && l.bound(n) < INFINITY && smooth_min_of(ir, n, a, b, corr) &&
-      l.range[corr].finite() && l.range[corr].hi >= 0) {
+  if (opens(ir, l, n, a, b, corr)) {
     double c = off + l.range[corr].hi;
-    NodeId opened = ir.make(Op::Min, skeleton(ir, l, a, c), skeleton(ir, l, b, c));
+    NodeId opened = ir.make(Op::Min, skeleton(ir, l, a, c, depth + 1), skeleton(ir, l, b, c, depth + 1));
     // within c of an operand's surface the opened bound is 0 or less: there
     // the smooth min's own bound (its gradient is a convex combination of
     // its operands') keeps the march moving
@@ -103,14 +131,15 @@ void local_bounds(const Ir& ir, const FrameInputs& frame, BoundedPart& b) {
   b.cell_bound = std::move(bounds);
 }
 
-// The part bounded in the box around its surface (a margin > 0), or over
-// the reach (no box).
+// The part bounded over the reach (no box), with its shell.
 BoundedPart over_reach(const Ir& ir, NodeId part, const Lipschitz& whole) {
   BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
   shell_of(ir, whole, b);
   return b;
 }
 
+// The part bounded in the box around its surface (a margin > 0), with its
+// shell and local bounds, or over the reach (no box).
 BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, const FrameInputs& frame) {
   BoundedPart b = over_reach(scene.ir, part, whole);
   // Outside its box the guard answers for the part: not where it may be NaN
@@ -156,7 +185,7 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
   r.cls = whole.cls[d];
   // The march's own spine (skeleton): the scene's, its smooth unions opened.
   Scene work = relative;
-  NodeId spine = skeleton(work.ir, whole, d, 0);
+  NodeId spine = has_opening(work.ir, whole, d) ? skeleton(work.ir, whole, d, 0) : d;
   if (spine != d) {
     work.node_span.resize(work.ir.size(), Span{0, 0});
     whole = lipschitz(work.ir, over_reach_box);
