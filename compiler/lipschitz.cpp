@@ -536,8 +536,54 @@ Gradient box_gradient(const Ir& ir, const std::vector<NodeId>& terms, const std:
 
 Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l);
 
+// The factors of a product, through Mul and Neg.
+void product_factors(const Ir& ir, NodeId n, std::vector<NodeId>& out, int depth = 0) {
+  const Node& node = ir.node(n);
+  if (depth < 32 && node.op == Op::Mul) {
+    product_factors(ir, node.a, out, depth + 1);
+    product_factors(ir, node.b, out, depth + 1);
+  } else if (depth < 32 && node.op == Op::Neg) {
+    product_factors(ir, node.a, out, depth + 1);
+  } else {
+    out.push_back(n);
+  }
+}
+
+// A * sin or cos(u_1(x_c1)) * ... with each u_i reading one coordinate, no
+// two the same: its gradient has components A u_i' c_i prod_{j != i} s_j
+// (c_i the derivative's and s_j the value's sinusoid, c_i^2 + s_i^2 = 1), so
+// |grad|^2 <= A^2 max u'^2 sum_i c_i^2 prod_{j != i} s_j^2 <= A^2 max u'^2
+// (the sum is at most c_1^2 + s_1^2 (the sum over the rest) <= 1, by
+// induction). A bound of |A| max |u_i'|; INFINITY where n is not such a
+// product of two or more.
+double sinusoid_product(const Ir& ir, NodeId n, const Lipschitz& l) {
+  if (ir.node(n).op != Op::Mul) return INFINITY;
+  std::vector<NodeId> factors;
+  product_factors(ir, n, factors);
+  double amplitude = 1, slope = 0;
+  int axes = 0, count = 0;
+  for (NodeId f : factors) {
+    if (!ir.varies(f)) {
+      amplitude *= mag(l.range[f]);
+      continue;
+    }
+    const Node& s = ir.node(f);
+    if (s.op != Op::Sin && s.op != Op::Cos) return INFINITY;
+    const Gradient& u = l.grad[s.a];
+    int axis = -1;
+    for (int k = 0; k < 3; ++k)
+      if (mag(u.g[k]) > 0) axis = axis < 0 ? k : 3;
+    if (axis < 0 || axis > 2 || (axes & (1 << axis))) return INFINITY;
+    axes |= 1 << axis;
+    slope = std::max(slope, std::min(u.norm, mag(u.g[axis])));
+    ++count;
+  }
+  return count >= 2 && std::isfinite(amplitude) ? amplitude * slope : INFINITY;
+}
+
 Gradient node_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
   Gradient g = op_gradient(ir, id, l);
+  g.norm = std::min(g.norm, sinusoid_product(ir, id, l));
   const std::array<NodeId, 3>* q = ir.exact_point(id);
   bool below = q && std::all_of(q->begin(), q->end(), [&](NodeId c) { return c == Ir::kNoNode || c < id; });
   if (below) {

@@ -179,6 +179,24 @@ TEST(Lipschitz, FoldsPolarAndMovedProfilesAreBoundedByOne) {
   }
 }
 
+// A product of sinusoids of distinct coordinates is bounded by its
+// amplitude times the largest frequency (field.sdf's wobble: 0.1 * 8), not
+// per component (sqrt(3) times that); the audit never exceeds it and comes
+// close.
+TEST(Lipschitz, AProductOfSinusoidsIsBoundedByItsLargestFrequency) {
+  EXPECT_NEAR(distance_bound("0.1 * sin(8 * p.x) * sin(8 * p.y) * sin(8 * p.z)", 4), 0.8, 1e-9);
+  EXPECT_NEAR(distance_bound("-0.5 * cos(2 * p.x + 1) * sin(3 * p.z)", 4), 1.5, 1e-9);
+  // two factors of one coordinate: not the form, the general rule's bound
+  EXPECT_GT(distance_bound("sin(2 * p.x) * sin(3 * p.x)", 4), 3.0);
+  for (const char* text : {"length(p) - 1 + 0.1 * sin(8 * p.x) * sin(8 * p.y) * sin(8 * p.z)",
+                           "0.3 * sin(4 * p.x) * cos(6 * p.y) + 0.2 * p.z"}) {
+    Compilation c = compile_ok(std::string("scene = ") + text);
+    render::Audit a = render::audit_scene(*c.scene, FrameInputs{}, 4000);
+    EXPECT_FALSE(a.exceeded()) << text << ": sampled " << a.largest << " against " << a.derived;
+    EXPECT_GT(a.largest, 0.9 * a.derived) << text;
+  }
+}
+
 // The largest singular value of the Jacobian of f at p (central
 // differences, then power iteration on J^T J).
 double jacobian_sigma(const std::function<std::array<double, 3>(std::array<double, 3>)>& f, std::array<double, 3> p) {
