@@ -425,8 +425,8 @@ int cmd_tradeoff_sweep(const TradeoffArgs& a) {
   render::apply_scene_blocks(*c->scene, b.in, base);
   check_camera(base.camera);
   if (!base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, base.camera);
+  std::unique_ptr<gl::Context> ctx;  // before the trials, so that their GL renderers go first
   std::vector<Trial> trials = sweep_trials(b);  // every setting checked before any work
-  std::unique_ptr<gl::Context> ctx;
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
   b.ctx = ctx.get();
   References refs;
