@@ -98,17 +98,7 @@ std::string slug(const std::string& label) {
   return s;
 }
 
-// What stays the same over the configs.
-struct Bench {
-  const TradeoffArgs& a;
-  const Compilation& c;
-  std::string name;
-  int w = 0, h = 0;
-  bool cpu = false;
-  FrameInputs in;
-  std::optional<render::Framing> framing{};  // framed once for every config
-  const gl::Context* ctx = nullptr;
-};
+using Bench = TradeoffBench;
 
 // The preset (or the default with the knob), the scene's blocks in the
 // precedence of knobs.h, and the camera framed once (frame.h); its world
@@ -689,16 +679,21 @@ int cmd_tradeoff(const TradeoffArgs& a) {
   std::vector<Config> configs = plan_configs(a.knobs);
   auto c = load(a.scene);
   if (!c) return kInputError;
-  Bench b{.a = a, .c = *c, .name = base_name(a.scene), .w = w, .h = h, .cpu = a.backend == "cpu",
-          .in = {.time = a.time, .params = param_values(*c->scene, a.sets)}};
-  render::RenderSettings base;  // defaults and the scene's blocks: the camera
-  render::apply_scene_blocks(*c->scene, b.in, base);
-  check_camera(base.camera);
-  if (!base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, base.camera);
+  Bench b = tradeoff_bench(a, *c, w, h);
   std::unique_ptr<gl::Context> ctx;
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
   b.ctx = ctx.get();
   return measure(b, configs);
+}
+
+TradeoffBench tradeoff_bench(const TradeoffArgs& a, const Compilation& c, int w, int h) {
+  TradeoffBench b{.a = a, .c = c, .name = base_name(a.scene), .w = w, .h = h, .cpu = a.backend == "cpu",
+                  .in = {.time = a.time, .params = param_values(*c.scene, a.sets)}};
+  render::RenderSettings base;  // defaults and the scene's blocks: the camera
+  render::apply_scene_blocks(*c.scene, b.in, base);
+  check_camera(base.camera);
+  if (!base.camera_given) b.framing = render::frame_scene(*c.scene, b.in, double(w) / h, base.camera);
+  return b;
 }
 
 Command add_tradeoff_command(CLI::App& app) {

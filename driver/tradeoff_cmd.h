@@ -37,13 +37,19 @@
 // through output.h. Apart from the time and Pareto columns, the output is
 // the same on every run.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "compare.h"
+#include "compile.h"
 #include "frame.h"
 #include "scene.h"
 #include "shader_budget.h"
+
+namespace sdf::gl {
+class Context;
+}
 
 namespace sdf::driver {
 
@@ -62,6 +68,26 @@ struct TradeoffArgs {
 };
 
 int cmd_tradeoff(const TradeoffArgs& args);
+
+// What stays the same over the draws of one run (tradeoff's configs or the
+// sweep's settings): the scene, the size, the frame's inputs, the framing
+// (found once, for every draw) and the GL context (null on the CPU, set by
+// the caller, which owns it and must keep it beyond every renderer).
+struct TradeoffBench {
+  const TradeoffArgs& a;
+  const Compilation& c;
+  std::string name;
+  int w = 0, h = 0;
+  bool cpu = false;
+  FrameInputs in;
+  std::optional<render::Framing> framing{};
+  const gl::Context* ctx = nullptr;
+};
+
+// The bench of a run of `a` on the loaded scene c at w x h: the params and
+// time of a, the scene's camera checked and, where it sets none, framed at
+// the size's aspect.
+TradeoffBench tradeoff_bench(const TradeoffArgs& a, const Compilation& c, int w, int h);
 
 // ---- The ruler: the reference every config is measured against, built
 // for it rather than taken from a preset, so that it does not share the

@@ -25,17 +25,7 @@ namespace {
 using render::Knob;
 using KnobSets = std::vector<std::pair<const Knob*, double>>;
 
-// What stays the same over the draws.
-struct Bench {
-  const TradeoffArgs& a;
-  const Compilation& c;
-  std::string name;
-  int w = 0, h = 0;
-  bool cpu = false;
-  FrameInputs in;
-  std::optional<render::Framing> framing{};  // framed once for every setting
-  const gl::Context* ctx = nullptr;
-};
+using Bench = TradeoffBench;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -419,12 +409,7 @@ int cmd_tradeoff_sweep(const TradeoffArgs& a) {
   check_time(a.time);
   auto c = load(a.scene);
   if (!c) return kInputError;
-  Bench b{.a = a, .c = *c, .name = base_name(a.scene), .w = w, .h = h, .cpu = a.backend == "cpu",
-          .in = {.time = a.time, .params = param_values(*c->scene, a.sets)}};
-  render::RenderSettings base;  // defaults and the scene's blocks: the camera
-  render::apply_scene_blocks(*c->scene, b.in, base);
-  check_camera(base.camera);
-  if (!base.camera_given) b.framing = render::frame_scene(*c->scene, b.in, double(w) / h, base.camera);
+  Bench b = tradeoff_bench(a, *c, w, h);
   std::unique_ptr<gl::Context> ctx;  // before the trials, so that their GL renderers go first
   std::vector<Trial> trials = sweep_trials(b);  // every setting checked before any work
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
