@@ -329,7 +329,7 @@ void Worker<T>::shadows(const std::vector<uint32_t>& hits) {
       Sample<T>& s = samples_[active[i]];
       T d = out_[i];
       s.res = gmin(s.res, s.k * d / s.ts);
-      s.ts += gmin(gmax(step_[i] * m_.step_scale, m_.shadow_min_step), m_.shadow_max_step);
+      s.ts += gmin(gmax(step_[i], m_.shadow_min_step), m_.shadow_max_step);
       if (s.res >= T(0.001) && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
         active[keep++] = active[i];
         continue;

@@ -109,8 +109,9 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //  6. Soft shadows (SDF_SHADOW_STEPS per light, only for a light that casts
 //     them and faces the point). From p towards the light, t from
 //     uShadowStart: res = min(res, softness * h / t) with h the distance,
-//     t += clamp(v * uStepScale, uShadowMinStep, uShadowMaxStep) with v the
-//     step value, until res < 0.001 or t passes the
+//     t += clamp(v, uShadowMinStep, uShadowMaxStep) with v the step value
+//     (not scaled by uStepScale: a hand-set global bound would need L times
+//     the shadow steps, which draft's 16 do not have), until res < 0.001 or t passes the
 //     light (uFar for a directional one); shadow = clamp(res, 0, 1).
 //     The normal, AO and the penumbra read the distance, never the step.
 //     Only the terms switched on are in the shader: AO's code and uniforms
@@ -342,7 +343,7 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
     }
     else {
       res = min(res, k * d / ts);
-      ts += min(max(f.y * uStepScale, uShadowMinStep), uShadowMaxStep);
+      ts += min(max(f.y, uShadowMinStep), uShadowMaxStep);
       if (res >= 0.001 && ts <= tmax && ++j < SDF_SHADOW_STEPS) continue;
       s.sh[light] = sdf_clamp01(res);
       light++;

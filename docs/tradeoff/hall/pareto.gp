@@ -1,21 +1,37 @@
-# sdfc tradeoff: PSNR against frame time. Redraw with: gnuplot pareto.gp > pareto.png
-set terminal pngcairo noenhanced size 900,600 font 'sans,10'
+# sdfc tradeoff: PSNR against frame time and against evaluations per pixel. Redraw with: gnuplot pareto.gp > pareto.png
+set terminal pngcairo noenhanced size 1500,600 font 'sans,10'
 $data << EOD
-"draft (aa 1)" 202.186 22.655
-"default (aa 1)" 313.540 30.580
-"high (aa 2)" 1982.560 43.391
+"draft (aa 1)" 173.330 170.216 180.644 23.499 45.682
+"default (aa 1)" 259.110 257.591 263.739 30.947 68.136
+"high (aa 2)" 1479.747 1478.561 1489.022 43.657 415.011
 EOD
 $front << EOD
-202.186 22.655
-313.540 30.580
-1982.560 43.391
+173.330 23.499
+259.110 30.947
+
+1479.747 43.657
+
 EOD
-set title "hall.sdf, 480x270, GL renderer: error against time"
-set xlabel 'median frame time (ms, wall clock)'
+$evals << EOD
+45.682 23.499
+68.136 30.947
+
+415.011 43.657
+
+EOD
+set multiplot layout 1,2 title 'hall.sdf, 480x270, GL renderer'
 set ylabel 'PSNR against the reference at the same aa (dB, higher is closer)'
 set grid
 set key bottom right
 set offsets graph 0.08, graph 0.2, graph 0.1, graph 0.1
-plot $front using 1:2 with lines lw 2 lc rgb '#d62728' title 'Pareto front', \
-     $data using 2:3 with points pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \
-     $data using 2:3:1 with labels offset char 0.8,0.8 left notitle
+set title 'error against time (bars: fastest to slowest draw)'
+set xlabel 'median frame time (ms, wall clock)'
+plot $front using 1:2 with linespoints lw 2 pt 6 ps 2.4 lc rgb '#d62728' title 'Pareto front (per aa)', \
+     $data using 2:5:3:4 with xerrorbars pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \
+     $data using 2:5:1 with labels offset char 0.8,0.8 left notitle
+set title 'error against field evaluations'
+set xlabel 'field evaluations per pixel'
+plot $evals using 1:2 with linespoints lw 2 pt 6 ps 2.4 lc rgb '#d62728' title 'Pareto front (per aa)', \
+     $data using 6:5 with points pt 7 ps 1.4 lc rgb '#1f77b4' title 'configs', \
+     $data using 6:5:1 with labels offset char 0.8,0.8 left notitle
+unset multiplot
