@@ -386,11 +386,13 @@ Gradient chosen(const Interval& c, const Gradient& a, const Gradient& b) {
 }
 
 // The factors of a product tree.
-void factors(const Ir& ir, NodeId n, std::vector<NodeId>& out) {
+void factors(const Ir& ir, NodeId n, std::vector<NodeId>& out, bool through_neg = false, int depth = 0) {
   const Node& m = ir.node(n);
-  if (m.op == Op::Mul) {
-    factors(ir, m.a, out);
-    factors(ir, m.b, out);
+  if (depth < 32 && m.op == Op::Mul) {
+    factors(ir, m.a, out, through_neg, depth + 1);
+    factors(ir, m.b, out, through_neg, depth + 1);
+  } else if (depth < 32 && through_neg && m.op == Op::Neg) {
+    factors(ir, m.a, out, through_neg, depth + 1);
   } else {
     out.push_back(n);
   }
@@ -536,19 +538,6 @@ Gradient box_gradient(const Ir& ir, const std::vector<NodeId>& terms, const std:
 
 Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l);
 
-// The factors of a product, through Mul and Neg.
-void product_factors(const Ir& ir, NodeId n, std::vector<NodeId>& out, int depth = 0) {
-  const Node& node = ir.node(n);
-  if (depth < 32 && node.op == Op::Mul) {
-    product_factors(ir, node.a, out, depth + 1);
-    product_factors(ir, node.b, out, depth + 1);
-  } else if (depth < 32 && node.op == Op::Neg) {
-    product_factors(ir, node.a, out, depth + 1);
-  } else {
-    out.push_back(n);
-  }
-}
-
 // A * sin or cos(u_1(x_c1)) * ... with each u_i reading one coordinate, no
 // two the same: its gradient has components A u_i' c_i prod_{j != i} s_j
 // (c_i the derivative's and s_j the value's sinusoid, c_i^2 + s_i^2 = 1), so
@@ -558,11 +547,11 @@ void product_factors(const Ir& ir, NodeId n, std::vector<NodeId>& out, int depth
 // product of two or more.
 double sinusoid_product(const Ir& ir, NodeId n, const Lipschitz& l) {
   if (ir.node(n).op != Op::Mul) return INFINITY;
-  std::vector<NodeId> factors;
-  product_factors(ir, n, factors);
+  std::vector<NodeId> terms;
+  factors(ir, n, terms, true);
   double amplitude = 1, slope = 0;
   int axes = 0, count = 0;
-  for (NodeId f : factors) {
+  for (NodeId f : terms) {
     if (!ir.varies(f)) {
       amplitude *= mag(l.range[f]);
       continue;
@@ -842,12 +831,6 @@ bool smooth_min_of(const Ir& ir, NodeId n, NodeId& a, NodeId& b, NodeId& correct
   return ir.node(n).op == Op::Sub && smooth_blend(ir, n, a, b, &correction);
 }
 
-// f = core + h (the other terms of a sum) with h >= lo: f <= 0 only where core + lo <= 0, so the
-// distance from p to f's surface (where f > 0) is at least the distance to
-// {core + lo <= 0}, at least (core(p) + lo) / L(core); inside (f < 0) the
-// same sum is negative and no larger in size than f / L(f) would be there
-// (core + lo <= f), so the larger of the two bounds is still a bound.
-
 // The terms of a sum (through Add, Sub and Neg), each with its sign.
 void sum_terms(const Ir& ir, NodeId n, bool negative, std::vector<std::pair<NodeId, bool>>& out, int depth = 0) {
   const Node& node = ir.node(n);
@@ -861,6 +844,11 @@ void sum_terms(const Ir& ir, NodeId n, bool negative, std::vector<std::pair<Node
   }
 }
 
+// f = core + h (the other terms of a sum) with h >= lo: f <= 0 only where core + lo <= 0, so the
+// distance from p to f's surface (where f > 0) is at least the distance to
+// {core + lo <= 0}, at least (core(p) + lo) / L(core); inside (f < 0) the
+// same sum is negative and no larger in size than f / L(f) would be there
+// (core + lo <= f), so the larger of the two bounds is still a bound.
 bool shell_of(const Ir& ir, const Lipschitz& over, BoundedPart& part) {
   std::vector<std::pair<NodeId, bool>> terms;
   sum_terms(ir, part.part, false, terms);

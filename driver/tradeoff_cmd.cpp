@@ -182,12 +182,6 @@ int prepare(const Bench& b, const render::FrameRequest& request, bool cpu, bool 
   return kOk;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 struct Row {
   std::string label, file, diff, backend;
   int runs = 0, aa = 1;
@@ -197,22 +191,6 @@ struct Row {
   bool estimated = false, reference = false;
   bool front_time = false, front_evals = false;
 };
-
-// Field evaluations per pixel: counted on the CPU; on GL estimated from the
-// stats readout as the shader's loops run them: per sample, the primary
-// steps, and per hit the secondary loop's bound (normal taps, AO samples,
-// shadow steps of every shadow-casting light: an upper bound, a shadow ray
-// may stop early), times the samples per pixel (the first sample's ray
-// stands for the others).
-double evals_per_pixel(const Drawn& d, const render::RenderSettings& s, const Scene& scene, bool cpu) {
-  size_t pixels = d.rays.steps.size();
-  if (pixels == 0) return 0;
-  if (cpu) return double(d.field_evals) / double(pixels);
-  render::LoopBounds lb = render::loop_bounds(s, &scene);
-  double sum = 0;
-  for (size_t i = 0; i < pixels; ++i) sum += d.rays.steps[i] + ((d.rays.cls[i] & render::kPixelHit) ? lb.secondary() : 0);
-  return double(s.aa * s.aa) * sum / double(pixels);
-}
 
 // ---- Progress and warnings on stderr: one line per config; on a terminal
 // what is being drawn is shown in place first.
@@ -256,12 +234,6 @@ void mark_fronts(std::vector<Row>& rows) {
 }
 
 // ---- The outputs.
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 std::string front_cell(const Row& r, bool on) { return r.reference ? "" : r.m.overshoot > 0 ? "overshoots" : on ? "yes" : "no"; }
 
@@ -484,7 +456,7 @@ Row row_of(const Config& c, const Drawn& d, const Drawn& ref, const Drawn& ref_f
   Row r{.label = c.label, .file = slug(c.label) + ".png", .diff = "diff_" + slug(c.label) + ".png",
         .backend = cpu ? "cpu" : "gl", .aa = s.aa};
   r.m = render::compare(d.shaded, d.rays, ref.shaded, ref.rays, ref_full.shaded);
-  r.evals = evals_per_pixel(d, s, *b.c.scene, cpu);
+  r.evals = evals_per_pixel(d.rays, d.field_evals, s, *b.c.scene, cpu);
   r.estimated = !cpu;
   return r;
 }
@@ -684,6 +656,29 @@ int cmd_tradeoff(const TradeoffArgs& a) {
   if (!b.cpu && !(ctx = open_gl(gl::Backend::Auto, false))) return kNoGl;
   b.ctx = ctx.get();
   return measure(b, configs);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+double evals_per_pixel(const render::RayReadout& rays, uint64_t counted, const render::RenderSettings& s,
+                       const Scene& scene, bool cpu) {
+  size_t pixels = rays.steps.size();
+  if (pixels == 0) return 0;
+  if (cpu) return double(counted) / double(pixels);
+  render::LoopBounds lb = render::loop_bounds(s, &scene);
+  double sum = 0;
+  for (size_t i = 0; i < pixels; ++i) sum += rays.steps[i] + ((rays.cls[i] & render::kPixelHit) ? lb.secondary() : 0);
+  return double(s.aa * s.aa) * sum / double(pixels);
 }
 
 TradeoffBench tradeoff_bench(const TradeoffArgs& a, const Compilation& c, int w, int h) {

@@ -89,6 +89,21 @@ struct TradeoffBench {
 // the size's aspect.
 TradeoffBench tradeoff_bench(const TradeoffArgs& a, const Compilation& c, int w, int h);
 
+// The median of v (0 when v is empty).
+double median(std::vector<double> v);
+
+// printf's format f of one number v, as a string.
+std::string fmt(const char* f, double v);
+
+// Field evaluations per pixel of a draw at settings s: on the CPU the
+// renderer's count (counted); on GL estimated from the ray readout as the
+// shader's loops run them: per sample, the primary steps, and per hit the
+// secondary loop's bound (normal taps, AO samples, shadow steps of every
+// shadow-casting light: an upper bound, a shadow ray may stop early), times
+// the samples per pixel (the first sample's ray stands for the others).
+double evals_per_pixel(const render::RayReadout& rays, uint64_t counted, const render::RenderSettings& s,
+                       const Scene& scene, bool cpu);
+
 // ---- The ruler: the reference every config is measured against, built
 // for it rather than taken from a preset, so that it does not share the
 // machinery it measures. The raw field (no per-part step field) stepped by

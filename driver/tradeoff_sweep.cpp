@@ -27,12 +27,6 @@ using KnobSets = std::vector<std::pair<const Knob*, double>>;
 
 using Bench = TradeoffBench;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // One setting (knob values on the default preset and the scene's blocks),
 // drawn and measured.
 struct Trial {
@@ -51,12 +45,6 @@ struct Trial {
   double wall() const { return median(wall_ms); }
   const render::RenderSettings& settings() const { return plan->first; }
 };
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 // "default", or "hit=1e-05, steps=384" in the knob table's order.
 std::string label_of(const KnobSets& sets) {
@@ -84,19 +72,6 @@ Trial plan_trial(const Bench& b, KnobSets sets, render::Quality q = render::Qual
   std::string bad = render::check_settings(t.settings());
   if (!bad.empty()) throw UsageError{t.label + ": " + bad};
   return t;
-}
-
-// Field evaluations per pixel, as tradeoff counts them: on the CPU the
-// renderer's count; on GL per sample the primary steps and, per hit, the
-// bound of the normal, AO and shadow loops, times the samples per pixel.
-double evals_per_pixel(const Trial& t, const Scene& scene, bool cpu) {
-  size_t pixels = t.rays.steps.size();
-  if (pixels == 0) return 0;
-  if (cpu) return double(t.counters.field_evals) / double(pixels);
-  render::LoopBounds lb = render::loop_bounds(t.settings(), &scene);
-  double sum = 0;
-  for (size_t i = 0; i < pixels; ++i) sum += t.rays.steps[i] + ((t.rays.cls[i] & render::kPixelHit) ? lb.secondary() : 0);
-  return double(t.settings().aa * t.settings().aa) * sum / double(pixels);
 }
 
 // The status after a signal stopped a draw, or kOk.
@@ -131,7 +106,7 @@ int open_trial(const Bench& b, Trial& t, bool cpu) {
   t.rays = render::rays_of_stats(*stats);
   std::vector<render::RayPixel> px = render::rays_of(ray->rgba, ray->width, ray->height, s.march.far);
   for (size_t i = 0; i < px.size() && i < t.rays.t.size(); ++i) t.rays.t[i] = px[i].t;
-  t.evals = evals_per_pixel(t, *b.c.scene, cpu);
+  t.evals = evals_per_pixel(t.rays, t.counters.field_evals, t.settings(), *b.c.scene, cpu);
   return kOk;
 }
 

@@ -67,7 +67,7 @@ template <class T>
 Job<T> make_job(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int w, int h) {
   Job<T> j{.scene = scene, .settings = settings, .frame = frame, .m = values_of<T>(settings),
         .b = loop_bounds(settings, &scene), .width = w, .height = h, .dist = make_tape(scene.ir, scene.distance()),
-        .mat = {}, .base = {}, .bump = {}, .rays = nullptr, .cells = nullptr};
+        .march = {}, .mat = {}, .base = {}, .bump = {}, .rays = nullptr, .cells = nullptr};
   j.base = {.albedo = v3(j.m.mat_color), .ks = j.m.mat_specular, .rough = j.m.mat_roughness};
   MaterialRoots roots = material_roots(scene);
   std::vector<std::vector<double>> frame_values = frame_root_values(scene, frame);
@@ -131,10 +131,15 @@ class Worker {
 
  private:
   // The field of ev at pts_ into out_; the distance's through the cells.
-  void eval_points(Evaluator<T>& ev, bool count) {
+  // pts_ into x_, y_, z_, and out_ sized for them; their count.
+  size_t load_points() {
     size_t n = pts_.size();
     x_.resize(n), y_.resize(n), z_.resize(n), out_.resize(n);
     for (size_t i = 0; i < n; ++i) x_[i] = pts_[i].x, y_[i] = pts_[i].y, z_[i] = pts_[i].z;
+    return n;
+  }
+  void eval_points(Evaluator<T>& ev, bool count) {
+    size_t n = load_points();
     if (&ev == &dist_ && job_.cells) {
       job_.cells->eval(ev, scratch_, x_.data(), y_.data(), z_.data(), n, out_.data(), instructions);
     } else {
@@ -143,21 +148,21 @@ class Worker {
     }
     if (count) evals += n;
   }
-  // The distance at pts_ into out_ and the step value into step_ (the
-  // march's field: sdf_field).
-  void eval_field() {
+  // The distance at pts_ into out_, and the step values there (the march's
+  // field: sdf_field): step_, or out_ itself where the scene steps by its
+  // distance.
+  const std::vector<T>& eval_field() {
     if (job_.march.results.empty()) {
       eval_points(dist_, true);
-      step_ = out_;
-      return;
+      return out_;
     }
-    size_t n = pts_.size();
-    x_.resize(n), y_.resize(n), z_.resize(n), out_.resize(n), step_.resize(n);
-    for (size_t i = 0; i < n; ++i) x_[i] = pts_[i].x, y_[i] = pts_[i].y, z_[i] = pts_[i].z;
+    size_t n = load_points();
+    step_.resize(n);
     T* outs[2] = {out_.data(), step_.data()};
     march_.eval_all(x_.data(), y_.data(), z_.data(), n, outs);
     instructions.executed += job_.march.code.size() * n, instructions.full += job_.march.code.size() * n;
     evals += n;
+    return step_;
   }
   void make_rays(int x0, int y0, int w, int h);
   void march();
@@ -213,11 +218,11 @@ void Worker<T>::march() {
       const Sample<T>& s = samples_[active[i]];
       pts_[i] = eye + s.rd * s.ray.t;
     }
-    eval_field();
+    const std::vector<T>& step = eval_field();
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
       Ray<T>& r = samples_[active[i]].ray;
-      if (march_step(r, out_[i], step_[i], m_, max_steps)) active[keep++] = active[i];
+      if (march_step(r, out_[i], step[i], m_, max_steps)) active[keep++] = active[i];
       else march_finish(r, m_);
     }
     active.resize(keep);
@@ -323,13 +328,13 @@ void Worker<T>::shadows(const std::vector<uint32_t>& hits) {
       const Sample<T>& s = samples_[active[i]];
       pts_[i] = (eye + s.rd * s.ray.t) + s.l * s.ts;
     }
-    eval_field();
+    const std::vector<T>& step = eval_field();
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
       Sample<T>& s = samples_[active[i]];
       T d = out_[i];
       s.res = gmin(s.res, s.k * d / s.ts);
-      s.ts += gmin(gmax(step_[i], m_.shadow_min_step), m_.shadow_max_step);
+      s.ts += gmin(gmax(step[i], m_.shadow_min_step), m_.shadow_max_step);
       if (s.res >= T(0.001) && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
         active[keep++] = active[i];
         continue;

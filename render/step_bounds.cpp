@@ -73,8 +73,8 @@ bool has_opening(const Ir& ir, const Lipschitz& l, NodeId root) {
 NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off, int depth = 0) {
   Node node = ir.node(n);
   NodeId a = 0, b = 0, corr = 0;
-  NodeId self = off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off));
-  if (depth > kMaxSkeletonDepth) return self;
+  auto self = [&] { return off == 0 ? n : ir.make(Op::Sub, n, ir.constant(off)); };
+  if (depth > kMaxSkeletonDepth) return self();
   if (node.op == Op::Min || node.op == Op::Max) {
     NodeId x = skeleton(ir, l, node.a, off, depth + 1), y = skeleton(ir, l, node.b, off, depth + 1);
     return x == node.a && y == node.b && off == 0 ? n : ir.make(node.op, x, y);
@@ -89,9 +89,9 @@ NodeId skeleton(Ir& ir, const Lipschitz& l, NodeId n, double off, int depth = 0)
     // within c of an operand's surface the opened bound is 0 or less: there
     // the smooth min's own bound (its gradient is a convex combination of
     // its operands') keeps the march moving
-    return ir.make(Op::Max, opened, ir.make(Op::Mul, self, ir.constant(1 / std::max(1.0, l.bound(n)))));
+    return ir.make(Op::Max, opened, ir.make(Op::Mul, self(), ir.constant(1 / std::max(1.0, l.bound(n)))));
   }
-  return self;
+  return self();
 }
 
 // Where the part came from in the scene: its own span, or (a part the
@@ -226,6 +226,10 @@ Scene drawn_scene(const Scene& world, const RenderSettings& settings, const Fram
 const Root* march_root(const Scene& drawn) { return drawn.find_root(kMarchRoot); }
 
 namespace {
+// "at bytes B..E": a span as trace names it (the driver's located() spells
+// it FILE:LINE:COL 'text').
+std::string where(Span s) { return "at bytes " + std::to_string(s.begin) + ".." + std::to_string(s.end); }
+
 std::string short_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -234,7 +238,6 @@ std::string short_number(double v) {
 }  // namespace
 
 std::vector<std::string> step_report_lines(const StepReport& r) {
-  auto where = [](Span s) { return "at bytes " + std::to_string(s.begin) + ".." + std::to_string(s.end); };
   std::vector<std::string> out;
   if (r.overridden) return {"step bounds: render.lipschitz overrides the derived bounds"};
   if (r.parts.empty()) {
@@ -264,8 +267,7 @@ std::vector<std::string> out_of_steps_lines(const StepReport& r, const RenderSta
   std::string parts;
   for (const StepPart& p : r.parts)
     if (!p.unbounded && p.bound > 1 + kUnitSlack)
-      parts += std::string(parts.empty() ? "" : "; ") + "at bytes " + std::to_string(p.span.begin) + ".." +
-               std::to_string(p.span.end) + " by L <= " + short_number(p.bound);
+      parts += std::string(parts.empty() ? "" : "; ") + where(p.span) + " by L <= " + short_number(p.bound);
   if (parts.empty()) return {};
   return {"the march is stepped by the parts' own bounds (sound, and L times slower near them): " + parts +
           "; raise render.steps, or loosen the part (a smaller twist, bend or displacement)"};
