@@ -1,5 +1,7 @@
 #include "host_uniforms.h"
 
+#include <cmath>
+
 #include "interp.h"
 #include "tape.h"
 
@@ -51,6 +53,30 @@ static std::vector<std::pair<uint32_t, double>> hoisted_values(const ShaderInter
   std::vector<double> values = frame_values(scene, nodes, frame);
   std::vector<std::pair<uint32_t, double>> out;
   for (size_t k = 0; k < nodes.size(); ++k) out.push_back({nodes[k], values[k]});
+  return out;
+}
+
+std::vector<CoarseTimeRead> coarse_time_reads(const Scene& scene, const std::vector<NodeId>& results,
+                                              const FrameInputs& frame) {
+  const Ir& ir = scene.ir;
+  std::vector<char> live = ir.reached(results), reads_t(ir.size(), 0);
+  std::vector<std::pair<NodeId, NodeId>> reads;  // (per-point node, fixed operand of t)
+  for (NodeId i = 0; i < ir.size(); ++i) {
+    const Node& n = ir.node(i);
+    const NodeId ops[3] = {n.a, n.b, n.c};
+    int arity = op_info(n.op).arity;
+    reads_t[i] = n.op == Op::Time;
+    for (int k = 0; k < arity; ++k) reads_t[i] |= reads_t[ops[k]];
+    if (!live[i] || !ir.varies(i)) continue;
+    for (int k = 0; k < arity; ++k)
+      if (reads_t[ops[k]] && !ir.varies(ops[k])) reads.push_back({i, ops[k]});
+  }
+  std::vector<NodeId> operands;
+  for (auto [node, op] : reads) operands.push_back(op);
+  std::vector<double> values = frame_values(scene, operands, frame);
+  std::vector<CoarseTimeRead> out;
+  for (size_t k = 0; k < reads.size(); ++k)
+    if (std::fabs(values[k]) >= kCoarseTime) out.push_back({reads[k].first, values[k]});
   return out;
 }
 

@@ -36,6 +36,21 @@ struct FrameInputs {
 // root i's components (empty for field roots).
 std::vector<std::vector<double>> frame_root_values(const Scene& scene, const FrameInputs& frame);
 
+// A per-point read of t that float cannot hold at this frame: a node that
+// reads x, y or z, with an operand that does not, reads t and is at least
+// kCoarseTime in magnitude here (float's spacing there is 1/128 or more), so
+// the field moves in steps rather than smoothly. Periodic functions of t keep
+// their digits (Ir::make reduces sin(p.x + t) to sin(p.x + mod(t, 2 pi)), and
+// what does not read the point is computed in double): these are the rest,
+// a translation by t or a product p.x * t.
+inline constexpr double kCoarseTime = 65536;
+struct CoarseTimeRead {
+  NodeId node;   // the per-point node
+  double value;  // its operand's value at this frame
+};
+std::vector<CoarseTimeRead> coarse_time_reads(const Scene& scene, const std::vector<NodeId>& results,
+                                              const FrameInputs& frame);
+
 std::vector<UniformValue> host_uniforms(const ShaderInterface& iface, const Scene& scene, const FrameInputs& frame);
 
 }  // namespace sdf

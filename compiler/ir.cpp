@@ -185,6 +185,40 @@ bool Ir::absorbs(Op op, NodeId a, NodeId b, NodeId& out) {
 // (v + u1) - b = v + (u1 - b), (v - u1) - b = v - (u1 + b). And repeat is
 // periodic in its point: repeat(v + u, c) = repeat(v + repeat(u, c), c) for
 // a fixed period c, so a far offset is reduced before it meets v.
+// A periodic op of a sum with a fixed part that may be large (t, or a param
+// with no small range): sin(v + u) becomes sin(v + mod(u, 2 pi)), fract's
+// period 1, so the fixed part is reduced once per frame in double (it is
+// hoisted) and the per-point sum is made of small numbers. sin(k (v + u))
+// with k fixed is distributed first. A part already within kPhaseRange
+// is left as it is, so reduced parts are not reduced again.
+static bool reduces_phase(Ir& ir, Op op, NodeId a, NodeId& out) {
+  constexpr double kPhaseRange = 0x1p12;  // float's spacing there is 2^-11
+  const double period = op == Op::Fract ? 1.0 : 2 * M_PI;
+  auto large = [&](NodeId u) {
+    const Interval& r = ir.range(u);
+    bool reduced = ir.node(u).op == Op::Mod && ir.is_const(ir.node(u).b, period);  // its range may be NaN's
+    return !ir.varies(u) && !reduced && !(std::max(std::fabs(r.lo), std::fabs(r.hi)) <= kPhaseRange);
+  };
+  auto sum_with_large = [&](NodeId s) {
+    const Node& n = ir.node(s);
+    return (n.op == Op::Add || n.op == Op::Sub) && ir.varies(n.a) != ir.varies(n.b) && large(ir.varies(n.a) ? n.b : n.a);
+  };
+  const Node n = ir.node(a);
+  if (n.op == Op::Mul && ir.varies(n.a) != ir.varies(n.b)) {
+    NodeId k = ir.varies(n.a) ? n.b : n.a, s = ir.varies(n.a) ? n.a : n.b;
+    if (!sum_with_large(s)) return false;
+    const Node sum = ir.node(s);
+    out = ir.make(op, ir.make(sum.op, ir.make(Op::Mul, k, sum.a), ir.make(Op::Mul, k, sum.b)));
+    return true;
+  }
+  if (!sum_with_large(a)) return false;
+  NodeId c = ir.constant(period);
+  NodeId ua = ir.varies(n.a) ? n.a : ir.make(Op::Mod, n.a, c);
+  NodeId ub = ir.varies(n.b) ? n.b : ir.make(Op::Mod, n.b, c);
+  out = ir.make(op, ir.make(n.op, ua, ub));
+  return true;
+}
+
 bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
   auto split = [&](const Node& n, NodeId& v, NodeId& u) {  // n = v + u, v varying, u fixed
     if (varies_[n.a] && !varies_[n.b]) { v = n.a, u = n.b; return true; }
@@ -212,6 +246,9 @@ bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
       out = make(Op::Repeat, make(Op::Add, v, r), b);
       return true;
     }
+    case Op::Sin:
+    case Op::Cos:
+    case Op::Fract: return reduces_phase(*this, op, a, out);
     default: return false;
   }
 }

@@ -621,6 +621,26 @@ void warn_loop_budget(const render::RenderSettings& settings, const Scene& scene
   if (!w.empty()) std::fprintf(stderr, "sdfc: warning: %s\n", w.c_str());
 }
 
+// Per-point reads of t that float cannot hold at the first or the last
+// frame's time (host_uniforms.h): one warning per expression, three at most.
+void warn_coarse_time(const Compilation& c, const Scene& s, const std::vector<double>& params, double first, double last) {
+  std::vector<NodeId> results;
+  for (const Root& r : s.roots)
+    for (int k = 0; k < r.size(); ++k) results.push_back(r.nodes[static_cast<size_t>(k)]);
+  std::set<std::pair<uint32_t, uint32_t>> said;
+  for (double t : {first, last})
+    for (const CoarseTimeRead& r : coarse_time_reads(s, results, {.time = t, .params = params})) {
+      Span at = r.node < s.node_span.size() ? s.node_span[r.node] : Span{};
+      if (said.size() == 3 || !said.insert({at.begin, at.end}).second) continue;
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "at t = %g, the expression at bytes %u..%u reads %g in float, whose spacing there is %g: it moves in "
+                    "steps of that size, not smoothly (periodic functions of t, as in sin(p.x + t), keep their digits)",
+                    t, at.begin, at.end, r.value, std::nextafter(static_cast<float>(std::fabs(r.value)), INFINITY) - static_cast<float>(std::fabs(r.value)));
+      std::fprintf(stderr, "sdfc: warning: %s\n", located(c, line).c_str());
+    }
+}
+
 std::vector<std::string> step_warnings(const Compilation& c, const render::StepReport& steps) {
   std::vector<std::string> out;
   bool unbounded = false;
@@ -668,6 +688,7 @@ int cmd_render(const RenderArgs& a) {
   // frame: what both backends draw.
   Job job{.a = a, .c = *c, .plan = render::plan_frame(s, request), .eye_field = &eye_field};
   warn_loop_budget(job.plan.first, s);
+  warn_coarse_time(*c, s, request.params, a.time, a.time + (a.frames - 1) / a.fps);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, p.frames, paths);
 }
