@@ -101,7 +101,29 @@ class Emitter {
       hoisted_ordinal_[hoisted_[k]] = static_cast<uint32_t>(k);
     }
     live_ = per_point_nodes(s_.ir, fields, hoisted_);
+    mark_chains();
   }
+
+  // The family of an op that drivers reassociate: products, or sums.
+  static int chain_family(Op op) { return op == Op::Mul ? 1 : (op == Op::Add || op == Op::Sub) ? 2 : 0; }
+
+  // precise_[i]: node i is a link of a chain of products or of sums (an
+  // operand or a user of the same family), which GLSL lets a driver regroup
+  // and Mesa does ((a*b)*c as a*(b*c)); `precise` holds it to the order the
+  // interpreter computes in.
+  void mark_chains() {
+    precise_.assign(s_.ir.size(), 0);
+    if (!o_.precise) return;
+    for (size_t i = 0; i < s_.ir.size(); ++i) {
+      const Node& n = s_.ir.node(static_cast<NodeId>(i));
+      int f = chain_family(n.op);
+      if (f == 0) continue;
+      for (NodeId o : {n.a, n.b})
+        if (chain_family(s_.ir.node(o).op) == f && live_[o] && !is_hoisted_[o]) precise_[i] = precise_[o] = 1;
+    }
+  }
+  // "float " or "precise float " for the line that defines node id.
+  std::string float_of(NodeId id) const { return precise_[id] ? "precise float " : "float "; }
 
   // Whether the emitted functions read param i (live_ marks the leaves
   // that per-point code reads): a uniform only for those.
@@ -308,7 +330,8 @@ class Emitter {
     }
     for (size_t i = 0; i < nodes.size(); ++i) {
       if (in_loop[i] < 0 && live[i] && !is_hoisted_[i] && !op_info(nodes[i].op).leaf)
-        line("  float " + define(static_cast<NodeId>(i)) + " = " + spell(nodes[i]) + ";", static_cast<int>(i));
+        line("  " + float_of(static_cast<NodeId>(i)) + define(static_cast<NodeId>(i)) + " = " + spell(nodes[i]) + ";",
+             static_cast<int>(i));
       for (auto [it, end] = after.equal_range(static_cast<NodeId>(i)); it != end; ++it) loop_lines(it->second);
     }
   }
@@ -394,7 +417,7 @@ class Emitter {
       NodeId b = l.body[j];
       const Node& nd = s_.ir.node(b);
       std::string value = spell(nd.op, {ref(b, 0, nd.a), ref(b, 1, nd.b), ref(b, 2, nd.c)});
-      line("    float w" + std::to_string(j) + " = " + value + ";", static_cast<int>(b));
+      line("    " + float_of(b) + "w" + std::to_string(j) + " = " + value + ";", static_cast<int>(b));
     }
     for (size_t j = 0; j < l.state_in.size(); ++j) line("    " + state(j) + " = " + ref(Ir::kNoNode, -1, l.next[j]) + ";");
     line("  }");
@@ -591,6 +614,7 @@ class Emitter {
   int next_local_ = 0;
   size_t function_loops_ = 0;     // the rolled loops written so far in the function being emitted
   std::vector<char> live_;        // by node id: what the emitted functions reach per point
+  std::vector<char> precise_;     // by node id: a link of a chain the driver must not regroup (mark_chains)
   struct PlannedLoop {
     size_t root = 0;   // the function's root
     size_t texel = 0;  // its constants' first texel in the loop table

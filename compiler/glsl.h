@@ -33,8 +33,13 @@
 
 namespace sdf {
 
-// The version line of every shader sdfc writes (fragment and vertex).
+// The version line of the vertex shader and of the gl330 target, whose
+// hosts may be OpenGL 3.3.
 inline constexpr const char* kGlslVersion = "#version 330 core";
+// The version line of the fragment shaders sdfc draws with (render, probe):
+// GLSL 4.00, for `precise` (GlslOptions::precise). OpenGL 4.0 is what every
+// driver sdfc runs on gives a 3.3 core request (llvmpipe gives 4.5).
+inline constexpr const char* kGlslPreciseVersion = "#version 400 core";
 
 // Where a uniform's value comes from; a host fills each uniform by its source.
 enum class UniformSource : uint8_t {
@@ -135,7 +140,12 @@ struct GlslOptions {
   // uniform is declared.
   bool self_contained = false;
   // The version line ("" for none) and the lines after it (precision).
-  std::string version = kGlslVersion;
+  std::string version = kGlslPreciseVersion;
+  // Whether the links of chains of products and of sums are declared
+  // `precise`, so the driver computes them in the order the interpreter
+  // does (Mesa reassociates p.x*p.x*...*p.x otherwise). The version must
+  // allow it: GLSL 4.00 or later (GLSL ES 3.00 and GLSL 3.30 have none).
+  bool precise = true;
   std::vector<std::string> preamble = {};
   // How each uniform is declared; empty: every one Loose.
   using SpellUniform = std::function<UniformSpelling(const UniformDecl&)>;

@@ -64,11 +64,13 @@ GlslOptions target_glsl(Target target, const Scene& scene, const RenderSettings&
     case Target::Gl330: break;
     case Target::Shadertoy:
       g.version = "";
+      g.precise = false;
       g.output = "";
       g.spell_uniform = shadertoy_spelling(scene, settings);
       break;
     case Target::Webgl2:
       g.version = "#version 300 es";
+      g.precise = false;
       g.preamble = {"precision highp float;", "precision highp int;"};
       break;
     case Target::Vulkan:
@@ -79,6 +81,7 @@ GlslOptions target_glsl(Target target, const Scene& scene, const RenderSettings&
       break;
     case Target::Library:
       g.version = "";
+      g.precise = false;  // the host's version is not known
       g.output = "";
       g.main_part = false;
       g.declare_unused_inputs = false;
@@ -151,7 +154,8 @@ TargetShader emit_gl330(const Scene& scene, const RenderSettings& settings, cons
   TargetShader out;
   out.shader = emit_fragment(scene, march_main(settings, scene),
                              {.scene_name = options.scene_name, .instancing = &plan,
-                              .loop_budget = instance_list_budget(settings, &scene)});
+                              .loop_budget = instance_list_budget(settings, &scene), .version = kGlslVersion,
+                              .precise = false});
   FrameInputs frame = default_frame(scene);
   frame.setting = [&](const UniformDecl& d) { return setting_value(settings, d); };
   out.defaults = host_uniforms(out.shader.interface, scene, frame);

@@ -34,7 +34,7 @@ template <class T> T menger(T x, T y, T z) {
 }
 
 // The power-8 Mandelbulb's estimator, 8 trips, bailout 2 tested before each
-// trip, as docs/tour/mandelbulb.sdf writes it (iq's polynomial z^8).
+// trip, as examples/mandelbulb.sdf writes it (iq's polynomial z^8).
 template <class T> T mandelbulb(T px, T py, T pz) {
   T x = px, y = py, z = pz, dz = 1;
   for (int i = 0; i < 8; ++i) {
@@ -87,7 +87,7 @@ TEST(Iterate, MengerMatchesHandWritten) {
 }
 
 TEST(Iterate, MandelbulbMatchesHandWritten) {
-  Compilation c = example("mandelbulb.sdf", "docs/tour");
+  Compilation c = example("mandelbulb.sdf");
   ASSERT_TRUE(c.scene);
   auto worst = worst_difference(*c.scene, [](auto x, auto y, auto z) { return mandelbulb(x, y, z); }, 1.3, 20000);
   std::printf("[ mandelbulb: largest difference ] float %.3g, double %.3g\n", worst[0], worst[1]);

@@ -78,7 +78,8 @@ TEST_P(TargetExamples, EveryTargetValidatesInProcess) {
   }
 }
 
-// gl330 is today's render shader, byte for byte (the goldens pin its parts).
+// gl330 is today's render shader, byte for byte (the goldens pin its parts),
+// but for GLSL 3.30: its version line, and no `precise` (GLSL 4.00's).
 TEST_P(TargetExamples, Gl330IsTheRenderShader) {
   Compilation c = compile_ok(read_file(GetParam()), GetParam().filename().string());
   ASSERT_TRUE(c.scene);
@@ -86,8 +87,13 @@ TEST_P(TargetExamples, Gl330IsTheRenderShader) {
   render::RenderSettings settings = render::scene_settings(s);
   uint32_t budget = render::instance_list_budget(settings, &s);
   InstancePlan plan = plan_instancing(s, {.list_budget = budget});
-  GlslShader want = emit_fragment(s, render::march_main(settings, s), {.instancing = &plan, .loop_budget = budget});
-  EXPECT_EQ(target_of(s, Target::Gl330).source, want.source);
+  std::string render = emit_fragment(s, render::march_main(settings, s), {.instancing = &plan, .loop_budget = budget}).source;
+  std::string gl330 = target_of(s, Target::Gl330).source;
+  ASSERT_EQ(render.rfind(std::string(kGlslPreciseVersion) + "\n", 0), 0u);
+  ASSERT_EQ(gl330.rfind(std::string(kGlslVersion) + "\n", 0), 0u);
+  std::string want = std::string(kGlslVersion) + render.substr(std::strlen(kGlslPreciseVersion));
+  for (size_t at; (at = want.find("precise float ")) != std::string::npos;) want.erase(at, std::strlen("precise "));
+  EXPECT_EQ(gl330, want);
 }
 
 TEST_P(TargetExamples, OnlyGl330ReadsHostComputedUniforms) {
