@@ -131,6 +131,48 @@ void local_bounds(const Ir& ir, const FrameInputs& frame, BoundedPart& b) {
   b.cell_bound = std::move(bounds);
 }
 
+// The least constant the part adds to the coordinate `axis` where it reads
+// it (x + k, x - k as -k, any other read as 0): 0 when the part never
+// reads it.
+double read_offset(const Ir& ir, NodeId part, Op axis) {
+  std::vector<char> live = ir.reached({part});
+  double least = INFINITY;
+  for (size_t i = 0; i < live.size(); ++i) {
+    if (!live[i]) continue;
+    const Node& n = ir.node(static_cast<NodeId>(i));
+    int arity = op_info(n.op).arity;
+    const NodeId ops[3] = {n.a, n.b, n.c};
+    for (int j = 0; j < arity; ++j) {
+      if (ir.node(ops[j]).op != axis) continue;
+      NodeId other = j == 0 ? n.b : n.a;
+      double k = 0;
+      if (n.op == Op::Add && ir.is_const(other)) k = ir.const_value(other);
+      if (n.op == Op::Sub && j == 0 && ir.is_const(n.b)) k = -ir.const_value(n.b);
+      least = std::min(least, k);
+    }
+  }
+  return std::isfinite(least) ? least : 0.0;
+}
+
+// The part's surface found by the framing search with the part's own
+// offsets taken out: the search runs on part(q - c), c its read_offset per
+// axis, and its box is moved back by c. A part moved by D (and the render
+// origin with it) reads the same offsets each plus D, so the part searched,
+// its offsets less c, is the same wherever it is, and so is the box found,
+// moved with it: the step does not depend on where the scene is. (The
+// search's octree is fixed about 0, and a box found on the part as it is
+// would follow the part's place among the octree's cells.)
+Framing part_surface(const Scene& scene, NodeId part, const FrameInputs& frame) {
+  Vec3 c{read_offset(scene.ir, part, Op::X), read_offset(scene.ir, part, Op::Y), read_offset(scene.ir, part, Op::Z)};
+  Vec3 minus_c{-c[0], -c[1], -c[2]};
+  Framing f = frame_scene(relative_scene(part_scene(scene, part), minus_c), frame, 1.0);
+  for (size_t i = 0; i < 3; ++i) {
+    f.lo[i] -= c[i];
+    f.hi[i] -= c[i];
+  }
+  return f;
+}
+
 // The part bounded over the reach (no box), with its shell.
 BoundedPart over_reach(const Ir& ir, NodeId part, const Lipschitz& whole) {
   BoundedPart b{.part = part, .bound = whole.bound(part), .box = {}, .margin = 0};
@@ -145,7 +187,7 @@ BoundedPart bound_part(const Scene& scene, NodeId part, const Lipschitz& whole, 
   // Outside its box the guard answers for the part: not where it may be NaN
   // (sdfc's NaN rule shows that as an error, which the box would hide).
   if (whole.range[part].nan) return b;
-  Framing f = frame_scene(part_scene(scene, part), frame, 1.0);
+  Framing f = part_surface(scene, part, frame);
   if (!f.found || f.infinite) return b;  // the box would not hold all of its surface
   double size = 0;
   for (size_t i = 0; i < 3; ++i) size = std::max(size, f.hi[i] - f.lo[i]);

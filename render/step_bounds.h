@@ -13,7 +13,9 @@
 // located by the framing search (framing.h: the interpreter sampled on an
 // octree, sampling rather than intervals, because intervals lose the
 // correlation of a rotated point's coordinates and cannot shrink a twist's
-// box), that box is widened by 4% of its size (the search's cells are about
+// box) on the part with its own offsets taken out (the least constant it
+// adds to each coordinate), so the box found moves with the scene and does
+// not depend on where the scene or the render origin is; that box is widened by 4% of its size (the search's cells are about
 // 3%) plus two margins (2% of its size each), and the part's bound is
 // derived again over the widened box, where it is much smaller than over
 // the reach (a twist's bound grows with the distance from its axis). The

@@ -36,6 +36,7 @@ add_executable(sdfc_tests
   unit/ranges_test.cpp
   unit/hoist_test.cpp
   unit/far_origin_test.cpp
+  unit/far_noise_test.cpp
   unit/extremes_test.cpp
   unit/input_numbers_test.cpp
   unit/knobs_test.cpp
