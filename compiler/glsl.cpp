@@ -230,6 +230,7 @@ class Emitter {
     bool used[kOpCount] = {};
     for (size_t k = 0; k < live_.size(); ++k)
       if (live_[k] && !is_hoisted_[k]) used[static_cast<int>(s_.ir.node(static_cast<NodeId>(k)).op)] = true;
+    if (used[static_cast<int>(Op::Corner)]) used[static_cast<int>(Op::Noise)] = true;  // sdf_noise_corner calls its sdf_corner
     for (int i = 0; i < kOpCount; ++i) {
       const char* g = kOpInfo[i].glsl;
       if (!used[i] || !g) continue;

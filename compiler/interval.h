@@ -199,6 +199,8 @@ inline Interval noise(const Interval& a, const Interval& b, const Interval& c) {
 }
 // hash is in [0, 1) and never NaN: it reads the operands' bits.
 inline Interval hash(const Interval&, const Interval&, const Interval&) { return {0, 1, false}; }
+// corner is noise's corner value, in [-1, 1) and never NaN.
+inline Interval corner(const Interval&, const Interval&, const Interval&) { return {-1, 1, false}; }
 // length(a, b, c) (ops.h): the robust Euclidean length, NaN if an operand is.
 inline Interval length(const Interval& a, const Interval& b, const Interval& c) {
   Interval x = abs(a), y = abs(b), z = abs(c);

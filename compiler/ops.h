@@ -41,7 +41,7 @@ inline constexpr OpInfo kOpInfo[] = {
 #undef OP
 };
 inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
-static_assert(kOpCount == static_cast<int>(Op::Hash) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount == static_cast<int>(Op::Corner) + 1, "ops.def and the Op enum disagree");
 static_assert(kOpCount <= 256, "Op is stored in a byte");
 
 inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
@@ -166,6 +166,12 @@ template <class T> inline T noise(T x, T y, T z) {
   T c = lerp(corner<T>(x0, y0, z1), corner<T>(x1, y0, z1), sx);
   T d = lerp(corner<T>(x0, y1, z1), corner<T>(x1, y1, z1), sx);
   return lerp(lerp(a, b, sy), lerp(c, d, sy), sz);
+}
+
+// corner (ops.def): noise's corner value at the lattice point (a, b, c),
+// each coordinate's float bits read as hash reads them.
+template <class T> inline T noise_corner(T a, T b, T c) {
+  return corner<T>(hash_bits(static_cast<float>(a)), hash_bits(static_cast<float>(b)), hash_bits(static_cast<float>(c)));
 }
 
 }  // namespace cpu

@@ -48,7 +48,82 @@ Replay replay(const Scene& scene, const Vec3& o, double reach) {
   return r;
 }
 
+// Below this the float operand of a noise keeps 2^-13 of a lattice cell.
+constexpr double kFarLattice = 1024;
+
+// v = local + w, w what sums and scales by a constant add to local.
+struct Offset {
+  NodeId local;
+  double w;
+};
+
+Offset split_offset(Ir& ir, NodeId v) {
+  const Node n = ir.node(v);
+  if ((n.op != Op::Add && n.op != Op::Sub && n.op != Op::Mul) || !ir.is_const(n.b)) return {v, 0};
+  Offset o = split_offset(ir, n.a);
+  double c = ir.const_value(n.b);
+  if (n.op == Op::Mul) return o.w == 0 ? Offset{v, 0} : Offset{ir.make(Op::Mul, o.local, n.b), o.w * c};
+  return {o.local, n.op == Op::Add ? o.w + c : o.w - c};
+}
+
+// One axis of a far noise: the lattice coordinates below and above the
+// point, and the fade of its fraction (ops.h, cpu::noise).
+struct Axis {
+  NodeId lo, hi, fade;
+};
+
+Axis far_axis(Ir& ir, const Offset& o) {
+  double k = static_cast<double>(static_cast<float>(std::floor(o.w)));  // whole, and a float
+  NodeId q = ir.make(Op::Add, o.local, ir.constant(o.w - k)), big = ir.constant(k);
+  NodeId lo = ir.make(Op::Add, ir.make(Op::Floor, q), big);
+  NodeId hi = ir.make(Op::Sub, big, ir.make(Op::Floor, ir.make(Op::Neg, q)));  // K + ceil: no sum for Ir to regroup
+  NodeId u = ir.make(Op::Fract, q);
+  NodeId fade = ir.make(Op::Mul, ir.make(Op::Mul, u, u), ir.make(Op::Sub, ir.constant(3), ir.make(Op::Mul, ir.constant(2), u)));
+  return {lo, hi, fade};
+}
+
+// noise(x, y, z) in the new arena through its corners, or kNoNode where
+// no operand is far.
+NodeId far_noise(Ir& ir, NodeId x, NodeId y, NodeId z) {
+  Offset o[3] = {split_offset(ir, x), split_offset(ir, y), split_offset(ir, z)};
+  bool far = false, finite = true;
+  for (const Offset& a : o) far |= std::fabs(a.w) >= kFarLattice, finite &= std::isfinite(a.w);
+  if (!far || !finite) return Ir::kNoNode;
+  Axis a = far_axis(ir, o[0]), b = far_axis(ir, o[1]), c = far_axis(ir, o[2]);
+  auto lerp = [&](NodeId p, NodeId q, NodeId s) { return ir.make(Op::Add, p, ir.make(Op::Mul, ir.make(Op::Sub, q, p), s)); };
+  auto row = [&](NodeId py, NodeId pz) {
+    return lerp(ir.make(Op::Corner, a.lo, py, pz), ir.make(Op::Corner, a.hi, py, pz), a.fade);
+  };
+  NodeId n0 = lerp(row(b.lo, c.lo), row(b.hi, c.lo), b.fade);
+  NodeId n1 = lerp(row(b.lo, c.hi), row(b.hi, c.hi), b.fade);
+  return lerp(n0, n1, c.fade);
+}
+
 }  // namespace
+
+Scene far_noise_scene(const Scene& scene) {
+  Ir ir(scene.ir.limits());
+  for (NodeId i = 0; i < scene.ir.size(); ++i)  // the point's range, as relative_scene set it
+    if (scene.ir.node(i).op == Op::X && scene.ir.range(i).hi < 0x1p60) ir.set_point_range(scene.ir.range(i).hi);
+  for (size_t i = 0; i < scene.params.size(); ++i)
+    ir.set_param_range(static_cast<uint32_t>(i), scene.params[i].lo, scene.params[i].hi);
+  std::vector<NodeId> id(scene.ir.size(), 0);
+  bool changed = false;
+  for (size_t i = 0; i < scene.ir.size(); ++i) {
+    const Node& n = scene.ir.node(static_cast<NodeId>(i));
+    if (op_info(n.op).leaf) id[i] = n.op == Op::Const ? ir.constant(n.value) : n.op == Op::Param ? ir.param(static_cast<uint32_t>(n.value)) : ir.input(n.op);
+    else if (NodeId f = n.op == Op::Noise ? far_noise(ir, id[n.a], id[n.b], id[n.c]) : Ir::kNoNode; f != Ir::kNoNode)
+      id[i] = f, changed = true;
+    else id[i] = ir.make(n.op, id[n.a], id[n.b], id[n.c]);
+    if (const std::array<NodeId, 3>* point = scene.ir.exact_point(static_cast<NodeId>(i))) {
+      std::array<NodeId, 3> q;
+      for (size_t k = 0; k < 3; ++k) q[k] = (*point)[k] == Ir::kNoNode ? Ir::kNoNode : id[(*point)[k]];
+      ir.mark_exact(id[i], q);
+    }
+  }
+  if (!changed || ir.overflowed()) return scene;
+  return replayed_scene(scene, ir, id);
+}
 
 Vec3 render_origin(const RenderSettings& first) {
   Vec3 o{};

@@ -53,6 +53,21 @@ Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFI
 // (step_bounds.h) with its step field as the new distance.
 Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>& id, NodeId distance = Ir::kNoNode);
 
+// The scene with every noise that reads a point far from its lattice's
+// origin spelled out with the corner op (ops.def), so that float keeps the
+// point's fraction: a noise operand v = local + w (w the constant that sums
+// and scales by constants add, gathered in double) with |w| >= 1024 reads
+// local + f, f = w - K, K the whole part of w (a float), and each corner's
+// lattice coordinate is K + floor(local + f) (or K - floor(-(local + f)),
+// the one above), rounded once, as noise rounds floor(v) in double: the
+// same value as noise(v), hashed from the same lattice points, exactly
+// while the lattice coordinates are below 2^24; past that both hash the
+// lattice point rounded to float. Called on the drawn scene, after its step
+// bounds are derived, so the bounds see noise's own gradient rule (the
+// corners' trilinear sum bounds far worse in interval arithmetic). The
+// scene itself when no noise is that far.
+Scene far_noise_scene(const Scene& scene);
+
 // The largest constant the scene adds to a coordinate before reading it:
 // the magnitude of the positions a field still computes with in float
 // (sin(p.x) seen 4e7 away reads x + 4e7), where offsets did not fold away.

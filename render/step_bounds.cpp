@@ -262,7 +262,7 @@ Scene drawn_scene(const Scene& world, const RenderSettings& settings, const Fram
                   const Vec3& origin, StepReport* report) {
   double reach = render_reach(settings, origin);
   Scene rel = relative_scene(detail_scene(world, settings, height, frame), origin, reach);
-  return bounded_scene(rel, settings, frame, reach, report);
+  return far_noise_scene(bounded_scene(rel, settings, frame, reach, report));
 }
 
 const Root* march_root(const Scene& drawn) { return drawn.find_root(kMarchRoot); }

@@ -61,6 +61,13 @@ float sdf_noise(float x, float y, float z) {
   float d = sdf_lerp(sdf_corner(x0, y1, z1), sdf_corner(x1, y1, z1), sx);
   return sdf_lerp(sdf_lerp(a, b, sy), sdf_lerp(c, d, sy), sz);
 }
+//@helper sdf_noise_corner
+uint sdf_corner_bits(float f) {
+  uint u = floatBitsToUint(f);
+  if ((u & 0x7f800000u) == 0u) return 0u;
+  return (u & 0x7fffffffu) > 0x7f800000u ? 0x7fc00000u : u;
+}
+float sdf_noise_corner(float x, float y, float z) { return sdf_corner(sdf_corner_bits(x), sdf_corner_bits(y), sdf_corner_bits(z)); }
 //@helper sdf_hash
 uint sdf_hash_bits(float f) {
   uint u = floatBitsToUint(f);

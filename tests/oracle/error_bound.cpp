@@ -116,6 +116,7 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
       return 3 * (ea + eb + C.error) + 1e-6;
     }
     case Op::Hash: return ea == 0 && eb == 0 && C.error == 0 ? 0.0 : 1.0;  // same operands, same bits; else anything in [0, 1)
+    case Op::Corner: return ea == 0 && eb == 0 && C.error == 0 ? 0.0 : 2.0;  // same operands, same bits; else anything in [-1, 1)
     case Op::Length:
       // Lipschitz 1 in each operand; three rounded products, two sums and a
       // square root (or the scaled path's divisions) stay within 3 ULP, and a

@@ -1,4 +1,9 @@
-// Noise and fbm far from the origin (issue 25, item 2 and N3): a scene
+// Noise and fbm far from the origin (issue 25, item 2 and N3). Noise read
+// at world coordinates far out (the scene where it is, the camera at D): on
+// GL and on the CPU renderer in float, the image is the double CPU
+// renderer's (at most 0.1% of pixels differ) at D = 1e2 .. 4e7, each corner
+// of the far lattice hashed from K + floor(v) (render/relative.h,
+// far_noise_scene). And a scene
 // displaced by noise or fbm, moved D away with the camera moved along,
 // renders as it does at the origin on GL and on the CPU renderer (at most
 // 0.1% of pixels differ) at D = 1e2 .. 4e7, and the step bounds' part boxes
@@ -82,6 +87,39 @@ TEST(FarNoise, GpuRenderMatchesTheOriginRender) {
 }
 
 TEST(FarNoise, CpuRenderMatchesTheOriginRender) { far_matches_origin(on_cpu, "CPU"); }
+
+// A ground displaced by noise or fbm read where the camera is: its lattice
+// 4e5 .. 1.6e8 cells from the origin at the far distances (past 2^24 both
+// hash the lattice point rounded to float).
+const char* kGroundNoise = "plane(vec3(0, 1, 0), 1) + 0.2 * noise(p * 4)";
+const char* kGroundFbm = "plane(vec3(0, 1, 0), 1) + 0.2 * fbm(p * 4, octaves: 4)";
+
+Image on_cpu_double(const Scene& s, const render::RenderSettings& st) {
+  render::RenderSettings d = st;
+  d.precision = render::Precision::Double;
+  return cpu_image(s, d, kW, kH);
+}
+
+void far_lattice_matches_double(Draw draw, const char* backend) {
+  for (const char* shape : {kGroundNoise, kGroundFbm}) {
+    Compilation c = compile_ok(std::string("scene = ") + shape + "\n");
+    ASSERT_TRUE(c.scene) << shape;
+    for (double d : kFar) {
+      render::RenderSettings s = seen_from(d);
+      double share = differing(on_cpu_double(*c.scene, s), draw(*c.scene, s));
+      std::printf("[ far noise ] %s, %s seen at %g: %.3f%% of pixels differ from the double render\n", backend,
+                  shape, d, 100 * share);
+      EXPECT_LE(share, 0.001) << backend << " " << shape << " at " << d;
+    }
+  }
+}
+
+TEST(FarNoise, GpuRenderOfAFarLatticeMatchesDouble) {
+  REQUIRE_RENDER_GL();
+  far_lattice_matches_double(on_gpu, "GL");
+}
+
+TEST(FarNoise, CpuRenderOfAFarLatticeMatchesDouble) { far_lattice_matches_double(on_cpu, "CPU"); }
 
 // The part boxes, bounds and local grids of the fbm scene moved by d are the
 // origin's, the boxes moved by d (in world coordinates: the drawn box plus

@@ -38,6 +38,22 @@ T pow_edges(T a, T b) {
   return std::pow(a, b);
 }
 
+// The word hash and corner read of a float: -0 and denormals as 0, every NaN as one NaN.
+template <class T>
+uint32_t float_word(T v) {
+  auto f = static_cast<float>(v);
+  if (std::fpclassify(f) == FP_ZERO || std::fpclassify(f) == FP_SUBNORMAL) return 0u;
+  return std::isnan(f) ? 0x7fc00000u : std::bit_cast<uint32_t>(f);
+}
+// lowbias32.
+uint32_t lowbias(uint32_t h) {
+  for (auto [shift, mul] : {std::pair{16u, 0x7feb352du}, std::pair{15u, 0x846ca68bu}}) {
+    h ^= h >> shift;
+    h *= mul;
+  }
+  return h ^ (h >> 16);
+}
+
 // An independent statement of each op's semantics (see ops.def for why each
 // choice is the one GLSL makes or the one pinned), computed in T.
 template <class T>
@@ -73,20 +89,12 @@ T reference(const std::string& op, T a, T b, T c = 0) {
     return b == 0 || n == 0 ? a : a - b * n;
   }
   if (op == "hash") {  // lowbias32 folding in the three float words, -0 and denormals as 0, NaN as one NaN
-    auto word = [](T v) {
-      auto f = static_cast<float>(v);
-      if (std::fpclassify(f) == FP_ZERO || std::fpclassify(f) == FP_SUBNORMAL) return 0u;
-      return std::isnan(f) ? 0x7fc00000u : std::bit_cast<uint32_t>(f);
-    };
-    auto mix = [](uint32_t h) {
-      for (auto [shift, mul] : {std::pair{16u, 0x7feb352du}, std::pair{15u, 0x846ca68bu}}) {
-        h ^= h >> shift;
-        h *= mul;
-      }
-      return h ^ (h >> 16);
-    };
-    uint32_t h = mix(mix(mix(word(a) ^ 0x9e3779b9u) ^ word(b)) ^ word(c));
+    uint32_t h = lowbias(lowbias(lowbias(float_word(a) ^ 0x9e3779b9u) ^ float_word(b)) ^ float_word(c));
     return static_cast<T>(static_cast<double>(h >> 8) / 16777216.0);
+  }
+  if (op == "corner") {  // noise's corner: one lowbias32 of the three words times their primes, in [-1, 1)
+    uint32_t h = lowbias((float_word(a) * 0x8da6b343u) ^ (float_word(b) * 0xd8163841u) ^ (float_word(c) * 0xcb1ab31fu));
+    return static_cast<T>(static_cast<double>(h >> 8) / 8388608.0 - 1.0);
   }
   if (op == "length") {  // hypot, but NaN when an operand is (C's hypot lets an infinity win)
     if (std::isnan(a) || std::isnan(b) || std::isnan(c)) return T(NAN);
@@ -99,7 +107,7 @@ T reference(const std::string& op, T a, T b, T c = 0) {
 const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
                                            "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
                                            "min", "max", "mod", "pow", "atan2", "step", "repeat", "length",
-                                           "less", "lesseq", "equal", "select", "hash"};
+                                           "less", "lesseq", "equal", "select", "hash", "corner"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
@@ -243,6 +251,20 @@ TEST(OpsConformance, NoiseIsBoundedContinuousAndHashedExactly) {
   for (double v : {double(NAN), double(INFINITY), 1e30}) {
     EXPECT_FALSE(std::isinf(interpret<double>(Op::Noise, v, 0, 0)));
   }
+}
+
+// corner: at a lattice point noise is its corner value, the same bits in
+// float and double and folded, far out too (while the point is a float).
+TEST(OpsConformance, CornerIsNoiseAtItsLatticePoint) {
+  for (double x : {-3.0, 0.0, 1.0, 1024.0, 4000001.0, 16777215.0, -16777216.0})
+    for (double y : {-1.0, 2.0})
+      for (double z : {0.0, 7.0}) {
+        double n = interpret<double>(Op::Noise, x, y, z), c = interpret<double>(Op::Corner, x, y, z);
+        EXPECT_EQ(c, n) << x << " " << y << " " << z;
+        EXPECT_EQ(static_cast<double>(interpret<float>(Op::Corner, float(x), float(y), float(z))), c);
+        EXPECT_EQ(fold(Op::Corner, x, y, z), c);
+      }
+  EXPECT_EQ(interpret<double>(Op::Corner, -0.0, 1e-40, 3), interpret<double>(Op::Corner, 0, 0, 3));
 }
 
 TEST(OpsConformance, FloatInterpreterFlushesDenormals) {
