@@ -184,7 +184,8 @@ bool Ir::absorbs(Op op, NodeId a, NodeId b, NodeId& out) {
 // or on the host. (v + u1) + b = v + (u1 + b), (v - u1) + b = v + (b - u1),
 // (v + u1) - b = v + (u1 - b), (v - u1) - b = v - (u1 + b). And repeat is
 // periodic in its point: repeat(v + u, c) = repeat(v + repeat(u, c), c) for
-// a fixed period c, so a far offset is reduced before it meets v.
+// a fixed period c (and repeat(v - u, c) = repeat(v - repeat(u, c), c): a
+// translate's p - a), so a far offset is reduced before it meets v.
 bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
   auto split = [&](const Node& n, NodeId& v, NodeId& u) {  // n = v + u, v varying, u fixed
     if (varies_[n.a] && !varies_[n.b]) { v = n.a, u = n.b; return true; }
@@ -206,10 +207,10 @@ bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
       return true;
     }
     case Op::Repeat: {
-      if (varies_[b] || na.op != Op::Add || !split(na, v, u)) return false;
+      if (varies_[b] || (na.op != Op::Add && na.op != Op::Sub) || !split(na, v, u)) return false;
       NodeId r = make(Op::Repeat, u, b);
       if (r == u) return false;  // already within the nearest copy
-      out = make(Op::Repeat, make(Op::Add, v, r), b);
+      out = make(Op::Repeat, make(na.op, v, r), b);
       return true;
     }
     default: return false;

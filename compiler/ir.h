@@ -8,7 +8,9 @@
 // the parts that do not read the point gather in one operand ((p + a) - b
 // becomes p + (a - b), computed in double once: a camera or a translation far
 // from the origin keeps its digits), and reduces a repeat's offset modulo its
-// period (repeat(p + a, c) becomes repeat(p + repeat(a, c), c)). Every node
+// period (repeat(p + a, c) becomes repeat(p + repeat(a, c), c), and
+// repeat(p - a, c) repeat(p - repeat(a, c), c): a translate of a repetition
+// by any offset, a param's too, on the host). Every node
 // carries its value range (interval.h): the params' declared ranges and the
 // ops' rules of ops.def, widened by a float rounding where the op rounds, so
 // the range holds for the float interpreter as for the double one. Node ids index the arena; a node's operands always have
