@@ -217,6 +217,85 @@ bool Ir::reassociates(Op op, NodeId a, NodeId b, NodeId& out) {
   }
 }
 
+// A sum of a part that reads the point and a fixed part, the varying part
+// first where it is a difference: v + u, u + v or v - u.
+bool Ir::mixed(NodeId n) const {
+  const Node& m = nodes_[n];
+  if (m.op == Op::Add) return varies_[m.a] != varies_[m.b];
+  return m.op == Op::Sub && varies_[m.a] && !varies_[m.b];
+}
+
+// Affine folding (set_affine_folding): the distributions first, then the
+// gathering of two sums. A sum n = v + s u (s = +1 or -1) splits into its
+// parts; a plain varying node is v alone (u = kNoNode).
+bool Ir::gathers(Op op, NodeId a, NodeId b, NodeId& out) {
+  if (!affine_) return false;
+  const Node na = nodes_[a];
+  switch (op) {
+    case Op::Mul:
+    case Op::Div:  // (v + u) * k = v * k + u * k, k finite (so no inf - inf)
+      if (!is_const(b) || !std::isfinite(const_value(b)) || !mixed(a)) return false;
+      out = make(na.op, make(op, na.a, b), make(op, na.b, b));
+      return true;
+    case Op::Neg:  // -(v * k) = v * -k; -(v + u) = -v - u; -(v - u) = -v + u
+      if (na.op == Op::Mul && is_const(na.b) && varies_[na.a]) { out = make(Op::Mul, na.a, constant(-const_value(na.b))); return true; }
+      if (!mixed(a)) return false;
+      {
+        bool first = varies_[na.a];
+        NodeId v = first ? na.a : na.b, u = first ? na.b : na.a;
+        out = make(na.op == Op::Add ? Op::Sub : Op::Add, make(Op::Neg, v), u);
+      }
+      return true;
+    case Op::Add:
+    case Op::Sub: break;
+    default: return false;
+  }
+  if (!varies_[a] || !varies_[b] || !(mixed(a) || mixed(b))) return false;
+  struct Part { NodeId v, u; int s; };
+  auto part = [&](NodeId n) {
+    if (!mixed(n)) return Part{n, kNoNode, 1};
+    const Node& m = nodes_[n];
+    if (m.op == Op::Sub) return Part{m.a, m.b, -1};
+    return varies_[m.a] ? Part{m.a, m.b, 1} : Part{m.b, m.a, 1};
+  };
+  Part pa = part(a), pb = part(b);
+  if (op == Op::Sub) pb.s = -pb.s;
+  NodeId v = make(op, pa.v, pb.v), u;
+  int s;
+  if (pa.u == kNoNode || pb.u == kNoNode) {
+    u = pa.u == kNoNode ? pb.u : pa.u;
+    s = pa.u == kNoNode ? pb.s : pa.s;
+  } else if (pa.s == pb.s) {
+    u = make(Op::Add, pa.u, pb.u);
+    s = pa.s;
+  } else {
+    u = pa.s > 0 ? make(Op::Sub, pa.u, pb.u) : make(Op::Sub, pb.u, pa.u);
+    s = 1;
+  }
+  out = make(s > 0 ? Op::Add : Op::Sub, v, u);
+  return true;
+}
+
+// With affine folding: abs, min and max decided by their operands' ranges
+// (strictly, so abs(-0) is not taken for -0; never where a NaN may be).
+bool Ir::decided(Op op, NodeId a, NodeId b, NodeId& out) {
+  if (!affine_) return false;
+  const Interval& A = range_[a];
+  const Interval& B = range_[b];
+  switch (op) {
+    case Op::Abs:
+      if (A.nan || !(A.lo > 0 || A.hi < 0)) return false;
+      out = A.lo > 0 ? a : make(Op::Neg, a);
+      return true;
+    case Op::Min:
+    case Op::Max:
+      if (A.nan || B.nan || !(A.hi < B.lo || B.hi < A.lo)) return false;
+      out = (A.hi < B.lo) == (op == Op::Min) ? a : b;
+      return true;
+    default: return false;
+  }
+}
+
 // The plain formula of a length cannot overflow float when every operand
 // stays within 2^60 (three squares below 2^122).
 bool Ir::plain_length(NodeId a, NodeId b, NodeId c) const {
@@ -244,6 +323,7 @@ NodeId Ir::make(Op op, NodeId a, NodeId b, NodeId c) {
   if (op == Op::Select && (b == c || is_const(a))) return is_const(a) && nodes_[a].value == 0 ? c : b;  // decided
   NodeId out;
   if (identity(op, a, b, out) || absorbs(op, a, b, out) || reassociates(op, a, b, out)) return out;
+  if (gathers(op, a, b, out) || decided(op, a, b, out)) return out;
   return intern({op, a, b, c, 0});
 }
 

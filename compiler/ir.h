@@ -61,6 +61,21 @@ class Ir {
   // plain sqrt(a*a + b*b + c*c) (it cannot overflow there, and gives the
   // length op's bits wherever it does not underflow).
   void set_point_range(double reach);
+  // Affine folding, off unless set (the renderer's replay about a far origin
+  // sets it before making any node; the checker does not, so a scene's own
+  // IR and its renders near the origin keep their roundings). With it on,
+  // make() also gathers the fixed parts of affine maps of the point in one
+  // operand, as it does for translations: a finite constant factor or
+  // divisor distributes over a sum with a fixed part (k (v + u) = k v + k u),
+  // a negation too, and a sum or difference of two such sums adds their
+  // varying and their fixed parts apart ((v1 + u1) - (v2 + u2) =
+  // (v1 - v2) + (u1 - u2)). A rotation, a scale or a general mirror's
+  // reflection of x + O.x then meets a far O in one constant, computed in
+  // double. And an abs, min or max whose operands' ranges decide it is the
+  // operand it picks (abs(a) is a where a > 0 over its whole range): with
+  // the point range set, a mirror plane or a union's part far from every
+  // point the render evaluates stops reading the far coordinate.
+  void set_affine_folding(bool on) { affine_ = on; }
 
   const Node& node(NodeId id) const { return nodes_[id]; }
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -128,6 +143,9 @@ class Ir {
   bool identity(Op op, NodeId a, NodeId b, NodeId& out) const;
   bool absorbs(Op op, NodeId a, NodeId b, NodeId& out);
   bool reassociates(Op op, NodeId a, NodeId b, NodeId& out);
+  bool gathers(Op op, NodeId a, NodeId b, NodeId& out);
+  bool decided(Op op, NodeId a, NodeId b, NodeId& out);
+  bool mixed(NodeId n) const;
   bool plain_length(NodeId a, NodeId b, NodeId c) const;
   Interval leaf_range(const Node& n) const;
 
@@ -140,6 +158,7 @@ class Ir {
   std::vector<LoopMark> loops_;
   std::vector<Interval> param_range_;
   Interval point_range_ = Interval::all();
+  bool affine_ = false;
   std::unordered_map<Key, NodeId, KeyHash> index_;
   bool overflowed_ = false;
 };

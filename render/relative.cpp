@@ -17,6 +17,7 @@ struct Replay {
 Replay replay(const Scene& scene, const Vec3& o, double reach) {
   Replay r{Ir(scene.ir.limits()), std::vector<NodeId>(scene.ir.size(), 0)};
   if (reach < 0x1p60) r.ir.set_point_range(reach);
+  r.ir.set_affine_folding(o != Vec3{0, 0, 0});  // about the world origin the replay keeps the scene's roundings
   for (size_t i = 0; i < scene.params.size(); ++i)
     r.ir.set_param_range(static_cast<uint32_t>(i), scene.params[i].lo, scene.params[i].hi);
   auto shifted = [&](Op leaf, double offset) { return r.ir.make(Op::Add, r.ir.input(leaf), r.ir.constant(offset)); };
@@ -102,15 +103,26 @@ Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>
 }
 
 double world_scale(const Scene& scene) {
+  // affine[i]: node i is an affine map of the point with constant
+  // coefficients (what Ir's affine folding gathers); a constant added to one
+  // that the distance reads is a position the field computes with.
+  const Ir& ir = scene.ir;
+  std::vector<char> live = ir.reached({scene.distance()}), affine(ir.size(), 0);
   double w = 0;
-  auto coordinate = [&](NodeId n) {
-    Op op = scene.ir.node(n).op;
-    return op == Op::X || op == Op::Y || op == Op::Z;
-  };
-  for (const Node& n : scene.ir.nodes()) {
-    if (n.op != Op::Add && n.op != Op::Sub) continue;
-    if (coordinate(n.a) && scene.ir.is_const(n.b)) w = std::max(w, std::fabs(scene.ir.const_value(n.b)));
-    if (n.op == Op::Add && coordinate(n.b) && scene.ir.is_const(n.a)) w = std::max(w, std::fabs(scene.ir.const_value(n.a)));
+  for (size_t i = 0; i < ir.size(); ++i) {
+    const Node& n = ir.node(static_cast<NodeId>(i));
+    switch (n.op) {
+      case Op::X: case Op::Y: case Op::Z: affine[i] = 1; break;
+      case Op::Neg: affine[i] = affine[n.a]; break;
+      case Op::Mul: case Op::Div: affine[i] = affine[n.a] && ir.is_const(n.b); break;
+      case Op::Add: case Op::Sub: {
+        bool ka = ir.is_const(n.a), kb = ir.is_const(n.b);
+        affine[i] = (affine[n.a] || ka) && (affine[n.b] || kb) && !(ka && kb);
+        if (affine[i] && live[i] && (ka || kb)) w = std::max(w, std::fabs(ir.const_value(ka ? n.a : n.b)));
+        break;
+      }
+      default: break;
+    }
   }
   return w;
 }

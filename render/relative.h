@@ -7,9 +7,14 @@
 // x + O.x, y + O.y, z + O.z. Ir::make's rules then fold the offsets in
 // double: a translation's constant meets O's ((x + O.x) - a becomes
 // x + (O.x - a)) and a repeat's offset is reduced modulo its period
-// (repeat(x + O.x, c) becomes repeat(x + repeat(O.x, c), c)), so a field
-// seen from far away is evaluated in float on small coordinates wherever
-// it is affine in the point or repeats. Roots keep their names and order,
+// (repeat(x + O.x, c) becomes repeat(x + repeat(O.x, c), c)), and, with
+// the replay's affine folding on (Ir::set_affine_folding, for every origin
+// but 0), a rotation, scale or reflection of x + O.x gathers O's part in one
+// constant (c (x + O.x) - s (z + O.z) becomes (c x - s z) + (c O.x - s O.z))
+// and a mirror plane that no evaluated point crosses is decided by the point
+// range. So a field seen from far away is evaluated in float on small
+// coordinates wherever it is an affine map of the point (a rigid motion
+// about any far point), or repeats. Roots keep their names and order,
 // params their ranges, node_span still names the expression each node came
 // from. relative_settings() gives the settings in the same frame: the eye,
 // the target and the point lights' positions minus O, subtracted in double
@@ -53,9 +58,13 @@ Scene relative_scene(const Scene& scene, const Vec3& origin, double reach = INFI
 // (step_bounds.h) with its step field as the new distance.
 Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>& id, NodeId distance = Ir::kNoNode);
 
-// The largest constant the scene adds to a coordinate before reading it:
-// the magnitude of the positions a field still computes with in float
-// (sin(p.x) seen 4e7 away reads x + 4e7), where offsets did not fold away.
+// The largest constant the scene's distance adds to an affine map of the
+// point (a coordinate, or a combination of them with constant factors)
+// before reading it: the magnitude of the positions the field still
+// computes with in float (sin(p.x) seen 4e7 away reads x + 4e7), where
+// offsets did not fold away. A repeat's reduced offset counts as its
+// remainder, and what only other roots read (a material's pattern) not at
+// all: the normal's taps evaluate the distance alone.
 double world_scale(const Scene& scene);
 
 // The settings' positions minus origin (computed in double), with

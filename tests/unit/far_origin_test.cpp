@@ -259,3 +259,208 @@ TEST(FarOrigin, GpuAndCpuNonAffineFieldsKeepSmoothNormals) {
 
 }  // namespace
 }  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// The far-from-origin table (issue 25): four classes of scene, each moved D
+// away with the camera moved along, render as at the origin on GL and the
+// CPU (at most 0.1% of pixels differ, by differing() above). A class is a
+// world placed by a rigid motion: translated by (D, 0, 0), and for the
+// rotated class then turned about the world origin's y axis, so the
+// camera, its target and the lights turn with it.
+struct FarClass {
+  const char* name;
+  const char* world;  // the scene at the origin, a shape expression
+  double turn;        // the angle it turns by about the world's y axis
+};
+
+constexpr double kDistances[] = {1e2, 1e3, 1e5, 1e6, 4e7};
+constexpr int kTableW = 96, kTableH = 54;
+
+// rotate_y's own turn (compiler/lower_math.cpp): (x, z) -> (c x + s z, c z - s x).
+render::Vec3 turned(const render::Vec3& v, double a) {
+  double c = std::cos(a), s = std::sin(a);
+  return {c * v[0] + s * v[2], v[1], c * v[2] - s * v[0]};
+}
+
+render::RenderSettings moved(double d, double turn) {
+  render::RenderSettings s = seen_from(0);
+  s.camera.eye = turned({d, 0.5, 6}, turn);
+  s.camera.target = turned({d, 0, 0}, turn);
+  s.lights = render::default_lights();
+  for (render::Light& l : s.lights) {
+    l.direction = turned(l.direction, turn);
+    l.position = turned({l.position[0] + d, l.position[1], l.position[2]}, turn);
+  }
+  return s;
+}
+
+std::string moved_scene(const FarClass& k, double d) {
+  char offset[64];
+  std::snprintf(offset, sizeof offset, "vec3(%.17g, 0, 0)", d);
+  std::string placed = "translate(" + std::string(k.world) + ", " + offset + ")";
+  if (k.turn == 0) return "scene = " + placed + "\n";
+  char angle[32];
+  std::snprintf(angle, sizeof angle, "%.17g", k.turn);
+  return "scene = rotate_y(" + placed + ", " + angle + ")\n";
+}
+
+// The row of the table for one class on one renderer: the share of pixels
+// differing from the origin render at each distance, printed.
+std::vector<double> far_row(const FarClass& k, bool gpu) {
+  Compilation here = compile_ok(std::string("scene = ") + k.world + "\n");
+  EXPECT_TRUE(here.scene);
+  if (!here.scene) return {};
+  auto draw = [&](const Scene& s, const render::RenderSettings& st) {
+    return gpu ? gpu_image(s, st, kTableW, kTableH) : cpu_image(s, st, kTableW, kTableH);
+  };
+  Image origin = draw(*here.scene, moved(0, 0));
+  std::vector<double> row;
+  std::string line = std::string("[ far table ] ") + (gpu ? "GL " : "CPU") + " " + k.name + ":";
+  for (double d : kDistances) {
+    Compilation there = compile_ok(moved_scene(k, d));
+    EXPECT_TRUE(there.scene);
+    if (!there.scene) return {};
+    row.push_back(differing(origin, draw(*there.scene, moved(d, k.turn))));
+    char cell[48];
+    std::snprintf(cell, sizeof cell, " %g: %.3f%%", d, 100 * row.back());
+    line += cell;
+  }
+  std::printf("%s\n", line.c_str());
+  return row;
+}
+
+const FarClass kPlain = {"plain primitives",
+                         "union(sphere(1), translate(box(vec3(0.4)), vec3(1.6, -0.3, 0.5)), plane(vec3(0, 1, 0), 1))", 0};
+const FarClass kRepeated = {"repeated columns",
+                            "union(repeat(capsule(vec3(0, -1, 0), vec3(0, 1, 0), 0.3), vec3(2, 0, 0)), plane(vec3(0, 1, 0), 1))", 0};
+const FarClass kRotated = {"rotated about the world origin",
+                           "union(box(vec3(0.5)), translate(sphere(0.6), vec3(1.5, 0, -0.5)), plane(vec3(0, 1, 0), 1))", 0.5};
+const FarClass kNoise = {"fbm/noise displaced", "union(sphere(1) + 0.25 * fbm(4 * p), plane(vec3(0, 1, 0), 1))", 0};
+
+void table_row_holds(const FarClass& k, bool gpu) {
+  std::vector<double> row = far_row(k, gpu);
+  ASSERT_EQ(row.size(), std::size(kDistances));
+  for (size_t i = 0; i < row.size(); ++i) EXPECT_LE(row[i], 0.001) << k.name << " at " << kDistances[i];
+}
+
+TEST(FarOriginTable, GpuAndCpuPlainPrimitives) {
+  table_row_holds(kPlain, false);
+  if (render_context()) table_row_holds(kPlain, true);
+}
+
+TEST(FarOriginTable, GpuAndCpuRepeatedColumns) {
+  table_row_holds(kRepeated, false);
+  if (render_context()) table_row_holds(kRepeated, true);
+}
+
+TEST(FarOriginTable, GpuAndCpuRotatedAboutTheWorldOrigin) {
+  table_row_holds(kRotated, false);
+  if (render_context()) table_row_holds(kRotated, true);
+}
+
+// Pending: noise far away (issue 25, item 2, the noise lattice split, and
+// N3, step-bound part boxes independent of the origin) is another part's
+// work. The row is measured and printed; flip this once it is merged.
+constexpr bool kNoiseFarAwayMerged = false;
+
+TEST(FarOriginTable, GpuAndCpuFbmDisplaced) {
+  if (!kNoiseFarAwayMerged) {
+    far_row(kNoise, false);
+    if (render_context()) far_row(kNoise, true);
+    GTEST_SKIP() << "pending the noise lattice split (issue 25, item 2) and origin-free step-bound boxes (N3)";
+  }
+  table_row_holds(kNoise, false);
+  if (render_context()) table_row_holds(kNoise, true);
+}
+
+}  // namespace
+}  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// N1: a box turned about the world origin's y axis 1e6 away. About its
+// position the relative scene folds the turn of x + O into one constant per
+// coordinate (Ir::set_affine_folding), so float evaluates it on small
+// numbers: it matches the world field in double where float at 1e6 (ULP
+// 0.06) could not, and no constant near 1e6 is left.
+TEST(FarOrigin, ATurnAboutAFarPointFoldsIntoTheOrigin) {
+  Compilation c = compile_ok("scene = union(rotate_y(translate(box(vec3(0.5)), vec3(1e6, 0, 0)), 0.5), plane(vec3(0, 1, 0), 0.5))\n");
+  ASSERT_TRUE(c.scene);
+  render::RenderSettings s;
+  s.camera.eye = turned({1e6, 0.5, 3}, 0.5);
+  render::Vec3 o = render::render_origin(s);
+  Scene rel = render::relative_scene(*c.scene, o, render::render_reach(s, o));
+  for (const Node& n : rel.ir.nodes())
+    if (n.op == Op::Const) EXPECT_LT(std::fabs(n.value), 1e3) << "constant " << n.value << " left unfolded";
+  Tape world_tape = make_tape(c.scene->ir, c.scene->distance()), about_tape = make_tape(rel.ir, rel.distance());
+  Evaluator<double> world(world_tape);
+  Evaluator<float> about(about_tape);
+  render::Vec3 box = turned({1e6, 0, 0}, 0.5);
+  for (double dx : {-0.7, -0.2, 0.0, 0.3, 0.6})
+    for (double dz : {-0.6, 0.1, 0.45}) {
+      double qx = box[0] - o[0] + dx, qz = box[2] - o[2] + dz;
+      double want = world.eval_one(o[0] + qx, 0.2, o[2] + qz);
+      EXPECT_NEAR(about.eval_one(float(qx), 0.2f, float(qz)), want, 1e-5) << dx << "," << dz;
+    }
+  EXPECT_LT(render::world_scale(rel), 1e3);  // the normal keeps its fine step
+}
+
+// Mirror planes through the world origin, seen 1e5 away on one side of
+// them: the point range decides the abs (an axis plane) and the min (any
+// other), so each mirrored shape's translation folds as a plain one and the
+// field matches the world field in double.
+TEST(FarOrigin, AMirrorNoPointCrossesIsDecided) {
+  Compilation c = compile_ok(
+      "scene = union(mirror(translate(sphere(1), vec3(100000, 0, 0)), vec3(1, 0, 0)), "
+      "mirror(translate(box(vec3(0.5)), vec3(-27997.24, 0, 95997.68)), vec3(0.6, 0, 0.8)))\n");
+  ASSERT_TRUE(c.scene);
+  render::RenderSettings s;
+  s.camera.eye = {-100003, 0.5, 4};
+  render::Vec3 o = render::render_origin(s);
+  Scene rel = render::relative_scene(*c.scene, o, render::render_reach(s, o));
+  for (const Node& n : rel.ir.nodes())
+    if (n.op == Op::Const) EXPECT_LT(std::fabs(n.value), 1e3) << "constant " << n.value << " left unfolded";
+  Tape world_tape = make_tape(c.scene->ir, c.scene->distance()), about_tape = make_tape(rel.ir, rel.distance());
+  Evaluator<double> world(world_tape);
+  Evaluator<float> about(about_tape);
+  for (double qx : {30.5, 32.0, 34.25, 35.5})  // the sphere's image is at x = 32, the box's at (35, 0, -2)
+    for (double qz : {-3.0, -2.25, 0.0}) {
+      double want = world.eval_one(o[0] + qx, 0.3, o[2] + qz);
+      EXPECT_NEAR(about.eval_one(float(qx), 0.3f, float(qz)), want, 1e-5) << qx << "," << qz;
+    }
+}
+
+// Normals far away: the columns example's world warped by whole periods
+// (p + (1e5, 0, 0)), camera at the origin. The repeat reduces the offset
+// away, and only the floor's material still reads x + 1e5; the normal's
+// step counts what the distance reads, so the normals are the unshifted
+// scene's.
+TEST(FarOrigin, GpuAndCpuNormalsOfAReducedOffsetMatchTheUnshiftedScene) {
+  std::string text = read_file(source_dir() + "/examples/columns_repeated.sdf");
+  size_t at = text.find("scene = ");
+  ASSERT_NE(at, std::string::npos);
+  std::string shifted = text.substr(0, at) + "let world = " + text.substr(at + 8) +
+                        "scene = warp(world, p + vec3(100000, 0, 0))\n";
+  Compilation here = compile_ok(text), there = compile_ok(shifted);
+  ASSERT_TRUE(here.scene && there.scene);
+  render::RenderSettings s;
+  s.camera = {.eye = {0.5, 1.6, 3.0}, .target = {0, -0.2, -1.5}, .up = {0, 1, 0}, .fov = 60};
+  s.camera_given = true;
+  s.view = render::View::Normals;
+  render::Vec3 o = render::render_origin(s);
+  auto scale = [&](const Scene& sc) { return render::world_scale(render::relative_scene(sc, o, render::render_reach(s, o))); };
+  EXPECT_EQ(scale(*there.scene), scale(*here.scene));  // the floor's plane, not the material's 1e5
+  for (bool gpu : {false, true}) {
+    if (gpu && !render_context()) continue;
+    auto draw = [&](const Scene& sc) { return gpu ? gpu_image(sc, s, kW, kH) : cpu_image(sc, s, kW, kH); };
+    double share = differing(draw(*here.scene), draw(*there.scene));
+    std::printf("[ far ] columns warped by 1e5 on %s: %.3f%% of normals differ\n", gpu ? "GL" : "CPU", 100 * share);
+    EXPECT_LE(share, 0.001) << (gpu ? "GL" : "CPU");
+  }
+}
+
+}  // namespace
+}  // namespace sdf::test
