@@ -189,19 +189,28 @@ Value cone(Lowering& L) {
 }
 // iq's ellipsoid bound k0 (k0 - 1) / k1 with k0 = |p / r|, k1 = |p / r^2|:
 // exact for spheres, a close approximation otherwise (no closed form
-// exists). Written as (m num - 1) ratio, with p = m q scaled by its largest
-// component m, num = |q / r|, den = |q / r^2| and ratio = num / den (between
-// the smallest and largest radius), so it neither overflows far away nor
-// divides 0 by 0 at the centre, where it is -min(radii), the exact distance.
+// exists). Written scale-free, with s = min(radii) and u = r / s (>= 1, its
+// least exactly 1) so that no square of a radius flushes or overflows, and
+// p = m q scaled by its largest component m: (m n1 - s) n1 / n2 with
+// n1 = |q / u|, n2 = |q / u^2| (n1 / n2 in [1, max u], taken as 1 at the
+// centre, where q = 0). Inside, never below -s: every interior point is
+// within s of the surface (the short axis' half-chord through it is at most
+// s), while iq's form reaches -max(radii) next to the centre along the long
+// axis and gives -s at it; the bound makes the interior continuous there. An
+// infinite component of p gives +inf, as every primitive does (q would be
+// inf / inf).
 Value ellipsoid(Lowering& L) {
   Ir& ir = L.ir();
   Value p = L.point(), r = L.arg(0);
+  Value s = min_component(ir, r), u = div(ir, r, s);
   Value m = max_component(ir, map(ir, Op::Abs, p));
   Value q = div(ir, p, at_least(ir, m, kTiny));
-  Value n1 = length(ir, div(ir, q, r)), n2 = length(ir, div(ir, q, mul(ir, r, r)));
-  Value centre = map(ir, Op::Step, n2, num(ir, 0));  // 1 where den = 0 (q = 0)
-  Value ratio = div(ir, add(ir, n1, mul(ir, min_component(ir, r), centre)), add(ir, n2, centre));
-  return sub(ir, mul(ir, m, mul(ir, n1, ratio)), ratio);
+  Value n1 = length(ir, div(ir, q, u)), n2 = length(ir, div(ir, q, mul(ir, u, u)));
+  Value centre = map(ir, Op::Step, n2, num(ir, 0));  // 1 where n2 = 0 (q = 0)
+  Value ratio = div(ir, add(ir, n1, centre), add(ir, n2, centre));
+  Value d = mul(ir, sub(ir, mul(ir, m, n1), s), ratio);
+  d = select(ir, less_eq(ir, m, num(ir, FLT_MAX)), d, m);
+  return select(ir, less(ir, d, neg(ir, s)), neg(ir, s), d);  // not max, which would drop a NaN
 }
 
 // ---- combination ----
@@ -621,9 +630,9 @@ struct CellAxis {
   double count;  // 0: infinite
 };
 // Infinite: q is the repeat op (precise far from the origin), and k the copy
-// it chose, round((p - q) / c) (0 where c is 0 at run time: q = p there and
-// the divisor is then 1). With n copies: k = clamp(round(p/c + (n-1)/2), 0,
-// n-1), q = p - c (k - (n-1)/2).
+// it chose, the repeat_cell op: the same whole number, from the same one
+// rounding of p / c (0 without repetition). With n copies: k =
+// clamp(round(p/c + (n-1)/2), 0, n-1), q = p - c (k - (n-1)/2).
 CellAxis cell_axis(Ir& ir, const Value& p, const Value& c, double count, int i) {
   Value pi = component(p, i), ci = component(c, i);
   if (count != 0) {
@@ -631,10 +640,7 @@ CellAxis cell_axis(Ir& ir, const Value& p, const Value& c, double count, int i) 
     Value k = clamp(ir, round(ir, add(ir, div(ir, pi, ci), mid)), num(ir, 0), num(ir, count - 1));
     return {i, ci, sub(ir, pi, mul(ir, ci, sub(ir, k, mid))), k, count};
   }
-  Value q = map(ir, Op::Repeat, pi, ci);
-  Value zero_period = sub(ir, num(ir, 1), map(ir, Op::Step, num(ir, kTiny), ci));
-  Value k = round(ir, div(ir, sub(ir, pi, q), add(ir, ci, zero_period)));
-  return {i, ci, q, k, count};
+  return {i, ci, map(ir, Op::Repeat, pi, ci), map(ir, Op::RepeatCell, pi, ci), count};
 }
 // The neighbour o (-1, 0, 1) copies away on the axis: its local coordinate
 // and index (with a count, clamped to the copies there are).

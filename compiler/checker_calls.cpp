@@ -377,7 +377,8 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
 // constant or a param (those are E0501) but an expression that can be
 // negative by the range analysis, or that varies smoothly with p: the shape
 // is then no longer a distance. A size that depends on p only through
-// floor, sign or step (a per-cell value) is constant within each cell.
+// floor, sign, step or repeat_cell (a per-cell value) is constant within
+// each cell.
 void Checker::check_size(const ParamDecl& p, const std::string& who, NodeId n, const std::string& comp, Span span) {
   if (p.check != Check::NonNeg && p.check != Check::Positive) return;
   bool positive = p.check == Check::Positive;
@@ -401,13 +402,13 @@ void Checker::check_size(const ParamDecl& p, const std::string& who, NodeId n, c
   if (d) d->help = positive ? "keep it above 0, e.g. with max(..., 0.001)" : "keep it at or above 0, e.g. with max(..., 0) or abs(...)";
 }
 
-// The node reads x, y or z other than only through floor, sign or step.
+// The node reads x, y or z other than only through floor, sign, step or repeat_cell.
 // Operands come before their nodes, so the arena is walked once, in order.
 bool Checker::smooth_in_p(NodeId id) {
   for (size_t i = smooth_.size(); i <= id; ++i) {
     const Node& n = ir_.node(static_cast<NodeId>(i));
     bool smooth = n.op == Op::X || n.op == Op::Y || n.op == Op::Z;
-    if (!smooth && n.op != Op::Floor && n.op != Op::Sign && n.op != Op::Step) {
+    if (!smooth && n.op != Op::Floor && n.op != Op::Sign && n.op != Op::Step && n.op != Op::RepeatCell) {
       const NodeId ops[3] = {n.a, n.b, n.c};
       for (int k = 0; k < op_info(n.op).arity; ++k) smooth = smooth || smooth_[ops[k]] != 0;
     }

@@ -205,13 +205,24 @@ inline Interval length(const Interval& a, const Interval& b, const Interval& c) 
   auto h = [](double u, double v, double w) { return std::hypot(std::hypot(u, v), w); };
   return {h(x.lo, y.lo, z.lo), h(x.hi, y.hi, z.hi), a.nan || b.nan || c.nan};
 }
-// repeat(p, c) = p - c floor(p / c + 0.5), or p where c = 0 or the copy is
-// the one at the origin (ops.h): within half a period of 0.
+// The period may be one that means no repetition: 0, or below the smallest
+// normal float (ops.h, repeat_cell).
+inline bool may_not_repeat(const Interval& c) {
+  return c.contains_zero() || std::min(std::fabs(c.lo), std::fabs(c.hi)) < FLT_MIN;
+}
+// repeat(p, c) = p - c n with n = repeat_cell(p, c), or p where n = 0
+// (ops.h): within half a period of 0.
 inline Interval repeat(const Interval& p, const Interval& c) {
   double half = 0.5 * std::max(std::fabs(c.lo), std::fabs(c.hi));
   Interval r{-half, half, p.nan || c.nan || !c.finite() || !p.finite()};
-  if (c.contains_zero()) r = hull(r, p);
+  if (may_not_repeat(c)) r = hull(r, p);
   return huge_ratio(p, c) ? hull(r, wide(p, c)) : r;
+}
+// repeat_cell(p, c): a whole number next to p / c, or 0 without repetition.
+inline Interval repeat_cell(const Interval& p, const Interval& c) {
+  Interval x = div(p, c);
+  Interval r{std::floor(x.lo), std::floor(x.hi) + 1, x.nan || !x.finite()};
+  return may_not_repeat(c) ? hull(r, Interval::point(0)) : r;
 }
 
 }  // namespace iv

@@ -13,7 +13,7 @@ namespace sdf {
 // The gradient column of ops.def is written in these terms.
 namespace lp {
 struct Partials {
-  enum class Kind : uint8_t { Chain, Select, Choose, Unit, Jumps } kind = Kind::Chain;
+  enum class Kind : uint8_t { Chain, Select, Choose, Unit, Jumps, Steps } kind = Kind::Chain;
   Interval d[3] = {{0, 0, false}, {0, 0, false}, {0, 0, false}};
 };
 inline Interval k(double v) { return {v, v, false}; }
@@ -27,6 +27,13 @@ inline Partials unit() { return {Partials::Kind::Unit, {k(-1, 1), k(-1, 1), k(-1
 // operand is piecewise constant (cell ids, whole numbers: the jump rule of
 // floor), no bound where one has a gradient.
 inline Partials jumps() { return {Partials::Kind::Jumps, {}}; }
+// A whole number that steps with a / b (repeat_cell, b's range in d[0]):
+// slope 0, the steps taken to fall where the field is continuous, while
+// every operand's gradient is bounded and a varying b stays away from 0 (a
+// fixed period, a param's too, steps once per period); no bound where not
+// (a hash steps at every float, and a / b steps ever more densely as a
+// varying b nears 0).
+inline Partials steps(Interval b) { return {Partials::Kind::Steps, {b, k(0), k(0)}}; }
 inline Interval norm2(const Interval& a, const Interval& b) {
   Interval x = iv::abs(a), y = iv::abs(b);
   return iv::add(iv::mul(x, x), iv::mul(y, y));
@@ -610,6 +617,11 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
     case lp::Partials::Kind::Jumps:
       for (const Gradient* g : ops)
         if (!zero(*g)) return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
+      return chain(lp::chain(lp::k(0), lp::k(0), lp::k(0)), ops);
+    case lp::Partials::Kind::Steps:
+      for (const Gradient* g : ops)
+        if (!(g->norm < INFINITY) || (g == ops[1] && !zero(*g) && iv::may_not_repeat(p.d[0])))
+          return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
       return chain(lp::chain(lp::k(0), lp::k(0), lp::k(0)), ops);
   }
   return chain(p, ops);

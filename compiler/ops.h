@@ -41,7 +41,7 @@ inline constexpr OpInfo kOpInfo[] = {
 #undef OP
 };
 inline constexpr int kOpCount = sizeof(kOpInfo) / sizeof(kOpInfo[0]);
-static_assert(kOpCount == static_cast<int>(Op::Hash) + 1, "ops.def and the Op enum disagree");
+static_assert(kOpCount == static_cast<int>(Op::RepeatCell) + 1, "ops.def and the Op enum disagree");
 static_assert(kOpCount <= 256, "Op is stored in a byte");
 
 inline const OpInfo& op_info(Op op) { return kOpInfo[static_cast<int>(op)]; }
@@ -59,8 +59,21 @@ template <class T> inline T max(T a, T b) {
 template <class T> inline T sign(T a) { return a > T(0) ? T(1) : (a < T(0) ? T(-1) : T(0)); }
 template <class T> inline T fract(T a) { return a - std::floor(a); }
 template <class T> inline T mod(T a, T b) { return a - b * std::floor(a / b); }
-template <class T> inline T pow(T a, T b) { return a < T(0) ? std::numeric_limits<T>::quiet_NaN() : std::pow(a, b); }
-template <class T> inline T atan2(T y, T x) { return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x); }
+// A float denormal as the zero of its sign, as the float interpreter's
+// arithmetic (DAZ) and llvmpipe take it; glibc's float libm reads its
+// operand's bits and so would see the denormal. Doubles pass unchanged.
+template <class T> inline T daz(T a) {
+  if constexpr (sizeof(T) == sizeof(float)) return std::fabs(a) < std::numeric_limits<T>::min() ? a * T(0) : a;
+  return a;
+}
+template <class T> inline T pow(T a, T b) {
+  a = daz(a), b = daz(b);
+  return a < T(0) ? std::numeric_limits<T>::quiet_NaN() : std::pow(a, b);
+}
+template <class T> inline T atan2(T y, T x) {
+  y = daz(y), x = daz(x);
+  return (x == T(0) && y == T(0)) ? T(0) : std::atan2(y, x);
+}
 template <class T> inline T step(T edge, T x) { return x < edge ? T(0) : T(1); }
 // Comparisons give 1 or 0, and 0 (false) when either operand is NaN.
 template <class T> inline T less(T a, T b) { return a < b ? T(1) : T(0); }
@@ -99,11 +112,23 @@ template <class T> inline T length(T a, T b, T c) {
   T r = std::sqrt(x * x + y * y + z * z) * up;
   return r == r ? r : std::numeric_limits<T>::quiet_NaN();
 }
-// The copy of p nearest the origin under repetition with period c: p itself
-// in the origin's copy (n = 0) and where c = 0, so no period loses it.
+// The index n of the copy of p nearest the origin under repetition with
+// period c (ops.def): x = p / c rounded once, then n = floor(x), plus 1 where
+// x - floor(x) (exact) is at least 1/2, so a tie goes up and a whole x is
+// itself (floor(x + 0.5) would round x + 0.5 again: to even at odd x in
+// [2^23, 2^24), to 1 at x = 0.5 - 2^-25). 0 where |c| is below the smallest
+// normal float (0 and denormals: no repetition, in float and double alike).
+template <class T> inline T repeat_cell(T p, T c) {
+  T x = p / c, n = std::floor(x);
+  n = x - n >= T(0.5) ? n + T(1) : n;
+  return std::fabs(c) < T(std::numeric_limits<float>::min()) ? T(0) : n;
+}
+// The copy of p nearest the origin: p - c n with n = repeat_cell(p, c); p
+// itself in the origin's copy (n = 0) and without repetition, so no period
+// loses it.
 template <class T> inline T repeat(T p, T c) {
-  T n = std::floor(p / c + T(0.5));
-  return (c == T(0) || n == T(0)) ? p : p - c * n;
+  T n = repeat_cell(p, c);
+  return n == T(0) ? p : p - c * n;
 }
 
 // The lattice hash of noise: the float bits of a lattice coordinate (with -0

@@ -4,8 +4,8 @@
 // Two spell out what the C++ gets from the C library: cpu::pow is C's pow for
 // x >= 0, but GLSL leaves pow(0, y <= 0) undefined and llvmpipe's
 // exp2(y * log2(x)) misses C at infinities and NaN, so sdf_pow takes each
-// edge in C's order (x < 0, y = 0, x = 1, a NaN, x = +-0 with a denormal as
-// +-0, as flushed) before the built-in; sdf_atan2 gives NaN for a NaN, which
+// edge in C's order (x < 0, y = 0, x = 1, a NaN, x = +-0; a denormal x or y
+// as the zero of its sign, as flushed) before the built-in; sdf_atan2 gives NaN for a NaN, which
 // llvmpipe's atan turns into 0 or pi/2.
 //@helper sdf_mod
 float sdf_mod(float x, float y) { return x - y * floor(x / y); }
@@ -14,7 +14,7 @@ float sdf_pow(float x, float y) {
   uint bx = floatBitsToUint(x), ax = bx & 0x7fffffffu, ay = floatBitsToUint(y) & 0x7fffffffu;
   bool zero = (ax & 0x7f800000u) == 0u, odd = ay < 0x4b800000u && fract(abs(y) * 0.5) == 0.5;
   if ((bx >> 31) != 0u && !zero && ax <= 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
-  if (ay == 0u || bx == 0x3f800000u) return 1.0;
+  if (ay < 0x00800000u || bx == 0x3f800000u) return 1.0;
   if (ax > 0x7f800000u || ay > 0x7f800000u) return uintBitsToFloat(0x7fc00000u);
   if (zero) return uintBitsToFloat((y < 0.0 ? 0x7f800000u : 0u) | (odd ? bx & 0x80000000u : 0u));
   return pow(x, y);
@@ -91,8 +91,14 @@ float sdf_length(float a, float b, float c) {
 }
 //@helper sdf_repeat
 float sdf_repeat(float p, float c) {
-  float n = floor(p / c + 0.5);
-  return (c == 0.0 || n == 0.0) ? p : p - c * n;
+  float x = p / c, n = floor(x);
+  n = (abs(c) < 1.17549435e-38) ? 0.0 : (x - n >= 0.5 ? n + 1.0 : n);
+  return n == 0.0 ? p : p - c * n;
+}
+//@helper sdf_repeat_cell
+float sdf_repeat_cell(float p, float c) {
+  float x = p / c, n = floor(x);
+  return (abs(c) < 1.17549435e-38) ? 0.0 : (x - n >= 0.5 ? n + 1.0 : n);
 }
 //@helper sdf_less
 float sdf_less(float a, float b) {

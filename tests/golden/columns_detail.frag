@@ -51,8 +51,9 @@ float sdf_length(float a, float b, float c) {
 }
 
 float sdf_repeat(float p, float c) {
-  float n = floor(p / c + 0.5);
-  return (c == 0.0 || n == 0.0) ? p : p - c * n;
+  float x = p / c, n = floor(x);
+  n = (abs(c) < 1.17549435e-38) ? 0.0 : (x - n >= 0.5 ? n + 1.0 : n);
+  return n == 0.0 ? p : p - c * n;
 }
 
 float map(vec3 p) {

@@ -91,7 +91,12 @@ double propagated(const Node& n, const ErrorBound& A, const ErrorBound& B, const
     case Op::Min: case Op::Max: return std::max(ea, eb);
     case Op::Mod: return nearest_copy_error(a, ea, b, eb, 0, r);
     case Op::Repeat:  // p itself with no repetition (and in the origin's copy, which the steps allow for)
-      return b == 0 && eb == 0 ? ea : nearest_copy_error(a, ea, b, eb, 0.5, r);
+      return std::fabs(b) < FLT_MIN && eb == 0 ? ea : nearest_copy_error(a, ea, b, eb, 0.5, r);
+    case Op::RepeatCell: {  // the whole number next to a / b: exact unless a / b may cross a half
+      if (std::fabs(b) < FLT_MIN && eb == 0) return 0;
+      double q = a / b, eq = div_prop(a, ea, b, eb) + round_half(q);
+      return jump_floor(q + 0.5, eq);
+    }
     case Op::Pow: {  // exp2(b * log2(a)), then powf's own rounding (the column's)
       if (a - ea <= 0) return kInf;
       double l = std::log2(a), el = log2_prop(a, ea) + round_libm(l);

@@ -39,12 +39,21 @@ const std::vector<Case>& cases() {
       {"zero_sizes", "scene = union(sphere(0), box(vec3(0)), capsule(vec3(0), vec3(0), 0), torus(0, 0), cylinder(0))\n",
        {{0, 0, 0, 0}, {1, 0, 0, 1}, {0, 2, 0, 0}, {0, 0, 3, 3}}},
       {"ellipsoid", "scene = ellipsoid(vec3(1, 2, 3))\n", {{0, 0, 0, -1}, {2, 0, 0, 1}, {1e20, 0, 0, kAny}, {1e30, 1e30, 0, kAny}}},
+      // issue 25, N5 and N8: scale-free, and continuous at the centre (-min(radii) there and next to it)
+      {"ellipsoid_tiny", "scene = ellipsoid(vec3(1e-20, 2e-20, 3e-20))\n",
+       {{0, 0, 0, -1e-20}, {2e-20, 0, 0, 1e-20}, {0, 0, 4e-20, kAny}, {1, 1, 1, kAny}}},
+      {"ellipsoid_centre", "scene = ellipsoid(vec3(0.5, 0.8, 1.1))\n",
+       {{0, 0, 0, -0.5}, {0, 0, 1e-30, -0.5}, {1e-30, 1e-30, 1e-30, -0.5}, {0, 0, 1.1, 0}, {0.7, 0, 0, 0.2}}},
       {"sphere_1e30", "scene = sphere(1e30)\n", {{1e30, 0, 0, 0}, {0, 0, 0, -1e30}, {2e30, 0, 0, 1e30}}},
       {"far_length", "scene = sphere(1)\n", {{2e19, 0, 0, 2e19}, {1e-25, 0, 0, -1}, {1e38, 1e38, 0, 1.4142135623730951e38}}},
       {"long_capsule", "scene = capsule(vec3(-1e19, 0, 0), vec3(1e19, 0, 0), 1)\n", {{0, 0, 0, -1}, {0, 2, 0, 1}, {5e18, 3, 0, 2}}},
       {"smooth_k_denormal", "scene = smooth_union(sphere(1), box(vec3(0.5)), k: 1e-39)\n", {{0, 0, 0, -1}, {2, 0, 0, 1}}},
       {"smooth_param_k_0", "param k = 0 in [0, 1]\nscene = smooth_union(sphere(1), box(vec3(0.5)), k: k)\n", {{0, 0, 0, -1}, {2, 0, 0, 1}}},
       {"repeat_param_period_0", "param c = 0 in [0, 4]\nscene = union(repeat(sphere(0.4), vec3(c, 0, 0)), plane(vec3(0, 1, 0), 1))\n",
+       {{0, 0, 0, -0.4}, {3, 0, 0, 1}, {2, 0, 0, 1}}},
+      // issue 25, N7: a period below the smallest normal float is no repetition, in double too
+      {"repeat_param_period_denormal",
+       "param c = 1e-45 in [0, 4]\nscene = union(repeat(sphere(0.4), vec3(c, 0, 0)), plane(vec3(0, 1, 0), 1))\n",
        {{0, 0, 0, -0.4}, {3, 0, 0, 1}, {2, 0, 0, 1}}},
       {"time_1e6", "scene = translate(sphere(1), vec3(0, 0.5 * sin(t), 0))\n", {{0, 3, 0, kAny}, {0, 0, 0, kAny}}, 1e6},
       {"time_1e9", "scene = translate(sphere(1), vec3(0, 0.5 * sin(t), 0))\n", {{0, 3, 0, kAny}, {0, 0, 0, kAny}}, 1e9},
@@ -101,6 +110,52 @@ TEST_P(GpuExtreme, RendersWithNoNonFinitePixel) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Numerics, GpuExtreme, testing::ValuesIn(cases()), [](const auto& p) { return std::string(p.param.name); });
+
+// The probe's distances and the float interpreter's, the same bits (NaN as NaN).
+void expect_same_bits(const std::vector<float>& gpu, const Scene& s, const std::vector<float>& xyz) {
+  if (gpu.empty()) return;
+  for (size_t i = 0; i < xyz.size() / 3; ++i) {
+    double f = eval_at(s, xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2], false);
+    std::string where = "at (" + std::to_string(xyz[3 * i]) + ", " + std::to_string(xyz[3 * i + 1]) + ", " +
+                        std::to_string(xyz[3 * i + 2]) + ")";
+    EXPECT_TRUE(gpu[i] == f || (std::isnan(gpu[i]) && std::isnan(f))) << where << ": GPU " << gpu[i] << ", float " << f;
+  }
+}
+
+// issue 25, N4: at odd multiples of the period in [2^23, 2^24), where
+// floor(p / c + 0.5) rounds the tie to even, repeat keeps p's own copy, and
+// cell is that copy's index on every backend (hash(cell) shows it).
+TEST(GpuExtremeEdges, RepeatKeepsItsCopyAtOddMultiplesFarAway) {
+  Compilation c = compile_ok("scene = repeat(sphere(0.2) + 0.01 * hash(cell), vec3(1, 0, 0))\n");
+  ASSERT_TRUE(c.scene);
+  const Scene& s = *c.scene;
+  std::vector<float> xyz;
+  for (int i = 0; i < 200; ++i) xyz.insert(xyz.end(), {float(1e7 + 0.37 * i), 0.0f, 0.0f});
+  std::vector<float> gpu;
+  if (render_context()) gpu = gpu_probe(s, xyz);
+  for (size_t i = 0; i < 200; ++i) {
+    float x = xyz[3 * i];
+    double d = eval_at(s, x, 0, 0, true), f = eval_at(s, x, 0, 0, false);
+    EXPECT_LT(d, -0.18) << "double at " << x;  // p's own copy: the sphere's inside
+    EXPECT_NEAR(f, d, 1e-7) << "float at " << x;
+  }
+  expect_same_bits(gpu, s, xyz);
+}
+
+// issue 25, N5: the ellipsoid at an infinite point is +inf, as every other
+// primitive is, and NaN at a NaN point, on every backend.
+TEST(GpuExtremeEdges, EllipsoidIsInfiniteAtInfinity) {
+  Compilation c = compile_ok("scene = ellipsoid(vec3(0.5, 0.8, 1.1))\n");
+  ASSERT_TRUE(c.scene);
+  std::vector<float> xyz = {INFINITY, 0, 0, -INFINITY, 0, 0, 0, INFINITY, 1, INFINITY, -INFINITY, INFINITY, NAN, 0, 0};
+  for (bool use_double : {false, true})
+    for (size_t i = 0; i < xyz.size() / 3; ++i) {
+      double d = eval_at(*c.scene, xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2], use_double);
+      if (i + 1 < xyz.size() / 3) EXPECT_EQ(d, INFINITY) << i << (use_double ? " double" : " float");
+      else EXPECT_TRUE(std::isnan(d)) << d;
+    }
+  if (render_context()) expect_same_bits(gpu_probe(*c.scene, xyz), *c.scene, xyz);
+}
 
 // Cameras at the extremes: inside a solid (at a sphere's exact centre, where
 // the normal's central difference is 0), on a plane looking along it, and

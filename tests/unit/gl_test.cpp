@@ -177,9 +177,9 @@ TEST(GpuOps, EveryOpAgreesWithTheInterpreter) {
 // as sin(1e20), may differ in value: the domain column says so.)
 TEST(GpuOps, EdgesAgreeWithTheInterpreter) {
   REQUIRE_GL();
-  const float edges[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -2.5f, 3.0f, 1e-30f, 1e20f, -1e20f, 1e30f, -1e30f,
+  const float edges[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -2.5f, 3.0f, 1e-30f, 1e-40f, -1e-40f, 1e20f, -1e20f, 1e30f, -1e30f,
                          INFINITY, -INFINITY, NAN};
-  auto special = [](float v) { return v == 0 || !std::isfinite(v); };
+  auto special = [](float v) { return v == 0 || !std::isfinite(v) || std::fpclassify(v) == FP_SUBNORMAL; };
   auto kind = [](float v) { return std::isnan(v) ? 0 : v == INFINITY ? 1 : v == -INFINITY ? 2 : 3; };
   for (int i = 0; i < kOpCount; ++i) {
     const OpInfo& info = kOpInfo[i];

@@ -68,9 +68,10 @@ T reference(const std::string& op, T a, T b, T c = 0) {
   if (op == "lesseq") return !std::isnan(a) && !std::isnan(b) && !(b < a) ? T(1) : T(0);
   if (op == "equal") return !std::isnan(a) && !std::isnan(b) && !(a < b) && !(b < a) ? T(1) : T(0);
   if (op == "select") return std::isnan(a) || a < 0 || a > 0 ? b : c;
-  if (op == "repeat") {
-    T n = std::floor(a / b + T(0.5));
-    return b == 0 || n == 0 ? a : a - b * n;
+  if (op == "repeat" || op == "repeat_cell") {  // the whole number nearest a / b, a tie up; none below FLT_MIN
+    T x = a / b, n = std::fabs(b) < FLT_MIN ? T(0) : std::round(x);
+    if (x - n == T(0.5)) n = n + 1;  // std::round takes a negative tie down
+    return op == "repeat_cell" ? n : n == 0 ? a : a - b * n;
   }
   if (op == "hash") {  // lowbias32 folding in the three float words, -0 and denormals as 0, NaN as one NaN
     auto word = [](T v) {
@@ -99,7 +100,7 @@ T reference(const std::string& op, T a, T b, T c = 0) {
 const std::set<std::string> kReferenced = {"neg", "abs", "sign", "floor", "fract", "sqrt", "sin", "cos",
                                            "exp", "exp2", "log", "log2", "add", "sub", "mul", "div",
                                            "min", "max", "mod", "pow", "atan2", "step", "repeat", "length",
-                                           "less", "lesseq", "equal", "select", "hash"};
+                                           "less", "lesseq", "equal", "select", "hash", "repeat_cell"};
 
 const double kInputs[] = {0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 3.0, 100.0, 1e30, -1e30, 1e-40, -1e-300,
                           INFINITY, -INFINITY, NAN, 0.1, 7.25, -0.75};
@@ -243,6 +244,52 @@ TEST(OpsConformance, NoiseIsBoundedContinuousAndHashedExactly) {
   for (double v : {double(NAN), double(INFINITY), 1e30}) {
     EXPECT_FALSE(std::isinf(interpret<double>(Op::Noise, v, 0, 0)));
   }
+}
+
+// repeat keeps p's own copy where floor(p / c + 0.5) would round the tie
+// p / c + 0.5 to even (odd p / c in [2^23, 2^24), and p / c = 0.5 - 2^-25),
+// and repeat_cell is that copy's index: the same in float, double and the
+// folder (issue 25, N4).
+TEST(OpsConformance, RepeatKeepsItsCopyWhereTheTieWouldRound) {
+  for (double x : {10000001.0, 10000003.0, -10000001.0, 16777215.0, 8388609.0, 0.5 - 0x1p-25}) {
+    double n = x == 0.5 - 0x1p-25 ? 0 : x, q = x - n;
+    EXPECT_EQ(interpret<float>(Op::Repeat, float(x), 1.0f, 0.0f), q) << x;
+    EXPECT_EQ(interpret<double>(Op::Repeat, x, 1.0, 0.0), q) << x;
+    EXPECT_EQ(fold(Op::Repeat, x, 1, 0), q) << x;
+    EXPECT_EQ(interpret<float>(Op::RepeatCell, float(x), 1.0f, 0.0f), n) << x;
+    EXPECT_EQ(interpret<double>(Op::RepeatCell, x, 1.0, 0.0), n) << x;
+    EXPECT_EQ(fold(Op::RepeatCell, x, 1, 0), n) << x;
+  }
+  // a tie goes up, whatever the period's sign; the copy stays within half a period
+  EXPECT_EQ(interpret<float>(Op::RepeatCell, 0.5f, 1.0f, 0.0f), 1.0f);
+  EXPECT_EQ(interpret<float>(Op::RepeatCell, -0.5f, 1.0f, 0.0f), 0.0f);
+  EXPECT_EQ(interpret<float>(Op::RepeatCell, 2.5f, -1.0f, 0.0f), -2.0f);
+  EXPECT_EQ(interpret<float>(Op::Repeat, 2.5f, -1.0f, 0.0f), 0.5f);
+}
+
+// A period below the smallest normal float is no repetition in float and in
+// double alike (issue 25, N7): p itself, in cell 0.
+TEST(OpsConformance, ADenormalPeriodIsNoRepetition) {
+  for (double c : {1e-45, -1e-45, 1e-39, 0.0}) {
+    EXPECT_EQ(interpret<double>(Op::Repeat, 0.3, c, 0.0), 0.3) << c;
+    EXPECT_EQ(interpret<float>(Op::Repeat, 0.3f, float(c), 0.0f), 0.3f) << c;
+    EXPECT_EQ(interpret<double>(Op::RepeatCell, 0.3, c, 0.0), 0.0) << c;
+    EXPECT_EQ(interpret<float>(Op::RepeatCell, 0.3f, float(c), 0.0f), 0.0f) << c;
+    EXPECT_EQ(fold(Op::Repeat, 0.3, c, 0), 0.3) << c;
+  }
+  EXPECT_NE(interpret<double>(Op::Repeat, 0.3, 1e-37, 0.0), 0.3);  // a normal float period repeats
+}
+
+// The libm ops take a denormal operand as the zero of its sign in float, as
+// the arithmetic around them and llvmpipe do: pow(0, -1e-40) is pow(0, -0).
+TEST(OpsConformance, LibmOpsTakeAFloatDenormalAsZero) {
+  EXPECT_EQ(interpret<float>(Op::Pow, 0.0f, -1e-40f, 0.0f), 1.0f);
+  EXPECT_EQ(interpret<float>(Op::Pow, 1e-40f, 0.5f, 0.0f), 0.0f);
+  EXPECT_EQ(interpret<float>(Op::Pow, 1e-40f, 1e-40f, 0.0f), 1.0f);
+  EXPECT_EQ(interpret<float>(Op::Log, 1e-40f, 0.0f, 0.0f), -INFINITY);
+  EXPECT_EQ(interpret<float>(Op::Log2, -1e-40f, 0.0f, 0.0f), -INFINITY);
+  EXPECT_EQ(interpret<float>(Op::Atan2, 1e-40f, 1e-40f, 0.0f), 0.0f);
+  EXPECT_EQ(interpret<double>(Op::Log2, 0x1p-140, 0.0, 0.0), -140.0);  // double keeps them
 }
 
 TEST(OpsConformance, FloatInterpreterFlushesDenormals) {
