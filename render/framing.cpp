@@ -12,7 +12,10 @@
 namespace sdf::render {
 namespace {
 
-constexpr int kMaxLevels = 40;  // cells of 2e4 / 2^40, about 2e-8 units
+constexpr int kMaxLevels = 40;  // cells of 2e4 / 2^40, about 2e-8 units, in the first search
+constexpr int kMaxZooms = 8;         // searches inside a finite part too small for the last one's cells
+constexpr int kTightLevels = 4;      // the faces of the bounds refined to 1/512 of a 32-cell part
+constexpr size_t kTightCells = 384;  // cells split a level at each face, about
 
 struct Cell {
   int64_t c[3];
@@ -33,14 +36,24 @@ struct CellEq {
 };
 using CellSet = std::unordered_set<Cell, CellHash, CellEq>;
 
-struct Search {
-  Evaluator<double>& ev;
-  size_t evaluations = 0;
-  bool any_finite_value = false;  // some sample was not NaN
+// The cube an octree covers: [centre - radius, centre + radius]^3.
+struct SearchBox {
+  Vec3 centre{};
+  double radius = kSearchRadius;
 };
 
-double cell_size(int level) { return 2 * kSearchRadius / std::ldexp(1.0, level); }
-double centre(int64_t i, int level) { return -kSearchRadius + (static_cast<double>(i) + 0.5) * cell_size(level); }
+double cell_size(const SearchBox& box, int level) { return 2 * box.radius / std::ldexp(1.0, level); }
+
+struct Search {
+  Evaluator<double>& ev;
+  SearchBox box{};
+  size_t evaluations = 0;
+  bool any_finite_value = false;  // some sample was not NaN
+  double cell_size(int level) const { return render::cell_size(box, level); }
+  double centre(int64_t i, int level, int axis) const {
+    return box.centre[axis] - box.radius + (static_cast<double>(i) + 0.5) * cell_size(level);
+  }
+};
 
 // The children of the parents at `level`, evaluated; the kept ones returned.
 std::vector<Cell> refine(Search& s, const std::vector<Cell>& parents, int level) {
@@ -52,13 +65,13 @@ std::vector<Cell> refine(Search& s, const std::vector<Cell>& parents, int level)
   size_t n = kids.size();
   std::vector<double> x(n), y(n), z(n), d(n);
   for (size_t i = 0; i < n; ++i) {
-    x[i] = centre(kids[i].c[0], level);
-    y[i] = centre(kids[i].c[1], level);
-    z[i] = centre(kids[i].c[2], level);
+    x[i] = s.centre(kids[i].c[0], level, 0);
+    y[i] = s.centre(kids[i].c[1], level, 1);
+    z[i] = s.centre(kids[i].c[2], level, 2);
   }
   s.ev.eval(x.data(), y.data(), z.data(), n, d.data());
   s.evaluations += n;
-  double keep = kCellSlack * cell_size(level) * std::sqrt(3.0) / 2;
+  double keep = kCellSlack * s.cell_size(level) * std::sqrt(3.0) / 2;
   std::vector<Cell> kept;
   for (size_t i = 0; i < n; ++i) {
     s.any_finite_value |= !std::isnan(d[i]);
@@ -67,13 +80,14 @@ std::vector<Cell> refine(Search& s, const std::vector<Cell>& parents, int level)
   return kept;
 }
 
-// At most `most` cells, those nearest the origin (the others go to
-// dropped); true when they fit.
-bool truncate(std::vector<Cell>& cells, int level, size_t most, CellSet& dropped) {
+// At most `most` cells, those nearest the box's centre (the origin, but
+// for a zoomed search; the others go to dropped); true when they fit.
+bool truncate(const Search& s, std::vector<Cell>& cells, int level, size_t most, CellSet& dropped) {
   if (cells.size() <= most) return true;
-  auto r2 = [level](const Cell& a) {
-    double x = centre(a.c[0], level), y = centre(a.c[1], level), z = centre(a.c[2], level);
-    return x * x + y * y + z * z;
+  auto r2 = [&](const Cell& a) {
+    double r = 0;
+    for (int k = 0; k < 3; ++k) r += (s.centre(a.c[k], level, k) - s.box.centre[k]) * (s.centre(a.c[k], level, k) - s.box.centre[k]);
+    return r;
   };
   std::nth_element(cells.begin(), cells.begin() + static_cast<long>(most), cells.end(),
                    [&](const Cell& a, const Cell& b) { return r2(a) < r2(b); });
@@ -140,9 +154,9 @@ struct Bounds {
   size_t cells = 0, infinite = 0;
 };
 
-Bounds finite_bounds(const std::vector<Cell>& kept, const std::vector<bool>& inf, int level) {
+Bounds finite_bounds(const Search& s, const std::vector<Cell>& kept, const std::vector<bool>& inf, int level) {
   Bounds b{{HUGE_VAL, HUGE_VAL, HUGE_VAL}, {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}};
-  double h = cell_size(level) / 2;
+  double h = s.cell_size(level) / 2;
   for (size_t i = 0; i < kept.size(); ++i) {
     if (inf[i]) {
       ++b.infinite;
@@ -150,7 +164,7 @@ Bounds finite_bounds(const std::vector<Cell>& kept, const std::vector<bool>& inf
     }
     ++b.cells;
     for (int a = 0; a < 3; ++a) {
-      double c = centre(kept[i].c[a], level);
+      double c = s.centre(kept[i].c[a], level, a);
       b.lo[a] = std::min(b.lo[a], c - h);
       b.hi[a] = std::max(b.hi[a], c + h);
     }
@@ -162,21 +176,21 @@ double extent(const Bounds& b) { return std::max({b.hi[0] - b.lo[0], b.hi[1] - b
 
 // Bounds within two cells of the search box's faces: an infinite part the
 // run test could not separate (one not along an axis, such as a tilted plane).
-bool near_edge(const Bounds& b, int level) {
-  double inner = kSearchRadius - 2 * cell_size(level);
+bool near_edge(const Search& s, const Bounds& b, int level) {
+  double inner = s.box.radius - 2 * s.cell_size(level);
   for (int a = 0; a < 3; ++a)
-    if (b.lo[a] <= -inner || b.hi[a] >= inner) return true;
+    if (b.lo[a] <= s.box.centre[a] - inner || b.hi[a] >= s.box.centre[a] + inner) return true;
   return false;
 }
 
 // Once a finite part is found, only cells near it are refined further: an
 // infinite part (a plane) costs cells around the finite part, not the
 // budget, and its runs stay open where the search stops.
-void keep_near(std::vector<Cell>& kept, const Bounds& b, int level, CellSet& dropped) {
-  double margin = std::max(extent(b), 4 * cell_size(level));
+void keep_near(const Search& s, std::vector<Cell>& kept, const Bounds& b, int level, CellSet& dropped) {
+  double margin = std::max(extent(b), 4 * s.cell_size(level));
   std::erase_if(kept, [&](const Cell& cell) {
     for (int a = 0; a < 3; ++a) {
-      double c = centre(cell.c[a], level);
+      double c = s.centre(cell.c[a], level, a);
       if (c < b.lo[a] - margin || c > b.hi[a] + margin) return dropped.insert(cell), true;
     }
     return false;
@@ -204,7 +218,7 @@ void place_camera(Framing& f, double aspect, const Camera& defaults) {
   u = norm(u) > 0 ? unit(u) : unit(cross({0.0, 0.0, 1.0}, w));
   Vec3 v = cross(w, u);
   Vec3 c, half;
-  for (int a = 0; a < 3; ++a) c[a] = (f.lo[a] + f.hi[a]) / 2, half[a] = (f.hi[a] - f.lo[a]) / 2;
+  for (int a = 0; a < 3; ++a) c[a] = (f.view_lo[a] + f.view_hi[a]) / 2, half[a] = (f.view_hi[a] - f.view_lo[a]) / 2;
   double tv = std::tan(defaults.fov * M_PI / 360), th = tv * aspect, dist = 0;
   for (int k = 0; k < 8; ++k) {
     Vec3 p = {(k & 1) ? half[0] : -half[0], (k & 2) ? half[1] : -half[1], (k & 4) ? half[2] : -half[2]};
@@ -225,50 +239,168 @@ std::string fmt(double v) {
 }
 
 // What the octree search found: the finite part's bounds at the finest
-// level that had one (cells == 0: none).
+// level that had one (cells == 0: none), and that level's finite cells.
 struct Found {
+  SearchBox box{};
   Bounds best;
   int level = 0;
+  std::vector<Cell> finite;
   size_t infinite = 0;  // cells of infinite parts at the last level
   size_t evaluations = 0;
   bool any_finite_value = false;
 };
 
-Found search(Evaluator<double>& ev) {
-  Search s{ev};
+Found search(Evaluator<double>& ev, const SearchBox& box) {
+  Search s{ev, box};
   Found found;
+  found.box = box;
   std::vector<Cell> cells = {{{0, 0, 0}}};
   History history{{CellSet{{{0, 0, 0}}}}, {CellSet{}}};
   for (int level = 1; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
     std::vector<Cell> kept = refine(s, cells, level);
-    Bounds b = finite_bounds(kept, infinite_cells(kept, history, level), level);
+    std::vector<bool> inf = infinite_cells(kept, history, level);
+    Bounds b = finite_bounds(s, kept, inf, level);
     found.infinite = b.infinite;
     CellSet dropped;
     if (b.cells > 0) {
       found.best = b, found.level = level;
-      keep_near(kept, b, level, dropped);
+      found.finite.clear();
+      for (size_t i = 0; i < kept.size(); ++i)
+        if (!inf[i]) found.finite.push_back(kept[i]);
+      keep_near(s, kept, b, level, dropped);
     }
-    bool fits = truncate(kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
+    bool fits = truncate(s, kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
     if (!fits && b.cells > 0) break;  // finer cells would clip the finite part
     history.refined.emplace_back(kept.begin(), kept.end());
     history.dropped.push_back(std::move(dropped));
     cells = std::move(kept);
-    if (b.cells > 0 && cell_size(level) * kMinCellsAcross <= extent(b)) break;
+    if (b.cells > 0 && s.cell_size(level) * kMinCellsAcross <= extent(b)) break;
   }
   found.evaluations = s.evaluations;
   found.any_finite_value = s.any_finite_value;
-  if (found.best.cells > 0 && near_edge(found.best, found.level)) {
+  if (cells.empty()) found.best.cells = 0;  // a level kept no cell: no surface, only a field that dips near it
+  if (found.best.cells > 0 && near_edge(s, found.best, found.level)) {
     found.best.cells = 0;
     found.infinite = std::max<size_t>(found.infinite, 1);
   }
   return found;
 }
 
+// A finite part that the deepest level still saw fewer than kMinCellsAcross
+// cells across (a scene far smaller than the search box): a further search
+// inside its bounds resolves it. None where double cannot split the box.
+std::optional<SearchBox> zoom_box(const Found& f) {
+  if (f.best.cells == 0 || f.level < kMaxLevels || cell_size(f.box, f.level) * kMinCellsAcross <= extent(f.best))
+    return std::nullopt;
+  SearchBox z{.centre = {}, .radius = extent(f.best)};
+  double far = 0;
+  for (int a = 0; a < 3; ++a) z.centre[a] = (f.best.lo[a] + f.best.hi[a]) / 2, far = std::max(far, std::fabs(z.centre[a]));
+  if (!(z.radius > 1e-12 * far && z.radius > 1e-290)) return std::nullopt;
+  return z;
+}
+
+// The search, widened where the first found nothing finite and the origin
+// lies deep inside a large solid or far from any surface (|d(0)| above a
+// hundredth of the search radius: a box of 16 |d(0)| holds the nearest
+// surface), then zoomed into a finite part too small for its cells.
+Found search_scene(Evaluator<double>& ev) {
+  Found found = search(ev, SearchBox{});
+  size_t spent = found.evaluations;
+  double d0 = std::fabs(ev.eval_one(0, 0, 0));
+  if (found.best.cells == 0 && d0 > kSearchRadius / 100 && d0 < 1e300 / 16) {
+    found = search(ev, SearchBox{.centre = {}, .radius = 16 * d0});
+    spent += found.evaluations;
+  }
+  for (int pass = 0; pass < kMaxZooms; ++pass) {
+    std::optional<SearchBox> z = zoom_box(found);
+    if (!z) break;
+    Found inner = search(ev, *z);
+    spent += inner.evaluations;
+    if (inner.best.cells == 0) break;
+    found = std::move(inner);
+  }
+  found.evaluations = spent;
+  return found;
+}
+
+// How far cell c (at `level`) reaches out along `side` of `axis`, signed so
+// that farther out is larger.
+double reach(const Search& s, const Cell& c, int level, int axis, int side) {
+  return side * s.centre(c.c[axis], level, axis) + s.cell_size(level) / 2;
+}
+
+// The cells of `near` in the columns along `axis` that reach farthest out,
+// whole columns, until at least `most` cells (or all).
+std::vector<Cell> outer_columns(const Search& s, std::vector<Cell> near, int level, int axis, int side, size_t most) {
+  if (near.size() <= most) return near;
+  int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  std::sort(near.begin(), near.end(), [&](const Cell& a, const Cell& b) {
+    return a.c[u] != b.c[u] ? a.c[u] < b.c[u] : a.c[v] != b.c[v] ? a.c[v] < b.c[v] : a.c[axis] < b.c[axis];
+  });
+  std::vector<std::pair<double, size_t>> columns;  // (-reach, first cell), a column's cells contiguous
+  for (size_t i = 0; i < near.size(); ++i) {
+    bool first = i == 0 || near[i].c[u] != near[i - 1].c[u] || near[i].c[v] != near[i - 1].c[v];
+    double r = reach(s, near[i], level, axis, side);
+    if (first) columns.push_back({-r, i});
+    else columns.back().first = std::min(columns.back().first, -r);
+  }
+  std::stable_sort(columns.begin(), columns.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Cell> out;
+  for (size_t k = 0; k < columns.size() && out.size() < most; ++k)
+    for (size_t i = columns[k].second; i < near.size() && (i == columns[k].second || (near[i].c[u] == near[i - 1].c[u] && near[i].c[v] == near[i - 1].c[v])); ++i)
+      out.push_back(near[i]);
+  return out;
+}
+
+// One face of the finite part's bounds (side +1: hi, -1: lo along axis),
+// from the cells the search ended with, refined kTightLevels levels
+// further. Each level the cells within three cells of the face are split,
+// at most about kTightCells of them: whole columns across the face, those
+// reaching farthest out first (whole, because at a flat face the outermost
+// cells may all be kept by the slack alone). The face moves in to the reach
+// of the kids kept, never inside the reach of a cell outside the band, and
+// stays where no kid is kept. Columns left unsplit are taken to be like
+// those split: the face is for the camera, not a bound the surface is held to.
+double tight_face(Search& s, std::vector<Cell> cells, int level, int axis, int side) {
+  double best = -HUGE_VAL, below = -HUGE_VAL;
+  for (const Cell& c : cells) best = std::max(best, reach(s, c, level, axis, side));
+  for (int end = level + kTightLevels; level < end; ++level) {
+    double band = best - 3 * s.cell_size(level);
+    std::vector<Cell> near;
+    for (const Cell& c : cells)
+      if (reach(s, c, level, axis, side) >= band) near.push_back(c);
+      else below = std::max(below, reach(s, c, level, axis, side));
+    std::vector<Cell> kids = refine(s, outer_columns(s, std::move(near), level, axis, side, kTightCells), level + 1);
+    if (kids.empty()) break;
+    double out = -HUGE_VAL;
+    for (const Cell& c : kids) out = std::max(out, reach(s, c, level + 1, axis, side));
+    best = std::max(out, below);
+    if (below >= out) break;
+    cells = std::move(kids);
+  }
+  return side * best;
+}
+
+// The finite part's bounds with every face refined (tight_face), so that a
+// scene framed at any scale is framed alike: the octree's bounds are whole
+// cells, and the cells fall differently on a scaled copy.
+Bounds tight_bounds(Evaluator<double>& ev, Found& found) {
+  Search s{ev, found.box};
+  Bounds b = found.best;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = tight_face(s, found.finite, found.level, a, -1);
+    b.hi[a] = tight_face(s, found.finite, found.level, a, +1);
+  }
+  found.evaluations += s.evaluations;
+  return b;
+}
+
 std::string nothing_found(const Found& found) {
   if (!found.any_finite_value) return "the field is NaN at every sample";
+  std::string where = "within " + fmt(found.box.radius) + " units of the origin";
   if (found.infinite > 0)
-    return "its surface reaches the edge of the search box everywhere (only infinite parts, such as a plane or a repetition)";
-  return "no surface was found within " + fmt(kSearchRadius) + " units of the origin";
+    return "every surface found " + where + " reaches the edge of the search box (only infinite parts, such as a plane or a repetition)";
+  return "no surface was found " + where;
 }
 
 }  // namespace
@@ -276,8 +408,16 @@ std::string nothing_found(const Found& found) {
 void fit_settings(const Framing& f, RenderSettings& s) {
   if (!f.found) return;
   s.camera = f.camera;
-  s.march.far = std::max(s.march.far, f.far);
+  // Every length of the settings in the scene's units, so that a scene S
+  // times the size is drawn as at size 1: the far distance (at least the
+  // framing's), the fog, and the lengths the shading measures from a hit
+  // (the occlusion sums lengths, so its strength goes over the scale).
+  s.march.far = std::max(s.march.far * f.scale, f.far);
   s.background.fog_density /= f.scale * f.scale;
+  for (double* length : {&s.lighting.ao_delta, &s.lighting.shadow_start, &s.lighting.shadow_min_step,
+                         &s.lighting.shadow_max_step, &s.march.min_step})
+    *length *= f.scale;
+  s.lighting.ao_strength /= f.scale;
   if (f.scale < 1) {
     s.march.hit_eps *= f.scale;
     s.lighting.normal_eps *= f.scale;
@@ -291,7 +431,7 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   Evaluator<double> ev(tape);
   ev.set_time(frame.time);
   for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
-  Found found = search(ev);
+  Found found = search_scene(ev);
   Framing f;
   f.camera = defaults;
   f.evaluations = found.evaluations;
@@ -305,10 +445,13 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   f.found = true;
   f.lo = found.best.lo;
   f.hi = found.best.hi;
+  Bounds tight = tight_bounds(ev, found);
+  f.view_lo = tight.lo, f.view_hi = tight.hi;
+  f.evaluations = found.evaluations;
   place_camera(f, aspect, defaults);
   f.how = "camera framed automatically at eye " + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) +
-          ", fov " + fmt(f.camera.fov) + ": the scene's finite part lies within " + format_vec(f.lo) + " to " +
-          format_vec(f.hi) + " (sampled on an octree, cells of " + fmt(cell_size(found.level)) + ", " +
+          ", fov " + fmt(f.camera.fov) + ": the scene's finite part lies within " + format_vec(f.view_lo) + " to " +
+          format_vec(f.view_hi) + " (sampled on an octree, cells of " + fmt(cell_size(found.box, found.level)) + ", " +
           std::to_string(found.evaluations) + " field evaluations" +
           (found.infinite > 0 ? "; surface reaching the search's edge, such as a plane, left out" : "") +
           "), seen from the default camera's direction";

@@ -25,8 +25,18 @@
 // origin first), or that is farther from the first finite part found than
 // that part's size while still hidden in such a layer, is not found.
 //
+// At any scale: where this search finds nothing finite and |d(0)| exceeds
+// a hundredth of kSearchRadius (the origin deep inside a large solid, or far
+// from a lone object), a second search covers 16 |d(0)| around the origin;
+// where the deepest level still sees the finite part fewer than
+// kMinCellsAcross cells across, the search is run again inside its bounds
+// (at most 8 times). A level that keeps no cell means no surface. lo..hi
+// are the octree's whole cells; view_lo..view_hi, what the camera frames,
+// the same with each face refined further, so that a scaled copy of a
+// scene is framed as the scene scaled.
+//
 // The camera looks from the default camera's direction (eye - target of
-// `defaults`) at the centre of the bounds, from the nearest distance at which
+// `defaults`) at the centre of the view bounds, from the nearest distance at which
 // all eight corners of the bounds lie inside both fields of view; up and fov
 // are the defaults'. With nothing finite found (an empty field, one that is
 // NaN at every sample, or only infinite parts such as a single plane) the
@@ -53,7 +63,8 @@ struct Framing {
   Camera camera;
   bool found = false;             // false: nothing finite was found; camera is the default
   bool infinite = false;          // some surface reaches the search's edge (a plane): left out of lo..hi
-  Vec3 lo{}, hi{};                // the bounds found
+  Vec3 lo{}, hi{};                // the bounds found: whole cells of the octree
+  Vec3 view_lo{}, view_hi{};      // the bounds the camera frames: lo..hi with each face refined
   std::string how;                // one line for --verbose: where the camera is and why
   // For the march: the ray length that reaches past the bounds seen from the
   // eye (0 when not found), and the eye's distance over the default camera's
@@ -65,10 +76,12 @@ struct Framing {
 Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect, const Camera& defaults = {});
 
 // Fits the settings to a framing that found something (else leaves them):
-// its camera; a far distance at least the framing's; for a scene of another
-// size than the default camera's (scale != 1), the fog density over scale^2,
-// so the framed scene is fogged as a default-sized one, and, below scale 1,
-// the hit and normal epsilons times the scale (they are absolute for t < 1).
+// its camera; for a scene of another size than the default camera's
+// (scale != 1), the far distance times the scale (at least the framing's),
+// the fog density over scale^2, the AO's and shadows' lengths and the
+// smallest step times the scale and the AO's strength over it, so the framed
+// scene is drawn as a default-sized one, and, below scale 1, the hit and
+// normal epsilons times the scale (they are absolute for t < 1).
 void fit_settings(const Framing& framing, RenderSettings& settings);
 
 // The render report (sdfc render --verbose, and warnings without it).

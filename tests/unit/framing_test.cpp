@@ -10,6 +10,7 @@
 #include "frame.h"
 #include "framing.h"
 #include "gl_context.h"
+#include "render_test_util.h"
 #include "renderer.h"
 #include "shader.h"
 #include "tape.h"
@@ -71,9 +72,21 @@ TEST(Framing, NothingToFrameSaysWhy) {
   Framing nan = frame(compile_ok("scene = sphere(1) + log(-1 - abs(p.x))\n").scene.value());
   EXPECT_FALSE(nan.found);
   EXPECT_NE(nan.how.find("NaN at every sample"), std::string::npos) << nan.how;
-  Framing far = frame(compile_ok("scene = translate(sphere(1), vec3(0, 0, 1e6))\n").scene.value());
-  EXPECT_FALSE(far.found);
-  EXPECT_NE(far.how.find("no surface was found"), std::string::npos) << far.how;
+  Framing empty = frame(compile_ok("scene = sphere(1) + 1e9\n").scene.value());
+  EXPECT_FALSE(empty.found);
+  EXPECT_NE(empty.how.find("no surface was found within 1.6e+10 units"), std::string::npos) << empty.how;
+}
+
+// A lone object far from the origin (issue 27: one at the search box's
+// edge was called "only infinite parts") is found by the widened search.
+TEST(Framing, ALoneFarObjectIsFramed) {
+  for (double x : {1e4, 1e6}) {
+    std::string text = "scene = translate(sphere(1), vec3(" + std::to_string(x) + ", 0, 0))\n";
+    Framing f = frame(compile_ok(text).scene.value());
+    expect_bounds(f, {x - 1, -1, -1}, {x + 1, 1, 1});
+    EXPECT_NEAR(f.camera.target[0], x, 0.1) << f.how;
+    EXPECT_EQ(f.how.find("infinite"), std::string::npos) << f.how;
+  }
 }
 
 TEST(Framing, TheCameraLooksFromTheDefaultDirectionAndKeepsUpAndFov) {
@@ -203,6 +216,52 @@ TEST(Framing, GpuFarAndScaledScenesFillTheFrame) {
     EXPECT_GE(share, kMinHit) << text;
     EXPECT_LE(share, kMaxHit) << text;
     std::printf("[ framing  ] hit share %.1f%% (GL): %s", 100 * share, text);
+  }
+}
+
+// README's "a scene 100 times larger or smaller renders the same", held at
+// scales from 1e-20 to 1e20 (issue 25, N6): four primitives scale(S)d and
+// framed automatically draw the image of scale 1, on the CPU renderer in
+// double (float has no room for a scene of 1e-20 or 1e20 at the origin),
+// but for a small share of pixels (cells fall differently on a scaled copy).
+const char* const kFour =
+    "union(box(vec3(1, 0.5, 0.7)), translate(sphere(0.6), vec3(0, 0.8, 0)), translate(torus(0.5, 0.15), vec3(0.9, 0.6, 0.2)), "
+    "capsule(vec3(-1, 0.5, 0), vec3(-0.6, 1.4, 0.3), 0.2))";
+constexpr double kMaxScaledDiffer = 0.005;  // the share of pixels that may differ from scale 1's
+
+Image framed_cpu_image(double scale, int w, int h) {
+  char text[400];
+  std::snprintf(text, sizeof text, "scene = scale(%s, %.17g)\n", kFour, scale);
+  Compilation c = compile_ok(text);
+  render::RenderSettings st;
+  st.precision = render::Precision::Double;
+  Framing f = render::frame_scene(*c.scene, {}, static_cast<double>(w) / h, st.camera);
+  EXPECT_TRUE(f.found) << text << f.how;
+  render::fit_settings(f, st);
+  return cpu_image(*c.scene, st, w, h);
+}
+
+// Pixels whose colour differs visibly: by more than 24 of 255 in some
+// channel (the hit and normal epsilons have floors in absolute units, which
+// framing scales only below scale 1, so the shading differs by a few levels
+// on many pixels).
+size_t pixels_differing(const Image& a, const Image& b) {
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < a.rgba.size() && i + 3 < b.rgba.size(); i += 4) {
+    int most = 0;
+    for (size_t k = 0; k < 3; ++k) most = std::max(most, std::abs(int(a.rgba[i + k]) - int(b.rgba[i + k])));
+    n += most > 24;
+  }
+  return n;
+}
+
+TEST(Framing, ScaledScenesRenderAsAtScaleOne) {
+  constexpr int w = 96, h = 54;
+  Image one = framed_cpu_image(1, w, h);
+  for (double scale : {1e-20, 1e-10, 1e-2, 1e2, 1e4, 1e20}) {
+    double share = static_cast<double>(pixels_differing(framed_cpu_image(scale, w, h), one)) / (w * h);
+    EXPECT_LE(share, kMaxScaledDiffer) << "scale " << scale;
+    std::printf("[ framing  ] scale %g: %.2f%% of the pixels differ from scale 1's\n", scale, 100 * share);
   }
 }
 
