@@ -484,6 +484,16 @@ void report_camera(const ReportInputs& in, Report& r) {
                          fmt(in.field_at_eye) + " < 0, so every ray starts inside (move it with --eye)");
 }
 
+// What to do when nothing is seen, true to where the camera came from.
+std::string nothing_seen_advice(const ReportInputs& in) {
+  if (in.camera_given)
+    return "the scene may be behind the camera, outside the view or beyond the far distance; "
+           "without a camera (the scene's or --eye/--target) the scene is framed automatically";
+  if (in.framing && in.framing->found)
+    return "the camera was framed automatically on the bounds the search found; give one with --eye and --target";
+  return "automatic framing found nothing finite, so this is the default camera; give one with --eye and --target";
+}
+
 void report_stats(const ReportInputs& in, Report& r) {
   const RenderStats& s = *in.stats;
   double mean = s.pixels ? static_cast<double>(s.total_steps) / static_cast<double>(s.pixels) : 0;
@@ -492,8 +502,7 @@ void report_stats(const ReportInputs& in, Report& r) {
                    " non-finite; steps per primary ray: mean " + fmt(mean) + ", max " + std::to_string(s.max_steps));
   if (s.pixels > 0 && s.hit == 0 && s.non_finite < s.pixels)
     r.warnings.push_back("the camera sees nothing: no pixel's ray met a surface within the far distance " + fmt(in.far) +
-                         " (the scene may be behind the camera, outside the view or beyond the far distance; "
-                         "try without --eye/--target to frame it automatically)");
+                         " (" + nothing_seen_advice(in) + ")");
   if (s.out_of_steps * 10 > s.pixels)
     r.warnings.push_back(percent(s.out_of_steps, s.pixels) +
                          " of the pixels ran out of steps before a hit or the far distance (view them with --view steps)");

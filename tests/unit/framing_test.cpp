@@ -294,6 +294,12 @@ TEST(RenderReport, PixelSharesAndTheNothingHitWarning) {
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_NE(r.warnings[0].find("the camera sees nothing"), std::string::npos) << r.warnings[0];
   EXPECT_NE(r.warnings[0].find("far distance 40"), std::string::npos) << r.warnings[0];
+  // No advice about --eye/--target being dropped where none was given (issue 27).
+  EXPECT_EQ(r.warnings[0].find("without a camera"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("the default camera"), std::string::npos) << r.warnings[0];
+  render::Report given = render::render_report({.camera = cam, .camera_given = true, .field_at_eye = 1, .stats = &none, .pixels = 100});
+  ASSERT_EQ(given.warnings.size(), 1u);
+  EXPECT_NE(given.warnings[0].find("without a camera (the scene's or --eye/--target)"), std::string::npos) << given.warnings[0];
 
   render::RenderStats some{.pixels = 200, .hit = 50, .out_of_steps = 30, .overshoot = 2, .non_finite = 1};
   render::Report s = render::render_report({.camera = cam, .field_at_eye = 1, .stats = &some, .pixels = 200});
