@@ -155,7 +155,8 @@ add_executable(sdfc driver/main.cpp driver/driver.cpp driver/points.cpp driver/o
   driver/check_cmd.cpp driver/dump_cmd.cpp driver/eval_cmd.cpp driver/audit_cmd.cpp
   driver/builtins_cmd.cpp driver/knobs_cmd.cpp driver/render_cmd.cpp driver/trace_cmd.cpp driver/probe_cmd.cpp
   driver/tradeoff_cmd.cpp driver/tradeoff_sweep.cpp
-  driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp)
+  driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp
+  driver/crosscheck.cpp driver/crosscheck_cmd.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_render CLI11::CLI11)
@@ -190,12 +191,13 @@ target_compile_options(sdfc_tmlanguage PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc_tmlanguage PRIVATE sdfc_editors)
 
 # ---- oracle: the interpreter's error bound (tests/oracle/error_bound.h) ----
-# A test oracle, read by the tests, the fuzzers and the numerics benchmark;
-# not part of the production library.
+# A test oracle, read by the tests, the fuzzers, the numerics benchmark and
+# `sdfc crosscheck` (which prints the bound); not part of the production library.
 add_library(sdfc_oracle STATIC tests/oracle/error_bound.cpp)
 target_include_directories(sdfc_oracle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/oracle)
 target_compile_options(sdfc_oracle PRIVATE ${SDFC_WARNINGS} ${SDFC_FP_FLAGS})
 target_link_libraries(sdfc_oracle PUBLIC sdfc_compiler)
+target_link_libraries(sdfc PRIVATE sdfc_oracle)
 add_custom_target(editor-grammar
   COMMAND sdfc_tmlanguage ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage.json
   COMMAND sdfc_tmlanguage --plist ${CMAKE_CURRENT_SOURCE_DIR}/grammar/sdf.ebnf > ${CMAKE_CURRENT_SOURCE_DIR}/editors/sdf.tmLanguage

@@ -25,6 +25,7 @@ Command add_knobs_command(CLI::App& app);     // knobs_cmd.cpp
 Command add_render_command(CLI::App& app);    // render_cmd.cpp
 Command add_trace_command(CLI::App& app);     // render_cmd.cpp
 Command add_probe_command(CLI::App& app);     // render_cmd.cpp
+Command add_crosscheck_command(CLI::App& app);  // crosscheck_cmd.cpp
 Command add_tradeoff_command(CLI::App& app);  // tradeoff_cmd.cpp
 Command add_glsl_command(CLI::App& app);      // glsl_cmd.cpp
 Command add_html_command(CLI::App& app);      // html_cmd.cpp
@@ -44,6 +45,7 @@ inline constexpr CommandRow kCommands[] = {
     {"check", add_check_command},   {"dump", add_dump_command},     {"eval", add_eval_command},
     {"audit", add_audit_command},   {"builtins", add_builtins_command}, {"knobs", add_knobs_command},
     {"render", add_render_command}, {"trace", add_trace_command},   {"probe", add_probe_command},
+    {"crosscheck", add_crosscheck_command},
     {"tradeoff", add_tradeoff_command}, {"glsl", add_glsl_command}, {"html", add_html_command},
     {"mesh", add_mesh_command},     {"man", add_man_command},
 };

@@ -42,7 +42,7 @@ TEST(Cli, EveryCommandFailsWhenStandardOutputCannotBeWritten) {
   for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man",
                            "check --format json " + warned, "dump " + scene, "dump --stage ast " + scene,
                            "dump --stage tape " + scene, "dump --stage lipschitz " + scene, "dump --stage bounds " + scene,
-                           "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "glsl " + scene,
+                           "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "crosscheck " + scene + " --backend cpu --samples 5", "glsl " + scene,
                            "glsl " + scene + " -o -", "html " + scene + " -o -"}) {
     std::string err;
     EXPECT_EQ(run_sdfc(args + " > /dev/null", nullptr, &err), 0) << args << "\n" << err;
