@@ -112,6 +112,9 @@ std::string report_text(const CrossReport& r, size_t sampled, double time) {
     out += "amplifier: no op on the worst point's error path multiplies the float's relative error by " +
            number_text(kJump) + " or more\n";
   }
+  if (r.worst_pair != 0 && !r.path.empty() && r.path.back().rel <= std::ldexp(1.0, -20))
+    out += "  the float interpreter agrees with double at the worst point: its difference is the GPU's own (its ops' "
+           "tolerances in ops.def, or the driver regrouping sums and products), which the walk does not see\n";
   out += "ops outside their GPU domain: " + (r.misses.empty() ? std::string("none") : std::to_string(r.misses.size()) + " (notes on stderr)") + "\n";
   return out + verdict(r);
 }
