@@ -178,22 +178,31 @@ Scene replayed_scene(const Scene& scene, const Ir& ir, const std::vector<NodeId>
 }
 
 double world_scale(const Scene& scene) {
-  // affine[i]: node i is an affine map of the point with constant
-  // coefficients (what Ir's affine folding gathers); a constant added to one
-  // that the distance reads is a position the field computes with.
+  // gain[i] > 0: node i is an affine map of the point with constant
+  // coefficients (what Ir's affine folding gathers), gain[i] its largest
+  // coefficient; a constant c added to one that the distance reads is a
+  // position the field computes with, c / gain in the point's own units
+  // (scale(s, 1e-20) reads x / 1e-20 - 0.9: a position of 9e-21).
   const Ir& ir = scene.ir;
-  std::vector<char> live = ir.reached({scene.distance()}), affine(ir.size(), 0);
+  std::vector<char> live = ir.reached({scene.distance()});
+  std::vector<double> gain(ir.size(), 0);
   double w = 0;
   for (size_t i = 0; i < ir.size(); ++i) {
     const Node& n = ir.node(static_cast<NodeId>(i));
     switch (n.op) {
-      case Op::X: case Op::Y: case Op::Z: affine[i] = 1; break;
-      case Op::Neg: affine[i] = affine[n.a]; break;
-      case Op::Mul: case Op::Div: affine[i] = affine[n.a] && ir.is_const(n.b); break;
+      case Op::X: case Op::Y: case Op::Z: gain[i] = 1; break;
+      case Op::Neg: gain[i] = gain[n.a]; break;
+      case Op::Mul: case Op::Div: {
+        double k = ir.is_const(n.b) ? std::fabs(ir.const_value(n.b)) : 0;
+        gain[i] = n.op == Op::Mul ? gain[n.a] * k : (k > 0 ? gain[n.a] / k : 0);
+        if (!std::isfinite(gain[i])) gain[i] = 0;
+        break;
+      }
       case Op::Add: case Op::Sub: {
         bool ka = ir.is_const(n.a), kb = ir.is_const(n.b);
-        affine[i] = (affine[n.a] || ka) && (affine[n.b] || kb) && !(ka && kb);
-        if (affine[i] && live[i] && (ka || kb)) w = std::max(w, std::fabs(ir.const_value(ka ? n.a : n.b)));
+        bool affine = (gain[n.a] > 0 || ka) && (gain[n.b] > 0 || kb) && !(ka && kb);
+        gain[i] = affine ? std::max(gain[n.a], gain[n.b]) : 0;
+        if (affine && live[i] && (ka || kb)) w = std::max(w, std::fabs(ir.const_value(ka ? n.a : n.b)) / gain[i]);
         break;
       }
       default: break;

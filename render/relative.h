@@ -77,7 +77,8 @@ Scene far_noise_scene(const Scene& scene);
 // point (a coordinate, or a combination of them with constant factors)
 // before reading it: the magnitude of the positions the field still
 // computes with in float (sin(p.x) seen 4e7 away reads x + 4e7), where
-// offsets did not fold away. A repeat's reduced offset counts as its
+// offsets did not fold away, in the point's own units (the constant over
+// the map's largest coefficient). A repeat's reduced offset counts as its
 // remainder, and what only other roots read (a material's pattern) not at
 // all: the normal's taps evaluate the distance alone.
 double world_scale(const Scene& scene);

@@ -131,24 +131,40 @@ void local_bounds(const Ir& ir, const FrameInputs& frame, BoundedPart& b) {
   b.cell_bound = std::move(bounds);
 }
 
-// The least constant the part adds to the coordinate `axis` where it reads
-// it (x + k, x - k as -k, any other read as 0): 0 when the part never
-// reads it.
+// The least offset the part adds to the coordinate `axis` where it reads
+// it, in the point's units: x + k and s x + s k (Ir's affine folding
+// spreads a scale over a translation, fbm's p * 3) read k, x - k and
+// s x - s k read -k, any other read (x or s x as an operand of anything
+// else) 0; 0 when the part never reads it.
 double read_offset(const Ir& ir, NodeId part, Op axis) {
   std::vector<char> live = ir.reached({part});
+  // scale[v]: s where node v is the axis times the constant s (through
+  // products, quotients and negations: fbm's octaves scale a scaled point),
+  // else 0.
+  std::vector<double> scale(ir.size(), 0.0);
+  for (size_t i = 0; i < ir.size(); ++i) {
+    const Node& m = ir.node(static_cast<NodeId>(i));
+    double k = m.op == Op::Mul || m.op == Op::Div ? (ir.is_const(m.b) ? ir.const_value(m.b) : 0) : 0;
+    if (m.op == axis) scale[i] = 1;
+    if (m.op == Op::Neg) scale[i] = -scale[m.a];
+    if (m.op == Op::Mul) scale[i] = scale[m.a] * k;
+    if (m.op == Op::Div && k != 0) scale[i] = scale[m.a] / k;
+    if (!std::isfinite(scale[i])) scale[i] = 0;
+  }
+  auto scale_of = [&](NodeId v) { return scale[v]; };
   double least = INFINITY;
   for (size_t i = 0; i < live.size(); ++i) {
-    if (!live[i]) continue;
+    if (!live[i] || scale_of(static_cast<NodeId>(i)) != 0) continue;  // a scaled read is read by its users
     const Node& n = ir.node(static_cast<NodeId>(i));
-    int arity = op_info(n.op).arity;
     const NodeId ops[3] = {n.a, n.b, n.c};
-    for (int j = 0; j < arity; ++j) {
-      if (ir.node(ops[j]).op != axis) continue;
+    for (int j = 0; j < op_info(n.op).arity; ++j) {
+      double s = scale_of(ops[j]);
+      if (s == 0) continue;
       NodeId other = j == 0 ? n.b : n.a;
       double k = 0;
-      if (n.op == Op::Add && ir.is_const(other)) k = ir.const_value(other);
-      if (n.op == Op::Sub && j == 0 && ir.is_const(n.b)) k = -ir.const_value(n.b);
-      least = std::min(least, k);
+      if (n.op == Op::Add && ir.is_const(other)) k = ir.const_value(other) / s;
+      if (n.op == Op::Sub && j == 0 && ir.is_const(n.b)) k = -ir.const_value(n.b) / s;
+      if (std::isfinite(k)) least = std::min(least, k);
     }
   }
   return std::isfinite(least) ? least : 0.0;

@@ -192,23 +192,24 @@ TEST(FarOrigin, GpuAndCpuRaysThatNeverHit) {
 namespace sdf::test {
 namespace {
 
-// Parts of a field that read the point non-affinely (sin(p.x), noise(p))
-// still see p + origin in float: the normal's step must stay above the ULP
-// of the world position, not of the small relative one.
+// Parts of a field that read the point non-affinely (a length about the
+// world origin) still see p + origin in float: the normal's step must stay
+// above the ULP of the world position, not of the small relative one.
+// (sin(p.x) no longer does: Ir::make reduces its fixed phase modulo 2 pi.)
 TEST(FarOrigin, TheNormalStepCountsWhatTheFieldStillReads) {
   render::RenderSettings s;
   s.camera.eye = {1e5 + 3, 1, 0};
   s.camera.target = {1e5, 0, 0};
   render::Vec3 o = render::render_origin(s);
-  // sin(p.x) reads x + 1e5 in float; a repeat and a translation fold away
-  Compilation wavy = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(p.x)\n");
+  // the length reads x + 1e5 in float; a repeat and a translation fold away
+  Compilation wavy = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(length(p.xz))\n");
   Compilation cols = compile_ok("scene = repeat(translate(sphere(0.4), vec3(0.3, 0, 0)), vec3(2, 0, 0))\n");
   Scene wr = render::relative_scene(*wavy.scene, o), cr = render::relative_scene(*cols.scene, o);
   EXPECT_EQ(render::world_scale(wr), o[0]);
   EXPECT_LT(render::world_scale(cr), 2.0);
   render::MarchValues m = render::march_values(render::relative_settings(s, o, wr));
   float e = render::steps::normal_step({0.5f, 0.0f, 0.0f}, 1.0f, m);
-  EXPECT_GE(e, 4.8e-7f * 1e5f);  // four ULPs of 1e5, where sin(p.x) is evaluated
+  EXPECT_GE(e, 4.8e-7f * 1e5f);  // four ULPs of 1e5, where the length is evaluated
   m = render::march_values(render::relative_settings(s, o, cr));
   EXPECT_LT(render::steps::normal_step({0.5f, 0.0f, 0.0f}, 1.0f, m), 1e-3f);  // the columns keep a fine step
 }
@@ -233,12 +234,12 @@ double speckle(const Image& img) {
   return double(jumps) / double(img.width * img.height);
 }
 
-// A wavy floor seen 1e5 away: sin(3 x) still reads x + 1e5 in float, whose
-// ULP (0.008) is above the normal's usual step: without counting it the
-// normals speckle.
+// A floor rippled about the world origin seen 1e5 away: length(p.xz) still
+// reads x + 1e5 in float, whose ULP (0.008) is above the normal's usual
+// step: without counting it the normals speckle.
 TEST(FarOrigin, GpuAndCpuNonAffineFieldsKeepSmoothNormals) {
   REQUIRE_RENDER_GL();
-  Compilation c = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(3 * p.x)\n");
+  Compilation c = compile_ok("scene = plane(vec3(0, 1, 0), 0) + 0.1 * sin(3 * length(p.xz))\n");
   render::RenderSettings s;
   s.camera = {.eye = {1e5 + 3, 1, 0}, .target = {1e5, 0, 0}, .up = {0, 1, 0}, .fov = 60};
   s.camera_given = true;
@@ -250,7 +251,7 @@ TEST(FarOrigin, GpuAndCpuNonAffineFieldsKeepSmoothNormals) {
     render::RenderSettings rs = render::relative_settings(s, o, rel);
     rs.world_scale = 0;  // the step of a field that reads only relative positions
     Image without = gpu ? gpu_image(rel, rs, kW, kH, false) : cpu_image(rel, rs, kW, kH, nullptr, false);
-    std::printf("[ far ] wavy floor at 1e5 on %s: %.2f%% speckled normals, %.2f%% without the world scale\n",
+    std::printf("[ far ] rippled floor at 1e5 on %s: %.2f%% speckled normals, %.2f%% without the world scale\n",
                 gpu ? "GL" : "CPU", 100 * speckle(with), 100 * speckle(without));
     EXPECT_LE(speckle(with), 0.002);
     EXPECT_GE(speckle(without), 0.01);
@@ -360,17 +361,11 @@ TEST(FarOriginTable, GpuAndCpuRotatedAboutTheWorldOrigin) {
   if (render_context()) table_row_holds(kRotated, true);
 }
 
-// Pending: noise far away (issue 25, item 2, the noise lattice split, and
-// N3, step-bound part boxes independent of the origin) is another part's
-// work. The row is measured and printed; flip this once it is merged.
-constexpr bool kNoiseFarAwayMerged = false;
-
+// The fbm-displaced class failed through the step-bound part boxes, found
+// about the render origin (N3, render/step_bounds.cpp now finds them with
+// the part's own offsets taken out); far_noise_test.cpp holds noise read at
+// world coordinates far away (the corner split).
 TEST(FarOriginTable, GpuAndCpuFbmDisplaced) {
-  if (!kNoiseFarAwayMerged) {
-    far_row(kNoise, false);
-    if (render_context()) far_row(kNoise, true);
-    GTEST_SKIP() << "pending the noise lattice split (issue 25, item 2) and origin-free step-bound boxes (N3)";
-  }
   table_row_holds(kNoise, false);
   if (render_context()) table_row_holds(kNoise, true);
 }
