@@ -600,6 +600,7 @@ render::FrameRequest frame_request(const RenderArgs& a, const RenderPlan& p, con
                          .aa = p.aa ? std::optional<int>(p.aa) : std::nullopt, .view = p.view,
                          .precision = p.precision == render::Precision::Double ? std::optional(p.precision) : std::nullopt,
                          .framing_time = a.time};
+  for (size_t i = 1; i < p.frames.size(); ++i) r.later_times.push_back(a.time + p.frames[i] / a.fps);
   check_camera(render::requested_settings(s, r, {.time = a.time, .params = r.params}).camera);  // framing keeps its direction and up
   return r;
 }

@@ -1,5 +1,7 @@
 #include "frame.h"
 
+#include <algorithm>
+
 #include "relative.h"
 #include "scene_settings.h"
 
@@ -63,7 +65,9 @@ FramePlan plan_frame(const Scene& scene, const FrameRequest& request) {
   // Camera-relative evaluation, always: the shader works near 0 however far
   // the camera is (near the origin the origin is 0: the plain scene).
   p.origin = request.origin ? *request.origin : render_origin(p.first);
-  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, &p.steps);
+  p.reach = render_reach(p.first, p.origin);
+  for (double t : request.later_times) p.reach = std::max(p.reach, render_reach(p.settings(p.inputs(t)), p.origin));
+  p.drawn = drawn_scene(scene, p.first, first, request.height, p.origin, p.reach, &p.steps);
   return p;
 }
 

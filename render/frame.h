@@ -68,6 +68,11 @@ struct FrameRequest {
   int width = 1280, height = 720;
   // The first frame: its time and the params (empty: their defaults).
   double time = 0;
+  // The times of the other frames drawn with the plan (an animation's): the
+  // drawn scene holds within render_reach of every frame's camera, not only
+  // the first's (the replay about the origin decides mirror planes and
+  // unions by that reach, relative.h).
+  std::vector<double> later_times = {};
   std::vector<double> params = {};
   KnobChoice knobs = {};
   CameraChoice camera = {};
@@ -97,6 +102,7 @@ struct FramePlan {
   std::optional<Framing> framing = std::nullopt;  // when the camera was framed
   RenderSettings first = {};     // the first frame's world settings
   Vec3 origin{};
+  double reach = 0;              // how far from the origin any frame evaluates (render_reach)
   Scene drawn;                   // about the origin, its distance the step field
   StepReport steps = {};         // how the drawn scene's parts are stepped
 

@@ -275,8 +275,7 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
 }
 
 Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
-                  const Vec3& origin, StepReport* report) {
-  double reach = render_reach(settings, origin);
+                  const Vec3& origin, double reach, StepReport* report) {
   Scene rel = relative_scene(detail_scene(world, settings, height, frame), origin, reach);
   return far_noise_scene(bounded_scene(rel, settings, frame, reach, report));
 }

@@ -71,10 +71,11 @@ Scene bounded_scene(const Scene& relative, const RenderSettings& settings, const
 // The scene as the renderer draws it, one definition for render, trace,
 // tradeoff, the targets, the tests and the benchmarks: its fbm octaves capped
 // and faded for this camera and image height (detail.h), then about
-// `origin` (relative.h, within render_reach of the settings), then with the
-// step beside its distance (above).
+// `origin` (relative.h) for points within `reach` of it (every frame's
+// render_reach: the replay decides mirror planes and unions by it), then
+// with the step beside its distance (above).
 Scene drawn_scene(const Scene& world, const RenderSettings& settings, const FrameInputs& frame, int height,
-                  const Vec3& origin, StepReport* report = nullptr);
+                  const Vec3& origin, double reach, StepReport* report = nullptr);
 
 // The drawn scene's root kMarchRoot, nullptr when it steps by its distance.
 const Root* march_root(const Scene& drawn);

@@ -459,3 +459,46 @@ TEST(FarOrigin, GpuAndCpuNormalsOfAReducedOffsetMatchTheUnshiftedScene) {
 
 }  // namespace
 }  // namespace sdf::test
+
+namespace sdf::test {
+namespace {
+
+// An animation whose camera crosses a mirror plane far from the first
+// frame's origin: the replay about that origin decides the plane by the
+// reach (Ir's affine folding), so the reach must hold every frame's camera,
+// not only the first's (FrameRequest::later_times), or the mirrored copy
+// is missing from the later frame.
+TEST(FarOrigin, GpuAndCpuAnimationKeepsWhatLaterFramesSee) {
+  Compilation c = compile_ok(
+      "camera { eye = vec3(100000 - 200000 * t, 0.5, 6); target = vec3(100000 - 200000 * t, 0, 0) }\n"
+      "scene = mirror(translate(sphere(1), vec3(100000, 0, 0)), vec3(1, 0, 0))\n");
+  ASSERT_TRUE(c.scene);
+  auto hits_at_1 = [&](const std::vector<double>& later_times, bool gpu) {
+    render::FramePlan plan = render::plan_frame(*c.scene, {.width = kW, .height = kH, .time = 0, .later_times = later_times});
+    FrameInputs later = plan.inputs(1);
+    render::RenderSettings seen = plan.settings(later);
+    seen.view = render::View::Stats;
+    if (!later_times.empty()) EXPECT_GE(plan.reach, render::render_reach(seen, plan.origin));
+    std::optional<Image> img;
+    if (gpu) {
+      render::GlRenderer r(plan, {.shader_budget = 0});
+      r.attach(*render_context());
+      img = r.draw(seen, later);
+    } else {
+      img = render::CpuRenderer(plan, {}).draw(seen, later);
+    }
+    EXPECT_TRUE(img);
+    return img ? render::stats_of(img->rgba).hit : size_t(0);
+  };
+  for (bool gpu : {false, true}) {
+    if (gpu && !render_context()) continue;
+    size_t with = hits_at_1({1}, gpu), without = hits_at_1({}, gpu);
+    std::printf("[ far ] %s: the mirrored sphere at the later frame covers %zu of %d pixels (%zu with the first frame's reach)\n",
+                gpu ? "GL" : "CPU", with, kW * kH, without);
+    EXPECT_GT(with, size_t(kW * kH / 50)) << (gpu ? "GL" : "CPU");
+    EXPECT_LT(without, with / 10) << "the remedy matters";
+  }
+}
+
+}  // namespace
+}  // namespace sdf::test
