@@ -95,10 +95,12 @@ void expect_sweep_table(const std::string& md, bool estimated) {
 
 TEST(TradeoffSweep, OneRowPerKnobValueWithFiniteFigures) {
   std::string out, err;
-  ASSERT_EQ(run_sdfc("tradeoff " + scene_file("ball") + " --sweep --size 12x8 --backend cpu --runs 1", &out, &err), 0) << err;
+  ASSERT_EQ(run_sdfc("tradeoff " + scene_file("ball") + " --sweep --size 24x16 --backend cpu --runs 1", &out, &err), 0) << err;
   expect_sweep_table(out, false);
   // A tighter hit threshold brings the default closer to the reference: the
-  // row's dB is above the default's (the finding, in small).
+  // row's dB is above the default's (the finding, in small; at 12x8
+  // the framed ball's few edge pixels no longer show it: +0.00 dB, +1.30 at
+  // 24x16).
   auto rows = table_rows(out);
   auto row = std::find_if(rows.begin(), rows.end(), [](const auto& r) { return r[1] == "hit=1e-05"; });
   ASSERT_NE(row, rows.end());
