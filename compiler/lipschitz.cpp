@@ -620,7 +620,7 @@ Gradient op_gradient(const Ir& ir, NodeId id, const Lipschitz& l) {
       return chain(lp::chain(lp::k(0), lp::k(0), lp::k(0)), ops);
     case lp::Partials::Kind::Steps:
       for (const Gradient* g : ops)
-        if (!(g->norm < INFINITY) || (g == ops[1] && !zero(*g) && iv::may_not_repeat(p.d[0])))
+        if (!(g->norm < INFINITY) || (ops.size() > 1 && g == ops[1] && !zero(*g) && iv::may_not_repeat(p.d[0])))
           return {{Interval::all(), Interval::all(), Interval::all()}, INFINITY};
       return chain(lp::chain(lp::k(0), lp::k(0), lp::k(0)), ops);
   }
