@@ -48,17 +48,6 @@ render::RenderSettings seen_from(double x) {
   return s;
 }
 
-// The share of pixels whose colour differs by more than 8/255 in a channel.
-double differing(const Image& a, const Image& b) {
-  size_t n = a.rgba.size() / 4, diff = 0;
-  for (size_t i = 0; i < n && i * 4 + 3 < b.rgba.size(); ++i) {
-    bool d = false;
-    for (size_t c = 0; c < 3; ++c) d |= std::abs(int(a.rgba[i * 4 + c]) - int(b.rgba[i * 4 + c])) > 8;
-    diff += d;
-  }
-  return n ? double(diff) / double(n) : 1.0;
-}
-
 const double kFar[] = {1e2, 1e3, 1e5, 1e6, 4e7};
 
 using Draw = Image (*)(const Scene&, const render::RenderSettings&);

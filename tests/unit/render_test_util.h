@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "cpu.h"
@@ -115,6 +116,18 @@ inline Image cpu_image(const Scene& world, const render::RenderSettings& world_s
   auto img = r.draw(plan.first, plan.inputs(0));
   EXPECT_TRUE(img);
   return img ? *img : Image{};
+}
+
+// The share of pixels whose colour differs by more than 8/255 in a channel
+// (1 when a has none): what the far-from-origin tests hold to 0.1%.
+inline double differing(const Image& a, const Image& b) {
+  size_t n = a.rgba.size() / 4, diff = 0;
+  for (size_t i = 0; i < n && i * 4 + 3 < b.rgba.size(); ++i) {
+    bool d = false;
+    for (size_t c = 0; c < 3; ++c) d |= std::abs(int(a.rgba[i * 4 + c]) - int(b.rgba[i * 4 + c])) > 8;
+    diff += d;
+  }
+  return n ? double(diff) / double(n) : 1.0;
 }
 
 // PSNR over the RGB of the pixels where mask is true (all when empty); 99 dB
