@@ -468,16 +468,7 @@ TEST(FarOrigin, GpuAndCpuAnimationKeepsWhatLaterFramesSee) {
     render::RenderSettings seen = plan.settings(later);
     seen.view = render::View::Stats;
     if (!later_times.empty()) EXPECT_GE(plan.reach, render::render_reach(seen, plan.origin));
-    std::optional<Image> img;
-    if (gpu) {
-      render::GlRenderer r(plan, {.shader_budget = 0});
-      r.attach(*render_context());
-      img = r.draw(seen, later);
-    } else {
-      img = render::CpuRenderer(plan, {}).draw(seen, later);
-    }
-    EXPECT_TRUE(img);
-    return img ? render::stats_of(img->rgba).hit : size_t(0);
+    return render::stats_of(draw_frame(plan, seen, later, gpu).rgba).hit;
   };
   for (bool gpu : {false, true}) {
     if (gpu && !render_context()) continue;

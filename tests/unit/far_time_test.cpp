@@ -63,16 +63,7 @@ render::RenderSettings front() {
 Image drawn_at(const Scene& world, double t, bool gpu) {
   render::RenderSettings s = front();
   render::FramePlan plan = plan_of(world, s, 96, 54, t);
-  std::optional<Image> img;
-  if (gpu) {
-    render::GlRenderer r(plan, {.shader_budget = 0});
-    r.attach(*render_context());
-    img = r.draw(plan.first, plan.inputs(t));
-  } else {
-    img = render::CpuRenderer(plan, {}).draw(plan.first, plan.inputs(t));
-  }
-  EXPECT_TRUE(img);
-  return img ? *img : Image{};
+  return draw_frame(plan, plan.first, plan.inputs(t), gpu);
 }
 
 // Frames a quarter second apart differ at 1e9 as at 0, and GL and the CPU

@@ -87,6 +87,23 @@ inline Image draw_shader(const Scene& s, const GlslShader& frag, const render::R
   return img ? *img : Image{};
 }
 
+// One frame of a plan, drawn by GL (gpu) or the CPU renderer at these world
+// settings and inputs: for the tests that draw frames other than the
+// plan's first (an animation's later ones, another time).
+inline Image draw_frame(const render::FramePlan& plan, const render::RenderSettings& world, const FrameInputs& in, bool gpu) {
+  std::optional<Image> img;
+  if (gpu) {
+    render::GlRenderer r(plan, {.shader_budget = 0});
+    r.attach(*render_context());
+    img = r.draw(world, in);
+    EXPECT_TRUE(img) << r.failure().message;
+  } else {
+    img = render::CpuRenderer(plan, {}).draw(world, in);
+    EXPECT_TRUE(img);
+  }
+  return img ? *img : Image{};
+}
+
 inline Image gpu_image(const Scene& world, const render::RenderSettings& world_settings, int w, int h,
                        bool relative = true, bool instanced = true) {
   if (!relative) return draw_shader(world, emit_fragment(world, render::march_main(world_settings, world)), world_settings, w, h);
