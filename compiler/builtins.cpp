@@ -632,12 +632,17 @@ struct CellAxis {
 // Infinite: q is the repeat op (precise far from the origin), and k the copy
 // it chose, the repeat_cell op: the same whole number, from the same one
 // rounding of p / c (0 without repetition). With n copies: k =
-// clamp(round(p/c + (n-1)/2), 0, n-1), q = p - c (k - (n-1)/2).
+// clamp(round(p/c + (n-1)/2), 0, n-1), q = p - c (k - (n-1)/2), where the
+// round reads p / c once: repeat_cell(p, c) + (n-1)/2 for an odd n and
+// floor(p / c) + n/2 for an even one (the copies' centres fall on half
+// periods), so no tie depends on a second rounding of p/c + (n-1)/2.
 CellAxis cell_axis(Ir& ir, const Value& p, const Value& c, double count, int i) {
   Value pi = component(p, i), ci = component(c, i);
   if (count != 0) {
     Value mid = num(ir, (count - 1) / 2);
-    Value k = clamp(ir, round(ir, add(ir, div(ir, pi, ci), mid)), num(ir, 0), num(ir, count - 1));
+    bool odd = std::fmod(count, 2) == 1;
+    Value whole = odd ? map(ir, Op::RepeatCell, pi, ci) : map(ir, Op::Floor, div(ir, pi, ci));
+    Value k = clamp(ir, add(ir, whole, num(ir, odd ? (count - 1) / 2 : count / 2)), num(ir, 0), num(ir, count - 1));
     return {i, ci, sub(ir, pi, mul(ir, ci, sub(ir, k, mid))), k, count};
   }
   return {i, ci, map(ir, Op::Repeat, pi, ci), map(ir, Op::RepeatCell, pi, ci), count};

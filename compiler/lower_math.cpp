@@ -136,7 +136,6 @@ Value smoothstep(Ir& ir, const Value& e0, const Value& e1, const Value& x) {
   return mul(ir, mul(ir, t, t), sub(ir, num(ir, 3), mul(ir, num(ir, 2), t)));
 }
 
-Value round(Ir& ir, const Value& x) { return map(ir, Op::Floor, add(ir, x, num(ir, 0.5))); }
 
 namespace {
 struct SinCos {

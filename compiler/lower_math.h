@@ -93,7 +93,6 @@ Value min_component(Ir& ir, const Value& a);
 Value clamp(Ir& ir, const Value& x, const Value& lo, const Value& hi);
 Value mix(Ir& ir, const Value& a, const Value& b, const Value& f);
 Value smoothstep(Ir& ir, const Value& e0, const Value& e1, const Value& x);
-Value round(Ir& ir, const Value& x);  // floor(x + 0.5)
 
 // Rotations of a vector by an angle (radians, right-handed, counter-clockwise
 // looking down the axis towards the origin).
