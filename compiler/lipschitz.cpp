@@ -34,6 +34,11 @@ inline Partials jumps() { return {Partials::Kind::Jumps, {}}; }
 // (a hash steps at every float, and a / b steps ever more densely as a
 // varying b nears 0).
 inline Partials steps(Interval b) { return {Partials::Kind::Steps, {b, k(0), k(0)}}; }
+// floor in float is the identity where |a| >= 2^23 (every float there is a
+// whole number): slope 1 where A reaches that far, steps below it.
+inline Partials floor_steps(const Interval& a) {
+  return a.nan || std::max(std::fabs(a.lo), std::fabs(a.hi)) >= 0x1p23 ? chain(k(0, 1)) : steps(a);
+}
 inline Interval norm2(const Interval& a, const Interval& b) {
   Interval x = iv::abs(a), y = iv::abs(b);
   return iv::add(iv::mul(x, x), iv::mul(y, y));

@@ -159,6 +159,15 @@ TEST(Lipschitz, BoundsHoldAtEveryNodeOfEveryExample) {
 // Folds, polar repetition, moved profiles and a mix by a piecewise constant
 // weight: slope 1 wherever the field is continuous, so the derived bound is 1 and sdfc audit's sampled gradient
 // reaches it (ratio 1 within the sampling's rounding).
+// floor is a whole-number step: slope 0 over an operand with a bounded
+// gradient, none over one that jumps at every float (a hash of p); in float
+// it is the identity beyond 2^23, so a reach past that has slope 1.
+TEST(Lipschitz, FloorHasNoZeroSlopeOverAHashOrPastFloatsWholeNumbers) {
+  EXPECT_EQ(distance_bound("sphere(1) + 0.1 * floor(4 * hash(p))", 4), INFINITY);
+  EXPECT_NEAR(distance_bound("plane(vec3(0, 1, 0), 0) + 0.1 * floor(p.x)", 4), 1.0, 1e-6);
+  EXPECT_NEAR(distance_bound("plane(vec3(0, 1, 0), 0) + 0.1 * floor(p.x)", 1e8), std::sqrt(1.01), 1e-6);
+}
+
 TEST(Lipschitz, FoldsPolarAndMovedProfilesAreBoundedByOne) {
   for (const char* text : {"polar(translate(sphere(0.2), vec3(1, 0, 0)), 4)",
                            "polar(translate(box(vec3(0.2, 0.5, 0.3)), vec3(1, 0, 0)), 6, neighbours: 1)",
