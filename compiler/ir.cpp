@@ -271,10 +271,14 @@ bool Ir::gathers(Op op, NodeId a, NodeId b, NodeId& out) {
   const Node na = nodes_[a];
   switch (op) {
     case Op::Mul:
-    case Op::Div:  // (v + u) * k = v * k + u * k, k finite (so no inf - inf)
-      if (!is_const(b) || !std::isfinite(const_value(b)) || !mixed(a)) return false;
-      out = make(na.op, make(op, na.a, b), make(op, na.b, b));
+    case Op::Div: {  // (v + u) * k = v * k + u * k, k fixed and finite (so no inf - inf)
+      NodeId sum = a, k = b;  // k: a constant, or a param's or t's expression
+      if (op == Op::Mul && !mixed(a) && mixed(b)) std::swap(sum, k);
+      if (varies_[k] || range_[k].nan || !range_[k].finite() || !mixed(sum)) return false;
+      const Node ns = nodes_[sum];
+      out = make(ns.op, make(op, ns.a, k), make(op, ns.b, k));
       return true;
+    }
     case Op::Neg:  // -(v * k) = v * -k; -(v + u) = -v - u; -(v - u) = -v + u
       if (na.op == Op::Mul && is_const(na.b) && varies_[na.a]) { out = make(Op::Mul, na.a, constant(-const_value(na.b))); return true; }
       if (!mixed(a)) return false;

@@ -65,8 +65,10 @@ class Ir {
   // sets it before making any node; the checker does not, so a scene's own
   // IR and its renders near the origin keep their roundings). With it on,
   // make() also gathers the fixed parts of affine maps of the point in one
-  // operand, as it does for translations: a finite constant factor or
-  // divisor distributes over a sum with a fixed part (k (v + u) = k v + k u),
+  // operand, as it does for translations: a fixed factor or divisor whose
+  // range is finite (a constant, or an expression of params and t such as a
+  // turn's cos(a)) distributes over a sum with a fixed part (k (v + u) =
+  // k v + k u, and k u is hoisted, so the host computes it in double),
   // a negation too, and a sum or difference of two such sums adds their
   // varying and their fixed parts apart ((v1 + u1) - (v2 + u2) =
   // (v1 - v2) + (u1 - u2)). A rotation, a scale or a general mirror's

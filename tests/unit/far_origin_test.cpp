@@ -350,6 +350,33 @@ TEST(FarOriginTable, GpuAndCpuRotatedAboutTheWorldOrigin) {
   if (render_context()) table_row_holds(kRotated, true);
 }
 
+// The rotated class turned by a param (or any fixed expression with a
+// finite range) instead of a constant: the turn's cos(a) and sin(a) spread
+// over x + O as a constant factor does (Ir::set_affine_folding), their
+// products with O are hoisted and computed on the host in double, so the
+// row holds as the constant turn's does.
+TEST(FarOrigin, GpuAndCpuATurnByAParamFoldsAsAConstantTurn) {
+  Compilation here = compile_ok(std::string("scene = ") + kRotated.world + "\n");
+  ASSERT_TRUE(here.scene);
+  for (bool gpu : {false, true}) {
+    if (gpu && !render_context()) continue;
+    auto draw = [&](const Scene& s, const render::RenderSettings& st) {
+      return gpu ? gpu_image(s, st, kTableW, kTableH) : cpu_image(s, st, kTableW, kTableH);
+    };
+    Image origin = draw(*here.scene, moved(0, 0));
+    for (double d : {1e5, 1e6, 4e7}) {
+      char text[512];
+      std::snprintf(text, sizeof text, "param a = 0.5 in [0, 1]\nscene = rotate_y(translate(%s, vec3(%.17g, 0, 0)), a)\n",
+                    kRotated.world, d);
+      Compilation there = compile_ok(text);
+      ASSERT_TRUE(there.scene);
+      double share = differing(origin, draw(*there.scene, moved(d, kRotated.turn)));
+      std::printf("[ far ] turned by a param on %s at %g: %.3f%% differ\n", gpu ? "GL" : "CPU", d, 100 * share);
+      EXPECT_LE(share, 0.001) << (gpu ? "GL" : "CPU") << " at " << d;
+    }
+  }
+}
+
 // The fbm-displaced class failed through the step-bound part boxes, found
 // about the render origin (N3, render/step_bounds.cpp now finds them with
 // the part's own offsets taken out); far_noise_test.cpp holds noise read at
