@@ -107,9 +107,8 @@ void scene_bounds(const Scene& s, const FrameInputs& in, Vec& lo, Vec& hi) {
     throw UsageError{"the framing search found no finite part to mesh (the scene is empty, or all infinite, such as rays "
                      "from the origin): pass --bounds X0,Y0,Z0:X1,Y1,Z1"};
   if (f.infinite)
-    throw UsageError{"the scene is infinite (a surface such as a plane reaches the search's edge, " +
-                     std::to_string(static_cast<int>(render::kSearchRadius)) +
-                     " units out): pass --bounds X0,Y0,Z0:X1,Y1,Z1 for the box to mesh (its cut is closed by flat caps)"};
+    throw UsageError{"the scene is infinite (a surface such as a plane reaches the framing search's edge): pass "
+                     "--bounds X0,Y0,Z0:X1,Y1,Z1 for the box to mesh (its cut is closed by flat caps)"};
   lo = f.lo, hi = f.hi;
 }
 
