@@ -152,7 +152,7 @@ bool Ir::identity(Op op, NodeId a, NodeId b, NodeId& out) const {
 // x*0, 0/x (as 0 * rcp(x)), x - x, x + -x, (a + b) - a and (a - b) + b. The
 // IR applies them first, so both backends compute the same thing: the driver
 // finds nothing left to fold, and the interpreter sees the folded form.
-// (sdfc's NaN rule, README: a NaN is never made by folding away; one that the
+// (sdfc's NaN rule, docs/internals.md: a NaN is never made by folding away; one that the
 // scene computes at run time is a NaN on both sides.)
 bool Ir::absorbs(Op op, NodeId a, NodeId b, NodeId& out) {
   const Node& na = nodes_[a];

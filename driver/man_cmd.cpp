@@ -81,7 +81,7 @@ std::string man_page(const CLI::App& app) {
          "SIGHUP)\n";
   out += ".SH ENVIRONMENT\n.TP\nNO_COLOR\nno colour in diagnostics, even on a terminal\n.TP\nSDFC_NO_AVX2, "
          "SDFC_NO_AVX512\nthe interpreter's portable loop, or no AVX\\-512 (the same values, slower)\n";
-  out += ".SH SEE ALSO\nThe README of sdfc, and \\fBsdfc builtins\\fR and \\fBsdfc knobs\\fR for the language's "
+  out += ".SH SEE ALSO\nThe README of sdfc and the pages of its docs/ folder (docs/commands.md: every command in full), and \\fBsdfc builtins\\fR and \\fBsdfc knobs\\fR for the language's "
          "built\\-ins and the render knobs.\n";
   return out;
 }

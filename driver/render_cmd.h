@@ -46,7 +46,7 @@ namespace sdf::driver {
 
 void catch_signals();
 
-// The command line's image and animation limits (README.md's limits table
+// The command line's image and animation limits (docs/limits.md's table
 // quotes them; tests/unit/readme_test.cpp holds it to them): each side of
 // --size, the pixels of one image, and --frames.
 using render::kMaxImageSide;  // the render layer's (frame.h)

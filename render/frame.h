@@ -41,7 +41,7 @@ namespace sdf::render {
 
 // The image a render draws: each side at most kMaxImageSide, at most
 // kMaxImagePixels in all (the driver's --size and the library's
-// RenderOptions are held to them; README.md's limits table quotes them).
+// RenderOptions are held to them; docs/limits.md's table quotes them).
 inline constexpr long kMaxImageSide = 16384;
 inline constexpr long kMaxImagePixels = 64l << 20;
 // Empty when w x h is a size a render can draw, else why not.

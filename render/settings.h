@@ -8,7 +8,7 @@
 // it) and on the CPU over the interpreter (cpu.h). The compiler gives the
 // scene's functions; the GL runtime (runtime/gl_draw.h) only dispatches draws.
 //
-// The defaults here are the documented defaults of the README. A scene's
+// The defaults here are the documented defaults of docs/rendering.md. A scene's
 // blocks (camera, light, background, render) override them per frame
 // (scene_settings.h), and the command line overrides the scene.
 #pragma once
@@ -22,7 +22,7 @@ namespace sdf::render {
 using Vec3 = std::array<double, 3>;
 
 // The colour of a pixel whose ray met a NaN distance, or whose colour is not
-// finite (sdfc's NaN rule, README): magenta, so it cannot pass for sky.
+// finite (sdfc's NaN rule, docs/internals.md): magenta, so it cannot pass for sky.
 inline constexpr std::array<uint8_t, 3> kNanColor = {255, 0, 255};
 
 struct Camera {

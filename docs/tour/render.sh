@@ -1,6 +1,6 @@
 #!/bin/sh
 # The tour's images: renders docs/tour/NAME.sdf to docs/tour/NAME.png for the
-# README's tour of the language, each at 320x180 on the GL backend.
+# tour of the language (docs/tour.md), each at 320x180 on the GL backend.
 #
 # Usage: sh docs/tour/render.sh SDFC [NAME...]   (no NAME: every scene here)
 set -eu

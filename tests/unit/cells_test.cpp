@@ -1,4 +1,4 @@
-// Per-cell values (README, "Per-cell values"): hash, the cell index inside
+// Per-cell values (docs/tour.md, "Per-cell values"): hash, the cell index inside
 // repeat and polar, fix, and repeat's neighbours option. The language tests
 // (tests/lang/cells) pin single values; these check properties over many
 // points: cells differ, float and double agree bit for bit where they should,

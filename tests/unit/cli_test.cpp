@@ -246,12 +246,13 @@ TEST(Cli, BuiltinsListsEveryDeclaration) {
     EXPECT_NE(out.find(describe(e)), std::string::npos) << block_name(e.block) << "." << e.name;
 }
 
-TEST(Cli, ReadmeDocumentsEveryBuiltin) {
-  std::string readme = read_file(source_dir() + "/README.md");
+// The language reference's Built-ins table names every built-in.
+TEST(Cli, LanguageReferenceDocumentsEveryBuiltin) {
+  std::string page = read_file(source_dir() + "/docs/language.md");
   for (const BuiltinDecl& d : builtins()) {
     std::string name = std::string("`") + d.name;
-    bool listed = readme.find(name + "`") != std::string::npos || readme.find(name + "(") != std::string::npos;
-    EXPECT_TRUE(listed) << d.name << " is not in the README";
+    bool listed = page.find(name + "`") != std::string::npos || page.find(name + "(") != std::string::npos;
+    EXPECT_TRUE(listed) << d.name << " is not in docs/language.md";
   }
 }
 

@@ -215,7 +215,7 @@ double max_surface_distance(const Scene& s, const Mesh& m, double cell) {
   return worst;
 }
 
-// The bound on |f(v)| / cell stated in the README (measured worst over these
+// The bound on |f(v)| / cell stated in docs/targets.md (measured worst over these
 // shapes and examples: see MeshShapes).
 constexpr double kVertexFieldBound = 0.1;
 // For the examples, whose fields are not all true distances: the surface

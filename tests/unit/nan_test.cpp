@@ -1,4 +1,4 @@
-// sdfc's NaN rule (README, "NaN"): the IR folds the identities GLSL drivers
+// sdfc's NaN rule (docs/internals.md, "NaN"): the IR folds the identities GLSL drivers
 // apply whatever the operands (x*0, 0/x, x-x, x+-x, (a+b)-a, (x-b)+b), so the
 // interpreter and the shader agree on which points are NaN; a NaN distance
 // met by the march marks the pixel magenta and is counted.

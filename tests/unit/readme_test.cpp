@@ -1,5 +1,5 @@
-// README.md's limits are the program's: every row of its limits table is
-// checked against the constants the code enforces (a changed or renamed
+// The documented limits are the program's: every row of docs/limits.md's
+// table is checked against the constants the code enforces (a changed or renamed
 // constant fails here, and so does a row the test does not know), and the
 // statements the issue found untrue are checked against what the program
 // does.
@@ -26,13 +26,12 @@ struct LimitRow {
   std::string limit, value, id;
 };
 
-// The rows of the table under "### Limits", cells trimmed.
+// The rows of the table of docs/limits.md, cells trimmed.
 std::vector<LimitRow> limits_table() {
-  std::string readme = read_file(source_dir() + "/README.md");
-  size_t at = readme.find("\n### Limits\n");
-  EXPECT_NE(at, std::string::npos) << "README.md has no Limits section";
+  std::string page = read_file(source_dir() + "/docs/limits.md");
+  EXPECT_TRUE(page.starts_with("# Limits\n")) << "docs/limits.md is not the Limits page";
   std::vector<LimitRow> rows;
-  std::istringstream in(readme.substr(at == std::string::npos ? 0 : at));
+  std::istringstream in(page);
   std::string line;
   std::regex row(R"(^\|\s*(.*?)\s*\|\s*(.*?)\s*\|\s*(.*?)\s*\|$)");
   bool seen = false;
@@ -148,13 +147,13 @@ TEST(Readme, StepsRangeIsAnErrorTheLoopBudgetAWarning) {
   std::filesystem::remove(scene);
 }
 
-// "Number literals must fit a float": what the README's line says of 1e-999
-// and 1e39 is what the checker gives them.
+// "Number literals must fit a float": what docs/language.md's line says of
+// 1e-999 and 1e39 is what the checker gives them.
 TEST(Readme, LiteralsTooSmallOrLargeAreAsDocumented) {
-  std::string readme = read_file(source_dir() + "/README.md");
-  size_t at = readme.find("- Number literals must fit a float");
+  std::string page = read_file(source_dir() + "/docs/language.md");
+  size_t at = page.find("- Number literals must fit a float");
   ASSERT_NE(at, std::string::npos);
-  std::string line = readme.substr(at, readme.find("\n- ", at + 1) - at);
+  std::string line = page.substr(at, page.find("\n- ", at + 1) - at);
   for (const char* tiny : {"1e-50", "1e-999"}) {
     EXPECT_EQ(diag_codes(compile("s.sdf", std::string("scene = sphere(1 + ") + tiny + ")\n")), std::vector<std::string>{"W0003"});
     EXPECT_NE(line.find(std::string("`") + tiny + "`"), std::string::npos) << line;
