@@ -21,6 +21,7 @@ add_executable(sdfc_tests
   unit/gl_test.cpp
   unit/limits_test.cpp
   unit/readme_test.cpp
+  unit/docs_test.cpp
   unit/output_test.cpp
   unit/bounded_work_test.cpp
   unit/messages_test.cpp
