@@ -25,7 +25,9 @@ std::optional<double> Checker::const_number(const Expr& e, const Env* env, const
     return std::nullopt;
   }
   if (!ir_.is_const(v[0])) {
-    error(DiagId::E0407, e.span, std::string(what) + " must be known at compile time (a number or constant expression)");
+    error_help(DiagId::E0407, e.span, std::string(what) + " must be known at compile time (a number or constant expression)",
+               "it is fixed when the scene compiles (it sizes the shader), so it cannot read a param, t or p, which "
+               "change while the scene runs: write a number or a let of numbers, as 'let n = 6'");
     return std::nullopt;
   }
   return ir_.const_value(v[0]);

@@ -161,10 +161,12 @@ bool Checker::bind_args(const Expr& call, const Env* env, const std::vector<std:
     size_t i = 0;
     while (i < names.size() && names[i] != a.name) ++i;
     if (i == names.size() || (variadic && i == 0)) {
+      std::vector<std::string_view> named(names.begin() + (variadic ? 1 : 0), names.end());
+      std::string_view guess = closest_name(a.name, named);
+      if (guess.empty() && named.size() == 1) guess = named[0];  // the only one there is: k for 'r: 0.2'
       std::string msg = callee + " has no parameter '" + a.name + "'";
-      std::string_view guess = closest_name(a.name, names);
       if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
-      error(DiagId::E0402, a.name_span, msg);
+      error_help(DiagId::E0402, a.name_span, msg, unknown_arg_help(callee, a, guess));
       ok = false;
       continue;
     }
@@ -371,6 +373,17 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     }
   }
   return r;
+}
+
+// The help for a named argument the callee lacks: min and max given a
+// blend radius are the smooth combinations; otherwise the guessed name.
+std::string Checker::unknown_arg_help(const std::string& callee, const ast::Arg& a, std::string_view guess) const {
+  std::string value = text_at(a.value->span, "...");
+  if ((callee == "'min'" || callee == "'max'") && (a.name == "k" || a.name == "r"))
+    return std::string("to blend shapes over a radius, write ") + (callee == "'min'" ? "smooth_union" : "smooth_intersect") +
+           "(a, b, k: " + value + ")";
+  if (guess.empty()) return "";
+  return "write '" + std::string(guess) + ": " + value + "'";
 }
 
 // W0004: a radius or size (Check::Positive or NonNeg) that is not a

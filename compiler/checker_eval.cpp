@@ -162,9 +162,9 @@ std::vector<std::string_view> Checker::visible_names(const Env* env, bool fns) c
   return names;
 }
 
-// A name from iq, hg_sdf or Shadertoy: what sdfc calls it (with the name
-// replaced, and a first argument p dropped, as fix-its), or why a field
-// cannot read it. False for a name the table does not know.
+// A name from iq, hg_sdf or Shadertoy: what sdfc calls it (with the call
+// as sdfc writes it as the fix-it, where the row's rewrite fits the call),
+// or why a field cannot read it. False for a name the table does not know.
 bool Checker::foreign(const Expr& e, bool call) {
   const ForeignName* f = find_foreign(e.name);
   if (!f) return false;
@@ -180,23 +180,34 @@ bool Checker::foreign(const Expr& e, bool call) {
   const BuiltinDecl* b = find_builtin(f->sdfc);
   d->help = b ? std::string("sdfc calls ") + f->source + " " + e.name + " '" + f->sdfc + "': " + signature(*b) + "; " + f->note
               : std::string("write '") + f->sdfc + "', " + f->note;
-  d->fixes.push_back({span, f->sdfc});
-  if (call && b && !e.args.empty() && e.args[0].name.empty() && e.args[0].value->kind == ExprKind::Name &&
-      e.args[0].value->name == "p") {
-    uint32_t end = e.args.size() > 1 ? e.args[1].value->span.begin : e.args[0].value->span.end;
-    if (e.args.size() > 1 && !e.args[1].name.empty()) end = e.args[1].name_span.begin;
-    d->fixes.push_back({{e.args[0].value->span.begin, end}, ""});
-  }
+  std::string fixed = f->rewrite ? foreign_rewrite(e, call, f->rewrite) : "";
+  if (!fixed.empty()) d->fixes.push_back({e.span, fixed});
   return true;
+}
+
+// The candidate that differs from name only in letter case ('R' for 'r'),
+// or an empty view.
+static std::string_view same_but_case(std::string_view name, const std::vector<std::string_view>& candidates) {
+  auto lower = [](std::string_view s) {
+    std::string out(s);
+    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+  };
+  for (std::string_view c : candidates)
+    if (c != name && lower(c) == lower(name)) return c;
+  return {};
 }
 
 void Checker::unknown(const Expr& e, const Env* env, bool call) {
   if (foreign(e, call)) return;
   Span span = call ? e.name_span : e.span;
   std::string msg = std::string(call ? "unknown function '" : "unknown name '") + e.name + "'";
-  std::string_view guess = closest_name(e.name, visible_names(env, call));
+  std::vector<std::string_view> names = visible_names(env, call);
+  std::string_view cased = same_but_case(e.name, names);
+  std::string_view guess = cased.empty() ? closest_name(e.name, names) : cased;
   if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
   Diagnostic* d = sink_.report(call ? DiagId::E0302 : DiagId::E0301, span, msg);
+  if (d && !cased.empty()) d->help = "names are case-sensitive: write '" + std::string(cased) + "'";
   auto later = top_level_.find(e.name);
   if (d && later != top_level_.end() && src_.before(span.begin, later->second.begin))
     d->notes.push_back({later->second, "'" + e.name + "' is defined later, here; a definition must come before its use"});
@@ -349,6 +360,7 @@ Value Checker::eval_unary(const Expr& e, const Env* env) {
 
 // and, or: conditions on both sides (min and max over 1 and 0).
 Value Checker::eval_logic(const Expr& e, const Value& a, const Value& b) {
+  if (c_operator(e, a, b)) return Value::error();
   std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
   bool ok = is_condition(a, e.args[0].value->span, what);
   ok = is_condition(b, e.args[1].value->span, what) && ok;

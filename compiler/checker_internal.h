@@ -217,6 +217,10 @@ class Checker {
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
   bool positional_blend(const Expr& e, const BuiltinDecl& d);
   bool split_vector(const Expr& e, const Env* env, const BuiltinDecl& d);
+  bool c_operator(const Expr& e, const Value& a, const Value& b);
+  std::string unknown_arg_help(const std::string& callee, const ast::Arg& a, std::string_view guess) const;
+  std::string foreign_rewrite(const Expr& e, bool call, std::string_view rule) const;
+  std::string component_text(const Expr& e, char comp) const;
   std::string text_of(Span span) const;
   void check_size(const ParamDecl& p, const std::string& who, NodeId n, const std::string& comp, Span span);
   bool smooth_in_p(NodeId n);

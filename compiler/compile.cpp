@@ -2,6 +2,35 @@
 
 namespace sdf {
 
+// The errors are only C's '&&' and '||', which the lexer reads as 'and' and
+// 'or': whether 'and' or intersect(a, b) is the fix depends on the
+// operands' types, so the scene is checked on a sink of its own, where
+// Checker::c_operator reports each with its help and fix-it, and those are
+// taken into the lexer's E0101; the scene itself stays unchecked. A scene
+// with imports is left as it is (they are not resolved after an error).
+static void fix_c_operators(Compilation& c, const CompileOptions& options) {
+  std::string_view t = c.source->text();
+  for (const Diagnostic& d : c.diags.all())
+    if (d.severity() == Severity::Error && (d.id != DiagId::E0101 || (t[d.span.begin] != '&' && t[d.span.begin] != '|')))
+      return;
+  for (const ast::Stmt& s : c.program.stmts)
+    if (s.kind == ast::StmtKind::Import) return;
+  if (c.diags.dropped_warnings() > 0) return;
+  DiagSink found, out;
+  check(c.program, *c.source, found, options.check, options.ir);
+  for (const Diagnostic& d : c.diags.all()) {
+    Diagnostic* r = out.report(d.id, d.span, d.message);
+    if (!r) continue;
+    *r = d;
+    for (const Diagnostic& f : found.all())
+      if (f.id == DiagId::E0101 && f.span.begin == d.span.begin && f.span.end == d.span.end) {
+        r->help = f.help;
+        r->fixes = f.fixes;
+      }
+  }
+  c.diags = std::move(out);
+}
+
 Compilation compile(std::string name, std::string text, const CompileOptions& options) {
   Compilation c;
   if (text.size() > options.max_source_bytes) {
@@ -30,7 +59,10 @@ Compilation compile(std::string name, std::string text, const CompileOptions& op
     resolve_imports(c.program, *c.source, c.diags, options.imports,
                     {.max_source_bytes = options.max_source_bytes, .lex = options.lex, .parse = options.parse});
   c.parsed = !c.diags.has_errors();
-  if (!c.parsed) return c;
+  if (!c.parsed) {
+    fix_c_operators(c, options);
+    return c;
+  }
   c.scene = check(c.program, *c.source, c.diags, options.check, options.ir);
   return c;
 }

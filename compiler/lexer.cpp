@@ -125,15 +125,19 @@ constexpr AsciiHint kAsciiHints[] = {
 };
 
 // Operators of C and GLSL that sdfc spells otherwise: the message says
-// there is no such operator, the help what to write; where the replacement
-// is certain it is a fix-it too. '&' and '|' take their doubled form.
-struct OperatorHint { char c; const char* help; const char* fix; };
+// there is no such operator, the help what to write. '&' and '|' take their
+// doubled form and stand in for 'and' and 'or' (stand_in); their fix-it
+// depends on the operands' types, which the checker sees
+// (Checker::c_operator): 'and' between conditions, intersect(a, b) between
+// shapes. '!' has no fix-it: where it stands, 'not' may not parse
+// ('a - not b').
+struct OperatorHint { char c; const char* help; Tok stand_in; };
 constexpr OperatorHint kOperatorHints[] = {
-    {'?', "write select(c, a, b) or 'if c then a else b'", nullptr},
-    {'%', "use mod(x, y)", nullptr},
-    {'&', "write 'and'", "and"},
-    {'|', "write 'or'", "or"},
-    {'!', "write 'not'", "not "},
+    {'?', "write select(c, a, b) or 'if c then a else b'", Tok::Eof},
+    {'%', "use mod(x, y)", Tok::Eof},
+    {'&', "write 'and' between conditions, intersect(a, b) between shapes", Tok::KwAnd},
+    {'|', "write 'or' between conditions, union(a, b) between shapes", Tok::KwOr},
+    {'!', "write 'not' before a condition, as in 'not (x > 0)'", Tok::Eof},
 };
 
 const OperatorHint* operator_hint(char c) {
@@ -312,15 +316,13 @@ class Lexer {
     if (c == '!' && pos_ < text_.size() && text_[pos_] == '=') return (pos_ = start, false);  // '!=': not a hint of ours
     std::string op(text_.substr(start, at() - start));
     Diagnostic* d = sink_.report(DiagId::E0101, {start, at()}, "unexpected character '" + op + "': there is no '" + op + "' operator");
-    if (d) {
-      d->help = h->help;
-      if (h->fix) d->fixes.push_back({{start, at()}, h->fix});
-    }
+    if (d) d->help = h->help;
+    if (h->stand_in != Tok::Eof) push(h->stand_in, start, at());
     return true;
   }
 
   void unexpected_char() {
-    if (operator_char()) return;
+    if (operator_char() || scheme_vector()) return;
     uint32_t start = at();
     std::string what = describe_char(text_, pos_);
     const Lookalike* like = lookalike(code_point(text_, pos_));
@@ -332,6 +334,17 @@ class Lexer {
     }
     while (pos_ < text_.size() && !starts_token_or_space(text_[pos_])) pos_ += char_length(text_, pos_);
     sink_.report(DiagId::E0101, {start, at()}, "unexpected character " + what);
+  }
+
+  // libfive's '#[0 0 0]': one E0101 for the whole vector, which is skipped.
+  bool scheme_vector() {
+    if (text_.substr(pos_, 2) != "#[") return false;
+    uint32_t start = at();
+    size_t close = text_.find_first_of("]\n", pos_);
+    pos_ = close != std::string_view::npos && text_[close] == ']' ? close + 1 : pos_ + 2;
+    Diagnostic* d = sink_.report(DiagId::E0101, {start, at()}, "unexpected character '#': '#[x y z]' is libfive's vector");
+    if (d) d->help = "write vec3(x, y, z), the components apart with commas";
+    return true;
   }
 
   static bool starts_token_or_space(char c) {
@@ -353,6 +366,7 @@ class Lexer {
     if (pos_ < text_.size() && text_[pos_] == '.' && !(pos_ + 1 < text_.size() && text_[pos_ + 1] == '.')) {
       ++pos_;
       while (pos_ < text_.size() && is_digit(text_[pos_])) ++pos_;
+      if (second_point(start)) return;
     }
     if (pos_ < text_.size() && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
       size_t save = pos_;
@@ -369,9 +383,9 @@ class Lexer {
       }
     }
     if (pos_ < text_.size() && is_ident(text_[pos_])) {
+      uint32_t digits = at();
       while (pos_ < text_.size() && is_ident(text_[pos_])) ++pos_;
-      sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(text_.substr(start, pos_ - start)) + "'");
-      push(Tok::Number, start, at());
+      suffixed_number(start, digits);
       return;
     }
     if (too_long(start, "this number")) {
@@ -380,6 +394,44 @@ class Lexer {
     }
     std::string_view s = text_.substr(start, pos_ - start);
     push(Tok::Number, start, at(), literal_value(s, {start, at()}));
+  }
+
+  // 1.5.2: a second '.' and digits after a number's fraction, one E0103
+  // for the whole run.
+  bool second_point(uint32_t start) {
+    if (!(pos_ + 1 < text_.size() && text_[pos_] == '.' && is_digit(text_[pos_ + 1]))) return false;
+    while (pos_ + 1 < text_.size() && text_[pos_] == '.' && is_digit(text_[pos_ + 1])) {
+      ++pos_;
+      while (pos_ < text_.size() && is_digit(text_[pos_])) ++pos_;
+    }
+    std::string s(text_.substr(start, pos_ - start));
+    Diagnostic* d = sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + s + "': a number has one '.'");
+    if (d) d->help = "write one number, as " + s.substr(0, s.find('.', s.find('.') + 1)) +
+                     ", or a vector's components apart, as vec3(x, y, z)";
+    push(Tok::Number, start, at());
+    return true;
+  }
+
+  // 1.0f, 90deg: a number with letters after it. A type suffix (C's f, u,
+  // lf) is dropped by the fix-it; degrees become radians.
+  void suffixed_number(uint32_t start, uint32_t digits) {
+    std::string_view number = text_.substr(start, digits - start), suffix = text_.substr(digits, pos_ - digits);
+    Diagnostic* d = sink_.report(DiagId::E0103, {start, at()}, "malformed number '" + std::string(number) +
+                                                                  std::string(suffix) + "'");
+    push(Tok::Number, start, at());
+    if (!d) return;
+    std::string fix;
+    if (suffix == "f" || suffix == "F" || suffix == "u" || suffix == "lf" || suffix == "LF") {
+      fix = std::string(number);
+      d->help = "numbers have no type suffix (every number is a float): write " + fix;
+    } else if (suffix == "deg" || suffix == "degrees" || suffix == "d") {
+      fix = "(" + std::string(number) + " * PI / 180)";
+      d->help = "angles are in radians: write " + fix;
+    } else if (suffix == "rad") {
+      fix = std::string(number);
+      d->help = "angles are in radians already: write " + fix;
+    }
+    if (!fix.empty() && number.back() != '.') d->fixes.push_back({{start, at()}, fix});
   }
 
   // Scenes are evaluated in float and in double: a literal keeps its double

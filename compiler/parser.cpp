@@ -28,7 +28,8 @@ class Parser {
       try {
         prog.stmts.push_back(statement());
         if (!at(Tok::Eof) && !at(Tok::Newline) && !at(Tok::Semicolon))
-          error_here("expected a line break or ';' after the statement, found " + std::string(tok_name(peek().kind)));
+          error_here("expected a line break or ';' after the statement, found " + std::string(tok_name(peek().kind)),
+                     unparenthesized_call_help());
       } catch (ParseError&) {
         in_signs_ = false;
         synchronize();
@@ -56,9 +57,31 @@ class Parser {
     advance();
     return true;
   }
-  [[noreturn]] void error_here(const std::string& msg) {
-    if (!after_lex_error()) sink_.report(DiagId::E0201, peek().span, msg);
+  [[noreturn]] void error_here(const std::string& msg, const std::string& help = "") {
+    Diagnostic* d = after_lex_error() ? nullptr : sink_.report(DiagId::E0201, peek().span, msg);
+    if (d) d->help = help;
     throw ParseError{};
+  }
+  // 'sphere 1', Curv's 'cube 2 >> colour red': a name with a value after it
+  // and no parentheses. The help for the E0201 there, or "".
+  std::string unparenthesized_call_help() const {
+    if (pos_ == 0 || toks_[pos_ - 1].kind != Tok::Ident || !starts_expression(peek().kind)) return "";
+    std::string name(toks_[pos_ - 1].text);
+    for (size_t i = pos_; toks_[i].kind != Tok::Newline && toks_[i].kind != Tok::Eof; ++i)
+      if (toks_[i].kind == Tok::Greater && toks_[i + 1].kind == Tok::Greater)
+        return "this reads as Curv ('shape >> colour c'): sdfc calls take parentheses, as box(vec3(1)) for Curv's "
+               "cube 2 (box takes the half-extents), and colour is a material: paint(shape, NAME) with a "
+               "'material NAME { color = vec3(1, 0, 0) }' block";
+    return "a call takes its arguments in parentheses: write " + name + "(" + std::string(peek().text) + ")";
+  }
+  // '(sphere 1 ...)': libfive's Scheme. The help for the E0201 there, or "".
+  std::string scheme_help(Span open) const {
+    if (pos_ < 2 || toks_[pos_ - 2].span.begin != open.begin || toks_[pos_ - 1].kind != Tok::Ident ||
+        !starts_expression(peek().kind))
+      return "";
+    std::string name(toks_[pos_ - 1].text);
+    return "this reads as libfive's Scheme ('(" + name + " 1 #[0 0 0])'): sdfc writes calls as " + name +
+           "(1) and vectors as vec3(0, 0, 0); move a shape with translate(shape, vec3(x, y, z))";
   }
   // A lexical error just before this token (a character the lexer dropped)
   // is what the parser trips on: its E0201 would only echo the E01xx.
@@ -189,7 +212,14 @@ class Parser {
         if (glsl_statement_ahead()) return glsl_statement();
         if (peek(1).kind == Tok::Assign)
           error_here("expected a statement; to define '" + std::string(peek().text) + "', write 'let " +
-                     std::string(peek().text) + " = ...'");
+                     std::string(peek().text) + " = ...'",
+                     "a value cannot change once defined: where '" + std::string(peek().text) +
+                         "' is defined already, define a new name with its new value");
+        if (peek(1).kind == Tok::Dot && peek(2).kind == Tok::Ident && peek(3).kind == Tok::Assign)
+          error_here("'" + std::string(peek().text) + "." + std::string(peek(2).text) +
+                         " = ...' assigns to a component, but values cannot change once defined",
+                     "define a new value with the component replaced, as in 'let " + std::string(peek().text) +
+                         "2 = vec3(NEW, " + std::string(peek().text) + ".y, " + std::string(peek().text) + ".z)'");
         [[fallthrough]];
       default:
         error_here(std::string("expected a statement (param, fn, let, fix, scene, import, or a camera, light, material, background or render block), found ") + tok_name(peek().kind));
@@ -264,10 +294,23 @@ class Parser {
     }
     Span header = Span::cover(type.span, peek().span);
     bool closed = accept(Tok::RParen);
-    std::string fn = "fn " + std::string(name.text) + "(" + params + ") =";
+    // sdfc's functions read the point p as every scene does: a parameter p
+    // would be E0307, so such a header gets the help and no fix-it
+    bool reads_p = false;
+    std::string kept;
+    for (size_t at = 0; at < params.size();) {
+      size_t comma = std::min(params.find(", ", at), params.size());
+      std::string one = params.substr(at, comma - at);
+      reads_p |= one == "p";
+      if (one != "p") kept += (kept.empty() ? "" : ", ") + one;
+      at = comma + 2;
+    }
+    if (reads_p) closed = false;
+    std::string fn = "fn " + std::string(name.text) + "(" + kept + ") =";
     teach(DiagId::E0223, Span::cover(type.span, name.span),
           "'" + std::string(type.text) + " " + std::string(name.text) + "(...) { ... }' is a GLSL function: sdfc's functions are 'fn NAME(PARAMS) = EXPRESSION'",
-          "write '" + fn + " ...', the body one expression (a block '{ let d = ...; d }' where it needs definitions)",
+          "write '" + fn + " ...', the body one expression (a block '{ let d = ...; d }' where it needs definitions)" +
+              (reads_p ? "; leave p out of the parameters and the calls: every function reads the point p" : ""),
           closed ? header : Span{}, fn);
     if (at(Tok::LBrace)) skip_braces();
     throw ParseError{};
@@ -648,7 +691,10 @@ class Parser {
       case Tok::LParen: {
         Span open = advance().span;
         ExprPtr e = expr();
-        Span close = expect(Tok::RParen, "to close the parenthesis").span;
+        if (!at(Tok::RParen))
+          error_here(std::string("expected ')' to close the parenthesis, found ") + tok_name(peek().kind),
+                     scheme_help(open));
+        Span close = advance().span;
         e->span = Span::cover(open, close);
         return e;
       }

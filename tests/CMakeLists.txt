@@ -63,6 +63,7 @@ add_executable(sdfc_tests
   unit/reroll_test.cpp
   unit/vocabulary_test.cpp
   unit/teach_test.cpp
+  unit/fixit_test.cpp
   unit/import_test.cpp
   unit/targets_test.cpp
   unit/viewer_test.cpp

@@ -140,9 +140,10 @@ TEST(Teach, PastedGlslFunctionIsOneErrorThenParsingGoesOn) {
   EXPECT_EQ(diag_codes(c), std::vector<std::string>{"E0223"}) << rendered(c);
   auto d = first(c, DiagId::E0223);
   ASSERT_TRUE(d);
-  EXPECT_NE(d->help.find("write 'fn map(p) = ...'"), std::string::npos) << d->help;
-  ASSERT_EQ(d->fixes.size(), 1u);
-  EXPECT_EQ(d->fixes[0].text, "fn map(p) =");
+  // every function reads p: a parameter p would be E0307, so no fix-it
+  EXPECT_NE(d->help.find("write 'fn map() = ...'"), std::string::npos) << d->help;
+  EXPECT_NE(d->help.find("leave p out of the parameters and the calls"), std::string::npos) << d->help;
+  EXPECT_TRUE(d->fixes.empty());
 }
 
 TEST(Teach, ParamWithBadDefaultIsNotUnknownLater) {
