@@ -18,10 +18,20 @@ double float_ulp(double v) {
   return static_cast<double>(std::nextafter(f, INFINITY) - f);
 }
 
-double cross_tolerance(double reference, const Point& p) {
+double point_scale(double reference, const Point& p) {
   double scale = std::fabs(reference);
   for (double c : p) scale = std::max(scale, std::fabs(c));
-  return std::max(kCrossAbs, kCrossUlps * float_ulp(scale));
+  return scale;
+}
+
+double cross_tolerance(double reference, const Point& p) {
+  return std::max(kCrossAbs, kCrossUlps * float_ulp(point_scale(reference, p)));
+}
+
+double pair_difference(double a, double b) {
+  if (a == b) return 0;  // equal infinities
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b) ? 0 : INFINITY;
+  return std::fabs(a - b);
 }
 
 bool CrossReport::passed() const {
@@ -212,9 +222,7 @@ PairWorst compare(const char* name, const std::vector<Point>& pts, const std::ve
   PairWorst w{.name = name};
   double worst = -1;
   for (size_t i = 0; i < pts.size(); ++i) {
-    double x = vals[i].*a, y = vals[i].*b, ref = vals[i].ref;
-    double diff = std::isnan(x) && std::isnan(y) ? 0 : std::isnan(x) != std::isnan(y) ? INFINITY : std::fabs(x - y);
-    if (x == y) diff = 0;  // equal infinities
+    double diff = pair_difference(vals[i].*a, vals[i].*b), ref = vals[i].ref;
     double tol = cross_tolerance(std::isfinite(ref) ? ref : 0, pts[i]), ratio = diff / tol;
     w.over += diff > tol;
     if (ratio > worst) {

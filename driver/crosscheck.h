@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "audit.h"
+#include "driver.h"
+#include "gl_context.h"
 #include "host_uniforms.h"
 #include "scene.h"
 
@@ -32,8 +34,15 @@ using Point = std::array<double, 3>;
 inline constexpr double kCrossAbs = 4e-6;
 inline constexpr double kCrossUlps = 64;
 double cross_tolerance(double reference, const Point& p);
+// The scale a difference at p is measured against: the largest of
+// |reference|, |x|, |y| and |z| (the tolerance's, and the error view's unit
+// is a float ULP of it).
+double point_scale(double reference, const Point& p);
 // The spacing of floats at |v| (inf for a v beyond float's range).
 double float_ulp(double v);
+// |a - b| of two backends' values: 0 where both are NaN or both the same
+// infinity, inf where only one is NaN.
+double pair_difference(double a, double b);
 
 // n points in the box pulled onto the surface by Newton steps on the double
 // field (each beside the random point it started from and the same a hair,
@@ -104,5 +113,28 @@ inline constexpr double kJump = 1024;
 // gpu, when given, holds the shader's distance at each point.
 CrossReport crosscheck(const Scene& scene, const FrameInputs& frame, std::vector<Point> points,
                        const std::vector<float>* gpu);
+
+// ---- The GPU's side (crosscheck_cmd.cpp), shared with render --view error.
+
+struct GpuProbeOptions {
+  gl::Backend backend = gl::Backend::Auto;
+  bool verbose = false;          // say which GL backend was used
+  size_t shader_budget = 0;      // compiler/shader_budget.h
+  std::string scene_name;        // for the shader's header
+};
+
+// The probe shader's distances of scene at the points, each rounded to float
+// (gl_draw.h gl::probe). scene is c's or one drawn from it (a render's plan's
+// drawn scene), whose line table names the expression behind a line the GL
+// driver rejects. nullopt after a message on stderr, with the exit status in
+// rc: kInputError over the shader budget, kNoGl without a context,
+// kInternal when glslang or the driver rejects the shader.
+std::optional<std::vector<float>> gpu_distances(const Compilation& c, const Scene& scene, const GpuProbeOptions& options,
+                                                const FrameInputs& frame, const std::vector<Point>& pts, int& rc);
+
+// The note (N0070) at the span of the op where the worst point's relative
+// error jumps (r.amplifier, which must be set), on stderr; scene is the one
+// r was computed on (c's, or one drawn from it).
+void note_amplifier(const Compilation& c, const Scene& scene, const CrossReport& r);
 
 }  // namespace sdf::driver

@@ -36,19 +36,18 @@ std::string point_text(const Point& p) {
   return "(" + fmt("%.9g", p[0]) + ", " + fmt("%.9g", p[1]) + ", " + fmt("%.9g", p[2]) + ")";
 }
 
-// The shader's distances at the points (probe_cmd.cpp's draw); nullopt with
-// the exit status in rc after a message.
-std::optional<std::vector<float>> gpu_values(const Compilation& c, const CrosscheckArgs& a, const FrameInputs& frame,
-                                             const std::vector<Point>& pts, int& rc) {
-  const Scene& s = *c.scene;
-  GlslShader frag = emit_fragment(s, gl::probe_main(false), {.scene_name = base_name(a.points.scene)});
+}  // namespace
+
+std::optional<std::vector<float>> gpu_distances(const Compilation& c, const Scene& s, const GpuProbeOptions& o,
+                                                const FrameInputs& frame, const std::vector<Point>& pts, int& rc) {
+  GlslShader frag = emit_fragment(s, gl::probe_main(false), {.scene_name = o.scene_name});
   std::string vert = emit_vertex();
   rc = kInputError;
-  if (!within_budget(s, frag, a.shader_budget, ShaderUse::Compiled)) return std::nullopt;
+  if (!within_budget(s, frag, o.shader_budget, ShaderUse::Compiled)) return std::nullopt;
   rc = kInternal;
   if (!validated(frag.source, ShaderStage::Fragment) || !validated(vert, ShaderStage::Vertex)) return std::nullopt;
   rc = kNoGl;
-  auto ctx = open_gl(parse_backend(a.backend), a.verbose);
+  auto ctx = open_gl(o.backend, o.verbose);
   if (!ctx) return std::nullopt;
   std::vector<float> xyz;
   for (const Point& p : pts) xyz.insert(xyz.end(), {float(p[0]), float(p[1]), float(p[2])});
@@ -59,6 +58,8 @@ std::optional<std::vector<float>> gpu_values(const Compilation& c, const Crossch
   if (!d) report_driver_log(c, s, frag, log);
   return d;
 }
+
+namespace {
 
 std::string pair_line(const CrossReport& r, const PairWorst& w) {
   const Point& p = r.points[w.index];
@@ -132,8 +133,9 @@ void say(const Compilation& c, const Diagnostic& d) {
   std::fputs(render_diagnostic(*c.source, d, colour_stderr()).c_str(), stderr);
 }
 
-void note_amplifier(const Compilation& c, const CrossReport& r) {
-  const Scene& s = *c.scene;
+}  // namespace
+
+void note_amplifier(const Compilation& c, const Scene& s, const CrossReport& r) {
   size_t i = *r.amplifier;
   const PathStep& at = r.path[i];
   double before = i ? r.path[i - 1].rel : 0;
@@ -146,6 +148,8 @@ void note_amplifier(const Compilation& c, const CrossReport& r) {
            "smaller or exact terms";
   say(c, d);
 }
+
+namespace {
 
 void note_misses(const Compilation& c, const CrossReport& r) {
   const Scene& s = *c.scene;
@@ -200,13 +204,15 @@ int cmd_crosscheck(const CrosscheckArgs& a) {
   if (!cpu) {
     int rc = kOk;
     for (Point& p : pts) p = {double(float(p[0])), double(float(p[1])), double(float(p[2]))};
-    if (!(gpu = gpu_values(*c, a, frame, pts, rc))) return rc;
+    GpuProbeOptions probe{.backend = parse_backend(a.backend), .verbose = a.verbose, .shader_budget = a.shader_budget,
+                          .scene_name = base_name(a.points.scene)};
+    if (!(gpu = gpu_distances(*c, s, probe, frame, pts, rc))) return rc;
   }
   CrossReport r = crosscheck(s, frame, std::move(pts), gpu ? &*gpu : nullptr);
   std::string out = report_text(r, sampled, a.points.time);
   if (a.verbose) out += path_text(r);
   if (!write_output("-", out)) return kInputError;
-  if (r.amplifier && !r.passed()) note_amplifier(*c, r);
+  if (r.amplifier && !r.passed()) note_amplifier(*c, s, r);
   note_misses(*c, r);
   return r.passed() ? kOk : kInputError;
 }

@@ -198,9 +198,8 @@ void Worker<T>::make_rays(int x0, int y0, int w, int h) {
         T oy = (static_cast<T>(i / aa) + T(0.5)) / static_cast<T>(aa) - T(0.5);
         T fx = (static_cast<T>(x) + T(0.5)) + ox;
         T fy = (static_cast<T>(job_.height - 1 - y) + T(0.5)) + oy;
-        T ux = (T(2.0) * fx - W) / H, uy = (T(2.0) * fy - H) / H;
         Sample<T>& s = samples_[k++];
-        s.rd = normalize(ux * v3(m_.right) + uy * v3(m_.up) + v3(m_.forward));
+        s.rd = ray_direction(m_, fx, fy, W, H);
         s.ray.omega = m_.relax;
       }
 }
@@ -445,9 +444,6 @@ void Worker<T>::surfaces() {
   }
   colours(hits);
 }
-
-template <class T>
-uint8_t unorm8(T v) { return static_cast<uint8_t>(clamp01(v) * T(255.0) + T(0.5)); }
 
 // The ray view's pixel (settings.h): t / far in 24-bit fixed point, the
 // class bits in A.

@@ -235,6 +235,14 @@ Vec<T> shade(Vec<T> p, Vec<T> rd, T t, const Surface<T>& s, const Mat<T>& mat, c
   return col;
 }
 
+// sdf_sample's ray direction through the image point (fx, fy) (pixels from
+// the bottom left, a pixel's centre at + 0.5) of a W x H image.
+template <class T>
+Vec<T> ray_direction(const MarchValuesOf<T>& m, T fx, T fy, T W, T H) {
+  T ux = (T(2.0) * fx - W) / H, uy = (T(2.0) * fy - H) / H;
+  return normalize(ux * v3(m.right) + uy * v3(m.up) + v3(m.forward));
+}
+
 template <class T>
 Vec<T> sky(Vec<T> rd, const MarchValuesOf<T>& m) { return mix(v3(m.horizon), v3(m.sky), clamp01(rd.y * T(0.5) + T(0.5))); }
 
@@ -275,6 +283,10 @@ inline V3 legend(float fx, float fy, float hs, float W, int max_steps) {
   if (sc > 0 && (label(0, sc, x, y, sc) || label(n, right, x, y, sc))) return {0.85f, 0.85f, 0.85f};
   return heat((fx - 0.5f) / gmax(W - 1.0f, 1.0f));
 }
+
+// A colour channel in [0, 1] as the RGBA8 image's byte.
+template <class T>
+uint8_t unorm8(T v) { return static_cast<uint8_t>(clamp01(v) * T(255.0) + T(0.5)); }
 
 template <class T>
 T exact_grey(T v) { return v >= T(1) ? T(1) : gmin(v, T(254) / T(255)); }
