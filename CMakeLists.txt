@@ -156,7 +156,7 @@ add_executable(sdfc driver/main.cpp driver/driver.cpp driver/points.cpp driver/o
   driver/builtins_cmd.cpp driver/knobs_cmd.cpp driver/render_cmd.cpp driver/trace_cmd.cpp driver/probe_cmd.cpp
   driver/tradeoff_cmd.cpp driver/tradeoff_sweep.cpp
   driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp
-  driver/crosscheck.cpp driver/crosscheck_cmd.cpp)
+  driver/crosscheck.cpp driver/crosscheck_cmd.cpp driver/error_view.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})
 target_link_libraries(sdfc PRIVATE sdfc_render CLI11::CLI11)

@@ -18,6 +18,8 @@
 #include <unordered_map>
 
 #include "commands.h"
+#include "crosscheck.h"
+#include "error_view.h"
 #include "cpu.h"
 #include "frame.h"
 #include "renderer.h"
@@ -213,12 +215,8 @@ void check_camera(const render::Camera& c) {
 
 std::string view_help() {
   std::string help;
-  size_t n = std::size(render::kViews);
-  for (size_t i = 0; i < n; ++i) {
-    const render::ViewInfo& v = render::kViews[i];
-    help += std::string(i == 0 ? "" : i + 1 == n ? " or " : ", ") + v.name + " (" + v.description + ")";
-  }
-  return help;
+  for (const render::ViewInfo& v : render::kViews) help += std::string(help.empty() ? "" : ", ") + v.name + " (" + v.description + ")";
+  return help + " or " + kErrorView + " (" + kErrorViewHelp + ")";
 }
 
 namespace {
@@ -234,7 +232,7 @@ int parse_aa(std::optional<int> given) {
 render::View parse_view_flag(const std::string& name) {
   render::View v;
   if (render::parse_view(name, v)) return v;
-  throw UsageError{"--view must be one of " + render::view_names() + "; got '" + name + "'"};
+  throw UsageError{"--view must be one of " + render::view_names() + ", " + kErrorView + "; got '" + name + "'"};
 }
 
 struct Shard {
@@ -529,6 +527,7 @@ struct RenderPlan {
   std::vector<int> frames;  // this shard's
   render::KnobChoice knobs;
   std::vector<std::string> param_sets;  // --set NAME=V of params
+  bool error_view = false;  // --view error (error_view.h): view is then the ray view its hits come from
 };
 
 // --quality reference is the CPU renderer in double.
@@ -561,12 +560,16 @@ RenderPlan plan_render(const RenderArgs& a) {
   check_time(a.time + (a.frames - 1) / a.fps, "the last frame's time");
   p.camera = parse_camera_flags(a.camera);
   p.aa = parse_aa(a.aa);
-  p.view = parse_view_flag(a.view);
+  p.error_view = a.view == kErrorView;
+  p.view = p.error_view ? render::View::Ray : parse_view_flag(a.view);
   p.shard = parse_shard(a.shard);
   p.knobs = parse_knob_args(a.quality, a.sets, p.param_sets);
   p.backend = backend_for(a.backend, p.knobs);
   p.precision = parse_precision(a.precision, p.backend);
   p.frames = shard_frames(a.frames, p.shard);
+  if (p.error_view && a.frames > 1) throw UsageError{"--view error draws one image: leave --frames out"};
+  if (p.error_view && p.precision == render::Precision::Double)
+    throw UsageError{"--view error compares float with double itself: leave --precision out"};
   return p;
 }
 
@@ -590,6 +593,36 @@ int render_with_cpu(const Job& job, const std::vector<int>& frames, const std::v
   if (!first) return kInputError;
   render::CpuRenderer r(job.plan, renderer_options(job));
   return run_frames(job, r, frames, paths, std::move(first));
+}
+
+// --view error (error_view.h): the output opened first, then the hit
+// points, the GPU's distances there on GL, crosscheck's comparison, the
+// summary on stderr and the heat map.
+int render_error_view(const Job& job, const BackendChoice& backend, const std::string& path) {
+  auto out = open_or_say(path);
+  if (!out) return kInputError;
+  const render::FramePlan& plan = job.plan;
+  FrameInputs in = plan.inputs(plan.request.time);
+  std::optional<HitPoints> hits = hit_points(plan, in, &g_cancel);
+  if (!hits) return interrupted(cancel_signal(), 0, 1, path);
+  if (hits->points.empty()) {
+    std::fprintf(stderr, "sdfc: error: --view error: no pixel's ray meets the surface within the far distance %g, so "
+                 "there is no hit point to compare the field at (render -v says where the camera is and why)\n",
+                 plan.first.march.far);
+    return kInputError;
+  }
+  std::optional<std::vector<float>> gpu;
+  if (!backend.cpu) {
+    int rc = kOk;
+    GpuProbeOptions probe{.backend = backend.gl, .verbose = job.a.verbose, .shader_budget = job.a.shader_budget,
+                          .scene_name = base_name(job.a.scene)};
+    if (!(gpu = gpu_distances(job.c, plan.drawn, probe, in, hits->points, rc))) return rc;
+  }
+  CrossReport r = crosscheck(plan.drawn, in, hits->points, gpu ? &*gpu : nullptr);
+  int w = plan.request.width, h = plan.request.height;
+  std::fprintf(stderr, "sdfc: %s\n", error_summary(r, *hits, w, h, plan.origin).c_str());
+  if (r.amplifier && !r.passed()) note_amplifier(job.c, plan.drawn, r);
+  return write_png_to(*out, path, error_image(r, *hits, w, h)) ? kOk : kInputError;
 }
 
 // Everything a render's flags ask of its frames (frame.h); the camera the
@@ -688,8 +721,9 @@ int cmd_render(const RenderArgs& a) {
   // every shard), the origin and the drawn scene at this shard's first
   // frame: what both backends draw.
   Job job{.a = a, .c = *c, .plan = render::plan_frame(s, request), .eye_field = &eye_field};
-  warn_loop_budget(job.plan.first, s);
+  if (!p.error_view) warn_loop_budget(job.plan.first, s);
   warn_coarse_time(*c, s, request.params, a.time, a.time + (a.frames - 1) / a.fps);
+  if (p.error_view) return render_error_view(job, p.backend, paths[0]);
   if (p.backend.cpu) return render_with_cpu(job, p.frames, paths);
   return render_with_gl(job, p.backend.gl, p.frames, paths);
 }

@@ -17,6 +17,7 @@ add_executable(sdfc_tests
   unit/bad_input_test.cpp
   unit/cli_test.cpp
   unit/crosscheck_test.cpp
+  unit/error_view_test.cpp
   unit/glsl_test.cpp
   unit/gl_test.cpp
   unit/limits_test.cpp

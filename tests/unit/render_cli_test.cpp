@@ -55,7 +55,7 @@ TEST(RenderCli, FovAaViewShardAndBackendValues) {
   expect_usage(r + "--aa 9", "--aa must be from 1 to 8");
   for (const char* bad : {"two", "+2", "' 2'", "0x2", "2e0", "4294967298"}) expect_usage(r + "--aa " + bad, "--aa");
   for (const char* bad : {"-1", "+2", "0x2", "1e1", "4294967298"}) expect_usage(r + "--frames " + bad, "--frames");
-  expect_usage(r + "--view bogus", "--view must be one of " + render::view_names() + "; got 'bogus'");
+  expect_usage(r + "--view bogus", "--view must be one of " + render::view_names() + ", error; got 'bogus'");
   for (const char* bad : {"1", "a/b", "1/", "/4", "-1/4", "1/2/3", "1.5/4", "+1/4", "1/+4", "' 1/4'", "0x1/4"})
     expect_usage(r + "--shard " + bad, "--shard expects I/N");
   expect_usage(r + "--shard 4/4", "the index I must be from 0 to N - 1 = 3");
