@@ -104,7 +104,8 @@ std::string error_summary(const CrossReport& r, const HitPoints& hits, int width
          " ULPs, e = " + fmt("%.2f", std::log10(w.diff / unit)) + ") at pixel (" + std::to_string(px % size_t(width)) +
          ", " + std::to_string(px / size_t(width)) + "), point (" + fmt("%.9g", p[0] + origin[0]) + ", " +
          fmt("%.9g", p[1] + origin[1]) + ", " + fmt("%.9g", p[2] + origin[2]) + "): double " + fmt("%.17g", v.ref) +
-         ", " + (r.has_gpu ? "gpu " + fmt("%.9g", v.gpu) : "float " + fmt("%.9g", v.flt)) +
+         ", " + (r.has_gpu ? "gpu " + fmt("%.9g", v.gpu) + ", float " : "float ") + fmt("%.9g", v.flt) +
+         ", float's forward error bound " + (std::isfinite(v.bound) ? fmt("%.3g", v.bound) : std::string("none")) +
          "; colour: e = log10 of the difference in float ULPs of the point's scale, 0 (dark blue) to " +
          std::to_string(kErrorDecades) + " (red), misses black";
 }

@@ -13,7 +13,8 @@
 //
 // The scale: a hit pixel's value is e = log10(|a - d| / u), a the float or
 // GPU distance, d the double one and u one float ULP of the point's scale
-// (crosscheck.h point_scale: the largest of |d|, |x|, |y|, |z|), clamped to
+// (crosscheck.h point_scale: the largest of |d|, |x|, |y|, |z|, the point
+// in the coordinates the render evaluates, about its origin), clamped to
 // [0, kErrorDecades]: 0 is an error of at most one rounding of the point's
 // coordinates, kErrorDecades (10^7 ULPs, about 2^23) every digit float has.
 // It is drawn through the steps view's heat map (dark blue, cyan, yellow,
@@ -60,10 +61,12 @@ double error_decades(const CrossReport& r, size_t i);
 // The heat map of a report over hit points (crosscheck() of hits.points).
 Image error_image(const CrossReport& r, const HitPoints& hits, int width, int height);
 
-// "error view: gpu - double at N hit pixels (P% of W x H): median M ULPs,
-// worst D (U ULPs, e = E) at pixel (X, Y), point (...): double ..., gpu ...;
-// colour: log10 ULPs 0 (dark blue) to 7 (red)", with the pixel x from the
-// left and y from the top, the point in world coordinates (origin added).
+// "error view: gpu - double at N hit pixels (P% of WxH): median M ULPs,
+// worst D (U ULPs, e = E) at pixel (X, Y), point (...): double ..., gpu ...,
+// float ..., float's forward error bound B; colour: ...": the worst is
+// crosscheck's (against its tolerance), the pixel x from the left and y from
+// the top, the point in world coordinates (the origin added), the bound
+// tests/oracle/error_bound.h's ("none" where it has none).
 std::string error_summary(const CrossReport& r, const HitPoints& hits, int width, int height,
                           const render::Vec3& origin);
 

@@ -111,6 +111,12 @@ void expect_cancellation_on_the_right(const std::string& backend) {
   ASSERT_NE(px, std::string::npos) << err;
   EXPECT_GE(std::atoi(err.c_str() + px + 10), 80) << err;
   EXPECT_NE(err.find("two.sdf:2:13: note[N0070]"), std::string::npos) << err;
+  // The float evaluation's forward error bound at the worst pixel holds the
+  // float's difference there (on the CPU the drawn one).
+  size_t b = err.find("forward error bound "), w = err.find("ULPs, worst ");
+  ASSERT_NE(b, std::string::npos) << err;
+  if (backend.find("cpu") != std::string::npos)
+    EXPECT_GE(std::strtod(err.c_str() + b + 20, nullptr), std::strtod(err.c_str() + w + 12, nullptr)) << err;
 }
 
 TEST(ErrorView, ACancellationShowsWhereItIsOnTheCpu) {
