@@ -312,16 +312,104 @@ Value mirror(Lowering& L) {
 // section below): the copy the point is in, or with neighbours the min over
 // that copy and the adjacent ones, each at its own local point and index.
 
-// ---- distortion ----// ---- distortion ----
+// ---- axes ----
+// An operation about an axis a other than its own (y for revolve, polar and
+// twist, z for extrude and bend) is the operation turned as a whole by a
+// rotation M that takes its own axis to a. A rotation about a after M would
+// take it there too; the spin chosen keeps a second axis of the operation's
+// as near a world direction as the plane across a allows: for extrude and
+// bend their y near world y (along y: their x on world x), so a profile
+// stands upright as seen from the new axis; for polar, twist and revolve
+// their x near world x (along x: on world y), where polar's first copy is
+// centred. M is orthogonal, so the distance stays as exact as it was; for
+// x, y and z its entries are 0 and +-1, and the point's coordinates are
+// only permuted and negated (no rounding). The operation's own axis gives
+// the identity, and the IR it gives without the argument.
+using Frame = std::array<std::array<double, 3>, 3>;  // M[row][column]
+using Dir = std::array<double, 3>;
+
+double dot3(const Dir& a, const Dir& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Dir cross3(const Dir& a, const Dir& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+// w without its part along the unit a (twice, so that what is left is
+// orthogonal to a to the rounding), normalised; false where too little is
+// left to give a direction.
+bool across(const Dir& a, Dir w, Dir& out) {
+  for (int pass = 0; pass < 2; ++pass) {
+    double t = dot3(w, a);
+    for (size_t k = 0; k < 3; ++k) w[k] -= t * a[k];
+  }
+  double len = std::sqrt(dot3(w, w));
+  if (!(len > 1e-6)) return false;
+  for (size_t k = 0; k < 3; ++k) out[k] = w[k] / len;
+  return true;
+}
+// The frame whose column `own` is the unit axis a and column `kept` the
+// world direction `near` across a (or, where a lies along near, column
+// `kept2` the direction `near2` across a), right-handed: column k is
+// column k+1 cross column k+2.
+Frame axis_frame(size_t own, const Dir& a, size_t kept, const Dir& near, size_t kept2, const Dir& near2) {
+  std::array<Dir, 3> c{};
+  c[own] = a;
+  if (!across(a, near, c[kept])) {
+    kept = kept2;
+    across(a, near2, c[kept]);
+  }
+  size_t third = 3 - own - kept;
+  c[third] = cross3(c[(third + 1) % 3], c[(third + 2) % 3]);
+  Frame m{};
+  for (size_t i = 0; i < 3; ++i)
+    for (size_t j = 0; j < 3; ++j) m[i][j] = c[j][i];
+  return m;
+}
+// sum_j w_j v_j: no term for a zero weight, and no product for a weight of 1 or -1.
+NodeId weighted(Ir& ir, const std::array<double, 3>& w, const Value& v) {
+  NodeId sum = Ir::kNoNode;
+  for (int j = 0; j < 3; ++j) {
+    double c = w[static_cast<size_t>(j)];
+    if (c == 0) continue;
+    NodeId term = c == 1 ? v[j] : c == -1 ? ir.make(Op::Neg, v[j]) : ir.make(Op::Mul, ir.constant(c), v[j]);
+    sum = sum == Ir::kNoNode ? term : ir.make(Op::Add, sum, term);
+  }
+  return sum;
+}
+// M^T p: the point in the operation's own frame.
+Value to_frame(Ir& ir, const Frame& m, const Value& p) {
+  Value q{Type::Vec3, {}};
+  for (size_t i = 0; i < 3; ++i) q.c[i] = weighted(ir, {m[0][i], m[1][i], m[2][i]}, p);
+  return q;
+}
+// M q: a point of the operation's own frame back in the caller's.
+Value from_frame(Ir& ir, const Frame& m, const Value& q) {
+  Value p{Type::Vec3, {}};
+  for (size_t i = 0; i < 3; ++i) p.c[i] = weighted(ir, m[i], q);
+  return p;
+}
+// The frame of parameter i, an Axis, for an operation whose own axis is
+// `own`: 1 (y; its x near world x, else on world y) or 2 (z; its y near
+// world y, else its x on world x).
+bool frame_arg(Lowering& L, size_t i, int own, Frame& m) {
+  Dir a{};
+  if (!L.axis_arg(i, a)) return false;
+  m = own == 1 ? axis_frame(1, a, 0, {1, 0, 0}, 0, {0, 1, 0}) : axis_frame(2, a, 1, {0, 1, 0}, 0, {1, 0, 0});
+  return true;
+}
+
+// ---- distortion ----
 Value twist(Lowering& L) {
+  Frame m;
+  if (!frame_arg(L, 2, 1, m)) return Value::error();
   Ir& ir = L.ir();
-  Value p = L.point();
-  return L.arg_at(0, rotate_y(ir, p, mul(ir, L.arg(1), component(p, 1))));
+  Value p = to_frame(ir, m, L.point());
+  return L.arg_at(0, from_frame(ir, m, rotate_y(ir, p, mul(ir, L.arg(1), component(p, 1)))));
 }
 Value bend(Lowering& L) {
+  Frame m;
+  if (!frame_arg(L, 2, 2, m)) return Value::error();
   Ir& ir = L.ir();
-  Value p = L.point();
-  return L.arg_at(0, rotate_z(ir, p, mul(ir, L.arg(1), component(p, 0))));
+  Value p = to_frame(ir, m, L.point());
+  return L.arg_at(0, from_frame(ir, m, rotate_z(ir, p, mul(ir, L.arg(1), component(p, 0)))));
 }
 Value warp(Lowering& L) { return L.arg_at(0, L.arg(1)); }
 
@@ -471,16 +559,20 @@ Value mark_solid(Lowering& L, const Value& d, const Value& q, const Value& arg, 
 }
 // iq's opExtrusion: the profile's distance and |z| - h as a 2D box.
 Value extrude(Lowering& L) {
+  Frame m;
+  if (!frame_arg(L, 2, 2, m)) return Value::error();
   Ir& ir = L.ir();
-  Value p = L.point(), h = L.arg(1);
+  Value p = to_frame(ir, m, L.point()), h = L.arg(1);
   Value q = flat(ir, x_of(p), y_of(p));
   Value d = L.arg_at(0, q);
   return mark_solid(L, d, q, h, box_q(ir, v2(d, sub(ir, map(ir, Op::Abs, component(p, 2)), h))));
 }
 // iq's opRevolution: the profile at (length(p.xz) - offset, p.y).
 Value revolve(Lowering& L) {
+  Frame m;
+  if (!frame_arg(L, 2, 1, m)) return Value::error();
   Ir& ir = L.ir();
-  Value w = radial(ir, L.point()), offset = L.arg(1);
+  Value w = radial(ir, to_frame(ir, m, L.point())), offset = L.arg(1);
   Value q = flat(ir, sub(ir, x_of(w), offset), y_of(w));
   Value d = L.arg_at(0, q);
   return mark_solid(L, d, q, offset, d);
@@ -693,8 +785,10 @@ Value repeat(Lowering& L) {
 // mod(floor((a + s/2) / s), n) (the floor that mod takes). A neighbour o
 // sectors away is at a2 - o s, index mod(k + o, n).
 Value polar(Lowering& L) {
+  Frame m;
+  if (!frame_arg(L, 3, 1, m)) return Value::error();
   Ir& ir = L.ir();
-  Value p = L.point();
+  Value p = to_frame(ir, m, L.point());
   double n = ir.const_value(L.arg(1)[0]);
   auto nb = static_cast<int>(ir.const_value(L.arg(2)[0]));
   Value sector = num(ir, kTau / n), half = num(ir, kTau / n / 2);
@@ -708,7 +802,7 @@ Value polar(Lowering& L) {
     Value ao = self ? a2 : sub(ir, a2, mul(ir, o, sector));
     Value cell = map(ir, Op::Mod, self ? k : add(ir, k, o), num(ir, n));
     Value q = Value::vec3(mul(ir, r, map(ir, Op::Cos, ao))[0], p[1], mul(ir, r, map(ir, Op::Sin, ao))[0]);
-    Value v = L.arg_at(0, q, cell);
+    Value v = L.arg_at(0, from_frame(ir, m, q), cell);
     d = d.ok() ? pick(L, Op::Min, d, v) : v;
   }
   return d;
@@ -727,6 +821,8 @@ using P = ParamDecl;
 const P kShape{"shape", PType::Shape};
 const P kShapes{"shapes", PType::Shape};
 const P kNeighbours{"neighbours", PType::Float, Check::Counts, {0}, 2};
+const P kAxisY{"axis", PType::Axis, Check::None, {0, 1, 0}};
+const P kAxisZ{"axis", PType::Axis, Check::None, {0, 0, 1}};
 
 // ---- iterate (the inverse trigonometry the fractals need) ----
 // sqrt(1 - x*x) as sqrt((1 - x) * (1 + x)), x clamped to [-1, 1]: 1 - x is
@@ -848,13 +944,15 @@ std::vector<BuiltinDecl> make_builtins() {
        "copies every period on each axis (period 0: none); count limits the copies per axis (0: infinite); in the "
        "shape, cell is the copy's vec3 index; neighbours 1 or 2: the min over 2^k or 3^k adjacent copies",
        repeat},
-      {"polar", "repeat", {kShape, {"n", PType::Float, Check::Count, {}, 1024}, kNeighbours},
+      {"polar", "repeat", {kShape, {"n", PType::Float, Check::Count, {}, 1024}, kNeighbours, kAxisY},
        "n copies around the y axis, the first centred on +x; in the shape, cell is the sector index 0..n-1; "
-       "neighbours 1 or 2: the min over 2 or 3 adjacent sectors",
+       "neighbours 1 or 2: the min over 2 or 3 adjacent sectors; axis: about another (x, y, z or a constant vec3)",
        polar},
       // distortion
-      {"twist", "distort", {kShape, {"k", PType::Float}}, "the shape at rotate_y(p, k * p.y)", twist},
-      {"bend", "distort", {kShape, {"k", PType::Float}}, "the shape at rotate_z(p, k * p.x)", bend},
+      {"twist", "distort", {kShape, {"k", PType::Float}, kAxisY},
+       "the shape at rotate_y(p, k * p.y); axis: about another (x, y, z or a constant vec3)", twist},
+      {"bend", "distort", {kShape, {"k", PType::Float}, kAxisZ},
+       "the shape at rotate_z(p, k * p.x); axis: about another (x, y, z or a constant vec3)", bend},
       {"warp", "distort", {kShape, {"q", PType::Vec3}}, "the shape at the point q (an expression of p)", warp},
       // modifiers
       {"rounded", "modify", {kShape, {"r", PType::Float, Check::NonNeg}}, "the shape grown by r (offset)", rounded},
@@ -933,11 +1031,13 @@ std::vector<BuiltinDecl> make_builtins() {
        "2D: polygon through the vertices in order (at least 3; need not be convex; closed back to the first)",
        polygon, {.variadic = true}},
       {"segment2d", "profile", {{"a", PType::Vec2}, {"b", PType::Vec2}}, "2D: distance to the segment a-b", segment2d},
-      {"extrude", "from profile", {{"profile", PType::Shape}, {"h", PType::Float, Check::NonNeg}},
-       "the profile (its z = 0 slice) extruded along z to half-length h: exact where the profile is", extrude},
-      {"revolve", "from profile", {{"profile", PType::Shape}, {"offset", PType::Float, Check::NonNeg}},
+      {"extrude", "from profile", {{"profile", PType::Shape}, {"h", PType::Float, Check::NonNeg}, kAxisZ},
+       "the profile (its z = 0 slice) extruded along z to half-length h: exact where the profile is; axis: along "
+       "another (x, y, z or a constant vec3)",
+       extrude},
+      {"revolve", "from profile", {{"profile", PType::Shape}, {"offset", PType::Float, Check::NonNeg}, kAxisY},
        "the profile (its z = 0 slice) turned about the y axis, at (length(p.xz) - offset, p.y): exact where the "
-       "profile is",
+       "profile is; axis: about another (x, y, z or a constant vec3)",
        revolve},
 
   };
@@ -967,8 +1067,16 @@ const char* ptype_name(PType t) {
     case PType::Lazy: return "shape|vec3";
     case PType::Material: return "material name";
     case PType::Bool: return "condition";
+    case PType::Axis: return "x|y|z|vec3";
   }
   return "?";
+}
+
+// The name of a unit axis default (x, y or z), else its vec3.
+static std::string axis_name(const std::vector<double>& def) {
+  for (size_t k = 0; k < 3 && def.size() == 3; ++k)
+    if (def[k] == 1 && def[(k + 1) % 3] == 0 && def[(k + 2) % 3] == 0) return std::string(1, "xyz"[k]);
+  return "vec3(" + number_text(def[0]) + ", " + number_text(def[1]) + ", " + number_text(def[2]) + ")";
 }
 
 std::string signature(const BuiltinDecl& d) {
@@ -989,7 +1097,8 @@ std::string signature(const BuiltinDecl& d) {
     }
     if (!p.def.empty()) {
       s += " = ";
-      if (p.def.size() == 1) s += number_text(p.def[0]);
+      if (p.type == PType::Axis) s += axis_name(p.def);
+      else if (p.def.size() == 1) s += number_text(p.def[0]);
       else {
         s += "vec" + std::to_string(p.def.size()) + "(";
         for (size_t k = 0; k < p.def.size(); ++k) s += (k ? ", " : "") + number_text(p.def[k]);

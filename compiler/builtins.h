@@ -7,6 +7,7 @@
 // lazy: the built-in may evaluate them at a transformed point, which is how
 // translate, rotate, repeat, twist and the rest inverse-transform the domain.
 #pragma once
+#include <array>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +26,7 @@ enum class PType : uint8_t {
   Lazy,   // a field of any type, lazy (rotate: a shape or a vec3)
   Material,  // the name of a material block (paint), not evaluated
   Bool,      // a condition (a comparison, and/or/not): select's
+  Axis,      // a direction known at compile time: the name x, y or z, or a constant vec3 (not evaluated as a name)
 };
 
 enum class Check : uint8_t {
@@ -69,6 +71,11 @@ class Lowering {
   // A Material parameter: the material it names, evaluated at the current
   // point; false (reported) when it names none.
   virtual bool material_arg(size_t i, uint32_t& out) = 0;
+  // An Axis parameter: its direction as a unit vector (the declared default
+  // where the call leaves it out); false (reported) where it is not x, y, z
+  // or a constant, finite, non-zero vec3. A definition named x, y or z
+  // shadows the axis of that name, as any definition shadows a built-in.
+  virtual bool axis_arg(size_t i, std::array<double, 3>& out) = 0;
   // Records octave `index` of an fbm: its term's node and its amplitude's.
   virtual void octave(NodeId term, NodeId amplitude, int index) = 0;
 };

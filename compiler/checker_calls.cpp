@@ -9,8 +9,8 @@ namespace sdf::check_detail {
 // ---- the Lowering a built-in sees ----
 class CallLowering final : public Lowering {
  public:
-  CallLowering(Checker& c, const BuiltinDecl& d, const Expr& call, std::vector<Slot>& slots)
-      : c_(c), d_(d), call_(call), slots_(slots) {}
+  CallLowering(Checker& c, const BuiltinDecl& d, const Expr& call, const Env* env, std::vector<Slot>& slots)
+      : c_(c), d_(d), call_(call), env_(env), slots_(slots) {}
 
   Ir& ir() override { return c_.ir(); }
   Value point() override { return c_.point(); }
@@ -34,6 +34,17 @@ class CallLowering final : public Lowering {
     if (e && c_.material_at(*e, out)) return true;
     poisoned_ = true;
     return false;
+  }
+  bool axis_arg(size_t i, std::array<double, 3>& out) override {
+    const Expr* e = arg_expr(i);
+    if (!e) {
+      std::copy(d_.params[i].def.begin(), d_.params[i].def.end(), out.begin());
+      return true;
+    }
+    std::optional<bool> named = c_.axis_name(*e, env_, out);
+    bool ok = named ? *named : c_.axis_value(d_, i, *e, arg(i), out);
+    poisoned_ = poisoned_ || !ok;
+    return ok;
   }
   bool poisoned() const { return poisoned_; }
 
@@ -68,6 +79,7 @@ class CallLowering final : public Lowering {
   Checker& c_;
   const BuiltinDecl& d_;
   const Expr& call_;
+  const Env* env_;
   std::vector<Slot>& slots_;
   bool poisoned_ = false;
 };
@@ -251,13 +263,13 @@ Value Checker::call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d)
     ok = false;
   }
   if (!ok) return Value::error();
-  CallLowering L(*this, d, e, slots);
+  CallLowering L(*this, d, e, env, slots);
   // Everything but lazy fixed parameters is evaluated here, at the call's
   // point, so that a bad argument stops the call before it lowers.
   std::vector<Value> vals;
   for (size_t i = 0; i < d.params.size(); ++i) {
     PType t = d.params[i].type;
-    bool lazy = t == PType::Shape || t == PType::Lazy || t == PType::Material;
+    bool lazy = t == PType::Shape || t == PType::Lazy || t == PType::Material || t == PType::Axis;
     if (d.flags.variadic && i == 0) {
       for (size_t j = 0; j < L.rest_count(); ++j) vals.push_back(L.rest(j));
     } else if (!lazy) {
@@ -319,6 +331,7 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
       break;
     }
     case PType::Any:
+    case PType::Axis:  // axis_value checks it, with its help
     case PType::Lazy:
     case PType::Material:
     case PType::Bool: break;
@@ -371,6 +384,58 @@ Value Checker::convert(const BuiltinDecl& d, size_t i, const Value& v, Span span
     }
   }
   return r;
+}
+
+// ---- axes ----
+
+// A bare x, y or z names an axis unless a definition of that name is in
+// scope (which then shadows it, as any definition does); another name that
+// is neither defined nor an input is an unknown axis. nullopt: not a name
+// of an axis, to be evaluated as a value.
+std::optional<bool> Checker::axis_name(const Expr& e, const Env* env, std::array<double, 3>& out) {
+  if (e.kind != ExprKind::Name || lookup(env, e.name)) return std::nullopt;
+  for (size_t k = 0; k < 3; ++k)
+    if (e.name == std::string_view("xyz" + k, 1)) {
+      out = {0, 0, 0};
+      out[k] = 1;
+      return true;
+    }
+  if (std::find(std::begin(kInputs), std::end(kInputs), e.name) != std::end(kInputs)) return std::nullopt;
+  std::string msg = "unknown axis '" + e.name + "'";
+  std::string lower = e.name;
+  for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (lower.size() == 1 && std::string_view("xyz").find(lower) != std::string_view::npos)
+    msg += " (did you mean '" + lower + "'?)";
+  error_help(DiagId::E0301, e.span, msg, "an axis is x, y or z, or a constant vec3 such as vec3(1, 1, 0)");
+  return false;
+}
+
+// An axis given as a value: a constant, finite, non-zero vec3, normalised.
+bool Checker::axis_value(const BuiltinDecl& d, size_t i, const Expr& e, const Value& v, std::array<double, 3>& out) {
+  if (!v.ok()) return false;
+  std::string who = "argument '" + std::string(d.params[i].name) + "' of " + d.name;
+  if (v.type != Type::Vec3) {
+    bool shadowed = e.kind == ExprKind::Name && e.name.size() == 1 && std::string_view("xyz").find(e.name) != std::string_view::npos;
+    std::string help = shadowed ? "'" + e.name + "' here is the definition in scope, not the " + e.name +
+                                      " axis; for the axis write its vec3, or rename the definition"
+                                : "an axis is x, y or z, or a constant vec3 such as vec3(1, 1, 0)";
+    error_help(DiagId::E0405, e.span, who + " must be x, y, z or a vec3, got " + type_name(v.type), help);
+    return false;
+  }
+  if (!lm::is_const(ir_, v)) {
+    error_help(DiagId::E0407, e.span, who + " must be known at compile time (a direction, not a param or an expression of p)",
+               "the axis sets the operation's frame once; to turn a result by a param, rotate it: rotate(shape, axis, angle)");
+    return false;
+  }
+  for (size_t k = 0; k < 3; ++k) out[k] = ir_.const_value(v[static_cast<int>(k)]);
+  double len = std::hypot(out[0], out[1], out[2]);
+  if (!(len > 0) || !std::isfinite(len)) {
+    error_help(DiagId::E0501, e.span, who + (len == 0 ? " must not be the zero vector" : " must be finite"),
+               "give a direction, as in axis: vec3(1, 1, 0), or name one: axis: x");
+    return false;
+  }
+  for (double& c : out) c /= len;
+  return true;
 }
 
 // W0004: a radius or size (Check::Positive or NonNeg) that is not a

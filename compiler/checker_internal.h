@@ -168,6 +168,11 @@ class Checker {
     octaves_.push_back(o);
   }
   bool material_at(const Expr& name, uint32_t& out);
+  // An Axis argument (Lowering::axis_arg): axis_name reads a bare x, y or z
+  // (nullopt where the expression is to be evaluated instead), axis_value
+  // checks the evaluated v and normalises it; false: reported.
+  std::optional<bool> axis_name(const Expr& e, const Env* env, std::array<double, 3>& out);
+  bool axis_value(const BuiltinDecl& d, size_t i, const Expr& e, const Value& v, std::array<double, 3>& out);
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
     return &thunks_.back();

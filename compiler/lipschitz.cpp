@@ -282,11 +282,65 @@ struct Turn {
   NodeId u, v, t;
 };
 
+// Adds the terms w * b of row r to `terms`: r a chain of adds and
+// subtractions (at most 8 terms) of constant multiples of nodes b (b, -b,
+// k * b), as builtins.cpp's axes write a turned frame's coordinates.
+void linear_terms(const Ir& ir, NodeId r, double w, std::vector<std::pair<NodeId, double>>& terms, int depth = 0) {
+  const Node& n = ir.node(r);
+  if ((n.op == Op::Add || n.op == Op::Sub) && depth < 3) {
+    linear_terms(ir, n.a, w, terms, depth + 1);
+    linear_terms(ir, n.b, n.op == Op::Sub ? -w : w, terms, depth + 1);
+  } else if (n.op == Op::Neg) {
+    terms.push_back({n.a, -w});
+  } else if (n.op == Op::Mul && (ir.is_const(n.a) || ir.is_const(n.b))) {
+    bool a_const = ir.is_const(n.a);
+    terms.push_back({a_const ? n.b : n.a, w * ir.const_value(a_const ? n.a : n.b)});
+  } else {
+    terms.push_back({r, w});
+  }
+}
+
+// Rows that are a constant map C of other rows b (a frame turned to an
+// axis, builtins.cpp axes: the rows M s of a twist's or a polar fold's turned
+// point s) replaced by the b, where C's rows are orthonormal (to 1e-12: the
+// rounding of M's entries), so that sigma_max(C J_b) = sigma_max(J_b). Only
+// where some b's gradient varies over the box: the rows of a constant map of
+// the point itself have constant gradients, whose matrix rows_bound bounds
+// as tightly. False where the rows are not such a map.
+bool unturn(const Ir& ir, std::vector<NodeId>& rows, const Lipschitz& l) {
+  std::vector<NodeId> bases;
+  std::vector<std::vector<double>> c(rows.size());
+  bool mixed = false, varying = false;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::vector<std::pair<NodeId, double>> terms;
+    linear_terms(ir, rows[i], 1, terms);
+    for (auto [b, w] : terms) {
+      if (zero(l.grad[b])) continue;
+      size_t k = std::find(bases.begin(), bases.end(), b) - bases.begin();
+      if (k == bases.size()) bases.push_back(b);
+      for (auto& row : c) row.resize(bases.size());
+      c[i][k] += w;
+    }
+    mixed = mixed || terms.size() > 1 || (terms.size() == 1 && std::fabs(terms[0].second) != 1);
+  }
+  for (NodeId b : bases)
+    for (const Interval& g : l.grad[b].g) varying = varying || g.nan || g.lo != g.hi;
+  if (!mixed || !varying) return false;
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (size_t k = i; k < rows.size(); ++k) {
+      double d = 0;
+      for (size_t j = 0; j < bases.size(); ++j) d += c[i][j] * c[k][j];
+      if (!(std::fabs(d - (i == k ? 1.0 : 0.0)) <= 1e-12)) return false;
+    }
+  rows = bases;
+  return true;
+}
+
 // Rows reduced to what their sigma_max depends on: each row under its
 // slopes (under), then every polar pair and every turned pair replaced by
 // (u, v) (an orthogonal map of those rows, times the rank-one term of a
-// varying angle, recorded in turns), until none is left. Ids only fall, so
-// it ends.
+// varying angle, recorded in turns), and rows of a turned frame by the rows
+// they turn (unturn), until none is left. Ids only fall, so it ends.
 void reduce(const Ir& ir, std::vector<NodeId>& rows, std::vector<Turn>& turns, const Lipschitz& l) {
   for (bool again = true; again;) {
     again = false;
@@ -302,6 +356,7 @@ void reduce(const Ir& ir, std::vector<NodeId>& rows, std::vector<Turn>& turns, c
         }
         rows[i] = u, rows[k] = v, again = true;
       }
+    if (!again) again = unturn(ir, rows, l);
   }
 }
 

@@ -62,6 +62,7 @@ add_executable(sdfc_tests
   unit/iterate_test.cpp
   unit/reroll_test.cpp
   unit/vocabulary_test.cpp
+  unit/axes_test.cpp
   unit/teach_test.cpp
   unit/import_test.cpp
   unit/targets_test.cpp

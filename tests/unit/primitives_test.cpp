@@ -139,6 +139,7 @@ std::string sample_call(const BuiltinDecl& d) {
       case PType::Shape:
       case PType::Lazy:
       case PType::Material:
+      case PType::Axis:
       case PType::Bool: ADD_FAILURE() << d.name << ": no sample for a " << ptype_name(d.params[i].type);
     }
     call += (i ? ", " : "") + v;
