@@ -38,11 +38,16 @@ void Checker::check_block(const ast::Stmt& s, const Env* env) {
       continue;
     }
     Thunk* th = thunk_for(e.value.get(), env);
-    Value v = entry_value(*d, e, th, "entry '" + e.name + "' of " + block);
-    if (!v.ok()) continue;
+    std::string who = "entry '" + e.name + "' of " + block;
+    bool per_copy = false;
+    Value v = kind == BlockKind::Material ? material_entry(*d, e, th, who, per_copy) : entry_value(*d, e, th, who);
+    if (!v.ok() && !per_copy) continue;
     if (kind == BlockKind::Material) {
       for (size_t k = 0; k < 4; ++k)
-        if (e.name == kMaterialEntries[k]) mat.entries[k] = th;
+        if (e.name == kMaterialEntries[k]) {
+          mat.entries[k] = th;
+          if (!v.ok()) mat.per_copy[k] = &e;
+        }
     } else {
       block_roots_.push_back({.name = prefix + e.name, .type = v.type, .nodes = v.c, .span = e.name_span});
     }
@@ -129,6 +134,33 @@ Value Checker::entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, con
   return entry_in_range(d, v, span, who) ? v : Value::error();
 }
 
+// A material's entry where its block stands, with `cell` deferred: one that
+// reads it and has no other error (per_copy) is checked where paint() uses
+// it instead, since only there is it an index. (An error value memoised
+// under the deferred cell counts as a read: were it an error reported
+// before, the check at the paint finds it again, silently, as here.)
+Value Checker::material_entry(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who, bool& per_copy) {
+  Value cell = std::exchange(cell_, deferred_cell());
+  bool read = std::exchange(cell_read_, false);
+  int errors = sink_.error_count();
+  Value v = entry_value(d, e, th, who);
+  per_copy = !v.ok() && cell_read_ && sink_.error_count() == errors;
+  cell_ = cell;
+  cell_read_ = read;
+  return v;
+}
+
+// Entry i of m, which reads `cell`, at a paint (at: the material's name
+// there): at the current point, in the current copy.
+Value Checker::per_copy_entry(const MaterialDef& m, size_t i, const Expr& at) {
+  const ast::Let& e = *m.per_copy[i];
+  const Expr* outer = std::exchange(painted_at_, &at);
+  Value v = entry_value(*find_entry(BlockKind::Material, e.name), e, m.entries[i],
+                        "entry '" + e.name + "' of material '" + m.stmt->label + "'");
+  painted_at_ = outer;
+  return v;
+}
+
 // Constants must lie in the entry's range; a param given as the value must
 // lie there at both ends of its own range.
 bool Checker::entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who) {
@@ -154,7 +186,8 @@ bool Checker::entry_in_range(const EntryDecl& d, const Value& v, Span span, cons
 }
 
 // paint(shape, NAME): the material block NAME, defined before the call,
-// evaluated at the current point.
+// evaluated at the current point (in the current copy of a repeat or polar:
+// the innermost around the paint).
 bool Checker::material_at(const Expr& name, uint32_t& out) {
   if (name.kind != ExprKind::Name) {
     error(DiagId::E0405, name.span, "paint's second argument must be the name of a material block, as in paint(shape, stone)");
@@ -178,7 +211,7 @@ bool Checker::material_at(const Expr& name, uint32_t& out) {
   size_t k = 0;
   for (size_t i = 0; i < 4; ++i) {
     Thunk* th = it->second.entries[i];
-    Value v = th ? force(th) : Value::error();
+    Value v = !th ? Value::error() : it->second.per_copy[i] ? per_copy_entry(it->second, i, name) : force(th);
     int size = i == 0 ? 3 : 1;
     for (int c = 0; c < size; ++c, ++k)
       if (v.ok()) n[k] = v.size() == 1 ? v[0] : v[c];

@@ -17,6 +17,7 @@ Value Checker::force(Thunk* t) {
   MemoKey key{t, p_[0], p_[1], p_[2], cell_.type, cell_[0], cell_[1], cell_[2]};
   if (auto it = memo_.find(key); it != memo_.end()) {
     uses_p_ = true;
+    cell_read_ |= cell_deferred() && !it->second.ok();  // as when it was evaluated (or harmlessly: see material_entry)
     return it->second;
   }
   bool outer = std::exchange(uses_p_, false);
@@ -235,13 +236,25 @@ Value Checker::eval_name(const Expr& e, const Env* env) {
 }
 
 // `cell` depends on the domain as p does (a value that reads it is memoised
-// per point and cell, never kept for every point).
+// per point and cell, never kept for every point). Outside repeat and polar
+// it is E0320, with a note at the paint when a material's entry read it.
 Value Checker::eval_cell(const Expr& e) {
   uses_p_ = true;
   if (cell_.ok()) return cell_;
-  error(DiagId::E0320, e.span,
-        "'cell' exists only inside the shape argument of repeat (the vec3 index of the copy) or polar (the sector "
-        "index), as in repeat(box(vec3(0.4, 1 + hash(cell), 0.4)), vec3(2, 0, 2))");
+  if (cell_deferred()) {
+    cell_read_ = true;
+    return Value::error();
+  }
+  Diagnostic* d = sink_.report(
+      DiagId::E0320, e.span,
+      "'cell' exists only inside the shape argument of repeat (the vec3 index of the copy) or polar (the sector "
+      "index), and in the entries of a material painted there, as in repeat(box(vec3(0.4, 1 + hash(cell), 0.4)), "
+      "vec3(2, 0, 2))");
+  if (d && painted_at_)
+    d->notes.push_back({painted_at_->span, "material '" + painted_at_->name +
+                                               "' is painted here, outside the shape of any repeat or polar; paint the "
+                                               "shape inside it, as in repeat(paint(box(0.4), " +
+                                               painted_at_->name + "), vec3(2))"});
   return Value::error();
 }
 

@@ -105,10 +105,13 @@ constexpr std::string_view kInputs[] = {"p", "t", "PI", "TAU", "cell"};
 
 // A material block: its entries as thunks in the block's environment, in
 // the order of Materials' components (colour, specular, roughness, bump);
-// null where not given or ill-typed (the default then).
+// null where not given or ill-typed (the default then). An entry that reads
+// `cell` (per_copy: its line) is checked again where paint() uses it, in the
+// copy of the repeat or polar around that paint.
 struct MaterialDef {
   const ast::Stmt* stmt = nullptr;
   std::array<Thunk*, 4> entries{};
+  std::array<const ast::Let*, 4> per_copy{};
 };
 constexpr const char* kMaterialEntries[] = {"color", "specular", "roughness", "bump"};
 
@@ -185,6 +188,15 @@ class Checker {
   Value eval_node(const Expr& e, const Env* env);
   Value eval_name(const Expr& e, const Env* env);
   Value eval_cell(const Expr& e);
+  // The cell while a material's entries are checked where the block stands:
+  // not an index (an entry reading it is checked at its paints), and a memo
+  // key of its own, so that a value found here is never reused outside.
+  static Value deferred_cell() {
+    Value v;
+    v.c.fill(Ir::kNoNode);
+    return v;
+  }
+  bool cell_deferred() const { return !cell_.ok() && cell_[0] == Ir::kNoNode; }
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
   // ---- conditions ----
@@ -300,6 +312,8 @@ class Checker {
   bool block_allowed(const ast::Stmt& s, BlockKind kind);
   void check_light_kind(const ast::Stmt& s, const std::string& prefix);
   Value entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who);
+  Value material_entry(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who, bool& per_copy);
+  Value per_copy_entry(const MaterialDef& m, size_t i, const Expr& at);
   bool entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who);
   std::vector<Root> scene_roots(const ast::Stmt& scene, const Value& root);
   bool within_float(const Scene& s, Span fallback);
@@ -312,6 +326,8 @@ class Checker {
   Ir ir_;
   Value p_;
   Value cell_;  // the index of the copy being evaluated; an error value outside repeat and polar
+  bool cell_read_ = false;           // a deferred_cell() was read since the last reset
+  const Expr* painted_at_ = nullptr;  // the material name of the paint whose per-copy entry is checked
   int depth_ = 0;
   bool uses_p_ = false;  // the evaluation in progress has read the point
   long long total_trips_ = 0;  // loop trips unrolled so far, every loop at every point

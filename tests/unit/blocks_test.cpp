@@ -90,23 +90,6 @@ TEST(Blocks, TableIsConsistent) {
   EXPECT_FALSE(find_entry(BlockKind::Render, "step_scale")->range.contains(0));
 }
 
-// Every component of a root at one point, in double, at time t, params set.
-std::vector<double> root_at(const Scene& s, const std::string& name, double x = 0, double y = 0, double z = 0,
-                            double t = 0, std::vector<std::pair<size_t, double>> params = {}) {
-  const Root* r = s.find_root(name);
-  EXPECT_NE(r, nullptr) << name;
-  if (!r) return {};
-  Tape tape = make_tape(s.ir, std::vector<NodeId>(r->nodes.begin(), r->nodes.begin() + r->size()));
-  Evaluator<double> ev(tape);
-  ev.set_params(s.param_defaults());
-  for (auto [i, v] : params) ev.set_param(i, v);
-  ev.set_time(t);
-  double out[3] = {0, 0, 0};
-  double* outs[3] = {&out[0], &out[1], &out[2]};
-  ev.eval_all(&x, &y, &z, 1, outs);
-  return std::vector<double>(out, out + r->size());
-}
-
 std::vector<std::string> root_names(const Scene& s) {
   std::vector<std::string> names;
   for (const Root& r : s.roots) names.push_back(r.name);

@@ -15,6 +15,8 @@
 #include "gl_util.h"
 #include "gl_draw.h"
 #include "ops.h"
+#include "render_test_util.h"
+#include "scene_settings.h"
 #include "tape.h"
 #include "test_util.h"
 
@@ -111,6 +113,33 @@ TEST(Cells, CellOutsideRepeatIsALocatedError) {
   EXPECT_NE(d.message.find("repeat"), std::string::npos) << d.message;
 }
 
+// A city coloured per block in one line (issue 27): a material painted
+// inside the repeat reads `cell`, the copy's index the distance used.
+const char* kColouredCity =
+    "material block { color = vec3(hash(cell), hash(cell, seed: 1), 0.5); specular = 0 }\n"
+    "camera { eye = vec3(1, 16, 7); target = vec3(1, 0, 1); fov = 50 }\n"
+    "scene = repeat(paint(box(vec3(0.6)), block), vec3(2, 0, 2))\n";
+
+// On top of each box, at its centre and near two corners, the
+// colour is the hash of its cell (i, 0, j), with cell = round(p / 2).
+TEST(Cells, AMaterialReadsTheCellOfTheCopyItPaints) {
+  Compilation c = compile_ok(kColouredCity);
+  ASSERT_TRUE(c.scene);
+  std::set<long> reds;
+  for (int i = -5; i <= 5; ++i)
+    for (int j = -5; j <= 5; ++j)
+      for (double dx : {0.0, 0.59, -0.59}) {
+        std::vector<double> colour = root_at(*c.scene, "material.color", 2 * i + dx, 0.6, 2 * j - dx);
+        double h = cpu::hash<double>(i, 0, j);
+        ASSERT_EQ(colour.size(), 3u);
+        EXPECT_EQ(colour[0], cpu::hash(h, 0.0, 0.0)) << i << ", " << j;
+        EXPECT_EQ(colour[1], cpu::hash(h, 1.0, 0.0)) << i << ", " << j;
+        EXPECT_EQ(colour[2], 0.5);
+        reds.insert(std::lround(colour[0] * 1e4));
+      }
+  EXPECT_GT(reds.size(), 110u) << "of 121 cells";
+}
+
 // A city whose boxes reach past their cells (offsets up to 0.5 and half
 // widths up to 0.8 in cells of half width 1), against a brute-force union of
 // the 17 x 17 boxes around the origin. Each box contains its cell's centre
@@ -179,6 +208,38 @@ TEST(CellsGpu, HashAndCellHeightsAreTheInterpretersBits) {
     std::printf("[ GPU vs CPU ] %s: %zu points, largest difference %.3g\n", c == &h ? "hash" : "city.sdf", gpu.size(), worst);
     EXPECT_EQ(differ, 0u);
   }
+}
+
+// The coloured city drawn by the shader and by the CPU renderer in the
+// material view: the same hit mask and colours (PSNR of at least 40 dB), and
+// the blocks in many colours (unlit, a block is one colour: distinct colours
+// among the hit pixels, of the 120 or so blocks in view).
+TEST(CellsGpu, ACityColouredByCellRendersAlikeOnGlAndCpu) {
+  REQUIRE_RENDER_GL();
+  Compilation c = compile_ok(kColouredCity);
+  ASSERT_TRUE(c.scene);
+  render::RenderSettings material, stats;
+  render::apply_scene_blocks(*c.scene, {}, material);
+  material.view = render::View::Material;
+  stats = material;
+  stats.view = render::View::Stats;
+  Image gs = gpu_image(*c.scene, stats, 160, 120), cs = cpu_image(*c.scene, stats, 160, 120);
+  Image gi = gpu_image(*c.scene, material, 160, 120), ci = cpu_image(*c.scene, material, 160, 120);
+  ASSERT_EQ(gi.rgba.size(), ci.rgba.size());
+  Comparison cmp = compare(gs, cs, gi, ci);
+  std::set<std::array<uint8_t, 3>> colours[2];
+  for (size_t i = 0; i * 4 < gi.rgba.size(); ++i)
+    for (int side = 0; side < 2; ++side) {
+      const Image& img = side ? ci : gi;
+      if ((side ? cs : gs).rgba[i * 4 + 2] & render::kPixelHit)
+        colours[side].insert({img.rgba[i * 4], img.rgba[i * 4 + 1], img.rgba[i * 4 + 2]});
+    }
+  std::printf("[ coloured city ] hit mask agrees on %.3f%%, PSNR %.1f dB, colours GL %zu CPU %zu\n", 100 * cmp.mask_agree,
+              cmp.psnr, colours[0].size(), colours[1].size());
+  EXPECT_GE(cmp.mask_agree, 0.999);
+  EXPECT_GE(cmp.psnr, 40.0);
+  EXPECT_GE(colours[0].size(), 80u);
+  EXPECT_GE(colours[1].size(), 80u);
 }
 
 }  // namespace

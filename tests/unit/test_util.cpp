@@ -109,6 +109,22 @@ double eval_at(const Scene& s, double x, double y, double z, bool use_double, do
   return ev.eval_one(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
 }
 
+std::vector<double> root_at(const Scene& s, const std::string& name, double x, double y, double z, double t,
+                            std::vector<std::pair<size_t, double>> params) {
+  const Root* r = s.find_root(name);
+  EXPECT_NE(r, nullptr) << name;
+  if (!r) return {};
+  Tape tape = make_tape(s.ir, std::vector<NodeId>(r->nodes.begin(), r->nodes.begin() + r->size()));
+  Evaluator<double> ev(tape);
+  ev.set_params(s.param_defaults());
+  for (auto [i, v] : params) ev.set_param(i, v);
+  ev.set_time(t);
+  double out[3] = {0, 0, 0};
+  double* outs[3] = {&out[0], &out[1], &out[2]};
+  ev.eval_all(&x, &y, &z, 1, outs);
+  return std::vector<double>(out, out + r->size());
+}
+
 int run_sdfc(const std::string& args, std::string* out, std::string* err, const std::string& env) {
   std::string err_path = std::filesystem::temp_directory_path() / ("sdfc_err_" + std::to_string(::getpid()));
   std::string cmd = (env.empty() ? "" : env + " ") + std::string(SDFC_BINARY) + " " + args + " 2>" + err_path;

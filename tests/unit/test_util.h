@@ -60,6 +60,10 @@ std::vector<std::string> diag_codes(const Compilation& c);
 
 // Distance at one point, in float or double, with params at their defaults.
 double eval_at(const Scene& s, double x, double y, double z, bool use_double, double time = 0);
+// Every component of the root named at one point, in double, at time t,
+// with params i set to values (the rest at their defaults).
+std::vector<double> root_at(const Scene& s, const std::string& name, double x = 0, double y = 0, double z = 0,
+                            double t = 0, std::vector<std::pair<size_t, double>> params = {});
 
 // The shaders the tests draw: the renderer's at its default settings, the
 // GL runtime's probe.
