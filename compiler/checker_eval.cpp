@@ -206,10 +206,10 @@ void Checker::unknown(const Expr& e, const Env* env, bool call) {
 Value Checker::eval_name(const Expr& e, const Env* env) {
   if (e.name == "p") return point();
   if (e.name == "t") return Value::scalar(ir_.input(Op::Time));
-  if (e.name == "PI") return lm::num(ir_, 3.141592653589793);
-  if (e.name == "TAU") return lm::num(ir_, 6.283185307179586);
-  if (e.name == "cell") return eval_cell(e);
-  const Binding* b = lookup(env, e.name);
+  const Binding* b = lookup(env, e.name);  // a definition hides PI, TAU and cell (W0010)
+  if (!b && e.name == "PI") return lm::num(ir_, 3.141592653589793);
+  if (!b && e.name == "TAU") return lm::num(ir_, 6.283185307179586);
+  if (!b && e.name == "cell") return eval_cell(e);
   if (!b) {
     if (find_builtin(e.name)) {
       error(DiagId::E0309, e.span, "'" + e.name + "' is a built-in function; call it, as in " + e.name + "(...)");
@@ -412,15 +412,30 @@ Value Checker::eval_if(const Expr& e, const Env* env) {
   return lm::choose(ir_, mats_, c, a, b);
 }
 
+// p and t cannot be redefined (E0307): whoever evaluates the field sets
+// them (every domain operation moves p, the renderer sets t), and a name of
+// the scene's own would silently cut the scene off from them. Any other
+// built-in name (PI, TAU, cell, a built-in function) is hidden by the
+// definition within its scope, with warning W0010 and a note naming it.
 bool Checker::reserved(std::string_view name, Span span) {
-  bool input = false;
-  for (std::string_view n : kInputs) input |= n == name;
-  if (!input && !find_builtin(name)) return false;
-  std::string msg = "'" + std::string(name) + "' is ";
-  msg += input ? "an input of every scene" : "a built-in function";
-  msg += " and cannot be redefined; choose another name";
-  error(DiagId::E0307, span, std::move(msg));
-  return true;
+  std::string quoted = "'" + std::string(name) + "'";
+  if (name == "p" || name == "t") {
+    error(DiagId::E0307, span, quoted + (name == "p" ? " is the point where the field is evaluated, which every domain operation moves"
+                                                     : " is the time, which the renderer sets for each frame") +
+                                   "; a definition could not follow it, so it cannot be redefined: choose another name");
+    return true;
+  }
+  std::string hidden;
+  if (const BuiltinDecl* b = find_builtin(name)) hidden = "the built-in function " + signature(*b);
+  else if (name == "cell") hidden = "the built-in 'cell', the index of the copy inside repeat and polar";
+  else if (name == "PI" || name == "TAU") hidden = "the built-in constant " + std::string(name);
+  else return false;
+  Diagnostic* d = sink_.report(DiagId::W0010, span, "this definition of " + quoted + " hides a built-in name where it is visible");
+  if (d) {
+    d->notes.push_back({{}, "it hides " + hidden, false});
+    d->help = "rename it to keep the built-in in reach";
+  }
+  return false;
 }
 
 Value Checker::eval_block(const Expr& e, const Env* env) {
