@@ -3,8 +3,12 @@
 // 0 success, 1 errors in the inputs (the scene or a points file) or an
 // output that cannot be written, 2 usage errors, 3 no GL context, 70 a
 // generated shader that glslang or the driver rejects, and 128 + N after
-// signal N (SIGINT, SIGTERM, SIGHUP). Outputs go through output.h.
+// signal N (SIGINT, SIGTERM, SIGHUP). Outputs go through output.h. A line
+// CLI11 refuses because of a word sdfc does not know (a command, an option)
+// says which, with the closest name (the compiler's closest_name).
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -15,8 +19,10 @@
 #include <vector>
 
 #include "commands.h"
+#include "diagnostics.h"
 #include "driver.h"
 #include "escape.h"
+#include "knobs.h"
 #include "render_cmd.h"
 
 namespace sdf::driver {
@@ -46,6 +52,76 @@ std::vector<Command> add_commands(CLI::App& app) {
   return commands;
 }
 
+// "; did you mean 'render'?" when one of names is close to word (the
+// compiler's closest_name), else "; the choices are: ..." when list_all.
+std::string suggestion(const std::string& word, const std::vector<std::string>& names, bool list_all) {
+  std::vector<std::string_view> views(names.begin(), names.end());
+  std::string_view guess = closest_name(word, views);
+  if (!guess.empty()) return "; did you mean '" + std::string(guess) + "'?";
+  if (!list_all) return "";
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  return "; the choices are: " + all;
+}
+
+// A flag that names a render knob ("--steps 9", "--stpes=9") where the
+// command takes --set: "; did you mean '--set render.steps=9'?"; else "".
+std::string knob_suggestion(const CLI::App& sub, const std::string& flag, const std::string& value) {
+  if (!sub.get_option_no_throw("--set")) return "";
+  std::string name = flag.substr(2);
+  std::replace(name.begin(), name.end(), '-', '_');
+  std::vector<std::string_view> knobs;
+  for (const render::Knob& k : render::knobs()) knobs.push_back(k.name);
+  std::string_view knob = render::find_knob(name) ? std::string_view(name) : closest_name(name, knobs);
+  if (knob.empty()) return "";
+  return "; did you mean '--set render." + std::string(knob) + "=" + (value.empty() ? "VALUE" : terminal_text(value)) + "'?";
+}
+
+// The first option among args (up to a lone "--") that app, the command
+// named name, does not declare: a long one ("--stpes", "--stpes=9") with a
+// suggestion (a close option, or a render knob), or a single letter ("-x").
+// Empty when there is none.
+std::string unknown_flag(const CLI::App& app, const std::string& name, const std::vector<std::string>& args) {
+  std::vector<std::string> names, letters;
+  for (const CLI::Option* o : app.get_options()) {
+    for (const std::string& l : o->get_lnames()) names.push_back("--" + l);
+    for (const std::string& l : o->get_snames()) letters.push_back("-" + l);
+  }
+  for (size_t i = 0; i < args.size() && args[i] != "--"; ++i) {
+    const std::string& arg = args[i];
+    bool letter = arg.size() == 2 && arg[0] == '-' && std::isalpha(static_cast<unsigned char>(arg[1]));
+    if (letter && std::find(letters.begin(), letters.end(), arg) == letters.end())
+      return name + " has no option '" + arg + "'";
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
+    size_t eq = arg.find('=');
+    std::string flag = arg.substr(0, eq);
+    if (std::find(names.begin(), names.end(), flag) != names.end()) continue;
+    std::string value = eq != std::string::npos ? arg.substr(eq + 1)
+                        : i + 1 < args.size() && args[i + 1].compare(0, 1, "-") != 0 ? args[i + 1] : "";
+    std::string why = suggestion(flag, names, false);
+    if (why.empty()) why = knob_suggestion(app, flag, value);
+    return name + " has no option '" + terminal_text(flag) + "'" + why;
+  }
+  return "";
+}
+
+// Why a command line CLI11 refused is wrong, when the reason is a word sdfc
+// does not know: the command (the first word that is not an option) or a
+// long option of the command. Empty when neither is the reason; CLI11's own
+// message is then shown.
+std::string unknown_word(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto word = std::find_if(args.begin(), args.end(), [](const std::string& a) { return a.empty() || a[0] != '-'; });
+  std::string before = unknown_flag(app, "sdfc", {args.begin(), word});
+  if (!before.empty() || word == args.end()) return before;
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == *word) return unknown_flag(*sub, sub->get_name(), {word + 1, args.end()});
+    names.push_back(sub->get_name());
+  }
+  return "unknown command '" + terminal_text(*word) + "'" + suggestion(*word, names, true);
+}
+
 int run(int argc, char** argv) {
   catch_signals();
   CLI::App app{"sdfc: a compiler for signed distance field scenes"};
@@ -55,6 +131,11 @@ int run(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    std::string unknown = e.get_exit_code() == 0 ? "" : unknown_word(app, argc, argv);
+    if (!unknown.empty()) {
+      std::fprintf(stderr, "sdfc: error: %s\n", unknown.c_str());
+      return kUsage;
+    }
     int code = app.exit(e);
     return code == 0 ? kOk : kUsage;
   }

@@ -16,6 +16,7 @@ add_executable(sdfc_tests
   unit/examples_test.cpp
   unit/bad_input_test.cpp
   unit/cli_test.cpp
+  unit/cli_manners_test.cpp
   unit/crosscheck_test.cpp
   unit/glsl_test.cpp
   unit/gl_test.cpp

@@ -1,0 +1,106 @@
+// The command line's manners: suggestions for unknown words, shell
+// completions read from the option tables, escapes only where a terminal
+// takes them. The lists of commands and flags are read from `sdfc --help`,
+// the tables' own rendering, never written out here.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <sstream>
+
+#include "test_util.h"
+
+namespace sdf::test {
+namespace {
+
+std::string example(const char* name) { return source_dir() + "/examples/" + name; }
+
+// The lines of `sdfc ARGS --help` under the heading (e.g. "Subcommands:"),
+// up to the next blank line.
+std::vector<std::string> help_section(const std::string& args, const std::string& heading) {
+  std::string out;
+  EXPECT_EQ(run_sdfc(args + " --help", &out), 0) << args;
+  std::istringstream in(out);
+  std::vector<std::string> lines;
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line == heading) inside = true;
+    else if (line.empty()) inside = false;
+    else if (inside) lines.push_back(line);
+  }
+  return lines;
+}
+
+// Every subcommand --help lists.
+std::vector<std::string> subcommands() {
+  std::vector<std::string> names;
+  for (const std::string& line : help_section("", "Subcommands:")) {
+    std::istringstream words(line);
+    std::string name;
+    words >> name;
+    names.push_back(name);
+  }
+  return names;
+}
+
+// Every long option of the subcommand, as `sdfc SUB --help` lists it.
+std::vector<std::string> long_flags(const std::string& sub) {
+  std::vector<std::string> flags;
+  for (const std::string& line : help_section(sub, "Options:")) {
+    if (line.compare(0, 3, "  -") != 0) continue;  // a description's second line
+    std::stringstream names(line.substr(2, line.find(' ', 2) - 2));
+    for (std::string name; std::getline(names, name, ',');)
+      if (name.compare(0, 2, "--") == 0) flags.push_back(name);
+  }
+  return flags;
+}
+
+TEST(CliManners, TheTablesAreRead) {
+  std::vector<std::string> subs = subcommands();
+  EXPECT_GE(subs.size(), 10u);
+  EXPECT_NE(std::find(subs.begin(), subs.end(), "render"), subs.end());
+  std::vector<std::string> flags = long_flags("render");
+  EXPECT_NE(std::find(flags.begin(), flags.end(), "--output"), flags.end());
+  EXPECT_NE(std::find(flags.begin(), flags.end(), "--shader-budget"), flags.end());
+}
+
+TEST(CliManners, AnUnknownCommandGetsASuggestion) {
+  std::string err;
+  EXPECT_EQ(run_sdfc("rendr x.sdf", nullptr, &err), 2);
+  EXPECT_NE(err.find("sdfc: error: unknown command 'rendr'; did you mean 'render'?"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("frobnicate", nullptr, &err), 2);
+  EXPECT_NE(err.find("unknown command 'frobnicate'; the choices are: "), std::string::npos) << err;
+  for (const std::string& sub : subcommands()) EXPECT_NE(err.find(sub), std::string::npos) << sub;
+  EXPECT_EQ(run_sdfc("", nullptr, &err), 2) << "no command at all: CLI11's own message";
+  EXPECT_NE(err.find("A subcommand is required"), std::string::npos) << err;
+}
+
+TEST(CliManners, AnUnknownFlagGetsASuggestion) {
+  std::string err, arms = example("arms.sdf");
+  EXPECT_EQ(run_sdfc("render " + arms + " -o /dev/null --szie 64x64", nullptr, &err), 2);
+  EXPECT_NE(err.find("sdfc: error: render has no option '--szie'; did you mean '--size'?"), std::string::npos) << err;
+  // Before CLI11's complaint about the missing -o: the typo is the news.
+  EXPECT_EQ(run_sdfc("render --stpes 9 " + arms, nullptr, &err), 2);
+  EXPECT_NE(err.find("render has no option '--stpes'; did you mean '--set render.steps=9'?"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("trace " + arms + " --pixel 1,1 --ao-samples=3", nullptr, &err), 2);
+  EXPECT_NE(err.find("did you mean '--set render.ao_samples=3'?"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("--hlep", nullptr, &err), 2);
+  EXPECT_NE(err.find("sdfc has no option '--hlep'; did you mean '--help'?"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("render -x " + arms, nullptr, &err), 2);
+  EXPECT_NE(err.find("render has no option '-x'"), std::string::npos) << err;
+  EXPECT_EQ(run_sdfc("check " + arms + " --frobnicate", nullptr, &err), 2);
+  EXPECT_NE(err.find("check has no option '--frobnicate'\n"), std::string::npos) << err;
+  // Every command refuses an unknown flag with its usage status and the
+  // message, and knows every flag its --help lists (no false alarm; the
+  // command may refuse the line for another reason, a missing scene).
+  for (const std::string& sub : subcommands()) {
+    EXPECT_EQ(run_sdfc(sub + " --no-such-flag", nullptr, &err), 2) << sub;
+    EXPECT_NE(err.find(sub + " has no option '--no-such-flag'"), std::string::npos) << sub << "\n" << err;
+    for (const std::string& flag : long_flags(sub)) {
+      run_sdfc(sub + " " + flag + " > /dev/null", nullptr, &err);
+      EXPECT_EQ(err.find("has no option"), std::string::npos) << sub << " " << flag << "\n" << err;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sdf::test
