@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "commands.h"
@@ -40,7 +41,12 @@ void add_import_flag(CLI::App* cmd) {
       ->check(CLI::ExistingDirectory);
 }
 
-bool colour_stderr() { return isatty(2) && !std::getenv("NO_COLOR"); }
+bool escapes_on_stderr() {
+  const char* term = std::getenv("TERM");
+  return isatty(2) && !std::getenv("NO_COLOR") && !(term && std::strcmp(term, "dumb") == 0);
+}
+
+bool colour_stderr() { return escapes_on_stderr(); }
 
 std::optional<Compilation> compile_file(const std::string& path) {
   std::string text, why;

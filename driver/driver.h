@@ -30,6 +30,12 @@ struct OutputError {
   std::string message;
 };
 
+// Whether standard error takes ANSI escape sequences (colour, and the
+// erase-line of a progress line redrawn in place): it is a terminal, NO_COLOR
+// is not set (to any value, empty included: no-color.org) and TERM is not
+// "dumb". Otherwise sdfc writes plain text, a progress line per update.
+bool escapes_on_stderr();
+// Whether diagnostics are coloured: escapes_on_stderr().
 bool colour_stderr();
 
 // Reads and compiles a scene file ('-' is standard input), its imports found

@@ -79,7 +79,9 @@ std::string man_page(const CLI::App& app) {
          "cannot be written\n.TP\n2\na usage error\n.TP\n3\nno GL context could be made\n.TP\n70\na generated shader "
          "that glslang or the GL driver rejects (an internal error)\n.TP\n128 + N\nstopped by signal N (SIGINT, SIGTERM, "
          "SIGHUP)\n";
-  out += ".SH ENVIRONMENT\n.TP\nNO_COLOR\nno colour in diagnostics, even on a terminal\n.TP\nSDFC_NO_AVX2, "
+  out += ".SH ENVIRONMENT\n.TP\nNO_COLOR\nset to any value (empty too): no colour in diagnostics and no other escape sequences "
+         "(a progress line is then a line per update), even on a terminal\n.TP\nTERM\n\\fBdumb\\fR: as NO_COLOR\n.TP\n"
+         "SDFC_NO_AVX2, "
          "SDFC_NO_AVX512\nthe interpreter's portable loop, or no AVX\\-512 (the same values, slower)\n";
   out += ".SH SEE ALSO\nThe README of sdfc, and \\fBsdfc builtins\\fR and \\fBsdfc knobs\\fR for the language's "
          "built\\-ins and the render knobs.\n";

@@ -134,7 +134,7 @@ class Progress {
  private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   double last_ = 0;
-  bool tty_ = isatty(2) != 0, shown_ = false;
+  bool tty_ = escapes_on_stderr(), shown_ = false;
 };
 
 MeshOptions mesh_options(const MeshArgs& a, const Scene& s, const std::vector<double>& params) {

@@ -324,7 +324,7 @@ size_t magenta_pixels(const Image& img) {
 
 class Progress {
  public:
-  Progress(size_t total, bool enabled) : total_(total), enabled_(enabled && total > 1), tty_(isatty(2) != 0) {}
+  Progress(size_t total, bool enabled) : total_(total), enabled_(enabled && total > 1), tty_(escapes_on_stderr()) {}
   // Before any other line on stderr: a terminal's progress line is cleared.
   void interrupt() {
     if (shown_) std::fputs("\r\033[K", stderr);

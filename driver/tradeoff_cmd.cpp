@@ -195,10 +195,10 @@ struct Row {
 // ---- Progress and warnings on stderr: one line per config; on a terminal
 // what is being drawn is shown in place first.
 
-const char* clear_line() { return isatty(2) ? "\r\033[K" : ""; }
+const char* clear_line() { return escapes_on_stderr() ? "\r\033[K" : ""; }
 
 void progress_start(size_t i, size_t n, const std::string& label) {
-  if (isatty(2)) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, terminal_text(label).c_str());
+  if (escapes_on_stderr()) std::fprintf(stderr, "\rsdfc: [%zu/%zu] %s: drawing...\033[K", i, n, terminal_text(label).c_str());
 }
 
 void progress(size_t i, size_t n, const Row& r) {
@@ -515,7 +515,7 @@ int draw_configs(const Bench& b, const std::vector<Config>& configs, const std::
   }
   for (int run = 0; run < b.a.runs; ++run)
     for (size_t i = 0; i < configs.size(); ++i) {
-      if (isatty(2)) std::fprintf(stderr, "\rsdfc: timing: round %d/%d, %s\033[K", run + 1, b.a.runs, terminal_text(configs[i].label).c_str());
+      if (escapes_on_stderr()) std::fprintf(stderr, "\rsdfc: timing: round %d/%d, %s\033[K", run + 1, b.a.runs, terminal_text(configs[i].label).c_str());
       if (int rc = time_draw(b, *out.drawn[i])) return rc;
     }
   return kOk;

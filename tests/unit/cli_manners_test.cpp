@@ -4,6 +4,8 @@
 // the tables' own rendering, never written out here.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -100,6 +102,50 @@ TEST(CliManners, AnUnknownFlagGetsASuggestion) {
       EXPECT_EQ(err.find("has no option"), std::string::npos) << sub << " " << flag << "\n" << err;
     }
   }
+}
+
+// What sdfc ARGS writes to a terminal (stdout and stderr together, through
+// script(1)'s pseudo-terminal), with env ("NAME=value ...") in its
+// environment; nullopt when script(1) is not here.
+std::optional<std::string> on_terminal(const std::string& env, const std::string& args) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0) return std::nullopt;
+  std::string cmd = "env " + env + " script -qec '" + std::string(SDFC_BINARY) + " " + args + "' /dev/null < /dev/null";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return std::nullopt;
+  std::string text;
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) text.append(buf, n);
+  ::pclose(pipe);
+  return text;
+}
+
+bool has_escape(const std::string& text) { return text.find('\x1b') != std::string::npos; }
+
+// Colour and the progress line's erase-line only on a terminal that takes
+// them: not with NO_COLOR set (any value, empty too), not with TERM=dumb,
+// not into a file or a pipe.
+TEST(CliManners, EscapesOnlyWhereATerminalTakesThem) {
+  TempDir dir("manners");
+  std::string bad = (dir.path / "bad.sdf").string(), png = (dir.path / "f%04d.png").string();
+  write_file(bad, "scene = spehre(1)\n");
+  std::string check = "check " + bad, frames = "render " + example("arms.sdf") + " -o " + png +
+                                                " --size 8x8 --frames 2 --backend cpu --verbose";
+  std::optional<std::string> coloured = on_terminal("TERM=xterm", check);
+  if (!coloured) GTEST_SKIP() << "no script(1) here";
+  EXPECT_TRUE(has_escape(*coloured)) << "a terminal gets colour: " << *coloured;
+  EXPECT_NE(coloured->find("spehre"), std::string::npos) << *coloured;
+  std::optional<std::string> progress = on_terminal("TERM=xterm", frames);
+  EXPECT_NE(progress->find("\x1b[K"), std::string::npos) << "the progress line redrawn in place: " << *progress;
+  for (const char* env : {"TERM=dumb", "TERM=xterm NO_COLOR=1", "TERM=xterm NO_COLOR="}) {
+    for (const std::string& args : {check, frames}) {
+      std::string text = on_terminal(env, args).value_or("");
+      EXPECT_FALSE(has_escape(text)) << env << " " << args << "\n" << text;
+      EXPECT_NE(text.find(args == check ? "spehre" : "frame 2 of 2 written"), std::string::npos) << env << "\n" << text;
+    }
+  }
+  std::string err;
+  EXPECT_EQ(run_sdfc(check, nullptr, &err, "TERM=xterm"), 1);
+  EXPECT_FALSE(has_escape(err)) << "not a terminal: " << err;
 }
 
 }  // namespace
