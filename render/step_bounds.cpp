@@ -292,6 +292,30 @@ std::string short_number(double v) {
   std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
 }
+
+// Two parts of one expression (the copies of a repeat's neighbours, the
+// sides of a mirror) as one: the weaker of each claim, the union of the boxes.
+void merge_into(StepPart& a, const StepPart& b) {
+  a.bound = std::max(a.bound, b.bound), a.core_bound = std::max(a.core_bound, b.core_bound);
+  a.unbounded |= b.unbounded, a.guarded &= b.guarded, a.shell &= b.shell;
+  for (int k = 0; k < 3; ++k) a.lo[k] = std::min(a.lo[k], b.lo[k]), a.hi[k] = std::max(a.hi[k], b.hi[k]);
+  a.cell_lo = a.grid && b.grid ? std::min(a.cell_lo, b.cell_lo) : 0, a.cell_hi = std::max(a.cell_hi, b.cell_hi);
+  a.grid = a.grid && b.grid ? std::max(a.grid, b.grid) : 0;
+}
+
+// The report's parts with one entry per span of the scene, in first-seen
+// order, and how many parts each stands for.
+std::vector<std::pair<StepPart, size_t>> parts_by_span(const std::vector<StepPart>& parts) {
+  std::vector<std::pair<StepPart, size_t>> out;
+  for (const StepPart& p : parts) {
+    auto same = std::find_if(out.begin(), out.end(), [&](const auto& q) {
+      return q.first.span.begin == p.span.begin && q.first.span.end == p.span.end;
+    });
+    if (same == out.end()) out.push_back({p, 1});
+    else merge_into(same->first, p), ++same->second;
+  }
+  return out;
+}
 }  // namespace
 
 std::vector<std::string> step_report_lines(const StepReport& r) {
@@ -302,10 +326,11 @@ std::vector<std::string> step_report_lines(const StepReport& r) {
                   (r.cls == Exactness::Exact ? "exact" : "a lower bound of the distance") + " (L <= 1): plain steps");
     return out;
   }
+  std::vector<std::pair<StepPart, size_t>> parts = parts_by_span(r.parts);
   out.push_back("step bounds: the distance over-estimates by up to " + short_number(r.whole) + " over the reach; " +
-                std::to_string(r.parts.size()) + " part(s) stepped on their own:");
-  for (const StepPart& p : r.parts) {
-    std::string line = "  " + where(p.span) + ": ";
+                std::to_string(parts.size()) + " part(s) stepped on their own:");
+  for (const auto& [p, copies] : parts) {
+    std::string line = "  " + where(p.span) + (copies > 1 ? " (" + std::to_string(copies) + " copies)" : "") + ": ";
     if (p.unbounded)
       line += "no finite bound: left as it is (it may overshoot; measure it with sdfc audit and set render.lipschitz)";
     else if (p.guarded) line += "L <= " + short_number(p.bound) + " in " + format_vec(p.lo) + " .. " + format_vec(p.hi);
@@ -322,7 +347,7 @@ std::vector<std::string> step_report_lines(const StepReport& r) {
 std::vector<std::string> out_of_steps_lines(const StepReport& r, const RenderStats& s) {
   if (s.out_of_steps * 10 <= s.pixels) return {};
   std::string parts;
-  for (const StepPart& p : r.parts)
+  for (const auto& [p, copies] : parts_by_span(r.parts))
     if (!p.unbounded && p.bound > 1 + kUnitSlack)
       parts += std::string(parts.empty() ? "" : "; ") + where(p.span) + " by L <= " + short_number(p.bound);
   if (parts.empty()) return {};

@@ -82,12 +82,14 @@ const Root* march_root(const Scene& drawn);
 
 // "the distance is a lower bound of the distance (L <= 1): plain steps", or
 // one line per part, naming its span "at bytes B..E" (the driver's
-// located() spells it FILE:LINE:COL 'text', as for trace).
+// located() spells it FILE:LINE:COL 'text', as for trace). The parts of one
+// expression (a repeat's neighbour copies, a mirror's sides) are one line,
+// "(N copies)": the largest of their bounds, the box around their boxes.
 std::vector<std::string> step_report_lines(const StepReport& report);
 
 // When the march ran out of steps on more than 10% of the pixels and parts
 // are stepped by a bound above 1: one warning that names each such part
-// (as step_report_lines does) and its bound, the steps it costs; else none.
+// once (as step_report_lines does) and its bound, the steps it costs; else none.
 std::vector<std::string> out_of_steps_lines(const StepReport& report, const RenderStats& stats);
 
 }  // namespace sdf::render

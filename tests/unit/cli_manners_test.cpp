@@ -148,5 +148,40 @@ TEST(CliManners, EscapesOnlyWhereATerminalTakesThem) {
   EXPECT_FALSE(has_escape(err)) << "not a terminal: " << err;
 }
 
+// The lines of the render report that name a part of the scene ("  at
+// FILE:LINE:COL 'text'...").
+std::vector<std::string> part_lines(const std::string& report) {
+  std::istringstream in(report);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    if (line.compare(0, 11, "sdfc:   at ") == 0) lines.push_back(line);
+  return lines;
+}
+
+// The render report names each part of the scene once: a repeat's
+// neighbour copies (four here, over x and z) are one line that says so,
+// and two parts of their own stay two lines.
+TEST(CliManners, TheReportListsEachPartOnce) {
+  TempDir dir("manners");
+  std::string scene = (dir.path / "copies.sdf").string(), two = (dir.path / "two.sdf").string();
+  write_file(scene, "scene = union(plane(vec3(0, 1, 0), 1),\n"
+                    "  repeat(sphere(0.3) + 0.05 * sin(9 * p.x) * sin(9 * p.y), vec3(2, 0, 2), neighbours: 1))\n");
+  write_file(two, "scene = union(sphere(0.3) + 0.05 * sin(9 * p.x),\n"
+                  "  translate(sphere(0.3) + 0.05 * sin(9 * p.y), vec3(1, 0, 0)))\n");
+  std::string png = (dir.path / "out.png").string(), err;
+  ASSERT_EQ(run_sdfc("render " + scene + " -o " + png + " --size 32x18 --backend cpu --verbose", nullptr, &err), 0) << err;
+  std::vector<std::string> lines = part_lines(err);
+  ASSERT_EQ(lines.size(), 1u) << err;
+  EXPECT_NE(lines[0].find(":2:10 'sphere(0.3)"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("(4 copies): L <= "), std::string::npos) << lines[0];
+  EXPECT_NE(err.find(" 1 part(s) stepped on their own"), std::string::npos) << err;
+  ASSERT_EQ(run_sdfc("render " + two + " -o " + png + " --size 32x18 --backend cpu --verbose", nullptr, &err), 0) << err;
+  lines = part_lines(err);
+  ASSERT_EQ(lines.size(), 2u) << err;
+  EXPECT_NE(lines[0].find(":1:15 "), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find(":2:13 "), std::string::npos) << lines[1];
+  for (const std::string& line : lines) EXPECT_EQ(line.find("copies"), std::string::npos) << line;
+}
+
 }  // namespace
 }  // namespace sdf::test
