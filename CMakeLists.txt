@@ -155,7 +155,7 @@ add_executable(sdfc driver/main.cpp driver/driver.cpp driver/points.cpp driver/o
   driver/check_cmd.cpp driver/dump_cmd.cpp driver/eval_cmd.cpp driver/audit_cmd.cpp
   driver/builtins_cmd.cpp driver/knobs_cmd.cpp driver/render_cmd.cpp driver/trace_cmd.cpp driver/probe_cmd.cpp
   driver/tradeoff_cmd.cpp driver/tradeoff_sweep.cpp
-  driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp
+  driver/glsl_cmd.cpp driver/html_cmd.cpp driver/mesh_cmd.cpp driver/man_cmd.cpp driver/completions_cmd.cpp
   driver/crosscheck.cpp driver/crosscheck_cmd.cpp)
 target_include_directories(sdfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(sdfc PRIVATE ${SDFC_WARNINGS})

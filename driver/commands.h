@@ -33,6 +33,8 @@ Command add_mesh_command(CLI::App& app);      // mesh_cmd.cpp
 // The man page reads the app's option tables as they stand when it runs
 // (man_cmd.cpp).
 Command add_man_command(CLI::App& app);
+// Completion scripts read the same tables when they run (completions_cmd.cpp).
+Command add_completions_command(CLI::App& app);
 
 struct CommandRow {
   const char* name;  // the subcommand its registration adds (main.cpp checks)
@@ -47,7 +49,7 @@ inline constexpr CommandRow kCommands[] = {
     {"render", add_render_command}, {"trace", add_trace_command},   {"probe", add_probe_command},
     {"crosscheck", add_crosscheck_command},
     {"tradeoff", add_tradeoff_command}, {"glsl", add_glsl_command}, {"html", add_html_command},
-    {"mesh", add_mesh_command},     {"man", add_man_command},
+    {"mesh", add_mesh_command},     {"man", add_man_command},     {"completions", add_completions_command},
 };
 
 // The scene-reading commands take -I (driver.cpp).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -101,6 +102,86 @@ TEST(CliManners, AnUnknownFlagGetsASuggestion) {
       run_sdfc(sub + " " + flag + " > /dev/null", nullptr, &err);
       EXPECT_EQ(err.find("has no option"), std::string::npos) << sub << " " << flag << "\n" << err;
     }
+  }
+}
+
+// The words bash's completion of `sdfc completions bash` offers for the
+// command line `words` (bash words; the cursor at the end of the last).
+std::set<std::string> bash_completes(const std::string& script, const std::string& words) {
+  TempDir dir("completion");
+  write_file(dir.path / "sdfc.bash", script);
+  write_file(dir.path / "complete.bash", "source " + (dir.path / "sdfc.bash").string() + "\nCOMP_WORDS=(" + words +
+                                             ")\nCOMP_CWORD=$(( ${#COMP_WORDS[@]} - 1 ))\n_sdfc\n"
+                                             "printf '%s\\n' \"${COMPREPLY[@]}\"\n");
+  FILE* pipe = ::popen(("bash " + (dir.path / "complete.bash").string()).c_str(), "r");
+  std::set<std::string> offered;
+  char line[4096];
+  while (pipe && std::fgets(line, sizeof line, pipe))
+    if (std::string word(line, std::strcspn(line, "\n")); !word.empty()) offered.insert(word);
+  if (pipe) ::pclose(pipe);
+  return offered;
+}
+
+bool installed(const char* program) { return std::system(("command -v " + std::string(program) + " > /dev/null").c_str()) == 0; }
+
+// The bash script offers every command and each command's every flag, as
+// --help lists them, and completes what is typed; it is valid bash.
+TEST(CliManners, BashCompletesFromTheTables) {
+  std::string script;
+  ASSERT_EQ(run_sdfc("completions bash", &script), 0);
+  TempDir dir("completion");
+  write_file(dir.path / "sdfc.bash", script);
+  EXPECT_EQ(std::system(("bash -n " + (dir.path / "sdfc.bash").string()).c_str()), 0) << script;
+  EXPECT_EQ(bash_completes(script, "sdfc ren"), std::set<std::string>{"render"});
+  EXPECT_EQ(bash_completes(script, "sdfc check --format ''"), (std::set<std::string>{"text", "json"}));
+  EXPECT_EQ(bash_completes(script, "sdfc render scene.sdf --outp"), std::set<std::string>{"--output"});
+  std::set<std::string> commands = bash_completes(script, "sdfc ''");
+  for (const std::string& sub : subcommands()) {
+    EXPECT_TRUE(commands.count(sub)) << sub;
+    std::set<std::string> flags = bash_completes(script, "sdfc " + sub + " --");
+    std::vector<std::string> listed = long_flags(sub);
+    EXPECT_EQ(flags, std::set<std::string>(listed.begin(), listed.end())) << sub;
+  }
+  EXPECT_TRUE(commands.count("completions"));
+}
+
+// The text of the zsh script's case for a command, or of the fish lines for
+// it.
+std::string zsh_case(const std::string& script, const std::string& sub) {
+  size_t at = script.find("\n        " + sub + ")\n");
+  return at == std::string::npos ? "" : script.substr(at, script.find(";;", at) - at);
+}
+std::string fish_lines(const std::string& script, const std::string& sub) {
+  std::istringstream in(script);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.find("'__fish_seen_subcommand_from " + sub + "'") != std::string::npos) out += line + "\n";
+  return out;
+}
+
+// The zsh and fish scripts name every command and, in each command's part,
+// its every flag (checked by zsh -n and fish -n where those are installed).
+TEST(CliManners, ZshAndFishListEveryCommandAndFlag) {
+  std::string zsh, fish;
+  ASSERT_EQ(run_sdfc("completions zsh", &zsh), 0);
+  ASSERT_EQ(run_sdfc("completions fish", &fish), 0);
+  EXPECT_EQ(zsh.rfind("#compdef sdfc\n", 0), 0u);
+  for (const std::string& sub : subcommands()) {
+    EXPECT_NE(zsh.find("    '" + sub + ":"), std::string::npos) << sub;
+    EXPECT_NE(fish.find("-f -a " + sub + " -d '"), std::string::npos) << sub;
+    std::string z = zsh_case(zsh, sub), f = fish_lines(fish, sub);
+    for (const std::string& flag : long_flags(sub)) {
+      bool named = false;  // '--size'... or {-o,--output}: the whole name
+      for (char end : std::string("'},")) named |= z.find(flag + end) != std::string::npos;
+      EXPECT_TRUE(named) << sub << " " << flag;
+      EXPECT_NE(f.find(" -l " + flag.substr(2) + " "), std::string::npos) << sub << " " << flag;
+    }
+  }
+  TempDir dir("completion");
+  for (auto [shell, text] : {std::pair<const char*, std::string*>{"zsh", &zsh}, {"fish", &fish}}) {
+    if (!installed(shell)) continue;  // not a dependency of sdfc: checked where present
+    write_file(dir.path / "script", *text);
+    EXPECT_EQ(std::system((std::string(shell) + " -n " + (dir.path / "script").string()).c_str()), 0) << shell;
   }
 }
 

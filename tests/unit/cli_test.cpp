@@ -39,7 +39,7 @@ TEST(Cli, ExitStatuses) {
 TEST(Cli, EveryCommandFailsWhenStandardOutputCannotBeWritten) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
   std::string scene = example("arms.sdf"), warned = temp_file("warned.sdf", "let unused = 1\nscene = sphere(1)\n");
-  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man",
+  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man", "completions bash",
                            "check --format json " + warned, "dump " + scene, "dump --stage ast " + scene,
                            "dump --stage tape " + scene, "dump --stage lipschitz " + scene, "dump --stage bounds " + scene,
                            "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "crosscheck " + scene + " --backend cpu --samples 5", "glsl " + scene,
