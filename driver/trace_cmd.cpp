@@ -1,6 +1,6 @@
 // sdfc trace: one pixel's march replayed on the CPU (render/cpu.h
-// trace_pixel) as `sdfc render` plans it (render/frame.h), each step then
-// the lighting terms, with the scene's spans spelled FILE:LINE:COL.
+// trace_pixel) as `sdfc render` plans it (render/frame.h), each step, the
+// AO samples and shadow marches at its hit, then the lighting terms, with the scene's spans spelled FILE:LINE:COL.
 #include <cstdio>
 #include <string>
 
@@ -100,7 +100,7 @@ int cmd_trace(const TraceArgs& a) {
 Command add_trace_command(CLI::App& app) {
   auto a = std::make_shared<TraceArgs>();
   TraceArgs& ta = *a;
-  auto* trace = app.add_subcommand("trace", "Replay one pixel's march on the CPU: each step, then the lighting terms");
+  auto* trace = app.add_subcommand("trace", "Replay one pixel's march on the CPU: each step, its AO samples and shadow rays, then the lighting terms");
   trace->add_option("SCENE", ta.scene, "the .sdf file ('-' for standard input)")->required();
   trace->add_option("--pixel", ta.pixel, "X,Y: the pixel, x from the left and y from the top, from 0")->required();
   trace->add_option("--size", ta.size, "WIDTHxHEIGHT of the image the pixel belongs to")->capture_default_str();

@@ -95,6 +95,21 @@ Job<T> make_job(const Scene& scene, const RenderSettings& settings, const FrameI
   return j;
 }
 
+// trace_pixel's helpers (and the Worker's, for its TraceLog).
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+template <class T>
+std::string vec(Vec<T> v) { return fmt("(%.6g, %.6g, %.6g)", v.x, v.y, v.z); }
+
+// What trace_pixel shows of the first sample's secondary rays, written by
+// the Worker as it computes them: each AO sample, each shadow march's steps.
+struct TraceLog {
+  std::string ao, shadow;
+};
+
 // One sample of a pixel: its primary ray and what shading adds to it.
 template <class T>
 struct Sample {
@@ -128,6 +143,7 @@ class Worker {
   Mat<T> material_of_first();
   uint64_t evals = 0, primary_steps = 0;
   CellCounts instructions;
+  TraceLog* log = nullptr;  // when given, the first sample's AO and shadow rays
 
  private:
   // The field of ev at pts_ into out_; the distance's through the cells.
@@ -174,6 +190,8 @@ class Worker {
   void colours(const std::vector<uint32_t>& hits);
   Vec<T> sample_colour(Sample<T>& s, const Mat<T>* mat);
   void write(int x0, int y0, int w, int h, Image& img);
+  bool traced(const Sample<T>& s) const { return log && &s == &samples_[0]; }
+  void log_shadow_step(const Sample<T>& s, T d, T t);
 
   const Job<T>& job_;
   const MarchValuesOf<T>& m_;
@@ -285,8 +303,9 @@ void Worker<T>::ambient_occlusion(const std::vector<uint32_t>& hits) {
     Sample<T>& s = samples_[hits[h]];
     T occ = T(0.0), w = T(0.5);
     for (int j = 0; j < n; ++j) {
-      T hh = static_cast<T>(j + 1) * m_.ao_delta;
-      occ += (hh - out_[h * static_cast<size_t>(n) + static_cast<size_t>(j)]) * w;
+      T hh = static_cast<T>(j + 1) * m_.ao_delta, d = out_[h * static_cast<size_t>(n) + static_cast<size_t>(j)];
+      occ += (hh - d) * w;
+      if (traced(s)) log->ao += "  sample " + std::to_string(j + 1) + fmt(" at %.7g along the normal: distance %.7g, weight %.7g\n", hh, d, w);
       w *= T(0.5);
     }
     s.s.ao = clamp01(T(1.0) - m_.ao_strength * occ);
@@ -308,6 +327,8 @@ bool Worker<T>::next_shadow(Sample<T>& s, int from) {
       s.j = 0;
       s.res = T(1.0);
       s.ts = m_.shadow_start;
+      if (traced(s))
+        log->shadow += "  light " + std::to_string(i) + ": towards " + vec(s.l) + fmt(", up to t %.7g, penumbra k %.7g\n", s.tmax, s.k);
       return true;
     }
   }
@@ -332,18 +353,27 @@ void Worker<T>::shadows(const std::vector<uint32_t>& hits) {
     size_t keep = 0;
     for (size_t i = 0; i < active.size(); ++i) {
       Sample<T>& s = samples_[active[i]];
-      T d = out_[i];
+      T d = out_[i], t = s.ts;
       s.res = gmin(s.res, s.k * d / s.ts);
       s.ts += gmin(gmax(step[i], m_.shadow_min_step), m_.shadow_max_step);
+      if (traced(s)) log_shadow_step(s, d, t);
       if (s.res >= T(0.001) && s.ts <= s.tmax && ++s.j < job_.b.shadow_steps) {
         active[keep++] = active[i];
         continue;
       }
       s.s.sh[s.light] = clamp01(s.res);
+      if (traced(s)) log->shadow += "    light " + std::to_string(s.light) + fmt(": shadow %.7g\n", s.s.sh[s.light]);
       if (next_shadow(s, s.light + 1)) active[keep++] = active[i];
     }
     active.resize(keep);
   }
+}
+
+// One shadow step of the traced sample, as shadows() took it: where it
+// evaluated (t), the distance there and the penumbra so far.
+template <class T>
+void Worker<T>::log_shadow_step(const Sample<T>& s, T d, T t) {
+  log->shadow += fmt("    step %3.0f  t %-12.7g d %-13.7g", s.j + 1, t, d) + fmt("penumbra %.7g\n", s.res);
 }
 
 // sdf_sample after the march: the sample's colour in the view, linear.
@@ -517,14 +547,6 @@ void Worker<T>::tile(int x0, int y0, Image& img, int tw, int th) {
   write(x0, y0, w, h, img);
 }
 
-// trace_pixel's helpers.
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
-template <class T>
-std::string vec(Vec<T> v) { return fmt("(%.6g, %.6g, %.6g)", v.x, v.y, v.z); }
 
 // The value of every IR node at one point (in T, as the renderer sees it).
 template <class T>
@@ -615,6 +637,8 @@ std::string trace_in(const Scene& scene, const RenderSettings& settings, const F
   Job<T> job = make_job<T>(scene, st, frame, width, height);
   Image img{width, height, std::vector<uint8_t>(static_cast<size_t>(width) * static_cast<size_t>(height) * 4)};
   Worker<T> worker(job);
+  TraceLog log;
+  worker.log = &log;
   worker.tile(x, y, img, 1, 1);
   const Sample<T>& s = worker.first();
   std::string out = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") of " + std::to_string(width) + "x" +
@@ -625,6 +649,10 @@ std::string trace_in(const Scene& scene, const RenderSettings& settings, const F
     out += "hit point " + vec(p) + "\nnormal " + vec(s.s.n) + (job.b.bump ? ", bumped " + vec(s.s.ns) : "") + "\n";
     out += "material: albedo " + vec(mat.albedo) + fmt(", specular %.4g, roughness %.4g\n", mat.ks, mat.rough);
     out += fmt("ambient occlusion %.4f\n", s.s.ao) + (job.b.ao_samples ? "" : "(AO off)\n");
+    if (job.b.ao_samples)
+      out += fmt("  ao = clamp(1 - %.7g * sum of weight * (offset - distance), 0, 1) over:\n", job.m.ao_strength) + log.ao;
+    out += job.b.shadow_steps ? "shadow rays (towards each light that casts a shadow and faces the hit):\n" + log.shadow
+                              : "(shadows off)\n";
     Terms<T> terms;
     T shadow;
     shade(p, s.rd, s.ray.t, s.s, mat, job.m, st.lighting.specular, st.lighting.fog, shadow, &terms);

@@ -14,8 +14,8 @@
 // algorithm, step by step, is march.glsl's header comment; the values it
 // runs on are march_values() (shader.h), as the shader's uniforms hold
 // them (march_values_double() in double). trace_pixel() replays one pixel's
-// primary ray and prints each step and the lighting terms, in the settings'
-// precision.
+// primary ray, AO samples and shadow marches and prints each step and the
+// lighting terms, in the settings' precision.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -65,7 +65,10 @@ std::optional<Image> render_cpu(const Scene& scene, const RenderSettings& settin
 
 // Pixel (x, y), x from the left and y from the top, of a width x height image:
 // each step of its primary ray (t, distance, the IR node that decided the
-// distance and its scene span, as scene.node_span gives it), then the
+// distance and its scene span, as scene.node_span gives it), then at a hit
+// its secondary rays as the renderer's own passes compute them (each AO
+// sample's offset, distance and weight; each shadow march's light,
+// direction and steps, t, distance and penumbra, and its result), then the
 // lighting terms.
 std::string trace_pixel(const Scene& scene, const RenderSettings& settings, const FrameInputs& frame, int width,
                         int height, int x, int y);

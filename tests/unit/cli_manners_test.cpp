@@ -4,6 +4,8 @@
 // the tables' own rendering, never written out here.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <optional>
@@ -262,6 +264,78 @@ TEST(CliManners, TheReportListsEachPartOnce) {
   EXPECT_NE(lines[0].find(":1:15 "), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find(":2:13 "), std::string::npos) << lines[1];
   for (const std::string& line : lines) EXPECT_EQ(line.find("copies"), std::string::npos) << line;
+}
+
+// The number after `key` on the first line of text that has it; NaN when
+// no line has it.
+double number_after(const std::string& text, const std::string& key, size_t from = 0) {
+  size_t at = text.find(key, from);
+  return at == std::string::npos ? NAN : std::strtod(text.c_str() + at + key.size(), nullptr);
+}
+
+// What trace shows of one hit's secondary rays, read back: the AO as
+// printed, the AO recomputed from the printed samples, and the product of
+// the printed shadow marches' results.
+struct Secondary {
+  bool hit = false;
+  double ao = NAN, ao_from_samples = NAN, shadow = 1, least_shadow = 1;
+};
+Secondary read_secondary(const std::string& trace) {
+  Secondary r;
+  r.hit = trace.find("\nhit point ") != std::string::npos;
+  if (!r.hit) return r;
+  r.ao = number_after(trace, "\nambient occlusion ");
+  double strength = number_after(trace, "ao = clamp(1 - "), occlusion = 0;
+  for (size_t at = 0; (at = trace.find("\n  sample ", at + 1)) != std::string::npos;) {
+    double offset = number_after(trace, " at ", at), d = number_after(trace, "distance ", at), w = number_after(trace, "weight ", at);
+    occlusion += w * (offset - d);
+  }
+  r.ao_from_samples = std::clamp(1 - strength * occlusion, 0.0, 1.0);
+  for (size_t at = 0; (at = trace.find(": shadow ", at + 1)) != std::string::npos;) {
+    double sh = std::strtod(trace.c_str() + at + 9, nullptr);
+    r.shadow *= sh, r.least_shadow = std::min(r.least_shadow, sh);
+  }
+  return r;
+}
+
+// A grey view's byte for the value v, as the renderer writes it at gamma 1
+// (cpu_steps.h exact_grey, then unorm8): within half a step of v * 255,
+// plus the printed digits' rounding.
+bool grey_byte_is(uint8_t byte, double v) {
+  double exact = (v >= 1 ? 1 : std::min(v, 254.0 / 255.0)) * 255;
+  return std::abs(exact - byte) <= 0.5 + 255 * 5e-7;
+}
+
+// trace replays the AO samples and the shadow marches of its pixel as the
+// CPU renderer computes them: the printed samples give the printed AO, and
+// the AO and shadow views of a CPU render show, at each traced pixel, the AO
+// and the product of the traced shadows.
+TEST(CliManners, TraceReplaysTheShadowAndAoRaysOfItsPixel) {
+  TempDir dir("manners");
+  std::string scene = (dir.path / "ball.sdf").string();
+  write_file(scene, "scene = union(plane(vec3(0, 1, 0), 1), sphere(0.6))\n");
+  std::string flags = " --size 48x27 --set render.gamma=1 --eye 1,2.5,4 --target -0.5,-0.6,-0.5";
+  std::string ao_png = (dir.path / "ao.png").string(), sh_png = (dir.path / "sh.png").string(), err;
+  ASSERT_EQ(run_sdfc("render " + scene + " --backend cpu --view ao -o " + ao_png + flags, nullptr, &err), 0) << err;
+  ASSERT_EQ(run_sdfc("render " + scene + " --backend cpu --view shadow -o " + sh_png + flags, nullptr, &err), 0) << err;
+  std::optional<Image> ao = read_png(ao_png), sh = read_png(sh_png);
+  ASSERT_TRUE(ao && sh);
+  int hits = 0, shadowed = 0;
+  for (int y = 1; y < 27; y += 5)
+    for (int x = 1; x < 48; x += 4) {
+      std::string trace;
+      ASSERT_EQ(run_sdfc("trace " + scene + " --pixel " + std::to_string(x) + "," + std::to_string(y) + flags, &trace, &err), 0) << err;
+      Secondary r = read_secondary(trace);
+      if (!r.hit) continue;
+      ++hits, shadowed += r.least_shadow < 0.9;
+      EXPECT_NEAR(r.ao_from_samples, r.ao, 5e-5) << x << "," << y << "\n" << trace;
+      EXPECT_NE(trace.find("    step   1  t "), std::string::npos) << trace;
+      size_t px = (static_cast<size_t>(y) * 48 + static_cast<size_t>(x)) * 4;
+      EXPECT_TRUE(grey_byte_is(ao->rgba[px], r.ao_from_samples)) << x << "," << y << ": " << int(ao->rgba[px]) << " vs " << r.ao;
+      EXPECT_TRUE(grey_byte_is(sh->rgba[px], r.shadow)) << x << "," << y << ": " << int(sh->rgba[px]) << " vs " << r.shadow;
+    }
+  EXPECT_GE(hits, 10);
+  EXPECT_GE(shadowed, 1) << "a traced pixel in shadow";
 }
 
 }  // namespace
