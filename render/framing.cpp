@@ -183,6 +183,52 @@ bool near_edge(const Search& s, const Bounds& b, int level) {
   return false;
 }
 
+// The axes along which this level's kept cells reach both faces of the
+// search box, a bit each (none below level 3, where the cells are too large
+// to tell). A ground reaches both faces along the two axes across `up` and
+// not along `up` (a layer spanning the search's sides: a plane, a displaced
+// terrain; not the walls of a room, which also reach its top); a row, both
+// faces along one axis only (a repetition along it, an infinite cylinder).
+unsigned spanned_axes(const std::vector<Cell>& kept, int level) {
+  int64_t n = int64_t{1} << level;
+  bool low[3] = {}, high[3] = {};
+  for (const Cell& c : kept)
+    for (int a = 0; a < 3; ++a) low[a] |= c.c[a] == 0, high[a] |= c.c[a] == n - 1;
+  unsigned mask = 0;
+  for (int a = 0; a < 3; ++a) mask |= (level >= 3 && low[a] && high[a]) ? 1u << a : 0u;
+  return mask;
+}
+bool is_ground(unsigned spans, int up) { return spans == (7u & ~(1u << up)); }
+int row_axis(unsigned spans) { return spans == 1 ? 0 : spans == 2 ? 1 : spans == 4 ? 2 : -1; }
+
+// The ground's slab along `up`: the range of its cells (those the run test
+// marked infinite) at this level; widened by its thickness on each side, it
+// takes in finite cells, unless that would take them all (objects that the
+// runs joined to the ground, such as the blocks of a city on its streets):
+// then only those within the slab itself.
+// The finite cells that reach into it join the ground: the hills and dips
+// of a displaced terrain (whose runs close between them, and which the run
+// test's range misses in part), and the foot of an object standing on it;
+// what rises above it is what stands on the ground.
+struct Slab {
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+};
+Slab ground_slab(const Search& s, const std::vector<Cell>& kept, std::vector<bool>& inf, int level, int up) {
+  Slab g;
+  double h = s.cell_size(level) / 2;
+  for (size_t i = 0; i < kept.size(); ++i)
+    if (inf[i]) g.lo = std::min(g.lo, s.centre(kept[i].c[up], level, up) - h), g.hi = std::max(g.hi, s.centre(kept[i].c[up], level, up) + h);
+  auto within = [&](size_t i, double lo, double hi) {
+    return !inf[i] && s.centre(kept[i].c[up], level, up) - h < hi && s.centre(kept[i].c[up], level, up) + h > lo;
+  };
+  bool all = true;
+  for (size_t i = 0; i < kept.size() && all; ++i) all = inf[i] || within(i, 2 * g.lo - g.hi, 2 * g.hi - g.lo);
+  double lo = all ? g.lo : 2 * g.lo - g.hi, hi = all ? g.hi : 2 * g.hi - g.lo;
+  for (size_t i = 0; i < kept.size(); ++i)
+    if (within(i, lo, hi)) inf[i] = true;
+  return g;
+}
+
 // Once a finite part is found, only cells near it are refined further: an
 // infinite part (a plane) costs cells around the finite part, not the
 // budget, and its runs stay open where the search stops.
@@ -209,16 +255,37 @@ Vec3 unit(const Vec3& a) {
   return {a[0] / n, a[1] / n, a[2] / n};
 }
 
-// The camera on the default's direction at the nearest distance from which
-// all eight corners of the bounds lie inside both fields of view.
-void place_camera(Framing& f, double aspect, const Camera& defaults) {
-  Vec3 w = sub(defaults.eye, defaults.target);  // from the target towards the eye
+// The direction from the target towards the eye: the default camera's, but
+// across a row (bounds whose longest side is at least kRowRatio times each
+// of the others): that direction with its part along the row taken out, so
+// that the row lies across the frame and fills its width.
+int long_axis(const Vec3& half) {
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (half[k] > half[a]) a = k;
+  for (int k = 0; k < 3; ++k)
+    if (k != a && !(half[a] >= kRowRatio * half[k])) return -1;
+  return a;
+}
+Vec3 view_direction(const Vec3& half, const Camera& defaults) {
+  Vec3 w = sub(defaults.eye, defaults.target);
   w = norm(w) > 0 ? unit(w) : unit({3.0, 2.2, 4.0});
+  int a = long_axis(half);
+  if (a < 0) return w;
+  Vec3 across = w;
+  across[a] = 0;
+  return norm(across) > 1e-3 ? unit(across) : w;
+}
+
+// The camera on view_direction at the nearest distance from which all eight
+// corners of the view bounds lie inside both fields of view.
+void place_camera(Framing& f, double aspect, const Camera& defaults) {
+  Vec3 c, half;
+  for (int a = 0; a < 3; ++a) c[a] = (f.view_lo[a] + f.view_hi[a]) / 2, half[a] = (f.view_hi[a] - f.view_lo[a]) / 2;
+  Vec3 w = view_direction(half, defaults);
   Vec3 u = cross(defaults.up, w);
   u = norm(u) > 0 ? unit(u) : unit(cross({0.0, 0.0, 1.0}, w));
   Vec3 v = cross(w, u);
-  Vec3 c, half;
-  for (int a = 0; a < 3; ++a) c[a] = (f.view_lo[a] + f.view_hi[a]) / 2, half[a] = (f.view_hi[a] - f.view_lo[a]) / 2;
   double tv = std::tan(defaults.fov * M_PI / 360), th = tv * aspect, dist = 0;
   for (int k = 0; k < 8; ++k) {
     Vec3 p = {(k & 1) ? half[0] : -half[0], (k & 2) ? half[1] : -half[1], (k & 4) ? half[2] : -half[2]};
@@ -246,11 +313,16 @@ struct Found {
   int level = 0;
   std::vector<Cell> finite;
   size_t infinite = 0;  // cells of infinite parts at the last level
+  bool ground = false;  // a layer spanning the search's sides (is_ground) was seen at some level
+  int row = -1;         // else the axis of a row (row_axis) seen at some level, or -1
+  Slab slab;            // the ground's slab at the last level, when there is a ground
+  std::vector<Cell> last;  // the cells kept at the last level, and that level
+  int last_level = 0;
   size_t evaluations = 0;
   bool any_finite_value = false;
 };
 
-Found search(Evaluator<double>& ev, const SearchBox& box) {
+Found search(Evaluator<double>& ev, const SearchBox& box, int up) {
   Search s{ev, box};
   Found found;
   found.box = box;
@@ -259,6 +331,12 @@ Found search(Evaluator<double>& ev, const SearchBox& box) {
   for (int level = 1; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
     std::vector<Cell> kept = refine(s, cells, level);
     std::vector<bool> inf = infinite_cells(kept, history, level);
+    unsigned spans = spanned_axes(kept, level);
+    found.ground |= is_ground(spans, up);
+    if (found.row < 0) found.row = row_axis(spans);
+    if (found.ground)
+      if (Slab g = ground_slab(s, kept, inf, level, up); g.lo <= g.hi) found.slab = g;  // a level with none keeps the last
+    found.last = kept, found.last_level = level;
     Bounds b = finite_bounds(s, kept, inf, level);
     found.infinite = b.infinite;
     CellSet dropped;
@@ -303,18 +381,25 @@ std::optional<SearchBox> zoom_box(const Found& f) {
 // lies deep inside a large solid or far from any surface (|d(0)| above a
 // hundredth of the search radius: a box of 16 |d(0)| holds the nearest
 // surface), then zoomed into a finite part too small for its cells.
-Found search_scene(Evaluator<double>& ev) {
-  Found found = search(ev, SearchBox{});
+Found search_scene(Evaluator<double>& ev, int up) {
+  Found found = search(ev, SearchBox{}, up);
   size_t spent = found.evaluations;
   double d0 = std::fabs(ev.eval_one(0, 0, 0));
   if (found.best.cells == 0 && d0 > kSearchRadius / 100 && d0 < 1e300 / 16) {
-    found = search(ev, SearchBox{.centre = {}, .radius = 16 * d0});
+    found = search(ev, SearchBox{.centre = {}, .radius = 16 * d0}, up);
     spent += found.evaluations;
+  }
+  // A field that overestimates far out (a fractal's log(r) r / dr) keeps no
+  // cell of a large box: smaller ones around the origin, in turn.
+  for (double r = kSearchRadius / 10; found.best.cells == 0 && found.infinite == 0 && !found.ground && r >= 0.1; r /= 10) {
+    Found small = search(ev, SearchBox{.centre = {}, .radius = r}, up);
+    spent += small.evaluations;
+    if (small.best.cells > 0) found = std::move(small);
   }
   for (int pass = 0; pass < kMaxZooms; ++pass) {
     std::optional<SearchBox> z = zoom_box(found);
     if (!z) break;
-    Found inner = search(ev, *z);
+    Found inner = search(ev, *z, up);
     spent += inner.evaluations;
     if (inner.best.cells == 0) break;
     found = std::move(inner);
@@ -395,6 +480,58 @@ Bounds tight_bounds(Evaluator<double>& ev, Found& found) {
   return b;
 }
 
+// The number of separate parts among the cells (26-neighbours joined).
+size_t count_parts(const std::vector<Cell>& cells) {
+  CellSet left(cells.begin(), cells.end());
+  size_t parts = 0;
+  while (!left.empty()) {
+    ++parts;
+    std::vector<Cell> todo = {*left.begin()};
+    left.erase(left.begin());
+    while (!todo.empty()) {
+      Cell c = todo.back();
+      todo.pop_back();
+      for (int k = 0; k < 27; ++k) {
+        auto it = left.find({{c.c[0] + k % 3 - 1, c.c[1] + (k / 3) % 3 - 1, c.c[2] + k / 9 - 1}});
+        if (it != left.end()) todo.push_back(*it), left.erase(it);
+      }
+    }
+  }
+  return parts;
+}
+
+// The view of a ground with nothing standing on it: a square of the ground
+// around the search's centre, as wide as four of the slab's thickness (a
+// terrain's relief) or the default scene's few units, whichever is larger.
+void ground_view(Framing& f, const Found& found, int up) {
+  double half = std::max(4 * (found.slab.hi - found.slab.lo), 2.0);
+  for (int a = 0; a < 3; ++a) f.view_lo[a] = found.box.centre[a] - half, f.view_hi[a] = found.box.centre[a] + half;
+  f.view_lo[up] = found.slab.lo, f.view_hi[up] = found.slab.hi;
+}
+
+// The view of an infinite row along `axis` with nothing finite beside it:
+// its cross-section where the search ended, and along it a few periods
+// around the search's centre (the period: the spacing of the gaps between
+// the last level's cells along the axis; none, for a cylinder).
+void row_view(Framing& f, Evaluator<double>& ev, const Found& found, int axis) {
+  Search s{ev, found.box};
+  Bounds b = finite_bounds(s, found.last, std::vector<bool>(found.last.size(), false), found.last_level);
+  std::vector<int64_t> at;
+  for (const Cell& c : found.last) at.push_back(c.c[axis]);
+  std::sort(at.begin(), at.end());
+  at.erase(std::unique(at.begin(), at.end()), at.end());
+  std::vector<int64_t> starts;
+  for (size_t i = 0; i < at.size(); ++i)
+    if (i == 0 || at[i] > at[i - 1] + 1) starts.push_back(at[i]);
+  double cross = 0, period = 0;
+  for (int a = 0; a < 3; ++a)
+    if (a != axis) cross = std::max(cross, b.hi[a] - b.lo[a]);
+  if (starts.size() >= 3) period = s.cell_size(found.last_level) * static_cast<double>(starts[starts.size() / 2] - starts[starts.size() / 2 - 1]);
+  double half = std::max(2 * period, 2 * cross);
+  f.view_lo = b.lo, f.view_hi = b.hi;
+  f.view_lo[axis] = found.box.centre[axis] - half, f.view_hi[axis] = found.box.centre[axis] + half;
+}
+
 std::string nothing_found(const Found& found) {
   if (!found.any_finite_value) return "the field is NaN at every sample";
   std::string where = "within " + fmt(found.box.radius) + " units of the origin";
@@ -406,7 +543,7 @@ std::string nothing_found(const Found& found) {
 }  // namespace
 
 void fit_settings(const Framing& f, RenderSettings& s) {
-  if (!f.found) return;
+  if (!f.framed) return;
   s.camera = f.camera;
   // Every length of the settings in the scene's units, so that a scene S
   // times the size is drawn as at size 1: the far distance (at least the
@@ -431,30 +568,57 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   Evaluator<double> ev(tape);
   ev.set_time(frame.time);
   for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
-  Found found = search_scene(ev);
+  int up = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::fabs(defaults.up[a]) > std::fabs(defaults.up[up])) up = a;
+  Found found = search_scene(ev, up);
   Framing f;
   f.camera = defaults;
   f.evaluations = found.evaluations;
   f.infinite = found.infinite > 0;
+  std::string at = "camera framed automatically at eye ";
+  f.ground = found.ground = found.ground && found.slab.lo <= found.slab.hi;
+  if (found.best.cells == 0 && (found.ground || (found.row >= 0 && found.infinite > 0))) {
+    std::string axis(1, static_cast<char>('x' + (found.ground ? up : found.row)));
+    if (found.ground) ground_view(f, found, up);
+    else row_view(f, ev, found, found.row);
+    place_camera(f, aspect, defaults);
+    f.framed = true;
+    f.how = at + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) + ", fov " + fmt(f.camera.fov) + ": " +
+            (found.ground ? "no bounded part, only a ground (a surface spanning the search's sides, " + axis + " from " +
+                                fmt(found.slab.lo) + " to " + fmt(found.slab.hi) + " here), seen across from a bit above"
+                          : "nothing finite, only a row along " + axis +
+                                " reaching the search's edge (a repetition or a cylinder), a few periods of it framed") +
+            " (" + std::to_string(found.evaluations) + " field evaluations); choose the view with --eye/--target or a camera block";
+    return f;
+  }
   if (found.best.cells == 0) {
     f.how = "automatic framing found nothing finite to frame: " + nothing_found(found) + "; the default camera at eye " +
             format_vec(defaults.eye) + ", target " + format_vec(defaults.target) + " (" +
             std::to_string(found.evaluations) + " field evaluations)";
     return f;
   }
-  f.found = true;
+  f.found = f.framed = true;
   f.lo = found.best.lo;
   f.hi = found.best.hi;
   Bounds tight = tight_bounds(ev, found);
   f.view_lo = tight.lo, f.view_hi = tight.hi;
+  if (found.ground) {  // the ground in view below what stands on it
+    f.lo[up] = std::min(f.lo[up], found.slab.hi);
+    f.view_lo[up] = std::min(f.view_lo[up], found.slab.hi);
+  }
   f.evaluations = found.evaluations;
   place_camera(f, aspect, defaults);
-  f.how = "camera framed automatically at eye " + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) +
-          ", fov " + fmt(f.camera.fov) + ": the scene's finite part lies within " + format_vec(f.view_lo) + " to " +
-          format_vec(f.view_hi) + " (sampled on an octree, cells of " + fmt(cell_size(found.box, found.level)) + ", " +
-          std::to_string(found.evaluations) + " field evaluations" +
-          (found.infinite > 0 ? "; surface reaching the search's edge, such as a plane, left out" : "") +
-          "), seen from the default camera's direction";
+  size_t parts = found.ground ? count_parts(found.finite) : 0;
+  f.how = at + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) + ", fov " + fmt(f.camera.fov) + ": " +
+          (found.ground ? "framed " + std::to_string(parts) + (parts == 1 ? " object" : " objects") +
+                              " standing on a ground (a surface spanning the search's sides, in view below), within "
+                        : "the scene's finite part lies within ") +
+          format_vec(f.view_lo) + " to " + format_vec(f.view_hi) + " (sampled on an octree, cells of " +
+          fmt(cell_size(found.box, found.level)) + ", " + std::to_string(found.evaluations) + " field evaluations" +
+          (found.infinite > 0 && !found.ground ? "; surface reaching the search's edge, such as a plane, left out" : "") + ")" +
+          (long_axis(sub(f.view_hi, f.view_lo)) < 0 ? ", seen from the default camera's direction"
+                                                    : ", a row, seen from across it");
   return f;
 }
 
@@ -489,8 +653,8 @@ std::string nothing_seen_advice(const ReportInputs& in) {
   if (in.camera_given)
     return "the scene may be behind the camera, outside the view or beyond the far distance; "
            "without a camera (the scene's or --eye/--target) the scene is framed automatically";
-  if (in.framing && in.framing->found)
-    return "the camera was framed automatically on the bounds the search found; give one with --eye and --target";
+  if (in.framing && in.framing->framed)
+    return "the camera was framed automatically on what the search found; give one with --eye and --target";
   return "automatic framing found nothing finite, so this is the default camera; give one with --eye and --target";
 }
 
@@ -503,6 +667,11 @@ void report_stats(const ReportInputs& in, Report& r) {
   if (s.pixels > 0 && s.hit == 0 && s.non_finite < s.pixels)
     r.warnings.push_back("the camera sees nothing: no pixel's ray met a surface within the far distance " + fmt(in.far) +
                          " (" + nothing_seen_advice(in) + ")");
+  else if (s.hit * 100 < s.pixels && !in.camera_given && in.framing && in.framing->found)
+    r.warnings.push_back("the picture is nearly empty: only " + percent(s.hit, s.pixels) +
+                         " of the pixels meet a surface, though automatic framing found a finite part within " +
+                         format_vec(in.framing->view_lo) + " to " + format_vec(in.framing->view_hi) +
+                         " (thin parts, or parts far apart); choose the view with --eye/--target or a camera block");
   if (s.out_of_steps * 10 > s.pixels)
     r.warnings.push_back(percent(s.out_of_steps, s.pixels) +
                          " of the pixels ran out of steps before a hit or the far distance (view them with --view steps)");

@@ -58,10 +58,13 @@ inline constexpr size_t kMaxSearchCells = 4000;  // cells kept a level while not
 inline constexpr size_t kMaxCells = 30000;        // cells kept a level around a finite part
 inline constexpr double kMinCellsAcross = 32;
 inline constexpr size_t kMaxEvaluations = 500000;  // the search stops after the level that passes this
+inline constexpr double kRowRatio = 3;  // bounds this many times longer one way than the others are a row
 
 struct Framing {
   Camera camera;
-  bool found = false;             // false: nothing finite was found; camera is the default
+  bool found = false;             // false: nothing finite was found (lo..hi are not set)
+  bool framed = false;            // the camera was placed (found, or a ground or a row alone); else it is the default
+  bool ground = false;            // a ground was found: a surface spanning the search's sides
   bool infinite = false;          // some surface reaches the search's edge (a plane): left out of lo..hi
   Vec3 lo{}, hi{};                // the bounds found: whole cells of the octree
   Vec3 view_lo{}, view_hi{};      // the bounds the camera frames: lo..hi with each face refined

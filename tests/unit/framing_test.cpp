@@ -48,10 +48,9 @@ TEST(Framing, BoundsContainTheTrueBoundsOfPrimitives) {
                 {-0.5, -0.5, -0.5}, {0.5, 0.5, 20.5});
 }
 
-TEST(Framing, AGroundPlaneIsLeftOutAndAPlaneAloneFallsBack) {
+TEST(Framing, AGroundPlaneIsLeftOutAndAGroundAloneIsSeenAcross) {
   Framing f = frame(compile_ok("scene = union(translate(sphere(1), vec3(3, 1, 0)), plane(vec3(0, 1, 0), 0))\n").scene.value());
   ASSERT_TRUE(f.found) << f.how;
-  EXPECT_NE(f.how.find("such as a plane, left out"), std::string::npos) << f.how;
   EXPECT_LE(f.lo[0], 2.0);
   EXPECT_GE(f.hi[0], 4.0);
   EXPECT_GE(f.lo[0], 1.0) << "the plane is not in the bounds: " << f.how;
@@ -59,10 +58,17 @@ TEST(Framing, AGroundPlaneIsLeftOutAndAPlaneAloneFallsBack) {
   EXPECT_GE(f.hi[1], 2.0);
   EXPECT_LE(f.hi[1], 3.0) << f.how;
 
-  Framing plane = frame(compile_ok("scene = plane(vec3(0, 1, 0), 0)\n").scene.value());
-  EXPECT_FALSE(plane.found);
-  EXPECT_NE(plane.how.find("only infinite parts"), std::string::npos) << plane.how;
-  EXPECT_EQ(plane.camera.eye, render::Camera{}.eye);
+  EXPECT_NE(f.how.find("framed 1 object standing on a ground"), std::string::npos) << f.how;
+
+  // A ground alone (issue 27): looked across from a bit above, at its height.
+  for (double y : {0.0, -50.0}) {
+    Framing plane = frame(compile_ok("scene = plane(vec3(0, 1, 0), " + std::to_string(-y) + ")\n").scene.value());
+    EXPECT_FALSE(plane.found);
+    EXPECT_TRUE(plane.framed && plane.ground) << plane.how;
+    EXPECT_NE(plane.how.find("only a ground"), std::string::npos) << plane.how;
+    EXPECT_NEAR(plane.camera.target[1], y, 0.5) << plane.how;
+    EXPECT_GT(plane.camera.eye[1], y + 0.5) << plane.how;
+  }
   // A tilted plane is not along an axis: it reaches the search box's edges.
   Framing tilted = frame(compile_ok("scene = plane(vec3(0.3, 1, 0.2), 0)\n").scene.value());
   EXPECT_FALSE(tilted.found) << tilted.how;
@@ -113,11 +119,20 @@ const char* const kFarAndScaled[] = {
 constexpr double kMinHit = 0.05, kMaxHit = 0.80;  // the share of pixels that must hit
 constexpr int kW = 64, kH = 36;
 
-// The share of a kW x kH image's primary rays that hit, marched by the
-// interpreter in double with the march of march.glsl.
-double cpu_hit_share(const Scene& s, const render::RenderSettings& st) {
+// The shares of a kW x kH image's primary rays that hit, marched by the
+// interpreter in double with the march of march.glsl: any surface, and the
+// surface of `object` (a part of the scene: a hit where its field is the
+// scene's, the part nearest).
+struct Shares {
+  double hit = 0, object = 0;
+};
+Shares cpu_shares(const Scene& s, const render::RenderSettings& st, const Scene* object) {
   Tape tape = make_tape(s.ir, s.distance());
   Evaluator<double> ev(tape);
+  std::optional<Tape> object_tape;
+  if (object) object_tape.emplace(make_tape(object->ir, object->distance()));
+  std::optional<Evaluator<double>> part;
+  if (object_tape) part.emplace(*object_tape);
   const render::Camera& c = st.camera;
   auto sub = [](Vec3 a, Vec3 b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
   auto unit = [](Vec3 a) {
@@ -127,7 +142,7 @@ double cpu_hit_share(const Scene& s, const render::RenderSettings& st) {
   auto cross = [](Vec3 a, Vec3 b) { return Vec3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; };
   Vec3 ww = unit(sub(c.target, c.eye)), uu = unit(cross(ww, c.up)), vv = cross(uu, ww);
   double focal = 1 / std::tan(c.fov * M_PI / 360);
-  int hits = 0;
+  int hits = 0, on_object = 0;
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       double u = (2.0 * (x + 0.5) - kW) / kH, v = (2.0 * (y + 0.5) - kH) / kH;
@@ -135,16 +150,19 @@ double cpu_hit_share(const Scene& s, const render::RenderSettings& st) {
                       u * uu[2] + v * vv[2] + focal * ww[2]});
       double t = 0;
       for (int i = 0; i < st.march.max_steps && t < st.march.far; ++i) {
-        double d = ev.eval_one(c.eye[0] + rd[0] * t, c.eye[1] + rd[1] * t, c.eye[2] + rd[2] * t);
+        Vec3 q = {c.eye[0] + rd[0] * t, c.eye[1] + rd[1] * t, c.eye[2] + rd[2] * t};
+        double d = ev.eval_one(q[0], q[1], q[2]);
         if (d < st.march.hit_eps * std::max(t, 1.0)) {
           ++hits;
+          on_object += part && part->eval_one(q[0], q[1], q[2]) <= d + 1e-9 * std::max(t, 1.0);
           break;
         }
         t += d;
       }
     }
-  return static_cast<double>(hits) / (kW * kH);
+  return {static_cast<double>(hits) / (kW * kH), static_cast<double>(on_object) / (kW * kH)};
 }
+double cpu_hit_share(const Scene& s, const render::RenderSettings& st) { return cpu_shares(s, st, nullptr).hit; }
 
 render::RenderSettings framed_settings(const Scene& s, Framing* out = nullptr) {
   render::RenderSettings st;
@@ -164,6 +182,73 @@ TEST(Framing, FarAndScaledScenesFillTheFrameOnTheCpu) {
     EXPECT_GE(share, kMinHit) << text << f.how;
     EXPECT_LE(share, kMaxHit) << text << f.how;
     std::printf("[ framing  ] hit share %.1f%% (CPU): %s", 100 * share, text);
+  }
+}
+
+// Issue 27's scenes, framed as a newcomer writes them: a ground with a ball
+// (the objects standing on a ground are framed, the ground below them), a
+// ground alone (seen across from a bit above), rows along one axis (framed
+// along their length), a lone far sphere. `object` is the part that must
+// fill the frame ("" where that is the whole scene).
+struct FramedCase {
+  const char* scene;
+  const char* object;
+  double min_object, max_hit;
+};
+const FramedCase kNewcomerScenes[] = {
+    {"union(p.y + 1 - 0.3 * noise(p * vec3(1, 0, 1)), sphere(0.5))", "sphere(0.5)", 0.08, 0.999},
+    {"union(p.y + 20 - 6 * noise(p * vec3(0.05, 0, 0.05)), translate(sphere(8), vec3(0, -8, 0)), "
+     "translate(box(vec3(4, 12, 4)), vec3(25, -8, -10)))",
+     "union(translate(sphere(8), vec3(0, -8, 0)), translate(box(vec3(4, 12, 4)), vec3(25, -8, -10)))", 0.08, 0.999},
+    {"union(plane(vec3(0, 1, 0), 0), translate(sphere(1), vec3(3, 1, 0)), translate(sphere(1), vec3(-3, 1, 2)))",
+     "union(translate(sphere(1), vec3(3, 1, 0)), translate(sphere(1), vec3(-3, 1, 2)))", 0.04, 0.999},
+    {"p.y + 1 - 0.3 * noise(p * vec3(1, 0, 1))", "", 0.30, 0.999},
+
+    {"repeat(sphere(0.5), vec3(1.5, 0, 0), count: vec3(20, 0, 0))", "", 0.03, 0.60},
+    {"translate(sphere(1), vec3(10000, 0, 0))", "", 0.05, 0.80},
+};
+
+// The union of 20 spheres along x, as a loop would write it out.
+std::string twenty_spheres() {
+  std::string s = "union(";
+  for (int i = 0; i < 20; ++i) s += (i ? ", " : "") + std::string("translate(sphere(0.5), vec3(") + std::to_string(1.5 * i) + ", 0, 0))";
+  return s + ")";
+}
+
+void expect_framed(const std::string& scene, const std::string& object, double min_object, double max_hit) {
+  Compilation c = compile_ok("scene = " + scene + "\n");
+  std::optional<Compilation> part;
+  if (!object.empty()) part.emplace(compile_ok("scene = " + object + "\n"));
+  Framing f;
+  render::RenderSettings st = framed_settings(*c.scene, &f);
+  Shares sh = cpu_shares(*c.scene, st, part ? &*part->scene : c.scene.operator->());
+  EXPECT_GE(sh.object, min_object) << scene << "\n" << f.how;
+  EXPECT_LE(sh.hit, max_hit) << scene << "\n" << f.how;
+  std::printf("[ framing  ] hit %.1f%%, object %.1f%%: %s\n             %s\n", 100 * sh.hit, 100 * sh.object,
+              scene.c_str(), f.how.c_str());
+}
+
+TEST(Framing, NewcomerScenesFillTheFrame) {
+  for (const FramedCase& k : kNewcomerScenes) expect_framed(k.scene, k.object, k.min_object, k.max_hit);
+  expect_framed(twenty_spheres(), "", 0.03, 0.60);
+}
+
+// Every example with its camera block taken out of the text is framed
+// automatically with its objects filling a share of the frame.
+TEST(Framing, ExamplesWithoutTheirCameraFillTheFrame) {
+  for (const auto& path : files_under(source_dir() + "/examples", ".sdf")) {
+    std::string text = read_file(path);
+    size_t at = text.find("\ncamera {");
+    ASSERT_NE(at, std::string::npos) << path;
+    text.erase(at + 1, text.find('}', at) - at);
+    Compilation c = compile_ok(text, path.filename().string());
+    Framing f;
+    render::RenderSettings st = framed_settings(*c.scene, &f);
+    EXPECT_TRUE(f.framed) << path << f.how;
+    Shares sh = cpu_shares(*c.scene, st, nullptr);
+    EXPECT_GE(sh.hit, 0.03) << path << "\n" << f.how;
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(std::isfinite(st.camera.eye[a]) && std::isfinite(st.camera.target[a])) << path;
+    std::printf("[ framing  ] hit %.1f%%: %s\n             %s\n", 100 * sh.hit, path.filename().c_str(), f.how.c_str());
   }
 }
 
@@ -307,6 +392,25 @@ TEST(RenderReport, PixelSharesAndTheNothingHitWarning) {
       << s.info[1];
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("ran out of steps"), std::string::npos);
+}
+
+// Issue 27: a framed picture nearly empty says what was found and what to do.
+TEST(RenderReport, ANearlyEmptyFramedPictureSaysWhatToDo) {
+  render::Camera cam;
+  Framing f;
+  f.found = f.framed = true;
+  f.view_lo = {-10, -0.5, -0.5}, f.view_hi = {10, 0.5, 0.5};
+  render::RenderStats sparse{.pixels = 1000, .hit = 5};
+  render::Report r = render::render_report({.camera = cam, .framing = &f, .field_at_eye = 1, .stats = &sparse, .pixels = 1000});
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("nearly empty: only 0.5%"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("(-10, -0.5, -0.5) to (10, 0.5, 0.5)"), std::string::npos) << r.warnings[0];
+  EXPECT_NE(r.warnings[0].find("--eye/--target or a camera block"), std::string::npos) << r.warnings[0];
+  render::RenderStats filled{.pixels = 1000, .hit = 20};
+  EXPECT_TRUE(render::render_report({.camera = cam, .framing = &f, .field_at_eye = 1, .stats = &filled, .pixels = 1000})
+                  .warnings.empty());
+  EXPECT_TRUE(render::render_report({.camera = cam, .camera_given = true, .field_at_eye = 1, .stats = &sparse, .pixels = 1000})
+                  .warnings.empty());
 }
 
 TEST(RenderReport, NonFinitePixelsAreReportedNotShownAsSky) {
