@@ -129,7 +129,7 @@ TEST(RenderCli, GpuVerboseSaysWhereTheCameraIsAndWhy) {
   std::string plane = d / "plane.sdf";
   write_file(plane, "scene = plane(vec3(0, 1, 0), 0)\n");
   render_png(plane + " --size 16x9 -v", d / "a.png", &err);
-  EXPECT_NE(err.find("automatic framing found nothing finite to frame"), std::string::npos) << err;
+  EXPECT_NE(err.find("no bounded part, only a ground"), std::string::npos) << err;
 }
 
 TEST(RenderCli, GpuTheCameraInsideASolidIsWarnedAbout) {
