@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "interp.h"
@@ -185,10 +186,8 @@ bool near_edge(const Search& s, const Bounds& b, int level) {
 
 // The axes along which this level's kept cells reach both faces of the
 // search box, a bit each (none below level 3, where the cells are too large
-// to tell). A ground reaches both faces along the two axes across `up` and
-// not along `up` (a layer spanning the search's sides: a plane, a displaced
-// terrain; not the walls of a room, which also reach its top); a row, both
-// faces along one axis only (a repetition along it, an infinite cylinder).
+// to tell); a row reaches both faces along one axis only (a repetition along
+// it, an infinite cylinder).
 unsigned spanned_axes(const std::vector<Cell>& kept, int level) {
   int64_t n = int64_t{1} << level;
   bool low[3] = {}, high[3] = {};
@@ -198,35 +197,128 @@ unsigned spanned_axes(const std::vector<Cell>& kept, int level) {
   for (int a = 0; a < 3; ++a) mask |= (level >= 3 && low[a] && high[a]) ? 1u << a : 0u;
   return mask;
 }
-bool is_ground(unsigned spans, int up) { return spans == (7u & ~(1u << up)); }
 int row_axis(unsigned spans) { return spans == 1 ? 0 : spans == 2 ? 1 : spans == 4 ? 2 : -1; }
 
-// The ground's slab along `up`: the range of its cells (those the run test
-// marked infinite) at this level; widened by its thickness on each side, it
-// takes in finite cells, unless that would take them all (objects that the
-// runs joined to the ground, such as the blocks of a city on its streets):
-// then only those within the slab itself.
-// The finite cells that reach into it join the ground: the hills and dips
-// of a displaced terrain (whose runs close between them, and which the run
-// test's range misses in part), and the foot of an object standing on it;
-// what rises above it is what stands on the ground.
-struct Slab {
-  double lo = HUGE_VAL, hi = -HUGE_VAL;
+// Whether this level's kept cells are a ground: a layer that reaches the
+// four edges of the search box along `up` (its corner columns: a plane, a
+// displaced terrain; not rods or a row through the centre, which meet the
+// side faces away from their corners) and neither its top nor its bottom
+// face (not the walls of a room, nor a column through the whole box).
+bool is_ground(const std::vector<Cell>& kept, int level, int up) {
+  int64_t n = int64_t{1} << level;
+  int u = (up + 1) % 3, v = (up + 2) % 3;
+  unsigned corners = 0;
+  for (const Cell& c : kept) {
+    if (c.c[up] == 0 || c.c[up] == n - 1) return false;
+    bool eu = c.c[u] == 0 || c.c[u] == n - 1, ev = c.c[v] == 0 || c.c[v] == n - 1;
+    if (eu && ev) corners |= 1u << ((c.c[u] != 0) + 2 * (c.c[v] != 0));
+  }
+  return level >= 3 && corners == 15;
+}
+
+// Which part each cell belongs to (26-neighbours joined), numbered from 0;
+// the number of parts is one more than the largest.
+std::vector<size_t> label_parts(const std::vector<Cell>& cells) {
+  std::unordered_map<Cell, size_t, CellHash, CellEq> index;
+  for (size_t i = 0; i < cells.size(); ++i) index.emplace(cells[i], i);
+  std::vector<size_t> part(cells.size(), SIZE_MAX);
+  size_t parts = 0;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (part[i] != SIZE_MAX) continue;
+    std::vector<size_t> todo = {i};
+    part[i] = parts;
+    while (!todo.empty()) {
+      const Cell c = cells[todo.back()];
+      todo.pop_back();
+      for (int k = 0; k < 27; ++k) {
+        auto it = index.find({{c.c[0] + k % 3 - 1, c.c[1] + (k / 3) % 3 - 1, c.c[2] + k / 9 - 1}});
+        if (it != index.end() && part[it->second] == SIZE_MAX) part[it->second] = parts, todo.push_back(it->second);
+      }
+    }
+    ++parts;
+  }
+  return part;
+}
+
+// The ground's height at one level, read in the columns (along `up`) of
+// the kept cells far from their centre: those in the outer quarter of their
+// range across `up`, where nothing stands in a framed scene (what the
+// search refines lies in the middle). A column's lowest cell lies about the
+// slack below the ground's surface there, whatever stands on it (columns on
+// a floor, the whole height of a repetition of them, fill their columns of
+// cells above the floor). `top` is the surface at the 90th percentile of
+// those lowest cells; `above` adds their spread from the 10th (a terrain's
+// relief seen near the edges), the slack and a cell: a part with a cell
+// wholly above `above` stands on the ground. lo..hi: the range of the outer
+// columns' cells (the slab a ground alone is seen across).
+struct GroundHeight {
+  bool seen = false;
+  double lo = HUGE_VAL, hi = -HUGE_VAL, top = 0, above = 0;
 };
-Slab ground_slab(const Search& s, const std::vector<Cell>& kept, std::vector<bool>& inf, int level, int up) {
-  Slab g;
-  double h = s.cell_size(level) / 2;
-  for (size_t i = 0; i < kept.size(); ++i)
-    if (inf[i]) g.lo = std::min(g.lo, s.centre(kept[i].c[up], level, up) - h), g.hi = std::max(g.hi, s.centre(kept[i].c[up], level, up) + h);
-  auto within = [&](size_t i, double lo, double hi) {
-    return !inf[i] && s.centre(kept[i].c[up], level, up) - h < hi && s.centre(kept[i].c[up], level, up) + h > lo;
+GroundHeight ground_height(const Search& s, const std::vector<Cell>& kept, int level, int up) {
+  int u = (up + 1) % 3, v = (up + 2) % 3;
+  int64_t lo[2] = {INT64_MAX, INT64_MAX}, hi[2] = {INT64_MIN, INT64_MIN};
+  for (const Cell& c : kept)
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], c.c[k ? v : u]), hi[k] = std::max(hi[k], c.c[k ? v : u]);
+  auto outer = [&](const Cell& c) {
+    for (int k = 0; k < 2; ++k) {
+      int64_t q = (hi[k] - lo[k]) / 4, x = c.c[k ? v : u];
+      if (x < lo[k] + q || x > hi[k] - q) return true;
+    }
+    return false;
   };
-  bool all = true;
-  for (size_t i = 0; i < kept.size() && all; ++i) all = inf[i] || within(i, 2 * g.lo - g.hi, 2 * g.hi - g.lo);
-  double lo = all ? g.lo : 2 * g.lo - g.hi, hi = all ? g.hi : 2 * g.hi - g.lo;
-  for (size_t i = 0; i < kept.size(); ++i)
-    if (within(i, lo, hi)) inf[i] = true;
+  std::unordered_map<Cell, int64_t, CellHash, CellEq> lowest;  // a column (its cell at up = 0) to its lowest cell
+  GroundHeight g;
+  double h = s.cell_size(level) / 2, slack = kCellSlack * s.cell_size(level) * std::sqrt(3.0) / 2;
+  for (const Cell& c : kept) {
+    if (!outer(c)) continue;
+    Cell column = c;
+    column.c[up] = 0;
+    auto [it, added] = lowest.emplace(column, c.c[up]);
+    if (!added) it->second = std::min(it->second, c.c[up]);
+    g.lo = std::min(g.lo, s.centre(c.c[up], level, up) - h), g.hi = std::max(g.hi, s.centre(c.c[up], level, up) + h);
+  }
+  if (lowest.empty()) return g;
+  std::vector<int64_t> heights;
+  for (const auto& [column, low] : lowest) heights.push_back(low);
+  std::sort(heights.begin(), heights.end());
+  double p10 = s.centre(heights[heights.size() / 10], level, up), p90 = s.centre(heights[heights.size() * 9 / 10], level, up);
+  g.seen = true;
+  g.top = p90 + slack;
+  g.above = g.top + (p90 - p10) + slack + 2 * h;
   return g;
+}
+
+// Marks the finite cells that do not stand on the ground (when `mark`):
+// a cell stands where its column (along `up`) holds a cell of its part
+// wholly above the ground's `above` (ground_height), so that an object on a
+// flat plane keeps all its cells, its foot too, as the run test alone finds
+// them, while the hills and dips of a terrain (whose runs close between
+// them), even those joined to the foot of a thing on it, join the ground.
+// Returns whether any finite cell does not stand.
+bool mark_ground_parts(const Search& s, const std::vector<Cell>& kept, std::vector<bool>& inf, int level, int up,
+                       const GroundHeight& g, bool mark) {
+  std::vector<size_t> which;
+  std::vector<Cell> finite;
+  for (size_t i = 0; i < kept.size(); ++i)
+    if (!inf[i]) which.push_back(i), finite.push_back(kept[i]);
+  std::vector<size_t> part = label_parts(finite);
+  auto column = [&](size_t i) {  // the cell's part, and its column across up
+    Cell c = finite[i];
+    c.c[up] = static_cast<int64_t>(part[i]);
+    return c;
+  };
+  CellSet standing;  // (part, column) holding a cell above the ground
+  double h = s.cell_size(level) / 2;
+  for (size_t i = 0; i < finite.size(); ++i)
+    if (s.centre(finite[i].c[up], level, up) - h > g.above) standing.insert(column(i));
+  bool any = false;
+  for (size_t i = 0; i < finite.size(); ++i)
+    if (!standing.count(column(i))) {
+      any = true;
+      if (mark) inf[which[i]] = true;
+    }
+  return any;
 }
 
 // Once a finite part is found, only cells near it are refined further: an
@@ -313,35 +405,46 @@ struct Found {
   int level = 0;
   std::vector<Cell> finite;
   size_t infinite = 0;  // cells of infinite parts at the last level
-  bool ground = false;  // a layer spanning the search's sides (is_ground) was seen at some level
-  int row = -1;         // else the axis of a row (row_axis) seen at some level, or -1
-  Slab slab;            // the ground's slab at the last level, when there is a ground
+  bool ground = false;  // the last level that reached the search's side faces was a ground (is_ground)
+  int row = -1;         // the axis of a row (row_axis) seen at some level, or -1
+  bool hills = false;   // at the best level, some finite part did not rise above the ground (a terrain's hills)
+  GroundHeight height;  // the ground's height at the best level (else the last that saw one), when there is a ground
   std::vector<Cell> last;  // the cells kept at the last level, and that level
   int last_level = 0;
   size_t evaluations = 0;
   bool any_finite_value = false;
 };
 
-Found search(Evaluator<double>& ev, const SearchBox& box, int up) {
+// The octree search. With `absorb` (for the camera only), the finite parts
+// that do not rise above a ground join it (mark_ground_parts) at every
+// level, so the search goes on to what stands on a terrain; without, the
+// run test alone decides, as sdfc mesh, sdfc audit and the step bounds read.
+Found search(Evaluator<double>& ev, const SearchBox& box, int up, bool absorb) {
   Search s{ev, box};
   Found found;
   found.box = box;
   std::vector<Cell> cells = {{{0, 0, 0}}};
   History history{{CellSet{{{0, 0, 0}}}}, {CellSet{}}};
+  bool whole = true;  // no cell dropped yet: the kept cells are all of the surface at this level
   for (int level = 1; level <= kMaxLevels && !cells.empty() && s.evaluations < kMaxEvaluations; ++level) {
     std::vector<Cell> kept = refine(s, cells, level);
     std::vector<bool> inf = infinite_cells(kept, history, level);
     unsigned spans = spanned_axes(kept, level);
-    found.ground |= is_ground(spans, up);
+    if (whole && spans != 0) found.ground = is_ground(kept, level, up);  // the finest level that saw all of the box decides
     if (found.row < 0) found.row = row_axis(spans);
-    if (found.ground)
-      if (Slab g = ground_slab(s, kept, inf, level, up); g.lo <= g.hi) found.slab = g;  // a level with none keeps the last
+    bool hills = false;
+    GroundHeight height;
+    if (found.ground) {
+      height = ground_height(s, kept, level, up);
+      if (height.seen) hills = mark_ground_parts(s, kept, inf, level, up, height, absorb);
+    }
     found.last = kept, found.last_level = level;
     Bounds b = finite_bounds(s, kept, inf, level);
     found.infinite = b.infinite;
+    if (height.seen && (b.cells > 0 || found.best.cells == 0)) found.height = height;
     CellSet dropped;
     if (b.cells > 0) {
-      found.best = b, found.level = level;
+      found.best = b, found.level = level, found.hills = hills;
       found.finite.clear();
       for (size_t i = 0; i < kept.size(); ++i)
         if (!inf[i]) found.finite.push_back(kept[i]);
@@ -350,6 +453,7 @@ Found search(Evaluator<double>& ev, const SearchBox& box, int up) {
     bool fits = truncate(s, kept, level, b.cells > 0 ? kMaxCells : kMaxSearchCells, dropped);
     if (!fits && b.cells > 0) break;  // finer cells would clip the finite part
     history.refined.emplace_back(kept.begin(), kept.end());
+    whole = whole && dropped.empty();
     history.dropped.push_back(std::move(dropped));
     cells = std::move(kept);
     if (b.cells > 0 && s.cell_size(level) * kMinCellsAcross <= extent(b)) break;
@@ -381,31 +485,47 @@ std::optional<SearchBox> zoom_box(const Found& f) {
 // lies deep inside a large solid or far from any surface (|d(0)| above a
 // hundredth of the search radius: a box of 16 |d(0)| holds the nearest
 // surface), then zoomed into a finite part too small for its cells.
-Found search_scene(Evaluator<double>& ev, int up) {
-  Found found = search(ev, SearchBox{}, up);
+Found search_scene(Evaluator<double>& ev, int up, bool absorb) {
+  Found found = search(ev, SearchBox{}, up, absorb);
   size_t spent = found.evaluations;
   double d0 = std::fabs(ev.eval_one(0, 0, 0));
   if (found.best.cells == 0 && d0 > kSearchRadius / 100 && d0 < 1e300 / 16) {
-    found = search(ev, SearchBox{.centre = {}, .radius = 16 * d0}, up);
+    found = search(ev, SearchBox{.centre = {}, .radius = 16 * d0}, up, absorb);
     spent += found.evaluations;
-  }
-  // A field that overestimates far out (a fractal's log(r) r / dr) keeps no
-  // cell of a large box: smaller ones around the origin, in turn.
-  for (double r = kSearchRadius / 10; found.best.cells == 0 && found.infinite == 0 && !found.ground && r >= 0.1; r /= 10) {
-    Found small = search(ev, SearchBox{.centre = {}, .radius = r}, up);
-    spent += small.evaluations;
-    if (small.best.cells > 0) found = std::move(small);
   }
   for (int pass = 0; pass < kMaxZooms; ++pass) {
     std::optional<SearchBox> z = zoom_box(found);
     if (!z) break;
-    Found inner = search(ev, *z, up);
+    Found inner = search(ev, *z, up, absorb);
     spent += inner.evaluations;
     if (inner.best.cells == 0) break;
     found = std::move(inner);
   }
   found.evaluations = spent;
   return found;
+}
+
+// What the camera frames, from the search that found the finite part
+// (`found`, whose bounds sdfc mesh and audit read and which stay as they
+// are): the same, but for a ground whose finite parts include hills (a
+// terrain: searched again, absorbing them, for what stands on it), and a
+// field that keeps no cell of the large box and reaches no edge (a
+// fractal's estimate log(r) r / dr overestimates far out: smaller boxes
+// around the origin, in turn).
+Found camera_search(Evaluator<double>& ev, const Found& found, int up) {
+  if (found.ground && found.best.cells > 0 && found.hills) {
+    Found absorbed = search_scene(ev, up, true);
+    absorbed.evaluations += found.evaluations;
+    return absorbed;
+  }
+  Found f = found;
+  for (double r = kSearchRadius / 10; f.best.cells == 0 && f.infinite == 0 && !f.ground && r >= 0.1; r /= 10) {
+    Found small = search(ev, SearchBox{.centre = {}, .radius = r}, up, false);
+    small.evaluations += f.evaluations;
+    if (small.best.cells > 0) f = std::move(small);
+    else f.evaluations = small.evaluations;
+  }
+  return f;
 }
 
 // How far cell c (at `level`) reaches out along `side` of `axis`, signed so
@@ -482,31 +602,17 @@ Bounds tight_bounds(Evaluator<double>& ev, Found& found) {
 
 // The number of separate parts among the cells (26-neighbours joined).
 size_t count_parts(const std::vector<Cell>& cells) {
-  CellSet left(cells.begin(), cells.end());
-  size_t parts = 0;
-  while (!left.empty()) {
-    ++parts;
-    std::vector<Cell> todo = {*left.begin()};
-    left.erase(left.begin());
-    while (!todo.empty()) {
-      Cell c = todo.back();
-      todo.pop_back();
-      for (int k = 0; k < 27; ++k) {
-        auto it = left.find({{c.c[0] + k % 3 - 1, c.c[1] + (k / 3) % 3 - 1, c.c[2] + k / 9 - 1}});
-        if (it != left.end()) todo.push_back(*it), left.erase(it);
-      }
-    }
-  }
-  return parts;
+  std::vector<size_t> part = label_parts(cells);
+  return part.empty() ? 0 : *std::max_element(part.begin(), part.end()) + 1;
 }
 
 // The view of a ground with nothing standing on it: a square of the ground
 // around the search's centre, as wide as four of the slab's thickness (a
 // terrain's relief) or the default scene's few units, whichever is larger.
 void ground_view(Framing& f, const Found& found, int up) {
-  double half = std::max(4 * (found.slab.hi - found.slab.lo), 2.0);
+  double half = std::max(4 * (found.height.hi - found.height.lo), 2.0);
   for (int a = 0; a < 3; ++a) f.view_lo[a] = found.box.centre[a] - half, f.view_hi[a] = found.box.centre[a] + half;
-  f.view_lo[up] = found.slab.lo, f.view_hi[up] = found.slab.hi;
+  f.view_lo[up] = found.height.lo, f.view_hi[up] = found.height.hi;
 }
 
 // The view of an infinite row along `axis` with nothing finite beside it:
@@ -571,52 +677,51 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   int up = 0;
   for (int a = 1; a < 3; ++a)
     if (std::fabs(defaults.up[a]) > std::fabs(defaults.up[up])) up = a;
-  Found found = search_scene(ev, up);
+  Found found = search_scene(ev, up, false);
   Framing f;
   f.camera = defaults;
-  f.evaluations = found.evaluations;
   f.infinite = found.infinite > 0;
+  f.found = found.best.cells > 0;
+  if (f.found) f.lo = found.best.lo, f.hi = found.best.hi;
+  Found cam = camera_search(ev, found, up);
+  f.evaluations = cam.evaluations;
+  // A ground thick next to the search box is not one: a tilted plane, which
+  // reaches the box's four edges too, seen only with coarse cells.
+  f.ground = cam.ground && cam.height.seen && cam.height.hi - cam.height.lo < cam.box.radius / 16;
   std::string at = "camera framed automatically at eye ";
-  f.ground = found.ground = found.ground && found.slab.lo <= found.slab.hi;
-  if (found.best.cells == 0 && (found.ground || (found.row >= 0 && found.infinite > 0))) {
-    std::string axis(1, static_cast<char>('x' + (found.ground ? up : found.row)));
-    if (found.ground) ground_view(f, found, up);
-    else row_view(f, ev, found, found.row);
+  if (cam.best.cells == 0 && (f.ground || (cam.row >= 0 && cam.infinite > 0))) {
+    std::string axis(1, static_cast<char>('x' + (f.ground ? up : cam.row)));
+    if (f.ground) ground_view(f, cam, up);
+    else row_view(f, ev, cam, cam.row);
     place_camera(f, aspect, defaults);
     f.framed = true;
     f.how = at + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) + ", fov " + fmt(f.camera.fov) + ": " +
-            (found.ground ? "no bounded part, only a ground (a surface spanning the search's sides, " + axis + " from " +
-                                fmt(found.slab.lo) + " to " + fmt(found.slab.hi) + " here), seen across from a bit above"
-                          : "nothing finite, only a row along " + axis +
-                                " reaching the search's edge (a repetition or a cylinder), a few periods of it framed") +
-            " (" + std::to_string(found.evaluations) + " field evaluations); choose the view with --eye/--target or a camera block";
+            (f.ground ? "no bounded part, only a ground (a surface spanning the search's sides, " + axis + " from " +
+                            fmt(cam.height.lo) + " to " + fmt(cam.height.hi) + " here), seen across from a bit above"
+                      : "nothing finite, only a row along " + axis +
+                            " reaching the search's edge (a repetition or a cylinder), a few periods of it framed") +
+            " (" + std::to_string(cam.evaluations) + " field evaluations); choose the view with --eye/--target or a camera block";
     return f;
   }
-  if (found.best.cells == 0) {
-    f.how = "automatic framing found nothing finite to frame: " + nothing_found(found) + "; the default camera at eye " +
+  if (cam.best.cells == 0) {
+    f.how = "automatic framing found nothing finite to frame: " + nothing_found(cam) + "; the default camera at eye " +
             format_vec(defaults.eye) + ", target " + format_vec(defaults.target) + " (" +
-            std::to_string(found.evaluations) + " field evaluations)";
+            std::to_string(cam.evaluations) + " field evaluations)";
     return f;
   }
-  f.found = f.framed = true;
-  f.lo = found.best.lo;
-  f.hi = found.best.hi;
-  Bounds tight = tight_bounds(ev, found);
+  f.framed = true;
+  Bounds tight = tight_bounds(ev, cam);
   f.view_lo = tight.lo, f.view_hi = tight.hi;
-  if (found.ground) {  // the ground in view below what stands on it
-    f.lo[up] = std::min(f.lo[up], found.slab.hi);
-    f.view_lo[up] = std::min(f.view_lo[up], found.slab.hi);
-  }
-  f.evaluations = found.evaluations;
+  f.evaluations = cam.evaluations;
   place_camera(f, aspect, defaults);
-  size_t parts = found.ground ? count_parts(found.finite) : 0;
+  size_t parts = f.ground ? count_parts(cam.finite) : 0;
   f.how = at + format_vec(f.camera.eye) + ", target " + format_vec(f.camera.target) + ", fov " + fmt(f.camera.fov) + ": " +
-          (found.ground ? "framed " + std::to_string(parts) + (parts == 1 ? " object" : " objects") +
-                              " standing on a ground (a surface spanning the search's sides, in view below), within "
-                        : "the scene's finite part lies within ") +
+          (f.ground ? "framed " + std::to_string(parts) + (parts == 1 ? " object" : " objects") +
+                          " standing on a ground (a surface spanning the search's sides), within "
+                    : "the scene's finite part lies within ") +
           format_vec(f.view_lo) + " to " + format_vec(f.view_hi) + " (sampled on an octree, cells of " +
-          fmt(cell_size(found.box, found.level)) + ", " + std::to_string(found.evaluations) + " field evaluations" +
-          (found.infinite > 0 && !found.ground ? "; surface reaching the search's edge, such as a plane, left out" : "") + ")" +
+          fmt(cell_size(cam.box, cam.level)) + ", " + std::to_string(cam.evaluations) + " field evaluations" +
+          (cam.infinite > 0 && !f.ground ? "; surface reaching the search's edge, such as a plane, left out" : "") + ")" +
           (long_axis(sub(f.view_hi, f.view_lo)) < 0 ? ", seen from the default camera's direction"
                                                     : ", a row, seen from across it");
   return f;

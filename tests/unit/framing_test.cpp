@@ -60,6 +60,17 @@ TEST(Framing, AGroundPlaneIsLeftOutAndAGroundAloneIsSeenAcross) {
 
   EXPECT_NE(f.how.find("framed 1 object standing on a ground"), std::string::npos) << f.how;
 
+  // On a terrain the camera frames the ball, but the finite part that sdfc
+  // mesh, sdfc audit and the step bounds read stays the run test's: the
+  // terrain's hills, whose runs close between them, with the ball.
+  Framing terrain = frame(compile_ok("scene = union(p.y + 1 - 0.3 * noise(p * vec3(1, 0, 1)), sphere(0.5))\n").scene.value());
+  ASSERT_TRUE(terrain.found && terrain.ground) << terrain.how;
+  EXPECT_GT(terrain.hi[0] - terrain.lo[0], 100) << terrain.how;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GE(terrain.view_lo[a], -1.0) << a << ": " << terrain.how;
+    EXPECT_LE(terrain.view_hi[a], 1.0) << a << ": " << terrain.how;
+  }
+
   // A ground alone (issue 27): looked across from a bit above, at its height.
   for (double y : {0.0, -50.0}) {
     Framing plane = frame(compile_ok("scene = plane(vec3(0, 1, 0), " + std::to_string(-y) + ")\n").scene.value());
@@ -233,8 +244,27 @@ TEST(Framing, NewcomerScenesFillTheFrame) {
   expect_framed(twenty_spheres(), "", 0.03, 0.60);
 }
 
+// What the verbose line must say was found for these examples without
+// their camera (issue 27): columns on a floor and the objects on a plane are
+// framed as objects standing on a ground, not absorbed into it; rods through
+// the origin are not a ground (they meet the search's sides away from its
+// corners) but infinite parts, which keep the default camera.
+const std::pair<const char*, const char*> kExampleKinds[] = {
+    {"twisted_column.sdf", "framed 1 object standing on a ground"},
+    {"columns_detail.sdf", "objects standing on a ground"},
+    {"columns_repeated.sdf", "objects standing on a ground"},
+    {"soft_shadows.sdf", "objects standing on a ground"},
+    {"arms.sdf", "found nothing finite to frame: every surface found within 1e+04 units of the origin reaches the edge"},
+};
+const char* example_kind(const std::string& name) {
+  for (const auto& [file, kind] : kExampleKinds)
+    if (name == file) return kind;
+  return nullptr;
+}
+
 // Every example with its camera block taken out of the text is framed
-// automatically with its objects filling a share of the frame.
+// automatically with its objects filling a share of the frame (the
+// infinite ones keep the default camera, which sees them).
 TEST(Framing, ExamplesWithoutTheirCameraFillTheFrame) {
   for (const auto& path : files_under(source_dir() + "/examples", ".sdf")) {
     std::string text = read_file(path);
@@ -244,7 +274,9 @@ TEST(Framing, ExamplesWithoutTheirCameraFillTheFrame) {
     Compilation c = compile_ok(text, path.filename().string());
     Framing f;
     render::RenderSettings st = framed_settings(*c.scene, &f);
-    EXPECT_TRUE(f.framed) << path << f.how;
+    const char* kind = example_kind(path.filename().string());
+    if (kind) EXPECT_NE(f.how.find(kind), std::string::npos) << path << "\n" << f.how;
+    EXPECT_TRUE(f.framed || f.how.find("reaches the edge of the search box") != std::string::npos) << path << f.how;
     Shares sh = cpu_shares(*c.scene, st, nullptr);
     EXPECT_GE(sh.hit, 0.03) << path << "\n" << f.how;
     for (int a = 0; a < 3; ++a) EXPECT_TRUE(std::isfinite(st.camera.eye[a]) && std::isfinite(st.camera.target[a])) << path;
