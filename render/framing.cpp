@@ -607,8 +607,9 @@ size_t count_parts(const std::vector<Cell>& cells) {
 }
 
 // The view of a ground with nothing standing on it: a square of the ground
-// around the search's centre, as wide as four of the slab's thickness (a
-// terrain's relief) or the default scene's few units, whichever is larger.
+// around the search's centre, as wide as four of the thickness of its
+// outer columns' cells (a terrain's relief, ground_height's lo..hi) or the
+// default scene's few units, whichever is larger.
 void ground_view(Framing& f, const Found& found, int up) {
   double half = std::max(4 * (found.height.hi - found.height.lo), 2.0);
   for (int a = 0; a < 3; ++a) f.view_lo[a] = found.box.centre[a] - half, f.view_hi[a] = found.box.centre[a] + half;

@@ -35,6 +35,22 @@
 // the same with each face refined further, so that a scaled copy of a
 // scene is framed as the scene scaled.
 //
+// Grounds, for the camera only: a layer of kept cells that reaches the
+// search box's four corner columns across the up axis and neither its top
+// nor its bottom (a plane, a displaced terrain; not rods through the
+// origin nor the walls of a room) is a ground. Its height is read from the
+// lowest cells of the columns far from the search's centre; a finite cell
+// stands on it where its column holds a cell of its part clearly above
+// that height (more than the relief seen there). Where every finite part
+// stands (objects on a plane, columns on a floor) the camera frames the
+// finite part as above; else (a terrain's hills) a second search absorbs
+// the parts that do not stand and the camera frames what remains, or, with
+// nothing left, looks across the ground from a bit above. A field that
+// keeps no cell of the large box and reaches no edge (a fractal's distance
+// estimate far out) is searched in smaller boxes for the camera. None of
+// this changes found, lo..hi or infinite, which sdfc mesh, sdfc audit and
+// the step bounds read: they are the run test's alone.
+//
 // The camera looks from the default camera's direction (eye - target of
 // `defaults`) at the centre of the view bounds, from the nearest distance at which
 // all eight corners of the bounds lie inside both fields of view; up and fov
@@ -64,10 +80,10 @@ struct Framing {
   Camera camera;
   bool found = false;             // false: nothing finite was found (lo..hi are not set)
   bool framed = false;            // the camera was placed (found, or a ground or a row alone); else it is the default
-  bool ground = false;            // a ground was found: a surface spanning the search's sides
+  bool ground = false;            // the camera's search found a ground: a layer spanning the search's sides
   bool infinite = false;          // some surface reaches the search's edge (a plane): left out of lo..hi
   Vec3 lo{}, hi{};                // the bounds found: whole cells of the octree
-  Vec3 view_lo{}, view_hi{};      // the bounds the camera frames: lo..hi with each face refined
+  Vec3 view_lo{}, view_hi{};      // the bounds the camera frames (framed): its finite part with each face refined
   std::string how;                // one line for --verbose: where the camera is and why
   // For the march: the ray length that reaches past the bounds seen from the
   // eye (0 when not found), and the eye's distance over the default camera's
