@@ -347,22 +347,31 @@ Vec3 unit(const Vec3& a) {
   return {a[0] / n, a[1] / n, a[2] / n};
 }
 
+// The axis nearest the camera's up (the up axis of a ground).
+int up_axis(const Camera& c) {
+  int up = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::fabs(c.up[a]) > std::fabs(c.up[up])) up = a;
+  return up;
+}
+
 // The direction from the target towards the eye: the default camera's, but
 // across a row (bounds whose longest side is at least kRowRatio times each
-// of the others): that direction with its part along the row taken out, so
+// of the others, and not along up: a tall column fills the frame's height
+// from any side): that direction with its part along the row taken out, so
 // that the row lies across the frame and fills its width.
-int long_axis(const Vec3& half) {
+int long_axis(const Vec3& half, int up) {
   int a = 0;
   for (int k = 1; k < 3; ++k)
     if (half[k] > half[a]) a = k;
   for (int k = 0; k < 3; ++k)
     if (k != a && !(half[a] >= kRowRatio * half[k])) return -1;
-  return a;
+  return a == up ? -1 : a;
 }
 Vec3 view_direction(const Vec3& half, const Camera& defaults) {
   Vec3 w = sub(defaults.eye, defaults.target);
   w = norm(w) > 0 ? unit(w) : unit({3.0, 2.2, 4.0});
-  int a = long_axis(half);
+  int a = long_axis(half, up_axis(defaults));
   if (a < 0) return w;
   Vec3 across = w;
   across[a] = 0;
@@ -675,9 +684,7 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
   Evaluator<double> ev(tape);
   ev.set_time(frame.time);
   for (size_t i = 0; i < frame.params.size(); ++i) ev.set_param(i, frame.params[i]);
-  int up = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::fabs(defaults.up[a]) > std::fabs(defaults.up[up])) up = a;
+  int up = up_axis(defaults);
   Found found = search_scene(ev, up, false);
   Framing f;
   f.camera = defaults;
@@ -723,7 +730,7 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
           format_vec(f.view_lo) + " to " + format_vec(f.view_hi) + " (sampled on an octree, cells of " +
           fmt(cell_size(cam.box, cam.level)) + ", " + std::to_string(cam.evaluations) + " field evaluations" +
           (cam.infinite > 0 && !f.ground ? "; surface reaching the search's edge, such as a plane, left out" : "") + ")" +
-          (long_axis(sub(f.view_hi, f.view_lo)) < 0 ? ", seen from the default camera's direction"
+          (long_axis(sub(f.view_hi, f.view_lo), up) < 0 ? ", seen from the default camera's direction"
                                                     : ", a row, seen from across it");
   return f;
 }
