@@ -17,6 +17,7 @@ Value Checker::force(Thunk* t) {
   MemoKey key{t, p_[0], p_[1], p_[2], cell_.type, cell_[0], cell_[1], cell_[2]};
   if (auto it = memo_.find(key); it != memo_.end()) {
     uses_p_ = true;
+    cell_read_ |= cell_deferred() && !it->second.ok();  // as when it was evaluated (or harmlessly: see material_entry)
     return it->second;
   }
   bool outer = std::exchange(uses_p_, false);
@@ -162,9 +163,9 @@ std::vector<std::string_view> Checker::visible_names(const Env* env, bool fns) c
   return names;
 }
 
-// A name from iq, hg_sdf or Shadertoy: what sdfc calls it (with the name
-// replaced, and a first argument p dropped, as fix-its), or why a field
-// cannot read it. False for a name the table does not know.
+// A name from iq, hg_sdf or Shadertoy: what sdfc calls it (with the call
+// as sdfc writes it as the fix-it, where the row's rewrite fits the call),
+// or why a field cannot read it. False for a name the table does not know.
 bool Checker::foreign(const Expr& e, bool call) {
   const ForeignName* f = find_foreign(e.name);
   if (!f) return false;
@@ -180,23 +181,34 @@ bool Checker::foreign(const Expr& e, bool call) {
   const BuiltinDecl* b = find_builtin(f->sdfc);
   d->help = b ? std::string("sdfc calls ") + f->source + " " + e.name + " '" + f->sdfc + "': " + signature(*b) + "; " + f->note
               : std::string("write '") + f->sdfc + "', " + f->note;
-  d->fixes.push_back({span, f->sdfc});
-  if (call && b && !e.args.empty() && e.args[0].name.empty() && e.args[0].value->kind == ExprKind::Name &&
-      e.args[0].value->name == "p") {
-    uint32_t end = e.args.size() > 1 ? e.args[1].value->span.begin : e.args[0].value->span.end;
-    if (e.args.size() > 1 && !e.args[1].name.empty()) end = e.args[1].name_span.begin;
-    d->fixes.push_back({{e.args[0].value->span.begin, end}, ""});
-  }
+  std::string fixed = f->rewrite ? foreign_rewrite(e, call, f->rewrite) : "";
+  if (!fixed.empty()) d->fixes.push_back({e.span, fixed});
   return true;
+}
+
+// The candidate that differs from name only in letter case ('R' for 'r'),
+// or an empty view.
+static std::string_view same_but_case(std::string_view name, const std::vector<std::string_view>& candidates) {
+  auto lower = [](std::string_view s) {
+    std::string out(s);
+    for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+  };
+  for (std::string_view c : candidates)
+    if (c != name && lower(c) == lower(name)) return c;
+  return {};
 }
 
 void Checker::unknown(const Expr& e, const Env* env, bool call) {
   if (foreign(e, call)) return;
   Span span = call ? e.name_span : e.span;
   std::string msg = std::string(call ? "unknown function '" : "unknown name '") + e.name + "'";
-  std::string_view guess = closest_name(e.name, visible_names(env, call));
+  std::vector<std::string_view> names = visible_names(env, call);
+  std::string_view cased = same_but_case(e.name, names);
+  std::string_view guess = cased.empty() ? closest_name(e.name, names) : cased;
   if (!guess.empty()) msg += " (did you mean '" + std::string(guess) + "'?)";
   Diagnostic* d = sink_.report(call ? DiagId::E0302 : DiagId::E0301, span, msg);
+  if (d && !cased.empty()) d->help = "names are case-sensitive: write '" + std::string(cased) + "'";
   auto later = top_level_.find(e.name);
   if (d && later != top_level_.end() && src_.before(span.begin, later->second.begin))
     d->notes.push_back({later->second, "'" + e.name + "' is defined later, here; a definition must come before its use"});
@@ -205,10 +217,10 @@ void Checker::unknown(const Expr& e, const Env* env, bool call) {
 Value Checker::eval_name(const Expr& e, const Env* env) {
   if (e.name == "p") return point();
   if (e.name == "t") return Value::scalar(ir_.input(Op::Time));
-  if (e.name == "PI") return lm::num(ir_, 3.141592653589793);
-  if (e.name == "TAU") return lm::num(ir_, 6.283185307179586);
-  if (e.name == "cell") return eval_cell(e);
-  const Binding* b = lookup(env, e.name);
+  const Binding* b = lookup(env, e.name);  // a definition hides PI, TAU and cell (W0010)
+  if (!b && e.name == "PI") return lm::num(ir_, 3.141592653589793);
+  if (!b && e.name == "TAU") return lm::num(ir_, 6.283185307179586);
+  if (!b && e.name == "cell") return eval_cell(e);
   if (!b) {
     if (find_builtin(e.name)) {
       error(DiagId::E0309, e.span, "'" + e.name + "' is a built-in function; call it, as in " + e.name + "(...)");
@@ -235,13 +247,25 @@ Value Checker::eval_name(const Expr& e, const Env* env) {
 }
 
 // `cell` depends on the domain as p does (a value that reads it is memoised
-// per point and cell, never kept for every point).
+// per point and cell, never kept for every point). Outside repeat and polar
+// it is E0320, with a note at the paint when a material's entry read it.
 Value Checker::eval_cell(const Expr& e) {
   uses_p_ = true;
   if (cell_.ok()) return cell_;
-  error(DiagId::E0320, e.span,
-        "'cell' exists only inside the shape argument of repeat (the vec3 index of the copy) or polar (the sector "
-        "index), as in repeat(box(vec3(0.4, 1 + hash(cell), 0.4)), vec3(2, 0, 2))");
+  if (cell_deferred()) {
+    cell_read_ = true;
+    return Value::error();
+  }
+  Diagnostic* d = sink_.report(
+      DiagId::E0320, e.span,
+      "'cell' exists only inside the shape argument of repeat (the vec3 index of the copy) or polar (the sector "
+      "index), and in the entries of a material painted there, as in repeat(box(vec3(0.4, 1 + hash(cell), 0.4)), "
+      "vec3(2, 0, 2))");
+  if (d && painted_at_)
+    d->notes.push_back({painted_at_->span, "material '" + painted_at_->name +
+                                               "' is painted here, outside the shape of any repeat or polar; paint the "
+                                               "shape inside it, as in repeat(paint(box(0.4), " +
+                                               painted_at_->name + "), vec3(2))"});
   return Value::error();
 }
 
@@ -349,6 +373,7 @@ Value Checker::eval_unary(const Expr& e, const Env* env) {
 
 // and, or: conditions on both sides (min and max over 1 and 0).
 Value Checker::eval_logic(const Expr& e, const Value& a, const Value& b) {
+  if (c_operator(e, a, b)) return Value::error();
   std::string what = std::string("'") + ast::op_spelling(e.op) + "'";
   bool ok = is_condition(a, e.args[0].value->span, what);
   ok = is_condition(b, e.args[1].value->span, what) && ok;
@@ -399,15 +424,30 @@ Value Checker::eval_if(const Expr& e, const Env* env) {
   return lm::choose(ir_, mats_, c, a, b);
 }
 
+// p and t cannot be redefined (E0307): whoever evaluates the field sets
+// them (every domain operation moves p, the renderer sets t), and a name of
+// the scene's own would silently cut the scene off from them. Any other
+// built-in name (PI, TAU, cell, a built-in function) is hidden by the
+// definition within its scope, with warning W0010 and a note naming it.
 bool Checker::reserved(std::string_view name, Span span) {
-  bool input = false;
-  for (std::string_view n : kInputs) input |= n == name;
-  if (!input && !find_builtin(name)) return false;
-  std::string msg = "'" + std::string(name) + "' is ";
-  msg += input ? "an input of every scene" : "a built-in function";
-  msg += " and cannot be redefined; choose another name";
-  error(DiagId::E0307, span, std::move(msg));
-  return true;
+  std::string quoted = "'" + std::string(name) + "'";
+  if (name == "p" || name == "t") {
+    error(DiagId::E0307, span, quoted + (name == "p" ? " is the point where the field is evaluated, which every domain operation moves"
+                                                     : " is the time, which the renderer sets for each frame") +
+                                   "; a definition could not follow it, so it cannot be redefined: choose another name");
+    return true;
+  }
+  std::string hidden;
+  if (const BuiltinDecl* b = find_builtin(name)) hidden = "the built-in function " + signature(*b);
+  else if (name == "cell") hidden = "the built-in 'cell', the index of the copy inside repeat and polar";
+  else if (name == "PI" || name == "TAU") hidden = "the built-in constant " + std::string(name);
+  else return false;
+  Diagnostic* d = sink_.report(DiagId::W0010, span, "this definition of " + quoted + " hides a built-in name where it is visible");
+  if (d) {
+    d->notes.push_back({{}, "it hides " + hidden, false});
+    d->help = "rename it to keep the built-in in reach";
+  }
+  return false;
 }
 
 Value Checker::eval_block(const Expr& e, const Env* env) {

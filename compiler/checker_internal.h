@@ -105,10 +105,13 @@ constexpr std::string_view kInputs[] = {"p", "t", "PI", "TAU", "cell"};
 
 // A material block: its entries as thunks in the block's environment, in
 // the order of Materials' components (colour, specular, roughness, bump);
-// null where not given or ill-typed (the default then).
+// null where not given or ill-typed (the default then). An entry that reads
+// `cell` (per_copy: its line) is checked again where paint() uses it, in the
+// copy of the repeat or polar around that paint.
 struct MaterialDef {
   const ast::Stmt* stmt = nullptr;
   std::array<Thunk*, 4> entries{};
+  std::array<const ast::Let*, 4> per_copy{};
 };
 constexpr const char* kMaterialEntries[] = {"color", "specular", "roughness", "bump"};
 
@@ -168,6 +171,11 @@ class Checker {
     octaves_.push_back(o);
   }
   bool material_at(const Expr& name, uint32_t& out);
+  // An Axis argument (Lowering::axis_arg): axis_name reads a bare x, y or z
+  // (nullopt where the expression is to be evaluated instead), axis_value
+  // checks the evaluated v and normalises it; false: reported.
+  std::optional<bool> axis_name(const Expr& e, const Env* env, std::array<double, 3>& out);
+  bool axis_value(const BuiltinDecl& d, size_t i, const Expr& e, const Value& v, std::array<double, 3>& out);
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
     return &thunks_.back();
@@ -185,6 +193,15 @@ class Checker {
   Value eval_node(const Expr& e, const Env* env);
   Value eval_name(const Expr& e, const Env* env);
   Value eval_cell(const Expr& e);
+  // The cell while a material's entries are checked where the block stands:
+  // not an index (an entry reading it is checked at its paints), and a memo
+  // key of its own, so that a value found here is never reused outside.
+  static Value deferred_cell() {
+    Value v;
+    v.c.fill(Ir::kNoNode);
+    return v;
+  }
+  bool cell_deferred() const { return !cell_.ok() && cell_[0] == Ir::kNoNode; }
   Value eval_binary(const Expr& e, const Env* env);
   Value eval_swizzle(const Expr& e, const Env* env);
   // ---- conditions ----
@@ -217,6 +234,10 @@ class Checker {
   Value call_builtin(const Expr& e, const Env* env, const BuiltinDecl& d);
   bool positional_blend(const Expr& e, const BuiltinDecl& d);
   bool split_vector(const Expr& e, const Env* env, const BuiltinDecl& d);
+  bool c_operator(const Expr& e, const Value& a, const Value& b);
+  std::string unknown_arg_help(const std::string& callee, const ast::Arg& a, std::string_view guess) const;
+  std::string foreign_rewrite(const Expr& e, bool call, std::string_view rule) const;
+  std::string component_text(const Expr& e, char comp) const;
   std::string text_of(Span span) const;
   void check_size(const ParamDecl& p, const std::string& who, NodeId n, const std::string& comp, Span span);
   bool smooth_in_p(NodeId n);
@@ -300,6 +321,8 @@ class Checker {
   bool block_allowed(const ast::Stmt& s, BlockKind kind);
   void check_light_kind(const ast::Stmt& s, const std::string& prefix);
   Value entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who);
+  Value material_entry(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who, bool& per_copy);
+  Value per_copy_entry(const MaterialDef& m, size_t i, const Expr& at);
   bool entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who);
   std::vector<Root> scene_roots(const ast::Stmt& scene, const Value& root);
   bool within_float(const Scene& s, Span fallback);
@@ -312,6 +335,8 @@ class Checker {
   Ir ir_;
   Value p_;
   Value cell_;  // the index of the copy being evaluated; an error value outside repeat and polar
+  bool cell_read_ = false;           // a deferred_cell() was read since the last reset
+  const Expr* painted_at_ = nullptr;  // the material name of the paint whose per-copy entry is checked
   int depth_ = 0;
   bool uses_p_ = false;  // the evaluation in progress has read the point
   long long total_trips_ = 0;  // loop trips unrolled so far, every loop at every point

@@ -16,11 +16,14 @@ add_executable(sdfc_tests
   unit/examples_test.cpp
   unit/bad_input_test.cpp
   unit/cli_test.cpp
+  unit/cli_manners_test.cpp
   unit/crosscheck_test.cpp
+  unit/error_view_test.cpp
   unit/glsl_test.cpp
   unit/gl_test.cpp
   unit/limits_test.cpp
   unit/readme_test.cpp
+  unit/docs_test.cpp
   unit/output_test.cpp
   unit/bounded_work_test.cpp
   unit/messages_test.cpp
@@ -62,7 +65,9 @@ add_executable(sdfc_tests
   unit/iterate_test.cpp
   unit/reroll_test.cpp
   unit/vocabulary_test.cpp
+  unit/axes_test.cpp
   unit/teach_test.cpp
+  unit/fixit_test.cpp
   unit/import_test.cpp
   unit/targets_test.cpp
   unit/viewer_test.cpp

@@ -39,7 +39,7 @@ TEST(Cli, ExitStatuses) {
 TEST(Cli, EveryCommandFailsWhenStandardOutputCannotBeWritten) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
   std::string scene = example("arms.sdf"), warned = temp_file("warned.sdf", "let unused = 1\nscene = sphere(1)\n");
-  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man",
+  for (const std::string& args : std::vector<std::string>{"builtins", "knobs", "--version", "--help", "check --help", "man", "completions bash",
                            "check --format json " + warned, "dump " + scene, "dump --stage ast " + scene,
                            "dump --stage tape " + scene, "dump --stage lipschitz " + scene, "dump --stage bounds " + scene,
                            "eval " + scene + " --at 0,0,0", "audit " + scene + " --samples 10", "crosscheck " + scene + " --backend cpu --samples 5", "glsl " + scene,
@@ -246,12 +246,13 @@ TEST(Cli, BuiltinsListsEveryDeclaration) {
     EXPECT_NE(out.find(describe(e)), std::string::npos) << block_name(e.block) << "." << e.name;
 }
 
-TEST(Cli, ReadmeDocumentsEveryBuiltin) {
-  std::string readme = read_file(source_dir() + "/README.md");
+// The language reference's Built-ins table names every built-in.
+TEST(Cli, LanguageReferenceDocumentsEveryBuiltin) {
+  std::string page = read_file(source_dir() + "/docs/language.md");
   for (const BuiltinDecl& d : builtins()) {
     std::string name = std::string("`") + d.name;
-    bool listed = readme.find(name + "`") != std::string::npos || readme.find(name + "(") != std::string::npos;
-    EXPECT_TRUE(listed) << d.name << " is not in the README";
+    bool listed = page.find(name + "`") != std::string::npos || page.find(name + "(") != std::string::npos;
+    EXPECT_TRUE(listed) << d.name << " is not in docs/language.md";
   }
 }
 
