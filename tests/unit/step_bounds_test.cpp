@@ -90,11 +90,14 @@ double step_at(const Scene& s, double x, double y, double z) {
 // the part with its bound.
 TEST(StepBounds, TheUncutNoisyArmsAreSteppedByTheirOwnBound) {
   std::string arms = read_file(source_dir() + "/examples/arms_noisy.sdf");
-  size_t cut = arms.find("intersect(star, sphere(1.1))");
+  size_t cut = arms.find("intersect(star, sphere(1))");
   ASSERT_NE(cut, std::string::npos);
-  arms.replace(cut, std::string("intersect(star, sphere(1.1))").size(), "star");
-  size_t hand = arms.find("render { lipschitz = 6 }");
-  if (hand != std::string::npos) arms.replace(hand, std::string("render { lipschitz = 6 }").size(), "");
+  arms.replace(cut, std::string("intersect(star, sphere(1))").size(), "star");
+  size_t grows = arms.find("min(dot(p.xz, p.xz), 1)");
+  ASSERT_NE(grows, std::string::npos);
+  arms.replace(grows, std::string("min(dot(p.xz, p.xz), 1)").size(), "dot(p.xz, p.xz)");
+  size_t hand = arms.find("render { lipschitz = 4 }");
+  if (hand != std::string::npos) arms.replace(hand, std::string("render { lipschitz = 4 }").size(), "");
   Compilation c = compile_ok(arms);
   render::RenderSettings st = settings_for(*c.scene);
   render::StepReport r;
