@@ -57,6 +57,24 @@ struct EntryDecl {
 
 inline constexpr int kMaxLights = 4;
 
+// The default look of a scene's unpainted parts: the members of its
+// top-level union (a union or smooth_union that is the scene, or the
+// top-level let the scene names). A member that spans the horizon (a plane,
+// a terrain, a repetition along x and z: checker_blocks.cpp) is the ground
+// and gets kGroundMaterial; the others get kPalette in turn, the first the
+// material block's defaults (so a scene of one shape looks as before). Each
+// row is colour, specular, roughness and bump (Materials' order).
+using PaletteMaterial = std::array<double, 6>;
+inline constexpr PaletteMaterial kGroundMaterial = {0.46, 0.46, 0.47, 0.1, 0.8, 0};
+inline constexpr std::array<PaletteMaterial, 6> kPalette = {{
+    {0.85, 0.75, 0.60, 0.25, 0.5, 0},  // sand: the material block's defaults
+    {0.34, 0.52, 0.78, 0.25, 0.5, 0},  // slate blue
+    {0.80, 0.40, 0.32, 0.25, 0.5, 0},  // terracotta
+    {0.45, 0.66, 0.42, 0.25, 0.5, 0},  // sage
+    {0.86, 0.68, 0.30, 0.25, 0.5, 0},  // ochre
+    {0.60, 0.48, 0.76, 0.25, 0.5, 0},  // lavender
+}};
+
 const std::vector<EntryDecl>& block_entries();
 const EntryDecl* find_entry(BlockKind block, std::string_view name);
 std::vector<std::string_view> entry_names(BlockKind block);

@@ -82,6 +82,7 @@ std::optional<Scene> Checker::run(const ast::Program& prog) {
     std::vector<Def*> top_defs;
     NodeId x = ir_.input(Op::X), y = ir_.input(Op::Y), z = ir_.input(Op::Z);  // in this order, for stable dumps
     p_ = Value::vec3(x, y, z);
+    palette_call_ = top_union(prog);
     for (const ast::Stmt& s : prog.stmts) {
       if (s.kind == ast::StmtKind::Scene) {
         if (scene) {

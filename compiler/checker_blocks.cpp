@@ -187,6 +187,71 @@ bool Checker::material_at(const Expr& name, uint32_t& out) {
   return true;
 }
 
+// ---- the default palette (blocks.h kPalette) ----
+
+// The call of union or smooth_union that is the scene's expression, or the
+// value of the top-level let the scene names; null for any other scene.
+const Expr* Checker::top_union(const ast::Program& prog) const {
+  const Expr* e = nullptr;
+  for (const ast::Stmt& s : prog.stmts)
+    if (s.kind == ast::StmtKind::Scene && !e) e = s.value.get();
+  if (e && e->kind == ExprKind::Name)
+    for (const ast::Stmt& s : prog.stmts)
+      if (s.kind == ast::StmtKind::Let && s.name == e->name && s.value) e = s.value.get();
+  if (!e || e->kind != ExprKind::Call || (e->name != "union" && e->name != "smooth_union")) return nullptr;
+  return e;
+}
+
+// Whether the shape whose distance is node d spans the horizon: on each of
+// the vertical lines kHorizon out along +x, -x, +z and -z, some point lies
+// within kHorizon / 2 of its surface by d. A plane, a terrain or a
+// repetition along x and z does; no part smaller than kHorizon / 2 does.
+// Evaluated in double (apply_op, the interpreter's semantics) at the
+// params' defaults and t = 0.
+bool Checker::spans_horizon(NodeId d) {
+  constexpr double kHorizon = 1e4;
+  constexpr int kSamples = 33;
+  std::vector<char> reached = ir_.reached({d});
+  std::vector<double> v(static_cast<size_t>(d) + 1);
+  auto at = [&](double x, double y, double z) {
+    for (NodeId i = 0; i <= d; ++i) {
+      if (!reached[i]) continue;
+      const Node& n = ir_.node(i);
+      Op op = n.op;
+      v[i] = op == Op::Const ? n.value : op == Op::X ? x : op == Op::Y ? y : op == Op::Z ? z : op == Op::Time ? 0.0
+             : op == Op::Param ? params_[static_cast<size_t>(n.value)].value
+                               : apply_op<double>(op, v[n.a], v[n.b], v[n.c]);
+    }
+    return v[d];
+  };
+  const double dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (const auto& dir : dirs) {
+    bool near = false;
+    for (int k = 0; k < kSamples && !near; ++k) {
+      double y = kHorizon * (2.0 * k / (kSamples - 1) - 1);
+      near = std::fabs(at(dir[0] * kHorizon, y, dir[1] * kHorizon)) < kHorizon / 2;
+    }
+    if (!near) return false;
+  }
+  return true;
+}
+
+Value Checker::palette_member(const Expr& call, size_t j, const Value& v) {
+  if (&call != palette_call_ || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
+  auto [it, fresh] = palette_.try_emplace(j, 0);
+  if (fresh) {
+    bool ground = spans_horizon(v[0]);
+    size_t k = ground ? 0 : palette_objects_++;
+    const PaletteMaterial& m = ground ? kGroundMaterial : kPalette[k % kPalette.size()];
+    Materials::Nodes n;
+    for (size_t c = 0; c < n.size(); ++c) n[c] = ir_.constant(m[c]);
+    if (ground || k > 0) it->second = mats_.intern(n);  // kPalette[0] is the default: 0
+  }
+  Value out = v;
+  out.mat = it->second;
+  return out;
+}
+
 // distance, then the material fields when the scene carries a painted
 // material (bump only where some material bumps), then the blocks' roots.
 std::vector<Root> Checker::scene_roots(const ast::Stmt& scene, const Value& root) {

@@ -168,6 +168,11 @@ class Checker {
     octaves_.push_back(o);
   }
   bool material_at(const Expr& name, uint32_t& out);
+  // Member j of a call: with the palette's material (blocks.h kPalette)
+  // when the call is the scene's top-level union and the member is
+  // unpainted, else as it is. A member keeps its colour wherever the call
+  // is evaluated.
+  Value palette_member(const Expr& call, size_t j, const Value& v);
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
     return &thunks_.back();
@@ -301,6 +306,8 @@ class Checker {
   void check_light_kind(const ast::Stmt& s, const std::string& prefix);
   Value entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who);
   bool entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who);
+  const Expr* top_union(const ast::Program& prog) const;
+  bool spans_horizon(NodeId d);
   std::vector<Root> scene_roots(const ast::Stmt& scene, const Value& root);
   bool within_float(const Scene& s, Span fallback);
   void check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,
@@ -363,6 +370,9 @@ class Checker {
   std::unordered_map<std::string_view, Span> top_level_;  // every top-level name, for "defined later"
   Materials mats_;
   std::map<std::string, MaterialDef, std::less<>> material_defs_;
+  const Expr* palette_call_ = nullptr;     // the scene's top-level union (top_union)
+  std::map<size_t, uint32_t> palette_;     // its unpainted members' materials, by member
+  size_t palette_objects_ = 0;             // kPalette entries given out
   std::array<const ast::Stmt*, 5> first_block_{};  // by BlockKind: the camera, background and render block
   int lights_ = 0;                                 // light blocks seen
   std::vector<Root> block_roots_;                  // per-frame roots of the blocks, in file order

@@ -202,6 +202,9 @@ struct Terms {
 };
 
 template <class T>
+Vec<T> sky(Vec<T> rd, const MarchValuesOf<T>& m) { return mix(v3(m.horizon), v3(m.sky), clamp01(rd.y * T(0.5) + T(0.5))); }
+
+template <class T>
 Vec<T> shade(Vec<T> p, Vec<T> rd, T t, const Surface<T>& s, const Mat<T>& mat, const MarchValuesOf<T>& m, bool specular,
              bool fog, T& shadow, Terms<T>* terms = nullptr) {
   T r2 = mat.rough * mat.rough;
@@ -232,11 +235,10 @@ Vec<T> shade(Vec<T> p, Vec<T> rd, T t, const Surface<T>& s, const Mat<T>& mat, c
   if (terms) terms->lin = lin, terms->spe = spe, terms->shadow = shadow;
   Vec<T> col = mat.albedo * lin + spe;
   if (fog) col = mix(col, v3(m.fog_color), T(1.0) - std::exp(-m.fog_density * t * t));
-  return col;
+  T fade = clamp01((t - m.fade_start) * m.fade_scale);
+  return mix(col, sky(rd, m), fade * fade * (T(3.0) - T(2.0) * fade));
 }
 
-template <class T>
-Vec<T> sky(Vec<T> rd, const MarchValuesOf<T>& m) { return mix(v3(m.horizon), v3(m.sky), clamp01(rd.y * T(0.5) + T(0.5))); }
 
 // The colour maps of the steps view and its legend, in float whatever the
 // precision (they map step counts to colours).

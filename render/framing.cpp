@@ -410,10 +410,10 @@ void fit_settings(const Framing& f, RenderSettings& s) {
   s.camera = f.camera;
   // Every length of the settings in the scene's units, so that a scene S
   // times the size is drawn as at size 1: the far distance (at least the
-  // framing's), the fog, and the lengths the shading measures from a hit
-  // (the occlusion sums lengths, so its strength goes over the scale).
+  // framing's; the fog the scene does not set follows it, settings.h), and
+  // the lengths the shading measures from a hit (the occlusion sums
+  // lengths, so its strength goes over the scale).
   s.march.far = std::max(s.march.far * f.scale, f.far);
-  s.background.fog_density /= f.scale * f.scale;
   for (double* length : {&s.lighting.ao_delta, &s.lighting.shadow_start, &s.lighting.shadow_min_step,
                          &s.lighting.shadow_max_step, &s.march.min_step})
     *length *= f.scale;

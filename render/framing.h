@@ -77,8 +77,8 @@ Framing frame_scene(const Scene& scene, const FrameInputs& frame, double aspect,
 
 // Fits the settings to a framing that found something (else leaves them):
 // its camera; for a scene of another size than the default camera's
-// (scale != 1), the far distance times the scale (at least the framing's),
-// the fog density over scale^2, the AO's and shadows' lengths and the
+// (scale != 1), the far distance times the scale (at least the framing's,
+// which scales a fog the scene does not set: RenderSettings::fog), the AO's and shadows' lengths and the
 // smallest step times the scale and the AO's strength over it, so the framed
 // scene is drawn as a default-sized one, and, below scale 1, the hit and
 // normal epsilons times the scale (they are absolute for t < 1).

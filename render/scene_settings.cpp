@@ -67,6 +67,7 @@ void apply_background(const Blocks& b, Background& g) {
   b.vec("background.sky", g.sky);
   b.vec("background.horizon", g.horizon);
   b.vec("background.fog_color", g.fog_color);
+  if (b.get("background.fog_density")) g.fog_density_set = true;
   b.num("background.fog_density", g.fog_density);
 }
 

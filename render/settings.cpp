@@ -41,6 +41,13 @@ std::vector<Light> RenderSettings::effective_lights() const {
   return out;
 }
 
+double RenderSettings::fog() const {
+  double d = background.fog_density;
+  if (background.fog_density_set || !(march.far > 0)) return d;
+  double k = March{}.far / march.far;
+  return d * k * k;
+}
+
 namespace {
 
 std::string range_error(const char* name, double v, double lo, double hi) {

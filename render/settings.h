@@ -57,7 +57,15 @@ struct Background {
   Vec3 sky = {0.35, 0.50, 0.80};      // straight up
   Vec3 horizon = {0.80, 0.87, 1.0};   // towards the horizon and below
   Vec3 fog_color = {0.80, 0.87, 1.0};
-  double fog_density = 0.002;  // fog = 1 - exp(-density * t^2)
+  // fog = 1 - exp(-density * t^2). Unless set (by the scene's background
+  // block), the density is this one at the default far distance and goes as
+  // 1 / far^2 (RenderSettings::fog), so the fog reaches the same share of
+  // the way to far in a scene of any size.
+  double fog_density = 0.002;
+  bool fog_density_set = false;
+  // A hit fades into the sky over this last fraction of far (smoothstep), so
+  // a surface cut off by far shows no edge. 0: no fade.
+  double sky_fade = 0.2;
 };
 
 // How the primary ray steps (march.glsl's step 2). Both take plain sphere
@@ -171,6 +179,9 @@ struct RenderSettings {
   // lights, or the default ones when there are none, each with
   // lighting.shadow_softness as its softness when that is above 0.
   std::vector<Light> effective_lights() const;
+  // The fog density the renderers use: background.fog_density as set, else
+  // scaled to the far distance (fog_density * (March{}.far / far)^2).
+  double fog() const;
 };
 
 // The first setting out of its range, as "aa must be from 1 to 8, got 0"

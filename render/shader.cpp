@@ -89,6 +89,8 @@ std::vector<UniformDecl> uniforms(const RenderSettings& s, const Scene* scene) {
       setting("uOriginScale", "float", "the largest coordinate of the world position positions are relative to"),
       setting("uSky", "vec3", "sky colour straight up"),
       setting("uHorizon", "vec3", "sky colour at the horizon and below"),
+      setting("uFadeStart", "float", "hits fade into the sky from this ray length"),
+      setting("uFadeScale", "float", "sky fade = smoothstep of (t - uFadeStart) * uFadeScale"),
       setting("uInvGamma", "float", "1 / gamma")};
   auto add = [&](bool on, std::initializer_list<UniformDecl> more) {
     if (on) u.insert(u.end(), more);
@@ -259,7 +261,9 @@ MarchValuesOf<T> values_of(const RenderSettings& s) {
                 .shadow_start = f(s.lighting.shadow_start),
                 .shadow_min_step = f(s.lighting.shadow_min_step), .shadow_max_step = f(s.lighting.shadow_max_step),
                 .sky = to_float(s.background.sky), .horizon = to_float(s.background.horizon),
-                .fog_color = to_float(s.background.fog_color), .fog_density = f(s.background.fog_density),
+                .fog_color = to_float(s.background.fog_color), .fog_density = f(s.fog()),
+                .fade_start = f(s.march.far * (1.0 - s.background.sky_fade)),
+                .fade_scale = f(s.background.sky_fade > 0 ? 1.0 / (s.march.far * s.background.sky_fade) : 0.0),
                 .inv_gamma = f(1.0 / s.lighting.gamma), .mat_color = to_float(s.material.color),
                 .mat_specular = f(s.material.specular), .mat_roughness = f(s.material.roughness), .lights = {}};
   std::vector<Light> lights = s.effective_lights();
@@ -421,6 +425,7 @@ std::optional<UniformValue> setting_value(const RenderSettings& s, const Uniform
       {"uOriginScale", m.origin_scale}, {"uAoDelta", m.ao_delta},
       {"uAoStrength", m.ao_strength}, {"uShadowStart", m.shadow_start}, {"uShadowMinStep", m.shadow_min_step},
       {"uShadowMaxStep", m.shadow_max_step}, {"uFogDensity", m.fog_density}, {"uInvGamma", m.inv_gamma},
+      {"uFadeStart", m.fade_start}, {"uFadeScale", m.fade_scale},
       {"uMatSpecular", m.mat_specular}, {"uMatRoughness", m.mat_roughness}};
   for (auto [name, v] : floats)
     if (d.name == name) return f(v);

@@ -50,7 +50,9 @@ struct MarchValuesOf {
   T origin_scale = 0;  // settings.world_scale
   T shadow_start = 0, shadow_min_step = 0, shadow_max_step = 0;
   Vec3Of<T> sky{}, horizon{}, fog_color{};
-  T fog_density = 0, inv_gamma = 1;
+  T fog_density = 0;
+  T fade_start = 0, fade_scale = 0;  // the sky fade: smoothstep of (t - fade_start) * fade_scale
+  T inv_gamma = 1;
   Vec3Of<T> mat_color{};
   T mat_specular = 0, mat_roughness = 0;
   std::vector<LightValues<T>> lights;

@@ -31,6 +31,7 @@ add_executable(sdfc_tests
   unit/render_cpu_test.cpp
   unit/scene_differential_test.cpp
   unit/render_lighting_test.cpp
+  unit/render_look_test.cpp
   unit/framing_test.cpp
   unit/render_cli_test.cpp
   unit/scene_settings_test.cpp
