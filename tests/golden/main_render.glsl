@@ -38,6 +38,8 @@ uniform float uNormalEps;  // central-difference step of the normal at t <= 1
 uniform float uOriginScale;  // the largest coordinate of the world position positions are relative to
 uniform vec3 uSky;  // sky colour straight up
 uniform vec3 uHorizon;  // sky colour at the horizon and below
+uniform float uFadeStart;  // hits fade into the sky from this ray length
+uniform float uFadeScale;  // sky fade = smoothstep of (t - uFadeStart) * uFadeScale
 uniform float uInvGamma;  // 1 / gamma
 uniform float uAoDelta;  // AO sample spacing
 uniform float uAoStrength;  // AO = clamp(1 - strength * occlusion, 0, 1)
@@ -133,7 +135,9 @@ uniform vec3 uLightInfo1;  // light: kind (0 directional, 1 point, 2 sky), softn
 //     default fill) is hemispheric, clamp(0.5 + 0.5 n.L, 0, 1) * ao, with no
 //     shadow and no specular. colour = albedo * sum(light * diffuse) +
 //     sum(light * specular); fog: mix towards uFogColor by 1 - exp(-density *
-//     t^2). A miss is the sky: mix(horizon, sky, clamp(0.5 rd.y + 0.5, 0, 1)).
+//     t^2). A miss is the sky: mix(horizon, sky, clamp(0.5 rd.y + 0.5, 0, 1)),
+//     and a hit fades into its ray's sky over the last part of far: by
+//     f * f * (3 - 2 f), f = clamp((t - uFadeStart) * uFadeScale, 0, 1).
 //     Shaded and material views are gamma encoded (pow(c, 1 / gamma)).
 //  8. Views (SDF_VIEW): shaded; steps (a heat map of steps / max steps,
 //     overshoot in white, a legend strip along the bottom, 1/16 of the
@@ -361,6 +365,8 @@ SdfSurface sdf_surface(vec3 p, vec3 rd, float t) {
   return s;
 }
 
+vec3 sdf_sky(vec3 rd) { return sdf_mix(uHorizon, uSky, sdf_clamp01(rd.y * 0.5 + 0.5)); }
+
 // Step 7: the colour of a hit, and the view's own values beside it.
 vec3 sdf_shade(vec3 p, vec3 rd, float t, SdfSurface s, out vec3 albedo, out float shadow) {
   albedo = SDF_ALBEDO(p);
@@ -388,10 +394,9 @@ vec3 sdf_shade(vec3 p, vec3 rd, float t, SdfSurface s, out vec3 albedo, out floa
   }
   vec3 col = albedo * lin + spe;
   col = sdf_mix(col, uFogColor, 1.0 - exp(-uFogDensity * t * t));
-  return col;
+  float fade = sdf_clamp01((t - uFadeStart) * uFadeScale);
+  return sdf_mix(col, sdf_sky(rd), fade * fade * (3.0 - 2.0 * fade));
 }
-
-vec3 sdf_sky(vec3 rd) { return sdf_mix(uHorizon, uSky, sdf_clamp01(rd.y * 0.5 + 0.5)); }
 
 // The steps view's colours: dark blue, cyan, yellow, red as f goes 0 to 1.
 vec3 sdf_heat(float f) {

@@ -130,6 +130,7 @@ TEST(GpuLook, ATallColumnFadesIntoTheSkyBeforeFar) {
   st.camera = {.eye = {0, 0, 0}, .target = {0, 1, -1}, .fov = 110};
   st.camera_given = true;
   st.lighting.fog = false;
+  st.march.relax = 1;  // an over-relaxed first step (1.9 x 28) would pass far before any test
   render::RenderSettings cut = st;
   cut.background.sky_fade = 0;
   int with_cut = largest_row_step(cpu_image(s, cut, kW, kH), kW, kH, kW / 2);
