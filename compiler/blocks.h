@@ -58,8 +58,8 @@ struct EntryDecl {
 inline constexpr int kMaxLights = 4;
 
 // The default look of a scene's unpainted parts: the members of its
-// top-level union (a union or smooth_union that is the scene, or the
-// top-level let the scene names). A member that spans the horizon (a plane,
+// top-level union (a union or smooth_union that is the scene, seen through
+// the top-level lets it names and instancing calls such as translate). A member that spans the horizon (a plane,
 // a terrain, a repetition along x and z: checker_blocks.cpp) is the ground
 // and gets kGroundMaterial; the others get kPalette in turn, the first the
 // material block's defaults (so a scene of one shape looks as before). Each

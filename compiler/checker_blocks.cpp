@@ -189,49 +189,81 @@ bool Checker::material_at(const Expr& name, uint32_t& out) {
 
 // ---- the default palette (blocks.h kPalette) ----
 
-// The call of union or smooth_union that is the scene's expression, or the
-// value of the top-level let the scene names; null for any other scene.
+// The call of union or smooth_union that is the scene's expression, seen
+// through top-level lets the scene names and instancing calls (translate,
+// rotate, scale, mirror, elongate: their shape is their first argument);
+// null for any other scene.
 const Expr* Checker::top_union(const ast::Program& prog) const {
   const Expr* e = nullptr;
   for (const ast::Stmt& s : prog.stmts)
     if (s.kind == ast::StmtKind::Scene && !e) e = s.value.get();
-  if (e && e->kind == ExprKind::Name)
-    for (const ast::Stmt& s : prog.stmts)
-      if (s.kind == ast::StmtKind::Let && s.name == e->name && s.value) e = s.value.get();
+  for (int depth = 0; e && depth < 16; ++depth) {
+    const Expr* next = nullptr;
+    if (e->kind == ExprKind::Name) {
+      for (const ast::Stmt& s : prog.stmts)
+        if (s.kind == ast::StmtKind::Let && s.name == e->name && s.value) next = s.value.get();
+    } else if (e->kind == ExprKind::Call && !e->args.empty() && !e->args[0].is_for && e->args[0].name.empty()) {
+      const BuiltinDecl* d = find_builtin(e->name);
+      if (d && std::string_view(d->group) == "instance") next = e->args[0].value.get();
+    }
+    if (!next) break;
+    e = next;
+  }
   if (!e || e->kind != ExprKind::Call || (e->name != "union" && e->name != "smooth_union")) return nullptr;
   return e;
 }
 
-// Whether the shape whose distance is node d spans the horizon: on each of
-// the vertical lines kHorizon out along +x, -x, +z and -z, some point lies
-// within kHorizon / 2 of its surface by d. A plane, a terrain or a
+// Whether the shape whose distance is node d, evaluated at the point q
+// (the point its union sees), spans the horizon: on each of the vertical
+// lines kHorizon out along +x, -x, +z and -z of q's frame, some point lies
+// within kHorizon / 2 of the surface by d. A plane, a terrain or a
 // repetition along x and z does; no part smaller than kHorizon / 2 does.
-// Evaluated in double (apply_op, the interpreter's semantics) at the
-// params' defaults and t = 0.
-bool Checker::spans_horizon(NodeId d) {
+// q is taken as affine in the world point (the instancing calls that
+// top_union sees through are), so a moved, turned or scaled union is
+// judged in its own units. Evaluated in double (apply_op, the
+// interpreter's semantics) at the params' defaults and t = 0.
+bool Checker::spans_horizon(NodeId d, const Value& q) {
   constexpr double kHorizon = 1e4;
   constexpr int kSamples = 33;
-  std::vector<char> reached = ir_.reached({d});
-  std::vector<double> v(static_cast<size_t>(d) + 1);
-  auto at = [&](double x, double y, double z) {
-    for (NodeId i = 0; i <= d; ++i) {
+  NodeId last = std::max({d, q[0], q[1], q[2]});
+  std::vector<char> reached = ir_.reached({d, q[0], q[1], q[2]});
+  std::vector<double> v(static_cast<size_t>(last) + 1);
+  auto eval = [&](const std::array<double, 3>& w) {
+    for (NodeId i = 0; i <= last; ++i) {
       if (!reached[i]) continue;
       const Node& n = ir_.node(i);
       Op op = n.op;
-      v[i] = op == Op::Const ? n.value : op == Op::X ? x : op == Op::Y ? y : op == Op::Z ? z : op == Op::Time ? 0.0
-             : op == Op::Param ? params_[static_cast<size_t>(n.value)].value
-                               : apply_op<double>(op, v[n.a], v[n.b], v[n.c]);
+      v[i] = op == Op::Const ? n.value : op == Op::X ? w[0] : op == Op::Y ? w[1] : op == Op::Z ? w[2]
+             : op == Op::Time ? 0.0 : op == Op::Param ? params_[static_cast<size_t>(n.value)].value
+                                                       : apply_op<double>(op, v[n.a], v[n.b], v[n.c]);
     }
-    return v[d];
+    return std::array<double, 3>{v[q[0]], v[q[1]], v[q[2]]};
+  };
+  // q = A w + o: o and A's columns from the origin and the unit axes; the
+  // world point of a point of q's frame by Cramer's rule.
+  std::array<double, 3> o = eval({0, 0, 0}), col[3];
+  for (int i = 0; i < 3; ++i) {
+    std::array<double, 3> e{};
+    e[static_cast<size_t>(i)] = 1;
+    col[i] = eval(e);
+    for (size_t k = 0; k < 3; ++k) col[i][k] -= o[k];
+  }
+  auto det = [](const std::array<double, 3>& a, const std::array<double, 3>& b, const std::array<double, 3>& c) {
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - b[0] * (a[1] * c[2] - a[2] * c[1]) + c[0] * (a[1] * b[2] - a[2] * b[1]);
+  };
+  double da = det(col[0], col[1], col[2]);
+  if (!std::isfinite(da) || da == 0) return false;
+  auto near = [&](double qx, double qy, double qz) {
+    std::array<double, 3> r = {qx - o[0], qy - o[1], qz - o[2]};
+    eval({det(r, col[1], col[2]) / da, det(col[0], r, col[2]) / da, det(col[0], col[1], r) / da});
+    return std::fabs(v[d]) < kHorizon / 2;
   };
   const double dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   for (const auto& dir : dirs) {
-    bool near = false;
-    for (int k = 0; k < kSamples && !near; ++k) {
-      double y = kHorizon * (2.0 * k / (kSamples - 1) - 1);
-      near = std::fabs(at(dir[0] * kHorizon, y, dir[1] * kHorizon)) < kHorizon / 2;
-    }
-    if (!near) return false;
+    bool found = false;
+    for (int k = 0; k < kSamples && !found; ++k)
+      found = near(dir[0] * kHorizon, kHorizon * (2.0 * k / (kSamples - 1) - 1), dir[1] * kHorizon);
+    if (!found) return false;
   }
   return true;
 }
@@ -240,7 +272,7 @@ Value Checker::palette_member(const Expr& call, size_t j, const Value& v) {
   if (&call != palette_call_ || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
   auto [it, fresh] = palette_.try_emplace(j, 0);
   if (fresh) {
-    bool ground = spans_horizon(v[0]);
+    bool ground = spans_horizon(v[0], p_);
     size_t k = ground ? 0 : palette_objects_++;
     const PaletteMaterial& m = ground ? kGroundMaterial : kPalette[k % kPalette.size()];
     Materials::Nodes n;

@@ -307,7 +307,7 @@ class Checker {
   Value entry_value(const EntryDecl& d, const ast::Let& e, Thunk* th, const std::string& who);
   bool entry_in_range(const EntryDecl& d, const Value& v, Span span, const std::string& who);
   const Expr* top_union(const ast::Program& prog) const;
-  bool spans_horizon(NodeId d);
+  bool spans_horizon(NodeId d, const Value& q);
   std::vector<Root> scene_roots(const ast::Stmt& scene, const Value& root);
   bool within_float(const Scene& s, Span fallback);
   void check_unused(const std::vector<Def*>& defs, const std::vector<std::pair<Def*, const Env*>>& fns,

@@ -280,6 +280,8 @@ TEST(GpuViews, ARepeatedSceneSeenFarAlongTheRepeatAxisHasNoNanPixel) {
 // A scene with material roots built by hand (the checker's paint() makes
 // them from a scene file): colour red for x > 0, blue elsewhere.
 Scene with_material(Scene s, bool bump) {
+  // These roots replace the scene's own (the default palette's).
+  std::erase_if(s.roots, [](const Root& r) { return r.name.starts_with("material."); });
   Ir& ir = s.ir;
   NodeId x = ir.input(Op::X), z = ir.input(Op::Z);
   NodeId right = ir.make(Op::Step, ir.constant(0), x);
@@ -328,6 +330,7 @@ TEST(GpuMaterials, ColourRootsPaintTheImageOnBothBackends) {
 TEST(GpuMaterials, ANonFiniteColourIsMagentaAndCountedInTheStats) {
   REQUIRE_RENDER_GL();
   Scene s = scene_of(kBoxOnPlane);
+  std::erase_if(s.roots, [](const Root& r) { return r.name.starts_with("material."); });  // the palette's
   Ir& ir = s.ir;
   NodeId nan = ir.make(Op::Sqrt, ir.make(Op::Sub, ir.input(Op::X), ir.constant(100)));
   s.roots.push_back({.name = "material.color", .type = Type::Vec3, .nodes = {nan, nan, nan}});

@@ -68,6 +68,9 @@ TEST(Look, OneShapeAndPaintedScenesKeepTheirMaterials) {
   EXPECT_EQ(scene_of("scene = sphere(1)\n").find_root("material.color"), nullptr);
   EXPECT_EQ(scene_of("scene = union(sphere(1))\n").find_root("material.color"), nullptr);
   EXPECT_NE(scene_of("scene = union(sphere(1), box(vec3(0.5)))\n").find_root("material.color"), nullptr);
+  // seen through a let and an instancing call
+  EXPECT_NE(scene_of("let w = union(plane(), sphere(1))\nscene = translate(w, vec3(1e5, 0, 0))\n").find_root("material.color"),
+            nullptr);
   Scene painted = scene_of(
       "material m { color = vec3(0.1, 0.2, 0.3) }\nscene = paint(union(plane(), sphere(1)), m)\n");
   const Root* c = painted.find_root("material.color");
