@@ -62,8 +62,12 @@ inline constexpr int kMaxLights = 4;
 // the top-level lets it names and instancing calls such as translate). A member that spans the horizon (a plane,
 // a terrain, a repetition along x and z: checker_blocks.cpp) is the ground
 // and gets kGroundMaterial; the others get kPalette in turn, the first the
-// material block's defaults (so a scene of one shape looks as before). Each
-// row is colour, specular, roughness and bump (Materials' order).
+// material block's defaults (so a scene of one shape looks as before). A
+// union of more than kPaletteMembers members (a loop of copies) keeps the
+// default material: a colour per member would make the material roots as
+// long as the union, and undo what instancing saves. Each row is colour,
+// specular, roughness and bump (Materials' order).
+inline constexpr size_t kPaletteMembers = 16;
 using PaletteMaterial = std::array<double, 6>;
 inline constexpr PaletteMaterial kGroundMaterial = {0.46, 0.46, 0.47, 0.1, 0.8, 0};
 inline constexpr std::array<PaletteMaterial, 6> kPalette = {{

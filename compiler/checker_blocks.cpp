@@ -301,8 +301,8 @@ bool Checker::spans_horizon(NodeId d, const Value& q) {
   return true;
 }
 
-Value Checker::palette_member(const Expr& call, size_t j, const Value& v) {
-  if (&call != palette_call_ || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
+Value Checker::palette_member(const Expr& call, size_t j, size_t n, const Value& v) {
+  if (&call != palette_call_ || n > kPaletteMembers || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
   auto [it, fresh] = palette_.try_emplace(j, 0);
   if (fresh) {
     bool ground = spans_horizon(v[0], p_);

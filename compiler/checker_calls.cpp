@@ -24,7 +24,7 @@ class CallLowering final : public Lowering {
   Type arg_type(size_t i) override { return note(c_.type_of(thunk(i))).type; }
   size_t rest_count() override { return slots_[0].values.size(); }
   Value rest(size_t j) override {
-    return c_.palette_member(call_, j, note(c_.convert(d_, 0, c_.force(slots_[0].values[j]), slots_[0].span)));
+    return c_.palette_member(call_, j, rest_count(), note(c_.convert(d_, 0, c_.force(slots_[0].values[j]), slots_[0].span)));
   }
   bool one_loop() override { return call_.args.size() == 1 && call_.args[0].is_for; }
   Span call_span() override { return call_.span; }

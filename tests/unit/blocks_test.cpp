@@ -225,11 +225,20 @@ TEST(Materials, SubtractColoursTheCarvedFace) {
 
 TEST(Materials, SceneWithoutPaintHasNoMaterialRoots) {
   for (const char* text : {"scene = sphere(1)\n", "material red { color = vec3(1, 0, 0) }\nscene = sphere(1)\n",
-                           "material red { color = vec3(1, 0, 0) }\ncamera { fov = 30 }\nscene = union(sphere(1), box(2))\n"}) {
+                           "material red { color = vec3(1, 0, 0) }\ncamera { fov = 30 }\nscene = intersect(union(sphere(1), box(2)), sphere(9))\n"}) {
     Compilation c = compile_ok(text);
     ASSERT_TRUE(c.scene) << text;
     for (const Root& r : c.scene->roots) EXPECT_EQ(r.name.rfind("material.", 0), std::string::npos) << text;
   }
+  // A scene that is a union of unpainted shapes has the default palette's
+  // colours (blocks.h kPalette), not an unpainted material's; one of more
+  // than kPaletteMembers members, a loop of copies, keeps none.
+  Compilation two = compile_ok("material red { color = vec3(1, 0, 0) }\nscene = union(sphere(1), box(2))\n");
+  ASSERT_TRUE(two.scene);
+  EXPECT_EQ(root_at(*two.scene, "material.color", 1.9, 0, 0), (V{0.34, 0.52, 0.78}));
+  Compilation many = compile_ok("scene = union(for i in 0..17 { translate(sphere(0.2), vec3(i, 0, 0)) })\n");
+  ASSERT_TRUE(many.scene);
+  EXPECT_EQ(many.scene->find_root("material.color"), nullptr);
   // Bump only where some material bumps.
   Compilation c = compile_ok(std::string(kRedBlue) + "scene = union(a, b)\n");
   EXPECT_EQ(c.scene->find_root("material.bump"), nullptr);

@@ -83,12 +83,15 @@ TEST(Ir, CommonSubexpressionsAreShared) {
 // commutative op's operands) dumps the same, whatever order the checker made
 // its nodes in. (An n-ary union folds left, so reordering three shapes
 // changes the expression itself: min(min(a, b), c) is not min(min(c, a), b).)
+// The unions are inside an intersect: a scene that is a union gives its
+// members the default palette in order, so swapping them swaps colours.
 TEST(Ir, NumberingDoesNotDependOnCreationOrder) {
   auto ir_of = [](const std::string& text) {
     Compilation c = compile_ok(text);
     return c.scene ? dump_ir(c.scene->ir, c.scene->distance(), {}) : std::string();
   };
-  EXPECT_EQ(ir_of("scene = union(torus(1, 0.2), box(vec3(0.5)))\n"), ir_of("scene = union(box(vec3(0.5)), torus(1, 0.2))\n"));
+  EXPECT_EQ(ir_of("scene = intersect(union(torus(1, 0.2), box(vec3(0.5))), sphere(9))\n"),
+            ir_of("scene = intersect(union(box(vec3(0.5)), torus(1, 0.2)), sphere(9))\n"));
   EXPECT_EQ(ir_of("scene = smooth_union(sphere(1), box(vec3(0.5)), k: 0.1) * (p.x + p.y)\n"),
             ir_of("scene = (p.y + p.x) * smooth_union(sphere(1), box(vec3(0.5)), k: 0.1)\n"));
   EXPECT_EQ(ir_of("let a = sin(p.x) * cos(p.y)\nlet b = length(p)\nscene = a + b\n"),
