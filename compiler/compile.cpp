@@ -9,12 +9,13 @@ namespace sdf {
 // taken into the lexer's E0101; the scene itself stays unchecked. A scene
 // with imports is left as it is (they are not resolved after an error).
 static void fix_c_operators(Compilation& c, const CompileOptions& options) {
+  for (const ast::Stmt& s : c.program.stmts)  // first: an import's errors have spans in its own file
+    if (s.kind == ast::StmtKind::Import) return;
   std::string_view t = c.source->text();
   for (const Diagnostic& d : c.diags.all())
-    if (d.severity() == Severity::Error && (d.id != DiagId::E0101 || (t[d.span.begin] != '&' && t[d.span.begin] != '|')))
+    if (d.severity() == Severity::Error &&
+        (d.id != DiagId::E0101 || d.span.begin >= t.size() || (t[d.span.begin] != '&' && t[d.span.begin] != '|')))
       return;
-  for (const ast::Stmt& s : c.program.stmts)
-    if (s.kind == ast::StmtKind::Import) return;
   if (c.diags.dropped_warnings() > 0) return;
   DiagSink found, out;
   check(c.program, *c.source, found, options.check, options.ir);
