@@ -2,6 +2,8 @@
 // Their entries checked against the block table (blocks.h) and made
 // per-frame roots, the material blocks paint() reads, and the scene's roots.
 #include "checker_internal.h"
+#include "interp.h"
+#include "tape.h"
 
 namespace sdf::check_detail {
 
@@ -253,24 +255,20 @@ const Expr* Checker::top_union(const ast::Program& prog) const {
 // repetition along x and z does; no part smaller than kHorizon / 2 does.
 // q is taken as affine in the world point (the instancing calls that
 // top_union sees through are), so a moved, turned or scaled union is
-// judged in its own units. Evaluated in double (apply_op, the
-// interpreter's semantics) at the params' defaults and t = 0.
+// judged in its own units. Evaluated by the double interpreter at the
+// params' defaults and t = 0.
 bool Checker::spans_horizon(NodeId d, const Value& q) {
   constexpr double kHorizon = 1e4;
   constexpr int kSamples = 33;
-  NodeId last = std::max({d, q[0], q[1], q[2]});
-  std::vector<char> reached = ir_.reached({d, q[0], q[1], q[2]});
-  std::vector<double> v(static_cast<size_t>(last) + 1);
+  Tape tape = make_tape(ir_, std::vector<NodeId>{d, q[0], q[1], q[2]});
+  Evaluator<double> ev(tape);
+  for (size_t i = 0; i < params_.size(); ++i) ev.set_param(i, params_[i].value);
+  double dist = 0;  // d at the last point eval() took
   auto eval = [&](const std::array<double, 3>& w) {
-    for (NodeId i = 0; i <= last; ++i) {
-      if (!reached[i]) continue;
-      const Node& n = ir_.node(i);
-      Op op = n.op;
-      v[i] = op == Op::Const ? n.value : op == Op::X ? w[0] : op == Op::Y ? w[1] : op == Op::Z ? w[2]
-             : op == Op::Time ? 0.0 : op == Op::Param ? params_[static_cast<size_t>(n.value)].value
-                                                       : apply_op<double>(op, v[n.a], v[n.b], v[n.c]);
-    }
-    return std::array<double, 3>{v[q[0]], v[q[1]], v[q[2]]};
+    std::array<double, 3> out;
+    double* outs[4] = {&dist, &out[0], &out[1], &out[2]};
+    ev.eval_all(&w[0], &w[1], &w[2], 1, outs);
+    return out;
   };
   // q = A w + o: o and A's columns from the origin and the unit axes; the
   // world point of a point of q's frame by Cramer's rule.
@@ -289,7 +287,7 @@ bool Checker::spans_horizon(NodeId d, const Value& q) {
   auto near = [&](double qx, double qy, double qz) {
     std::array<double, 3> r = {qx - o[0], qy - o[1], qz - o[2]};
     eval({det(r, col[1], col[2]) / da, det(col[0], r, col[2]) / da, det(col[0], col[1], r) / da});
-    return std::fabs(v[d]) < kHorizon / 2;
+    return std::fabs(dist) < kHorizon / 2;
   };
   const double dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   for (const auto& dir : dirs) {
@@ -301,8 +299,8 @@ bool Checker::spans_horizon(NodeId d, const Value& q) {
   return true;
 }
 
-Value Checker::palette_member(const Expr& call, size_t j, size_t n, const Value& v) {
-  if (&call != palette_call_ || n > kPaletteMembers || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
+Value Checker::palette_member(const Expr& call, size_t j, size_t members, const Value& v) {
+  if (&call != palette_call_ || members > kPaletteMembers || !v.ok() || v.type != Type::Float || v.mat != 0) return v;
   auto [it, fresh] = palette_.try_emplace(j, 0);
   if (fresh) {
     bool ground = spans_horizon(v[0], p_);

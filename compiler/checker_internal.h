@@ -176,11 +176,11 @@ class Checker {
   // checks the evaluated v and normalises it; false: reported.
   std::optional<bool> axis_name(const Expr& e, const Env* env, std::array<double, 3>& out);
   bool axis_value(const BuiltinDecl& d, size_t i, const Expr& e, const Value& v, std::array<double, 3>& out);
-  // Member j of a call of n members: with the palette's material (blocks.h
+  // Member j of a call of `members` members: with the palette's material (blocks.h
   // kPalette) when the call is the scene's top-level union of at most
   // kPaletteMembers members and the member is unpainted, else as it is. A
   // member keeps its colour wherever the call is evaluated.
-  Value palette_member(const Expr& call, size_t j, size_t n, const Value& v);
+  Value palette_member(const Expr& call, size_t j, size_t members, const Value& v);
   Thunk* value_thunk(const Value& v) {
     thunks_.push_back({nullptr, nullptr, true, v});
     return &thunks_.back();
